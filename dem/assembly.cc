@@ -1,0 +1,505 @@
+#include "assembly.h"
+
+#include "polygon.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dem
+{
+void SimulationParameters::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  contact.validate();
+  check_range("wall_stiffness", wall_stiffness, 0, inf, true, true);
+  check_range("wall_damping", wall_damping, 0, inf, false, true);
+  check_range("density", density, 0, inf, true, true);
+  check_range("time_step", time_step, 0, inf, true, true);
+  check_range("skin_fraction", skin_fraction, 0, 10, true, false);
+  check_range("max_overlap_fraction", max_overlap_fraction, 0, 1, true, false);
+  make_integrator(integrator);
+}
+
+Assembly::Assembly(const SimulationParameters &param)
+  : param_(param)
+{
+  param_.validate();
+  integrator_ = make_integrator(param_.integrator);
+  vertex_offset_.push_back(0);
+}
+
+Assembly::Assembly(const Assembly &other)
+{
+  *this = other;
+}
+
+Assembly &Assembly::operator=(const Assembly &other)
+{
+  if (this == &other)
+    return *this;
+  param_           = other.param_;
+  integrator_      = make_integrator(param_.integrator);
+  grains_          = other.grains_;
+  walls_           = other.walls_;
+  motion_          = other.motion_;
+  wall_motion_     = other.wall_motion_;
+  force_           = other.force_;
+  external_        = other.external_;
+  wall_force_      = other.wall_force_;
+  wall_load_       = other.wall_load_;
+  slip_            = other.slip_;
+  contacts_        = other.contacts_;
+  wall_contacts_   = other.wall_contacts_;
+  candidates_      = other.candidates_;
+  built_positions_ = other.built_positions_;
+  neighbors_valid_ = other.neighbors_valid_;
+  skin_            = other.skin_;
+  vertex_offset_   = other.vertex_offset_;
+  world_vertices_  = other.world_vertices_;
+  periodic_        = other.periodic_;
+  cell_            = other.cell_;
+  time_            = other.time_;
+  step_count_      = other.step_count_;
+  return *this;
+}
+
+void Assembly::set_parameters(const SimulationParameters &param)
+{
+  param.validate();
+  const bool new_integrator = param.integrator != param_.integrator;
+  param_                    = param;
+  if (new_integrator)
+    integrator_ = make_integrator(param_.integrator);
+}
+
+int Assembly::add_grain(const std::vector<Vec2> &world_vertices)
+{
+  const int n = static_cast<int>(world_vertices.size());
+  if (n > max_polygon_vertices)
+    throw std::invalid_argument("grain with " + std::to_string(n) + " vertices: at most " +
+                                std::to_string(max_polygon_vertices) + " are supported");
+  if (!is_convex_ccw(world_vertices.data(), n))
+    throw std::invalid_argument("grain " + std::to_string(grains_.size()) +
+                                " is not a convex counter-clockwise polygon");
+  const PolygonProperties prop = polygon_properties(world_vertices);
+  Grain                   g;
+  g.area    = prop.area;
+  g.mass    = param_.density * prop.area;
+  g.inertia = param_.density * prop.polar_moment;
+  g.radius  = prop.equal_area_radius;
+  for (const Vec2 &v : world_vertices)
+    {
+      g.shape.push_back(v - prop.centroid);
+      g.circumradius = std::max(g.circumradius, (v - prop.centroid).norm());
+    }
+  grains_.push_back(g);
+
+  const std::size_t dof = motion_.size();
+  motion_.resize(dof + 3);
+  motion_.d[0][dof]       = prop.centroid.x();
+  motion_.d[0][dof + 1]   = prop.centroid.y();
+  motion_.inv_mass[dof]   = 1.0 / g.mass;
+  motion_.inv_mass[dof + 1] = 1.0 / g.mass;
+  motion_.inv_mass[dof + 2] = 1.0 / g.inertia;
+  force_.resize(dof + 3, 0.0);
+  external_.resize(dof + 3, 0.0);
+  slip_.push_back(0.0);
+  vertex_offset_.push_back(vertex_offset_.back() + n);
+  world_vertices_.resize(vertex_offset_.back());
+  neighbors_valid_ = false;
+  return static_cast<int>(grains_.size()) - 1;
+}
+
+int Assembly::add_wall(const Wall &wall)
+{
+  check_range("wall.mass", wall.mass, 0, std::numeric_limits<double>::infinity(), true, true);
+  check_range("wall.damping", wall.damping, 0, std::numeric_limits<double>::infinity());
+  if (std::abs(wall.normal.norm() - 1) > 1e-12)
+    throw ParameterError("parameter 'wall.normal' must be a unit vector");
+  walls_.push_back(wall);
+  const std::size_t w = wall_motion_.size();
+  wall_motion_.resize(w + 1);
+  wall_motion_.d[0][w]     = wall.position;
+  wall_motion_.d[1][w]     = wall.velocity;
+  wall_motion_.inv_mass[w] = wall.control == WallControl::force ? 1.0 / wall.mass : 0.0;
+  wall_force_.push_back(0.0);
+  wall_load_.push_back(0.0);
+  return static_cast<int>(w);
+}
+
+void Assembly::set_periodic_cell(const Mat2 &cell)
+{
+  if (!(std::abs(cell.determinant()) > 0))
+    throw ParameterError("parameter 'cell' must be a non-singular matrix");
+  periodic_        = true;
+  cell_            = cell;
+  neighbors_valid_ = false;
+  wrap_into_cell();
+}
+
+void Assembly::set_grain_fixed(int grain, bool fixed)
+{
+  const Grain &g             = grains_.at(grain);
+  motion_.inv_mass[3 * grain]     = fixed ? 0.0 : 1.0 / g.mass;
+  motion_.inv_mass[3 * grain + 1] = fixed ? 0.0 : 1.0 / g.mass;
+  motion_.inv_mass[3 * grain + 2] = fixed ? 0.0 : 1.0 / g.inertia;
+  if (fixed)
+    for (int k = 2; k < max_derivatives; ++k)
+      for (int c = 0; c < 3; ++c)
+        motion_.d[k][3 * grain + c] = 0;
+}
+
+void Assembly::set_grain_velocity(int grain, const Vec2 &v, double omega)
+{
+  motion_.d[1][3 * grain]     = v.x();
+  motion_.d[1][3 * grain + 1] = v.y();
+  motion_.d[1][3 * grain + 2] = omega;
+}
+
+void Assembly::set_external_force(int grain, const Vec2 &force, double torque)
+{
+  external_[3 * grain]     = force.x();
+  external_[3 * grain + 1] = force.y();
+  external_[3 * grain + 2] = torque;
+}
+
+void Assembly::reset_accumulated_slip()
+{
+  std::fill(slip_.begin(), slip_.end(), 0.0);
+}
+
+void Assembly::restore_clock(double time, long steps)
+{
+  time_       = time;
+  step_count_ = steps;
+}
+
+std::vector<Vec2> Assembly::vertices(int i) const
+{
+  const Grain      &g = grains_[i];
+  const Mat2        r = rotation(orientation(i));
+  const Vec2        x = position(i);
+  std::vector<Vec2> out;
+  out.reserve(g.shape.size());
+  for (const Vec2 &v : g.shape)
+    out.push_back(x + r * v);
+  return out;
+}
+
+double Assembly::kinetic_energy() const
+{
+  double e = 0;
+  for (int i = 0; i < n_grains(); ++i)
+    {
+      const Grain &g = grains_[i];
+      e += 0.5 * g.mass * velocity(i).squaredNorm() +
+           0.5 * g.inertia * angular_velocity(i) * angular_velocity(i);
+    }
+  return e;
+}
+
+Vec2 Assembly::image_shift(const CandidatePair &p) const
+{
+  if (!periodic_ || (p.kx == 0 && p.ky == 0))
+    return Vec2::Zero();
+  return cell_ * Vec2(p.kx, p.ky);
+}
+
+void Assembly::update_world_vertices()
+{
+  for (int i = 0; i < n_grains(); ++i)
+    {
+      const Grain &g   = grains_[i];
+      const double phi = motion_.d[0][3 * i + 2];
+      const double c = std::cos(phi), s = std::sin(phi);
+      const double x = motion_.d[0][3 * i], y = motion_.d[0][3 * i + 1];
+      Vec2        *w = &world_vertices_[vertex_offset_[i]];
+      for (std::size_t k = 0; k < g.shape.size(); ++k)
+        {
+          const Vec2 &v = g.shape[k];
+          w[k]          = Vec2(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y());
+        }
+    }
+}
+
+void Assembly::wrap_into_cell()
+{
+  if (!periodic_)
+    return;
+  const Mat2       inv = cell_.inverse();
+  std::vector<int> mx(n_grains(), 0), my(n_grains(), 0);
+  bool             any = false;
+  for (int i = 0; i < n_grains(); ++i)
+    {
+      const Vec2 s = inv * position(i);
+      mx[i]        = static_cast<int>(std::floor(s.x()));
+      my[i]        = static_cast<int>(std::floor(s.y()));
+      if (mx[i] == 0 && my[i] == 0)
+        continue;
+      any            = true;
+      const Vec2 shift = cell_ * Vec2(mx[i], my[i]);
+      motion_.d[0][3 * i] -= shift.x();
+      motion_.d[0][3 * i + 1] -= shift.y();
+    }
+  if (!any)
+    return;
+  // Keep the contact histories: the pair (i, j, k) becomes (i, j, k + m_j − m_i).
+  for (Contact &c : contacts_)
+    {
+      c.key.kx = static_cast<std::int8_t>(c.key.kx + mx[c.key.j] - mx[c.key.i]);
+      c.key.ky = static_cast<std::int8_t>(c.key.ky + my[c.key.j] - my[c.key.i]);
+    }
+  std::sort(contacts_.begin(), contacts_.end(), [](const Contact &a, const Contact &b) {
+    return a.key < b.key;
+  });
+}
+
+void Assembly::update_neighbors()
+{
+  const int n = n_grains();
+  if (neighbors_valid_)
+    {
+      double max_disp2 = 0;
+      for (int i = 0; i < n; ++i)
+        max_disp2 = std::max(max_disp2, (position(i) - built_positions_[i]).squaredNorm());
+      if (4 * max_disp2 < skin_ * skin_)
+        return;
+    }
+  double mean_radius = 0;
+  for (const Grain &g : grains_)
+    mean_radius += g.radius;
+  mean_radius = n > 0 ? mean_radius / n : 0;
+  skin_       = param_.skin_fraction * mean_radius;
+
+  wrap_into_cell();
+  if (periodic_)
+    update_world_vertices();
+  built_positions_.resize(n);
+  std::vector<double> radius(n);
+  for (int i = 0; i < n; ++i)
+    {
+      built_positions_[i] = position(i);
+      radius[i]           = grains_[i].circumradius;
+    }
+  find_candidate_pairs(built_positions_, radius, skin_, periodic_, cell_, candidates_);
+  neighbors_valid_ = true;
+}
+
+StepResult Assembly::step()
+{
+  StepResult result;
+  result.step    = step_count_ + 1;
+  const double dt = param_.time_step;
+  integrator_->predict(motion_, dt);
+  integrator_->predict(wall_motion_, dt);
+  compute_forces(result);
+  if (!result.ok())
+    return result;
+  integrator_->correct(motion_, force_, dt);
+  integrator_->correct(wall_motion_, wall_force_, dt);
+  time_ += dt;
+  ++step_count_;
+  check_finite(result);
+  return result;
+}
+
+StepResult Assembly::run(long n_steps)
+{
+  StepResult r;
+  r.step = step_count_;
+  for (long s = 0; s < n_steps; ++s)
+    {
+      r = step();
+      if (!r.ok())
+        return r;
+    }
+  return r;
+}
+
+void Assembly::check_finite(StepResult &result) const
+{
+  for (int k = 0; k < 3; ++k)
+    for (double v : motion_.d[k])
+      if (!std::isfinite(v))
+        {
+          result.status  = StepStatus::non_finite;
+          result.message = "non-finite grain state at step " + std::to_string(result.step);
+          return;
+        }
+  for (double v : wall_motion_.d[0])
+    if (!std::isfinite(v))
+      {
+        result.status  = StepStatus::non_finite;
+        result.message = "non-finite wall position at step " + std::to_string(result.step);
+        return;
+      }
+}
+
+void Assembly::compute_forces(StepResult &result)
+{
+  const int n = n_grains();
+  force_      = external_;
+  std::fill(wall_load_.begin(), wall_load_.end(), 0.0);
+  update_world_vertices();
+  update_neighbors();
+
+  const double           dt = param_.time_step;
+  std::vector<Contact>   fresh;
+  fresh.reserve(contacts_.size() + 8);
+  std::size_t            old = 0;
+  std::array<Vec2, max_polygon_vertices> shifted;
+  ConvexOverlap          ov;
+
+  for (const CandidatePair &cand : candidates_)
+    {
+      while (old < contacts_.size() && contacts_[old].key < cand)
+        ++old;
+      const bool had   = old < contacts_.size() && contacts_[old].key == cand;
+      const int  i     = cand.i, j = cand.j;
+      const Vec2 shift = image_shift(cand);
+      const Vec2 xi    = position(i);
+      const Vec2 xj    = position(j) + shift;
+      const Vec2 d     = xj - xi;
+      const double rsum = grains_[i].circumradius + grains_[j].circumradius;
+      if (d.squaredNorm() >= rsum * rsum)
+        continue;
+      const Vec2 *vi = &world_vertices_[vertex_offset_[i]];
+      const int   ni = vertex_offset_[i + 1] - vertex_offset_[i];
+      const Vec2 *vj = &world_vertices_[vertex_offset_[j]];
+      const int   nj = vertex_offset_[j + 1] - vertex_offset_[j];
+      if (shift.x() != 0 || shift.y() != 0)
+        {
+          for (int k = 0; k < nj; ++k)
+            shifted[k] = vj[k] + shift;
+          vj = shifted.data();
+        }
+      if (!bounding_boxes_overlap(vi, ni, vj, nj) || !intersect_convex(vi, ni, vj, nj, ov))
+        continue;
+
+      Contact c;
+      c.key     = cand;
+      c.history = had ? contacts_[old].history : ContactHistory();
+      ContactKinematics kin;
+      kin.area       = ov.area;
+      kin.inv_length = 0.5 * (1.0 / grains_[i].radius + 1.0 / grains_[j].radius);
+      const double inv_m = motion_.inv_mass[3 * i] + motion_.inv_mass[3 * j];
+      kin.eff_mass       = inv_m > 0 ? 1.0 / inv_m : 0.0;
+      contact_frame(ov.contact_line, d, c.history.tangent, kin.normal, kin.tangent);
+      const Vec2 li = ov.centroid - xi, lj = ov.centroid - xj;
+      const Vec2 vel_i = velocity(i) + spin_cross(angular_velocity(i), li);
+      const Vec2 vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
+      kin.rel_velocity = vel_i - vel_j;
+      const ContactForce f = evaluate_contact(param_.contact, kin, dt, c.history);
+
+      c.point          = ov.centroid;
+      c.normal         = kin.normal;
+      c.force          = f.force_on_i;
+      c.branch         = d;
+      c.contact_line   = ov.contact_line;
+      c.area           = ov.area;
+      c.normal_elastic = f.normal_elastic;
+      c.slip           = f.slip;
+      c.sliding        = f.sliding;
+      c.n_crossings    = ov.n_crossings;
+      Vec2 mid         = Vec2::Zero();
+      for (int k = 0; k < ov.n_crossings; ++k)
+        mid += ov.crossings[k];
+      c.chord_midpoint = ov.n_crossings > 0 ? Vec2(mid / ov.n_crossings) : ov.centroid;
+
+      force_[3 * i] += f.force_on_i.x();
+      force_[3 * i + 1] += f.force_on_i.y();
+      force_[3 * i + 2] += cross(li, f.force_on_i);
+      force_[3 * j] -= f.force_on_i.x();
+      force_[3 * j + 1] -= f.force_on_i.y();
+      force_[3 * j + 2] -= cross(lj, f.force_on_i);
+      slip_[i] += f.slip;
+      slip_[j] += f.slip;
+
+      if (result.ok() &&
+          ov.area > param_.max_overlap_fraction * std::min(grains_[i].area, grains_[j].area))
+        {
+          std::ostringstream msg;
+          msg << "overlap of grains " << i << " and " << j << " reached " << ov.area
+              << " m², more than max_overlap_fraction = " << param_.max_overlap_fraction
+              << " of the smaller grain, at step " << result.step
+              << " (time step too large or loading too fast?)";
+          result.status  = StepStatus::excessive_overlap;
+          result.message = msg.str();
+        }
+      fresh.push_back(c);
+    }
+  contacts_.swap(fresh);
+
+  // Vertex–wall contacts (MODEL.md §3).
+  wall_contacts_.clear();
+  for (int w = 0; w < n_walls(); ++w)
+    {
+      const Vec2   nw = walls_[w].normal;
+      const double s  = wall_motion_.d[0][w];
+      const double vw = wall_motion_.d[1][w];
+      for (int i = 0; i < n; ++i)
+        {
+          const Vec2 xi = position(i);
+          if (xi.dot(nw) + grains_[i].circumradius <= s)
+            continue;
+          const Grain &g = grains_[i];
+          const Vec2  *v = &world_vertices_[vertex_offset_[i]];
+          const int    nv = vertex_offset_[i + 1] - vertex_offset_[i];
+          for (int k = 0; k < nv; ++k)
+            {
+              const double delta = v[k].dot(nw) - s;
+              if (delta <= 0)
+                continue;
+              const Vec2   l   = v[k] - xi;
+              const Vec2   vv  = velocity(i) + spin_cross(angular_velocity(i), l);
+              const double vn  = vv.dot(nw) - vw;
+              const Vec2   f   = -(param_.wall_stiffness * delta + param_.wall_damping * g.mass * vn) * nw;
+              force_[3 * i] += f.x();
+              force_[3 * i + 1] += f.y();
+              force_[3 * i + 2] += cross(l, f);
+              wall_load_[w] -= f.dot(nw);
+              wall_contacts_.push_back({i, w, v[k], f});
+              if (result.ok() && delta > param_.max_overlap_fraction * g.radius)
+                {
+                  std::ostringstream msg;
+                  msg << "grain " << i << " penetrates wall " << w << " by " << delta
+                      << " m, more than max_overlap_fraction = " << param_.max_overlap_fraction
+                      << " of its radius, at step " << result.step;
+                  result.status  = StepStatus::excessive_overlap;
+                  result.message = msg.str();
+                }
+            }
+        }
+    }
+
+  // Wall dynamics: load of the grains against the servo target and viscous damping.
+  for (int w = 0; w < n_walls(); ++w)
+    {
+      Wall &wall = walls_[w];
+      if (wall.control != WallControl::force)
+        {
+          wall_force_[w] = 0;
+          continue;
+        }
+      if (wall.span_walls[0] >= 0 && wall.span_walls[1] >= 0)
+        {
+          const int    a = wall.span_walls[0], b = wall.span_walls[1];
+          const double span = std::abs(wall_motion_.d[0][a] + wall_motion_.d[0][b]);
+          wall.target_force = wall.target_stress * span;
+        }
+      wall_force_[w] = wall_load_[w] - wall.target_force -
+                       wall.damping * wall.mass * wall_motion_.d[1][w];
+    }
+
+  for (double f : force_)
+    if (!std::isfinite(f))
+      {
+        result.status  = StepStatus::non_finite;
+        result.message = "non-finite force at step " + std::to_string(result.step) +
+                         " (time step too large?)";
+        return;
+      }
+}
+} // namespace dem

@@ -1,0 +1,199 @@
+#pragma once
+/// A 2D assembly of rigid convex polygons with walls and an optional periodic cell,
+/// advanced in time by one of the integrators of integrator.h (MODEL.md §1–§4).
+
+#include "contact_law.h"
+#include "integrator.h"
+#include "neighbor_search.h"
+#include "polygon_intersection.h"
+#include "wall.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dem
+{
+/// Model parameters of Table 3.1 of the thesis (MODEL.md §4 defaults).
+struct SimulationParameters
+{
+  ContactParameters contact;
+  double            wall_stiffness = 160e6; ///< kn of vertex–wall contacts [N/m²]
+  double            wall_damping   = 4e1;   ///< γb [1/s]
+  double            density        = 1e3;   ///< ρ [kg/m³]
+  double            time_step      = 2.5e-6; ///< dt [s]
+  std::string       integrator     = "gear"; ///< gear (c0 = 3/16), gear-3/20, verlet
+  /// Verlet-list skin as a fraction of the mean equal-area radius.
+  double skin_fraction = 0.2;
+  /// Blow-up guard: a step fails when an overlap area exceeds this fraction of the smaller
+  /// grain's area, or a wall penetration exceeds it times the grain's equal-area radius.
+  double max_overlap_fraction = 0.2;
+
+  void validate() const;
+};
+
+/// Rigid convex polygon: its shape in the body frame and its mass properties.
+struct Grain
+{
+  std::vector<Vec2> shape;            ///< vertices relative to the centroid at φ = 0, ccw [m]
+  double            area    = 0;      ///< [m²]
+  double            mass    = 0;      ///< ρ A [kg/m]
+  double            inertia = 0;      ///< ρ ∫|x − c|² dA [kg m]
+  double            radius  = 0;      ///< equal-area radius R [m]
+  double            circumradius = 0; ///< largest vertex distance from the centroid [m]
+};
+
+/// An active grain–grain contact: key, history and the results of the last step.
+struct Contact
+{
+  CandidatePair  key;              ///< grains i < j and the periodic image of j
+  ContactHistory history;
+  Vec2           point    = Vec2::Zero(); ///< centroid of the overlap polygon [m]
+  Vec2           normal   = Vec2::Zero(); ///< n from i to j
+  Vec2           force    = Vec2::Zero(); ///< force on i [N/m]
+  Vec2           branch   = Vec2::Zero(); ///< x_j + H k − x_i [m]
+  Vec2           contact_line = Vec2::Zero(); ///< C of MODEL.md §2 [m]
+  Vec2           chord_midpoint = Vec2::Zero(); ///< (C1 + C2)/2 of the first chord [m]
+  double         area     = 0;      ///< overlap area [m²]
+  double         normal_elastic = 0; ///< kn A / Lc [N/m]
+  double         slip     = 0;      ///< slipped tangential displacement this step [m]
+  bool           sliding  = false;
+  int            n_crossings = 0;
+};
+
+/// A vertex–wall contact of the last step.
+struct WallContact
+{
+  int  grain = 0, wall = 0;
+  Vec2 point = Vec2::Zero(); ///< penetrating vertex [m]
+  Vec2 force = Vec2::Zero(); ///< force on the grain [N/m]
+};
+
+enum class StepStatus
+{
+  ok,
+  non_finite,       ///< a position, velocity or force became NaN or infinite
+  excessive_overlap ///< an overlap beyond SimulationParameters::max_overlap_fraction
+};
+
+/// Outcome of a step or a run: status, the step number at which it was detected, a message.
+struct StepResult
+{
+  StepStatus  status = StepStatus::ok;
+  long        step   = 0;
+  std::string message;
+  bool        ok() const { return status == StepStatus::ok; }
+};
+
+class Assembly
+{
+public:
+  explicit Assembly(const SimulationParameters &param = SimulationParameters());
+  Assembly(const Assembly &other);
+  Assembly &operator=(const Assembly &other);
+
+  /// Adds a grain from its vertices in world coordinates (convex, counter-clockwise); the
+  /// centroid becomes its position and φ = 0. Returns its index.
+  int add_grain(const std::vector<Vec2> &world_vertices);
+  /// Adds a wall and returns its index.
+  int add_wall(const Wall &wall);
+  /// Makes the assembly periodic with cell matrix H (columns = cell vectors) and origin 0;
+  /// grain positions are wrapped into the cell.
+  void set_periodic_cell(const Mat2 &cell);
+
+  /// Fixes (kinematic, keeps its velocity) or frees the three DOFs of a grain.
+  void set_grain_fixed(int grain, bool fixed);
+  void set_grain_velocity(int grain, const Vec2 &v, double omega);
+  /// Constant external force and torque on a grain, added every step [N/m], [N].
+  void set_external_force(int grain, const Vec2 &force, double torque);
+
+  /// One time step: predict, forces at the predicted state, correct. Never leaves NaNs in
+  /// the state silently: a failure is reported and the state is that of the failed step.
+  StepResult step();
+  /// Runs n steps, stopping at the first failure.
+  StepResult run(long n_steps);
+
+  // --- state access -------------------------------------------------------------
+  int           n_grains() const { return static_cast<int>(grains_.size()); }
+  const Grain  &grain(int i) const { return grains_[i]; }
+  Vec2          position(int i) const { return Vec2(motion_.d[0][3 * i], motion_.d[0][3 * i + 1]); }
+  double        orientation(int i) const { return motion_.d[0][3 * i + 2]; }
+  Vec2          velocity(int i) const { return Vec2(motion_.d[1][3 * i], motion_.d[1][3 * i + 1]); }
+  double        angular_velocity(int i) const { return motion_.d[1][3 * i + 2]; }
+  /// World vertices of grain i at the current state.
+  std::vector<Vec2> vertices(int i) const;
+  /// Net force and torque on grain i at the last force evaluation (predicted state).
+  Vec2          net_force(int i) const { return Vec2(force_[3 * i], force_[3 * i + 1]); }
+  double        net_torque(int i) const { return force_[3 * i + 2]; }
+
+  const std::vector<Contact>     &contacts() const { return contacts_; }
+  const std::vector<WallContact> &wall_contacts() const { return wall_contacts_; }
+  int                             n_walls() const { return static_cast<int>(walls_.size()); }
+  const Wall                     &wall(int w) const { return walls_[w]; }
+  Wall                           &wall(int w) { return walls_[w]; }
+  double wall_position(int w) const { return wall_motion_.d[0][w]; }
+  double wall_velocity(int w) const { return wall_motion_.d[1][w]; }
+  /// Normal force of the grains on wall w at the last step (along its normal) [N/m].
+  double wall_load(int w) const { return wall_load_[w]; }
+
+  bool        periodic() const { return periodic_; }
+  const Mat2 &cell() const { return cell_; }
+  double      time() const { return time_; }
+  long        step_count() const { return step_count_; }
+  const SimulationParameters &parameters() const { return param_; }
+  /// Changes parameters (e.g. μ for preparation); validated.
+  void set_parameters(const SimulationParameters &param);
+  /// Per-grain accumulated plastic slip ξ (MODEL.md §2, thesis Eq. (4.3)) [m].
+  const std::vector<double> &accumulated_slip() const { return slip_; }
+  void                       reset_accumulated_slip();
+
+  /// Kinetic energy of translation and rotation [J/m].
+  double kinetic_energy() const;
+
+  // Raw state for save/load and integrator tests.
+  MotionState       &grain_motion() { return motion_; }
+  const MotionState &grain_motion() const { return motion_; }
+  MotionState       &wall_motion() { return wall_motion_; }
+  const MotionState &wall_motion() const { return wall_motion_; }
+  std::vector<Contact> &mutable_contacts() { return contacts_; }
+  void restore_clock(double time, long steps);
+  const Integrator &integrator() const { return *integrator_; }
+  /// Forces the neighbour list to be rebuilt at the next step.
+  void invalidate_neighbors() { neighbors_valid_ = false; }
+
+private:
+  void       compute_forces(StepResult &result);
+  void       update_world_vertices();
+  void       update_neighbors();
+  void       wrap_into_cell();
+  void       check_finite(StepResult &result) const;
+  Vec2       image_shift(const CandidatePair &p) const;
+
+  SimulationParameters        param_;
+  std::unique_ptr<Integrator> integrator_;
+  std::vector<Grain>          grains_;
+  std::vector<Wall>           walls_;
+  MotionState                 motion_;      ///< 3 DOFs per grain: x, y, φ
+  MotionState                 wall_motion_; ///< 1 DOF per wall
+  std::vector<double>         force_;       ///< generalised forces of the grain DOFs
+  std::vector<double>         external_;    ///< constant external forces of the grain DOFs
+  std::vector<double>         wall_force_;
+  std::vector<double>         wall_load_;
+  std::vector<double>         slip_;
+
+  std::vector<Contact>       contacts_; ///< active contacts, sorted by key
+  std::vector<WallContact>   wall_contacts_;
+  std::vector<CandidatePair> candidates_;
+  std::vector<Vec2>          built_positions_;
+  bool                       neighbors_valid_ = false;
+  double                     skin_            = 0;
+
+  std::vector<int>  vertex_offset_; ///< into world_vertices_, size n_grains + 1
+  std::vector<Vec2> world_vertices_;
+
+  bool   periodic_ = false;
+  Mat2   cell_     = Mat2::Identity();
+  double time_       = 0;
+  long   step_count_ = 0;
+};
+} // namespace dem

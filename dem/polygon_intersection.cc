@@ -1,0 +1,167 @@
+#include "polygon_intersection.h"
+
+#include "polygon.h"
+
+#include <algorithm>
+
+namespace dem
+{
+namespace
+{
+/// Working polygon of the clipping: vertices and the owner of each outgoing edge.
+struct LabelledPolygon
+{
+  int                                            n = 0;
+  std::array<Vec2, max_overlap_vertices>         v;
+  std::array<std::uint8_t, max_overlap_vertices> owner;
+};
+
+/// Clips `in` against the half-plane left of the directed line e0 → e1; edges created
+/// along that line get owner 1 (boundary of B).
+void clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, LabelledPolygon &out)
+{
+  out.n           = 0;
+  const Vec2 edge = e1 - e0;
+  if (in.n == 0)
+    return;
+  int    s_idx = in.n - 1;
+  double ds    = cross(edge, in.v[s_idx] - e0);
+  for (int k = 0; k < in.n; ++k)
+    {
+      const Vec2  &s  = in.v[s_idx];
+      const Vec2  &p  = in.v[k];
+      const double dp = cross(edge, p - e0);
+      if (dp >= 0)
+        {
+          if (ds < 0)
+            {
+              out.v[out.n]     = s + (p - s) * (ds / (ds - dp));
+              out.owner[out.n] = in.owner[s_idx];
+              ++out.n;
+            }
+          out.v[out.n]     = p;
+          out.owner[out.n] = in.owner[k];
+          ++out.n;
+        }
+      else if (ds >= 0)
+        {
+          out.v[out.n]     = s + (p - s) * (ds / (ds - dp));
+          out.owner[out.n] = 1;
+          ++out.n;
+        }
+      s_idx = k;
+      ds    = dp;
+    }
+}
+} // namespace
+
+bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb)
+{
+  double ax0 = a[0].x(), ax1 = ax0, ay0 = a[0].y(), ay1 = ay0;
+  for (int i = 1; i < na; ++i)
+    {
+      ax0 = std::min(ax0, a[i].x());
+      ax1 = std::max(ax1, a[i].x());
+      ay0 = std::min(ay0, a[i].y());
+      ay1 = std::max(ay1, a[i].y());
+    }
+  double bx0 = b[0].x(), bx1 = bx0, by0 = b[0].y(), by1 = by0;
+  for (int i = 1; i < nb; ++i)
+    {
+      bx0 = std::min(bx0, b[i].x());
+      bx1 = std::max(bx1, b[i].x());
+      by0 = std::min(by0, b[i].y());
+      by1 = std::max(by1, b[i].y());
+    }
+  return ax0 < bx1 && bx0 < ax1 && ay0 < by1 && by0 < ay1;
+}
+
+bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
+{
+  out.n_vertices   = 0;
+  out.area         = 0;
+  out.centroid     = Vec2::Zero();
+  out.n_crossings  = 0;
+  out.contact_line = Vec2::Zero();
+
+  LabelledPolygon buf[2];
+  buf[0].n = na;
+  for (int i = 0; i < na; ++i)
+    {
+      buf[0].v[i]     = a[i];
+      buf[0].owner[i] = 0;
+    }
+  int cur = 0;
+  for (int k = 0; k < nb && buf[cur].n > 0; ++k)
+    {
+      clip_half_plane(buf[cur], b[k], b[(k + 1) % nb], buf[1 - cur]);
+      cur = 1 - cur;
+    }
+  LabelledPolygon &p = buf[cur];
+  if (p.n < 3)
+    return false;
+
+  // Drop coincident consecutive vertices: the zero-length edge disappears and the
+  // owners of the remaining edges are unchanged.
+  double size2 = 0;
+  for (int i = 1; i < p.n; ++i)
+    size2 = std::max(size2, (p.v[i] - p.v[0]).squaredNorm());
+  const double tol2 = 1e-28 * size2;
+  int          m    = 0;
+  for (int i = 0; i < p.n; ++i)
+    {
+      const int next = (i + 1) % p.n;
+      if ((p.v[next] - p.v[i]).squaredNorm() <= tol2)
+        continue;
+      out.vertices[m] = p.v[i];
+      out.owner[m]    = p.owner[i];
+      ++m;
+    }
+  if (m < 3)
+    return false;
+
+  // Area and centroid relative to the first vertex (small numbers for small overlaps).
+  const Vec2 o  = out.vertices[0];
+  double     a2 = 0, cx = 0, cy = 0;
+  for (int i = 1; i + 1 < m; ++i)
+    {
+      const Vec2   u = out.vertices[i] - o, w = out.vertices[i + 1] - o;
+      const double c = cross(u, w);
+      a2 += c;
+      cx += (u.x() + w.x()) * c;
+      cy += (u.y() + w.y()) * c;
+    }
+  if (!(a2 > 0))
+    return false;
+  out.n_vertices = m;
+  out.area       = 0.5 * a2;
+  out.centroid   = o + Vec2(cx, cy) / (3.0 * a2);
+
+  // Crossings: vertices where the edge owner changes. Start the list at a switch from B
+  // to A (the start of a chain of A's boundary) so that pairs (C1, C2), (C3, C4) … bracket
+  // the chains of A.
+  int first = -1;
+  for (int i = 0; i < m; ++i)
+    if (out.owner[(i + m - 1) % m] == 1 && out.owner[i] == 0)
+      {
+        first = i;
+        break;
+      }
+  if (first < 0)
+    return true;
+  for (int s = 0; s < m; ++s)
+    {
+      const int i = (first + s) % m;
+      if (out.owner[(i + m - 1) % m] != out.owner[i])
+        {
+          const Vec2 &c = out.vertices[i];
+          out.crossings[out.n_crossings++] = c;
+          if (out.owner[i] == 0)
+            out.contact_line -= c;
+          else
+            out.contact_line += c;
+        }
+    }
+  return true;
+}
+} // namespace dem

@@ -1,0 +1,45 @@
+#pragma once
+/// Convex–convex polygon intersection and the contact geometry of MODEL.md §2:
+/// overlap polygon, its area and centroid, the boundary intersection points C_k
+/// and the contact line C = Σ (C_{2k} − C_{2k−1}).
+
+#include "types.h"
+
+#include <array>
+#include <cstdint>
+
+namespace dem
+{
+/// Largest number of vertices of one grain.
+constexpr int max_polygon_vertices = 24;
+/// Largest number of vertices of an overlap polygon (≤ na + nb).
+constexpr int max_overlap_vertices = 2 * max_polygon_vertices;
+
+/// Result of intersecting two convex counter-clockwise polygons A and B.
+struct ConvexOverlap
+{
+  int                                      n_vertices = 0; ///< vertices of the overlap polygon
+  std::array<Vec2, max_overlap_vertices>   vertices;       ///< counter-clockwise [m]
+  /// owner[k] = 0 when the edge vertices[k] → vertices[k+1] lies on the boundary of A,
+  /// 1 when it lies on the boundary of B.
+  std::array<std::uint8_t, max_overlap_vertices> owner;
+  double area     = 0;             ///< overlap area A [m²]
+  Vec2   centroid = Vec2::Zero();  ///< centroid of the overlap polygon [m]
+  int    n_crossings = 0;          ///< number of boundary intersection points (2, 4, 6 …)
+  std::array<Vec2, max_overlap_vertices> crossings; ///< C_k in counter-clockwise order [m]
+  /// Contact line C (MODEL.md §2): sum over the chains of A's boundary inside B of
+  /// (chain end − chain start), walking counter-clockwise. Two crossings give the chord
+  /// C2 − C1; four give C1C2 + C3C4. Zero when the boundaries do not cross.
+  Vec2 contact_line = Vec2::Zero();
+};
+
+/// Intersects the convex counter-clockwise polygons a[0..na) and b[0..nb) by
+/// Sutherland–Hodgman clipping of A against the half-planes of B, tracking which
+/// boundary each overlap edge lies on. Returns false (and n_vertices = 0, area = 0)
+/// when the interiors do not overlap.
+bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
+
+/// Quick rejection: true when the axis-aligned boxes of a and b overlap.
+bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb);
+
+} // namespace dem
