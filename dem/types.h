@@ -4,6 +4,7 @@
 /// rotations positive, axis 1 = y (axial), axis 2 = x (lateral) for thesis-style output.
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <limits>

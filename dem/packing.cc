@@ -1,0 +1,113 @@
+#include "packing.h"
+
+#include "polygon.h"
+
+#include <cmath>
+
+namespace dem
+{
+void BoxOptions::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  check_range("axial_stress", axial_stress, 0, inf, false, true);
+  check_range("lateral_stress", lateral_stress, 0, inf, false, true);
+  check_range("axial_velocity", axial_velocity, -inf, inf, true, true);
+  check_range("lateral_velocity", lateral_velocity, -inf, inf, true, true);
+  check_range("wall_mass_factor", wall_mass_factor, 0, inf, true, true);
+  check_range("wall_damping", wall_damping, 0, inf, false, true);
+}
+
+std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
+                                    double                   x0,
+                                    double                   y0,
+                                    double                   x1,
+                                    double                   y1)
+{
+  const Vec2    box[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  ConvexOverlap ov;
+  if (!intersect_convex(polygon.data(), static_cast<int>(polygon.size()), box, 4, ov))
+    return {};
+  return std::vector<Vec2>(ov.vertices.begin(), ov.vertices.begin() + ov.n_vertices);
+}
+
+double total_grain_area(const Assembly &a)
+{
+  double s = 0;
+  for (int i = 0; i < a.n_grains(); ++i)
+    s += a.grain(i).area;
+  return s;
+}
+
+Assembly make_box_packing(const VoronoiTessellation  &tess,
+                          const SimulationParameters &parameters,
+                          const BoxOptions           &options)
+{
+  options.validate();
+  Assembly     a(parameters);
+  const double w = tess.width, h = tess.height;
+  // Clip the unwrapped cell and its periodic images: every part inside the box is a grain.
+  for (const auto &cell : tess.cells)
+    for (int kx = -1; kx <= 1; ++kx)
+      for (int ky = -1; ky <= 1; ++ky)
+        {
+          std::vector<Vec2> shifted(cell);
+          for (Vec2 &v : shifted)
+            v += Vec2(kx * w, ky * h);
+          std::vector<Vec2> part = clip_to_rectangle(shifted, 0, 0, w, h);
+          if (part.size() >= 3 && signed_area(part) > 1e-12 * tess.cell_size * tess.cell_size)
+            a.add_grain(part);
+        }
+  double mass = 0;
+  for (int i = 0; i < a.n_grains(); ++i)
+    mass += a.grain(i).mass;
+  const double row_mass = mass / std::sqrt(static_cast<double>(a.n_grains()));
+
+  auto make_wall = [&](Vec2 n, double s, bool force, double stress, double v) {
+    Wall wall;
+    wall.normal        = n;
+    wall.position      = s;
+    wall.control       = force ? WallControl::force : WallControl::velocity;
+    wall.velocity      = v;
+    wall.target_stress = stress;
+    wall.mass          = options.wall_mass_factor * row_mass;
+    wall.damping       = options.wall_damping;
+    return wall;
+  };
+  Wall bottom = make_wall(Vec2(0, -1), 0, false, options.axial_stress, 0);
+  Wall top    = make_wall(Vec2(0, 1), h, options.axial_force_control, options.axial_stress,
+                       -options.axial_velocity);
+  Wall left   = make_wall(Vec2(-1, 0), 0, false, options.lateral_stress, 0);
+  Wall right  = make_wall(Vec2(1, 0), w, options.lateral_force_control, options.lateral_stress,
+                        -options.lateral_velocity);
+  if (options.axial_force_control)
+    {
+      bottom.control = WallControl::force;
+      top.span_walls[0] = bottom.span_walls[0] = box_left;
+      top.span_walls[1] = bottom.span_walls[1] = box_right;
+    }
+  if (options.lateral_force_control)
+    {
+      left.control      = WallControl::force;
+      left.span_walls[0] = right.span_walls[0] = box_bottom;
+      left.span_walls[1] = right.span_walls[1] = box_top;
+    }
+  a.add_wall(bottom);
+  a.add_wall(top);
+  a.add_wall(left);
+  a.add_wall(right);
+  return a;
+}
+
+Assembly make_periodic_packing(const VoronoiTessellation  &tess,
+                               const SimulationParameters &parameters)
+{
+  Assembly a(parameters);
+  for (const auto &cell : tess.cells)
+    a.add_grain(cell);
+  Mat2 h = Mat2::Zero();
+  h(0, 0) = tess.width;
+  h(1, 1) = tess.height;
+  a.set_periodic_cell(h);
+  return a;
+}
+} // namespace dem

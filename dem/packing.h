@@ -1,0 +1,58 @@
+#pragma once
+/// Assemblies built from Voronoi tessellations (MODEL.md §1, §3, §5): the perfect packing
+/// in a box of four walls, and the periodic packing.
+
+#include "assembly.h"
+#include "voronoi_packing.h"
+
+namespace dem
+{
+/// Indices of the four walls of a box, in the order they are added.
+enum BoxWall
+{
+  box_bottom = 0,
+  box_top    = 1,
+  box_left   = 2,
+  box_right  = 3
+};
+
+/// How the four walls of a box are driven.
+struct BoxOptions
+{
+  /// Compressive stresses on the walls [Pa]: axial (top/bottom, axis 1 = y) and lateral
+  /// (left/right, axis 2 = x). Used by the walls under force control.
+  double axial_stress   = 160e3;
+  double lateral_stress = 160e3;
+  bool   axial_force_control   = true; ///< false: top/bottom walls at prescribed velocity
+  bool   lateral_force_control = true;
+  double axial_velocity   = 0; ///< speed of the top wall towards the sample (bottom fixed) [m/s]
+  double lateral_velocity = 0; ///< speed of the right wall towards the sample (left fixed) [m/s]
+  /// Servo mass of each force-controlled wall as a multiple of the mass of one row of
+  /// grains along it (Σ m / √N); the wall then moves like a boundary layer of grains.
+  double wall_mass_factor = 1.0;
+  /// Viscous damping of the wall motion [1/s]; default: the normal contact damping γn.
+  double wall_damping = 4e3;
+
+  void validate() const;
+};
+
+/// Perfect packing in a box (MODEL.md §5): the cells of the tessellation clipped to
+/// [0, W] × [0, H] become the grains; four frictionless walls on the box sides.
+Assembly make_box_packing(const VoronoiTessellation  &tessellation,
+                          const SimulationParameters &parameters,
+                          const BoxOptions           &options);
+
+/// Periodic perfect packing: the cells as grains in the periodic cell diag(W, H).
+Assembly make_periodic_packing(const VoronoiTessellation  &tessellation,
+                               const SimulationParameters &parameters);
+
+/// Clips a convex counter-clockwise polygon to the rectangle [x0, x1] × [y0, y1].
+std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
+                                    double                   x0,
+                                    double                   y0,
+                                    double                   x1,
+                                    double                   y1);
+
+/// Sum of the grain areas [m²].
+double total_grain_area(const Assembly &a);
+} // namespace dem
