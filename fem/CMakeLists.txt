@@ -1,0 +1,17 @@
+# fem: the deal.II plane-strain quasi-static solver (knows nothing about grains).
+add_library(fem
+  elastoplastic.cc
+  hypoplastic.cc
+  linear_elastic.cc
+  load_programme.cc
+  localization.cc
+  parameters.cc
+  response_table.cc
+  solver.cc)
+# deal_ii_setup_target() uses the plain target_link_libraries signature and adds
+# deal.II's include directories PRIVATE; consumers (fedem, tests, bench) get them
+# through the SYSTEM PUBLIC include below and the transitive plain link interface.
+target_include_directories(fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fem SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
+target_link_libraries(fem fedem_flags)
+deal_ii_setup_target(fem)
