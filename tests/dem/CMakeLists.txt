@@ -1,3 +1,9 @@
 # Unit and regression tests of the dem library. One executable per file.
 fedem_add_test(NAME test_polygon SOURCES test_polygon.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_voronoi SOURCES test_voronoi.cc LIBS dem LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_voronoi_statistics SOURCES test_voronoi_statistics.cc LIBS dem LABELS regression TIMEOUT 120)
+fedem_add_test(NAME test_json_writer SOURCES test_json_writer.cc LIBS dem LABELS unit TIMEOUT 60)
+add_test(NAME test_rve_cli
+         COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_cli
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_rve_cli.cmake)
+set_tests_properties(test_rve_cli PROPERTIES LABELS unit TIMEOUT 60)
