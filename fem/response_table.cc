@@ -86,10 +86,10 @@ namespace fem
                                       std::to_string(row.p_Pa) +
                                       ", q_over_p = " + std::to_string(row.q_over_p));
         seen[k] = true;
-        if (!(row.E_Pa > 0.) || !(row.h_Pa != 0.) || !(std::abs(row.nu) < 1.))
+        if (!(row.E_Pa > 0.) || !(std::abs(row.nu) < 1.))
           throw std::invalid_argument("response table row at p_Pa = " + std::to_string(row.p_Pa) +
                                       ", q_over_p = " + std::to_string(row.q_over_p) +
-                                      " needs E_Pa > 0, |nu| < 1 and h_Pa != 0");
+                                      " needs E_Pa > 0 and |nu| < 1");
         values_[k] = {{row.E_Pa, row.nu, row.alpha, row.phi_deg * deg, row.psi_deg * deg, row.h_Pa}};
       }
   }
