@@ -176,6 +176,78 @@ void Assembly::restore_clock(double time, long steps)
   step_count_ = steps;
 }
 
+int Assembly::add_raw_grain(const Grain &grain)
+{
+  const int n = static_cast<int>(grain.shape.size());
+  if (n < 3 || n > max_polygon_vertices)
+    throw std::invalid_argument("grain with " + std::to_string(n) + " vertices: 3 to " +
+                                std::to_string(max_polygon_vertices) + " are supported");
+  if (!(grain.mass > 0) || !(grain.inertia > 0))
+    throw std::invalid_argument("grain " + std::to_string(grains_.size()) +
+                                " has a non-positive mass or moment of inertia");
+  grains_.push_back(grain);
+  const std::size_t dof = motion_.size();
+  motion_.resize(dof + 3);
+  motion_.inv_mass[dof]     = 1.0 / grain.mass;
+  motion_.inv_mass[dof + 1] = 1.0 / grain.mass;
+  motion_.inv_mass[dof + 2] = 1.0 / grain.inertia;
+  force_.resize(dof + 3, 0.0);
+  external_.resize(dof + 3, 0.0);
+  slip_.push_back(0.0);
+  vertex_offset_.push_back(vertex_offset_.back() + n);
+  world_vertices_.resize(vertex_offset_.back());
+  neighbors_valid_ = false;
+  return static_cast<int>(grains_.size()) - 1;
+}
+
+void Assembly::restore_accumulated_slip(const std::vector<double> &slip)
+{
+  if (slip.size() != slip_.size())
+    throw std::invalid_argument("restore_accumulated_slip: " + std::to_string(slip.size()) +
+                                " values for " + std::to_string(slip_.size()) + " grains");
+  slip_ = slip;
+}
+
+void Assembly::restore_last_forces(const std::vector<double>      &grain_force,
+                                   const std::vector<double>      &wall_force,
+                                   const std::vector<double>      &wall_load,
+                                   const std::vector<WallContact> &wall_contacts)
+{
+  if (grain_force.size() != force_.size() || wall_force.size() != wall_force_.size() ||
+      wall_load.size() != wall_load_.size())
+    throw std::invalid_argument("restore_last_forces: array sizes do not match the " +
+                                std::to_string(n_grains()) + " grains and " +
+                                std::to_string(n_walls()) + " walls");
+  for (const WallContact &c : wall_contacts)
+    if (c.grain < 0 || c.grain >= n_grains() || c.wall < 0 || c.wall >= n_walls())
+      throw std::invalid_argument("restore_last_forces: wall contact of grain " +
+                                  std::to_string(c.grain) + " and wall " +
+                                  std::to_string(c.wall) + " out of range");
+  force_         = grain_force;
+  wall_force_    = wall_force;
+  wall_load_     = wall_load;
+  wall_contacts_ = wall_contacts;
+}
+
+void Assembly::restore_neighbors(const std::vector<CandidatePair> &candidates,
+                                 const std::vector<Vec2>          &built_positions,
+                                 double                            skin,
+                                 bool                              valid)
+{
+  if (valid && built_positions.size() != grains_.size())
+    throw std::invalid_argument("restore_neighbors: " + std::to_string(built_positions.size()) +
+                                " build positions for " + std::to_string(n_grains()) +
+                                " grains");
+  for (const CandidatePair &p : candidates)
+    if (p.i < 0 || p.i >= n_grains() || p.j < 0 || p.j >= n_grains())
+      throw std::invalid_argument("restore_neighbors: candidate pair (" + std::to_string(p.i) +
+                                  ", " + std::to_string(p.j) + ") out of range");
+  candidates_      = candidates;
+  built_positions_ = built_positions;
+  skin_            = skin;
+  neighbors_valid_ = valid;
+}
+
 std::vector<Vec2> Assembly::vertices(int i) const
 {
   const Grain      &g = grains_[i];

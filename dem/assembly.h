@@ -160,6 +160,34 @@ public:
   const Integrator &integrator() const { return *integrator_; }
   /// Forces the neighbour list to be rebuilt at the next step.
   void invalidate_neighbors() { neighbors_valid_ = false; }
+  /// Adds a grain whose shape and mass properties are taken as given (no recomputation),
+  /// at rest at the origin with φ = 0 and free DOFs. Returns its index.
+  int add_raw_grain(const Grain &grain);
+  /// Constant external generalised forces of the grain DOFs (x, y, φ per grain) [N/m, N].
+  const std::vector<double> &external_forces() const { return external_; }
+  /// Generalised forces of the grain DOFs at the last force evaluation [N/m, N].
+  const std::vector<double> &grain_forces() const { return force_; }
+  /// Net generalised force on each wall DOF at the last step [N/m].
+  const std::vector<double> &wall_forces() const { return wall_force_; }
+  /// Replaces the accumulated slip ξ of every grain [m]; size n_grains().
+  void restore_accumulated_slip(const std::vector<double> &slip);
+  /// Replaces the results of the last force evaluation: grain forces (3 per grain), wall
+  /// forces and loads (1 per wall) and the vertex–wall contacts.
+  void restore_last_forces(const std::vector<double>      &grain_force,
+                           const std::vector<double>      &wall_force,
+                           const std::vector<double>      &wall_load,
+                           const std::vector<WallContact> &wall_contacts);
+  /// Verlet list: candidate pairs, grain positions at its last build [m], skin [m], and
+  /// whether it is valid (otherwise rebuilt at the next step).
+  const std::vector<CandidatePair> &neighbor_candidates() const { return candidates_; }
+  const std::vector<Vec2>          &neighbor_build_positions() const { return built_positions_; }
+  double                            neighbor_skin() const { return skin_; }
+  bool                              neighbors_valid() const { return neighbors_valid_; }
+  /// Replaces the Verlet list, so that a restarted run rebuilds it at the same steps.
+  void restore_neighbors(const std::vector<CandidatePair> &candidates,
+                         const std::vector<Vec2>          &built_positions,
+                         double                            skin,
+                         bool                              valid);
 
 private:
   void       compute_forces(StepResult &result);
