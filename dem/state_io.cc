@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -498,6 +500,88 @@ void sync_to_disk(const std::string &path)
     throw StateError("cannot flush the written file to disk");
 }
 
+/// Bytes reserved before the HDF5 superblock for a plain-text header with the size and a
+/// hash of the rest of the file, checked before HDF5 parses anything.
+constexpr std::size_t user_block_size = 512;
+
+std::uint64_t fnv1a64(const char *data, std::size_t n)
+{
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::size_t k = 0; k < n; ++k)
+    {
+      h ^= static_cast<unsigned char>(data[k]);
+      h *= 1099511628211ull;
+    }
+  return h;
+}
+
+std::string user_block_header(std::uint64_t size, std::uint64_t hash)
+{
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, "%s\nformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
+                state_magic, state_format_version, static_cast<unsigned long long>(size),
+                static_cast<unsigned long long>(hash));
+  return buffer;
+}
+
+std::vector<char> file_contents(const std::string &path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw StateError("cannot open '" + path + "' for reading");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad())
+    throw StateError("cannot read '" + path + "'");
+  return bytes;
+}
+
+/// Writes the header into the user block of a closed state file.
+void stamp_user_block(const std::string &path)
+{
+  const std::vector<char> bytes = file_contents(path);
+  if (bytes.size() < user_block_size)
+    throw StateError("'" + path + "' is shorter than its user block");
+  std::string header = user_block_header(
+    bytes.size(), fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size));
+  header.resize(user_block_size, '\0');
+  std::fstream out(path, std::ios::binary | std::ios::in | std::ios::out);
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  out.flush();
+  if (!out)
+    throw StateError("cannot write the header of '" + path + "'");
+}
+
+/// Checks the header, size and hash of a state file before HDF5 opens it.
+void check_user_block(const std::string &path)
+{
+  const std::vector<char> bytes = file_contents(path);
+  const std::string       magic_line = std::string(state_magic) + "\n";
+  if (bytes.size() < magic_line.size() ||
+      std::string(bytes.begin(), bytes.begin() + magic_line.size()) != magic_line)
+    {
+      if (H5Fis_hdf5(path.c_str()) > 0)
+        throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
+      H5Eclear2(H5E_DEFAULT);
+      throw StateError("not an HDF5 file");
+    }
+  if (bytes.size() < user_block_size)
+    throw StateError("truncated: " + std::to_string(bytes.size()) + " bytes");
+  const std::string  header(bytes.data(), user_block_size);
+  int                version = -1;
+  unsigned long long size = 0, hash = 0;
+  if (std::sscanf(header.c_str() + magic_line.size(), "format_version %d\nsize %llu\nfnv1a64 %llx",
+                  &version, &size, &hash) != 3)
+    throw StateError("damaged header");
+  if (version != state_format_version)
+    throw StateError("format version " + std::to_string(version) + ", this build reads version " +
+                     std::to_string(state_format_version));
+  if (size != bytes.size())
+    throw StateError("truncated or damaged: " + std::to_string(bytes.size()) +
+                     " bytes where the header says " + std::to_string(size));
+  if (fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size) != hash)
+    throw StateError("damaged: the contents do not match the checksum in the header");
+}
+
 class Reader
 {
 public:
@@ -892,12 +976,14 @@ void save_state(const Assembly &assembly, const std::string &path)
         Handle fcpl = group_properties(H5P_FILE_CREATE);
         check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
               "cannot set the file space strategy");
+        check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
         Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
                     "cannot create '" + tmp + "'");
         write_state(file.get(), assembly);
         check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
         file.close("cannot close '" + tmp + "'");
       }
+      stamp_user_block(tmp);
       sync_to_disk(tmp);
       if (std::rename(tmp.c_str(), path.c_str()) != 0)
         throw StateError("cannot rename '" + tmp + "' to it");
@@ -916,9 +1002,7 @@ Assembly load_state(const std::string &path)
     {
       if (::access(path.c_str(), R_OK) != 0)
         throw StateError("the file does not exist or is not readable");
-      const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
-      if (is_hdf5 <= 0)
-        throw StateError("not an HDF5 file" + hdf5_detail());
+      check_user_block(path);
       Handle fapl = file_access();
       Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose,
                   "cannot open it as HDF5 (truncated or damaged?)");

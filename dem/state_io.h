@@ -6,6 +6,10 @@
 /// q vertex–wall contacts, c candidate pairs, p Verlet build positions; arrays are
 /// row-major, a "×2" column pair is (x, y), flags are uint8 0/1):
 ///
+///   bytes 0–511             HDF5 user block, plain text: "fedem-dem-state\n",
+///                           "format_version 1\n", "size <file bytes>\n",
+///                           "fnv1a64 <16 hex digits>\n" (FNV-1a hash of bytes 512…end),
+///                           zero-padded; checked before HDF5 reads the file
 ///   /                       attributes magic = "fedem-dem-state", format_version = 1
 ///   /parameters             scalars normal_stiffness, tangential_stiffness, friction,
 ///                           normal_damping, tangential_damping, wall_stiffness,
@@ -29,8 +33,10 @@
 ///   /cell                   scalar periodic, matrix (2×2, H)
 ///   /clock                  scalars time, step_count (int64)
 ///
-/// Array data carry Fletcher-32 checksums and all metadata is checksummed, so damage is
-/// reported instead of read back silently. Files are written with HDF5 file locking off.
+/// Besides the hash, array data carry Fletcher-32 checksums and all metadata (1.10 format)
+/// is checksummed. Objects carry no time stamps, so equal states give byte-identical files.
+/// Files are opened with HDF5 file locking off (STACK.md). A file edited with other HDF5
+/// tools no longer matches its hash and is reported as damaged.
 
 #include "assembly.h"
 

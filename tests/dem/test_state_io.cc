@@ -399,6 +399,7 @@ TEST(StateIo, TruncatedFileIsRejected)
   write_bytes(file.str(), bytes);
   const std::string msg = load_error(file.str());
   EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
 }
 
 TEST(StateIo, OverwrittenBytesAreDetected)
@@ -418,25 +419,8 @@ TEST(StateIo, OverwrittenBytesAreDetected)
       write_bytes(file.str(), bad);
       const std::string msg = load_error(file.str());
       EXPECT_NE(msg.find(file.str()), std::string::npos) << "damage at " << where << ": " << msg;
+      EXPECT_NE(msg.find("damaged"), std::string::npos) << "damage at " << where << ": " << msg;
     }
-}
-
-/// Replaces the integer attribute `name` of the root of an HDF5 file, or deletes it (value < 0).
-void set_root_attribute(const std::string &path, const char *name, int value)
-{
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(file, 0);
-  ASSERT_GE(H5Adelete(file, name), 0);
-  if (value >= 0)
-    {
-      const hid_t space = H5Screate(H5S_SCALAR);
-      const hid_t attr  = H5Acreate2(file, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
-      ASSERT_GE(attr, 0);
-      ASSERT_GE(H5Awrite(attr, H5T_NATIVE_INT, &value), 0);
-      H5Aclose(attr);
-      H5Sclose(space);
-    }
-  ASSERT_GE(H5Fclose(file), 0);
 }
 
 TEST(StateIo, OtherFormatVersionIsRejected)
@@ -444,7 +428,13 @@ TEST(StateIo, OtherFormatVersionIsRejected)
   const Assembly a = box_assembly("gear");
   TempPath       file("version.h5");
   save_state(a, file.str());
-  set_root_attribute(file.str(), "format_version", dem::state_format_version + 1);
+  std::vector<char> bytes  = file_bytes(file.str());
+  const std::string header(bytes.data(), 512);
+  const std::string field = "format_version " + std::to_string(dem::state_format_version);
+  const std::size_t at    = header.find(field);
+  ASSERT_NE(at, std::string::npos) << "no version in the header";
+  bytes[at + field.size() - 1] = static_cast<char>('0' + dem::state_format_version + 1);
+  write_bytes(file.str(), bytes);
   const std::string msg = load_error(file.str());
   EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
   EXPECT_NE(msg.find("format version " + std::to_string(dem::state_format_version + 1)),
@@ -452,12 +442,26 @@ TEST(StateIo, OtherFormatVersionIsRejected)
     << msg;
 }
 
-TEST(StateIo, ForeignHdf5FileIsRejected)
+TEST(StateIo, EditedWithoutSaveStateIsDamaged)
 {
   const Assembly a = box_assembly("gear");
-  TempPath       file("foreign.h5");
+  TempPath       file("edited.h5");
   save_state(a, file.str());
-  set_root_attribute(file.str(), "magic", -1);
+  const hid_t h5 = H5Fopen(file.str().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  ASSERT_GE(H5Adelete(h5, "magic"), 0);
+  ASSERT_GE(H5Fclose(h5), 0);
+  const std::string msg = load_error(file.str());
+  EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("damaged"), std::string::npos) << msg;
+}
+
+TEST(StateIo, ForeignHdf5FileIsRejected)
+{
+  TempPath    file("foreign.h5");
+  const hid_t h5 = H5Fcreate(file.str().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  ASSERT_GE(H5Fclose(h5), 0);
   const std::string msg = load_error(file.str());
   EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
   EXPECT_NE(msg.find("not a fedem-dem-state file"), std::string::npos) << msg;
