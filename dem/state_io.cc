@@ -62,7 +62,7 @@ public:
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
   ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietErrors(const QuietErrors &) = delete;
+  QuietErrors(const QuietErrors &)            = delete;
   QuietErrors &operator=(const QuietErrors &) = delete;
 
 private:
@@ -74,9 +74,7 @@ private:
 class Handle
 {
 public:
-  Handle(hid_t id, herr_t (*close)(hid_t), const std::string &what)
-    : id_(id)
-    , close_(close)
+  Handle(hid_t id, herr_t (*close)(hid_t), const std::string &what) : id_(id), close_(close)
   {
     if (id_ < 0)
       throw StateError(what + hdf5_detail());
@@ -86,15 +84,10 @@ public:
     if (id_ >= 0)
       close_(id_);
   }
-  Handle(Handle &&other) noexcept
-    : id_(other.id_)
-    , close_(other.close_)
-  {
-    other.id_ = -1;
-  }
-  Handle(const Handle &) = delete;
+  Handle(Handle &&other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
+  Handle(const Handle &)            = delete;
   Handle &operator=(const Handle &) = delete;
-  Handle &operator=(Handle &&) = delete;
+  Handle &operator=(Handle &&)      = delete;
   hid_t   get() const { return id_; }
   /// Closes now, reporting a failure (the destructor cannot).
   void close(const std::string &what)
@@ -109,28 +102,23 @@ private:
   herr_t (*close_)(hid_t);
 };
 
-template <class T>
-struct H5Traits;
-template <>
-struct H5Traits<double>
+template <class T> struct H5Traits;
+template <> struct H5Traits<double>
 {
   static hid_t file() { return H5T_IEEE_F64LE; }
   static hid_t memory() { return H5T_NATIVE_DOUBLE; }
 };
-template <>
-struct H5Traits<std::int64_t>
+template <> struct H5Traits<std::int64_t>
 {
   static hid_t file() { return H5T_STD_I64LE; }
   static hid_t memory() { return H5T_NATIVE_INT64; }
 };
-template <>
-struct H5Traits<std::int32_t>
+template <> struct H5Traits<std::int32_t>
 {
   static hid_t file() { return H5T_STD_I32LE; }
   static hid_t memory() { return H5T_NATIVE_INT32; }
 };
-template <>
-struct H5Traits<std::uint8_t>
+template <> struct H5Traits<std::uint8_t>
 {
   static hid_t file() { return H5T_STD_U8LE; }
   static hid_t memory() { return H5T_NATIVE_UINT8; }
@@ -164,9 +152,7 @@ Handle group_properties(hid_t cls)
 class Writer
 {
 public:
-  explicit Writer(hid_t file)
-    : file_(file)
-  {}
+  explicit Writer(hid_t file) : file_(file) {}
 
   void group(const char *name)
   {
@@ -178,8 +164,7 @@ public:
   }
 
   /// Row-major array of the given shape; non-empty arrays are chunked with a checksum.
-  template <class T>
-  void array(const char *name, const T *data, const std::vector<hsize_t> &dims)
+  template <class T> void array(const char *name, const T *data, const std::vector<hsize_t> &dims)
   {
     hsize_t count = 1;
     for (hsize_t d : dims)
@@ -189,14 +174,14 @@ public:
                  std::string("cannot create the dataspace of '") + name + "'");
     Handle dcpl = object_properties(H5P_DATASET_CREATE);
     if (count > 0)
-      {
-        check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()),
-              std::string("cannot set the chunks of '") + name + "'");
-        check(H5Pset_fletcher32(dcpl.get()),
-              std::string("cannot set the checksum of '") + name + "'");
-      }
-    write(name, H5Traits<T>::file(), H5Traits<T>::memory(), space.get(), dcpl.get(), data,
-          count > 0);
+    {
+      check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()),
+            std::string("cannot set the chunks of '") + name + "'");
+      check(H5Pset_fletcher32(dcpl.get()),
+            std::string("cannot set the checksum of '") + name + "'");
+    }
+    write(
+        name, H5Traits<T>::file(), H5Traits<T>::memory(), space.get(), dcpl.get(), data, count > 0);
   }
 
   template <class T>
@@ -206,15 +191,13 @@ public:
   }
 
   /// Scalar in compact storage (inside the checksummed object header).
-  template <class T>
-  void scalar(const char *name, T value)
+  template <class T> void scalar(const char *name, T value)
   {
     Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a scalar dataspace");
     Handle dcpl = object_properties(H5P_DATASET_CREATE);
     check(H5Pset_layout(dcpl.get(), H5D_COMPACT),
           std::string("cannot set the layout of '") + name + "'");
-    write(name, H5Traits<T>::file(), H5Traits<T>::memory(), space.get(), dcpl.get(), &value,
-          true);
+    write(name, H5Traits<T>::file(), H5Traits<T>::memory(), space.get(), dcpl.get(), &value, true);
   }
 
   void string(const char *name, const std::string &value)
@@ -263,15 +246,11 @@ void write_root_attributes(hid_t file)
     check(H5Awrite(attr.get(), type.get(), state_magic), "cannot write attribute 'magic'");
     attr.close("cannot close attribute 'magic'");
   }
-  Handle             space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a scalar dataspace");
-  Handle             attr(H5Acreate2(file,
-                                     "format_version",
-                                     H5T_STD_I32LE,
-                                     space.get(),
-                                     H5P_DEFAULT,
-                                     H5P_DEFAULT),
-                          H5Aclose,
-                          "cannot create attribute 'format_version'");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a scalar dataspace");
+  Handle attr(
+      H5Acreate2(file, "format_version", H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose,
+      "cannot create attribute 'format_version'");
   const std::int32_t version = state_format_version;
   check(H5Awrite(attr.get(), H5T_NATIVE_INT32, &version),
         "cannot write attribute 'format_version'");
@@ -283,10 +262,10 @@ std::vector<double> flatten(const std::vector<Vec2> &v)
   std::vector<double> out;
   out.reserve(2 * v.size());
   for (const Vec2 &x : v)
-    {
-      out.push_back(x.x());
-      out.push_back(x.y());
-    }
+  {
+    out.push_back(x.x());
+    out.push_back(x.y());
+  }
   return out;
 }
 
@@ -295,12 +274,12 @@ std::vector<double> derivatives(const MotionState &s)
   std::vector<double> out;
   out.reserve(max_derivatives * s.size());
   for (const auto &d : s.d)
-    {
-      if (d.size() != s.size())
-        throw StateError("inconsistent motion state: " + std::to_string(d.size()) +
-                         " derivative values for " + std::to_string(s.size()) + " DOFs");
-      out.insert(out.end(), d.begin(), d.end());
-    }
+  {
+    if (d.size() != s.size())
+      throw StateError("inconsistent motion state: " + std::to_string(d.size()) +
+                       " derivative values for " + std::to_string(s.size()) + " DOFs");
+    out.insert(out.end(), d.begin(), d.end());
+  }
   return out;
 }
 
@@ -338,16 +317,16 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<Vec2>         vertices;
   std::vector<double>       area, mass, inertia, radius, circumradius;
   for (int i = 0; i < a.n_grains(); ++i)
-    {
-      const Grain &g = a.grain(i);
-      vertices.insert(vertices.end(), g.shape.begin(), g.shape.end());
-      offset.push_back(static_cast<std::int64_t>(vertices.size()));
-      area.push_back(g.area);
-      mass.push_back(g.mass);
-      inertia.push_back(g.inertia);
-      radius.push_back(g.radius);
-      circumradius.push_back(g.circumradius);
-    }
+  {
+    const Grain &g = a.grain(i);
+    vertices.insert(vertices.end(), g.shape.begin(), g.shape.end());
+    offset.push_back(static_cast<std::int64_t>(vertices.size()));
+    area.push_back(g.area);
+    mass.push_back(g.mass);
+    inertia.push_back(g.inertia);
+    radius.push_back(g.radius);
+    circumradius.push_back(g.circumradius);
+  }
   w.group("/grains");
   w.array("/grains/vertex_offset", offset, {n + 1});
   w.array("/grains/vertices", flatten(vertices), {vertices.size(), 2});
@@ -362,27 +341,26 @@ void write_state(hid_t file, const Assembly &a)
   w.array("/grains/force", a.grain_forces(), {3 * n});
   w.array("/grains/accumulated_slip", a.accumulated_slip(), {n});
 
-  const hsize_t             m = static_cast<hsize_t>(a.n_walls());
-  std::vector<Vec2>         normal;
-  std::vector<double>       position, velocity, target_force, target_stress, wall_mass, damping,
-    load;
+  const hsize_t       m = static_cast<hsize_t>(a.n_walls());
+  std::vector<Vec2>   normal;
+  std::vector<double> position, velocity, target_force, target_stress, wall_mass, damping, load;
   std::vector<std::uint8_t> control;
   std::vector<std::int32_t> span;
   for (int k = 0; k < a.n_walls(); ++k)
-    {
-      const Wall &wall = a.wall(k);
-      normal.push_back(wall.normal);
-      position.push_back(wall.position);
-      velocity.push_back(wall.velocity);
-      target_force.push_back(wall.target_force);
-      target_stress.push_back(wall.target_stress);
-      wall_mass.push_back(wall.mass);
-      damping.push_back(wall.damping);
-      control.push_back(wall.control == WallControl::force ? 1 : 0);
-      span.push_back(wall.span_walls[0]);
-      span.push_back(wall.span_walls[1]);
-      load.push_back(a.wall_load(k));
-    }
+  {
+    const Wall &wall = a.wall(k);
+    normal.push_back(wall.normal);
+    position.push_back(wall.position);
+    velocity.push_back(wall.velocity);
+    target_force.push_back(wall.target_force);
+    target_stress.push_back(wall.target_stress);
+    wall_mass.push_back(wall.mass);
+    damping.push_back(wall.damping);
+    control.push_back(wall.control == WallControl::force ? 1 : 0);
+    span.push_back(wall.span_walls[0]);
+    span.push_back(wall.span_walls[1]);
+    load.push_back(a.wall_load(k));
+  }
   w.group("/walls");
   w.array("/walls/normal", flatten(normal), {m, 2});
   w.array("/walls/position", position, {m});
@@ -402,12 +380,12 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<std::int32_t> grain_wall;
   std::vector<Vec2>         wc_point, wc_force;
   for (const WallContact &c : a.wall_contacts())
-    {
-      grain_wall.push_back(c.grain);
-      grain_wall.push_back(c.wall);
-      wc_point.push_back(c.point);
-      wc_force.push_back(c.force);
-    }
+  {
+    grain_wall.push_back(c.grain);
+    grain_wall.push_back(c.wall);
+    wc_point.push_back(c.point);
+    wc_force.push_back(c.force);
+  }
   w.group("/walls/vertex_contacts");
   w.array("/walls/vertex_contacts/grain_wall", grain_wall, {q, 2});
   w.array("/walls/vertex_contacts/point", flatten(wc_point), {q, 2});
@@ -421,23 +399,23 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<std::uint8_t>   history_sliding, sliding;
   std::vector<std::int32_t>   crossings;
   for (const Contact &c : contacts)
-    {
-      keys.push_back(c.key);
-      tdisp.push_back(c.history.tangential_displacement);
-      tangent.push_back(c.history.tangent);
-      history_sliding.push_back(c.history.sliding ? 1 : 0);
-      point.push_back(c.point);
-      c_normal.push_back(c.normal);
-      force.push_back(c.force);
-      branch.push_back(c.branch);
-      line.push_back(c.contact_line);
-      mid.push_back(c.chord_midpoint);
-      c_area.push_back(c.area);
-      normal_elastic.push_back(c.normal_elastic);
-      slip.push_back(c.slip);
-      sliding.push_back(c.sliding ? 1 : 0);
-      crossings.push_back(c.n_crossings);
-    }
+  {
+    keys.push_back(c.key);
+    tdisp.push_back(c.history.tangential_displacement);
+    tangent.push_back(c.history.tangent);
+    history_sliding.push_back(c.history.sliding ? 1 : 0);
+    point.push_back(c.point);
+    c_normal.push_back(c.normal);
+    force.push_back(c.force);
+    branch.push_back(c.branch);
+    line.push_back(c.contact_line);
+    mid.push_back(c.chord_midpoint);
+    c_area.push_back(c.area);
+    normal_elastic.push_back(c.normal_elastic);
+    slip.push_back(c.slip);
+    sliding.push_back(c.sliding ? 1 : 0);
+    crossings.push_back(c.n_crossings);
+  }
   w.group("/contacts");
   w.array("/contacts/key", pair_keys(keys), {k, 4});
   w.array("/contacts/tangential_displacement", tdisp, {k});
@@ -456,15 +434,17 @@ void write_state(hid_t file, const Assembly &a)
   w.array("/contacts/n_crossings", crossings, {k});
 
   w.group("/neighbors");
-  w.array("/neighbors/candidates", pair_keys(a.neighbor_candidates()),
+  w.array("/neighbors/candidates",
+          pair_keys(a.neighbor_candidates()),
           {a.neighbor_candidates().size(), 4});
-  w.array("/neighbors/built_positions", flatten(a.neighbor_build_positions()),
+  w.array("/neighbors/built_positions",
+          flatten(a.neighbor_build_positions()),
           {a.neighbor_build_positions().size(), 2});
   w.scalar("/neighbors/skin", a.neighbor_skin());
   w.scalar("/neighbors/valid", static_cast<std::uint8_t>(a.neighbors_valid() ? 1 : 0));
 
-  const Mat2         &h = a.cell();
-  const double        matrix[4] = {h(0, 0), h(0, 1), h(1, 0), h(1, 1)};
+  const Mat2  &h         = a.cell();
+  const double matrix[4] = {h(0, 0), h(0, 1), h(1, 0), h(1, 1)};
   w.group("/cell");
   w.scalar("/cell/periodic", static_cast<std::uint8_t>(a.periodic() ? 1 : 0));
   w.array("/cell/matrix", matrix, {2, 2});
@@ -508,18 +488,22 @@ std::uint64_t fnv1a64(const char *data, std::size_t n)
 {
   std::uint64_t h = 14695981039346656037ull;
   for (std::size_t k = 0; k < n; ++k)
-    {
-      h ^= static_cast<unsigned char>(data[k]);
-      h *= 1099511628211ull;
-    }
+  {
+    h ^= static_cast<unsigned char>(data[k]);
+    h *= 1099511628211ull;
+  }
   return h;
 }
 
 std::string user_block_header(std::uint64_t size, std::uint64_t hash)
 {
   char buffer[160];
-  std::snprintf(buffer, sizeof buffer, "%s\nformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
-                state_magic, state_format_version, static_cast<unsigned long long>(size),
+  std::snprintf(buffer,
+                sizeof buffer,
+                "%s\nformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
+                state_magic,
+                state_format_version,
+                static_cast<unsigned long long>(size),
                 static_cast<unsigned long long>(hash));
   return buffer;
 }
@@ -542,7 +526,7 @@ void stamp_user_block(const std::string &path)
   if (bytes.size() < user_block_size)
     throw StateError("'" + path + "' is shorter than its user block");
   std::string header = user_block_header(
-    bytes.size(), fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size));
+      bytes.size(), fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size));
   header.resize(user_block_size, '\0');
   std::fstream out(path, std::ios::binary | std::ios::in | std::ios::out);
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
@@ -554,23 +538,26 @@ void stamp_user_block(const std::string &path)
 /// Checks the header, size and hash of a state file before HDF5 opens it.
 void check_user_block(const std::string &path)
 {
-  const std::vector<char> bytes = file_contents(path);
+  const std::vector<char> bytes      = file_contents(path);
   const std::string       magic_line = std::string(state_magic) + "\n";
   if (bytes.size() < magic_line.size() ||
       std::string(bytes.begin(), bytes.begin() + magic_line.size()) != magic_line)
-    {
-      if (H5Fis_hdf5(path.c_str()) > 0)
-        throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
-      H5Eclear2(H5E_DEFAULT);
-      throw StateError("not an HDF5 file");
-    }
+  {
+    if (H5Fis_hdf5(path.c_str()) > 0)
+      throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
+    H5Eclear2(H5E_DEFAULT);
+    throw StateError("not an HDF5 file");
+  }
   if (bytes.size() < user_block_size)
     throw StateError("truncated: " + std::to_string(bytes.size()) + " bytes");
   const std::string  header(bytes.data(), user_block_size);
   int                version = -1;
   unsigned long long size = 0, hash = 0;
-  if (std::sscanf(header.c_str() + magic_line.size(), "format_version %d\nsize %llu\nfnv1a64 %llx",
-                  &version, &size, &hash) != 3)
+  if (std::sscanf(header.c_str() + magic_line.size(),
+                  "format_version %d\nsize %llu\nfnv1a64 %llx",
+                  &version,
+                  &size,
+                  &hash) != 3)
     throw StateError("damaged header");
   if (version != state_format_version)
     throw StateError("format version " + std::to_string(version) + ", this build reads version " +
@@ -585,16 +572,14 @@ void check_user_block(const std::string &path)
 class Reader
 {
 public:
-  explicit Reader(hid_t file)
-    : file_(file)
-  {}
+  explicit Reader(hid_t file) : file_(file) {}
 
-  template <class T>
-  std::vector<T> array(const char *name, std::vector<hsize_t> &dims)
+  template <class T> std::vector<T> array(const char *name, std::vector<hsize_t> &dims)
   {
     Handle set = open(name);
     check_type<T>(set.get(), name);
-    Handle space(H5Dget_space(set.get()), H5Sclose,
+    Handle    space(H5Dget_space(set.get()),
+                 H5Sclose,
                  std::string("cannot read the dataspace of '") + name + "'");
     const int rank = H5Sget_simple_extent_ndims(space.get());
     if (rank < 0)
@@ -614,8 +599,7 @@ public:
   }
 
   /// Array that must have exactly the shape `expected`.
-  template <class T>
-  std::vector<T> array(const char *name, const std::vector<hsize_t> &expected)
+  template <class T> std::vector<T> array(const char *name, const std::vector<hsize_t> &expected)
   {
     std::vector<hsize_t> dims;
     std::vector<T>       data = array<T>(name, dims);
@@ -625,8 +609,7 @@ public:
     return data;
   }
 
-  template <class T>
-  T scalar(const char *name)
+  template <class T> T scalar(const char *name)
   {
     std::vector<hsize_t> dims;
     std::vector<T>       data = array<T>(name, dims);
@@ -638,8 +621,8 @@ public:
   std::string string(const char *name)
   {
     Handle set = open(name);
-    Handle type(H5Dget_type(set.get()), H5Tclose,
-                std::string("cannot read the type of '") + name + "'");
+    Handle type(
+        H5Dget_type(set.get()), H5Tclose, std::string("cannot read the type of '") + name + "'");
     if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0)
       throw StateError(std::string("dataset '") + name + "' is not a fixed-length string");
     const std::size_t size = H5Tget_size(type.get());
@@ -654,12 +637,12 @@ public:
 private:
   Handle open(const char *name)
   {
-    return Handle(H5Dopen2(file_, name, H5P_DEFAULT), H5Dclose,
+    return Handle(H5Dopen2(file_, name, H5P_DEFAULT),
+                  H5Dclose,
                   std::string("missing or unreadable dataset '") + name + "'");
   }
 
-  template <class T>
-  void check_type(hid_t set, const char *name)
+  template <class T> void check_type(hid_t set, const char *name)
   {
     Handle type(H5Dget_type(set), H5Tclose, std::string("cannot read the type of '") + name + "'");
     const H5T_class_t cls  = H5Tget_class(type.get());
@@ -695,16 +678,17 @@ void check_root_attributes(hid_t file)
     std::vector<char> buffer(size + 1, '\0');
     check(H5Aread(attr.get(), type.get(), buffer.data()), "cannot read attribute 'magic'");
     if (std::string(buffer.data()) != state_magic)
-      throw StateError(std::string("not a ") + state_magic + " file (magic is '" +
-                       buffer.data() + "')");
+      throw StateError(std::string("not a ") + state_magic + " file (magic is '" + buffer.data() +
+                       "')");
   }
   const htri_t has_version = H5Aexists(file, "format_version");
   if (has_version <= 0)
     throw StateError("no 'format_version' attribute" + hdf5_detail());
-  Handle attr(H5Aopen(file, "format_version", H5P_DEFAULT), H5Aclose,
+  Handle attr(H5Aopen(file, "format_version", H5P_DEFAULT),
+              H5Aclose,
               "cannot open attribute 'format_version'");
-  Handle type(H5Aget_type(attr.get()), H5Tclose,
-              "cannot read the type of attribute 'format_version'");
+  Handle type(
+      H5Aget_type(attr.get()), H5Tclose, "cannot read the type of attribute 'format_version'");
   if (H5Tget_class(type.get()) != H5T_INTEGER)
     throw StateError("attribute 'format_version' is not an integer");
   std::int32_t version = -1;
@@ -724,7 +708,7 @@ std::vector<Vec2> unflatten(const std::vector<double> &v)
 
 MotionState motion_state(const std::vector<double> &derivs, std::vector<double> inv_mass)
 {
-  MotionState s;
+  MotionState       s;
   const std::size_t n = inv_mass.size();
   for (int k = 0; k < max_derivatives; ++k)
     s.d[k].assign(derivs.begin() + k * n, derivs.begin() + (k + 1) * n);
@@ -732,22 +716,22 @@ MotionState motion_state(const std::vector<double> &derivs, std::vector<double> 
   return s;
 }
 
-std::vector<CandidatePair> pairs_from_keys(const std::vector<std::int32_t> &keys, int n_grains,
-                                           const char *name)
+std::vector<CandidatePair>
+pairs_from_keys(const std::vector<std::int32_t> &keys, int n_grains, const char *name)
 {
   std::vector<CandidatePair> out(keys.size() / 4);
   for (std::size_t k = 0; k < out.size(); ++k)
-    {
-      const std::int32_t *key = &keys[4 * k];
-      if (key[0] < 0 || key[0] >= key[1] || key[1] >= n_grains || key[2] < -128 ||
-          key[2] > 127 || key[3] < -128 || key[3] > 127)
-        throw StateError(std::string("dataset '") + name + "' row " + std::to_string(k) +
-                         " is not a valid pair of the " + std::to_string(n_grains) + " grains");
-      out[k].i  = key[0];
-      out[k].j  = key[1];
-      out[k].kx = static_cast<std::int8_t>(key[2]);
-      out[k].ky = static_cast<std::int8_t>(key[3]);
-    }
+  {
+    const std::int32_t *key = &keys[4 * k];
+    if (key[0] < 0 || key[0] >= key[1] || key[1] >= n_grains || key[2] < -128 || key[2] > 127 ||
+        key[3] < -128 || key[3] > 127)
+      throw StateError(std::string("dataset '") + name + "' row " + std::to_string(k) +
+                       " is not a valid pair of the " + std::to_string(n_grains) + " grains");
+    out[k].i  = key[0];
+    out[k].j  = key[1];
+    out[k].kx = static_cast<std::int8_t>(key[2]);
+    out[k].ky = static_cast<std::int8_t>(key[3]);
+  }
   return out;
 }
 
@@ -771,9 +755,9 @@ Assembly read_state(hid_t file)
   p.integrator                   = r.string("/parameters/integrator");
   Assembly a(p);
 
-  const std::uint8_t periodic = r.scalar<std::uint8_t>("/cell/periodic");
-  const std::vector<double> matrix = r.array<double>("/cell/matrix", {2, 2});
-  Mat2 cell;
+  const std::uint8_t        periodic = r.scalar<std::uint8_t>("/cell/periodic");
+  const std::vector<double> matrix   = r.array<double>("/cell/matrix", {2, 2});
+  Mat2                      cell;
   cell << matrix[0], matrix[1], matrix[2], matrix[3];
   if (periodic > 1)
     throw StateError("dataset '/cell/periodic' is not 0 or 1");
@@ -785,28 +769,28 @@ Assembly read_state(hid_t file)
   if (dims.size() != 1 || dims[0] < 1)
     throw StateError("dataset '/grains/vertex_offset' has shape " + shape_string(dims) +
                      " where (n_grains + 1) is expected");
-  const hsize_t n = dims[0] - 1;
+  const hsize_t           n = dims[0] - 1;
   const std::vector<Vec2> vertices =
-    unflatten(r.array<double>("/grains/vertices", {static_cast<hsize_t>(offset.back()), 2}));
+      unflatten(r.array<double>("/grains/vertices", {static_cast<hsize_t>(offset.back()), 2}));
   const std::vector<double> area         = r.array<double>("/grains/area", {n});
   const std::vector<double> mass         = r.array<double>("/grains/mass", {n});
   const std::vector<double> inertia      = r.array<double>("/grains/inertia", {n});
   const std::vector<double> radius       = r.array<double>("/grains/radius", {n});
   const std::vector<double> circumradius = r.array<double>("/grains/circumradius", {n});
   for (hsize_t i = 0; i < n; ++i)
-    {
-      if (offset[0] != 0 || offset[i + 1] < offset[i] + 3 || offset[i + 1] > offset.back())
-        throw StateError("dataset '/grains/vertex_offset' is not an increasing list of offsets "
-                         "of polygons with at least 3 vertices");
-      Grain g;
-      g.shape.assign(vertices.begin() + offset[i], vertices.begin() + offset[i + 1]);
-      g.area         = area[i];
-      g.mass         = mass[i];
-      g.inertia      = inertia[i];
-      g.radius       = radius[i];
-      g.circumradius = circumradius[i];
-      a.add_raw_grain(g);
-    }
+  {
+    if (offset[0] != 0 || offset[i + 1] < offset[i] + 3 || offset[i + 1] > offset.back())
+      throw StateError("dataset '/grains/vertex_offset' is not an increasing list of offsets "
+                       "of polygons with at least 3 vertices");
+    Grain g;
+    g.shape.assign(vertices.begin() + offset[i], vertices.begin() + offset[i + 1]);
+    g.area         = area[i];
+    g.mass         = mass[i];
+    g.inertia      = inertia[i];
+    g.radius       = radius[i];
+    g.circumradius = circumradius[i];
+    a.add_raw_grain(g);
+  }
   a.grain_motion() = motion_state(r.array<double>("/grains/derivatives", {max_derivatives, 3 * n}),
                                   r.array<double>("/grains/inv_mass", {3 * n}));
   const std::vector<double> external = r.array<double>("/grains/external_force", {3 * n});
@@ -818,50 +802,50 @@ Assembly read_state(hid_t file)
   if (dims.size() != 2 || dims[1] != 2)
     throw StateError("dataset '/walls/normal' has shape " + shape_string(dims) +
                      " where (n_walls×2) is expected");
-  const hsize_t                   m        = dims[0];
-  const std::vector<double>       position = r.array<double>("/walls/position", {m});
-  const std::vector<double>       velocity = r.array<double>("/walls/velocity", {m});
+  const hsize_t                   m             = dims[0];
+  const std::vector<double>       position      = r.array<double>("/walls/position", {m});
+  const std::vector<double>       velocity      = r.array<double>("/walls/velocity", {m});
   const std::vector<double>       target_force  = r.array<double>("/walls/target_force", {m});
   const std::vector<double>       target_stress = r.array<double>("/walls/target_stress", {m});
   const std::vector<double>       wall_mass     = r.array<double>("/walls/mass", {m});
   const std::vector<double>       damping       = r.array<double>("/walls/damping", {m});
-  const std::vector<std::uint8_t> control  = r.array<std::uint8_t>("/walls/control", {m});
-  const std::vector<std::int32_t> span     = r.array<std::int32_t>("/walls/span_walls", {m, 2});
+  const std::vector<std::uint8_t> control       = r.array<std::uint8_t>("/walls/control", {m});
+  const std::vector<std::int32_t> span = r.array<std::int32_t>("/walls/span_walls", {m, 2});
   for (hsize_t k = 0; k < m; ++k)
-    {
-      if (control[k] > 1)
-        throw StateError("dataset '/walls/control' row " + std::to_string(k) +
-                         " is neither 0 (velocity) nor 1 (force)");
-      for (int s = 0; s < 2; ++s)
-        if (span[2 * k + s] < -1 || span[2 * k + s] >= static_cast<std::int32_t>(m))
-          throw StateError("dataset '/walls/span_walls' row " + std::to_string(k) +
-                           " names a wall that does not exist");
-      Wall wall;
-      wall.normal        = Vec2(normal[2 * k], normal[2 * k + 1]);
-      wall.position      = position[k];
-      wall.control       = control[k] == 1 ? WallControl::force : WallControl::velocity;
-      wall.velocity      = velocity[k];
-      wall.target_force  = target_force[k];
-      wall.target_stress = target_stress[k];
-      wall.span_walls[0] = span[2 * k];
-      wall.span_walls[1] = span[2 * k + 1];
-      wall.mass          = wall_mass[k];
-      wall.damping       = damping[k];
-      a.add_wall(wall);
-    }
+  {
+    if (control[k] > 1)
+      throw StateError("dataset '/walls/control' row " + std::to_string(k) +
+                       " is neither 0 (velocity) nor 1 (force)");
+    for (int s = 0; s < 2; ++s)
+      if (span[2 * k + s] < -1 || span[2 * k + s] >= static_cast<std::int32_t>(m))
+        throw StateError("dataset '/walls/span_walls' row " + std::to_string(k) +
+                         " names a wall that does not exist");
+    Wall wall;
+    wall.normal        = Vec2(normal[2 * k], normal[2 * k + 1]);
+    wall.position      = position[k];
+    wall.control       = control[k] == 1 ? WallControl::force : WallControl::velocity;
+    wall.velocity      = velocity[k];
+    wall.target_force  = target_force[k];
+    wall.target_stress = target_stress[k];
+    wall.span_walls[0] = span[2 * k];
+    wall.span_walls[1] = span[2 * k + 1];
+    wall.mass          = wall_mass[k];
+    wall.damping       = damping[k];
+    a.add_wall(wall);
+  }
   a.wall_motion() = motion_state(r.array<double>("/walls/derivatives", {max_derivatives, m}),
                                  r.array<double>("/walls/inv_mass", {m}));
 
   const std::vector<std::int32_t> grain_wall =
-    r.array<std::int32_t>("/walls/vertex_contacts/grain_wall", dims);
+      r.array<std::int32_t>("/walls/vertex_contacts/grain_wall", dims);
   if (dims.size() != 2 || dims[1] != 2)
-    throw StateError("dataset '/walls/vertex_contacts/grain_wall' has shape " +
-                     shape_string(dims) + " where (n_contacts×2) is expected");
-  const hsize_t           q        = dims[0];
+    throw StateError("dataset '/walls/vertex_contacts/grain_wall' has shape " + shape_string(dims) +
+                     " where (n_contacts×2) is expected");
+  const hsize_t           q = dims[0];
   const std::vector<Vec2> wc_point =
-    unflatten(r.array<double>("/walls/vertex_contacts/point", {q, 2}));
+      unflatten(r.array<double>("/walls/vertex_contacts/point", {q, 2}));
   const std::vector<Vec2> wc_force =
-    unflatten(r.array<double>("/walls/vertex_contacts/force", {q, 2}));
+      unflatten(r.array<double>("/walls/vertex_contacts/force", {q, 2}));
   std::vector<WallContact> wall_contacts(q);
   for (hsize_t k = 0; k < q; ++k)
     wall_contacts[k] = {grain_wall[2 * k], grain_wall[2 * k + 1], wc_point[k], wc_force[k]};
@@ -871,52 +855,52 @@ Assembly read_state(hid_t file)
                         wall_contacts);
 
   const std::vector<CandidatePair> keys =
-    pairs_from_keys(r.array<std::int32_t>("/contacts/key", dims), a.n_grains(), "/contacts/key");
+      pairs_from_keys(r.array<std::int32_t>("/contacts/key", dims), a.n_grains(), "/contacts/key");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/contacts/key' has shape " + shape_string(dims) +
                      " where (n_contacts×4) is expected");
-  const hsize_t k = dims[0];
-  const std::vector<double> tdisp   = r.array<double>("/contacts/tangential_displacement", {k});
-  const std::vector<Vec2>   tangent = unflatten(r.array<double>("/contacts/tangent", {k, 2}));
+  const hsize_t                   k     = dims[0];
+  const std::vector<double>       tdisp = r.array<double>("/contacts/tangential_displacement", {k});
+  const std::vector<Vec2>         tangent = unflatten(r.array<double>("/contacts/tangent", {k, 2}));
   const std::vector<std::uint8_t> history_sliding =
-    r.array<std::uint8_t>("/contacts/history_sliding", {k});
-  const std::vector<Vec2> point    = unflatten(r.array<double>("/contacts/point", {k, 2}));
-  const std::vector<Vec2> c_normal = unflatten(r.array<double>("/contacts/normal", {k, 2}));
-  const std::vector<Vec2> force    = unflatten(r.array<double>("/contacts/force", {k, 2}));
-  const std::vector<Vec2> branch   = unflatten(r.array<double>("/contacts/branch", {k, 2}));
-  const std::vector<Vec2> line     = unflatten(r.array<double>("/contacts/contact_line", {k, 2}));
-  const std::vector<Vec2> mid = unflatten(r.array<double>("/contacts/chord_midpoint", {k, 2}));
-  const std::vector<double>       c_area = r.array<double>("/contacts/area", {k});
-  const std::vector<double>       elastic = r.array<double>("/contacts/normal_elastic", {k});
-  const std::vector<double>       slip    = r.array<double>("/contacts/slip", {k});
-  const std::vector<std::uint8_t> sliding = r.array<std::uint8_t>("/contacts/sliding", {k});
+      r.array<std::uint8_t>("/contacts/history_sliding", {k});
+  const std::vector<Vec2>   point    = unflatten(r.array<double>("/contacts/point", {k, 2}));
+  const std::vector<Vec2>   c_normal = unflatten(r.array<double>("/contacts/normal", {k, 2}));
+  const std::vector<Vec2>   force    = unflatten(r.array<double>("/contacts/force", {k, 2}));
+  const std::vector<Vec2>   branch   = unflatten(r.array<double>("/contacts/branch", {k, 2}));
+  const std::vector<Vec2>   line     = unflatten(r.array<double>("/contacts/contact_line", {k, 2}));
+  const std::vector<Vec2>   mid    = unflatten(r.array<double>("/contacts/chord_midpoint", {k, 2}));
+  const std::vector<double> c_area = r.array<double>("/contacts/area", {k});
+  const std::vector<double> elastic         = r.array<double>("/contacts/normal_elastic", {k});
+  const std::vector<double> slip            = r.array<double>("/contacts/slip", {k});
+  const std::vector<std::uint8_t> sliding   = r.array<std::uint8_t>("/contacts/sliding", {k});
   const std::vector<std::int32_t> crossings = r.array<std::int32_t>("/contacts/n_crossings", {k});
-  std::vector<Contact> contacts(k);
+  std::vector<Contact>            contacts(k);
   for (hsize_t c = 0; c < k; ++c)
-    {
-      if (c > 0 && !(keys[c - 1] < keys[c]))
-        throw StateError("dataset '/contacts/key' is not sorted without duplicates");
-      Contact &x                         = contacts[c];
-      x.key                              = keys[c];
-      x.history.tangential_displacement = tdisp[c];
-      x.history.tangent                  = tangent[c];
-      x.history.sliding                  = history_sliding[c] != 0;
-      x.point                            = point[c];
-      x.normal                           = c_normal[c];
-      x.force                            = force[c];
-      x.branch                           = branch[c];
-      x.contact_line                     = line[c];
-      x.chord_midpoint                   = mid[c];
-      x.area                             = c_area[c];
-      x.normal_elastic                   = elastic[c];
-      x.slip                             = slip[c];
-      x.sliding                          = sliding[c] != 0;
-      x.n_crossings                      = crossings[c];
-    }
+  {
+    if (c > 0 && !(keys[c - 1] < keys[c]))
+      throw StateError("dataset '/contacts/key' is not sorted without duplicates");
+    Contact &x                        = contacts[c];
+    x.key                             = keys[c];
+    x.history.tangential_displacement = tdisp[c];
+    x.history.tangent                 = tangent[c];
+    x.history.sliding                 = history_sliding[c] != 0;
+    x.point                           = point[c];
+    x.normal                          = c_normal[c];
+    x.force                           = force[c];
+    x.branch                          = branch[c];
+    x.contact_line                    = line[c];
+    x.chord_midpoint                  = mid[c];
+    x.area                            = c_area[c];
+    x.normal_elastic                  = elastic[c];
+    x.slip                            = slip[c];
+    x.sliding                         = sliding[c] != 0;
+    x.n_crossings                     = crossings[c];
+  }
   a.mutable_contacts() = std::move(contacts);
 
   const std::vector<CandidatePair> candidates = pairs_from_keys(
-    r.array<std::int32_t>("/neighbors/candidates", dims), a.n_grains(), "/neighbors/candidates");
+      r.array<std::int32_t>("/neighbors/candidates", dims), a.n_grains(), "/neighbors/candidates");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/neighbors/candidates' has shape " + shape_string(dims) +
                      " where (n_pairs×4) is expected");
@@ -940,18 +924,20 @@ void check_same_system(const Assembly &loaded, const Assembly &expected)
     throw StateError("the file has " + std::to_string(loaded.n_grains()) + " grains, " +
                      std::to_string(expected.n_grains()) + " expected");
   for (int i = 0; i < loaded.n_grains(); ++i)
-    {
-      const std::vector<Vec2> &a = loaded.grain(i).shape;
-      const std::vector<Vec2> &b = expected.grain(i).shape;
-      if (a.size() != b.size())
-        throw StateError("grain " + std::to_string(i) + " has " + std::to_string(a.size()) +
-                         " vertices in the file, " + std::to_string(b.size()) + " expected");
-      const double tol = 1e-12 * expected.grain(i).circumradius;
-      for (std::size_t v = 0; v < a.size(); ++v)
-        if (!((a[v] - b[v]).lpNorm<Eigen::Infinity>() <= tol))
-          throw StateError("grain " + std::to_string(i) + " has another shape in the file "
-                           "(vertex " + std::to_string(v) + " differs)");
-    }
+  {
+    const std::vector<Vec2> &a = loaded.grain(i).shape;
+    const std::vector<Vec2> &b = expected.grain(i).shape;
+    if (a.size() != b.size())
+      throw StateError("grain " + std::to_string(i) + " has " + std::to_string(a.size()) +
+                       " vertices in the file, " + std::to_string(b.size()) + " expected");
+    const double tol = 1e-12 * expected.grain(i).circumradius;
+    for (std::size_t v = 0; v < a.size(); ++v)
+      if (!((a[v] - b[v]).lpNorm<Eigen::Infinity>() <= tol))
+        throw StateError("grain " + std::to_string(i) +
+                         " has another shape in the file "
+                         "(vertex " +
+                         std::to_string(v) + " differs)");
+  }
   if (loaded.n_walls() != expected.n_walls())
     throw StateError("the file has " + std::to_string(loaded.n_walls()) + " walls, " +
                      std::to_string(expected.n_walls()) + " expected");
@@ -970,62 +956,64 @@ void save_state(const Assembly &assembly, const std::string &path)
   QuietErrors       quiet;
   const std::string tmp = path + ".tmp";
   try
+  {
     {
-      {
-        Handle fapl = file_access();
-        Handle fcpl = group_properties(H5P_FILE_CREATE);
-        check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
-              "cannot set the file space strategy");
-        check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
-        Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
-                    "cannot create '" + tmp + "'");
-        write_state(file.get(), assembly);
-        check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
-        file.close("cannot close '" + tmp + "'");
-      }
-      stamp_user_block(tmp);
-      sync_to_disk(tmp);
-      if (std::rename(tmp.c_str(), path.c_str()) != 0)
-        throw StateError("cannot rename '" + tmp + "' to it");
+      Handle fapl = file_access();
+      Handle fcpl = group_properties(H5P_FILE_CREATE);
+      check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
+            "cannot set the file space strategy");
+      check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                  H5Fclose,
+                  "cannot create '" + tmp + "'");
+      write_state(file.get(), assembly);
+      check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+      file.close("cannot close '" + tmp + "'");
     }
+    stamp_user_block(tmp);
+    sync_to_disk(tmp);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw StateError("cannot rename '" + tmp + "' to it");
+  }
   catch (const std::exception &e)
-    {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("save_state: cannot write '" + path + "': " + e.what());
-    }
+  {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("save_state: cannot write '" + path + "': " + e.what());
+  }
 }
 
 Assembly load_state(const std::string &path)
 {
   QuietErrors quiet;
   try
-    {
-      if (::access(path.c_str(), R_OK) != 0)
-        throw StateError("the file does not exist or is not readable");
-      check_user_block(path);
-      Handle fapl = file_access();
-      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose,
-                  "cannot open it as HDF5 (truncated or damaged?)");
-      return read_state(file.get());
-    }
+  {
+    if (::access(path.c_str(), R_OK) != 0)
+      throw StateError("the file does not exist or is not readable");
+    check_user_block(path);
+    Handle fapl = file_access();
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
+                H5Fclose,
+                "cannot open it as HDF5 (truncated or damaged?)");
+    return read_state(file.get());
+  }
   catch (const std::exception &e)
-    {
-      throw std::runtime_error("load_state: cannot load '" + path + "': " + e.what());
-    }
+  {
+    throw std::runtime_error("load_state: cannot load '" + path + "': " + e.what());
+  }
 }
 
 Assembly load_state(const std::string &path, const Assembly &expected)
 {
   Assembly loaded = load_state(path);
   try
-    {
-      check_same_system(loaded, expected);
-    }
+  {
+    check_same_system(loaded, expected);
+  }
   catch (const std::exception &e)
-    {
-      throw std::runtime_error("load_state: '" + path +
-                               "' does not match the expected assembly: " + e.what());
-    }
+  {
+    throw std::runtime_error("load_state: '" + path +
+                             "' does not match the expected assembly: " + e.what());
+  }
   return loaded;
 }
 } // namespace dem
