@@ -9,7 +9,8 @@ namespace dem
 JsonWriter::JsonWriter(std::ostream &out, bool pretty)
   : out(out)
   , pretty(pretty)
-{}
+{
+}
 
 void JsonWriter::newline_indent()
 {
@@ -107,17 +108,50 @@ void JsonWriter::key(const std::string &name)
   key_pending = true;
 }
 
-void JsonWriter::value(double x) { write_scalar(format_number(x), "value"); }
-void JsonWriter::value(int x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(long x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(long long x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(unsigned x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(unsigned long x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(unsigned long long x) { write_scalar(std::to_string(x), "value"); }
-void JsonWriter::value(bool x) { write_scalar(x ? "true" : "false", "value"); }
-void JsonWriter::value(const std::string &s) { write_scalar(escape(s), "value"); }
-void JsonWriter::value(const char *s) { write_scalar(escape(s), "value"); }
-void JsonWriter::null() { write_scalar("null", "null"); }
+void JsonWriter::value(double x)
+{
+  write_scalar(format_number(x), "value");
+}
+void JsonWriter::value(int x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(long x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(long long x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(unsigned x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(unsigned long x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(unsigned long long x)
+{
+  write_scalar(std::to_string(x), "value");
+}
+void JsonWriter::value(bool x)
+{
+  write_scalar(x ? "true" : "false", "value");
+}
+void JsonWriter::value(const std::string &s)
+{
+  write_scalar(escape(s), "value");
+}
+void JsonWriter::value(const char *s)
+{
+  write_scalar(escape(s), "value");
+}
+void JsonWriter::null()
+{
+  write_scalar("null", "null");
+}
 
 std::string JsonWriter::escape(const std::string &s)
 {
@@ -170,7 +204,7 @@ std::string JsonWriter::format_number(double x)
 {
   if (!std::isfinite(x))
     return "null";
-  char buf[32];
+  char       buf[32];
   const auto res = std::to_chars(buf, buf + sizeof buf, x);
   return std::string(buf, res.ptr);
 }

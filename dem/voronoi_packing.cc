@@ -101,7 +101,7 @@ std::pair<FaceKey, Shift> canonical_face(const std::array<Image, 3> &t)
 Vec2 circumcentre(const Vec2 &p0, const Vec2 &p1, const Vec2 &p2)
 {
   const Vec2   b = p1 - p0, c = p2 - p0;
-  const double d = 2.0 * cross(b, c);
+  const double d  = 2.0 * cross(b, c);
   const double bb = b.squaredNorm(), cc = c.squaredNorm();
   return p0 + Vec2((c.y() * bb - b.y() * cc) / d, (b.x() * cc - c.x() * bb) / d);
 }
@@ -177,10 +177,10 @@ double local_area(const std::vector<Vec2> &v)
 
 struct BandResult
 {
-  bool                                 complete = false;
-  std::vector<FaceKey>                 keys;  ///< one per occurrence, cell by cell
+  bool                                  complete = false;
+  std::vector<FaceKey>                  keys; ///< one per occurrence, cell by cell
   std::vector<std::vector<std::size_t>> cell_occurrence;
-  std::vector<Shift>                   occurrence_shift;
+  std::vector<Shift>                    occurrence_shift;
 };
 
 /// Delaunay triangulation of the seeds replicated in the band [−δ, W + δ) × [−δ, H + δ);
@@ -191,14 +191,15 @@ BandResult triangulate_band(double W, double H, const std::vector<Vec2> &seeds, 
   const int kx_max = static_cast<int>(std::ceil(delta / W));
   const int ky_max = static_cast<int>(std::ceil(delta / H));
 
-  std::vector<Image>                          images;
-  std::vector<std::pair<Point, std::size_t>>  points;
+  std::vector<Image>                         images;
+  std::vector<std::pair<Point, std::size_t>> points;
   for (std::size_t s = 0; s < seeds.size(); ++s)
     for (int ky = -ky_max; ky <= ky_max; ++ky)
       for (int kx = -kx_max; kx <= kx_max; ++kx)
         {
           const double x = seeds[s].x() + kx * W, y = seeds[s].y() + ky * H;
-          if ((kx != 0 || ky != 0) && (x < -delta || x >= W + delta || y < -delta || y >= H + delta))
+          if ((kx != 0 || ky != 0) &&
+              (x < -delta || x >= W + delta || y < -delta || y >= H + delta))
             continue;
           points.emplace_back(Point(x, y), images.size());
           images.push_back({s, {kx, ky}});
@@ -306,7 +307,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
   if (input_seeds.empty())
     throw ParameterError("periodic_voronoi: no seeds");
 
-  const double W = width, H = height;
+  const double        W = width, H = height;
   VoronoiTessellation t;
   t.width     = W;
   t.height    = H;
@@ -353,7 +354,9 @@ VoronoiTessellation periodic_voronoi(double                   width,
       face_of[order[n]] = centre.size() - 1;
     }
   const std::size_t n_faces = centre.size();
-  auto shifted = [&](const Vec2 &x, const Shift &s) -> Vec2 { return x + Vec2(s.x * W, s.y * H); };
+  auto              shifted = [&](const Vec2 &x, const Shift &s) -> Vec2 {
+    return x + Vec2(s.x * W, s.y * H);
+  };
 
   // Merge periodic Voronoi vertices joined by an edge shorter than the tolerance.
   const double      tol = merge_tolerance * length_unit;
@@ -366,7 +369,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
         const Vec2        pb = shifted(centre[face_of[b]], band.occurrence_shift[b]);
         if ((pa - pb).norm() < tol)
           clusters.unite(
-            face_of[a], band.occurrence_shift[a], face_of[b], band.occurrence_shift[b]);
+              face_of[a], band.occurrence_shift[a], face_of[b], band.occurrence_shift[b]);
       }
   std::vector<Vec2>        representative(n_faces, Vec2::Zero());
   std::vector<std::size_t> members(n_faces, 0);
@@ -394,7 +397,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
       for (std::size_t o : band.cell_occurrence[c])
         {
           const auto [root, s] = clusters.find(face_of[o]);
-          const Shift total    = s + band.occurrence_shift[o];
+          const Shift    total = s + band.occurrence_shift[o];
           const VertexId id{root, {total.x, total.y}};
           if (ids.empty() || ids.back() != id)
             ids.push_back(id);
@@ -405,8 +408,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
 
       std::vector<Vec2> &cell = t.cells[c];
       for (const VertexId &id : ids)
-        cell.push_back(
-          shifted(representative[id.first], Shift{id.second.first, id.second.second}));
+        cell.push_back(shifted(representative[id.first], Shift{id.second.first, id.second.second}));
 
       const int n = static_cast<int>(cell.size());
       if (n > max_polygon_vertices || !is_convex_ccw(cell.data(), n))
@@ -415,9 +417,9 @@ VoronoiTessellation periodic_voronoi(double                   width,
           msg.precision(17);
           msg << "periodic_voronoi: cell " << c << " of the seed (" << t.seeds[c].x() << ", "
               << t.seeds[c].y() << ") has " << n << " vertices and is "
-              << (n > max_polygon_vertices ? "larger than max_polygon_vertices = " +
-                                               std::to_string(max_polygon_vertices)
-                                           : std::string("not strictly convex counter-clockwise"));
+              << (n > max_polygon_vertices
+                      ? "larger than max_polygon_vertices = " + std::to_string(max_polygon_vertices)
+                      : std::string("not strictly convex counter-clockwise"));
           throw std::runtime_error(msg.str());
         }
     }
@@ -433,7 +435,7 @@ VoronoiStatistics voronoi_statistics(const VoronoiTessellation &t)
   if (st.n_polygons == 0)
     return st;
 
-  const double      unit = t.cell_size * t.cell_size;
+  const double        unit = t.cell_size * t.cell_size;
   std::vector<double> areas;
   areas.reserve(st.n_polygons);
   for (const auto &cell : t.cells)
@@ -466,7 +468,7 @@ VoronoiStatistics pool_statistics(const std::vector<VoronoiStatistics> &samples)
       if (s.n_polygons == 0)
         continue;
       const double na = static_cast<double>(p.n_polygons), nb = static_cast<double>(s.n_polygons);
-      const double d  = s.area_mean - p.area_mean;
+      const double d = s.area_mean - p.area_mean;
       p.area_mean += d * nb / (na + nb);
       m2 += s.area_variance * nb + d * d * na * nb / (na + nb);
       p.n_polygons += s.n_polygons;

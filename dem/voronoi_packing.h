@@ -29,11 +29,11 @@ namespace dem
 /// Parameters of the Voronoi packing generator (MODEL.md §1 and its Table T3.1 default ℓ).
 struct VoronoiParameters
 {
-  int           cells_x   = 10;   ///< lattice cells along x, nx (domain width W = nx ℓ)
-  int           cells_y   = 10;   ///< lattice cells along y, ny (domain height H = ny ℓ)
-  double        cell_size = 0.01; ///< lattice spacing ℓ [m] (MODEL.md table: 1 cm)
-  double        disorder  = 1.0;  ///< a/ℓ: side of the square of random seed positions (0 = square lattice)
-  std::uint64_t seed      = 1;    ///< seed of the std::mt19937_64 drawing the positions
+  int    cells_x   = 10;   ///< lattice cells along x, nx (domain width W = nx ℓ)
+  int    cells_y   = 10;   ///< lattice cells along y, ny (domain height H = ny ℓ)
+  double cell_size = 0.01; ///< lattice spacing ℓ [m] (MODEL.md table: 1 cm)
+  double disorder = 1.0; ///< a/ℓ: side of the square of random seed positions (0 = square lattice)
+  std::uint64_t seed = 1; ///< seed of the std::mt19937_64 drawing the positions
   /// Distance, in units of ℓ, below which two Voronoi vertices are merged. The default
   /// 1e-9 is far above the rounding error of the circumcentres (≈ 1e-16 W) and far below
   /// the shortest edges of random tessellations (at a = ℓ an edge shorter than 1e-9 ℓ
@@ -83,8 +83,8 @@ VoronoiTessellation periodic_voronoi(double                   width,
 /// Statistics of one tessellation or of several pooled ones (MODEL.md §1, TARGETS.md V1).
 struct VoronoiStatistics
 {
-  std::size_t                n_polygons  = 0; ///< number of cells
-  std::size_t                n_vertices  = 0; ///< Σ distinct Voronoi vertices on the torus
+  std::size_t                n_polygons = 0;  ///< number of cells
+  std::size_t                n_vertices = 0;  ///< Σ distinct Voronoi vertices on the torus
   std::map<int, std::size_t> edge_count;      ///< number of cells with k edges
   std::map<int, double>      edge_frequency;  ///< fraction of cells with k edges
   long long                  sum_edges   = 0; ///< Σ edges over the cells
@@ -92,7 +92,7 @@ struct VoronoiStatistics
   double                     sum_areas   = 0; ///< Σ cell areas [m²]
   double                     domain_area = 0; ///< Σ W·H [m²]
   double                     area_mean   = 0; ///< mean cell area [ℓ²]
-  double                     area_variance = 0; ///< population variance (1/N) of the cell area [ℓ⁴]
+  double area_variance = 0; ///< population variance (1/N) of the cell area [ℓ⁴]
 
   /// Σ edges required by Euler's formula on the torus, 2 (n_vertices + n_polygons);
   /// equal to 6 n_polygons when no vertex has more than three cells.

@@ -32,12 +32,15 @@ void print_usage(std::ostream &out)
   out << "usage: rve <command> [--option value ...]\n"
          "       rve <command> --help\n\ncommands:\n";
   for (const auto &[name, c] : commands())
-    out << "  " << name << std::string(name.size() < 12 ? 12 - name.size() : 1, ' ')
-        << c.summary << '\n';
+    out << "  " << name << std::string(name.size() < 12 ? 12 - name.size() : 1, ' ') << c.summary
+        << '\n';
 }
 } // namespace
 
-const std::map<std::string, Command> &commands() { return registry(); }
+const std::map<std::string, Command> &commands()
+{
+  return registry();
+}
 
 CommandRegistration::CommandRegistration(const char *name, const char *summary, CommandFunction run)
 {
@@ -102,8 +105,7 @@ std::uint64_t parse_uint64(const std::string &what, const std::string &text)
   const auto    end = text.data() + text.size();
   const auto    r   = std::from_chars(text.data(), end, v);
   if (text.empty() || r.ec != std::errc() || r.ptr != end)
-    throw UsageError("option '--" + what + "' expects a non-negative integer, got '" + text +
-                     "'");
+    throw UsageError("option '--" + what + "' expects a non-negative integer, got '" + text + "'");
   return v;
 }
 
@@ -121,12 +123,13 @@ double parse_double(const std::string &what, const std::string &text)
 ArgumentParser::ArgumentParser(std::string program, std::string description)
   : program(std::move(program))
   , description(std::move(description))
-{}
+{
+}
 
 void ArgumentParser::declare(const std::string         &name,
-                             Type                        type,
-                             const std::string          &help,
-                             bool                        required,
+                             Type                       type,
+                             const std::string         &help,
+                             bool                       required,
                              std::optional<std::string> def)
 {
   if (name == "help" || options.count(name))
@@ -135,9 +138,12 @@ void ArgumentParser::declare(const std::string         &name,
   options[name] = Option{type, help, required, std::move(def), false};
 }
 
-void ArgumentParser::add_int(const std::string &name, const std::string &help, std::optional<long long> def)
+void ArgumentParser::add_int(const std::string       &name,
+                             const std::string       &help,
+                             std::optional<long long> def)
 {
-  declare(name, Type::integer, help, !def, def ? std::optional(std::to_string(*def)) : std::nullopt);
+  declare(
+      name, Type::integer, help, !def, def ? std::optional(std::to_string(*def)) : std::nullopt);
 }
 
 void ArgumentParser::add_uint64(const std::string           &name,
@@ -147,7 +153,9 @@ void ArgumentParser::add_uint64(const std::string           &name,
   declare(name, Type::uint64, help, !def, def ? std::optional(std::to_string(*def)) : std::nullopt);
 }
 
-void ArgumentParser::add_double(const std::string &name, const std::string &help, std::optional<double> def)
+void ArgumentParser::add_double(const std::string    &name,
+                                const std::string    &help,
+                                std::optional<double> def)
 {
   declare(name, Type::real, help, !def, def ? std::optional(to_text(*def)) : std::nullopt);
 }
@@ -174,7 +182,9 @@ void ArgumentParser::add_flag(const std::string &name, const std::string &help)
   declare(name, Type::flag, help, false, std::nullopt);
 }
 
-void ArgumentParser::check_value(const std::string &name, const Option &o, const std::string &text) const
+void ArgumentParser::check_value(const std::string &name,
+                                 const Option      &o,
+                                 const std::string &text) const
 {
   switch (o.type)
     {

@@ -48,9 +48,8 @@ struct CommandRegistration
   CommandRegistration(const char *name, const char *summary, CommandFunction run);
 };
 
-#define RVE_COMMAND(name, summary, function)                                                \
-  static const ::rve::CommandRegistration rve_command_registration_##name(#name, summary,   \
-                                                                          function)
+#define RVE_COMMAND(name, summary, function)                                                       \
+  static const ::rve::CommandRegistration rve_command_registration_##name(#name, summary, function)
 
 /// Runs `rve <command> args…`: dispatches, prints errors to stderr, returns the exit code.
 int dispatch(int argc, char **argv);
@@ -66,9 +65,8 @@ public:
 
   /// Declares an option; without a default it is required unless `optional` is used.
   void add_int(const std::string &name, const std::string &help, std::optional<long long> def);
-  void add_uint64(const std::string   &name,
-                  const std::string   &help,
-                  std::optional<std::uint64_t> def);
+  void
+  add_uint64(const std::string &name, const std::string &help, std::optional<std::uint64_t> def);
   void add_double(const std::string &name, const std::string &help, std::optional<double> def);
   void add_string(const std::string &name, const std::string &help, std::optional<std::string> def);
   /// Declares an option that may be absent and has no default (query with has()).
@@ -109,10 +107,13 @@ private:
     bool                       given = false;
   };
 
-  void         declare(const std::string &name, Type type, const std::string &help,
-                       bool required, std::optional<std::string> def);
+  void          declare(const std::string         &name,
+                        Type                       type,
+                        const std::string         &help,
+                        bool                       required,
+                        std::optional<std::string> def);
   const Option &lookup(const std::string &name, Type type) const;
-  void         check_value(const std::string &name, const Option &o, const std::string &text) const;
+  void check_value(const std::string &name, const Option &o, const std::string &text) const;
 
   std::string                   program;
   std::string                   description;

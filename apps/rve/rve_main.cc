@@ -64,7 +64,7 @@ void write_cells_csv(const dem::VoronoiTessellation &t, const std::filesystem::p
 const char *edge_colour(std::size_t n_edges)
 {
   static const char *colours[] = {
-    "#542788", "#8073ac", "#b2abd2", "#f7f7f7", "#fdb863", "#e08214", "#b35806", "#7f3b08"};
+      "#542788", "#8073ac", "#b2abd2", "#f7f7f7", "#fdb863", "#e08214", "#b35806", "#7f3b08"};
   const std::size_t i = n_edges < 3 ? 0 : std::min<std::size_t>(n_edges - 3, 7);
   return colours[i];
 }
@@ -74,19 +74,22 @@ const char *edge_colour(std::size_t n_edges)
 void write_svg(const dem::VoronoiTessellation &t, const std::filesystem::path &path)
 {
   const double margin = 10, legend = 30;
-  const double scale  = 800.0 / std::max(t.width, t.height);
+  const double scale = 800.0 / std::max(t.width, t.height);
   const double w = t.width * scale + 2 * margin, h = t.height * scale + 2 * margin + legend;
-  auto         sx = [&](double x) { return margin + x * scale; };
-  auto         sy = [&](double y) { return margin + (t.height - y) * scale; };
+  auto         sx = [&](double x) {
+    return margin + x * scale;
+  };
+  auto sy = [&](double y) {
+    return margin + (t.height - y) * scale;
+  };
 
   std::ofstream f = open_output(path);
   f.setf(std::ios::fixed);
   f.precision(3);
   f << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
     << "\" viewBox=\"0 0 " << w << ' ' << h << "\">\n"
-    << "<defs><clipPath id=\"domain\"><rect x=\"" << margin << "\" y=\"" << margin
-    << "\" width=\"" << t.width * scale << "\" height=\"" << t.height * scale
-    << "\"/></clipPath></defs>\n"
+    << "<defs><clipPath id=\"domain\"><rect x=\"" << margin << "\" y=\"" << margin << "\" width=\""
+    << t.width * scale << "\" height=\"" << t.height * scale << "\"/></clipPath></defs>\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << "<g clip-path=\"url(#domain)\" stroke=\"black\" stroke-width=\"0.6\" "
        "stroke-linejoin=\"round\">\n";
@@ -300,4 +303,7 @@ int run_voronoi(const std::vector<std::string> &args)
 RVE_COMMAND(voronoi, "periodic Voronoi tessellation and its statistics (MODEL.md §1)", run_voronoi);
 } // namespace rve
 
-int main(int argc, char **argv) { return rve::dispatch(argc, argv); }
+int main(int argc, char **argv)
+{
+  return rve::dispatch(argc, argv);
+}

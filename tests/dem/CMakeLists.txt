@@ -10,3 +10,4 @@ add_test(NAME test_rve_cli
          COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_cli
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_rve_cli.cmake)
 set_tests_properties(test_rve_cli PROPERTIES LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_polygon_intersection_cgal SOURCES test_polygon_intersection_cgal.cc LIBS dem CGAL::CGAL LABELS unit TIMEOUT 300)

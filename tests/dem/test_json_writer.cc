@@ -124,7 +124,10 @@ TEST(JsonWriter, EscapesStrings)
 
 TEST(JsonWriter, TopLevelScalar)
 {
-  EXPECT_EQ(compact([](dem::JsonWriter &j) { j.value(42); }), "42");
+  EXPECT_EQ(compact([](dem::JsonWriter &j) {
+              j.value(42);
+            }),
+            "42");
 }
 
 TEST(JsonWriter, MisuseThrowsLogicError)

@@ -52,7 +52,7 @@ void expect_identities(const dem::VoronoiTessellation &t, const std::string &wha
     {
       const auto &cell = t.cells[c];
       ASSERT_TRUE(dem::is_convex_ccw(cell.data(), static_cast<int>(cell.size())))
-        << what << ": cell " << c;
+          << what << ": cell " << c;
       ASSERT_LE(cell.size(), static_cast<std::size_t>(dem::max_polygon_vertices)) << what;
       bool inside = true;
       for (std::size_t k = 0; k < cell.size(); ++k)
@@ -73,8 +73,8 @@ TEST(Voronoi, IdentitiesForSeedsDisordersAndDomains)
           EXPECT_DOUBLE_EQ(t.width, nx * 0.01);
           EXPECT_DOUBLE_EQ(t.height, ny * 0.01);
           expect_identities(t,
-                            std::to_string(nx) + "x" + std::to_string(ny) + " a=" +
-                              std::to_string(a) + " seed=" + std::to_string(seed));
+                            std::to_string(nx) + "x" + std::to_string(ny) +
+                                " a=" + std::to_string(a) + " seed=" + std::to_string(seed));
         }
 }
 
@@ -105,11 +105,13 @@ TEST(Voronoi, ClusteredSeedsWidenTheBand)
   for (int trial = 0; trial < 100; ++trial)
     {
       std::mt19937_64 g(trial);
-      const auto      uniform = [&g] { return static_cast<double>(g() >> 11) * 0x1.0p-53; };
-      const int       n       = 3 + trial % 60;
-      const double    W = 0.5 + uniform(), H = 0.5 + uniform();
-      const double    cx = uniform() * W, cy = uniform() * H;
-      const double    sx = 0.02 + 0.3 * uniform() * W, sy = 0.02 + 0.3 * uniform() * H;
+      const auto      uniform = [&g] {
+        return static_cast<double>(g() >> 11) * 0x1.0p-53;
+      };
+      const int         n = 3 + trial % 60;
+      const double      W = 0.5 + uniform(), H = 0.5 + uniform();
+      const double      cx = uniform() * W, cy = uniform() * H;
+      const double      sx = 0.02 + 0.3 * uniform() * W, sy = 0.02 + 0.3 * uniform() * H;
       std::vector<Vec2> seeds;
       for (int i = 0; i < n; ++i)
         seeds.emplace_back(cx + sx * uniform(), cy + sy * uniform());
@@ -133,10 +135,10 @@ TEST(Voronoi, SquareLatticeGivesSquares)
   for (const double a : {0.0, 1e-12})
     for (const auto &[nx, ny] : {std::pair{6, 6}, {5, 3}, {1, 1}})
       {
-        const auto  t = dem::generate_voronoi_tessellation(parameters(nx, ny, a, 5));
-        const auto  st = dem::voronoi_statistics(t);
-        const auto  n  = static_cast<std::size_t>(nx * ny);
-        const double l = t.cell_size;
+        const auto   t  = dem::generate_voronoi_tessellation(parameters(nx, ny, a, 5));
+        const auto   st = dem::voronoi_statistics(t);
+        const auto   n  = static_cast<std::size_t>(nx * ny);
+        const double l  = t.cell_size;
         ASSERT_EQ(t.cells.size(), n);
         EXPECT_EQ(st.edge_count.size(), 1u);
         EXPECT_EQ(st.edge_count.count(4), 1u) << "a=" << a << ": all cells are squares";
@@ -190,7 +192,7 @@ TEST(Voronoi, SmallDisorderGivesCleanPolygons)
 
 TEST(Voronoi, SeedsFollowTheDocumentedFormula)
 {
-  auto p      = parameters(3, 2, 1.0, 42);
+  auto       p = parameters(3, 2, 1.0, 42);
   const auto s = dem::voronoi_seeds(p);
   // Pinned values: std::mt19937_64 and the (x >> 11)·2⁻⁵³ conversion are exact on every
   // platform, so these must never change.
@@ -222,22 +224,24 @@ TEST(Voronoi, Deterministic)
       ASSERT_EQ(a.cells[i].size(), b.cells[i].size()) << "cell " << i;
       EXPECT_EQ(std::memcmp(a.cells[i].data(), b.cells[i].data(), a.cells[i].size() * sizeof(Vec2)),
                 0)
-        << "same seed, cell " << i << " not bit-identical";
+          << "same seed, cell " << i << " not bit-identical";
     }
   std::size_t differing = 0;
   for (std::size_t i = 0; i < a.cells.size(); ++i)
-    differing += a.cells[i].size() != c.cells[i].size() ||
-                 std::memcmp(a.cells[i].data(), c.cells[i].data(), a.cells[i].size() * sizeof(Vec2));
+    differing +=
+        a.cells[i].size() != c.cells[i].size() ||
+        std::memcmp(a.cells[i].data(), c.cells[i].data(), a.cells[i].size() * sizeof(Vec2));
   EXPECT_EQ(differing, a.cells.size()) << "a different seed changes every cell";
 }
 
 TEST(Voronoi, WrappedSeedsGiveTheSameCells)
 {
   // The tessellation is a function of the seeds on the torus.
-  const auto t = dem::generate_voronoi_tessellation(parameters(5, 4, 1.0, 4));
+  const auto        t       = dem::generate_voronoi_tessellation(parameters(5, 4, 1.0, 4));
   std::vector<Vec2> shifted = t.seeds;
   for (std::size_t i = 0; i < shifted.size(); ++i)
-    shifted[i] += Vec2((static_cast<int>(i % 3) - 1) * t.width, (static_cast<int>(i % 2)) * t.height);
+    shifted[i] +=
+        Vec2((static_cast<int>(i % 3) - 1) * t.width, (static_cast<int>(i % 2)) * t.height);
   const auto u = dem::periodic_voronoi(t.width, t.height, shifted, t.cell_size);
   for (std::size_t c = 0; c < t.cells.size(); ++c)
     {
@@ -249,14 +253,14 @@ TEST(Voronoi, WrappedSeedsGiveTheSameCells)
 
 TEST(Voronoi, PooledStatisticsEqualStatisticsOfAllCells)
 {
-  const auto t1 = dem::generate_voronoi_tessellation(parameters(6, 6, 1.0, 1));
-  const auto t2 = dem::generate_voronoi_tessellation(parameters(9, 4, 2.0, 2));
+  const auto               t1  = dem::generate_voronoi_tessellation(parameters(6, 6, 1.0, 1));
+  const auto               t2  = dem::generate_voronoi_tessellation(parameters(9, 4, 2.0, 2));
   dem::VoronoiTessellation all = t1;
   all.cells.insert(all.cells.end(), t2.cells.begin(), t2.cells.end());
   all.seeds.insert(all.seeds.end(), t2.seeds.begin(), t2.seeds.end());
   const auto direct = dem::voronoi_statistics(all);
   const auto pooled =
-    dem::pool_statistics({dem::voronoi_statistics(t1), dem::voronoi_statistics(t2)});
+      dem::pool_statistics({dem::voronoi_statistics(t1), dem::voronoi_statistics(t2)});
   EXPECT_EQ(pooled.n_polygons, direct.n_polygons);
   EXPECT_EQ(pooled.sum_edges, direct.sum_edges);
   EXPECT_EQ(pooled.edge_count, direct.edge_count);

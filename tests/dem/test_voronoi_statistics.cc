@@ -13,22 +13,22 @@ TEST(VoronoiStatistics, EdgeCountFrequenciesAtUnitDisorder)
 {
   // MODEL.md §1, in percent.
   const std::map<int, double> target{
-    {3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9}, {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
+      {3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9}, {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
 
   std::vector<dem::VoronoiStatistics> samples;
   for (std::uint64_t seed = 1; seed <= 5; ++seed)
     {
       dem::VoronoiParameters p;
-      p.cells_x  = 60;
-      p.cells_y  = 60;
-      p.disorder = 1.0;
-      p.seed     = seed;
+      p.cells_x     = 60;
+      p.cells_y     = 60;
+      p.disorder    = 1.0;
+      p.seed        = seed;
       const auto t  = dem::generate_voronoi_tessellation(p);
       const auto st = dem::voronoi_statistics(t);
       EXPECT_EQ(st.n_polygons, 3600u) << "seed " << seed;
       EXPECT_EQ(st.sum_edges, 6 * 3600) << "seed " << seed << ": Σ edges = 6N";
       EXPECT_NEAR(st.sum_areas / (t.width * t.height), 1.0, 1e-12)
-        << "seed " << seed << ": Σ areas = W·H";
+          << "seed " << seed << ": Σ areas = W·H";
       samples.push_back(st);
     }
   const auto pooled = dem::pool_statistics(samples);
@@ -41,7 +41,7 @@ TEST(VoronoiStatistics, EdgeCountFrequenciesAtUnitDisorder)
   for (int k = 3; k <= 10; ++k)
     {
       const double measured =
-        pooled.edge_frequency.count(k) ? 100 * pooled.edge_frequency.at(k) : 0.0;
+          pooled.edge_frequency.count(k) ? 100 * pooled.edge_frequency.at(k) : 0.0;
       const double tolerance = (k >= 4 && k <= 8) ? 1.0 : 0.3;
       std::printf("%5d  %10.3f  %10.3f  %+10.3f  %9.1f\n",
                   k,
