@@ -367,7 +367,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
         const std::size_t a = occ[i], b = occ[(i + 1) % occ.size()];
         const Vec2        pa = shifted(centre[face_of[a]], band.occurrence_shift[a]);
         const Vec2        pb = shifted(centre[face_of[b]], band.occurrence_shift[b]);
-        if ((pa - pb).norm() < tol)
+        if ((pa - pb).norm() <= tol)
           clusters.unite(
               face_of[a], band.occurrence_shift[a], face_of[b], band.occurrence_shift[b]);
       }

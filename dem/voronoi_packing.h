@@ -11,7 +11,7 @@
 /// every triangle incident to a central seed lies inside it, so any a (also a ≫ ℓ)
 /// and any nx, ny ≥ 1 give the exact periodic cells.
 ///
-/// Degeneracies: periodic Voronoi vertices closer than merge_tolerance·ℓ are merged
+/// Degeneracies: periodic Voronoi vertices at most merge_tolerance·ℓ apart are merged
 /// into one vertex (their mean) in every cell that uses them, so the cells still tile
 /// the torus exactly. For a = 0 the four seeds around each lattice corner are
 /// co-circular and the cells become exact squares with 4 edges; for 0 < a ≪ ℓ the
@@ -34,10 +34,11 @@ struct VoronoiParameters
   double cell_size = 0.01; ///< lattice spacing ℓ [m] (MODEL.md table: 1 cm)
   double disorder = 1.0; ///< a/ℓ: side of the square of random seed positions (0 = square lattice)
   std::uint64_t seed = 1; ///< seed of the std::mt19937_64 drawing the positions
-  /// Distance, in units of ℓ, below which two Voronoi vertices are merged. The default
+  /// Distance, in units of ℓ, up to which two Voronoi vertices are merged. The default
   /// 1e-9 is far above the rounding error of the circumcentres (≈ 1e-16 W) and far below
   /// the shortest edges of random tessellations (at a = ℓ an edge shorter than 1e-9 ℓ
-  /// has probability ≈ 1e-9).
+  /// has probability ≈ 1e-9). 0 merges only identical vertices, so a = 0, whose
+  /// co-circular circumcentres differ by rounding, then throws.
   double merge_tolerance = 1e-9;
 
   /// Throws ParameterError naming the first parameter outside its range:
