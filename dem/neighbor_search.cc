@@ -88,8 +88,10 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
         }
       origin          = lo;
       const Vec2 span = (hi - lo).cwiseMax(Vec2(cut, cut));
-      nb1             = std::max(1, static_cast<int>(std::floor(span.x() / cut)));
-      nb2             = std::max(1, static_cast<int>(std::floor(span.y() / cut)));
+      // At most about 2n bins, so that a scattered assembly cannot exhaust the memory.
+      const double max_bins = 2.0 * n + 16;
+      nb1 = static_cast<int>(std::clamp(std::floor(span.x() / cut), 1.0, max_bins));
+      nb2 = static_cast<int>(std::clamp(std::floor(span.y() / cut), 1.0, std::max(1.0, max_bins / nb1)));
       to_scaled       = Mat2::Identity();
       to_scaled(0, 0) = 1.0 / span.x();
       to_scaled(1, 1) = 1.0 / span.y();

@@ -4,9 +4,10 @@ namespace dem
 {
 double signed_area(const Vec2 *v, int n)
 {
+  // Relative to the first vertex, to limit cancellation far from the origin.
   double a2 = 0;
-  for (int i = 0, j = n - 1; i < n; j = i++)
-    a2 += cross(v[j], v[i]);
+  for (int i = 1; i + 1 < n; ++i)
+    a2 += cross(v[i] - v[0], v[i + 1] - v[0]);
   return 0.5 * a2;
 }
 

@@ -1,9 +1,11 @@
 # Unit and regression tests of the dem library. One executable per file.
 fedem_add_test(NAME test_polygon SOURCES test_polygon.cc LIBS dem LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_integrator SOURCES test_integrator.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_voronoi SOURCES test_voronoi.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_state_io SOURCES test_state_io.cc LIBS dem LABELS unit TIMEOUT 120)
 # The test edits attributes of saved files to check the version and format errors.
 target_link_libraries(test_state_io PRIVATE fedem_hdf5)
+fedem_add_test(NAME test_contact_law SOURCES test_contact_law.cc LIBS dem LABELS unit TIMEOUT 120)
 fedem_add_test(NAME test_voronoi_statistics SOURCES test_voronoi_statistics.cc LIBS dem LABELS regression TIMEOUT 120)
 fedem_add_test(NAME test_json_writer SOURCES test_json_writer.cc LIBS dem LABELS unit TIMEOUT 60)
 add_test(NAME test_rve_cli
