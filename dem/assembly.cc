@@ -60,6 +60,11 @@ Assembly &Assembly::operator=(const Assembly &other)
   world_vertices_  = other.world_vertices_;
   periodic_        = other.periodic_;
   cell_            = other.cell_;
+  cell_velocity_gradient_ = other.cell_velocity_gradient_;
+  built_cell_      = other.built_cell_;
+  fields_.clear();
+  for (const auto &f : other.fields_)
+    fields_.push_back(f->clone());
   time_            = other.time_;
   step_count_      = other.step_count_;
   return *this;
@@ -137,6 +142,21 @@ void Assembly::set_periodic_cell(const Mat2 &cell)
   cell_            = cell;
   neighbors_valid_ = false;
   wrap_into_cell();
+}
+
+void Assembly::set_cell(const Mat2 &cell)
+{
+  if (!periodic_)
+    throw std::logic_error("set_cell: the assembly is not periodic");
+  if (!(std::abs(cell.determinant()) > 0))
+    throw ParameterError("parameter 'cell' must be a non-singular matrix");
+  cell_ = cell;
+}
+
+int Assembly::add_force_field(std::unique_ptr<ForceField> field)
+{
+  fields_.push_back(std::move(field));
+  return static_cast<int>(fields_.size()) - 1;
 }
 
 void Assembly::set_grain_fixed(int grain, bool fixed)
@@ -231,9 +251,11 @@ void Assembly::restore_last_forces(const std::vector<double>      &grain_force,
 
 void Assembly::restore_neighbors(const std::vector<CandidatePair> &candidates,
                                  const std::vector<Vec2>          &built_positions,
+                                 const Mat2                       &built_cell,
                                  double                            skin,
                                  bool                              valid)
 {
+  built_cell_ = built_cell;
   if (valid && built_positions.size() != grains_.size())
     throw std::invalid_argument("restore_neighbors: " + std::to_string(built_positions.size()) +
                                 " build positions for " + std::to_string(n_grains()) +
@@ -310,10 +332,18 @@ void Assembly::wrap_into_cell()
       my[i]        = static_cast<int>(std::floor(s.y()));
       if (mx[i] == 0 && my[i] == 0)
         continue;
-      any            = true;
-      const Vec2 shift = cell_ * Vec2(mx[i], my[i]);
-      motion_.d[0][3 * i] -= shift.x();
-      motion_.d[0][3 * i + 1] -= shift.y();
+      any = true;
+      // The grain is replaced by its image: position shifted by H m, and with a deforming
+      // cell (H(t) = exp(L t) H0) every derivative d_k shifted by L^k H m.
+      Vec2 shift = cell_ * Vec2(mx[i], my[i]);
+      for (int k = 0; k < max_derivatives; ++k)
+        {
+          motion_.d[k][3 * i] -= shift.x();
+          motion_.d[k][3 * i + 1] -= shift.y();
+          shift = cell_velocity_gradient_ * shift;
+          if (shift.x() == 0 && shift.y() == 0)
+            break;
+        }
     }
   if (!any)
     return;
@@ -336,7 +366,11 @@ void Assembly::update_neighbors()
       double max_disp2 = 0;
       for (int i = 0; i < n; ++i)
         max_disp2 = std::max(max_disp2, (position(i) - built_positions_[i]).squaredNorm());
-      if (4 * max_disp2 < skin_ * skin_)
+      // A deforming cell moves the images: |ΔH k| ≤ ‖ΔH‖ (|kx| + |ky|) ≤ 2 ‖ΔH‖ for the
+      // nearest images; add it to the displacement bound.
+      const double cell_drift = periodic_ ? 4 * (cell_ - built_cell_).cwiseAbs().maxCoeff() : 0.0;
+      const double bound      = std::sqrt(max_disp2) + cell_drift;
+      if (2 * bound < skin_)
         return;
     }
   double mean_radius = 0;
@@ -356,6 +390,7 @@ void Assembly::update_neighbors()
       radius[i]           = grains_[i].circumradius;
     }
   find_candidate_pairs(built_positions_, radius, skin_, periodic_, cell_, candidates_);
+  built_cell_ = cell_;
   neighbors_valid_ = true;
 }
 
@@ -461,7 +496,9 @@ void Assembly::compute_forces(StepResult &result)
       contact_frame(ov.contact_line, d, c.history.tangent, kin.normal, kin.tangent);
       const Vec2 li = ov.centroid - xi, lj = ov.centroid - xj;
       const Vec2 vel_i = velocity(i) + spin_cross(angular_velocity(i), li);
-      const Vec2 vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
+      Vec2       vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
+      if (shift.x() != 0 || shift.y() != 0)
+        vel_j += cell_velocity_gradient_ * shift;
       kin.rel_velocity = vel_i - vel_j;
       const ContactForce f = evaluate_contact(param_.contact, kin, dt, c.history);
 
@@ -564,6 +601,9 @@ void Assembly::compute_forces(StepResult &result)
       wall_force_[w] = wall_load_[w] - wall.target_force -
                        wall.damping * wall.mass * wall_motion_.d[1][w];
     }
+
+  for (auto &field : fields_)
+    field->add_forces(*this, force_);
 
   for (double f : force_)
     if (!std::isfinite(f))

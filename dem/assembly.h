@@ -3,6 +3,7 @@
 /// advanced in time by one of the integrators of integrator.h (MODEL.md §1–§4).
 
 #include "contact_law.h"
+#include "force_field.h"
 #include "integrator.h"
 #include "neighbor_search.h"
 #include "polygon_intersection.h"
@@ -106,6 +107,20 @@ public:
   void set_grain_velocity(int grain, const Vec2 &v, double omega);
   /// Constant external force and torque on a grain, added every step [N/m], [N].
   void set_external_force(int grain, const Vec2 &force, double torque);
+  /// Adds a force field evaluated every step; returns its index. The assembly owns it.
+  int add_force_field(std::unique_ptr<ForceField> field);
+  int n_force_fields() const { return static_cast<int>(fields_.size()); }
+  ForceField       &force_field(int k) { return *fields_.at(k); }
+  const ForceField &force_field(int k) const { return *fields_.at(k); }
+  void remove_force_fields() { fields_.clear(); }
+
+  /// Periodic cell deformation (MODEL.md §3): velocity gradient L of the homogeneous field,
+  /// Ḣ = L H. Grain velocities are absolute; a contact across the boundary sees the image
+  /// of j shifted by H k and moving with L H k. Zero by default (rigid cell).
+  void        set_cell_velocity_gradient(const Mat2 &l) { cell_velocity_gradient_ = l; }
+  const Mat2 &cell_velocity_gradient() const { return cell_velocity_gradient_; }
+  /// Replaces the cell matrix (e.g. by a cell controller); grains are not moved.
+  void set_cell(const Mat2 &cell);
 
   /// One time step: predict, forces at the predicted state, correct. Never leaves NaNs in
   /// the state silently: a failure is reported and the state is that of the failed step.
@@ -122,6 +137,10 @@ public:
   double        angular_velocity(int i) const { return motion_.d[1][3 * i + 2]; }
   /// World vertices of grain i at the current state.
   std::vector<Vec2> vertices(int i) const;
+  /// World vertices of grain i as computed at the last force evaluation (predicted state):
+  /// pointer to n_vertices(i) points.
+  const Vec2 *predicted_vertices(int i) const { return &world_vertices_[vertex_offset_[i]]; }
+  int         n_vertices(int i) const { return vertex_offset_[i + 1] - vertex_offset_[i]; }
   /// Net force and torque on grain i at the last force evaluation (predicted state).
   Vec2          net_force(int i) const { return Vec2(force_[3 * i], force_[3 * i + 1]); }
   double        net_torque(int i) const { return force_[3 * i + 2]; }
@@ -186,8 +205,11 @@ public:
   /// Replaces the Verlet list, so that a restarted run rebuilds it at the same steps.
   void restore_neighbors(const std::vector<CandidatePair> &candidates,
                          const std::vector<Vec2>          &built_positions,
+                         const Mat2                       &built_cell,
                          double                            skin,
                          bool                              valid);
+  /// Cell matrix at the last neighbour build.
+  const Mat2 &neighbor_build_cell() const { return built_cell_; }
 
 private:
   void       compute_forces(StepResult &result);
@@ -219,8 +241,12 @@ private:
   std::vector<int>  vertex_offset_; ///< into world_vertices_, size n_grains + 1
   std::vector<Vec2> world_vertices_;
 
+  std::vector<std::unique_ptr<ForceField>> fields_;
+
   bool   periodic_ = false;
   Mat2   cell_     = Mat2::Identity();
+  Mat2   cell_velocity_gradient_ = Mat2::Zero();
+  Mat2   built_cell_             = Mat2::Identity(); ///< cell at the last neighbour build
   double time_       = 0;
   long   step_count_ = 0;
 };

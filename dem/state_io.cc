@@ -448,6 +448,12 @@ void write_state(hid_t file, const Assembly &a)
   w.group("/cell");
   w.scalar("/cell/periodic", static_cast<std::uint8_t>(a.periodic() ? 1 : 0));
   w.array("/cell/matrix", matrix, {2, 2});
+  const Mat2  &l           = a.cell_velocity_gradient();
+  const double gradient[4] = {l(0, 0), l(0, 1), l(1, 0), l(1, 1)};
+  w.array("/cell/velocity_gradient", gradient, {2, 2});
+  const Mat2  &hb       = a.neighbor_build_cell();
+  const double built[4] = {hb(0, 0), hb(0, 1), hb(1, 0), hb(1, 1)};
+  w.array("/neighbors/built_cell", built, {2, 2});
 
   w.group("/clock");
   w.scalar("/clock/time", a.time());
@@ -763,6 +769,10 @@ Assembly read_state(hid_t file)
     throw StateError("dataset '/cell/periodic' is not 0 or 1");
   if (periodic == 1)
     a.set_periodic_cell(cell);
+  const std::vector<double> gradient = r.array<double>("/cell/velocity_gradient", {2, 2});
+  Mat2                      l;
+  l << gradient[0], gradient[1], gradient[2], gradient[3];
+  a.set_cell_velocity_gradient(l);
 
   std::vector<hsize_t>            dims;
   const std::vector<std::int64_t> offset = r.array<std::int64_t>("/grains/vertex_offset", dims);
@@ -910,7 +920,10 @@ Assembly read_state(hid_t file)
                      " where (n_grains×2) is expected");
   const double       skin  = r.scalar<double>("/neighbors/skin");
   const std::uint8_t valid = r.scalar<std::uint8_t>("/neighbors/valid");
-  a.restore_neighbors(candidates, built, skin, valid != 0);
+  const std::vector<double> built_cell = r.array<double>("/neighbors/built_cell", {2, 2});
+  Mat2                      hb;
+  hb << built_cell[0], built_cell[1], built_cell[2], built_cell[3];
+  a.restore_neighbors(candidates, built, hb, skin, valid != 0);
 
   const double       time  = r.scalar<double>("/clock/time");
   const std::int64_t steps = r.scalar<std::int64_t>("/clock/step_count");
