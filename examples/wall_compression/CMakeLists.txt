@@ -1,0 +1,10 @@
+# dem_demo: isotropic then axial wall compression of a Voronoi perfect packing.
+add_executable(dem_demo wall_compression.cc ${CMAKE_SOURCE_DIR}/apps/rve/cli.cc)
+target_link_libraries(dem_demo PRIVATE dem)
+target_compile_definitions(dem_demo PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Smoke run of a tiny sample: the program must finish and write summary.json with status ok.
+set(DEMO_SMOKE_DIR ${CMAKE_BINARY_DIR}/tests/demo_smoke)
+add_test(NAME demo_smoke
+         COMMAND sh -c "rm -rf '${DEMO_SMOKE_DIR}' && '$<TARGET_FILE:dem_demo>' --out '${DEMO_SMOKE_DIR}' --cells 6 --iso-max 0.01 --iso-ramp 0.005 --axial-strain 0.002 --rate 0.5 --steps-per-frame 100 --no-plot && test -s '${DEMO_SMOKE_DIR}/summary.json' && grep -q '\"status\": \"ok\"' '${DEMO_SMOKE_DIR}/summary.json' && test -s '${DEMO_SMOKE_DIR}/history.csv' && test -s '${DEMO_SMOKE_DIR}/snapshot.svg'")
+set_tests_properties(demo_smoke PROPERTIES LABELS regression TIMEOUT 120)
