@@ -1,8 +1,10 @@
 #include "elastoplastic.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace fem
 {
@@ -84,6 +86,16 @@ namespace fem
         r.d[k] = (x.v * y.d[k] - y.v * x.d[k]) / r2;
       return r;
     }
+    inline Dual
+    atan(const Dual &a)
+    {
+      return chain(a, std::atan(a.v), 1. / (1. + a.v * a.v));
+    }
+    inline double
+    atan(const double a)
+    {
+      return std::atan(a);
+    }
     inline double
     cos(const double a)
     {
@@ -126,6 +138,8 @@ namespace fem
     RateOutcome
     coaxial_rate(const ResponseTable &table,
                  const double         minimum_pressure,
+                 const double         isotropy_scale,
+                 const double         committed_frame,
                  const Vec3<T>       &s,
                  const Vec3<T>       &e,
                  const bool           prefer_loading,
@@ -134,10 +148,28 @@ namespace fem
     {
       const double half_diff = 0.5 * (value(s[0]) - value(s[1]));
       const double radius    = std::sqrt(half_diff * half_diff + value(s[2]) * value(s[2]));
-      const double mean      = -0.5 * (value(s[0]) + value(s[1]));
-      T            beta(0.);
-      if (radius > 1e-12 * std::abs(mean))
-        beta = 0.5 * atan2(T(2.) * s[2], s[0] - s[1]);
+      // principal frame continued from the committed frame, held near isotropy (elastoplastic.h)
+      T beta(committed_frame);
+      if (radius > 0.)
+        {
+          T principal(0.);
+          if (value(s[0]) != value(s[1]))
+            principal = 0.5 * atan(T(2.) * s[2] / (s[0] - s[1]));
+          else
+            principal = T(value(s[2]) > 0. ? 0.25 * M_PI : -0.25 * M_PI);
+          const double quarter = 0.5 * M_PI;
+          const T      offset  = principal - T(committed_frame);
+          const T      wrapped = offset - T(quarter * std::round(value(offset) / quarter));
+          if (isotropy_scale > 0.)
+            {
+              const T hd   = (s[0] - s[1]) * T(0.5);
+              const T pm   = -(s[0] + s[1]) * T(0.5);
+              const T rho2 = (hd * hd + s[2] * s[2]) / (pm * pm);
+              beta         = T(committed_frame) + wrapped * rho2 / (rho2 + T(isotropy_scale * isotropy_scale));
+            }
+          else
+            beta = T(committed_frame) + wrapped;
+        }
       const T c = cos(beta), sn = sin(beta);
       const T cc = c * c, ss = sn * sn, sc = sn * c;
 
@@ -182,7 +214,10 @@ namespace fem
 
       const T cphi = cos(phi), sphi = sin(phi), cpsi = cos(psi), spsi = sin(psi);
       const T crit = cphi * dp_ + sphi * dq_;
-      loading      = value(crit) > 0. || (value(crit) == 0. && prefer_loading);
+      // |crit| at round-off level of the strain increment counts as neutral loading
+      const double neutral = 1e-12 * value(E) *
+                             std::max({std::abs(value(e1)), std::abs(value(e2)), std::abs(value(g12))});
+      loading = value(crit) > neutral || (std::abs(value(crit)) <= neutral && prefer_loading);
       if (loading)
         {
           const T dpsi0 = d00 * cpsi + d01 * spsi;
@@ -250,16 +285,35 @@ namespace fem
   {
     stress_ = trial_stress_ = stress;
     loading_ = trial_loading_ = false;
+    frame_ = trial_frame_ = principal_frame_angle(stress, 0., settings_.isotropy_scale);
+    partition_.clear();
   }
 
   double
-  Elastoplastic::principal_frame_angle(const Voigt &s)
+  Elastoplastic::principal_frame_angle(const Voigt &s,
+                                       const double committed_frame,
+                                       const double isotropy_scale)
   {
     const double half_diff = 0.5 * (s[0] - s[1]);
+    const double mean      = -0.5 * (s[0] + s[1]);
     const double radius    = std::sqrt(half_diff * half_diff + s[2] * s[2]);
-    if (radius <= 1e-12 * std::abs(0.5 * (s[0] + s[1])))
-      return 0.;
-    return 0.5 * std::atan2(2. * s[2], s[0] - s[1]);
+    if (radius == 0.)
+      return committed_frame;
+    const double principal = s[0] != s[1] ? 0.5 * std::atan(2. * s[2] / (s[0] - s[1])) :
+                                            (s[2] > 0. ? 0.25 * M_PI : -0.25 * M_PI);
+    const double quarter = 0.5 * M_PI;
+    double       offset  = principal - committed_frame;
+    offset -= quarter * std::round(offset / quarter);
+    if (isotropy_scale <= 0.)
+      return committed_frame + offset;
+    const double rho2 = radius * radius / (mean * mean);
+    return committed_frame + offset * rho2 / (rho2 + isotropy_scale * isotropy_scale);
+  }
+
+  double
+  Elastoplastic::frame_angle(const Voigt &s) const
+  {
+    return principal_frame_angle(s, frame_, settings_.isotropy_scale);
   }
 
   Voigt
@@ -269,7 +323,8 @@ namespace fem
     const Vec3<double> e{{de[0], de[1], de[2]}};
     Vec3<double>       ds{{0., 0., 0.}};
     const RateOutcome  outcome =
-      coaxial_rate(*table_, settings_.minimum_pressure, s, e, false, ds, loading);
+      coaxial_rate(
+        *table_, settings_.minimum_pressure, settings_.isotropy_scale, frame_, s, e, false, ds, loading);
     if (outcome != RateOutcome::ok)
       throw std::runtime_error(describe(outcome, -0.5 * (s[0] + s[1])));
     return Voigt{{ds[0], ds[1], ds[2]}};
@@ -288,10 +343,79 @@ namespace fem
       }
     const double p_ref = std::max(settings_.minimum_pressure, norm(s));
 
-    double       t = 0., dt = 1.;
-    bool         any_loading = false;
-    unsigned int n           = 0;
-    while (t < 1.)
+    // One Euler/Heun substep of fraction dt from stress x.
+    auto substep = [&](const Vec3<Dual> &x, const double dt, Vec3<Dual> &x_new, double &err, bool &loading) {
+      Vec3<Dual> de, k1, k2, mid;
+      for (unsigned int k = 0; k < 3; ++k)
+        de[k] = e[k] * Dual(dt);
+      bool        l1 = false, l2 = false;
+      RateOutcome o  = coaxial_rate(*table_,
+                                   settings_.minimum_pressure,
+                                   settings_.isotropy_scale,
+                                   frame_,
+                                   x,
+                                   de,
+                                   loading_,
+                                   k1,
+                                   l1);
+      if (o != RateOutcome::ok)
+        return o;
+      for (unsigned int k = 0; k < 3; ++k)
+        mid[k] = x[k] + k1[k];
+      o = coaxial_rate(
+        *table_, settings_.minimum_pressure, settings_.isotropy_scale, frame_, mid, de, l1, k2, l2);
+      if (o != RateOutcome::ok)
+        return o;
+      Vec3<Dual> diff;
+      for (unsigned int k = 0; k < 3; ++k)
+        {
+          diff[k]  = k2[k] - k1[k];
+          x_new[k] = x[k] + (k1[k] + k2[k]) * Dual(0.5);
+        }
+      err     = 0.5 * norm(diff) / std::max(p_ref, norm(x));
+      loading = l1 || l2;
+      return RateOutcome::ok;
+    };
+
+    bool                any_loading = false;
+    unsigned int        n           = 0;
+    std::vector<double> used;
+    bool                replayed = false;
+    if (!partition_.empty())
+      {
+        // Replay the partition of the previous evaluation of this step while its
+        // errors stay within 4x the tolerance: σ(Δε) is then smooth during Newton.
+        Vec3<Dual> x = s;
+        double     max_err = 0.;
+        bool       any = false, ok = true;
+        for (const double dt : partition_)
+          {
+            Vec3<Dual> x_new;
+            double     err = 0.;
+            bool       l   = false;
+            if (substep(x, dt, x_new, err, l) != RateOutcome::ok ||
+                (err > 4. * settings_.substep_tolerance && dt > settings_.minimum_substep))
+              {
+                ok = false;
+                break;
+              }
+            max_err = std::max(max_err, err);
+            any     = any || l;
+            x       = x_new;
+          }
+        if (ok)
+          {
+            replayed    = true;
+            s           = x;
+            r.residual  = max_err;
+            any_loading = any;
+            n           = partition_.size();
+            used        = partition_;
+          }
+      }
+
+    double t = 0., dt = 1.;
+    while (!replayed && t < 1.)
       {
         if (++n > settings_.maximum_substeps)
           {
@@ -300,17 +424,10 @@ namespace fem
                         " substeps";
             break;
           }
-        Vec3<Dual> de, k1, k2, mid;
-        for (unsigned int k = 0; k < 3; ++k)
-          de[k] = e[k] * Dual(dt);
-        bool        l1 = false, l2 = false;
-        RateOutcome o  = coaxial_rate(*table_, settings_.minimum_pressure, s, de, loading_, k1, l1);
-        if (o == RateOutcome::ok)
-          {
-            for (unsigned int k = 0; k < 3; ++k)
-              mid[k] = s[k] + k1[k];
-            o = coaxial_rate(*table_, settings_.minimum_pressure, mid, de, l1, k2, l2);
-          }
+        Vec3<Dual>        x_new;
+        double            err = 0.;
+        bool              l   = false;
+        const RateOutcome o   = substep(s, dt, x_new, err, l);
         if (o != RateOutcome::ok)
           {
             if (dt > settings_.minimum_substep)
@@ -322,26 +439,16 @@ namespace fem
             r.message = "elastoplastic: " + describe(o, -0.5 * (s[0].v + s[1].v));
             break;
           }
-        Vec3<Dual> diff;
-        for (unsigned int k = 0; k < 3; ++k)
-          diff[k] = k2[k] - k1[k];
-        const double err = 0.5 * norm(diff) / std::max(p_ref, norm(s));
         if (err > settings_.substep_tolerance && dt > settings_.minimum_substep)
           {
             dt = std::max(dt * std::max(0.1, 0.9 * std::sqrt(settings_.substep_tolerance / err)),
                           settings_.minimum_substep);
             continue;
           }
-        if (err > settings_.substep_tolerance)
-          {
-            r.status   = MaterialStatus::not_converged;
-            r.residual = err;
-            r.message  = "elastoplastic: substep error above tolerance at the minimum substep";
-            break;
-          }
-        for (unsigned int k = 0; k < 3; ++k)
-          s[k] = s[k] + (k1[k] + k2[k]) * Dual(0.5);
-        any_loading = any_loading || l1 || l2;
+        r.residual  = std::max(r.residual, err);
+        s           = x_new;
+        any_loading = any_loading || l;
+        used.push_back(dt);
         t += dt;
         const double grow =
           err > 0. ? std::min(2., std::max(0.1, 0.9 * std::sqrt(settings_.substep_tolerance / err)))
@@ -350,6 +457,8 @@ namespace fem
         if (1. - t < 1e-12)
           break;
       }
+    if (r.status == MaterialStatus::ok)
+      partition_ = used;
     last_substeps_ = n;
 
     for (unsigned int i = 0; i < 3; ++i)
@@ -370,7 +479,8 @@ namespace fem
             e0[k].d[k] = 1.;
           }
         bool l = false;
-        if (coaxial_rate(*table_, settings_.minimum_pressure, s0, e0, false, ds, l) ==
+        if (coaxial_rate(
+              *table_, settings_.minimum_pressure, settings_.isotropy_scale, frame_, s0, e0, false, ds, l) ==
             RateOutcome::ok)
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = 0; j < 3; ++j)
@@ -378,6 +488,7 @@ namespace fem
       }
     trial_stress_  = r.stress;
     trial_loading_ = any_loading;
+    trial_frame_   = principal_frame_angle(r.stress, frame_, settings_.isotropy_scale);
     return r;
   }
 
@@ -386,6 +497,8 @@ namespace fem
   {
     stress_  = trial_stress_;
     loading_ = trial_loading_;
+    frame_   = trial_frame_;
+    partition_.clear();
   }
 
   void
@@ -393,5 +506,7 @@ namespace fem
   {
     trial_stress_  = stress_;
     trial_loading_ = loading_;
+    trial_frame_   = frame_;
+    partition_.clear();
   }
 } // namespace fem

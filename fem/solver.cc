@@ -16,7 +16,9 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/trilinos_index_access.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_solver.h>
@@ -515,13 +517,13 @@ namespace fem
             amg.initialize(matrix, list);
             if (type == LinearSolverType::cg)
               {
-                TrilinosWrappers::SolverCG cg(control);
+                SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
                 cg.solve(matrix, delta, rhs, amg);
               }
             else
               {
-                TrilinosWrappers::SolverGMRES gmres(
-                  control, TrilinosWrappers::SolverGMRES::AdditionalData(false, 200));
+                SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+                  control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100, true));
                 gmres.solve(matrix, delta, rhs, amg);
               }
           }
@@ -598,7 +600,17 @@ namespace fem
           }
 
         t0 = std::chrono::steady_clock::now();
-        solve(c);
+        try
+          {
+            solve(c);
+          }
+        catch (const std::exception &e)
+          {
+            std::string what = e.what();
+            const auto  info = what.find("Additional information:");
+            reason = "linear solver failed: " + (info == std::string::npos ? what : what.substr(info + 24));
+            return Attempt::diverged;
+          }
         record.solve_time += seconds_since(t0);
         ++record.n_solves;
 

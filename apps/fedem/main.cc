@@ -31,18 +31,21 @@ namespace
   int
   run_command(const std::vector<std::string> &args)
   {
-    if (args.size() != 1)
+    const bool redirect = args.size() == 3 && args[1] == "--output-directory";
+    if (args.size() != 1 && !redirect)
       {
         if (root_rank())
-          std::cerr << "fedem run: expected one parameter file (fedem run PARAMS.prm)\n";
+          std::cerr << "fedem run: expected PARAMS.prm [--output-directory DIR]\n";
         return 2;
       }
-    fem::RunParameters              parameters;
+    fem::RunParameters                   parameters;
     std::shared_ptr<const fem::Material> material;
     try
       {
         parameters = fem::read_parameters(args[0]);
-        material   = fem::make_material(parameters);
+        if (redirect)
+          parameters.settings.output_directory = args[2];
+        material = fem::make_material(parameters);
       }
     catch (const std::exception &e)
       {
@@ -81,9 +84,9 @@ namespace
   {
     static const std::map<std::string, Subcommand> commands = {
       {"run",
-       {"run PARAMS.prm",
+       {"run PARAMS.prm [--output-directory DIR]",
         "solve the boundary-value problem of a .prm file; writes VTU/PVD, "
-        "load_displacement.csv and summary.json to its output directory",
+        "load_displacement.csv and summary.json to its output directory (or DIR)",
         run_command}},
       {"print-parameters",
        {"print-parameters",

@@ -1,0 +1,63 @@
+// The ParameterHandler adapter: defaults parse, bad values are rejected with a
+// message naming the entry, the value and the allowed range.
+#include "parameters.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace fem;
+
+namespace
+{
+  /// Expects read_parameters_from_string to throw with every fragment in its message.
+  void
+  expect_rejected(const std::string &text, const std::vector<std::string> &fragments)
+  {
+    try
+      {
+        read_parameters_from_string(text, ".");
+        ADD_FAILURE() << "accepted:\n" << text;
+      }
+    catch (const std::runtime_error &e)
+      {
+        for (const auto &f : fragments)
+          EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
+            << "message lacks '" << f << "':\n"
+            << e.what();
+      }
+  }
+} // namespace
+
+TEST(Parameters, DefaultsParse)
+{
+  const RunParameters p = read_parameters_from_string("", ".");
+  EXPECT_EQ(p.problem, "biaxial") << "default problem";
+  EXPECT_EQ(p.settings.degree, 2u) << "default degree";
+  EXPECT_EQ(p.material, "linear elastic") << "default material";
+  EXPECT_NE(default_parameters().find("Young's modulus"), std::string::npos)
+    << "print-parameters lists the entries";
+}
+
+TEST(Parameters, OutOfRangeValuesNameTheEntryAndRange)
+{
+  expect_rejected("subsection Material\n  set Young's modulus = -5\nend\n",
+                  {"Young's modulus", "-5", "1"});
+  expect_rejected("subsection Finite element\n  set Degree = 3\nend\n", {"Degree", "3", "2"});
+  expect_rejected("subsection Material\n  set Poisson's ratio = 0.5\nend\n",
+                  {"Poisson's ratio", "0.5", "0.49"});
+  expect_rejected("subsection Loading\n  set Platens = sticky\nend\n", {"Platens", "sticky", "rough"});
+}
+
+TEST(Parameters, UnknownEntriesAndInconsistentValuesAreRejected)
+{
+  expect_rejected("subsection Material\n  set Youngs modulus = 5\nend\n", {"Youngs modulus"});
+  expect_rejected("subsection Problem\n  set Type = footing\nend\n"
+                  "subsection Geometry\n  set Width = 1\n  set Footing width = 2\nend\n",
+                  {"Footing width", "Width"});
+  expect_rejected("subsection Material\n  set Type = elastoplastic\nend\n", {"Response table"});
+  expect_rejected("subsection Material\n  set Type = elastoplastic\n"
+                  "  set Response table = table.csv\nend\n"
+                  "subsection Loading\n  set Initial pressure = 0\nend\n",
+                  {"Initial pressure", "Minimum pressure"});
+}

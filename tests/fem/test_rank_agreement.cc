@@ -1,0 +1,77 @@
+// 1 vs N ranks: the same problem on MPI_COMM_WORLD and on MPI_COMM_SELF (rank 0)
+// agrees within 1e-8 relative (reaction force history and |u|), elastic and
+// elasto-plastic. Run under `mpirun -np 2` by the mpi-labelled ctest.
+#include "elastoplastic.h"
+#include "linear_elastic.h"
+#include "load_programme.h"
+#include "response_table.h"
+#include "solver.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+using namespace fem;
+
+namespace
+{
+  std::vector<double>
+  signature(MPI_Comm comm, const std::shared_ptr<const Material> &m, const bool rough, const bool confine)
+  {
+    BiaxialSetup b;
+    b.cells_x           = 4;
+    b.cells_y           = 8;
+    b.rough_platens     = rough;
+    b.initial_pressure  = confine ? 100e3 : 160e3;
+    b.confinement_steps = confine ? 2 : 0;
+    b.axial_strain      = 0.006;
+    b.axial_steps       = 4;
+    SolverSettings s;
+    s.degree  = 2;
+    s.verbose = false;
+    std::ostringstream log;
+    QuasiStaticSolver  solver(comm, s, make_biaxial(b), m, log);
+    const RunSummary   summary = solver.run();
+    EXPECT_TRUE(summary.ok) << summary.status;
+    std::vector<double> v;
+    for (const auto &r : summary.steps)
+      v.push_back(r.reaction_force);
+    v.push_back(summary.solution_l2_norm);
+    return v;
+  }
+
+  void
+  compare(const std::shared_ptr<const Material> &m,
+          const bool                             rough,
+          const bool                             confine,
+          const std::string                     &what)
+  {
+    const std::vector<double> world = signature(MPI_COMM_WORLD, m, rough, confine);
+    std::vector<double>       serial(world.size(), 0.);
+    const unsigned int        rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+    if (rank == 0)
+      serial = signature(MPI_COMM_SELF, m, rough, confine);
+    MPI_Bcast(serial.data(), serial.size(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    ASSERT_EQ(world.size(), serial.size()) << what;
+    for (std::size_t i = 0; i < world.size(); ++i)
+      EXPECT_NEAR(world[i], serial[i], 1e-8 * std::abs(serial[i]))
+        << what << ": entry " << i << " (reaction forces per step, then |u|) with "
+        << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " ranks vs 1";
+  }
+} // namespace
+
+TEST(RankAgreement, LinearElastic)
+{
+  compare(std::make_shared<LinearElastic>(100e6, 0.2), true, true, "linear elastic, rough platens");
+}
+
+TEST(RankAgreement, Elastoplastic)
+{
+  const auto table = std::make_shared<const ResponseTable>(
+    ResponseTable::read(FEM_EXAMPLES_DIR "/elastoplastic_table.csv"));
+  compare(std::make_shared<Elastoplastic>(table), true, true, "elastoplastic, rough, confinement");
+  compare(std::make_shared<Elastoplastic>(table), false, false, "elastoplastic, smooth platens");
+}
