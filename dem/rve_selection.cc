@@ -17,11 +17,17 @@ struct Piece
   Vec2 a, b;
 };
 
-/// Parameter interval [lo, hi] of the segment p0 + t d, t ∈ [0, 1], inside the convex
-/// counter-clockwise polygon q enlarged by tol; false when empty.
+/// Parameter interval [lo, hi] of the segment p0 + t d, t ∈ [0, 1], covered by the convex
+/// counter-clockwise polygon q; false when empty. Whether it is covered is decided with q
+/// enlarged by tol; the bounds are those of q itself, from its edges that the segment
+/// crosses by more than tol, so that pieces end exactly at the vertices and crossings.
+/// A segment lying along an edge of q in the same direction is on the boundary of the
+/// union: it is covered only when q keeps that piece of the boundary (q_keeps_boundary:
+/// the lower grain index wins), so exactly one of the two grains keeps it.
 bool covered_interval(const Vec2 &p0, const Vec2 &d, const std::vector<Vec2> &q, double tol,
-                      double &lo, double &hi)
+                      bool q_keeps_boundary, double &lo, double &hi)
 {
+  double            lo_tol = 0, hi_tol = 1;
   lo = 0;
   hi = 1;
   const std::size_t n = q.size();
@@ -31,21 +37,24 @@ bool covered_interval(const Vec2 &p0, const Vec2 &d, const std::vector<Vec2> &q,
       const double len = e.norm();
       if (len == 0)
         continue;
-      const double f0 = cross(e, p0 - q[k]) / len + tol;
+      const double f0 = cross(e, p0 - q[k]) / len;
       const double fd = cross(e, d) / len;
-      if (fd == 0)
-        {
-          if (f0 < 0)
-            return false;
-        }
-      else if (fd > 0)
-        lo = std::max(lo, -f0 / fd);
-      else
-        hi = std::min(hi, -f0 / fd);
-      if (!(lo < hi))
+      if (!q_keeps_boundary && e.dot(d) > 0 && std::abs(f0) <= tol && std::abs(f0 + fd) <= tol)
         return false;
+      if (fd > 0)
+        lo_tol = std::max(lo_tol, -(f0 + tol) / fd);
+      else if (fd < 0)
+        hi_tol = std::min(hi_tol, -(f0 + tol) / fd);
+      else if (f0 + tol < 0)
+        return false;
+      if (!(lo_tol < hi_tol))
+        return false;
+      if (fd > tol)
+        lo = std::max(lo, -f0 / fd);
+      else if (fd < -tol)
+        hi = std::min(hi, -f0 / fd);
     }
-  return true;
+  return lo < hi;
 }
 
 /// Common end point of consecutive pieces u → w: the intersection of their lines when it
@@ -108,7 +117,7 @@ RveContour build_rve_contour(const std::vector<int>               &grains,
               if (j == i || (centroids[j] - mid).norm() > reach[j] + 0.5 * length + tol)
                 continue;
               double lo, hi;
-              if (covered_interval(p0, d, polygons[j], tol, lo, hi))
+              if (covered_interval(p0, d, polygons[j], tol, j < i, lo, hi))
                 covered.emplace_back(lo, hi);
             }
           std::sort(covered.begin(), covered.end());

@@ -3,17 +3,20 @@
 /// the grains whose centroids lie within d/2 of a point x0, and their contour.
 ///
 /// Contour (**choice**): the outer boundary of the union of the RVE polygons. Each edge
-/// of an RVE grain is cut into the pieces not covered by any other RVE polygon enlarged
-/// by a tolerance τ (`ContourOptions::tolerance` times the mean equal-area radius), so
-/// that edges shared by two grains of a perfect packing (equal up to rounding) disappear
-/// from both grains and small overlaps leave only the outer parts. The remaining pieces
-/// are chained end to start into closed loops; at every junction both pieces are snapped
-/// to one point (the intersection of their lines, or the midpoint of the gap when they
-/// are nearly parallel), so each loop is an exactly closed polygon. Counter-clockwise
-/// loops are outer boundaries; clockwise loops bound pores inside the RVE and are
-/// dropped, so V is the area enclosed by the contour, pores included (as Vt of
-/// MODEL.md §5). Since every loop is closed, Σ_β x^β ⊗ N^β = V I holds to rounding
-/// (x^β the segment midpoint), the property behind the identity of MODEL.md §6.
+/// of an RVE grain is cut into the pieces not covered by any other RVE polygon. Whether a
+/// part is covered is decided with the other polygon enlarged by a tolerance τ
+/// (`ContourOptions::tolerance` times the mean equal-area radius), so that edges shared
+/// by two grains of a perfect packing (equal up to rounding) disappear from both grains;
+/// the cuts themselves are placed at the exact vertices and boundary crossings. A piece
+/// of boundary along which two grains have collinear edges of the same direction (both
+/// outer) is kept by the grain listed first. The pieces are chained end to start into
+/// closed loops; at every junction both pieces are snapped to one point (the intersection
+/// of their lines, or the midpoint of the gap when they are nearly parallel), so each loop
+/// is an exactly closed polygon. Counter-clockwise loops are outer boundaries; clockwise
+/// loops bound pores inside the RVE and are dropped, so V is the area enclosed by the
+/// contour, pores included (as Vt of MODEL.md §5). Since every loop is closed,
+/// Σ_β x^β ⊗ N^β = V I holds to rounding (x^β the segment midpoint), the property behind
+/// the identity of MODEL.md §6.
 
 #include "assembly.h"
 
