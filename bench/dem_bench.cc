@@ -1,0 +1,622 @@
+/// dem_bench: speed figures of the polygon DEM core (PERFORMANCE.md), printed as one JSON
+/// document on stdout (and to --out FILE). Never a test: it reports numbers only.
+///
+/// (a) step cost: 30×30 Voronoi perfect packing in four force-controlled walls at 160 kPa,
+///     ramped and settled first so that contacts exist; ns per contact-step and steps/s
+///     of Gear and Verlet, median of the repetitions, ratio Verlet/Gear.
+/// (b) narrow phase: ns per overlapping pair of intersect_convex on the contact pairs of
+///     that packing and on random 5–7-gon pairs, against a naive Sutherland–Hodgman
+///     (area and centroid only) written here as the anchor of PERFORMANCE.md.
+/// (c) critical time step of gear, gear-3/20 and verlet in units of ts = √(ρℓ²/kn):
+///     bisection on dt/ts over runs of a compressed 10×10 packing between fixed walls,
+///     with random grain velocities added (kinetic energy = 20 % of the elastic energy);
+///     "bounded" = no failed step and the total (kinetic + elastic) energy never above
+///     twice its initial value over 400 ts. Done with the default damping and undamped.
+///
+/// usage: dem_bench [--quick] [--reps N] [--out FILE]
+
+#include "dem/homogenization.h"
+#include "dem/json_writer.h"
+#include "dem/packing.h"
+#include "dem/polygon.h"
+#include "dem/polygon_intersection.h"
+#include "dem/voronoi_packing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace
+{
+using dem::Assembly;
+using dem::Vec2;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0)
+{
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> x)
+{
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+std::string cpu_model()
+{
+  std::ifstream f("/proc/cpuinfo");
+  std::string   line;
+  while (std::getline(f, line))
+    if (line.rfind("model name", 0) == 0)
+      {
+        const auto c = line.find(':');
+        return c == std::string::npos ? line : line.substr(c + 2);
+      }
+  return "unknown";
+}
+
+std::string load_average()
+{
+  std::ifstream f("/proc/loadavg");
+  std::string   a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+std::string utc_now()
+{
+  const std::time_t t = std::time(nullptr);
+  char              buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+const char *build_type()
+{
+#if defined(__OPTIMIZE__) && defined(NDEBUG)
+  return "Release";
+#elif defined(__OPTIMIZE__)
+  return "optimized, asserts on";
+#else
+  return "Debug";
+#endif
+}
+
+/// Elastic energy of the contacts [J/m]: normal ½ f_nᵉ δ with the mean depth δ = A/|C|
+/// (√A when |C| = 0), tangential ½ (kt Δx_t)²/kt, vertex–wall ½ |f|²/kn_wall.
+double elastic_energy(const Assembly &a)
+{
+  const double kt = a.parameters().contact.tangential_stiffness;
+  double       e  = 0;
+  for (const dem::Contact &c : a.contacts())
+    {
+      const double len   = c.contact_line.norm();
+      const double depth = len > 0 ? c.area / len : std::sqrt(c.area);
+      const double ft    = kt * c.history.tangential_displacement;
+      e += 0.5 * c.normal_elastic * depth + 0.5 * ft * ft / kt;
+    }
+  for (const dem::WallContact &w : a.wall_contacts())
+    e += 0.5 * w.force.squaredNorm() / a.parameters().wall_stiffness;
+  return e;
+}
+
+/// Box packing of an n×n tessellation (a = ℓ, seed 1) without the boundary slivers below
+/// 0.25 ℓ², whose critical time step is far below dt (see bench/README.md).
+Assembly box_packing(int n, const dem::SimulationParameters &sp, int &n_dropped)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = n;
+  const auto      tess    = dem::generate_voronoi_tessellation(vp);
+  dem::BoxOptions bo;
+  bo.axial_stress = bo.lateral_stress = 0;
+  const Assembly full = dem::make_box_packing(tess, sp, bo);
+  Assembly       a(sp);
+  n_dropped = 0;
+  for (int g = 0; g < full.n_grains(); ++g)
+    if (full.grain(g).area >= 0.25 * vp.cell_size * vp.cell_size)
+      a.add_grain(full.vertices(g));
+    else
+      ++n_dropped;
+  for (int w = 0; w < full.n_walls(); ++w)
+    a.add_wall(full.wall(w));
+  return a;
+}
+
+/// Ramps the wall stresses to p0 over `ramp` steps, then holds them for `hold` steps.
+void compress(Assembly &a, double p0, long ramp, long hold)
+{
+  for (long s = 0; s < ramp + hold; ++s)
+    {
+      const double f = std::min(1.0, double(s + 1) / ramp);
+      for (int w = 0; w < a.n_walls(); ++w)
+        a.wall(w).target_stress = f * p0;
+      const dem::StepResult r = a.step();
+      if (!r.ok())
+        throw std::runtime_error("compression failed: " + r.message);
+    }
+}
+
+void fix_walls(Assembly &a)
+{
+  for (int w = 0; w < a.n_walls(); ++w)
+    {
+      a.wall(w).control             = dem::WallControl::velocity;
+      a.wall(w).velocity            = 0;
+      a.wall_motion().inv_mass[w]   = 0;
+      for (int k = 1; k < dem::max_derivatives; ++k)
+        a.wall_motion().d[k][w] = 0;
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// (a) step cost
+
+struct StepTiming
+{
+  double seconds       = 0;
+  double mean_contacts = 0;
+};
+
+StepTiming time_steps(const Assembly &base, const std::string &integrator, long steps)
+{
+  Assembly                  a  = base;
+  dem::SimulationParameters sp = a.parameters();
+  sp.integrator                = integrator;
+  a.set_parameters(sp);
+  double     contacts = 0;
+  const auto t0       = Clock::now();
+  for (long s = 0; s < steps; ++s)
+    {
+      const dem::StepResult r = a.step();
+      if (!r.ok())
+        throw std::runtime_error(integrator + " step failed: " + r.message);
+      contacts += a.contacts().size();
+    }
+  return {seconds_since(t0), contacts / steps};
+}
+
+// ---------------------------------------------------------------------------------------
+// (b) narrow phase
+
+struct PolygonPair
+{
+  std::vector<Vec2> a, b;
+};
+
+/// Naive Sutherland–Hodgman clipping of A by the half-planes of B: area and centroid of
+/// the overlap only (no edge labels, no crossings). Returns the area [m²].
+double naive_overlap(const Vec2 *a, int na, const Vec2 *b, int nb, Vec2 &centroid)
+{
+  Vec2 buf[2][dem::max_overlap_vertices];
+  int  n = na, cur = 0;
+  for (int i = 0; i < na; ++i)
+    buf[0][i] = a[i];
+  for (int k = 0; k < nb && n > 0; ++k)
+    {
+      const Vec2  e0 = b[k], edge = b[(k + 1) % nb] - e0;
+      const Vec2 *in  = buf[cur];
+      Vec2       *out = buf[1 - cur];
+      int         m   = 0;
+      Vec2        s   = in[n - 1];
+      double      ds  = dem::cross(edge, s - e0);
+      for (int i = 0; i < n; ++i)
+        {
+          const Vec2   p  = in[i];
+          const double dp = dem::cross(edge, p - e0);
+          if (dp >= 0)
+            {
+              if (ds < 0)
+                out[m++] = s + (p - s) * (ds / (ds - dp));
+              out[m++] = p;
+            }
+          else if (ds >= 0)
+            out[m++] = s + (p - s) * (ds / (ds - dp));
+          s  = p;
+          ds = dp;
+        }
+      n   = m;
+      cur = 1 - cur;
+    }
+  if (n < 3)
+    return 0;
+  const Vec2 *p  = buf[cur];
+  double      a2 = 0, cx = 0, cy = 0;
+  for (int i = 1; i + 1 < n; ++i)
+    {
+      const Vec2   u = p[i] - p[0], w = p[i + 1] - p[0];
+      const double c = dem::cross(u, w);
+      a2 += c;
+      cx += (u.x() + w.x()) * c;
+      cy += (u.y() + w.y()) * c;
+    }
+  if (!(a2 > 0))
+    return 0;
+  centroid = p[0] + Vec2(cx, cy) / (3 * a2);
+  return 0.5 * a2;
+}
+
+/// Random convex n-gon, 5 ≤ n ≤ 7, with vertices on a circle of radius 0.8–1.2 around c.
+std::vector<Vec2> random_polygon(std::mt19937_64 &rng, const Vec2 &c)
+{
+  std::uniform_real_distribution<double> u(0, 1);
+  const int                              n = 5 + static_cast<int>(u(rng) * 3);
+  const double                           r = 0.8 + 0.4 * u(rng);
+  std::vector<double>                    ang(n);
+  for (;;)
+    {
+      for (double &x : ang)
+        x = 2 * M_PI * u(rng);
+      std::sort(ang.begin(), ang.end());
+      double gap = 2 * M_PI - ang.back() + ang.front();
+      for (int i = 1; i < n; ++i)
+        gap = std::max(gap, ang[i] - ang[i - 1]);
+      if (gap < 0.75 * M_PI)
+        break;
+    }
+  std::vector<Vec2> p(n);
+  for (int i = 0; i < n; ++i)
+    p[i] = c + r * Vec2(std::cos(ang[i]), std::sin(ang[i]));
+  return p;
+}
+
+std::vector<PolygonPair> random_pairs(int count)
+{
+  std::mt19937_64                        rng(12345);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<PolygonPair>               pairs;
+  while (static_cast<int>(pairs.size()) < count)
+    {
+      PolygonPair p{random_polygon(rng, Vec2::Zero()),
+                    random_polygon(rng, Vec2(1.5 * u(rng), 1.5 * u(rng)))};
+      Vec2 c;
+      if (dem::is_convex_ccw(p.a.data(), static_cast<int>(p.a.size())) &&
+          dem::is_convex_ccw(p.b.data(), static_cast<int>(p.b.size())) &&
+          naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c) > 0)
+        pairs.push_back(std::move(p));
+    }
+  return pairs;
+}
+
+struct NarrowPhaseTiming
+{
+  double ns_intersect = 0, ns_naive = 0;
+  double max_relative_area_difference = 0;
+  double max_centroid_difference      = 0; ///< relative to √(overlap area)
+};
+
+NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long calls, int reps)
+{
+  NarrowPhaseTiming   t;
+  dem::ConvexOverlap  ov;
+  for (const PolygonPair &p : pairs)
+    {
+      Vec2         c;
+      const double an = naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
+      dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+      t.max_relative_area_difference =
+        std::max(t.max_relative_area_difference, std::abs(ov.area - an) / an);
+      t.max_centroid_difference =
+        std::max(t.max_centroid_difference, (ov.centroid - c).norm() / std::sqrt(an));
+    }
+  const long          sweeps = std::max<long>(1, calls / static_cast<long>(pairs.size()));
+  const double        n      = double(sweeps) * pairs.size();
+  std::vector<double> ti, tn;
+  volatile double     sink = 0;
+  for (int r = 0; r < reps; ++r)
+    {
+      auto t0 = Clock::now();
+      double s = 0;
+      for (long k = 0; k < sweeps; ++k)
+        for (const PolygonPair &p : pairs)
+          {
+            dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+            s += ov.area;
+          }
+      ti.push_back(1e9 * seconds_since(t0) / n);
+      t0 = Clock::now();
+      for (long k = 0; k < sweeps; ++k)
+        for (const PolygonPair &p : pairs)
+          {
+            Vec2 c;
+            s += naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
+          }
+      tn.push_back(1e9 * seconds_since(t0) / n);
+      sink = sink + s;
+    }
+  t.ns_intersect = median(ti);
+  t.ns_naive     = median(tn);
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------
+// (c) critical time step
+
+/// True when a run of `duration` [s] at time step dt stays bounded (see the file comment).
+bool bounded_run(const Assembly &base,
+                 const std::string &integrator,
+                 bool               damped,
+                 double             dt,
+                 double             duration)
+{
+  Assembly                  a  = base;
+  dem::SimulationParameters sp = a.parameters();
+  sp.integrator                = integrator;
+  sp.time_step                 = dt;
+  if (!damped)
+    {
+      sp.contact.normal_damping     = 0;
+      sp.contact.tangential_damping = 0;
+      sp.wall_damping               = 0;
+    }
+  a.set_parameters(sp);
+  const double e_el = elastic_energy(a);
+  // Random velocities with kinetic energy 0.2 e_el (fixed seed).
+  std::mt19937_64                  rng(7);
+  std::normal_distribution<double> g(0, 1);
+  dem::MotionState                &m = a.grain_motion();
+  for (std::size_t k = 0; k < m.size(); ++k)
+    m.d[1][k] = g(rng);
+  const double ke = a.kinetic_energy();
+  const double f  = std::sqrt(0.2 * e_el / ke);
+  for (std::size_t k = 0; k < m.size(); ++k)
+    m.d[1][k] *= f;
+  const double e0    = e_el + a.kinetic_energy();
+  const long   steps = std::lround(duration / dt);
+  for (long s = 0; s < steps; ++s)
+    {
+      const dem::StepResult r = a.step();
+      if (!r.ok())
+        return false;
+      if (s % 10 == 0 && a.kinetic_energy() + elastic_energy(a) > 2 * e0)
+        return false;
+    }
+  return a.kinetic_energy() + elastic_energy(a) <= 2 * e0;
+}
+
+struct CriticalStep
+{
+  double dt_over_ts = 0; ///< largest bounded dt found (lower end of the bracket)
+  double upper      = 0; ///< smallest unbounded dt found
+};
+
+CriticalStep critical_step(const Assembly    &base,
+                           const std::string &integrator,
+                           bool               damped,
+                           double             ts,
+                           double             duration,
+                           int                iterations)
+{
+  double lo = 0.02, hi = 4.0;
+  if (!bounded_run(base, integrator, damped, lo * ts, duration))
+    return {0, lo};
+  if (bounded_run(base, integrator, damped, hi * ts, duration))
+    return {hi, std::numeric_limits<double>::infinity()};
+  for (int k = 0; k < iterations; ++k)
+    {
+      const double mid = std::sqrt(lo * hi);
+      if (bounded_run(base, integrator, damped, mid * ts, duration))
+        lo = mid;
+      else
+        hi = mid;
+    }
+  return {lo, hi};
+}
+
+int usage_error(const std::string &msg)
+{
+  std::cerr << "dem_bench: " << msg << "\nusage: dem_bench [--quick] [--reps N] [--out FILE]\n";
+  return 2;
+}
+
+int run(int argc, char **argv)
+{
+  bool        quick = false;
+  int         reps  = 5;
+  std::string out_file;
+  for (int i = 1; i < argc; ++i)
+    {
+      const std::string arg = argv[i];
+      if (arg == "--quick")
+        quick = true;
+      else if (arg == "--reps" || arg == "--out")
+        {
+          if (i + 1 >= argc)
+            return usage_error("option '" + arg + "' needs a value");
+          const std::string v = argv[++i];
+          if (arg == "--out")
+            out_file = v;
+          else
+            {
+              std::size_t pos = 0;
+              try
+                {
+                  reps = std::stoi(v, &pos);
+                }
+              catch (const std::exception &)
+                {
+                  pos = 0;
+                }
+              if (pos != v.size() || reps < 1 || reps > 1000)
+                return usage_error("option '--reps' expects an integer in [1, 1000], got '" + v +
+                                   "'");
+            }
+        }
+      else if (arg == "--help" || arg == "-h")
+        {
+          std::cout << "usage: dem_bench [--quick] [--reps N] [--out FILE]\n"
+                       "Prints the DEM core speed figures of PERFORMANCE.md as JSON.\n";
+          return 0;
+        }
+      else
+        return usage_error("unknown argument '" + arg + "'");
+    }
+  if (quick && reps == 5)
+    reps = 3;
+
+  const std::string load_start = load_average();
+  const auto        t_start    = Clock::now();
+  dem::SimulationParameters sp;
+  const double              p0 = 160e3;
+
+  // (a) step cost.
+  int      dropped30 = 0;
+  Assembly a30       = box_packing(30, sp, dropped30);
+  compress(a30, p0, quick ? 500 : 2000, quick ? 500 : 2000);
+  const long          steps = quick ? 100 : 1000;
+  std::vector<double> gear_s, verlet_s, gear_c, verlet_c;
+  for (int r = 0; r < reps; ++r)
+    for (int k = 0; k < 2; ++k)
+      {
+        const bool       gear_first = r % 2 == 0;
+        const bool       is_gear    = (k == 0) == gear_first;
+        const StepTiming t          = time_steps(a30, is_gear ? "gear" : "verlet", steps);
+        (is_gear ? gear_s : verlet_s).push_back(t.seconds);
+        (is_gear ? gear_c : verlet_c).push_back(t.mean_contacts);
+      }
+  const double gear_time = median(gear_s), verlet_time = median(verlet_s);
+  const double contacts = median(gear_c);
+
+  // (b) narrow phase.
+  std::vector<PolygonPair> packing_pairs;
+  for (const dem::Contact &c : a30.contacts())
+    packing_pairs.push_back({a30.vertices(c.key.i), a30.vertices(c.key.j)});
+  const long              calls  = quick ? 200000 : 3000000;
+  const NarrowPhaseTiming np_pack = time_narrow_phase(packing_pairs, calls, reps);
+  const NarrowPhaseTiming np_rand = time_narrow_phase(random_pairs(1000), calls, reps);
+
+  // (c) critical time step.
+  int      dropped10 = 0;
+  Assembly a10       = box_packing(10, sp, dropped10);
+  compress(a10, p0, 2000, 4000);
+  fix_walls(a10);
+  const double ts = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
+  const double duration   = (quick ? 100 : 400) * ts;
+  const int    iterations = quick ? 5 : 12;
+  const char  *integrators[] = {"gear", "gear-3/20", "verlet"};
+
+  std::ostringstream json;
+  dem::JsonWriter    j(json);
+  j.begin_object();
+  j.field("program", "dem_bench");
+  j.field("quick", quick);
+  j.key("machine");
+  j.begin_object();
+  j.field("nproc", static_cast<unsigned>(std::thread::hardware_concurrency()));
+  j.field("cpu_model", cpu_model());
+  j.field("load_average_start", load_start);
+  j.end_object();
+  j.field("date", utc_now());
+  j.field("build_type", build_type());
+  j.field("repetitions", reps);
+
+  j.key("step_cost");
+  j.begin_object();
+  j.field("packing", "30x30 Voronoi perfect packing, a = l, seed 1, slivers < 0.25 l^2 dropped");
+  j.field("loading", "4 force-controlled walls at 160 kPa (ramp + hold before timing)");
+  j.field("n_grains", a30.n_grains());
+  j.field("n_dropped_slivers", dropped30);
+  j.field("time_step", sp.time_step);
+  j.field("steps_per_repetition", steps);
+  j.field("mean_contacts", contacts);
+  j.field("wall_contacts", static_cast<unsigned long>(a30.wall_contacts().size()));
+  j.field("candidate_pairs", static_cast<unsigned long>(a30.neighbor_candidates().size()));
+  for (int k = 0; k < 2; ++k)
+    {
+      const double t = k == 0 ? gear_time : verlet_time;
+      const double c = median(k == 0 ? gear_c : verlet_c);
+      j.key(k == 0 ? "gear" : "verlet");
+      j.begin_object();
+      j.field("ns_per_contact_step", 1e9 * t / (steps * c));
+      j.field("us_per_step", 1e6 * t / steps);
+      j.field("steps_per_second", steps / t);
+      j.end_object();
+    }
+  j.field("ratio_verlet_over_gear_time", verlet_time / gear_time);
+  j.end_object();
+
+  j.key("narrow_phase");
+  j.begin_object();
+  for (int k = 0; k < 2; ++k)
+    {
+      const NarrowPhaseTiming &t = k == 0 ? np_pack : np_rand;
+      j.key(k == 0 ? "packing_pairs" : "random_5_7_gons");
+      j.begin_object();
+      j.field("n_pairs", static_cast<unsigned long>(k == 0 ? packing_pairs.size() : 1000));
+      j.field("ns_per_pair_intersect_convex", t.ns_intersect);
+      j.field("ns_per_pair_naive_sutherland_hodgman", t.ns_naive);
+      j.field("ratio_intersect_over_naive", t.ns_intersect / t.ns_naive);
+      j.field("max_relative_area_difference", t.max_relative_area_difference);
+      j.field("max_centroid_difference_over_sqrt_area", t.max_centroid_difference);
+      j.end_object();
+    }
+  j.end_object();
+
+  j.key("critical_time_step");
+  j.begin_object();
+  j.field("ts", ts);
+  j.field("packing",
+          "10x10 box packing compressed to 160 kPa, then walls fixed; random grain velocities "
+          "with kinetic energy 0.2 x elastic energy");
+  j.field("criterion",
+          "no failed step and kinetic + elastic energy <= 2 x initial over the run");
+  j.field("run_time_over_ts", duration / ts);
+  j.field("bisection_iterations", iterations);
+  j.field("n_grains", a10.n_grains());
+  for (int d = 0; d < 2; ++d)
+    {
+      j.key(d == 0 ? "default_damping" : "undamped");
+      j.begin_object();
+      for (const char *name : integrators)
+        {
+          const CriticalStep c = critical_step(a10, name, d == 0, ts, duration, iterations);
+          j.key(name);
+          j.begin_object();
+          j.field("dt_over_ts_bounded", c.dt_over_ts);
+          j.field("dt_over_ts_unbounded", c.upper);
+          j.end_object();
+        }
+      j.end_object();
+    }
+  j.end_object();
+  j.field("load_average_end", load_average());
+  j.field("bench_wall_time", seconds_since(t_start));
+  j.end_object();
+  json << '\n';
+
+  std::cout << json.str();
+  if (!out_file.empty())
+    {
+      std::ofstream f(out_file);
+      f << json.str();
+      if (!f)
+        {
+          std::cerr << "dem_bench: cannot write '" << out_file << "'\n";
+          return 1;
+        }
+    }
+  return 0;
+}
+} // namespace
+
+int main(int argc, char **argv)
+{
+  try
+    {
+      return run(argc, argv);
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "dem_bench: error: " << e.what() << '\n';
+      return 1;
+    }
+}
