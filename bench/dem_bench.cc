@@ -119,7 +119,7 @@ Assembly box_packing(int n, const dem::SimulationParameters &sp, int &n_dropped)
   const auto      tess    = dem::generate_voronoi_tessellation(vp);
   dem::BoxOptions bo;
   bo.axial_stress = bo.lateral_stress = 0;
-  const Assembly full = dem::make_box_packing(tess, sp, bo);
+  const Assembly full                 = dem::make_box_packing(tess, sp, bo);
   Assembly       a(sp);
   n_dropped = 0;
   for (int g = 0; g < full.n_grains(); ++g)
@@ -150,9 +150,9 @@ void fix_walls(Assembly &a)
 {
   for (int w = 0; w < a.n_walls(); ++w)
     {
-      a.wall(w).control             = dem::WallControl::velocity;
-      a.wall(w).velocity            = 0;
-      a.wall_motion().inv_mass[w]   = 0;
+      a.wall(w).control           = dem::WallControl::velocity;
+      a.wall(w).velocity          = 0;
+      a.wall_motion().inv_mass[w] = 0;
       for (int k = 1; k < dem::max_derivatives; ++k)
         a.wall_motion().d[k][w] = 0;
     }
@@ -278,7 +278,7 @@ std::vector<PolygonPair> random_pairs(int count)
     {
       PolygonPair p{random_polygon(rng, Vec2::Zero()),
                     random_polygon(rng, Vec2(1.5 * u(rng), 1.5 * u(rng)))};
-      Vec2 c;
+      Vec2        c;
       if (dem::is_convex_ccw(p.a.data(), static_cast<int>(p.a.size())) &&
           dem::is_convex_ccw(p.b.data(), static_cast<int>(p.b.size())) &&
           naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c) > 0)
@@ -296,17 +296,17 @@ struct NarrowPhaseTiming
 
 NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long calls, int reps)
 {
-  NarrowPhaseTiming   t;
-  dem::ConvexOverlap  ov;
+  NarrowPhaseTiming  t;
+  dem::ConvexOverlap ov;
   for (const PolygonPair &p : pairs)
     {
       Vec2         c;
       const double an = naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
       dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
       t.max_relative_area_difference =
-        std::max(t.max_relative_area_difference, std::abs(ov.area - an) / an);
+          std::max(t.max_relative_area_difference, std::abs(ov.area - an) / an);
       t.max_centroid_difference =
-        std::max(t.max_centroid_difference, (ov.centroid - c).norm() / std::sqrt(an));
+          std::max(t.max_centroid_difference, (ov.centroid - c).norm() / std::sqrt(an));
     }
   const long          sweeps = std::max<long>(1, calls / static_cast<long>(pairs.size()));
   const double        n      = double(sweeps) * pairs.size();
@@ -314,8 +314,8 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
   volatile double     sink = 0;
   for (int r = 0; r < reps; ++r)
     {
-      auto t0 = Clock::now();
-      double s = 0;
+      auto   t0 = Clock::now();
+      double s  = 0;
       for (long k = 0; k < sweeps; ++k)
         for (const PolygonPair &p : pairs)
           {
@@ -342,11 +342,8 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
 // (c) critical time step
 
 /// True when a run of `duration` [s] at time step dt stays bounded (see the file comment).
-bool bounded_run(const Assembly &base,
-                 const std::string &integrator,
-                 bool               damped,
-                 double             dt,
-                 double             duration)
+bool bounded_run(
+    const Assembly &base, const std::string &integrator, bool damped, double dt, double duration)
 {
   Assembly                  a  = base;
   dem::SimulationParameters sp = a.parameters();
@@ -463,8 +460,8 @@ int run(int argc, char **argv)
   if (quick && reps == 5)
     reps = 3;
 
-  const std::string load_start = load_average();
-  const auto        t_start    = Clock::now();
+  const std::string         load_start = load_average();
+  const auto                t_start    = Clock::now();
   dem::SimulationParameters sp;
   const double              p0 = 160e3;
 
@@ -490,7 +487,7 @@ int run(int argc, char **argv)
   std::vector<PolygonPair> packing_pairs;
   for (const dem::Contact &c : a30.contacts())
     packing_pairs.push_back({a30.vertices(c.key.i), a30.vertices(c.key.j)});
-  const long              calls  = quick ? 200000 : 3000000;
+  const long              calls   = quick ? 200000 : 3000000;
   const NarrowPhaseTiming np_pack = time_narrow_phase(packing_pairs, calls, reps);
   const NarrowPhaseTiming np_rand = time_narrow_phase(random_pairs(1000), calls, reps);
 
@@ -499,9 +496,9 @@ int run(int argc, char **argv)
   Assembly a10       = box_packing(10, sp, dropped10);
   compress(a10, p0, 2000, 4000);
   fix_walls(a10);
-  const double ts = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
-  const double duration   = (quick ? 100 : 400) * ts;
-  const int    iterations = quick ? 5 : 12;
+  const double ts            = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
+  const double duration      = (quick ? 100 : 400) * ts;
+  const int    iterations    = quick ? 5 : 12;
   const char  *integrators[] = {"gear", "gear-3/20", "verlet"};
 
   std::ostringstream json;
@@ -567,8 +564,7 @@ int run(int argc, char **argv)
   j.field("packing",
           "10x10 box packing compressed to 160 kPa, then walls fixed; random grain velocities "
           "with kinetic energy 0.2 x elastic energy");
-  j.field("criterion",
-          "no failed step and kinetic + elastic energy <= 2 x initial over the run");
+  j.field("criterion", "no failed step and kinetic + elastic energy <= 2 x initial over the run");
   j.field("run_time_over_ts", duration / ts);
   j.field("bisection_iterations", iterations);
   j.field("n_grains", a10.n_grains());

@@ -30,7 +30,10 @@ void close_output(std::ofstream &f, const std::string &path)
     throw std::runtime_error("error while writing '" + path + "'");
 }
 
-std::string num(double x) { return JsonWriter::format_number(x); }
+std::string num(double x)
+{
+  return JsonWriter::format_number(x);
+}
 
 std::string xml_escape(const std::string &s)
 {
@@ -38,17 +41,17 @@ std::string xml_escape(const std::string &s)
   for (const char c : s)
     switch (c)
       {
-        case '&':
-          out += "&amp;";
-          break;
-        case '<':
-          out += "&lt;";
-          break;
-        case '>':
-          out += "&gt;";
-          break;
-        default:
-          out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      default:
+        out += c;
       }
   return out;
 }
@@ -98,8 +101,8 @@ std::string colour(double s)
 /// Clips the infinite line {x : x·n = s} to the box [x0, x1] × [y0, y1]; false when it misses.
 bool clip_line(const Vec2 &n, double s, const std::array<double, 4> &box, Vec2 &p, Vec2 &q)
 {
-  const Vec2 o = s * n, d = perp(n);
-  double     t0 = -1e300, t1 = 1e300;
+  const Vec2   o = s * n, d = perp(n);
+  double       t0 = -1e300, t1 = 1e300;
   const double lo[2] = {box[0], box[1]}, hi[2] = {box[2], box[3]};
   for (int a = 0; a < 2; ++a)
     {
@@ -150,8 +153,8 @@ SnapshotFiles write_snapshot_csv(const Assembly &a, const std::string &dir_or_pr
       files.contacts = dir_or_prefix + "_contacts.csv";
     }
 
-  const std::vector<double> pressure = grain_pressures(a);
-  const std::vector<double> &slip    = a.accumulated_slip();
+  const std::vector<double>  pressure = grain_pressures(a);
+  const std::vector<double> &slip     = a.accumulated_slip();
   {
     std::ofstream f = open_output(files.grains);
     f << "# grains at t = " << num(a.time())
@@ -186,9 +189,9 @@ SnapshotFiles write_snapshot_csv(const Assembly &a, const std::string &dir_or_pr
       {
         const Vec2 n = a.wall(c.wall).normal, t = perp(n);
         f << "wall," << c.grain << ',' << c.wall << ',' << num(c.point.x()) << ','
-          << num(c.point.y()) << ',' << num(n.x()) << ',' << num(n.y()) << ','
-          << num(c.force.x()) << ',' << num(c.force.y()) << ',' << num(-c.force.dot(n)) << ','
-          << num(c.force.dot(t)) << ",0\n";
+          << num(c.point.y()) << ',' << num(n.x()) << ',' << num(n.y()) << ',' << num(c.force.x())
+          << ',' << num(c.force.y()) << ',' << num(-c.force.dot(n)) << ',' << num(c.force.dot(t))
+          << ",0\n";
       }
     close_output(f, files.contacts);
   }
@@ -220,8 +223,8 @@ void write_snapshot_svg(const Assembly &a, const std::string &path, const SvgOpt
   if (opt.draw_walls)
     for (int w = 0; w < a.n_walls(); ++w)
       {
-        const Vec2 nw = a.wall(w).normal;
-        const double s = a.wall_position(w);
+        const Vec2   nw = a.wall(w).normal;
+        const double s  = a.wall_position(w);
         for (int k = 0; k < 2; ++k)
           if (std::abs(std::abs(nw[k]) - 1) < 1e-12)
             {
@@ -236,15 +239,15 @@ void write_snapshot_svg(const Assembly &a, const std::string &path, const SvgOpt
       box[k + 2] += 0.02 * size;
     }
 
-  const double scale = opt.width_px / (box[2] - box[0]);
+  const double scale  = opt.width_px / (box[2] - box[0]);
   const double margin = 10, title_h = opt.title.empty() ? 0 : 24, bar_h = 50;
   const double draw_h = (box[3] - box[1]) * scale;
   const double width = opt.width_px + 2 * margin, height = draw_h + 2 * margin + title_h + bar_h;
-  auto sx = [&](double x) { return px(margin + (x - box[0]) * scale); };
-  auto sy = [&](double y) { return px(margin + title_h + (box[3] - y) * scale); };
+  auto         sx = [&](double x) { return px(margin + (x - box[0]) * scale); };
+  auto         sy = [&](double y) { return px(margin + title_h + (box[3] - y) * scale); };
 
   std::vector<double> field =
-    opt.field == SnapshotField::pressure ? grain_pressures(a) : a.accumulated_slip();
+      opt.field == SnapshotField::pressure ? grain_pressures(a) : a.accumulated_slip();
   double lo = opt.range_min, hi = opt.range_max;
   if (!(lo < hi))
     {
@@ -305,19 +308,19 @@ void write_snapshot_svg(const Assembly &a, const std::string &path, const SvgOpt
               const double r = c.force.norm() / mean;
               if (!(r > opt.force_threshold))
                 continue;
-              const Vec2 xi = a.position(c.key.i), xj = xi + c.branch;
+              const Vec2  xi = a.position(c.key.i), xj = xi + c.branch;
               const char *stroke = c.sliding ? "#d62728" : "black";
               f << "<polyline stroke=\"" << stroke << "\" stroke-width=\""
-                << px(opt.force_width_px * r) << "\" points=\"" << sx(xi.x()) << ','
-                << sy(xi.y()) << ' ' << sx(c.point.x()) << ',' << sy(c.point.y()) << ' '
-                << sx(xj.x()) << ',' << sy(xj.y()) << "\"/>\n";
+                << px(opt.force_width_px * r) << "\" points=\"" << sx(xi.x()) << ',' << sy(xi.y())
+                << ' ' << sx(c.point.x()) << ',' << sy(c.point.y()) << ' ' << sx(xj.x()) << ','
+                << sy(xj.y()) << "\"/>\n";
             }
           f << "</g>\n<g stroke=\"none\" fill=\"#d62728\">\n";
           const double dot = std::max(1.0, 1.5 * opt.force_width_px);
           for (const Contact &c : a.contacts())
             if (c.sliding)
-              f << "<circle cx=\"" << sx(c.point.x()) << "\" cy=\"" << sy(c.point.y())
-                << "\" r=\"" << px(dot) << "\"/>\n";
+              f << "<circle cx=\"" << sx(c.point.x()) << "\" cy=\"" << sy(c.point.y()) << "\" r=\""
+                << px(dot) << "\"/>\n";
           f << "</g>\n";
         }
     }

@@ -31,9 +31,9 @@ struct SvgOptions
   /// centroid i → contact point → centroid j (grain–grain contacts only).
   double force_threshold = 1.0;
   /// Line width of a chain segment of force mean |f| [px]; it scales as |f| / mean |f|.
-  double force_width_px = 1.5;
-  bool   draw_force_chains = true;
-  bool   draw_walls        = true;
+  double      force_width_px    = 1.5;
+  bool        draw_force_chains = true;
+  bool        draw_walls        = true;
   std::string title; ///< optional caption above the drawing
 };
 
@@ -64,7 +64,9 @@ SnapshotFiles write_snapshot_csv(const Assembly &assembly, const std::string &di
 /// ∝ |f| / mean |f| (sliding contacts in red, sticking ones in black, a dot at the
 /// contact point). Periodic images of j are drawn at x_i + branch. Throws
 /// std::runtime_error when the file cannot be written.
-void write_snapshot_svg(const Assembly &assembly, const std::string &path, const SvgOptions &options);
+void write_snapshot_svg(const Assembly    &assembly,
+                        const std::string &path,
+                        const SvgOptions  &options);
 
 /// Per-grain pressure p = −tr(σ_g)/2 of grain_stresses() [Pa, compression positive].
 std::vector<double> grain_pressures(const Assembly &assembly);

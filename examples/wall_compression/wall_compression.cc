@@ -104,26 +104,26 @@ Box box(const Assembly &a)
 struct Measures
 {
   double time = 0;
-  double eps1 = 0, eps2 = 0, epsv = 0;          ///< strains from the unloaded box
-  double sigma1 = 0, sigma2 = 0;                ///< wall stresses [Pa]
-  double sigma_top = 0, sigma_bottom = 0;       ///< [Pa]
-  double sigma1_bv = 0, sigma2_bv = 0;          ///< branch-vector stress [Pa]
+  double eps1 = 0, eps2 = 0, epsv = 0;    ///< strains from the unloaded box
+  double sigma1 = 0, sigma2 = 0;          ///< wall stresses [Pa]
+  double sigma_top = 0, sigma_bottom = 0; ///< [Pa]
+  double sigma1_bv = 0, sigma2_bv = 0;    ///< branch-vector stress [Pa]
   double coordination = 0, sliding = 0;
-  double kinetic = 0, elastic = 0;              ///< [J/m]
+  double kinetic = 0, elastic = 0; ///< [J/m]
 };
 
 Measures measure(const Assembly &a, const Box &box0, const std::vector<int> &all, bool full)
 {
   Measures  m;
-  const Box b = box(a);
-  m.time      = a.time();
-  m.eps1      = -(b.height - box0.height) / box0.height;
-  m.eps2      = -(b.width - box0.width) / box0.width;
-  m.epsv      = -(b.width * b.height - box0.width * box0.height) / (box0.width * box0.height);
+  const Box b    = box(a);
+  m.time         = a.time();
+  m.eps1         = -(b.height - box0.height) / box0.height;
+  m.eps2         = -(b.width - box0.width) / box0.width;
+  m.epsv         = -(b.width * b.height - box0.width * box0.height) / (box0.width * box0.height);
   m.sigma_top    = a.wall_load(dem::box_top) / b.width;
   m.sigma_bottom = a.wall_load(dem::box_bottom) / b.width;
   m.sigma1       = 0.5 * (m.sigma_top + m.sigma_bottom);
-  m.sigma2 = 0.5 * (a.wall_load(dem::box_left) + a.wall_load(dem::box_right)) / b.height;
+  m.sigma2       = 0.5 * (a.wall_load(dem::box_left) + a.wall_load(dem::box_right)) / b.height;
   m.coordination = dem::coordination_number(a);
   m.sliding      = dem::sliding_fraction(a);
   m.kinetic      = a.kinetic_energy();
@@ -141,12 +141,11 @@ void write_history_row(std::ostream &f, const char *phase, const Measures &m)
 {
   using dem::JsonWriter;
   const double p = 0.5 * (m.sigma1 + m.sigma2), q = 0.5 * (m.sigma1 - m.sigma2);
-  f << phase << ',' << JsonWriter::format_number(m.time) << ','
-    << JsonWriter::format_number(m.eps1) << ',' << JsonWriter::format_number(m.epsv) << ','
-    << JsonWriter::format_number(m.sigma1) << ',' << JsonWriter::format_number(m.sigma2) << ','
-    << JsonWriter::format_number(p > 0 ? q / p : 0.0) << ','
-    << JsonWriter::format_number(m.coordination) << ',' << JsonWriter::format_number(m.sliding)
-    << ',' << JsonWriter::format_number(m.kinetic) << ','
+  f << phase << ',' << JsonWriter::format_number(m.time) << ',' << JsonWriter::format_number(m.eps1)
+    << ',' << JsonWriter::format_number(m.epsv) << ',' << JsonWriter::format_number(m.sigma1) << ','
+    << JsonWriter::format_number(m.sigma2) << ',' << JsonWriter::format_number(p > 0 ? q / p : 0.0)
+    << ',' << JsonWriter::format_number(m.coordination) << ','
+    << JsonWriter::format_number(m.sliding) << ',' << JsonWriter::format_number(m.kinetic) << ','
     << JsonWriter::format_number(m.elastic) << '\n';
 }
 
@@ -176,8 +175,8 @@ void write_stresses(dem::JsonWriter &j, const std::string &name, const Measures 
 /// Switches wall w to velocity control with normal velocity v (ds/dt) [m/s].
 void set_wall_velocity(Assembly &a, int w, double v)
 {
-  a.wall(w).control = dem::WallControl::velocity;
-  a.wall(w).velocity = v;
+  a.wall(w).control   = dem::WallControl::velocity;
+  a.wall(w).velocity  = v;
   dem::MotionState &s = a.wall_motion();
   s.inv_mass[w]       = 0;
   s.d[1][w]           = v;
@@ -195,11 +194,11 @@ bool matplotlib_available()
 int run(const std::vector<std::string> &args)
 {
   rve::ArgumentParser p(
-    "dem_demo",
-    "Isotropic wall compression of a Voronoi perfect packing to p0 (force-controlled walls),\n"
-    "then axial compression (top wall at constant velocity, lateral walls at p0).\n"
-    "Writes DIR/summary.json, DIR/history.csv, snapshots (SVG, CSV) and, with matplotlib,\n"
-    "PNG plots. Stresses and strains are compression positive; axis 1 = y (axial).");
+      "dem_demo",
+      "Isotropic wall compression of a Voronoi perfect packing to p0 (force-controlled walls),\n"
+      "then axial compression (top wall at constant velocity, lateral walls at p0).\n"
+      "Writes DIR/summary.json, DIR/history.csv, snapshots (SVG, CSV) and, with matplotlib,\n"
+      "PNG plots. Stresses and strains are compression positive; axis 1 = y (axial).");
   p.add_string("out", "output directory (created if missing)", std::string("dem_demo_out"));
   p.add_int("cells", "Voronoi lattice cells per side (N x N grains before clipping)", 20);
   p.add_uint64("seed", "seed of the Voronoi tessellation", 1);
@@ -255,14 +254,14 @@ int run(const std::vector<std::string> &args)
   const std::filesystem::path dir = p.get_string("out");
   std::filesystem::create_directories(dir);
 
-  const auto   wall_start = std::chrono::steady_clock::now();
-  const auto   tess       = dem::generate_voronoi_tessellation(vp);
-  int          n_dropped  = 0;
-  double       dropped_area = 0;
-  Assembly     a = trimmed_box_packing(
-    tess, sp, bo, min_area * vp.cell_size * vp.cell_size, n_dropped, dropped_area);
-  const Box    box0       = box(a);
-  const double dt         = sp.time_step;
+  const auto wall_start   = std::chrono::steady_clock::now();
+  const auto tess         = dem::generate_voronoi_tessellation(vp);
+  int        n_dropped    = 0;
+  double     dropped_area = 0;
+  Assembly   a            = trimmed_box_packing(
+      tess, sp, bo, min_area * vp.cell_size * vp.cell_size, n_dropped, dropped_area);
+  const Box        box0 = box(a);
+  const double     dt   = sp.time_step;
   std::vector<int> all(a.n_grains());
   for (int g = 0; g < a.n_grains(); ++g)
     all[g] = g;
@@ -274,9 +273,9 @@ int run(const std::vector<std::string> &args)
           "kinetic_energy,elastic_energy\n";
 
   dem::StepResult result;
-  std::string     status = "ok";
+  std::string     status     = "ok";
   auto            last_print = wall_start;
-  auto progress = [&](const char *phase, const Measures &m, bool force) {
+  auto            progress   = [&](const char *phase, const Measures &m, bool force) {
     const auto now = std::chrono::steady_clock::now();
     if (!force && now - last_print < std::chrono::seconds(2))
       return;
@@ -290,9 +289,9 @@ int run(const std::vector<std::string> &args)
 
   // Phase 1: isotropic compression with force-controlled walls.
   const long iso_ramp_steps = std::lround(iso_ramp / dt), iso_max_steps = std::lround(iso_max / dt);
-  long       iso_steps      = 0;
-  bool       iso_converged  = false;
-  Measures   m              = measure(a, box0, all, false);
+  long       iso_steps     = 0;
+  bool       iso_converged = false;
+  Measures   m             = measure(a, box0, all, false);
   write_history_row(hist, "isotropic", m);
   while (iso_steps < iso_max_steps && result.ok())
     {
@@ -300,7 +299,7 @@ int run(const std::vector<std::string> &args)
       for (long s = 0; s < n && result.ok(); ++s)
         {
           const double ramp =
-            iso_ramp_steps > 0 ? std::min(1.0, double(iso_steps + s + 1) / iso_ramp_steps) : 1.0;
+              iso_ramp_steps > 0 ? std::min(1.0, double(iso_steps + s + 1) / iso_ramp_steps) : 1.0;
           for (int w = 0; w < 4; ++w)
             a.wall(w).target_stress = ramp * p0;
           result = a.step();
@@ -311,12 +310,12 @@ int run(const std::vector<std::string> &args)
       progress("isotropic", m, false);
       if (iso_steps >= iso_ramp_steps && m.kinetic < ke_tol * m.elastic)
         {
-          double worst = 0;
-          const Box b = box(a);
+          double    worst = 0;
+          const Box b     = box(a);
           for (int w = 0; w < 4; ++w)
             {
               const double len = w < 2 ? b.width : b.height;
-              worst = std::max(worst, std::abs(a.wall_load(w) / len - p0));
+              worst            = std::max(worst, std::abs(a.wall_load(w) / len - p0));
             }
           if (worst < 0.01 * p0)
             {
@@ -325,7 +324,7 @@ int run(const std::vector<std::string> &args)
             }
         }
     }
-  const Measures iso = measure(a, box0, all, true);
+  const Measures iso            = measure(a, box0, all, true);
   const long     iso_step_count = a.step_count();
   if (!result.ok())
     status = "failed: " + result.message;
@@ -339,9 +338,9 @@ int run(const std::vector<std::string> &args)
     }
 
   // Phase 2: axial compression, top wall at constant velocity, lateral walls at p0.
-  const Box    box_iso  = box(a);
-  const double velocity = rate * box_iso.height;
-  const double t_axial  = axial_strain / rate;
+  const Box    box_iso            = box(a);
+  const double velocity           = rate * box_iso.height;
+  const double t_axial            = axial_strain / rate;
   const long   axial_steps_target = std::lround(t_axial / dt);
   long         axial_steps        = 0;
   double       max_ke_ratio = 0, max_top_bottom = 0, peak_q = -1e300, peak_eps1 = 0;
@@ -362,7 +361,7 @@ int run(const std::vector<std::string> &args)
             max_ke_ratio = std::max(max_ke_ratio, m.kinetic / m.elastic);
           if (m.sigma1 > 0.5 * p0)
             max_top_bottom =
-              std::max(max_top_bottom, std::abs(m.sigma_top - m.sigma_bottom) / m.sigma1);
+                std::max(max_top_bottom, std::abs(m.sigma_top - m.sigma_bottom) / m.sigma1);
           if (m.sigma1 - m.sigma2 > peak_q)
             {
               peak_q    = m.sigma1 - m.sigma2;
@@ -375,10 +374,9 @@ int run(const std::vector<std::string> &args)
     }
   hist.close();
 
-  const Measures fin       = measure(a, box0, all, true);
-  const double   wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                          wall_start)
-                             .count();
+  const Measures fin = measure(a, box0, all, true);
+  const double   wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress(result.ok() ? "done" : "failed", fin, true);
   dem::write_snapshot_csv(a, (dir / "final").string());
   {
@@ -437,14 +435,14 @@ int run(const std::vector<std::string> &args)
     j.field("peak_deviator", peak_q > -1e300 ? peak_q : 0.0);
     j.field("peak_deviator_axial_strain_from_isotropic", peak_eps1);
     j.field("peak_q_over_p",
-            peak.sigma1 + peak.sigma2 > 0 ? (peak.sigma1 - peak.sigma2) / (peak.sigma1 + peak.sigma2)
-                                          : 0.0);
+            peak.sigma1 + peak.sigma2 > 0
+                ? (peak.sigma1 - peak.sigma2) / (peak.sigma1 + peak.sigma2)
+                : 0.0);
     j.key("quasi_static_check");
     j.begin_object();
     j.field("max_kinetic_over_elastic_energy", max_ke_ratio);
     j.field("max_top_bottom_stress_difference_over_sigma1", max_top_bottom);
-    j.field("inertial_number",
-            rate * vp.cell_size * std::sqrt(sp.density / p0));
+    j.field("inertial_number", rate * vp.cell_size * std::sqrt(sp.density / p0));
     j.end_object();
     j.field("status", status);
     j.end_object();
@@ -455,8 +453,8 @@ int run(const std::vector<std::string> &args)
     ;
   else if (matplotlib_available())
     {
-      const std::string cmd = "/usr/bin/python3 '" FEDEM_SOURCE_DIR "/scripts/plot_demo.py' '" +
-                              dir.string() + "'";
+      const std::string cmd =
+          "/usr/bin/python3 '" FEDEM_SOURCE_DIR "/scripts/plot_demo.py' '" + dir.string() + "'";
       if (std::system(cmd.c_str()) != 0)
         std::cerr << "dem_demo: plot_demo.py failed; the data in " << dir << " are complete\n";
     }

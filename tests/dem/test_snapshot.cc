@@ -16,8 +16,8 @@ namespace
 {
 using dem::Vec2;
 
-const double ell   = 0.01;   // side of the squares [m]
-const double delta = 1e-4;   // overlap of the squares along x [m]
+const double ell        = 0.01; // side of the squares [m]
+const double delta      = 1e-4; // overlap of the squares along x [m]
 const double wall_depth = 5e-5; // penetration of the bottom vertices into the wall [m]
 
 /// Two fixed unit squares overlapping by delta along x, on a wall penetrated by wall_depth,
@@ -73,7 +73,8 @@ std::vector<std::vector<std::string>> rows(const std::string &path, std::string 
 
 std::filesystem::path fresh_dir(const std::string &name)
 {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("test_snapshot_" + name);
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("test_snapshot_" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
@@ -93,7 +94,8 @@ std::string xml_problem(const std::string &s)
         return "empty tag";
       if (tag.back() == '/')
         continue;
-      const std::string name = tag.substr(tag[0] == '/', tag.find_first_of(" \n") - (tag[0] == '/'));
+      const std::string name =
+          tag.substr(tag[0] == '/', tag.find_first_of(" \n") - (tag[0] == '/'));
       if (tag[0] == '/')
         {
           if (stack.empty() || stack.back() != name)
@@ -118,8 +120,8 @@ TEST(Snapshot, CsvOfTwoSquaresHasTheKnownForces)
 {
   const dem::Assembly a = two_squares();
   ASSERT_EQ(a.contacts().size(), 1u);
-  const auto                dir   = fresh_dir("csv");
-  const dem::SnapshotFiles  files = dem::write_snapshot_csv(a, (dir / "state").string());
+  const auto               dir   = fresh_dir("csv");
+  const dem::SnapshotFiles files = dem::write_snapshot_csv(a, (dir / "state").string());
   EXPECT_EQ(files.grains, (dir / "state_grains.csv").string());
   EXPECT_EQ(files.contacts, (dir / "state_contacts.csv").string());
 
@@ -156,10 +158,10 @@ TEST(Snapshot, CsvOfTwoSquaresHasTheKnownForces)
 
   // Per-grain pressure of grain 0: σ = ℓ ⊗ f / A_g with ℓ from its centroid to the contact
   // point and to the two wall vertices.
-  const double lx = ell / 2 - delta / 2;
+  const double lx  = ell / 2 - delta / 2;
   const double sxx = lx * -fn / (ell * ell), syy = 2 * (-ell / 2) * fw / (ell * ell);
-  const double p0  = -(sxx + syy) / 2;
-  const auto   g   = rows(files.grains, header);
+  const double p0 = -(sxx + syy) / 2;
+  const auto   g  = rows(files.grains, header);
   EXPECT_EQ(header, "grain,vertex,x,y,cx,cy,slip,pressure");
   ASSERT_EQ(g.size(), 8u) << "two squares, four vertices each";
   for (std::size_t k = 0; k < g.size(); ++k)
@@ -176,7 +178,7 @@ TEST(Snapshot, CsvOfTwoSquaresHasTheKnownForces)
 
 TEST(Snapshot, DirectoryNamingAndDeterminism)
 {
-  const dem::Assembly a = two_squares();
+  const dem::Assembly a  = two_squares();
   const auto          d1 = fresh_dir("det1"), d2 = fresh_dir("det2");
   const auto          f1 = dem::write_snapshot_csv(a, d1.string());
   const auto          f2 = dem::write_snapshot_csv(dem::Assembly(a), d2.string() + "/");
@@ -219,7 +221,7 @@ TEST(Snapshot, SvgIsWellFormedWithChainsWallsAndFlippedY)
   EXPECT_NE(c.find("accumulated slip"), std::string::npos);
 
   // y up in the model, down in SVG: vertex (0, 0) of grain 0 lies below (ell, ell).
-  const std::size_t p = s.find("points=\"", s.find("<polygon ")) + 8;
+  const std::size_t p   = s.find("points=\"", s.find("<polygon ")) + 8;
   const auto        pts = split(s.substr(p, s.find('"', p) - p), ' ');
   ASSERT_EQ(pts.size(), 4u);
   EXPECT_GT(std::stod(split(pts[0], ',')[1]), std::stod(split(pts[2], ',')[1]));
