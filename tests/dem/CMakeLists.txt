@@ -14,5 +14,7 @@ add_test(NAME test_rve_cli
 set_tests_properties(test_rve_cli PROPERTIES LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_polygon_intersection_cgal SOURCES test_polygon_intersection_cgal.cc LIBS dem CGAL::CGAL LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_contour_strain SOURCES test_contour_strain.cc LIBS dem LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_membrane SOURCES test_membrane.cc LIBS dem LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_snapshot SOURCES test_snapshot.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_fabric SOURCES test_fabric.cc LIBS dem LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_polygon_intersection SOURCES test_polygon_intersection.cc LIBS dem LABELS unit TIMEOUT 60)

@@ -1,0 +1,114 @@
+#pragma once
+/// The biaxial arrangement of the thesis (MODEL.md §3, T4.2): a perfect Voronoi packing
+/// clipped to [0, W] × [0, H], frictionless rigid walls at the bottom (fixed) and the top,
+/// and a floppy membrane on the two sides at the lateral stress σ2 = p0.
+///
+/// Choices: the side membrane is a pressure membrane, σ1ᶜ = σ2ᶜ = p0 (its load is normal
+/// to each segment, like the cell pressure on a rubber membrane); its segments along the
+/// top and bottom walls are not loaded, so it ends at the outermost grain vertices in
+/// contact with the walls. During isotropic compression the top wall is force-controlled
+/// at p0 times the current sample width (x extent of the grains' vertices, updated every
+/// step); the axial test drives it at constant velocity.
+
+#include "assembly.h"
+#include "membrane.h"
+#include "voronoi_packing.h"
+
+#include <string>
+
+namespace dem
+{
+/// Wall indices of the biaxial arrangement.
+enum BiaxialWall
+{
+  biaxial_bottom = 0,
+  biaxial_top    = 1
+};
+
+/// How the biaxial sample is built.
+struct BiaxialOptions
+{
+  double confining_pressure = 160e3; ///< p0 [Pa] (MODEL.md §4)
+  /// Membrane parameters; its stresses and unloaded walls are set from p0 and the walls.
+  MembraneParameters membrane;
+  /// Servo mass of the top wall as a multiple of the mass of one row of grains (Σ m / √N).
+  double wall_mass_factor = 1.0;
+  double wall_damping     = 4e3; ///< viscous damping of the top wall's servo motion [1/s]
+
+  /// Throws ParameterError naming the first parameter outside its range.
+  void validate() const;
+};
+
+/// The assembly with its two walls and the membrane (force field `membrane_field`).
+struct BiaxialSample
+{
+  Assembly assembly;
+  int      membrane_field     = -1;    ///< index of the membrane in assembly's force fields
+  double   confining_pressure = 160e3; ///< p0 [Pa]
+
+  Membrane       &membrane();
+  const Membrane &membrane() const;
+  /// Lateral extent of the grains, max x − min x over all vertices [m].
+  double width() const;
+  /// Distance between the bottom and the top wall [m].
+  double height() const;
+  /// Compressive axial stress of the top wall, its load divided by width() [Pa].
+  double axial_stress() const;
+};
+
+/// Adds the cells of a tessellation clipped to [0, W] × [0, H] as grains (MODEL.md §5 perfect
+/// packing, no walls); pieces smaller than min_area_fraction ℓ² are dropped. Returns the
+/// number of grains added.
+int add_clipped_cells(Assembly                  &assembly,
+                      const VoronoiTessellation &tessellation,
+                      double                     min_area_fraction = 0);
+
+/// Voronoi tessellation of the seed lattice of `parameters` restricted to the box
+/// [0, W] × [0, H] (MODEL.md §1 seeds): the periodic tessellation of the seeds and their
+/// mirror images in the box sides on the torus [0, 2W) × [0, 2H), of which the cells of the
+/// original seeds are kept; they tile the box exactly with edges on its sides. **Choice**
+/// for the biaxial samples: clipping the periodic tessellation to the box leaves slivers
+/// (pieces down to 10⁻⁴ ℓ²) whose time scale is far below dt; here every boundary cell is
+/// a whole Voronoi cell of its seed.
+VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters);
+
+/// Builds the biaxial sample: clipped perfect packing, bottom wall fixed, top wall
+/// force-controlled at p0 × W, side membrane at p0.
+BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tessellation,
+                                  const SimulationParameters &parameters,
+                                  const BiaxialOptions       &options);
+
+/// Stopping rule of the isotropic compression.
+struct CompressionOptions
+{
+  long   max_steps       = 400000; ///< give up after this many steps
+  long   check_interval  = 500;    ///< steps between checks of the criteria
+  double stress_tolerance = 1e-3;  ///< |σ_axial − p0| ≤ tolerance · p0
+  /// Kinetic energy ≤ tolerance · N · p0² ⟨A⟩ / kn (elastic energy scale of N grains).
+  double kinetic_tolerance = 1e-6;
+
+  void validate() const;
+};
+
+/// Outcome of the isotropic compression.
+struct CompressionResult
+{
+  bool           converged = false;
+  long           steps     = 0;
+  StepResult     step;                     ///< last step's status
+  MembraneStatus membrane_status = MembraneStatus::ok;
+  std::string    message;
+  double         axial_stress   = 0; ///< compressive [Pa]
+  double         kinetic_energy = 0; ///< [J/m]
+};
+
+/// Isotropic compression to p0 (MODEL.md §3, T4.2): steps with the top wall's target force
+/// p0 · width() until both criteria hold at a check, a step fails, the membrane reports a
+/// failure other than flipping (a sample that settles despite a flipping membrane has
+/// converged; one that does not reports the membrane's message), or max_steps is reached.
+CompressionResult compress_isotropically(BiaxialSample &sample, const CompressionOptions &options);
+
+/// Switches the top wall to velocity control: it moves towards the sample at `speed` [m/s]
+/// (axial strain control), the bottom wall stays fixed.
+void start_axial_loading(BiaxialSample &sample, double speed);
+} // namespace dem
