@@ -36,6 +36,18 @@ std::vector<Vec2> remove_flat_vertices(std::vector<Vec2> v)
 }
 } // namespace
 
+double fluctuation_kinetic_energy(const Assembly &a)
+{
+  double mass = 0;
+  Vec2   momentum = Vec2::Zero();
+  for (int i = 0; i < a.n_grains(); ++i)
+    {
+      mass += a.grain(i).mass;
+      momentum += a.grain(i).mass * a.velocity(i);
+    }
+  return mass > 0 ? a.kinetic_energy() - 0.5 * momentum.squaredNorm() / mass : 0.0;
+}
+
 void BiaxialOptions::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
@@ -206,7 +218,7 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
       if (k % options.check_interval != 0)
         continue;
       r.axial_stress   = s.axial_stress();
-      r.kinetic_energy = a.kinetic_energy();
+      r.kinetic_energy = fluctuation_kinetic_energy(a);
       if (std::abs(r.axial_stress - p0) <= options.stress_tolerance * p0 &&
           r.kinetic_energy <= options.kinetic_tolerance * energy)
         {
@@ -216,7 +228,7 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
         }
     }
   r.axial_stress   = s.axial_stress();
-  r.kinetic_energy = a.kinetic_energy();
+  r.kinetic_energy = fluctuation_kinetic_energy(a);
   if (r.message.empty() && r.membrane_status == MembraneStatus::flipping)
     r.message = s.membrane().message();
   if (r.message.empty())

@@ -84,11 +84,17 @@ struct CompressionOptions
   long   max_steps       = 400000; ///< give up after this many steps
   long   check_interval  = 500;    ///< steps between checks of the criteria
   double stress_tolerance = 1e-3;  ///< |σ_axial − p0| ≤ tolerance · p0
-  /// Kinetic energy ≤ tolerance · N · p0² ⟨A⟩ / kn (elastic energy scale of N grains).
+  /// Kinetic energy of the motion relative to the centre of mass ≤ tolerance · N p0² ⟨A⟩ / kn
+  /// (elastic energy scale of N grains). **Choice:** the rigid translation along the
+  /// frictionless walls is a zero mode, driven by the tiny differences of the wall
+  /// penetrations at the membrane's end points and resisted only by γb; it is excluded.
   double kinetic_tolerance = 1e-6;
 
   void validate() const;
 };
+
+/// Kinetic energy of the grains minus that of their centre-of-mass translation [J/m].
+double fluctuation_kinetic_energy(const Assembly &assembly);
 
 /// Outcome of the isotropic compression.
 struct CompressionResult
@@ -99,7 +105,7 @@ struct CompressionResult
   MembraneStatus membrane_status = MembraneStatus::ok;
   std::string    message;
   double         axial_stress   = 0; ///< compressive [Pa]
-  double         kinetic_energy = 0; ///< [J/m]
+  double         kinetic_energy = 0; ///< fluctuation_kinetic_energy at the end [J/m]
 };
 
 /// Isotropic compression to p0 (MODEL.md §3, T4.2): steps with the top wall's target force

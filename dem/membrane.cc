@@ -531,8 +531,16 @@ void Membrane::build_segments(const Assembly &a)
       const int ci = points_[seg.first].contour_index, cj = points_[seg.second].contour_index;
       seg.edge_grain = (ci + 1) % nc == cj ? contour_[ci].edge_grain : -1;
       for (int w : param_.unloaded_walls)
-        if (on_wall(points_[seg.first].position, w) && on_wall(points_[seg.second].position, w))
-          seg.loaded = false;
+        {
+          const bool a_on = on_wall(points_[seg.first].position, w);
+          const bool b_on = on_wall(points_[seg.second].position, w);
+          if (a_on && b_on)
+            seg.loaded = false;
+          else if (a_on)
+            seg.first_wall = w;
+          else if (b_on)
+            seg.second_wall = w;
+        }
     }
 }
 
@@ -569,7 +577,13 @@ void Membrane::add_forces(const Assembly &a, std::vector<double> &force)
       if (!seg.loaded)
         continue;
       const MembranePoint &p = points_[seg.first], &q = points_[seg.second];
-      const Vec2           d = q.position - p.position;
+      auto on_plane = [&](const Vec2 &x, int w) {
+        if (w < 0)
+          return x;
+        const Vec2 n = a.wall(w).normal;
+        return Vec2(x - (x.dot(n) - a.wall_position(w)) * n);
+      };
+      const Vec2 d = on_plane(q.position, seg.second_wall) - on_plane(p.position, seg.first_wall);
       const Vec2           normal(d.y(), -d.x());
       const Vec2           f(-s2 * normal.x(), -s1 * normal.y());
       if (seg.edge_grain >= 0)

@@ -39,7 +39,12 @@
 ///
 /// Partial loading (biaxial test, MODEL.md §3/T4.2): segments whose two end points lie
 /// within wall_tolerance of one of the unloaded_walls are not loaded; the membrane then ends
-/// at the outermost grain vertices in contact with those walls.
+/// at the outermost grain vertices in contact with those walls. **Choice:** the normal
+/// vector of a loaded segment ending at such a wall contact is computed with that end
+/// projected onto the wall plane, so that the sides span exactly the wall separation and the
+/// lateral loads of the two sides balance (otherwise the different penetrations of the two
+/// end vertices, ~10⁻⁶ m, leave a net lateral force that drives a rigid drift along the
+/// frictionless walls); the load is applied at the material point.
 ///
 /// Failure modes (MODEL.md §3) are reported as a status rather than thrown: grains that
 /// were on the membrane and lost contact with the sample (small θth lets the membrane enter
@@ -75,9 +80,12 @@ struct MembraneParameters
   /// Walls along which the membrane carries no load (e.g. the top and bottom walls of the
   /// biaxial test); empty: the membrane is loaded all around.
   std::vector<int> unloaded_walls;
-  /// A membrane point lies on a wall when it is at most this fraction of the mean
-  /// equal-area grain radius outside the wall's plane, in [0, 1].
-  double wall_tolerance = 0.01;
+  /// A membrane point lies on a wall (is a wall contact) when it penetrates the wall or is
+  /// at most this fraction of the mean equal-area grain radius outside its plane, in [0, 1].
+  /// **Choice:** 10⁻⁶, so that only the vertices touching a wall end the side membrane
+  /// (the perfect packing touches the walls exactly); a larger value drops the lateral load
+  /// of nearly flat corner segments and leaves the sample a net lateral force.
+  double wall_tolerance = 1e-6;
   /// Number of successive detections over which flipping is judged, in [3, 10⁴]. **Choice:**
   /// 50 (5000 steps at K = 100, 500 ts): contacts that open and close while a sample
   /// settles change the set a dozen times in its first ~20 detections without flipping.
@@ -129,6 +137,9 @@ struct MembraneSegment
   int  first = 0, second = 0;
   int  edge_grain = -1; ///< A-type: grain whose edge it lies on; −1 for B-type
   bool loaded     = true; ///< false along an unloaded wall
+  /// Unloaded wall on which the first / second end point lies (−1: none); the load of the
+  /// segment is then computed with that end projected onto the wall plane.
+  int first_wall = -1, second_wall = -1;
 };
 
 /// A force applied by the membrane (pressure load, damping excluded).
