@@ -80,8 +80,9 @@ Mat2 contour_displacement_gradient(const RveContour         &contour,
   return contour_displacement_gradient(contour, displacement, rotation);
 }
 
-Mat2 contour_strain(const RveContour &contour, const GrainConfiguration &reference,
-                    const Assembly &current)
+Mat2 contour_strain(const RveContour         &contour,
+                    const GrainConfiguration &reference,
+                    const Assembly           &current)
 {
   return symmetric_part(contour_displacement_gradient(contour, reference, current));
 }

@@ -42,8 +42,9 @@ Mat2 contour_displacement_gradient(const RveContour         &contour,
                                    const Assembly           &current);
 
 /// dε = sym F between `reference` and the current state of a (tension positive) [-].
-Mat2 contour_strain(const RveContour &contour, const GrainConfiguration &reference,
-                    const Assembly &current);
+Mat2 contour_strain(const RveContour         &contour,
+                    const GrainConfiguration &reference,
+                    const Assembly           &current);
 
 /// S = Σ_β ℓ^β ⊗ N^β of the contour [m²].
 Mat2 contour_arm_moment(const RveContour &contour);

@@ -70,7 +70,10 @@ double Fabric::omega_sliding(double phi) const
                                  d1 * std::sin(2 * phi) + d2 * std::sin(4 * phi));
 }
 
-double orientation_from_axis1(const Vec2 &b) { return std::atan2(-b.x(), b.y()); }
+double orientation_from_axis1(const Vec2 &b)
+{
+  return std::atan2(-b.x(), b.y());
+}
 
 Fabric fabric(const std::vector<Vec2> &branches,
               const std::vector<bool> &sliding,
@@ -96,7 +99,7 @@ Fabric fabric(const Assembly &a, double initial_coordination, const std::vector<
   std::vector<char> member(a.n_grains(), grains.empty() ? 1 : 0);
   for (int g : grains)
     member.at(g) = 1;
-  const int n_grains = grains.empty() ? a.n_grains() : static_cast<int>(grains.size());
+  const int    n_grains = grains.empty() ? a.n_grains() : static_cast<int>(grains.size());
   HarmonicSums all, slid;
   for (const Contact &c : a.contacts())
     {

@@ -11,10 +11,9 @@ VoidRatio void_ratio(double enclosed_area, double grain_area, double overlap_are
 {
   const double solid = grain_area - overlap_area;
   if (!(enclosed_area > 0) || !(solid > 0))
-    throw std::invalid_argument("void_ratio: needs Vt > 0 and Vf > V0 (Vt = " +
-                                std::to_string(enclosed_area) + ", Vf = " +
-                                std::to_string(grain_area) + ", V0 = " +
-                                std::to_string(overlap_area) + ")");
+    throw std::invalid_argument(
+        "void_ratio: needs Vt > 0 and Vf > V0 (Vt = " + std::to_string(enclosed_area) +
+        ", Vf = " + std::to_string(grain_area) + ", V0 = " + std::to_string(overlap_area) + ")");
   VoidRatio e;
   e.enclosed_area   = enclosed_area;
   e.grain_area      = grain_area;
@@ -74,16 +73,15 @@ RveState rve_state(const Assembly       &a,
     throw std::invalid_argument("rve_state: the RVE has no grains");
   RveState         s;
   const RveContour now = rve_contour(a, grains, reference.center, options);
-  s.volume                = now.volume;
-  s.stress                = branch_vector_stress(a, grains, now.volume);
-  s.displacement_gradient = contour_displacement_gradient(reference.contour,
-                                                          reference.configuration, a);
-  s.strain                = symmetric_part(s.displacement_gradient);
-  s.fabric                = fabric(a, initial_coordination, grains);
-  s.coordination          = s.fabric.coordination;
-  s.sliding_fraction      = s.fabric.n_ends > 0 ? static_cast<double>(s.fabric.n_sliding_ends) /
-                                                   s.fabric.n_ends
-                                                : 0.0;
+  s.volume             = now.volume;
+  s.stress             = branch_vector_stress(a, grains, now.volume);
+  s.displacement_gradient =
+      contour_displacement_gradient(reference.contour, reference.configuration, a);
+  s.strain       = symmetric_part(s.displacement_gradient);
+  s.fabric       = fabric(a, initial_coordination, grains);
+  s.coordination = s.fabric.coordination;
+  s.sliding_fraction =
+      s.fabric.n_ends > 0 ? static_cast<double>(s.fabric.n_sliding_ends) / s.fabric.n_ends : 0.0;
   s.void_ratio = void_ratio(a, grains, now.volume);
   double xi    = 0;
   for (int g : grains)

@@ -13,10 +13,10 @@ namespace dem
 /// Areas entering the void ratio e = Vt/(Vf − V0) − 1 (MODEL.md §5).
 struct VoidRatio
 {
-  double enclosed_area = 0; ///< Vt [m²]
-  double grain_area    = 0; ///< Vf, Σ particle areas [m²]
-  double overlap_area  = 0; ///< V0, Σ overlap areas of the counted contacts [m²]
-  double void_ratio    = 0; ///< e = Vt/(Vf − V0) − 1 [-]
+  double enclosed_area   = 0; ///< Vt [m²]
+  double grain_area      = 0; ///< Vf, Σ particle areas [m²]
+  double overlap_area    = 0; ///< V0, Σ overlap areas of the counted contacts [m²]
+  double void_ratio      = 0; ///< e = Vt/(Vf − V0) − 1 [-]
   double volume_fraction = 0; ///< (Vf − V0)/Vt = 1/(1 + e) [-]
 };
 
@@ -37,10 +37,10 @@ VoidRatio void_ratio(const Assembly &a, const std::vector<int> &grains, double e
 /// instant from which strains are measured.
 struct RveReference
 {
-  Vec2               center = Vec2::Zero(); ///< x0 [m]
-  double             diameter = 0;          ///< d [m]
-  RveContour         contour;               ///< at the reference configuration
-  GrainConfiguration configuration;         ///< all grains at the reference instant
+  Vec2               center   = Vec2::Zero(); ///< x0 [m]
+  double             diameter = 0;            ///< d [m]
+  RveContour         contour;                 ///< at the reference configuration
+  GrainConfiguration configuration;           ///< all grains at the reference instant
 };
 
 /// RVE of diameter d around center at the current state of a (MODEL.md §6).
@@ -57,13 +57,13 @@ struct RveState
   /// (thesis Eq. (5.9)), tension positive [Pa].
   Mat2 stress = Mat2::Zero();
   /// F of the reference contour from the reference configuration (thesis Eq. (5.18)) [-].
-  Mat2 displacement_gradient = Mat2::Zero();
-  Mat2 strain = Mat2::Zero();   ///< sym F, tension positive [-]
-  Fabric fabric;                ///< over the contacts of the RVE grains
-  double coordination = 0;      ///< N, contact ends per RVE grain [-]
-  double sliding_fraction = 0;  ///< n_s, sliding fraction of those contact ends [-]
-  VoidRatio void_ratio;         ///< of the RVE grains inside the current contour
-  double mean_slip = 0;         ///< mean accumulated slip ξ of the RVE grains [m]
+  Mat2      displacement_gradient = Mat2::Zero();
+  Mat2      strain                = Mat2::Zero(); ///< sym F, tension positive [-]
+  Fabric    fabric;                               ///< over the contacts of the RVE grains
+  double    coordination     = 0;                 ///< N, contact ends per RVE grain [-]
+  double    sliding_fraction = 0; ///< n_s, sliding fraction of those contact ends [-]
+  VoidRatio void_ratio;           ///< of the RVE grains inside the current contour
+  double    mean_slip = 0;        ///< mean accumulated slip ξ of the RVE grains [m]
 };
 
 /// State of the RVE `reference` at the current state of a; N0 = initial_coordination.

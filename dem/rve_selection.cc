@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace dem
@@ -24,12 +25,17 @@ struct Piece
 /// A segment lying along an edge of q in the same direction is on the boundary of the
 /// union: it is covered only when q keeps that piece of the boundary (q_keeps_boundary:
 /// the lower grain index wins), so exactly one of the two grains keeps it.
-bool covered_interval(const Vec2 &p0, const Vec2 &d, const std::vector<Vec2> &q, double tol,
-                      bool q_keeps_boundary, double &lo, double &hi)
+bool covered_interval(const Vec2              &p0,
+                      const Vec2              &d,
+                      const std::vector<Vec2> &q,
+                      double                   tol,
+                      bool                     q_keeps_boundary,
+                      double                  &lo,
+                      double                  &hi)
 {
-  double            lo_tol = 0, hi_tol = 1;
-  lo = 0;
-  hi = 1;
+  double lo_tol = 0, hi_tol = 1;
+  lo                  = 0;
+  hi                  = 1;
   const std::size_t n = q.size();
   for (std::size_t k = 0; k < n; ++k)
     {
@@ -87,7 +93,7 @@ RveContour build_rve_contour(const std::vector<int>               &grains,
   if (n == 0)
     return out;
 
-  double            mean_radius = 0;
+  double              mean_radius = 0;
   std::vector<double> reach(n, 0);
   for (std::size_t i = 0; i < n; ++i)
     {
@@ -99,7 +105,7 @@ RveContour build_rve_contour(const std::vector<int>               &grains,
   const double tol     = options.tolerance * mean_radius;
   const double max_gap = options.max_gap * mean_radius;
 
-  std::vector<Piece>                      pieces;
+  std::vector<Piece>                     pieces;
   std::vector<std::pair<double, double>> covered;
   for (std::size_t i = 0; i < n; ++i)
     {
@@ -147,8 +153,8 @@ RveContour build_rve_contour(const std::vector<int>               &grains,
       used[first] = 1;
       for (;;)
         {
-          const Vec2 &tail  = pieces[loop.back()].b;
-          std::size_t best  = first;
+          const Vec2 &tail   = pieces[loop.back()].b;
+          std::size_t best   = first;
           double      best_d = (pieces[first].a - tail).norm();
           for (std::size_t k = first + 1; k < pieces.size(); ++k)
             if (!used[k])
@@ -207,8 +213,8 @@ Vec2 nearest_image(const Assembly &a, const Vec2 &x, const Vec2 &center)
 {
   if (!a.periodic())
     return x;
-  const Mat2 &h = a.cell();
-  const Vec2  s = h.inverse() * (x - center);
+  const Mat2 &h    = a.cell();
+  const Vec2  s    = h.inverse() * (x - center);
   const Vec2  base = x - h * Vec2(std::round(s.x()), std::round(s.y()));
   Vec2        best = base;
   for (int kx = -1; kx <= 1; ++kx)
@@ -235,9 +241,9 @@ RveContour rve_contour(const Assembly         &a,
       if (g < 0 || g >= a.n_grains())
         throw std::invalid_argument("rve_contour: grain index " + std::to_string(g) +
                                     " out of range");
-      const Vec2 x     = a.position(g);
-      const Vec2 shift = nearest_image(a, x, center) - x;
-      std::vector<Vec2> v = a.vertices(g);
+      const Vec2        x     = a.position(g);
+      const Vec2        shift = nearest_image(a, x, center) - x;
+      std::vector<Vec2> v     = a.vertices(g);
       for (Vec2 &p : v)
         p += shift;
       polygons.push_back(std::move(v));
@@ -257,10 +263,8 @@ std::vector<int> grains_within(const Assembly &a, const Vec2 &center, double dia
   return out;
 }
 
-RveContour select_rve(const Assembly       &a,
-                      const Vec2           &center,
-                      double                diameter,
-                      const ContourOptions &options)
+RveContour
+select_rve(const Assembly &a, const Vec2 &center, double diameter, const ContourOptions &options)
 {
   return rve_contour(a, grains_within(a, center, diameter), center, options);
 }

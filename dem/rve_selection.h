@@ -38,9 +38,9 @@ struct ContourSegment
 /// periodic cell every grain is taken at its image nearest to the RVE centre.
 struct RveContour
 {
-  std::vector<int>            grains;    ///< assembly indices of the RVE grains, ascending
-  std::vector<Vec2>           positions; ///< centroid x^α of each RVE grain (unwrapped) [m]
-  std::vector<ContourSegment> segments;  ///< pieces of the outer loops, loop by loop
+  std::vector<int>            grains;      ///< assembly indices of the RVE grains, ascending
+  std::vector<Vec2>           positions;   ///< centroid x^α of each RVE grain (unwrapped) [m]
+  std::vector<ContourSegment> segments;    ///< pieces of the outer loops, loop by loop
   double                      volume  = 0; ///< V, area enclosed by the outer loops [m²]
   int                         n_loops = 0; ///< outer loops (1 for a connected RVE)
   int                         n_holes = 0; ///< clockwise loops (pores) dropped

@@ -50,8 +50,11 @@ Grid square_grid(int nx, int ny, double side, int skip = -1)
 }
 
 /// Affine centroid motion G x with the spin ω = (G21 − G12)/2 for every grain.
-void affine_with_spin(const Mat2 &g, const dem::RveContour &c, int n_grains,
-                      std::vector<Vec2> &dx, std::vector<double> &dphi)
+void affine_with_spin(const Mat2            &g,
+                      const dem::RveContour &c,
+                      int                    n_grains,
+                      std::vector<Vec2>     &dx,
+                      std::vector<double>   &dphi)
 {
   dx.assign(n_grains, Vec2::Zero());
   dphi.assign(n_grains, 0.5 * (g(1, 0) - g(0, 1)));
@@ -66,8 +69,11 @@ Mat2 identity_prediction(const Mat2 &g, const dem::RveContour &c)
 
 /// ∮ u ⊗ n ds / V with each segment cut into n_sub pieces and u from the rigid motion of
 /// the owner: Δx + Δφ × r (linear) or Δx + (R(Δφ) − I) r (finite).
-Mat2 brute_force_gradient(const dem::RveContour &c, const std::vector<Vec2> &dx,
-                          const std::vector<double> &dphi, int n_sub, bool finite)
+Mat2 brute_force_gradient(const dem::RveContour     &c,
+                          const std::vector<Vec2>   &dx,
+                          const std::vector<double> &dphi,
+                          int                        n_sub,
+                          bool                       finite)
 {
   std::vector<Vec2> centre(dx.size(), Vec2::Zero());
   for (std::size_t k = 0; k < c.grains.size(); ++k)
@@ -75,15 +81,16 @@ Mat2 brute_force_gradient(const dem::RveContour &c, const std::vector<Vec2> &dx,
   Mat2 f = Mat2::Zero();
   for (const dem::ContourSegment &s : c.segments)
     {
-      const Vec2   d = s.end - s.start;
+      const Vec2   d      = s.end - s.start;
       const double length = d.norm();
       const Vec2   n      = Vec2(d.y(), -d.x()) / length;
       for (int q = 0; q < n_sub; ++q)
         {
           const Vec2 x = s.start + d * ((q + 0.5) / n_sub);
           const Vec2 r = x - centre[s.owner];
-          const Vec2 u = dx[s.owner] + (finite ? Vec2((dem::rotation(dphi[s.owner]) - Mat2::Identity()) * r)
-                                               : dem::spin_cross(dphi[s.owner], r));
+          const Vec2 u =
+              dx[s.owner] + (finite ? Vec2((dem::rotation(dphi[s.owner]) - Mat2::Identity()) * r)
+                                    : dem::spin_cross(dphi[s.owner], r));
           f += u * n.transpose() * (length / n_sub);
         }
     }
@@ -112,8 +119,8 @@ dem::VoronoiTessellation voronoi(int n, std::uint64_t seed)
 // and S = Σ ℓ ⊗ N = 3 I (each outer edge has ℓ = N/2).
 TEST(RveContour, SquareGridAgainstHandValues)
 {
-  const Grid      g = square_grid(3, 3, 1.0);
-  const auto      c = dem::build_rve_contour(g.grains, g.polygons, g.centroids);
+  const Grid g = square_grid(3, 3, 1.0);
+  const auto c = dem::build_rve_contour(g.grains, g.polygons, g.centroids);
   EXPECT_EQ(c.n_loops, 1);
   EXPECT_EQ(c.n_holes, 0);
   ASSERT_EQ(c.segments.size(), 12u) << "one outer edge per boundary-grain side";
@@ -139,7 +146,8 @@ TEST(RveContour, OverlappingSquaresGiveTheUnionBoundary)
   EXPECT_EQ(c.n_holes, 0);
   EXPECT_NEAR(c.volume, (3 + side) * (2 + side), 1e-12);
   EXPECT_EQ(c.segments.size(), 14u);
-  EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume), 1e-14);
+  EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume),
+            1e-14);
 }
 
 // A ring of 8 squares: the inner loop is a pore and is dropped, V = 9 (pore enclosed).
@@ -172,8 +180,8 @@ TEST(ContourStrain, AffineMotionWithSpinOnSquares)
 // With the rotation term of the wrong sign the rotation would give dε ≠ 0.
 TEST(ContourStrain, RigidMotionsGiveZeroStrain)
 {
-  const auto tess = voronoi(10, 3);
-  std::vector<int> ids(tess.cells.size());
+  const auto        tess = voronoi(10, 3);
+  std::vector<int>  ids(tess.cells.size());
   std::vector<Vec2> cents;
   for (std::size_t i = 0; i < tess.cells.size(); ++i)
     {
@@ -211,13 +219,14 @@ TEST(ContourStrain, RigidMotionsGiveZeroStrain)
   const Mat2 fr = dem::contour_displacement_gradient(c, dx, dphi);
   Mat2       spin;
   spin << 0, -omega, omega, 0;
-  EXPECT_LT(rel_diff(dem::symmetric_part(fr), Mat2::Zero(), omega), 1e-12) << "rotation: F =\n" << fr;
+  EXPECT_LT(rel_diff(dem::symmetric_part(fr), Mat2::Zero(), omega), 1e-12) << "rotation: F =\n"
+                                                                           << fr;
   EXPECT_LT(rel_diff(fr, spin, omega), 1e-12) << "rotation: F =\n" << fr;
 
   std::vector<double> wrong_sign(n, -omega);
-  const Mat2 fw = dem::contour_displacement_gradient(c, dx, wrong_sign);
+  const Mat2          fw = dem::contour_displacement_gradient(c, dx, wrong_sign);
   EXPECT_GT(rel_diff(dem::symmetric_part(fw), Mat2::Zero(), omega), 1e-2)
-    << "the test must detect a sign error of the rotation term";
+      << "the test must detect a sign error of the rotation term";
 }
 
 // A Voronoi RVE in an Assembly (not periodic, then periodic with the RVE straddling the
@@ -250,7 +259,8 @@ TEST(ContourStrain, VoronoiRveInAssembly)
       for (int g : c.grains)
         area += a.grain(g).area;
       EXPECT_NEAR(c.volume / area, 1.0, 1e-10) << "perfect packing: V = Σ grain areas";
-      EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume), 1e-12);
+      EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume),
+                1e-12);
       const Mat2 s = dem::contour_arm_moment(c);
       EXPECT_GT(s.trace() / c.volume, 0.05) << "S/V is O(ℓ/d)";
       EXPECT_LT(s.trace() / c.volume, 0.5);
@@ -263,7 +273,8 @@ TEST(ContourStrain, VoronoiRveInAssembly)
           const Vec2 x  = dem::nearest_image(a, a.position(g), center);
           Vec2       xn = a.position(g) + G * (x - center);
           if (periodic)
-            xn = Vec2(std::fmod(xn.x() + tess.width, tess.width), std::fmod(xn.y() + tess.height, tess.height));
+            xn = Vec2(std::fmod(xn.x() + tess.width, tess.width),
+                      std::fmod(xn.y() + tess.height, tess.height));
           m.d[0][3 * g]     = xn.x();
           m.d[0][3 * g + 1] = xn.y();
           m.d[0][3 * g + 2] += omega;
@@ -271,14 +282,16 @@ TEST(ContourStrain, VoronoiRveInAssembly)
       const Mat2 f = dem::contour_displacement_gradient(c, ref.configuration, a);
       // F is invariant under a shift of the origin of the affine field (Σ N^β = 0).
       EXPECT_LT(rel_diff(f, identity_prediction(G, c), G.norm()), 1e-12) << "F =\n" << f;
-      EXPECT_LT(rel_diff(dem::contour_strain(c, ref.configuration, a), dem::symmetric_part(f), G.norm()), 1e-15);
+      EXPECT_LT(
+          rel_diff(dem::contour_strain(c, ref.configuration, a), dem::symmetric_part(f), G.norm()),
+          1e-15);
 
       std::vector<Vec2>   dx;
       std::vector<double> dphi;
       dem::grain_increments(ref.configuration, a, dx, dphi);
       EXPECT_LT(rel_diff(brute_force_gradient(c, dx, dphi, 32, false), f, G.norm()), 1e-12);
       EXPECT_LT(rel_diff(brute_force_gradient(c, dx, dphi, 32, true), f, G.norm()), 10 * omega)
-        << "finite rotations differ at O(ω²)";
+          << "finite rotations differ at O(ω²)";
     }
 }
 
@@ -290,7 +303,7 @@ TEST(ContourStrain, OverlappingVoronoiGrains)
   std::vector<int>               grains;
   std::vector<std::vector<Vec2>> polys;
   std::vector<Vec2>              centres;
-  std::uint64_t                  state = 12345;
+  std::uint64_t                  state   = 12345;
   auto                           uniform = [&state]() {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     return static_cast<double>(state >> 11) * 0x1.0p-53;
@@ -301,7 +314,7 @@ TEST(ContourStrain, OverlappingVoronoiGrains)
       const Vec2 c = dem::centroid(tess.cells[i]);
       if ((c - Vec2(0.06, 0.06)).norm() >= 0.035)
         continue;
-      const dem::Mat2 r = 1.015 * dem::rotation(0.02 * (uniform() - 0.5));
+      const dem::Mat2   r = 1.015 * dem::rotation(0.02 * (uniform() - 0.5));
       std::vector<Vec2> p;
       for (const Vec2 &v : tess.cells[i])
         p.push_back(c + r * (v - c));
@@ -315,9 +328,9 @@ TEST(ContourStrain, OverlappingVoronoiGrains)
   EXPECT_GT(c.volume, 0.9 * area);
   EXPECT_LT(c.volume, area) << "overlaps make the union smaller than Σ areas";
   // Area of the union by counting the points of a fine grid inside any polygon.
-  const int n_grid = 800;
+  const int    n_grid = 800;
   const double x0 = 0.06 - 0.05, h = 0.1 / n_grid;
-  long inside = 0;
+  long         inside = 0;
   for (int ix = 0; ix < n_grid; ++ix)
     for (int iy = 0; iy < n_grid; ++iy)
       {
@@ -335,7 +348,8 @@ TEST(ContourStrain, OverlappingVoronoiGrains)
           }
       }
   EXPECT_NEAR(c.volume / (inside * h * h), 1.0, 2e-3) << "V = area of the union (no pores)";
-  EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume), 1e-12);
+  EXPECT_LT(rel_diff(dem::contour_position_moment(c), c.volume * Mat2::Identity(), c.volume),
+            1e-12);
   const Mat2          G = sample_gradient();
   std::vector<Vec2>   dx;
   std::vector<double> dphi;

@@ -15,7 +15,10 @@ using namespace dem_test;
 namespace
 {
 /// Unit vector at angle phi counter-clockwise from the y axis.
-Vec2 from_axis1(double phi) { return Vec2(-std::sin(phi), std::cos(phi)); }
+Vec2 from_axis1(double phi)
+{
+  return Vec2(-std::sin(phi), std::cos(phi));
+}
 
 /// Contacts with n_y branch vectors along y, n_x along x and n_d along each diagonal.
 std::vector<Vec2> cross_set(int n_y, int n_x, int n_d)
@@ -46,7 +49,7 @@ std::vector<double> quantile_orientations(double a0, double a1, double a2, int m
       double       lo = 0, hi = M_PI;
       for (int it = 0; it < 80; ++it)
         {
-          const double mid = 0.5 * (lo + hi);
+          const double mid              = 0.5 * (lo + hi);
           (cdf(mid) < target ? lo : hi) = mid;
         }
       phi[k] = 0.5 * (lo + hi);
@@ -59,14 +62,14 @@ std::vector<double> quantile_orientations(double a0, double a1, double a2, int m
 // a_k = (2/(N0 N_g)) Σ_ends cos 2kϕ with two ends per contact.
 TEST(Fabric, HandValuesOfAxisAndDiagonalContacts)
 {
-  const int    n_y = 30, n_x = 10, n_d = 5, n_grains = 40;
-  const double n0  = 4.0;
-  const auto   b   = cross_set(n_y, n_x, n_d);
+  const int         n_y = 30, n_x = 10, n_d = 5, n_grains = 40;
+  const double      n0 = 4.0;
+  const auto        b  = cross_set(n_y, n_x, n_d);
   std::vector<bool> sliding(b.size(), false);
   for (int k = 0; k < n_y; k += 3)
-    sliding[k] = true; // 10 sliding contacts along y
-  sliding[n_y] = true;  // one along x
-  const dem::Fabric f = dem::fabric(b, sliding, n_grains, n0);
+    sliding[k] = true;          // 10 sliding contacts along y
+  sliding[n_y]          = true; // one along x
+  const dem::Fabric f   = dem::fabric(b, sliding, n_grains, n0);
   const int         n_c = n_y + n_x + 2 * n_d;
   EXPECT_EQ(f.n_ends, 2 * n_c);
   EXPECT_DOUBLE_EQ(f.coordination, 2.0 * n_c / n_grains);
@@ -107,10 +110,10 @@ TEST(Fabric, AxisConvention)
 // distribution) give back a0, a1, a2; Ωs on a subset likewise; (1/2π)∫Ω dϕ = N.
 TEST(Fabric, RecoversCoefficientsOfSampledDistributions)
 {
-  const double n0 = 4.0, a0 = 0.9, a1 = 0.35, a2 = -0.12;
-  const int    n_grains = 10000;
-  const int    n_c      = static_cast<int>(std::lround(a0 * n0 * n_grains / 2));
-  const auto   phi      = quantile_orientations(a0, a1, a2, n_c);
+  const double      n0 = 4.0, a0 = 0.9, a1 = 0.35, a2 = -0.12;
+  const int         n_grains = 10000;
+  const int         n_c      = static_cast<int>(std::lround(a0 * n0 * n_grains / 2));
+  const auto        phi      = quantile_orientations(a0, a1, a2, n_c);
   std::vector<Vec2> b;
   for (int k = 0; k < n_c; ++k)
     b.push_back((k % 2 ? 1.0 : -1.0) * (1 + 0.1 * (k % 7)) * from_axis1(phi[k]));
@@ -119,13 +122,13 @@ TEST(Fabric, RecoversCoefficientsOfSampledDistributions)
   const double      c0 = 0.1, c1 = -0.05, c2 = 0.03;
   const int         n_s   = static_cast<int>(std::lround(c0 * n0 * n_grains / 2));
   const auto        phi_s = quantile_orientations(c0, c1, c2, n_s);
-  std::vector<Vec2> all = b;
+  std::vector<Vec2> all   = b;
   for (int k = 0; k < n_s; ++k)
     all.push_back(from_axis1(phi_s[k]));
   std::vector<bool> sliding(n_c, false);
   sliding.resize(all.size(), true);
 
-  const dem::Fabric f  = dem::fabric(b, {}, n_grains, n0);
+  const dem::Fabric f = dem::fabric(b, {}, n_grains, n0);
   EXPECT_NEAR(f.a0, a0, 1e-12);
   EXPECT_NEAR(f.a1, a1, 1e-6);
   EXPECT_NEAR(f.a2, a2, 1e-6);
@@ -140,7 +143,7 @@ TEST(Fabric, RecoversCoefficientsOfSampledDistributions)
 
   // (1/2π)∫Ω dϕ = N and (1/2π)∫Ωs dϕ = N_s,ends/N_g, by the trapezoidal rule (exact for
   // trigonometric polynomials of low degree).
-  const int n_q = 64;
+  const int n_q  = 64;
   double    mean = 0, mean_s = 0;
   for (int q = 0; q < n_q; ++q)
     {

@@ -27,8 +27,13 @@ struct Configuration
 
 /// n grains with radii in [r_min, r_max], uniform in the cell (periodic) or in a box of
 /// size box (open), skin = skin_fraction · r_max.
-Configuration random_configuration(int n, bool periodic, const Mat2 &cell, double box,
-                                   double r_min, double r_max, double skin_fraction,
+Configuration random_configuration(int           n,
+                                   bool          periodic,
+                                   const Mat2   &cell,
+                                   double        box,
+                                   double        r_min,
+                                   double        r_max,
+                                   double        skin_fraction,
                                    std::uint64_t seed)
 {
   std::mt19937_64                        rng(seed);
@@ -75,9 +80,11 @@ std::string describe(const std::vector<CandidatePair> &a, const std::vector<Cand
       {
         s << "; first difference at " << k;
         if (k < a.size())
-          s << ": (" << a[k].i << ", " << a[k].j << ", " << int(a[k].kx) << ", " << int(a[k].ky) << ")";
+          s << ": (" << a[k].i << ", " << a[k].j << ", " << int(a[k].kx) << ", " << int(a[k].ky)
+            << ")";
         if (k < b.size())
-          s << " vs (" << b[k].i << ", " << b[k].j << ", " << int(b[k].kx) << ", " << int(b[k].ky) << ")";
+          s << " vs (" << b[k].i << ", " << b[k].j << ", " << int(b[k].kx) << ", " << int(b[k].ky)
+            << ")";
         break;
       }
   return s.str();
@@ -122,7 +129,7 @@ TEST(NeighborSearch, OpenConfigurationsMatchBruteForce)
       {
         // Box size so that the packing fraction of the bounding circles is about 0.6.
         const double box = std::sqrt(n * M_PI * 0.56 / 0.6) + 1;
-        const auto   c   = random_configuration(n, false, Mat2::Identity(), box, 0.5, 1.0, 0.2, seed);
+        const auto   c = random_configuration(n, false, Mat2::Identity(), box, 0.5, 1.0, 0.2, seed);
         check_configuration(c, "open, n = " + std::to_string(n) + ", seed " + std::to_string(seed));
       }
 }
@@ -135,8 +142,10 @@ TEST(NeighborSearch, OpenSpecialCases)
   c.position.push_back(Vec2(1e6, -3e5));
   c.radius.push_back(1.0);
   check_configuration(c, "scattered");
-  check_configuration(random_configuration(500, false, Mat2::Identity(), 25, 0.5, 0.5, 0.0, 8), "equal radii");
-  check_configuration(random_configuration(500, false, Mat2::Identity(), 40, 0.05, 3.0, 0.1, 9), "polydisperse");
+  check_configuration(random_configuration(500, false, Mat2::Identity(), 25, 0.5, 0.5, 0.0, 8),
+                      "equal radii");
+  check_configuration(random_configuration(500, false, Mat2::Identity(), 40, 0.05, 3.0, 0.1, 9),
+                      "polydisperse");
   // Grains on a line (degenerate bounding box).
   Configuration line;
   for (int i = 0; i < 100; ++i)
@@ -164,9 +173,10 @@ TEST(NeighborSearch, PeriodicConfigurationsMatchBruteForce)
           }
           const double cut_max = std::min(h1, h2) / 1.01;
           const double r_max   = std::min(1.0, cut_max / 2.2);
-          const auto   c = random_configuration(n, true, h, 0, 0.5 * r_max, r_max, 0.2, seed);
-          check_configuration(c, "periodic, shear " + std::to_string(shear) + ", n = " +
-                                   std::to_string(n) + ", seed " + std::to_string(seed));
+          const auto   c       = random_configuration(n, true, h, 0, 0.5 * r_max, r_max, 0.2, seed);
+          check_configuration(c,
+                              "periodic, shear " + std::to_string(shear) +
+                                  ", n = " + std::to_string(n) + ", seed " + std::to_string(seed));
         }
 }
 
@@ -179,8 +189,14 @@ TEST(NeighborSearch, PeriodicSpecialCases)
   c.periodic = true;
   c.cell     = h;
   c.skin     = 0.1;
-  for (const Vec2 &s : {Vec2(0, 0), Vec2(1 - 1e-16, 0), Vec2(0, 1 - 1e-16), Vec2(1 - 1e-16, 1 - 1e-16),
-                        Vec2(0.5, 0), Vec2(0.5, 1 - 1e-12), Vec2(0.02, 0.5), Vec2(0.97, 0.5)})
+  for (const Vec2 &s : {Vec2(0, 0),
+                        Vec2(1 - 1e-16, 0),
+                        Vec2(0, 1 - 1e-16),
+                        Vec2(1 - 1e-16, 1 - 1e-16),
+                        Vec2(0.5, 0),
+                        Vec2(0.5, 1 - 1e-12),
+                        Vec2(0.02, 0.5),
+                        Vec2(0.97, 0.5)})
     {
       c.position.push_back(h * s);
       c.radius.push_back(0.6);
@@ -190,7 +206,8 @@ TEST(NeighborSearch, PeriodicSpecialCases)
   dem::find_candidate_pairs(c.position, c.radius, c.skin, c.periodic, c.cell, p);
   EXPECT_GE(p.size(), 6u) << "the four corner grains touch each other through the images";
 
-  const auto tight = random_configuration(20, true, cell_matrix(2.5, 2.5, 0.1), 0, 0.4, 0.5, 0.2, 3);
+  const auto tight =
+      random_configuration(20, true, cell_matrix(2.5, 2.5, 0.1), 0, 0.4, 0.5, 0.2, 3);
   check_configuration(tight, "cell of fewer than three bins");
 }
 
@@ -200,8 +217,8 @@ TEST(NeighborSearch, RejectsInvalidPeriodicInput)
   const Mat2                 h = cell_matrix(10, 10, 0.0);
   EXPECT_THROW(dem::find_candidate_pairs({Vec2(1, 1), Vec2(11, 1)}, {0.5, 0.5}, 0.1, true, h, p),
                std::runtime_error)
-    << "grain outside the cell";
+      << "grain outside the cell";
   EXPECT_THROW(dem::find_candidate_pairs({Vec2(1, 1), Vec2(2, 1)}, {5.0, 5.0}, 0.1, true, h, p),
                std::runtime_error)
-    << "cell smaller than the cut-off";
+      << "cell smaller than the cut-off";
 }

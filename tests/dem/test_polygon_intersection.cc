@@ -23,8 +23,8 @@ namespace
 ConvexOverlap overlap(const std::vector<Vec2> &a, const std::vector<Vec2> &b, bool *hit = nullptr)
 {
   ConvexOverlap o;
-  const bool    h = dem::intersect_convex(a.data(), static_cast<int>(a.size()), b.data(),
-                                       static_cast<int>(b.size()), o);
+  const bool    h = dem::intersect_convex(
+      a.data(), static_cast<int>(a.size()), b.data(), static_cast<int>(b.size()), o);
   if (hit)
     *hit = h;
   return o;
@@ -52,8 +52,9 @@ std::vector<Vec2> bar(const Vec2 &c, double l, double w, double theta)
   return v;
 }
 
-#define EXPECT_VEC_NEAR(a, b, tol) \
-  EXPECT_LT(((a) - (b)).norm(), tol) << #a " = " << (a).transpose() << ", expected " << (b).transpose()
+#define EXPECT_VEC_NEAR(a, b, tol)                                                                 \
+  EXPECT_LT(((a) - (b)).norm(), tol)                                                               \
+      << #a " = " << (a).transpose() << ", expected " << (b).transpose()
 } // namespace
 
 // A = [0, 2]², B = [1, 3] × [0.5, 1.5]: overlap [1, 2] × [0.5, 1.5]; B's bottom and top
@@ -73,7 +74,7 @@ TEST(PolygonIntersection, SquaresAgainstHandValues)
   EXPECT_VEC_NEAR(o.crossings[1], Vec2(2, 1.5), 1e-14);
   EXPECT_VEC_NEAR(o.contact_line, Vec2(0, 1), 1e-14);
   EXPECT_NEAR(dem::signed_area(o.vertices.data(), o.n_vertices), o.area, 1e-14)
-    << "overlap polygon counter-clockwise";
+      << "overlap polygon counter-clockwise";
 
   const auto r = overlap(b, a);
   EXPECT_NEAR(r.area, 1.0, 1e-14);
@@ -131,9 +132,9 @@ TEST(PolygonIntersection, TrianglesAgainstHandValues)
     }
   // A's chains inside B: bottom edge (1, 0) → (2, 0) and hypotenuse (2.5, 0.5) → (1, 2).
   EXPECT_VEC_NEAR(o.contact_line, Vec2(1, 0) + Vec2(-1.5, 1.5), 1e-14);
-  EXPECT_VEC_NEAR(o.contact_line,
-                  (o.crossings[1] - o.crossings[0]) + (o.crossings[3] - o.crossings[2]), 1e-14)
-    << "C = C1C2 + C3C4";
+  EXPECT_VEC_NEAR(
+      o.contact_line, (o.crossings[1] - o.crossings[0]) + (o.crossings[3] - o.crossings[2]), 1e-14)
+      << "C = C1C2 + C3C4";
 }
 
 // Nested polygons: the overlap is the inner polygon, no crossings, C = 0.
@@ -205,7 +206,7 @@ namespace
 struct BarThroughSquare
 {
   double            theta = 0.2, length = 0.03, width = 0.002, side = 0.02;
-  Vec2              dir   = Vec2(std::cos(0.2), std::sin(0.2));
+  Vec2              dir = Vec2(std::cos(0.2), std::sin(0.2));
   std::vector<Vec2> square() const { return rectangle(Vec2::Zero(), side, side); }
   std::vector<Vec2> bar_at(double s) const { return bar(s * dir, length, width, theta); }
 };
@@ -221,7 +222,7 @@ TEST(FourCrossingContact, ContactLineIsContinuousThroughTheTransition)
   ConvexOverlap          prev;
   int                    n_transitions = 0;
   double                 max_jump = 0, max_first_chord_jump = 0;
-  bool                   first    = true;
+  bool                   first = true;
   for (double s = -0.0052; s < -0.0046; s += ds)
     {
       const ConvexOverlap o = overlap(g.bar_at(s), g.square());
@@ -233,9 +234,10 @@ TEST(FourCrossingContact, ContactLineIsContinuousThroughTheTransition)
       if (!first)
         {
           n_transitions += o.n_crossings != prev.n_crossings;
-          max_jump = std::max(max_jump, (o.contact_line - prev.contact_line).norm());
-          max_first_chord_jump =
-            std::max(max_first_chord_jump, ((o.crossings[1] - o.crossings[0]) - (prev.crossings[1] - prev.crossings[0])).norm());
+          max_jump             = std::max(max_jump, (o.contact_line - prev.contact_line).norm());
+          max_first_chord_jump = std::max(
+              max_first_chord_jump,
+              ((o.crossings[1] - o.crossings[0]) - (prev.crossings[1] - prev.crossings[0])).norm());
         }
       prev  = o;
       first = false;
@@ -331,8 +333,8 @@ TEST(FourCrossingContact, FrameOfACancelledContactLineIsNotRoundingNoise)
     }
   EXPECT_LT(max_c, 1e-15) << "the chains cancel: C is rounding noise";
   EXPECT_LT(max_df, 1e-3 * f_mag)
-    << "CORE BUG (dem/contact_law.cc, contact_frame: `if (len > 0)`): a contact line of "
-    << max_c << " m (rounding noise of a cancelled C1C2 + C3C4) sets the contact frame, so "
-    << "the force of " << f_mag << " N/m turns by up to " << max_df
-    << " N/m from one step to the next while the geometry changes by 1 µm";
+      << "CORE BUG (dem/contact_law.cc, contact_frame: `if (len > 0)`): a contact line of " << max_c
+      << " m (rounding noise of a cancelled C1C2 + C3C4) sets the contact frame, so "
+      << "the force of " << f_mag << " N/m turns by up to " << max_df
+      << " N/m from one step to the next while the geometry changes by 1 µm";
 }
