@@ -38,7 +38,7 @@ std::vector<Vec2> remove_flat_vertices(std::vector<Vec2> v)
 
 double fluctuation_kinetic_energy(const Assembly &a)
 {
-  double mass = 0;
+  double mass     = 0;
   Vec2   momentum = Vec2::Zero();
   for (int i = 0; i < a.n_grains(); ++i)
     {
@@ -126,8 +126,8 @@ int add_clipped_cells(Assembly &a, const VoronoiTessellation &tess, double min_a
 VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters)
 {
   parameters.validate();
-  const double      w = parameters.cells_x * parameters.cell_size;
-  const double      h = parameters.cells_y * parameters.cell_size;
+  const double      w     = parameters.cells_x * parameters.cell_size;
+  const double      h     = parameters.cells_y * parameters.cell_size;
   std::vector<Vec2> seeds = voronoi_seeds(parameters);
   const std::size_t n     = seeds.size();
   for (std::size_t k = 0; k < n; ++k)
@@ -138,7 +138,7 @@ VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters
       seeds.emplace_back(2 * w - s.x(), 2 * h - s.y());
     }
   VoronoiTessellation full =
-    periodic_voronoi(2 * w, 2 * h, seeds, parameters.cell_size, parameters.merge_tolerance);
+      periodic_voronoi(2 * w, 2 * h, seeds, parameters.cell_size, parameters.merge_tolerance);
   VoronoiTessellation box;
   box.width     = w;
   box.height    = h;
@@ -166,15 +166,15 @@ BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tess,
   const double row_mass = mass / std::sqrt(static_cast<double>(std::max(1, a.n_grains())));
 
   Wall bottom;
-  bottom.normal   = Vec2(0, -1);
-  bottom.position = 0;
-  bottom.control  = WallControl::velocity;
-  bottom.mass     = options.wall_mass_factor * row_mass;
-  bottom.damping  = options.wall_damping;
-  Wall top        = bottom;
-  top.normal      = Vec2(0, 1);
-  top.position    = tess.height;
-  top.control     = WallControl::force;
+  bottom.normal     = Vec2(0, -1);
+  bottom.position   = 0;
+  bottom.control    = WallControl::velocity;
+  bottom.mass       = options.wall_mass_factor * row_mass;
+  bottom.damping    = options.wall_damping;
+  Wall top          = bottom;
+  top.normal        = Vec2(0, 1);
+  top.position      = tess.height;
+  top.control       = WallControl::force;
   top.target_stress = options.confining_pressure;
   top.target_force  = options.confining_pressure * tess.width;
   a.add_wall(bottom);
@@ -239,11 +239,11 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
 
 void start_axial_loading(BiaxialSample &s, double speed)
 {
-  Assembly &a = s.assembly;
-  Wall     &w = a.wall(biaxial_top);
-  w.control   = WallControl::velocity;
-  w.velocity  = -speed;
-  MotionState &m = a.wall_motion();
+  Assembly &a             = s.assembly;
+  Wall     &w             = a.wall(biaxial_top);
+  w.control               = WallControl::velocity;
+  w.velocity              = -speed;
+  MotionState &m          = a.wall_motion();
   m.inv_mass[biaxial_top] = 0;
   m.d[1][biaxial_top]     = -speed;
   for (int k = 2; k < max_derivatives; ++k)

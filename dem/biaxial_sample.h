@@ -81,9 +81,9 @@ BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tessellation,
 /// Stopping rule of the isotropic compression.
 struct CompressionOptions
 {
-  long   max_steps       = 400000; ///< give up after this many steps
-  long   check_interval  = 500;    ///< steps between checks of the criteria
-  double stress_tolerance = 1e-3;  ///< |σ_axial − p0| ≤ tolerance · p0
+  long   max_steps        = 400000; ///< give up after this many steps
+  long   check_interval   = 500;    ///< steps between checks of the criteria
+  double stress_tolerance = 1e-3;   ///< |σ_axial − p0| ≤ tolerance · p0
   /// Kinetic energy of the motion relative to the centre of mass ≤ tolerance · N p0² ⟨A⟩ / kn
   /// (elastic energy scale of N grains). **Choice:** the rigid translation along the
   /// frictionless walls is a zero mode, driven by the tiny differences of the wall
@@ -101,7 +101,7 @@ struct CompressionResult
 {
   bool           converged = false;
   long           steps     = 0;
-  StepResult     step;                     ///< last step's status
+  StepResult     step; ///< last step's status
   MembraneStatus membrane_status = MembraneStatus::ok;
   std::string    message;
   double         axial_stress   = 0; ///< compressive [Pa]

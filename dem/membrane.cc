@@ -31,16 +31,16 @@ const char *to_string(MembraneStatus status)
 {
   switch (status)
     {
-      case MembraneStatus::ok:
-        return "ok";
-      case MembraneStatus::trace_failed:
-        return "trace_failed";
-      case MembraneStatus::degenerate:
-        return "degenerate";
-      case MembraneStatus::detached:
-        return "detached";
-      case MembraneStatus::flipping:
-        return "flipping";
+    case MembraneStatus::ok:
+      return "ok";
+    case MembraneStatus::trace_failed:
+      return "trace_failed";
+    case MembraneStatus::degenerate:
+      return "degenerate";
+    case MembraneStatus::detached:
+      return "detached";
+    case MembraneStatus::flipping:
+      return "flipping";
     }
   return "unknown";
 }
@@ -90,8 +90,11 @@ ContactGraph build_contact_graph(const Assembly &a, double tolerance)
           const int j = order[t];
           if (lo[j].y() > hi[i].y() || lo[i].y() > hi[j].y())
             continue;
-          if (intersect_convex(g.dilated[i].data(), static_cast<int>(g.dilated[i].size()),
-                               g.dilated[j].data(), static_cast<int>(g.dilated[j].size()), ov))
+          if (intersect_convex(g.dilated[i].data(),
+                               static_cast<int>(g.dilated[i].size()),
+                               g.dilated[j].data(),
+                               static_cast<int>(g.dilated[j].size()),
+                               ov))
             {
               g.neighbours[i].push_back(j);
               g.neighbours[j].push_back(i);
@@ -157,8 +160,8 @@ struct Trace
 Trace trace(const Assembly &a, double tolerance, double merge_fraction)
 {
   Trace tr;
-  tr.graph               = build_contact_graph(a, tolerance);
-  const ContactGraph &g  = tr.graph;
+  tr.graph              = build_contact_graph(a, tolerance);
+  const ContactGraph &g = tr.graph;
   if (g.main_size == 0)
     {
       tr.message = "the assembly has no grains";
@@ -253,8 +256,8 @@ Trace trace(const Assembly &a, double tolerance, double merge_fraction)
         }
       if (best_q >= 0)
         {
-          const Vec2   x   = va + best_t * dir;
-          const Vec2   cq  = a.position(best_q);
+          const Vec2   x  = va + best_t * dir;
+          const Vec2   cq = a.position(best_q);
           ContourPoint c;
           c.position   = cq + (x - cq) / (1 + tolerance);
           c.grain      = best_q;
@@ -299,8 +302,8 @@ std::vector<int> convex_hull_indices(const std::vector<ContourPoint> &c)
   if (n < 3)
     return idx;
   std::vector<int> h(2 * n);
-  int              k = 0;
-  auto turn = [&](int o, int a, int b) {
+  int              k    = 0;
+  auto             turn = [&](int o, int a, int b) {
     return cross(c[a].position - c[o].position, c[b].position - c[o].position);
   };
   for (int i = 0; i < n; ++i)
@@ -320,9 +323,8 @@ std::vector<int> convex_hull_indices(const std::vector<ContourPoint> &c)
 }
 } // namespace
 
-std::vector<ContourPoint> trace_contour(const Assembly &assembly,
-                                        double          touch_tolerance,
-                                        double          merge_distance)
+std::vector<ContourPoint>
+trace_contour(const Assembly &assembly, double touch_tolerance, double merge_distance)
 {
   Trace tr = trace(assembly, touch_tolerance, merge_distance);
   if (!tr.closed)
@@ -350,8 +352,8 @@ std::vector<int> membrane_indices(const std::vector<ContourPoint> &contour, doub
       int         best_k     = -1;
       for (int k = i + 1; k < j; ++k)
         {
-          const Vec2  &bk    = contour[k % n].position;
-          const Vec2   u     = bi - bk, v = bj - bk;
+          const Vec2  &bk = contour[k % n].position;
+          const Vec2   u = bi - bk, v = bj - bk;
           const double angle = std::atan2(std::abs(cross(u, v)), u.dot(v));
           if (angle > best_angle)
             {
@@ -370,8 +372,7 @@ std::vector<int> membrane_indices(const std::vector<ContourPoint> &contour, doub
   return out;
 }
 
-Membrane::Membrane(const MembraneParameters &parameters)
-  : param_(parameters)
+Membrane::Membrane(const MembraneParameters &parameters) : param_(parameters)
 {
   param_.validate();
 }
@@ -418,7 +419,7 @@ void Membrane::detect(const Assembly &a)
   ++n_detections_;
   steps_since_detection_ = 0;
   detection_requested_   = false;
-  Trace tr               = trace(a, param_.touch_tolerance, param_.merge_distance);
+  Trace              tr  = trace(a, param_.touch_tolerance, param_.merge_distance);
   std::ostringstream at;
   at << " (detection " << n_detections_ << ", step " << a.step_count() << ")";
   if (!tr.closed)
@@ -429,8 +430,8 @@ void Membrane::detect(const Assembly &a)
   const std::vector<int> idx = membrane_indices(tr.contour, param_.threshold_angle);
   if (idx.size() < 3)
     {
-      raise(MembraneStatus::degenerate, "the membrane has " + std::to_string(idx.size()) +
-                                            " points" + at.str());
+      raise(MembraneStatus::degenerate,
+            "the membrane has " + std::to_string(idx.size()) + " points" + at.str());
       return;
     }
 
@@ -457,9 +458,9 @@ void Membrane::detect(const Assembly &a)
     {
       const ContourPoint &c = contour_[k];
       MembranePoint       m;
-      m.grain         = c.grain;
-      m.position      = c.position;
-      m.body          = rotation(a.orientation(c.grain)).transpose() * (c.position - a.position(c.grain));
+      m.grain    = c.grain;
+      m.position = c.position;
+      m.body = rotation(a.orientation(c.grain)).transpose() * (c.position - a.position(c.grain));
       m.contour_index = k;
       points_.push_back(m);
       keys.push_back(c.key);
@@ -468,7 +469,7 @@ void Membrane::detect(const Assembly &a)
   if (!(enclosed_area() > 0))
     raise(MembraneStatus::degenerate,
           "the membrane encloses a non-positive area " + std::to_string(enclosed_area()) + " m²" +
-            at.str());
+              at.str());
 
   previous_grains_.clear();
   for (const MembranePoint &m : points_)
@@ -519,8 +520,8 @@ void Membrane::build_segments(const Assembly &a)
   for (int i = 0; i < a.n_grains(); ++i)
     mean_radius += a.grain(i).radius;
   mean_radius /= std::max(1, a.n_grains());
-  const double tol = param_.wall_tolerance * mean_radius;
-  auto on_wall = [&](const Vec2 &x, int w) {
+  const double tol     = param_.wall_tolerance * mean_radius;
+  auto         on_wall = [&](const Vec2 &x, int w) {
     return x.dot(a.wall(w).normal) >= a.wall_position(w) - tol;
   };
   for (int s = 0; s < m; ++s)
@@ -552,9 +553,9 @@ void Membrane::update_positions(const Assembly &a)
 
 void Membrane::add_forces(const Assembly &a, std::vector<double> &force)
 {
-  const bool due = points_.empty() ||
-                   (!frozen_ && (detection_requested_ ||
-                                 steps_since_detection_ >= param_.detection_interval));
+  const bool due =
+      points_.empty() ||
+      (!frozen_ && (detection_requested_ || steps_since_detection_ >= param_.detection_interval));
   if (due)
     detect(a);
   ++steps_since_detection_;
@@ -564,7 +565,7 @@ void Membrane::add_forces(const Assembly &a, std::vector<double> &force)
   update_positions(a);
 
   std::vector<char> loaded(a.n_grains(), 0);
-  auto apply = [&](int g, const Vec2 &x, const Vec2 &f) {
+  auto              apply = [&](int g, const Vec2 &x, const Vec2 &f) {
     force[3 * g] += f.x();
     force[3 * g + 1] += f.y();
     force[3 * g + 2] += cross(x - a.position(g), f);
@@ -577,15 +578,15 @@ void Membrane::add_forces(const Assembly &a, std::vector<double> &force)
       if (!seg.loaded)
         continue;
       const MembranePoint &p = points_[seg.first], &q = points_[seg.second];
-      auto on_plane = [&](const Vec2 &x, int w) {
+      auto                 on_plane = [&](const Vec2 &x, int w) {
         if (w < 0)
           return x;
         const Vec2 n = a.wall(w).normal;
         return Vec2(x - (x.dot(n) - a.wall_position(w)) * n);
       };
       const Vec2 d = on_plane(q.position, seg.second_wall) - on_plane(p.position, seg.first_wall);
-      const Vec2           normal(d.y(), -d.x());
-      const Vec2           f(-s2 * normal.x(), -s1 * normal.y());
+      const Vec2 normal(d.y(), -d.x());
+      const Vec2 f(-s2 * normal.x(), -s1 * normal.y());
       if (seg.edge_grain >= 0)
         apply(seg.edge_grain, 0.5 * (p.position + q.position), f);
       else

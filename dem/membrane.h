@@ -66,10 +66,10 @@ class Assembly;
 /// Parameters of the floppy membrane (defaults: MODEL.md §4 table).
 struct MembraneParameters
 {
-  double axial_stress    = 160e3;    ///< σ1ᶜ, compressive stress along axis 1 = y [Pa]
-  double lateral_stress  = 160e3;    ///< σ2ᶜ, compressive stress along axis 2 = x [Pa]
-  double threshold_angle = M_PI / 4; ///< θth of the insertion rule, in (0, π] [rad]
-  int    detection_interval = 100;   ///< K: steps between re-detections, ≥ 1
+  double axial_stress       = 160e3;    ///< σ1ᶜ, compressive stress along axis 1 = y [Pa]
+  double lateral_stress     = 160e3;    ///< σ2ᶜ, compressive stress along axis 2 = x [Pa]
+  double threshold_angle    = M_PI / 4; ///< θth of the insertion rule, in (0, π] [rad]
+  int    detection_interval = 100;      ///< K: steps between re-detections, ≥ 1
   /// Relative dilation of the polygons for the neighbour test and the contour walk, so that
   /// touching grains are neighbours, in [0, 10⁻³].
   double touch_tolerance = 1e-6;
@@ -114,10 +114,10 @@ const char *to_string(MembraneStatus status);
 /// to. Crossings of two boundaries are attached to the grain the walk continues on.
 struct ContourPoint
 {
-  Vec2 position = Vec2::Zero(); ///< [m]
-  int  grain    = 0;            ///< grain owning the point
-  int  edge_grain = 0;          ///< grain whose edge leads from this point to the next one
-  bool crossing = false;        ///< boundary crossing (true) or polygon vertex (false)
+  Vec2 position   = Vec2::Zero(); ///< [m]
+  int  grain      = 0;            ///< grain owning the point
+  int  edge_grain = 0;            ///< grain whose edge leads from this point to the next one
+  bool crossing   = false;        ///< boundary crossing (true) or polygon vertex (false)
   /// Identity independent of small motions: vertex index, or the two crossing edges.
   std::uint64_t key = 0;
 };
@@ -125,17 +125,18 @@ struct ContourPoint
 /// A material point of the membrane.
 struct MembranePoint
 {
-  int  grain    = 0;            ///< grain index
-  Vec2 body     = Vec2::Zero(); ///< position in the grain's body frame (relative to its centroid at φ = 0) [m]
-  Vec2 position = Vec2::Zero(); ///< world position at the last evaluation [m]
-  int  contour_index = 0;       ///< index into the contour of the last detection
+  int  grain = 0; ///< grain index
+  Vec2 body =
+      Vec2::Zero(); ///< position in the grain's body frame (relative to its centroid at φ = 0) [m]
+  Vec2 position      = Vec2::Zero(); ///< world position at the last evaluation [m]
+  int  contour_index = 0;            ///< index into the contour of the last detection
 };
 
 /// Segment from point first to point second of the membrane (counter-clockwise).
 struct MembraneSegment
 {
   int  first = 0, second = 0;
-  int  edge_grain = -1; ///< A-type: grain whose edge it lies on; −1 for B-type
+  int  edge_grain = -1;   ///< A-type: grain whose edge it lies on; −1 for B-type
   bool loaded     = true; ///< false along an unloaded wall
   /// Unloaded wall on which the first / second end point lies (−1: none); the load of the
   /// segment is then computed with that end projected onto the wall plane.
@@ -218,20 +219,19 @@ private:
   std::vector<BoundaryForce>   forces_;
   std::vector<int>             previous_grains_;
   std::deque<std::uint64_t>    signatures_;
-  MembraneStatus               status_  = MembraneStatus::ok;
+  MembraneStatus               status_ = MembraneStatus::ok;
   std::string                  message_;
-  bool                         frozen_  = false;
-  bool                         detection_requested_ = false;
+  bool                         frozen_                = false;
+  bool                         detection_requested_   = false;
   long                         steps_since_detection_ = 0;
-  long                         n_detections_ = 0;
-  long                         n_changes_    = 0;
+  long                         n_detections_          = 0;
+  long                         n_changes_             = 0;
 };
 
 /// Outer contour of the assembly at its current state (step (1) above), for analysis and
 /// tests; empty when the walk fails.
-std::vector<ContourPoint> trace_contour(const Assembly &assembly,
-                                        double          touch_tolerance,
-                                        double          merge_distance = 1e-3);
+std::vector<ContourPoint>
+trace_contour(const Assembly &assembly, double touch_tolerance, double merge_distance = 1e-3);
 
 /// Indices into `contour` of the membrane points for threshold θth (steps (2) and (3)).
 std::vector<int> membrane_indices(const std::vector<ContourPoint> &contour, double threshold_angle);

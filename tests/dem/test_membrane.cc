@@ -59,7 +59,7 @@ struct Equilibrium
 {
   Assembly assembly;
   long     steps_free = 0, steps_frozen = 0;
-  double   seconds    = 0;
+  double   seconds = 0;
 };
 
 const Equilibrium &equilibrium()
@@ -67,10 +67,10 @@ const Equilibrium &equilibrium()
   static const Equilibrium eq = [] {
     const auto  t0 = std::chrono::steady_clock::now();
     Equilibrium e;
-    e.assembly     = membrane_packing(8, MembraneParameters());
-    Assembly &a    = e.assembly;
-    e.steps_free   = 20000;
-    const auto r1  = a.run(e.steps_free);
+    e.assembly    = membrane_packing(8, MembraneParameters());
+    Assembly &a   = e.assembly;
+    e.steps_free  = 20000;
+    const auto r1 = a.run(e.steps_free);
     EXPECT_TRUE(r1.ok()) << r1.message;
     membrane_of(a).freeze();
     e.steps_frozen = 20000;
@@ -92,7 +92,8 @@ std::vector<Vec2> brute_force_hull(const Assembly &a)
       pts.push_back(v);
   std::size_t start = 0;
   for (std::size_t k = 1; k < pts.size(); ++k)
-    if (pts[k].x() < pts[start].x() || (pts[k].x() == pts[start].x() && pts[k].y() < pts[start].y()))
+    if (pts[k].x() < pts[start].x() ||
+        (pts[k].x() == pts[start].x() && pts[k].y() < pts[start].y()))
       start = k;
   std::vector<Vec2> hull;
   std::size_t       cur = start;
@@ -103,7 +104,8 @@ std::vector<Vec2> brute_force_hull(const Assembly &a)
       for (std::size_t k = 0; k < pts.size(); ++k)
         {
           const double c = dem::cross(pts[next] - pts[cur], pts[k] - pts[cur]);
-          if (c < 0 || (c == 0 && (pts[k] - pts[cur]).squaredNorm() > (pts[next] - pts[cur]).squaredNorm()))
+          if (c < 0 ||
+              (c == 0 && (pts[k] - pts[cur]).squaredNorm() > (pts[next] - pts[cur]).squaredNorm()))
             next = k;
         }
       cur = next;
@@ -153,7 +155,7 @@ void move_grain(Assembly &a, int g, const Vec2 &x)
 // The contour of a packing is closed, counter-clockwise, and encloses the union of grains.
 TEST(Membrane, ContourOfPerfectPackingIsItsBoundary)
 {
-  Assembly a;
+  Assembly   a;
   const auto tess = tessellation(6, 3);
   dem::add_clipped_cells(a, tess);
   const auto contour = dem::trace_contour(a, 1e-6);
@@ -162,9 +164,10 @@ TEST(Membrane, ContourOfPerfectPackingIsItsBoundary)
   for (const auto &c : contour)
     pts.push_back(c.position);
   EXPECT_NEAR(polygon_area(pts), tess.width * tess.height, 1e-6 * tess.width * tess.height)
-    << "the contour of a perfect packing in a box is the box";
+      << "the contour of a perfect packing in a box is the box";
   for (const Vec2 &x : pts)
-    EXPECT_LT(distance_to_polygon(x, {{0, 0}, {tess.width, 0}, {tess.width, tess.height}, {0, tess.height}}),
+    EXPECT_LT(distance_to_polygon(
+                  x, {{0, 0}, {tess.width, 0}, {tess.width, tess.height}, {0, tess.height}}),
               1e-6 * ell);
 }
 
@@ -205,14 +208,14 @@ TEST(Membrane, InsertionIsMonotoneInThreshold)
     {
       const auto idx = dem::membrane_indices(contour, theta);
       EXPECT_TRUE(std::includes(idx.begin(), idx.end(), previous.begin(), previous.end()))
-        << "the set at θth = " << theta << " does not contain the set of a larger θth";
+          << "the set at θth = " << theta << " does not contain the set of a larger θth";
       EXPECT_GE(idx.size(), previous.size());
       std::cout << "θth = " << theta << ": " << idx.size() << " of " << contour.size()
                 << " contour points\n";
       previous = idx;
     }
   EXPECT_GT(previous.size(), dem::membrane_indices(contour, M_PI).size())
-    << "a small θth must follow the contour further than the convex hull";
+      << "a small θth must follow the contour further than the convex hull";
 }
 
 // At equilibrium under an isotropic membrane pressure p0, the boundary-form stress
@@ -227,14 +230,15 @@ TEST(Membrane, EquilibriumStressesEqualAppliedPressure)
   const double     v = m.enclosed_area();
   std::vector<int> all(a.n_grains());
   std::iota(all.begin(), all.end(), 0);
-  const Mat2 contact  = dem::branch_vector_stress(a, all, v) + m.branch_vector_sum(a) / v;
-  const Mat2 boundary = m.boundary_stress();
-  const Mat2 applied  = -p0 * Mat2::Identity();
+  const Mat2   contact    = dem::branch_vector_stress(a, all, v) + m.branch_vector_sum(a) / v;
+  const Mat2   boundary   = m.boundary_stress();
+  const Mat2   applied    = -p0 * Mat2::Identity();
   const double e_contact  = (contact - applied).cwiseAbs().maxCoeff() / p0;
   const double e_boundary = (boundary - applied).cwiseAbs().maxCoeff() / p0;
   EXPECT_LT(e_boundary, 0.01) << "boundary stress\n" << boundary;
   EXPECT_LT(e_contact, 0.01) << "branch-vector stress\n" << contact;
-  const double ke_scale = a.n_grains() * p0 * p0 * ell * ell / a.parameters().contact.normal_stiffness;
+  const double ke_scale =
+      a.n_grains() * p0 * p0 * ell * ell / a.parameters().contact.normal_stiffness;
   EXPECT_LT(a.kinetic_energy(), 1e-6 * ke_scale);
   std::cout << "8x8 packing, " << a.n_grains() << " grains, " << m.points().size()
             << " membrane points, " << eq.steps_free << " + " << eq.steps_frozen << " steps in "
@@ -246,7 +250,7 @@ TEST(Membrane, EquilibriumStressesEqualAppliedPressure)
 // Anisotropic applied stresses σ1ᶜ = 1.2 p0 (axis 1 = y), σ2ᶜ = p0 (axis 2 = x).
 TEST(Membrane, EquilibriumUnderAnisotropicStress)
 {
-  Assembly a = equilibrium().assembly;
+  Assembly  a = equilibrium().assembly;
   Membrane &m = membrane_of(a);
   m.unfreeze();
   m.set_stresses(1.2 * p0, p0);
@@ -256,15 +260,15 @@ TEST(Membrane, EquilibriumUnderAnisotropicStress)
   const double     v = m.enclosed_area();
   std::vector<int> all(a.n_grains());
   std::iota(all.begin(), all.end(), 0);
-  const Mat2 contact  = dem::branch_vector_stress(a, all, v) + m.branch_vector_sum(a) / v;
+  const Mat2 contact = dem::branch_vector_stress(a, all, v) + m.branch_vector_sum(a) / v;
   Mat2       applied;
   applied << -p0, 0, 0, -1.2 * p0;
   const double e_contact  = (contact - applied).cwiseAbs().maxCoeff() / p0;
   const double e_boundary = (m.boundary_stress() - applied).cwiseAbs().maxCoeff() / p0;
   EXPECT_LT(e_contact, 0.01) << contact;
   EXPECT_LT(e_boundary, 0.01) << m.boundary_stress();
-  std::cout << "anisotropic: relative error boundary " << e_boundary << ", contacts "
-            << e_contact << '\n';
+  std::cout << "anisotropic: relative error boundary " << e_boundary << ", contacts " << e_contact
+            << '\n';
 }
 
 // A frozen membrane keeps its material points; unfreezing resumes the re-detection.
@@ -272,7 +276,7 @@ TEST(Membrane, FrozenMembraneKeepsItsPointSet)
 {
   MembraneParameters mp;
   mp.detection_interval = 1;
-  Assembly a            = equilibrium().assembly;
+  Assembly  a           = equilibrium().assembly;
   Membrane &m           = membrane_of(a);
   m.set_parameters(mp);
   m.unfreeze();
@@ -313,20 +317,20 @@ TEST(Membrane, BadParametersThrowNamingTheParameter)
   expect_throw(p, "threshold_angle");
   p.threshold_angle = 3.2;
   expect_throw(p, "threshold_angle");
-  p = MembraneParameters();
+  p              = MembraneParameters();
   p.axial_stress = -1;
   expect_throw(p, "axial_stress");
-  p = MembraneParameters();
+  p                = MembraneParameters();
   p.lateral_stress = -1;
   expect_throw(p, "lateral_stress");
-  p = MembraneParameters();
+  p                    = MembraneParameters();
   p.detection_interval = 0;
   expect_throw(p, "detection_interval");
-  p = MembraneParameters();
+  p                = MembraneParameters();
   p.unloaded_walls = {-1};
   expect_throw(p, "unloaded_walls");
   EXPECT_NO_THROW(Membrane{MembraneParameters()});
-  p = MembraneParameters();
+  p                 = MembraneParameters();
   p.threshold_angle = M_PI;
   EXPECT_NO_THROW(Membrane{p});
   Membrane m;
@@ -364,10 +368,9 @@ TEST(Membrane, FlippingConfigurationIsReported)
 
   Membrane m(mp);
   m.detect(a);
-  const std::size_t up = m.points().size();
   move_grain(a, 1, Vec2(0.99 * ell, -0.06 * ell));
   m.detect(a);
-  EXPECT_NE(m.points().size() == up && m.n_changes() == 0, true) << "configurations must differ";
+  EXPECT_EQ(m.n_changes(), 1) << "the two configurations must differ";
   for (int k = 0; k < 6 && m.status() == MembraneStatus::ok; ++k)
     {
       move_grain(a, 1, Vec2(0.99 * ell, (k % 2 == 0 ? 0.005 : -0.06) * ell));
@@ -380,14 +383,45 @@ TEST(Membrane, FlippingConfigurationIsReported)
 
 // Membrane loads on a cluster of squares: equal and opposite lateral pressure on the end
 // faces and zero net force of a closed membrane.
+// A single rotated square: four A-type segments, each loaded at its midpoint with −p N,
+// N = (Δy, −Δx); anisotropic stresses act on the x and y components separately.
+TEST(Membrane, ATypeLoadsOfASingleSquare)
+{
+  Assembly a;
+  a.add_grain(rotated(rectangle(Vec2(0, 0), ell, ell), 0.3));
+  MembraneParameters mp;
+  mp.axial_stress   = 2 * p0;
+  mp.lateral_stress = p0;
+  a.add_force_field(std::make_unique<Membrane>(mp));
+  ASSERT_TRUE(a.run(1).ok());
+  const Membrane &m = dynamic_cast<const Membrane &>(a.force_field(0));
+  ASSERT_EQ(m.points().size(), 4u);
+  ASSERT_EQ(m.boundary_forces().size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k)
+    {
+      const auto &seg = m.segments()[k];
+      EXPECT_EQ(seg.edge_grain, 0) << "segment " << k << " must be A-type";
+      const Vec2  p = m.points()[seg.first].position, q = m.points()[seg.second].position;
+      const Vec2  n(q.y() - p.y(), p.x() - q.x());
+      const auto &b = m.boundary_forces()[k];
+      EXPECT_LT((b.point - 0.5 * (p + q)).norm(), 1e-15) << "A-type load at the midpoint";
+      EXPECT_NEAR(b.force.x(), -p0 * n.x(), 1e-9 * p0 * ell);
+      EXPECT_NEAR(b.force.y(), -2 * p0 * n.y(), 1e-9 * p0 * ell);
+    }
+  Mat2 expected;
+  expected << -p0, 0, 0, -2 * p0;
+  EXPECT_LT((m.boundary_stress() - expected).cwiseAbs().maxCoeff(), 1e-9 * p0);
+  EXPECT_NEAR(m.enclosed_area(), ell * ell, 1e-12 * ell * ell);
+}
+
 TEST(Membrane, LoadsOfASquareClusterBalance)
 {
   Assembly a = three_squares(0);
   a.add_force_field(std::make_unique<Membrane>());
   a.grain_motion().d[0][4] = 0.001 * ell;
   ASSERT_TRUE(a.run(1).ok());
-  const Membrane &m = dynamic_cast<const Membrane &>(a.force_field(0));
-  Vec2            total = Vec2::Zero();
+  const Membrane &m      = dynamic_cast<const Membrane &>(a.force_field(0));
+  Vec2            total  = Vec2::Zero();
   double          torque = 0;
   for (const auto &b : m.boundary_forces())
     {
@@ -404,9 +438,10 @@ TEST(Membrane, LoadsOfASquareClusterBalance)
 // the side membrane, then axial loading at constant wall speed raises the axial stress.
 TEST(BiaxialSample, IsotropicCompressionThenAxialLoading)
 {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto          t0 = std::chrono::steady_clock::now();
   dem::BiaxialOptions opt;
-  dem::BiaxialSample  s = dem::make_biaxial_sample(tessellation(6, 5), dem::SimulationParameters(), opt);
+  dem::BiaxialSample  s =
+      dem::make_biaxial_sample(tessellation(6, 5), dem::SimulationParameters(), opt);
   EXPECT_EQ(s.assembly.n_walls(), 2);
   dem::CompressionOptions co;
   co.max_steps = 100000;
@@ -419,11 +454,11 @@ TEST(BiaxialSample, IsotropicCompressionThenAxialLoading)
       {
         const double y = s.membrane().points()[seg.first].position.y();
         EXPECT_TRUE(y < 0.02 * ell || y > s.height() - 0.02 * ell)
-          << "an unloaded segment away from the walls at y = " << y;
+            << "an unloaded segment away from the walls at y = " << y;
       }
   // Lateral stress from the membrane: (1/V) Σ x f_x over its loads.
-  const auto  &m  = s.membrane();
-  double       sxx = 0;
+  const auto &m   = s.membrane();
+  double      sxx = 0;
   for (const auto &b : m.boundary_forces())
     sxx += b.point.x() * b.force.x();
   sxx /= m.enclosed_area();
