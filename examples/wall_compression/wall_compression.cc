@@ -120,9 +120,9 @@ Measures measure(const Assembly &a, const Box &box0, const std::vector<int> &all
   Measures  m;
   const Box b    = box(a);
   m.time         = a.time();
-  m.eps1         = -(b.height - box0.height) / box0.height;
-  m.eps2         = -(b.width - box0.width) / box0.width;
-  m.epsv         = -(b.width * b.height - box0.width * box0.height) / (box0.width * box0.height);
+  m.eps1         = (box0.height - b.height) / box0.height;
+  m.eps2         = (box0.width - b.width) / box0.width;
+  m.epsv         = (box0.width * box0.height - b.width * b.height) / (box0.width * box0.height);
   m.sigma_top    = a.wall_load(dem::box_top) / b.width;
   m.sigma_bottom = a.wall_load(dem::box_bottom) / b.width;
   m.sigma1       = 0.5 * (m.sigma_top + m.sigma_bottom);
