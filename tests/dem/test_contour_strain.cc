@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 using dem::Mat2;
 using dem::Vec2;
@@ -264,6 +265,31 @@ TEST(ContourStrain, VoronoiRveInAssembly)
       const Mat2 s = dem::contour_arm_moment(c);
       EXPECT_GT(s.trace() / c.volume, 0.05) << "S/V is O(ℓ/d)";
       EXPECT_LT(s.trace() / c.volume, 0.5);
+      // Every segment is on the outer boundary: just inside it lies its owner, just outside
+      // no RVE grain.
+      const double eps = 1e-7;
+      for (const auto &seg : c.segments)
+        {
+          const Vec2 m = 0.5 * (seg.start + seg.end), n = seg.normal.normalized();
+          int        inside_out = 0, inside_in = 0;
+          for (int g : c.grains)
+            {
+              auto       v      = a.vertices(g);
+              const Vec2 shift  = dem::nearest_image(a, a.position(g), center) - a.position(g);
+              bool       in_out = true, in_in = true;
+              for (std::size_t k = 0; k < v.size(); ++k)
+                {
+                  const Vec2 e = v[(k + 1) % v.size()] - v[k], q = v[k] + shift;
+                  in_out = in_out && dem::cross(e, m + eps * n - q) > 0;
+                  in_in  = in_in && dem::cross(e, m - eps * n - q) > 0;
+                }
+              inside_out += in_out;
+              if (g == seg.owner)
+                inside_in += in_in;
+            }
+          EXPECT_EQ(inside_out, 0) << "outside segment of grain " << seg.owner;
+          EXPECT_EQ(inside_in, 1) << "inside segment of grain " << seg.owner;
+        }
 
       const Mat2   G     = sample_gradient();
       const double omega = 0.5 * (G(1, 0) - G(0, 1));
@@ -357,6 +383,34 @@ TEST(ContourStrain, OverlappingVoronoiGrains)
   const Mat2 f = dem::contour_displacement_gradient(c, dx, dphi);
   EXPECT_LT(rel_diff(f, identity_prediction(G, c), G.norm()), 1e-12) << "F =\n" << f;
   EXPECT_LT(rel_diff(brute_force_gradient(c, dx, dphi, 16, false), f, G.norm()), 1e-12);
+}
+
+// Arbitrary independent rigid motions of the grains: formula and brute-force contour
+// integral agree; the translation part alone gives (1/V) Σ Δx^α ⊗ N^β.
+TEST(ContourStrain, ArbitraryGrainMotionsMatchBruteForce)
+{
+  const auto    tess = voronoi(10, 21);
+  dem::Assembly a;
+  for (const auto &cell : tess.cells)
+    a.add_grain(cell);
+  const auto                       c = dem::select_rve(a, Vec2(0.05, 0.05), 0.06);
+  std::mt19937_64                  rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Vec2>                dx(a.n_grains());
+  std::vector<double>              dphi(a.n_grains()), zero(a.n_grains(), 0.0);
+  for (int g = 0; g < a.n_grains(); ++g)
+    {
+      dx[g]   = 1e-5 * Vec2(normal(rng), normal(rng));
+      dphi[g] = 1e-3 * normal(rng);
+    }
+  const Mat2 f = dem::contour_displacement_gradient(c, dx, dphi);
+  EXPECT_LT(rel_diff(brute_force_gradient(c, dx, dphi, 40, false), f, f.norm()), 1e-12);
+  Mat2 translation = Mat2::Zero();
+  for (const auto &s : c.segments)
+    translation += dx[s.owner] * s.normal.transpose();
+  EXPECT_LT(
+      rel_diff(dem::contour_displacement_gradient(c, dx, zero), translation / c.volume, f.norm()),
+      1e-14);
 }
 
 // RveState of a perfect periodic Voronoi packing: void ratio 0 for the cell and the RVE,
