@@ -94,7 +94,10 @@ Fabric fabric(const std::vector<Vec2> &branches,
   return make_fabric(all, slid, n_grains, initial_coordination);
 }
 
-Fabric fabric(const Assembly &a, double initial_coordination, const std::vector<int> &grains)
+Fabric fabric(const Assembly         &a,
+              double                  initial_coordination,
+              const std::vector<int> &grains,
+              FabricDirection         direction)
 {
   std::vector<char> member(a.n_grains(), grains.empty() ? 1 : 0);
   for (int g : grains)
@@ -106,9 +109,10 @@ Fabric fabric(const Assembly &a, double initial_coordination, const std::vector<
       const int ends = member[c.key.i] + member[c.key.j];
       if (ends == 0)
         continue;
-      all.add(c.branch, ends);
+      const Vec2 &b = direction == FabricDirection::branch ? c.branch : c.normal;
+      all.add(b, ends);
       if (c.sliding)
-        slid.add(c.branch, ends);
+        slid.add(b, ends);
     }
   return make_fabric(all, slid, n_grains, initial_coordination);
 }

@@ -1,7 +1,8 @@
 #pragma once
 /// Contact fabric (MODEL.md §6, thesis Eqs. (6.10) and (6.31)).
 ///
-/// Ω(ϕ) is the distribution of the branch-vector orientations ϕ, measured from axis 1
+/// Ω(ϕ) is the distribution of the orientations ϕ of the branch vectors (centroid to
+/// centroid; optionally the contact normals), measured from axis 1
 /// (the axial y axis, MODEL.md §0), of the contacts of N_g grains, each contact seen from
 /// both of its grains (ϕ and ϕ + π): Ω(ϕ) = (2π/N_g) Σ_ends δ(ϕ − ϕ_e), normalised so that
 /// (1/2π) ∫ Ω dϕ = N = N_ends/N_g, the mean coordination. Its truncated Fourier series
@@ -55,8 +56,18 @@ Fabric fabric(const std::vector<Vec2> &branches,
               int                      n_grains,
               double                   initial_coordination);
 
+/// Which vector of a contact gives its orientation ϕ.
+enum class FabricDirection
+{
+  branch, ///< d = x_j + H k − x_i joining the centroids (Contact::branch), MODEL.md §6
+  normal  ///< the contact normal n ⟂ C (Contact::normal)
+};
+
 /// Fabric of the grain–grain contacts of the grains `grains` of a (every grain when
 /// empty): a contact counts once for each of its grains in the set; wall contacts are
 /// excluded.
-Fabric fabric(const Assembly &a, double initial_coordination, const std::vector<int> &grains = {});
+Fabric fabric(const Assembly         &a,
+              double                  initial_coordination,
+              const std::vector<int> &grains    = {},
+              FabricDirection         direction = FabricDirection::branch);
 } // namespace dem

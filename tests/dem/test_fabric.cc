@@ -171,6 +171,8 @@ TEST(Fabric, AssemblyContacts)
       EXPECT_NEAR(f.coordination, 4.0 / 3.0, 1e-15);
       EXPECT_NEAR(f.a1, (column ? 2 : -2) * f.coordination / n0, 1e-9);
       EXPECT_NEAR(f.a2, 2 * f.coordination / n0, 1e-9);
+      const dem::Fabric fn = dem::fabric(a, n0, {}, dem::FabricDirection::normal);
+      EXPECT_NEAR(fn.a1, f.a1, 1e-9) << "face-to-face contacts: normal ∥ branch vector";
       const dem::Fabric end = dem::fabric(a, n0, {0});
       EXPECT_EQ(end.n_grains, 1);
       EXPECT_EQ(end.n_ends, 1);
