@@ -437,3 +437,40 @@ TEST(RveState, PerfectPackingAtRest)
   EXPECT_NEAR(dem::void_ratio(1.0, 1.1, 0.1).void_ratio, 0.0, 1e-15) << "overlaps are subtracted";
   EXPECT_THROW(dem::void_ratio(1.0, 0.1, 0.1), std::invalid_argument);
 }
+
+// Voronoi cells enlarged by 1 % overlap all their neighbours: the RVE's void ratio is
+// that of the union of its grains (≈ 0, only triple overlaps remain), the coordination is
+// close to the mean edge count 6, the fabric nearly isotropic, and the stress is the
+// branch-vector sum over the RVE grains divided by the current contour volume.
+TEST(RveState, OverlappingPeriodicPacking)
+{
+  const auto    tess = voronoi(12, 9);
+  dem::Assembly a;
+  for (const auto &cell : tess.cells)
+    {
+      const Vec2        c = dem::centroid(cell);
+      std::vector<Vec2> v;
+      for (const Vec2 &p : cell)
+        v.push_back(c + 1.01 * (p - c));
+      a.add_grain(v);
+    }
+  Mat2 h;
+  h << tess.width, 0, 0, tess.height;
+  a.set_periodic_cell(h);
+  ASSERT_TRUE(a.step().ok());
+  const auto ref = dem::make_rve_reference(a, Vec2(0.0, 0.06), 0.08);
+  ASSERT_EQ(ref.contour.n_loops, 1);
+  const auto st = dem::rve_state(a, ref, 6.0);
+  EXPECT_GE(st.void_ratio.void_ratio, 0.0);
+  EXPECT_LT(st.void_ratio.void_ratio, 1e-3) << "the union of the grains fills the contour";
+  EXPECT_GT(st.void_ratio.overlap_area, 0.0);
+  const auto cell_e = dem::cell_void_ratio(a);
+  EXPECT_NEAR(cell_e.void_ratio, 0.0, 1e-3);
+  EXPECT_NEAR(st.coordination, 6.0, 0.5);
+  EXPECT_LT(std::abs(st.fabric.a1), 0.2);
+  EXPECT_NEAR(st.fabric.a0, st.coordination / 6.0, 1e-15);
+  EXPECT_LT(st.strain.cwiseAbs().maxCoeff(), 1e-15);
+  const Mat2 s = dem::branch_vector_stress(a, ref.contour.grains, st.volume);
+  EXPECT_LT(rel_diff(st.stress, s, s.norm()), 1e-15);
+  EXPECT_LT(st.stress.trace(), 0.0) << "overlaps push the grains apart: compression";
+}
