@@ -556,6 +556,8 @@ int run(int argc, char **argv)
       j.field("max_centroid_difference_over_sqrt_area", t.max_centroid_difference);
       j.end_object();
     }
+  j.field("packing_pairs_share_of_gear_step",
+          1e-9 * np_pack.ns_intersect * contacts / (gear_time / steps));
   j.end_object();
 
   j.key("critical_time_step");
