@@ -52,9 +52,18 @@ struct ContactGraph
 {
   std::vector<std::vector<Vec2>> dilated;
   std::vector<std::vector<int>>  neighbours;
+  std::vector<Vec2>              centre; ///< dilation centre of each grain
   std::vector<int>               component;
   int                            main_component = -1;
   int                            main_size      = 0;
+  /// Lower bound of the area of the main cluster's union: Σ A − Σ pairwise overlaps.
+  double main_area_bound = 0;
+
+  /// Maps a point of the dilated polygon of grain i back onto the grain.
+  Vec2 undilate(int i, const Vec2 &x, double tolerance) const
+  {
+    return centre[i] + (x - centre[i]) / (1 + tolerance);
+  }
 };
 
 ContactGraph build_contact_graph(const Assembly &a, double tolerance)
@@ -63,16 +72,19 @@ ContactGraph build_contact_graph(const Assembly &a, double tolerance)
   ContactGraph g;
   g.dilated.resize(n);
   g.neighbours.resize(n);
+  g.centre.resize(n);
   std::vector<Vec2> lo(n), hi(n);
   for (int i = 0; i < n; ++i)
     {
-      const Vec2 c = a.position(i);
-      const Mat2 r = rotation(a.orientation(i));
-      lo[i]        = Vec2::Constant(std::numeric_limits<double>::infinity());
-      hi[i]        = -lo[i];
+      const Vec2   c     = a.position(i);
+      const Mat2   r     = rotation(a.orientation(i));
+      const double angle = 2 * M_PI * std::fmod(0.6180339887498949 * i, 1.0);
+      g.centre[i]        = c + 0.1 * a.grain(i).radius * Vec2(std::cos(angle), std::sin(angle));
+      lo[i]              = Vec2::Constant(std::numeric_limits<double>::infinity());
+      hi[i]              = -lo[i];
       for (const Vec2 &s : a.grain(i).shape)
         {
-          const Vec2 v = c + (1 + tolerance) * (r * s);
+          const Vec2 v = g.centre[i] + (1 + tolerance) * (c + r * s - g.centre[i]);
           g.dilated[i].push_back(v);
           lo[i] = lo[i].cwiseMin(v);
           hi[i] = hi[i].cwiseMax(v);
@@ -81,7 +93,8 @@ ContactGraph build_contact_graph(const Assembly &a, double tolerance)
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int p, int q) { return lo[p].x() < lo[q].x(); });
-  ConvexOverlap ov;
+  ConvexOverlap                       ov;
+  std::vector<std::pair<int, double>> pair_overlap;
   for (int s = 0; s < n; ++s)
     {
       const int i = order[s];
@@ -98,6 +111,7 @@ ContactGraph build_contact_graph(const Assembly &a, double tolerance)
             {
               g.neighbours[i].push_back(j);
               g.neighbours[j].push_back(i);
+              pair_overlap.emplace_back(i, ov.area);
             }
         }
     }
@@ -133,6 +147,12 @@ ContactGraph build_contact_graph(const Assembly &a, double tolerance)
         }
       ++n_components;
     }
+  for (int i = 0; i < n; ++i)
+    if (g.component[i] == g.main_component)
+      g.main_area_bound += a.grain(i).area;
+  for (const auto &[i, area] : pair_overlap)
+    if (g.component[i] == g.main_component)
+      g.main_area_bound -= area;
   return g;
 }
 
@@ -256,10 +276,8 @@ Trace trace(const Assembly &a, double tolerance, double merge_fraction)
         }
       if (best_q >= 0)
         {
-          const Vec2   x  = va + best_t * dir;
-          const Vec2   cq = a.position(best_q);
           ContourPoint c;
-          c.position   = cq + (x - cq) / (1 + tolerance);
+          c.position   = g.undilate(best_q, va + best_t * dir, tolerance);
           c.grain      = best_q;
           c.edge_grain = best_q;
           c.crossing   = true;
@@ -277,6 +295,19 @@ Trace trace(const Assembly &a, double tolerance, double merge_fraction)
           if (tr.contour.size() > 1 && tr.contour.back().crossing &&
               (tr.contour.back().position - tr.contour.front().position).norm() < merge)
             tr.contour.pop_back();
+          double area = 0;
+          for (std::size_t k = 0; k < tr.contour.size(); ++k)
+            area += 0.5 *
+                    cross(tr.contour[k].position, tr.contour[(k + 1) % tr.contour.size()].position);
+          if (area < (1 - 1e-4) * g.main_area_bound)
+            {
+              std::ostringstream msg;
+              msg << "the contour encloses " << area << " m², less than the " << g.main_area_bound
+                  << " m² covered by its cluster of " << g.main_size
+                  << " grains (degenerate crossings)";
+              tr.message = msg.str();
+              return tr;
+            }
           tr.closed = true;
           return tr;
         }
@@ -446,8 +477,8 @@ void Membrane::detect(const Assembly &a)
           << tr.graph.main_size << " of " << a.n_grains() << " grains): grain";
       for (std::size_t k = 0; k < lost.size() && k < 8; ++k)
         msg << ' ' << lost[k];
-      msg << (lost.size() > 8 ? " …" : "") << "; threshold_angle = " << param_.threshold_angle
-          << " may let the membrane into the fjords" << at.str();
+      msg << (lost.size() > 8 ? " …" : "") << " (threshold_angle = " << param_.threshold_angle
+          << "; a small one lets the membrane into the fjords)" << at.str();
       raise(MembraneStatus::detached, msg.str());
     }
 

@@ -8,12 +8,15 @@
 ///     contact, walk counter-clockwise along polygon P until its boundary enters a
 ///     neighbour Q (the first crossing along the edge), continue on Q, … until the start
 ///     vertex is reached again. Crossings within merge_distance of their neighbour on the
-///     contour are dropped. **Choice:** neighbours are the pairs whose polygons,
-///     dilated about their centroids by 1 + touch_tolerance, overlap, so that grains of a
-///     perfect packing that only touch count as being in contact; crossings are computed on
-///     the dilated polygons and mapped back onto the grains. A walk that does not close
-///     within 4 (Σ vertices) + 64 moves is abandoned (status trace_failed, the previous
-///     membrane is kept).
+///     contour are dropped. **Choice:** neighbours are the pairs whose polygons, dilated by
+///     1 + touch_tolerance, overlap, so that grains of a perfect packing that only touch
+///     count as being in contact; crossings are computed on the dilated polygons and mapped
+///     back onto the grains. Each grain is dilated about its centroid shifted by 0.1 R in a
+///     fixed direction of its own (golden-angle sequence), so that collinear edges of
+///     neighbours (a row of squares, a box-clipped packing) become distinct and every
+///     crossing is transversal. A walk that does not close within 4 (Σ vertices) + 64
+///     moves, or whose contour encloses less than the cluster's Σ A − Σ overlaps (up to
+///     10⁻⁴), is abandoned (status trace_failed, the previous membrane is kept).
 /// (2) the membrane starts from the convex hull of the contour points (strict hull);
 /// (3) between consecutive membrane points b_i, b_j the contour point b_k lying between them
 ///     along the contour that maximises the angle ∠(b_i − b_k, b_j − b_k) ∈ [0, π] is

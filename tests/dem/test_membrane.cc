@@ -271,6 +271,84 @@ TEST(Membrane, EquilibriumUnderAnisotropicStress)
             << '\n';
 }
 
+// The convex-hull membrane (θth = π) bridges the fjords of the contour with B-type segments
+// (half the load at each end); the equilibrium stresses still match the applied ones.
+TEST(Membrane, EquilibriumWithConvexHullMembrane)
+{
+  Assembly           a  = equilibrium().assembly;
+  Membrane          &m  = membrane_of(a);
+  MembraneParameters mp = m.parameters();
+  mp.threshold_angle    = M_PI;
+  m.set_parameters(mp);
+  m.unfreeze();
+  ASSERT_TRUE(a.run(10000).ok());
+  m.freeze();
+  ASSERT_TRUE(a.run(15000).ok());
+  int n_b = 0;
+  for (const auto &seg : m.segments())
+    n_b += seg.edge_grain < 0;
+  EXPECT_GT(n_b, 0) << "the hull must bridge the contour somewhere";
+  const double     v = m.enclosed_area();
+  std::vector<int> all(a.n_grains());
+  std::iota(all.begin(), all.end(), 0);
+  const Mat2   contact   = dem::branch_vector_stress(a, all, v) + m.branch_vector_sum(a) / v;
+  const double e_contact = (contact + p0 * Mat2::Identity()).cwiseAbs().maxCoeff() / p0;
+  EXPECT_LT(e_contact, 0.01) << contact;
+  // Switching an equilibrated sample from θth = π/4 to the hull unloads the grains in the
+  // concave parts of the boundary; their contacts rebound and some are expelled, which the
+  // membrane must report (they carry no contact force, so the stress is unaffected).
+  if (m.status() != MembraneStatus::ok)
+    {
+      EXPECT_EQ(m.status(), MembraneStatus::detached) << m.message();
+      EXPECT_NE(m.message().find("lost contact"), std::string::npos) << m.message();
+    }
+  std::cout << "status " << dem::to_string(m.status()) << ": " << m.message() << '\n';
+  std::cout << "θth = π: " << m.points().size() << " points, " << n_b
+            << " B-type segments, relative error contacts " << e_contact << '\n';
+}
+
+// A U-shaped cluster: at θth = π one B-type segment spans the notch, loaded half at each
+// end; at θth = 0.7 the membrane enters the notch (A-type only) and encloses the U.
+TEST(Membrane, NotchIsBridgedOrFollowedDependingOnThreshold)
+{
+  Assembly     a;
+  const double o = 0.01 * ell; // overlap
+  for (int k = 0; k < 3; ++k)
+    a.add_grain(rectangle(Vec2((k + 0.5) * (ell - o), 0.5 * ell), ell, ell));
+  a.add_grain(rectangle(Vec2(0.5 * (ell - o), 1.5 * ell - o), ell, ell));
+  a.add_grain(rectangle(Vec2(2.5 * (ell - o), 1.5 * ell - o), ell, ell));
+  for (double theta : {M_PI, 0.7})
+    {
+      MembraneParameters mp;
+      mp.threshold_angle = theta;
+      Membrane m(mp);
+      Assembly b = a;
+      b.add_force_field(std::make_unique<Membrane>(mp));
+      ASSERT_TRUE(b.run(1).ok());
+      const Membrane &mb  = dynamic_cast<const Membrane &>(b.force_field(0));
+      int             n_b = 0;
+      for (const auto &seg : mb.segments())
+        if (seg.edge_grain < 0 && seg.loaded)
+          ++n_b;
+      Vec2 total = Vec2::Zero();
+      for (const auto &f : mb.boundary_forces())
+        total += f.force;
+      EXPECT_LT(total.norm(), 1e-9 * p0 * ell);
+      const double width = 3 * ell - 2 * o, height = 2 * ell - o;
+      if (theta == M_PI)
+        {
+          EXPECT_GE(n_b, 1);
+          EXPECT_NEAR(mb.enclosed_area(), width * height, 1e-9 * ell * ell);
+        }
+      else
+        {
+          EXPECT_EQ(n_b, 0);
+          EXPECT_NEAR(
+              mb.enclosed_area(), width * height - (ell - 2 * o) * (ell - o), 1e-5 * ell * ell);
+        }
+    }
+}
+
 // A frozen membrane keeps its material points; unfreezing resumes the re-detection.
 TEST(Membrane, FrozenMembraneKeepsItsPointSet)
 {
