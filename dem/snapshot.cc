@@ -30,9 +30,10 @@ void close_output(std::ofstream &f, const std::string &path)
     throw std::runtime_error("error while writing '" + path + "'");
 }
 
+/// Shortest round-trip form, without negative zeros.
 std::string num(double x)
 {
-  return JsonWriter::format_number(x);
+  return JsonWriter::format_number(x == 0 ? 0.0 : x);
 }
 
 std::string xml_escape(const std::string &s)
