@@ -6,24 +6,23 @@
 
 namespace fem
 {
-  /// Localisation indicators of one quadrature point.
-  struct LocalizationIndicators
-  {
-    double min_det_acoustic = 0.;   ///< min over n of det(A(n)), A_ik = n_j C_ijkl n_l [Pa²]
-    double normalized_min_det = 0.; ///< min_n det A(n) / max_n det A(n) [-]; ≤ 0 means loss of ellipticity
-    double critical_angle = 0.;     ///< angle of the minimising normal n from the x axis [rad], in [0, π)
-    double second_order_work = 0.;  ///< Δσ·Δε of the last step (Voigt, γ engineering) [Pa]
-  };
+/// Localisation indicators of one quadrature point.
+struct LocalizationIndicators
+{
+  double min_det_acoustic = 0.; ///< min over n of det(A(n)), A_ik = n_j C_ijkl n_l [Pa²]
+  double normalized_min_det =
+      0.; ///< min_n det A(n) / max_n det A(n) [-]; ≤ 0 means loss of ellipticity
+  double critical_angle = 0.; ///< angle of the minimising normal n from the x axis [rad], in [0, π)
+  double second_order_work = 0.; ///< Δσ·Δε of the last step (Voigt, γ engineering) [Pa]
+};
 
-  /// Acoustic tensor A(n) = Nᵀ C N of a Voigt tangent C for the unit normal
-  /// n = (cos θ, sin θ), returned as (A_xx, A_xy, A_yx, A_yy) [Pa].
-  std::array<double, 4>
-  acoustic_tensor(const VoigtMatrix &tangent, double angle);
+/// Acoustic tensor A(n) = Nᵀ C N of a Voigt tangent C for the unit normal
+/// n = (cos θ, sin θ), returned as (A_xx, A_xy, A_yx, A_yy) [Pa].
+std::array<double, 4> acoustic_tensor(const VoigtMatrix &tangent, double angle);
 
-  /// Minimum of det A(n) over directions (sampled every 1°, refined by golden
-  /// section) and the second-order work of the step (MODEL.md §7, T6.37).
-  LocalizationIndicators
-  localization_indicators(const VoigtMatrix &tangent,
-                          const Voigt       &stress_increment,
-                          const Voigt       &strain_increment);
+/// Minimum of det A(n) over directions (sampled every 1°, refined by golden
+/// section) and the second-order work of the step (MODEL.md §7, T6.37).
+LocalizationIndicators localization_indicators(const VoigtMatrix &tangent,
+                                               const Voigt       &stress_increment,
+                                               const Voigt       &strain_increment);
 } // namespace fem

@@ -9,97 +9,92 @@
 /// Plane-strain quasi-static finite elements (deal.II); knows nothing about grains.
 namespace fem
 {
-  /// Voigt vector of MODEL.md §0: strains (ε_xx, ε_yy, γ_xy = 2ε_xy) [-],
-  /// stresses (σ_xx, σ_yy, σ_xy) [Pa]; tension positive.
-  using Voigt = dealii::Tensor<1, 3>;
+/// Voigt vector of MODEL.md §0: strains (ε_xx, ε_yy, γ_xy = 2ε_xy) [-],
+/// stresses (σ_xx, σ_yy, σ_xy) [Pa]; tension positive.
+using Voigt = dealii::Tensor<1, 3>;
 
-  /// 3×3 Voigt matrix; a tangent holds C_ij = ∂σ_i/∂ε_j [Pa].
-  using VoigtMatrix = dealii::Tensor<2, 3>;
+/// 3×3 Voigt matrix; a tangent holds C_ij = ∂σ_i/∂ε_j [Pa].
+using VoigtMatrix = dealii::Tensor<2, 3>;
 
-  /// Outcome of a material evaluation (STYLE.md: numerical failure is a status).
-  enum class MaterialStatus
-  {
-    ok,            ///< stress and tangent are valid
-    not_converged, ///< the law's own iteration (substepping, RVE relaxation) did not converge
-    failed         ///< no admissible response (e.g. tensile state of a granular law)
-  };
+/// Outcome of a material evaluation (STYLE.md: numerical failure is a status).
+enum class MaterialStatus
+{
+  ok,            ///< stress and tangent are valid
+  not_converged, ///< the law's own iteration (substepping, RVE relaxation) did not converge
+  failed         ///< no admissible response (e.g. tensile state of a granular law)
+};
 
-  /// Which incremental stiffness the solver asks for.
-  enum class TangentKind
-  {
-    consistent, ///< exact derivative of the law's integration scheme for this increment
-    elastic     ///< elastic stiffness at the committed state
-  };
+/// Which incremental stiffness the solver asks for.
+enum class TangentKind
+{
+  consistent, ///< exact derivative of the law's integration scheme for this increment
+  elastic     ///< elastic stiffness at the committed state
+};
 
-  /// Result of Material::evaluate for one quadrature point.
-  struct MaterialResponse
-  {
-    Voigt       stress;                                         ///< σ after the increment [Pa]
-    double      stress_zz = std::numeric_limits<double>::quiet_NaN(); ///< σ_zz [Pa]; NaN if the law does not give it
-    VoigtMatrix tangent;                                        ///< ∂σ/∂Δε for this increment [Pa], possibly non-symmetric
-    MaterialStatus status = MaterialStatus::ok;
-    double      residual  = 0.;    ///< law-specific failure measure (substep error, RVE unbalanced force ratio) [-]
-    bool        inelastic = false; ///< the increment loads the inelastic mechanism (plastic loading, sliding)
-    std::string message;           ///< human-readable reason when status != ok
-  };
+/// Result of Material::evaluate for one quadrature point.
+struct MaterialResponse
+{
+  Voigt  stress; ///< σ after the increment [Pa]
+  double stress_zz =
+      std::numeric_limits<double>::quiet_NaN(); ///< σ_zz [Pa]; NaN if the law does not give it
+  VoigtMatrix    tangent; ///< ∂σ/∂Δε for this increment [Pa], possibly non-symmetric
+  MaterialStatus status = MaterialStatus::ok;
+  double         residual =
+      0.; ///< law-specific failure measure (substep error, RVE unbalanced force ratio) [-]
+  bool inelastic =
+      false;           ///< the increment loads the inelastic mechanism (plastic loading, sliding)
+  std::string message; ///< human-readable reason when status != ok
+};
 
-  /**
-   * The one constitutive interface of the solver (MODEL.md §9); the DEM RVE of
-   * the coupling implements it unchanged.
-   *
-   * Protocol, per quadrature point and load step:
-   *  - the step starts from the committed state (stress, internal variables);
-   *  - every Newton iteration calls evaluate() with the *total* strain increment
-   *    of the step Δε (Voigt, MODEL.md §0). The law restarts from the committed
-   *    state each time (an RVE deforms its cell gradually to Δε and relaxes) and
-   *    keeps the result as its trial state;
-   *  - when the step is accepted the solver calls commit() (the trial state of
-   *    the last evaluate() becomes the committed state); when the step is
-   *    rejected (step cut) it calls rollback().
-   *
-   * Threading: the solver evaluates all quadrature points of the locally owned
-   * cells in one pass before assembly, in parallel threads, exactly once per
-   * Newton iteration (and once per line-search trial). evaluate() may therefore
-   * run concurrently on *different* objects: an implementation must not mutate
-   * state shared between objects (shared read-only data such as a parameter
-   * table is fine). Results must not depend on the evaluation order.
-   */
-  class Material
-  {
-  public:
-    virtual ~Material() = default;
+/**
+ * The one constitutive interface of the solver (MODEL.md §9); the DEM RVE of
+ * the coupling implements it unchanged.
+ *
+ * Protocol, per quadrature point and load step:
+ *  - the step starts from the committed state (stress, internal variables);
+ *  - every Newton iteration calls evaluate() with the *total* strain increment
+ *    of the step Δε (Voigt, MODEL.md §0). The law restarts from the committed
+ *    state each time (an RVE deforms its cell gradually to Δε and relaxes) and
+ *    keeps the result as its trial state;
+ *  - when the step is accepted the solver calls commit() (the trial state of
+ *    the last evaluate() becomes the committed state); when the step is
+ *    rejected (step cut) it calls rollback().
+ *
+ * Threading: the solver evaluates all quadrature points of the locally owned
+ * cells in one pass before assembly, in parallel threads, exactly once per
+ * Newton iteration (and once per line-search trial). evaluate() may therefore
+ * run concurrently on *different* objects: an implementation must not mutate
+ * state shared between objects (shared read-only data such as a parameter
+ * table is fine). Results must not depend on the evaluation order.
+ */
+class Material
+{
+public:
+  virtual ~Material() = default;
 
-    /// A fresh object with the same parameters and the same committed state.
-    virtual std::unique_ptr<Material>
-    clone() const = 0;
+  /// A fresh object with the same parameters and the same committed state.
+  virtual std::unique_ptr<Material> clone() const = 0;
 
-    /// Short name for logs and summary.json.
-    virtual std::string
-    name() const = 0;
+  /// Short name for logs and summary.json.
+  virtual std::string name() const = 0;
 
-    /// Sets the committed stress (initial stress state, e.g. geostatic or confined) [Pa].
-    virtual void
-    set_initial_stress(const Voigt &stress, double stress_zz) = 0;
+  /// Sets the committed stress (initial stress state, e.g. geostatic or confined) [Pa].
+  virtual void set_initial_stress(const Voigt &stress, double stress_zz) = 0;
 
-    /// Committed stress [Pa].
-    virtual Voigt
-    committed_stress() const = 0;
+  /// Committed stress [Pa].
+  virtual Voigt committed_stress() const = 0;
 
-    /// Stress, tangent and status for the total strain increment of the step
-    /// from the committed state; stores the result as the trial state.
-    virtual MaterialResponse
-    evaluate(const Voigt &strain_increment, TangentKind tangent) = 0;
+  /// Stress, tangent and status for the total strain increment of the step
+  /// from the committed state; stores the result as the trial state.
+  virtual MaterialResponse evaluate(const Voigt &strain_increment, TangentKind tangent) = 0;
 
-    /// The trial state of the last evaluate() becomes the committed state.
-    virtual void
-    commit() = 0;
+  /// The trial state of the last evaluate() becomes the committed state.
+  virtual void commit() = 0;
 
-    /// Discards the trial state; the committed state is unchanged.
-    virtual void
-    rollback() = 0;
+  /// Discards the trial state; the committed state is unchanged.
+  virtual void rollback() = 0;
 
-    /// Whether every tangent this law returns is symmetric (CG may be used).
-    virtual bool
-    has_symmetric_tangent() const = 0;
-  };
+  /// Whether every tangent this law returns is symmetric (CG may be used).
+  virtual bool has_symmetric_tangent() const = 0;
+};
 } // namespace fem

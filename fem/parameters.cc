@@ -13,287 +13,338 @@
 
 namespace fem
 {
-  using dealii::ParameterHandler;
-  using dealii::Patterns::Bool;
-  using dealii::Patterns::Anything;
-  using dealii::Patterns::Double;
-  using dealii::Patterns::Integer;
-  using dealii::Patterns::Selection;
+using dealii::ParameterHandler;
+using dealii::Patterns::Anything;
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Selection;
 
-  void
-  RunParameters::declare(ParameterHandler &prm)
-  {
-    prm.enter_subsection("Problem");
-    prm.declare_entry("Type", "biaxial", Selection("biaxial|footing"),
-                      "Boundary-value problem: biaxial (W x H specimen between platens) or "
-                      "footing (rigid strip footing on a layer).");
-    prm.declare_entry("Output directory", "fedem-output", Anything(),
-                      "Directory for VTU/PVD, load_displacement.csv and summary.json; relative to "
-                      "the working directory.");
-    prm.declare_entry("Output interval", "1", Integer(1, 1000000),
-                      "Write VTU every n accepted load steps (the last step is always written).");
-    prm.declare_entry("Threads", "0", Integer(0, 1024),
-                      "Threads for the material evaluation pass; 0 = deal.II default.");
-    prm.declare_entry("Verbose", "true", Bool(), "Log every Newton iteration on rank 0.");
-    prm.leave_subsection();
+void RunParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Problem");
+  prm.declare_entry("Type",
+                    "biaxial",
+                    Selection("biaxial|footing"),
+                    "Boundary-value problem: biaxial (W x H specimen between platens) or "
+                    "footing (rigid strip footing on a layer).");
+  prm.declare_entry("Output directory",
+                    "fedem-output",
+                    Anything(),
+                    "Directory for VTU/PVD, load_displacement.csv and summary.json; relative to "
+                    "the working directory.");
+  prm.declare_entry("Output interval",
+                    "1",
+                    Integer(1, 1000000),
+                    "Write VTU every n accepted load steps (the last step is always written).");
+  prm.declare_entry("Threads",
+                    "0",
+                    Integer(0, 1024),
+                    "Threads for the material evaluation pass; 0 = deal.II default.");
+  prm.declare_entry("Verbose", "true", Bool(), "Log every Newton iteration on rank 0.");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Geometry");
-    prm.declare_entry("Width", "0.05", Double(1e-6, 1e6), "Specimen or layer width W [m].");
-    prm.declare_entry("Height", "0.1", Double(1e-6, 1e6), "Specimen or layer height H [m].");
-    prm.declare_entry("Cells x", "4", Integer(1, 4096), "Coarse cells across the width.");
-    prm.declare_entry("Cells y", "8", Integer(1, 4096), "Coarse cells across the height.");
-    prm.declare_entry("Global refinements", "0", Integer(0, 8),
-                      "Uniform refinements of the coarse mesh.");
-    prm.declare_entry("Footing width", "1", Double(1e-6, 1e6),
-                      "Width B of the strip footing, centred on the top surface [m] (footing only).");
-    prm.leave_subsection();
+  prm.enter_subsection("Geometry");
+  prm.declare_entry("Width", "0.05", Double(1e-6, 1e6), "Specimen or layer width W [m].");
+  prm.declare_entry("Height", "0.1", Double(1e-6, 1e6), "Specimen or layer height H [m].");
+  prm.declare_entry("Cells x", "4", Integer(1, 4096), "Coarse cells across the width.");
+  prm.declare_entry("Cells y", "8", Integer(1, 4096), "Coarse cells across the height.");
+  prm.declare_entry(
+      "Global refinements", "0", Integer(0, 8), "Uniform refinements of the coarse mesh.");
+  prm.declare_entry("Footing width",
+                    "1",
+                    Double(1e-6, 1e6),
+                    "Width B of the strip footing, centred on the top surface [m] (footing only).");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Finite element");
-    prm.declare_entry("Degree", "2", Integer(1, 2), "Polynomial degree of FE_Q (1 or 2).");
-    prm.leave_subsection();
+  prm.enter_subsection("Finite element");
+  prm.declare_entry("Degree", "2", Integer(1, 2), "Polynomial degree of FE_Q (1 or 2).");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Material");
-    prm.declare_entry("Type", "linear elastic", Selection("linear elastic|elastoplastic|hypoplastic"),
-                      "Constitutive law (fem/README.md).");
-    prm.declare_entry("Young's modulus", "100e6", Double(1., 1e13),
-                      "E [Pa]: 3D constant for linear elastic and hypoplastic (plane strain).");
-    prm.declare_entry("Poisson's ratio", "0.2", Double(-0.99, 0.49),
-                      "nu [-]: 3D constant for linear elastic and hypoplastic.");
-    prm.declare_entry("Response table", "", Anything(),
-                      "Elasto-plastic parameter table (CSV, format in fem/response_table.h); "
-                      "relative to the directory of the .prm file.");
-    prm.declare_entry("Substep tolerance", "1e-6", Double(1e-12, 0.1),
-                      "Elasto-plastic substepping: local error relative to |sigma| [-].");
-    prm.declare_entry("Minimum pressure", "1", Double(0., 1e9),
-                      "Elasto-plastic: p at or below which the law fails (tension) [Pa].");
-    prm.declare_entry("Hypoplastic nonlinearity", "0.5", Double(0., 0.99),
-                      "c_N of dsigma = L deps - c_N E sigma/|sigma| |deps| [-].");
-    prm.declare_entry("Tangent", "consistent", Selection("consistent|elastic"),
-                      "Stiffness used by Newton: consistent (quadratic convergence) or elastic.");
-    prm.leave_subsection();
+  prm.enter_subsection("Material");
+  prm.declare_entry("Type",
+                    "linear elastic",
+                    Selection("linear elastic|elastoplastic|hypoplastic"),
+                    "Constitutive law (fem/README.md).");
+  prm.declare_entry("Young's modulus",
+                    "100e6",
+                    Double(1., 1e13),
+                    "E [Pa]: 3D constant for linear elastic and hypoplastic (plane strain).");
+  prm.declare_entry("Poisson's ratio",
+                    "0.2",
+                    Double(-0.99, 0.49),
+                    "nu [-]: 3D constant for linear elastic and hypoplastic.");
+  prm.declare_entry("Response table",
+                    "",
+                    Anything(),
+                    "Elasto-plastic parameter table (CSV, format in fem/response_table.h); "
+                    "relative to the directory of the .prm file.");
+  prm.declare_entry("Substep tolerance",
+                    "1e-6",
+                    Double(1e-12, 0.1),
+                    "Elasto-plastic substepping: local error relative to |sigma| [-].");
+  prm.declare_entry("Minimum pressure",
+                    "1",
+                    Double(0., 1e9),
+                    "Elasto-plastic: p at or below which the law fails (tension) [Pa].");
+  prm.declare_entry("Hypoplastic nonlinearity",
+                    "0.5",
+                    Double(0., 0.99),
+                    "c_N of dsigma = L deps - c_N E sigma/|sigma| |deps| [-].");
+  prm.declare_entry("Tangent",
+                    "consistent",
+                    Selection("consistent|elastic"),
+                    "Stiffness used by Newton: consistent (quadratic convergence) or elastic.");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Loading");
-    prm.declare_entry("Platens", "rough", Selection("rough|smooth"),
-                      "Biaxial platens: rough (u_x = 0) or smooth (one corner fixed in x).");
-    prm.declare_entry("Initial pressure", "160e3", Double(0., 1e10),
-                      "Biaxial: isotropic initial stress -p0 I, in equilibrium with the initial "
-                      "boundary pressure [Pa].");
-    prm.declare_entry("Confining pressure", "160e3", Double(0., 1e10),
-                      "Biaxial: lateral pressure of the axial stage; the confinement stage ramps the "
-                      "pressure on all sides from the initial value to this one [Pa].");
-    prm.declare_entry("Confinement steps", "0", Integer(0, 100000),
-                      "Biaxial: load steps of the confinement stage; 0 = no confinement stage.");
-    prm.declare_entry("Axial strain", "0.01", Double(-0.5, 0.5),
-                      "Biaxial: platen shortening / H of the axial stage, compression positive [-].");
-    prm.declare_entry("Axial steps", "10", Integer(1, 100000), "Biaxial: load steps of the axial stage.");
-    prm.declare_entry("Unit weight", "0", Double(0., 1e6),
-                      "Body force -gamma e_y [N/m^3]. Biaxial: ramped in the first stage. Footing: "
-                      "balanced by the geostatic initial stress.");
-    prm.declare_entry("Surcharge", "10e3", Double(0., 1e10),
-                      "Footing: pressure on the surface, also in the initial stress [Pa].");
-    prm.declare_entry("Earth pressure coefficient", "1", Double(0., 10.),
-                      "Footing: K0 = sigma_xx / sigma_yy of the geostatic initial stress [-].");
-    prm.declare_entry("Footing", "rough", Selection("rough|smooth"),
-                      "Footing base: rough (u_x = 0) or smooth.");
-    prm.declare_entry("Footing displacement", "0.01", Double(-10., 10.),
-                      "Footing settlement, downward positive [m].");
-    prm.declare_entry("Footing steps", "10", Integer(1, 100000), "Footing: load steps.");
-    prm.leave_subsection();
+  prm.enter_subsection("Loading");
+  prm.declare_entry("Platens",
+                    "rough",
+                    Selection("rough|smooth"),
+                    "Biaxial platens: rough (u_x = 0) or smooth (one corner fixed in x).");
+  prm.declare_entry("Initial pressure",
+                    "160e3",
+                    Double(0., 1e10),
+                    "Biaxial: isotropic initial stress -p0 I, in equilibrium with the initial "
+                    "boundary pressure [Pa].");
+  prm.declare_entry("Confining pressure",
+                    "160e3",
+                    Double(0., 1e10),
+                    "Biaxial: lateral pressure of the axial stage; the confinement stage ramps the "
+                    "pressure on all sides from the initial value to this one [Pa].");
+  prm.declare_entry("Confinement steps",
+                    "0",
+                    Integer(0, 100000),
+                    "Biaxial: load steps of the confinement stage; 0 = no confinement stage.");
+  prm.declare_entry("Axial strain",
+                    "0.01",
+                    Double(-0.5, 0.5),
+                    "Biaxial: platen shortening / H of the axial stage, compression positive [-].");
+  prm.declare_entry(
+      "Axial steps", "10", Integer(1, 100000), "Biaxial: load steps of the axial stage.");
+  prm.declare_entry("Unit weight",
+                    "0",
+                    Double(0., 1e6),
+                    "Body force -gamma e_y [N/m^3]. Biaxial: ramped in the first stage. Footing: "
+                    "balanced by the geostatic initial stress.");
+  prm.declare_entry("Surcharge",
+                    "10e3",
+                    Double(0., 1e10),
+                    "Footing: pressure on the surface, also in the initial stress [Pa].");
+  prm.declare_entry("Earth pressure coefficient",
+                    "1",
+                    Double(0., 10.),
+                    "Footing: K0 = sigma_xx / sigma_yy of the geostatic initial stress [-].");
+  prm.declare_entry(
+      "Footing", "rough", Selection("rough|smooth"), "Footing base: rough (u_x = 0) or smooth.");
+  prm.declare_entry("Footing displacement",
+                    "0.01",
+                    Double(-10., 10.),
+                    "Footing settlement, downward positive [m].");
+  prm.declare_entry("Footing steps", "10", Integer(1, 100000), "Footing: load steps.");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Newton");
-    prm.declare_entry("Relative tolerance", "1e-10", Double(1e-15, 1e-2),
-                      "Converged when |R_free| <= tol |f_int| [-].");
-    prm.declare_entry("Absolute tolerance", "1e-9", Double(0., 1e9),
-                      "... or when |R_free| <= this value [N/m].");
-    prm.declare_entry("Maximum iterations", "25", Integer(1, 1000), "Newton iterations per attempt.");
-    prm.declare_entry("Line search", "true", Bool(), "Backtracking line search on |R|.");
-    prm.declare_entry("Line search steps", "5", Integer(0, 30), "Maximum halvings of a Newton step.");
-    prm.declare_entry("Minimum step fraction", "1e-3", Double(1e-12, 1.),
-                      "Stop when a cut load step falls below this fraction of the nominal step.");
-    prm.declare_entry("Divergence factor", "1e6", Double(1., 1e20),
-                      "Divergence when |R| exceeds this factor times |R| after the first correction.");
-    prm.leave_subsection();
+  prm.enter_subsection("Newton");
+  prm.declare_entry("Relative tolerance",
+                    "1e-10",
+                    Double(1e-15, 1e-2),
+                    "Converged when |R_free| <= tol |f_int| [-].");
+  prm.declare_entry(
+      "Absolute tolerance", "1e-9", Double(0., 1e9), "... or when |R_free| <= this value [N/m].");
+  prm.declare_entry("Maximum iterations", "25", Integer(1, 1000), "Newton iterations per attempt.");
+  prm.declare_entry("Line search", "true", Bool(), "Backtracking line search on |R|.");
+  prm.declare_entry("Line search steps", "5", Integer(0, 30), "Maximum halvings of a Newton step.");
+  prm.declare_entry("Minimum step fraction",
+                    "1e-3",
+                    Double(1e-12, 1.),
+                    "Stop when a cut load step falls below this fraction of the nominal step.");
+  prm.declare_entry(
+      "Divergence factor",
+      "1e6",
+      Double(1., 1e20),
+      "Divergence when |R| exceeds this factor times |R| after the first correction.");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Linear solver");
-    prm.declare_entry("Type", "auto", Selection("auto|cg|gmres|direct"),
-                      "auto: CG + AMG for symmetric tangents, GMRES + AMG otherwise; direct: Amesos KLU.");
-    prm.declare_entry("Relative tolerance", "1e-12", Double(1e-16, 1e-2),
-                      "Krylov tolerance relative to |rhs| [-].");
-    prm.declare_entry("Maximum iterations", "5000", Integer(1, 1000000), "Krylov iterations.");
-    prm.leave_subsection();
-  }
+  prm.enter_subsection("Linear solver");
+  prm.declare_entry(
+      "Type",
+      "auto",
+      Selection("auto|cg|gmres|direct"),
+      "auto: CG + AMG for symmetric tangents, GMRES + AMG otherwise; direct: Amesos KLU.");
+  prm.declare_entry("Relative tolerance",
+                    "1e-12",
+                    Double(1e-16, 1e-2),
+                    "Krylov tolerance relative to |rhs| [-].");
+  prm.declare_entry("Maximum iterations", "5000", Integer(1, 1000000), "Krylov iterations.");
+  prm.leave_subsection();
+}
 
-  void
-  RunParameters::parse(ParameterHandler &prm, const std::string &base_directory)
-  {
-    prm.enter_subsection("Problem");
-    problem                    = prm.get("Type");
-    settings.output_directory  = prm.get("Output directory");
-    settings.output_interval   = prm.get_integer("Output interval");
-    settings.threads           = prm.get_integer("Threads");
-    settings.verbose           = prm.get_bool("Verbose");
-    prm.leave_subsection();
+void RunParameters::parse(ParameterHandler &prm, const std::string &base_directory)
+{
+  prm.enter_subsection("Problem");
+  problem                   = prm.get("Type");
+  settings.output_directory = prm.get("Output directory");
+  settings.output_interval  = prm.get_integer("Output interval");
+  settings.threads          = prm.get_integer("Threads");
+  settings.verbose          = prm.get_bool("Verbose");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Geometry");
-    biaxial.width = footing.width = prm.get_double("Width");
-    biaxial.height = footing.height = prm.get_double("Height");
-    biaxial.cells_x = footing.cells_x = prm.get_integer("Cells x");
-    biaxial.cells_y = footing.cells_y = prm.get_integer("Cells y");
-    biaxial.global_refinements = footing.global_refinements = prm.get_integer("Global refinements");
-    footing.footing_width = prm.get_double("Footing width");
-    prm.leave_subsection();
+  prm.enter_subsection("Geometry");
+  biaxial.width = footing.width = prm.get_double("Width");
+  biaxial.height = footing.height = prm.get_double("Height");
+  biaxial.cells_x = footing.cells_x = prm.get_integer("Cells x");
+  biaxial.cells_y = footing.cells_y = prm.get_integer("Cells y");
+  biaxial.global_refinements = footing.global_refinements = prm.get_integer("Global refinements");
+  footing.footing_width                                   = prm.get_double("Footing width");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Finite element");
-    settings.degree = prm.get_integer("Degree");
-    prm.leave_subsection();
+  prm.enter_subsection("Finite element");
+  settings.degree = prm.get_integer("Degree");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Material");
-    material                 = prm.get("Type");
-    youngs_modulus           = prm.get_double("Young's modulus");
-    poisson_ratio            = prm.get_double("Poisson's ratio");
-    response_table           = prm.get("Response table");
-    elastoplastic.substep_tolerance = prm.get_double("Substep tolerance");
-    elastoplastic.minimum_pressure  = prm.get_double("Minimum pressure");
-    hypoplastic_nonlinearity = prm.get_double("Hypoplastic nonlinearity");
-    settings.tangent = prm.get("Tangent") == "elastic" ? TangentKind::elastic : TangentKind::consistent;
-    prm.leave_subsection();
+  prm.enter_subsection("Material");
+  material                        = prm.get("Type");
+  youngs_modulus                  = prm.get_double("Young's modulus");
+  poisson_ratio                   = prm.get_double("Poisson's ratio");
+  response_table                  = prm.get("Response table");
+  elastoplastic.substep_tolerance = prm.get_double("Substep tolerance");
+  elastoplastic.minimum_pressure  = prm.get_double("Minimum pressure");
+  hypoplastic_nonlinearity        = prm.get_double("Hypoplastic nonlinearity");
+  settings.tangent =
+      prm.get("Tangent") == "elastic" ? TangentKind::elastic : TangentKind::consistent;
+  prm.leave_subsection();
 
-    prm.enter_subsection("Loading");
-    biaxial.rough_platens      = prm.get("Platens") == "rough";
-    biaxial.initial_pressure   = prm.get_double("Initial pressure");
-    biaxial.confining_pressure = prm.get_double("Confining pressure");
-    biaxial.confinement_steps  = prm.get_integer("Confinement steps");
-    biaxial.axial_strain       = prm.get_double("Axial strain");
-    biaxial.axial_steps        = prm.get_integer("Axial steps");
-    biaxial.unit_weight = footing.unit_weight = prm.get_double("Unit weight");
-    footing.surcharge                  = prm.get_double("Surcharge");
-    footing.earth_pressure_coefficient = prm.get_double("Earth pressure coefficient");
-    footing.rough_footing              = prm.get("Footing") == "rough";
-    footing.footing_displacement       = prm.get_double("Footing displacement");
-    footing.steps                      = prm.get_integer("Footing steps");
-    prm.leave_subsection();
+  prm.enter_subsection("Loading");
+  biaxial.rough_platens      = prm.get("Platens") == "rough";
+  biaxial.initial_pressure   = prm.get_double("Initial pressure");
+  biaxial.confining_pressure = prm.get_double("Confining pressure");
+  biaxial.confinement_steps  = prm.get_integer("Confinement steps");
+  biaxial.axial_strain       = prm.get_double("Axial strain");
+  biaxial.axial_steps        = prm.get_integer("Axial steps");
+  biaxial.unit_weight = footing.unit_weight = prm.get_double("Unit weight");
+  footing.surcharge                         = prm.get_double("Surcharge");
+  footing.earth_pressure_coefficient        = prm.get_double("Earth pressure coefficient");
+  footing.rough_footing                     = prm.get("Footing") == "rough";
+  footing.footing_displacement              = prm.get_double("Footing displacement");
+  footing.steps                             = prm.get_integer("Footing steps");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Newton");
-    settings.newton_tolerance          = prm.get_double("Relative tolerance");
-    settings.newton_absolute_tolerance = prm.get_double("Absolute tolerance");
-    settings.newton_max_iterations     = prm.get_integer("Maximum iterations");
-    settings.line_search               = prm.get_bool("Line search");
-    settings.line_search_max_steps     = prm.get_integer("Line search steps");
-    settings.minimum_step_fraction     = prm.get_double("Minimum step fraction");
-    settings.divergence_factor         = prm.get_double("Divergence factor");
-    prm.leave_subsection();
+  prm.enter_subsection("Newton");
+  settings.newton_tolerance          = prm.get_double("Relative tolerance");
+  settings.newton_absolute_tolerance = prm.get_double("Absolute tolerance");
+  settings.newton_max_iterations     = prm.get_integer("Maximum iterations");
+  settings.line_search               = prm.get_bool("Line search");
+  settings.line_search_max_steps     = prm.get_integer("Line search steps");
+  settings.minimum_step_fraction     = prm.get_double("Minimum step fraction");
+  settings.divergence_factor         = prm.get_double("Divergence factor");
+  prm.leave_subsection();
 
-    prm.enter_subsection("Linear solver");
-    const std::string type = prm.get("Type");
-    settings.linear_solver = type == "cg"     ? LinearSolverType::cg :
-                             type == "gmres"  ? LinearSolverType::gmres :
-                             type == "direct" ? LinearSolverType::direct :
-                                                LinearSolverType::automatic;
-    settings.linear_tolerance      = prm.get_double("Relative tolerance");
-    settings.linear_max_iterations = prm.get_integer("Maximum iterations");
-    prm.leave_subsection();
+  prm.enter_subsection("Linear solver");
+  const std::string type         = prm.get("Type");
+  settings.linear_solver         = type == "cg"       ? LinearSolverType::cg
+                                   : type == "gmres"  ? LinearSolverType::gmres
+                                   : type == "direct" ? LinearSolverType::direct
+                                                      : LinearSolverType::automatic;
+  settings.linear_tolerance      = prm.get_double("Relative tolerance");
+  settings.linear_max_iterations = prm.get_integer("Maximum iterations");
+  prm.leave_subsection();
 
-    if (problem == "footing" && !(footing.footing_width < footing.width))
-      throw std::runtime_error("entry 'Geometry/Footing width' = " +
-                               std::to_string(footing.footing_width) +
-                               " must be smaller than 'Geometry/Width' = " +
-                               std::to_string(footing.width));
-    if (material == "elastoplastic")
-      {
-        if (response_table.empty())
-          throw std::runtime_error(
-            "entry 'Material/Response table' is empty; the elastoplastic material needs a table");
-        const std::filesystem::path path(response_table);
-        if (path.is_relative())
-          response_table = (std::filesystem::path(base_directory) / path).string();
-        const double p_start = problem == "biaxial" ? biaxial.initial_pressure : footing.surcharge;
-        if (!(p_start > elastoplastic.minimum_pressure))
-          throw std::runtime_error(
-            std::string("the elastoplastic law needs a compressive initial state: entry '") +
-            (problem == "biaxial" ? "Loading/Initial pressure" : "Loading/Surcharge") + "' = " +
-            std::to_string(p_start) + " must exceed 'Material/Minimum pressure' = " +
-            std::to_string(elastoplastic.minimum_pressure));
-      }
-  }
-
-  namespace
-  {
-    RunParameters
-    parse_with(const std::function<void(ParameterHandler &)> &read,
-               const std::string                             &source,
-               const std::string                             &base_directory)
+  if (problem == "footing" && !(footing.footing_width < footing.width))
+    throw std::runtime_error(
+        "entry 'Geometry/Footing width' = " + std::to_string(footing.footing_width) +
+        " must be smaller than 'Geometry/Width' = " + std::to_string(footing.width));
+  if (material == "elastoplastic")
     {
-      ParameterHandler prm;
-      RunParameters::declare(prm);
-      try
-        {
-          read(prm);
-        }
-      catch (const dealii::ExceptionBase &e)
-        {
-          std::ostringstream info;
-          e.print_info(info);
-          throw std::runtime_error("invalid parameter file " + source + ":\n" + info.str());
-        }
-      RunParameters p;
-      try
-        {
-          p.parse(prm, base_directory);
-        }
-      catch (const std::exception &e)
-        {
-          throw std::runtime_error("invalid parameter file " + source + ": " + e.what());
-        }
-      return p;
+      if (response_table.empty())
+        throw std::runtime_error(
+            "entry 'Material/Response table' is empty; the elastoplastic material needs a table");
+      const std::filesystem::path path(response_table);
+      if (path.is_relative())
+        response_table = (std::filesystem::path(base_directory) / path).string();
+      const double p_start = problem == "biaxial" ? biaxial.initial_pressure : footing.surcharge;
+      if (!(p_start > elastoplastic.minimum_pressure))
+        throw std::runtime_error(
+            std::string("the elastoplastic law needs a compressive initial state: entry '") +
+            (problem == "biaxial" ? "Loading/Initial pressure" : "Loading/Surcharge") +
+            "' = " + std::to_string(p_start) + " must exceed 'Material/Minimum pressure' = " +
+            std::to_string(elastoplastic.minimum_pressure));
     }
-  } // namespace
+}
 
-  RunParameters
-  read_parameters(const std::string &filename)
-  {
-    if (!std::filesystem::exists(filename))
-      throw std::runtime_error("parameter file '" + filename + "' does not exist");
-    const std::string base = std::filesystem::absolute(filename).parent_path().string();
-    return parse_with([&filename](ParameterHandler &prm) { prm.parse_input(filename, "", false); },
-                      "'" + filename + "'",
-                      base);
-  }
+namespace
+{
+RunParameters parse_with(const std::function<void(ParameterHandler &)> &read,
+                         const std::string                             &source,
+                         const std::string                             &base_directory)
+{
+  ParameterHandler prm;
+  RunParameters::declare(prm);
+  try
+    {
+      read(prm);
+    }
+  catch (const dealii::ExceptionBase &e)
+    {
+      std::ostringstream info;
+      e.print_info(info);
+      throw std::runtime_error("invalid parameter file " + source + ":\n" + info.str());
+    }
+  RunParameters p;
+  try
+    {
+      p.parse(prm, base_directory);
+    }
+  catch (const std::exception &e)
+    {
+      throw std::runtime_error("invalid parameter file " + source + ": " + e.what());
+    }
+  return p;
+}
+} // namespace
 
-  RunParameters
-  read_parameters_from_string(const std::string &text, const std::string &base_directory)
-  {
-    return parse_with([&text](ParameterHandler &prm) { prm.parse_input_from_string(text, "", false); },
-                      "(string)",
-                      base_directory);
-  }
+RunParameters read_parameters(const std::string &filename)
+{
+  if (!std::filesystem::exists(filename))
+    throw std::runtime_error("parameter file '" + filename + "' does not exist");
+  const std::string base = std::filesystem::absolute(filename).parent_path().string();
+  return parse_with([&filename](ParameterHandler &prm) { prm.parse_input(filename, "", false); },
+                    "'" + filename + "'",
+                    base);
+}
 
-  std::string
-  default_parameters()
-  {
-    ParameterHandler prm;
-    RunParameters::declare(prm);
-    std::ostringstream out;
-    prm.print_parameters(out, ParameterHandler::Text);
-    return out.str();
-  }
+RunParameters read_parameters_from_string(const std::string &text,
+                                          const std::string &base_directory)
+{
+  return parse_with(
+      [&text](ParameterHandler &prm) { prm.parse_input_from_string(text, "", false); },
+      "(string)",
+      base_directory);
+}
 
-  std::shared_ptr<const Material>
-  make_material(const RunParameters &p)
-  {
-    if (p.material == "elastoplastic")
-      {
-        auto table = std::make_shared<const ResponseTable>(ResponseTable::read(p.response_table));
-        return std::make_shared<Elastoplastic>(table, p.elastoplastic);
-      }
-    if (p.material == "hypoplastic")
-      return std::make_shared<Hypoplastic>(p.youngs_modulus, p.poisson_ratio,
-                                           p.hypoplastic_nonlinearity);
-    return std::make_shared<LinearElastic>(p.youngs_modulus, p.poisson_ratio);
-  }
+std::string default_parameters()
+{
+  ParameterHandler prm;
+  RunParameters::declare(prm);
+  std::ostringstream out;
+  prm.print_parameters(out, ParameterHandler::Text);
+  return out.str();
+}
 
-  LoadProgramme
-  make_programme(const RunParameters &p)
-  {
-    return p.problem == "footing" ? make_footing(p.footing) : make_biaxial(p.biaxial);
-  }
+std::shared_ptr<const Material> make_material(const RunParameters &p)
+{
+  if (p.material == "elastoplastic")
+    {
+      auto table = std::make_shared<const ResponseTable>(ResponseTable::read(p.response_table));
+      return std::make_shared<Elastoplastic>(table, p.elastoplastic);
+    }
+  if (p.material == "hypoplastic")
+    return std::make_shared<Hypoplastic>(
+        p.youngs_modulus, p.poisson_ratio, p.hypoplastic_nonlinearity);
+  return std::make_shared<LinearElastic>(p.youngs_modulus, p.poisson_ratio);
+}
+
+LoadProgramme make_programme(const RunParameters &p)
+{
+  return p.problem == "footing" ? make_footing(p.footing) : make_biaxial(p.biaxial);
+}
 } // namespace fem

@@ -42,318 +42,293 @@
 
 namespace fem
 {
-  using namespace dealii;
+using namespace dealii;
 
-  namespace
+namespace
+{
+/// Prescribed displacement increment u_D(x, λ1) − u_D(x, λ0) (zero if homogeneous).
+class IncrementFunction : public Function<2>
+{
+public:
+  IncrementFunction(const LoadFunction &u, const double l0, const double l1, const bool homogeneous)
+      : Function<2>(2), u_(u), l0_(l0), l1_(l1), homogeneous_(homogeneous)
   {
-    /// Prescribed displacement increment u_D(x, λ1) − u_D(x, λ0) (zero if homogeneous).
-    class IncrementFunction : public Function<2>
-    {
-    public:
-      IncrementFunction(const LoadFunction &u, const double l0, const double l1, const bool homogeneous)
-        : Function<2>(2)
-        , u_(u)
-        , l0_(l0)
-        , l1_(l1)
-        , homogeneous_(homogeneous)
-      {}
-      double
-      value(const Point<2> &x, const unsigned int c) const override
-      {
-        if (homogeneous_ || !u_)
-          return 0.;
-        return u_(x, l1_)[c] - u_(x, l0_)[c];
-      }
-
-    private:
-      const LoadFunction &u_;
-      double              l0_, l1_;
-      bool                homogeneous_;
-    };
-
-    class VectorFieldFunction : public Function<2>
-    {
-    public:
-      explicit VectorFieldFunction(
-        const std::function<Tensor<1, 2>(const Point<2> &)> &f)
-        : Function<2>(2)
-        , f_(f)
-      {}
-      double
-      value(const Point<2> &x, const unsigned int c) const override
-      {
-        return f_(x)[c];
-      }
-
-    private:
-      const std::function<Tensor<1, 2>(const Point<2> &)> &f_;
-    };
-
-    /// Voigt strain of shape function i (component c, gradient g).
-    Voigt
-    shape_strain(const unsigned int c, const Tensor<1, 2> &g)
-    {
-      return c == 0 ? Voigt{{g[0], 0., g[1]}} : Voigt{{0., g[1], g[0]}};
-    }
-
-    enum class Attempt
-    {
-      converged,
-      material_failure,
-      diverged,
-      not_converged
-    };
-
-    double
-    seconds_since(const std::chrono::steady_clock::time_point &t0)
-    {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-  } // namespace
-
-  class QuasiStaticSolver::Impl
+  }
+  double value(const Point<2> &x, const unsigned int c) const override
   {
-  public:
-    Impl(MPI_Comm                        comm,
-         const SolverSettings           &settings,
-         const LoadProgramme            &programme,
-         std::shared_ptr<const Material> prototype,
-         std::ostream                   &log);
+    if (homogeneous_ || !u_)
+      return 0.;
+    return u_(x, l1_)[c] - u_(x, l0_)[c];
+  }
 
-    RunSummary
-    run();
+private:
+  const LoadFunction &u_;
+  double              l0_, l1_;
+  bool                homogeneous_;
+};
 
-    MPI_Comm                        comm;
-    SolverSettings                  settings;
-    LoadProgramme                   programme;
-    std::shared_ptr<const Material> prototype;
-    ConditionalOStream              pcout;
-    unsigned int                    rank;
+class VectorFieldFunction : public Function<2>
+{
+public:
+  explicit VectorFieldFunction(const std::function<Tensor<1, 2>(const Point<2> &)> &f)
+      : Function<2>(2), f_(f)
+  {
+  }
+  double value(const Point<2> &x, const unsigned int c) const override { return f_(x)[c]; }
 
-    parallel::distributed::Triangulation<2> tria;
-    FESystem<2>                             fe;
-    QGauss<2>                               quadrature;
-    QGauss<1>                               face_quadrature;
-    DoFHandler<2>                           dof_handler;
-    IndexSet                                owned, relevant;
+private:
+  const std::function<Tensor<1, 2>(const Point<2> &)> &f_;
+};
 
-    TrilinosWrappers::SparseMatrix matrix;
-    TrilinosWrappers::MPI::Vector  solution, solution_ghosted, du, du_ghosted, delta, rhs, residual,
+/// Voigt strain of shape function i (component c, gradient g).
+Voigt shape_strain(const unsigned int c, const Tensor<1, 2> &g)
+{
+  return c == 0 ? Voigt{{g[0], 0., g[1]}} : Voigt{{0., g[1], g[0]}};
+}
+
+enum class Attempt
+{
+  converged,
+  material_failure,
+  diverged,
+  not_converged
+};
+
+double seconds_since(const std::chrono::steady_clock::time_point &t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+} // namespace
+
+class QuasiStaticSolver::Impl
+{
+public:
+  Impl(MPI_Comm                        comm,
+       const SolverSettings           &settings,
+       const LoadProgramme            &programme,
+       std::shared_ptr<const Material> prototype,
+       std::ostream                   &log);
+
+  RunSummary run();
+
+  MPI_Comm                        comm;
+  SolverSettings                  settings;
+  LoadProgramme                   programme;
+  std::shared_ptr<const Material> prototype;
+  ConditionalOStream              pcout;
+  unsigned int                    rank;
+
+  parallel::distributed::Triangulation<2> tria;
+  FESystem<2>                             fe;
+  QGauss<2>                               quadrature;
+  QGauss<1>                               face_quadrature;
+  DoFHandler<2>                           dof_handler;
+  IndexSet                                owned, relevant;
+
+  TrilinosWrappers::SparseMatrix matrix;
+  TrilinosWrappers::MPI::Vector  solution, solution_ghosted, du, du_ghosted, delta, rhs, residual,
       internal_force, body_force;
 
-    CellDataStorage<typename Triangulation<2>::cell_iterator, QuadraturePointState> storage;
-    std::vector<typename DoFHandler<2>::active_cell_iterator> cells;
-    std::vector<QuadraturePointState *>                       qps;
-    std::vector<bool>                                         previous_inelastic;
-    bool                                                      symmetric = true;
+  CellDataStorage<typename Triangulation<2>::cell_iterator, QuadraturePointState> storage;
+  std::vector<typename DoFHandler<2>::active_cell_iterator>                       cells;
+  std::vector<QuadraturePointState *>                                             qps;
+  std::vector<bool> previous_inelastic;
+  bool              symmetric = true;
 
-    std::vector<types::global_dof_index> reaction_dofs;
-    std::vector<unsigned int>            owned_component;
-    std::vector<Point<2>>                owned_point;
-    std::unique_ptr<Epetra_MultiVector>  null_space;
+  std::vector<types::global_dof_index> reaction_dofs;
+  std::vector<unsigned int>            owned_component;
+  std::vector<Point<2>>                owned_point;
+  std::unique_ptr<Epetra_MultiVector>  null_space;
 
-    std::vector<std::pair<double, std::string>> pvd_records;
-    std::ofstream                               csv;
-    unsigned int                                output_count = 0;
+  std::vector<std::pair<double, std::string>> pvd_records;
+  std::ofstream                               csv;
+  unsigned int                                output_count = 0;
 
-    void
-    setup();
-    AffineConstraints<double>
-    make_constraints(const Stage &stage, double l0, double l1, bool homogeneous) const;
-    MaterialStatus
-    evaluate_materials(StepRecord &record, std::string &message, unsigned int &changes);
-    void
-    assemble(bool                             with_matrix,
-             const AffineConstraints<double> &constraints,
-             const Stage                     &stage,
-             double                           lambda);
-    unsigned int
-    solve(const AffineConstraints<double> &constraints);
-    Attempt
-    attempt(const Stage &stage, double l0, double l1, StepRecord &record, std::string &reason);
-    void
-    commit_step();
-    void
-    rollback_step();
-    void
-    boundary_state(double &force, double &displacement) const;
-    void
-    write_output(unsigned int step, double time);
-    void
-    final_indicators(RunSummary &summary) const;
-  };
+  void setup();
+  AffineConstraints<double>
+  make_constraints(const Stage &stage, double l0, double l1, bool homogeneous) const;
+  MaterialStatus
+               evaluate_materials(StepRecord &record, std::string &message, unsigned int &changes);
+  void         assemble(bool                             with_matrix,
+                        const AffineConstraints<double> &constraints,
+                        const Stage                     &stage,
+                        double                           lambda);
+  unsigned int solve(const AffineConstraints<double> &constraints);
+  Attempt
+       attempt(const Stage &stage, double l0, double l1, StepRecord &record, std::string &reason);
+  void commit_step();
+  void rollback_step();
+  void boundary_state(double &force, double &displacement) const;
+  void write_output(unsigned int step, double time);
+  void final_indicators(RunSummary &summary) const;
+};
 
-  QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
-                                const SolverSettings           &settings_,
-                                const LoadProgramme            &programme_,
-                                std::shared_ptr<const Material> prototype_,
-                                std::ostream                   &log)
-    : comm(comm_)
-    , settings(settings_)
-    , programme(programme_)
-    , prototype(std::move(prototype_))
-    , pcout(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.verbose)
-    , rank(Utilities::MPI::this_mpi_process(comm_))
-    , tria(comm_)
-    , fe(FE_Q<2>(settings_.degree), 2)
-    , quadrature(settings_.degree + 1)
-    , face_quadrature(settings_.degree + 1)
-  {
-    if (settings.threads > 0)
-      MultithreadInfo::set_thread_limit(settings.threads);
-    setup();
-  }
+QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
+                              const SolverSettings           &settings_,
+                              const LoadProgramme            &programme_,
+                              std::shared_ptr<const Material> prototype_,
+                              std::ostream                   &log)
+    : comm(comm_), settings(settings_), programme(programme_), prototype(std::move(prototype_)),
+      pcout(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.verbose),
+      rank(Utilities::MPI::this_mpi_process(comm_)), tria(comm_), fe(FE_Q<2>(settings_.degree), 2),
+      quadrature(settings_.degree + 1), face_quadrature(settings_.degree + 1)
+{
+  if (settings.threads > 0)
+    MultithreadInfo::set_thread_limit(settings.threads);
+  setup();
+}
 
-  void
-  QuasiStaticSolver::Impl::setup()
-  {
-    Triangulation<2> coarse;
-    programme.make_coarse_grid(coarse);
-    tria.copy_triangulation(coarse);
-    if (programme.global_refinements > 0)
-      tria.refine_global(programme.global_refinements);
+void QuasiStaticSolver::Impl::setup()
+{
+  Triangulation<2> coarse;
+  programme.make_coarse_grid(coarse);
+  tria.copy_triangulation(coarse);
+  if (programme.global_refinements > 0)
+    tria.refine_global(programme.global_refinements);
 
-    dof_handler.reinit(tria);
-    dof_handler.distribute_dofs(fe);
-    owned = dof_handler.locally_owned_dofs();
-    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+  dof_handler.reinit(tria);
+  dof_handler.distribute_dofs(fe);
+  owned = dof_handler.locally_owned_dofs();
+  DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
 
-    TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-    DoFTools::make_sparsity_pattern(dof_handler, sp);
-    sp.compress();
-    matrix.reinit(sp);
+  TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
+  DoFTools::make_sparsity_pattern(dof_handler, sp);
+  sp.compress();
+  matrix.reinit(sp);
 
-    for (auto *v : {&solution, &du, &delta, &rhs, &residual, &internal_force, &body_force})
-      v->reinit(owned, comm);
-    solution_ghosted.reinit(owned, relevant, comm);
-    du_ghosted.reinit(owned, relevant, comm);
+  for (auto *v : {&solution, &du, &delta, &rhs, &residual, &internal_force, &body_force})
+    v->reinit(owned, comm);
+  solution_ghosted.reinit(owned, relevant, comm);
+  du_ghosted.reinit(owned, relevant, comm);
 
-    symmetric = prototype->has_symmetric_tangent();
+  symmetric = prototype->has_symmetric_tangent();
 
-    FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
-        {
-          storage.initialize(cell, quadrature.size());
-          fe_values.reinit(cell);
-          const auto data = storage.get_data(cell);
-          for (unsigned int q = 0; q < quadrature.size(); ++q)
-            {
-              const Point<2> &x = fe_values.quadrature_point(q);
-              data[q]->material = prototype->clone();
-              data[q]->material->set_initial_stress(
+  FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
+  for (const auto &cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+      {
+        storage.initialize(cell, quadrature.size());
+        fe_values.reinit(cell);
+        const auto data = storage.get_data(cell);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const Point<2> &x = fe_values.quadrature_point(q);
+            data[q]->material = prototype->clone();
+            data[q]->material->set_initial_stress(
                 programme.initial_stress ? programme.initial_stress(x) : Voigt(),
                 programme.initial_stress_zz ? programme.initial_stress_zz(x) : 0.);
-              data[q]->response.stress = data[q]->material->committed_stress();
-              qps.push_back(data[q].get());
-            }
-          cells.push_back(cell);
-        }
-    previous_inelastic.assign(qps.size(), false);
-
-    std::set<types::global_dof_index> rdofs;
-    owned_component.assign(owned.n_elements(), 0);
-    owned_point.assign(owned.n_elements(), Point<2>());
-    Quadrature<2> support(fe.get_unit_support_points());
-    FEValues<2>   support_values(fe, support, update_quadrature_points);
-    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell()), face_dofs(fe.n_dofs_per_face());
-    for (const auto &cell : cells)
-      {
-        support_values.reinit(cell);
-        cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < dofs.size(); ++i)
-          if (owned.is_element(dofs[i]))
-            {
-              const auto k       = owned.index_within_set(dofs[i]);
-              owned_component[k] = fe.system_to_component_index(i).first;
-              owned_point[k]     = support_values.quadrature_point(i);
-            }
-        for (const auto f : cell->face_indices())
-          if (cell->face(f)->at_boundary() &&
-              cell->face(f)->boundary_id() == programme.reaction_boundary)
-            {
-              cell->face(f)->get_dof_indices(face_dofs);
-              for (unsigned int i = 0; i < face_dofs.size(); ++i)
-                if (fe.face_system_to_component_index(i).first == programme.reaction_component &&
-                    owned.is_element(face_dofs[i]))
-                  rdofs.insert(face_dofs[i]);
-            }
-      }
-    reaction_dofs.assign(rdofs.begin(), rdofs.end());
-
-    const Epetra_Map &map = matrix.trilinos_matrix().RowMap();
-    null_space            = std::make_unique<Epetra_MultiVector>(map, 3);
-    for (int i = 0; i < map.NumMyElements(); ++i)
-      {
-        const auto gid = TrilinosWrappers::global_index(map, i);
-        const auto k   = owned.index_within_set(gid);
-        const auto c   = owned_component[k];
-        const auto &x  = owned_point[k];
-        (*null_space)[0][i] = c == 0 ? 1. : 0.;
-        (*null_space)[1][i] = c == 1 ? 1. : 0.;
-        (*null_space)[2][i] = c == 0 ? -x[1] : x[0];
-      }
-  }
-
-  AffineConstraints<double>
-  QuasiStaticSolver::Impl::make_constraints(const Stage &stage,
-                                            const double l0,
-                                            const double l1,
-                                            const bool   homogeneous) const
-  {
-    AffineConstraints<double> c;
-    c.reinit(relevant);
-    for (const DirichletCondition &d : stage.dirichlet)
-      {
-        if (d.vertex)
-          {
-            const double tol = 1e-10 * std::max(1., d.vertex->norm());
-            for (const auto &cell : dof_handler.active_cell_iterators())
-              if (!cell->is_artificial())
-                for (const auto v : cell->vertex_indices())
-                  if (cell->vertex(v).distance(*d.vertex) < tol)
-                    for (unsigned int comp = 0; comp < 2; ++comp)
-                      if ((comp == 0 && d.constrain_x) || (comp == 1 && d.constrain_y))
-                        {
-                          const auto dof = cell->vertex_dof_index(v, comp);
-                          if (!c.is_constrained(dof))
-                            {
-                              c.add_line(dof);
-                              if (!homogeneous && d.displacement)
-                                c.set_inhomogeneity(dof,
-                                                    d.displacement(*d.vertex, l1)[comp] -
-                                                      d.displacement(*d.vertex, l0)[comp]);
-                            }
-                        }
-            continue;
+            data[q]->response.stress = data[q]->material->committed_stress();
+            qps.push_back(data[q].get());
           }
-        IncrementFunction f(d.displacement, l0, l1, homogeneous);
-        VectorTools::interpolate_boundary_values(
-          dof_handler, d.boundary_id, f, c, ComponentMask(std::vector<bool>{d.constrain_x, d.constrain_y}));
+        cells.push_back(cell);
       }
-    c.close();
-    return c;
-  }
+  previous_inelastic.assign(qps.size(), false);
 
-  MaterialStatus
-  QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
-                                              std::string  &message,
-                                              unsigned int &changes)
-  {
-    const auto  t0 = std::chrono::steady_clock::now();
-    FEValues<2> fe_values(fe, quadrature, update_gradients);
-    const FEValuesExtractors::Vector     u(0);
-    std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
-    std::size_t                         k = 0;
-    for (const auto &cell : cells)
-      {
-        fe_values.reinit(cell);
-        fe_values[u].get_function_symmetric_gradients(du_ghosted, eps);
-        for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
-          qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
-      }
-    const TangentKind tangent = settings.tangent;
-    parallel::apply_to_subranges(
+  std::set<types::global_dof_index> rdofs;
+  owned_component.assign(owned.n_elements(), 0);
+  owned_point.assign(owned.n_elements(), Point<2>());
+  Quadrature<2>                        support(fe.get_unit_support_points());
+  FEValues<2>                          support_values(fe, support, update_quadrature_points);
+  std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell()), face_dofs(fe.n_dofs_per_face());
+  for (const auto &cell : cells)
+    {
+      support_values.reinit(cell);
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < dofs.size(); ++i)
+        if (owned.is_element(dofs[i]))
+          {
+            const auto k       = owned.index_within_set(dofs[i]);
+            owned_component[k] = fe.system_to_component_index(i).first;
+            owned_point[k]     = support_values.quadrature_point(i);
+          }
+      for (const auto f : cell->face_indices())
+        if (cell->face(f)->at_boundary() &&
+            cell->face(f)->boundary_id() == programme.reaction_boundary)
+          {
+            cell->face(f)->get_dof_indices(face_dofs);
+            for (unsigned int i = 0; i < face_dofs.size(); ++i)
+              if (fe.face_system_to_component_index(i).first == programme.reaction_component &&
+                  owned.is_element(face_dofs[i]))
+                rdofs.insert(face_dofs[i]);
+          }
+    }
+  reaction_dofs.assign(rdofs.begin(), rdofs.end());
+
+  const Epetra_Map &map = matrix.trilinos_matrix().RowMap();
+  null_space            = std::make_unique<Epetra_MultiVector>(map, 3);
+  for (int i = 0; i < map.NumMyElements(); ++i)
+    {
+      const auto  gid     = TrilinosWrappers::global_index(map, i);
+      const auto  k       = owned.index_within_set(gid);
+      const auto  c       = owned_component[k];
+      const auto &x       = owned_point[k];
+      (*null_space)[0][i] = c == 0 ? 1. : 0.;
+      (*null_space)[1][i] = c == 1 ? 1. : 0.;
+      (*null_space)[2][i] = c == 0 ? -x[1] : x[0];
+    }
+}
+
+AffineConstraints<double> QuasiStaticSolver::Impl::make_constraints(const Stage &stage,
+                                                                    const double l0,
+                                                                    const double l1,
+                                                                    const bool   homogeneous) const
+{
+  AffineConstraints<double> c;
+  c.reinit(relevant);
+  for (const DirichletCondition &d : stage.dirichlet)
+    {
+      if (d.vertex)
+        {
+          const double tol = 1e-10 * std::max(1., d.vertex->norm());
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (!cell->is_artificial())
+              for (const auto v : cell->vertex_indices())
+                if (cell->vertex(v).distance(*d.vertex) < tol)
+                  for (unsigned int comp = 0; comp < 2; ++comp)
+                    if ((comp == 0 && d.constrain_x) || (comp == 1 && d.constrain_y))
+                      {
+                        const auto dof = cell->vertex_dof_index(v, comp);
+                        if (!c.is_constrained(dof))
+                          {
+                            c.add_line(dof);
+                            if (!homogeneous && d.displacement)
+                              c.set_inhomogeneity(dof,
+                                                  d.displacement(*d.vertex, l1)[comp] -
+                                                      d.displacement(*d.vertex, l0)[comp]);
+                          }
+                      }
+          continue;
+        }
+      IncrementFunction f(d.displacement, l0, l1, homogeneous);
+      VectorTools::interpolate_boundary_values(
+          dof_handler,
+          d.boundary_id,
+          f,
+          c,
+          ComponentMask(std::vector<bool>{d.constrain_x, d.constrain_y}));
+    }
+  c.close();
+  return c;
+}
+
+MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
+                                                           std::string  &message,
+                                                           unsigned int &changes)
+{
+  const auto                         t0 = std::chrono::steady_clock::now();
+  FEValues<2>                        fe_values(fe, quadrature, update_gradients);
+  const FEValuesExtractors::Vector   u(0);
+  std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
+  std::size_t                        k = 0;
+  for (const auto &cell : cells)
+    {
+      fe_values.reinit(cell);
+      fe_values[u].get_function_symmetric_gradients(du_ghosted, eps);
+      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
+        qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
+    }
+  const TangentKind tangent = settings.tangent;
+  parallel::apply_to_subranges(
       std::size_t(0),
       qps.size(),
       [this, tangent](const std::size_t begin, const std::size_t end) {
@@ -362,627 +337,610 @@ namespace fem
       },
       1);
 
-    int         worst = 0;
-    std::string local_message;
-    changes = 0;
-    for (std::size_t i = 0; i < qps.size(); ++i)
-      {
-        const MaterialResponse &r = qps[i]->response;
-        if (static_cast<int>(r.status) > worst)
+  int         worst = 0;
+  std::string local_message;
+  changes = 0;
+  for (std::size_t i = 0; i < qps.size(); ++i)
+    {
+      const MaterialResponse &r = qps[i]->response;
+      if (static_cast<int>(r.status) > worst)
+        {
+          worst         = static_cast<int>(r.status);
+          local_message = r.message;
+        }
+      if (r.inelastic != previous_inelastic[i])
+        ++changes;
+      previous_inelastic[i] = r.inelastic;
+    }
+  worst   = Utilities::MPI::max(worst, comm);
+  changes = Utilities::MPI::sum(changes, comm);
+  if (worst != 0)
+    {
+      for (const auto &m : Utilities::MPI::all_gather(comm, local_message))
+        if (!m.empty())
           {
-            worst         = static_cast<int>(r.status);
-            local_message = r.message;
+            message = m;
+            break;
           }
-        if (r.inelastic != previous_inelastic[i])
-          ++changes;
-        previous_inelastic[i] = r.inelastic;
-      }
-    worst   = Utilities::MPI::max(worst, comm);
-    changes = Utilities::MPI::sum(changes, comm);
-    if (worst != 0)
-      {
-        for (const auto &m : Utilities::MPI::all_gather(comm, local_message))
-          if (!m.empty())
+    }
+  record.material_time += seconds_since(t0);
+  ++record.n_material_passes;
+  return static_cast<MaterialStatus>(worst);
+}
+
+void QuasiStaticSolver::Impl::assemble(const bool                       with_matrix,
+                                       const AffineConstraints<double> &constraints,
+                                       const Stage                     &stage,
+                                       const double                     lambda)
+{
+  if (with_matrix)
+    matrix = 0.;
+  rhs            = 0.;
+  residual       = 0.;
+  internal_force = 0.;
+  body_force     = 0.;
+
+  FEValues<2>     fe_values(fe,
+                        quadrature,
+                        update_values | update_gradients | update_quadrature_points |
+                            update_JxW_values);
+  FEFaceValues<2> fe_face(
+      fe, face_quadrature, update_values | update_quadrature_points | update_JxW_values);
+  const unsigned int n = fe.n_dofs_per_cell();
+  FullMatrix<double> cell_matrix(n, n);
+  Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n);
+  std::vector<types::global_dof_index> dofs(n);
+  std::vector<Voigt>                   b(n);
+  std::vector<unsigned int>            comp(n);
+  for (unsigned int i = 0; i < n; ++i)
+    comp[i] = fe.system_to_component_index(i).first;
+
+  std::size_t k = 0;
+  for (const auto &cell : cells)
+    {
+      fe_values.reinit(cell);
+      cell_matrix   = 0.;
+      cell_internal = 0.;
+      cell_body     = 0.;
+      Vector<double> cell_traction(n);
+      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
+        {
+          const MaterialResponse &r   = qps[k]->response;
+          const double            jxw = fe_values.JxW(q);
+          for (unsigned int i = 0; i < n; ++i)
+            b[i] = shape_strain(comp[i], fe_values.shape_grad(i, q));
+          const Tensor<1, 2> bf = stage.body_force
+                                      ? stage.body_force(fe_values.quadrature_point(q), lambda)
+                                      : Tensor<1, 2>();
+          for (unsigned int i = 0; i < n; ++i)
             {
-              message = m;
+              cell_internal(i) += (b[i] * r.stress) * jxw;
+              cell_body(i) += fe_values.shape_value(i, q) * bf[comp[i]] * jxw;
+            }
+          if (with_matrix)
+            for (unsigned int j = 0; j < n; ++j)
+              {
+                const Voigt cb = r.tangent * b[j];
+                for (unsigned int i = 0; i < n; ++i)
+                  cell_matrix(i, j) += (b[i] * cb) * jxw;
+              }
+        }
+      for (const auto f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          for (const TractionCondition &t : stage.tractions)
+            if (t.boundary_id == cell->face(f)->boundary_id())
+              {
+                fe_face.reinit(cell, f);
+                for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                  {
+                    const Tensor<1, 2> tr = t.traction(fe_face.quadrature_point(q), lambda);
+                    for (unsigned int i = 0; i < n; ++i)
+                      cell_traction(i) += fe_face.shape_value(i, q) * tr[comp[i]] * fe_face.JxW(q);
+                  }
+              }
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          cell_residual(i) = cell_internal(i) - cell_body(i) - cell_traction(i);
+          cell_rhs(i)      = -cell_residual(i);
+        }
+      cell->get_dof_indices(dofs);
+      if (with_matrix)
+        constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
+      constraints.distribute_local_to_global(cell_residual, dofs, residual);
+      internal_force.add(dofs, cell_internal);
+      body_force.add(dofs, cell_body);
+    }
+  if (with_matrix)
+    matrix.compress(VectorOperation::add);
+  for (auto *v : {&rhs, &residual, &internal_force, &body_force})
+    v->compress(VectorOperation::add);
+}
+
+unsigned int QuasiStaticSolver::Impl::solve(const AffineConstraints<double> &constraints)
+{
+  delta                 = 0.;
+  const double rhs_norm = rhs.l2_norm();
+  unsigned int its      = 0;
+  if (rhs_norm > 0.)
+    {
+      LinearSolverType type = settings.linear_solver;
+      if (type == LinearSolverType::automatic)
+        type = symmetric ? LinearSolverType::cg : LinearSolverType::gmres;
+      SolverControl control(settings.linear_max_iterations, settings.linear_tolerance * rhs_norm);
+      if (type == LinearSolverType::direct)
+        {
+          TrilinosWrappers::SolverDirect direct(control);
+          direct.solve(matrix, delta, rhs);
+        }
+      else
+        {
+          TrilinosWrappers::PreconditionAMG::AdditionalData data;
+          data.elliptic              = true;
+          data.higher_order_elements = settings.degree > 1;
+          data.smoother_sweeps       = 2;
+          data.aggregation_threshold = 0.02;
+          Teuchos::ParameterList              list;
+          std::unique_ptr<Epetra_MultiVector> unused;
+          data.set_parameters(list, unused, matrix);
+          list.set("null space: type", "pre-computed");
+          list.set("null space: dimension", null_space->NumVectors());
+          list.set("null space: vectors", null_space->Values());
+          TrilinosWrappers::PreconditionAMG amg;
+          amg.initialize(matrix, list);
+          if (type == LinearSolverType::cg)
+            {
+              SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+              cg.solve(matrix, delta, rhs, amg);
+            }
+          else
+            {
+              SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+                  control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100, true));
+              gmres.solve(matrix, delta, rhs, amg);
+            }
+        }
+      its = control.last_step();
+    }
+  constraints.distribute(delta);
+  return its;
+}
+
+Attempt QuasiStaticSolver::Impl::attempt(
+    const Stage &stage, const double l0, const double l1, StepRecord &record, std::string &reason)
+{
+  du                   = 0.;
+  du_ghosted           = du;
+  unsigned int changes = 0;
+  std::string  message;
+  if (evaluate_materials(record, message, changes) != MaterialStatus::ok)
+    {
+      reason = "material: " + message;
+      return Attempt::material_failure;
+    }
+  const AffineConstraints<double> inhomogeneous     = make_constraints(stage, l0, l1, false);
+  const AffineConstraints<double> homogeneous       = make_constraints(stage, l0, l1, true);
+  bool                            any_inhomogeneity = false;
+  for (const auto i : owned)
+    if (inhomogeneous.is_inhomogeneously_constrained(i))
+      {
+        any_inhomogeneity = true;
+        break;
+      }
+  any_inhomogeneity = Utilities::MPI::logical_or(any_inhomogeneity, comm);
+
+  double first_correction_residual = 0.;
+  for (unsigned int it = 0;; ++it)
+    {
+      const AffineConstraints<double> &c  = it == 0 ? inhomogeneous : homogeneous;
+      auto                             t0 = std::chrono::steady_clock::now();
+      assemble(true, c, stage, l1);
+      record.assembly_time += seconds_since(t0);
+      ++record.n_assemblies;
+      const double r    = residual.l2_norm();
+      const double fref = internal_force.l2_norm();
+      record.residual_norms.push_back(r);
+      record.pattern_changes.push_back(changes);
+      pcout << "    it " << std::setw(2) << it << "  |R| = " << std::scientific
+            << std::setprecision(3) << r << "  |R|/|f_int| = " << (fref > 0. ? r / fref : 0.)
+            << "  inelastic-pattern changes = " << changes << std::defaultfloat << '\n';
+      const bool small =
+          r <= settings.newton_tolerance * fref || r <= settings.newton_absolute_tolerance;
+      if (small && (it > 0 || !any_inhomogeneity))
+        {
+          record.newton_iterations = it;
+          return Attempt::converged;
+        }
+      if (!std::isfinite(r))
+        {
+          reason = "Newton: residual is not finite";
+          return Attempt::diverged;
+        }
+      if (it == 1)
+        first_correction_residual = r;
+      if (it >= 2 && r > settings.divergence_factor * first_correction_residual)
+        {
+          reason = "Newton diverged (|R| grew by more than the divergence factor)";
+          return Attempt::diverged;
+        }
+      if (it >= settings.newton_max_iterations)
+        {
+          reason = "Newton: no convergence in " + std::to_string(it) + " iterations";
+          return Attempt::not_converged;
+        }
+
+      t0 = std::chrono::steady_clock::now();
+      try
+        {
+          solve(c);
+        }
+      catch (const std::exception &e)
+        {
+          std::string what = e.what();
+          const auto  info = what.find("Additional information:");
+          reason           = "linear solver failed: " +
+                   (info == std::string::npos ? what : what.substr(info + 24));
+          return Attempt::diverged;
+        }
+      record.solve_time += seconds_since(t0);
+      ++record.n_solves;
+
+      TrilinosWrappers::MPI::Vector base  = du;
+      double                        alpha = 1.;
+      for (unsigned int ls = 0;; ++ls)
+        {
+          du = base;
+          du.add(alpha, delta);
+          du_ghosted             = du;
+          const MaterialStatus s = evaluate_materials(record, message, changes);
+          if (it == 0 || !settings.line_search)
+            {
+              if (s != MaterialStatus::ok)
+                {
+                  reason = "material: " + message;
+                  return Attempt::material_failure;
+                }
               break;
             }
-      }
-    record.material_time += seconds_since(t0);
-    ++record.n_material_passes;
-    return static_cast<MaterialStatus>(worst);
-  }
-
-  void
-  QuasiStaticSolver::Impl::assemble(const bool                       with_matrix,
-                                    const AffineConstraints<double> &constraints,
-                                    const Stage                     &stage,
-                                    const double                     lambda)
-  {
-    if (with_matrix)
-      matrix = 0.;
-    rhs            = 0.;
-    residual       = 0.;
-    internal_force = 0.;
-    body_force     = 0.;
-
-    FEValues<2>     fe_values(fe,
-                          quadrature,
-                          update_values | update_gradients | update_quadrature_points |
-                            update_JxW_values);
-    FEFaceValues<2> fe_face(fe,
-                            face_quadrature,
-                            update_values | update_quadrature_points | update_JxW_values);
-    const unsigned int n = fe.n_dofs_per_cell();
-    FullMatrix<double> cell_matrix(n, n);
-    Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n);
-    std::vector<types::global_dof_index> dofs(n);
-    std::vector<Voigt>                   b(n);
-    std::vector<unsigned int>            comp(n);
-    for (unsigned int i = 0; i < n; ++i)
-      comp[i] = fe.system_to_component_index(i).first;
-
-    std::size_t k = 0;
-    for (const auto &cell : cells)
-      {
-        fe_values.reinit(cell);
-        cell_matrix   = 0.;
-        cell_internal = 0.;
-        cell_body     = 0.;
-        Vector<double> cell_traction(n);
-        for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
-          {
-            const MaterialResponse &r   = qps[k]->response;
-            const double            jxw = fe_values.JxW(q);
-            for (unsigned int i = 0; i < n; ++i)
-              b[i] = shape_strain(comp[i], fe_values.shape_grad(i, q));
-            const Tensor<1, 2> bf =
-              stage.body_force ? stage.body_force(fe_values.quadrature_point(q), lambda) :
-                                 Tensor<1, 2>();
-            for (unsigned int i = 0; i < n; ++i)
-              {
-                cell_internal(i) += (b[i] * r.stress) * jxw;
-                cell_body(i) += fe_values.shape_value(i, q) * bf[comp[i]] * jxw;
-              }
-            if (with_matrix)
-              for (unsigned int j = 0; j < n; ++j)
+          if (s == MaterialStatus::ok)
+            {
+              t0 = std::chrono::steady_clock::now();
+              assemble(false, homogeneous, stage, l1);
+              record.assembly_time += seconds_since(t0);
+              const double r_trial = residual.l2_norm();
+              if (r_trial <= (1. - 1e-4 * alpha) * r || ls >= settings.line_search_max_steps)
                 {
-                  const Voigt cb = r.tangent * b[j];
-                  for (unsigned int i = 0; i < n; ++i)
-                    cell_matrix(i, j) += (b[i] * cb) * jxw;
+                  if (alpha < 1.)
+                    pcout << "    line search: step length " << alpha << '\n';
+                  break;
                 }
-          }
-        for (const auto f : cell->face_indices())
-          if (cell->face(f)->at_boundary())
-            for (const TractionCondition &t : stage.tractions)
-              if (t.boundary_id == cell->face(f)->boundary_id())
-                {
-                  fe_face.reinit(cell, f);
-                  for (unsigned int q = 0; q < face_quadrature.size(); ++q)
-                    {
-                      const Tensor<1, 2> tr = t.traction(fe_face.quadrature_point(q), lambda);
-                      for (unsigned int i = 0; i < n; ++i)
-                        cell_traction(i) += fe_face.shape_value(i, q) * tr[comp[i]] * fe_face.JxW(q);
-                    }
-                }
-        for (unsigned int i = 0; i < n; ++i)
-          {
-            cell_residual(i) = cell_internal(i) - cell_body(i) - cell_traction(i);
-            cell_rhs(i)      = -cell_residual(i);
-          }
-        cell->get_dof_indices(dofs);
-        if (with_matrix)
-          constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
-        constraints.distribute_local_to_global(cell_residual, dofs, residual);
-        internal_force.add(dofs, cell_internal);
-        body_force.add(dofs, cell_body);
-      }
-    if (with_matrix)
-      matrix.compress(VectorOperation::add);
-    for (auto *v : {&rhs, &residual, &internal_force, &body_force})
-      v->compress(VectorOperation::add);
-  }
-
-  unsigned int
-  QuasiStaticSolver::Impl::solve(const AffineConstraints<double> &constraints)
-  {
-    delta                 = 0.;
-    const double rhs_norm = rhs.l2_norm();
-    unsigned int its      = 0;
-    if (rhs_norm > 0.)
-      {
-        LinearSolverType type = settings.linear_solver;
-        if (type == LinearSolverType::automatic)
-          type = symmetric ? LinearSolverType::cg : LinearSolverType::gmres;
-        SolverControl control(settings.linear_max_iterations, settings.linear_tolerance * rhs_norm);
-        if (type == LinearSolverType::direct)
-          {
-            TrilinosWrappers::SolverDirect direct(control);
-            direct.solve(matrix, delta, rhs);
-          }
-        else
-          {
-            TrilinosWrappers::PreconditionAMG::AdditionalData data;
-            data.elliptic              = true;
-            data.higher_order_elements = settings.degree > 1;
-            data.smoother_sweeps       = 2;
-            data.aggregation_threshold = 0.02;
-            Teuchos::ParameterList              list;
-            std::unique_ptr<Epetra_MultiVector> unused;
-            data.set_parameters(list, unused, matrix);
-            list.set("null space: type", "pre-computed");
-            list.set("null space: dimension", null_space->NumVectors());
-            list.set("null space: vectors", null_space->Values());
-            TrilinosWrappers::PreconditionAMG amg;
-            amg.initialize(matrix, list);
-            if (type == LinearSolverType::cg)
-              {
-                SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-                cg.solve(matrix, delta, rhs, amg);
-              }
-            else
-              {
-                SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
-                  control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100, true));
-                gmres.solve(matrix, delta, rhs, amg);
-              }
-          }
-        its = control.last_step();
-      }
-    constraints.distribute(delta);
-    return its;
-  }
-
-  Attempt
-  QuasiStaticSolver::Impl::attempt(const Stage &stage,
-                                   const double l0,
-                                   const double l1,
-                                   StepRecord  &record,
-                                   std::string &reason)
-  {
-    du         = 0.;
-    du_ghosted = du;
-    unsigned int changes = 0;
-    std::string  message;
-    if (evaluate_materials(record, message, changes) != MaterialStatus::ok)
-      {
-        reason = "material: " + message;
-        return Attempt::material_failure;
-      }
-    const AffineConstraints<double> inhomogeneous = make_constraints(stage, l0, l1, false);
-    const AffineConstraints<double> homogeneous   = make_constraints(stage, l0, l1, true);
-    bool any_inhomogeneity = false;
-    for (const auto i : owned)
-      if (inhomogeneous.is_inhomogeneously_constrained(i))
-        {
-          any_inhomogeneity = true;
-          break;
+            }
+          else if (ls >= settings.line_search_max_steps)
+            {
+              reason = "material: " + message;
+              return Attempt::material_failure;
+            }
+          alpha *= 0.5;
         }
-    any_inhomogeneity = Utilities::MPI::logical_or(any_inhomogeneity, comm);
+    }
+}
 
-    double first_correction_residual = 0.;
-    for (unsigned int it = 0;; ++it)
-      {
-        const AffineConstraints<double> &c = it == 0 ? inhomogeneous : homogeneous;
-        auto                             t0 = std::chrono::steady_clock::now();
-        assemble(true, c, stage, l1);
-        record.assembly_time += seconds_since(t0);
-        ++record.n_assemblies;
-        const double r    = residual.l2_norm();
-        const double fref = internal_force.l2_norm();
-        record.residual_norms.push_back(r);
-        record.pattern_changes.push_back(changes);
-        pcout << "    it " << std::setw(2) << it << "  |R| = " << std::scientific
-              << std::setprecision(3) << r << "  |R|/|f_int| = " << (fref > 0. ? r / fref : 0.)
-              << "  inelastic-pattern changes = " << changes << std::defaultfloat << '\n';
-        const bool small = r <= settings.newton_tolerance * fref || r <= settings.newton_absolute_tolerance;
-        if (small && (it > 0 || !any_inhomogeneity))
-          {
-            record.newton_iterations = it;
-            return Attempt::converged;
-          }
-        if (!std::isfinite(r))
-          {
-            reason = "Newton: residual is not finite";
-            return Attempt::diverged;
-          }
-        if (it == 1)
-          first_correction_residual = r;
-        if (it >= 2 && r > settings.divergence_factor * first_correction_residual)
-          {
-            reason = "Newton diverged (|R| grew by more than the divergence factor)";
-            return Attempt::diverged;
-          }
-        if (it >= settings.newton_max_iterations)
-          {
-            reason = "Newton: no convergence in " + std::to_string(it) + " iterations";
-            return Attempt::not_converged;
-          }
+void QuasiStaticSolver::Impl::commit_step()
+{
+  for (QuadraturePointState *qp : qps)
+    {
+      const Voigt old_stress = qp->material->committed_stress();
+      qp->material->commit();
+      qp->strain += qp->strain_increment;
+      qp->last_strain_increment = qp->strain_increment;
+      qp->last_stress_increment = qp->response.stress - old_stress;
+      qp->indicators            = localization_indicators(
+          qp->response.tangent, qp->last_stress_increment, qp->last_strain_increment);
+    }
+  solution += du;
+  solution_ghosted = solution;
+}
 
-        t0 = std::chrono::steady_clock::now();
-        try
-          {
-            solve(c);
-          }
-        catch (const std::exception &e)
-          {
-            std::string what = e.what();
-            const auto  info = what.find("Additional information:");
-            reason = "linear solver failed: " + (info == std::string::npos ? what : what.substr(info + 24));
-            return Attempt::diverged;
-          }
-        record.solve_time += seconds_since(t0);
-        ++record.n_solves;
+void QuasiStaticSolver::Impl::rollback_step()
+{
+  for (QuadraturePointState *qp : qps)
+    {
+      qp->material->rollback();
+      qp->response.stress = qp->material->committed_stress();
+    }
+  du = 0.;
+}
 
-        TrilinosWrappers::MPI::Vector base = du;
-        double                        alpha = 1.;
-        for (unsigned int ls = 0;; ++ls)
-          {
-            du = base;
-            du.add(alpha, delta);
-            du_ghosted             = du;
-            const MaterialStatus s = evaluate_materials(record, message, changes);
-            if (it == 0 || !settings.line_search)
-              {
-                if (s != MaterialStatus::ok)
-                  {
-                    reason = "material: " + message;
-                    return Attempt::material_failure;
-                  }
-                break;
-              }
-            if (s == MaterialStatus::ok)
-              {
-                t0 = std::chrono::steady_clock::now();
-                assemble(false, homogeneous, stage, l1);
-                record.assembly_time += seconds_since(t0);
-                const double r_trial = residual.l2_norm();
-                if (r_trial <= (1. - 1e-4 * alpha) * r || ls >= settings.line_search_max_steps)
-                  {
-                    if (alpha < 1.)
-                      pcout << "    line search: step length " << alpha << '\n';
-                    break;
-                  }
-              }
-            else if (ls >= settings.line_search_max_steps)
-              {
-                reason = "material: " + message;
-                return Attempt::material_failure;
-              }
-            alpha *= 0.5;
-          }
-      }
-  }
+void QuasiStaticSolver::Impl::boundary_state(double &force, double &displacement) const
+{
+  double f = 0., u = 0.;
+  for (const auto i : reaction_dofs)
+    {
+      f += internal_force[i] - body_force[i];
+      u += solution[i];
+    }
+  force              = Utilities::MPI::sum(f, comm);
+  const double count = Utilities::MPI::sum(static_cast<double>(reaction_dofs.size()), comm);
+  displacement       = count > 0. ? Utilities::MPI::sum(u, comm) / count : 0.;
+}
 
-  void
-  QuasiStaticSolver::Impl::commit_step()
-  {
-    for (QuadraturePointState *qp : qps)
-      {
-        const Voigt old_stress = qp->material->committed_stress();
-        qp->material->commit();
-        qp->strain += qp->strain_increment;
-        qp->last_strain_increment = qp->strain_increment;
-        qp->last_stress_increment = qp->response.stress - old_stress;
-        qp->indicators            = localization_indicators(qp->response.tangent,
-                                                 qp->last_stress_increment,
-                                                 qp->last_strain_increment);
-      }
-    solution += du;
-    solution_ghosted = solution;
-  }
-
-  void
-  QuasiStaticSolver::Impl::rollback_step()
-  {
-    for (QuadraturePointState *qp : qps)
-      {
-        qp->material->rollback();
-        qp->response.stress = qp->material->committed_stress();
-      }
-    du = 0.;
-  }
-
-  void
-  QuasiStaticSolver::Impl::boundary_state(double &force, double &displacement) const
-  {
-    double f = 0., u = 0.;
-    for (const auto i : reaction_dofs)
-      {
-        f += internal_force[i] - body_force[i];
-        u += solution[i];
-      }
-    force              = Utilities::MPI::sum(f, comm);
-    const double count = Utilities::MPI::sum(static_cast<double>(reaction_dofs.size()), comm);
-    displacement       = count > 0. ? Utilities::MPI::sum(u, comm) / count : 0.;
-  }
-
-  void
-  QuasiStaticSolver::Impl::write_output(const unsigned int step, const double time)
-  {
-    DataOut<2> data_out;
-    data_out.attach_dof_handler(dof_handler);
-    std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_kind(
+void QuasiStaticSolver::Impl::write_output(const unsigned int step, const double time)
+{
+  DataOut<2> data_out;
+  data_out.attach_dof_handler(dof_handler);
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_kind(
       2, DataComponentInterpretation::component_is_part_of_vector);
-    data_out.add_data_vector(solution_ghosted,
-                             std::vector<std::string>{"displacement", "displacement"},
-                             DataOut<2>::type_dof_data,
-                             vector_kind);
-    static const char *names[] = {"eps_xx",
-                                  "eps_yy",
-                                  "gamma_xy",
-                                  "sigma_xx",
-                                  "sigma_yy",
-                                  "sigma_xy",
-                                  "sigma_zz",
-                                  "p_thesis",
-                                  "q_thesis",
-                                  "min_det_acoustic",
-                                  "min_det_acoustic_normalized",
-                                  "second_order_work",
-                                  "second_order_work_sign",
-                                  "inelastic_fraction"};
-    constexpr unsigned int n_fields = 14;
-    std::vector<Vector<float>> fields(n_fields, Vector<float>(tria.n_active_cells()));
-    std::size_t                k  = 0;
-    const double               nq = quadrature.size();
-    for (const auto &cell : cells)
-      {
-        const auto c = cell->active_cell_index();
-        for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
-          {
-            const QuadraturePointState &s  = *qps[k];
-            const Voigt                 sg = s.material->committed_stress();
-            const double values[n_fields] = {s.strain[0],
-                                             s.strain[1],
-                                             s.strain[2],
-                                             sg[0],
-                                             sg[1],
-                                             sg[2],
-                                             s.response.stress_zz,
-                                             -0.5 * (sg[1] + sg[0]),
-                                             -0.5 * (sg[1] - sg[0]),
-                                             s.indicators.min_det_acoustic,
-                                             s.indicators.normalized_min_det,
-                                             s.indicators.second_order_work,
-                                             s.indicators.second_order_work > 0. ? 1. :
-                                             s.indicators.second_order_work < 0. ? -1. :
-                                                                                   0.,
-                                             s.response.inelastic ? 1. : 0.};
-            for (unsigned int f = 0; f < n_fields; ++f)
-              fields[f][c] += values[f] / nq;
-          }
-      }
-    for (unsigned int f = 0; f < n_fields; ++f)
-      data_out.add_data_vector(fields[f], names[f], DataOut<2>::type_cell_data);
-    Vector<float> subdomain(tria.n_active_cells());
-    for (const auto &cell : cells)
-      subdomain[cell->active_cell_index()] = rank;
-    data_out.add_data_vector(subdomain, "subdomain", DataOut<2>::type_cell_data);
-    data_out.build_patches(settings.degree);
-    const std::string pvtu = data_out.write_vtu_with_pvtu_record(
-      settings.output_directory + "/", "solution", output_count++, comm, 4, 0);
-    (void)step;
-    pvd_records.emplace_back(time, pvtu);
-    if (rank == 0)
-      {
-        std::ofstream pvd(settings.output_directory + "/solution.pvd");
-        DataOutBase::write_pvd_record(pvd, pvd_records);
-      }
-  }
-
-  void
-  QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
-  {
-    double       m   = std::numeric_limits<double>::max();
-    unsigned int neg = 0;
-    for (const auto *qp : qps)
-      {
-        m = std::min(m, qp->indicators.normalized_min_det);
-        if (qp->indicators.second_order_work < 0.)
-          ++neg;
-      }
-    summary.min_normalized_det_acoustic = Utilities::MPI::min(m, comm);
-    summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
-  }
-
-  RunSummary
-  QuasiStaticSolver::Impl::run()
-  {
-    const auto t_start = std::chrono::steady_clock::now();
-    RunSummary summary;
-    summary.n_dofs              = dof_handler.n_dofs();
-    summary.n_cells             = tria.n_global_active_cells();
-    summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
-    pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
-          << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
-          << Utilities::MPI::n_mpi_processes(comm) << " rank(s)\n";
-
-    const bool write = !settings.output_directory.empty();
-    if (write)
-      {
-        if (rank == 0)
-          std::filesystem::create_directories(settings.output_directory);
-        MPI_Barrier(comm);
-        if (rank == 0)
-          {
-            csv.open(settings.output_directory + "/load_displacement.csv");
-            csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
-                   "tension positive; displacement: mean u_y of that boundary [m]\n"
-                << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
-                   "newton_iterations,cuts\n";
-          }
-        write_output(0, 0.);
-      }
-
-    summary.ok     = true;
-    summary.status = "ok";
-    unsigned int step = 0;
-    for (unsigned int si = 0; si < programme.stages.size() && summary.ok; ++si)
-      {
-        const Stage &stage   = programme.stages[si];
-        const double nominal = 1. / std::max(1u, stage.n_steps);
-        double       lambda = 0., dl = nominal;
-        unsigned int successes = 0, cuts = 0;
-        pcout << "stage " << si << " (" << stage.name << "), " << stage.n_steps << " steps\n";
-        while (lambda < 1. - 1e-12)
-          {
-            const double l1 = std::min(1., lambda + dl);
-            StepRecord   record;
-            record.stage  = si;
-            record.lambda = l1;
-            pcout << "  step " << step + 1 << "  stage " << si << "  lambda " << lambda << " -> "
-                  << l1 << '\n';
-            std::string   reason;
-            const Attempt a = attempt(stage, lambda, l1, record, reason);
-            if (a == Attempt::converged)
-              {
-                commit_step();
-                lambda = l1;
-                ++step;
-                record.cuts = cuts;
-                cuts        = 0;
-                boundary_state(record.reaction_force, record.boundary_displacement);
-                summary.steps.push_back(record);
-                if (rank == 0 && csv.is_open())
-                  csv << step << ',' << si << ',' << stage.name << ',' << std::setprecision(12)
-                      << l1 << ',' << record.boundary_displacement << ','
-                      << record.reaction_force << ',' << record.newton_iterations << ','
-                      << record.cuts << std::endl;
-                const bool last = si + 1 == programme.stages.size() && lambda >= 1. - 1e-12;
-                if (write && (step % std::max(1u, settings.output_interval) == 0 || last))
-                  write_output(step, si + lambda);
-                if (++successes >= 2)
-                  dl = std::min(nominal, 2. * dl);
-              }
-            else
-              {
-                rollback_step();
-                ++cuts;
-                successes = 0;
-                dl *= 0.5;
-                pcout << "  step rejected (" << reason << "); cutting the load step to "
-                      << dl / nominal << " of nominal\n";
-                if (dl < settings.minimum_step_fraction * nominal * (1. - 1e-12))
-                  {
-                    summary.ok = false;
-                    std::ostringstream m;
-                    m << "failed: load step below the minimum (" << settings.minimum_step_fraction
-                      << " of nominal) in stage " << si << " (" << stage.name << ") at lambda "
-                      << lambda << "; last reason: " << reason;
-                    summary.status = m.str();
-                    pcout << summary.status << '\n';
-                    break;
-                  }
-              }
-          }
-      }
-    final_indicators(summary);
-    summary.solution_l2_norm = solution.l2_norm();
-    summary.wall_time        = seconds_since(t_start);
-    return summary;
-  }
-
-  QuasiStaticSolver::QuasiStaticSolver(MPI_Comm                        comm,
-                                       const SolverSettings           &settings,
-                                       const LoadProgramme            &programme,
-                                       std::shared_ptr<const Material> prototype,
-                                       std::ostream                   &log)
-    : impl_(std::make_unique<Impl>(comm, settings, programme, std::move(prototype), log))
-  {}
-
-  QuasiStaticSolver::~QuasiStaticSolver() = default;
-
-  RunSummary
-  QuasiStaticSolver::run()
-  {
-    return impl_->run();
-  }
-
-  double
-  QuasiStaticSolver::l2_error(const std::function<Tensor<1, 2>(const Point<2> &)> &exact) const
-  {
-    VectorFieldFunction f(exact);
-    Vector<float>       cellwise(impl_->tria.n_active_cells());
-    VectorTools::integrate_difference(impl_->dof_handler,
-                                      impl_->solution_ghosted,
-                                      f,
-                                      cellwise,
-                                      QGauss<2>(impl_->settings.degree + 3),
-                                      VectorTools::L2_norm);
-    return VectorTools::compute_global_error(impl_->tria, cellwise, VectorTools::L2_norm);
-  }
-
-  double
-  QuasiStaticSolver::max_nodal_error(
-    const std::function<Tensor<1, 2>(const Point<2> &)> &exact) const
-  {
-    double     e = 0.;
-    const auto &im = *impl_;
-    for (unsigned int k = 0; k < im.owned.n_elements(); ++k)
-      {
-        const auto i = im.owned.nth_index_in_set(k);
-        e = std::max(e, std::abs(im.solution[i] - exact(im.owned_point[k])[im.owned_component[k]]));
-      }
-    return Utilities::MPI::max(e, im.comm);
-  }
-
-  double
-  QuasiStaticSolver::max_stress_error(const Voigt &exact) const
-  {
-    double e = 0.;
-    for (const auto *qp : impl_->qps)
-      e = std::max(e, (qp->material->committed_stress() - exact).norm());
-    return Utilities::MPI::max(e, impl_->comm);
-  }
-
-  void
-  write_summary_json(const std::string &filename,
-                     const RunSummary  &s,
-                     const std::string &material_name,
-                     const unsigned int degree,
-                     const unsigned int n_ranks)
-  {
-    std::ofstream out(filename);
-    out << std::setprecision(15);
-    auto escape = [](const std::string &t) {
-      std::string r;
-      for (const char c : t)
+  data_out.add_data_vector(solution_ghosted,
+                           std::vector<std::string>{"displacement", "displacement"},
+                           DataOut<2>::type_dof_data,
+                           vector_kind);
+  static const char         *names[]  = {"eps_xx",
+                                         "eps_yy",
+                                         "gamma_xy",
+                                         "sigma_xx",
+                                         "sigma_yy",
+                                         "sigma_xy",
+                                         "sigma_zz",
+                                         "p_thesis",
+                                         "q_thesis",
+                                         "min_det_acoustic",
+                                         "min_det_acoustic_normalized",
+                                         "second_order_work",
+                                         "second_order_work_sign",
+                                         "inelastic_fraction"};
+  constexpr unsigned int     n_fields = 14;
+  std::vector<Vector<float>> fields(n_fields, Vector<float>(tria.n_active_cells()));
+  std::size_t                k  = 0;
+  const double               nq = quadrature.size();
+  for (const auto &cell : cells)
+    {
+      const auto c = cell->active_cell_index();
+      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         {
-          if (c == '"' || c == '\\')
-            r += '\\';
-          r += c;
+          const QuadraturePointState &s                = *qps[k];
+          const Voigt                 sg               = s.material->committed_stress();
+          const double                values[n_fields] = {s.strain[0],
+                                                          s.strain[1],
+                                                          s.strain[2],
+                                                          sg[0],
+                                                          sg[1],
+                                                          sg[2],
+                                                          s.response.stress_zz,
+                                                          -0.5 * (sg[1] + sg[0]),
+                                                          -0.5 * (sg[1] - sg[0]),
+                                                          s.indicators.min_det_acoustic,
+                                                          s.indicators.normalized_min_det,
+                                                          s.indicators.second_order_work,
+                                           s.indicators.second_order_work > 0.   ? 1.
+                                                          : s.indicators.second_order_work < 0. ? -1.
+                                                                                                : 0.,
+                                           s.response.inelastic ? 1. : 0.};
+          for (unsigned int f = 0; f < n_fields; ++f)
+            fields[f][c] += values[f] / nq;
         }
-      return r;
-    };
-    out << "{\n";
-    out << "  \"status\": \"" << escape(s.status) << "\",\n";
-    out << "  \"material\": \"" << material_name << "\",\n";
-    out << "  \"degree\": " << degree << ",\n";
-    out << "  \"n_ranks\": " << n_ranks << ",\n";
-    out << "  \"n_dofs\": " << s.n_dofs << ",\n";
-    out << "  \"n_cells\": " << s.n_cells << ",\n";
-    out << "  \"n_quadrature_points\": " << s.n_quadrature_points << ",\n";
-    out << "  \"n_steps\": " << s.steps.size() << ",\n";
-    auto list = [&out, &s](const char *key, auto get) {
-      out << "  \"" << key << "\": [";
-      for (std::size_t i = 0; i < s.steps.size(); ++i)
-        out << (i ? ", " : "") << get(s.steps[i]);
-      out << "],\n";
-    };
-    list("newton_iterations", [](const StepRecord &r) { return r.newton_iterations; });
-    list("step_cuts", [](const StepRecord &r) { return r.cuts; });
-    list("reaction_force_history_N_per_m", [](const StepRecord &r) { return r.reaction_force; });
-    list("boundary_displacement_history_m",
-         [](const StepRecord &r) { return r.boundary_displacement; });
-    const double force = s.steps.empty() ? 0. : s.steps.back().reaction_force;
-    const double disp  = s.steps.empty() ? 0. : s.steps.back().boundary_displacement;
-    out << "  \"reaction_force_N_per_m\": " << force << ",\n";
-    out << "  \"boundary_displacement_m\": " << disp << ",\n";
-    out << "  \"solution_l2_norm\": " << s.solution_l2_norm << ",\n";
-    out << "  \"min_normalized_det_acoustic\": " << s.min_normalized_det_acoustic << ",\n";
-    out << "  \"negative_second_order_work_qps\": " << s.negative_second_order_work << ",\n";
-    out << "  \"wall_time_s\": " << s.wall_time << "\n";
-    out << "}\n";
-  }
+    }
+  for (unsigned int f = 0; f < n_fields; ++f)
+    data_out.add_data_vector(fields[f], names[f], DataOut<2>::type_cell_data);
+  Vector<float> subdomain(tria.n_active_cells());
+  for (const auto &cell : cells)
+    subdomain[cell->active_cell_index()] = rank;
+  data_out.add_data_vector(subdomain, "subdomain", DataOut<2>::type_cell_data);
+  data_out.build_patches(settings.degree);
+  const std::string pvtu = data_out.write_vtu_with_pvtu_record(
+      settings.output_directory + "/", "solution", output_count++, comm, 4, 0);
+  (void)step;
+  pvd_records.emplace_back(time, pvtu);
+  if (rank == 0)
+    {
+      std::ofstream pvd(settings.output_directory + "/solution.pvd");
+      DataOutBase::write_pvd_record(pvd, pvd_records);
+    }
+}
+
+void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
+{
+  double       m   = std::numeric_limits<double>::max();
+  unsigned int neg = 0;
+  for (const auto *qp : qps)
+    {
+      m = std::min(m, qp->indicators.normalized_min_det);
+      if (qp->indicators.second_order_work < 0.)
+        ++neg;
+    }
+  summary.min_normalized_det_acoustic = Utilities::MPI::min(m, comm);
+  summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
+}
+
+RunSummary QuasiStaticSolver::Impl::run()
+{
+  const auto t_start = std::chrono::steady_clock::now();
+  RunSummary summary;
+  summary.n_dofs              = dof_handler.n_dofs();
+  summary.n_cells             = tria.n_global_active_cells();
+  summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
+  pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
+        << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
+        << Utilities::MPI::n_mpi_processes(comm) << " rank(s)\n";
+
+  const bool write = !settings.output_directory.empty();
+  if (write)
+    {
+      if (rank == 0)
+        std::filesystem::create_directories(settings.output_directory);
+      MPI_Barrier(comm);
+      if (rank == 0)
+        {
+          csv.open(settings.output_directory + "/load_displacement.csv");
+          csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
+                 "tension positive; displacement: mean u_y of that boundary [m]\n"
+              << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
+                 "newton_iterations,cuts\n";
+        }
+      write_output(0, 0.);
+    }
+
+  summary.ok        = true;
+  summary.status    = "ok";
+  unsigned int step = 0;
+  for (unsigned int si = 0; si < programme.stages.size() && summary.ok; ++si)
+    {
+      const Stage &stage   = programme.stages[si];
+      const double nominal = 1. / std::max(1u, stage.n_steps);
+      double       lambda = 0., dl = nominal;
+      unsigned int successes = 0, cuts = 0;
+      pcout << "stage " << si << " (" << stage.name << "), " << stage.n_steps << " steps\n";
+      while (lambda < 1. - 1e-12)
+        {
+          const double l1 = std::min(1., lambda + dl);
+          StepRecord   record;
+          record.stage  = si;
+          record.lambda = l1;
+          pcout << "  step " << step + 1 << "  stage " << si << "  lambda " << lambda << " -> "
+                << l1 << '\n';
+          std::string   reason;
+          const Attempt a = attempt(stage, lambda, l1, record, reason);
+          if (a == Attempt::converged)
+            {
+              commit_step();
+              lambda = l1;
+              ++step;
+              record.cuts = cuts;
+              cuts        = 0;
+              boundary_state(record.reaction_force, record.boundary_displacement);
+              summary.steps.push_back(record);
+              if (rank == 0 && csv.is_open())
+                csv << step << ',' << si << ',' << stage.name << ',' << std::setprecision(12) << l1
+                    << ',' << record.boundary_displacement << ',' << record.reaction_force << ','
+                    << record.newton_iterations << ',' << record.cuts << std::endl;
+              const bool last = si + 1 == programme.stages.size() && lambda >= 1. - 1e-12;
+              if (write && (step % std::max(1u, settings.output_interval) == 0 || last))
+                write_output(step, si + lambda);
+              if (++successes >= 2)
+                dl = std::min(nominal, 2. * dl);
+            }
+          else
+            {
+              rollback_step();
+              ++cuts;
+              successes = 0;
+              dl *= 0.5;
+              pcout << "  step rejected (" << reason << "); cutting the load step to "
+                    << dl / nominal << " of nominal\n";
+              if (dl < settings.minimum_step_fraction * nominal * (1. - 1e-12))
+                {
+                  summary.ok = false;
+                  std::ostringstream m;
+                  m << "failed: load step below the minimum (" << settings.minimum_step_fraction
+                    << " of nominal) in stage " << si << " (" << stage.name << ") at lambda "
+                    << lambda << "; last reason: " << reason;
+                  summary.status = m.str();
+                  pcout << summary.status << '\n';
+                  break;
+                }
+            }
+        }
+    }
+  final_indicators(summary);
+  summary.solution_l2_norm = solution.l2_norm();
+  summary.wall_time        = seconds_since(t_start);
+  return summary;
+}
+
+QuasiStaticSolver::QuasiStaticSolver(MPI_Comm                        comm,
+                                     const SolverSettings           &settings,
+                                     const LoadProgramme            &programme,
+                                     std::shared_ptr<const Material> prototype,
+                                     std::ostream                   &log)
+    : impl_(std::make_unique<Impl>(comm, settings, programme, std::move(prototype), log))
+{
+}
+
+QuasiStaticSolver::~QuasiStaticSolver() = default;
+
+RunSummary QuasiStaticSolver::run()
+{
+  return impl_->run();
+}
+
+double QuasiStaticSolver::l2_error(const std::function<Tensor<1, 2>(const Point<2> &)> &exact) const
+{
+  VectorFieldFunction f(exact);
+  Vector<float>       cellwise(impl_->tria.n_active_cells());
+  VectorTools::integrate_difference(impl_->dof_handler,
+                                    impl_->solution_ghosted,
+                                    f,
+                                    cellwise,
+                                    QGauss<2>(impl_->settings.degree + 3),
+                                    VectorTools::L2_norm);
+  return VectorTools::compute_global_error(impl_->tria, cellwise, VectorTools::L2_norm);
+}
+
+double
+QuasiStaticSolver::max_nodal_error(const std::function<Tensor<1, 2>(const Point<2> &)> &exact) const
+{
+  double      e  = 0.;
+  const auto &im = *impl_;
+  for (unsigned int k = 0; k < im.owned.n_elements(); ++k)
+    {
+      const auto i = im.owned.nth_index_in_set(k);
+      e = std::max(e, std::abs(im.solution[i] - exact(im.owned_point[k])[im.owned_component[k]]));
+    }
+  return Utilities::MPI::max(e, im.comm);
+}
+
+double QuasiStaticSolver::max_stress_error(const Voigt &exact) const
+{
+  double e = 0.;
+  for (const auto *qp : impl_->qps)
+    e = std::max(e, (qp->material->committed_stress() - exact).norm());
+  return Utilities::MPI::max(e, impl_->comm);
+}
+
+void write_summary_json(const std::string &filename,
+                        const RunSummary  &s,
+                        const std::string &material_name,
+                        const unsigned int degree,
+                        const unsigned int n_ranks)
+{
+  std::ofstream out(filename);
+  out << std::setprecision(15);
+  auto escape = [](const std::string &t) {
+    std::string r;
+    for (const char c : t)
+      {
+        if (c == '"' || c == '\\')
+          r += '\\';
+        r += c;
+      }
+    return r;
+  };
+  out << "{\n";
+  out << "  \"status\": \"" << escape(s.status) << "\",\n";
+  out << "  \"material\": \"" << material_name << "\",\n";
+  out << "  \"degree\": " << degree << ",\n";
+  out << "  \"n_ranks\": " << n_ranks << ",\n";
+  out << "  \"n_dofs\": " << s.n_dofs << ",\n";
+  out << "  \"n_cells\": " << s.n_cells << ",\n";
+  out << "  \"n_quadrature_points\": " << s.n_quadrature_points << ",\n";
+  out << "  \"n_steps\": " << s.steps.size() << ",\n";
+  auto list = [&out, &s](const char *key, auto get) {
+    out << "  \"" << key << "\": [";
+    for (std::size_t i = 0; i < s.steps.size(); ++i)
+      out << (i ? ", " : "") << get(s.steps[i]);
+    out << "],\n";
+  };
+  list("newton_iterations", [](const StepRecord &r) { return r.newton_iterations; });
+  list("step_cuts", [](const StepRecord &r) { return r.cuts; });
+  list("reaction_force_history_N_per_m", [](const StepRecord &r) { return r.reaction_force; });
+  list("boundary_displacement_history_m",
+       [](const StepRecord &r) { return r.boundary_displacement; });
+  const double force = s.steps.empty() ? 0. : s.steps.back().reaction_force;
+  const double disp  = s.steps.empty() ? 0. : s.steps.back().boundary_displacement;
+  out << "  \"reaction_force_N_per_m\": " << force << ",\n";
+  out << "  \"boundary_displacement_m\": " << disp << ",\n";
+  out << "  \"solution_l2_norm\": " << s.solution_l2_norm << ",\n";
+  out << "  \"min_normalized_det_acoustic\": " << s.min_normalized_det_acoustic << ",\n";
+  out << "  \"negative_second_order_work_qps\": " << s.negative_second_order_work << ",\n";
+  out << "  \"wall_time_s\": " << s.wall_time << "\n";
+  out << "}\n";
+}
 } // namespace fem

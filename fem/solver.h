@@ -13,120 +13,116 @@
 
 namespace fem
 {
-  /// Linear solver of each Newton iteration.
-  enum class LinearSolverType
-  {
-    automatic, ///< CG + AMG for symmetric tangents, GMRES + AMG otherwise
-    cg,
-    gmres,
-    direct ///< Trilinos Amesos (KLU) through TrilinosWrappers::SolverDirect
-  };
+/// Linear solver of each Newton iteration.
+enum class LinearSolverType
+{
+  automatic, ///< CG + AMG for symmetric tangents, GMRES + AMG otherwise
+  cg,
+  gmres,
+  direct ///< Trilinos Amesos (KLU) through TrilinosWrappers::SolverDirect
+};
 
-  /// Numerical controls of QuasiStaticSolver.
-  struct SolverSettings
-  {
-    unsigned int     degree = 2;                  ///< FE_Q degree (1 or 2)
-    TangentKind      tangent = TangentKind::consistent;
-    LinearSolverType linear_solver = LinearSolverType::automatic;
-    double       linear_tolerance = 1e-12;       ///< relative to |rhs| [-]
-    unsigned int linear_max_iterations = 5000;
-    double       newton_tolerance = 1e-10;       ///< |R_free| / |f_int| [-]
-    double       newton_absolute_tolerance = 1e-9; ///< |R_free| [N/m]
-    unsigned int newton_max_iterations = 25;
-    double       divergence_factor = 1e6;        ///< |R| growth over the first correction that counts as divergence
-    bool         line_search = true;
-    unsigned int line_search_max_steps = 5;      ///< halvings of the Newton step
-    double       minimum_step_fraction = 1e-3;   ///< smallest Δλ / nominal Δλ before giving up
-    unsigned int threads = 0;                    ///< material evaluation threads (0: deal.II default)
-    std::string  output_directory;               ///< empty: no files
-    unsigned int output_interval = 1;            ///< write VTU every n accepted steps (and the last)
-    bool         verbose = true;                 ///< per-iteration log on rank 0
-  };
+/// Numerical controls of QuasiStaticSolver.
+struct SolverSettings
+{
+  unsigned int     degree                    = 2; ///< FE_Q degree (1 or 2)
+  TangentKind      tangent                   = TangentKind::consistent;
+  LinearSolverType linear_solver             = LinearSolverType::automatic;
+  double           linear_tolerance          = 1e-12; ///< relative to |rhs| [-]
+  unsigned int     linear_max_iterations     = 5000;
+  double           newton_tolerance          = 1e-10; ///< |R_free| / |f_int| [-]
+  double           newton_absolute_tolerance = 1e-9;  ///< |R_free| [N/m]
+  unsigned int     newton_max_iterations     = 25;
+  double           divergence_factor =
+      1e6; ///< |R| growth over the first correction that counts as divergence
+  bool         line_search           = true;
+  unsigned int line_search_max_steps = 5;    ///< halvings of the Newton step
+  double       minimum_step_fraction = 1e-3; ///< smallest Δλ / nominal Δλ before giving up
+  unsigned int threads               = 0;    ///< material evaluation threads (0: deal.II default)
+  std::string  output_directory;             ///< empty: no files
+  unsigned int output_interval = 1;          ///< write VTU every n accepted steps (and the last)
+  bool         verbose         = true;       ///< per-iteration log on rank 0
+};
 
-  /// What happened in one accepted load step.
-  struct StepRecord
-  {
-    unsigned int        stage = 0;
-    double              lambda = 0.;             ///< load factor of the stage at the end of the step
-    unsigned int        newton_iterations = 0;   ///< corrections solved in the accepted attempt
-    unsigned int        cuts = 0;                ///< rejected attempts before acceptance
-    std::vector<double> residual_norms;          ///< |R_free| per iteration of the accepted attempt [N/m]
-    std::vector<unsigned int> pattern_changes;   ///< qps whose inelastic flag changed, per iteration
-    double reaction_force = 0.;                  ///< force on the reaction boundary [N/m], tension positive
-    double boundary_displacement = 0.;           ///< mean displacement of the reaction boundary [m]
-    double assembly_time = 0.; ///< matrix + residual assembly of the accepted attempt [s]
-    double solve_time    = 0.; ///< AMG set-up and Krylov (or direct) solves [s]
-    double material_time = 0.; ///< material evaluation passes [s]
-    unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
-  };
+/// What happened in one accepted load step.
+struct StepRecord
+{
+  unsigned int        stage             = 0;
+  double              lambda            = 0.; ///< load factor of the stage at the end of the step
+  unsigned int        newton_iterations = 0;  ///< corrections solved in the accepted attempt
+  unsigned int        cuts              = 0;  ///< rejected attempts before acceptance
+  std::vector<double> residual_norms; ///< |R_free| per iteration of the accepted attempt [N/m]
+  std::vector<unsigned int> pattern_changes; ///< qps whose inelastic flag changed, per iteration
+  double       reaction_force = 0.; ///< force on the reaction boundary [N/m], tension positive
+  double       boundary_displacement = 0.; ///< mean displacement of the reaction boundary [m]
+  double       assembly_time = 0.; ///< matrix + residual assembly of the accepted attempt [s]
+  double       solve_time    = 0.; ///< AMG set-up and Krylov (or direct) solves [s]
+  double       material_time = 0.; ///< material evaluation passes [s]
+  unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
+};
 
-  /// Result of QuasiStaticSolver::run().
-  struct RunSummary
-  {
-    bool                    ok = false;
-    std::string             status;              ///< "ok" or the reason of the failure
-    unsigned int            n_dofs = 0, n_cells = 0, n_quadrature_points = 0;
-    std::vector<StepRecord> steps;
-    double                  wall_time = 0.;      ///< [s]
-    double                  solution_l2_norm = 0.; ///< |u| of the dof vector [m]
-    double                  min_normalized_det_acoustic = 0.; ///< over all qps, last step [-]
-    unsigned int            negative_second_order_work = 0;   ///< qps with d²W < 0, last step
-  };
+/// Result of QuasiStaticSolver::run().
+struct RunSummary
+{
+  bool                    ok = false;
+  std::string             status; ///< "ok" or the reason of the failure
+  unsigned int            n_dofs = 0, n_cells = 0, n_quadrature_points = 0;
+  std::vector<StepRecord> steps;
+  double                  wall_time                   = 0.; ///< [s]
+  double                  solution_l2_norm            = 0.; ///< |u| of the dof vector [m]
+  double                  min_normalized_det_acoustic = 0.; ///< over all qps, last step [-]
+  unsigned int            negative_second_order_work  = 0;  ///< qps with d²W < 0, last step
+};
 
-  /// Per-quadrature-point data held in CellDataStorage.
-  struct QuadraturePointState
-  {
-    std::unique_ptr<Material> material;
-    Voigt            strain;             ///< committed total strain since the start [-]
-    Voigt            strain_increment;   ///< trial Δε of the current step [-]
-    MaterialResponse response;           ///< of the last evaluation
-    Voigt            last_stress_increment, last_strain_increment; ///< of the last accepted step
-    LocalizationIndicators indicators;   ///< after the last accepted step
-  };
+/// Per-quadrature-point data held in CellDataStorage.
+struct QuadraturePointState
+{
+  std::unique_ptr<Material> material;
+  Voigt                     strain;           ///< committed total strain since the start [-]
+  Voigt                     strain_increment; ///< trial Δε of the current step [-]
+  MaterialResponse          response;         ///< of the last evaluation
+  Voigt last_stress_increment, last_strain_increment; ///< of the last accepted step
+  LocalizationIndicators indicators;                  ///< after the last accepted step
+};
 
-  /**
-   * Small-strain quasi-static incremental plane-strain solver: FESystem of two
-   * FE_Q(degree), parallel::distributed::Triangulation, Trilinos algebra,
-   * AMG with the three rigid-body modes, Newton–Raphson with line search and
-   * adaptive load stepping over the stages of a LoadProgramme.
-   */
-  class QuasiStaticSolver
-  {
-  public:
-    QuasiStaticSolver(MPI_Comm                        comm,
-                      const SolverSettings           &settings,
-                      const LoadProgramme            &programme,
-                      std::shared_ptr<const Material> prototype,
-                      std::ostream                   &log);
-    ~QuasiStaticSolver();
+/**
+ * Small-strain quasi-static incremental plane-strain solver: FESystem of two
+ * FE_Q(degree), parallel::distributed::Triangulation, Trilinos algebra,
+ * AMG with the three rigid-body modes, Newton–Raphson with line search and
+ * adaptive load stepping over the stages of a LoadProgramme.
+ */
+class QuasiStaticSolver
+{
+public:
+  QuasiStaticSolver(MPI_Comm                        comm,
+                    const SolverSettings           &settings,
+                    const LoadProgramme            &programme,
+                    std::shared_ptr<const Material> prototype,
+                    std::ostream                   &log);
+  ~QuasiStaticSolver();
 
-    /// Runs all stages; never throws for numerical failure (see RunSummary::status).
-    RunSummary
-    run();
+  /// Runs all stages; never throws for numerical failure (see RunSummary::status).
+  RunSummary run();
 
-    /// L2 error of the displacement against an exact field u(x) [m·m].
-    double
-    l2_error(const std::function<dealii::Tensor<1, 2>(const dealii::Point<2> &)> &exact) const;
+  /// L2 error of the displacement against an exact field u(x) [m·m].
+  double l2_error(const std::function<dealii::Tensor<1, 2>(const dealii::Point<2> &)> &exact) const;
 
-    /// Max nodal error of the displacement against u(x) [m] (over all ranks).
-    double
-    max_nodal_error(
-      const std::function<dealii::Tensor<1, 2>(const dealii::Point<2> &)> &exact) const;
+  /// Max nodal error of the displacement against u(x) [m] (over all ranks).
+  double
+  max_nodal_error(const std::function<dealii::Tensor<1, 2>(const dealii::Point<2> &)> &exact) const;
 
-    /// Max |σ − σ_exact| over the quadrature points [Pa] (over all ranks).
-    double
-    max_stress_error(const Voigt &exact) const;
+  /// Max |σ − σ_exact| over the quadrature points [Pa] (over all ranks).
+  double max_stress_error(const Voigt &exact) const;
 
-  private:
-    class Impl;
-    std::unique_ptr<Impl> impl_;
-  };
+private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
-  /// Writes summary.json (keys listed in fem/README.md).
-  void
-  write_summary_json(const std::string &filename,
-                     const RunSummary  &summary,
-                     const std::string &material_name,
-                     unsigned int       degree,
-                     unsigned int       n_ranks);
+/// Writes summary.json (keys listed in fem/README.md).
+void write_summary_json(const std::string &filename,
+                        const RunSummary  &summary,
+                        const std::string &material_name,
+                        unsigned int       degree,
+                        unsigned int       n_ranks);
 } // namespace fem

@@ -20,31 +20,28 @@
 
 namespace
 {
-  double
-  median(std::vector<double> v)
-  {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0. : v[v.size() / 2];
-  }
+double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0. : v[v.size() / 2];
+}
 
-  std::string
-  cpu_model()
-  {
-    std::ifstream in("/proc/cpuinfo");
-    std::string   line;
-    while (std::getline(in, line))
-      if (line.rfind("model name", 0) == 0)
-        return line.substr(line.find(':') + 2);
-    return "unknown";
-  }
+std::string cpu_model()
+{
+  std::ifstream in("/proc/cpuinfo");
+  std::string   line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0)
+      return line.substr(line.find(':') + 2);
+  return "unknown";
+}
 } // namespace
 
-int
-main(int argc, char **argv)
+int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const unsigned int max_refinement = argc > 1 ? std::stoul(argv[1]) : 4;
-  const bool         root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  const unsigned int                       max_refinement = argc > 1 ? std::stoul(argv[1]) : 4;
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
 
   std::ostringstream json;
   const std::time_t  now = std::time(nullptr);
@@ -84,9 +81,10 @@ main(int argc, char **argv)
             material.push_back(step.material_time / std::max(1u, step.n_material_passes));
             iterations += step.newton_iterations;
           }
-        json << (first ? "\n" : ",\n") << "    {\"degree\": " << degree << ", \"n_dofs\": "
-             << summary.n_dofs << ", \"n_quadrature_points\": " << summary.n_quadrature_points
-             << ", \"status\": \"" << summary.status << "\", \"newton_iterations\": " << iterations
+        json << (first ? "\n" : ",\n") << "    {\"degree\": " << degree
+             << ", \"n_dofs\": " << summary.n_dofs
+             << ", \"n_quadrature_points\": " << summary.n_quadrature_points << ", \"status\": \""
+             << summary.status << "\", \"newton_iterations\": " << iterations
              << ", \"assembly_s_per_iteration\": " << median(assembly)
              << ", \"solve_s_per_iteration\": " << median(solve)
              << ", \"material_pass_s\": " << median(material) << "}";

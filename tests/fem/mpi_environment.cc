@@ -8,28 +8,23 @@
 
 namespace
 {
-  class MpiEnvironment : public ::testing::Environment
+class MpiEnvironment : public ::testing::Environment
+{
+public:
+  void SetUp() override
   {
-  public:
-    void
-    SetUp() override
-    {
-      static int   argc    = 1;
-      static char  name[]  = "fem_tests";
-      static char *args[]  = {name, nullptr};
-      static char **argv   = args;
-      mpi_ = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv);
-    }
-    void
-    TearDown() override
-    {
-      mpi_.reset();
-    }
+    static int    argc   = 1;
+    static char   name[] = "fem_tests";
+    static char  *args[] = {name, nullptr};
+    static char **argv   = args;
+    mpi_                 = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv);
+  }
+  void TearDown() override { mpi_.reset(); }
 
-  private:
-    std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
-  };
+private:
+  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
+};
 
-  [[maybe_unused]] ::testing::Environment *const environment =
+[[maybe_unused]] ::testing::Environment *const environment =
     ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
 } // namespace

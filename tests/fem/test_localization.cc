@@ -11,17 +11,17 @@ using namespace fem;
 TEST(Localization, IsotropicElasticAcousticTensorIsDirectionIndependent)
 {
   const double      E = 100e6, nu = 0.3;
-  const VoigtMatrix c = plane_strain_stiffness(E, nu);
-  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
-  const auto   ind = localization_indicators(c, Voigt(), Voigt());
+  const VoigtMatrix c      = plane_strain_stiffness(E, nu);
+  const double      lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+  const auto        ind = localization_indicators(c, Voigt(), Voigt());
   EXPECT_NEAR(ind.min_det_acoustic, mu * (lambda + 2 * mu), 1e-9 * mu * (lambda + 2 * mu))
-    << "det A = mu (lambda + 2 mu) for every n";
+      << "det A = mu (lambda + 2 mu) for every n";
   EXPECT_NEAR(ind.normalized_min_det, 1., 1e-12) << "isotropic: no preferred direction";
 }
 
 TEST(Localization, MinimumMatchesBruteForceForANonSymmetricTangent)
 {
-  VoigtMatrix c;
+  VoigtMatrix  c;
   const double v[3][3] = {{80e6, 30e6, 12e6}, {-5e6, 40e6, -9e6}, {7e6, 3e6, -6e6}};
   for (unsigned int i = 0; i < 3; ++i)
     for (unsigned int j = 0; j < 3; ++j)

@@ -17,47 +17,44 @@ using namespace fem;
 
 namespace
 {
-  std::shared_ptr<const Material>
-  material()
-  {
-    const auto table = std::make_shared<const ResponseTable>(
+std::shared_ptr<const Material> material()
+{
+  const auto table = std::make_shared<const ResponseTable>(
       ResponseTable::read(FEM_EXAMPLES_DIR "/elastoplastic_table.csv"));
-    ElastoplasticSettings s;
-    s.substep_tolerance = 1e-7;
-    s.maximum_substeps  = 100000;
-    return std::make_shared<Elastoplastic>(table, s);
-  }
+  ElastoplasticSettings s;
+  s.substep_tolerance = 1e-7;
+  s.maximum_substeps  = 100000;
+  return std::make_shared<Elastoplastic>(table, s);
+}
 
-  RunSummary
-  run(const TangentKind tangent, std::string &log_text)
-  {
-    BiaxialSetup b;
-    b.cells_x      = 4;
-    b.cells_y      = 8;
-    b.axial_strain = 0.006;
-    b.axial_steps  = 3;
-    SolverSettings s;
-    s.degree                = 2;
-    s.tangent               = tangent;
-    s.linear_solver         = LinearSolverType::direct;
-    s.newton_max_iterations = 200;
-    s.newton_tolerance      = 1e-10;
-    s.line_search           = false;
-    std::ostringstream log;
-    QuasiStaticSolver  solver(MPI_COMM_WORLD, s, make_biaxial(b), material(), log);
-    const RunSummary   summary = solver.run();
-    log_text                   = log.str();
-    return summary;
-  }
+RunSummary run(const TangentKind tangent, std::string &log_text)
+{
+  BiaxialSetup b;
+  b.cells_x      = 4;
+  b.cells_y      = 8;
+  b.axial_strain = 0.006;
+  b.axial_steps  = 3;
+  SolverSettings s;
+  s.degree                = 2;
+  s.tangent               = tangent;
+  s.linear_solver         = LinearSolverType::direct;
+  s.newton_max_iterations = 200;
+  s.newton_tolerance      = 1e-10;
+  s.line_search           = false;
+  std::ostringstream log;
+  QuasiStaticSolver  solver(MPI_COMM_WORLD, s, make_biaxial(b), material(), log);
+  const RunSummary   summary = solver.run();
+  log_text                   = log.str();
+  return summary;
+}
 
-  unsigned int
-  total_iterations(const RunSummary &s)
-  {
-    unsigned int n = 0;
-    for (const auto &r : s.steps)
-      n += r.newton_iterations;
-    return n;
-  }
+unsigned int total_iterations(const RunSummary &s)
+{
+  unsigned int n = 0;
+  for (const auto &r : s.steps)
+    n += r.newton_iterations;
+  return n;
+}
 } // namespace
 
 TEST(NewtonElastoplastic, ConsistentTangentConvergesQuadratically)
@@ -101,5 +98,5 @@ TEST(NewtonElastoplastic, ConsistentTangentConvergesQuadratically)
   EXPECT_NEAR(elastic.steps.back().reaction_force,
               consistent.steps.back().reaction_force,
               1e-7 * std::abs(consistent.steps.back().reaction_force))
-    << "both tangents converge to the same solution";
+      << "both tangents converge to the same solution";
 }

@@ -10,23 +10,22 @@ using namespace fem;
 
 namespace
 {
-  /// Expects read_parameters_from_string to throw with every fragment in its message.
-  void
-  expect_rejected(const std::string &text, const std::vector<std::string> &fragments)
-  {
-    try
-      {
-        read_parameters_from_string(text, ".");
-        ADD_FAILURE() << "accepted:\n" << text;
-      }
-    catch (const std::runtime_error &e)
-      {
-        for (const auto &f : fragments)
-          EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
+/// Expects read_parameters_from_string to throw with every fragment in its message.
+void expect_rejected(const std::string &text, const std::vector<std::string> &fragments)
+{
+  try
+    {
+      read_parameters_from_string(text, ".");
+      ADD_FAILURE() << "accepted:\n" << text;
+    }
+  catch (const std::runtime_error &e)
+    {
+      for (const auto &f : fragments)
+        EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
             << "message lacks '" << f << "':\n"
             << e.what();
-      }
-  }
+    }
+}
 } // namespace
 
 TEST(Parameters, DefaultsParse)
@@ -36,7 +35,7 @@ TEST(Parameters, DefaultsParse)
   EXPECT_EQ(p.settings.degree, 2u) << "default degree";
   EXPECT_EQ(p.material, "linear elastic") << "default material";
   EXPECT_NE(default_parameters().find("Young's modulus"), std::string::npos)
-    << "print-parameters lists the entries";
+      << "print-parameters lists the entries";
 }
 
 TEST(Parameters, OutOfRangeValuesNameTheEntryAndRange)
@@ -46,7 +45,8 @@ TEST(Parameters, OutOfRangeValuesNameTheEntryAndRange)
   expect_rejected("subsection Finite element\n  set Degree = 3\nend\n", {"Degree", "3", "2"});
   expect_rejected("subsection Material\n  set Poisson's ratio = 0.5\nend\n",
                   {"Poisson's ratio", "0.5", "0.49"});
-  expect_rejected("subsection Loading\n  set Platens = sticky\nend\n", {"Platens", "sticky", "rough"});
+  expect_rejected("subsection Loading\n  set Platens = sticky\nend\n",
+                  {"Platens", "sticky", "rough"});
 }
 
 TEST(Parameters, UnknownEntriesAndInconsistentValuesAreRejected)
