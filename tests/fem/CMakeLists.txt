@@ -45,7 +45,7 @@ foreach(case
 endforeach()
 
 # Examples against committed reference summaries.
-foreach(example biaxial_elastic biaxial_elastoplastic footing_elastoplastic)
+foreach(example biaxial_elastic biaxial_elastoplastic biaxial_hypoplastic footing_elastoplastic)
   add_test(NAME fem_example_${example}
            COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
                    -DPRM=${FEM_EXAMPLES_DIR}/${example}.prm
