@@ -49,9 +49,18 @@
 /// end vertices, ~10⁻⁶ m, leave a net lateral force that drives a rigid drift along the
 /// frictionless walls); the load is applied at the material point.
 ///
-/// Failure modes (MODEL.md §3) are reported as a status rather than thrown: grains that
-/// were on the membrane and lost contact with the sample (small θth lets the membrane enter
-/// fjords), and a point set that keeps flipping between configurations (θth near π).
+/// Failure modes (MODEL.md §3) are reported as a status rather than thrown (checked at each
+/// detection, the first one kept until clear_status()):
+/// - detached: a grain carrying a membrane point at the previous detection is not in the
+///   largest cluster of grains in contact (small θth lets the membrane into the fjords and
+///   pulls boundary grains off; unloading concave boundary parts, e.g. switching an
+///   equilibrated sample to θth = π, also lets rebounding grains escape);
+/// - flipping: over the last flip_window detections the point set changed in at least
+///   flip_fraction of the transitions and came back to an earlier configuration (θth near π:
+///   the sample never settles);
+/// - trace_failed / degenerate: the walk did not close, or < 3 points or no enclosed area.
+/// **Choice:** K = 100 steps (10 ts) by default; membrane points move with their grains in
+/// between, so K only bounds how long a new contact or a lost one goes unnoticed.
 
 #include "force_field.h"
 #include "types.h"
