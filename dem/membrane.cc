@@ -494,9 +494,26 @@ void Membrane::detect(const Assembly &a)
       m.body = rotation(a.orientation(c.grain)).transpose() * (c.position - a.position(c.grain));
       m.contour_index = k;
       points_.push_back(m);
-      keys.push_back(c.key);
     }
   build_segments(a);
+  double mean_radius = 0;
+  for (int i = 0; i < a.n_grains(); ++i)
+    mean_radius += a.grain(i).radius;
+  const double same = 0.01 * mean_radius / a.n_grains();
+  for (const MembranePoint &m : points_)
+    {
+      const ContourPoint &c = contour_[m.contour_index];
+      if (c.crossing || m.wall >= 0)
+        continue;
+      // Vertices of touching grains that meet at one point (a perfect packing's boundary)
+      // take turns on the contour with sub-micron motions: they count as one point.
+      std::uint64_t key = c.key;
+      for (int q : tr.graph.neighbours[c.grain])
+        for (std::size_t k = 0; k < tr.graph.dilated[q].size(); ++k)
+          if ((tr.graph.dilated[q][k] - c.position).norm() < same)
+            key = std::min(key, vertex_key(q, static_cast<int>(k)));
+      keys.push_back(key);
+    }
   if (!(enclosed_area() > 0))
     raise(MembraneStatus::degenerate,
           "the membrane encloses a non-positive area " + std::to_string(enclosed_area()) + " m²" +
@@ -555,6 +572,13 @@ void Membrane::build_segments(const Assembly &a)
   auto         on_wall = [&](const Vec2 &x, int w) {
     return x.dot(a.wall(w).normal) >= a.wall_position(w) - tol;
   };
+  for (MembranePoint &p : points_)
+    {
+      p.wall = -1;
+      for (int w : param_.unloaded_walls)
+        if (on_wall(p.position, w))
+          p.wall = w;
+    }
   for (int s = 0; s < m; ++s)
     {
       MembraneSegment &seg = segments_[s];
@@ -562,16 +586,13 @@ void Membrane::build_segments(const Assembly &a)
       seg.second           = (s + 1) % m;
       const int ci = points_[seg.first].contour_index, cj = points_[seg.second].contour_index;
       seg.edge_grain = (ci + 1) % nc == cj ? contour_[ci].edge_grain : -1;
-      for (int w : param_.unloaded_walls)
+      const int wa = points_[seg.first].wall, wb = points_[seg.second].wall;
+      if (wa >= 0 && wa == wb)
+        seg.loaded = false;
+      else
         {
-          const bool a_on = on_wall(points_[seg.first].position, w);
-          const bool b_on = on_wall(points_[seg.second].position, w);
-          if (a_on && b_on)
-            seg.loaded = false;
-          else if (a_on)
-            seg.first_wall = w;
-          else if (b_on)
-            seg.second_wall = w;
+          seg.first_wall  = wa;
+          seg.second_wall = wb;
         }
     }
 }

@@ -57,7 +57,11 @@
 ///   equilibrated sample to θth = π, also lets rebounding grains escape);
 /// - flipping: over the last flip_window detections the point set changed in at least
 ///   flip_fraction of the transitions and came back to an earlier configuration (θth near π:
-///   the sample never settles);
+///   the sample never settles). **Choice:** the set is compared by its polygon vertices
+///   off the unloaded walls only (grain, vertex index): the crossings at the contacts, and
+///   the nearly collinear vertices along a wall, come and go with the overlaps (~p ℓ / kn)
+///   at every detection without changing the loaded membrane; vertices of touching grains
+///   closer than 0.01 R̄ to each other count as one point;
 /// - trace_failed / degenerate: the walk did not close, or < 3 points or no enclosed area.
 /// **Choice:** K = 100 steps (10 ts) by default; membrane points move with their grains in
 /// between, so K only bounds how long a new contact or a lost one goes unnoticed.
@@ -142,6 +146,7 @@ struct MembranePoint
       Vec2::Zero(); ///< position in the grain's body frame (relative to its centroid at φ = 0) [m]
   Vec2 position      = Vec2::Zero(); ///< world position at the last evaluation [m]
   int  contour_index = 0;            ///< index into the contour of the last detection
+  int  wall          = -1;           ///< unloaded wall the point lies on at detection, or −1
 };
 
 /// Segment from point first to point second of the membrane (counter-clockwise).
@@ -216,7 +221,7 @@ public:
   std::vector<int> loaded_grains() const;
   /// Number of detections so far.
   long n_detections() const { return n_detections_; }
-  /// Number of detections that changed the point set.
+  /// Number of detections that changed the set of polygon vertices on the membrane.
   long n_changes() const { return n_changes_; }
 
 private:

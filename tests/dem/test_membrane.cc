@@ -542,15 +542,30 @@ TEST(BiaxialSample, IsotropicCompressionThenAxialLoading)
   sxx /= m.enclosed_area();
   EXPECT_NEAR(-sxx, p0, 0.01 * p0);
   const double h0 = s.height();
-  dem::start_axial_loading(s, 0.01);
-  const auto run = s.assembly.run(4000);
-  ASSERT_TRUE(run.ok()) << run.message;
-  EXPECT_LT(s.height(), h0 - 0.9 * 0.01 * 4000 * 2.5e-6);
-  EXPECT_GT(s.axial_stress(), 1.05 * p0);
-  EXPECT_EQ(s.membrane().status(), MembraneStatus::ok) << s.membrane().message();
+  // Axial strain control to ε1 = 2.5 % (wall speed 0.04 m/s, 15000 steps): the side
+  // membrane keeps σ2 = p0 and its status stays ok while the sample shears.
+  const double speed = 0.04;
+  dem::start_axial_loading(s, speed);
+  double peak = 0, worst_lateral = 0;
+  for (int k = 0; k < 15; ++k)
+    {
+      const auto run = s.assembly.run(1000);
+      ASSERT_TRUE(run.ok()) << run.message;
+      ASSERT_EQ(s.membrane().status(), MembraneStatus::ok) << s.membrane().message();
+      double lateral = 0;
+      for (const auto &b : s.membrane().boundary_forces())
+        lateral -= b.point.x() * b.force.x();
+      lateral /= s.membrane().enclosed_area();
+      worst_lateral = std::max(worst_lateral, std::abs(lateral - p0) / p0);
+      peak          = std::max(peak, s.axial_stress());
+    }
+  EXPECT_NEAR(s.height(), h0 - speed * 15000 * 2.5e-6, 1e-9);
+  EXPECT_GT(peak, 2 * p0) << "axial loading must raise the axial stress";
+  EXPECT_LT(worst_lateral, 0.01) << "lateral stress of the membrane";
   std::cout << "biaxial 6x6: " << s.assembly.n_grains() << " grains, compression " << r.steps
-            << " steps, axial stress after 1e-4 m: " << s.axial_stress() / p0 << " p0, lateral "
-            << -sxx / p0 << " p0, "
+            << " steps, lateral " << -sxx / p0 << " p0; axial loading to 2.5 %: peak " << peak / p0
+            << " p0, lateral within " << worst_lateral << ", " << s.membrane().n_changes()
+            << " changes of the point set, "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
             << " s\n";
 }
