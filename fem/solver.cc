@@ -571,7 +571,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
       t0 = std::chrono::steady_clock::now();
       try
         {
-          solve(c);
+          record.linear_iterations += solve(c);
         }
       catch (const std::exception &e)
         {
@@ -930,6 +930,7 @@ void write_summary_json(const std::string &filename,
   };
   list("newton_iterations", [](const StepRecord &r) { return r.newton_iterations; });
   list("step_cuts", [](const StepRecord &r) { return r.cuts; });
+  list("linear_iterations", [](const StepRecord &r) { return r.linear_iterations; });
   list("reaction_force_history_N_per_m", [](const StepRecord &r) { return r.reaction_force; });
   list("boundary_displacement_history_m",
        [](const StepRecord &r) { return r.boundary_displacement; });

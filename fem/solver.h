@@ -55,9 +55,10 @@ struct StepRecord
   std::vector<unsigned int> pattern_changes; ///< qps whose inelastic flag changed, per iteration
   double       reaction_force = 0.; ///< force on the reaction boundary [N/m], tension positive
   double       boundary_displacement = 0.; ///< mean displacement of the reaction boundary [m]
-  double       assembly_time = 0.; ///< matrix + residual assembly of the accepted attempt [s]
-  double       solve_time    = 0.; ///< AMG set-up and Krylov (or direct) solves [s]
-  double       material_time = 0.; ///< material evaluation passes [s]
+  double       assembly_time     = 0.; ///< matrix + residual assembly of the accepted attempt [s]
+  double       solve_time        = 0.; ///< AMG set-up and Krylov (or direct) solves [s]
+  double       material_time     = 0.; ///< material evaluation passes [s]
+  unsigned int linear_iterations = 0;  ///< Krylov iterations summed over the solves of the attempt
   unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
 };
 

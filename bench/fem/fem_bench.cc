@@ -73,18 +73,21 @@ int main(int argc, char **argv)
                                       log);
         const fem::RunSummary  summary = solver.run();
         std::vector<double>    assembly, solve, material;
-        unsigned int           iterations = 0;
+        unsigned int           iterations = 0, linear = 0, solves = 0;
         for (const auto &step : summary.steps)
           {
             assembly.push_back(step.assembly_time / std::max(1u, step.n_assemblies));
             solve.push_back(step.solve_time / std::max(1u, step.n_solves));
             material.push_back(step.material_time / std::max(1u, step.n_material_passes));
             iterations += step.newton_iterations;
+            linear += step.linear_iterations;
+            solves += step.n_solves;
           }
         json << (first ? "\n" : ",\n") << "    {\"degree\": " << degree
              << ", \"n_dofs\": " << summary.n_dofs
              << ", \"n_quadrature_points\": " << summary.n_quadrature_points << ", \"status\": \""
              << summary.status << "\", \"newton_iterations\": " << iterations
+             << ", \"krylov_iterations_per_solve\": " << double(linear) / std::max(1u, solves)
              << ", \"assembly_s_per_iteration\": " << median(assembly)
              << ", \"solve_s_per_iteration\": " << median(solve)
              << ", \"material_pass_s\": " << median(material) << "}";
