@@ -11,3 +11,10 @@ if(FEDEM_SANITIZE)
   target_compile_options(fedem_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(fedem_flags INTERFACE -fsanitize=address,undefined)
 endif()
+
+# deal.II's cache initialisation empties CMAKE_CXX_FLAGS_<CONFIG> (its own flags travel with
+# deal_ii_setup_target), so the optimisation level of our own targets is set here.
+target_compile_options(fedem_flags INTERFACE
+  $<$<CONFIG:Release>:-O3>
+  $<$<CONFIG:Debug>:-O0 -g>)
+target_compile_definitions(fedem_flags INTERFACE $<$<CONFIG:Release>:NDEBUG>)

@@ -294,6 +294,39 @@ double Assembly::kinetic_energy() const
   return e;
 }
 
+double Assembly::fluctuation_kinetic_energy(bool contacting_only) const
+{
+  const int n = n_grains();
+  if (n == 0)
+    return 0;
+  std::vector<char> counted(n, contacting_only ? 0 : 1);
+  for (const Contact &c : contacts_)
+    counted[c.key.i] = counted[c.key.j] = 1;
+  double mass = 0;
+  Vec2   x_mean = Vec2::Zero(), p_mean = Vec2::Zero();
+  for (int i = 0; i < n; ++i)
+    {
+      mass += grains_[i].mass;
+      x_mean += grains_[i].mass * position(i);
+      p_mean += grains_[i].mass * velocity(i);
+    }
+  x_mean /= mass;
+  const Vec2   v_mean = p_mean / mass;
+  const Mat2  &l      = cell_velocity_gradient_;
+  const double spin   = 0.5 * (l(1, 0) - l(0, 1));
+  double       e      = 0;
+  for (int i = 0; i < n; ++i)
+    {
+      if (!counted[i])
+        continue;
+      const Grain &g = grains_[i];
+      const Vec2   v = velocity(i) - v_mean - l * (position(i) - x_mean);
+      const double w = angular_velocity(i) - spin;
+      e += 0.5 * g.mass * v.squaredNorm() + 0.5 * g.inertia * w * w;
+    }
+  return e;
+}
+
 Vec2 Assembly::image_shift(const CandidatePair &p) const
 {
   if (!periodic_ || (p.kx == 0 && p.ky == 0))
@@ -493,7 +526,12 @@ void Assembly::compute_forces(StepResult &result)
       kin.inv_length = 0.5 * (1.0 / grains_[i].radius + 1.0 / grains_[j].radius);
       const double inv_m = motion_.inv_mass[3 * i] + motion_.inv_mass[3 * j];
       kin.eff_mass       = inv_m > 0 ? 1.0 / inv_m : 0.0;
-      contact_frame(ov.contact_line, d, c.history.tangent, kin.normal, kin.tangent);
+      contact_frame(ov.contact_line,
+                    d,
+                    c.history.tangent,
+                    grains_[i].radius + grains_[j].radius,
+                    kin.normal,
+                    kin.tangent);
       const Vec2 li = ov.centroid - xi, lj = ov.centroid - xj;
       const Vec2 vel_i = velocity(i) + spin_cross(angular_velocity(i), li);
       Vec2       vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);

@@ -168,6 +168,12 @@ public:
 
   /// Kinetic energy of translation and rotation [J/m].
   double kinetic_energy() const;
+  /// Kinetic energy of the fluctuations: Σ ½ m |v − v̄ − L (x − x̄)|² + ½ I (ω − ω_L)² with
+  /// v̄, x̄ the mass-weighted means and ω_L = (L21 − L12)/2 [J/m] (a uniform translation of a
+  /// periodic assembly and its homogeneous deformation are not fluctuations). With
+  /// contacting_only, grains without a grain–grain contact (rattlers in free flight, which
+  /// no damping slows down) are left out of the sum.
+  double fluctuation_kinetic_energy(bool contacting_only = false) const;
 
   // Raw state for save/load and integrator tests.
   MotionState       &grain_motion() { return motion_; }

@@ -15,11 +15,12 @@ void ContactParameters::validate() const
 void contact_frame(const Vec2 &contact_line,
                    const Vec2 &center_offset,
                    const Vec2 &previous_tangent,
+                   double      length_scale,
                    Vec2       &normal,
                    Vec2       &tangent)
 {
   const double len = contact_line.norm();
-  if (len > 0)
+  if (len > 1e-9 * length_scale)
     {
       tangent = contact_line / len;
       if (tangent.dot(previous_tangent) < 0)

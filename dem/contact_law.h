@@ -52,11 +52,13 @@ struct ContactForce
 };
 
 /// Orients the tangent from the contact line C (MODEL.md §2): t = ±C/|C|, keeping
-/// t·t_prev ≥ 0; n ⟂ t with n·(x_j − x_i) > 0. With |C| = 0 (nested polygons or a
-/// degenerate overlap) n = (x_j − x_i)/|x_j − x_i| and t follows n. Returns the pair (n, t).
+/// t·t_prev ≥ 0; n ⟂ t with n·(x_j − x_i) > 0. When |C| ≤ 1e-9 length_scale (nested
+/// polygons, or the chords of a 4-point contact cancelling to rounding noise)
+/// n = (x_j − x_i)/|x_j − x_i| and t follows n.
 void contact_frame(const Vec2 &contact_line,
                    const Vec2 &center_offset,
                    const Vec2 &previous_tangent,
+                   double      length_scale,
                    Vec2       &normal,
                    Vec2       &tangent);
 

@@ -192,7 +192,7 @@ TEST(PolygonIntersection, LensContactLine)
         }
       EXPECT_NEAR(overlap(b, a).area, o.area, 1e-13);
       Vec2 n, t;
-      dem::contact_frame(o.contact_line, xb, Vec2::Zero(), n, t);
+      dem::contact_frame(o.contact_line, xb, Vec2::Zero(), 1.0, n, t);
       EXPECT_NEAR(n.dot(o.contact_line), 0.0, 1e-14);
       EXPECT_GT(n.dot(xb), 0.0);
     }

@@ -1,0 +1,236 @@
+#include "periodic_cell.h"
+
+#include "homogenization.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace dem
+{
+namespace
+{
+Mat2 strain_matrix(const std::array<double, 3> &e)
+{
+  Mat2 m;
+  m << e[cell_xx], e[cell_xy], e[cell_xy], e[cell_yy];
+  return m;
+}
+
+Vec2 mean_position(const Assembly &a)
+{
+  Vec2 c = Vec2::Zero();
+  for (int i = 0; i < a.n_grains(); ++i)
+    c += a.position(i);
+  return a.n_grains() > 0 ? Vec2(c / a.n_grains()) : c;
+}
+
+double component(const Mat2 &m, int c)
+{
+  return c == cell_xx ? m(0, 0) : c == cell_yy ? m(1, 1) : 0.5 * (m(0, 1) + m(1, 0));
+}
+} // namespace
+
+void CellServoParameters::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  check_range("servo.stiffness", stiffness, 0, inf, true, true);
+  check_range("servo.time_constant", time_constant, 0, inf, true, true);
+  check_range("servo.max_strain_rate", max_strain_rate, 0, inf, true, true);
+}
+
+void RelaxationCriteria::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  check_range("relaxation.stress_scale", stress_scale, 0, inf, true, true);
+  check_range("relaxation.stress_tolerance", stress_tolerance, 0, inf, true, true);
+  check_range("relaxation.kinetic_tolerance", kinetic_tolerance, 0, inf, true, true);
+  check_range("relaxation.unbalanced_tolerance", unbalanced_tolerance, 0, inf, true, true);
+  check_range("relaxation.check_interval", static_cast<double>(check_interval), 1, 1e12);
+  check_range("relaxation.max_steps", static_cast<double>(max_steps), 1, 1e15);
+}
+
+PeriodicCellControl::PeriodicCellControl(const Assembly &a, const CellServoParameters &servo)
+  : servo_(servo)
+  , h0_(a.cell())
+{
+  if (!a.periodic())
+    throw std::invalid_argument("PeriodicCellControl: the assembly is not periodic");
+  servo_.validate();
+}
+
+void PeriodicCellControl::set_strain_target(CellComponent c, double target, double ramp_time)
+{
+  check_range("ramp_time", ramp_time, 0, std::numeric_limits<double>::infinity(), false, true);
+  mode_[c]         = CellControlMode::strain;
+  ramp_start_[c]   = strain_[c];
+  ramp_target_[c]  = target;
+  ramp_elapsed_[c] = 0;
+  ramp_time_[c]    = ramp_time;
+  if (ramp_time == 0)
+    strain_[c] = target;
+}
+
+void PeriodicCellControl::set_stress_target(CellComponent c, double target)
+{
+  mode_[c]          = CellControlMode::stress;
+  stress_target_[c] = target;
+  ramp_time_[c]     = 0;
+}
+
+void PeriodicCellControl::set_stress_target(const Mat2 &sigma)
+{
+  set_stress_target(cell_xx, sigma(0, 0));
+  set_stress_target(cell_yy, sigma(1, 1));
+  set_stress_target(cell_xy, 0.5 * (sigma(0, 1) + sigma(1, 0)));
+}
+
+Mat2 PeriodicCellControl::strain() const
+{
+  return strain_matrix(strain_);
+}
+
+bool PeriodicCellControl::ramping() const
+{
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      return true;
+  return false;
+}
+
+void PeriodicCellControl::reset_reference(const Assembly &a)
+{
+  h0_ = a.cell();
+  strain_.fill(0.0);
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      {
+        ramp_target_[c] -= ramp_start_[c];
+        ramp_start_[c] = 0;
+      }
+}
+
+double PeriodicCellControl::stress_error(const Assembly &a) const
+{
+  const Mat2 sigma = cell_stress(a);
+  double     err   = 0;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::stress)
+      err = std::max(err, std::abs(component(sigma, c) - stress_target_[c]));
+  return err;
+}
+
+StepResult PeriodicCellControl::step(Assembly &a)
+{
+  const double          dt    = a.parameters().time_step;
+  const Mat2            sigma = cell_stress(a);
+  std::array<double, 3> next  = strain_;
+  for (int c = 0; c < 3; ++c)
+    {
+      if (mode_[c] == CellControlMode::strain)
+        {
+          if (ramp_time_[c] > 0)
+            {
+              ramp_elapsed_[c] += dt;
+              if (ramp_elapsed_[c] >= ramp_time_[c])
+                {
+                  next[c]       = ramp_target_[c];
+                  ramp_time_[c] = 0;
+                }
+              else
+                next[c] = ramp_start_[c] + (ramp_target_[c] - ramp_start_[c]) *
+                                             (ramp_elapsed_[c] / ramp_time_[c]);
+            }
+        }
+      else
+        {
+          const double rate = std::clamp((stress_target_[c] - component(sigma, c)) /
+                                           (servo_.stiffness * servo_.time_constant),
+                                         -servo_.max_strain_rate,
+                                         servo_.max_strain_rate);
+          next[c] = strain_[c] + rate * dt;
+        }
+    }
+  const Mat2 e_new = strain_matrix(next);
+  const Mat2 e_dot = (e_new - strain_matrix(strain_)) / dt;
+  const Mat2 f_new = Mat2::Identity() + e_new;
+  const Mat2 l_new = e_dot * f_new.inverse();
+  const Mat2 dl    = l_new - a.cell_velocity_gradient();
+  // The homogeneous field is taken about the mean grain position, so changing it adds no
+  // net momentum (relative velocities, and so the images' L H k, do not depend on the origin).
+  if (dl.cwiseAbs().maxCoeff() > 0)
+    {
+      const Vec2 centre = mean_position(a);
+      for (int i = 0; i < a.n_grains(); ++i)
+        a.set_grain_velocity(i, a.velocity(i) + dl * (a.position(i) - centre), a.angular_velocity(i));
+    }
+  strain_ = next;
+  a.set_cell(f_new * h0_);
+  a.set_cell_velocity_gradient(l_new);
+  return a.step();
+}
+
+StepResult PeriodicCellControl::run(Assembly &a, long n)
+{
+  StepResult r;
+  r.step = a.step_count();
+  for (long s = 0; s < n; ++s)
+    {
+      r = step(a);
+      if (!r.ok())
+        return r;
+    }
+  return r;
+}
+
+double unbalanced_force_ratio(const Assembly &a)
+{
+  if (a.contacts().empty() || a.n_grains() == 0)
+    return 0;
+  double net = 0, contact = 0;
+  for (int i = 0; i < a.n_grains(); ++i)
+    net += a.net_force(i).norm();
+  for (const Contact &c : a.contacts())
+    contact += c.force.norm();
+  return (net / a.n_grains()) / (contact / a.contacts().size());
+}
+
+RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &crit)
+{
+  crit.validate();
+  RelaxationResult res;
+  const double     volume = std::abs(a.cell().determinant());
+  res.kinetic_scale       = volume * crit.stress_scale * crit.stress_scale /
+                      a.parameters().contact.normal_stiffness;
+  while (res.steps < crit.max_steps)
+    {
+      res.step = control.run(a, crit.check_interval);
+      res.steps += crit.check_interval;
+      if (!res.step.ok())
+        {
+          res.message = "relaxation failed: " + res.step.message;
+          return res;
+        }
+      if (control.ramping())
+        continue;
+      res.kinetic_energy   = a.fluctuation_kinetic_energy(true);
+      res.unbalanced_ratio = unbalanced_force_ratio(a);
+      res.stress_error     = control.stress_error(a);
+      if (res.kinetic_energy < crit.kinetic_tolerance * res.kinetic_scale &&
+          res.unbalanced_ratio < crit.unbalanced_tolerance &&
+          res.stress_error < crit.stress_tolerance * crit.stress_scale)
+        {
+          res.converged = true;
+          return res;
+        }
+    }
+  std::ostringstream msg;
+  msg << "not relaxed after " << res.steps << " steps: kinetic energy " << res.kinetic_energy
+      << " J/m (tolerance " << crit.kinetic_tolerance * res.kinetic_scale
+      << "), unbalanced-force ratio " << res.unbalanced_ratio << " (tolerance "
+      << crit.unbalanced_tolerance << "), stress error " << res.stress_error << " Pa (tolerance "
+      << crit.stress_tolerance * crit.stress_scale << ")";
+  res.message = msg.str();
+  return res;
+}
+} // namespace dem

@@ -1,0 +1,132 @@
+#pragma once
+/// Control of a deformable periodic cell (MODEL.md §3): strain control (prescribed
+/// strain ramp), stress control (first-order servo on the cell stress) and mixed control
+/// (each of the components xx, yy, xy either way). The cell matrix follows
+/// H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell strain
+/// ε = sym(H H0⁻¹) − I is exactly E.
+
+#include "assembly.h"
+#include "homogenization.h"
+
+#include <array>
+
+namespace dem
+{
+/// Independent components of the symmetric cell strain/stress, in the code's x, y axes.
+enum CellComponent
+{
+  cell_xx = 0,
+  cell_yy = 1,
+  cell_xy = 2
+};
+
+enum class CellControlMode
+{
+  strain, ///< E_c follows a linear ramp to its target over the ramp time
+  stress  ///< Ė_c = (σ_target − σ_c)/(K τ), limited to |Ė_c| ≤ max_strain_rate
+};
+
+/// Parameters of the stress servo.
+struct CellServoParameters
+{
+  /// K: stiffness scale of the servo [Pa]; a value at or above the sample's modulus avoids
+  /// overshoot. Default: kn of MODEL.md's table.
+  double stiffness = 160e6;
+  /// τ: time constant of the servo [s]. Default 100 ts = 2.5 ms (ts = √(ρℓ²/kn)), long
+  /// compared with the wave transit time of RVEs of up to ~20×20 grains.
+  double time_constant = 2.5e-3;
+  /// Upper bound of the servo strain rate [1/s].
+  double max_strain_rate = 2.0;
+
+  void validate() const;
+};
+
+/// Drives the periodic cell of an assembly. Copyable: cloning the controller together with
+/// its assembly gives an independent, bit-identical continuation.
+class PeriodicCellControl
+{
+public:
+  /// Starts from the assembly's current cell as reference H0 (E = 0).
+  explicit PeriodicCellControl(const Assembly &a, const CellServoParameters &servo = {});
+
+  /// Strain control of component c: ramp E_c linearly from its current value to `target`
+  /// (engineering shear for xy: E_xy = ε_xy, the tensor component) over `ramp_time` [s].
+  void set_strain_target(CellComponent c, double target, double ramp_time);
+  /// Stress control of component c towards σ_c = target [Pa] (tension positive).
+  void set_stress_target(CellComponent c, double target);
+  /// All three components stress-controlled to the given tensor.
+  void set_stress_target(const Mat2 &sigma);
+
+  CellControlMode mode(CellComponent c) const { return mode_[c]; }
+  double          stress_target(CellComponent c) const { return stress_target_[c]; }
+  /// Current cell strain E = sym(H H0⁻¹) − I (small-strain measure of MODEL.md §3).
+  Mat2 strain() const;
+  /// Cell stress of the last step (MODEL.md §3) [Pa].
+  Mat2 stress(const Assembly &a) const { return cell_stress(a); }
+  /// Largest |σ_c − target| over the stress-controlled components [Pa] (0 if none).
+  double stress_error(const Assembly &a) const;
+  /// True while a strain ramp is running.
+  bool ramping() const;
+  /// Reference cell H0.
+  const Mat2 &reference_cell() const { return h0_; }
+  /// Resets the reference to the current cell (E = 0) keeping the modes and targets.
+  void reset_reference(const Assembly &a);
+
+  /// Updates the cell of `a` to time t + dt and its velocity gradient, adds the change of
+  /// the homogeneous velocity field (ΔL x) to the grain velocities, then advances `a` by
+  /// one step.
+  StepResult step(Assembly &a);
+  /// Runs n steps of step(a), stopping at the first failure.
+  StepResult run(Assembly &a, long n);
+
+private:
+  CellServoParameters              servo_;
+  Mat2                             h0_;
+  std::array<double, 3>            strain_{};        ///< E_xx, E_yy, E_xy
+  std::array<CellControlMode, 3>   mode_{CellControlMode::strain, CellControlMode::strain, CellControlMode::strain};
+  std::array<double, 3>            ramp_start_{};    ///< E_c at the start of the ramp
+  std::array<double, 3>            ramp_target_{};   ///< E_c at its end
+  std::array<double, 3>            ramp_elapsed_{};  ///< [s]
+  std::array<double, 3>            ramp_time_{};     ///< [s], 0 when no ramp
+  std::array<double, 3>            stress_target_{}; ///< [Pa]
+};
+
+/// Mean |net force| on the grains divided by the mean |contact force| (unbalanced-force
+/// ratio; 0 for an assembly without contacts).
+double unbalanced_force_ratio(const Assembly &a);
+
+/// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
+/// envelope probe σ_ref = |dσ|).
+struct RelaxationCriteria
+{
+  double stress_scale = 16.0; ///< σ_ref [Pa]
+  /// Stress-controlled components within stress_tolerance·σ_ref of their targets.
+  double stress_tolerance = 0.01;
+  /// Fluctuation kinetic energy of the grains in contact (rattlers excluded) below
+  /// kinetic_tolerance · V σ_ref²/kn (the elastic energy scale of a
+  /// stress change σ_ref in a cell of area V).
+  double kinetic_tolerance = 0.01;
+  /// Unbalanced-force ratio below this.
+  double unbalanced_tolerance = 1e-3;
+  long   check_interval = 50;     ///< steps between checks
+  long   max_steps      = 400000; ///< give up after this many steps
+
+  void validate() const;
+};
+
+struct RelaxationResult
+{
+  bool        converged = false;
+  long        steps     = 0;
+  double      kinetic_energy   = 0; ///< [J/m]
+  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
+  double      unbalanced_ratio = 0;
+  double      stress_error     = 0; ///< [Pa]
+  StepResult  step;                 ///< failure of the integration, if any
+  std::string message;
+};
+
+/// Relaxes a periodic assembly under its cell control until the criteria hold (checked
+/// every check_interval steps, after any running strain ramp has ended).
+RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &criteria);
+} // namespace dem
