@@ -92,44 +92,15 @@ const char *build_type()
 #endif
 }
 
-/// Elastic energy of the contacts [J/m]: normal ½ f_nᵉ δ with the mean depth δ = A/|C|
-/// (√A when |C| = 0), tangential ½ (kt Δx_t)²/kt, vertex–wall ½ |f|²/kn_wall.
-double elastic_energy(const Assembly &a)
-{
-  const double kt = a.parameters().contact.tangential_stiffness;
-  double       e  = 0;
-  for (const dem::Contact &c : a.contacts())
-    {
-      const double len   = c.contact_line.norm();
-      const double depth = len > 0 ? c.area / len : std::sqrt(c.area);
-      const double ft    = kt * c.history.tangential_displacement;
-      e += 0.5 * c.normal_elastic * depth + 0.5 * ft * ft / kt;
-    }
-  for (const dem::WallContact &w : a.wall_contacts())
-    e += 0.5 * w.force.squaredNorm() / a.parameters().wall_stiffness;
-  return e;
-}
 
-/// Box packing of an n×n tessellation (a = ℓ, seed 1) without the boundary slivers below
-/// 0.25 ℓ², whose critical time step is far below dt (see bench/README.md).
-Assembly box_packing(int n, const dem::SimulationParameters &sp, int &n_dropped)
+/// Perfect packing of an n×n box tessellation (a = ℓ, seed 1; whole cells, no slivers).
+Assembly box_packing(int n, const dem::SimulationParameters &sp)
 {
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = n;
-  const auto      tess    = dem::generate_voronoi_tessellation(vp);
   dem::BoxOptions bo;
   bo.axial_stress = bo.lateral_stress = 0;
-  const Assembly full                 = dem::make_box_packing(tess, sp, bo);
-  Assembly       a(sp);
-  n_dropped = 0;
-  for (int g = 0; g < full.n_grains(); ++g)
-    if (full.grain(g).area >= 0.25 * vp.cell_size * vp.cell_size)
-      a.add_grain(full.vertices(g));
-    else
-      ++n_dropped;
-  for (int w = 0; w < full.n_walls(); ++w)
-    a.add_wall(full.wall(w));
-  return a;
+  return dem::make_box_packing(dem::box_voronoi_tessellation(vp), sp, bo);
 }
 
 /// Ramps the wall stresses to p0 over `ramp` steps, then holds them for `hold` steps.
@@ -356,7 +327,7 @@ bool bounded_run(
       sp.wall_damping               = 0;
     }
   a.set_parameters(sp);
-  const double e_el = elastic_energy(a);
+  const double e_el = dem::elastic_energy(a);
   // Random velocities with kinetic energy 0.2 e_el (fixed seed).
   std::mt19937_64                  rng(7);
   std::normal_distribution<double> g(0, 1);
@@ -374,10 +345,10 @@ bool bounded_run(
       const dem::StepResult r = a.step();
       if (!r.ok())
         return false;
-      if (s % 10 == 0 && a.kinetic_energy() + elastic_energy(a) > 2 * e0)
+      if (s % 10 == 0 && a.kinetic_energy() + dem::elastic_energy(a) > 2 * e0)
         return false;
     }
-  return a.kinetic_energy() + elastic_energy(a) <= 2 * e0;
+  return a.kinetic_energy() + dem::elastic_energy(a) <= 2 * e0;
 }
 
 struct CriticalStep
@@ -466,8 +437,7 @@ int run(int argc, char **argv)
   const double              p0 = 160e3;
 
   // (a) step cost.
-  int      dropped30 = 0;
-  Assembly a30       = box_packing(30, sp, dropped30);
+  Assembly a30 = box_packing(30, sp);
   compress(a30, p0, quick ? 500 : 2000, quick ? 500 : 2000);
   const long          steps = quick ? 100 : 1000;
   std::vector<double> gear_s, verlet_s, gear_c, verlet_c;
@@ -492,8 +462,7 @@ int run(int argc, char **argv)
   const NarrowPhaseTiming np_rand = time_narrow_phase(random_pairs(1000), calls, reps);
 
   // (c) critical time step.
-  int      dropped10 = 0;
-  Assembly a10       = box_packing(10, sp, dropped10);
+  Assembly a10 = box_packing(10, sp);
   compress(a10, p0, 2000, 4000);
   fix_walls(a10);
   const double ts            = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
@@ -518,10 +487,9 @@ int run(int argc, char **argv)
 
   j.key("step_cost");
   j.begin_object();
-  j.field("packing", "30x30 Voronoi perfect packing, a = l, seed 1, slivers < 0.25 l^2 dropped");
+  j.field("packing", "30x30 Voronoi perfect packing tiling the box, a = l, seed 1");
   j.field("loading", "4 force-controlled walls at 160 kPa (ramp + hold before timing)");
   j.field("n_grains", a30.n_grains());
-  j.field("n_dropped_slivers", dropped30);
   j.field("time_step", sp.time_step);
   j.field("steps_per_repetition", steps);
   j.field("mean_contacts", contacts);

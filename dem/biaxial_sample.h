@@ -11,6 +11,7 @@
 /// step); the axial test drives it at constant velocity.
 
 #include "assembly.h"
+#include "packing.h"
 #include "membrane.h"
 #include "voronoi_packing.h"
 
@@ -56,22 +57,6 @@ struct BiaxialSample
   double axial_stress() const;
 };
 
-/// Adds the cells of a tessellation clipped to [0, W] × [0, H] as grains (MODEL.md §5 perfect
-/// packing, no walls); pieces smaller than min_area_fraction ℓ² are dropped. Returns the
-/// number of grains added.
-int add_clipped_cells(Assembly                  &assembly,
-                      const VoronoiTessellation &tessellation,
-                      double                     min_area_fraction = 0);
-
-/// Voronoi tessellation of the seed lattice of `parameters` restricted to the box
-/// [0, W] × [0, H] (MODEL.md §1 seeds): the periodic tessellation of the seeds and their
-/// mirror images in the box sides on the torus [0, 2W) × [0, 2H), of which the cells of the
-/// original seeds are kept; they tile the box exactly with edges on its sides. **Choice**
-/// for the biaxial samples: clipping the periodic tessellation to the box leaves slivers
-/// (pieces down to 10⁻⁴ ℓ²) whose time scale is far below dt; here every boundary cell is
-/// a whole Voronoi cell of its seed.
-VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters);
-
 /// Builds the biaxial sample: clipped perfect packing, bottom wall fixed, top wall
 /// force-controlled at p0 × W, side membrane at p0.
 BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tessellation,
@@ -93,9 +78,6 @@ struct CompressionOptions
   void validate() const;
 };
 
-/// Kinetic energy of the grains minus that of their centre-of-mass translation [J/m].
-double fluctuation_kinetic_energy(const Assembly &assembly);
-
 /// Outcome of the isotropic compression.
 struct CompressionResult
 {
@@ -105,7 +87,7 @@ struct CompressionResult
   MembraneStatus membrane_status = MembraneStatus::ok;
   std::string    message;
   double         axial_stress   = 0; ///< compressive [Pa]
-  double         kinetic_energy = 0; ///< fluctuation_kinetic_energy at the end [J/m]
+  double         kinetic_energy = 0; ///< Assembly::fluctuation_kinetic_energy at the end [J/m]
 };
 
 /// Isotropic compression to p0 (MODEL.md §3, T4.2): steps with the top wall's target force

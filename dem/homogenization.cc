@@ -1,6 +1,7 @@
 #include "homogenization.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace dem
 {
@@ -94,6 +95,22 @@ double coordination_number(const Assembly &a, bool exclude_rattlers)
   for (const Contact &c : a.contacts())
     n_contacts += active[c.key.i] && active[c.key.j];
   return n_grains > 0 ? 2.0 * n_contacts / n_grains : 0.0;
+}
+
+double elastic_energy(const Assembly &a)
+{
+  const double kt = a.parameters().contact.tangential_stiffness;
+  double       e  = 0;
+  for (const Contact &c : a.contacts())
+    {
+      const double len   = c.contact_line.norm();
+      const double depth = len > 0 ? c.area / len : std::sqrt(c.area);
+      const double ft    = kt * c.history.tangential_displacement;
+      e += 0.5 * c.normal_elastic * depth + (kt > 0 ? 0.5 * ft * ft / kt : 0.0);
+    }
+  for (const WallContact &w : a.wall_contacts())
+    e += 0.5 * w.force.squaredNorm() / a.parameters().wall_stiffness;
+  return e;
 }
 
 double sliding_fraction(const Assembly &a)

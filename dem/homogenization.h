@@ -30,6 +30,10 @@ double coordination_number(const Assembly &a, bool exclude_rattlers = false);
 /// n_s = N_s / N: fraction of the grain–grain contacts that slid in the last step.
 double sliding_fraction(const Assembly &a);
 
+/// Elastic energy stored in the contacts [J/m]: normal ½ f_nᵉ δ with the mean depth
+/// δ = A/|C| (√A when |C| = 0), tangential ½ (kt Δx_t)²/kt, vertex–wall ½ |f|²/kn_wall.
+double elastic_energy(const Assembly &a);
+
 /// Symmetric and antisymmetric parts of a tensor.
 inline Mat2 symmetric_part(const Mat2 &m) { return 0.5 * (m + m.transpose()); }
 inline Mat2 antisymmetric_part(const Mat2 &m) { return 0.5 * (m - m.transpose()); }

@@ -6,6 +6,33 @@
 
 namespace dem
 {
+namespace
+{
+/// Removes repeated and collinear vertices left by clipping at a box side (relative
+/// tolerance 10⁻¹² of the squared size), so that the polygon is strictly convex.
+std::vector<Vec2> remove_flat_vertices(std::vector<Vec2> v)
+{
+  double size = 0;
+  for (const Vec2 &x : v)
+    size = std::max(size, (x - v.front()).norm());
+  const double tol = 1e-12 * size * size;
+  for (bool changed = true; changed && v.size() >= 3;)
+    {
+      changed = false;
+      for (std::size_t i = 0; i < v.size() && v.size() >= 3; ++i)
+        {
+          const Vec2 &a = v[(i + v.size() - 1) % v.size()], &b = v[i], &c = v[(i + 1) % v.size()];
+          if (cross(b - a, c - b) <= tol)
+            {
+              v.erase(v.begin() + static_cast<std::ptrdiff_t>(i));
+              changed = true;
+            }
+        }
+    }
+  return v;
+}
+} // namespace
+
 void BoxOptions::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
@@ -15,6 +42,7 @@ void BoxOptions::validate() const
   check_range("lateral_velocity", lateral_velocity, -inf, inf, true, true);
   check_range("wall_mass_factor", wall_mass_factor, 0, inf, true, true);
   check_range("wall_damping", wall_damping, 0, inf, false, true);
+  check_range("min_area_fraction", min_area_fraction, 0, 1);
 }
 
 std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
@@ -28,6 +56,60 @@ std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
   if (!intersect_convex(polygon.data(), static_cast<int>(polygon.size()), box, 4, ov))
     return {};
   return std::vector<Vec2>(ov.vertices.begin(), ov.vertices.begin() + ov.n_vertices);
+}
+
+int add_clipped_cells(Assembly &a, const VoronoiTessellation &tess, double min_area_fraction)
+{
+  check_range("min_area_fraction", min_area_fraction, 0, 1);
+  const double min_area = std::max(1e-12, min_area_fraction) * tess.cell_size * tess.cell_size;
+  const double w = tess.width, h = tess.height;
+  int          added = 0;
+  for (const auto &cell : tess.cells)
+    for (int kx = -1; kx <= 1; ++kx)
+      for (int ky = -1; ky <= 1; ++ky)
+        {
+          std::vector<Vec2> shifted(cell);
+          for (Vec2 &v : shifted)
+            v += Vec2(kx * w, ky * h);
+          std::vector<Vec2> part = clip_to_rectangle(shifted, 0, 0, w, h);
+          if (part.size() >= 3 && signed_area(part) > min_area)
+            part = remove_flat_vertices(part);
+          if (part.size() >= 3 && signed_area(part) > min_area)
+            {
+              a.add_grain(part);
+              ++added;
+            }
+        }
+  return added;
+}
+
+VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters)
+{
+  parameters.validate();
+  const double      w     = parameters.cells_x * parameters.cell_size;
+  const double      h     = parameters.cells_y * parameters.cell_size;
+  std::vector<Vec2> seeds = voronoi_seeds(parameters);
+  const std::size_t n     = seeds.size();
+  for (std::size_t k = 0; k < n; ++k)
+    {
+      const Vec2 s = seeds[k];
+      seeds.emplace_back(2 * w - s.x(), s.y());
+      seeds.emplace_back(s.x(), 2 * h - s.y());
+      seeds.emplace_back(2 * w - s.x(), 2 * h - s.y());
+    }
+  VoronoiTessellation full =
+      periodic_voronoi(2 * w, 2 * h, seeds, parameters.cell_size, parameters.merge_tolerance);
+  VoronoiTessellation box;
+  box.width     = w;
+  box.height    = h;
+  box.cell_size = parameters.cell_size;
+  for (std::size_t k = 0; k < n; ++k)
+    {
+      std::vector<Vec2> cell = remove_flat_vertices(clip_to_rectangle(full.cells[k], 0, 0, w, h));
+      box.seeds.push_back(full.seeds[k]);
+      box.cells.push_back(cell);
+    }
+  return box;
 }
 
 double total_grain_area(const Assembly &a)
@@ -45,18 +127,7 @@ Assembly make_box_packing(const VoronoiTessellation  &tess,
   options.validate();
   Assembly     a(parameters);
   const double w = tess.width, h = tess.height;
-  // Clip the unwrapped cell and its periodic images: every part inside the box is a grain.
-  for (const auto &cell : tess.cells)
-    for (int kx = -1; kx <= 1; ++kx)
-      for (int ky = -1; ky <= 1; ++ky)
-        {
-          std::vector<Vec2> shifted(cell);
-          for (Vec2 &v : shifted)
-            v += Vec2(kx * w, ky * h);
-          std::vector<Vec2> part = clip_to_rectangle(shifted, 0, 0, w, h);
-          if (part.size() >= 3 && signed_area(part) > 1e-12 * tess.cell_size * tess.cell_size)
-            a.add_grain(part);
-        }
+  add_clipped_cells(a, tess, options.min_area_fraction);
   double mass = 0;
   for (int i = 0; i < a.n_grains(); ++i)
     mass += a.grain(i).mass;

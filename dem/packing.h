@@ -32,12 +32,17 @@ struct BoxOptions
   double wall_mass_factor = 1.0;
   /// Viscous damping of the wall motion [1/s]; default: the normal contact damping γn.
   double wall_damping = 4e3;
+  /// Clipped pieces smaller than this fraction of ℓ² are dropped (their time scale is far
+  /// below dt); 0 keeps every piece. Use box_voronoi_tessellation for a box tiled by whole
+  /// cells without slivers.
+  double min_area_fraction = 0;
 
   void validate() const;
 };
 
 /// Perfect packing in a box (MODEL.md §5): the cells of the tessellation clipped to
-/// [0, W] × [0, H] become the grains; four frictionless walls on the box sides.
+/// [0, W] × [0, H] become the grains (add_clipped_cells); four frictionless walls on the
+/// box sides.
 Assembly make_box_packing(const VoronoiTessellation  &tessellation,
                           const SimulationParameters &parameters,
                           const BoxOptions           &options);
@@ -52,6 +57,22 @@ std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
                                     double                   y0,
                                     double                   x1,
                                     double                   y1);
+
+/// Adds the cells of a tessellation clipped to [0, W] × [0, H] as grains (MODEL.md §5 perfect
+/// packing, no walls); pieces smaller than min_area_fraction ℓ² are dropped. Returns the
+/// number of grains added.
+int add_clipped_cells(Assembly                  &assembly,
+                      const VoronoiTessellation &tessellation,
+                      double                     min_area_fraction = 0);
+
+/// Voronoi tessellation of the seed lattice of `parameters` restricted to the box
+/// [0, W] × [0, H] (MODEL.md §1 seeds): the periodic tessellation of the seeds and their
+/// mirror images in the box sides on the torus [0, 2W) × [0, 2H), of which the cells of the
+/// original seeds are kept; they tile the box exactly with edges on its sides. **Choice**
+/// for the biaxial samples: clipping the periodic tessellation to the box leaves slivers
+/// (pieces down to 10⁻⁴ ℓ²) whose time scale is far below dt; here every boundary cell is
+/// a whole Voronoi cell of its seed.
+VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters);
 
 /// Sum of the grain areas [m²].
 double total_grain_area(const Assembly &a);

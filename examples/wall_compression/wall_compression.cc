@@ -45,51 +45,6 @@ namespace
 using dem::Assembly;
 using dem::Vec2;
 
-/// Elastic energy of the contacts [J/m]: normal ½ f_nᵉ δ with the mean depth δ = A/|C|
-/// (δ = √A when |C| = 0), tangential ½ (kt Δx_t)²/kt, vertex–wall ½ |f|²/kn_wall.
-double elastic_energy(const Assembly &a)
-{
-  const double kt = a.parameters().contact.tangential_stiffness;
-  double       e  = 0;
-  for (const dem::Contact &c : a.contacts())
-    {
-      const double len   = c.contact_line.norm();
-      const double depth = len > 0 ? c.area / len : std::sqrt(c.area);
-      const double ft    = kt * c.history.tangential_displacement;
-      e += 0.5 * c.normal_elastic * depth + 0.5 * ft * ft / kt;
-    }
-  for (const dem::WallContact &w : a.wall_contacts())
-    e += 0.5 * w.force.squaredNorm() / a.parameters().wall_stiffness;
-  return e;
-}
-
-/// make_box_packing without the parts of boundary cells smaller than min_area [m²]: the
-/// clipping of the tessellation to the box leaves slivers (down to 10⁻¹² ℓ²) whose mass is
-/// so small that their critical time step is far below dt (MODEL.md §4). The packing then
-/// has small voids at the walls, of total area `dropped_area`.
-Assembly trimmed_box_packing(const dem::VoronoiTessellation  &tess,
-                             const dem::SimulationParameters &sp,
-                             const dem::BoxOptions           &bo,
-                             double                           min_area,
-                             int                             &n_dropped,
-                             double                          &dropped_area)
-{
-  const Assembly full = dem::make_box_packing(tess, sp, bo);
-  Assembly       a(sp);
-  n_dropped    = 0;
-  dropped_area = 0;
-  for (int g = 0; g < full.n_grains(); ++g)
-    if (full.grain(g).area >= min_area)
-      a.add_grain(full.vertices(g));
-    else
-      {
-        ++n_dropped;
-        dropped_area += full.grain(g).area;
-      }
-  for (int w = 0; w < full.n_walls(); ++w)
-    a.add_wall(full.wall(w));
-  return a;
-}
 
 /// Box dimensions from the wall positions [m].
 struct Box
@@ -130,7 +85,7 @@ Measures measure(const Assembly &a, const Box &box0, const std::vector<int> &all
   m.coordination = dem::coordination_number(a);
   m.sliding      = dem::sliding_fraction(a);
   m.kinetic      = a.kinetic_energy();
-  m.elastic      = elastic_energy(a);
+  m.elastic      = dem::elastic_energy(a);
   if (full)
     {
       const dem::Mat2 s = dem::branch_vector_stress(a, all, b.width * b.height);
@@ -215,9 +170,6 @@ int run(const std::vector<std::string> &args)
   p.add_double("ke-tol", "isotropic equilibrium: kinetic / elastic energy below this", 1e-4);
   p.add_double("axial-strain", "axial strain of the axial phase (from the isotropic state)", 0.03);
   p.add_double("rate", "axial strain rate of the axial phase [1/s]", 0.1);
-  p.add_double("min-area",
-               "parts of boundary cells smaller than this (in units of l^2) are not used as grains",
-               0.25);
   p.add_flag("no-plot", "do not run scripts/plot_demo.py");
   if (!p.parse(args))
     return 0;
@@ -238,8 +190,6 @@ int run(const std::vector<std::string> &args)
   const double rate = p.get_double("rate");
   dem::check_range("rate", rate, 0, 1e3, true, false);
 
-  const double min_area = p.get_double("min-area");
-  dem::check_range("min-area", min_area, 0, 0.5);
 
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = static_cast<int>(cells);
@@ -258,11 +208,8 @@ int run(const std::vector<std::string> &args)
   std::filesystem::create_directories(dir);
 
   const auto wall_start   = std::chrono::steady_clock::now();
-  const auto tess         = dem::generate_voronoi_tessellation(vp);
-  int        n_dropped    = 0;
-  double     dropped_area = 0;
-  Assembly   a            = trimmed_box_packing(
-      tess, sp, bo, min_area * vp.cell_size * vp.cell_size, n_dropped, dropped_area);
+  // Whole Voronoi cells tiling the box: no slivers at the walls (packing.h).
+  Assembly a = dem::make_box_packing(dem::box_voronoi_tessellation(vp), sp, bo);
   const Box        box0 = box(a);
   const double     dt   = sp.time_step;
   std::vector<int> all(a.n_grains());
@@ -420,11 +367,8 @@ int run(const std::vector<std::string> &args)
     j.field("axial_strain_rate", rate);
     j.field("top_wall_velocity", velocity);
     j.field("steps_per_frame", static_cast<long>(spf));
-    j.field("min_area", min_area);
     j.end_object();
     j.field("n_grains", a.n_grains());
-    j.field("n_dropped_slivers", n_dropped);
-    j.field("dropped_area_fraction", dropped_area / (box0.width * box0.height));
     j.field("steps", a.step_count());
     j.field("isotropic_steps", iso_step_count);
     j.field("axial_steps", a.step_count() - iso_step_count);
