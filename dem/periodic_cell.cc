@@ -37,6 +37,7 @@ void CellServoParameters::validate() const
   check_range("servo.stiffness", stiffness, 0, inf, true, true);
   check_range("servo.time_constant", time_constant, 0, inf, true, true);
   check_range("servo.max_strain_rate", max_strain_rate, 0, inf, true, true);
+  check_range("servo.integral_time", integral_time, 0, inf, false, true);
 }
 
 void RelaxationCriteria::validate() const
@@ -73,6 +74,8 @@ void PeriodicCellControl::set_strain_target(CellComponent c, double target, doub
 
 void PeriodicCellControl::set_stress_target(CellComponent c, double target)
 {
+  if (mode_[c] != CellControlMode::stress)
+    error_integral_[c] = 0;
   mode_[c]          = CellControlMode::stress;
   stress_target_[c] = target;
   ramp_time_[c]     = 0;
@@ -144,8 +147,14 @@ StepResult PeriodicCellControl::step(Assembly &a)
         }
       else
         {
-          const double rate = std::clamp((stress_target_[c] - component(sigma, c)) /
-                                           (servo_.stiffness * servo_.time_constant),
+          const double error = stress_target_[c] - component(sigma, c);
+          double       drive = error;
+          if (servo_.integral_time > 0)
+            {
+              error_integral_[c] += error * dt;
+              drive += error_integral_[c] / servo_.integral_time;
+            }
+          const double rate = std::clamp(drive / (servo_.stiffness * servo_.time_constant),
                                          -servo_.max_strain_rate,
                                          servo_.max_strain_rate);
           next[c] = strain_[c] + rate * dt;

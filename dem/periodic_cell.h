@@ -23,7 +23,7 @@ enum CellComponent
 enum class CellControlMode
 {
   strain, ///< E_c follows a linear ramp to its target over the ramp time
-  stress  ///< Ė_c = (σ_target − σ_c)/(K τ), limited to |Ė_c| ≤ max_strain_rate
+  stress  ///< PI servo: Ė_c = (e + ∫e dt/τ_i)/(K τ), e = σ_target − σ_c, |Ė_c| ≤ max_strain_rate
 };
 
 /// Parameters of the stress servo.
@@ -37,6 +37,12 @@ struct CellServoParameters
   double time_constant = 2.5e-3;
   /// Upper bound of the servo strain rate [1/s].
   double max_strain_rate = 2.0;
+  /// τ_i: integral time of the servo [s]; the integral term removes the lag of a
+  /// stress-controlled component while other components are strained at a constant rate.
+  /// 0 (default) disables it: a proportional servo. With τ_i = 4 τ the lag during a ramp
+  /// fell from 61 Pa to 0.4 Pa on one 10×10 sample but the loop oscillated on another, so it
+  /// is not the default.
+  double integral_time = 0;
 
   void validate() const;
 };
@@ -56,6 +62,14 @@ public:
   void set_stress_target(CellComponent c, double target);
   /// All three components stress-controlled to the given tensor.
   void set_stress_target(const Mat2 &sigma);
+
+  /// Replaces the servo parameters (validated), e.g. a preparation servo by a probe servo.
+  void set_servo(const CellServoParameters &servo)
+  {
+    servo.validate();
+    servo_ = servo;
+  }
+  const CellServoParameters &servo() const { return servo_; }
 
   CellControlMode mode(CellComponent c) const { return mode_[c]; }
   double          stress_target(CellComponent c) const { return stress_target_[c]; }
@@ -89,6 +103,7 @@ private:
   std::array<double, 3>            ramp_elapsed_{};  ///< [s]
   std::array<double, 3>            ramp_time_{};     ///< [s], 0 when no ramp
   std::array<double, 3>            stress_target_{}; ///< [Pa]
+  std::array<double, 3>            error_integral_{}; ///< ∫(σ_target − σ_c) dt [Pa s]
 };
 
 /// Mean |net force| on the grains divided by the mean |contact force| (unbalanced-force

@@ -79,7 +79,7 @@ TEST(PeriodicCell, StressControlReachesAnEnvelopeIncrement)
 {
   Assembly            a = sample().assembly;
   PeriodicCellControl c = sample().control;
-  Mat2                target = -p0 * Mat2::Identity();
+  Mat2 target = -p0 * Mat2::Identity();
   target(1, 1) -= dsigma;
   c.set_stress_target(target);
   RelaxationCriteria crit;
@@ -101,13 +101,17 @@ TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
   c.set_stress_target(cell_xx, -p0);
   c.set_stress_target(cell_xy, 0.0);
   c.set_strain_target(cell_yy, -1e-4, 0.05); // axial compression at 2e-3 /s
-  double max_deviation = 0;
+  double max_deviation = 0, late_deviation = 0;
+  long   step          = 0;
   while (c.ramping())
     {
       ASSERT_TRUE(c.run(a, 100).ok());
-      const Mat2 sigma = cell_stress(a);
-      max_deviation    = std::max({max_deviation, std::abs(sigma(0, 0) + p0),
-                                   std::abs(0.5 * (sigma(0, 1) + sigma(1, 0)))});
+      step += 100;
+      const Mat2   sigma = cell_stress(a);
+      const double dev   = std::max(std::abs(sigma(0, 0) + p0), std::abs(0.5 * (sigma(0, 1) + sigma(1, 0))));
+      max_deviation      = std::max(max_deviation, dev);
+      if (step > 10000) // second half of the 20000-step ramp
+        late_deviation = std::max(late_deviation, dev);
     }
   RelaxationCriteria crit;
   crit.stress_scale            = dsigma;
@@ -119,8 +123,10 @@ TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
   EXPECT_LT(sigma(1, 1), -p0 - 10 * dsigma) << "axial compression must raise the axial stress";
   EXPECT_EQ(c.strain()(1, 1), -1e-4);
   std::printf("mixed control: largest lateral/shear stress deviation during the ramp %.2f Pa "
-              "(%.1f %% of |dsigma|); after relaxation %.3f Pa\n",
-              max_deviation, 100 * max_deviation / dsigma, r.stress_error);
+              "(%.1f %% of |dsigma|), in its second half %.2f Pa (%.1f %%); after relaxation "
+              "%.3f Pa\n",
+              max_deviation, 100 * max_deviation / dsigma, late_deviation,
+              100 * late_deviation / dsigma, r.stress_error);
 }
 
 TEST(PeriodicCell, ClonesEvolveBitIdentically)
