@@ -3,6 +3,7 @@
 /// each Voronoi grain about its centroid, servo-compress the periodic cell isotropically to
 /// p0 with a preparation friction μ_prep ≤ μ, relax, restore μ, relax again.
 
+#include "packing.h"
 #include "periodic_cell.h"
 #include "voronoi_packing.h"
 
@@ -27,10 +28,6 @@ struct PeriodicPreparationParameters
   void validate(double friction) const;
 };
 
-/// Void ratio of a periodic assembly, e = Vt/(Vf − V0) − 1 with Vt = |det H|, Vf the sum of
-/// grain areas and V0 the sum of the overlap areas (MODEL.md §5).
-double periodic_void_ratio(const Assembly &a);
-
 /// A prepared periodic sample with its cell control (isotropic stress control at p0) and
 /// the record of how it was made.
 struct PreparedSample
@@ -49,4 +46,61 @@ struct PreparedSample
 PreparedSample prepare_periodic_sample(const VoronoiTessellation          &tessellation,
                                        const SimulationParameters         &parameters,
                                        const PeriodicPreparationParameters &preparation);
+/// Centripetal "gravity" of the thesis's preparation (MODEL.md §5): an acceleration −g r
+/// towards a centre, force −g m (x − centre) on every grain.
+class CentripetalGravity final : public ForceField
+{
+public:
+  CentripetalGravity(const Vec2 &centre, double g);
+  std::unique_ptr<ForceField> clone() const override
+  {
+    return std::make_unique<CentripetalGravity>(*this);
+  }
+  std::string name() const override { return "centripetal_gravity"; }
+  void        add_forces(const Assembly &assembly, std::vector<double> &force) override;
+
+private:
+  Vec2   centre_;
+  double g_; ///< [1/s²]
+};
+
+/// The thesis's porous dense samples in walls (MODEL.md §5): grains shrunk about their
+/// centroids and turned as in the periodic route, consolidated by centripetal gravity inside four servo walls at pc, then the
+/// wall loads cycled, [pc + qc sin(2πt/t0)] on the horizontal and [pc + qc cos(2πt/t0)] on the
+/// vertical walls, until the void ratio reaches its target or max_cycles is reached.
+struct BoxPreparationParameters
+{
+  double shrink_factor        = 0.6;   ///< linear scale of each grain about its centroid
+  double rotation_disorder    = M_PI;  ///< grains turned by up to ± this [rad] (undone on overlap)
+  std::uint64_t seed          = 1;     ///< seed of the turns
+  double gravity              = 1e4;   ///< g of the consolidation [1/s²]
+  double consolidation_time   = 0.02;  ///< duration of the gravity consolidation [s]
+  double pressure             = 16e3;  ///< pc [Pa]
+  double load_amplitude       = 4.8e3; ///< qc < 0.4 pc [Pa]
+  double cycle_time           = 0.25;  ///< t0 [s] (MODEL.md §4 choice)
+  double target_void_ratio    = 0.15;
+  int    max_cycles           = 1000;
+
+  void validate() const;
+};
+
+/// A box sample with its per-cycle record.
+struct PreparedBoxSample
+{
+  Assembly            assembly;
+  std::vector<double> void_ratio_per_cycle; ///< e after each load cycle
+  double              void_ratio = 0;       ///< final e
+  bool                reached_target = false;
+  StepResult          step;                 ///< failure of the integration, if any
+  std::string         protocol;
+};
+
+/// Void ratio of a box sample: Vt = the area between its four walls (packing.h order).
+double box_void_ratio(const Assembly &a);
+
+/// Runs the thesis's box preparation from a tessellation tiling the box
+/// (box_voronoi_tessellation). Walls are force-controlled (packing.h BoxOptions defaults).
+PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tessellation,
+                                           const SimulationParameters    &parameters,
+                                           const BoxPreparationParameters &preparation);
 } // namespace dem
