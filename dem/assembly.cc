@@ -58,6 +58,8 @@ Assembly &Assembly::operator=(const Assembly &other)
   skin_            = other.skin_;
   vertex_offset_   = other.vertex_offset_;
   world_vertices_  = other.world_vertices_;
+  box_lo_          = other.box_lo_;
+  box_hi_          = other.box_hi_;
   periodic_        = other.periodic_;
   cell_            = other.cell_;
   cell_velocity_gradient_ = other.cell_velocity_gradient_;
@@ -113,6 +115,8 @@ int Assembly::add_grain(const std::vector<Vec2> &world_vertices)
   slip_.push_back(0.0);
   vertex_offset_.push_back(vertex_offset_.back() + n);
   world_vertices_.resize(vertex_offset_.back());
+  box_lo_.resize(grains_.size());
+  box_hi_.resize(grains_.size());
   neighbors_valid_ = false;
   return static_cast<int>(grains_.size()) - 1;
 }
@@ -216,6 +220,8 @@ int Assembly::add_raw_grain(const Grain &grain)
   slip_.push_back(0.0);
   vertex_offset_.push_back(vertex_offset_.back() + n);
   world_vertices_.resize(vertex_offset_.back());
+  box_lo_.resize(grains_.size());
+  box_hi_.resize(grains_.size());
   neighbors_valid_ = false;
   return static_cast<int>(grains_.size()) - 1;
 }
@@ -343,11 +349,16 @@ void Assembly::update_world_vertices()
       const double c = std::cos(phi), s = std::sin(phi);
       const double x = motion_.d[0][3 * i], y = motion_.d[0][3 * i + 1];
       Vec2        *w = &world_vertices_[vertex_offset_[i]];
+      Vec2         lo(x, y), hi(x, y);
       for (std::size_t k = 0; k < g.shape.size(); ++k)
         {
           const Vec2 &v = g.shape[k];
           w[k]          = Vec2(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y());
+          lo            = lo.cwiseMin(w[k]);
+          hi            = hi.cwiseMax(w[k]);
         }
+      box_lo_[i] = lo;
+      box_hi_[i] = hi;
     }
 }
 
@@ -486,8 +497,8 @@ void Assembly::compute_forces(StepResult &result)
   update_neighbors();
 
   const double           dt = param_.time_step;
-  std::vector<Contact>   fresh;
-  fresh.reserve(contacts_.size() + 8);
+  std::vector<Contact>  &fresh = contact_buffer_;
+  fresh.clear();
   std::size_t            old = 0;
   std::array<Vec2, max_polygon_vertices> shifted;
   ConvexOverlap          ov;
@@ -505,6 +516,11 @@ void Assembly::compute_forces(StepResult &result)
       const double rsum = grains_[i].circumradius + grains_[j].circumradius;
       if (d.squaredNorm() >= rsum * rsum)
         continue;
+      // Axis-aligned boxes of this step (update_world_vertices), j's shifted to its image.
+      const Vec2 lo_j = box_lo_[j] + shift, hi_j = box_hi_[j] + shift;
+      if (!(box_lo_[i].x() < hi_j.x() && lo_j.x() < box_hi_[i].x() &&
+            box_lo_[i].y() < hi_j.y() && lo_j.y() < box_hi_[i].y()))
+        continue;
       const Vec2 *vi = &world_vertices_[vertex_offset_[i]];
       const int   ni = vertex_offset_[i + 1] - vertex_offset_[i];
       const Vec2 *vj = &world_vertices_[vertex_offset_[j]];
@@ -515,7 +531,7 @@ void Assembly::compute_forces(StepResult &result)
             shifted[k] = vj[k] + shift;
           vj = shifted.data();
         }
-      if (!bounding_boxes_overlap(vi, ni, vj, nj) || !intersect_convex(vi, ni, vj, nj, ov))
+      if (!intersect_convex(vi, ni, vj, nj, ov))
         continue;
 
       Contact c;

@@ -246,6 +246,8 @@ private:
 
   std::vector<int>  vertex_offset_; ///< into world_vertices_, size n_grains + 1
   std::vector<Vec2> world_vertices_;
+  std::vector<Vec2> box_lo_, box_hi_;  ///< axis-aligned box of each grain's world vertices
+  std::vector<Contact> contact_buffer_; ///< reused storage of the next step's contacts
 
   std::vector<std::unique_ptr<ForceField>> fields_;
 

@@ -17,20 +17,27 @@ struct LabelledPolygon
 };
 
 /// Clips `in` against the half-plane left of the directed line e0 → e1; edges created
-/// along that line get owner 1 (boundary of B).
-void clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, LabelledPolygon &out)
+/// along that line get owner 1 (boundary of B). Returns false, leaving `out` untouched, when
+/// every vertex is already inside (the common case for small overlaps).
+bool clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, LabelledPolygon &out)
 {
-  out.n           = 0;
   const Vec2 edge = e1 - e0;
-  if (in.n == 0)
-    return;
-  int    s_idx = in.n - 1;
-  double ds    = cross(edge, in.v[s_idx] - e0);
+  double     d[max_overlap_vertices];
+  bool       all_inside = true;
+  for (int k = 0; k < in.n; ++k)
+    {
+      d[k] = cross(edge, in.v[k] - e0);
+      all_inside &= d[k] >= 0;
+    }
+  if (all_inside)
+    return false;
+  out.n = 0;
+  int s_idx = in.n - 1;
   for (int k = 0; k < in.n; ++k)
     {
       const Vec2  &s  = in.v[s_idx];
       const Vec2  &p  = in.v[k];
-      const double dp = cross(edge, p - e0);
+      const double ds = d[s_idx], dp = d[k];
       if (dp >= 0)
         {
           if (ds < 0)
@@ -50,8 +57,8 @@ void clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, 
           ++out.n;
         }
       s_idx = k;
-      ds    = dp;
     }
+  return true;
 }
 } // namespace
 
@@ -93,10 +100,8 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
     }
   int cur = 0;
   for (int k = 0; k < nb && buf[cur].n > 0; ++k)
-    {
-      clip_half_plane(buf[cur], b[k], b[(k + 1) % nb], buf[1 - cur]);
+    if (clip_half_plane(buf[cur], b[k], b[(k + 1) % nb], buf[1 - cur]))
       cur = 1 - cur;
-    }
   LabelledPolygon &p = buf[cur];
   if (p.n < 3)
     return false;
