@@ -2,6 +2,8 @@
 /// Extra forces on the grains evaluated every step at the predicted state (membrane,
 /// body forces …), composed into an Assembly.
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,6 +11,16 @@
 namespace dem
 {
 class Assembly;
+
+/// Complete state of a force field as named arrays, for state files (state_io.h): a
+/// field restored from it continues bit-identically.
+struct ForceFieldState
+{
+  std::string                                      type; ///< name() of the field
+  std::map<std::string, std::vector<double>>       reals;
+  std::map<std::string, std::vector<std::int64_t>> integers;
+  std::map<std::string, std::string>               texts;
+};
 
 class ForceField
 {
@@ -21,5 +33,15 @@ public:
   /// for the assembly's current (predicted) state. Called once per step after the contact
   /// and wall forces, so the assembly's contacts and wall contacts are up to date.
   virtual void add_forces(const Assembly &assembly, std::vector<double> &force) = 0;
+  /// Everything needed to continue bit-identically.
+  virtual ForceFieldState state() const = 0;
+  /// Restores a state written by state() of a field of the same type; throws
+  /// std::runtime_error naming the missing or malformed entry.
+  virtual void restore(const ForceFieldState &state) = 0;
 };
+
+/// Entry `name` of a state, or std::runtime_error naming the field type and the entry.
+const std::vector<double>       &state_reals(const ForceFieldState &s, const std::string &name);
+const std::vector<std::int64_t> &state_integers(const ForceFieldState &s, const std::string &name);
+const std::string               &state_text(const ForceFieldState &s, const std::string &name);
 } // namespace dem

@@ -1,5 +1,7 @@
 #include "membrane.h"
 
+#include <cstring>
+
 #include "assembly.h"
 #include "polygon_intersection.h"
 
@@ -690,5 +692,182 @@ std::vector<int> Membrane::loaded_grains() const
   std::sort(g.begin(), g.end());
   g.erase(std::unique(g.begin(), g.end()), g.end());
   return g;
+}
+
+namespace
+{
+std::int64_t to_int(std::uint64_t u)
+{
+  std::int64_t i;
+  std::memcpy(&i, &u, sizeof i);
+  return i;
+}
+
+std::uint64_t to_uint(std::int64_t i)
+{
+  std::uint64_t u;
+  std::memcpy(&u, &i, sizeof u);
+  return u;
+}
+
+void put(std::vector<double> &v, const Vec2 &x)
+{
+  v.push_back(x.x());
+  v.push_back(x.y());
+}
+
+Vec2 vec(const std::vector<double> &v, std::size_t k)
+{
+  return Vec2(v.at(2 * k), v.at(2 * k + 1));
+}
+} // namespace
+
+ForceFieldState Membrane::state() const
+{
+  ForceFieldState s;
+  s.type          = name();
+  auto &r         = s.reals;
+  auto &n         = s.integers;
+  r["parameters"] = {param_.axial_stress,
+                     param_.lateral_stress,
+                     param_.threshold_angle,
+                     param_.touch_tolerance,
+                     param_.merge_distance,
+                     param_.wall_tolerance,
+                     param_.flip_fraction};
+  n["parameters"] = {param_.detection_interval, param_.flip_window};
+  n["unloaded_walls"].assign(param_.unloaded_walls.begin(), param_.unloaded_walls.end());
+  // Every array present even when empty, so that restore() finds it.
+  for (const char *key :
+       {"contour_position", "point_body", "point_position", "force_point", "force_force"})
+    r[key];
+  for (const char *key : {"contour_grain",
+                          "contour_edge_grain",
+                          "contour_crossing",
+                          "contour_key",
+                          "point_grain",
+                          "point_contour_index",
+                          "point_wall",
+                          "segment",
+                          "force_grain",
+                          "previous_grains",
+                          "signatures"})
+    n[key];
+  for (const ContourPoint &c : contour_)
+    {
+      put(r["contour_position"], c.position);
+      n["contour_grain"].push_back(c.grain);
+      n["contour_edge_grain"].push_back(c.edge_grain);
+      n["contour_crossing"].push_back(c.crossing ? 1 : 0);
+      n["contour_key"].push_back(to_int(c.key));
+    }
+  for (const MembranePoint &p : points_)
+    {
+      put(r["point_body"], p.body);
+      put(r["point_position"], p.position);
+      n["point_grain"].push_back(p.grain);
+      n["point_contour_index"].push_back(p.contour_index);
+      n["point_wall"].push_back(p.wall);
+    }
+  for (const MembraneSegment &g : segments_)
+    n["segment"].insert(n["segment"].end(),
+                        {g.first, g.second, g.edge_grain, g.loaded ? 1 : 0, g.first_wall, g.second_wall});
+  for (const BoundaryForce &f : forces_)
+    {
+      put(r["force_point"], f.point);
+      put(r["force_force"], f.force);
+      n["force_grain"].push_back(f.grain);
+    }
+  n["previous_grains"].assign(previous_grains_.begin(), previous_grains_.end());
+  for (std::uint64_t sig : signatures_)
+    n["signatures"].push_back(to_int(sig));
+  n["flags"]         = {static_cast<std::int64_t>(status_),
+                        frozen_ ? 1 : 0,
+                        detection_requested_ ? 1 : 0,
+                        steps_since_detection_,
+                        n_detections_,
+                        n_changes_};
+  s.texts["message"] = message_;
+  return s;
+}
+
+void Membrane::restore(const ForceFieldState &s)
+{
+  const auto &rp    = state_reals(s, "parameters");
+  const auto &np    = state_integers(s, "parameters");
+  const auto &flags = state_integers(s, "flags");
+  if (rp.size() != 7 || np.size() != 2 || flags.size() != 6)
+    throw std::runtime_error("malformed state of force field 'membrane'");
+  MembraneParameters p = param_;
+  p.axial_stress       = rp[0];
+  p.lateral_stress     = rp[1];
+  p.threshold_angle    = rp[2];
+  p.touch_tolerance    = rp[3];
+  p.merge_distance     = rp[4];
+  p.wall_tolerance     = rp[5];
+  p.flip_fraction      = rp[6];
+  p.detection_interval = static_cast<int>(np[0]);
+  p.flip_window        = static_cast<int>(np[1]);
+  const auto &walls    = state_integers(s, "unloaded_walls");
+  p.unloaded_walls.assign(walls.begin(), walls.end());
+  p.validate();
+  param_ = p;
+
+  const auto &cpos = state_reals(s, "contour_position");
+  const auto &cg   = state_integers(s, "contour_grain");
+  const auto &ce   = state_integers(s, "contour_edge_grain");
+  const auto &cc   = state_integers(s, "contour_crossing");
+  const auto &ck   = state_integers(s, "contour_key");
+  contour_.resize(cg.size());
+  for (std::size_t k = 0; k < cg.size(); ++k)
+    contour_[k] = {vec(cpos, k),
+                   static_cast<int>(cg[k]),
+                   static_cast<int>(ce.at(k)),
+                   cc.at(k) != 0,
+                   to_uint(ck.at(k))};
+  const auto &pb = state_reals(s, "point_body");
+  const auto &pp = state_reals(s, "point_position");
+  const auto &pg = state_integers(s, "point_grain");
+  const auto &pc = state_integers(s, "point_contour_index");
+  const auto &pw = state_integers(s, "point_wall");
+  points_.resize(pg.size());
+  for (std::size_t k = 0; k < pg.size(); ++k)
+    points_[k] = {static_cast<int>(pg[k]),
+                  vec(pb, k),
+                  vec(pp, k),
+                  static_cast<int>(pc.at(k)),
+                  static_cast<int>(pw.at(k))};
+  const auto &sg = state_integers(s, "segment");
+  if (sg.size() % 6 != 0)
+    throw std::runtime_error("malformed state of force field 'membrane': segment");
+  segments_.resize(sg.size() / 6);
+  for (std::size_t k = 0; k < segments_.size(); ++k)
+    {
+      const std::int64_t *g = &sg[6 * k];
+      segments_[k]          = {static_cast<int>(g[0]),
+                               static_cast<int>(g[1]),
+                               static_cast<int>(g[2]),
+                               g[3] != 0,
+                               static_cast<int>(g[4]),
+                               static_cast<int>(g[5])};
+    }
+  const auto &fp = state_reals(s, "force_point");
+  const auto &ff = state_reals(s, "force_force");
+  const auto &fg = state_integers(s, "force_grain");
+  forces_.resize(fg.size());
+  for (std::size_t k = 0; k < fg.size(); ++k)
+    forces_[k] = {static_cast<int>(fg[k]), vec(fp, k), vec(ff, k)};
+  const auto &prev = state_integers(s, "previous_grains");
+  previous_grains_.assign(prev.begin(), prev.end());
+  signatures_.clear();
+  for (std::int64_t sig : state_integers(s, "signatures"))
+    signatures_.push_back(to_uint(sig));
+  status_                = static_cast<MembraneStatus>(flags[0]);
+  frozen_                = flags[1] != 0;
+  detection_requested_   = flags[2] != 0;
+  steps_since_detection_ = flags[3];
+  n_detections_          = flags[4];
+  n_changes_             = flags[5];
+  message_               = state_text(s, "message");
 }
 } // namespace dem

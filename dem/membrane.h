@@ -176,6 +176,8 @@ public:
 
   std::unique_ptr<ForceField> clone() const override;
   std::string                 name() const override { return "membrane"; }
+  ForceFieldState             state() const override;
+  void                        restore(const ForceFieldState &state) override;
   /// Re-detects when due (first call, every K steps unless frozen, or requested), then adds
   /// the membrane loads and the damping of the loaded grains at the predicted state.
   void add_forces(const Assembly &assembly, std::vector<double> &force) override;

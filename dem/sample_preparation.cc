@@ -153,6 +153,25 @@ void CentripetalGravity::add_forces(const Assembly &a, std::vector<double> &forc
     }
 }
 
+ForceFieldState CentripetalGravity::state() const
+{
+  ForceFieldState s;
+  s.type            = name();
+  s.reals["centre"] = {centre_.x(), centre_.y()};
+  s.reals["g"]      = {g_};
+  return s;
+}
+
+void CentripetalGravity::restore(const ForceFieldState &s)
+{
+  const auto &c = state_reals(s, "centre");
+  const auto &g = state_reals(s, "g");
+  if (c.size() != 2 || g.size() != 1)
+    throw std::runtime_error("malformed state of force field 'centripetal_gravity'");
+  centre_ = Vec2(c[0], c[1]);
+  g_      = g[0];
+}
+
 void BoxPreparationParameters::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();

@@ -56,8 +56,10 @@ public:
   {
     return std::make_unique<CentripetalGravity>(*this);
   }
-  std::string name() const override { return "centripetal_gravity"; }
-  void        add_forces(const Assembly &assembly, std::vector<double> &force) override;
+  std::string     name() const override { return "centripetal_gravity"; }
+  void            add_forces(const Assembly &assembly, std::vector<double> &force) override;
+  ForceFieldState state() const override;
+  void            restore(const ForceFieldState &state) override;
 
 private:
   Vec2   centre_;

@@ -1,5 +1,8 @@
 #include "state_io.h"
 
+#include "membrane.h"
+#include "sample_preparation.h"
+
 #include <hdf5.h>
 
 #include <fcntl.h>
@@ -458,6 +461,65 @@ void write_state(hid_t file, const Assembly &a)
   w.group("/clock");
   w.scalar("/clock/time", a.time());
   w.scalar("/clock/step_count", static_cast<std::int64_t>(a.step_count()));
+
+  // Force fields: /force_fields/<k>/type, *_names (entry names joined by new lines) and one
+  // dataset per entry: r_<name> (binary64), i_<name> (int64), t_<name> (string).
+  w.group("/force_fields");
+  w.scalar("/force_fields/count", static_cast<std::int64_t>(a.n_force_fields()));
+  for (int k = 0; k < a.n_force_fields(); ++k)
+    {
+      const ForceFieldState fs   = a.force_field(k).state();
+      const std::string     base = "/force_fields/" + std::to_string(k);
+      w.group(base.c_str());
+      w.string((base + "/type").c_str(), fs.type);
+      std::string names;
+      for (const auto &[name, v] : fs.reals)
+        {
+          names += name + "\n";
+          w.array((base + "/r_" + name).c_str(), v, {v.size()});
+        }
+      w.string((base + "/real_names").c_str(), names);
+      names.clear();
+      for (const auto &[name, v] : fs.integers)
+        {
+          names += name + "\n";
+          w.array((base + "/i_" + name).c_str(), v, {v.size()});
+        }
+      w.string((base + "/integer_names").c_str(), names);
+      names.clear();
+      for (const auto &[name, text] : fs.texts)
+        {
+          names += name + "\n";
+          w.string((base + "/t_" + name).c_str(), text);
+        }
+      w.string((base + "/text_names").c_str(), names);
+    }
+}
+
+/// Names of a "\n"-joined list.
+std::vector<std::string> split_names(const std::string &joined)
+{
+  std::vector<std::string> out;
+  std::string              cur;
+  for (char c : joined)
+    if (c == '\n')
+      {
+        out.push_back(cur);
+        cur.clear();
+      }
+    else
+      cur += c;
+  return out;
+}
+
+/// A force field of the given type in its default state, to be restored.
+std::unique_ptr<ForceField> make_force_field(const std::string &type)
+{
+  if (type == "membrane")
+    return std::make_unique<Membrane>();
+  if (type == "centripetal_gravity")
+    return std::make_unique<CentripetalGravity>(Vec2::Zero(), 0.0);
+  throw StateError("unknown force field type '" + type + "'");
 }
 
 /// File access: the 1.10 format (checksummed metadata, single-chunk index), no file locking.
@@ -928,6 +990,33 @@ Assembly read_state(hid_t file)
   const double       time  = r.scalar<double>("/clock/time");
   const std::int64_t steps = r.scalar<std::int64_t>("/clock/step_count");
   a.restore_clock(time, static_cast<long>(steps));
+
+  const std::int64_t n_fields = r.scalar<std::int64_t>("/force_fields/count");
+  if (n_fields < 0 || n_fields > 1000)
+    throw StateError("dataset '/force_fields/count' is out of range");
+  for (std::int64_t k = 0; k < n_fields; ++k)
+    {
+      const std::string base = "/force_fields/" + std::to_string(k);
+      ForceFieldState   fs;
+      fs.type = r.string((base + "/type").c_str());
+      std::vector<hsize_t> dims;
+      for (const std::string &name : split_names(r.string((base + "/real_names").c_str())))
+        fs.reals[name] = r.array<double>((base + "/r_" + name).c_str(), dims);
+      for (const std::string &name : split_names(r.string((base + "/integer_names").c_str())))
+        fs.integers[name] = r.array<std::int64_t>((base + "/i_" + name).c_str(), dims);
+      for (const std::string &name : split_names(r.string((base + "/text_names").c_str())))
+        fs.texts[name] = r.string((base + "/t_" + name).c_str());
+      std::unique_ptr<ForceField> field = make_force_field(fs.type);
+      try
+        {
+          field->restore(fs);
+        }
+      catch (const std::exception &e)
+        {
+          throw StateError(std::string("force field ") + std::to_string(k) + ": " + e.what());
+        }
+      a.add_force_field(std::move(field));
+    }
   return a;
 }
 

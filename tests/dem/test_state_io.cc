@@ -1,5 +1,7 @@
 #include "dem/state_io.h"
 
+#include "dem/biaxial_sample.h"
+
 #include <hdf5.h>
 
 #include <gtest/gtest.h>
@@ -529,3 +531,31 @@ TEST(StateIo, SaveIsAtomic)
   EXPECT_FALSE(fs::exists(bad + ".tmp"));
 }
 } // namespace
+
+// A biaxial sample with its floppy membrane (a force field with its own state) restarts
+// bit-identically.
+TEST(StateIo, MembraneRestartIsBitIdentical)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = 6;
+  dem::BiaxialSample s    = dem::make_biaxial_sample(
+    dem::box_voronoi_tessellation(vp), dem::SimulationParameters(), dem::BiaxialOptions());
+  dem::Assembly &a = s.assembly;
+  ASSERT_EQ(a.n_force_fields(), 1);
+  ASSERT_TRUE(a.run(250).ok());
+  const std::string path = ::testing::TempDir() + "membrane_state.h5";
+  dem::save_state(a, path);
+  ASSERT_TRUE(a.run(450).ok());
+  dem::Assembly b = dem::load_state(path);
+  ASSERT_EQ(b.n_force_fields(), 1);
+  EXPECT_EQ(b.force_field(0).name(), "membrane");
+  ASSERT_TRUE(b.run(450).ok());
+  for (int k = 0; k < dem::max_derivatives; ++k)
+    ASSERT_EQ(0, std::memcmp(a.grain_motion().d[k].data(), b.grain_motion().d[k].data(),
+                             a.grain_motion().d[k].size() * sizeof(double)))
+      << "derivative " << k;
+  const auto sa = a.force_field(0).state(), sb = b.force_field(0).state();
+  EXPECT_TRUE(sa.reals == sb.reals);
+  EXPECT_TRUE(sa.integers == sb.integers);
+  EXPECT_GT(sa.integers.at("point_grain").size(), 0u);
+}
