@@ -1,0 +1,159 @@
+#pragma once
+/// A periodic polygon-DEM RVE as the constitutive law of an FE quadrature point
+/// (MODEL.md §9, issue 6): restart from the committed RVE, ramp the cell to the trial
+/// strain, relax, return the homogenised stress and a finite-difference (probe) tangent.
+
+// deal.II's flags add -Wmissing-braces, which flags the brace-elided std::array member
+// initialiser of dem/periodic_cell.h (valid C++17; the project's own flags do not warn).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-braces"
+#include "dem/periodic_cell.h"
+#include "dem/sample_preparation.h"
+#pragma GCC diagnostic pop
+#include "fem/material.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+
+/// FE × DEM coupling: the DEM RVE behind the fem::Material interface.
+namespace coupling
+{
+/// Finite-difference scheme of the probe tangent.
+enum class ProbeScheme
+{
+  forward, ///< 3 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε))/h
+  central  ///< 6 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε − h e_j))/(2h)
+};
+
+/// Parameters of DemRveMaterial (plain struct; validate() names the offending entry).
+struct DemRveParameters
+{
+  /// Rate of the cell strain ramp [1/s]: a ramp lasts max|ΔE_c|/strain_rate, at least
+  /// minimum_ramp_time (ΔE in tensor components, MODEL.md §3). The default gives 400 steps
+  /// of dt = 2.5 µs per 10⁻³ of strain.
+  double strain_rate = 1.0;
+  /// Shortest ramp [s]; default 100 dt = 10 ts (MODEL.md §4), also the ramp of the probes.
+  double minimum_ramp_time = 2.5e-4;
+  /// Relaxation after each ramp (MODEL.md §4); all cell components are strain-controlled,
+  /// so only the kinetic-energy and unbalanced-force criteria act. stress_scale default
+  /// 16 Pa = 10⁻⁴ p0 at MODEL.md's p0 = 160 kPa (the |dσ| of the envelopes); set it to
+  /// 10⁻⁴ of the RVE's pressure for other confinements. max_steps counts ramp and
+  /// relaxation steps of one evaluation (and of each probe).
+  dem::RelaxationCriteria relaxation{16.0, 0.01, 0.01, 1e-3, 50, 200000};
+  ProbeScheme             probe_scheme = ProbeScheme::forward;
+  /// Probe size h of the tangent [-], in Voigt components (γ_xy probed by h, E_xy by h/2).
+  double probe_size = 1e-5;
+  /// set_initial_stress() throws when the prescribed stress differs from the RVE's own by
+  /// more than this times the RVE's pressure p [-].
+  double initial_stress_tolerance = 1e-2;
+
+  /// Throws dem::ParameterError naming the entry, its value and the allowed range.
+  void validate() const;
+};
+
+/**
+ * DEM RVE material (MODEL.md §9). Each object owns a copy of a prepared periodic sample
+ * (its assembly and cell control); the cell strain E measured from the prepared state is
+ * the FE strain accumulated since the start (E_xx = ε_xx, E_yy = ε_yy, E_xy = γ_xy/2).
+ *
+ * evaluate(Δε): a copy of the committed RVE ramps all three cell components linearly to
+ * E_committed + ΔE, relaxes under strain control to DemRveParameters::relaxation, and
+ * returns σ = sym(cell_stress) in Voigt order (σ_xx, σ_yy, σ_xy), σ_zz = NaN (2D RVE).
+ * The relaxed copy is the trial state; commit() adopts it, rollback() drops it.
+ *
+ * Tangent, TangentKind::consistent: probes of size h on copies of the relaxed trial RVE,
+ * each ramped over minimum_ramp_time and relaxed the same way (3 forward or 6 central
+ * relaxations). It contains contact opening/closing and sliding within the probe and the
+ * geometric terms, and the relaxation noise divided by h; it is in general non-symmetric.
+ * TangentKind::elastic: the same probes, forward or central, at the *committed* state on a
+ * copy with friction μ = +∞ (no sliding: the elastic stiffness of MODEL.md §7's
+ * cross-check), computed once per committed state and cached.
+ *
+ * Failure is a status: a relaxation (of the trial or of a probe) that does not meet the
+ * criteria within relaxation.max_steps gives MaterialStatus::not_converged with the
+ * unbalanced-force ratio as residual and the relaxation message; a failed DEM step
+ * (non-finite state, excessive overlap) gives MaterialStatus::failed. The trial state is
+ * kept in both cases (rollback() drops it).
+ *
+ * Deterministic: copies of the assembly are exact clones, so the same inputs give
+ * bit-identical outputs; objects share nothing mutable.
+ */
+class DemRveMaterial : public fem::Material
+{
+public:
+  /// Copies the sample's assembly and cell control; the prepared state (relaxed at its
+  /// confining stress) is the committed state at zero strain. Validates the parameters.
+  DemRveMaterial(const dem::PreparedSample &sample, const DemRveParameters &parameters = {});
+
+  std::unique_ptr<fem::Material> clone() const override;
+  std::string                    name() const override { return "dem_rve"; }
+
+  /// The initial stress is the RVE's own prepared stress. The prescribed one is stored and
+  /// compared: if any component differs from the RVE's by more than
+  /// initial_stress_tolerance · p_RVE, throws std::invalid_argument with both tensors;
+  /// otherwise the RVE's stress stays the committed stress and the difference is reported
+  /// by initial_stress_mismatch(). stress_zz is ignored (2D RVE).
+  void set_initial_stress(const fem::Voigt &stress, double stress_zz) override;
+
+  /// Committed RVE stress (σ_xx, σ_yy, σ_xy) [Pa].
+  fem::Voigt committed_stress() const override { return committed_.stress; }
+
+  fem::MaterialResponse evaluate(const fem::Voigt &strain_increment,
+                                 fem::TangentKind  tangent) override;
+  void                  commit() override;
+  void                  rollback() override;
+  bool                  has_symmetric_tangent() const override { return false; }
+
+  const DemRveParameters &parameters() const { return parameters_; }
+  /// Committed total strain since the prepared state, Voigt [-].
+  fem::Voigt committed_strain() const { return committed_.strain; }
+  /// Largest |σ_prescribed − σ_RVE| component at set_initial_stress() [Pa] (0 before).
+  double initial_stress_mismatch() const { return initial_stress_mismatch_; }
+
+  /// Committed-state output (MODEL.md §0, §5, §6).
+  double void_ratio() const;       ///< e of the periodic cell [-]
+  double coordination() const;     ///< mean coordination number [-]
+  double sliding_fraction() const; ///< fraction of sliding contacts in the last step [-]
+  double pressure() const;         ///< p = −(σ_xx + σ_yy)/2, compression positive [Pa]
+  double deviator() const;         ///< q = −(σ_yy − σ_xx)/2 (1 = axial = y) [Pa]
+  const dem::Assembly &committed_assembly() const { return committed_.assembly; }
+
+  /// Ramp and relaxation steps of the trial state of the last evaluate() (probes excluded).
+  long last_relaxation_steps() const { return last_relaxation_steps_; }
+  /// All DEM steps of the last evaluate(), probes included.
+  long last_total_steps() const { return last_total_steps_; }
+
+private:
+  /// An RVE with its cell control, its total strain and relaxed stress (Voigt).
+  struct RveState
+  {
+    dem::Assembly            assembly;
+    dem::PeriodicCellControl control;
+    fem::Voigt               strain;
+    fem::Voigt               stress;
+  };
+
+  /// Outcome of ramping a state to a new strain and relaxing it.
+  struct Relaxed
+  {
+    fem::MaterialStatus status = fem::MaterialStatus::ok;
+    double              residual = 0;
+    long                steps    = 0;
+    std::string         message;
+  };
+
+  Relaxed deform(RveState &state, const fem::Voigt &target, double ramp_time) const;
+  double  ramp_time(const fem::Voigt &increment) const;
+  /// Probe tangent at `base`; on failure returns the failed relaxation.
+  Relaxed probe_tangent(const RveState &base, fem::VoigtMatrix &tangent) const;
+
+  DemRveParameters                parameters_;
+  RveState                        committed_;
+  std::optional<RveState>         trial_;
+  std::optional<fem::VoigtMatrix> elastic_tangent_; ///< of the committed state, μ = ∞
+  double                          initial_stress_mismatch_ = 0;
+  long                            last_relaxation_steps_   = 0;
+  long                            last_total_steps_        = 0;
+};
+} // namespace coupling

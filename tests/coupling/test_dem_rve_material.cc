@@ -1,0 +1,375 @@
+// DemRveMaterial (MODEL.md §9) on a small periodic RVE: the fem::Material protocol
+// (evaluate from the committed state, commit, rollback), the probe tangent, determinism,
+// failure status and parameter validation.
+#include "coupling/dem_rve_material.h"
+
+#include "dem/sample_preparation.h"
+#include "fem/load_programme.h"
+#include "fem/solver.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+using coupling::DemRveMaterial;
+using coupling::DemRveParameters;
+using coupling::ProbeScheme;
+using fem::MaterialStatus;
+using fem::TangentKind;
+using fem::Voigt;
+using fem::VoigtMatrix;
+
+namespace
+{
+/// MPI (and p4est through deal.II) for the FE test, initialised once for the binary.
+class MpiEnvironment : public ::testing::Environment
+{
+public:
+  void SetUp() override
+  {
+    static int    argc   = 1;
+    static char   name[] = "coupling_tests";
+    static char  *args[] = {name, nullptr};
+    static char **argv   = args;
+    mpi_                 = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
+  }
+  void TearDown() override { mpi_.reset(); }
+
+private:
+  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
+};
+
+[[maybe_unused]] ::testing::Environment *const environment =
+  ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
+
+/// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once for all tests.
+const dem::PreparedSample &sample()
+{
+  static const dem::PreparedSample s = [] {
+    dem::VoronoiParameters vp;
+    vp.cells_x = 5;
+    vp.cells_y = 5;
+    vp.seed    = 3;
+    const auto t0 = std::chrono::steady_clock::now();
+    dem::PreparedSample p = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+                                                         dem::SimulationParameters(),
+                                                         dem::PeriodicPreparationParameters());
+    std::printf("prepared 5x5 sample: e = %.4f, coordination %.3f, %ld steps, %.2f s\n",
+                p.void_ratio,
+                p.coordination,
+                p.steps,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return p;
+  }();
+  return s;
+}
+
+Voigt voigt(double a, double b, double c)
+{
+  Voigt v;
+  v[0] = a;
+  v[1] = b;
+  v[2] = c;
+  return v;
+}
+
+double max_abs(const Voigt &v)
+{
+  return std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+}
+
+double frobenius(const VoigtMatrix &m)
+{
+  double s = 0;
+  for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int j = 0; j < 3; ++j)
+      s += m[i][j] * m[i][j];
+  return std::sqrt(s);
+}
+
+void print_tangent(const char *label, const VoigtMatrix &c)
+{
+  std::printf("%s [MPa]:\n", label);
+  for (unsigned int i = 0; i < 3; ++i)
+    std::printf("  %10.4f %10.4f %10.4f\n", c[i][0] * 1e-6, c[i][1] * 1e-6, c[i][2] * 1e-6);
+}
+
+fem::MaterialResponse timed_evaluate(DemRveMaterial &m, const Voigt &d, TangentKind k, const char *label)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  fem::MaterialResponse r = m.evaluate(d, k);
+  std::printf("%s: %.3f s, %ld relaxation steps, %ld steps with probes, status %d\n",
+              label,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+              m.last_relaxation_steps(),
+              m.last_total_steps(),
+              static_cast<int>(r.status));
+  return r;
+}
+} // namespace
+
+TEST(DemRveMaterial, CommittedStateIsThePreparedSample)
+{
+  DemRveMaterial m(sample());
+  const Voigt    s = m.committed_stress();
+  EXPECT_NEAR(m.pressure(), 160e3, 0.01 * 160e3) << "p of the prepared sample";
+  EXPECT_TRUE(std::isnan(m.evaluate(Voigt(), TangentKind::elastic).stress_zz)) << "2D RVE: no σ_zz";
+  EXPECT_GT(m.coordination(), 2.0);
+  EXPECT_GT(m.void_ratio(), 0.0);
+  EXPECT_LT(m.void_ratio(), 0.5);
+  EXPECT_GE(m.sliding_fraction(), 0.0);
+  EXPECT_NO_THROW(m.set_initial_stress(s, 0.0));
+  EXPECT_EQ(m.initial_stress_mismatch(), 0.0);
+  EXPECT_THROW(m.set_initial_stress(voigt(-100e3, -100e3, 0), 0.0), std::invalid_argument)
+    << "a prescribed initial stress far from the RVE's must be refused";
+}
+
+TEST(DemRveMaterial, EvaluateCommitRollback)
+{
+  DemRveMaterial m(sample());
+  const Voigt    s0 = m.committed_stress();
+  const double   p0 = m.pressure();
+
+  const fem::MaterialResponse zero = timed_evaluate(m, Voigt(), TangentKind::consistent, "evaluate(0)");
+  ASSERT_EQ(zero.status, MaterialStatus::ok) << zero.message;
+  const double drift = max_abs(zero.stress - s0);
+  std::printf("evaluate(0) - committed stress: %.3g Pa (p = %.0f Pa)\n", drift, p0);
+  // The relaxation criterion bounds kinetic energy and unbalanced force, not stress; with
+  // stress_scale 16 Pa the drift measured here is a few Pa. 1e-4 p0 = 16 Pa is the bound.
+  EXPECT_LT(drift, 1e-4 * p0) << "zero increment must return the committed stress";
+  print_tangent("probe tangent (forward, h = 1e-5)", zero.tangent);
+  EXPECT_GT(zero.tangent[0][0], 0.0);
+  EXPECT_GT(zero.tangent[1][1], 0.0);
+  EXPECT_GT(zero.tangent[2][2], 0.0);
+
+  const Voigt                 compress = voigt(-2e-4, -2e-4, 0);
+  const fem::MaterialResponse c        = timed_evaluate(m, compress, TangentKind::consistent, "evaluate(compression 2e-4)");
+  ASSERT_EQ(c.status, MaterialStatus::ok) << c.message;
+  std::printf("compression: dsigma = (%.1f, %.1f, %.1f) Pa\n", c.stress[0] - s0[0], c.stress[1] - s0[1], c.stress[2] - s0[2]);
+  EXPECT_LT(c.stress[0], s0[0] - 1e3) << "σ_xx more compressive";
+  EXPECT_LT(c.stress[1], s0[1] - 1e3) << "σ_yy more compressive";
+  EXPECT_EQ(m.committed_stress(), s0) << "evaluate must not change the committed state";
+
+  m.rollback();
+  EXPECT_EQ(m.committed_stress(), s0);
+  const fem::MaterialResponse again = m.evaluate(Voigt(), TangentKind::consistent);
+  EXPECT_EQ(again.stress, zero.stress) << "after rollback evaluate(0) repeats bit for bit";
+  EXPECT_EQ(again.tangent, zero.tangent);
+
+  m.evaluate(compress, TangentKind::consistent);
+  m.commit();
+  EXPECT_EQ(m.committed_stress(), c.stress) << "commit adopts the trial stress";
+  EXPECT_EQ(m.committed_strain(), compress);
+  EXPECT_GT(m.pressure(), p0);
+  const fem::MaterialResponse after = m.evaluate(Voigt(), TangentKind::consistent);
+  ASSERT_EQ(after.status, MaterialStatus::ok) << after.message;
+  EXPECT_LT(max_abs(after.stress - c.stress), 1e-4 * p0)
+    << "zero increment from the new committed state returns its stress";
+}
+
+/// Tangent accuracy: σ(Δε) − σ(0) against C Δε and forward against central probes.
+struct TangentCheck
+{
+  double forward_vs_central = 0; ///< ‖C_f − C_c‖_F / ‖C_c‖_F
+  double prediction_error   = 0; ///< max_i |Δσ_i − (C_f Δε)_i| / max_i |Δσ_i|
+};
+
+TangentCheck check_tangent(const dem::PreparedSample &s, const Voigt &d, const char *label)
+{
+  DemRveParameters forward;
+  DemRveParameters central;
+  central.probe_scheme = ProbeScheme::central;
+  DemRveMaterial mf(s, forward);
+  DemRveMaterial mc(s, central);
+
+  TangentCheck                result;
+  const fem::MaterialResponse base = mf.evaluate(Voigt(), TangentKind::consistent);
+  EXPECT_EQ(base.status, MaterialStatus::ok) << base.message;
+  const fem::MaterialResponse basec = timed_evaluate(mc, Voigt(), TangentKind::consistent, "evaluate(0), central");
+  EXPECT_EQ(basec.status, MaterialStatus::ok) << basec.message;
+  std::printf("--- %s\n", label);
+  print_tangent("forward probe tangent", base.tangent);
+  print_tangent("central probe tangent", basec.tangent);
+  result.forward_vs_central = frobenius(base.tangent - basec.tangent) / frobenius(basec.tangent);
+
+  const fem::MaterialResponse r = mf.evaluate(d, TangentKind::consistent);
+  EXPECT_EQ(r.status, MaterialStatus::ok) << r.message;
+  const Voigt measured    = r.stress - base.stress;
+  const Voigt predicted   = base.tangent * d;
+  result.prediction_error = max_abs(measured - predicted) / max_abs(measured);
+  std::printf("increment (%.2g, %.2g, %.2g): measured (%.2f, %.2f, %.2f) Pa, predicted (%.2f, %.2f, %.2f) Pa\n",
+              d[0], d[1], d[2], measured[0], measured[1], measured[2], predicted[0], predicted[1], predicted[2]);
+  std::printf("forward vs central %.3g, prediction error %.3g\n", result.forward_vs_central, result.prediction_error);
+  return result;
+}
+
+dem::PreparedSample without_sliding(const dem::PreparedSample &s)
+{
+  dem::PreparedSample       copy = s;
+  dem::SimulationParameters p    = copy.assembly.parameters();
+  p.contact.friction             = std::numeric_limits<double>::infinity();
+  copy.assembly.set_parameters(p);
+  return copy;
+}
+
+// Without sliding (μ = ∞) the RVE is incrementally linear: measured forward vs central
+// 4.5e-4 and a mixed increment of 0.3 h predicted within 6.9e-4 (relative).
+TEST(DemRveMaterial, ProbeTangentWithoutSliding)
+{
+  const double       h = DemRveParameters().probe_size;
+  const TangentCheck c = check_tangent(without_sliding(sample()),
+                                       voigt(0.3 * h, -0.2 * h, 0.25 * h),
+                                       "mu = inf, mixed direction");
+  EXPECT_LT(c.forward_vs_central, 1e-2) << "forward and central probes agree without sliding";
+  EXPECT_LT(c.prediction_error, 1e-2) << "the probe tangent predicts a mixed increment";
+}
+
+// With friction the response is incrementally non-linear (contacts at the Coulomb limit
+// slide in some directions only): along a probe direction the forward tangent predicts an
+// increment of 0.3 h within 0.5–2.2 % (measured; the relaxation noise is ≈ 0.4 Pa of
+// 20–100 Pa), while superposition across directions fails by ≈ 50 % and forward and
+// central probes differ by ≈ 55 % (printed, not asserted: that is the physics, MODEL.md §7).
+TEST(DemRveMaterial, ProbeTangentWithFriction)
+{
+  const double h = DemRveParameters().probe_size;
+  check_tangent(sample(), voigt(0.3 * h, -0.2 * h, 0.25 * h), "mu = 0.25, mixed direction");
+  for (unsigned int j = 0; j < 3; ++j)
+    {
+      Voigt d;
+      d[j]                  = 0.3 * h;
+      const TangentCheck ray = check_tangent(sample(), d, "mu = 0.25, along a probe direction");
+      EXPECT_LT(ray.prediction_error, 0.05) << "increment 0.3 h along Voigt component " << j;
+    }
+}
+
+TEST(DemRveMaterial, ElasticTangentIsCached)
+{
+  DemRveMaterial m(sample());
+  const double h = m.parameters().probe_size;
+  const Voigt  d = voigt(0.3 * h, -0.2 * h, 0.25 * h);
+  const fem::MaterialResponse e = timed_evaluate(m, Voigt(), TangentKind::elastic, "evaluate(0), elastic");
+  ASSERT_EQ(e.status, MaterialStatus::ok) << e.message;
+  print_tangent("elastic tangent (mu = inf)", e.tangent);
+  const long first = m.last_total_steps();
+  const fem::MaterialResponse e2 = m.evaluate(d, TangentKind::elastic);
+  EXPECT_EQ(e2.tangent, e.tangent) << "elastic tangent of the committed state is cached";
+  EXPECT_LT(m.last_total_steps(), first);
+  EXPECT_GT(e.tangent[0][0], 0.0);
+  EXPECT_GT(e.tangent[1][1], 0.0);
+}
+
+TEST(DemRveMaterial, CopiesAreBitIdentical)
+{
+  DemRveMaterial                 a(sample());
+  std::unique_ptr<fem::Material> b = a.clone();
+  const Voigt                    d1 = voigt(-1e-4, 5e-5, 2e-5);
+  const Voigt                    d2 = voigt(-5e-5, -5e-5, -1e-5);
+  for (const Voigt &d : {d1, d2})
+    {
+      const fem::MaterialResponse ra = a.evaluate(d, TangentKind::consistent);
+      const fem::MaterialResponse rb = b->evaluate(d, TangentKind::consistent);
+      ASSERT_EQ(ra.status, MaterialStatus::ok) << ra.message;
+      EXPECT_EQ(ra.stress, rb.stress);
+      EXPECT_EQ(ra.tangent, rb.tangent);
+      a.commit();
+      b->commit();
+    }
+  EXPECT_EQ(a.committed_stress(), b->committed_stress());
+}
+
+TEST(DemRveMaterial, SmallRelaxationBudgetIsAStatus)
+{
+  DemRveParameters p;
+  p.relaxation.max_steps = 50; // shorter than the 100-step minimum ramp
+  DemRveMaterial        m(sample(), p);
+  fem::MaterialResponse r;
+  ASSERT_NO_THROW(r = m.evaluate(voigt(-1e-4, 0, 0), TangentKind::consistent));
+  EXPECT_EQ(r.status, MaterialStatus::not_converged);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_NE(r.message.find("not relaxed"), std::string::npos) << r.message;
+  std::printf("message: %s (residual %.3g)\n", r.message.c_str(), r.residual);
+}
+
+TEST(DemRveMaterial, BadParametersNameTheEntry)
+{
+  const auto expect_rejected = [](DemRveParameters p, const std::string &entry) {
+    try
+      {
+        DemRveMaterial m(sample(), p);
+        ADD_FAILURE() << entry << " accepted";
+      }
+    catch (const std::invalid_argument &e)
+      {
+        EXPECT_NE(std::string(e.what()).find(entry), std::string::npos) << e.what();
+      }
+  };
+  DemRveParameters p;
+  p.probe_size = 0;
+  expect_rejected(p, "probe_size");
+  p            = DemRveParameters();
+  p.strain_rate = -1;
+  expect_rejected(p, "strain_rate");
+  p                      = DemRveParameters();
+  p.relaxation.max_steps = 0;
+  expect_rejected(p, "relaxation.max_steps");
+  p                         = DemRveParameters();
+  p.relaxation.stress_scale = 0;
+  expect_rejected(p, "relaxation.stress_scale");
+  p                   = DemRveParameters();
+  p.minimum_ramp_time = std::nan("");
+  expect_rejected(p, "minimum_ramp_time");
+}
+
+// One Q1 element (4 RVEs) of a smooth-platen biaxial test through fem::QuasiStaticSolver:
+// the RVEs start from their own stress, the lateral traction −p0 is held, the top is
+// shortened by 1e-3 in 2 steps. The state is homogeneous, so every quadrature point
+// carry σ_xx = −p0 and σ_yy = reaction / W up to the residual the Newton tolerance leaves
+// (1e-4 of |f_int|, set above the RVE noise of ≈ 3e-6 p0): measured 26 Pa, bound 5e-4 p0.
+// Newton converges linearly (11 and 16 iterations): the forward probe tangent is not the
+// stiffness of the actual loading direction (incremental non-linearity, see above).
+TEST(DemRveMaterial, SingleElementBiaxialThroughTheFeSolver)
+{
+  fem::BiaxialSetup b;
+  b.width         = 0.05;
+  b.height        = 0.05;
+  b.cells_x       = 1;
+  b.cells_y       = 1;
+  b.rough_platens = false;
+  b.axial_strain  = 1e-3;
+  b.axial_steps   = 2;
+  const fem::LoadProgramme programme = fem::make_biaxial(b);
+
+  fem::SolverSettings s;
+  s.degree                    = 1;
+  s.linear_solver             = fem::LinearSolverType::direct;
+  s.newton_tolerance          = 1e-4;
+  s.newton_absolute_tolerance = 1e-6;
+  s.threads                   = 1;
+  s.verbose                   = true;
+
+  std::ostringstream     log;
+  const auto             t0 = std::chrono::steady_clock::now();
+  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, programme, std::make_shared<DemRveMaterial>(sample()), log);
+  const fem::RunSummary  r = solver.run();
+  std::printf("FE run: %.2f s, status %s\n%s",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+              r.status.c_str(),
+              log.str().c_str());
+  ASSERT_TRUE(r.ok) << r.status;
+  ASSERT_EQ(r.steps.size(), 2u);
+  const double sigma_yy = r.steps.back().reaction_force / b.width;
+  std::printf("reaction %.3f N/m -> sigma_yy %.1f Pa; Newton iterations %u, %u\n",
+              r.steps.back().reaction_force, sigma_yy,
+              r.steps[0].newton_iterations, r.steps[1].newton_iterations);
+  EXPECT_LT(sigma_yy, -b.initial_pressure - 1e3) << "axial shortening raises the axial stress";
+  const double err = solver.max_stress_error(voigt(-b.initial_pressure, sigma_yy, 0));
+  std::printf("max |sigma - (-p0, sigma_yy, 0)| over the quadrature points: %.3g Pa\n", err);
+  EXPECT_LT(err, 5e-4 * b.initial_pressure) << "homogeneous state with the lateral traction held";
+}
