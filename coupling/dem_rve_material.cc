@@ -49,8 +49,8 @@ void DemRveParameters::validate() const
 
 DemRveMaterial::DemRveMaterial(const dem::PreparedSample &sample,
                                const DemRveParameters    &parameters)
-  : parameters_(parameters)
-  , committed_{sample.assembly, sample.control, fem::Voigt(), fem::Voigt()}
+    : parameters_(parameters), committed_{
+                                   sample.assembly, sample.control, fem::Voigt(), fem::Voigt()}
 {
   parameters_.validate();
   committed_.control.reset_reference(committed_.assembly);
@@ -73,11 +73,10 @@ void DemRveMaterial::set_initial_stress(const fem::Voigt &stress, double)
   if (!(mismatch <= allowed))
     {
       std::ostringstream msg;
-      msg << "DemRveMaterial: prescribed initial stress (" << stress[0] << ", " << stress[1]
-          << ", " << stress[2] << ") Pa differs from the RVE's prepared stress ("
-          << committed_.stress[0] << ", " << committed_.stress[1] << ", " << committed_.stress[2]
-          << ") Pa by " << mismatch << " Pa, more than initial_stress_tolerance * p = " << allowed
-          << " Pa";
+      msg << "DemRveMaterial: prescribed initial stress (" << stress[0] << ", " << stress[1] << ", "
+          << stress[2] << ") Pa differs from the RVE's prepared stress (" << committed_.stress[0]
+          << ", " << committed_.stress[1] << ", " << committed_.stress[2] << ") Pa by " << mismatch
+          << " Pa, more than initial_stress_tolerance * p = " << allowed << " Pa";
       throw std::invalid_argument(msg.str());
     }
   initial_stress_mismatch_ = mismatch;
@@ -95,12 +94,11 @@ DemRveMaterial::Relaxed
 DemRveMaterial::deform(RveState &state, const fem::Voigt &target, double ramp) const
 {
   for (int c = 0; c < 3; ++c)
-    state.control.set_strain_target(static_cast<dem::CellComponent>(c),
-                                    cell_component(target, c),
-                                    ramp);
+    state.control.set_strain_target(
+        static_cast<dem::CellComponent>(c), cell_component(target, c), ramp);
   const dem::RelaxationResult r = dem::relax(state.assembly, state.control, parameters_.relaxation);
-  state.strain = target;
-  state.stress = voigt_stress(dem::cell_stress(state.assembly));
+  state.strain                  = target;
+  state.stress                  = voigt_stress(dem::cell_stress(state.assembly));
 
   Relaxed out;
   out.steps    = r.steps;
@@ -139,15 +137,16 @@ DemRveMaterial::Relaxed DemRveMaterial::probe_tangent(const RveState   &base,
       fem::Voigt stress_plus, stress_minus = base.stress;
       for (int sign = 1; sign >= (central ? -1 : 1); sign -= 2)
         {
-          RveState       probe  = base;
-          const Relaxed  r      = deform(probe, base.strain + double(sign) * delta, parameters_.minimum_ramp_time);
+          RveState      probe = base;
+          const Relaxed r =
+              deform(probe, base.strain + double(sign) * delta, parameters_.minimum_ramp_time);
           total.steps += r.steps;
           if (r.status != fem::MaterialStatus::ok)
             {
               total.status   = r.status;
               total.residual = r.residual;
-              total.message  = "tangent probe " + std::to_string(j) + (sign > 0 ? "+" : "-") +
-                              ": " + r.message;
+              total.message =
+                  "tangent probe " + std::to_string(j) + (sign > 0 ? "+" : "-") + ": " + r.message;
               return total;
             }
           (sign > 0 ? stress_plus : stress_minus) = probe.stress;
@@ -164,7 +163,8 @@ fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_incremen
 {
   fem::MaterialResponse response;
   trial_.emplace(committed_);
-  const Relaxed r = deform(*trial_, committed_.strain + strain_increment, ramp_time(strain_increment));
+  const Relaxed r =
+      deform(*trial_, committed_.strain + strain_increment, ramp_time(strain_increment));
   last_relaxation_steps_ = r.steps;
   last_total_steps_      = r.steps;
   response.stress        = trial_->stress;
@@ -182,9 +182,9 @@ fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_incremen
     {
       if (!elastic_tangent_)
         {
-          RveState base = committed_;
-          dem::SimulationParameters p = base.assembly.parameters();
-          p.contact.friction          = std::numeric_limits<double>::infinity();
+          RveState                  base = committed_;
+          dem::SimulationParameters p    = base.assembly.parameters();
+          p.contact.friction             = std::numeric_limits<double>::infinity();
           base.assembly.set_parameters(p);
           fem::VoigtMatrix c;
           t = probe_tangent(base, c);

@@ -137,7 +137,7 @@ private:
   /// Outcome of ramping a state to a new strain and relaxing it.
   struct Relaxed
   {
-    fem::MaterialStatus status = fem::MaterialStatus::ok;
+    fem::MaterialStatus status   = fem::MaterialStatus::ok;
     double              residual = 0;
     long                steps    = 0;
     std::string         message;

@@ -38,7 +38,7 @@ public:
     static char   name[] = "coupling_tests";
     static char  *args[] = {name, nullptr};
     static char **argv   = args;
-    mpi_                 = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
+    mpi_ = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
   }
   void TearDown() override { mpi_.reset(); }
 
@@ -47,18 +47,18 @@ private:
 };
 
 [[maybe_unused]] ::testing::Environment *const environment =
-  ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
+    ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
 
 /// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once for all tests.
 const dem::PreparedSample &sample()
 {
   static const dem::PreparedSample s = [] {
     dem::VoronoiParameters vp;
-    vp.cells_x = 5;
-    vp.cells_y = 5;
-    vp.seed    = 3;
-    const auto t0 = std::chrono::steady_clock::now();
-    dem::PreparedSample p = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+    vp.cells_x             = 5;
+    vp.cells_y             = 5;
+    vp.seed                = 3;
+    const auto          t0 = std::chrono::steady_clock::now();
+    dem::PreparedSample p  = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
                                                          dem::SimulationParameters(),
                                                          dem::PeriodicPreparationParameters());
     std::printf("prepared 5x5 sample: e = %.4f, coordination %.3f, %ld steps, %.2f s\n",
@@ -101,10 +101,11 @@ void print_tangent(const char *label, const VoigtMatrix &c)
     std::printf("  %10.4f %10.4f %10.4f\n", c[i][0] * 1e-6, c[i][1] * 1e-6, c[i][2] * 1e-6);
 }
 
-fem::MaterialResponse timed_evaluate(DemRveMaterial &m, const Voigt &d, TangentKind k, const char *label)
+fem::MaterialResponse
+timed_evaluate(DemRveMaterial &m, const Voigt &d, TangentKind k, const char *label)
 {
-  const auto t0 = std::chrono::steady_clock::now();
-  fem::MaterialResponse r = m.evaluate(d, k);
+  const auto            t0 = std::chrono::steady_clock::now();
+  fem::MaterialResponse r  = m.evaluate(d, k);
   std::printf("%s: %.3f s, %ld relaxation steps, %ld steps with probes, status %d\n",
               label,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
@@ -128,7 +129,7 @@ TEST(DemRveMaterial, CommittedStateIsThePreparedSample)
   EXPECT_NO_THROW(m.set_initial_stress(s, 0.0));
   EXPECT_EQ(m.initial_stress_mismatch(), 0.0);
   EXPECT_THROW(m.set_initial_stress(voigt(-100e3, -100e3, 0), 0.0), std::invalid_argument)
-    << "a prescribed initial stress far from the RVE's must be refused";
+      << "a prescribed initial stress far from the RVE's must be refused";
 }
 
 TEST(DemRveMaterial, EvaluateCommitRollback)
@@ -137,7 +138,8 @@ TEST(DemRveMaterial, EvaluateCommitRollback)
   const Voigt    s0 = m.committed_stress();
   const double   p0 = m.pressure();
 
-  const fem::MaterialResponse zero = timed_evaluate(m, Voigt(), TangentKind::consistent, "evaluate(0)");
+  const fem::MaterialResponse zero =
+      timed_evaluate(m, Voigt(), TangentKind::consistent, "evaluate(0)");
   ASSERT_EQ(zero.status, MaterialStatus::ok) << zero.message;
   const double drift = max_abs(zero.stress - s0);
   std::printf("evaluate(0) - committed stress: %.3g Pa (p = %.0f Pa)\n", drift, p0);
@@ -150,9 +152,13 @@ TEST(DemRveMaterial, EvaluateCommitRollback)
   EXPECT_GT(zero.tangent[2][2], 0.0);
 
   const Voigt                 compress = voigt(-2e-4, -2e-4, 0);
-  const fem::MaterialResponse c        = timed_evaluate(m, compress, TangentKind::consistent, "evaluate(compression 2e-4)");
+  const fem::MaterialResponse c =
+      timed_evaluate(m, compress, TangentKind::consistent, "evaluate(compression 2e-4)");
   ASSERT_EQ(c.status, MaterialStatus::ok) << c.message;
-  std::printf("compression: dsigma = (%.1f, %.1f, %.1f) Pa\n", c.stress[0] - s0[0], c.stress[1] - s0[1], c.stress[2] - s0[2]);
+  std::printf("compression: dsigma = (%.1f, %.1f, %.1f) Pa\n",
+              c.stress[0] - s0[0],
+              c.stress[1] - s0[1],
+              c.stress[2] - s0[2]);
   EXPECT_LT(c.stress[0], s0[0] - 1e3) << "σ_xx more compressive";
   EXPECT_LT(c.stress[1], s0[1] - 1e3) << "σ_yy more compressive";
   EXPECT_EQ(m.committed_stress(), s0) << "evaluate must not change the committed state";
@@ -171,7 +177,7 @@ TEST(DemRveMaterial, EvaluateCommitRollback)
   const fem::MaterialResponse after = m.evaluate(Voigt(), TangentKind::consistent);
   ASSERT_EQ(after.status, MaterialStatus::ok) << after.message;
   EXPECT_LT(max_abs(after.stress - c.stress), 1e-4 * p0)
-    << "zero increment from the new committed state returns its stress";
+      << "zero increment from the new committed state returns its stress";
 }
 
 /// Tangent accuracy: σ(Δε) − σ(0) against C Δε and forward against central probes.
@@ -192,7 +198,8 @@ TangentCheck check_tangent(const dem::PreparedSample &s, const Voigt &d, const c
   TangentCheck                result;
   const fem::MaterialResponse base = mf.evaluate(Voigt(), TangentKind::consistent);
   EXPECT_EQ(base.status, MaterialStatus::ok) << base.message;
-  const fem::MaterialResponse basec = timed_evaluate(mc, Voigt(), TangentKind::consistent, "evaluate(0), central");
+  const fem::MaterialResponse basec =
+      timed_evaluate(mc, Voigt(), TangentKind::consistent, "evaluate(0), central");
   EXPECT_EQ(basec.status, MaterialStatus::ok) << basec.message;
   std::printf("--- %s\n", label);
   print_tangent("forward probe tangent", base.tangent);
@@ -204,9 +211,20 @@ TangentCheck check_tangent(const dem::PreparedSample &s, const Voigt &d, const c
   const Voigt measured    = r.stress - base.stress;
   const Voigt predicted   = base.tangent * d;
   result.prediction_error = max_abs(measured - predicted) / max_abs(measured);
-  std::printf("increment (%.2g, %.2g, %.2g): measured (%.2f, %.2f, %.2f) Pa, predicted (%.2f, %.2f, %.2f) Pa\n",
-              d[0], d[1], d[2], measured[0], measured[1], measured[2], predicted[0], predicted[1], predicted[2]);
-  std::printf("forward vs central %.3g, prediction error %.3g\n", result.forward_vs_central, result.prediction_error);
+  std::printf("increment (%.2g, %.2g, %.2g): measured (%.2f, %.2f, %.2f) Pa, predicted (%.2f, "
+              "%.2f, %.2f) Pa\n",
+              d[0],
+              d[1],
+              d[2],
+              measured[0],
+              measured[1],
+              measured[2],
+              predicted[0],
+              predicted[1],
+              predicted[2]);
+  std::printf("forward vs central %.3g, prediction error %.3g\n",
+              result.forward_vs_central,
+              result.prediction_error);
   return result;
 }
 
@@ -224,9 +242,8 @@ dem::PreparedSample without_sliding(const dem::PreparedSample &s)
 TEST(DemRveMaterial, ProbeTangentWithoutSliding)
 {
   const double       h = DemRveParameters().probe_size;
-  const TangentCheck c = check_tangent(without_sliding(sample()),
-                                       voigt(0.3 * h, -0.2 * h, 0.25 * h),
-                                       "mu = inf, mixed direction");
+  const TangentCheck c = check_tangent(
+      without_sliding(sample()), voigt(0.3 * h, -0.2 * h, 0.25 * h), "mu = inf, mixed direction");
   EXPECT_LT(c.forward_vs_central, 1e-2) << "forward and central probes agree without sliding";
   EXPECT_LT(c.prediction_error, 1e-2) << "the probe tangent predicts a mixed increment";
 }
@@ -243,7 +260,7 @@ TEST(DemRveMaterial, ProbeTangentWithFriction)
   for (unsigned int j = 0; j < 3; ++j)
     {
       Voigt d;
-      d[j]                  = 0.3 * h;
+      d[j]                   = 0.3 * h;
       const TangentCheck ray = check_tangent(sample(), d, "mu = 0.25, along a probe direction");
       EXPECT_LT(ray.prediction_error, 0.05) << "increment 0.3 h along Voigt component " << j;
     }
@@ -251,14 +268,15 @@ TEST(DemRveMaterial, ProbeTangentWithFriction)
 
 TEST(DemRveMaterial, ElasticTangentIsCached)
 {
-  DemRveMaterial m(sample());
-  const double h = m.parameters().probe_size;
-  const Voigt  d = voigt(0.3 * h, -0.2 * h, 0.25 * h);
-  const fem::MaterialResponse e = timed_evaluate(m, Voigt(), TangentKind::elastic, "evaluate(0), elastic");
+  DemRveMaterial              m(sample());
+  const double                h = m.parameters().probe_size;
+  const Voigt                 d = voigt(0.3 * h, -0.2 * h, 0.25 * h);
+  const fem::MaterialResponse e =
+      timed_evaluate(m, Voigt(), TangentKind::elastic, "evaluate(0), elastic");
   ASSERT_EQ(e.status, MaterialStatus::ok) << e.message;
   print_tangent("elastic tangent (mu = inf)", e.tangent);
-  const long first = m.last_total_steps();
-  const fem::MaterialResponse e2 = m.evaluate(d, TangentKind::elastic);
+  const long                  first = m.last_total_steps();
+  const fem::MaterialResponse e2    = m.evaluate(d, TangentKind::elastic);
   EXPECT_EQ(e2.tangent, e.tangent) << "elastic tangent of the committed state is cached";
   EXPECT_LT(m.last_total_steps(), first);
   EXPECT_GT(e.tangent[0][0], 0.0);
@@ -268,7 +286,7 @@ TEST(DemRveMaterial, ElasticTangentIsCached)
 TEST(DemRveMaterial, CopiesAreBitIdentical)
 {
   DemRveMaterial                 a(sample());
-  std::unique_ptr<fem::Material> b = a.clone();
+  std::unique_ptr<fem::Material> b  = a.clone();
   const Voigt                    d1 = voigt(-1e-4, 5e-5, 2e-5);
   const Voigt                    d2 = voigt(-5e-5, -5e-5, -1e-5);
   for (const Voigt &d : {d1, d2})
@@ -313,7 +331,7 @@ TEST(DemRveMaterial, BadParametersNameTheEntry)
   DemRveParameters p;
   p.probe_size = 0;
   expect_rejected(p, "probe_size");
-  p            = DemRveParameters();
+  p             = DemRveParameters();
   p.strain_rate = -1;
   expect_rejected(p, "strain_rate");
   p                      = DemRveParameters();
@@ -337,13 +355,13 @@ TEST(DemRveMaterial, BadParametersNameTheEntry)
 TEST(DemRveMaterial, SingleElementBiaxialThroughTheFeSolver)
 {
   fem::BiaxialSetup b;
-  b.width         = 0.05;
-  b.height        = 0.05;
-  b.cells_x       = 1;
-  b.cells_y       = 1;
-  b.rough_platens = false;
-  b.axial_strain  = 1e-3;
-  b.axial_steps   = 2;
+  b.width                            = 0.05;
+  b.height                           = 0.05;
+  b.cells_x                          = 1;
+  b.cells_y                          = 1;
+  b.rough_platens                    = false;
+  b.axial_strain                     = 1e-3;
+  b.axial_steps                      = 2;
   const fem::LoadProgramme programme = fem::make_biaxial(b);
 
   fem::SolverSettings s;
@@ -356,8 +374,9 @@ TEST(DemRveMaterial, SingleElementBiaxialThroughTheFeSolver)
 
   std::ostringstream     log;
   const auto             t0 = std::chrono::steady_clock::now();
-  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, programme, std::make_shared<DemRveMaterial>(sample()), log);
-  const fem::RunSummary  r = solver.run();
+  fem::QuasiStaticSolver solver(
+      MPI_COMM_WORLD, s, programme, std::make_shared<DemRveMaterial>(sample()), log);
+  const fem::RunSummary r = solver.run();
   std::printf("FE run: %.2f s, status %s\n%s",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
               r.status.c_str(),
@@ -366,8 +385,10 @@ TEST(DemRveMaterial, SingleElementBiaxialThroughTheFeSolver)
   ASSERT_EQ(r.steps.size(), 2u);
   const double sigma_yy = r.steps.back().reaction_force / b.width;
   std::printf("reaction %.3f N/m -> sigma_yy %.1f Pa; Newton iterations %u, %u\n",
-              r.steps.back().reaction_force, sigma_yy,
-              r.steps[0].newton_iterations, r.steps[1].newton_iterations);
+              r.steps.back().reaction_force,
+              sigma_yy,
+              r.steps[0].newton_iterations,
+              r.steps[1].newton_iterations);
   EXPECT_LT(sigma_yy, -b.initial_pressure - 1e3) << "axial shortening raises the axial stress";
   const double err = solver.max_stress_error(voigt(-b.initial_pressure, sigma_yy, 0));
   std::printf("max |sigma - (-p0, sigma_yy, 0)| over the quadrature points: %.3g Pa\n", err);
