@@ -101,24 +101,10 @@ int Assembly::add_grain(const std::vector<Vec2> &world_vertices)
       g.shape.push_back(v - prop.centroid);
       g.circumradius = std::max(g.circumradius, (v - prop.centroid).norm());
     }
-  grains_.push_back(g);
-
-  const std::size_t dof = motion_.size();
-  motion_.resize(dof + 3);
-  motion_.d[0][dof]       = prop.centroid.x();
-  motion_.d[0][dof + 1]   = prop.centroid.y();
-  motion_.inv_mass[dof]   = 1.0 / g.mass;
-  motion_.inv_mass[dof + 1] = 1.0 / g.mass;
-  motion_.inv_mass[dof + 2] = 1.0 / g.inertia;
-  force_.resize(dof + 3, 0.0);
-  external_.resize(dof + 3, 0.0);
-  slip_.push_back(0.0);
-  vertex_offset_.push_back(vertex_offset_.back() + n);
-  world_vertices_.resize(vertex_offset_.back());
-  box_lo_.resize(grains_.size());
-  box_hi_.resize(grains_.size());
-  neighbors_valid_ = false;
-  return static_cast<int>(grains_.size()) - 1;
+  const int i          = add_raw_grain(g);
+  motion_.d[0][3 * i]     = prop.centroid.x();
+  motion_.d[0][3 * i + 1] = prop.centroid.y();
+  return i;
 }
 
 int Assembly::add_wall(const Wall &wall)
