@@ -3,13 +3,8 @@
 /// (MODEL.md §9, issue 6): restart from the committed RVE, ramp the cell to the trial
 /// strain, relax, return the homogenised stress and a finite-difference (probe) tangent.
 
-// deal.II's flags add -Wmissing-braces, which flags the brace-elided std::array member
-// initialiser of dem/periodic_cell.h (valid C++17; the project's own flags do not warn).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-braces"
 #include "dem/periodic_cell.h"
 #include "dem/sample_preparation.h"
-#pragma GCC diagnostic pop
 #include "fem/material.h"
 
 #include <memory>

@@ -97,7 +97,7 @@ private:
   CellServoParameters              servo_;
   Mat2                             h0_;
   std::array<double, 3>            strain_{};        ///< E_xx, E_yy, E_xy
-  std::array<CellControlMode, 3>   mode_{CellControlMode::strain, CellControlMode::strain, CellControlMode::strain};
+  std::array<CellControlMode, 3>   mode_{{CellControlMode::strain, CellControlMode::strain, CellControlMode::strain}};
   std::array<double, 3>            ramp_start_{};    ///< E_c at the start of the ramp
   std::array<double, 3>            ramp_target_{};   ///< E_c at its end
   std::array<double, 3>            ramp_elapsed_{};  ///< [s]
