@@ -3,8 +3,7 @@
 /// (MODEL.md §9, issue 6): restart from the committed RVE, ramp the cell to the trial
 /// strain, relax, return the homogenised stress and a finite-difference (probe) tangent.
 
-#include "dem/periodic_cell.h"
-#include "dem/sample_preparation.h"
+#include "dem/periodic_rve.h"
 #include "fem/material.h"
 
 #include <memory>
@@ -14,31 +13,12 @@
 /// FE × DEM coupling: the DEM RVE behind the fem::Material interface.
 namespace coupling
 {
-/// Finite-difference scheme of the probe tangent.
-enum class ProbeScheme
-{
-  forward, ///< 3 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε))/h
-  central  ///< 6 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε − h e_j))/(2h)
-};
+using ProbeScheme = dem::ProbeScheme;
 
-/// Parameters of DemRveMaterial (plain struct; validate() names the offending entry).
-struct DemRveParameters
+/// Parameters of DemRveMaterial: those of the RVE update (dem/periodic_rve.h) and the
+/// initial-stress check (plain struct; validate() names the offending entry).
+struct DemRveParameters : dem::RveUpdateParameters
 {
-  /// Rate of the cell strain ramp [1/s]: a ramp lasts max|ΔE_c|/strain_rate, at least
-  /// minimum_ramp_time (ΔE in tensor components, MODEL.md §3). The default gives 400 steps
-  /// of dt = 2.5 µs per 10⁻³ of strain.
-  double strain_rate = 1.0;
-  /// Shortest ramp [s]; default 100 dt = 10 ts (MODEL.md §4), also the ramp of the probes.
-  double minimum_ramp_time = 2.5e-4;
-  /// Relaxation after each ramp (MODEL.md §4); all cell components are strain-controlled,
-  /// so only the kinetic-energy and unbalanced-force criteria act. stress_scale default
-  /// 16 Pa = 10⁻⁴ p0 at MODEL.md's p0 = 160 kPa (the |dσ| of the envelopes); set it to
-  /// 10⁻⁴ of the RVE's pressure for other confinements. max_steps counts ramp and
-  /// relaxation steps of one evaluation (and of each probe).
-  dem::RelaxationCriteria relaxation{16.0, 0.01, 0.01, 1e-3, 50, 200000};
-  ProbeScheme             probe_scheme = ProbeScheme::forward;
-  /// Probe size h of the tangent [-], in Voigt components (γ_xy probed by h, E_xy by h/2).
-  double probe_size = 1e-5;
   /// set_initial_stress() throws when the prescribed stress differs from the RVE's own by
   /// more than this times the RVE's pressure p [-].
   double initial_stress_tolerance = 1e-2;
@@ -48,7 +28,8 @@ struct DemRveParameters
 };
 
 /**
- * DEM RVE material (MODEL.md §9). Each object owns a copy of a prepared periodic sample
+ * DEM RVE material (MODEL.md §9), an adapter of the RVE update of dem/periodic_rve.h to
+ * fem::Material. Each object owns a copy of a prepared periodic sample
  * (its assembly and cell control); the cell strain E measured from the prepared state is
  * the FE strain accumulated since the start (E_xx = ε_xx, E_yy = ε_yy, E_xy = γ_xy/2).
  *
@@ -92,7 +73,7 @@ public:
   void set_initial_stress(const fem::Voigt &stress, double stress_zz) override;
 
   /// Committed RVE stress (σ_xx, σ_yy, σ_xy) [Pa].
-  fem::Voigt committed_stress() const override { return committed_.stress; }
+  fem::Voigt committed_stress() const override;
 
   fem::MaterialResponse evaluate(const fem::Voigt &strain_increment,
                                  fem::TangentKind  tangent) override;
@@ -102,7 +83,7 @@ public:
 
   const DemRveParameters &parameters() const { return parameters_; }
   /// Committed total strain since the prepared state, Voigt [-].
-  fem::Voigt committed_strain() const { return committed_.strain; }
+  fem::Voigt committed_strain() const;
   /// Largest |σ_prescribed − σ_RVE| component at set_initial_stress() [Pa] (0 before).
   double initial_stress_mismatch() const { return initial_stress_mismatch_; }
 
@@ -120,35 +101,12 @@ public:
   long last_total_steps() const { return last_total_steps_; }
 
 private:
-  /// An RVE with its cell control, its total strain and relaxed stress (Voigt).
-  struct RveState
-  {
-    dem::Assembly            assembly;
-    dem::PeriodicCellControl control;
-    fem::Voigt               strain;
-    fem::Voigt               stress;
-  };
-
-  /// Outcome of ramping a state to a new strain and relaxing it.
-  struct Relaxed
-  {
-    fem::MaterialStatus status   = fem::MaterialStatus::ok;
-    double              residual = 0;
-    long                steps    = 0;
-    std::string         message;
-  };
-
-  Relaxed deform(RveState &state, const fem::Voigt &target, double ramp_time) const;
-  double  ramp_time(const fem::Voigt &increment) const;
-  /// Probe tangent at `base`; on failure returns the failed relaxation.
-  Relaxed probe_tangent(const RveState &base, fem::VoigtMatrix &tangent) const;
-
-  DemRveParameters                parameters_;
-  RveState                        committed_;
-  std::optional<RveState>         trial_;
-  std::optional<fem::VoigtMatrix> elastic_tangent_; ///< of the committed state, μ = ∞
-  double                          initial_stress_mismatch_ = 0;
-  long                            last_relaxation_steps_   = 0;
-  long                            last_total_steps_        = 0;
+  DemRveParameters                     parameters_;
+  dem::PeriodicRveState                committed_;
+  std::optional<dem::PeriodicRveState> trial_;
+  std::optional<fem::VoigtMatrix>      elastic_tangent_; ///< of the committed state, μ = ∞
+  double                               initial_stress_mismatch_ = 0;
+  long                                 last_relaxation_steps_   = 0;
+  long                                 last_total_steps_        = 0;
 };
 } // namespace coupling

@@ -1,0 +1,103 @@
+#pragma once
+/// One RVE update of MODEL.md §9 without FE types: a periodic sample restarted from its
+/// committed state, its cell ramped to a target strain, relaxed, and its homogenised stress
+/// and probe tangent. Shared by the standalone driver (`rve strain-path`) and the FE
+/// coupling (coupling/dem_rve_material.h), so both give the same numbers.
+
+#include "periodic_cell.h"
+#include "sample_preparation.h"
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace dem
+{
+/// Voigt vectors (ε_xx, ε_yy, γ_xy = 2ε_xy) and (σ_xx, σ_yy, σ_xy), MODEL.md §0.
+using Voigt3  = Eigen::Vector3d;
+using Matrix3 = Eigen::Matrix3d;
+
+/// Finite-difference scheme of the probe tangent.
+enum class ProbeScheme
+{
+  forward, ///< 3 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε))/h
+  central  ///< 6 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε − h e_j))/(2h)
+};
+
+enum class RveStatus
+{
+  ok,
+  not_converged, ///< the relaxation did not meet its criteria within max_steps
+  failed         ///< a DEM step failed (non-finite state, excessive overlap)
+};
+
+/// Parameters of an RVE update (plain struct; validate() names the offending entry).
+struct RveUpdateParameters
+{
+  /// Rate of the cell strain ramp [1/s]: a ramp lasts max|ΔE_c|/strain_rate, at least
+  /// minimum_ramp_time (ΔE in tensor components, MODEL.md §3). The default gives 400 steps
+  /// of dt = 2.5 µs per 10⁻³ of strain.
+  double strain_rate = 1.0;
+  /// Shortest ramp [s]; default 100 dt = 10 ts (MODEL.md §4), also the ramp of the probes.
+  double minimum_ramp_time = 2.5e-4;
+  /// Relaxation after each ramp (MODEL.md §4); all cell components are strain-controlled,
+  /// so only the kinetic-energy and unbalanced-force criteria act. stress_scale default
+  /// 16 Pa = 10⁻⁴ p0 at MODEL.md's p0 = 160 kPa (the |dσ| of the envelopes); set it to
+  /// 10⁻⁴ of the RVE's pressure for other confinements. max_steps counts ramp and
+  /// relaxation steps of one update (and of each probe).
+  RelaxationCriteria relaxation{16.0, 0.01, 0.01, 1e-3, 50, 200000};
+  ProbeScheme        probe_scheme = ProbeScheme::forward;
+  /// Probe size h of the tangent [-], in Voigt components (γ_xy probed by h, E_xy by h/2).
+  double probe_size = 1e-5;
+
+  /// Throws ParameterError naming the entry, its value and the allowed range.
+  void validate() const;
+};
+
+/// An RVE with its cell control, its total strain since the prepared state and its relaxed
+/// stress (Voigt). Copies are exact clones.
+struct PeriodicRveState
+{
+  Assembly            assembly;
+  PeriodicCellControl control;
+  Voigt3              strain = Voigt3::Zero();
+  Voigt3              stress = Voigt3::Zero();
+};
+
+/// Outcome of ramping a state to a new strain and relaxing it.
+struct RveUpdateResult
+{
+  RveStatus   status   = RveStatus::ok;
+  double      residual = 0; ///< unbalanced-force ratio after the relaxation
+  long        steps    = 0; ///< DEM steps (ramp and relaxation)
+  std::string message;
+};
+
+/// The committed state of a prepared sample: cell reference reset (E = 0), all three
+/// components strain-controlled, stress = sym(cell stress).
+PeriodicRveState initial_rve_state(const PreparedSample &sample);
+
+/// Voigt stress of the symmetric part of the cell stress [Pa].
+Voigt3 voigt_cell_stress(const Assembly &a);
+
+/// Ramp time for a strain increment (Voigt) [s].
+double rve_ramp_time(const RveUpdateParameters &p, const Voigt3 &increment);
+
+/// Ramps the cell of `state` linearly from its strain to `target` (Voigt; E_xy = γ_xy/2) over
+/// `ramp_time`, relaxes, and updates state.strain and state.stress.
+RveUpdateResult deform_rve(const RveUpdateParameters &p,
+                           PeriodicRveState          &state,
+                           const Voigt3              &target,
+                           double                     ramp_time);
+
+/// Probe tangent C = ∂σ/∂ε (Voigt) at `base`: 3 or 6 probes of size h on clones, each ramped
+/// over minimum_ramp_time and relaxed the same way; in general non-symmetric. On failure
+/// returns the failed probe's result.
+RveUpdateResult
+probe_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
+
+/// The same probes on a clone of `base` with friction μ = +∞ (no sliding): the elastic
+/// stiffness of MODEL.md §7's cross-check.
+RveUpdateResult
+elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
+} // namespace dem
