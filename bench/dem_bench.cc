@@ -22,6 +22,8 @@
 #include "dem/polygon_intersection.h"
 #include "dem/voronoi_packing.h"
 
+#include "bench_common.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,60 +40,7 @@ namespace
 {
 using dem::Assembly;
 using dem::Vec2;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0)
-{
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-double median(std::vector<double> x)
-{
-  std::sort(x.begin(), x.end());
-  const std::size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
-std::string cpu_model()
-{
-  std::ifstream f("/proc/cpuinfo");
-  std::string   line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0)
-      {
-        const auto c = line.find(':');
-        return c == std::string::npos ? line : line.substr(c + 2);
-      }
-  return "unknown";
-}
-
-std::string load_average()
-{
-  std::ifstream f("/proc/loadavg");
-  std::string   a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
-
-std::string utc_now()
-{
-  const std::time_t t = std::time(nullptr);
-  char              buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
-const char *build_type()
-{
-#if defined(__OPTIMIZE__) && defined(NDEBUG)
-  return "Release";
-#elif defined(__OPTIMIZE__)
-  return "optimized, asserts on";
-#else
-  return "Debug";
-#endif
-}
-
+using namespace bench;
 
 /// Perfect packing of an n×n box tessellation (a = ℓ, seed 1; whole cells, no slivers).
 Assembly box_packing(int n, const dem::SimulationParameters &sp)

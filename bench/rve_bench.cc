@@ -4,6 +4,8 @@
 #include "dem/json_writer.h"
 #include "dem/sample_preparation.h"
 
+#include "bench_common.h"
+
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -13,22 +15,7 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0)
-{
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string cpu_model()
-{
-  std::ifstream f("/proc/cpuinfo");
-  std::string   line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0)
-      return line.substr(line.find(':') + 2);
-  return "unknown";
-}
+using namespace bench;
 
 dem::PreparedSample prepare(int n, double &seconds)
 {
@@ -60,6 +47,9 @@ int main(int argc, char **argv)
   j.begin_object();
   j.field("benchmark", "rve");
   j.field("cpu", cpu_model());
+  j.field("date", utc_now());
+  j.field("build_type", build_type());
+  j.field("load_average", load_average());
   j.field("threads", 1);
   j.key("preparation");
   j.begin_array();
