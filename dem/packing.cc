@@ -112,14 +112,6 @@ VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters
   return box;
 }
 
-double total_grain_area(const Assembly &a)
-{
-  double s = 0;
-  for (int i = 0; i < a.n_grains(); ++i)
-    s += a.grain(i).area;
-  return s;
-}
-
 Assembly make_box_packing(const VoronoiTessellation  &tess,
                           const SimulationParameters &parameters,
                           const BoxOptions           &options)

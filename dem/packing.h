@@ -74,6 +74,4 @@ int add_clipped_cells(Assembly                  &assembly,
 /// a whole Voronoi cell of its seed.
 VoronoiTessellation box_voronoi_tessellation(const VoronoiParameters &parameters);
 
-/// Sum of the grain areas [m²].
-double total_grain_area(const Assembly &a);
 } // namespace dem

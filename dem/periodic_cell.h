@@ -75,8 +75,6 @@ public:
   double          stress_target(CellComponent c) const { return stress_target_[c]; }
   /// Current cell strain E = sym(H H0⁻¹) − I (small-strain measure of MODEL.md §3).
   Mat2 strain() const;
-  /// Cell stress of the last step (MODEL.md §3) [Pa].
-  Mat2 stress(const Assembly &a) const { return cell_stress(a); }
   /// Largest |σ_c − target| over the stress-controlled components [Pa] (0 if none).
   double stress_error(const Assembly &a) const;
   /// True while a strain ramp is running.
