@@ -145,7 +145,7 @@ fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_incremen
   else
     {
       dem::Matrix3 c;
-      t                = dem::probe_rve_tangent(parameters_, *trial_, c);
+      t                = dem::rve_tangent(parameters_, *trial_, c);
       response.tangent = to_fem(c);
     }
   last_total_steps_ += t.steps;

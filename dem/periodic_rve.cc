@@ -17,6 +17,28 @@ double cell_component(const Voigt3 &strain, int c)
 }
 } // namespace
 
+const char *to_string(TangentMethod method)
+{
+  switch (method)
+    {
+      case TangentMethod::probe:
+        return "probe";
+      case TangentMethod::condensed:
+        return "condensed";
+      case TangentMethod::elastic:
+        return "elastic";
+    }
+  return "unknown";
+}
+
+TangentMethod parse_tangent_method(const std::string &entry, const std::string &text)
+{
+  for (TangentMethod m : {TangentMethod::probe, TangentMethod::condensed, TangentMethod::elastic})
+    if (text == to_string(m))
+      return m;
+  throw ParameterError(entry + " = '" + text + "' is not one of probe, condensed, elastic");
+}
+
 void RveUpdateParameters::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
@@ -121,5 +143,29 @@ elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, 
   sp.contact.friction               = std::numeric_limits<double>::infinity();
   frictionless.assembly.set_parameters(sp);
   return probe_rve_tangent(p, frictionless, tangent);
+}
+RveUpdateResult
+condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent)
+{
+  // The static condensation is not implemented yet: the documented fallback.
+  RveUpdateResult r = probe_rve_tangent(p, base, tangent);
+  if (r.status == RveStatus::ok)
+    r.message = "condensed tangent not available, probe tangent used";
+  return r;
+}
+
+RveUpdateResult
+rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent)
+{
+  switch (p.tangent_method)
+    {
+      case TangentMethod::condensed:
+        return condensed_rve_tangent(p, base, tangent);
+      case TangentMethod::elastic:
+        return elastic_rve_tangent(p, base, tangent);
+      case TangentMethod::probe:
+        break;
+    }
+  return probe_rve_tangent(p, base, tangent);
 }
 } // namespace dem

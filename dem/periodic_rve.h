@@ -24,6 +24,19 @@ enum class ProbeScheme
   central  ///< 6 probes: C_ij = (σ_i(ε + h e_j) − σ_i(ε − h e_j))/(2h)
 };
 
+/// Method of the incremental stiffness C = ∂σ/∂ε of an RVE (MODEL.md §9, issue 6).
+enum class TangentMethod
+{
+  probe,     ///< finite strain probes on clones (probe_rve_tangent)
+  condensed, ///< static condensation of the linearised contact network (condensed_rve_tangent)
+  elastic    ///< the probes with friction disabled, μ = ∞ (elastic_rve_tangent)
+};
+
+/// "probe", "condensed", "elastic".
+const char *to_string(TangentMethod method);
+/// Inverse of to_string(); throws ParameterError naming `entry` for other text.
+TangentMethod parse_tangent_method(const std::string &entry, const std::string &text);
+
 enum class RveStatus
 {
   ok,
@@ -49,6 +62,8 @@ struct RveUpdateParameters
   ProbeScheme        probe_scheme = ProbeScheme::forward;
   /// Probe size h of the tangent [-], in Voigt components (γ_xy probed by h, E_xy by h/2).
   double probe_size = 1e-5;
+  /// Tangent of rve_tangent() (the consistent tangent asked for by the FE solver).
+  TangentMethod tangent_method = TangentMethod::probe;
 
   /// Throws ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -95,6 +110,16 @@ RveUpdateResult deform_rve(const RveUpdateParameters &p,
 /// returns the failed probe's result.
 RveUpdateResult
 probe_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
+
+/// Condensed tangent of MODEL.md §9 at `base` (no relaxation): the linearised contact
+/// network statically condensed onto the cell strain. Falls back to probe_rve_tangent()
+/// with the reason in the message when the grain stiffness is singular.
+RveUpdateResult
+condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
+
+/// The tangent of p.tangent_method at `base`.
+RveUpdateResult
+rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
 
 /// The same probes on a clone of `base` with friction μ = +∞ (no sliding): the elastic
 /// stiffness of MODEL.md §7's cross-check.
