@@ -1,5 +1,6 @@
 #include "periodic_rve.h"
 
+#include "condensed_tangent.h"
 #include "homogenization.h"
 
 #include <cmath>
@@ -147,10 +148,17 @@ elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, 
 RveUpdateResult
 condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent)
 {
-  // The static condensation is not implemented yet: the documented fallback.
+  const CondensedTangentResult c = condensed_tangent(base);
+  if (c.ok)
+    {
+      tangent = c.tangent;
+      RveUpdateResult r;
+      r.residual = unbalanced_force_ratio(base.assembly);
+      return r;
+    }
   RveUpdateResult r = probe_rve_tangent(p, base, tangent);
-  if (r.status == RveStatus::ok)
-    r.message = "condensed tangent not available, probe tangent used";
+  r.message = "condensed tangent: " + c.message + "; probe tangent used" +
+              (r.message.empty() ? "" : "; " + r.message);
   return r;
 }
 

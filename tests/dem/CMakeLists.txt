@@ -22,3 +22,4 @@ fedem_add_test(NAME test_neighbor_search SOURCES test_neighbor_search.cc LIBS de
 fedem_add_test(NAME test_periodic_cell SOURCES test_periodic_cell.cc LIBS dem LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_periodic_preparation SOURCES test_periodic_preparation.cc LIBS dem LABELS regression TIMEOUT 600)
 fedem_add_test(NAME test_box_preparation SOURCES test_box_preparation.cc LIBS dem LABELS regression TIMEOUT 300)
+fedem_add_test(NAME test_condensed_tangent SOURCES test_condensed_tangent.cc LIBS dem LABELS unit TIMEOUT 120)

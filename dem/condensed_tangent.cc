@@ -1,0 +1,263 @@
+#include "condensed_tangent.h"
+
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dem
+{
+namespace
+{
+/// ∂(G d)/∂E for Voigt E = (E_xx, E_yy, γ_xy): G d = (E_xx d_x + γ/2 d_y, γ/2 d_x + E_yy d_y).
+Eigen::Matrix<double, 2, 3> affine_map(const Vec2 &d)
+{
+  Eigen::Matrix<double, 2, 3> m;
+  m << d.x(), 0, 0.5 * d.y(), 0, d.y(), 0.5 * d.x();
+  return m;
+}
+
+/// Rows of one scalar measure e·δ(x) over the six DOFs (i: 0–2, j: 3–5) for arms r_i, r_j.
+Eigen::Matrix<double, 1, 6> measure_row(const Vec2 &e, const Vec2 &ri, const Vec2 &rj, double lbar)
+{
+  Eigen::Matrix<double, 1, 6> a;
+  a << e.x(), e.y(), cross(ri, e) / lbar, -e.x(), -e.y(), -cross(rj, e) / lbar;
+  return a;
+}
+
+/// Generalised forces (f on i at arm r_i, −f on j at arm r_j) per unit force: 6×2.
+Eigen::Matrix<double, 6, 2> force_map(const Vec2 &ri, const Vec2 &rj, double lbar)
+{
+  Eigen::Matrix<double, 6, 2> q;
+  q << 1, 0, 0, 1, -ri.y() / lbar, ri.x() / lbar, -1, 0, 0, -1, rj.y() / lbar, -rj.x() / lbar;
+  return q;
+}
+
+/// Voigt stress per unit force on i: (d_x f_x, d_y f_y, ½(d_x f_y + d_y f_x)).
+Eigen::Matrix<double, 3, 2> stress_map(const Vec2 &d)
+{
+  return affine_map(d).transpose();
+}
+} // namespace
+
+double relative_frobenius_difference(const Matrix3 &a, const Matrix3 &b)
+{
+  const double nb = b.norm();
+  return nb > 0 ? (a - b).norm() / nb : a.norm();
+}
+
+ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
+{
+  if (!a.periodic())
+    throw std::invalid_argument("linearise_contacts: the assembly is not periodic");
+  const ContactParameters &cp = a.parameters().contact;
+  const bool              can_slide = std::isfinite(cp.friction);
+  const Mat2              to_reference = (Mat2::Identity() + cell_strain).inverse();
+
+  ContactNetwork net;
+  net.n_grains = a.n_grains();
+  net.volume   = std::abs(a.cell().determinant());
+  double lbar  = 0;
+  for (int g = 0; g < a.n_grains(); ++g)
+    lbar += a.grain(g).radius;
+  net.rotation_scale = a.n_grains() > 0 ? lbar / a.n_grains() : 1.0;
+
+  net.contacts.reserve(a.contacts().size());
+  for (const Contact &c : a.contacts())
+    {
+      const int    i = c.key.i, j = c.key.j;
+      const double inv_length = 0.5 * (1.0 / a.grain(i).radius + 1.0 / a.grain(j).radius);
+      const Vec2   xi = a.position(i);
+      const Vec2   xj = xi + c.branch;
+      LinearContact l;
+      l.i                    = i;
+      l.j                    = j;
+      l.branch               = c.branch;
+      l.reference_branch     = to_reference * c.branch;
+      l.point_arm_i          = c.point - xi;
+      l.point_arm_j          = c.point - xj;
+      l.midpoint_arm_i       = c.chord_midpoint - xi;
+      l.midpoint_arm_j       = c.chord_midpoint - xj;
+      l.normal               = c.normal;
+      l.tangent              = c.history.tangent.squaredNorm() > 0 ? c.history.tangent : perp(c.normal);
+      l.normal_stiffness     = cp.normal_stiffness * c.contact_line.norm() * inv_length;
+      l.tangential_stiffness = cp.tangential_stiffness;
+      l.rotational_stiffness = l.normal_stiffness * c.contact_line.squaredNorm() / 12;
+      l.friction             = cp.friction;
+      const double dxt       = c.history.tangential_displacement;
+      l.sliding              = can_slide && c.sliding;
+      l.sliding_sign         = dxt > 0 ? 1.0 : (dxt < 0 ? -1.0 : 0.0);
+      net.contacts.push_back(l);
+    }
+  return net;
+}
+
+CondensedTangentResult condense_contact_network(const ContactNetwork &net)
+{
+  CondensedTangentResult out;
+  const int              ng = net.n_grains;
+  const double           lbar = net.rotation_scale;
+
+  // Rattlers: grains with fewer than two contacts to kept grains, removed until none is left.
+  std::vector<char> kept(ng, 1);
+  for (bool changed = true; changed;)
+    {
+      changed = false;
+      std::vector<int> count(ng, 0);
+      for (const LinearContact &c : net.contacts)
+        if (kept[c.i] && kept[c.j])
+          {
+            ++count[c.i];
+            ++count[c.j];
+          }
+      for (int g = 0; g < ng; ++g)
+        if (kept[g] && count[g] < 2)
+          {
+            kept[g] = 0;
+            ++out.n_rattlers;
+            changed = true;
+          }
+    }
+  std::vector<int> index(ng, -1);
+  for (int g = 0; g < ng; ++g)
+    if (kept[g])
+      index[g] = out.n_grains++;
+  if (out.n_grains == 0)
+    {
+      out.message = "no load-bearing contact network (all " + std::to_string(ng) +
+                    " grains are rattlers)";
+      return out;
+    }
+
+  const int                           n = 3 * out.n_grains;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixXd                     kge = Eigen::MatrixXd::Zero(n + 2, 3);
+  Eigen::Matrix3d                     kee = Eigen::Matrix3d::Zero();
+  // K_Eg, dense 3 × n: small compared with the factorisation.
+  Eigen::MatrixXd keg = Eigen::MatrixXd::Zero(3, n);
+  for (const LinearContact &c : net.contacts)
+    {
+      if (!kept[c.i] || !kept[c.j])
+        continue;
+      ++out.n_contacts;
+      // Measures s_n (at m) and s_t (at P): s = a q + b E.
+      const auto an = measure_row(c.normal, c.midpoint_arm_i, c.midpoint_arm_j, lbar);
+      const auto at = measure_row(c.tangent, c.point_arm_i, c.point_arm_j, lbar);
+      const Eigen::Matrix<double, 2, 3> g  = affine_map(c.reference_branch);
+      const Eigen::Matrix<double, 1, 3> bn = -c.normal.transpose() * g;
+      const Eigen::Matrix<double, 1, 3> bt = -c.tangent.transpose() * g;
+      // Force on i per unit measure: df = −(F_n s_n + F_t s_t).
+      Vec2 fn = c.normal_stiffness * c.normal, ft = c.tangential_stiffness * c.tangent;
+      if (c.sliding)
+        {
+          ++out.n_sliding;
+          fn += c.sliding_sign * c.friction * c.normal_stiffness * c.tangent;
+          ft.setZero();
+        }
+      const Eigen::Matrix<double, 6, 2> q  = force_map(c.point_arm_i, c.point_arm_j, lbar);
+      const Eigen::Matrix<double, 6, 1> qn = q * fn, qt = q * ft;
+      const Eigen::Matrix<double, 6, 6> k  = qn * an + qt * at;
+      const Eigen::Matrix<double, 3, 2> s  = stress_map(c.branch);
+      const Eigen::Vector3d             sn = s * fn, st = s * ft;
+      const int                         dof[6] = {3 * index[c.i],     3 * index[c.i] + 1,
+                                                  3 * index[c.i] + 2, 3 * index[c.j],
+                                                  3 * index[c.j] + 1, 3 * index[c.j] + 2};
+      for (int r = 0; r < 6; ++r)
+        {
+          const double kr = c.rotational_stiffness / (lbar * lbar);
+          if (kr != 0 && (r == 2 || r == 5))
+            {
+              triplets.emplace_back(dof[r], dof[r], kr);
+              triplets.emplace_back(dof[r], dof[r == 2 ? 5 : 2], -kr);
+            }
+          for (int col = 0; col < 6; ++col)
+            if (k(r, col) != 0)
+              triplets.emplace_back(dof[r], dof[col], k(r, col));
+          kge.row(dof[r]) += qn(r) * bn + qt(r) * bt;
+          keg.col(dof[r]) -= sn * an(r) + st * at(r);
+        }
+      kee -= sn * bn + st * bt;
+    }
+
+  // Mean fluctuation translation Σ ũ = 0 by two multipliers, scaled like K_gg's diagonal.
+  double diagonal = 0;
+  for (const auto &t : triplets)
+    if (t.row() == t.col())
+      diagonal += std::abs(t.value());
+  const double tau = diagonal > 0 ? diagonal / n : 1.0;
+  for (int g = 0; g < out.n_grains; ++g)
+    for (int c = 0; c < 2; ++c)
+      {
+        triplets.emplace_back(3 * g + c, n + c, tau);
+        triplets.emplace_back(n + c, 3 * g + c, tau);
+      }
+  Eigen::SparseMatrix<double> kgg(n + 2, n + 2);
+  kgg.setFromTriplets(triplets.begin(), triplets.end());
+  kgg.makeCompressed();
+
+  out.affine = kee / net.volume;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  lu.analyzePattern(kgg);
+  lu.factorize(kgg);
+  if (lu.info() != Eigen::Success)
+    {
+      out.message = "grain stiffness K_gg is singular (SparseLU: " + lu.lastErrorMessage() + ")";
+      return out;
+    }
+  // ‖K⁻¹‖ by power iteration on K⁻¹ from a fixed start vector (deterministic).
+  double norm_k = 0;
+  {
+    Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(n + 2);
+    for (int col = 0; col < kgg.outerSize(); ++col)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(kgg, col); it; ++it)
+        row_sum[it.row()] += std::abs(it.value());
+    norm_k = row_sum.maxCoeff();
+  }
+  Eigen::VectorXd v(n + 2);
+  for (int r = 0; r < n + 2; ++r)
+    v[r] = std::cos(0.7 * r + 0.3);
+  v.normalize();
+  double norm_inv = 0;
+  for (int it = 0; it < 8; ++it)
+    {
+      Eigen::VectorXd w = lu.solve(v);
+      norm_inv          = w.norm();
+      if (!std::isfinite(norm_inv) || norm_inv == 0)
+        break;
+      v = w / norm_inv;
+    }
+  out.reciprocal_condition = std::isfinite(norm_inv) && norm_inv > 0 ? 1.0 / (norm_k * norm_inv) : 0.0;
+  if (!(out.reciprocal_condition >= 1e-12))
+    {
+      std::ostringstream msg;
+      msg << "grain stiffness K_gg is singular (reciprocal condition estimate "
+          << out.reciprocal_condition << " < 1e-12; " << out.n_grains << " grains, "
+          << out.n_sliding << " of " << out.n_contacts << " contacts sliding)";
+      out.message = msg.str();
+      return out;
+    }
+  const Eigen::MatrixXd x = lu.solve(kge);
+  out.tangent             = (kee - keg * x.topRows(n)) / net.volume;
+  if (!out.tangent.allFinite())
+    {
+      out.message = "condensed tangent is not finite";
+      return out;
+    }
+  out.ok = true;
+  return out;
+}
+
+CondensedTangentResult condensed_tangent(const PeriodicRveState &state)
+{
+  const Assembly &a = state.assembly;
+  if (a.n_walls() > 0 || a.n_force_fields() > 0)
+    {
+      CondensedTangentResult out;
+      out.message = "walls and force fields are not linearised";
+      return out;
+    }
+  return condense_contact_network(linearise_contacts(a, state.control.strain()));
+}
+} // namespace dem
