@@ -1,3 +1,4 @@
+#include "compare_tangents.h"
 #include "parameters.h"
 #include "solver.h"
 
@@ -85,6 +86,11 @@ const std::map<std::string, Subcommand> &subcommands()
         "solve the boundary-value problem of a .prm file; writes VTU/PVD, "
         "load_displacement.csv and summary.json to its output directory (or DIR)",
         run_command}},
+      {"compare-tangents",
+       {"compare-tangents [options] (--help for the list)",
+        "probe, condensed and elastic RVE tangents at one RVE state vs the fitted envelope "
+        "laws, and their Newton iterations in one FE element; writes summary.json and a PNG",
+        fedem::compare_tangents_command}},
       {"print-parameters",
        {"print-parameters",
         "print every parameter with its default, range and documentation",
