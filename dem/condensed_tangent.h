@@ -13,31 +13,40 @@
 /// - tangential, sliding contact (Contact::sliding of the last step, μ finite):
 ///   df_t = s μ df_n, s = sign of the tangential elastic force (non-symmetric).
 /// - df on i = −df_n n − df_t t, applied at P (torque ℓ_i × df on i, −ℓ_j × df on j).
-/// - moment of the moving application point: a relative rotation dθ = θ_i − θ_j about m
-///   leaves A unchanged but moves the overlap centroid along t by dθ |C|³/(12 A) (first
-///   moment of the linear overlap change along the chord), so the torque of f_n changes:
-///   dτ_i = −dτ_j = −k_r dθ, k_r = kn |C|³/(12 Lc) = k_n,eff |C|²/12. **choice:** included;
-///   unlike the geometric terms below it does not scale with the overlap depth (it is the
-///   bending stiffness of a face-to-face contact; without it the condensed tangent of a
-///   prepared 5×5 sample was 17 % below the probe tangent at μ = ∞).
-/// Relative displacement of the material points: δ = ũ_i + θ_i × (x − x_i)
-/// − ũ_j − θ_j × (x − x_j − H k) − G d_ref, with ũ the fluctuations about the affine field
-/// G x of the cell strain increment (G = dE H0 H⁻¹; the image shift of a periodic contact
-/// changes by G H k), d_ref = (I + E)⁻¹ d the branch vector in the reference cell.
-/// Grain unknowns (ũ_x, ũ_y, ℓ̄θ), ℓ̄ = mean equal-area radius, so all entries of K_gg have
-/// units of stiffness.
+/// - motion of the application point (CondensationOptions::point_motion): the torques
+///   ℓ × f change with P. With j fixed, the relative rigid motion w of i changes the first
+///   moment of the overlap by the flux through i's boundary inside j, which by the divergence
+///   theorem on the cap R_i of i beyond the chord is
+///   A dP = A_Ri w(c_Ri) + (m − P) |C| w(m)·n + t (t⊥·n) dθ |C|³/12 (dθ = θ_i − θ_j);
+///   then P moves with j as well. **choice:** included: the last two terms do not scale
+///   with the overlap depth (the second is O(|C|/depth) times the displacement for a skewed
+///   vertex overlap, the third is the bending stiffness kn |C|³/(12 Lc) of a face-to-face
+///   contact); without them the torques of a random increment of a prepared 5×5 sample are
+///   17 % off and the condensed tangent 17 % below the probe tangent at μ = ∞. Hand-built
+///   networks without overlap data may give the bending term alone (rotational_stiffness).
+/// - rotation of the contact frame (CondensationOptions::frame_rotation): n and t turn with
+///   the contact line C = X_end − X_start. A crossing X of an edge e_i of i and an edge e_j
+///   of j moves by dX = w_i(X) − e_i cross(δ(X), e_j)/cross(e_i, e_j) (w_i the rigid motion of
+///   i, δ the relative one), so C turns by dθ_C = cross(C, dC)/|C|² and the force turns with
+///   it: df = dθ_C perp(f). **choice:** included: for two grains touching tip to tip C turns
+///   by O(δ_t/|C|), which makes this term O((kn/kt) depth/Lc) of the tangential stiffness,
+///   not O(p/kn) (4 % of some contact increments on a prepared 5×5 sample, 19 % of the shear
+///   stiffness of a lattice of diamonds overlapping by 5 %). Contacts with 4 or 6 crossings
+///   keep a fixed frame.
+/// - geometry of the stress (CondensationOptions::stress_geometry): σ = (1/V) Σ d ⊗ f also
+///   changes through d (dd = G d_ref + ũ_j − ũ_i) and V (dV/V = tr dE): + (1/V) Σ sym(dd ⊗ f)
+///   − σ tr dE, O(p) against O(kn).
 ///
-/// **choice:** omitted, as MODEL.md §9 says: the geometric and initial-stress terms (rotation
-/// of n and t, the change of the branch vectors and of V in σ = (1/V) Σ d ⊗ f, movement of
-/// P and m; relative size O(p/kn) ≈ 10⁻³), changes of contact state within the increment
-/// (opening, closing, onset or end of sliding; a sliding contact slides in both directions of
-/// the increment), the parts of the motion of P proportional to the relative displacement
-/// (O(p/kn) like the others), viscous forces (quasi-static), and for 4- and 6-point contacts the
-/// second chord's midpoint (|C| is that of the summed contact line, m that of the first
-/// chord).
+/// **choice:** omitted (MODEL.md §9): changes of contact state within the increment (opening,
+/// closing, onset or end of sliding; a sliding contact slides in both directions of the
+/// increment), the parts of the motion of P and of the torque arms proportional to the
+/// relative displacement (O(p/kn)), viscous forces (quasi-static), and for 4- and 6-point
+/// contacts the second chord's midpoint (|C| is that of the summed contact line, m that of
+/// the first chord).
 
 #include "periodic_rve.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -58,10 +67,30 @@ struct LinearContact
   Vec2   tangent          = Vec2::Zero(); ///< t
   double normal_stiffness = 0;            ///< k_n,eff = kn |C|/Lc [N/m²]
   double tangential_stiffness = 0;        ///< kt [N/m²]
-  double rotational_stiffness = 0;        ///< k_r = kn |C|³/(12 Lc) [N]
+  double rotational_stiffness = 0;        ///< k_r = kn |C|³/(12 Lc) [N], without overlap data
   bool   sliding          = false;        ///< df_t = s μ df_n instead of kt δ_t
   double sliding_sign     = 0;            ///< s = ±1 (sign of the tangential elastic force)
   double friction         = 0;            ///< μ [-]
+  Vec2   force            = Vec2::Zero(); ///< f on i (elastic, at rest) [N/m]
+  /// Frame rotation data (two-crossing contacts): X_start, X_end = m ∓ C/2 measured from x_i
+  /// and from x_j + H k, and the edges of i and j through each crossing.
+  bool                frame_data = false;
+  std::array<Vec2, 2> crossing_arm_i{}, crossing_arm_j{}, edge_i{}, edge_j{};
+  Vec2                contact_line = Vec2::Zero(); ///< C = X_end − X_start [m]
+  /// Overlap data for the motion of P (two-crossing contacts).
+  bool   overlap_data = false;
+  double area         = 0;            ///< A [m²]
+  double cap_area     = 0;            ///< A_Ri: the part of the overlap bounded by i's edges and the chord [m²]
+  Vec2   cap_arm_i    = Vec2::Zero(); ///< c_Ri − x_i [m]
+  Vec2   cap_arm_j    = Vec2::Zero(); ///< c_Ri − x_j − H k [m]
+};
+
+/// Which of the optional first-order terms the condensation includes.
+struct CondensationOptions
+{
+  bool point_motion    = true; ///< the motion of the application point P in the torques
+  bool frame_rotation  = true; ///< the turning of n and t with the contact line
+  bool stress_geometry = true; ///< the change of d and V in σ = (1/V) Σ d ⊗ f
 };
 
 /// The linearised contact network of a periodic cell.
@@ -99,11 +128,13 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain);
 /// K_gg factorised by Eigen::SparseLU. !ok with the reason when no contact remains, the
 /// factorisation fails (info()), the reciprocal condition estimate is below 1e-12 (a
 /// mechanism, e.g. grains held only by sliding contacts) or the result is not finite.
-CondensedTangentResult condense_contact_network(const ContactNetwork &network);
+CondensedTangentResult condense_contact_network(const ContactNetwork      &network,
+                                                const CondensationOptions &options = {});
 
 /// linearise_contacts() and condense_contact_network() for an RVE state; !ok also for walls
 /// or force fields (not linearised).
-CondensedTangentResult condensed_tangent(const PeriodicRveState &state);
+CondensedTangentResult condensed_tangent(const PeriodicRveState  &state,
+                                         const CondensationOptions &options = {});
 
 /// ‖A − B‖_F / ‖B‖_F (‖A‖_F when B = 0).
 double relative_frobenius_difference(const Matrix3 &a, const Matrix3 &b);

@@ -253,10 +253,16 @@ TEST(CondensedTangent, DiamondLatticeMatchesAnalyticAndDem)
   const double            kne = cp.normal_stiffness * (2 * a - L) / R;
   const Matrix3           expected = diagonal(kne, kne, 0.5 * cp.tangential_stiffness);
 
+  // The plain linearisation (fixed frame, fixed application point, fixed stress geometry) is
+  // the analytic one; the full one agrees with the DEM's own first-order response.
+  CondensationOptions plain;
+  plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
+  const CondensedTangentResult r0 = condensed_tangent(s, plain);
+  ASSERT_TRUE(r0.ok) << r0.message;
+  EXPECT_LT(relative_frobenius_difference(r0.tangent, expected), 1e-6);
   const CondensedTangentResult r = condensed_tangent(s);
   ASSERT_TRUE(r.ok) << r.message;
   print("diamond lattice, condensed [MPa]", r.tangent);
-  EXPECT_LT(relative_frobenius_difference(r.tangent, expected), 1e-6);
 
   Matrix3 dem;
   for (int j = 0; j < 3; ++j)
@@ -319,6 +325,12 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
               relative_frobenius_difference(c.affine, probe_elastic), 1e6 * t_condensed,
               1e6 * t_probe);
   EXPECT_LT(diff_elastic, 0.01);
+  CondensationOptions plain;
+  plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
+  const CondensedTangentResult c0 = condensed_tangent(elastic_state, plain);
+  ASSERT_TRUE(c0.ok) << c0.message;
+  std::printf("mu = inf, fixed frame, point and stress geometry: |C - C_probe|/|C_probe| = %.4f\n",
+              relative_frobenius_difference(c0.tangent, probe_elastic));
   // The fluctuations matter: the affine stiffness is far stiffer.
   EXPECT_GT(relative_frobenius_difference(c.affine, probe_elastic), 0.1);
 
@@ -402,34 +414,78 @@ namespace
 /// torque per grain) and the stress increment for an increment dE and fluctuations
 /// (ũ_x, ũ_y, θ) per grain.
 Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std::vector<double> &q,
-                         std::vector<double> &force)
+                         std::vector<double> &force, const CondensationOptions &options = {})
 {
   Mat2 g;
   g << de[0], 0.5 * de[2], 0.5 * de[2], de[1];
   force.assign(3 * net.n_grains, 0.0);
-  Mat2 dsigma = Mat2::Zero();
+  Mat2 dsigma = Mat2::Zero(), sigma = Mat2::Zero();
   for (const LinearContact &c : net.contacts)
     {
+      auto moved = [&](int grain, const Vec2 &r) {
+        return Vec2(Vec2(q[3 * grain], q[3 * grain + 1]) + spin_cross(q[3 * grain + 2], r));
+      };
       auto rel = [&](const Vec2 &ri, const Vec2 &rj) {
-        const Vec2 ui = Vec2(q[3 * c.i], q[3 * c.i + 1]) + spin_cross(q[3 * c.i + 2], ri);
-        const Vec2 uj = Vec2(q[3 * c.j], q[3 * c.j + 1]) + spin_cross(q[3 * c.j + 2], rj);
-        return Vec2(ui - uj - g * c.reference_branch);
+        return Vec2(moved(c.i, ri) - moved(c.j, rj) - g * c.reference_branch);
       };
       const double dn = c.normal_stiffness * c.normal.dot(rel(c.midpoint_arm_i, c.midpoint_arm_j));
       const double dt = c.sliding ? c.sliding_sign * c.friction * dn
                                   : c.tangential_stiffness * c.tangent.dot(rel(c.point_arm_i, c.point_arm_j));
-      const Vec2 df = -dn * c.normal - dt * c.tangent;
+      Vec2 df = -dn * c.normal - dt * c.tangent;
+      if (options.frame_rotation && c.frame_data)
+        {
+          Vec2 dx[2];
+          for (int e = 0; e < 2; ++e)
+            {
+              // X + dX lies on both moved edges: X + dX = w_i + s e_i = w_j + r e_j.
+              const Vec2 wi = moved(c.i, c.crossing_arm_i[e]);
+              const Vec2 wj = moved(c.j, c.crossing_arm_j[e]) + g * c.reference_branch;
+              Mat2       m;
+              m.col(0) = c.edge_i[e];
+              m.col(1) = -c.edge_j[e];
+              const Vec2 sr = m.inverse() * (wj - wi);
+              dx[e]         = wi + sr[0] * c.edge_i[e];
+            }
+          const double turn = cross(c.contact_line, dx[1] - dx[0]) / c.contact_line.squaredNorm();
+          df += turn * perp(c.force);
+        }
       force[3 * c.i] += df.x();
       force[3 * c.i + 1] += df.y();
       force[3 * c.i + 2] += cross(c.point_arm_i, df);
       force[3 * c.j] -= df.x();
       force[3 * c.j + 1] -= df.y();
       force[3 * c.j + 2] -= cross(c.point_arm_j, df);
-      const double moment = c.rotational_stiffness * (q[3 * c.i + 2] - q[3 * c.j + 2]);
-      force[3 * c.i + 2] -= moment;
-      force[3 * c.j + 2] += moment;
+      const double turn = q[3 * c.i + 2] - q[3 * c.j + 2];
+      if (options.point_motion && c.overlap_data)
+        {
+          const double len = c.contact_line.norm();
+          const Vec2   t   = c.contact_line / len;
+          const Vec2   dp_rel =
+            (c.cap_area * rel(c.cap_arm_i, c.cap_arm_j) +
+             (c.midpoint_arm_i - c.point_arm_i) * len * c.normal.dot(rel(c.midpoint_arm_i, c.midpoint_arm_j)) +
+             t * perp(t).dot(c.normal) * turn * len * len * len / 12) /
+            c.area;
+          const Vec2 uj = Vec2(q[3 * c.j], q[3 * c.j + 1]) + g * c.reference_branch;
+          const Vec2 dp = uj + spin_cross(q[3 * c.j + 2], c.point_arm_j) + dp_rel;
+          force[3 * c.i + 2] += cross(dp - Vec2(q[3 * c.i], q[3 * c.i + 1]), c.force);
+          force[3 * c.j + 2] -= cross(dp - uj, c.force);
+        }
+      else
+        {
+          force[3 * c.i + 2] -= c.rotational_stiffness * turn;
+          force[3 * c.j + 2] += c.rotational_stiffness * turn;
+        }
       dsigma += c.branch * df.transpose();
+      sigma += c.branch * c.force.transpose();
+      if (options.stress_geometry)
+        {
+          const Vec2 dd = g * c.reference_branch + Vec2(q[3 * c.j], q[3 * c.j + 1]) -
+                          Vec2(q[3 * c.i], q[3 * c.i + 1]);
+          dsigma += dd * c.force.transpose();
+        }
     }
+  if (options.stress_geometry)
+    dsigma -= sigma * (de[0] + de[1]);
   dsigma /= net.volume;
   return Voigt3(dsigma(0, 0), dsigma(1, 1), 0.5 * (dsigma(0, 1) + dsigma(1, 0)));
 }
@@ -464,19 +520,18 @@ TEST(CondensedTangent, LinearisationMatchesDemIncrement)
   std::printf("generalised forces: relative difference %.4f\n", force_difference);
   std::printf("stress increment: linear (%.2f, %.2f, %.2f), DEM (%.2f, %.2f, %.2f) Pa\n",
               ds_lin[0], ds_lin[1], ds_lin[2], ds_dem[0], ds_dem[1], ds_dem[2]);
-  // Measured 4.3 % and 2.5 %: the omitted rotation of n and t of vertex-to-vertex
-  // contacts, whose chord turns by O(δ_t/|C|), is the largest part (up to 4 % of a
-  // contact's force increment on this sample).
-  EXPECT_LT(force_difference, 0.06);
-  EXPECT_LT((ds_lin - ds_dem).norm(), 0.04 * ds_dem.norm());
-  // Without the moment k_r of the moving application point the torques differ by 17 %.
-  ContactNetwork no_moment = net;
-  for (LinearContact &c : no_moment.contacts)
-    c.rotational_stiffness = 0;
-  network_increment(no_moment, de, q, f_lin);
+  // Measured 1e-4 and 1e-3 (what is left: the O(p/kn) parts of the torque arms and the
+  // second order of the increment).
+  EXPECT_LT(force_difference, 1e-3);
+  EXPECT_LT((ds_lin - ds_dem).norm(), 5e-3 * ds_dem.norm());
+  // With a fixed application point (the bending term k_r alone) the torques are 4 % off,
+  // with no moment at all 17 %.
+  CondensationOptions fixed_point;
+  fixed_point.point_motion = false;
+  network_increment(net, de, q, f_lin, fixed_point);
   double f_diff_no_moment = 0;
   for (int k = 0; k < 3 * n; ++k)
     f_diff_no_moment += std::pow((k % 3 == 2 ? 1.0 / 0.005 : 1.0) * (f_dem[k] - f_lin[k]), 2);
-  std::printf("without k_r: relative difference %.4f\n", std::sqrt(f_diff_no_moment / f_norm));
-  EXPECT_GT(std::sqrt(f_diff_no_moment / f_norm), 2 * force_difference);
+  std::printf("fixed application point: relative difference %.4f\n", std::sqrt(f_diff_no_moment / f_norm));
+  EXPECT_GT(std::sqrt(f_diff_no_moment / f_norm), 10 * force_difference);
 }
