@@ -329,7 +329,8 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
   const CondensedTangentResult c0 = condensed_tangent(elastic_state, plain);
   ASSERT_TRUE(c0.ok) << c0.message;
-  std::printf("mu = inf, fixed frame, point and stress geometry: |C - C_probe|/|C_probe| = %.4f\n",
+  std::printf("mu = inf, plain (fixed frame and stress geometry, bending term k_r only): "
+              "|C - C_probe|/|C_probe| = %.4f\n",
               relative_frobenius_difference(c0.tangent, probe_elastic));
   // The fluctuations matter: the affine stiffness is far stiffer.
   EXPECT_GT(relative_frobenius_difference(c.affine, probe_elastic), 0.1);
