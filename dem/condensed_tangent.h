@@ -18,12 +18,16 @@
 ///   moment of the overlap by the flux through i's boundary inside j, which by the divergence
 ///   theorem on the cap R_i of i beyond the chord is
 ///   A dP = A_Ri w(c_Ri) + (m − P) |C| w(m)·n + t (t⊥·n) dθ |C|³/12 (dθ = θ_i − θ_j);
-///   then P moves with j as well. **choice:** included: the last two terms do not scale
-///   with the overlap depth (the second is O(|C|/depth) times the displacement for a skewed
-///   vertex overlap, the third is the bending stiffness kn |C|³/(12 Lc) of a face-to-face
-///   contact); without them the torques of a random increment of a prepared 5×5 sample are
-///   17 % off and the condensed tangent 17 % below the probe tangent at μ = ∞. Hand-built
-///   networks without overlap data may give the bending term alone (rotational_stiffness).
+///   then P moves with j as well, and the arms ℓ_i = P − x_i, ℓ_j = P − x_j − H k change by
+///   dP minus the grains' translations. **choice:** included (MODEL.md §9 counts it among
+///   the small geometric terms, but the last two terms do not scale with the overlap depth:
+///   the second is O(|C|/depth) times the displacement for a skewed vertex overlap, the
+///   third is the bending stiffness kn |C|³/(12 Lc) of a face-to-face contact). Measured on
+///   a prepared 5×5 sample at μ = ∞ (generalised forces of a random increment vs the DEM's
+///   own response; condensed vs probe tangent): fixed P 17 % / 17 %; the bending term alone
+///   4.3 % / 0.9 %; the full motion with the frame rotation and stress geometry below
+///   0.01 % / 0.12 %. Contacts without overlap data (hand-built networks, 4- and 6-point
+///   contacts) get the bending term alone (rotational_stiffness).
 /// - rotation of the contact frame (CondensationOptions::frame_rotation): n and t turn with
 ///   the contact line C = X_end − X_start. A crossing X of an edge e_i of i and an edge e_j
 ///   of j moves by dX = w_i(X) − e_i cross(δ(X), e_j)/cross(e_i, e_j) (w_i the rigid motion of
@@ -39,10 +43,10 @@
 ///
 /// **choice:** omitted (MODEL.md §9): changes of contact state within the increment (opening,
 /// closing, onset or end of sliding; a sliding contact slides in both directions of the
-/// increment), the parts of the motion of P and of the torque arms proportional to the
-/// relative displacement (O(p/kn)), viscous forces (quasi-static), and for 4- and 6-point
-/// contacts the second chord's midpoint (|C| is that of the summed contact line, m that of
-/// the first chord).
+/// increment: at μ = 0.25 this, not the linearisation, separates the condensed from the
+/// forward probe tangent), viscous forces (quasi-static), and for 4- and 6-point contacts
+/// the frame rotation, the full motion of P and the second chord's midpoint (|C| is that of
+/// the summed contact line, m that of the first chord).
 
 #include "periodic_rve.h"
 
