@@ -155,9 +155,11 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
                   first = k;
               if (first >= 0)
                 {
+                  // Relative to m: the overlap is tiny against the coordinates.
+                  const Vec2 m = c.chord_midpoint;
                   for (int k = first; ov.owner[k % nv] == 0 && static_cast<int>(chain.size()) < nv; ++k)
-                    chain.push_back(ov.vertices[k % nv]);
-                  chain.push_back(ov.vertices[(first + static_cast<int>(chain.size())) % nv]);
+                    chain.push_back(ov.vertices[k % nv] - m);
+                  chain.push_back(ov.vertices[(first + static_cast<int>(chain.size())) % nv] - m);
                   double area2 = 0;
                   Vec2   moment = Vec2::Zero();
                   for (std::size_t k = 0; k < chain.size(); ++k)
@@ -168,8 +170,7 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
                       moment += w * (p0 + p1);
                     }
                   // A vertex of j in an edge of i leaves R_i empty (a one-edge chain).
-                  const Vec2 centroid =
-                    std::abs(area2) > 0 ? Vec2(moment / (3 * area2)) : c.chord_midpoint;
+                  const Vec2 centroid = m + (std::abs(area2) > 0 ? Vec2(moment / (3 * area2)) : Vec2::Zero());
                   l.overlap_data = true;
                   l.area         = ov.area;
                   l.cap_area     = 0.5 * std::abs(area2);

@@ -2,7 +2,7 @@
 # `rve envelope`; summary.json holds the three DEM tangents (3×3, finite), the Frobenius
 # and per-direction differences, the direction responses of all operators, and the Newton
 # iterations of each tangent in the FE problem; the condensed tangent with μ = ∞ is within
-# 10 % of the elastic probe tangent (3 % measured on this sample). Bad command lines exit
+# 2 % of the elastic probe tangent (0.5 % measured on this sample). Bad command lines exit
 # with 2 and a message naming the argument.
 # Usage: cmake -DFEDEM=<fedem binary> -DOUT=<scratch directory> -P test_compare_tangents.cmake
 
@@ -62,7 +62,7 @@ endforeach()
 json_get(n json newton_iterations elastoplastic)
 check("n GREATER 0" "newton_iterations.elastoplastic = ${n}")
 json_get(d json frobenius_differences condensed_elastic_vs_elastic)
-check("d LESS 0.1" "condensed (mu = inf) vs elastic probe tangent: ${d}")
+check("d LESS 0.02" "condensed (mu = inf) vs elastic probe tangent: ${d}")
 json_get(d json frobenius_differences condensed_vs_probe)
 check("d GREATER 0" "condensed vs probe: ${d}")
 json_get(d json direction_differences probe_vs_elastoplastic)
