@@ -10,3 +10,8 @@ if(TARGET fedem)
   set_tests_properties(test_compare_tangents PROPERTIES LABELS unit TIMEOUT 120
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
 endif()
+fedem_add_test(NAME test_compare_tangents_unit
+               SOURCES test_compare_tangents_unit.cc ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc
+                       ${CMAKE_SOURCE_DIR}/apps/rve/cli.cc
+               LIBS coupling rve_lab LABELS unit TIMEOUT 60)
+target_compile_definitions(test_compare_tangents_unit PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
