@@ -311,6 +311,9 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
     c = condensed_tangent(elastic_state);
   const double t_condensed = seconds_since(t0) / repeat;
   ASSERT_TRUE(c.ok) << c.message;
+  // Deterministic: a clone gives the same bits.
+  const PeriodicRveState clone = elastic_state;
+  EXPECT_EQ(condensed_tangent(clone).tangent, c.tangent);
 
   Matrix3 probe_elastic;
   t0 = std::chrono::steady_clock::now();
