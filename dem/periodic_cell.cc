@@ -2,6 +2,8 @@
 
 #include "homogenization.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -37,7 +39,7 @@ void CellServoParameters::validate() const
   check_range("servo.stiffness", stiffness, 0, inf, true, true);
   check_range("servo.time_constant", time_constant, 0, inf, true, true);
   check_range("servo.max_strain_rate", max_strain_rate, 0, inf, true, true);
-  check_range("servo.integral_time", integral_time, 0, inf, false, true);
+  check_range("servo.adaptation_ratio", adaptation_ratio, 0, inf, false, true);
 }
 
 void RelaxationCriteria::validate() const
@@ -74,8 +76,6 @@ void PeriodicCellControl::set_strain_target(CellComponent c, double target, doub
 
 void PeriodicCellControl::set_stress_target(CellComponent c, double target)
 {
-  if (mode_[c] != CellControlMode::stress)
-    error_integral_[c] = 0;
   mode_[c]          = CellControlMode::stress;
   stress_target_[c] = target;
   ramp_time_[c]     = 0;
@@ -86,6 +86,51 @@ void PeriodicCellControl::set_stress_target(const Mat2 &sigma)
   set_stress_target(cell_xx, sigma(0, 0));
   set_stress_target(cell_yy, sigma(1, 1));
   set_stress_target(cell_xy, 0.5 * (sigma(0, 1) + sigma(1, 0)));
+}
+
+void PeriodicCellControl::set_stiffness_estimate(const CellStiffness &d)
+{
+  if (!d.allFinite())
+    throw ParameterError("stiffness estimate: non-finite entry");
+  stiffness_      = d;
+  has_stiffness_  = true;
+  coupling_modes_ = -1;
+}
+
+int PeriodicCellControl::stress_mask() const
+{
+  int m = 0;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::stress)
+      m |= 1 << c;
+  return m;
+}
+
+void PeriodicCellControl::reset_coupling()
+{
+  coupling_       = CellStiffness::Zero();
+  coupling_modes_ = stress_mask();
+  std::vector<int> s, k;
+  for (int c = 0; c < 3; ++c)
+    (mode_[c] == CellControlMode::stress ? s : k).push_back(c);
+  if (!has_stiffness_ || s.empty() || k.empty())
+    return;
+  const int       ns = static_cast<int>(s.size()), nk = static_cast<int>(k.size());
+  Eigen::MatrixXd dss(ns, ns), dsk(ns, nk);
+  for (int i = 0; i < ns; ++i)
+    {
+      for (int j = 0; j < ns; ++j)
+        dss(i, j) = stiffness_(s[i], s[j]);
+      for (int j = 0; j < nk; ++j)
+        dsk(i, j) = stiffness_(s[i], k[j]);
+    }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(dss);
+  if (!lu.isInvertible())
+    return;
+  const Eigen::MatrixXd a = -lu.solve(dsk);
+  for (int i = 0; i < ns; ++i)
+    for (int j = 0; j < nk; ++j)
+      coupling_(s[i], k[j]) = a(i, j);
 }
 
 Mat2 PeriodicCellControl::strain() const
@@ -128,38 +173,41 @@ StepResult PeriodicCellControl::step(Assembly &a)
   const double          dt    = a.parameters().time_step;
   const Mat2            sigma = cell_stress(a);
   std::array<double, 3> next  = strain_;
+  std::array<double, 3> rate{}; ///< Ė_k of the strained components this step
+  double                rate_norm2 = 0;
+  if (stress_mask() != coupling_modes_)
+    reset_coupling();
   for (int c = 0; c < 3; ++c)
-    {
-      if (mode_[c] == CellControlMode::strain)
-        {
-          if (ramp_time_[c] > 0)
-            {
-              ramp_elapsed_[c] += dt;
-              if (ramp_elapsed_[c] >= ramp_time_[c])
-                {
-                  next[c]       = ramp_target_[c];
-                  ramp_time_[c] = 0;
-                }
-              else
-                next[c] = ramp_start_[c] + (ramp_target_[c] - ramp_start_[c]) *
-                                             (ramp_elapsed_[c] / ramp_time_[c]);
-            }
-        }
-      else
-        {
-          const double error = stress_target_[c] - component(sigma, c);
-          double       drive = error;
-          if (servo_.integral_time > 0)
-            {
-              error_integral_[c] += error * dt;
-              drive += error_integral_[c] / servo_.integral_time;
-            }
-          const double rate = std::clamp(drive / (servo_.stiffness * servo_.time_constant),
-                                         -servo_.max_strain_rate,
-                                         servo_.max_strain_rate);
-          next[c] = strain_[c] + rate * dt;
-        }
-    }
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      {
+        ramp_elapsed_[c] += dt;
+        if (ramp_elapsed_[c] >= ramp_time_[c])
+          {
+            next[c]       = ramp_target_[c];
+            ramp_time_[c] = 0;
+          }
+        else
+          next[c] = ramp_start_[c] +
+                    (ramp_target_[c] - ramp_start_[c]) * (ramp_elapsed_[c] / ramp_time_[c]);
+        rate[c] = (next[c] - strain_[c]) / dt;
+        rate_norm2 += rate[c] * rate[c];
+      }
+  const double kt = servo_.stiffness * servo_.time_constant;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::stress)
+      {
+        const double error        = stress_target_[c] - component(sigma, c);
+        double       feed_forward = 0;
+        for (int k = 0; k < 3; ++k)
+          feed_forward += coupling_(c, k) * rate[k];
+        if (servo_.adaptation_ratio > 0 && rate_norm2 > 0)
+          for (int k = 0; k < 3; ++k)
+            coupling_(c, k) += dt / (servo_.adaptation_ratio * servo_.time_constant) *
+                               (error / kt) * rate[k] / rate_norm2;
+        const double r = std::clamp(feed_forward + error / kt, -servo_.max_strain_rate,
+                                    servo_.max_strain_rate);
+        next[c]        = strain_[c] + r * dt;
+      }
   const Mat2 e_new = strain_matrix(next);
   const Mat2 e_dot = (e_new - strain_matrix(strain_)) / dt;
   const Mat2 f_new = Mat2::Identity() + e_new;

@@ -1,12 +1,15 @@
 #pragma once
 /// Control of a deformable periodic cell (MODEL.md §3): strain control (prescribed
 /// strain ramp), stress control (first-order servo on the cell stress) and mixed control
-/// (each of the components xx, yy, xy either way). The cell matrix follows
+/// (each of the components xx, yy, xy either way; the stress-controlled components get a
+/// feed-forward of the strained ones through an estimate of the cell stiffness). The cell matrix follows
 /// H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell strain
 /// ε = sym(H H0⁻¹) − I is exactly E.
 
 #include "assembly.h"
 #include "homogenization.h"
+
+#include <Eigen/Core>
 
 #include <array>
 
@@ -23,8 +26,14 @@ enum CellComponent
 enum class CellControlMode
 {
   strain, ///< E_c follows a linear ramp to its target over the ramp time
-  stress  ///< PI servo: Ė_c = (e + ∫e dt/τ_i)/(K τ), e = σ_target − σ_c, |Ė_c| ≤ max_strain_rate
+  /// Servo with feed-forward: Ė_c = Σ_k A_ck Ė_k + e_c/(K τ), e_c = σ_target − σ_c, the sum
+  /// over the strain-controlled components k, |Ė_c| ≤ max_strain_rate (see CellServoParameters)
+  stress
 };
+
+/// Stiffness of the cell in its control components: D_ck = ∂σ_c/∂E_k [Pa] (c, k in
+/// CellComponent order; E_xy is the tensor shear, so D_c,xy = 2 C_c,xy of a Voigt tangent C).
+using CellStiffness = Eigen::Matrix3d;
 
 /// Parameters of the stress servo.
 struct CellServoParameters
@@ -37,12 +46,15 @@ struct CellServoParameters
   double time_constant = 2.5e-3;
   /// Upper bound of the servo strain rate [1/s].
   double max_strain_rate = 2.0;
-  /// τ_i: integral time of the servo [s]; the integral term removes the lag of a
-  /// stress-controlled component while other components are strained at a constant rate.
-  /// 0 (default) disables it: a proportional servo. With τ_i = 4 τ the lag during a ramp
-  /// fell from 61 Pa to 0.4 Pa on one 10×10 sample but the loop oscillated on another, so it
-  /// is not the default.
-  double integral_time = 0;
+  /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are strained and
+  /// others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
+  /// for a stiffness D) starts from the stiffness estimate (set_stiffness_estimate; zero
+  /// without one) and is corrected online as a secant estimate:
+  /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|², which moves the steady servo correction into A.
+  /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
+  /// servo alone. 0 disables the adaptation (fixed feed-forward).
+  /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K.
+  double adaptation_ratio = 4;
 
   void validate() const;
 };
@@ -62,6 +74,11 @@ public:
   void set_stress_target(CellComponent c, double target);
   /// All three components stress-controlled to the given tensor.
   void set_stress_target(const Mat2 &sigma);
+  /// Estimate of the cell stiffness for the feed-forward of mixed control (e.g. a probe
+  /// tangent, estimate_cell_stiffness()); the coupling restarts from it.
+  void set_stiffness_estimate(const CellStiffness &d);
+  /// Current feed-forward coupling A_ck = ∂E_c/∂E_k (stress-controlled c, strained k).
+  const CellStiffness &coupling() const { return coupling_; }
 
   /// Replaces the servo parameters (validated), e.g. a preparation servo by a probe servo.
   void set_servo(const CellServoParameters &servo)
@@ -101,7 +118,14 @@ private:
   std::array<double, 3>            ramp_elapsed_{};  ///< [s]
   std::array<double, 3>            ramp_time_{};     ///< [s], 0 when no ramp
   std::array<double, 3>            stress_target_{}; ///< [Pa]
-  std::array<double, 3>            error_integral_{}; ///< ∫(σ_target − σ_c) dt [Pa s]
+  CellStiffness                    stiffness_ = CellStiffness::Zero(); ///< D estimate [Pa]
+  bool                             has_stiffness_ = false;
+  CellStiffness                    coupling_ = CellStiffness::Zero(); ///< A [-]
+  int                              coupling_modes_ = -1; ///< stress-controlled set A belongs to (bit mask)
+
+  int  stress_mask() const;
+  /// Recomputes A = −D_SS⁻¹ D_SK for the current modes (zero without an estimate).
+  void reset_coupling();
 };
 
 /// Mean |net force| on the grains divided by the mean |contact force| (unbalanced-force

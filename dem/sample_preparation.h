@@ -23,7 +23,7 @@ struct PeriodicPreparationParameters
   double preparation_friction = 0.25;  ///< μ_prep during the compression, ≤ μ
   /// Relaxation at p0; stress_scale is the tolerance unit (default 1 % of p0 = 1.6 kPa).
   RelaxationCriteria  relaxation{1600.0, 0.01, 0.01, 2e-3, 100, 1000000};
-  CellServoParameters servo{160e6, 5e-4, 2.0, 0.0};
+  CellServoParameters servo{160e6, 5e-4, 2.0, 4.0};
 
   void validate(double friction) const;
 };
