@@ -33,6 +33,13 @@ double component(const Mat2 &m, int c)
 }
 } // namespace
 
+CellStiffness cell_stiffness_from_voigt(const Eigen::Matrix3d &c)
+{
+  CellStiffness d = c;
+  d.col(cell_xy) *= 2;
+  return d;
+}
+
 void CellServoParameters::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
@@ -252,6 +259,79 @@ double unbalanced_force_ratio(const Assembly &a)
   return (net / a.n_grains()) / (contact / a.contacts().size());
 }
 
+std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl &control)
+{
+  const int n = a.n_grains();
+  if (n == 0)
+    return "";
+  Assembly            b = a;
+  PeriodicCellControl c = control;
+  // Fluctuation velocities (mean translation removed) of three consecutive steps.
+  auto snapshot = [&](std::vector<double> &out) {
+    double mass = 0;
+    Vec2   p    = Vec2::Zero();
+    for (int i = 0; i < n; ++i)
+      {
+        mass += b.grain(i).mass;
+        p += b.grain(i).mass * b.velocity(i);
+      }
+    out.resize(3 * n);
+    for (int i = 0; i < n; ++i)
+      {
+        const Vec2 v   = b.velocity(i) - p / mass;
+        out[3 * i]     = v.x();
+        out[3 * i + 1] = v.y();
+        out[3 * i + 2] = b.angular_velocity(i) * b.grain(i).radius;
+      }
+  };
+  std::array<std::vector<double>, 3> v;
+  snapshot(v[0]);
+  for (int k = 1; k < 3; ++k)
+    {
+      if (!c.step(b).ok())
+        return "";
+      snapshot(v[k]);
+    }
+  int    top = -1;
+  double top_energy = 0;
+  for (int i = 0; i < n; ++i)
+    {
+      double e = 0;
+      for (int d = 0; d < 3; ++d)
+        e += v[1][3 * i + d] * v[1][3 * i + d];
+      e *= b.grain(i).mass;
+      if (e > top_energy)
+        {
+          top_energy = e;
+          top        = i;
+        }
+    }
+  if (top < 0)
+    return "";
+  double jump = 0, period2 = 0;
+  for (int d = 0; d < 3; ++d)
+    {
+      jump += std::pow(v[1][3 * top + d] - v[0][3 * top + d], 2);
+      period2 += std::pow(v[2][3 * top + d] - v[0][3 * top + d], 2);
+    }
+  if (!(jump > 0) || period2 > 0.01 * jump)
+    return "";
+  std::ostringstream msg;
+  msg << "grain " << top << " oscillates with a period of two steps (velocity of its contact "
+      << "points alternating by " << std::sqrt(jump) << " m/s; numerical chatter, not a "
+      << "physical motion); its sliding contacts:";
+  bool any = false;
+  for (const Contact &k : b.contacts())
+    if ((k.key.i == top || k.key.j == top) && k.sliding)
+      {
+        msg << " " << k.key.i << "-" << k.key.j;
+        any = true;
+      }
+  if (!any)
+    msg << " none";
+  return msg.str();
+}
+
 RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &crit)
 {
   crit.validate();
@@ -287,6 +367,9 @@ RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const Relaxati
       << "), unbalanced-force ratio " << res.unbalanced_ratio << " (tolerance "
       << crit.unbalanced_tolerance << "), stress error " << res.stress_error << " Pa (tolerance "
       << crit.stress_tolerance * crit.stress_scale << ")";
+  const std::string chatter = period_two_oscillation(a, control);
+  if (!chatter.empty())
+    msg << "; " << chatter;
   res.message = msg.str();
   return res;
 }

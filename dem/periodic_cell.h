@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <string>
 
 namespace dem
 {
@@ -35,6 +36,9 @@ enum class CellControlMode
 /// CellComponent order; E_xy is the tensor shear, so D_c,xy = 2 C_c,xy of a Voigt tangent C).
 using CellStiffness = Eigen::Matrix3d;
 
+/// D of a Voigt tangent C (σ_xx, σ_yy, σ_xy against ε_xx, ε_yy, γ_xy): D_c,xy = 2 C_c,xy.
+CellStiffness cell_stiffness_from_voigt(const Eigen::Matrix3d &voigt_tangent);
+
 /// Parameters of the stress servo.
 struct CellServoParameters
 {
@@ -53,11 +57,23 @@ struct CellServoParameters
   /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|², which moves the steady servo correction into A.
   /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
   /// servo alone. 0 disables the adaptation (fixed feed-forward).
-  /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K.
+  /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K (underdamped, ζ ≈ 0.3,
+  /// for the D_cc ≈ 0.1 K of the prepared 10×10 samples, but faster than a damped one).
   double adaptation_ratio = 4;
 
   void validate() const;
 };
+
+/// Servo for mixed control along a strain path (constant-lateral-pressure paths of
+/// MODEL.md §7): τ = 0.1 ms = 4 ts, τ_a = 4 τ. **choice:** on the prepared 10×10 samples
+/// the stress-controlled components then stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of
+/// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
+/// as window means of 400 steps over the second half of the ramp; τ = 0.5 ms gives 1–3 Pa
+/// at 2·10⁻³ /s.
+inline CellServoParameters mixed_control_servo()
+{
+  return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
+}
 
 /// Drives the periodic cell of an assembly. Copyable: cloning the controller together with
 /// its assembly gives an independent, bit-identical continuation.
@@ -163,7 +179,14 @@ struct RelaxationResult
   std::string message;
 };
 
+/// Diagnosis of a relaxation that does not settle: if the grain with the largest
+/// fluctuation kinetic energy oscillates with a period of two time steps (checked over two
+/// steps of clones of `a` and `control`), a message naming it and its sliding contacts;
+/// empty otherwise.
+std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl &control);
+
 /// Relaxes a periodic assembly under its cell control until the criteria hold (checked
-/// every check_interval steps, after any running strain ramp has ended).
+/// every check_interval steps, after any running strain ramp has ended). A failure message
+/// includes period_two_oscillation() when it finds one.
 RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &criteria);
 } // namespace dem

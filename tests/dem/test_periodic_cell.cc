@@ -1,10 +1,12 @@
 // Periodic deformable cell (MODEL.md §3): strain, stress and mixed control, relaxation
 // relative to a stress increment (§4), clones, and the periodic preparation route (§5).
 #include "dem/homogenization.h"
+#include "dem/periodic_rve.h"
 #include "dem/sample_preparation.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 using namespace dem;
@@ -39,6 +41,9 @@ double component(const Mat2 &m, CellComponent c)
   return c == cell_xx ? m(0, 0) : c == cell_yy ? m(1, 1) : 0.5 * (m(0, 1) + m(1, 0));
 }
 } // namespace
+
+namespace
+{
 
 TEST(PeriodicCell, PreparedSampleIsInEquilibriumAtP0)
 {
@@ -94,39 +99,138 @@ TEST(PeriodicCell, StressControlReachesAnEnvelopeIncrement)
               r.stress_error, r.steps);
 }
 
+/// Lag of mixed control: σ_xx and σ_xy stress-controlled at their values −p0 and 0 while
+/// E_yy is ramped by −1e-4 (axial compression at constant lateral pressure, MODEL.md §7).
+/// Measured as the mean deviation of σ_xx and σ_xy from their targets over consecutive
+/// windows of 400 steps (1 ms = 40 ts, longer than the sample's wave periods); `late` is the
+/// largest over the windows of the second half of the ramp, `last` the final window.
+struct MixedRun
+{
+  double           largest = 0, late = 0, last = 0;
+  RelaxationResult relaxation;
+  Mat2             sigma;
+  Mat2             strain;
+};
+
+MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffness *estimate)
+{
+  const int           window = 400;
+  Assembly            a      = s.assembly;
+  PeriodicCellControl c      = s.control;
+  c.set_servo(mixed_control_servo());
+  RelaxationCriteria crit;
+  crit.stress_scale = dsigma;
+  // Start from σ = −p0 I within 1 % of |dσ| (the preparation stops within 1 % of p0).
+  c.set_stress_target(-p0 * Mat2::Identity());
+  MixedRun out;
+  out.relaxation = relax(a, c, crit);
+  if (!out.relaxation.converged)
+    return out;
+  if (estimate)
+    c.set_stiffness_estimate(*estimate);
+  c.set_strain_target(cell_yy, -1e-4, ramp_time);
+  const long          steps = std::lround(ramp_time / a.parameters().time_step);
+  std::vector<double> dev;
+  double              sum_xx = 0, sum_xy = 0;
+  for (long n = 1; c.ramping(); ++n)
+    {
+      EXPECT_TRUE(c.step(a).ok());
+      const Mat2 sigma = cell_stress(a);
+      sum_xx += sigma(0, 0) + p0;
+      sum_xy += 0.5 * (sigma(0, 1) + sigma(1, 0));
+      if (n % window == 0)
+        {
+          const double d = std::max(std::abs(sum_xx), std::abs(sum_xy)) / window;
+          out.largest    = std::max(out.largest, d);
+          if (n > steps / 2)
+            out.late = std::max(out.late, d);
+          out.last = d;
+          sum_xx = sum_xy = 0;
+        }
+    }
+  out.relaxation = relax(a, c, crit);
+  out.sigma      = cell_stress(a);
+  out.strain     = c.strain();
+  return out;
+}
+
+void check_mixed_run(const MixedRun &r, const char *label)
+{
+  ASSERT_TRUE(r.relaxation.converged) << r.relaxation.message;
+  EXPECT_LE(std::abs(r.sigma(0, 0) + p0), 0.01 * dsigma);
+  EXPECT_LE(std::abs(0.5 * (r.sigma(0, 1) + r.sigma(1, 0))), 0.01 * dsigma);
+  EXPECT_LT(r.sigma(1, 1), -p0 - 10 * dsigma) << "axial compression must raise the axial stress";
+  EXPECT_EQ(r.strain(1, 1), -1e-4);
+  std::printf("%s: window-mean lateral/shear deviation, whole ramp %.3f Pa, second half %.3f Pa "
+              "(%.2f %% of |dsigma|), last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
+              label, r.largest, r.late, 100 * r.late / dsigma, r.last, r.relaxation.steps,
+              r.relaxation.stress_error);
+}
+} // namespace
+
 TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
 {
-  Assembly            a = sample().assembly;
+  // 1e-4 over t0 = 0.25 s (MODEL.md §4): 4e-4 /s; the requirement is 1 % of |dσ|.
+  const MixedRun r = mixed_ramp(sample(), 0.25, nullptr);
+  check_mixed_run(r, "seed 1, 4e-4 /s");
+  EXPECT_LE(r.late, 0.01 * dsigma);
+  EXPECT_LE(r.last, 0.01 * dsigma);
+}
+
+TEST(PeriodicCell, MixedControlOnAnotherSample)
+{
+  VoronoiParameters vp;
+  vp.seed = 3;
+  const PreparedSample s = prepare_periodic_sample(
+    generate_voronoi_tessellation(vp), SimulationParameters(), PeriodicPreparationParameters());
+  const MixedRun r = mixed_ramp(s, 0.25, nullptr);
+  check_mixed_run(r, "seed 3, 4e-4 /s");
+  EXPECT_LE(r.late, 0.01 * dsigma);
+  EXPECT_LE(r.last, 0.01 * dsigma);
+}
+
+TEST(PeriodicCell, MixedControlAtAFasterRateWithAStiffnessEstimate)
+{
+  // Five times faster (2e-3 /s), once with the coupling starting from zero, once from the
+  // probe tangent of the start state (periodic_rve.h): the estimate removes most of the
+  // transient at the start of the ramp.
+  PeriodicRveState base = initial_rve_state(sample());
+  Matrix3          tangent;
+  ASSERT_EQ(probe_rve_tangent(RveUpdateParameters(), base, tangent).status, RveStatus::ok);
+  const CellStiffness d = cell_stiffness_from_voigt(tangent);
+  const MixedRun      adaptive = mixed_ramp(sample(), 0.05, nullptr);
+  const MixedRun      fed      = mixed_ramp(sample(), 0.05, &d);
+  check_mixed_run(adaptive, "seed 1, 2e-3 /s, no estimate");
+  check_mixed_run(fed, "seed 1, 2e-3 /s, probe estimate");
+  EXPECT_LE(adaptive.late, 0.01 * dsigma);
+  EXPECT_LE(fed.late, 0.01 * dsigma);
+  EXPECT_LT(fed.largest, 0.5 * adaptive.largest);
+}
+
+TEST(PeriodicCell, FeedForwardCouplingFromAStiffness)
+{
+  // A = −D_SS⁻¹ D_SK for σ_xx, σ_xy controlled and E_yy strained.
   PeriodicCellControl c = sample().control;
+  CellStiffness       d;
+  d << 4, 1, 0.5, //
+    1, 3, 0.2,    //
+    0.5, 0.2, 2;
+  c.set_stiffness_estimate(d);
   c.set_stress_target(cell_xx, -p0);
-  c.set_stress_target(cell_xy, 0.0);
-  c.set_strain_target(cell_yy, -1e-4, 0.05); // axial compression at 2e-3 /s
-  double max_deviation = 0, late_deviation = 0;
-  long   step          = 0;
-  while (c.ramping())
-    {
-      ASSERT_TRUE(c.run(a, 100).ok());
-      step += 100;
-      const Mat2   sigma = cell_stress(a);
-      const double dev   = std::max(std::abs(sigma(0, 0) + p0), std::abs(0.5 * (sigma(0, 1) + sigma(1, 0))));
-      max_deviation      = std::max(max_deviation, dev);
-      if (step > 10000) // second half of the 20000-step ramp
-        late_deviation = std::max(late_deviation, dev);
-    }
-  RelaxationCriteria crit;
-  crit.stress_scale            = dsigma;
-  const RelaxationResult r = relax(a, c, crit);
-  ASSERT_TRUE(r.converged) << r.message;
-  const Mat2 sigma = cell_stress(a);
-  EXPECT_LE(std::abs(sigma(0, 0) + p0), 0.01 * dsigma);
-  EXPECT_LE(std::abs(0.5 * (sigma(0, 1) + sigma(1, 0))), 0.01 * dsigma);
-  EXPECT_LT(sigma(1, 1), -p0 - 10 * dsigma) << "axial compression must raise the axial stress";
-  EXPECT_EQ(c.strain()(1, 1), -1e-4);
-  std::printf("mixed control: largest lateral/shear stress deviation during the ramp %.2f Pa "
-              "(%.1f %% of |dsigma|), in its second half %.2f Pa (%.1f %%); after relaxation "
-              "%.3f Pa\n",
-              max_deviation, 100 * max_deviation / dsigma, late_deviation,
-              100 * late_deviation / dsigma, r.stress_error);
+  c.set_stress_target(cell_xy, 0);
+  c.set_strain_target(cell_yy, 0, 0);
+  Assembly a = sample().assembly;
+  ASSERT_TRUE(c.step(a).ok());
+  Eigen::Matrix2d dss;
+  dss << 4, 0.5, 0.5, 2;
+  const Eigen::Vector2d expected = -dss.inverse() * Eigen::Vector2d(1, 0.2);
+  EXPECT_NEAR(c.coupling()(cell_xx, cell_yy), expected(0), 1e-15);
+  EXPECT_NEAR(c.coupling()(cell_xy, cell_yy), expected(1), 1e-15);
+  EXPECT_EQ(c.coupling()(cell_yy, cell_xx), 0.0);
+  // The Voigt conversion doubles the shear column.
+  const CellStiffness v = cell_stiffness_from_voigt(d);
+  EXPECT_EQ(v(0, 2), 1.0);
+  EXPECT_EQ(v(1, 1), 3.0);
 }
 
 TEST(PeriodicCell, ClonesEvolveBitIdentically)
