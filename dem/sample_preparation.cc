@@ -198,9 +198,9 @@ double box_void_ratio(const Assembly &a)
   return void_ratio(width * height, vf, v0).void_ratio;
 }
 
-PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tess,
-                                           const SimulationParameters    &parameters,
-                                           const BoxPreparationParameters &prep)
+PreparedBoxSample consolidate_box_sample(const VoronoiTessellation     &tess,
+                                         const SimulationParameters    &parameters,
+                                         const BoxPreparationParameters &prep)
 {
   parameters.validate();
   prep.validate();
@@ -209,32 +209,34 @@ PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tess,
   BoxOptions box;
   box.axial_stress = box.lateral_stress = prep.pressure;
   PreparedBoxSample out{make_box_packing(shrunk, parameters, box), {}, 0, false, {}, ""};
-  Assembly         &a  = out.assembly;
-  const double      dt = parameters.time_step;
-
+  Assembly         &a = out.assembly;
   a.add_force_field(
     std::make_unique<CentripetalGravity>(Vec2(0.5 * tess.width, 0.5 * tess.height), prep.gravity));
-  out.step = a.run(std::lround(prep.consolidation_time / dt));
+  out.step = a.run(std::lround(prep.consolidation_time / parameters.time_step));
   a.remove_force_fields();
+  out.void_ratio = box_void_ratio(a);
+  return out;
+}
 
-  const long steps_per_cycle = std::max(1L, std::lround(prep.cycle_time / dt));
-  for (int n = 0; n < prep.max_cycles && out.step.ok(); ++n)
+int cycle_box_loads(PreparedBoxSample &out, const BoxPreparationParameters &prep, int cycles)
+{
+  prep.validate();
+  Assembly  &a               = out.assembly;
+  const long steps_per_cycle = std::max(1L, std::lround(prep.cycle_time / a.parameters().time_step));
+  int        done            = 0;
+  for (; done < cycles && out.step.ok() && !out.reached_target; ++done)
     {
       for (long k = 0; k < steps_per_cycle && out.step.ok(); ++k)
         {
-          const double phase = 2 * M_PI * (k + 1) / steps_per_cycle;
-          const double axial = prep.pressure + prep.load_amplitude * std::sin(phase);
+          const double phase   = 2 * M_PI * (k + 1) / steps_per_cycle;
+          const double axial   = prep.pressure + prep.load_amplitude * std::sin(phase);
           const double lateral = prep.pressure + prep.load_amplitude * std::cos(phase);
           a.wall(box_bottom).target_stress = a.wall(box_top).target_stress = axial;
           a.wall(box_left).target_stress = a.wall(box_right).target_stress = lateral;
           out.step = a.step();
         }
       out.void_ratio_per_cycle.push_back(box_void_ratio(a));
-      if (out.void_ratio_per_cycle.back() <= prep.target_void_ratio)
-        {
-          out.reached_target = true;
-          break;
-        }
+      out.reached_target = out.void_ratio_per_cycle.back() <= prep.target_void_ratio;
     }
   for (int w : {box_bottom, box_top, box_left, box_right})
     a.wall(w).target_stress = prep.pressure;
@@ -248,6 +250,15 @@ PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tess,
            << " Pa, t0 = " << prep.cycle_time << " s; e = " << out.void_ratio
            << (out.reached_target ? " (target reached)" : " (target not reached)");
   out.protocol = protocol.str();
+  return done;
+}
+
+PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tess,
+                                           const SimulationParameters    &parameters,
+                                           const BoxPreparationParameters &prep)
+{
+  PreparedBoxSample out = consolidate_box_sample(tess, parameters, prep);
+  cycle_box_loads(out, prep, prep.max_cycles);
   return out;
 }
 } // namespace dem

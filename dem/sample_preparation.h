@@ -100,8 +100,20 @@ struct PreparedBoxSample
 /// Void ratio of a box sample: Vt = the area between its four walls (packing.h order).
 double box_void_ratio(const Assembly &a);
 
+/// First stage of the box preparation: the shrunk and turned grains in four force-controlled
+/// walls at pc, consolidated by centripetal gravity for consolidation_time (no load cycles).
+PreparedBoxSample consolidate_box_sample(const VoronoiTessellation     &tessellation,
+                                         const SimulationParameters    &parameters,
+                                         const BoxPreparationParameters &preparation);
+
+/// Second stage: up to `cycles` more wall-load cycles on `sample` (appending to its
+/// void_ratio_per_cycle), stopping early at the target void ratio or a failed step; the
+/// walls end at pc and the protocol is updated. Returns the number of cycles run.
+int cycle_box_loads(PreparedBoxSample &sample, const BoxPreparationParameters &preparation, int cycles);
+
 /// Runs the thesis's box preparation from a tessellation tiling the box
-/// (box_voronoi_tessellation). Walls are force-controlled (packing.h BoxOptions defaults).
+/// (box_voronoi_tessellation): consolidate_box_sample(), then cycle_box_loads() with
+/// max_cycles. Walls are force-controlled (packing.h BoxOptions defaults).
 PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tessellation,
                                            const SimulationParameters    &parameters,
                                            const BoxPreparationParameters &preparation);

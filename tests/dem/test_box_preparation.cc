@@ -31,6 +31,26 @@ TEST(BoxPreparation, CyclicWallLoadsCompactTheSample)
   std::printf("%s\n", s.protocol.c_str());
 }
 
+TEST(BoxPreparation, CyclesInBatchesContinueExactly)
+{
+  VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = 6;
+  BoxPreparationParameters prep;
+  prep.cycle_time        = 0.005;
+  prep.max_cycles        = 4;
+  prep.target_void_ratio = 0;
+  const VoronoiTessellation tess = box_voronoi_tessellation(vp);
+  const PreparedBoxSample   once = prepare_dense_box_sample(tess, SimulationParameters(), prep);
+  PreparedBoxSample batches = consolidate_box_sample(tess, SimulationParameters(), prep);
+  EXPECT_EQ(cycle_box_loads(batches, prep, 1), 1);
+  EXPECT_EQ(cycle_box_loads(batches, prep, 3), 3);
+  ASSERT_EQ(batches.void_ratio_per_cycle.size(), 4u);
+  for (int n = 0; n < 4; ++n)
+    EXPECT_EQ(batches.void_ratio_per_cycle[n], once.void_ratio_per_cycle[n]) << "cycle " << n;
+  EXPECT_EQ(batches.void_ratio, once.void_ratio);
+  EXPECT_EQ(batches.protocol, once.protocol);
+}
+
 TEST(BoxPreparation, BadParametersAreRejected)
 {
   BoxPreparationParameters prep;
