@@ -220,8 +220,9 @@ StepResult PeriodicCellControl::step(Assembly &a)
   const Mat2 f_new = Mat2::Identity() + e_new;
   const Mat2 l_new = e_dot * f_new.inverse();
   const Mat2 dl    = l_new - a.cell_velocity_gradient();
-  // The homogeneous field is taken about the mean grain position, so changing it adds no
-  // net momentum (relative velocities, and so the images' L H k, do not depend on the origin).
+  // The homogeneous field is taken about the mean grain position (relative velocities, and
+  // so the images' L H k, do not depend on the origin); with unequal masses the change adds
+  // the net momentum M ΔL (x_c − x̄), a uniform drift that changes no contact force.
   if (dl.cwiseAbs().maxCoeff() > 0)
     {
       const Vec2 centre = mean_position(a);
