@@ -207,6 +207,11 @@ TEST(PeriodicCell, MixedControlAtAFasterRateWithAStiffnessEstimate)
   EXPECT_LT(fed.largest, 0.5 * adaptive.largest);
 }
 
+TEST(PeriodicCell, NoChatterReportedOnARelaxedSample)
+{
+  EXPECT_EQ(period_two_oscillation(sample().assembly, sample().control), "");
+}
+
 TEST(PeriodicCell, FeedForwardCouplingFromAStiffness)
 {
   // A = −D_SS⁻¹ D_SK for σ_xx, σ_xy controlled and E_yy strained.

@@ -33,3 +33,19 @@ TEST(PeriodicPreparation, VoidRatioOfTenByTenSamples)
   std::printf("void ratio %.4f ± %.4f (standard error)\n", mean, stderr_mean);
   EXPECT_NEAR(mean, 0.20, 0.01);
 }
+
+TEST(PeriodicPreparation, TessellationThreeWithTurnSeedThree)
+{
+  // Once reported as stalling in the compression (unbalanced-force ratio creeping at 3e-3);
+  // relaxes within its budget since the shared shrink-and-turn step.
+  VoronoiParameters vp;
+  vp.seed = 3;
+  PeriodicPreparationParameters prep;
+  prep.seed = 3;
+  const PreparedSample s =
+    prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
+  ASSERT_TRUE(s.converged);
+  EXPECT_NEAR(s.void_ratio, 0.18, 0.02);
+  EXPECT_LT(s.steps, prep.relaxation.max_steps);
+  std::printf("%s\n", s.protocol.c_str());
+}
