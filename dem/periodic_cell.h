@@ -2,9 +2,9 @@
 /// Control of a deformable periodic cell (MODEL.md §3): strain control (prescribed
 /// strain ramp), stress control (first-order servo on the cell stress) and mixed control
 /// (each of the components xx, yy, xy either way; the stress-controlled components get a
-/// feed-forward of the strained ones through an estimate of the cell stiffness). The cell matrix follows
-/// H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell strain
-/// ε = sym(H H0⁻¹) − I is exactly E.
+/// feed-forward of the strained ones through an estimate of the cell stiffness). The cell
+/// matrix follows H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell
+/// strain ε = sym(H H0⁻¹) − I is exactly E.
 
 #include "assembly.h"
 #include "homogenization.h"
@@ -50,8 +50,8 @@ struct CellServoParameters
   double time_constant = 2.5e-3;
   /// Upper bound of the servo strain rate [1/s].
   double max_strain_rate = 2.0;
-  /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are strained and
-  /// others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
+  /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are
+  /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
   /// for a stiffness D) starts from the stiffness estimate (set_stiffness_estimate; zero
   /// without one) and is corrected online as a secant estimate:
   /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|², which moves the steady servo correction into A.
@@ -68,8 +68,9 @@ struct CellServoParameters
 /// MODEL.md §7): τ = 0.1 ms = 4 ts, τ_a = 4 τ. **choice:** on the prepared 10×10 samples
 /// the stress-controlled components then stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of
 /// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
-/// as window means of 400 steps over the second half of the ramp; τ = 0.5 ms gives 1–3 Pa
-/// at 2·10⁻³ /s.
+/// as window means of 400 steps over the second half of the ramp (0.003–0.06 Pa on five
+/// tessellations; 0.02–0.16 Pa at 2·10⁻³ /s, where the preparation servo's τ = 0.5 ms
+/// gives 1–3 Pa).
 inline CellServoParameters mixed_control_servo()
 {
   return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
@@ -90,8 +91,9 @@ public:
   void set_stress_target(CellComponent c, double target);
   /// All three components stress-controlled to the given tensor.
   void set_stress_target(const Mat2 &sigma);
-  /// Estimate of the cell stiffness for the feed-forward of mixed control (e.g. a probe
-  /// tangent, estimate_cell_stiffness()); the coupling restarts from it.
+  /// Estimate of the cell stiffness for the feed-forward of mixed control (e.g.
+  /// cell_stiffness_from_voigt() of a probe tangent of periodic_rve.h); the coupling
+  /// restarts from it.
   void set_stiffness_estimate(const CellStiffness &d);
   /// Current feed-forward coupling A_ck = ∂E_c/∂E_k (stress-controlled c, strained k).
   const CellStiffness &coupling() const { return coupling_; }
@@ -137,7 +139,7 @@ private:
   CellStiffness                    stiffness_ = CellStiffness::Zero(); ///< D estimate [Pa]
   bool                             has_stiffness_ = false;
   CellStiffness                    coupling_ = CellStiffness::Zero(); ///< A [-]
-  int                              coupling_modes_ = -1; ///< stress-controlled set A belongs to (bit mask)
+  int                              coupling_modes_ = -1; ///< stress-controlled set of A (bits)
 
   int  stress_mask() const;
   /// Recomputes A = −D_SS⁻¹ D_SK for the current modes (zero without an estimate).
