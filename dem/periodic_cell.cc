@@ -180,25 +180,31 @@ StepResult PeriodicCellControl::step(Assembly &a)
   const double          dt    = a.parameters().time_step;
   const Mat2            sigma = cell_stress(a);
   std::array<double, 3> next  = strain_;
-  std::array<double, 3> rate{}; ///< Ė_k of the strained components this step
-  double                rate_norm2 = 0;
+  std::array<double, 3> rate{};    ///< Ė_k of the strained components this step
+  std::array<double, 3> nominal{}; ///< their ramp rates (ΔE_k / ramp time)
+  double                nominal_norm2 = 0;
+  bool                  ramp_ended    = false;
   if (stress_mask() != coupling_modes_)
     reset_coupling();
   for (int c = 0; c < 3; ++c)
     if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
       {
+        nominal[c] = (ramp_target_[c] - ramp_start_[c]) / ramp_time_[c];
+        nominal_norm2 += nominal[c] * nominal[c];
         ramp_elapsed_[c] += dt;
         if (ramp_elapsed_[c] >= ramp_time_[c])
           {
             next[c]       = ramp_target_[c];
             ramp_time_[c] = 0;
+            ramp_ended    = true;
           }
         else
           next[c] = ramp_start_[c] +
                     (ramp_target_[c] - ramp_start_[c]) * (ramp_elapsed_[c] / ramp_time_[c]);
         rate[c] = (next[c] - strain_[c]) / dt;
-        rate_norm2 += rate[c] * rate[c];
       }
+  // The last step of a ramp is a partial one (ΔE_k below Ė_k dt): no adaptation there.
+  const bool adapt = servo_.adaptation_ratio > 0 && nominal_norm2 > 0 && !ramp_ended;
   const double kt = servo_.stiffness * servo_.time_constant;
   for (int c = 0; c < 3; ++c)
     if (mode_[c] == CellControlMode::stress)
@@ -207,10 +213,10 @@ StepResult PeriodicCellControl::step(Assembly &a)
         double       feed_forward = 0;
         for (int k = 0; k < 3; ++k)
           feed_forward += coupling_(c, k) * rate[k];
-        if (servo_.adaptation_ratio > 0 && rate_norm2 > 0)
+        if (adapt)
           for (int k = 0; k < 3; ++k)
             coupling_(c, k) += dt / (servo_.adaptation_ratio * servo_.time_constant) *
-                               (error / kt) * rate[k] / rate_norm2;
+                               (error / kt) * nominal[k] / nominal_norm2;
         const double r = std::clamp(feed_forward + error / kt, -servo_.max_strain_rate,
                                     servo_.max_strain_rate);
         next[c]        = strain_[c] + r * dt;

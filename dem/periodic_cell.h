@@ -54,7 +54,8 @@ struct CellServoParameters
   /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
   /// for a stiffness D) starts from the stiffness estimate (set_stiffness_estimate; zero
   /// without one) and is corrected online as a secant estimate:
-  /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|², which moves the steady servo correction into A.
+  /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last, partial
+  /// step of a ramp), which moves the steady servo correction into A.
   /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
   /// servo alone. 0 disables the adaptation (fixed feed-forward).
   /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K (underdamped, ζ ≈ 0.3,

@@ -110,6 +110,7 @@ struct MixedRun
   RelaxationResult relaxation;
   Mat2             sigma;
   Mat2             strain;
+  double           coupling = 0; ///< A_xx,yy at the end of the ramp
 };
 
 MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffness *estimate)
@@ -148,6 +149,7 @@ MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffne
           sum_xx = sum_xy = 0;
         }
     }
+  out.coupling   = c.coupling()(cell_xx, cell_yy);
   out.relaxation = relax(a, c, crit);
   out.sigma      = cell_stress(a);
   out.strain     = c.strain();
@@ -161,9 +163,13 @@ void check_mixed_run(const MixedRun &r, const char *label)
   EXPECT_LE(std::abs(0.5 * (r.sigma(0, 1) + r.sigma(1, 0))), 0.01 * dsigma);
   EXPECT_LT(r.sigma(1, 1), -p0 - 10 * dsigma) << "axial compression must raise the axial stress";
   EXPECT_EQ(r.strain(1, 1), -1e-4);
-  std::printf("%s: window-mean lateral/shear deviation, whole ramp %.3f Pa, second half %.3f Pa "
+  // Axial compression pushes the sides out: holding σ_xx needs Ė_xx = A Ė_yy > 0, |A| < 1
+  // (a secant ratio, also after the last, partial step of the ramp).
+  EXPECT_LT(r.coupling, 0.0);
+  EXPECT_GT(r.coupling, -1.0);
+  std::printf("%s: A_xx,yy = %.4f; window-mean lateral/shear deviation, whole ramp %.3f Pa, second half %.3f Pa "
               "(%.2f %% of |dsigma|), last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
-              label, r.largest, r.late, 100 * r.late / dsigma, r.last, r.relaxation.steps,
+              label, r.coupling, r.largest, r.late, 100 * r.late / dsigma, r.last, r.relaxation.steps,
               r.relaxation.stress_error);
 }
 } // namespace
