@@ -71,7 +71,8 @@ struct CellServoParameters
 /// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
 /// as window means of 400 steps over the second half of the ramp (0.003–0.06 Pa on five
 /// tessellations; 0.02–0.16 Pa at 2·10⁻³ /s, where the preparation servo's τ = 0.5 ms
-/// gives 1–3 Pa).
+/// gives 1–3 Pa). The first 1–2 ms of a ramp whose coupling starts from zero deviate by up to
+/// 0.9 Pa at 4·10⁻⁴ /s; later ramps with the same modes start from the adapted coupling.
 inline CellServoParameters mixed_control_servo()
 {
   return CellServoParameters{160e6, 1e-4, 2.0, 4.0};

@@ -113,26 +113,14 @@ struct MixedRun
   double           coupling = 0; ///< A_xx,yy at the end of the ramp
 };
 
-MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffness *estimate)
+/// Ramps E_yy to `target` over `ramp_time` and records the window means into `out`.
+void windowed_ramp(Assembly &a, PeriodicCellControl &c, double target, double ramp_time, MixedRun &out)
 {
-  const int           window = 400;
-  Assembly            a      = s.assembly;
-  PeriodicCellControl c      = s.control;
-  c.set_servo(mixed_control_servo());
-  RelaxationCriteria crit;
-  crit.stress_scale = dsigma;
-  // Start from σ = −p0 I within 1 % of |dσ| (the preparation stops within 1 % of p0).
-  c.set_stress_target(-p0 * Mat2::Identity());
-  MixedRun out;
-  out.relaxation = relax(a, c, crit);
-  if (!out.relaxation.converged)
-    return out;
-  if (estimate)
-    c.set_stiffness_estimate(*estimate);
-  c.set_strain_target(cell_yy, -1e-4, ramp_time);
-  const long          steps = std::lround(ramp_time / a.parameters().time_step);
-  std::vector<double> dev;
-  double              sum_xx = 0, sum_xy = 0;
+  const int window = 400;
+  c.set_strain_target(cell_yy, target, ramp_time);
+  const long steps  = std::lround(ramp_time / a.parameters().time_step);
+  double     sum_xx = 0, sum_xy = 0;
+  out.largest = out.late = out.last = 0;
   for (long n = 1; c.ramping(); ++n)
     {
       EXPECT_TRUE(c.step(a).ok());
@@ -149,7 +137,29 @@ MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffne
           sum_xx = sum_xy = 0;
         }
     }
-  out.coupling   = c.coupling()(cell_xx, cell_yy);
+  out.coupling = c.coupling()(cell_xx, cell_yy);
+}
+
+/// `ramps` consecutive ramps of E_yy by −1e-4/ramps, each over ramp_time/ramps; the figures
+/// are those of the last ramp, then the sample is relaxed.
+MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffness *estimate,
+                    int ramps = 1)
+{
+  Assembly            a = s.assembly;
+  PeriodicCellControl c = s.control;
+  c.set_servo(mixed_control_servo());
+  RelaxationCriteria crit;
+  crit.stress_scale = dsigma;
+  // Start from σ = −p0 I within 1 % of |dσ| (the preparation stops within 1 % of p0).
+  c.set_stress_target(-p0 * Mat2::Identity());
+  MixedRun out;
+  out.relaxation = relax(a, c, crit);
+  if (!out.relaxation.converged)
+    return out;
+  if (estimate)
+    c.set_stiffness_estimate(*estimate);
+  for (int k = 1; k <= ramps; ++k)
+    windowed_ramp(a, c, -1e-4 * k / ramps, ramp_time / ramps, out);
   out.relaxation = relax(a, c, crit);
   out.sigma      = cell_stress(a);
   out.strain     = c.strain();
@@ -181,6 +191,15 @@ TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
   check_mixed_run(r, "seed 1, 4e-4 /s");
   EXPECT_LE(r.late, 0.01 * dsigma);
   EXPECT_LE(r.last, 0.01 * dsigma);
+}
+
+TEST(PeriodicCell, MixedControlCarriesItsCouplingIntoTheNextRamp)
+{
+  // A strain path in two increments: the second ramp starts with the coupling adapted in
+  // the first, so the whole ramp, its start included, stays within 1 % of |dσ|.
+  const MixedRun r = mixed_ramp(sample(), 0.25, nullptr, 2);
+  check_mixed_run(r, "seed 1, 4e-4 /s, second of two ramps");
+  EXPECT_LE(r.largest, 0.01 * dsigma);
 }
 
 TEST(PeriodicCell, MixedControlOnAnotherSample)
