@@ -2,6 +2,8 @@
 
 #include "homogenization.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -31,13 +33,20 @@ double component(const Mat2 &m, int c)
 }
 } // namespace
 
+CellStiffness cell_stiffness_from_voigt(const Eigen::Matrix3d &c)
+{
+  CellStiffness d = c;
+  d.col(cell_xy) *= 2;
+  return d;
+}
+
 void CellServoParameters::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
   check_range("servo.stiffness", stiffness, 0, inf, true, true);
   check_range("servo.time_constant", time_constant, 0, inf, true, true);
   check_range("servo.max_strain_rate", max_strain_rate, 0, inf, true, true);
-  check_range("servo.integral_time", integral_time, 0, inf, false, true);
+  check_range("servo.adaptation_ratio", adaptation_ratio, 0, inf, false, true);
 }
 
 void RelaxationCriteria::validate() const
@@ -74,8 +83,6 @@ void PeriodicCellControl::set_strain_target(CellComponent c, double target, doub
 
 void PeriodicCellControl::set_stress_target(CellComponent c, double target)
 {
-  if (mode_[c] != CellControlMode::stress)
-    error_integral_[c] = 0;
   mode_[c]          = CellControlMode::stress;
   stress_target_[c] = target;
   ramp_time_[c]     = 0;
@@ -86,6 +93,51 @@ void PeriodicCellControl::set_stress_target(const Mat2 &sigma)
   set_stress_target(cell_xx, sigma(0, 0));
   set_stress_target(cell_yy, sigma(1, 1));
   set_stress_target(cell_xy, 0.5 * (sigma(0, 1) + sigma(1, 0)));
+}
+
+void PeriodicCellControl::set_stiffness_estimate(const CellStiffness &d)
+{
+  if (!d.allFinite())
+    throw ParameterError("stiffness estimate: non-finite entry");
+  stiffness_      = d;
+  has_stiffness_  = true;
+  coupling_modes_ = -1;
+}
+
+int PeriodicCellControl::stress_mask() const
+{
+  int m = 0;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::stress)
+      m |= 1 << c;
+  return m;
+}
+
+void PeriodicCellControl::reset_coupling()
+{
+  coupling_       = CellStiffness::Zero();
+  coupling_modes_ = stress_mask();
+  std::vector<int> s, k;
+  for (int c = 0; c < 3; ++c)
+    (mode_[c] == CellControlMode::stress ? s : k).push_back(c);
+  if (!has_stiffness_ || s.empty() || k.empty())
+    return;
+  const int       ns = static_cast<int>(s.size()), nk = static_cast<int>(k.size());
+  Eigen::MatrixXd dss(ns, ns), dsk(ns, nk);
+  for (int i = 0; i < ns; ++i)
+    {
+      for (int j = 0; j < ns; ++j)
+        dss(i, j) = stiffness_(s[i], s[j]);
+      for (int j = 0; j < nk; ++j)
+        dsk(i, j) = stiffness_(s[i], k[j]);
+    }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(dss);
+  if (!lu.isInvertible())
+    return;
+  const Eigen::MatrixXd a = -lu.solve(dsk);
+  for (int i = 0; i < ns; ++i)
+    for (int j = 0; j < nk; ++j)
+      coupling_(s[i], k[j]) = a(i, j);
 }
 
 Mat2 PeriodicCellControl::strain() const
@@ -128,45 +180,55 @@ StepResult PeriodicCellControl::step(Assembly &a)
   const double          dt    = a.parameters().time_step;
   const Mat2            sigma = cell_stress(a);
   std::array<double, 3> next  = strain_;
+  std::array<double, 3> rate{};    ///< Ė_k of the strained components this step
+  std::array<double, 3> nominal{}; ///< their ramp rates (ΔE_k / ramp time)
+  double                nominal_norm2 = 0;
+  bool                  ramp_ended    = false;
+  if (stress_mask() != coupling_modes_)
+    reset_coupling();
   for (int c = 0; c < 3; ++c)
-    {
-      if (mode_[c] == CellControlMode::strain)
-        {
-          if (ramp_time_[c] > 0)
-            {
-              ramp_elapsed_[c] += dt;
-              if (ramp_elapsed_[c] >= ramp_time_[c])
-                {
-                  next[c]       = ramp_target_[c];
-                  ramp_time_[c] = 0;
-                }
-              else
-                next[c] = ramp_start_[c] + (ramp_target_[c] - ramp_start_[c]) *
-                                             (ramp_elapsed_[c] / ramp_time_[c]);
-            }
-        }
-      else
-        {
-          const double error = stress_target_[c] - component(sigma, c);
-          double       drive = error;
-          if (servo_.integral_time > 0)
-            {
-              error_integral_[c] += error * dt;
-              drive += error_integral_[c] / servo_.integral_time;
-            }
-          const double rate = std::clamp(drive / (servo_.stiffness * servo_.time_constant),
-                                         -servo_.max_strain_rate,
-                                         servo_.max_strain_rate);
-          next[c] = strain_[c] + rate * dt;
-        }
-    }
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      {
+        nominal[c] = (ramp_target_[c] - ramp_start_[c]) / ramp_time_[c];
+        nominal_norm2 += nominal[c] * nominal[c];
+        ramp_elapsed_[c] += dt;
+        if (ramp_elapsed_[c] >= ramp_time_[c])
+          {
+            next[c]       = ramp_target_[c];
+            ramp_time_[c] = 0;
+            ramp_ended    = true;
+          }
+        else
+          next[c] = ramp_start_[c] +
+                    (ramp_target_[c] - ramp_start_[c]) * (ramp_elapsed_[c] / ramp_time_[c]);
+        rate[c] = (next[c] - strain_[c]) / dt;
+      }
+  // The last step of a ramp is a partial one (ΔE_k below Ė_k dt): no adaptation there.
+  const bool adapt = servo_.adaptation_ratio > 0 && nominal_norm2 > 0 && !ramp_ended;
+  const double kt = servo_.stiffness * servo_.time_constant;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::stress)
+      {
+        const double error        = stress_target_[c] - component(sigma, c);
+        double       feed_forward = 0;
+        for (int k = 0; k < 3; ++k)
+          feed_forward += coupling_(c, k) * rate[k];
+        if (adapt)
+          for (int k = 0; k < 3; ++k)
+            coupling_(c, k) += dt / (servo_.adaptation_ratio * servo_.time_constant) *
+                               (error / kt) * nominal[k] / nominal_norm2;
+        const double r = std::clamp(feed_forward + error / kt, -servo_.max_strain_rate,
+                                    servo_.max_strain_rate);
+        next[c]        = strain_[c] + r * dt;
+      }
   const Mat2 e_new = strain_matrix(next);
   const Mat2 e_dot = (e_new - strain_matrix(strain_)) / dt;
   const Mat2 f_new = Mat2::Identity() + e_new;
   const Mat2 l_new = e_dot * f_new.inverse();
   const Mat2 dl    = l_new - a.cell_velocity_gradient();
-  // The homogeneous field is taken about the mean grain position, so changing it adds no
-  // net momentum (relative velocities, and so the images' L H k, do not depend on the origin).
+  // The homogeneous field is taken about the mean grain position (relative velocities, and
+  // so the images' L H k, do not depend on the origin); with unequal masses the change adds
+  // the net momentum M ΔL (x_c − x̄), a uniform drift that changes no contact force.
   if (dl.cwiseAbs().maxCoeff() > 0)
     {
       const Vec2 centre = mean_position(a);
@@ -204,6 +266,79 @@ double unbalanced_force_ratio(const Assembly &a)
   return (net / a.n_grains()) / (contact / a.contacts().size());
 }
 
+std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl &control)
+{
+  const int n = a.n_grains();
+  if (n == 0)
+    return "";
+  Assembly            b = a;
+  PeriodicCellControl c = control;
+  // Fluctuation velocities (mean translation removed) of three consecutive steps.
+  auto snapshot = [&](std::vector<double> &out) {
+    double mass = 0;
+    Vec2   p    = Vec2::Zero();
+    for (int i = 0; i < n; ++i)
+      {
+        mass += b.grain(i).mass;
+        p += b.grain(i).mass * b.velocity(i);
+      }
+    out.resize(3 * n);
+    for (int i = 0; i < n; ++i)
+      {
+        const Vec2 v   = b.velocity(i) - p / mass;
+        out[3 * i]     = v.x();
+        out[3 * i + 1] = v.y();
+        out[3 * i + 2] = b.angular_velocity(i) * b.grain(i).radius;
+      }
+  };
+  std::array<std::vector<double>, 3> v;
+  snapshot(v[0]);
+  for (int k = 1; k < 3; ++k)
+    {
+      if (!c.step(b).ok())
+        return "";
+      snapshot(v[k]);
+    }
+  int    top = -1;
+  double top_energy = 0;
+  for (int i = 0; i < n; ++i)
+    {
+      double e = 0;
+      for (int d = 0; d < 3; ++d)
+        e += v[1][3 * i + d] * v[1][3 * i + d];
+      e *= b.grain(i).mass;
+      if (e > top_energy)
+        {
+          top_energy = e;
+          top        = i;
+        }
+    }
+  if (top < 0)
+    return "";
+  double jump = 0, period2 = 0;
+  for (int d = 0; d < 3; ++d)
+    {
+      jump += std::pow(v[1][3 * top + d] - v[0][3 * top + d], 2);
+      period2 += std::pow(v[2][3 * top + d] - v[0][3 * top + d], 2);
+    }
+  if (!(jump > 0) || period2 > 0.01 * jump)
+    return "";
+  std::ostringstream msg;
+  msg << "grain " << top << " oscillates with a period of two steps (velocity of its contact "
+      << "points alternating by " << std::sqrt(jump) << " m/s; numerical chatter, not a "
+      << "physical motion); its sliding contacts:";
+  bool any = false;
+  for (const Contact &k : b.contacts())
+    if ((k.key.i == top || k.key.j == top) && k.sliding)
+      {
+        msg << " " << k.key.i << "-" << k.key.j;
+        any = true;
+      }
+  if (!any)
+    msg << " none";
+  return msg.str();
+}
+
 RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &crit)
 {
   crit.validate();
@@ -239,6 +374,9 @@ RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const Relaxati
       << "), unbalanced-force ratio " << res.unbalanced_ratio << " (tolerance "
       << crit.unbalanced_tolerance << "), stress error " << res.stress_error << " Pa (tolerance "
       << crit.stress_tolerance * crit.stress_scale << ")";
+  const std::string chatter = period_two_oscillation(a, control);
+  if (!chatter.empty())
+    msg << "; " << chatter;
   res.message = msg.str();
   return res;
 }
