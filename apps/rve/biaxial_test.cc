@@ -1,0 +1,308 @@
+#include "biaxial_test.h"
+
+#include "dem/homogenization.h"
+#include "dem/packing.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace rve
+{
+void BiaxialTestParameters::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  dem::check_range("cells", cells, 3, 1000);
+  dem::check_range("confining_pressure", confining_pressure, 0, 1e10, false, true);
+  dem::check_range("strain_rate", strain_rate, 0, 1e3, false, true);
+  dem::check_range("max_strain", max_strain, 0, 0.5, false, true);
+  dem::check_range("record_interval", static_cast<double>(record_interval), 1, inf);
+  dem::check_range("threshold_angle", threshold_angle, 0, M_PI, false, true);
+  dem::check_range("max_compression_steps", static_cast<double>(max_compression_steps), 1, inf);
+}
+
+namespace
+{
+/// Slope of the least-squares line y(x) over the index range [lo, hi].
+double slope(const std::vector<BiaxialRecord> &c, std::size_t lo, std::size_t hi)
+{
+  const double n  = static_cast<double>(hi - lo + 1);
+  double       sx = 0, sy = 0;
+  for (std::size_t k = lo; k <= hi; ++k)
+    {
+      sx += c[k].eps1;
+      sy += c[k].eps_v;
+    }
+  const double mx = sx / n, my = sy / n;
+  double       sxx = 0, sxy = 0;
+  for (std::size_t k = lo; k <= hi; ++k)
+    {
+      sxx += (c[k].eps1 - mx) * (c[k].eps1 - mx);
+      sxy += (c[k].eps1 - mx) * (c[k].eps_v - my);
+    }
+  return sxx > 0 ? sxy / sxx : 0.0;
+}
+} // namespace
+
+BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &c)
+{
+  BiaxialPeak p;
+  if (c.empty())
+    return p;
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c[k].sigma1 - c[k].sigma2 > best)
+      {
+        best    = c[k].sigma1 - c[k].sigma2;
+        p.index = k;
+      }
+  const BiaxialRecord &r = c[p.index];
+  p.eps1_peak            = r.eps1;
+  p.sigma1_peak          = r.sigma1;
+  p.sigma2_peak          = r.sigma2;
+  p.peak_is_last         = p.index + 1 == c.size();
+  p.friction_angle       = std::asin(std::clamp(best / (r.sigma1 + r.sigma2), -1.0, 1.0));
+  const double q_end     = c.back().sigma1 - c.back().sigma2;
+  p.post_peak_drop       = best > 0 ? 1 - q_end / best : 0;
+  std::size_t densest    = 0;
+  for (std::size_t k = 1; k < c.size(); ++k)
+    if (c[k].eps_v > c[densest].eps_v)
+      densest = k;
+  p.dilatancy_onset = c[densest].eps1;
+  std::size_t lo = p.index, hi = p.index;
+  while (lo > 0 && c[lo - 1].eps1 >= 0.5 * p.eps1_peak)
+    --lo;
+  while (hi + 1 < c.size() && c[hi + 1].eps1 <= 1.5 * p.eps1_peak)
+    ++hi;
+  if (hi > lo)
+    {
+      const double s     = slope(c, lo, hi);
+      p.dilatancy_angle = std::asin(std::clamp(-s / (2 - s), -1.0, 1.0));
+    }
+  return p;
+}
+
+ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x,
+                              const std::vector<double>    &slip,
+                              double                        strip_width)
+{
+  ShearBand b;
+  const std::size_t n = std::min(x.size(), slip.size());
+  if (n < 3 || !(strip_width > 0))
+    return b;
+  std::vector<double> sorted(slip.begin(), slip.begin() + n);
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double        median = sorted[n / 2];
+  std::vector<double> w(n);
+  int                 carrying = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      w[i] = std::max(0.0, slip[i] - median);
+      carrying += w[i] > 0;
+    }
+  if (carrying < 3)
+    return b;
+
+  std::vector<std::pair<double, double>> proj(n);
+  double best_weight = -1, best_theta = 0, best_lo = 0;
+  const int n_angles = 720;
+  for (int a = 0; a < n_angles; ++a)
+    {
+      const double   theta = M_PI * a / n_angles;
+      const dem::Vec2 normal(-std::sin(theta), std::cos(theta));
+      for (std::size_t i = 0; i < n; ++i)
+        proj[i] = {x[i].dot(normal), w[i]};
+      std::sort(proj.begin(), proj.end());
+      double      sum = 0;
+      std::size_t j   = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          sum += proj[i].second;
+          while (proj[i].first - proj[j].first > strip_width)
+            sum -= proj[j++].second;
+          if (sum > best_weight * (1 + 1e-12))
+            {
+              best_weight = sum;
+              best_theta  = theta;
+              best_lo     = proj[j].first;
+            }
+        }
+    }
+  const dem::Vec2 normal(-std::sin(best_theta), std::cos(best_theta));
+  double          wsum = 0;
+  dem::Vec2       mean = dem::Vec2::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      const double s = x[i].dot(normal);
+      if (s >= best_lo && s <= best_lo + strip_width && w[i] > 0)
+        {
+          wsum += w[i];
+          mean += w[i] * x[i];
+        }
+    }
+  if (!(wsum > 0))
+    return b;
+  mean /= wsum;
+  dem::Mat2 m = dem::Mat2::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      const double s = x[i].dot(normal);
+      if (s >= best_lo && s <= best_lo + strip_width && w[i] > 0)
+        {
+          const dem::Vec2 d = x[i] - mean;
+          m += w[i] * d * d.transpose();
+        }
+    }
+  m /= wsum;
+  Eigen::SelfAdjointEigenSolver<dem::Mat2> eig(m);
+  const dem::Vec2 major = eig.eigenvectors().col(1);
+  double          theta = std::atan2(major.y(), major.x());
+  if (theta < 0)
+    theta += M_PI;
+  if (theta >= M_PI)
+    theta -= M_PI;
+  b.found     = true;
+  b.raw_angle = theta;
+  b.angle     = theta <= M_PI / 2 ? theta : M_PI - theta;
+  b.width     = std::sqrt(12 * std::max(0.0, eig.eigenvalues()(0)));
+  b.length    = std::sqrt(12 * std::max(0.0, eig.eigenvalues()(1)));
+  b.error     = b.length > 0 ? std::atan(b.width / b.length) : M_PI / 2;
+  return b;
+}
+
+PowerLaw fit_power_law(const std::vector<double> &x, const std::vector<double> &y)
+{
+  PowerLaw            f;
+  std::vector<double> lx, ly;
+  for (std::size_t k = 0; k < std::min(x.size(), y.size()); ++k)
+    if (x[k] > 0 && y[k] > 0)
+      {
+        lx.push_back(std::log(x[k]));
+        ly.push_back(std::log(y[k]));
+      }
+  if (lx.size() < 2)
+    return f;
+  const double n  = static_cast<double>(lx.size());
+  double       mx = 0, my = 0;
+  for (std::size_t k = 0; k < lx.size(); ++k)
+    {
+      mx += lx[k];
+      my += ly[k];
+    }
+  mx /= n;
+  my /= n;
+  double sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < lx.size(); ++k)
+    {
+      sxx += (lx[k] - mx) * (lx[k] - mx);
+      sxy += (lx[k] - mx) * (ly[k] - my);
+    }
+  if (!(sxx > 0))
+    return f;
+  f.exponent  = sxy / sxx;
+  f.prefactor = std::exp(my - f.exponent * mx);
+  return f;
+}
+
+BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
+{
+  prm.validate();
+  const auto       t_start = std::chrono::steady_clock::now();
+  BiaxialRun       run;
+  run.p0 = prm.confining_pressure;
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = prm.cells;
+  vp.seed                 = prm.seed;
+  dem::BiaxialOptions opt;
+  opt.confining_pressure         = prm.confining_pressure;
+  opt.membrane.threshold_angle   = prm.threshold_angle;
+  const dem::SimulationParameters sim;
+  dem::BiaxialSample s = dem::make_biaxial_sample(dem::box_voronoi_tessellation(vp), sim, opt);
+  dem::Assembly     &a = s.assembly;
+  run.n_grains         = a.n_grains();
+
+  dem::CompressionOptions co;
+  co.max_steps                  = prm.max_compression_steps;
+  const dem::CompressionResult c = dem::compress_isotropically(s, co);
+  run.compression_steps          = c.steps;
+  auto finish = [&](bool ok, const std::string &message) {
+    run.ok      = ok;
+    run.message = message;
+    run.peak    = analyse_biaxial_curve(run.curve);
+    run.membrane_changes = s.membrane().n_changes();
+    run.centroids.resize(a.n_grains());
+    for (int i = 0; i < a.n_grains(); ++i)
+      run.centroids[i] = a.position(i);
+    run.slip_total = a.accumulated_slip();
+    if (run.slip_after_peak.size() != run.slip_total.size())
+      run.slip_after_peak = run.slip_total;
+    else
+      for (std::size_t i = 0; i < run.slip_total.size(); ++i)
+        run.slip_after_peak[i] = run.slip_total[i] - run.slip_after_peak[i];
+    double mean_radius = 0;
+    for (int i = 0; i < a.n_grains(); ++i)
+      mean_radius += a.grain(i).radius;
+    mean_radius /= std::max(1, a.n_grains());
+    // **choice:** strip width of two grain diameters, the thesis's band width.
+    run.band = estimate_shear_band(run.centroids, run.slip_after_peak, 4 * mean_radius);
+    const std::vector<dem::Mat2> gs = dem::grain_stresses(a);
+    for (const dem::Mat2 &g : gs)
+      {
+        Eigen::SelfAdjointEigenSolver<dem::Mat2> e(-dem::symmetric_part(g));
+        run.stress_major.push_back(e.eigenvalues()(1));
+        run.stress_minor.push_back(e.eigenvalues()(0));
+        run.stress_angle.push_back(
+          std::atan2(e.eigenvectors()(1, 1), e.eigenvectors()(0, 1)));
+      }
+    run.final_state = a;
+    run.wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return run;
+  };
+  if (!c.converged)
+    return finish(false, "isotropic compression: " + c.message);
+
+  s.membrane().clear_status();
+  run.h0 = s.height();
+  run.v0 = s.membrane().enclosed_area();
+  a.reset_accumulated_slip();
+  run.wall_speed = prm.strain_rate * run.h0;
+  dem::start_axial_loading(s, run.wall_speed);
+  const long n_steps =
+    std::lround(prm.max_strain / (prm.strain_rate * sim.time_step));
+  double best = -std::numeric_limits<double>::infinity();
+  auto   record = [&]() {
+    BiaxialRecord r;
+    r.eps1             = (run.h0 - s.height()) / run.h0;
+    r.eps_v            = (run.v0 - s.membrane().enclosed_area()) / run.v0;
+    r.sigma1           = s.axial_stress();
+    r.sigma2           = prm.confining_pressure;
+    r.sliding_fraction = dem::sliding_fraction(a);
+    r.coordination     = dem::coordination_number(a);
+    run.curve.push_back(r);
+    if (r.sigma1 - r.sigma2 > best)
+      {
+        best                = r.sigma1 - r.sigma2;
+        run.slip_after_peak = a.accumulated_slip();
+      }
+  };
+  record();
+  for (long k = 1; k <= n_steps; ++k)
+    {
+      const dem::StepResult r = a.step();
+      run.steps               = k;
+      if (!r.ok())
+        return finish(false, "axial loading: " + r.message);
+      const dem::MembraneStatus ms = s.membrane().status();
+      if (ms != dem::MembraneStatus::ok && ms != dem::MembraneStatus::flipping)
+        return finish(false, "axial loading: membrane " + std::string(dem::to_string(ms)) +
+                               ": " + s.membrane().message());
+      if (k % prm.record_interval == 0 || k == n_steps)
+        record();
+    }
+  return finish(true, "ok");
+}
+} // namespace rve

@@ -1,0 +1,138 @@
+#pragma once
+/// The biaxial test of the thesis (MODEL.md §3 "Biaxial test", T4.2; TARGETS.md B1–B3):
+/// a perfect Voronoi packing between frictionless walls (top/bottom) with a floppy membrane
+/// on the sides, compressed isotropically to p0, then sheared by moving the top wall at a
+/// constant speed while the membrane holds σ2 = p0.
+///
+/// Measured quantities (compression positive, fixed axes 1 = y axial, 2 = x lateral):
+/// - ε1 = (h0 − h)/h0 from the wall separation h (h0 at the start of the axial loading);
+/// - εv = (V0 − V)/V0 from the area V enclosed by the membrane points (the membrane runs
+///   along the walls between its loaded sides, so V is the sample area); **choice:** the
+///   membrane is re-detected every K steps, so V jumps by the small changes of the point
+///   set; the curves are recorded every `record_interval` steps;
+/// - σ1 = top-wall load / sample width (dem::BiaxialSample::axial_stress), σ2 = p0.
+///
+/// Analysis of one curve:
+/// - peak: the record of maximal σ1 − σ2; post-peak drop = 1 − (σ1 − σ2)_end/(σ1 − σ2)_peak;
+/// - dilatancy onset: ε1 at the maximal compaction (largest εv);
+/// - peak friction angle: sin φ = (σ1 − σ2)/(σ1 + σ2) at the peak;
+/// - dilatancy angle (**choice**): sin ψ = −dεv/dγ with γ = ε1 − ε2 = 2ε1 − εv, from the
+///   least-squares slope s = dεv/dε1 over the records with |ε1 − ε1_peak| ≤ ½ ε1_peak
+///   ("the peak region"): dεv/dγ = s/(2 − s); ψ > 0 for dilation;
+/// - shear band (estimate_shear_band): from the per-grain slip ξ accumulated after the peak.
+
+#include "dem/biaxial_sample.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rve
+{
+/// Parameters of one biaxial run.
+struct BiaxialTestParameters
+{
+  int           cells               = 20;    ///< Voronoi cells along each side of the sample
+  std::uint64_t seed                = 1;     ///< seed of the tessellation
+  double        confining_pressure  = 160e3; ///< p0 = σ2 [Pa]
+  double        strain_rate         = 0.5;   ///< axial strain rate dε1/dt of the wall [1/s]
+  double        max_strain          = 0.08;  ///< the axial loading stops at this ε1
+  long          record_interval     = 200;   ///< steps between two records of the curves
+  double        threshold_angle     = M_PI / 4; ///< θth of the membrane [rad]
+  long          max_compression_steps = 400000; ///< budget of the isotropic compression
+
+  /// Throws dem::ParameterError naming the first parameter outside its range.
+  void validate() const;
+};
+
+/// One record of a biaxial curve (compression positive).
+struct BiaxialRecord
+{
+  double eps1   = 0; ///< axial strain ε1 [-]
+  double eps_v  = 0; ///< volumetric strain εv, compaction positive [-]
+  double sigma1 = 0; ///< axial stress [Pa]
+  double sigma2 = 0; ///< lateral stress [Pa]
+  double sliding_fraction = 0; ///< fraction of sliding contacts n_s
+  double coordination     = 0; ///< mean coordination number
+};
+
+/// Analysis of one curve (see the header comment for the definitions).
+struct BiaxialPeak
+{
+  std::size_t index             = 0;
+  double      eps1_peak         = 0;
+  double      sigma1_peak       = 0; ///< [Pa]
+  double      sigma2_peak       = 0; ///< [Pa]
+  double      friction_angle    = 0; ///< φ [rad]
+  double      dilatancy_angle   = 0; ///< ψ [rad]
+  double      post_peak_drop    = 0; ///< relative drop of σ1 − σ2 from the peak to the end
+  double      dilatancy_onset   = 0; ///< ε1 of the maximal compaction
+  bool        peak_is_last      = false; ///< no softening within the loading
+};
+
+/// Shear band from a slip field (see estimate_shear_band).
+struct ShearBand
+{
+  bool   found     = false;
+  double angle     = 0; ///< band direction from the lateral axis 2 (x), in [0, π/2] [rad]
+  double width     = 0; ///< √12 × weighted r.m.s. distance across the band [m]
+  double length    = 0; ///< √12 × weighted r.m.s. distance along the band [m]
+  double error     = 0; ///< measurement error atan(width/length) [rad]
+  double raw_angle = 0; ///< direction in [0, π) before folding [rad]
+};
+
+/// Shear band of a per-grain slip field ξ at centroids x (line fit of the Radon type,
+/// **choice**): the weights w = max(0, ξ − median ξ); for every direction θ of a 0.25° grid
+/// in [0°, 180°) the grains are projected on the band normal n = (−sin θ, cos θ) and the
+/// strip of width `strip_width` holding the largest Σ w is found; the best θ (largest
+/// strip weight; the first on ties) defines the strip. The grains inside it give the final
+/// direction as the major principal axis of their w-weighted second moment, the width and
+/// length as √12 × the r.m.s. extents across and along it (a uniform band of width b has
+/// r.m.s. b/√12). The angle is folded to [0, π/2] from axis 2 (a band and its mirror image
+/// have the same inclination). found = false when fewer than 3 grains carry weight.
+ShearBand estimate_shear_band(const std::vector<dem::Vec2> &centroids,
+                              const std::vector<double>    &slip,
+                              double                        strip_width);
+
+/// Result of a biaxial run.
+struct BiaxialRun
+{
+  bool                       ok = false;
+  std::string                message;
+  double                     p0         = 0;
+  int                        n_grains   = 0;
+  long                       steps      = 0;
+  long                       compression_steps = 0;
+  double                     wall_speed = 0; ///< [m/s]
+  double                     h0 = 0, v0 = 0; ///< initial height [m] and area [m²]
+  double                     wall_time  = 0; ///< [s]
+  std::vector<BiaxialRecord> curve;
+  BiaxialPeak                peak;
+  ShearBand                  band;
+  long                       membrane_changes = 0;
+  /// Final state: centroids, slip after the peak ξ_end − ξ_peak [m], total slip [m], and
+  /// per-grain principal stresses (compression positive) with the major direction [Pa, rad].
+  std::vector<dem::Vec2> centroids;
+  std::vector<double>    slip_after_peak, slip_total;
+  std::vector<double>    stress_major, stress_minor, stress_angle;
+  dem::Assembly          final_state;
+};
+
+/// Runs one biaxial test: make_biaxial_sample on box_voronoi_tessellation, isotropic
+/// compression (dem::compress_isotropically), axial loading to max_strain, analysis.
+/// Failures (integration, membrane, compression) give ok = false with the message and the
+/// curve recorded so far; never throws for numerical trouble.
+BiaxialRun run_biaxial_test(const BiaxialTestParameters &parameters);
+
+/// Peak analysis of a curve (empty curve: all zeros).
+BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &curve);
+
+/// Least-squares exponent β and prefactor of y = c x^β (log-log fit); needs ≥ 2 points with
+/// x, y > 0, otherwise returns β = 0.
+struct PowerLaw
+{
+  double exponent = 0;
+  double prefactor = 0;
+};
+PowerLaw fit_power_law(const std::vector<double> &x, const std::vector<double> &y);
+} // namespace rve
