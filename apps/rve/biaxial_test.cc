@@ -228,6 +228,8 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
   co.max_steps                  = prm.max_compression_steps;
   const dem::CompressionResult c = dem::compress_isotropically(s, co);
   run.compression_steps          = c.steps;
+  std::vector<std::vector<double>>    slip_history;     // ξ at every record
+  std::vector<std::vector<dem::Vec2>> position_history; // centroids at every record
   auto finish = [&](bool ok, const std::string &message) {
     run.ok      = ok;
     run.message = message;
@@ -237,17 +239,35 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
     for (int i = 0; i < a.n_grains(); ++i)
       run.centroids[i] = a.position(i);
     run.slip_total = a.accumulated_slip();
-    if (run.slip_after_peak.size() != run.slip_total.size())
-      run.slip_after_peak = run.slip_total;
-    else
-      for (std::size_t i = 0; i < run.slip_total.size(); ++i)
-        run.slip_after_peak[i] = run.slip_total[i] - run.slip_after_peak[i];
+    // Slip after the peak, over the window [ε1_peak, ε1_peak + max(ε1_peak, 0.01)] (the
+    // band forms at the peak; later the sample breaks up into blocks).
+    std::size_t last = slip_history.empty() ? 0 : slip_history.size() - 1;
+    if (!run.curve.empty())
+      {
+        const double until = run.peak.eps1_peak + std::max(run.peak.eps1_peak, 0.01);
+        while (last > run.peak.index && run.curve[last].eps1 > until)
+          --last;
+      }
+    run.band_eps1_end = run.curve.empty() ? 0 : run.curve[last].eps1;
+    run.slip_after_peak.assign(a.n_grains(), 0.0);
+    if (!slip_history.empty())
+      for (int i = 0; i < a.n_grains(); ++i)
+        run.slip_after_peak[i] = slip_history[last][i] - slip_history[run.peak.index][i];
     double mean_radius = 0;
     for (int i = 0; i < a.n_grains(); ++i)
       mean_radius += a.grain(i).radius;
     mean_radius /= std::max(1, a.n_grains());
+    // Grains without a contact at the end (escaped from the membrane) carry no weight.
+    const std::vector<int> contacts = dem::contact_counts(a);
+    std::vector<double>    band_slip = run.slip_after_peak;
+    for (int i = 0; i < a.n_grains(); ++i)
+      if (contacts[i] == 0)
+        band_slip[i] = 0;
     // **choice:** strip width of two grain diameters, the thesis's band width.
-    run.band = estimate_shear_band(run.centroids, run.slip_after_peak, 4 * mean_radius);
+    // The band is located in the configuration at the peak.
+    run.band = estimate_shear_band(position_history.empty() ? run.centroids
+                                                            : position_history[run.peak.index],
+                                   band_slip, 4 * mean_radius);
     const std::vector<dem::Mat2> gs = dem::grain_stresses(a);
     for (const dem::Mat2 &g : gs)
       {
@@ -273,8 +293,7 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
   dem::start_axial_loading(s, run.wall_speed);
   const long n_steps =
     std::lround(prm.max_strain / (prm.strain_rate * sim.time_step));
-  double best = -std::numeric_limits<double>::infinity();
-  auto   record = [&]() {
+  auto record = [&]() {
     BiaxialRecord r;
     r.eps1             = (run.h0 - s.height()) / run.h0;
     r.eps_v            = (run.v0 - s.membrane().enclosed_area()) / run.v0;
@@ -283,11 +302,11 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
     r.sliding_fraction = dem::sliding_fraction(a);
     r.coordination     = dem::coordination_number(a);
     run.curve.push_back(r);
-    if (r.sigma1 - r.sigma2 > best)
-      {
-        best                = r.sigma1 - r.sigma2;
-        run.slip_after_peak = a.accumulated_slip();
-      }
+    slip_history.push_back(a.accumulated_slip());
+    std::vector<dem::Vec2> x(a.n_grains());
+    for (int i = 0; i < a.n_grains(); ++i)
+      x[i] = a.position(i);
+    position_history.push_back(std::move(x));
   };
   record();
   for (long k = 1; k <= n_steps; ++k)

@@ -19,7 +19,10 @@
 /// - dilatancy angle (**choice**): sin ψ = −dεv/dγ with γ = ε1 − ε2 = 2ε1 − εv, from the
 ///   least-squares slope s = dεv/dε1 over the records with |ε1 − ε1_peak| ≤ ½ ε1_peak
 ///   ("the peak region"): dεv/dγ = s/(2 − s); ψ > 0 for dilation;
-/// - shear band (estimate_shear_band): from the per-grain slip ξ accumulated after the peak.
+/// - shear band (estimate_shear_band): from the per-grain slip ξ accumulated from the peak
+///   to ε1_peak + max(ε1_peak, 0.01) (**choice:** the band forms at the peak; at larger
+///   strains the sample breaks up into blocks and the slip field shows their boundaries),
+///   grains without contacts at the end (escaped) excluded.
 
 #include "dem/biaxial_sample.h"
 
@@ -109,8 +112,10 @@ struct BiaxialRun
   std::vector<BiaxialRecord> curve;
   BiaxialPeak                peak;
   ShearBand                  band;
+  double                     band_eps1_end = 0; ///< end of the slip window of the band
   long                       membrane_changes = 0;
-  /// Final state: centroids, slip after the peak ξ_end − ξ_peak [m], total slip [m], and
+  /// Final state: centroids, slip after the peak ξ(band_eps1_end) − ξ(ε1_peak) [m], total
+  /// slip [m], and
   /// per-grain principal stresses (compression positive) with the major direction [Pa, rad].
   std::vector<dem::Vec2> centroids;
   std::vector<double>    slip_after_peak, slip_total;

@@ -112,6 +112,7 @@ int run_biaxial(const std::vector<std::string> &args)
   const BiaxialRun &slow = runs.back();
   const BiaxialRun &fast = runs[check_p * seeds.size()];
 
+  {
   CsvWriter curves(o.out / "curves.csv",
                    {"p0_Pa", "seed", "eps1", "eps_v", "sigma1_Pa", "sigma2_Pa", "q_Pa",
                     "sliding_fraction", "coordination"},
@@ -140,6 +141,8 @@ int run_biaxial(const std::vector<std::string> &args)
       peaks.add(r.band.found ? r.band.error * deg : nan()).add(static_cast<long long>(r.steps));
       peaks.add(r.wall_time).end_row();
     }
+
+  } // the CSV files are complete here (closed before the plot script runs)
 
   // Statistics. A failed run (ok = false) contributes NaN.
   std::vector<double> phi_all, psi_all, band_all, band_err_all, phi_band, psi_band;

@@ -122,6 +122,7 @@ int run_cyclic(const std::vector<std::string> &args)
     &progress);
   progress.finish();
 
+  {
   CsvWriter cyc(o.out / "cycles.csv",
                 {"seed", "n", "gamma", "eps1", "eps2", "volume_fraction", "sliding_fraction",
                  "coordination"},
@@ -143,6 +144,7 @@ int run_cyclic(const std::vector<std::string> &args)
           loops.add(l.q).add(l.eps1).add(l.eps2).add(l.gamma).end_row();
         }
     }
+  }
   double control_mean = nan(), control_max = nan();
   if (control_cycles > 0)
     {

@@ -10,3 +10,6 @@ add_test(NAME rve_strain_path_smoke
 set_tests_properties(rve_strain_path_smoke PROPERTIES LABELS regression TIMEOUT 120)
 add_test(NAME rve_strain_path_bad_path COMMAND rve strain-path --path "1,2" --out ${CMAKE_BINARY_DIR}/tests/rve_strain_path_bad)
 set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30 WILL_FAIL TRUE)
+
+# Biaxial and cyclic tests of `rve` (apps/rve/biaxial_test.h, cyclic_test.h).
+fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS rve_lab LABELS unit TIMEOUT 60)
