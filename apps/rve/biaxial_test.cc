@@ -85,36 +85,50 @@ BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &c)
   return p;
 }
 
-ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x,
-                              const std::vector<double>    &slip,
-                              double                        strip_width)
+ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
+                              const std::vector<double>    &slip_all,
+                              double                        strip_width,
+                              double                        high_fraction)
 {
   ShearBand b;
-  const std::size_t n = std::min(x.size(), slip.size());
-  if (n < 3 || !(strip_width > 0))
+  std::vector<dem::Vec2> x;
+  std::vector<double>    slip;
+  for (std::size_t i = 0; i < std::min(x_all.size(), slip_all.size()); ++i)
+    if (std::isfinite(slip_all[i]))
+      {
+        x.push_back(x_all[i]);
+        slip.push_back(slip_all[i]);
+      }
+  const std::size_t n = x.size();
+  if (n < 3 || !(strip_width > 0) || !(high_fraction > 0 && high_fraction < 1))
     return b;
-  std::vector<double> sorted(slip.begin(), slip.begin() + n);
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double        median = sorted[n / 2];
+  std::vector<double> sorted = slip;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t cut = std::min(
+    n - 1, static_cast<std::size_t>(std::floor((1 - high_fraction) * static_cast<double>(n))));
+  const double threshold = sorted[cut];
+  if (!(threshold > sorted.front()))
+    return b; // no contrast: no band
   std::vector<double> w(n);
-  int                 carrying = 0;
+  double              fraction = 0;
   for (std::size_t i = 0; i < n; ++i)
     {
-      w[i] = std::max(0.0, slip[i] - median);
-      carrying += w[i] > 0;
+      w[i] = slip[i] >= threshold ? 1.0 : 0.0;
+      fraction += w[i];
     }
-  if (carrying < 3)
+  fraction /= static_cast<double>(n);
+  if (fraction * static_cast<double>(n) < 3)
     return b;
 
   std::vector<std::pair<double, double>> proj(n);
-  double best_weight = -1, best_theta = 0, best_lo = 0;
+  double best_score = -std::numeric_limits<double>::infinity(), best_theta = 0, best_lo = 0;
   const int n_angles = 720;
   for (int a = 0; a < n_angles; ++a)
     {
-      const double   theta = M_PI * a / n_angles;
+      const double    theta = M_PI * a / n_angles;
       const dem::Vec2 normal(-std::sin(theta), std::cos(theta));
       for (std::size_t i = 0; i < n; ++i)
-        proj[i] = {x[i].dot(normal), w[i]};
+        proj[i] = {x[i].dot(normal), w[i] - fraction};
       std::sort(proj.begin(), proj.end());
       double      sum = 0;
       std::size_t j   = 0;
@@ -123,39 +137,37 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x,
           sum += proj[i].second;
           while (proj[i].first - proj[j].first > strip_width)
             sum -= proj[j++].second;
-          if (sum > best_weight * (1 + 1e-12))
+          if (sum > best_score + 1e-9)
             {
-              best_weight = sum;
-              best_theta  = theta;
-              best_lo     = proj[j].first;
+              best_score = sum;
+              best_theta = theta;
+              best_lo    = proj[j].first;
             }
         }
     }
   const dem::Vec2 normal(-std::sin(best_theta), std::cos(best_theta));
   double          wsum = 0;
   dem::Vec2       mean = dem::Vec2::Zero();
+  auto            inside = [&](std::size_t i) {
+    const double s = x[i].dot(normal);
+    return w[i] > 0 && s >= best_lo && s <= best_lo + strip_width;
+  };
   for (std::size_t i = 0; i < n; ++i)
-    {
-      const double s = x[i].dot(normal);
-      if (s >= best_lo && s <= best_lo + strip_width && w[i] > 0)
-        {
-          wsum += w[i];
-          mean += w[i] * x[i];
-        }
-    }
-  if (!(wsum > 0))
+    if (inside(i))
+      {
+        wsum += w[i];
+        mean += w[i] * x[i];
+      }
+  if (wsum < 3)
     return b;
   mean /= wsum;
   dem::Mat2 m = dem::Mat2::Zero();
   for (std::size_t i = 0; i < n; ++i)
-    {
-      const double s = x[i].dot(normal);
-      if (s >= best_lo && s <= best_lo + strip_width && w[i] > 0)
-        {
-          const dem::Vec2 d = x[i] - mean;
-          m += w[i] * d * d.transpose();
-        }
-    }
+    if (inside(i))
+      {
+        const dem::Vec2 d = x[i] - mean;
+        m += w[i] * d * d.transpose();
+      }
   m /= wsum;
   Eigen::SelfAdjointEigenSolver<dem::Mat2> eig(m);
   const dem::Vec2 major = eig.eigenvectors().col(1);
@@ -170,6 +182,7 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x,
   b.width     = std::sqrt(12 * std::max(0.0, eig.eigenvalues()(0)));
   b.length    = std::sqrt(12 * std::max(0.0, eig.eigenvalues()(1)));
   b.error     = b.length > 0 ? std::atan(b.width / b.length) : M_PI / 2;
+  b.centre    = mean;
   return b;
 }
 
@@ -257,12 +270,15 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
     for (int i = 0; i < a.n_grains(); ++i)
       mean_radius += a.grain(i).radius;
     mean_radius /= std::max(1, a.n_grains());
-    // Grains without a contact at the end (escaped from the membrane) carry no weight.
-    const std::vector<int> contacts = dem::contact_counts(a);
+    // Grains without a contact at the end (escaped) and the grains loaded by the membrane
+    // (they roll along the floppy boundary) are left out.
+    const std::vector<int> contacts  = dem::contact_counts(a);
     std::vector<double>    band_slip = run.slip_after_peak;
     for (int i = 0; i < a.n_grains(); ++i)
       if (contacts[i] == 0)
-        band_slip[i] = 0;
+        band_slip[i] = std::numeric_limits<double>::quiet_NaN();
+    for (int g : s.membrane().loaded_grains())
+      band_slip[g] = std::numeric_limits<double>::quiet_NaN();
     // **choice:** strip width of two grain diameters, the thesis's band width.
     // The band is located in the configuration at the peak.
     run.band = estimate_shear_band(position_history.empty() ? run.centroids

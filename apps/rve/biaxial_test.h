@@ -22,7 +22,8 @@
 /// - shear band (estimate_shear_band): from the per-grain slip ξ accumulated from the peak
 ///   to ε1_peak + max(ε1_peak, 0.01) (**choice:** the band forms at the peak; at larger
 ///   strains the sample breaks up into blocks and the slip field shows their boundaries),
-///   grains without contacts at the end (escaped) excluded.
+///   located in the configuration at the peak; grains without contacts at the end (escaped)
+///   and the grains loaded by the membrane (they roll along the floppy boundary) excluded.
 
 #include "dem/biaxial_sample.h"
 
@@ -82,20 +83,26 @@ struct ShearBand
   double length    = 0; ///< √12 × weighted r.m.s. distance along the band [m]
   double error     = 0; ///< measurement error atan(width/length) [rad]
   double raw_angle = 0; ///< direction in [0, π) before folding [rad]
+  dem::Vec2 centre = dem::Vec2::Zero(); ///< centroid of the band's high-slip grains [m]
 };
 
 /// Shear band of a per-grain slip field ξ at centroids x (line fit of the Radon type,
-/// **choice**): the weights w = max(0, ξ − median ξ); for every direction θ of a 0.25° grid
-/// in [0°, 180°) the grains are projected on the band normal n = (−sin θ, cos θ) and the
-/// strip of width `strip_width` holding the largest Σ w is found; the best θ (largest
-/// strip weight; the first on ties) defines the strip. The grains inside it give the final
-/// direction as the major principal axis of their w-weighted second moment, the width and
-/// length as √12 × the r.m.s. extents across and along it (a uniform band of width b has
-/// r.m.s. b/√12). The angle is folded to [0, π/2] from axis 2 (a band and its mirror image
-/// have the same inclination). found = false when fewer than 3 grains carry weight.
+/// **choice**). Grains with a non-finite ξ are ignored. The "high-slip" grains are the
+/// fraction `high_fraction` with the largest ξ (weight 1, others 0; binary weights so that a
+/// few grains with very large slip do not decide). For every direction θ of a 0.25° grid in
+/// [0°, 180°) the grains are projected on the band normal n = (−sin θ, cos θ) and the strip
+/// of width `strip_width` with the largest excess Σ (w − w̄) of high-slip grains over a
+/// uniform field is found (the excess grows with the band length, so short strips across a
+/// corner do not win); the best θ (the first on ties) defines the strip. The high-slip
+/// grains inside it give the final direction as the major principal axis of their second
+/// moment, the width and length as √12 × the r.m.s. extents across and along it (a uniform
+/// band of width b has r.m.s. b/√12). The angle is folded to [0, π/2] from axis 2 (a band and
+/// its mirror image have the same inclination). found = false without contrast in ξ or
+/// with fewer than 3 high-slip grains in the strip.
 ShearBand estimate_shear_band(const std::vector<dem::Vec2> &centroids,
                               const std::vector<double>    &slip,
-                              double                        strip_width);
+                              double                        strip_width,
+                              double                        high_fraction = 0.25);
 
 /// Result of a biaxial run.
 struct BiaxialRun

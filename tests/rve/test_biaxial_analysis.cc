@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 using namespace rve;
@@ -42,8 +43,10 @@ TEST(ShearBand, RecoversThePlantedAngle)
       const ShearBand b = estimate_shear_band(x, xi, 0.02);
       ASSERT_TRUE(b.found);
       const double expected = deg <= 90 ? deg : 180 - deg;
-      EXPECT_NEAR(b.angle * 180 / M_PI, expected, 1.0) << "planted " << deg << "°";
-      EXPECT_NEAR(b.raw_angle * 180 / M_PI, deg, 1.0);
+      // Within 1.5° and within the estimator's own measurement error atan(width/length).
+      EXPECT_NEAR(b.angle * 180 / M_PI, expected, 1.5) << "planted " << deg << "°";
+      EXPECT_NEAR(b.raw_angle * 180 / M_PI, deg, 1.5);
+      EXPECT_LT(std::abs(b.angle * 180 / M_PI - expected), b.error * 180 / M_PI);
       // Width ≈ band width (uniform across it), length ≈ the chord through the square.
       EXPECT_NEAR(b.width, 0.02, 0.006);
       EXPECT_GT(b.length, 0.2);
@@ -109,4 +112,21 @@ TEST(BiaxialParameters, BadValuesAreRejected)
   p             = BiaxialTestParameters();
   p.cells       = 2;
   EXPECT_THROW(p.validate(), dem::ParameterError);
+}
+
+TEST(ShearBand, AFewOutliersDoNotDecide)
+{
+  std::vector<dem::Vec2> x;
+  std::vector<double>    xi;
+  synthetic_field(62 * M_PI / 180, 0.02, x, xi);
+  // A row of grains along the left side with a hundred times the band's slip.
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (x[k].x() < 0.01 && x[k].y() > 0.05 && x[k].y() < 0.12)
+      xi[k] = 0.1;
+  const ShearBand b = estimate_shear_band(x, xi, 0.02);
+  ASSERT_TRUE(b.found);
+  EXPECT_NEAR(b.angle * 180 / M_PI, 62, 1.5);
+  // Ignored entries (NaN) do not count.
+  xi[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NEAR(estimate_shear_band(x, xi, 0.02).angle * 180 / M_PI, 62, 1.5);
 }
