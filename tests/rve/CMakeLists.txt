@@ -13,3 +13,4 @@ set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30 
 
 # Biaxial and cyclic tests of `rve` (apps/rve/biaxial_test.h, cyclic_test.h).
 fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_cyclic_loading SOURCES test_cyclic_loading.cc LIBS rve_lab LABELS unit TIMEOUT 120)

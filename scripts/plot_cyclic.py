@@ -1,0 +1,90 @@
+#!/usr/bin/python3
+"""Plots of an `rve cyclic` run: usage plot_cyclic.py DIR.
+
+Reads DIR/cycles.csv, DIR/loops.csv, DIR/summary.json (and DIR/control.csv) and writes
+  DIR/gamma_cycles.png       gamma_N versus N (first sample) with the ratcheting regimes'
+                             fitted lines, and the mu = infinity control;
+  DIR/volume_fraction.png    Phi_N versus N;
+  DIR/hysteresis.png         q = sigma1 - sigma2 versus gamma, one loop per cycle (colour ~ N).
+Signs: compression positive, gamma = eps1 - eps2, axis 1 = y (axial), axis 2 = x (lateral).
+"""
+
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = [line for line in f if not line.startswith("#")]
+    return list(csv.DictReader(rows))
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: plot_cyclic.py DIR")
+    d = sys.argv[1]
+    with open(os.path.join(d, "summary.json")) as f:
+        summary = json.load(f)
+    cycles = read_csv(os.path.join(d, "cycles.csv"))
+    seed = cycles[0]["seed"] if cycles else None
+    first = [r for r in cycles if r["seed"] == seed]
+    n = [int(r["n"]) for r in first]
+    gamma = [float(r["gamma"]) for r in first]
+    phi = [float(r["volume_fraction"]) for r in first]
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    mu = summary.get("friction")
+    ax.plot(n, gamma, "k.-", ms=3, lw=0.8,
+            label=rf"$\mu$ = {mu:g}" if mu is not None else r"$\mu = \infty$")
+    byn = dict(zip(n, gamma))
+    for reg in summary.get("regimes", []):
+        a, b, rate = reg["first"], reg["last"], reg["rate_per_cycle"]
+        if a in byn:
+            ax.plot([a, b], [byn[a], byn[a] + rate * (b - a)], "r-", lw=1.5)
+    ctl = os.path.join(d, "control.csv")
+    if os.path.exists(ctl):
+        c = read_csv(ctl)
+        if c:
+            ax.plot([int(r["n"]) for r in c], [float(r["gamma"]) for r in c], "b.-", ms=3, lw=0.8,
+                    label=r"$\mu = \infty$ control")
+    ax.set_xlabel("cycle N")
+    ax.set_ylabel(r"$\gamma_N = \varepsilon_1 - \varepsilon_2$")
+    ax.legend(fontsize=8)
+    ax.set_title(rf"cyclic loading, $\Delta\sigma$ = {summary.get('amplitude', 0):g} $p_0$")
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "gamma_cycles.png"), dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(n, phi, "k.-", ms=3, lw=0.8)
+    ax.set_xlabel("cycle N")
+    ax.set_ylabel(r"volume fraction $\Phi_N$")
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "volume_fraction.png"), dpi=120)
+    plt.close(fig)
+
+    loops = [r for r in read_csv(os.path.join(d, "loops.csv")) if r["seed"] == seed]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    nmax = max([int(r["n"]) for r in loops] or [1])
+    cmap = plt.get_cmap("viridis")
+    for k in range(1, nmax + 1):
+        pts = [r for r in loops if int(r["n"]) == k]
+        ax.plot([float(r["gamma"]) for r in pts], [float(r["q_Pa"]) / 1e3 for r in pts],
+                color=cmap((k - 1) / max(1, nmax - 1)), lw=0.8)
+    ax.set_xlabel(r"$\gamma = \varepsilon_1 - \varepsilon_2$")
+    ax.set_ylabel(r"$\sigma_1 - \sigma_2$ [kPa]")
+    ax.set_title("hysteresis loops (colour: cycle)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "hysteresis.png"), dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

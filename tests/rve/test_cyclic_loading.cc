@@ -1,0 +1,94 @@
+// The cyclic loading driver (apps/rve/cyclic_test.h, MODEL.md §8) on a small frame: the load
+// law, the per-cycle record, the loops, and the μ = ∞ control accumulating far less than
+// the frictional sample.
+#include "apps/rve/cyclic_test.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace rve;
+
+TEST(CyclicLoad, LateralStressLaw)
+{
+  const double p0 = 160e3, ds = 0.6 * p0, t0 = 0.25;
+  EXPECT_DOUBLE_EQ(cyclic_lateral_stress(p0, ds, t0, 0), p0);
+  EXPECT_NEAR(cyclic_lateral_stress(p0, ds, t0, t0), p0 + ds, 1e-9);
+  EXPECT_NEAR(cyclic_lateral_stress(p0, ds, t0, 2 * t0), p0, 1e-9);
+  EXPECT_NEAR(cyclic_lateral_stress(p0, ds, t0, 0.5 * t0), p0 + 0.5 * ds, 1e-9);
+}
+
+TEST(CyclicLoad, BadParametersAreRejected)
+{
+  CyclicTestParameters p;
+  p.amplitude = 0;
+  EXPECT_THROW(p.validate(), dem::ParameterError);
+  p    = CyclicTestParameters();
+  p.t0 = -1;
+  EXPECT_THROW(p.validate(), dem::ParameterError);
+  p          = CyclicTestParameters();
+  p.friction = -0.1;
+  EXPECT_THROW(p.validate(), dem::ParameterError);
+}
+
+TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
+{
+  CyclicTestParameters p;
+  p.cells             = 10;
+  p.rve_radius        = 3;
+  p.t0                = 0.01;
+  p.cycles            = 3;
+  p.prep_cycles       = 3;
+  p.records_per_cycle = 10;
+  const CyclicSample s = prepare_cyclic_sample(p);
+  ASSERT_TRUE(s.ok) << s.message;
+  EXPECT_GT(s.volume_fraction, 0.7);
+  EXPECT_LT(s.volume_fraction, 1.0);
+
+  const CyclicRun r = run_cycles(s, p);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.cycles.size(), 3u);
+  EXPECT_GT(r.rve_grains, 10);
+  EXPECT_EQ(r.loops.size(), 30u);
+  // The lateral stress peaks at t0 and returns to p0 at the end of each cycle.
+  double top = 0;
+  for (const LoopPoint &l : r.loops)
+    top = std::max(top, l.sigma2);
+  EXPECT_NEAR(top, 1.6 * p.p0, 1e-9 * p.p0);
+  EXPECT_NEAR(r.loops.back().sigma2, p.p0, 1e-6 * p.p0);
+  for (const CycleRecord &c : r.cycles)
+    {
+      EXPECT_NEAR(c.gamma, c.eps1 - c.eps2, 1e-15);
+      EXPECT_GT(c.coordination, 2.0);
+      EXPECT_GE(c.sliding_fraction, 0.0);
+    }
+  // Raising σ2 above σ1 = p0 extends the sample along axis 1: γ < 0 accumulates.
+  EXPECT_LT(r.cycles.back().gamma, 0.0);
+  const double frictional = std::abs(r.cycles[2].gamma - r.cycles[1].gamma);
+
+  CyclicTestParameters c = p;
+  c.friction             = std::numeric_limits<double>::infinity();
+  const CyclicRun rc     = run_cycles(s, c);
+  ASSERT_TRUE(rc.ok) << rc.message;
+  const double control = std::abs(rc.cycles[2].gamma - rc.cycles[1].gamma);
+  std::printf("accumulation in cycle 3: mu = 0.25 %.3e, mu = inf %.3e\n", frictional, control);
+  EXPECT_LT(control, 0.2 * frictional);
+
+  // Same sample, same parameters: bit-identical.
+  const CyclicRun again = run_cycles(s, p);
+  EXPECT_EQ(again.cycles.back().gamma, r.cycles.back().gamma);
+}
+
+TEST(CyclicLoad, AnRveThatDoesNotFitIsAStatus)
+{
+  CyclicTestParameters p;
+  p.cells       = 6;
+  p.prep_cycles = 1;
+  p.rve_radius  = 10;
+  const CyclicSample s = prepare_cyclic_sample(p);
+  ASSERT_TRUE(s.ok) << s.message;
+  const CyclicRun r = run_cycles(s, p);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("does not fit"), std::string::npos) << r.message;
+}
