@@ -122,7 +122,8 @@ int run_biaxial(const std::vector<std::string> &args)
                   {"p0_Pa", "seed", "status", "eps1_peak", "sigma1_Pa", "sigma2_Pa",
                    "friction_deg", "dilatancy_deg", "post_peak_drop", "dilatancy_onset",
                    "band_deg", "band_error_deg", "steps", "wall_time_s"},
-                  "peak of each run (MODEL.md §3, TARGETS.md B1-B3); angles in degrees");
+                  "peak of each run (MODEL.md §3, TARGETS.md B1-B3); angles in degrees; the "
+                  "messages of failed runs are in summary.json");
   for (std::size_t i = 0; i < n_runs; ++i)
     {
       const BiaxialRun &r = runs[i];
@@ -134,7 +135,7 @@ int run_biaxial(const std::vector<std::string> &args)
           curves.end_row();
         }
       peaks.add(r.p0).add(static_cast<long long>(seeds[i % seeds.size()]));
-      peaks.add(r.ok ? "ok" : r.message).add(r.peak.eps1_peak).add(r.peak.sigma1_peak);
+      peaks.add(r.ok ? "ok" : "failed").add(r.peak.eps1_peak).add(r.peak.sigma1_peak);
       peaks.add(r.peak.sigma2_peak).add(r.peak.friction_angle * deg);
       peaks.add(r.peak.dilatancy_angle * deg).add(r.peak.post_peak_drop);
       peaks.add(r.peak.dilatancy_onset).add(r.band.found ? r.band.angle * deg : nan());
