@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -48,7 +49,10 @@ int main(int argc, char **argv)
       return 1;
     }
   std::cerr << "cyclic_bench: " << cycles << " cycle(s) of 2 t0 = " << 2 * p.t0 << " s\n";
-  const rve::CyclicRun r = rve::run_cycles(s, p);
+  const std::clock_t    c0 = std::clock();
+  const rve::CyclicRun r  = rve::run_cycles(s, p);
+  // Process CPU time: on a shared machine the wall-clock rate depends on the load.
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!r.ok)
     {
       std::cerr << "cyclic_bench: " << r.message << "\n";
@@ -82,13 +86,17 @@ int main(int argc, char **argv)
   j.field("steps_per_second", r.steps / r.wall_time);
   j.field("ns_per_contact_step_estimate", 1e9 * r.wall_time / std::max(1L, contact_steps));
   j.field("cycles_per_hour", r.cycles_per_hour);
+  j.field("cpu_seconds_per_cycle", cpu / cycles);
+  j.field("cycles_per_cpu_hour", 3600.0 * cycles / cpu);
   j.field("thesis_cycles_per_hour", 20.0);
   j.field("ratio_to_thesis", r.cycles_per_hour / 20.0);
+  j.field("ratio_to_thesis_cpu_time", 3600.0 * cycles / cpu / 20.0);
   j.field("gamma_last_cycle", r.cycles.back().gamma);
   j.end_object();
   std::cout << json.str() << "\n";
   std::cerr << "cyclic_bench: " << r.cycles_per_hour << " cycles per hour, "
-            << r.cycles_per_hour / 20.0 << " x the thesis's 20\n";
+            << r.cycles_per_hour / 20.0 << " x the thesis's 20 (" << 3600.0 * cycles / cpu / 20.0
+            << " x per CPU hour)\n";
   if (!out.empty())
     std::ofstream(out) << json.str() << "\n";
   return 0;
