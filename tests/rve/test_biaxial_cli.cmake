@@ -64,6 +64,16 @@ if(WHICH STREQUAL "biaxial")
   endforeach()
   json_get(phi json friction_angle_deg)
   check("phi GREATER 10 AND phi LESS 80" "friction angle ${phi}")
+  # One thread gives the same numbers bit for bit.
+  execute_process(COMMAND "${RVE}" biaxial --quick --pressures 160,320 --strain 0.01 --no-plot
+                          --threads 1 --out "${OUT}/one"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  check("rc EQUAL 0" "rve biaxial --threads 1 exit code ${rc}: ${err}")
+  foreach(f curves.csv grain_stress.csv snapshot_grains.csv) # peaks.csv holds wall times
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${OUT}/run/${f}" "${OUT}/one/${f}"
+                    RESULT_VARIABLE same)
+    check("same EQUAL 0" "${f} differs between --threads 2 and --threads 1")
+  endforeach()
   bad(--pressures --pressures abc)
   bad(--pressures --pressures -5)
   bad(--samples --samples 0)
@@ -88,6 +98,15 @@ else()
   foreach(k ratchet_rate_per_cycle cycles_per_hour quasi_static_change)
     string(JSON type ERROR_VARIABLE error TYPE "${json}" ${k})
     check("type STREQUAL NUMBER" "key ${k}: ${type} ${error}")
+  endforeach()
+  execute_process(COMMAND "${RVE}" cyclic --quick --cells 10 --rve-radius 3 --prep-cycles 2
+                          --control-cycles 2 --records 8 --no-plot --threads 1 --out "${OUT}/one"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  check("rc EQUAL 0" "rve cyclic --threads 1 exit code ${rc}: ${err}")
+  foreach(f cycles.csv loops.csv control.csv)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${OUT}/run/${f}" "${OUT}/one/${f}"
+                    RESULT_VARIABLE same)
+    check("same EQUAL 0" "${f} differs between --threads 2 and --threads 1")
   endforeach()
   json_get(phi json cycles 2 volume_fraction)
   check("phi GREATER 0.7 AND phi LESS 1" "volume fraction ${phi}")
