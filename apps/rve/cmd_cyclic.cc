@@ -98,10 +98,11 @@ int run_cyclic(const std::vector<std::string> &args)
 
   // Jobs: the main cycles of every sample, the μ = ∞ control and the half-rate check on the
   // first sample.
-  const std::size_t n_main  = seeds.size();
-  const std::size_t i_ctrl  = control_cycles > 0 ? n_main : n_main + 1000000;
-  const std::size_t i_rate  = rate_check ? n_main + (control_cycles > 0) : n_main + 1000000;
-  const std::size_t n_jobs  = n_main + (control_cycles > 0) + rate_check;
+  const std::size_t n_main       = seeds.size();
+  const bool        with_control = control_cycles > 0;
+  const std::size_t i_ctrl       = n_main;                // when with_control
+  const std::size_t i_rate       = n_main + with_control; // when rate_check
+  const std::size_t n_jobs       = n_main + with_control + rate_check;
   Progress          progress("rve cyclic", n_jobs, "runs");
   const std::vector<CyclicRun> runs = parallel_map<CyclicRun>(
     n_jobs, o.threads,
@@ -109,7 +110,7 @@ int run_cyclic(const std::vector<std::string> &args)
       CyclicTestParameters q = base;
       if (i < n_main)
         return run_cycles(samples[i], q);
-      if (i == i_ctrl)
+      if (with_control && i == i_ctrl)
         {
           q.friction = std::numeric_limits<double>::infinity();
           q.cycles   = static_cast<int>(control_cycles);
@@ -146,7 +147,7 @@ int run_cyclic(const std::vector<std::string> &args)
     }
   }
   double control_mean = nan(), control_max = nan();
-  if (control_cycles > 0)
+  if (with_control)
     {
       const CyclicRun &c = runs[i_ctrl];
       CsvWriter        ctl(o.out / "control.csv", {"n", "gamma", "increment"},
@@ -287,7 +288,7 @@ int run_cyclic(const std::vector<std::string> &args)
   j.field("mean_abs_accumulation_per_cycle", control_mean);
   j.field("max_abs_accumulation_per_cycle", control_max);
   j.field("below_1e-12", control_mean < 1e-12);
-  j.field("status", control_cycles > 0 ? runs[i_ctrl].message : std::string("not run"));
+  j.field("status", with_control ? runs[i_ctrl].message : std::string("not run"));
   j.end_object();
   int failed = 0;
   j.key("failures");
