@@ -53,6 +53,7 @@ int run_cyclic(const std::vector<std::string> &args)
   p.add_int("records", "points per cycle of the hysteresis loops", 40);
   p.add_int("prep-cycles", "wall-load cycles of the box preparation", 20);
   p.add_double("prep-cycle-time", "period of the preparation cycles [s]", 0.01);
+  p.add_double("settle", "hold at p0 before the cycles [s]", 0.05);
   p.add_int("control-cycles", "cycles of the mu = infinity control run (0: none)", 3);
   p.add_flag("mu-infinite", "run the main cycles with mu = infinity as well");
   p.add_flag("no-rate-check", "skip the quasi-static check (one cycle at 2 t0)");
@@ -69,6 +70,7 @@ int run_cyclic(const std::vector<std::string> &args)
   base.records_per_cycle = static_cast<int>(p.get_int("records"));
   base.prep_cycles       = static_cast<int>(p.get_int("prep-cycles"));
   base.prep_cycle_time   = p.get_double("prep-cycle-time");
+  base.settle_time       = p.get_double("settle");
   if (p.get_flag("mu-infinite"))
     base.friction = std::numeric_limits<double>::infinity();
   const long long control_cycles = p.get_int("control-cycles");
