@@ -113,6 +113,14 @@ def snapshots(directory, summary):
     ys = [num(stress[i]["cy"]) for i in ids]
     cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
     half = 0.5 * (max(xs) - min(xs))
+    band = summary.get("snapshot_band") or {}
+    if band.get("found"):
+        # The fitted band of this run through its centre (at the peak configuration).
+        a = math.radians(band["raw_angle_deg"])
+        bx, by, hl = band["centre_x_m"], band["centre_y_m"], 0.5 * band["length_m"]
+        ax.plot([bx - hl * math.cos(a), bx + hl * math.cos(a)],
+                [by - hl * math.sin(a), by + hl * math.sin(a)], "w-", lw=2.5,
+                label=f"fitted band {band['angle_deg']:.1f}°")
     for key, style in (("shear_band_deg", "c-"), ("coulomb_deg", "g--"), ("roscoe_deg", "b:")):
         a = summary.get(key)
         if a is None:

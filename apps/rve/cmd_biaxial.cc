@@ -309,6 +309,17 @@ int run_biaxial(const std::vector<std::string> &args)
   write_mean_se(j, "dilatancy_angle", psi);
   write_mean_se(j, "peak_exponent_per_sample", beta);
   write_mean_se(j, "shear_band", band);
+  j.key("snapshot_band");
+  j.begin_object();
+  j.field("p0_Pa", snap.p0);
+  j.field("found", snap.band.found);
+  j.field("angle_deg", snap.band.found ? snap.band.angle * deg : nan());
+  j.field("raw_angle_deg", snap.band.found ? snap.band.raw_angle * deg : nan());
+  j.field("centre_x_m", snap.band.centre.x());
+  j.field("centre_y_m", snap.band.centre.y());
+  j.field("length_m", snap.band.length);
+  j.field("width_m", snap.band.width);
+  j.end_object();
   j.field("shear_band_pressures",
           band_fallback ? "all (no p0 > 160 kPa given)" : "p0 > 160 kPa (TARGETS.md B3)");
   // TARGETS.md verdicts (pass rule: mean in band, inconclusive when se > half the band).
