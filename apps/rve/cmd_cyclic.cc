@@ -54,7 +54,7 @@ int run_cyclic(const std::vector<std::string> &args)
   p.add_int("prep-cycles", "wall-load cycles of the box preparation", 20);
   p.add_double("prep-cycle-time", "period of the preparation cycles [s]", 0.01);
   p.add_double("settle", "hold at p0 before the cycles [s]", 0.05);
-  p.add_int("control-cycles", "cycles of the mu = infinity control run (0: none)", 3);
+  p.add_int("control-cycles", "cycles of the mu = infinity control run (0: none)", 6);
   p.add_flag("mu-infinite", "run the main cycles with mu = infinity as well");
   p.add_flag("no-rate-check", "skip the quasi-static check (one cycle at 2 t0)");
   if (!p.parse(args))
@@ -148,7 +148,7 @@ int run_cyclic(const std::vector<std::string> &args)
         }
     }
   }
-  double control_mean = nan(), control_max = nan();
+  double control_mean = nan(), control_max = nan(), control_late = nan();
   if (with_control)
     {
       const CyclicRun &c = runs[i_ctrl];
@@ -173,6 +173,13 @@ int run_cyclic(const std::vector<std::string> &args)
           control_mean = sum / count;
           control_max  = mx;
         }
+      // After the shakedown: the second half of the control cycles.
+      const std::size_t from = std::max<std::size_t>(1, c.cycles.size() / 2);
+      double            late = 0;
+      for (std::size_t k = from; k < c.cycles.size(); ++k)
+        late += std::abs(c.cycles[k].gamma - c.cycles[k - 1].gamma);
+      if (c.cycles.size() > from)
+        control_late = late / static_cast<double>(c.cycles.size() - from);
     }
 
   // Regimes of the first sample (and rates of all samples for the statistics).
@@ -289,7 +296,8 @@ int run_cyclic(const std::vector<std::string> &args)
   j.field("cycles", control_cycles);
   j.field("mean_abs_accumulation_per_cycle", control_mean);
   j.field("max_abs_accumulation_per_cycle", control_max);
-  j.field("below_1e-12", control_mean < 1e-12);
+  j.field("mean_abs_accumulation_second_half", control_late);
+  j.field("below_1e-12", control_late < 1e-12);
   j.field("status", with_control ? runs[i_ctrl].message : std::string("not run"));
   j.end_object();
   int failed = 0;
@@ -308,7 +316,7 @@ int run_cyclic(const std::vector<std::string> &args)
   std::cerr << "rve cyclic: " << runs[0].cycles.size() << " cycles, gamma_N = "
             << (runs[0].cycles.empty() ? nan() : runs[0].cycles.back().gamma)
             << ", rate/cycle " << (rates.empty() ? nan() : rates[0]) << ", "
-            << runs[0].cycles_per_hour << " cycles/hour, mu=inf accumulation " << control_mean
+            << runs[0].cycles_per_hour << " cycles/hour, mu=inf accumulation " << control_late
             << ", " << failed << " failed runs\n";
   if (o.plot)
     run_plot_script("rve cyclic", "plot_cyclic.py", o.out);
