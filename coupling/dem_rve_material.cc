@@ -1,10 +1,22 @@
 #include "dem_rve_material.h"
 
+#include "dem/fabric.h"
 #include "dem/homogenization.h"
 #include "dem/rve_analysis.h"
+#include "dem/snapshot.h"
+#include "dem/state_io.h"
+
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -71,9 +83,12 @@ void DemRveParameters::validate() const
 
 DemRveMaterial::DemRveMaterial(const dem::PreparedSample &sample,
                                const DemRveParameters    &parameters)
-    : parameters_(parameters), committed_(dem::initial_rve_state(sample))
+    : parameters_(parameters), committed_(dem::initial_rve_state(sample)),
+      initial_coordination_(dem::coordination_number(sample.assembly))
 {
   parameters_.validate();
+  statistics_.tangent_method = dem::to_string(parameters_.tangent_method);
+  statistics_.grains_per_rve = static_cast<unsigned int>(committed_.assembly.n_grains());
 }
 
 std::unique_ptr<fem::Material> DemRveMaterial::clone() const
@@ -109,6 +124,22 @@ void DemRveMaterial::set_initial_stress(const fem::Voigt &stress, double)
 
 fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_increment,
                                                fem::TangentKind  kind)
+{
+  const auto            t0 = std::chrono::steady_clock::now();
+  fem::MaterialResponse response = evaluate_trial(strain_increment, kind);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++statistics_.evaluations;
+  statistics_.work_units += static_cast<unsigned long long>(last_total_steps_);
+  statistics_.evaluation_time += seconds;
+  statistics_.slowest_evaluation = std::max(statistics_.slowest_evaluation, seconds);
+  if (response.status == fem::MaterialStatus::ok && strain_increment.norm() == 0. && trial_)
+    statistics_.noise_level =
+        std::max(statistics_.noise_level, (trial_->stress - committed_.stress).cwiseAbs().maxCoeff());
+  return response;
+}
+
+fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_increment,
+                                                     fem::TangentKind  kind)
 {
   fem::MaterialResponse response;
   trial_.emplace(committed_);
@@ -170,6 +201,129 @@ void DemRveMaterial::commit()
 void DemRveMaterial::rollback()
 {
   trial_.reset();
+}
+
+namespace
+{
+/// A file name for one state round trip through dem/state_io.h, unique in the process.
+std::string scratch_state_path()
+{
+  static std::atomic<unsigned long> counter{0};
+  return (std::filesystem::temp_directory_path() /
+          ("fedem-rve-state-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+           ".h5"))
+      .string();
+}
+} // namespace
+
+// choice: the assembly goes through dem::save_state / dem::load_state (one format, its
+// hash and its system check) via a scratch file, whose bytes are the checkpoint blob.
+void DemRveMaterial::save_committed_state(std::string &out) const
+{
+  const std::string path = scratch_state_path();
+  dem::save_state(committed_.assembly, path);
+  std::string bytes;
+  {
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  std::remove(path.c_str());
+  if (bytes.empty())
+    throw std::runtime_error("DemRveMaterial: cannot read back the saved RVE state");
+  out += "dem_rve1";
+  for (unsigned int i = 0; i < 3; ++i)
+    fem::append_bytes(out, committed_.strain[i]);
+  for (unsigned int i = 0; i < 3; ++i)
+    fem::append_bytes(out, committed_.stress[i]);
+  // PeriodicCellControl holds numbers only (no pointers): stored as its bytes.
+  out.append(reinterpret_cast<const char *>(&committed_.control), sizeof(dem::PeriodicCellControl));
+  fem::append_bytes(out, static_cast<std::uint64_t>(bytes.size()));
+  out += bytes;
+}
+
+void DemRveMaterial::load_committed_state(const std::string &in)
+{
+  if (in.compare(0, 8, "dem_rve1") != 0)
+    throw std::runtime_error("DemRveMaterial: the stored state is not a DEM RVE state");
+  std::size_t         k = 8;
+  dem::PeriodicRveState state = committed_;
+  for (unsigned int i = 0; i < 3; ++i)
+    fem::read_bytes(in, k, state.strain[i]);
+  for (unsigned int i = 0; i < 3; ++i)
+    fem::read_bytes(in, k, state.stress[i]);
+  if (k + sizeof(dem::PeriodicCellControl) > in.size())
+    throw std::runtime_error("DemRveMaterial: stored state too short");
+  std::memcpy(static_cast<void *>(&state.control), in.data() + k, sizeof(dem::PeriodicCellControl));
+  k += sizeof(dem::PeriodicCellControl);
+  std::uint64_t n = 0;
+  fem::read_bytes(in, k, n);
+  if (k + n != in.size())
+    throw std::runtime_error("DemRveMaterial: stored state of unexpected length");
+  const std::string path = scratch_state_path();
+  {
+    std::ofstream f(path, std::ios::binary);
+    f.write(in.data() + k, static_cast<std::streamsize>(n));
+  }
+  try
+    {
+      state.assembly = dem::load_state(path, committed_.assembly);
+    }
+  catch (...)
+    {
+      std::remove(path.c_str());
+      throw;
+    }
+  std::remove(path.c_str());
+  committed_ = std::move(state);
+  trial_.reset();
+  elastic_tangent_.reset();
+}
+
+std::vector<std::string> DemRveMaterial::output_names() const
+{
+  return {"sigma_xx",
+          "sigma_yy",
+          "sigma_xy",
+          "p",
+          "q",
+          "void_ratio",
+          "coordination",
+          "sliding_fraction",
+          "fabric_a0",
+          "fabric_a1",
+          "fabric_a2"};
+}
+
+std::vector<double> DemRveMaterial::output_values() const
+{
+  const dem::Fabric f = dem::fabric(committed_.assembly, initial_coordination_);
+  return {committed_.stress[0],
+          committed_.stress[1],
+          committed_.stress[2],
+          pressure(),
+          deviator(),
+          void_ratio(),
+          coordination(),
+          sliding_fraction(),
+          f.a0,
+          f.a1,
+          f.a2};
+}
+
+std::vector<std::string> DemRveMaterial::write_snapshot(const std::string &prefix) const
+{
+  dem::SvgOptions o;
+  o.field = dem::SnapshotField::slip;
+  std::ostringstream title;
+  title << "RVE: p = " << pressure() << " Pa, q = " << deviator() << " Pa, e = " << void_ratio();
+  o.title = title.str();
+  dem::write_snapshot_svg(committed_.assembly, prefix + ".svg", o);
+  return {prefix + ".svg"};
+}
+
+fem::MaterialStatistics DemRveMaterial::statistics() const
+{
+  return statistics_;
 }
 
 double DemRveMaterial::void_ratio() const

@@ -82,6 +82,28 @@ public:
   void                  rollback() override;
   bool                  has_symmetric_tangent() const override { return false; }
 
+  /// Committed state for checkpoints: strain and stress (Voigt), the cell control, and the
+  /// complete assembly as the bytes of a dem/state_io.h file (Verlet list included), so a
+  /// restored object continues bit-identically. load_committed_state() checks that the
+  /// stored assembly is the system of this object (dem::load_state with `expected`).
+  void save_committed_state(std::string &out) const override;
+  void load_committed_state(const std::string &in) override;
+
+  /// sigma_xx, sigma_yy, sigma_xy [Pa]; p, q [Pa] (pressure(), deviator()); void_ratio,
+  /// coordination, sliding_fraction [-]; fabric a0, a1, a2 of the branch vectors,
+  /// normalised by the prepared sample's coordination (dem/fabric.h, MODEL.md §6).
+  std::vector<std::string> output_names() const override;
+  std::vector<double>      output_values() const override;
+
+  /// SVG of the committed RVE, grains coloured by accumulated slip ξ, force chains
+  /// (dem/snapshot.h): `prefix` + ".svg".
+  std::vector<std::string> write_snapshot(const std::string &prefix) const override;
+
+  /// tangent_method, grains per RVE, evaluate() count, DEM steps (probes included), time,
+  /// and as noise level the largest |σ(Δε = 0) − σ_committed| component seen [Pa]: the
+  /// solver evaluates Δε = 0 at the start of every load step, so every step measures it.
+  fem::MaterialStatistics statistics() const override;
+
   const DemRveParameters &parameters() const { return parameters_; }
   /// Committed total strain since the prepared state, Voigt [-].
   fem::Voigt committed_strain() const;
@@ -102,6 +124,9 @@ public:
   long last_total_steps() const { return last_total_steps_; }
 
 private:
+  /// evaluate() without the statistics.
+  fem::MaterialResponse evaluate_trial(const fem::Voigt &strain_increment, fem::TangentKind kind);
+
   DemRveParameters                     parameters_;
   dem::PeriodicRveState                committed_;
   std::optional<dem::PeriodicRveState> trial_;
@@ -109,5 +134,7 @@ private:
   double                               initial_stress_mismatch_ = 0;
   long                                 last_relaxation_steps_   = 0;
   long                                 last_total_steps_        = 0;
+  double                               initial_coordination_    = 0; ///< N0 of the fabric
+  fem::MaterialStatistics              statistics_;
 };
 } // namespace coupling

@@ -1,6 +1,7 @@
 # fem: the deal.II plane-strain quasi-static solver (knows nothing about grains).
 add_library(fem
   elastoplastic.cc
+  hdf5_io.cc
   hypoplastic.cc
   linear_elastic.cc
   load_programme.cc
@@ -13,5 +14,5 @@ add_library(fem
 # through the SYSTEM PUBLIC include below and the transitive plain link interface.
 target_include_directories(fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(fem SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
-target_link_libraries(fem fedem_flags)
+target_link_libraries(fem fedem_flags fedem_hdf5)
 deal_ii_setup_target(fem)

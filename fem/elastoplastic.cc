@@ -495,4 +495,23 @@ void Elastoplastic::rollback()
   trial_frame_   = frame_;
   partition_.clear();
 }
+
+void Elastoplastic::save_committed_state(std::string &out) const
+{
+  append_voigt(out, stress_);
+  append_bytes(out, loading_);
+  append_bytes(out, frame_);
+}
+
+void Elastoplastic::load_committed_state(const std::string &in)
+{
+  std::size_t k = 0;
+  read_voigt(in, k, stress_);
+  read_bytes(in, k, loading_);
+  read_bytes(in, k, frame_);
+  rollback();
+  if (k != in.size())
+    throw std::runtime_error("Elastoplastic: state of " + std::to_string(in.size()) + " bytes, expected " +
+                             std::to_string(k));
+}
 } // namespace fem

@@ -55,4 +55,19 @@ void Hypoplastic::rollback()
 {
   trial_stress_ = stress_;
 }
+
+void Hypoplastic::save_committed_state(std::string &out) const
+{
+  append_voigt(out, stress_);
+}
+
+void Hypoplastic::load_committed_state(const std::string &in)
+{
+  std::size_t k = 0;
+  read_voigt(in, k, stress_);
+  trial_stress_ = stress_;
+  if (k != in.size())
+    throw std::runtime_error("Hypoplastic: state of " + std::to_string(in.size()) + " bytes, expected " +
+                             std::to_string(k));
+}
 } // namespace fem

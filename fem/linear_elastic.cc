@@ -54,4 +54,22 @@ void LinearElastic::rollback()
   trial_stress_    = stress_;
   trial_stress_zz_ = stress_zz_;
 }
+
+void LinearElastic::save_committed_state(std::string &out) const
+{
+  append_voigt(out, stress_);
+  append_bytes(out, stress_zz_);
+}
+
+void LinearElastic::load_committed_state(const std::string &in)
+{
+  std::size_t k = 0;
+  read_voigt(in, k, stress_);
+  read_bytes(in, k, stress_zz_);
+  trial_stress_    = stress_;
+  trial_stress_zz_ = stress_zz_;
+  if (k != in.size())
+    throw std::runtime_error("LinearElastic: state of " + std::to_string(in.size()) + " bytes, expected " +
+                             std::to_string(k));
+}
 } // namespace fem

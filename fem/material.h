@@ -2,9 +2,13 @@
 
 #include <deal.II/base/tensor.h>
 
+#include <cstring>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 /// Plane-strain quasi-static finite elements (deal.II); knows nothing about grains.
 namespace fem
@@ -45,6 +49,54 @@ struct MaterialResponse
       false;           ///< the increment loads the inelastic mechanism (plastic loading, sliding)
   std::string message; ///< human-readable reason when status != ok
 };
+
+/// What a law tells the run summary about itself and its work so far (summed or maximised
+/// over the quadrature points by the solver, in a fixed order).
+struct MaterialStatistics
+{
+  std::string        tangent_method;    ///< how the consistent tangent is computed ("" if analytic)
+  unsigned int       grains_per_rve = 0; ///< grains of the RVE behind the point (0: not an RVE)
+  unsigned long long evaluations    = 0; ///< evaluate() calls since construction or restart
+  unsigned long long work_units     = 0; ///< law-specific work of those calls (DEM steps)
+  double             evaluation_time = 0.; ///< wall time spent in evaluate() [s]
+  double             slowest_evaluation = 0.; ///< longest single evaluate() [s]
+  double             noise_level = 0.; ///< largest stress drift of evaluate(0) seen [Pa] (0: exact)
+};
+
+/// Appends the bytes of a trivially copyable value (checkpoint helpers).
+template <typename T>
+void append_bytes(std::string &out, const T &value)
+{
+  static_assert(std::is_trivially_copyable<T>::value, "plain values only");
+  out.append(reinterpret_cast<const char *>(&value), sizeof(T));
+}
+
+/// Reads a value written by append_bytes at `offset` and advances it; throws
+/// std::runtime_error when the buffer is too short.
+template <typename T>
+void read_bytes(const std::string &in, std::size_t &offset, T &value)
+{
+  static_assert(std::is_trivially_copyable<T>::value, "plain values only");
+  if (offset + sizeof(T) > in.size())
+    throw std::runtime_error("material state: buffer too short (" + std::to_string(in.size()) +
+                             " bytes)");
+  std::memcpy(&value, in.data() + offset, sizeof(T));
+  offset += sizeof(T);
+}
+
+/// append_bytes for the three components of a Voigt vector.
+inline void append_voigt(std::string &out, const Voigt &v)
+{
+  for (unsigned int i = 0; i < 3; ++i)
+    append_bytes(out, v[i]);
+}
+
+/// read_bytes for the three components of a Voigt vector.
+inline void read_voigt(const std::string &in, std::size_t &offset, Voigt &v)
+{
+  for (unsigned int i = 0; i < 3; ++i)
+    read_bytes(in, offset, v[i]);
+}
 
 /**
  * The one constitutive interface of the solver (MODEL.md §9); the DEM RVE of
@@ -96,5 +148,39 @@ public:
 
   /// Whether every tangent this law returns is symmetric (CG may be used).
   virtual bool has_symmetric_tangent() const = 0;
+
+  /// Appends the committed state (opaque bytes) to `out`; load_committed_state() on a clone
+  /// of the same prototype restores it so that the run continues bit-identically
+  /// (checkpoints). The default throws std::logic_error: the law cannot be checkpointed.
+  virtual void save_committed_state(std::string &out) const
+  {
+    (void)out;
+    throw std::logic_error("material " + name() + " cannot be checkpointed");
+  }
+
+  /// Restores a state written by save_committed_state(); the trial state is dropped.
+  /// Throws std::runtime_error when the bytes do not hold a state of this law.
+  virtual void load_committed_state(const std::string &in)
+  {
+    (void)in;
+    throw std::logic_error("material " + name() + " cannot be checkpointed");
+  }
+
+  /// Names of the per-point output values (constant per law; empty: none).
+  virtual std::vector<std::string> output_names() const { return {}; }
+
+  /// Values of the committed state in the order of output_names().
+  virtual std::vector<double> output_values() const { return {}; }
+
+  /// Writes pictures of the committed state to files named `prefix` + suffix (e.g. an RVE
+  /// snapshot) and returns their names; none by default.
+  virtual std::vector<std::string> write_snapshot(const std::string &prefix) const
+  {
+    (void)prefix;
+    return {};
+  }
+
+  /// Work and noise statistics of this point (see MaterialStatistics).
+  virtual MaterialStatistics statistics() const { return {}; }
 };
 } // namespace fem

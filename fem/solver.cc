@@ -1,5 +1,7 @@
 #include "solver.h"
 
+#include "hdf5_io.h"
+
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/function.h>
 #include <deal.II/base/multithread_info.h>
@@ -31,6 +33,11 @@
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -39,6 +46,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace fem
 {
@@ -98,6 +106,176 @@ double seconds_since(const std::chrono::steady_clock::time_point &t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+/// Threads of the material pass: the setting, else DEAL_II_NUM_THREADS, else the hardware.
+unsigned int material_threads(const unsigned int setting)
+{
+  if (setting > 0)
+    return setting;
+  if (const char *env = std::getenv("DEAL_II_NUM_THREADS"))
+    if (std::atoi(env) > 0)
+      return static_cast<unsigned int>(std::atoi(env));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+void append_string(std::string &out, const std::string &text)
+{
+  append_bytes(out, static_cast<std::uint64_t>(text.size()));
+  out += text;
+}
+
+std::string read_string(const std::string &in, std::size_t &k)
+{
+  std::uint64_t n = 0;
+  read_bytes(in, k, n);
+  if (k + n > in.size())
+    throw std::runtime_error("checkpoint: string beyond the end of its blob");
+  std::string t = in.substr(k, n);
+  k += n;
+  return t;
+}
+
+template <typename T>
+void append_vector(std::string &out, const std::vector<T> &v)
+{
+  append_bytes(out, static_cast<std::uint64_t>(v.size()));
+  for (const T &x : v)
+    append_bytes(out, x);
+}
+
+template <typename T>
+std::vector<T> read_vector(const std::string &in, std::size_t &k)
+{
+  std::uint64_t n = 0;
+  read_bytes(in, k, n);
+  if (n > in.size())
+    throw std::runtime_error("checkpoint: vector longer than its blob");
+  std::vector<T> v(n);
+  for (T &x : v)
+    read_bytes(in, k, x);
+  return v;
+}
+
+void append_record(std::string &out, const StepRecord &r)
+{
+  append_bytes(out, r.stage);
+  append_bytes(out, r.lambda);
+  append_bytes(out, r.newton_iterations);
+  append_bytes(out, r.cuts);
+  append_vector(out, r.residual_norms);
+  append_vector(out, r.pattern_changes);
+  for (const double x : {r.reaction_force,
+                         r.boundary_displacement,
+                         r.assembly_time,
+                         r.solve_time,
+                         r.material_time,
+                         r.slowest_evaluation})
+    append_bytes(out, x);
+  for (const unsigned int x : {r.linear_iterations, r.n_assemblies, r.n_solves, r.n_material_passes})
+    append_bytes(out, x);
+}
+
+StepRecord read_record(const std::string &in, std::size_t &k)
+{
+  StepRecord r;
+  read_bytes(in, k, r.stage);
+  read_bytes(in, k, r.lambda);
+  read_bytes(in, k, r.newton_iterations);
+  read_bytes(in, k, r.cuts);
+  r.residual_norms  = read_vector<double>(in, k);
+  r.pattern_changes = read_vector<unsigned int>(in, k);
+  for (double *x : {&r.reaction_force,
+                    &r.boundary_displacement,
+                    &r.assembly_time,
+                    &r.solve_time,
+                    &r.material_time,
+                    &r.slowest_evaluation})
+    read_bytes(in, k, *x);
+  for (unsigned int *x : {&r.linear_iterations, &r.n_assemblies, &r.n_solves, &r.n_material_passes})
+    read_bytes(in, k, *x);
+  return r;
+}
+
+/// Position in the load programme: where the stage loop continues.
+struct Position
+{
+  unsigned int stage = 0;
+  double       lambda = 0., dl = -1.; ///< dl < 0: the nominal step of the stage
+  unsigned int successes = 0, cuts = 0, step = 0;
+};
+
+/// ASCII VTU of a point set with one scalar per name (ParaView).
+void write_point_vtu(const std::string              &path,
+                     const std::vector<double>      &xy,
+                     const std::vector<std::string> &names,
+                     const std::vector<double>      &values)
+{
+  const std::size_t n = xy.size() / 2;
+  std::ofstream     f(path);
+  f << std::setprecision(17);
+  f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+       "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\""
+    << n << "\" NumberOfCells=\"" << n << "\">\n<Points>\n<DataArray type=\"Float64\" "
+    << "NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << xy[2 * i] << ' ' << xy[2 * i + 1] << " 0\n";
+  f << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+       "format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << i << '\n';
+  f << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << i + 1 << '\n';
+  f << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << "1\n";
+  f << "</DataArray>\n</Cells>\n<PointData>\n";
+  for (std::size_t k = 0; k < names.size(); ++k)
+    {
+      f << "<DataArray type=\"Float64\" Name=\"" << names[k] << "\" format=\"ascii\">\n";
+      for (std::size_t i = 0; i < n; ++i)
+        f << values[k * n + i] << '\n';
+      f << "</DataArray>\n";
+    }
+  f << "</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  if (!f)
+    throw std::runtime_error("cannot write '" + path + "'");
+}
+
+/// Gathers every rank's bytes on rank 0 (in rank order); other ranks get an empty list.
+std::vector<std::string> gather_bytes(MPI_Comm comm, const std::string &mine)
+{
+  const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+  const unsigned int rank    = Utilities::MPI::this_mpi_process(comm);
+  int                size    = static_cast<int>(mine.size());
+  std::vector<int>   sizes(n_ranks), displacements(n_ranks);
+  MPI_Gather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, comm);
+  std::string all;
+  if (rank == 0)
+    {
+      int total = 0;
+      for (unsigned int r = 0; r < n_ranks; ++r)
+        {
+          displacements[r] = total;
+          total += sizes[r];
+        }
+      all.resize(total);
+    }
+  MPI_Gatherv(mine.data(),
+              size,
+              MPI_CHAR,
+              all.data(),
+              sizes.data(),
+              displacements.data(),
+              MPI_CHAR,
+              0,
+              comm);
+  std::vector<std::string> out;
+  if (rank == 0)
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      out.push_back(all.substr(displacements[r], sizes[r]));
+  return out;
+}
 } // namespace
 
 class QuasiStaticSolver::Impl
@@ -116,7 +294,9 @@ public:
   LoadProgramme                   programme;
   std::shared_ptr<const Material> prototype;
   ConditionalOStream              pcout;
+  ConditionalOStream              progress_out; ///< per-step progress line, rank 0
   unsigned int                    rank;
+  unsigned int                    n_material_threads;
 
   parallel::distributed::Triangulation<2> tria;
   FESystem<2>                             fe;
@@ -134,13 +314,20 @@ public:
   std::vector<QuadraturePointState *>                                             qps;
   std::vector<bool> previous_inelastic;
   bool              symmetric = true;
+  std::vector<Point<2>>    qp_points;      ///< location of each local quadrature point
+  std::vector<std::string> qp_cells;       ///< CellId of its cell
+  std::vector<unsigned int> qp_in_cell;    ///< its index in the cell
+  unsigned int             qp_offset = 0;  ///< global index of the first local point
+  std::vector<unsigned int> snapshot_global; ///< global indices of the snapshot points
+  unsigned long long        material_evaluations = 0; ///< evaluate() calls on this rank
+  double                    material_time        = 0.; ///< material passes [s]
 
   std::vector<types::global_dof_index> reaction_dofs;
   std::vector<unsigned int>            owned_component;
   std::vector<Point<2>>                owned_point;
   std::unique_ptr<Epetra_MultiVector>  null_space;
 
-  std::vector<std::pair<double, std::string>> pvd_records;
+  std::vector<std::pair<double, std::string>> pvd_records, point_pvd_records;
   std::ofstream                               csv;
   unsigned int                                output_count = 0;
 
@@ -160,7 +347,12 @@ public:
   void rollback_step();
   void boundary_state(double &force, double &displacement) const;
   void write_output(unsigned int step, double time);
+  void write_point_output(double time);
   void final_indicators(RunSummary &summary) const;
+  std::string checkpoint_header() const;
+  std::string checkpoint_path() const;
+  void        save_checkpoint(const Position &position, const RunSummary &summary);
+  void        load_checkpoint(Position &position, RunSummary &summary);
 };
 
 QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
@@ -170,11 +362,17 @@ QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
                               std::ostream                   &log)
     : comm(comm_), settings(settings_), programme(programme_), prototype(std::move(prototype_)),
       pcout(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.verbose),
-      rank(Utilities::MPI::this_mpi_process(comm_)), tria(comm_), fe(FE_Q<2>(settings_.degree), 2),
+      progress_out(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.progress),
+      rank(Utilities::MPI::this_mpi_process(comm_)),
+      n_material_threads(material_threads(settings_.threads)), tria(comm_),
+      fe(FE_Q<2>(settings_.degree), 2),
       quadrature(settings_.degree + 1), face_quadrature(settings_.degree + 1)
 {
-  if (settings.threads > 0)
-    MultithreadInfo::set_thread_limit(settings.threads);
+  // choice: deal.II runs single-threaded. With more than one thread its FEValues skip the
+  // cell-similarity shortcut (shape gradients of a translated cell copied from the previous
+  // cell), which changes the last bits of the assembly with the thread count. The material
+  // pass has its own threads (evaluate_materials).
+  MultithreadInfo::set_thread_limit(1);
   setup();
 }
 
@@ -219,10 +417,57 @@ void QuasiStaticSolver::Impl::setup()
                 programme.initial_stress_zz ? programme.initial_stress_zz(x) : 0.);
             data[q]->response.stress = data[q]->material->committed_stress();
             qps.push_back(data[q].get());
+            qp_points.push_back(x);
+            qp_cells.push_back(cell->id().to_string());
+            qp_in_cell.push_back(q);
           }
         cells.push_back(cell);
       }
   previous_inelastic.assign(qps.size(), false);
+  {
+    const unsigned int n_local = qps.size();
+    MPI_Exscan(&n_local, &qp_offset, 1, MPI_UNSIGNED, MPI_SUM, comm);
+    if (rank == 0)
+      qp_offset = 0;
+    snapshot_global = settings.snapshot_points;
+    if (settings.snapshot_corners)
+      {
+        std::vector<double> xy;
+        for (const auto &x : qp_points)
+          xy.insert(xy.end(), {x[0], x[1]});
+        std::vector<double> all;
+        for (const auto &v : Utilities::MPI::all_gather(comm, xy))
+          all.insert(all.end(), v.begin(), v.end());
+        const std::size_t n = all.size() / 2;
+        double            lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+        for (std::size_t i = 0; i < n; ++i)
+          for (unsigned int d = 0; d < 2; ++d)
+            {
+              lo[d] = std::min(lo[d], all[2 * i + d]);
+              hi[d] = std::max(hi[d], all[2 * i + d]);
+            }
+        for (const auto &corner : {std::array<double, 2>{{lo[0], lo[1]}},
+                                   std::array<double, 2>{{hi[0], lo[1]}},
+                                   std::array<double, 2>{{hi[0], hi[1]}},
+                                   std::array<double, 2>{{lo[0], hi[1]}}})
+          {
+            std::size_t best = 0;
+            double      d2   = 1e300;
+            for (std::size_t i = 0; i < n; ++i)
+              {
+                const double dx = all[2 * i] - corner[0], dy = all[2 * i + 1] - corner[1];
+                if (dx * dx + dy * dy < d2)
+                  {
+                    d2   = dx * dx + dy * dy;
+                    best = i;
+                  }
+              }
+            if (std::find(snapshot_global.begin(), snapshot_global.end(), best) ==
+                snapshot_global.end())
+              snapshot_global.push_back(static_cast<unsigned int>(best));
+          }
+      }
+  }
 
   std::set<types::global_dof_index> rdofs;
   owned_component.assign(owned.n_elements(), 0);
@@ -327,15 +572,52 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
     }
-  const TangentKind tangent = settings.tangent;
-  parallel::apply_to_subranges(
-      std::size_t(0),
-      qps.size(),
-      [this, tangent](const std::size_t begin, const std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i)
-          qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
-      },
-      1);
+  const TangentKind           tangent = settings.tangent;
+  const std::size_t           n       = qps.size();
+  std::vector<double>         seconds(n, 0.);
+  std::atomic<std::size_t>    next{0}, done{0};
+  std::vector<std::exception_ptr> errors(n_material_threads);
+  // Each point is evaluated by exactly one thread and its result stored at its index, so
+  // the outcome does not depend on the thread count or the schedule.
+  auto work = [&](const unsigned int worker, const bool report) {
+    auto last_report = std::chrono::steady_clock::now();
+    try
+      {
+        for (std::size_t i; (i = next++) < n;)
+          {
+            const auto t = std::chrono::steady_clock::now();
+            qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
+            seconds[i]       = seconds_since(t);
+            ++done;
+            if (report && seconds_since(last_report) >= 2.)
+              {
+                last_report = std::chrono::steady_clock::now();
+                progress_out << "    material pass: " << done << '/' << n
+                             << " points of rank 0 done, " << std::fixed << std::setprecision(1)
+                             << seconds_since(t0) << " s" << std::defaultfloat << std::endl;
+              }
+          }
+      }
+    catch (...)
+      {
+        errors[worker] = std::current_exception();
+        next           = n;
+      }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (unsigned int w = 1; w < std::min<std::size_t>(n_material_threads, n); ++w)
+      pool.emplace_back(work, w, false);
+    work(0, true);
+    for (auto &t : pool)
+      t.join();
+  }
+  for (const auto &e : errors)
+    if (e)
+      std::rethrow_exception(e);
+  material_evaluations += n;
+  for (const double t : seconds)
+    record.slowest_evaluation = std::max(record.slowest_evaluation, t);
 
   int         worst = 0;
   std::string local_message;
@@ -345,8 +627,13 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       const MaterialResponse &r = qps[i]->response;
       if (static_cast<int>(r.status) > worst)
         {
-          worst         = static_cast<int>(r.status);
-          local_message = r.message;
+          worst = static_cast<int>(r.status);
+          std::ostringstream m;
+          m << (r.status == MaterialStatus::failed ? "failed" : "not converged")
+            << " at quadrature point " << qp_offset + i << " (cell " << qp_cells[i] << ", point "
+            << qp_in_cell[i] << ", x = (" << qp_points[i][0] << ", " << qp_points[i][1]
+            << ") m): " << r.message << " (residual " << r.residual << ')';
+          local_message = m.str();
         }
       if (r.inelastic != previous_inelastic[i])
         ++changes;
@@ -364,6 +651,7 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
           }
     }
   record.material_time += seconds_since(t0);
+  material_time += seconds_since(t0);
   ++record.n_material_passes;
   return static_cast<MaterialStatus>(worst);
 }
@@ -750,6 +1038,252 @@ void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
   summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
 }
 
+void QuasiStaticSolver::Impl::write_point_output(const double time)
+{
+  const std::vector<std::string> names = prototype->output_names();
+  if (names.empty() || !settings.point_output)
+    return;
+  // rank-major, point-major local block: x, y, then the values of each point
+  std::string mine;
+  for (std::size_t i = 0; i < qps.size(); ++i)
+    {
+      append_bytes(mine, qp_points[i][0]);
+      append_bytes(mine, qp_points[i][1]);
+      const std::vector<double> v = qps[i]->material->output_values();
+      if (v.size() != names.size())
+        throw std::logic_error("material output_values() does not match output_names()");
+      for (const double x : v)
+        append_bytes(mine, x);
+    }
+  const std::vector<std::string> blocks = gather_bytes(comm, mine);
+  const std::string              tag    = Utilities::int_to_string(point_pvd_records.size(), 4);
+  if (rank == 0)
+    {
+      std::vector<double> xy, flat;
+      for (const std::string &b : blocks)
+        for (std::size_t k = 0; k < b.size(); k += sizeof(double))
+          {
+            double x;
+            std::memcpy(&x, b.data() + k, sizeof(double));
+            flat.push_back(x);
+          }
+      const std::size_t   stride = 2 + names.size();
+      const std::size_t   n      = flat.size() / stride;
+      std::vector<double> values(n * names.size());
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          xy.insert(xy.end(), {flat[i * stride], flat[i * stride + 1]});
+          for (std::size_t k = 0; k < names.size(); ++k)
+            values[k * n + i] = flat[i * stride + 2 + k];
+        }
+      const std::string vtu = "points_" + tag + ".vtu";
+      write_point_vtu(settings.output_directory + "/" + vtu, xy, names, values);
+      point_pvd_records.emplace_back(time, vtu);
+      std::ofstream pvd(settings.output_directory + "/points.pvd");
+      DataOutBase::write_pvd_record(pvd, point_pvd_records);
+      append_point_output(
+          settings.output_directory + "/points.h5", "output_" + tag, time, xy, names, values);
+    }
+  else
+    point_pvd_records.emplace_back(time, "");
+  for (const unsigned int g : snapshot_global)
+    if (g >= qp_offset && g < qp_offset + qps.size())
+      qps[g - qp_offset]->material->write_snapshot(settings.output_directory + "/rve_point" +
+                                                   std::to_string(g) + "_" + tag);
+}
+
+std::string QuasiStaticSolver::Impl::checkpoint_path() const
+{
+  return settings.checkpoint_file.empty() ? settings.output_directory + "/checkpoint.h5" :
+                                            settings.checkpoint_file;
+}
+
+std::string QuasiStaticSolver::Impl::checkpoint_header() const
+{
+  std::ostringstream h;
+  h << "programme " << programme.name << '\n'
+    << "material " << prototype->name() << '\n'
+    << "n_ranks " << Utilities::MPI::n_mpi_processes(comm) << '\n'
+    << "n_cells " << tria.n_global_active_cells() << '\n'
+    << "n_dofs " << dof_handler.n_dofs() << '\n'
+    << "degree " << settings.degree << '\n'
+    << "n_quadrature_points " << Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm)
+    << '\n'
+    << "n_stages " << programme.stages.size() << '\n';
+  return h.str();
+}
+
+void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const RunSummary &summary)
+{
+  std::string mine;
+  append_bytes(mine, static_cast<std::uint64_t>(owned.n_elements()));
+  for (const auto i : owned)
+    append_bytes(mine, static_cast<double>(solution[i]));
+  append_bytes(mine, static_cast<std::uint64_t>(qps.size()));
+  for (std::size_t i = 0; i < qps.size(); ++i)
+    {
+      const QuadraturePointState &q = *qps[i];
+      for (const Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment,
+                             &q.response.stress})
+        append_voigt(mine, *v);
+      append_bytes(mine, q.response.stress_zz);
+      for (unsigned int a = 0; a < 3; ++a)
+        for (unsigned int b = 0; b < 3; ++b)
+          append_bytes(mine, q.response.tangent[a][b]);
+      append_bytes(mine, q.response.inelastic);
+      append_bytes(mine, static_cast<bool>(previous_inelastic[i]));
+      for (const double x : {q.indicators.min_det_acoustic,
+                             q.indicators.normalized_min_det,
+                             q.indicators.critical_angle,
+                             q.indicators.second_order_work})
+        append_bytes(mine, x);
+      std::string state;
+      q.material->save_committed_state(state);
+      append_string(mine, state);
+    }
+  const std::vector<std::string> blocks = gather_bytes(comm, mine);
+  std::string                    error;
+  if (rank == 0)
+    {
+      BlobFile    f;
+      std::string pos;
+      append_bytes(pos, position.stage);
+      append_bytes(pos, position.lambda);
+      append_bytes(pos, position.dl);
+      append_bytes(pos, position.successes);
+      append_bytes(pos, position.cuts);
+      append_bytes(pos, position.step);
+      append_bytes(pos, output_count);
+      append_bytes(pos, static_cast<std::uint64_t>(pvd_records.size()));
+      for (std::size_t k = 0; k < pvd_records.size(); ++k)
+        {
+          append_bytes(pos, pvd_records[k].first);
+          append_string(pos, pvd_records[k].second);
+          append_string(pos, k < point_pvd_records.size() ? point_pvd_records[k].second : "");
+        }
+      append_bytes(pos, static_cast<std::uint64_t>(point_pvd_records.size()));
+      append_bytes(pos, static_cast<std::uint64_t>(summary.steps.size()));
+      for (const StepRecord &r : summary.steps)
+        append_record(pos, r);
+      f.header = checkpoint_header();
+      f.blobs.emplace_back("position", pos);
+      for (std::size_t r = 0; r < blocks.size(); ++r)
+        f.blobs.emplace_back("rank_" + std::to_string(r), blocks[r]);
+      try
+        {
+          write_blob_file(checkpoint_path(), f);
+        }
+      catch (const std::exception &e)
+        {
+          error = e.what();
+        }
+    }
+  error = Utilities::MPI::broadcast(comm, error, 0);
+  if (!error.empty())
+    throw std::runtime_error(error);
+  pcout << "  checkpoint written: " << checkpoint_path() << " (step " << position.step << ")\n";
+}
+
+void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &summary)
+{
+  const BlobFile f = read_blob_file(settings.restart_file);
+  const auto     refuse = [this](const std::string &why) {
+    throw std::runtime_error("checkpoint '" + settings.restart_file + "' refused: " + why);
+  };
+  {
+    std::istringstream expected(checkpoint_header()), found(f.header);
+    std::string        a, b;
+    while (std::getline(expected, a))
+      {
+        if (!std::getline(found, b))
+          refuse("its header ends before '" + a + "'");
+        if (a != b)
+          refuse("it was written for '" + b + "', this run has '" + a + "'");
+      }
+  }
+  try
+    {
+      const std::string &pos = f.blob("position");
+      std::size_t        k   = 0;
+      read_bytes(pos, k, position.stage);
+      read_bytes(pos, k, position.lambda);
+      read_bytes(pos, k, position.dl);
+      read_bytes(pos, k, position.successes);
+      read_bytes(pos, k, position.cuts);
+      read_bytes(pos, k, position.step);
+      read_bytes(pos, k, output_count);
+      std::uint64_t n = 0;
+      read_bytes(pos, k, n);
+      pvd_records.clear();
+      std::vector<std::pair<double, std::string>> points;
+      for (std::uint64_t i = 0; i < n; ++i)
+        {
+          double t;
+          read_bytes(pos, k, t);
+          pvd_records.emplace_back(t, read_string(pos, k));
+          points.emplace_back(t, read_string(pos, k));
+        }
+      read_bytes(pos, k, n);
+      point_pvd_records.assign(points.begin(), points.begin() + std::min<std::size_t>(n, points.size()));
+      read_bytes(pos, k, n);
+      summary.steps.clear();
+      for (std::uint64_t i = 0; i < n; ++i)
+        summary.steps.push_back(read_record(pos, k));
+
+      const std::string &mine = f.blob("rank_" + std::to_string(rank));
+      k                       = 0;
+      read_bytes(mine, k, n);
+      if (n != owned.n_elements())
+        refuse("rank " + std::to_string(rank) + " owns " + std::to_string(n) +
+               " dofs in the file, " + std::to_string(owned.n_elements()) + " here");
+      for (const auto i : owned)
+        {
+          double x;
+          read_bytes(mine, k, x);
+          solution[i] = x;
+        }
+      solution.compress(VectorOperation::insert);
+      solution_ghosted = solution;
+      read_bytes(mine, k, n);
+      if (n != qps.size())
+        refuse("rank " + std::to_string(rank) + " has " + std::to_string(n) +
+               " quadrature points in the file, " + std::to_string(qps.size()) + " here");
+      for (std::size_t i = 0; i < qps.size(); ++i)
+        {
+          QuadraturePointState &q = *qps[i];
+          for (Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment,
+                           &q.response.stress})
+            read_voigt(mine, k, *v);
+          read_bytes(mine, k, q.response.stress_zz);
+          for (unsigned int a = 0; a < 3; ++a)
+            for (unsigned int b = 0; b < 3; ++b)
+              read_bytes(mine, k, q.response.tangent[a][b]);
+          read_bytes(mine, k, q.response.inelastic);
+          bool previous = false;
+          read_bytes(mine, k, previous);
+          previous_inelastic[i] = previous;
+          for (double *x : {&q.indicators.min_det_acoustic,
+                            &q.indicators.normalized_min_det,
+                            &q.indicators.critical_angle,
+                            &q.indicators.second_order_work})
+            read_bytes(mine, k, *x);
+          q.material->load_committed_state(read_string(mine, k));
+        }
+      if (k != mine.size())
+        refuse("rank block of unexpected length");
+    }
+  catch (const std::runtime_error &e)
+    {
+      const std::string what = e.what();
+      if (what.find("refused") != std::string::npos)
+        throw;
+      refuse(what);
+    }
+  summary.first_step = position.step;
+  pcout << "restarted from " << settings.restart_file << " after step " << position.step
+        << " (stage " << position.stage << ", lambda " << position.lambda << ")\n";
+}
+
 RunSummary QuasiStaticSolver::Impl::run()
 {
   const auto t_start = std::chrono::steady_clock::now();
@@ -757,9 +1291,17 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.n_dofs              = dof_handler.n_dofs();
   summary.n_cells             = tria.n_global_active_cells();
   summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
+  summary.newton_tolerance          = settings.newton_tolerance;
+  summary.newton_absolute_tolerance = settings.newton_absolute_tolerance;
   pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
         << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
-        << Utilities::MPI::n_mpi_processes(comm) << " rank(s)\n";
+        << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << n_material_threads
+        << " material thread(s)\n";
+
+  Position   position;
+  const bool restart = !settings.restart_file.empty();
+  if (restart)
+    load_checkpoint(position, summary);
 
   const bool write = !settings.output_directory.empty();
   if (write)
@@ -769,28 +1311,44 @@ RunSummary QuasiStaticSolver::Impl::run()
       MPI_Barrier(comm);
       if (rank == 0)
         {
-          csv.open(settings.output_directory + "/load_displacement.csv");
-          csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
-                 "tension positive; displacement: mean u_y of that boundary [m]\n"
-              << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
-                 "newton_iterations,cuts\n";
+          if (restart)
+            csv.open(settings.output_directory + "/load_displacement.csv", std::ios::app);
+          else
+            {
+              csv.open(settings.output_directory + "/load_displacement.csv");
+              csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
+                     "tension positive; displacement: mean u_y of that boundary [m]\n"
+                  << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
+                     "newton_iterations,cuts\n";
+            }
         }
-      write_output(0, 0.);
+      if (!restart)
+        {
+          write_output(0, 0.);
+          write_point_output(0.);
+        }
     }
+  const bool checkpoints = settings.checkpoint_interval > 0 &&
+                           (!settings.output_directory.empty() || !settings.checkpoint_file.empty());
 
   summary.ok        = true;
   summary.status    = "ok";
-  unsigned int step = 0;
-  for (unsigned int si = 0; si < programme.stages.size() && summary.ok; ++si)
+  unsigned int step = position.step;
+  bool         stop = false;
+  for (unsigned int si = position.stage; si < programme.stages.size() && summary.ok && !stop; ++si)
     {
-      const Stage &stage   = programme.stages[si];
-      const double nominal = 1. / std::max(1u, stage.n_steps);
-      double       lambda = 0., dl = nominal;
-      unsigned int successes = 0, cuts = 0;
+      const Stage &stage     = programme.stages[si];
+      const double nominal   = 1. / std::max(1u, stage.n_steps);
+      const bool   resumed   = restart && si == position.stage;
+      double       lambda    = resumed ? position.lambda : 0.;
+      double       dl        = resumed && position.dl > 0. ? position.dl : nominal;
+      unsigned int successes = resumed ? position.successes : 0;
+      unsigned int cuts      = resumed ? position.cuts : 0;
       pcout << "stage " << si << " (" << stage.name << "), " << stage.n_steps << " steps\n";
       while (lambda < 1. - 1e-12)
         {
-          const double l1 = std::min(1., lambda + dl);
+          const auto   t_step = std::chrono::steady_clock::now();
+          const double l1     = std::min(1., lambda + dl);
           StepRecord   record;
           record.stage  = si;
           record.lambda = l1;
@@ -813,9 +1371,42 @@ RunSummary QuasiStaticSolver::Impl::run()
                     << record.newton_iterations << ',' << record.cuts << std::endl;
               const bool last = si + 1 == programme.stages.size() && lambda >= 1. - 1e-12;
               if (write && (step % std::max(1u, settings.output_interval) == 0 || last))
-                write_output(step, si + lambda);
+                {
+                  write_output(step, si + lambda);
+                  write_point_output(si + lambda);
+                }
               if (++successes >= 2)
                 dl = std::min(nominal, 2. * dl);
+              const double slowest = Utilities::MPI::max(record.slowest_evaluation, comm);
+              const double fref    = internal_force.l2_norm();
+              progress_out << "step " << step << " (stage " << si << ", lambda " << l1
+                           << ") accepted: " << record.newton_iterations << " Newton iterations, "
+                           << record.cuts << " cuts, |R|/|f_int| = " << std::scientific
+                           << std::setprecision(2)
+                           << (fref > 0. ? record.residual_norms.back() / fref : 0.)
+                           << std::defaultfloat << "; material: "
+                           << record.n_material_passes * summary.n_quadrature_points
+                           << " evaluations of " << summary.n_quadrature_points
+                           << " points, slowest " << std::setprecision(3) << slowest
+                           << " s; step " << seconds_since(t_step) << " s" << std::endl;
+              stop = settings.stop_after_steps > 0 && step >= settings.stop_after_steps && !last;
+              if (checkpoints && (step % settings.checkpoint_interval == 0 || stop))
+                {
+                  Position p;
+                  p.stage     = si;
+                  p.lambda    = lambda;
+                  p.dl        = dl;
+                  p.successes = successes;
+                  p.cuts      = cuts;
+                  p.step      = step;
+                  save_checkpoint(p, summary);
+                }
+              if (stop)
+                {
+                  summary.status = "stopped after step " + std::to_string(step);
+                  pcout << summary.status << '\n';
+                  break;
+                }
             }
           else
             {
@@ -825,6 +1416,9 @@ RunSummary QuasiStaticSolver::Impl::run()
               dl *= 0.5;
               pcout << "  step rejected (" << reason << "); cutting the load step to "
                     << dl / nominal << " of nominal\n";
+              progress_out << "step " << step + 1 << " rejected: " << reason
+                           << "; cutting the load step to " << dl / nominal << " of nominal"
+                           << std::endl;
               if (dl < settings.minimum_step_fraction * nominal * (1. - 1e-12))
                 {
                   summary.ok = false;
@@ -834,6 +1428,7 @@ RunSummary QuasiStaticSolver::Impl::run()
                     << lambda << "; last reason: " << reason;
                   summary.status = m.str();
                   pcout << summary.status << '\n';
+                  progress_out << summary.status << std::endl;
                   break;
                 }
             }
@@ -841,7 +1436,28 @@ RunSummary QuasiStaticSolver::Impl::run()
     }
   final_indicators(summary);
   summary.solution_l2_norm = solution.l2_norm();
-  summary.wall_time        = seconds_since(t_start);
+
+  MaterialStatistics total = prototype->statistics();
+  total.evaluations = total.work_units = 0;
+  total.evaluation_time = total.slowest_evaluation = total.noise_level = 0.;
+  for (const auto *qp : qps)
+    {
+      const MaterialStatistics m = qp->material->statistics();
+      total.evaluations += m.evaluations;
+      total.work_units += m.work_units;
+      total.evaluation_time += m.evaluation_time;
+      total.slowest_evaluation = std::max(total.slowest_evaluation, m.slowest_evaluation);
+      total.noise_level        = std::max(total.noise_level, m.noise_level);
+    }
+  total.evaluations        = Utilities::MPI::sum(total.evaluations, comm);
+  total.work_units         = Utilities::MPI::sum(total.work_units, comm);
+  total.evaluation_time    = Utilities::MPI::sum(total.evaluation_time, comm);
+  total.slowest_evaluation = Utilities::MPI::max(total.slowest_evaluation, comm);
+  total.noise_level        = Utilities::MPI::max(total.noise_level, comm);
+  summary.material             = total;
+  summary.material_evaluations = Utilities::MPI::sum(material_evaluations, comm);
+  summary.material_time        = Utilities::MPI::max(material_time, comm);
+  summary.wall_time            = seconds_since(t_start);
   return summary;
 }
 
@@ -941,6 +1557,26 @@ void write_summary_json(const std::string &filename,
   out << "  \"solution_l2_norm\": " << s.solution_l2_norm << ",\n";
   out << "  \"min_normalized_det_acoustic\": " << s.min_normalized_det_acoustic << ",\n";
   out << "  \"negative_second_order_work_qps\": " << s.negative_second_order_work << ",\n";
+  out << "  \"newton_tolerance\": " << s.newton_tolerance << ",\n";
+  out << "  \"newton_absolute_tolerance_N_per_m\": " << s.newton_absolute_tolerance << ",\n";
+  out << "  \"first_step\": " << s.first_step << ",\n";
+  out << "  \"material_evaluations\": " << s.material_evaluations << ",\n";
+  out << "  \"material_time_s\": " << s.material_time << ",\n";
+  const double per_s = s.material_time > 0. ? s.material_evaluations / s.material_time : 0.;
+  out << "  \"material_evaluations_per_s\": " << per_s << ",\n";
+  if (!s.material.tangent_method.empty())
+    out << "  \"tangent_method\": \"" << escape(s.material.tangent_method) << "\",\n";
+  out << "  \"material_noise_Pa\": " << s.material.noise_level << ",\n";
+  if (s.material.grains_per_rve > 0)
+    {
+      out << "  \"n_rves\": " << s.n_quadrature_points << ",\n";
+      out << "  \"grains_per_rve\": " << s.material.grains_per_rve << ",\n";
+      out << "  \"rve_updates\": " << s.material_evaluations << ",\n";
+      out << "  \"rve_updates_per_s\": " << per_s << ",\n";
+      out << "  \"rve_dem_steps\": " << s.material.work_units << ",\n";
+      out << "  \"rve_noise_Pa\": " << s.material.noise_level << ",\n";
+      out << "  \"slowest_rve_update_s\": " << s.material.slowest_evaluation << ",\n";
+    }
   out << "  \"wall_time_s\": " << s.wall_time << "\n";
   out << "}\n";
 }

@@ -7,6 +7,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <memory>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -38,10 +39,29 @@ struct SolverSettings
   bool         line_search           = true;
   unsigned int line_search_max_steps = 5;    ///< halvings of the Newton step
   double       minimum_step_fraction = 1e-3; ///< smallest Δλ / nominal Δλ before giving up
-  unsigned int threads               = 0;    ///< material evaluation threads (0: deal.II default)
-  std::string  output_directory;             ///< empty: no files
-  unsigned int output_interval = 1;          ///< write VTU every n accepted steps (and the last)
-  bool         verbose         = true;       ///< per-iteration log on rank 0
+  /// Material evaluation threads per rank (0: DEAL_II_NUM_THREADS if set, else the
+  /// hardware concurrency). deal.II itself always runs single-threaded (fem/README.md).
+  unsigned int threads = 0;
+  std::string  output_directory;       ///< empty: no files
+  unsigned int output_interval = 1;    ///< write VTU every n accepted steps (and the last)
+  bool         verbose         = true; ///< per-iteration log on rank 0
+  bool         progress        = true; ///< per-step progress line on rank 0 (and every ~2 s)
+
+  /// Checkpoint every n accepted steps (0: never) to checkpoint_file (fem/README.md).
+  unsigned int checkpoint_interval = 0;
+  std::string  checkpoint_file; ///< empty: output_directory + "/checkpoint.h5"
+  std::string  restart_file;    ///< continue from this checkpoint (empty: start afresh)
+  /// Stop after this many accepted steps in total, with a checkpoint if checkpoints are
+  /// on (0: run to the end); status "stopped after step n" (restart tests).
+  unsigned int stop_after_steps = 0;
+  /// Per-quadrature-point output (material output values) to VTU/PVD and HDF5 at every
+  /// output step, when the material has output values and output_directory is set.
+  bool point_output = true;
+  /// Quadrature points (global indices, rank-major in cell order) whose RVE snapshot is
+  /// written at every output step; "corners" adds the points nearest the corners of the
+  /// domain's bounding box.
+  std::vector<unsigned int> snapshot_points;
+  bool                      snapshot_corners = false;
 };
 
 /// What happened in one accepted load step.
@@ -60,6 +80,7 @@ struct StepRecord
   double       material_time     = 0.; ///< material evaluation passes [s]
   unsigned int linear_iterations = 0;  ///< Krylov iterations summed over the solves of the attempt
   unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
+  double slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
 };
 
 /// Result of QuasiStaticSolver::run().
@@ -73,6 +94,11 @@ struct RunSummary
   double                  solution_l2_norm            = 0.; ///< |u| of the dof vector [m]
   double                  min_normalized_det_acoustic = 0.; ///< over all qps, last step [-]
   unsigned int            negative_second_order_work  = 0;  ///< qps with d²W < 0, last step
+  unsigned int            first_step = 0; ///< steps taken before a restart (0 without restart)
+  MaterialStatistics      material; ///< summed (max for slowest/noise) over all points
+  unsigned long long      material_evaluations = 0; ///< evaluate() calls of the solver, all points
+  double                  material_time        = 0.; ///< material passes, wall time [s]
+  double                  newton_tolerance = 0., newton_absolute_tolerance = 0.; ///< of the run
 };
 
 /// Per-quadrature-point data held in CellDataStorage.

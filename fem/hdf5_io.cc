@@ -1,0 +1,305 @@
+#include "hdf5_io.h"
+
+#include <hdf5.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace fem
+{
+namespace
+{
+constexpr int format_version = 1;
+
+/// Owns an hid_t and closes it with the matching H5*close.
+class Handle
+{
+public:
+  Handle(hid_t id, herr_t (*close)(hid_t), const std::string &what) : id_(id), close_(close)
+  {
+    if (id_ < 0)
+      throw std::runtime_error(what);
+  }
+  Handle(const Handle &)            = delete;
+  Handle &operator=(const Handle &) = delete;
+  Handle(Handle &&other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
+  ~Handle()
+  {
+    if (id_ >= 0)
+      close_(id_);
+  }
+  hid_t get() const { return id_; }
+
+private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, const std::string &what)
+{
+  if (status < 0)
+    throw std::runtime_error(what);
+}
+
+/// Silences the HDF5 error stack while alive (errors become exceptions with our messages).
+class QuietErrors
+{
+public:
+  QuietErrors()
+  {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+private:
+  H5E_auto2_t func_ = nullptr;
+  void       *data_ = nullptr;
+};
+
+Handle file_access()
+{
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "cannot create a file access list");
+#if H5_VERSION_GE(1, 10, 7)
+  check(H5Pset_file_locking(fapl.get(), 0, 1), "cannot disable file locking");
+#else
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 0);
+#endif
+  return fapl;
+}
+
+std::uint64_t fnv1a64(std::uint64_t h, const char *data, std::size_t n)
+{
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      h ^= static_cast<unsigned char>(data[i]);
+      h *= 1099511628211ull;
+    }
+  return h;
+}
+
+std::uint64_t file_hash(const BlobFile &f)
+{
+  std::uint64_t h = 14695981039346656037ull;
+  h               = fnv1a64(h, f.header.data(), f.header.size());
+  for (const auto &[name, bytes] : f.blobs)
+    {
+      const std::uint64_t size = bytes.size();
+      h                        = fnv1a64(h, name.data(), name.size());
+      h = fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
+      h = fnv1a64(h, bytes.data(), bytes.size());
+    }
+  return h;
+}
+
+void write_bytes(hid_t where, const std::string &name, const std::string &bytes)
+{
+  std::string   padded = bytes + '\0';
+  const hsize_t n      = padded.size();
+  Handle        space(H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot create a dataspace");
+  Handle        set(H5Dcreate2(where,
+                        name.c_str(),
+                        H5T_NATIVE_UINT8,
+                        space.get(),
+                        H5P_DEFAULT,
+                        H5P_DEFAULT,
+                        H5P_DEFAULT),
+             H5Dclose,
+             "cannot create dataset " + name);
+  check(H5Dwrite(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()),
+        "cannot write dataset " + name);
+}
+
+std::string read_bytes_set(hid_t where, const std::string &name)
+{
+  Handle  set(H5Dopen2(where, name.c_str(), H5P_DEFAULT), H5Dclose, "no dataset " + name);
+  Handle  space(H5Dget_space(set.get()), H5Sclose, "no dataspace of " + name);
+  hsize_t n = 0;
+  if (H5Sget_simple_extent_ndims(space.get()) != 1 ||
+      H5Sget_simple_extent_dims(space.get(), &n, nullptr) < 0 || n < 1)
+    throw std::runtime_error("dataset " + name + " has an unexpected shape");
+  std::string bytes(n, '\0');
+  check(H5Dread(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()),
+        "cannot read dataset " + name);
+  bytes.pop_back();
+  return bytes;
+}
+
+template <typename T>
+void write_attribute(hid_t where, const char *name, hid_t type, const T &value)
+{
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a dataspace");
+  Handle a(H5Acreate2(where, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose,
+           std::string("cannot create attribute ") + name);
+  check(H5Awrite(a.get(), type, &value), std::string("cannot write attribute ") + name);
+}
+
+template <typename T>
+T read_attribute(hid_t where, const char *name, hid_t type)
+{
+  Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose, std::string("no attribute ") + name);
+  T      value{};
+  check(H5Aread(a.get(), type, &value), std::string("cannot read attribute ") + name);
+  return value;
+}
+
+void sync_to_disk(const std::string &path)
+{
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0)
+    throw std::runtime_error("cannot reopen '" + path + "' to flush it");
+  const int status = ::fsync(fd);
+  ::close(fd);
+  if (status != 0)
+    throw std::runtime_error("cannot flush '" + path + "' to disk");
+}
+} // namespace
+
+const std::string &BlobFile::blob(const std::string &name) const
+{
+  for (const auto &b : blobs)
+    if (b.first == name)
+      return b.second;
+  throw std::runtime_error("checkpoint has no blob '" + name + "'");
+}
+
+void write_blob_file(const std::string &path, const BlobFile &f)
+{
+  QuietErrors       quiet;
+  const std::string tmp = path + ".tmp";
+  try
+    {
+      {
+        Handle fapl = file_access();
+        Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                    H5Fclose,
+                    "cannot create '" + tmp + "'");
+        const char *magic = "fedem-checkpoint";
+        Handle      str(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create a string type");
+        check(H5Tset_size(str.get(), std::string(magic).size() + 1), "string type");
+        Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a dataspace");
+        Handle a(H5Acreate2(file.get(), "magic", str.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                 H5Aclose,
+                 "cannot create attribute magic");
+        check(H5Awrite(a.get(), str.get(), magic), "cannot write attribute magic");
+        write_attribute(file.get(), "format_version", H5T_NATIVE_INT, format_version);
+        const unsigned long long hash = file_hash(f);
+        write_attribute(file.get(), "fnv1a64", H5T_NATIVE_ULLONG, hash);
+        write_bytes(file.get(), "header", f.header);
+        Handle      group(H5Gcreate2(file.get(), "blobs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                     H5Gclose,
+                     "cannot create group blobs");
+        std::string order;
+        for (const auto &[name, bytes] : f.blobs)
+          {
+            write_bytes(group.get(), name, bytes);
+            order += name + '\n';
+          }
+        write_bytes(group.get(), ".order", order);
+        check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+      }
+      sync_to_disk(tmp);
+      if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        throw std::runtime_error("cannot rename '" + tmp + "' to it");
+    }
+  catch (const std::exception &e)
+    {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("checkpoint: cannot write '" + path + "': " + e.what());
+    }
+}
+
+BlobFile read_blob_file(const std::string &path)
+{
+  QuietErrors quiet;
+  try
+    {
+      if (::access(path.c_str(), R_OK) != 0)
+        throw std::runtime_error("the file does not exist or is not readable");
+      Handle fapl = file_access();
+      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
+                  H5Fclose,
+                  "cannot open it as HDF5 (truncated or damaged?)");
+      {
+        Handle a(H5Aopen(file.get(), "magic", H5P_DEFAULT),
+                 H5Aclose,
+                 "not a fedem checkpoint (no magic attribute)");
+        Handle type(H5Aget_type(a.get()), H5Tclose, "cannot read attribute magic");
+        std::string magic(H5Tget_size(type.get()), '\0');
+        check(H5Aread(a.get(), type.get(), magic.data()), "cannot read attribute magic");
+        if (std::string(magic.c_str()) != "fedem-checkpoint")
+          throw std::runtime_error("not a fedem checkpoint (magic '" + std::string(magic.c_str()) +
+                                   "')");
+      }
+      const int version = read_attribute<int>(file.get(), "format_version", H5T_NATIVE_INT);
+      if (version != format_version)
+        throw std::runtime_error("format version " + std::to_string(version) + ", expected " +
+                                 std::to_string(format_version));
+      const auto hash = read_attribute<unsigned long long>(file.get(), "fnv1a64", H5T_NATIVE_ULLONG);
+      BlobFile   f;
+      f.header = read_bytes_set(file.get(), "header");
+      Handle group(H5Gopen2(file.get(), "blobs", H5P_DEFAULT), H5Gclose, "no group blobs");
+      const std::string order = read_bytes_set(group.get(), ".order");
+      std::size_t       begin = 0;
+      for (std::size_t end; (end = order.find('\n', begin)) != std::string::npos; begin = end + 1)
+        {
+          const std::string name = order.substr(begin, end - begin);
+          f.blobs.emplace_back(name, read_bytes_set(group.get(), name));
+        }
+      if (file_hash(f) != hash)
+        throw std::runtime_error("damaged: the content does not match its hash");
+      return f;
+    }
+  catch (const std::exception &e)
+    {
+      throw std::runtime_error("checkpoint '" + path + "' refused: " + e.what());
+    }
+}
+
+void append_point_output(const std::string              &path,
+                         const std::string              &group_name,
+                         const double                    time,
+                         const std::vector<double>      &coordinates,
+                         const std::vector<std::string> &names,
+                         const std::vector<double>      &values)
+{
+  QuietErrors quiet;
+  try
+    {
+      Handle        fapl  = file_access();
+      const bool    fresh = !std::filesystem::exists(path);
+      Handle        file(fresh ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()) :
+                                 H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()),
+                  H5Fclose,
+                  "cannot open or create it");
+      const hsize_t n = coordinates.size() / 2;
+      auto          write = [](hid_t where, const std::string &name, const double *data, hsize_t rows, hsize_t cols) {
+        const hsize_t dims[2] = {rows, cols};
+        Handle        space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose, "dataspace");
+        Handle        set(H5Dcreate2(where, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose,
+                   "cannot create dataset " + name);
+        check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+              "cannot write dataset " + name);
+      };
+      if (fresh)
+        write(file.get(), "coordinates", coordinates.data(), n, 2);
+      Handle group(H5Gcreate2(file.get(), group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose,
+                   "cannot create group " + group_name);
+      write_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, time);
+      for (std::size_t k = 0; k < names.size(); ++k)
+        write(group.get(), names[k], values.data() + k * n, n, 1);
+    }
+  catch (const std::exception &e)
+    {
+      throw std::runtime_error("per-point output '" + path + "': " + e.what());
+    }
+}
+} // namespace fem
