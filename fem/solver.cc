@@ -1511,6 +1511,22 @@ double QuasiStaticSolver::max_stress_error(const Voigt &exact) const
   return Utilities::MPI::max(e, impl_->comm);
 }
 
+std::vector<Voigt> QuasiStaticSolver::committed_stresses() const
+{
+  std::vector<Voigt> s;
+  for (const auto *qp : impl_->qps)
+    s.push_back(qp->material->committed_stress());
+  return s;
+}
+
+std::vector<double> QuasiStaticSolver::owned_solution() const
+{
+  std::vector<double> u;
+  for (const auto i : impl_->owned)
+    u.push_back(impl_->solution[i]);
+  return u;
+}
+
 void write_summary_json(const std::string &filename,
                         const RunSummary  &s,
                         const std::string &material_name,

@@ -141,6 +141,12 @@ public:
   /// Max |σ − σ_exact| over the quadrature points [Pa] (over all ranks).
   double max_stress_error(const Voigt &exact) const;
 
+  /// Committed stresses of this rank's quadrature points, in cell order [Pa].
+  std::vector<Voigt> committed_stresses() const;
+
+  /// This rank's entries of the displacement dof vector, in index order [m].
+  std::vector<double> owned_solution() const;
+
 private:
   class Impl;
   std::unique_ptr<Impl> impl_;
