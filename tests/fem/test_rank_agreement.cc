@@ -1,7 +1,7 @@
 // 1 vs N ranks: the same problem on MPI_COMM_WORLD and on MPI_COMM_SELF (rank 0)
 // agrees within 1e-8 relative (reaction force history and |u|), elastic and
 // elasto-plastic; run under `mpirun -np 2` by the mpi-labelled ctest. Repeated
-// runs are bit-identical; 1 vs 2 threads agree to round-off (see fem/README.md).
+// runs and 1 vs 2 threads are bit-identical (see fem/README.md).
 #include "elastoplastic.h"
 #include "linear_elastic.h"
 #include "load_programme.h"
@@ -78,11 +78,11 @@ TEST(RankAgreement, Elastoplastic)
   compare(std::make_shared<Elastoplastic>(table), false, false, "elastoplastic, smooth platens");
 }
 
-TEST(ThreadDeterminism, RepeatableAndThreadCountIndependentToRoundOff)
+TEST(ThreadDeterminism, RepeatableAndBitIdenticalForAnyThreadCount)
 {
   const auto table = std::make_shared<const ResponseTable>(
       ResponseTable::read(FEM_EXAMPLES_DIR "/elastoplastic_table.csv"));
-  auto run = [&table](const unsigned int threads) {
+  auto run = [&table](const unsigned int threads, const bool elastic) {
     BiaxialSetup b;
     b.cells_x       = 4;
     b.cells_y       = 8;
@@ -90,28 +90,37 @@ TEST(ThreadDeterminism, RepeatableAndThreadCountIndependentToRoundOff)
     b.axial_strain  = 0.006;
     b.axial_steps   = 3;
     SolverSettings s;
-    s.degree  = 2;
-    s.threads = threads;
-    s.verbose = false;
+    s.degree   = 2;
+    s.threads  = threads;
+    s.verbose  = false;
+    s.progress = false;
     std::ostringstream log;
-    QuasiStaticSolver  solver(
-        MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<Elastoplastic>(table), log);
-    return solver.run();
+    std::shared_ptr<const Material> m;
+    if (elastic)
+      m = std::make_shared<LinearElastic>(100e6, 0.2);
+    else
+      m = std::make_shared<Elastoplastic>(table);
+    QuasiStaticSolver solver(MPI_COMM_WORLD, s, make_biaxial(b), m, log);
+    return std::make_pair(solver.run(), solver.owned_solution());
   };
-  const RunSummary a = run(2), b = run(2), one = run(1);
-  ASSERT_TRUE(a.ok && b.ok && one.ok) << a.status << " / " << b.status << " / " << one.status;
-  ASSERT_EQ(a.steps.size(), b.steps.size()) << "same step sequence";
-  ASSERT_EQ(a.steps.size(), one.steps.size()) << "same step sequence with one thread";
-  for (std::size_t i = 0; i < a.steps.size(); ++i)
+  for (const bool elastic : {false, true})
     {
-      EXPECT_EQ(a.steps[i].residual_norms, b.steps[i].residual_norms)
-          << "repeated run: bit-identical residual history at step " << i;
-      EXPECT_EQ(a.steps[i].newton_iterations, one.steps[i].newton_iterations)
-          << "1 vs 2 threads: same iterations at step " << i;
-      EXPECT_NEAR(a.steps[i].reaction_force,
-                  one.steps[i].reaction_force,
-                  1e-12 * std::abs(a.steps[i].reaction_force))
-          << "1 vs 2 threads: reaction force at step " << i;
+      const auto a = run(2, elastic), b = run(2, elastic), one = run(1, elastic);
+      const char *what = elastic ? "linear elastic" : "elasto-plastic";
+      ASSERT_TRUE(a.first.ok && b.first.ok && one.first.ok)
+          << what << ": " << a.first.status << " / " << b.first.status << " / " << one.first.status;
+      ASSERT_EQ(a.first.steps.size(), b.first.steps.size()) << what << ": same step sequence";
+      ASSERT_EQ(a.first.steps.size(), one.first.steps.size()) << what << ": same with one thread";
+      for (std::size_t i = 0; i < a.first.steps.size(); ++i)
+        {
+          EXPECT_EQ(a.first.steps[i].residual_norms, b.first.steps[i].residual_norms)
+              << what << ": repeated run, residual history of step " << i;
+          EXPECT_EQ(a.first.steps[i].residual_norms, one.first.steps[i].residual_norms)
+              << what << ": 1 vs 2 threads, residual history of step " << i;
+          EXPECT_EQ(a.first.steps[i].reaction_force, one.first.steps[i].reaction_force)
+              << what << ": 1 vs 2 threads, reaction force of step " << i;
+        }
+      EXPECT_EQ(a.second, b.second) << what << ": repeated run, displacement dofs";
+      EXPECT_EQ(a.second, one.second) << what << ": 1 vs 2 threads, displacement dofs";
     }
-  EXPECT_EQ(a.solution_l2_norm, b.solution_l2_norm) << "repeated run: bit-identical |u|";
 }
