@@ -40,7 +40,7 @@ void RunParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Threads",
                     "0",
                     Integer(0, 1024),
-                    "Threads for the material evaluation pass; 0 = deal.II default.");
+                    "Threads for the material evaluation pass; 0 = DEAL_II_NUM_THREADS or all cores.");
   prm.declare_entry("Verbose", "true", Bool(), "Log every Newton iteration on rank 0.");
   prm.leave_subsection();
 
@@ -177,10 +177,89 @@ void RunParameters::declare(ParameterHandler &prm)
                     "Krylov tolerance relative to |rhs| [-].");
   prm.declare_entry("Maximum iterations", "5000", Integer(1, 1000000), "Krylov iterations.");
   prm.leave_subsection();
+  declare_checkpoint_and_output(prm);
+}
+
+// Checkpoints, restart, per-point output and progress (SolverSettings, fem/README.md).
+void RunParameters::declare_checkpoint_and_output(ParameterHandler &prm)
+{
+  prm.enter_subsection("Checkpoint and output");
+  prm.declare_entry("Checkpoint interval",
+                    "0",
+                    Integer(0, 1000000),
+                    "Write an HDF5 checkpoint every n accepted load steps (0: never).");
+  prm.declare_entry("Checkpoint file",
+                    "",
+                    Anything(),
+                    "Checkpoint path; empty: <Output directory>/checkpoint.h5. Written to a "
+                    "temporary name, then renamed.");
+  prm.declare_entry("Restart file",
+                    "",
+                    Anything(),
+                    "Continue from this checkpoint (same mesh, material, load programme and "
+                    "rank count); empty: start afresh.");
+  prm.declare_entry("Stop after steps",
+                    "0",
+                    Integer(0, 1000000),
+                    "Stop after this many accepted steps in total, writing a checkpoint if "
+                    "checkpoints are on (0: run to the end).");
+  prm.declare_entry("Point output",
+                    "true",
+                    Bool(),
+                    "Per-quadrature-point material output (points_NNNN.vtu, points.pvd, "
+                    "points.h5) at every output step, if the material has output values.");
+  prm.declare_entry("Snapshot points",
+                    "",
+                    Anything(),
+                    "Quadrature points whose material snapshot (RVE picture) is written at "
+                    "every output step: comma-separated global indices and/or 'corners'.");
+  prm.declare_entry("Progress", "true", Bool(), "Progress line per load step on rank 0.");
+  prm.leave_subsection();
+}
+
+void RunParameters::parse_checkpoint_and_output(ParameterHandler &prm)
+{
+  prm.enter_subsection("Checkpoint and output");
+  settings.checkpoint_interval = prm.get_integer("Checkpoint interval");
+  settings.checkpoint_file     = prm.get("Checkpoint file");
+  settings.restart_file        = prm.get("Restart file");
+  settings.stop_after_steps    = prm.get_integer("Stop after steps");
+  settings.point_output        = prm.get_bool("Point output");
+  settings.progress            = prm.get_bool("Progress");
+  settings.snapshot_points.clear();
+  settings.snapshot_corners = false;
+  std::stringstream list(prm.get("Snapshot points"));
+  for (std::string item; std::getline(list, item, ',');)
+    {
+      const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+      if (b == std::string::npos)
+        continue;
+      item = item.substr(b, e - b + 1);
+      if (item == "corners")
+        {
+          settings.snapshot_corners = true;
+          continue;
+        }
+      std::size_t used = 0;
+      long        k    = -1;
+      try
+        {
+          k = std::stol(item, &used);
+        }
+      catch (const std::exception &)
+        {
+        }
+      if (used != item.size() || k < 0)
+        throw std::runtime_error("entry 'Checkpoint and output/Snapshot points' has '" + item +
+                                 "': expected non-negative point indices or 'corners'");
+      settings.snapshot_points.push_back(static_cast<unsigned int>(k));
+    }
+  prm.leave_subsection();
 }
 
 void RunParameters::parse(ParameterHandler &prm, const std::string &base_directory)
 {
+  parse_checkpoint_and_output(prm);
   prm.enter_subsection("Problem");
   problem                   = prm.get("Type");
   settings.output_directory = prm.get("Output directory");

@@ -35,6 +35,10 @@ struct RunParameters
 
   /// Reads the declared entries; relative paths are resolved against base_directory.
   void parse(dealii::ParameterHandler &prm, const std::string &base_directory);
+
+  /// Section "Checkpoint and output" (SolverSettings checkpoint, restart, point output).
+  static void declare_checkpoint_and_output(dealii::ParameterHandler &prm);
+  void        parse_checkpoint_and_output(dealii::ParameterHandler &prm);
 };
 
 /// Reads and validates a .prm file. Throws std::runtime_error whose message

@@ -61,3 +61,25 @@ TEST(Parameters, UnknownEntriesAndInconsistentValuesAreRejected)
                   "subsection Loading\n  set Initial pressure = 0\nend\n",
                   {"Initial pressure", "Minimum pressure"});
 }
+
+TEST(Parameters, CheckpointAndOutputSection)
+{
+  const RunParameters p =
+      read_parameters_from_string("subsection Checkpoint and output\n"
+                                  "  set Checkpoint interval = 5\n"
+                                  "  set Restart file = run/checkpoint.h5\n"
+                                  "  set Stop after steps = 7\n"
+                                  "  set Snapshot points = 3, corners, 12\n"
+                                  "  set Point output = false\nend\n",
+                                  ".");
+  EXPECT_EQ(p.settings.checkpoint_interval, 5u);
+  EXPECT_EQ(p.settings.restart_file, "run/checkpoint.h5");
+  EXPECT_EQ(p.settings.stop_after_steps, 7u);
+  EXPECT_EQ(p.settings.snapshot_points, (std::vector<unsigned int>{3, 12}));
+  EXPECT_TRUE(p.settings.snapshot_corners);
+  EXPECT_FALSE(p.settings.point_output);
+  expect_rejected("subsection Checkpoint and output\n  set Snapshot points = 3, edges\nend\n",
+                  {"Snapshot points", "edges"});
+  expect_rejected("subsection Checkpoint and output\n  set Checkpoint interval = -1\nend\n",
+                  {"Checkpoint interval", "-1"});
+}
