@@ -55,3 +55,12 @@ foreach(example biaxial_elastic biaxial_elastoplastic biaxial_hypoplastic footin
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_example.cmake)
   set_tests_properties(fem_example_${example} PROPERTIES LABELS regression TIMEOUT 120)
 endforeach()
+
+# Kill (SIGKILL) a checkpointed run of an example, restart it, compare with the uninterrupted run.
+add_test(NAME fem_kill_restart
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_kill_restart.sh $<TARGET_FILE:fedem>
+                 ${FEM_EXAMPLES_DIR}/biaxial_elastoplastic.prm
+                 ${FEM_EXAMPLES_DIR}/elastoplastic_table.csv
+                 ${CMAKE_BINARY_DIR}/tests/fem_kill_restart)
+set_tests_properties(fem_kill_restart PROPERTIES LABELS regression TIMEOUT 180
+                     ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")
