@@ -1115,6 +1115,7 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
 
 void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const RunSummary &summary)
 {
+  const auto  t0 = std::chrono::steady_clock::now();
   std::string mine;
   append_bytes(mine, static_cast<std::uint64_t>(owned.n_elements()));
   for (const auto i : owned)
@@ -1142,6 +1143,7 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
       append_string(mine, state);
     }
   const std::vector<std::string> blocks = gather_bytes(comm, mine);
+  const std::string              header = checkpoint_header(); // collective
   std::string                    error;
   if (rank == 0)
     {
@@ -1165,7 +1167,7 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
       append_bytes(pos, static_cast<std::uint64_t>(summary.steps.size()));
       for (const StepRecord &r : summary.steps)
         append_record(pos, r);
-      f.header = checkpoint_header();
+      f.header = header;
       f.blobs.emplace_back("position", pos);
       for (std::size_t r = 0; r < blocks.size(); ++r)
         f.blobs.emplace_back("rank_" + std::to_string(r), blocks[r]);
@@ -1181,7 +1183,8 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
   error = Utilities::MPI::broadcast(comm, error, 0);
   if (!error.empty())
     throw std::runtime_error(error);
-  pcout << "  checkpoint written: " << checkpoint_path() << " (step " << position.step << ")\n";
+  pcout << "  checkpoint written: " << checkpoint_path() << " (step " << position.step << ", "
+        << seconds_since(t0) << " s)\n";
 }
 
 void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &summary)
@@ -1455,6 +1458,10 @@ RunSummary QuasiStaticSolver::Impl::run()
   total.slowest_evaluation = Utilities::MPI::max(total.slowest_evaluation, comm);
   total.noise_level        = Utilities::MPI::max(total.noise_level, comm);
   summary.material             = total;
+  if (total.noise_level > 0.)
+    progress_out << "Newton tolerance " << settings.newton_tolerance << " of |f_int| (absolute "
+                 << settings.newton_absolute_tolerance << " N/m); material noise (largest |sigma(0) - "
+                 << "sigma_committed|) " << total.noise_level << " Pa" << std::endl;
   summary.material_evaluations = Utilities::MPI::sum(material_evaluations, comm);
   summary.material_time        = Utilities::MPI::max(material_time, comm);
   summary.wall_time            = seconds_since(t_start);

@@ -124,3 +124,50 @@ TEST(ThreadDeterminism, RepeatableAndBitIdenticalForAnyThreadCount)
       EXPECT_EQ(a.second, one.second) << what << ": 1 vs 2 threads, displacement dofs";
     }
 }
+
+// Checkpoint after every step, stop after step 2, restart, finish: bit-identical to the
+// uninterrupted run on the same ranks (under mpirun -np 2 the gather/scatter of the
+// per-rank blocks is exercised).
+TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
+{
+  const auto table = std::make_shared<const ResponseTable>(
+      ResponseTable::read(FEM_EXAMPLES_DIR "/elastoplastic_table.csv"));
+  const std::string dir =
+      "fem_checkpoint_np" + std::to_string(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+  auto run = [&](const unsigned int stop, const std::string &restart) {
+    BiaxialSetup b;
+    b.cells_x       = 4;
+    b.cells_y       = 8;
+    b.rough_platens = true;
+    b.axial_strain  = 0.008;
+    b.axial_steps   = 4;
+    SolverSettings s;
+    s.degree              = 2;
+    s.verbose             = false;
+    s.progress            = false;
+    s.output_directory    = dir;
+    s.checkpoint_interval = stop > 0 ? 1 : 0;
+    s.stop_after_steps    = stop;
+    s.restart_file        = restart;
+    std::ostringstream log;
+    QuasiStaticSolver  solver(
+        MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<Elastoplastic>(table), log);
+    const RunSummary r = solver.run();
+    return std::make_pair(r, solver.owned_solution());
+  };
+  const auto full    = run(0, "");
+  const auto stopped = run(2, "");
+  ASSERT_EQ(stopped.first.status, "stopped after step 2");
+  const auto resumed = run(0, dir + "/checkpoint.h5");
+  ASSERT_TRUE(full.first.ok && resumed.first.ok) << full.first.status << " / " << resumed.first.status;
+  EXPECT_EQ(resumed.first.first_step, 2u);
+  ASSERT_EQ(full.first.steps.size(), resumed.first.steps.size());
+  for (std::size_t i = 0; i < full.first.steps.size(); ++i)
+    {
+      EXPECT_EQ(full.first.steps[i].residual_norms, resumed.first.steps[i].residual_norms)
+          << "residual history of step " << i;
+      EXPECT_EQ(full.first.steps[i].reaction_force, resumed.first.steps[i].reaction_force)
+          << "reaction force of step " << i;
+    }
+  EXPECT_EQ(full.second, resumed.second) << "displacement dofs of this rank";
+}
