@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -69,11 +70,22 @@ std::vector<double> reactions(MPI_Comm comm)
   s.threads                   = 1;
   s.verbose                   = false;
   s.progress                  = false;
+  // per-point output and corner snapshots gathered from / written by the owning ranks
+  const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+  s.output_directory         = "coupling_ranks_np" + std::to_string(n_ranks);
+  s.snapshot_corners         = true;
   std::ostringstream     log;
   fem::QuasiStaticSolver solver(
       comm, s, fem::make_biaxial(b), std::make_shared<coupling::DemRveMaterial>(sample), log);
   const fem::RunSummary r = solver.run();
   EXPECT_TRUE(r.ok) << r.status;
+  EXPECT_EQ(r.n_quadrature_points, 8u);
+  if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+    {
+      for (const char *f :
+           {"/points_0001.vtu", "/points.h5", "/rve_point0_0001.svg", "/rve_point7_0001.svg"})
+        EXPECT_TRUE(std::filesystem::exists(s.output_directory + f)) << s.output_directory << f;
+    }
   std::vector<double> v;
   for (const auto &step : r.steps)
     v.push_back(step.reaction_force);
