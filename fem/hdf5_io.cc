@@ -290,6 +290,10 @@ void append_point_output(const std::string              &path,
       };
       if (fresh)
         write(file.get(), "coordinates", coordinates.data(), n, 2);
+      // a run restarted from a checkpoint rewrites the output steps after it
+      if (H5Lexists(file.get(), group_name.c_str(), H5P_DEFAULT) > 0)
+        check(H5Ldelete(file.get(), group_name.c_str(), H5P_DEFAULT),
+              "cannot replace group " + group_name);
       Handle group(H5Gcreate2(file.get(), group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                    H5Gclose,
                    "cannot create group " + group_name);

@@ -36,7 +36,8 @@ BlobFile read_blob_file(const std::string &path);
 
 /// Appends group `group` to the HDF5 file `path` (created if missing, with the dataset
 /// /coordinates, n × 2 [m], on creation): one double dataset of length n per name, and the
-/// attribute time. Throws std::runtime_error naming the file.
+/// attribute time; an existing group of that name is replaced (restarts). Throws
+/// std::runtime_error naming the file.
 void append_point_output(const std::string              &path,
                          const std::string              &group,
                          double                          time,

@@ -348,6 +348,7 @@ public:
   void boundary_state(double &force, double &displacement) const;
   void write_output(unsigned int step, double time);
   void write_point_output(double time);
+  void write_csv_row(std::size_t step, const StepRecord &record);
   void final_indicators(RunSummary &summary) const;
   std::string checkpoint_header() const;
   std::string checkpoint_path() const;
@@ -1038,6 +1039,14 @@ void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
   summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
 }
 
+void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRecord &r)
+{
+  if (rank == 0 && csv.is_open())
+    csv << step << ',' << r.stage << ',' << programme.stages[r.stage].name << ','
+        << std::setprecision(12) << r.lambda << ',' << r.boundary_displacement << ','
+        << r.reaction_force << ',' << r.newton_iterations << ',' << r.cuts << std::endl;
+}
+
 void QuasiStaticSolver::Impl::write_point_output(const double time)
 {
   const std::vector<std::string> names = prototype->output_names();
@@ -1314,16 +1323,15 @@ RunSummary QuasiStaticSolver::Impl::run()
       MPI_Barrier(comm);
       if (rank == 0)
         {
-          if (restart)
-            csv.open(settings.output_directory + "/load_displacement.csv", std::ios::app);
-          else
-            {
-              csv.open(settings.output_directory + "/load_displacement.csv");
-              csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
-                     "tension positive; displacement: mean u_y of that boundary [m]\n"
-                  << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
-                     "newton_iterations,cuts\n";
-            }
+          // after a restart the rows up to the checkpoint come from its step records (a
+          // killed run may have written rows past it)
+          csv.open(settings.output_directory + "/load_displacement.csv");
+          csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
+                 "tension positive; displacement: mean u_y of that boundary [m]\n"
+              << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
+                 "newton_iterations,cuts\n";
+          for (std::size_t i = 0; i < summary.steps.size(); ++i)
+            write_csv_row(i + 1, summary.steps[i]);
         }
       if (!restart)
         {
@@ -1368,10 +1376,7 @@ RunSummary QuasiStaticSolver::Impl::run()
               cuts        = 0;
               boundary_state(record.reaction_force, record.boundary_displacement);
               summary.steps.push_back(record);
-              if (rank == 0 && csv.is_open())
-                csv << step << ',' << si << ',' << stage.name << ',' << std::setprecision(12) << l1
-                    << ',' << record.boundary_displacement << ',' << record.reaction_force << ','
-                    << record.newton_iterations << ',' << record.cuts << std::endl;
+              write_csv_row(step, record);
               const bool last = si + 1 == programme.stages.size() && lambda >= 1. - 1e-12;
               if (write && (step % std::max(1u, settings.output_interval) == 0 || last))
                 {

@@ -2,7 +2,7 @@
 # Kill and restart: an example run with a checkpoint after every step is killed (SIGKILL)
 # at an arbitrary moment after its first checkpoints, restarted from its last checkpoint
 # and finished; its summary must equal the uninterrupted run's (reaction history, final
-# displacement norm, status, steps). The kill may land during a checkpoint write: the
+# displacement norm, status, steps, load_displacement.csv). The kill may land during a checkpoint write: the
 # atomic rename must leave the previous checkpoint usable.
 # Usage: check_kill_restart.sh FEDEM PRM TABLE OUT
 set -u
@@ -36,5 +36,7 @@ for key in status n_steps reaction_force_history_N_per_m solution_l2_norm newton
   b=$(grep "\"$key\"" "$out/killed/summary.json")
   [ "$a" = "$b" ] || fail "$key differs: uninterrupted $a, restarted $b"
 done
+cmp -s "$out/full/load_displacement.csv" "$out/killed/load_displacement.csv" ||
+  fail "load_displacement.csv differs (rows written past the checkpoint by the killed run?)"
 first=$(grep '"first_step"' "$out/killed/summary.json")
 echo "restart identical to the uninterrupted run ($first)"
