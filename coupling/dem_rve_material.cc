@@ -125,16 +125,17 @@ void DemRveMaterial::set_initial_stress(const fem::Voigt &stress, double)
 fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_increment,
                                                fem::TangentKind  kind)
 {
-  const auto            t0 = std::chrono::steady_clock::now();
+  const auto            t0       = std::chrono::steady_clock::now();
   fem::MaterialResponse response = evaluate_trial(strain_increment, kind);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double          seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++statistics_.evaluations;
   statistics_.work_units += static_cast<unsigned long long>(last_total_steps_);
   statistics_.evaluation_time += seconds;
   statistics_.slowest_evaluation = std::max(statistics_.slowest_evaluation, seconds);
   if (response.status == fem::MaterialStatus::ok && strain_increment.norm() == 0. && trial_)
-    statistics_.noise_level =
-        std::max(statistics_.noise_level, (trial_->stress - committed_.stress).cwiseAbs().maxCoeff());
+    statistics_.noise_level = std::max(statistics_.noise_level,
+                                       (trial_->stress - committed_.stress).cwiseAbs().maxCoeff());
   return response;
 }
 
@@ -245,7 +246,7 @@ void DemRveMaterial::load_committed_state(const std::string &in)
 {
   if (in.compare(0, 8, "dem_rve1") != 0)
     throw std::runtime_error("DemRveMaterial: the stored state is not a DEM RVE state");
-  std::size_t         k = 8;
+  std::size_t           k     = 8;
   dem::PeriodicRveState state = committed_;
   for (unsigned int i = 0; i < 3; ++i)
     fem::read_bytes(in, k, state.strain[i]);

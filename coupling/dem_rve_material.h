@@ -39,9 +39,9 @@ struct DemRveParameters : dem::RveUpdateParameters
  * The relaxed copy is the trial state; commit() adopts it, rollback() drops it.
  *
  * Tangent, TangentKind::consistent: dem::rve_tangent() of parameters.tangent_method at the
- * relaxed trial RVE. With the default TangentMethod::probe: probes of size h on copies of the relaxed trial RVE,
- * each ramped over minimum_ramp_time and relaxed the same way (3 forward or 6 central
- * relaxations). It contains contact opening/closing and sliding within the probe and the
+ * relaxed trial RVE. With the default TangentMethod::probe: probes of size h on copies of the
+ * relaxed trial RVE, each ramped over minimum_ramp_time and relaxed the same way (3 forward or 6
+ * central relaxations). It contains contact opening/closing and sliding within the probe and the
  * geometric terms, and the relaxation noise divided by h; it is in general non-symmetric.
  * TangentKind::elastic: the same probes, forward or central, at the *committed* state on a
  * copy with friction μ = +∞ (no sliding: the elastic stiffness of MODEL.md §7's

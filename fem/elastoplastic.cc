@@ -511,7 +511,7 @@ void Elastoplastic::load_committed_state(const std::string &in)
   read_bytes(in, k, frame_);
   rollback();
   if (k != in.size())
-    throw std::runtime_error("Elastoplastic: state of " + std::to_string(in.size()) + " bytes, expected " +
-                             std::to_string(k));
+    throw std::runtime_error("Elastoplastic: state of " + std::to_string(in.size()) +
+                             " bytes, expected " + std::to_string(k));
 }
 } // namespace fem

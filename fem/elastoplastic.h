@@ -89,8 +89,8 @@ public:
   void                      commit() override;
   void                      rollback() override;
   bool                      has_symmetric_tangent() const override { return false; }
-  void save_committed_state(std::string &out) const override;
-  void load_committed_state(const std::string &in) override;
+  void                      save_committed_state(std::string &out) const override;
+  void                      load_committed_state(const std::string &in) override;
 
   /// Frame angle β [rad] at stress σ continued from the committed frame β_c
   /// (see above): axis 2 = (cos β, sin β), axis 1 = (−sin β, cos β); with

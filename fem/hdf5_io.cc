@@ -91,8 +91,8 @@ std::uint64_t file_hash(const BlobFile &f)
     {
       const std::uint64_t size = bytes.size();
       h                        = fnv1a64(h, name.data(), name.size());
-      h = fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
-      h = fnv1a64(h, bytes.data(), bytes.size());
+      h                        = fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
+      h                        = fnv1a64(h, bytes.data(), bytes.size());
     }
   return h;
 }
@@ -140,8 +140,7 @@ void write_attribute(hid_t where, const char *name, hid_t type, const T &value)
   check(H5Awrite(a.get(), type, &value), std::string("cannot write attribute ") + name);
 }
 
-template <typename T>
-T read_attribute(hid_t where, const char *name, hid_t type)
+template <typename T> T read_attribute(hid_t where, const char *name, hid_t type)
 {
   Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose, std::string("no attribute ") + name);
   T      value{};
@@ -176,8 +175,8 @@ void write_blob_file(const std::string &path, const BlobFile &f)
   try
     {
       {
-        Handle fapl = file_access();
-        Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+        Handle      fapl = file_access();
+        Handle      file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
                     H5Fclose,
                     "cannot create '" + tmp + "'");
         const char *magic = "fedem-checkpoint";
@@ -227,10 +226,10 @@ BlobFile read_blob_file(const std::string &path)
                   H5Fclose,
                   "cannot open it as HDF5 (truncated or damaged?)");
       {
-        Handle a(H5Aopen(file.get(), "magic", H5P_DEFAULT),
+        Handle      a(H5Aopen(file.get(), "magic", H5P_DEFAULT),
                  H5Aclose,
                  "not a fedem checkpoint (no magic attribute)");
-        Handle type(H5Aget_type(a.get()), H5Tclose, "cannot read attribute magic");
+        Handle      type(H5Aget_type(a.get()), H5Tclose, "cannot read attribute magic");
         std::string magic(H5Tget_size(type.get()), '\0');
         check(H5Aread(a.get(), type.get(), magic.data()), "cannot read attribute magic");
         if (std::string(magic.c_str()) != "fedem-checkpoint")
@@ -241,8 +240,9 @@ BlobFile read_blob_file(const std::string &path)
       if (version != format_version)
         throw std::runtime_error("format version " + std::to_string(version) + ", expected " +
                                  std::to_string(format_version));
-      const auto hash = read_attribute<unsigned long long>(file.get(), "fnv1a64", H5T_NATIVE_ULLONG);
-      BlobFile   f;
+      const auto hash =
+          read_attribute<unsigned long long>(file.get(), "fnv1a64", H5T_NATIVE_ULLONG);
+      BlobFile f;
       f.header = read_bytes_set(file.get(), "header");
       Handle group(H5Gopen2(file.get(), "blobs", H5P_DEFAULT), H5Gclose, "no group blobs");
       const std::string order = read_bytes_set(group.get(), ".order");
@@ -272,31 +272,39 @@ void append_point_output(const std::string              &path,
   QuietErrors quiet;
   try
     {
-      Handle        fapl  = file_access();
-      const bool    fresh = !std::filesystem::exists(path);
-      Handle        file(fresh ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()) :
-                                 H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()),
+      Handle     fapl  = file_access();
+      const bool fresh = !std::filesystem::exists(path);
+      Handle     file(fresh ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get())
+                        : H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()),
                   H5Fclose,
                   "cannot open or create it");
       const hsize_t n = coordinates.size() / 2;
-      auto          write = [](hid_t where, const std::string &name, const double *data, hsize_t rows, hsize_t cols) {
-        const hsize_t dims[2] = {rows, cols};
-        Handle        space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose, "dataspace");
-        Handle        set(H5Dcreate2(where, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   H5Dclose,
-                   "cannot create dataset " + name);
-        check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-              "cannot write dataset " + name);
-      };
+      auto          write =
+          [](hid_t where, const std::string &name, const double *data, hsize_t rows, hsize_t cols) {
+            const hsize_t dims[2] = {rows, cols};
+            Handle space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose, "dataspace");
+            Handle set(H5Dcreate2(where,
+                                  name.c_str(),
+                                  H5T_NATIVE_DOUBLE,
+                                  space.get(),
+                                  H5P_DEFAULT,
+                                  H5P_DEFAULT,
+                                  H5P_DEFAULT),
+                       H5Dclose,
+                       "cannot create dataset " + name);
+            check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                  "cannot write dataset " + name);
+          };
       if (fresh)
         write(file.get(), "coordinates", coordinates.data(), n, 2);
       // a run restarted from a checkpoint rewrites the output steps after it
       if (H5Lexists(file.get(), group_name.c_str(), H5P_DEFAULT) > 0)
         check(H5Ldelete(file.get(), group_name.c_str(), H5P_DEFAULT),
               "cannot replace group " + group_name);
-      Handle group(H5Gcreate2(file.get(), group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   H5Gclose,
-                   "cannot create group " + group_name);
+      Handle group(
+          H5Gcreate2(file.get(), group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Gclose,
+          "cannot create group " + group_name);
       write_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, time);
       for (std::size_t k = 0; k < names.size(); ++k)
         write(group.get(), names[k], values.data() + k * n, n, 1);

@@ -67,7 +67,7 @@ void Hypoplastic::load_committed_state(const std::string &in)
   read_voigt(in, k, stress_);
   trial_stress_ = stress_;
   if (k != in.size())
-    throw std::runtime_error("Hypoplastic: state of " + std::to_string(in.size()) + " bytes, expected " +
-                             std::to_string(k));
+    throw std::runtime_error("Hypoplastic: state of " + std::to_string(in.size()) +
+                             " bytes, expected " + std::to_string(k));
 }
 } // namespace fem

@@ -31,8 +31,8 @@ public:
   void                      commit() override;
   void                      rollback() override;
   bool                      has_symmetric_tangent() const override { return false; }
-  void save_committed_state(std::string &out) const override;
-  void load_committed_state(const std::string &in) override;
+  void                      save_committed_state(std::string &out) const override;
+  void                      load_committed_state(const std::string &in) override;
 
 private:
   VoigtMatrix linear_stiffness_; ///< L [Pa]

@@ -69,7 +69,7 @@ void LinearElastic::load_committed_state(const std::string &in)
   trial_stress_    = stress_;
   trial_stress_zz_ = stress_zz_;
   if (k != in.size())
-    throw std::runtime_error("LinearElastic: state of " + std::to_string(in.size()) + " bytes, expected " +
-                             std::to_string(k));
+    throw std::runtime_error("LinearElastic: state of " + std::to_string(in.size()) +
+                             " bytes, expected " + std::to_string(k));
 }
 } // namespace fem

@@ -24,8 +24,8 @@ public:
   void                      commit() override;
   void                      rollback() override;
   bool                      has_symmetric_tangent() const override { return true; }
-  void save_committed_state(std::string &out) const override;
-  void load_committed_state(const std::string &in) override;
+  void                      save_committed_state(std::string &out) const override;
+  void                      load_committed_state(const std::string &in) override;
 
 private:
   VoigtMatrix stiffness_;      ///< plane-strain stiffness [Pa]

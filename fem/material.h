@@ -54,18 +54,17 @@ struct MaterialResponse
 /// over the quadrature points by the solver, in a fixed order).
 struct MaterialStatistics
 {
-  std::string        tangent_method;    ///< how the consistent tangent is computed ("" if analytic)
-  unsigned int       grains_per_rve = 0; ///< grains of the RVE behind the point (0: not an RVE)
-  unsigned long long evaluations    = 0; ///< evaluate() calls since construction or restart
-  unsigned long long work_units     = 0; ///< law-specific work of those calls (DEM steps)
-  double             evaluation_time = 0.; ///< wall time spent in evaluate() [s]
+  std::string        tangent_method; ///< how the consistent tangent is computed ("" if analytic)
+  unsigned int       grains_per_rve     = 0; ///< grains of the RVE behind the point (0: not an RVE)
+  unsigned long long evaluations        = 0; ///< evaluate() calls since construction or restart
+  unsigned long long work_units         = 0; ///< law-specific work of those calls (DEM steps)
+  double             evaluation_time    = 0.; ///< wall time spent in evaluate() [s]
   double             slowest_evaluation = 0.; ///< longest single evaluate() [s]
   double             noise_level = 0.; ///< largest stress drift of evaluate(0) seen [Pa] (0: exact)
 };
 
 /// Appends the bytes of a trivially copyable value (checkpoint helpers).
-template <typename T>
-void append_bytes(std::string &out, const T &value)
+template <typename T> void append_bytes(std::string &out, const T &value)
 {
   static_assert(std::is_trivially_copyable<T>::value, "plain values only");
   out.append(reinterpret_cast<const char *>(&value), sizeof(T));
@@ -73,8 +72,7 @@ void append_bytes(std::string &out, const T &value)
 
 /// Reads a value written by append_bytes at `offset` and advances it; throws
 /// std::runtime_error when the buffer is too short.
-template <typename T>
-void read_bytes(const std::string &in, std::size_t &offset, T &value)
+template <typename T> void read_bytes(const std::string &in, std::size_t &offset, T &value)
 {
   static_assert(std::is_trivially_copyable<T>::value, "plain values only");
   if (offset + sizeof(T) > in.size())

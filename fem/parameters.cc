@@ -37,10 +37,11 @@ void RunParameters::declare(ParameterHandler &prm)
                     "1",
                     Integer(1, 1000000),
                     "Write VTU every n accepted load steps (the last step is always written).");
-  prm.declare_entry("Threads",
-                    "0",
-                    Integer(0, 1024),
-                    "Threads for the material evaluation pass; 0 = DEAL_II_NUM_THREADS or all cores.");
+  prm.declare_entry(
+      "Threads",
+      "0",
+      Integer(0, 1024),
+      "Threads for the material evaluation pass; 0 = DEAL_II_NUM_THREADS or all cores.");
   prm.declare_entry("Verbose", "true", Bool(), "Log every Newton iteration on rank 0.");
   prm.leave_subsection();
 

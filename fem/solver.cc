@@ -36,10 +36,10 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <cstdint>
-#include <cstring>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -135,16 +135,14 @@ std::string read_string(const std::string &in, std::size_t &k)
   return t;
 }
 
-template <typename T>
-void append_vector(std::string &out, const std::vector<T> &v)
+template <typename T> void append_vector(std::string &out, const std::vector<T> &v)
 {
   append_bytes(out, static_cast<std::uint64_t>(v.size()));
   for (const T &x : v)
     append_bytes(out, x);
 }
 
-template <typename T>
-std::vector<T> read_vector(const std::string &in, std::size_t &k)
+template <typename T> std::vector<T> read_vector(const std::string &in, std::size_t &k)
 {
   std::uint64_t n = 0;
   read_bytes(in, k, n);
@@ -171,7 +169,8 @@ void append_record(std::string &out, const StepRecord &r)
                          r.material_time,
                          r.slowest_evaluation})
     append_bytes(out, x);
-  for (const unsigned int x : {r.linear_iterations, r.n_assemblies, r.n_solves, r.n_material_passes})
+  for (const unsigned int x :
+       {r.linear_iterations, r.n_assemblies, r.n_solves, r.n_material_passes})
     append_bytes(out, x);
 }
 
@@ -199,7 +198,7 @@ StepRecord read_record(const std::string &in, std::size_t &k)
 /// Position in the load programme: where the stage loop continues.
 struct Position
 {
-  unsigned int stage = 0;
+  unsigned int stage  = 0;
   double       lambda = 0., dl = -1.; ///< dl < 0: the nominal step of the stage
   unsigned int successes = 0, cuts = 0, step = 0;
 };
@@ -312,14 +311,14 @@ public:
   CellDataStorage<typename Triangulation<2>::cell_iterator, QuadraturePointState> storage;
   std::vector<typename DoFHandler<2>::active_cell_iterator>                       cells;
   std::vector<QuadraturePointState *>                                             qps;
-  std::vector<bool> previous_inelastic;
-  bool              symmetric = true;
-  std::vector<Point<2>>    qp_points;      ///< location of each local quadrature point
-  std::vector<std::string> qp_cells;       ///< CellId of its cell
-  std::vector<unsigned int> qp_in_cell;    ///< its index in the cell
-  unsigned int             qp_offset = 0;  ///< global index of the first local point
-  std::vector<unsigned int> snapshot_global; ///< global indices of the snapshot points
-  unsigned long long        material_evaluations = 0; ///< evaluate() calls on this rank
+  std::vector<bool>         previous_inelastic;
+  bool                      symmetric = true;
+  std::vector<Point<2>>     qp_points;                 ///< location of each local quadrature point
+  std::vector<std::string>  qp_cells;                  ///< CellId of its cell
+  std::vector<unsigned int> qp_in_cell;                ///< its index in the cell
+  unsigned int              qp_offset = 0;             ///< global index of the first local point
+  std::vector<unsigned int> snapshot_global;           ///< global indices of the snapshot points
+  unsigned long long        material_evaluations = 0;  ///< evaluate() calls on this rank
   double                    material_time        = 0.; ///< material passes [s]
 
   std::vector<types::global_dof_index> reaction_dofs;
@@ -366,8 +365,8 @@ QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
       progress_out(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.progress),
       rank(Utilities::MPI::this_mpi_process(comm_)),
       n_material_threads(material_threads(settings_.threads)), tria(comm_),
-      fe(FE_Q<2>(settings_.degree), 2),
-      quadrature(settings_.degree + 1), face_quadrature(settings_.degree + 1)
+      fe(FE_Q<2>(settings_.degree), 2), quadrature(settings_.degree + 1),
+      face_quadrature(settings_.degree + 1)
 {
   // choice: deal.II runs single-threaded. With more than one thread its FEValues skip the
   // cell-similarity shortcut (shape gradients of a translated cell copied from the previous
@@ -439,7 +438,7 @@ void QuasiStaticSolver::Impl::setup()
         std::vector<double> all;
         for (const auto &v : Utilities::MPI::all_gather(comm, xy))
           all.insert(all.end(), v.begin(), v.end());
-        const std::size_t n = all.size() / 2;
+        const std::size_t n     = all.size() / 2;
         double            lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
         for (std::size_t i = 0; i < n; ++i)
           for (unsigned int d = 0; d < 2; ++d)
@@ -573,10 +572,10 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
     }
-  const TangentKind           tangent = settings.tangent;
-  const std::size_t           n       = qps.size();
-  std::vector<double>         seconds(n, 0.);
-  std::atomic<std::size_t>    next{0}, done{0};
+  const TangentKind               tangent = settings.tangent;
+  const std::size_t               n       = qps.size();
+  std::vector<double>             seconds(n, 0.);
+  std::atomic<std::size_t>        next{0}, done{0};
   std::vector<std::exception_ptr> errors(n_material_threads);
   // Each point is evaluated by exactly one thread and its result stored at its index, so
   // the outcome does not depend on the thread count or the schedule.
@@ -586,7 +585,7 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       {
         for (std::size_t i; (i = next++) < n;)
           {
-            const auto t = std::chrono::steady_clock::now();
+            const auto t     = std::chrono::steady_clock::now();
             qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
             seconds[i]       = seconds_since(t);
             ++done;
@@ -1066,45 +1065,66 @@ void QuasiStaticSolver::Impl::write_point_output(const double time)
     }
   const std::vector<std::string> blocks = gather_bytes(comm, mine);
   const std::string              tag    = Utilities::int_to_string(point_pvd_records.size(), 4);
+  std::string                    error;
   if (rank == 0)
-    {
-      std::vector<double> xy, flat;
-      for (const std::string &b : blocks)
-        for (std::size_t k = 0; k < b.size(); k += sizeof(double))
+    try
+      {
+        std::vector<double> xy, flat;
+        for (const std::string &b : blocks)
+          for (std::size_t k = 0; k < b.size(); k += sizeof(double))
+            {
+              double x;
+              std::memcpy(&x, b.data() + k, sizeof(double));
+              flat.push_back(x);
+            }
+        const std::size_t   stride = 2 + names.size();
+        const std::size_t   n      = flat.size() / stride;
+        std::vector<double> values(n * names.size());
+        for (std::size_t i = 0; i < n; ++i)
           {
-            double x;
-            std::memcpy(&x, b.data() + k, sizeof(double));
-            flat.push_back(x);
+            xy.insert(xy.end(), {flat[i * stride], flat[i * stride + 1]});
+            for (std::size_t k = 0; k < names.size(); ++k)
+              values[k * n + i] = flat[i * stride + 2 + k];
           }
-      const std::size_t   stride = 2 + names.size();
-      const std::size_t   n      = flat.size() / stride;
-      std::vector<double> values(n * names.size());
-      for (std::size_t i = 0; i < n; ++i)
-        {
-          xy.insert(xy.end(), {flat[i * stride], flat[i * stride + 1]});
-          for (std::size_t k = 0; k < names.size(); ++k)
-            values[k * n + i] = flat[i * stride + 2 + k];
-        }
-      const std::string vtu = "points_" + tag + ".vtu";
-      write_point_vtu(settings.output_directory + "/" + vtu, xy, names, values);
-      point_pvd_records.emplace_back(time, vtu);
-      std::ofstream pvd(settings.output_directory + "/points.pvd");
-      DataOutBase::write_pvd_record(pvd, point_pvd_records);
-      append_point_output(
-          settings.output_directory + "/points.h5", "output_" + tag, time, xy, names, values);
-    }
-  else
+        const std::string vtu = "points_" + tag + ".vtu";
+        write_point_vtu(settings.output_directory + "/" + vtu, xy, names, values);
+        point_pvd_records.emplace_back(time, vtu);
+        std::ofstream pvd(settings.output_directory + "/points.pvd");
+        DataOutBase::write_pvd_record(pvd, point_pvd_records);
+        append_point_output(
+            settings.output_directory + "/points.h5", "output_" + tag, time, xy, names, values);
+      }
+    catch (const std::exception &e)
+      {
+        error = e.what();
+      }
+  if (rank != 0)
     point_pvd_records.emplace_back(time, "");
-  for (const unsigned int g : snapshot_global)
-    if (g >= qp_offset && g < qp_offset + qps.size())
-      qps[g - qp_offset]->material->write_snapshot(settings.output_directory + "/rve_point" +
-                                                   std::to_string(g) + "_" + tag);
+  // an output error on rank 0 ends the run on every rank (no rank left in a collective)
+  error = Utilities::MPI::broadcast(comm, error, 0);
+  if (!error.empty())
+    throw std::runtime_error(error);
+  std::string snapshot_error;
+  try
+    {
+      for (const unsigned int g : snapshot_global)
+        if (g >= qp_offset && g < qp_offset + qps.size())
+          qps[g - qp_offset]->material->write_snapshot(settings.output_directory + "/rve_point" +
+                                                       std::to_string(g) + "_" + tag);
+    }
+  catch (const std::exception &e)
+    {
+      snapshot_error = e.what();
+    }
+  for (const std::string &e : Utilities::MPI::all_gather(comm, snapshot_error))
+    if (!e.empty())
+      throw std::runtime_error("snapshot: " + e);
 }
 
 std::string QuasiStaticSolver::Impl::checkpoint_path() const
 {
-  return settings.checkpoint_file.empty() ? settings.output_directory + "/checkpoint.h5" :
-                                            settings.checkpoint_file;
+  return settings.checkpoint_file.empty() ? settings.output_directory + "/checkpoint.h5"
+                                          : settings.checkpoint_file;
 }
 
 std::string QuasiStaticSolver::Impl::checkpoint_header() const
@@ -1133,8 +1153,8 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
   for (std::size_t i = 0; i < qps.size(); ++i)
     {
       const QuadraturePointState &q = *qps[i];
-      for (const Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment,
-                             &q.response.stress})
+      for (const Voigt *v :
+           {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.response.stress})
         append_voigt(mine, *v);
       append_bytes(mine, q.response.stress_zz);
       for (unsigned int a = 0; a < 3; ++a)
@@ -1198,7 +1218,7 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
 
 void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &summary)
 {
-  const BlobFile f = read_blob_file(settings.restart_file);
+  const BlobFile f      = read_blob_file(settings.restart_file);
   const auto     refuse = [this](const std::string &why) {
     throw std::runtime_error("checkpoint '" + settings.restart_file + "' refused: " + why);
   };
@@ -1236,7 +1256,8 @@ void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &su
           points.emplace_back(t, read_string(pos, k));
         }
       read_bytes(pos, k, n);
-      point_pvd_records.assign(points.begin(), points.begin() + std::min<std::size_t>(n, points.size()));
+      point_pvd_records.assign(points.begin(),
+                               points.begin() + std::min<std::size_t>(n, points.size()));
       read_bytes(pos, k, n);
       summary.steps.clear();
       for (std::uint64_t i = 0; i < n; ++i)
@@ -1263,8 +1284,8 @@ void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &su
       for (std::size_t i = 0; i < qps.size(); ++i)
         {
           QuadraturePointState &q = *qps[i];
-          for (Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment,
-                           &q.response.stress})
+          for (Voigt *v :
+               {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.response.stress})
             read_voigt(mine, k, *v);
           read_bytes(mine, k, q.response.stress_zz);
           for (unsigned int a = 0; a < 3; ++a)
@@ -1303,7 +1324,7 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.n_dofs              = dof_handler.n_dofs();
   summary.n_cells             = tria.n_global_active_cells();
   summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
-  summary.newton_tolerance          = settings.newton_tolerance;
+  summary.newton_tolerance    = settings.newton_tolerance;
   summary.newton_absolute_tolerance = settings.newton_absolute_tolerance;
   pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
         << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
@@ -1339,8 +1360,9 @@ RunSummary QuasiStaticSolver::Impl::run()
           write_point_output(0.);
         }
     }
-  const bool checkpoints = settings.checkpoint_interval > 0 &&
-                           (!settings.output_directory.empty() || !settings.checkpoint_file.empty());
+  const bool checkpoints =
+      settings.checkpoint_interval > 0 &&
+      (!settings.output_directory.empty() || !settings.checkpoint_file.empty());
 
   summary.ok        = true;
   summary.status    = "ok";
@@ -1395,8 +1417,8 @@ RunSummary QuasiStaticSolver::Impl::run()
                            << std::defaultfloat << "; material: "
                            << record.n_material_passes * summary.n_quadrature_points
                            << " evaluations of " << summary.n_quadrature_points
-                           << " points, slowest " << std::setprecision(3) << slowest
-                           << " s; step " << seconds_since(t_step) << " s" << std::endl;
+                           << " points, slowest " << std::setprecision(3) << slowest << " s; step "
+                           << seconds_since(t_step) << " s" << std::endl;
               stop = settings.stop_after_steps > 0 && step >= settings.stop_after_steps && !last;
               if (checkpoints && (step % settings.checkpoint_interval == 0 || stop))
                 {
@@ -1462,10 +1484,11 @@ RunSummary QuasiStaticSolver::Impl::run()
   total.evaluation_time    = Utilities::MPI::sum(total.evaluation_time, comm);
   total.slowest_evaluation = Utilities::MPI::max(total.slowest_evaluation, comm);
   total.noise_level        = Utilities::MPI::max(total.noise_level, comm);
-  summary.material             = total;
+  summary.material         = total;
   if (total.noise_level > 0.)
     progress_out << "Newton tolerance " << settings.newton_tolerance << " of |f_int| (absolute "
-                 << settings.newton_absolute_tolerance << " N/m); material noise (largest |sigma(0) - "
+                 << settings.newton_absolute_tolerance
+                 << " N/m); material noise (largest |sigma(0) - "
                  << "sigma_committed|) " << total.noise_level << " Pa" << std::endl;
   summary.material_evaluations = Utilities::MPI::sum(material_evaluations, comm);
   summary.material_time        = Utilities::MPI::max(material_time, comm);

@@ -6,8 +6,8 @@
 
 #include <deal.II/base/mpi.h>
 
-#include <memory>
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -80,7 +80,7 @@ struct StepRecord
   double       material_time     = 0.; ///< material evaluation passes [s]
   unsigned int linear_iterations = 0;  ///< Krylov iterations summed over the solves of the attempt
   unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
-  double slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
+  double       slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
 };
 
 /// Result of QuasiStaticSolver::run().
@@ -95,8 +95,8 @@ struct RunSummary
   double                  min_normalized_det_acoustic = 0.; ///< over all qps, last step [-]
   unsigned int            negative_second_order_work  = 0;  ///< qps with d²W < 0, last step
   unsigned int            first_step = 0; ///< steps taken before a restart (0 without restart)
-  MaterialStatistics      material; ///< summed (max for slowest/noise) over all points
-  unsigned long long      material_evaluations = 0; ///< evaluate() calls of the solver, all points
+  MaterialStatistics      material;       ///< summed (max for slowest/noise) over all points
+  unsigned long long      material_evaluations = 0;  ///< evaluate() calls of the solver, all points
   double                  material_time        = 0.; ///< material passes, wall time [s]
   double                  newton_tolerance = 0., newton_absolute_tolerance = 0.; ///< of the run
 };

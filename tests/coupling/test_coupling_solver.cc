@@ -89,18 +89,18 @@ fem::SolverSettings settings()
 
 struct Outcome
 {
-  fem::RunSummary          summary;
-  std::vector<fem::Voigt>  stresses;
-  std::vector<double>      solution;
-  std::string              log;
+  fem::RunSummary         summary;
+  std::vector<fem::Voigt> stresses;
+  std::vector<double>     solution;
+  std::string             log;
 };
 
-Outcome run(const fem::SolverSettings  &s,
-            const DemRveParameters     &p         = {},
-            const fem::LoadProgramme   &problem   = programme())
+Outcome run(const fem::SolverSettings &s,
+            const DemRveParameters    &p       = {},
+            const fem::LoadProgramme  &problem = programme())
 {
-  const auto         t0 = std::chrono::steady_clock::now();
-  std::ostringstream log;
+  const auto             t0 = std::chrono::steady_clock::now();
+  std::ostringstream     log;
   fem::QuasiStaticSolver solver(
       MPI_COMM_WORLD, s, problem, std::make_shared<DemRveMaterial>(sample(), p), log);
   Outcome o;
@@ -120,8 +120,8 @@ Outcome run(const fem::SolverSettings  &s,
 
 void expect_identical(const Outcome &a, const Outcome &b, const std::string &what)
 {
-  ASSERT_TRUE(a.summary.ok && b.summary.ok) << what << ": " << a.summary.status << " / "
-                                            << b.summary.status;
+  ASSERT_TRUE(a.summary.ok && b.summary.ok)
+      << what << ": " << a.summary.status << " / " << b.summary.status;
   ASSERT_EQ(a.summary.steps.size(), b.summary.steps.size()) << what;
   for (std::size_t i = 0; i < a.summary.steps.size(); ++i)
     {
@@ -193,31 +193,32 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
     bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   }
   ASSERT_GT(bytes.size(), 4096u);
-  const auto refused = [&](const std::string &content, const std::string &name, const std::string &expect) {
-    const std::string path = dir + "/" + name;
-    {
-      std::ofstream f(path, std::ios::binary);
-      f << content;
-    }
-    fem::SolverSettings d = settings();
-    d.restart_file        = path;
-    std::ostringstream log;
-    fem::QuasiStaticSolver solver(
-        MPI_COMM_WORLD, d, programme(), std::make_shared<DemRveMaterial>(sample()), log);
-    try
-      {
-        solver.run();
-        ADD_FAILURE() << name << " accepted";
-      }
-    catch (const std::runtime_error &e)
-      {
-        const std::string what = e.what();
-        std::printf("%s: %s\n", name.c_str(), what.c_str());
-        EXPECT_NE(what.find("refused"), std::string::npos) << what;
-        EXPECT_NE(what.find(expect), std::string::npos) << what;
-        EXPECT_NE(what.find(path), std::string::npos) << "names the file: " << what;
-      }
-  };
+  const auto refused =
+      [&](const std::string &content, const std::string &name, const std::string &expect) {
+        const std::string path = dir + "/" + name;
+        {
+          std::ofstream f(path, std::ios::binary);
+          f << content;
+        }
+        fem::SolverSettings d = settings();
+        d.restart_file        = path;
+        std::ostringstream     log;
+        fem::QuasiStaticSolver solver(
+            MPI_COMM_WORLD, d, programme(), std::make_shared<DemRveMaterial>(sample()), log);
+        try
+          {
+            solver.run();
+            ADD_FAILURE() << name << " accepted";
+          }
+        catch (const std::runtime_error &e)
+          {
+            const std::string what = e.what();
+            std::printf("%s: %s\n", name.c_str(), what.c_str());
+            EXPECT_NE(what.find("refused"), std::string::npos) << what;
+            EXPECT_NE(what.find(expect), std::string::npos) << what;
+            EXPECT_NE(what.find(path), std::string::npos) << "names the file: " << what;
+          }
+      };
   std::string flipped = bytes;
   // a byte inside the largest blob (the RVE states): the hash no longer matches
   flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x5a);
@@ -228,7 +229,7 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
   // mismatched: the checkpoint of a 1-element problem for a 2-element one
   fem::SolverSettings m = settings();
   m.restart_file        = saved;
-  std::ostringstream log;
+  std::ostringstream     log;
   fem::QuasiStaticSolver solver(
       MPI_COMM_WORLD, m, programme(2), std::make_shared<DemRveMaterial>(sample()), log);
   try
@@ -246,7 +247,7 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
 TEST(CouplingSolver, RveFailureCutsTheStepAndEndsWithAMessage)
 {
   DemRveParameters p;
-  p.relaxation.max_steps = 50; // shorter than the 100-step minimum ramp: never relaxes
+  p.relaxation.max_steps  = 50; // shorter than the 100-step minimum ramp: never relaxes
   fem::SolverSettings s   = settings();
   s.minimum_step_fraction = 0.2;
   s.progress              = true;
@@ -273,12 +274,18 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
   s.progress              = true;
   const Outcome o         = run(s);
   ASSERT_TRUE(o.summary.ok) << o.summary.status;
-  for (const char *f : {"points.pvd", "points_0000.vtu", "points_0001.vtu", "points.h5",
-                        "rve_point0_0001.svg", "rve_point3_0001.svg", "solution.pvd"})
+  for (const char *f : {"points.pvd",
+                        "points_0000.vtu",
+                        "points_0001.vtu",
+                        "points.h5",
+                        "rve_point0_0001.svg",
+                        "rve_point3_0001.svg",
+                        "solution.pvd"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
-  std::ifstream vtu(dir + "/points_0001.vtu");
+  std::ifstream     vtu(dir + "/points_0001.vtu");
   const std::string text((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
-  for (const char *name : {"sigma_yy", "void_ratio", "coordination", "sliding_fraction", "fabric_a2"})
+  for (const char *name :
+       {"sigma_yy", "void_ratio", "coordination", "sliding_fraction", "fabric_a2"})
     EXPECT_NE(text.find(std::string("Name=\"") + name + "\""), std::string::npos) << name;
   EXPECT_NE(o.log.find("step 1 (stage 0"), std::string::npos) << "progress line:\n" << o.log;
 
@@ -298,7 +305,12 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
   fem::write_summary_json(dir + "/summary.json", r, "dem_rve", 1, 1);
   std::ifstream     json(dir + "/summary.json");
   const std::string j((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
-  for (const char *key : {"n_rves", "grains_per_rve", "rve_updates", "rve_updates_per_s",
-                          "tangent_method", "rve_noise_Pa", "newton_tolerance"})
+  for (const char *key : {"n_rves",
+                          "grains_per_rve",
+                          "rve_updates",
+                          "rve_updates_per_s",
+                          "tangent_method",
+                          "rve_noise_Pa",
+                          "newton_tolerance"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key << "\n" << j;
 }

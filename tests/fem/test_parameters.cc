@@ -64,14 +64,13 @@ TEST(Parameters, UnknownEntriesAndInconsistentValuesAreRejected)
 
 TEST(Parameters, CheckpointAndOutputSection)
 {
-  const RunParameters p =
-      read_parameters_from_string("subsection Checkpoint and output\n"
-                                  "  set Checkpoint interval = 5\n"
-                                  "  set Restart file = run/checkpoint.h5\n"
-                                  "  set Stop after steps = 7\n"
-                                  "  set Snapshot points = 3, corners, 12\n"
-                                  "  set Point output = false\nend\n",
-                                  ".");
+  const RunParameters p = read_parameters_from_string("subsection Checkpoint and output\n"
+                                                      "  set Checkpoint interval = 5\n"
+                                                      "  set Restart file = run/checkpoint.h5\n"
+                                                      "  set Stop after steps = 7\n"
+                                                      "  set Snapshot points = 3, corners, 12\n"
+                                                      "  set Point output = false\nend\n",
+                                                      ".");
   EXPECT_EQ(p.settings.checkpoint_interval, 5u);
   EXPECT_EQ(p.settings.restart_file, "run/checkpoint.h5");
   EXPECT_EQ(p.settings.stop_after_steps, 7u);

@@ -94,7 +94,7 @@ TEST(ThreadDeterminism, RepeatableAndBitIdenticalForAnyThreadCount)
     s.threads  = threads;
     s.verbose  = false;
     s.progress = false;
-    std::ostringstream log;
+    std::ostringstream              log;
     std::shared_ptr<const Material> m;
     if (elastic)
       m = std::make_shared<LinearElastic>(100e6, 0.2);
@@ -105,7 +105,7 @@ TEST(ThreadDeterminism, RepeatableAndBitIdenticalForAnyThreadCount)
   };
   for (const bool elastic : {false, true})
     {
-      const auto a = run(2, elastic), b = run(2, elastic), one = run(1, elastic);
+      const auto  a = run(2, elastic), b = run(2, elastic), one = run(1, elastic);
       const char *what = elastic ? "linear elastic" : "elasto-plastic";
       ASSERT_TRUE(a.first.ok && b.first.ok && one.first.ok)
           << what << ": " << a.first.status << " / " << b.first.status << " / " << one.first.status;
@@ -159,7 +159,8 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
   const auto stopped = run(2, "");
   ASSERT_EQ(stopped.first.status, "stopped after step 2");
   const auto resumed = run(0, dir + "/checkpoint.h5");
-  ASSERT_TRUE(full.first.ok && resumed.first.ok) << full.first.status << " / " << resumed.first.status;
+  ASSERT_TRUE(full.first.ok && resumed.first.ok)
+      << full.first.status << " / " << resumed.first.status;
   EXPECT_EQ(resumed.first.first_step, 2u);
   ASSERT_EQ(full.first.steps.size(), resumed.first.steps.size());
   for (std::size_t i = 0; i < full.first.steps.size(); ++i)
