@@ -20,7 +20,18 @@ using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
 
-void RunParameters::declare(ParameterHandler &prm)
+namespace
+{
+std::string material_types(const MaterialPlugins &plugins)
+{
+  std::string types = "linear elastic|elastoplastic|hypoplastic";
+  for (const auto &p : plugins)
+    types += "|" + p->type();
+  return types;
+}
+} // namespace
+
+void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugins)
 {
   prm.enter_subsection("Problem");
   prm.declare_entry("Type",
@@ -64,8 +75,9 @@ void RunParameters::declare(ParameterHandler &prm)
   prm.enter_subsection("Material");
   prm.declare_entry("Type",
                     "linear elastic",
-                    Selection("linear elastic|elastoplastic|hypoplastic"),
-                    "Constitutive law (fem/README.md).");
+                    Selection(material_types(plugins)),
+                    "Constitutive law (fem/README.md; further types from linked libraries, "
+                    "e.g. dem rve of coupling/README.md).");
   prm.declare_entry("Young's modulus",
                     "100e6",
                     Double(1., 1e13),
@@ -177,9 +189,14 @@ void RunParameters::declare(ParameterHandler &prm)
                     "Krylov tolerance relative to |rhs| [-].");
   prm.declare_entry("Maximum iterations", "5000", Integer(1, 1000000), "Krylov iterations.");
   prm.leave_subsection();
+
+  for (const auto &p : plugins)
+    p->declare(prm);
 }
 
-void RunParameters::parse(ParameterHandler &prm, const std::string &base_directory)
+void RunParameters::parse(ParameterHandler      &prm,
+                          const std::string     &base_directory,
+                          const MaterialPlugins &plugins)
 {
   prm.enter_subsection("Problem");
   problem                   = prm.get("Type");
@@ -269,16 +286,21 @@ void RunParameters::parse(ParameterHandler &prm, const std::string &base_directo
             "' = " + std::to_string(p_start) + " must exceed 'Material/Minimum pressure' = " +
             std::to_string(elastoplastic.minimum_pressure));
     }
+  material_factory = nullptr;
+  for (const auto &p : plugins)
+    if (material == p->type())
+      material_factory = p->parse(prm, *this);
 }
 
 namespace
 {
 RunParameters parse_with(const std::function<void(ParameterHandler &)> &read,
                          const std::string                             &source,
-                         const std::string                             &base_directory)
+                         const std::string                             &base_directory,
+                         const MaterialPlugins                         &plugins)
 {
   ParameterHandler prm;
-  RunParameters::declare(prm);
+  RunParameters::declare(prm, plugins);
   try
     {
       read(prm);
@@ -292,7 +314,7 @@ RunParameters parse_with(const std::function<void(ParameterHandler &)> &read,
   RunParameters p;
   try
     {
-      p.parse(prm, base_directory);
+      p.parse(prm, base_directory, plugins);
     }
   catch (const std::exception &e)
     {
@@ -302,29 +324,32 @@ RunParameters parse_with(const std::function<void(ParameterHandler &)> &read,
 }
 } // namespace
 
-RunParameters read_parameters(const std::string &filename)
+RunParameters read_parameters(const std::string &filename, const MaterialPlugins &plugins)
 {
   if (!std::filesystem::exists(filename))
     throw std::runtime_error("parameter file '" + filename + "' does not exist");
   const std::string base = std::filesystem::absolute(filename).parent_path().string();
   return parse_with([&filename](ParameterHandler &prm) { prm.parse_input(filename, "", false); },
                     "'" + filename + "'",
-                    base);
+                    base,
+                    plugins);
 }
 
-RunParameters read_parameters_from_string(const std::string &text,
-                                          const std::string &base_directory)
+RunParameters read_parameters_from_string(const std::string     &text,
+                                          const std::string     &base_directory,
+                                          const MaterialPlugins &plugins)
 {
   return parse_with(
       [&text](ParameterHandler &prm) { prm.parse_input_from_string(text, "", false); },
       "(string)",
-      base_directory);
+      base_directory,
+      plugins);
 }
 
-std::string default_parameters()
+std::string default_parameters(const MaterialPlugins &plugins)
 {
   ParameterHandler prm;
-  RunParameters::declare(prm);
+  RunParameters::declare(prm, plugins);
   std::ostringstream out;
   prm.print_parameters(out, ParameterHandler::Text);
   return out.str();
@@ -332,6 +357,8 @@ std::string default_parameters()
 
 std::shared_ptr<const Material> make_material(const RunParameters &p)
 {
+  if (p.material_factory)
+    return p.material_factory();
   if (p.material == "elastoplastic")
     {
       auto table = std::make_shared<const ResponseTable>(ResponseTable::read(p.response_table));

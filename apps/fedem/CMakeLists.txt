@@ -1,4 +1,5 @@
-# fedem: command-line front end of the FE solver (subcommands, see `fedem --help`).
+# fedem: command-line front end of the FE solver and the FE × DEM coupling (subcommands, see
+# `fedem --help`); links coupling so that Material/Type = dem rve is available.
 add_executable(fedem main.cc)
-target_link_libraries(fedem fem)
+target_link_libraries(fedem coupling fem dem)
 deal_ii_setup_target(fedem)

@@ -1,10 +1,13 @@
-#include "parameters.h"
-#include "solver.h"
+#include "coupling/parameters.h"
+#include "dem/json_writer.h"
+#include "fem/parameters.h"
+#include "fem/solver.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -27,6 +30,86 @@ bool root_rank()
   return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
 }
 
+/// Log stream of rank 0 (other ranks: discarded).
+std::ostream &root_log()
+{
+  static std::ofstream null;
+  return root_rank() ? std::cout : null;
+}
+
+/// The material types linked from outside fem (coupling/parameters.h).
+const fem::MaterialPlugins &plugins()
+{
+  static const fem::MaterialPlugins p = {coupling::dem_rve_material_plugin(root_log())};
+  return p;
+}
+
+/// p–q path of a biaxial run (MODEL.md §0: 1 = axial = y, compression positive): the mean
+/// axial stress is the platen reaction over the width, the lateral stress the applied side
+/// traction of the stage at λ (equilibrium of the specimen, exact for any material).
+void write_pq_path(const std::string        &filename,
+                   const fem::RunParameters &run,
+                   const fem::LoadProgramme &programme,
+                   const fem::RunSummary    &summary)
+{
+  const double             width = run.biaxial.width, height = run.biaxial.height;
+  const dealii::Point<2>   side(width, 0.5 * height);
+  const fem::Voigt         sigma0 = programme.initial_stress ? programme.initial_stress(side)
+                                                             : fem::Voigt();
+  std::ofstream            csv(filename);
+  csv << "# biaxial p-q path: sigma_axial = reaction / width, sigma_lateral = side traction "
+         "(tension positive, Pa); p = -(s1 + s2)/2, q = -(s1 - s2)/2 with 1 = axial (y), "
+         "compression positive; axial_strain = -u_top / H\n"
+      << "step,stage,lambda,axial_strain,sigma_axial_Pa,sigma_lateral_Pa,p_Pa,q_Pa\n";
+  const auto row = [&](unsigned int step, unsigned int stage, double lambda, double u,
+                       double s1, double s2) {
+    csv << step << ',' << stage << ',' << lambda << ',' << -u / height << ',' << s1 << ',' << s2
+        << ',' << -0.5 * (s1 + s2) << ',' << -0.5 * (s1 - s2) << '\n';
+  };
+  csv.precision(12);
+  row(0, 0, 0., 0., sigma0[1], sigma0[0]);
+  for (std::size_t k = 0; k < summary.steps.size(); ++k)
+    {
+      const fem::StepRecord &s  = summary.steps[k];
+      double                 s2 = sigma0[0];
+      for (const auto &t : programme.stages[s.stage].tractions)
+        if (t.boundary_id == 1 && t.traction)
+          s2 = t.traction(side, s.lambda)[0];
+      row(k + 1, s.stage, s.lambda, s.boundary_displacement, s.reaction_force / width, s2);
+    }
+}
+
+/// dem_rve.json: the RVE side of a `dem rve` run (template, tangent, counts).
+void write_dem_rve_summary(const std::string        &filename,
+                           const fem::RunParameters &run,
+                           const fem::Material      &prototype,
+                           const fem::RunSummary    &summary)
+{
+  const auto *rve = dynamic_cast<const coupling::DemRveMaterial *>(&prototype);
+  if (!rve)
+    return;
+  std::ofstream   out(filename);
+  dem::JsonWriter j(out);
+  j.begin_object();
+  j.field("material", "dem rve");
+  j.field("n_rves", summary.n_quadrature_points);
+  j.field("grains_per_rve", static_cast<long>(rve->committed_assembly().n_grains()));
+  j.field("tangent_method", dem::to_string(rve->parameters().tangent_method));
+  j.field("fe_tangent",
+          run.settings.tangent == fem::TangentKind::elastic ? "elastic" : "consistent");
+  j.field("void_ratio", rve->void_ratio());
+  j.field("coordination", rve->coordination());
+  j.key("initial_stress_Pa");
+  j.begin_array();
+  for (unsigned int i = 0; i < 3; ++i)
+    j.value(rve->committed_stress()[i]);
+  j.end_array();
+  j.field("relaxation_stress_scale_Pa", rve->parameters().relaxation.stress_scale);
+  j.field("newton_relative_tolerance", run.settings.newton_tolerance);
+  j.end_object();
+  out << '\n';
+}
+
 int run_command(const std::vector<std::string> &args)
 {
   const bool redirect = args.size() == 3 && args[1] == "--output-directory";
@@ -40,7 +123,7 @@ int run_command(const std::vector<std::string> &args)
   std::shared_ptr<const fem::Material> material;
   try
     {
-      parameters = fem::read_parameters(args[0]);
+      parameters = fem::read_parameters(args[0], plugins());
       if (redirect)
         parameters.settings.output_directory = args[2];
       material = fem::make_material(parameters);
@@ -51,7 +134,11 @@ int run_command(const std::vector<std::string> &args)
         std::cerr << "fedem: error: " << e.what() << '\n';
       return 2;
     }
-  const fem::LoadProgramme programme = fem::make_programme(parameters);
+  // The DEM RVE fixes its own initial stress; the biaxial programme starts from it.
+  const fem::LoadProgramme programme =
+      parameters.material_factory && parameters.problem == "biaxial"
+          ? coupling::make_programme_at_material_stress(parameters, *material)
+          : fem::make_programme(parameters);
   fem::QuasiStaticSolver   solver(
       MPI_COMM_WORLD, parameters.settings, programme, material, std::cout);
   const fem::RunSummary summary = solver.run();
@@ -64,6 +151,13 @@ int run_command(const std::vector<std::string> &args)
                               material->name(),
                               parameters.settings.degree,
                               dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+      if (parameters.problem == "biaxial")
+        write_pq_path(parameters.settings.output_directory + "/pq_path.csv",
+                      parameters,
+                      programme,
+                      summary);
+      write_dem_rve_summary(
+          parameters.settings.output_directory + "/dem_rve.json", parameters, *material, summary);
       std::cout << "fedem: " << summary.status << "; " << summary.steps.size() << " steps, "
                 << summary.wall_time << " s; wrote " << json << '\n';
     }
@@ -73,7 +167,7 @@ int run_command(const std::vector<std::string> &args)
 int print_parameters_command(const std::vector<std::string> &)
 {
   if (root_rank())
-    std::cout << fem::default_parameters();
+    std::cout << fem::default_parameters(plugins());
   return 0;
 }
 
@@ -83,7 +177,8 @@ const std::map<std::string, Subcommand> &subcommands()
       {"run",
        {"run PARAMS.prm [--output-directory DIR]",
         "solve the boundary-value problem of a .prm file; writes VTU/PVD, "
-        "load_displacement.csv and summary.json to its output directory (or DIR)",
+        "load_displacement.csv, summary.json (biaxial: pq_path.csv; dem rve: dem_rve.json) "
+        "to its output directory (or DIR)",
         run_command}},
       {"print-parameters",
        {"print-parameters",

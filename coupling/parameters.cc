@@ -1,0 +1,230 @@
+#include "parameters.h"
+
+#include "dem/voronoi_packing.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace coupling
+{
+using dealii::ParameterHandler;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Selection;
+
+void RvePreparationParameters::validate() const
+{
+  dem::check_range("cells", cells, 3, 100);
+  dem::check_range("grain_size", grain_size, 0, 1e3, true, false);
+  dem::check_range("pressure", pressure, 0, 1e10, true, false);
+}
+
+void declare_dem_rve_parameters(ParameterHandler &prm)
+{
+  const DemRveParameters d;
+  const auto             str = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  prm.enter_subsection("DEM RVE");
+  prm.declare_entry("Cells",
+                    "5",
+                    Integer(3, 100),
+                    "Grains along each side of the square periodic RVE (Voronoi lattice cells, "
+                    "MODEL.md §1); cells^2 grains per quadrature point.");
+  prm.declare_entry(
+      "Grain size", "0.01", Double(1e-9, 1e3), "Voronoi lattice spacing l [m] (MODEL.md §1).");
+  prm.declare_entry("Seed",
+                    "1",
+                    Integer(0, 2147483647),
+                    "Seed of the Voronoi tessellation (the rotations of the preparation keep their "
+                    "default seed, dem/sample_preparation.h).");
+  prm.declare_entry("Seed policy",
+                    "shared template",
+                    Selection("shared template|per point"),
+                    "shared template: one sample prepared once at the problem's initial pressure "
+                    "(Loading/Initial pressure), every quadrature point owns an exact copy. per "
+                    "point: not implemented (the FE solver has no per-point hook); refused.");
+  prm.declare_entry("Strain rate",
+                    str(d.strain_rate),
+                    Double(1e-9, 1e9),
+                    "Rate of the cell strain ramp of an RVE update [1/s]: a ramp lasts "
+                    "max|dE|/rate (MODEL.md §9).");
+  prm.declare_entry("Minimum ramp time",
+                    str(d.minimum_ramp_time),
+                    Double(0., 1e3),
+                    "Shortest ramp of an update, also the ramp of each probe [s].");
+  prm.declare_entry("Relaxation stress scale",
+                    "1e-4",
+                    Double(1e-12, 1.),
+                    "Stress unit of the relaxation criteria as a fraction of the preparation "
+                    "pressure [-] (MODEL.md §4; 1e-4 = the |dsigma| of the envelopes).");
+  prm.declare_entry("Kinetic tolerance",
+                    str(d.relaxation.kinetic_tolerance),
+                    Double(1e-12, 1e6),
+                    "Relaxed when the kinetic energy of the grains in contact is below this "
+                    "times V s^2/kn, s = the stress scale [-].");
+  prm.declare_entry("Unbalanced force tolerance",
+                    str(d.relaxation.unbalanced_tolerance),
+                    Double(1e-12, 1.),
+                    "... and the unbalanced-force ratio is below this [-].");
+  prm.declare_entry("Check interval",
+                    std::to_string(d.relaxation.check_interval),
+                    Integer(1, 1000000),
+                    "DEM steps between two checks of the relaxation criteria.");
+  prm.declare_entry("Maximum steps",
+                    std::to_string(d.relaxation.max_steps),
+                    Integer(1, 2000000000),
+                    "DEM steps (ramp + relaxation) of one update or probe before it reports "
+                    "not_converged and the FE step is cut.");
+  prm.declare_entry("Tangent method",
+                    "probe",
+                    Selection("probe|condensed|elastic"),
+                    "Stiffness of Material/Tangent = consistent (MODEL.md §9): probe (finite "
+                    "strain probes on clones), condensed (static condensation of the contact "
+                    "network), elastic (probes with friction disabled).");
+  prm.declare_entry("Probe scheme",
+                    "forward",
+                    Selection("forward|central"),
+                    "Finite differences of the probe tangent: forward (3 relaxations) or "
+                    "central (6).");
+  prm.declare_entry("Probe size",
+                    str(d.probe_size),
+                    Double(1e-12, 1e-2),
+                    "Strain probe h of the tangent, Voigt components [-].");
+  prm.declare_entry("Initial stress tolerance",
+                    str(d.initial_stress_tolerance),
+                    Double(0., 1e3),
+                    "Largest |sigma_prescribed - sigma_RVE| component accepted at the start, "
+                    "as a fraction of the RVE pressure [-].");
+  prm.leave_subsection();
+}
+
+DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double preparation_pressure)
+{
+  DemRveSetup s;
+  prm.enter_subsection("DEM RVE");
+  s.preparation.cells      = prm.get_integer("Cells");
+  s.preparation.grain_size = prm.get_double("Grain size");
+  s.preparation.seed       = static_cast<std::uint64_t>(prm.get_integer("Seed"));
+  const std::string policy = prm.get("Seed policy");
+  s.material.strain_rate                     = prm.get_double("Strain rate");
+  s.material.minimum_ramp_time               = prm.get_double("Minimum ramp time");
+  s.relative_stress_scale                    = prm.get_double("Relaxation stress scale");
+  s.material.relaxation.kinetic_tolerance    = prm.get_double("Kinetic tolerance");
+  s.material.relaxation.unbalanced_tolerance = prm.get_double("Unbalanced force tolerance");
+  s.material.relaxation.check_interval       = prm.get_integer("Check interval");
+  s.material.relaxation.max_steps            = prm.get_integer("Maximum steps");
+  s.material.tangent_method =
+      dem::parse_tangent_method("DEM RVE/Tangent method", prm.get("Tangent method"));
+  s.material.probe_scheme =
+      prm.get("Probe scheme") == "central" ? ProbeScheme::central : ProbeScheme::forward;
+  s.material.probe_size               = prm.get_double("Probe size");
+  s.material.initial_stress_tolerance = prm.get_double("Initial stress tolerance");
+  prm.leave_subsection();
+
+  if (policy == "per point")
+    throw std::runtime_error(
+        "entry 'DEM RVE/Seed policy' = 'per point' is not implemented: the FE solver copies one "
+        "material prototype to every quadrature point and has no per-point hook; allowed: "
+        "'shared template'");
+  if (!(preparation_pressure > 0))
+    throw std::runtime_error("the DEM RVE is prepared at the problem's initial pressure: entry "
+                             "'Loading/Initial pressure' = " +
+                             std::to_string(preparation_pressure) + " must be > 0");
+  s.preparation.pressure             = preparation_pressure;
+  s.material.relaxation.stress_scale = s.relative_stress_scale * preparation_pressure;
+  try
+    {
+      s.preparation.validate();
+      s.material.validate();
+    }
+  catch (const dem::ParameterError &e)
+    {
+      throw std::runtime_error(std::string("subsection 'DEM RVE': ") + e.what());
+    }
+  return s;
+}
+
+dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
+{
+  p.validate();
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = p.cells;
+  vp.cell_size            = p.grain_size;
+  vp.seed                 = p.seed;
+  dem::PeriodicPreparationParameters prep;
+  prep.pressure = p.pressure;
+  prep.relaxation.stress_scale = 1e-2 * p.pressure;
+  return dem::prepare_periodic_sample(
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+}
+
+namespace
+{
+class DemRvePlugin final : public fem::MaterialPlugin
+{
+public:
+  explicit DemRvePlugin(std::ostream &log) : log_(log) {}
+
+  std::string type() const override { return "dem rve"; }
+
+  void declare(ParameterHandler &prm) const override { declare_dem_rve_parameters(prm); }
+
+  fem::MaterialFactory parse(ParameterHandler &prm, const fem::RunParameters &run) const override
+  {
+    if (run.problem != "biaxial")
+      throw std::runtime_error("entry 'Problem/Type' = '" + run.problem +
+                               "' cannot use 'Material/Type' = 'dem rve': one shared RVE "
+                               "template has one initial stress; allowed: biaxial");
+    const DemRveSetup s   = parse_dem_rve_parameters(prm, run.biaxial.initial_pressure);
+    std::ostream     *log = &log_;
+    return [s, log]() -> std::shared_ptr<const fem::Material> {
+      const auto                t0     = std::chrono::steady_clock::now();
+      const dem::PreparedSample sample = prepare_rve_template(s.preparation);
+      auto material = std::make_shared<const DemRveMaterial>(sample, s.material);
+      const fem::Voigt sigma = material->committed_stress();
+      *log << "DEM RVE template: " << sample.assembly.n_grains() << " grains, e = "
+           << sample.void_ratio << ", coordination " << sample.coordination << ", "
+           << sample.steps << " preparation steps, "
+           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+           << " s; stress (" << sigma[0] << ", " << sigma[1] << ", " << sigma[2]
+           << ") Pa; tangent " << dem::to_string(s.material.tangent_method) << '\n';
+      return material;
+    };
+  }
+
+private:
+  std::ostream &log_;
+};
+} // namespace
+
+std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream &log)
+{
+  return std::make_shared<DemRvePlugin>(log);
+}
+
+fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,
+                                                     const fem::Material &prototype)
+{
+  if (run.problem != "biaxial")
+    throw std::runtime_error("make_programme_at_material_stress: problem '" + run.problem +
+                             "' is not biaxial");
+  const fem::Voigt sigma0 = prototype.committed_stress();
+  if (!(sigma0[0] < 0))
+    throw std::runtime_error("make_programme_at_material_stress: the material's initial "
+                             "lateral stress is not compressive");
+  const bool confinement = run.biaxial.confinement_steps > 0;
+  run.biaxial.initial_pressure = -sigma0[0];
+  if (!confinement)
+    run.biaxial.confining_pressure = -sigma0[0];
+  fem::LoadProgramme programme = fem::make_biaxial(run.biaxial);
+  programme.initial_stress     = [sigma0](const dealii::Point<2> &) { return sigma0; };
+  return programme;
+}
+} // namespace coupling

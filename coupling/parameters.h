@@ -1,0 +1,74 @@
+#pragma once
+/// deal.II ParameterHandler adapter of the DEM RVE material (MODEL.md §5, §9): subsection
+/// "DEM RVE" of a `fedem run` .prm file, the preparation of the RVE template and the
+/// fem::MaterialPlugin that makes `Material/Type = dem rve` available to fem.
+
+#include "dem_rve_material.h"
+
+#include "dem/sample_preparation.h"
+#include "fem/load_programme.h"
+#include "fem/parameters.h"
+
+#include <cstdint>
+#include <memory>
+#include <ostream>
+
+namespace coupling
+{
+/// How the quadrature points get their RVEs.
+enum class SeedPolicy
+{
+  shared_template, ///< one sample prepared once, every quadrature point owns an exact copy
+  per_point        ///< one seed per quadrature point (not implemented: see parse_dem_rve)
+};
+
+/// Preparation of the RVE template by the periodic route of MODEL.md §5 (plain struct).
+struct RvePreparationParameters
+{
+  int           cells       = 5;     ///< grains along each side of the square RVE
+  double        grain_size  = 0.01;  ///< Voronoi lattice spacing ℓ [m]
+  std::uint64_t seed        = 1;     ///< seed of the Voronoi tessellation
+  SeedPolicy    seed_policy = SeedPolicy::shared_template;
+  double        pressure    = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
+
+  /// Throws dem::ParameterError naming the entry, its value and the allowed range.
+  void validate() const;
+};
+
+/// Everything subsection "DEM RVE" describes.
+struct DemRveSetup
+{
+  RvePreparationParameters preparation;
+  DemRveParameters         material;
+  /// relaxation.stress_scale of `material` as a fraction of the preparation pressure [-].
+  double relative_stress_scale = 1e-4;
+};
+
+/// Declares subsection "DEM RVE" (defaults of MODEL.md and coupling/README.md, Patterns
+/// ranges, help strings).
+void declare_dem_rve_parameters(dealii::ParameterHandler &prm);
+
+/// Reads subsection "DEM RVE"; the preparation pressure is `preparation_pressure`
+/// (the problem's initial pressure). Throws std::runtime_error naming the entry, the value
+/// and the allowed range; `per point` seeds are refused (the FE solver copies one prototype
+/// to every quadrature point and has no per-point hook).
+DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double preparation_pressure);
+
+/// The RVE template: Voronoi tessellation (cells × cells, ℓ, seed) prepared by
+/// dem::prepare_periodic_sample at the preparation pressure (default rotation seed).
+dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p);
+
+/// The plugin of `Material/Type = dem rve` for fem::read_parameters; its factory prepares
+/// the template (a few seconds for 5 × 5 grains) and logs the sample to `log`.
+std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream &log);
+
+/**
+ * The biaxial programme of `run` started at the material's own initial stress σ0 (the RVE
+ * stress after preparation, MODEL.md §9): initial stress field σ0, lateral pressure −σ0_xx
+ * (also the confining pressure when there is no confinement stage), so the first residual is
+ * only the RVE's shear noise. Other problems (footing: geostatic stress varying with depth)
+ * are refused with std::runtime_error, since one shared template has one stress.
+ */
+fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,
+                                                     const fem::Material &prototype);
+} // namespace coupling
