@@ -1,0 +1,215 @@
+// The .prm adapter of the DEM RVE (coupling/parameters.h): defaults, mapping of every entry,
+// rejection of bad values at parse time naming entry, value and range, the refused
+// combinations, and the biaxial programme started at the material's own stress.
+#include "coupling/parameters.h"
+
+#include "fem/linear_elastic.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace
+{
+std::ostringstream &log_stream()
+{
+  static std::ostringstream log;
+  return log;
+}
+
+const fem::MaterialPlugins &plugins()
+{
+  static const fem::MaterialPlugins p = {coupling::dem_rve_material_plugin(log_stream())};
+  return p;
+}
+
+/// A biaxial .prm with the DEM RVE and `extra` appended in subsection DEM RVE.
+std::string prm(const std::string &extra, const std::string &problem = "biaxial")
+{
+  return "subsection Problem\n  set Type = " + problem +
+         "\nend\n"
+         "subsection Loading\n  set Initial pressure = 100e3\nend\n"
+         "subsection Material\n  set Type = dem rve\nend\n"
+         "subsection DEM RVE\n" +
+         extra + "end\n";
+}
+
+fem::RunParameters read(const std::string &text)
+{
+  return fem::read_parameters_from_string(text, ".", plugins());
+}
+
+/// The message of the std::runtime_error that parsing `text` throws ("" if none).
+std::string rejection(const std::string &text)
+{
+  try
+    {
+      read(text);
+    }
+  catch (const std::runtime_error &e)
+    {
+      return e.what();
+    }
+  return "";
+}
+
+void expect_contains(const std::string &message, const std::string &part)
+{
+  EXPECT_NE(message.find(part), std::string::npos)
+      << "message does not contain '" << part << "':\n"
+      << message;
+}
+
+/// Reads subsection DEM RVE of `text` directly (no material is made).
+coupling::DemRveSetup setup(const std::string &extra, double pressure)
+{
+  dealii::ParameterHandler h;
+  coupling::declare_dem_rve_parameters(h);
+  h.parse_input_from_string("subsection DEM RVE\n" + extra + "end\n", "", false);
+  return coupling::parse_dem_rve_parameters(h, pressure);
+}
+} // namespace
+
+TEST(CouplingParameters, DefaultsAreTheMaterialDefaults)
+{
+  const coupling::DemRveSetup    s = setup("", 160e3);
+  const coupling::DemRveParameters d;
+  EXPECT_EQ(s.preparation.cells, 5);
+  EXPECT_EQ(s.preparation.seed, 1u);
+  EXPECT_EQ(s.preparation.grain_size, 0.01);
+  EXPECT_EQ(s.preparation.pressure, 160e3);
+  EXPECT_EQ(s.preparation.seed_policy, coupling::SeedPolicy::shared_template);
+  EXPECT_EQ(s.material.strain_rate, d.strain_rate);
+  EXPECT_EQ(s.material.minimum_ramp_time, d.minimum_ramp_time);
+  EXPECT_DOUBLE_EQ(s.material.relaxation.stress_scale, 16.0) << "1e-4 of 160 kPa";
+  EXPECT_EQ(s.material.relaxation.kinetic_tolerance, d.relaxation.kinetic_tolerance);
+  EXPECT_EQ(s.material.relaxation.unbalanced_tolerance, d.relaxation.unbalanced_tolerance);
+  EXPECT_EQ(s.material.relaxation.check_interval, d.relaxation.check_interval);
+  EXPECT_EQ(s.material.relaxation.max_steps, d.relaxation.max_steps);
+  EXPECT_EQ(s.material.tangent_method, dem::TangentMethod::probe);
+  EXPECT_EQ(s.material.probe_scheme, dem::ProbeScheme::forward);
+  EXPECT_EQ(s.material.probe_size, d.probe_size);
+  EXPECT_EQ(s.material.initial_stress_tolerance, d.initial_stress_tolerance);
+}
+
+TEST(CouplingParameters, EveryEntryIsRead)
+{
+  const coupling::DemRveSetup s = setup("set Cells = 7\nset Grain size = 0.02\nset Seed = 9\n"
+                                        "set Strain rate = 2\nset Minimum ramp time = 1e-3\n"
+                                        "set Relaxation stress scale = 1e-3\n"
+                                        "set Kinetic tolerance = 0.5\n"
+                                        "set Unbalanced force tolerance = 1e-4\n"
+                                        "set Check interval = 20\nset Maximum steps = 1000\n"
+                                        "set Tangent method = elastic\nset Probe scheme = central\n"
+                                        "set Probe size = 1e-4\n"
+                                        "set Initial stress tolerance = 0.05\n",
+                                        50e3);
+  EXPECT_EQ(s.preparation.cells, 7);
+  EXPECT_EQ(s.preparation.grain_size, 0.02);
+  EXPECT_EQ(s.preparation.seed, 9u);
+  EXPECT_EQ(s.preparation.pressure, 50e3);
+  EXPECT_EQ(s.material.strain_rate, 2.);
+  EXPECT_EQ(s.material.minimum_ramp_time, 1e-3);
+  EXPECT_DOUBLE_EQ(s.material.relaxation.stress_scale, 50.);
+  EXPECT_EQ(s.material.relaxation.kinetic_tolerance, 0.5);
+  EXPECT_EQ(s.material.relaxation.unbalanced_tolerance, 1e-4);
+  EXPECT_EQ(s.material.relaxation.check_interval, 20);
+  EXPECT_EQ(s.material.relaxation.max_steps, 1000);
+  EXPECT_EQ(s.material.tangent_method, dem::TangentMethod::elastic);
+  EXPECT_EQ(s.material.probe_scheme, dem::ProbeScheme::central);
+  EXPECT_EQ(s.material.probe_size, 1e-4);
+  EXPECT_EQ(s.material.initial_stress_tolerance, 0.05);
+  EXPECT_EQ(setup("set Tangent method = condensed\n", 1e5).material.tangent_method,
+            dem::TangentMethod::condensed);
+}
+
+TEST(CouplingParameters, FedemSelectsThePluginWithoutPreparing)
+{
+  const fem::RunParameters p = read(prm("set Cells = 4\n"));
+  EXPECT_EQ(p.material, "dem rve");
+  EXPECT_TRUE(static_cast<bool>(p.material_factory)) << "the plugin sets the factory";
+  EXPECT_TRUE(log_stream().str().empty()) << "parsing must not prepare a sample";
+  EXPECT_FALSE(static_cast<bool>(read("").material_factory)) << "built-in material: no factory";
+  const std::string defaults = fem::default_parameters(plugins());
+  expect_contains(defaults, "subsection DEM RVE");
+  expect_contains(defaults, "Tangent method");
+  expect_contains(defaults, "dem rve");
+  EXPECT_EQ(fem::default_parameters().find("DEM RVE"), std::string::npos)
+      << "fem alone knows nothing of the DEM";
+}
+
+TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
+{
+  struct Case
+  {
+    std::string line, entry, value, range;
+  };
+  const Case cases[] = {
+      {"set Cells = 2", "Cells", "2", "3...100"},
+      {"set Probe size = 0.5", "Probe size", "0.5", "1e-12...0.01"},
+      {"set Strain rate = -1", "Strain rate", "-1", "1e-09...1e+09"},
+      {"set Relaxation stress scale = 0", "Relaxation stress scale", "0", "1e-12...1"},
+      {"set Maximum steps = 0", "Maximum steps", "0", "1...2000000000"},
+      {"set Tangent method = exact", "Tangent method", "exact", "probe|condensed|elastic"},
+      {"set Probe scheme = backward", "Probe scheme", "backward", "forward|central"},
+  };
+  for (const Case &c : cases)
+    {
+      const std::string m = rejection(prm(c.line + "\n"));
+      ASSERT_FALSE(m.empty()) << c.line << " was accepted";
+      expect_contains(m, c.entry);
+      expect_contains(m, c.value);
+      expect_contains(m, c.range);
+    }
+}
+
+TEST(CouplingParameters, RefusedCombinations)
+{
+  std::string m = rejection(prm("set Seed policy = per point\n"));
+  expect_contains(m, "DEM RVE/Seed policy");
+  expect_contains(m, "not implemented");
+  m = rejection("subsection Problem\n  set Type = footing\nend\n"
+                "subsection Geometry\n  set Width = 4\n  set Height = 2\nend\n"
+                "subsection Material\n  set Type = dem rve\nend\n");
+  expect_contains(m, "Problem/Type");
+  expect_contains(m, "footing");
+  m = rejection("subsection Loading\n  set Initial pressure = 0\nend\n"
+                "subsection Material\n  set Type = dem rve\nend\n");
+  expect_contains(m, "Loading/Initial pressure");
+}
+
+// The programme of a DEM run starts at the prototype's own stress σ0: initial stress σ0
+// everywhere, side traction σ0_xx at every λ of the axial stage (the mean lateral stress).
+TEST(CouplingParameters, ProgrammeStartsAtTheMaterialStress)
+{
+  fem::RunParameters run = read(prm(""));
+  run.biaxial.confining_pressure = 300e3; // overridden: no confinement stage
+  fem::LinearElastic material(1e8, 0.2);
+  fem::Voigt         sigma0;
+  sigma0[0] = -101e3;
+  sigma0[1] = -99e3;
+  sigma0[2] = 12.;
+  material.set_initial_stress(sigma0, 0.);
+  const fem::LoadProgramme programme = coupling::make_programme_at_material_stress(run, material);
+  const dealii::Point<2>   x(0.3 * run.biaxial.width, 0.7 * run.biaxial.height);
+  const fem::Voigt         s = programme.initial_stress(x);
+  for (unsigned int i = 0; i < 3; ++i)
+    EXPECT_EQ(s[i], sigma0[i]);
+  ASSERT_EQ(programme.stages.size(), 1u);
+  bool found = false;
+  for (const auto &t : programme.stages[0].tractions)
+    if (t.boundary_id == 1)
+      for (double lambda : {0., 0.5, 1.})
+        {
+          found = true;
+          EXPECT_DOUBLE_EQ(t.traction(dealii::Point<2>(run.biaxial.width, 0.01), lambda)[0],
+                           sigma0[0]);
+        }
+  EXPECT_TRUE(found) << "the right side carries a traction";
+  run.problem = "footing";
+  EXPECT_THROW(coupling::make_programme_at_material_stress(run, material), std::runtime_error);
+}
