@@ -1,0 +1,278 @@
+// FE × DEM figures (PERFORMANCE.md): RVE updates per second per core for 25, 100, 400 grains
+// (a strain increment of 1e-4 relaxed to the criterion of the coupling, MODEL.md §9), the
+// cost of one material evaluation (update + tangent), and the YADE + escript biaxial problem
+// (512 RVEs of 400 grains, 1e-3 strain per step) measured on a reduced number of RVEs and
+// extrapolated, with the accuracy of the RVE update against a slow, tightly relaxed
+// reference for Δε = diag(−1e-3, +0.5e-3) (axis 1 = y). Prints one JSON document.
+#include "coupling/dem_rve_material.h"
+
+#include "dem/json_writer.h"
+#include "dem/periodic_rve.h"
+#include "dem/sample_preparation.h"
+#include "dem/voronoi_packing.h"
+
+#include "bench_common.h"
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace
+{
+using namespace bench;
+
+constexpr double p0 = 160e3; ///< preparation pressure [Pa] (MODEL.md)
+
+dem::PreparedSample prepare(int n, double &seconds)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = n;
+  dem::PeriodicPreparationParameters prep;
+  prep.pressure = p0;
+  const auto t0 = Clock::now();
+  auto       s  = dem::prepare_periodic_sample(
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+  seconds = seconds_since(t0);
+  return s;
+}
+
+struct Timed
+{
+  double      seconds = 0; ///< median [s]
+  long        steps   = 0; ///< DEM steps of the last repetition
+  dem::Voigt3 stress;      ///< stress after the last repetition [Pa]
+  bool        ok = true;
+};
+
+/// One RVE update (ramp + relaxation) of `increment` from `base`, median of `reps`.
+Timed time_update(const dem::RveUpdateParameters &p,
+                  const dem::PeriodicRveState    &base,
+                  const dem::Voigt3              &increment,
+                  int                             reps)
+{
+  Timed               t;
+  std::vector<double> s;
+  for (int r = 0; r < reps; ++r)
+    {
+      dem::PeriodicRveState trial = base;
+      const auto            t0    = Clock::now();
+      const auto            res =
+          dem::deform_rve(p, trial, base.strain + increment, dem::rve_ramp_time(p, increment));
+      s.push_back(seconds_since(t0));
+      t.steps  = res.steps;
+      t.stress = trial.stress;
+      t.ok     = t.ok && res.status == dem::RveStatus::ok;
+    }
+  t.seconds = median(s);
+  return t;
+}
+
+/// One DemRveMaterial::evaluate() (update + tangent of `kind`), median of `reps`; for the
+/// elastic tangent the cached case (second call of a step) is timed.
+double time_evaluate(const dem::PreparedSample  &sample,
+                     const coupling::DemRveParameters &p,
+                     const fem::Voigt           &increment,
+                     fem::TangentKind            kind,
+                     int                         reps)
+{
+  coupling::DemRveMaterial m(sample, p);
+  if (kind == fem::TangentKind::elastic)
+    m.evaluate(increment, kind);
+  std::vector<double> s;
+  for (int r = 0; r < reps; ++r)
+    {
+      const auto t0 = Clock::now();
+      m.evaluate(increment, kind);
+      s.push_back(seconds_since(t0));
+      m.rollback();
+    }
+  return median(s);
+}
+
+void write_voigt(dem::JsonWriter &j, const std::string &key, const dem::Voigt3 &v)
+{
+  j.key(key);
+  j.begin_array();
+  for (int i = 0; i < 3; ++i)
+    j.value(v[i]);
+  j.end_array();
+}
+} // namespace
+
+int main(int argc, char **argv)
+{
+  std::string out;
+  int         reps = 3;
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--out" && k + 1 < argc)
+      out = argv[++k];
+    else if (std::string(argv[k]) == "--repetitions" && k + 1 < argc)
+      reps = std::max(1, std::stoi(argv[++k]));
+    else
+      {
+        std::cerr << "usage: coupling_bench [--out FILE] [--repetitions N]\n";
+        return 2;
+      }
+
+  coupling::DemRveParameters up; // the coupling defaults: σ_ref = 1e-4 p0 = 16 Pa
+  up.relaxation.stress_scale = 1e-4 * p0;
+
+  std::ostringstream json;
+  dem::JsonWriter    j(json);
+  j.begin_object();
+  j.field("benchmark", "coupling");
+  j.field("cpu", cpu_model());
+  j.field("nproc", static_cast<int>(std::thread::hardware_concurrency()));
+  j.field("date", utc_now());
+  j.field("build_type", build_type());
+  j.field("load_average_start", load_average());
+  j.field("repetitions", reps);
+  j.field("relaxation_stress_scale_Pa", up.relaxation.stress_scale);
+  j.field("strain_rate_per_s", up.strain_rate);
+
+  // RVE updates per second per core, and the cost of one material evaluation.
+  j.key("rve_updates");
+  j.begin_array();
+  std::optional<dem::PreparedSample> sample400;
+  const dem::Voigt3                  d4(0., -1e-4, 0.);
+  fem::Voigt                         d4f;
+  d4f[1] = -1e-4;
+  for (int n : {5, 10, 20})
+    {
+      double                    prep_s;
+      const dem::PreparedSample sample = prepare(n, prep_s);
+      const auto                base   = dem::initial_rve_state(sample);
+      const Timed               u      = time_update(up, base, d4, reps);
+      const double probe   = time_evaluate(sample, up, d4f, fem::TangentKind::consistent, reps);
+      const double elastic = time_evaluate(sample, up, d4f, fem::TangentKind::elastic, reps);
+      std::cerr << "coupling_bench: " << n * n << " grains: update " << u.seconds << " s ("
+                << u.steps << " steps), evaluate with probe tangent " << probe << " s\n";
+      j.begin_object();
+      j.field("grains", n * n);
+      j.field("preparation_s", prep_s);
+      j.field("void_ratio", sample.void_ratio);
+      j.field("update_s", u.seconds);
+      j.field("update_steps", u.steps);
+      j.field("updates_per_s_per_core", 1.0 / u.seconds);
+      j.field("steps_per_s", u.steps / u.seconds);
+      j.field("evaluate_probe_tangent_s", probe);
+      j.field("evaluate_elastic_tangent_cached_s", elastic);
+      j.field("status", u.ok ? "ok" : "not converged");
+      j.end_object();
+      if (n == 20)
+        sample400 = sample;
+    }
+  j.end_array();
+
+  // The YADE + escript problem: 400-grain RVEs, Δε = diag(−1e-3, +0.5e-3) (axial y).
+  const dem::Voigt3 d(0.5e-3, -1e-3, 0.);
+  const auto        base = dem::initial_rve_state(*sample400);
+  const Timed       u    = time_update(up, base, d, reps);
+
+  dem::RveUpdateParameters ref = up; // slow ramp, tight relaxation
+  ref.strain_rate                     = 0.01;
+  ref.relaxation.stress_scale         = 1e-6 * p0;
+  ref.relaxation.kinetic_tolerance    = 1e-3;
+  ref.relaxation.unbalanced_tolerance = 1e-5;
+  ref.relaxation.max_steps            = 5000000;
+  const Timed r = time_update(ref, base, d, 1);
+  std::cerr << "coupling_bench: 400 grains, 1e-3: update " << u.seconds << " s, reference "
+            << r.seconds << " s (" << r.steps << " steps)\n";
+
+  // Accuracy of faster and slower updates against the reference.
+  j.key("accuracy_400_grains");
+  j.begin_object();
+  j.field("increment", "diag(-1e-3 axial, +0.5e-3 lateral)");
+  write_voigt(j, "initial_stress_Pa", base.stress);
+  write_voigt(j, "reference_stress_Pa", r.stress);
+  j.field("reference_steps", r.steps);
+  j.field("reference_s", r.seconds);
+  j.field("reference_status", r.ok ? "ok" : "not converged");
+  const double dsig = (r.stress - base.stress).norm();
+  j.key("variants");
+  j.begin_array();
+  for (double rate : {4.0, 1.0, 0.25})
+    {
+      dem::RveUpdateParameters v = up;
+      v.strain_rate              = rate;
+      const Timed t              = rate == up.strain_rate ? u : time_update(v, base, d, 1);
+      const double err           = (t.stress - r.stress).norm();
+      j.begin_object();
+      j.field("strain_rate_per_s", rate);
+      j.field("update_s", t.seconds);
+      j.field("steps", t.steps);
+      j.field("error_of_stress_increment", err / dsig);
+      j.field("error_of_stress", err / r.stress.norm());
+      j.end_object();
+      std::cerr << "coupling_bench: rate " << rate << ": " << t.steps << " steps, error "
+                << err / dsig << " of the increment\n";
+    }
+  j.end_array();
+  j.end_object();
+
+  // Reduced material pass: 4 RVE copies of 400 grains on 2 threads (2 each), update only
+  // (the elastic tangent of the peer is computed once per step and cached).
+  const int                n_reduced = 4;
+  std::vector<double>      pass;
+  for (int rep = 0; rep < std::max(1, reps - 1); ++rep)
+    {
+      const auto               t0 = Clock::now();
+      std::vector<std::thread> threads;
+      for (int t = 0; t < 2; ++t)
+        threads.emplace_back([&, t] {
+          for (int k = t; k < n_reduced; k += 2)
+            {
+              dem::PeriodicRveState s = base;
+              dem::deform_rve(up, s, d, dem::rve_ramp_time(up, d));
+            }
+        });
+      for (auto &t : threads)
+        t.join();
+      pass.push_back(seconds_since(t0));
+    }
+  const double pass_reduced = median(pass);
+  dem::Matrix3 c;
+  const auto   te = Clock::now();
+  dem::elastic_rve_tangent(up, base, c);
+  const double elastic_tangent_s = seconds_since(te);
+
+  const double pass_512 = pass_reduced * 512.0 / n_reduced;
+  j.key("yade_escript_problem");
+  j.begin_object();
+  j.field("rves", 512);
+  j.field("grains_per_rve", 400);
+  j.field("strain_per_step", 1e-3);
+  j.field("reduced_pass_rves", n_reduced);
+  j.field("reduced_pass_threads", 2);
+  j.field("reduced_pass_s", pass_reduced);
+  j.field("elastic_tangent_per_rve_s", elastic_tangent_s);
+  j.field("material_pass_512_s", pass_512);
+  j.field("elastic_tangent_512_on_2_cores_s", elastic_tangent_s * 512 / 2);
+  j.key("seconds_per_load_step");
+  j.begin_array();
+  for (int iterations : {2, 3, 10, 20})
+    {
+      j.begin_object();
+      j.field("newton_iterations", iterations);
+      j.field("seconds", iterations * pass_512 + elastic_tangent_s * 512 / 2);
+      j.end_object();
+    }
+  j.end_array();
+  j.field("extrapolation",
+          "seconds per step = iterations x (reduced pass time x 512 / 4) + one elastic tangent "
+          "per RVE and step on 2 cores; FE assembly and solve (8x16 Q2, 4290 dofs: < 0.03 s "
+          "per iteration, fem/README.md) neglected; assumes the 2 threads scale as in the "
+          "reduced pass");
+  j.field("peer_seconds_per_load_step", "82-104 (2-3 iterations, 2 processes)");
+  j.end_object();
+  j.field("load_average_end", load_average());
+  j.end_object();
+
+  std::cout << json.str() << '\n';
+  if (!out.empty())
+    std::ofstream(out) << json.str() << '\n';
+  return 0;
+}
