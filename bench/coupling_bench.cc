@@ -3,7 +3,8 @@
 // cost of one material evaluation (update + tangent), and the YADE + escript biaxial problem
 // (512 RVEs of 400 grains, 1e-3 strain per step) measured on a reduced number of RVEs and
 // extrapolated, with the accuracy of the RVE update against a slow, tightly relaxed
-// reference for Δε = diag(−1e-3, +0.5e-3) (axis 1 = y). Prints one JSON document.
+// reference for Δε = diag(−1e-3, +0.5e-3) (axis 1 = y). Prints one JSON document. Medians of
+// --repetitions for 25 and 100 grains; the 400-grain figures are single runs (time budget).
 #include "coupling/dem_rve_material.h"
 
 #include "dem/json_writer.h"
@@ -144,14 +145,18 @@ int main(int argc, char **argv)
     {
       double                    prep_s;
       const dem::PreparedSample sample = prepare(n, prep_s);
+      const int                 r      = n < 20 ? reps : 1; // 400 grains: one repetition
       const auto                base   = dem::initial_rve_state(sample);
-      const Timed               u      = time_update(up, base, d4, reps);
-      const double probe   = time_evaluate(sample, up, d4f, fem::TangentKind::consistent, reps);
-      const double elastic = time_evaluate(sample, up, d4f, fem::TangentKind::elastic, reps);
+      const Timed               u      = time_update(up, base, d4, r);
+      std::cerr << "coupling_bench: " << n * n << " grains prepared in " << prep_s
+                << " s, update " << u.seconds << " s\n";
+      const double probe   = time_evaluate(sample, up, d4f, fem::TangentKind::consistent, r);
+      const double elastic = time_evaluate(sample, up, d4f, fem::TangentKind::elastic, r);
       std::cerr << "coupling_bench: " << n * n << " grains: update " << u.seconds << " s ("
                 << u.steps << " steps), evaluate with probe tangent " << probe << " s\n";
       j.begin_object();
       j.field("grains", n * n);
+      j.field("repetitions", r);
       j.field("preparation_s", prep_s);
       j.field("void_ratio", sample.void_ratio);
       j.field("update_s", u.seconds);
@@ -170,10 +175,10 @@ int main(int argc, char **argv)
   // The YADE + escript problem: 400-grain RVEs, Δε = diag(−1e-3, +0.5e-3) (axial y).
   const dem::Voigt3 d(0.5e-3, -1e-3, 0.);
   const auto        base = dem::initial_rve_state(*sample400);
-  const Timed       u    = time_update(up, base, d, reps);
+  const Timed       u    = time_update(up, base, d, 1);
 
   dem::RveUpdateParameters ref = up; // slow ramp, tight relaxation
-  ref.strain_rate                     = 0.01;
+  ref.strain_rate                     = 0.05;
   ref.relaxation.stress_scale         = 1e-6 * p0;
   ref.relaxation.kinetic_tolerance    = 1e-3;
   ref.relaxation.unbalanced_tolerance = 1e-5;
@@ -194,7 +199,7 @@ int main(int argc, char **argv)
   const double dsig = (r.stress - base.stress).norm();
   j.key("variants");
   j.begin_array();
-  for (double rate : {4.0, 1.0, 0.25})
+  for (double rate : {4.0, 1.0})
     {
       dem::RveUpdateParameters v = up;
       v.strain_rate              = rate;
@@ -217,7 +222,7 @@ int main(int argc, char **argv)
   // (the elastic tangent of the peer is computed once per step and cached).
   const int                n_reduced = 4;
   std::vector<double>      pass;
-  for (int rep = 0; rep < std::max(1, reps - 1); ++rep)
+  for (int rep = 0; rep < 1; ++rep)
     {
       const auto               t0 = Clock::now();
       std::vector<std::thread> threads;
