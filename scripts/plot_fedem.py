@@ -28,15 +28,14 @@ def read_csv(path):
 
 def plot_load_displacement(directory):
     rows = read_csv(os.path.join(directory, "load_displacement.csv"))
-    u = [0.0] + [-1e3 * float(r["boundary_displacement_m"]) for r in rows]
-    force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
     pq = read_csv(os.path.join(directory, "pq_path.csv"))
-    width = None
-    if pq and rows:
-        # initial platen force from the initial axial stress and the width of the specimen
-        s1 = [float(r["sigma_axial_Pa"]) for r in pq]
-        width = float(rows[0]["reaction_force_N_per_m"]) / s1[1] if s1[1] != 0 else None
-    force = ([-1e-3 * s1[0] * width] if width else [float("nan")]) + force
+    u = [-1e3 * float(r["boundary_displacement_m"]) for r in rows]
+    force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
+    if len(pq) == len(rows) + 1 and float(pq[1]["sigma_axial_Pa"]) != 0:
+        # the initial state (step 0): initial axial stress times the width F1 / sigma1
+        width = float(rows[0]["reaction_force_N_per_m"]) / float(pq[1]["sigma_axial_Pa"])
+        u.insert(0, 0.0)
+        force.insert(0, -1e-3 * float(pq[0]["sigma_axial_Pa"]) * width)
     its = [int(r["newton_iterations"]) for r in rows]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(u, force, "o-")
