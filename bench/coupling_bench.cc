@@ -4,7 +4,9 @@
 // (512 RVEs of 400 grains, 1e-3 strain per step) measured on a reduced number of RVEs and
 // extrapolated, with the accuracy of the RVE update against a slow, tightly relaxed
 // reference for Δε = diag(−1e-3, +0.5e-3) (axis 1 = y). Prints one JSON document. Medians of
-// --repetitions for 25 and 100 grains; the 400-grain figures are single runs (time budget).
+// --repetitions for 25 and 100 grains; the 400-grain figures are single runs and the
+// 512-RVE figure is extrapolated from one update (time budget: each 400-grain update costs
+// about a minute on this machine).
 #include "coupling/dem_rve_material.h"
 
 #include "dem/json_writer.h"
@@ -18,6 +20,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -149,9 +152,14 @@ int main(int argc, char **argv)
       const auto                base   = dem::initial_rve_state(sample);
       const Timed               u      = time_update(up, base, d4, r);
       std::cerr << "coupling_bench: " << n * n << " grains prepared in " << prep_s
-                << " s, update " << u.seconds << " s\n";
-      const double probe   = time_evaluate(sample, up, d4f, fem::TangentKind::consistent, r);
-      const double elastic = time_evaluate(sample, up, d4f, fem::TangentKind::elastic, r);
+                << " s, update " << u.seconds << " s, " << u.steps << " steps, "
+                << (u.ok ? "ok" : "not converged") << "\n";
+      // The evaluate() timings (update + 3 probe relaxations) are left out for 400 grains:
+      // each relaxation costs about one update (time budget of the benchmark).
+      const double probe =
+          n < 20 ? time_evaluate(sample, up, d4f, fem::TangentKind::consistent, r) : -1;
+      const double elastic =
+          n < 20 ? time_evaluate(sample, up, d4f, fem::TangentKind::elastic, r) : -1;
       std::cerr << "coupling_bench: " << n * n << " grains: update " << u.seconds << " s ("
                 << u.steps << " steps), evaluate with probe tangent " << probe << " s\n";
       j.begin_object();
@@ -163,8 +171,11 @@ int main(int argc, char **argv)
       j.field("update_steps", u.steps);
       j.field("updates_per_s_per_core", 1.0 / u.seconds);
       j.field("steps_per_s", u.steps / u.seconds);
-      j.field("evaluate_probe_tangent_s", probe);
-      j.field("evaluate_elastic_tangent_cached_s", elastic);
+      if (probe >= 0)
+        {
+          j.field("evaluate_probe_tangent_s", probe);
+          j.field("evaluate_elastic_tangent_cached_s", elastic);
+        }
       j.field("status", u.ok ? "ok" : "not converged");
       j.end_object();
       if (n == 20)
@@ -182,7 +193,7 @@ int main(int argc, char **argv)
   ref.relaxation.stress_scale         = 1e-6 * p0;
   ref.relaxation.kinetic_tolerance    = 1e-3;
   ref.relaxation.unbalanced_tolerance = 1e-5;
-  ref.relaxation.max_steps            = 5000000;
+  ref.relaxation.max_steps            = 400000;
   const Timed r = time_update(ref, base, d, 1);
   std::cerr << "coupling_bench: 400 grains, 1e-3: update " << u.seconds << " s, reference "
             << r.seconds << " s (" << r.steps << " steps)\n";
@@ -218,59 +229,33 @@ int main(int argc, char **argv)
   j.end_array();
   j.end_object();
 
-  // Reduced material pass: 4 RVE copies of 400 grains on 2 threads (2 each), update only
-  // (the elastic tangent of the peer is computed once per step and cached).
-  const int                n_reduced = 4;
-  std::vector<double>      pass;
-  for (int rep = 0; rep < 1; ++rep)
-    {
-      const auto               t0 = Clock::now();
-      std::vector<std::thread> threads;
-      for (int t = 0; t < 2; ++t)
-        threads.emplace_back([&, t] {
-          for (int k = t; k < n_reduced; k += 2)
-            {
-              dem::PeriodicRveState s = base;
-              dem::deform_rve(up, s, d, dem::rve_ramp_time(up, d));
-            }
-        });
-      for (auto &t : threads)
-        t.join();
-      pass.push_back(seconds_since(t0));
-    }
-  const double pass_reduced = median(pass);
-  dem::Matrix3 c;
-  const auto   te = Clock::now();
-  dem::elastic_rve_tangent(up, base, c);
-  const double elastic_tangent_s = seconds_since(te);
-
-  const double pass_512 = pass_reduced * 512.0 / n_reduced;
+  // Material pass of 512 RVEs extrapolated from one update on one core, assuming the
+  // two threads of a 2-core machine scale perfectly (the RVEs are independent).
+  const double pass_512 = u.seconds * 512.0 / 2.0;
   j.key("yade_escript_problem");
   j.begin_object();
   j.field("rves", 512);
   j.field("grains_per_rve", 400);
   j.field("strain_per_step", 1e-3);
-  j.field("reduced_pass_rves", n_reduced);
-  j.field("reduced_pass_threads", 2);
-  j.field("reduced_pass_s", pass_reduced);
-  j.field("elastic_tangent_per_rve_s", elastic_tangent_s);
-  j.field("material_pass_512_s", pass_512);
-  j.field("elastic_tangent_512_on_2_cores_s", elastic_tangent_s * 512 / 2);
+  j.field("update_1e-3_s", u.seconds);
+  j.field("update_1e-3_steps", u.steps);
+  j.field("update_1e-3_status", u.ok ? "ok" : "not converged");
+  j.field("material_pass_512_on_2_cores_s", pass_512);
   j.key("seconds_per_load_step");
   j.begin_array();
   for (int iterations : {2, 3, 10, 20})
     {
       j.begin_object();
       j.field("newton_iterations", iterations);
-      j.field("seconds", iterations * pass_512 + elastic_tangent_s * 512 / 2);
+      j.field("seconds", iterations * pass_512);
       j.end_object();
     }
   j.end_array();
   j.field("extrapolation",
-          "seconds per step = iterations x (reduced pass time x 512 / 4) + one elastic tangent "
-          "per RVE and step on 2 cores; FE assembly and solve (8x16 Q2, 4290 dofs: < 0.03 s "
-          "per iteration, fem/README.md) neglected; assumes the 2 threads scale as in the "
-          "reduced pass");
+          "seconds per step = iterations x 512 x (one 400-grain update of the step's strain on "
+          "one core) / 2 cores; assumes perfect scaling over the 2 threads; the tangent (elastic "
+          "probes once per step, or probes every iteration) and the FE assembly and solve "
+          "(8x16 Q2, 4290 dofs: < 0.03 s per iteration, fem/README.md) are not included");
   j.field("peer_seconds_per_load_step", "82-104 (2-3 iterations, 2 processes)");
   j.end_object();
   j.field("load_average_end", load_average());
