@@ -208,25 +208,37 @@ int main(int argc, char **argv)
   j.field("reference_s", r.seconds);
   j.field("reference_status", r.ok ? "ok" : "not converged");
   const double dsig = (r.stress - base.stress).norm();
-  j.key("variants");
+  // Step budgets (ramp at the default rate + relaxation capped at max_steps; a capped update
+  // reports not_converged, its state is still measured), as the peer's fixed step counts.
+  j.key("budgets");
   j.begin_array();
-  for (double rate : {4.0, 1.0})
+  double budget_for_peer_accuracy = -1, seconds_for_peer_accuracy = -1;
+  for (long budget : {500L, 2000L, 8000L, 32000L, up.relaxation.max_steps})
     {
       dem::RveUpdateParameters v = up;
-      v.strain_rate              = rate;
-      const Timed t              = rate == up.strain_rate ? u : time_update(v, base, d, 1);
-      const double err           = (t.stress - r.stress).norm();
+      v.relaxation.max_steps     = budget;
+      const Timed t = budget == up.relaxation.max_steps ? u : time_update(v, base, d, 1);
+      const double err = (t.stress - r.stress).norm();
       j.begin_object();
-      j.field("strain_rate_per_s", rate);
-      j.field("update_s", t.seconds);
+      j.field("max_steps", budget);
       j.field("steps", t.steps);
+      j.field("update_s", t.seconds);
+      j.field("converged", t.ok);
       j.field("error_of_stress_increment", err / dsig);
       j.field("error_of_stress", err / r.stress.norm());
       j.end_object();
-      std::cerr << "coupling_bench: rate " << rate << ": " << t.steps << " steps, error "
-                << err / dsig << " of the increment\n";
+      std::cerr << "coupling_bench: budget " << budget << ": " << t.steps << " steps, "
+                << t.seconds << " s, error " << err / dsig << " of the increment\n";
+      if (budget_for_peer_accuracy < 0 && err / dsig <= 0.0085)
+        {
+          budget_for_peer_accuracy  = static_cast<double>(budget);
+          seconds_for_peer_accuracy = t.seconds;
+        }
     }
   j.end_array();
+  j.field("peer_error_of_stress_increment", 0.0085);
+  j.field("smallest_budget_at_peer_accuracy", budget_for_peer_accuracy);
+  j.field("update_s_at_peer_accuracy", seconds_for_peer_accuracy);
   j.end_object();
 
   // Material pass of 512 RVEs extrapolated from one update on one core, assuming the
@@ -251,6 +263,19 @@ int main(int argc, char **argv)
       j.end_object();
     }
   j.end_array();
+  if (seconds_for_peer_accuracy > 0)
+    {
+      j.key("seconds_per_load_step_at_peer_accuracy");
+      j.begin_array();
+      for (int iterations : {2, 3})
+        {
+          j.begin_object();
+          j.field("newton_iterations", iterations);
+          j.field("seconds", iterations * seconds_for_peer_accuracy * 512.0 / 2.0);
+          j.end_object();
+        }
+      j.end_array();
+    }
   j.field("extrapolation",
           "seconds per step = iterations x 512 x (one 400-grain update of the step's strain on "
           "one core) / 2 cores; assumes perfect scaling over the 2 threads; the tangent (elastic "
