@@ -236,6 +236,37 @@ int main(int argc, char **argv)
         }
     }
   j.end_array();
+
+  // Ramp rates (slower ramps, relaxation capped 2000 steps after the ramp): the error that
+  // remains with the budget is the rate dependence of the update, not the relaxation.
+  j.key("ramp_rates");
+  j.begin_array();
+  const double dt = base.assembly.parameters().time_step;
+  for (double rate : {1.0, 0.25, 0.1})
+    {
+      dem::RveUpdateParameters v = up;
+      v.strain_rate              = rate;
+      v.relaxation.max_steps     = static_cast<long>(dem::rve_ramp_time(v, d) / dt) + 2000;
+      const Timed  t             = time_update(v, base, d, 1);
+      const double err           = (t.stress - r.stress).norm();
+      j.begin_object();
+      j.field("strain_rate_per_s", rate);
+      j.field("max_steps", v.relaxation.max_steps);
+      j.field("steps", t.steps);
+      j.field("update_s", t.seconds);
+      j.field("converged", t.ok);
+      j.field("error_of_stress_increment", err / dsig);
+      j.field("error_of_stress", err / r.stress.norm());
+      j.end_object();
+      std::cerr << "coupling_bench: rate " << rate << ": " << t.steps << " steps, " << t.seconds
+                << " s, error " << err / dsig << " of the increment\n";
+      if (budget_for_peer_accuracy < 0 && err / dsig <= 0.0085)
+        {
+          budget_for_peer_accuracy  = static_cast<double>(v.relaxation.max_steps);
+          seconds_for_peer_accuracy = t.seconds;
+        }
+    }
+  j.end_array();
   j.field("peer_error_of_stress_increment", 0.0085);
   j.field("smallest_budget_at_peer_accuracy", budget_for_peer_accuracy);
   j.field("update_s_at_peer_accuracy", seconds_for_peer_accuracy);
