@@ -18,9 +18,9 @@
 
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
-#include <optional>
 #include <thread>
 #include <vector>
 
@@ -76,11 +76,11 @@ Timed time_update(const dem::RveUpdateParameters &p,
 
 /// One DemRveMaterial::evaluate() (update + tangent of `kind`), median of `reps`; for the
 /// elastic tangent the cached case (second call of a step) is timed.
-double time_evaluate(const dem::PreparedSample  &sample,
+double time_evaluate(const dem::PreparedSample        &sample,
                      const coupling::DemRveParameters &p,
-                     const fem::Voigt           &increment,
-                     fem::TangentKind            kind,
-                     int                         reps)
+                     const fem::Voigt                 &increment,
+                     fem::TangentKind                  kind,
+                     int                               reps)
 {
   coupling::DemRveMaterial m(sample, p);
   if (kind == fem::TangentKind::elastic)
@@ -151,9 +151,9 @@ int main(int argc, char **argv)
       const int                 r      = n < 20 ? reps : 1; // 400 grains: one repetition
       const auto                base   = dem::initial_rve_state(sample);
       const Timed               u      = time_update(up, base, d4, r);
-      std::cerr << "coupling_bench: " << n * n << " grains prepared in " << prep_s
-                << " s, update " << u.seconds << " s, " << u.steps << " steps, "
-                << (u.ok ? "ok" : "not converged") << "\n";
+      std::cerr << "coupling_bench: " << n * n << " grains prepared in " << prep_s << " s, update "
+                << u.seconds << " s, " << u.steps << " steps, " << (u.ok ? "ok" : "not converged")
+                << "\n";
       // The evaluate() timings (update + 3 probe relaxations) are left out for 400 grains:
       // each relaxation costs about one update (time budget of the benchmark).
       const double probe =
@@ -188,13 +188,13 @@ int main(int argc, char **argv)
   const auto        base = dem::initial_rve_state(*sample400);
   const Timed       u    = time_update(up, base, d, 1);
 
-  dem::RveUpdateParameters ref = up; // slow ramp, tight relaxation
+  dem::RveUpdateParameters ref        = up; // slow ramp, tight relaxation
   ref.strain_rate                     = 0.05;
   ref.relaxation.stress_scale         = 1e-6 * p0;
   ref.relaxation.kinetic_tolerance    = 1e-3;
   ref.relaxation.unbalanced_tolerance = 1e-5;
   ref.relaxation.max_steps            = 400000;
-  const Timed r = time_update(ref, base, d, 1);
+  const Timed r                       = time_update(ref, base, d, 1);
   std::cerr << "coupling_bench: 400 grains, 1e-3: update " << u.seconds << " s, reference "
             << r.seconds << " s (" << r.steps << " steps)\n";
 
@@ -217,7 +217,7 @@ int main(int argc, char **argv)
     {
       dem::RveUpdateParameters v = up;
       v.relaxation.max_steps     = budget;
-      const Timed t = budget == up.relaxation.max_steps ? u : time_update(v, base, d, 1);
+      const Timed  t   = budget == up.relaxation.max_steps ? u : time_update(v, base, d, 1);
       const double err = (t.stress - r.stress).norm();
       j.begin_object();
       j.field("max_steps", budget);
@@ -227,8 +227,8 @@ int main(int argc, char **argv)
       j.field("error_of_stress_increment", err / dsig);
       j.field("error_of_stress", err / r.stress.norm());
       j.end_object();
-      std::cerr << "coupling_bench: budget " << budget << ": " << t.steps << " steps, "
-                << t.seconds << " s, error " << err / dsig << " of the increment\n";
+      std::cerr << "coupling_bench: budget " << budget << ": " << t.steps << " steps, " << t.seconds
+                << " s, error " << err / dsig << " of the increment\n";
       if (budget_for_peer_accuracy < 0 && err / dsig <= 0.0085)
         {
           budget_for_peer_accuracy  = static_cast<double>(budget);

@@ -109,10 +109,10 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
 {
   DemRveSetup s;
   prm.enter_subsection("DEM RVE");
-  s.preparation.cells      = prm.get_integer("Cells");
-  s.preparation.grain_size = prm.get_double("Grain size");
-  s.preparation.seed       = static_cast<std::uint64_t>(prm.get_integer("Seed"));
-  const std::string policy = prm.get("Seed policy");
+  s.preparation.cells                        = prm.get_integer("Cells");
+  s.preparation.grain_size                   = prm.get_double("Grain size");
+  s.preparation.seed                         = static_cast<std::uint64_t>(prm.get_integer("Seed"));
+  const std::string policy                   = prm.get("Seed policy");
   s.material.strain_rate                     = prm.get_double("Strain rate");
   s.material.minimum_ramp_time               = prm.get_double("Minimum ramp time");
   s.relative_stress_scale                    = prm.get_double("Relaxation stress scale");
@@ -159,7 +159,7 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
   vp.cell_size            = p.grain_size;
   vp.seed                 = p.seed;
   dem::PeriodicPreparationParameters prep;
-  prep.pressure = p.pressure;
+  prep.pressure                = p.pressure;
   prep.relaxation.stress_scale = 1e-2 * p.pressure;
   return dem::prepare_periodic_sample(
       dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
@@ -187,14 +187,14 @@ public:
     return [s, log]() -> std::shared_ptr<const fem::Material> {
       const auto                t0     = std::chrono::steady_clock::now();
       const dem::PreparedSample sample = prepare_rve_template(s.preparation);
-      auto material = std::make_shared<const DemRveMaterial>(sample, s.material);
-      const fem::Voigt sigma = material->committed_stress();
-      *log << "DEM RVE template: " << sample.assembly.n_grains() << " grains, e = "
-           << sample.void_ratio << ", coordination " << sample.coordination << ", "
-           << sample.steps << " preparation steps, "
+      auto             material        = std::make_shared<const DemRveMaterial>(sample, s.material);
+      const fem::Voigt sigma           = material->committed_stress();
+      *log << "DEM RVE template: " << sample.assembly.n_grains()
+           << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination
+           << ", " << sample.steps << " preparation steps, "
            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-           << " s; stress (" << sigma[0] << ", " << sigma[1] << ", " << sigma[2]
-           << ") Pa; tangent " << dem::to_string(s.material.tangent_method) << '\n';
+           << " s; stress (" << sigma[0] << ", " << sigma[1] << ", " << sigma[2] << ") Pa; tangent "
+           << dem::to_string(s.material.tangent_method) << '\n';
       return material;
     };
   }
@@ -219,7 +219,7 @@ fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,
   if (!(sigma0[0] < 0))
     throw std::runtime_error("make_programme_at_material_stress: the material's initial "
                              "lateral stress is not compressive");
-  const bool confinement = run.biaxial.confinement_steps > 0;
+  const bool confinement       = run.biaxial.confinement_steps > 0;
   run.biaxial.initial_pressure = -sigma0[0];
   if (!confinement)
     run.biaxial.confining_pressure = -sigma0[0];

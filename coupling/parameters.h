@@ -25,11 +25,11 @@ enum class SeedPolicy
 /// Preparation of the RVE template by the periodic route of MODEL.md §5 (plain struct).
 struct RvePreparationParameters
 {
-  int           cells       = 5;     ///< grains along each side of the square RVE
-  double        grain_size  = 0.01;  ///< Voronoi lattice spacing ℓ [m]
-  std::uint64_t seed        = 1;     ///< seed of the Voronoi tessellation
+  int           cells       = 5;    ///< grains along each side of the square RVE
+  double        grain_size  = 0.01; ///< Voronoi lattice spacing ℓ [m]
+  std::uint64_t seed        = 1;    ///< seed of the Voronoi tessellation
   SeedPolicy    seed_policy = SeedPolicy::shared_template;
-  double        pressure    = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
+  double        pressure = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;

@@ -52,20 +52,20 @@ void write_pq_path(const std::string        &filename,
                    const fem::LoadProgramme &programme,
                    const fem::RunSummary    &summary)
 {
-  const double             width = run.biaxial.width, height = run.biaxial.height;
-  const dealii::Point<2>   side(width, 0.5 * height);
-  const fem::Voigt         sigma0 = programme.initial_stress ? programme.initial_stress(side)
-                                                             : fem::Voigt();
-  std::ofstream            csv(filename);
+  const double           width = run.biaxial.width, height = run.biaxial.height;
+  const dealii::Point<2> side(width, 0.5 * height);
+  const fem::Voigt       sigma0 =
+      programme.initial_stress ? programme.initial_stress(side) : fem::Voigt();
+  std::ofstream csv(filename);
   csv << "# biaxial p-q path: sigma_axial = reaction / width, sigma_lateral = side traction "
          "(tension positive, Pa); p = -(s1 + s2)/2, q = -(s1 - s2)/2 with 1 = axial (y), "
          "compression positive; axial_strain = -u_top / H\n"
       << "step,stage,lambda,axial_strain,sigma_axial_Pa,sigma_lateral_Pa,p_Pa,q_Pa\n";
-  const auto row = [&](unsigned int step, unsigned int stage, double lambda, double u,
-                       double s1, double s2) {
-    csv << step << ',' << stage << ',' << lambda << ',' << -u / height << ',' << s1 << ',' << s2
-        << ',' << -0.5 * (s1 + s2) << ',' << -0.5 * (s1 - s2) << '\n';
-  };
+  const auto row =
+      [&](unsigned int step, unsigned int stage, double lambda, double u, double s1, double s2) {
+        csv << step << ',' << stage << ',' << lambda << ',' << -u / height << ',' << s1 << ',' << s2
+            << ',' << -0.5 * (s1 + s2) << ',' << -0.5 * (s1 - s2) << '\n';
+      };
   csv.precision(12);
   row(0, 0, 0., 0., sigma0[1], sigma0[0]);
   for (std::size_t k = 0; k < summary.steps.size(); ++k)
@@ -139,7 +139,7 @@ int run_command(const std::vector<std::string> &args)
       parameters.material_factory && parameters.problem == "biaxial"
           ? coupling::make_programme_at_material_stress(parameters, *material)
           : fem::make_programme(parameters);
-  fem::QuasiStaticSolver   solver(
+  fem::QuasiStaticSolver solver(
       MPI_COMM_WORLD, parameters.settings, programme, material, std::cout);
   const fem::RunSummary summary = solver.run();
   if (root_rank())
@@ -152,10 +152,8 @@ int run_command(const std::vector<std::string> &args)
                               parameters.settings.degree,
                               dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
       if (parameters.problem == "biaxial")
-        write_pq_path(parameters.settings.output_directory + "/pq_path.csv",
-                      parameters,
-                      programme,
-                      summary);
+        write_pq_path(
+            parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
       write_dem_rve_summary(
           parameters.settings.output_directory + "/dem_rve.json", parameters, *material, summary);
       std::cout << "fedem: " << summary.status << "; " << summary.steps.size() << " steps, "

@@ -59,9 +59,8 @@ std::string rejection(const std::string &text)
 
 void expect_contains(const std::string &message, const std::string &part)
 {
-  EXPECT_NE(message.find(part), std::string::npos)
-      << "message does not contain '" << part << "':\n"
-      << message;
+  EXPECT_NE(message.find(part), std::string::npos) << "message does not contain '" << part << "':\n"
+                                                   << message;
 }
 
 /// Reads subsection DEM RVE of `text` directly (no material is made).
@@ -76,7 +75,7 @@ coupling::DemRveSetup setup(const std::string &extra, double pressure)
 
 TEST(CouplingParameters, DefaultsAreTheMaterialDefaults)
 {
-  const coupling::DemRveSetup    s = setup("", 160e3);
+  const coupling::DemRveSetup      s = setup("", 160e3);
   const coupling::DemRveParameters d;
   EXPECT_EQ(s.preparation.cells, 5);
   EXPECT_EQ(s.preparation.seed, 1u);
@@ -186,7 +185,7 @@ TEST(CouplingParameters, RefusedCombinations)
 // everywhere, side traction σ0_xx at every λ of the axial stage (the mean lateral stress).
 TEST(CouplingParameters, ProgrammeStartsAtTheMaterialStress)
 {
-  fem::RunParameters run = read(prm(""));
+  fem::RunParameters run         = read(prm(""));
   run.biaxial.confining_pressure = 300e3; // overridden: no confinement stage
   fem::LinearElastic material(1e8, 0.2);
   fem::Voigt         sigma0;

@@ -54,11 +54,11 @@ private:
 /// What a quadrature point committed at one load step.
 struct Record
 {
-  int              point = 0; ///< which copy (creation order of the clones)
-  dem::Voigt3      strain;    ///< total strain of the committed RVE
-  dem::Voigt3      increment; ///< the FE strain increment of the committed step
-  dem::Voigt3      stress;    ///< committed stress [Pa]
-  fem::VoigtMatrix tangent;   ///< tangent of the last evaluation before the commit [Pa]
+  int                 point = 0; ///< which copy (creation order of the clones)
+  dem::Voigt3         strain;    ///< total strain of the committed RVE
+  dem::Voigt3         increment; ///< the FE strain increment of the committed step
+  dem::Voigt3         stress;    ///< committed stress [Pa]
+  fem::VoigtMatrix    tangent;   ///< tangent of the last evaluation before the commit [Pa]
   fem::MaterialStatus status = fem::MaterialStatus::ok;
 };
 
@@ -75,7 +75,8 @@ class RecordingMaterial final : public fem::Material
 public:
   RecordingMaterial(std::shared_ptr<coupling::DemRveMaterial> inner, std::shared_ptr<RecordLog> log)
       : inner_(std::move(inner)), log_(std::move(log))
-  {}
+  {
+  }
   std::unique_ptr<fem::Material> clone() const override
   {
     auto c = std::make_unique<RecordingMaterial>(
@@ -85,8 +86,11 @@ public:
     return c;
   }
   std::string name() const override { return inner_->name(); }
-  void set_initial_stress(const fem::Voigt &s, double zz) override { inner_->set_initial_stress(s, zz); }
-  fem::Voigt committed_stress() const override { return inner_->committed_stress(); }
+  void        set_initial_stress(const fem::Voigt &s, double zz) override
+  {
+    inner_->set_initial_stress(s, zz);
+  }
+  fem::Voigt            committed_stress() const override { return inner_->committed_stress(); }
   fem::MaterialResponse evaluate(const fem::Voigt &d, fem::TangentKind k) override
   {
     last_           = inner_->evaluate(d, k);
@@ -97,13 +101,13 @@ public:
   {
     inner_->commit();
     Record r;
-    r.point = point_;
+    r.point            = point_;
     const fem::Voigt e = inner_->committed_strain(), s = inner_->committed_stress();
-    r.strain  = dem::Voigt3(e[0], e[1], e[2]);
-    r.stress  = dem::Voigt3(s[0], s[1], s[2]);
+    r.strain    = dem::Voigt3(e[0], e[1], e[2]);
+    r.stress    = dem::Voigt3(s[0], s[1], s[2]);
     r.increment = last_increment_;
     r.tangent   = last_.tangent;
-    r.status  = last_.status;
+    r.status    = last_.status;
     std::lock_guard<std::mutex> lock(log_->mutex);
     log_->records.push_back(r);
   }
@@ -115,7 +119,7 @@ private:
   std::shared_ptr<RecordLog>                log_;
   fem::MaterialResponse                     last_;
   dem::Voigt3                               last_increment_ = dem::Voigt3::Zero();
-  int                                       point_ = -1;
+  int                                       point_          = -1;
 };
 
 const dem::PreparedSample &sample()
@@ -134,7 +138,9 @@ const dem::PreparedSample &sample()
 /// Total Voigt strains of the path (tension positive): compression, shear, partial unloading.
 std::vector<dem::Voigt3> strain_path()
 {
-  return {dem::Voigt3(1e-4, -3e-4, 0.), dem::Voigt3(1.5e-4, -6e-4, 2e-4), dem::Voigt3(1e-4, -4e-4, 1e-4)};
+  return {dem::Voigt3(1e-4, -3e-4, 0.),
+          dem::Voigt3(1.5e-4, -6e-4, 2e-4),
+          dem::Voigt3(1e-4, -4e-4, 1e-4)};
 }
 
 /// u = ε·x for the Voigt strain ε (γ_xy = 2ε_xy) [m].
@@ -147,12 +153,14 @@ dealii::Tensor<1, 2> affine(const dem::Voigt3 &e, const dealii::Point<2> &x)
 }
 
 /// One stage per path point, all four sides under the affine displacement of the increment.
-fem::LoadProgramme homogeneous_programme(const std::vector<dem::Voigt3> &path, const dem::Voigt3 &sigma0)
+fem::LoadProgramme homogeneous_programme(const std::vector<dem::Voigt3> &path,
+                                         const dem::Voigt3              &sigma0)
 {
   fem::LoadProgramme lp;
   lp.name             = "homogeneous strain path";
   lp.make_coarse_grid = [](dealii::Triangulation<2, 2> &tria) {
-    dealii::GridGenerator::hyper_rectangle(tria, dealii::Point<2>(0., 0.), dealii::Point<2>(0.05, 0.05), true);
+    dealii::GridGenerator::hyper_rectangle(
+        tria, dealii::Point<2>(0., 0.), dealii::Point<2>(0.05, 0.05), true);
   };
   lp.initial_stress = [sigma0](const dealii::Point<2> &) {
     fem::Voigt s;
@@ -171,9 +179,10 @@ fem::LoadProgramme homogeneous_programme(const std::vector<dem::Voigt3> &path, c
       stage.name    = "point " + std::to_string(k + 1);
       stage.n_steps = 1;
       for (dealii::types::boundary_id id = 0; id < 4; ++id)
-        stage.dirichlet.push_back({id, std::nullopt, true, true, [increment](const dealii::Point<2> &x, double l) {
-                                     return l * affine(increment, x);
-                                   }});
+        stage.dirichlet.push_back(
+            {id, std::nullopt, true, true, [increment](const dealii::Point<2> &x, double l) {
+               return l * affine(increment, x);
+             }});
       lp.stages.push_back(stage);
     }
   return lp;
@@ -201,10 +210,10 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
   p.relaxation.stress_scale = 1e-4 * 160e3; // as `rve strain-path --p0 160e3`
 
   // The driver: exactly the calls of apps/rve/cmd_strain_path.cc.
-  const auto               t0        = std::chrono::steady_clock::now();
-  dem::PeriodicRveState    committed = dem::initial_rve_state(sample());
-  const dem::Voigt3        sigma0    = committed.stress;
-  std::vector<dem::Voigt3> driver_stress;
+  const auto                t0        = std::chrono::steady_clock::now();
+  dem::PeriodicRveState     committed = dem::initial_rve_state(sample());
+  const dem::Voigt3         sigma0    = committed.stress;
+  std::vector<dem::Voigt3>  driver_stress;
   std::vector<dem::Matrix3> driver_tangent;
   for (const dem::Voigt3 &target : path)
     {
@@ -218,12 +227,14 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
       driver_tangent.push_back(c);
       committed = std::move(trial);
     }
-  const double driver_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double driver_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // The FE problem: no free dof, so each step evaluates at Δε = 0 (iteration 0) and at the
   // prescribed increment, then commits.
   auto log   = std::make_shared<RecordLog>();
-  auto proto = std::make_shared<RecordingMaterial>(std::make_shared<coupling::DemRveMaterial>(sample(), p), log);
+  auto proto = std::make_shared<RecordingMaterial>(
+      std::make_shared<coupling::DemRveMaterial>(sample(), p), log);
   fem::SolverSettings s;
   s.degree        = 1;
   s.linear_solver = fem::LinearSolverType::direct;
@@ -231,10 +242,15 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
   s.verbose       = false;
   std::ostringstream     solver_log;
   const auto             t1 = std::chrono::steady_clock::now();
-  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, homogeneous_programme(path, sigma0), proto, solver_log);
-  const fem::RunSummary  run = solver.run();
-  const double fe_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  std::printf("driver %.2f s, FE %.2f s (%u quadrature points)\n", driver_time, fe_time, run.n_quadrature_points);
+  fem::QuasiStaticSolver solver(
+      MPI_COMM_WORLD, s, homogeneous_programme(path, sigma0), proto, solver_log);
+  const fem::RunSummary run = solver.run();
+  const double          fe_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::printf("driver %.2f s, FE %.2f s (%u quadrature points)\n",
+              driver_time,
+              fe_time,
+              run.n_quadrature_points);
   ASSERT_TRUE(run.ok) << run.status << "\n" << solver_log.str();
   ASSERT_EQ(run.steps.size(), path.size());
   ASSERT_EQ(run.n_quadrature_points, 4u);
@@ -248,7 +264,8 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
       {
         const Record &r = log->records[4 * k + q];
         EXPECT_EQ(r.status, fem::MaterialStatus::ok);
-        max_strain  = std::max(max_strain, (r.strain - path[k]).cwiseAbs().maxCoeff() / path[k].cwiseAbs().maxCoeff());
+        max_strain = std::max(
+            max_strain, (r.strain - path[k]).cwiseAbs().maxCoeff() / path[k].cwiseAbs().maxCoeff());
         max_stress  = std::max(max_stress, relative_difference(r.stress, driver_stress[k]));
         max_tangent = std::max(max_tangent, relative_difference(r.tangent, driver_tangent[k]));
         const Record &first = log->records[4 * k];
@@ -256,11 +273,19 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
       }
   std::printf("max relative difference FE vs driver: strain %.3g, stress %.3g, tangent %.3g; "
               "spread over the 4 points %.3g\n",
-              max_strain, max_stress, max_tangent, max_spread);
+              max_strain,
+              max_stress,
+              max_tangent,
+              max_spread);
   for (std::size_t k = 0; k < path.size(); ++k)
     std::printf("point %zu: driver stress (%.3f, %.3f, %.3f) Pa, FE qp 0 (%.3f, %.3f, %.3f) Pa\n",
-                k + 1, driver_stress[k][0], driver_stress[k][1], driver_stress[k][2],
-                log->records[4 * k].stress[0], log->records[4 * k].stress[1], log->records[4 * k].stress[2]);
+                k + 1,
+                driver_stress[k][0],
+                driver_stress[k][1],
+                driver_stress[k][2],
+                log->records[4 * k].stress[0],
+                log->records[4 * k].stress[1],
+                log->records[4 * k].stress[2]);
   EXPECT_LT(max_strain, 1e-12) << "the FE strain of an affine displacement is the path";
   // The FE strain differs from the path by rounding (≈ 1e-16); the relaxation amplifies it to
   // ≈ 1e-12 of the stress, and the probe tangent divides that by h = 1e-5 (relative to
@@ -279,11 +304,14 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
           const auto it = std::find_if(log->records.begin() + 4 * k,
                                        log->records.begin() + 4 * (k + 1),
                                        [q](const Record &r) { return r.point == q; });
-          ASSERT_NE(it, log->records.begin() + 4 * (k + 1)) << "point " << q << " committed step " << k;
+          ASSERT_NE(it, log->records.begin() + 4 * (k + 1))
+              << "point " << q << " committed step " << k;
           const Record         &r     = *it;
           dem::PeriodicRveState trial = c;
-          ASSERT_EQ(dem::deform_rve(p, trial, c.strain + r.increment, dem::rve_ramp_time(p, r.increment)).status,
-                    dem::RveStatus::ok);
+          ASSERT_EQ(
+              dem::deform_rve(p, trial, c.strain + r.increment, dem::rve_ramp_time(p, r.increment))
+                  .status,
+              dem::RveStatus::ok);
           dem::Matrix3 t;
           ASSERT_EQ(dem::probe_rve_tangent(p, trial, t).status, dem::RveStatus::ok);
           for (int i = 0; i < 3; ++i)
@@ -311,7 +339,8 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
         ++identical_pairs;
       }
   std::printf("point pairs with bitwise equal increment histories: %d of %zu\n",
-              identical_pairs, 3 * path.size());
+              identical_pairs,
+              3 * path.size());
   // The path is not trivial: the stress moves by much more than the tolerance.
   EXPECT_GT(relative_difference(driver_stress[1], sigma0), 1e-3);
 }
