@@ -31,6 +31,8 @@ if(COUPLING_MPIEXEC)
                    $<TARGET_FILE:test_coupling_ranks>
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   set_tests_properties(test_coupling_ranks_np2 PROPERTIES LABELS mpi TIMEOUT 180)
+endif()
+
 fedem_add_test(NAME test_coupling_parameters
                SOURCES test_coupling_parameters.cc
                LIBS coupling LABELS unit TIMEOUT 60)
