@@ -1,0 +1,257 @@
+#pragma once
+/// Services shared by the experiment subcommands of `rve` (envelope, response, stability,
+/// biaxial, cyclic, …): the common command-line options, a deterministic parallel map over
+/// independent tasks, a progress line, statistics over samples with the pass rule of
+/// TARGETS.md, the quasi-static check, CSV output and the optional plot script.
+
+#include "cli.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace dem
+{
+class JsonWriter;
+}
+
+namespace rve
+{
+/// Options every experiment takes: `--seed`, `--samples`, `--out`, `--threads`, `--quick`,
+/// `--no-plot`.
+struct ExperimentOptions
+{
+  std::uint64_t         seed    = 1; ///< seed of the first sample
+  int                   samples = 1; ///< independent samples, seeds seed … seed + samples − 1
+  std::filesystem::path out;         ///< output directory (created)
+  int                   threads = 1; ///< worker threads of parallel_map (results do not depend on it)
+  bool                  quick   = false; ///< reduced run (the command says what it reduces)
+  bool                  plot    = true;  ///< run the plot script when matplotlib is available
+
+  /// Seeds of the independent samples, in order.
+  std::vector<std::uint64_t> sample_seeds() const;
+};
+
+// The two option functions are inline so that rve_lab does not depend on cli.cc, which
+// belongs to the program (tests link rve_lab without it).
+
+/// Declares the common options on `p` (`--out` is required).
+inline void
+add_experiment_options(ArgumentParser &p, std::uint64_t default_seed = 1, int default_samples = 1)
+{
+  p.add_uint64("seed", "seed of the first sample (samples use seed, seed+1, ...)", default_seed);
+  p.add_int("samples", "number of independent samples", default_samples);
+  p.add_string("out", "output directory (created if missing)", std::nullopt);
+  p.add_int("threads", "worker threads (results are identical for any count)", 1);
+  p.add_flag("quick", "reduced run (see the command's description)");
+  p.add_flag("no-plot", "do not run the plot script");
+}
+
+/// Reads and checks the common options (UsageError naming the argument) and creates `out`.
+inline ExperimentOptions read_experiment_options(const ArgumentParser &p)
+{
+  ExperimentOptions o;
+  o.seed                  = p.get_uint64("seed");
+  const long long samples = p.get_int("samples");
+  if (samples < 1 || samples > 1000)
+    throw UsageError("argument --samples: " + std::to_string(samples) +
+                     " is outside the allowed range [1, 1000]");
+  o.samples               = static_cast<int>(samples);
+  const long long threads = p.get_int("threads");
+  if (threads < 1 || threads > 256)
+    throw UsageError("argument --threads: " + std::to_string(threads) +
+                     " is outside the allowed range [1, 256]");
+  o.threads = static_cast<int>(threads);
+  o.out     = p.get_string("out");
+  if (o.out.empty())
+    throw UsageError("argument --out: empty directory name");
+  o.quick = p.get_flag("quick");
+  o.plot  = !p.get_flag("no-plot");
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec || !std::filesystem::is_directory(o.out))
+    throw UsageError("argument --out: cannot create directory '" + o.out.string() + "'");
+  return o;
+}
+
+/// Thread-safe progress line on stderr, "[name] 12/36 probes, 3.1 s, ETA 8 s", at most
+/// about once a second and once at the end.
+class Progress
+{
+public:
+  Progress(std::string name, std::size_t total, std::string unit);
+
+  /// Marks `n` more tasks done (any thread).
+  void advance(std::size_t n = 1);
+  /// Prints the final line (elapsed time) if not yet printed.
+  void finish();
+  /// Seconds since construction.
+  double elapsed_s() const;
+
+private:
+  void print(std::size_t done, bool final);
+
+  std::string                           name;
+  std::size_t                           total;
+  std::string                           unit;
+  std::chrono::steady_clock::time_point start;
+  std::chrono::steady_clock::time_point last_print;
+  std::atomic<std::size_t>              done{0};
+  std::mutex                            mutex;
+  bool                                  finished = false;
+};
+
+/// Calls `f(i)` for i = 0 … n − 1 on `threads` worker threads and returns the results by
+/// index, so the output is bit-identical for any thread count as long as each task
+/// depends on its index only. Tasks are handed out in increasing index order. If tasks
+/// throw, the exception of the lowest index is rethrown after all workers have stopped.
+template <class Result>
+std::vector<Result> parallel_map(std::size_t                               n,
+                                 int                                       threads,
+                                 const std::function<Result(std::size_t)> &f,
+                                 Progress                                 *progress = nullptr)
+{
+  std::vector<Result>             results(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t>        next{0};
+  auto                            worker = [&]() {
+    for (std::size_t i = next++; i < n; i = next++)
+      {
+        try
+          {
+            results[i] = f(i);
+          }
+        catch (...)
+          {
+            errors[i] = std::current_exception();
+          }
+        if (progress)
+          progress->advance();
+      }
+  };
+  const std::size_t n_threads =
+    std::max<std::size_t>(1, std::min<std::size_t>(n, static_cast<std::size_t>(std::max(threads, 1))));
+  if (n_threads == 1)
+    worker();
+  else
+    {
+      std::vector<std::thread> pool;
+      for (std::size_t t = 0; t < n_threads; ++t)
+        pool.emplace_back(worker);
+      for (std::thread &t : pool)
+        t.join();
+    }
+  for (const std::exception_ptr &e : errors)
+    if (e)
+      std::rethrow_exception(e);
+  return results;
+}
+
+/// Mean and standard error of the mean over independent samples.
+struct MeanSe
+{
+  double      mean = 0; ///< sample mean (NaN when n = 0)
+  double      se   = 0; ///< standard deviation / √n (NaN when n < 2)
+  std::size_t n    = 0; ///< number of finite values used
+};
+
+/// Mean ± standard error of the finite entries of `values` (NaN entries are skipped, so
+/// a failed sample does not poison the mean; n says how many were used).
+MeanSe mean_se(const std::vector<double> &values);
+
+/// Writes {"mean": …, "se": …, "n": …} under `key`.
+void write_mean_se(dem::JsonWriter &j, const std::string &key, const MeanSe &m);
+
+/// Outcome of a TARGETS.md row.
+enum class Verdict
+{
+  pass,
+  miss,
+  inconclusive
+};
+
+/// "PASS", "MISS" or "INCONCLUSIVE".
+std::string to_string(Verdict v);
+
+/// Accepted band [lo, hi] of a TARGETS.md row; one-sided bands use ±∞.
+struct Band
+{
+  double lo;
+  double hi;
+};
+
+/// The pass rule of TARGETS.md: INCONCLUSIVE when fewer than `min_samples` samples, or
+/// the standard error is not finite or exceeds half the band's width; otherwise PASS
+/// when the mean lies in the band, MISS when it does not.
+Verdict judge(const MeanSe &m, const Band &band, std::size_t min_samples = 5);
+
+/// The quasi-static check (issue: every experiment halves its loading rate once): the
+/// relative change of a result between rate r and r/2.
+struct QuasiStaticCheck
+{
+  double relative_change = 0;    ///< |x(r/2) − x(r)| / |x(r/2)| (norms for vectors)
+  double tolerance       = 0.05; ///< accepted relative change
+  bool   ok() const { return relative_change < tolerance; }
+};
+
+/// Relative change of a scalar result between rate r and r/2.
+QuasiStaticCheck quasi_static_check(double at_rate, double at_half_rate, double tolerance = 0.05);
+/// Relative change ‖a − b‖₂ / ‖b‖₂ of a vector result (a at rate r, b at r/2).
+QuasiStaticCheck quasi_static_check(const std::vector<double> &at_rate,
+                                    const std::vector<double> &at_half_rate,
+                                    double                     tolerance = 0.05);
+
+/// Writes {"relative_change": …, "tolerance": …, "ok": …} under `key`.
+void write_quasi_static(dem::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c);
+
+/// CSV file written cell by cell: numbers in the shortest round-trip form, NaN as an
+/// empty cell; optional leading comment lines start with '#'.
+class CsvWriter
+{
+public:
+  /// Opens `path` (throws std::runtime_error if it cannot) and writes the header.
+  CsvWriter(const std::filesystem::path &path,
+            const std::vector<std::string> &header,
+            const std::string              &comment = "");
+
+  CsvWriter &add(double x);
+  CsvWriter &add(int x);
+  CsvWriter &add(long long x);
+  CsvWriter &add(std::size_t x);
+  CsvWriter &add(const std::string &s);
+  CsvWriter &add(const char *s);
+  CsvWriter &add_empty();
+  /// Ends the row; throws std::logic_error when the cell count differs from the header.
+  void end_row();
+
+private:
+  void next_cell();
+
+  std::ofstream out;
+  std::size_t   columns;
+  std::size_t   cells = 0;
+};
+
+/// Writes `json` (a complete document) to DIR/summary.json with a final newline.
+void write_summary(const std::filesystem::path &dir, const std::string &json);
+
+/// True when /usr/bin/python3 exists and imports matplotlib.
+bool matplotlib_available();
+
+/// Runs `/usr/bin/python3 <source>/scripts/<script> DIR` when matplotlib is available
+/// (a note on stderr otherwise, or when the script fails). Returns true when it ran
+/// successfully. `program` prefixes the messages.
+bool run_plot_script(const std::string           &program,
+                     const std::string           &script,
+                     const std::filesystem::path &dir);
+
+} // namespace rve
