@@ -1,0 +1,549 @@
+#include "apps/rve/envelope_experiment.h"
+
+#include "dem/homogenization.h"
+#include "dem/json_writer.h"
+#include "dem/sample_preparation.h"
+#include "dem/voronoi_packing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+namespace rve
+{
+namespace
+{
+constexpr double deg = 180.0 / M_PI;
+const double     nan = std::numeric_limits<double>::quiet_NaN();
+
+/// A sample at its base state (p, q), or the reason it is not there.
+struct BaseState
+{
+  std::unique_ptr<CellSample> sample;
+  std::uint64_t               seed = 0;
+  double                      void_ratio = 0, coordination = 0;
+  long                        steps = 0;
+  std::string                 message;
+};
+
+BaseState drive_to_state(const EnvelopeSettings &st, std::uint64_t seed)
+{
+  BaseState b;
+  b.seed = seed;
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = st.cells;
+  vp.seed                 = seed;
+  dem::PeriodicPreparationParameters prep;
+  prep.pressure = st.p - st.q;
+  prep.seed     = seed;
+  prep.shrink_factor = st.shrink_factor;
+  if (st.shrink_factor >= 1.0)
+    prep.rotation_disorder = 0.0;
+  dem::PreparedSample ps = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+                                                        dem::SimulationParameters(), prep);
+  b.void_ratio   = ps.void_ratio;
+  b.coordination = ps.coordination;
+  b.steps        = ps.steps;
+  b.sample       = std::make_unique<CellSample>(CellSample{ps.assembly, ps.control});
+  b.sample->control.set_servo(dem::CellServoParameters());
+  dem::RelaxationCriteria crit{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
+  // MODEL.md §7 (1): isotropic to σ1 = σ2 = p − q (the preparation), then axial to p + q.
+  StressRampResult r = ramp_stress(*b.sample, stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
+  b.steps += r.steps;
+  if (r.ok && st.q != 0.0)
+    {
+      r = ramp_stress(*b.sample, stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
+      b.steps += r.steps;
+    }
+  if (!r.ok)
+    {
+      b.message = "path to (p, q): " + r.message;
+      b.sample.reset();
+    }
+  return b;
+}
+
+/// Direction angle (rad) of task index within a sample.
+double direction(const EnvelopeSettings &st, int k)
+{
+  return 2.0 * M_PI * k / st.directions;
+}
+
+Vec2 subtract(const Vec2 &a, const Vec2 &b)
+{
+  return a - b;
+}
+
+/// Value a + 2πk (deg: 360k) nearest to `ref`.
+double unwrap_near(double a, double ref, double period)
+{
+  return a + period * std::round((ref - a) / period);
+}
+} // namespace
+
+std::vector<int> EnvelopeSettings::qs_indices() const
+{
+  std::vector<int> idx;
+  if (qs_directions <= 0)
+    return idx;
+  const int stride = std::max(1, directions / qs_directions);
+  for (int k = 0; k < directions && static_cast<int>(idx.size()) < qs_directions; k += stride)
+    idx.push_back(k);
+  return idx;
+}
+
+void EnvelopeSettings::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  dem::check_range("cells", cells, 3, 100);
+  dem::check_range("shrink", shrink_factor, 0, 1, true, false);
+  dem::check_range("p", p, 0, inf, true, true);
+  dem::check_range("q", q, -p, p, true, true);
+  dem::check_range("directions", directions, 4, 3600);
+  dem::check_range("dsigma", dsigma_over_p, 0, 0.1, true, false);
+  dem::check_range("probe_ramp_time", probe_ramp_time, 0, 10);
+  dem::check_range("path_ramp_time", path_ramp_time, 0, 100);
+  dem::check_range("qs_directions", qs_directions, 0, directions);
+}
+
+std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &st,
+                                              const std::vector<std::uint64_t> &seeds,
+                                              int                               threads,
+                                              const std::string                &name)
+{
+  st.validate();
+  const std::size_t n_samples = seeds.size();
+  Progress          prep_progress(name, n_samples, "samples prepared and driven to (p, q)");
+  std::vector<std::shared_ptr<BaseState>> bases = parallel_map<std::shared_ptr<BaseState>>(
+    n_samples, threads,
+    [&](std::size_t i) { return std::make_shared<BaseState>(drive_to_state(st, seeds[i])); },
+    &prep_progress);
+  prep_progress.finish();
+
+  ProbeParameters pp;
+  pp.dsigma    = st.dsigma();
+  pp.ramp_time = st.probe_ramp_time;
+  ProbeParameters half = pp;
+  half.ramp_time       = 2.0 * pp.ramp_time;
+  pp.validate();
+
+  const std::vector<int> qs = st.qs_indices();
+  // Tasks per sample: directions, the null probe, μ = ∞ probes, half-rate probes (and the
+  // half-rate null probe when drift is subtracted).
+  const int n_dir     = st.directions;
+  const int n_elastic = st.elastic_check ? n_dir : 0;
+  const int n_qs      = static_cast<int>(qs.size());
+  const int n_qs_null = (n_qs > 0 && st.subtract_drift) ? 1 : 0;
+  const int per       = n_dir + 1 + n_elastic + n_qs + n_qs_null;
+
+  std::vector<std::unique_ptr<CellSample>> frictionless(n_samples);
+  for (std::size_t i = 0; i < n_samples; ++i)
+    if (bases[i]->sample && st.elastic_check)
+      frictionless[i] = std::make_unique<CellSample>(frictionless_clone(*bases[i]->sample));
+
+  Progress probe_progress(name, n_samples * per, "probes");
+  const std::vector<ProbeResult> results = parallel_map<ProbeResult>(
+    n_samples * per, threads,
+    [&](std::size_t t) {
+      const std::size_t i = t / per;
+      const int         k = static_cast<int>(t % per);
+      ProbeResult       r;
+      if (!bases[i]->sample)
+        {
+          r.message = bases[i]->message;
+          return r;
+        }
+      const CellSample &b = *bases[i]->sample;
+      if (k < n_dir)
+        return probe_direction(b, direction(st, k), pp);
+      if (k == n_dir)
+        return probe_direction(b, nan, pp);
+      if (k < n_dir + 1 + n_elastic)
+        return probe_direction(*frictionless[i], direction(st, k - n_dir - 1), pp);
+      if (k < n_dir + 1 + n_elastic + n_qs)
+        return probe_direction(b, direction(st, qs[k - n_dir - 1 - n_elastic]), half);
+      return probe_direction(b, nan, half);
+    },
+    &probe_progress);
+  probe_progress.finish();
+
+  std::vector<SampleEnvelope> out(n_samples);
+  for (std::size_t i = 0; i < n_samples; ++i)
+    {
+      SampleEnvelope &s = out[i];
+      const BaseState &b = *bases[i];
+      s.seed             = b.seed;
+      s.path_steps       = b.steps;
+      if (!b.sample)
+        {
+          s.message = b.message;
+          continue;
+        }
+      s.void_ratio           = b.void_ratio;
+      s.initial_coordination = b.coordination;
+      s.n_grains             = b.sample->assembly.n_grains();
+      s.pq_reached = pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
+      s.fabric     = dem::fabric(b.sample->assembly, b.coordination);
+      s.sliding_fraction = dem::sliding_fraction(b.sample->assembly);
+      const ProbeResult *r = &results[i * per];
+      s.probes.assign(r, r + n_dir);
+      s.null_probe = r[n_dir];
+      s.elastic_probes.assign(r + n_dir + 1, r + n_dir + 1 + n_elastic);
+      s.qs_probes.assign(r + n_dir + 1 + n_elastic, r + n_dir + 1 + n_elastic + n_qs);
+      const ProbeResult *qs_null = n_qs_null ? &r[per - 1] : nullptr;
+      s.ok = true;
+      for (int k = 0; k < per; ++k)
+        {
+          s.probe_steps += r[k].steps;
+          if (!r[k].ok && s.ok)
+            {
+              s.ok      = false;
+              s.message = "probe " + std::to_string(k) + ": " + r[k].message;
+            }
+        }
+      if (!s.ok)
+        continue;
+      if (st.subtract_drift)
+        {
+          auto remove = [](ProbeResult &p, const ProbeResult &null) {
+            p.point.deps         = subtract(p.point.deps, null.point.deps);
+            p.point.deps_plastic = subtract(p.point.deps_plastic, null.point.deps_plastic);
+          };
+          for (ProbeResult &p : s.probes)
+            remove(p, s.null_probe);
+          for (ProbeResult &p : s.qs_probes)
+            remove(p, *qs_null);
+        }
+      std::vector<EnvelopePoint> points;
+      for (const ProbeResult &p : s.probes)
+        points.push_back(p.point);
+      try
+        {
+          s.analysis = analyse_envelope(points);
+          if (st.elastic_check)
+            {
+              std::vector<EnvelopePoint> ep;
+              for (const ProbeResult &p : s.elastic_probes)
+                {
+                  EnvelopePoint e = p.point;
+                  e.deps_plastic  = Vec2::Zero(); // loading strain of μ = ∞ is elastic
+                  ep.push_back(e);
+                }
+              s.elastic_check = fit_elastic(ep);
+              const Mat2 c0   = s.analysis.elastic.compliance.compliance();
+              const Mat2 c1   = s.elastic_check.compliance.compliance();
+              s.elastic_check_difference = (c1 - c0).norm() / c0.norm();
+            }
+          if (!qs.empty())
+            {
+              std::vector<double> a, h;
+              for (std::size_t j = 0; j < qs.size(); ++j)
+                {
+                  const EnvelopePoint &full = s.probes[qs[j]].point;
+                  const EnvelopePoint &slow = s.qs_probes[j].point;
+                  for (int c = 0; c < 2; ++c)
+                    {
+                      a.push_back(full.deps[c]);
+                      a.push_back(full.deps_plastic[c]);
+                      h.push_back(slow.deps[c]);
+                      h.push_back(slow.deps_plastic[c]);
+                    }
+                }
+              s.quasi_static = quasi_static_check(a, h);
+            }
+          else
+            s.quasi_static.relative_change = nan;
+        }
+      catch (const std::exception &e)
+        {
+          s.ok      = false;
+          s.message = std::string("analysis: ") + e.what();
+        }
+    }
+  return out;
+}
+
+EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
+{
+  EnvelopeKeys k;
+  k.dsigma_Pa = st.dsigma();
+  if (!s.ok)
+    {
+      for (double *x : {&k.E_Pa, &k.nu, &k.alpha, &k.yield_direction_deg, &k.flow_direction_deg,
+                        &k.plastic_modulus_Pa, &k.d2w_min, &k.sliding_fraction, &k.a0, &k.a1,
+                        &k.a2, &k.c0, &k.c1, &k.c2, &k.fit_residual_elastoplastic,
+                        &k.fit_residual_hypoplastic, &k.quasi_static_change, &k.E_direct_Pa,
+                        &k.nu_direct, &k.E_elastic_check_Pa, &k.nu_elastic_check,
+                        &k.alpha_elastic_check, &k.elastic_check_difference, &k.ep_E_Pa,
+                        &k.ep_nu, &k.ep_alpha, &k.ep_phi_deg, &k.ep_psi_deg, &k.ep_h_Pa})
+        *x = nan;
+      k.M = Mat2::Constant(nan);
+      k.m = Vec2::Constant(nan);
+      return k;
+    }
+  const EnvelopeAnalysis &a = s.analysis;
+  k.E_Pa                    = a.elastic.fourier.youngs_modulus;
+  k.nu                      = a.elastic.fourier.poisson_ratio;
+  k.alpha                   = a.elastic.fourier.coupling;
+  k.E_direct_Pa             = a.elastic.direct.youngs_modulus;
+  k.nu_direct               = a.elastic.direct.poisson_ratio;
+  k.yield_direction_deg     = a.flow.rule.yield_direction * deg;
+  k.flow_direction_deg      = a.flow.rule.flow_direction * deg;
+  k.plastic_modulus_Pa      = a.flow.rule.plastic_modulus;
+  for (std::size_t i = 0; i < a.d2w.theta.size(); ++i)
+    {
+      k.d2w_theta_deg.push_back(s.probes[i].point.theta * deg);
+      k.d2w_measured.push_back(a.d2w.measured[i]);
+      k.d2w_model.push_back(a.d2w.model[i]);
+    }
+  k.d2w_min = a.d2w.min_measured;
+  for (double t : a.d2w.unstable_directions)
+    k.unstable_directions_deg.push_back(t * deg);
+  k.sliding_fraction = s.sliding_fraction;
+  k.a0 = s.fabric.a0, k.a1 = s.fabric.a1, k.a2 = s.fabric.a2;
+  k.c0 = s.fabric.c0, k.c1 = s.fabric.c1, k.c2 = s.fabric.c2;
+  k.fit_residual_elastoplastic = a.elastoplastic.residual;
+  k.fit_residual_hypoplastic   = a.hypoplastic.residual;
+  k.quasi_static_change        = s.quasi_static.relative_change;
+  if (!s.elastic_probes.empty())
+    {
+      k.E_elastic_check_Pa       = s.elastic_check.fourier.youngs_modulus;
+      k.nu_elastic_check         = s.elastic_check.fourier.poisson_ratio;
+      k.alpha_elastic_check      = s.elastic_check.fourier.coupling;
+      k.elastic_check_difference = s.elastic_check_difference;
+    }
+  else
+    k.E_elastic_check_Pa = k.nu_elastic_check = k.alpha_elastic_check =
+      k.elastic_check_difference = nan;
+  const ElastoPlasticLaw &ep = a.elastoplastic.law;
+  k.ep_E_Pa                  = ep.elastic.youngs_modulus;
+  k.ep_nu                    = ep.elastic.poisson_ratio;
+  k.ep_alpha                 = ep.elastic.coupling;
+  k.ep_phi_deg               = ep.flow.yield_direction * deg;
+  k.ep_psi_deg               = ep.flow.flow_direction * deg;
+  k.ep_h_Pa                  = ep.flow.plastic_modulus;
+  k.M = a.hypoplastic.law.linear;
+  k.m = a.hypoplastic.law.shift;
+  return k;
+}
+
+EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se)
+{
+  if (keys.empty())
+    throw std::invalid_argument("mean_keys: no samples");
+  EnvelopeKeys m = keys.front(), s = keys.front();
+  // Reference of the angle unwrapping: the first sample with a finite value.
+  double ref_phi = nan, ref_psi = nan;
+  for (const EnvelopeKeys &k : keys)
+    if (std::isnan(ref_phi) && std::isfinite(k.yield_direction_deg))
+      {
+        ref_phi = k.yield_direction_deg;
+        ref_psi = k.flow_direction_deg;
+      }
+  auto average = [&](auto get, double period = 0.0, double ref = 0.0) {
+    std::vector<double> v;
+    for (const EnvelopeKeys &k : keys)
+      {
+        double x = get(k);
+        if (period > 0 && std::isfinite(x) && std::isfinite(ref))
+          x = unwrap_near(x, ref, period);
+        v.push_back(x);
+      }
+    return mean_se(v);
+  };
+#define RVE_MEAN_FIELD(field, ...)                                                                 \
+  {                                                                                                \
+    const MeanSe r = average([](const EnvelopeKeys &k) { return k.field; }, ##__VA_ARGS__);        \
+    m.field        = r.mean;                                                                       \
+    s.field        = r.se;                                                                         \
+  }
+  RVE_MEAN_FIELD(E_Pa)
+  RVE_MEAN_FIELD(nu)
+  RVE_MEAN_FIELD(alpha)
+  RVE_MEAN_FIELD(yield_direction_deg, 360.0, ref_phi)
+  RVE_MEAN_FIELD(flow_direction_deg, 360.0, ref_psi)
+  RVE_MEAN_FIELD(plastic_modulus_Pa)
+  RVE_MEAN_FIELD(d2w_min)
+  RVE_MEAN_FIELD(sliding_fraction)
+  RVE_MEAN_FIELD(a0)
+  RVE_MEAN_FIELD(a1)
+  RVE_MEAN_FIELD(a2)
+  RVE_MEAN_FIELD(c0)
+  RVE_MEAN_FIELD(c1)
+  RVE_MEAN_FIELD(c2)
+  RVE_MEAN_FIELD(fit_residual_elastoplastic)
+  RVE_MEAN_FIELD(fit_residual_hypoplastic)
+  RVE_MEAN_FIELD(dsigma_Pa)
+  RVE_MEAN_FIELD(quasi_static_change)
+  RVE_MEAN_FIELD(E_direct_Pa)
+  RVE_MEAN_FIELD(nu_direct)
+  RVE_MEAN_FIELD(E_elastic_check_Pa)
+  RVE_MEAN_FIELD(nu_elastic_check)
+  RVE_MEAN_FIELD(alpha_elastic_check)
+  RVE_MEAN_FIELD(elastic_check_difference)
+  RVE_MEAN_FIELD(ep_E_Pa)
+  RVE_MEAN_FIELD(ep_nu)
+  RVE_MEAN_FIELD(ep_alpha)
+  RVE_MEAN_FIELD(ep_phi_deg, 360.0, ref_phi)
+  RVE_MEAN_FIELD(ep_psi_deg, 360.0, ref_psi)
+  RVE_MEAN_FIELD(ep_h_Pa)
+#undef RVE_MEAN_FIELD
+  for (int r = 0; r < 2; ++r)
+    {
+      for (int c = 0; c < 2; ++c)
+        {
+          const MeanSe x = average([r, c](const EnvelopeKeys &k) { return k.M(r, c); });
+          m.M(r, c)      = x.mean;
+          s.M(r, c)      = x.se;
+        }
+      const MeanSe x = average([r](const EnvelopeKeys &k) { return k.m[r]; });
+      m.m[r]         = x.mean;
+      s.m[r]         = x.se;
+    }
+  // Per-direction lists over the samples that have them.
+  std::size_t n_dir = 0;
+  for (const EnvelopeKeys &k : keys)
+    n_dir = std::max(n_dir, k.d2w_measured.size());
+  m.d2w_measured.assign(n_dir, nan);
+  m.d2w_model.assign(n_dir, nan);
+  s.d2w_measured.assign(n_dir, nan);
+  s.d2w_model.assign(n_dir, nan);
+  m.unstable_directions_deg.clear();
+  for (const EnvelopeKeys &k : keys)
+    if (k.d2w_theta_deg.size() == n_dir)
+      {
+        m.d2w_theta_deg = k.d2w_theta_deg;
+        break;
+      }
+  for (std::size_t d = 0; d < n_dir; ++d)
+    {
+      std::vector<double> meas, mod;
+      for (const EnvelopeKeys &k : keys)
+        if (k.d2w_measured.size() == n_dir)
+          {
+            meas.push_back(k.d2w_measured[d]);
+            mod.push_back(k.d2w_model[d]);
+          }
+      const MeanSe a = mean_se(meas), b = mean_se(mod);
+      m.d2w_measured[d] = a.mean;
+      s.d2w_measured[d] = a.se;
+      m.d2w_model[d]    = b.mean;
+      s.d2w_model[d]    = b.se;
+      if (a.mean < 0)
+        m.unstable_directions_deg.push_back(m.d2w_theta_deg[d]);
+    }
+  m.d2w_min = nan;
+  for (double x : m.d2w_measured)
+    if (std::isfinite(x) && !(m.d2w_min <= x))
+      m.d2w_min = x;
+  if (se)
+    *se = s;
+  return m;
+}
+
+void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k)
+{
+  j.field("E_Pa", k.E_Pa);
+  j.field("nu", k.nu);
+  j.field("alpha", k.alpha);
+  j.field("yield_direction_deg", k.yield_direction_deg);
+  j.field("flow_direction_deg", k.flow_direction_deg);
+  j.field("plastic_modulus_Pa", k.plastic_modulus_Pa);
+  j.key("d2W");
+  j.begin_array();
+  for (std::size_t i = 0; i < k.d2w_measured.size(); ++i)
+    {
+      j.begin_object();
+      j.field("theta_deg", k.d2w_theta_deg[i]);
+      j.field("measured", k.d2w_measured[i]);
+      j.field("model", k.d2w_model[i]);
+      j.end_object();
+    }
+  j.end_array();
+  j.field("d2W_min", k.d2w_min);
+  j.key("unstable_directions_deg");
+  j.begin_array();
+  for (double t : k.unstable_directions_deg)
+    j.value(t);
+  j.end_array();
+  j.field("sliding_fraction", k.sliding_fraction);
+  j.key("fabric");
+  j.begin_object();
+  j.field("a0", k.a0);
+  j.field("a1", k.a1);
+  j.field("a2", k.a2);
+  j.field("c0", k.c0);
+  j.field("c1", k.c1);
+  j.field("c2", k.c2);
+  j.end_object();
+  j.field("fit_residual_elastoplastic", k.fit_residual_elastoplastic);
+  j.field("fit_residual_hypoplastic", k.fit_residual_hypoplastic);
+  j.field("dsigma_Pa", k.dsigma_Pa);
+  j.field("quasi_static_change", k.quasi_static_change);
+  j.key("direct_check");
+  j.begin_object();
+  j.field("E_Pa", k.E_direct_Pa);
+  j.field("nu", k.nu_direct);
+  j.field("E_relative_difference", std::abs(k.E_direct_Pa - k.E_Pa) / std::abs(k.E_Pa));
+  j.field("nu_relative_difference", std::abs(k.nu_direct - k.nu) / std::abs(k.nu));
+  j.end_object();
+  j.key("elastic_check");
+  j.begin_object();
+  j.field("E_Pa", k.E_elastic_check_Pa);
+  j.field("nu", k.nu_elastic_check);
+  j.field("alpha", k.alpha_elastic_check);
+  j.field("compliance_relative_difference", k.elastic_check_difference);
+  j.end_object();
+}
+
+void write_envelope_csv(const std::filesystem::path &dir, const std::vector<SampleEnvelope> &samples)
+{
+  CsvWriter csv(dir / "envelope.csv",
+                {"seed", "theta_deg", "dp_Pa", "dq_Pa", "de", "dgamma", "de_p", "dgamma_p",
+                 "de_e", "dgamma_e", "de_mu_inf", "dgamma_mu_inf", "de_p_mu_inf",
+                 "dgamma_p_mu_inf", "steps"},
+                "envelope probes (MODEL.md §7), compression positive, axis 1 = axial (y);\n"
+                "de = -(de11 + de22), dgamma = -(de11 - de22); _p after unloading, _e = total - "
+                "plastic;\n_mu_inf: the same probe on a clone with friction = infinity (elastic "
+                "cross-check)");
+  for (const SampleEnvelope &s : samples)
+    for (std::size_t k = 0; k < s.probes.size(); ++k)
+      {
+        const EnvelopePoint &p = s.probes[k].point;
+        csv.add(static_cast<std::size_t>(s.seed)).add(p.theta * deg);
+        csv.add(p.dsigma[0]).add(p.dsigma[1]).add(p.deps[0]).add(p.deps[1]);
+        csv.add(p.deps_plastic[0]).add(p.deps_plastic[1]);
+        csv.add(p.deps_elastic()[0]).add(p.deps_elastic()[1]);
+        if (k < s.elastic_probes.size())
+          {
+            const EnvelopePoint &e = s.elastic_probes[k].point;
+            csv.add(e.deps[0]).add(e.deps[1]).add(e.deps_plastic[0]).add(e.deps_plastic[1]);
+          }
+        else
+          csv.add_empty().add_empty().add_empty().add_empty();
+        csv.add(static_cast<long long>(s.probes[k].steps));
+        csv.end_row();
+      }
+}
+
+void write_fits_csv(const std::filesystem::path &dir, const EnvelopeKeys &k)
+{
+  CsvWriter csv(dir / "fits.csv",
+                {"law", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa", "M11", "M12", "M21",
+                 "M22", "m1", "m2", "residual"});
+  csv.add("elastoplastic").add(k.ep_E_Pa).add(k.ep_nu).add(k.ep_alpha);
+  csv.add(k.ep_phi_deg).add(k.ep_psi_deg).add(k.ep_h_Pa);
+  for (int i = 0; i < 6; ++i)
+    csv.add_empty();
+  csv.add(k.fit_residual_elastoplastic);
+  csv.end_row();
+  csv.add("hypoplastic");
+  for (int i = 0; i < 6; ++i)
+    csv.add_empty();
+  csv.add(k.M(0, 0)).add(k.M(0, 1)).add(k.M(1, 0)).add(k.M(1, 1)).add(k.m[0]).add(k.m[1]);
+  csv.add(k.fit_residual_hypoplastic);
+  csv.end_row();
+}
+} // namespace rve
