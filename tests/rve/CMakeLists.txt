@@ -16,7 +16,7 @@ fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS rve_lab LABE
 
 # `rve envelope` on a tiny sample: the summary has every key of the issue and fits.csv its
 # header; a second run with another thread count writes bit-identical data.
-set(RVE_ENVELOPE_SMOKE_ARGS --cells 5 --directions 8 --qs-directions 2 --no-plot)
+set(RVE_ENVELOPE_SMOKE_ARGS "--cells 5 --directions 8 --qs-directions 2 --no-plot")
 add_test(NAME rve_envelope_smoke
          COMMAND sh -c "rm -rf a b && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 2 --out a && for k in E_Pa nu alpha yield_direction_deg flow_direction_deg plastic_modulus_Pa d2W theta_deg measured model d2W_min unstable_directions_deg sliding_fraction fabric a0 a1 a2 c0 c1 c2 fit_residual_elastoplastic fit_residual_hypoplastic dsigma_Pa quasi_static_change; do grep -q \"\\\"$k\\\"\" a/summary.json || { echo missing key $k; exit 1; }; done && grep -q '\"status\": \"ok\"' a/summary.json && head -1 a/fits.csv | grep -qx 'law,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa,M11,M12,M21,M22,m1,m2,residual' && test $(grep -c '^elastoplastic,\\|^hypoplastic,' a/fits.csv) -eq 2 && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 1 --out b && cmp a/envelope.csv b/envelope.csv && cmp a/fits.csv b/fits.csv")
 set_tests_properties(rve_envelope_smoke PROPERTIES LABELS regression TIMEOUT 120
