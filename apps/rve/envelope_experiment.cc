@@ -83,6 +83,16 @@ double unwrap_near(double a, double ref, double period)
 }
 } // namespace
 
+double thesis_range_deg(double angle_deg)
+{
+  return angle_deg - 360.0 * std::floor((angle_deg + 90.0) / 360.0);
+}
+
+bool plastic_envelope_resolved(const EnvelopeKeys &k)
+{
+  return std::isfinite(k.plastic_modulus_Pa) && k.plastic_modulus_Pa < 10.0 * k.E_Pa;
+}
+
 std::vector<int> EnvelopeSettings::qs_indices() const
 {
   std::vector<int> idx;
@@ -289,8 +299,8 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
   k.alpha                   = a.elastic.fourier.coupling;
   k.E_direct_Pa             = a.elastic.direct.youngs_modulus;
   k.nu_direct               = a.elastic.direct.poisson_ratio;
-  k.yield_direction_deg     = a.flow.rule.yield_direction * deg;
-  k.flow_direction_deg      = a.flow.rule.flow_direction * deg;
+  k.yield_direction_deg     = thesis_range_deg(a.flow.rule.yield_direction * deg);
+  k.flow_direction_deg      = thesis_range_deg(a.flow.rule.flow_direction * deg);
   k.plastic_modulus_Pa      = a.flow.rule.plastic_modulus;
   for (std::size_t i = 0; i < a.d2w.theta.size(); ++i)
     {
@@ -321,8 +331,8 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
   k.ep_E_Pa                  = ep.elastic.youngs_modulus;
   k.ep_nu                    = ep.elastic.poisson_ratio;
   k.ep_alpha                 = ep.elastic.coupling;
-  k.ep_phi_deg               = ep.flow.yield_direction * deg;
-  k.ep_psi_deg               = ep.flow.flow_direction * deg;
+  k.ep_phi_deg               = thesis_range_deg(ep.flow.yield_direction * deg);
+  k.ep_psi_deg               = thesis_range_deg(ep.flow.flow_direction * deg);
   k.ep_h_Pa                  = ep.flow.plastic_modulus;
   k.M = a.hypoplastic.law.linear;
   k.m = a.hypoplastic.law.shift;

@@ -101,6 +101,17 @@ struct EnvelopeKeys
   Vec2   m = Vec2::Zero(); ///< hypoplastic m [1/Pa]
 };
 
+/// Angle reduced to [−90°, 270°) [deg]. **Choice:** φ and ψ are reported in this range, so
+/// that the thesis's values (46°–120°, crossing 90°) are continuous in q/p.
+double thesis_range_deg(double angle_deg);
+
+/// True when the plastic envelope stands out of the noise of the relaxation tolerance:
+/// h < 10 E, i.e. plastic strains above 5 % of the elastic ones in the yield direction
+/// (**choice**; the stress tolerance of 1 % of |dσ| leaves strain noise of about 1 % of the
+/// elastic strain). φ and ψ of unresolved envelopes (e.g. isotropic states of a perfect
+/// packing) are noise and are left out of the flow-rule fits.
+bool plastic_envelope_resolved(const EnvelopeKeys &k);
+
 /// Keys of one sample.
 EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &settings);
 

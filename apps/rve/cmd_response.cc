@@ -1,0 +1,260 @@
+/// `rve response`: the envelope experiment of `rve envelope` swept over pressures and stress
+/// ratios (MODEL.md §7, TARGETS.md E2–E5): E, ν, α, φ, ψ, h vs q/p, the linear fits of φ and
+/// ψ vs q/p, and the parameter table of the FE elasto-plastic law (fem/response_table.h).
+#include "cli.h"
+#include "envelope_experiment.h"
+
+#include "dem/json_writer.h"
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+namespace
+{
+using namespace rve;
+
+std::vector<double> parse_list(const std::string &what, const std::string &text)
+{
+  std::vector<double> v;
+  std::stringstream   ss(text);
+  std::string         item;
+  while (std::getline(ss, item, ','))
+    v.push_back(parse_double(what, item));
+  if (v.empty())
+    throw UsageError("argument " + what + ": empty list");
+  return v;
+}
+
+/// Least-squares line y = a + b x over the finite pairs; NaN when fewer than two.
+std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y)
+{
+  double      sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(y[i]))
+      {
+        sx += x[i];
+        sy += y[i];
+        sxx += x[i] * x[i];
+        sxy += x[i] * y[i];
+        ++n;
+      }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double d   = n * sxx - sx * sx;
+  if (n < 2 || d == 0)
+    return {nan, nan};
+  const double b = (n * sxy - sx * sy) / d;
+  return {(sy - b * sx) / n, b};
+}
+
+struct StateResult
+{
+  double       p = 0, ratio = 0;
+  EnvelopeKeys keys;
+  bool         ok = false;
+  std::string  message;
+  int          samples_ok = 0;
+};
+
+int run_response(const std::vector<std::string> &args)
+{
+  ArgumentParser p(
+    "rve response",
+    "The envelope of `rve envelope` at every state of a grid of pressures p and stress ratios\n"
+    "q/p (MODEL.md §7): E, nu, alpha, phi, psi, h vs q/p, linear fits of phi and psi vs q/p,\n"
+    "and DIR/table.csv, the parameter table of the FE elasto-plastic law (fem/response_table.h).\n"
+    "Writes DIR/summary.json, DIR/table.csv, DIR/states/<i>/ (envelope.csv, fits.csv) and PNG\n"
+    "plots. --quick: p = 160 kPa, q/p = 0, 0.25, 0.5, 12 directions.");
+  add_experiment_options(p);
+  p.add_int("cells", "grains along each side of the periodic sample", 10);
+  p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing)", 1.0);
+  p.add_string("pressures", "comma-separated pressures p [Pa]", std::string("160e3,320e3,640e3,1280e3"));
+  p.add_string("ratios", "comma-separated stress ratios q/p", std::string("0,0.1,0.2,0.3,0.4,0.5,0.6,0.7"));
+  p.add_int("directions", "number of probe directions", 36);
+  p.add_double("dsigma", "|dsigma| / p", 1e-4);
+  p.add_double("ramp-time", "time of each load and unload ramp of a probe [s]", 2.5e-3);
+  p.add_double("path-time", "time of the axial loading stage of the path [s]", 0.25);
+  p.add_int("qs-directions", "directions repeated at half the ramp rate per state", 2);
+  p.add_flag("elastic-check", "also run the mu = infinity cross-check at every state");
+  if (!p.parse(args))
+    return 0;
+  const ExperimentOptions o = read_experiment_options(p);
+  EnvelopeSettings        base;
+  base.cells           = static_cast<int>(p.get_int("cells"));
+  base.shrink_factor   = p.get_double("shrink");
+  base.directions      = static_cast<int>(p.get_int("directions"));
+  base.dsigma_over_p   = p.get_double("dsigma");
+  base.probe_ramp_time = p.get_double("ramp-time");
+  base.path_ramp_time  = p.get_double("path-time");
+  base.qs_directions   = static_cast<int>(p.get_int("qs-directions"));
+  base.elastic_check   = p.get_flag("elastic-check");
+  std::vector<double> pressures = parse_list("--pressures", p.get_string("pressures"));
+  std::vector<double> ratios    = parse_list("--ratios", p.get_string("ratios"));
+  if (o.quick)
+    {
+      pressures       = {160e3};
+      ratios          = {0.0, 0.25, 0.5};
+      base.directions = 12;
+      base.qs_directions = std::min(base.qs_directions, 1);
+    }
+  for (double x : pressures)
+    if (!(x > 0))
+      throw UsageError("argument --pressures: pressures must be > 0");
+  for (double r : ratios)
+    if (!(r >= 0 && r < 1))
+      throw UsageError("argument --ratios: ratios must lie in [0, 1)");
+  base.validate();
+
+  std::vector<StateResult> states;
+  int                      index = 0;
+  for (double pr : pressures)
+    for (double r : ratios)
+      {
+        EnvelopeSettings st = base;
+        st.p                = pr;
+        st.q                = r * pr;
+        st.validate();
+        std::ostringstream name;
+        name << "response " << ++index << "/" << pressures.size() * ratios.size() << " p=" << pr
+             << " q/p=" << r;
+        const std::vector<SampleEnvelope> samples =
+          measure_envelopes(st, o.sample_seeds(), o.threads, name.str());
+        StateResult s;
+        s.p     = pr;
+        s.ratio = r;
+        std::vector<EnvelopeKeys> keys;
+        for (const SampleEnvelope &e : samples)
+          {
+            if (e.ok)
+              {
+                keys.push_back(envelope_keys(e, st));
+                ++s.samples_ok;
+              }
+            else if (s.message.empty())
+              s.message = "seed " + std::to_string(e.seed) + ": " + e.message;
+          }
+        s.ok = !keys.empty();
+        if (s.ok)
+          s.keys = mean_keys(keys);
+        else
+          s.keys = envelope_keys(samples.front(), st);
+        if (!s.ok)
+          std::cerr << "rve response: state p = " << pr << ", q/p = " << r << ": " << s.message
+                    << "\n";
+        const std::filesystem::path dir = o.out / "states" / std::to_string(index);
+        std::filesystem::create_directories(dir);
+        write_envelope_csv(dir, samples);
+        write_fits_csv(dir, s.keys);
+        states.push_back(s);
+      }
+
+  std::vector<double> x, phi, psi;
+  for (const StateResult &s : states)
+    if (s.ok && plastic_envelope_resolved(s.keys))
+      {
+        x.push_back(s.ratio);
+        phi.push_back(s.keys.yield_direction_deg);
+        psi.push_back(s.keys.flow_direction_deg);
+      }
+  const auto phi_fit = fit_line(x, phi), psi_fit = fit_line(x, psi);
+
+  // The table needs the full grid: a failed state takes the values of the nearest successful
+  // state at the same pressure (listed in a comment line).
+  std::string filled;
+  {
+    std::vector<EnvelopeKeys> table;
+    for (std::size_t i = 0; i < states.size(); ++i)
+      {
+        std::size_t best = i;
+        if (!states[i].ok)
+          {
+            double dist = std::numeric_limits<double>::infinity();
+            for (std::size_t j = 0; j < states.size(); ++j)
+              if (states[j].ok && states[j].p == states[i].p &&
+                  std::abs(states[j].ratio - states[i].ratio) < dist)
+                {
+                  dist = std::abs(states[j].ratio - states[i].ratio);
+                  best = j;
+                }
+            std::ostringstream f;
+            f << " (p=" << states[i].p << ", q/p=" << states[i].ratio << ")";
+            filled += f.str();
+          }
+        table.push_back(states[best].keys);
+      }
+    CsvWriter csv(o.out / "table.csv",
+                  {"p_Pa", "q_over_p", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa",
+                   "d2W_min", "fit_residual_elastoplastic", "fit_residual_hypoplastic"},
+                  "parameters of the elasto-plastic law (MODEL.md §7) by `rve response`; format "
+                  "of fem/response_table.h;\np, q compression positive, axis 1 = axial; periodic "
+                  "cell strains" +
+                    (filled.empty() ? std::string()
+                                    : "\nfailed states filled from the nearest ratio:" + filled));
+    for (std::size_t i = 0; i < states.size(); ++i)
+      {
+        const EnvelopeKeys &k = table[i];
+        csv.add(states[i].p).add(states[i].ratio).add(k.E_Pa).add(k.nu).add(k.alpha);
+        csv.add(k.yield_direction_deg).add(k.flow_direction_deg).add(k.plastic_modulus_Pa);
+        csv.add(k.d2w_min).add(k.fit_residual_elastoplastic).add(k.fit_residual_hypoplastic);
+        csv.end_row();
+      }
+  }
+
+  std::ostringstream json;
+  dem::JsonWriter    j(json);
+  j.begin_object();
+  j.field("program", "rve response");
+  j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");
+  j.field("strain_measure", "periodic cell strain (full stress control of the cell)");
+  j.field("cells", base.cells);
+  j.field("shrink_factor", base.shrink_factor);
+  j.field("directions", base.directions);
+  j.field("probe_ramp_time_s", base.probe_ramp_time);
+  j.field("samples", o.samples);
+  j.field("seed", static_cast<unsigned long long>(o.seed));
+  j.key("states");
+  j.begin_array();
+  int failed = 0;
+  for (const StateResult &s : states)
+    {
+      j.begin_object();
+      j.field("p_Pa", s.p);
+      j.field("q_over_p", s.ratio);
+      j.field("status", s.ok ? "ok" : s.message);
+      j.field("samples_ok", s.samples_ok);
+      j.field("plastic_envelope_resolved", s.ok && plastic_envelope_resolved(s.keys));
+      write_envelope_keys(j, s.keys);
+      j.end_object();
+      failed += s.ok ? 0 : 1;
+    }
+  j.end_array();
+  j.key("flow_rule_fit");
+  j.begin_object();
+  j.field("phi0_deg", phi_fit.first);
+  j.field("phi1_deg", phi_fit.second);
+  j.field("psi0_deg", psi_fit.first);
+  j.field("psi1_deg", psi_fit.second);
+  j.field("states_used", static_cast<int>(x.size()));
+  j.field("rule", "least squares over the states with a resolved plastic envelope (h < 10 E)");
+  j.field("psi_crosses_90_at_q_over_p",
+          std::isfinite(psi_fit.second) && psi_fit.second != 0
+            ? (90.0 - psi_fit.first) / psi_fit.second
+            : std::numeric_limits<double>::quiet_NaN());
+  j.end_object();
+  j.field("failed_states", failed);
+  j.field("status", failed == 0 ? "ok" : "failed");
+  j.end_object();
+  write_summary(o.out, json.str());
+  if (o.plot)
+    run_plot_script("rve response", "plot_response.py", o.out);
+  std::cerr << "rve response: phi = " << phi_fit.first << " + " << phi_fit.second
+            << " q/p, psi = " << psi_fit.first << " + " << psi_fit.second << " q/p; " << failed
+            << " failed states\n";
+  return failed == 0 ? 0 : 1;
+}
+} // namespace
+
+RVE_COMMAND(response, "envelopes over a grid of pressures and stress ratios (MODEL.md §7)",
+            run_response);
