@@ -27,3 +27,22 @@ add_test(NAME rve_envelope_bad_arguments
          COMMAND sh -c "('$<TARGET_FILE:rve>' envelope --sigma1 2e5 --out bad_env 2> bad.txt; test $? -eq 2) && grep -q -- '--sigma2' bad.txt && ('$<TARGET_FILE:rve>' envelope --directions x --out bad_env 2> bad.txt; test $? -eq 2) && grep -q -- '--directions' bad.txt")
 set_tests_properties(rve_envelope_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# `rve response`, `rve stability`, `rve superposition` on tiny samples: exit code 0 and the keys
+# of the issue; bad arguments give exit code 2 naming the argument.
+add_test(NAME rve_response_smoke
+         COMMAND sh -c "rm -rf resp && '$<TARGET_FILE:rve>' response --cells 4 --pressures 160e3 --ratios 0,0.3 --directions 6 --qs-directions 1 --path-time 0.05 --no-plot --out resp && for k in states p_Pa q_over_p E_Pa yield_direction_deg d2W flow_rule_fit phi0_deg phi1_deg psi0_deg psi1_deg; do grep -q \"\\\"$k\\\"\" resp/summary.json || { echo missing key $k; exit 1; }; done && grep -q '^p_Pa,q_over_p,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa' resp/table.csv && test $(grep -c '^160000,' resp/table.csv) -eq 2")
+set_tests_properties(rve_response_smoke PROPERTIES LABELS regression TIMEOUT 60
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_stability_smoke
+         COMMAND sh -c "rm -rf stab && '$<TARGET_FILE:rve>' stability --cells 4 --pressures 160e3,320e3 --start-ratio 0.3 --ratio-step 0.3 --bisections 1 --path-time 0.02 --rest-time 0.05 --map-ratios 0.1 --directions 6 --threads 2 --no-plot --out stab && for k in failure_line qc_Pa beta p_ref_Pa states p_Pa q_over_p d2W_min unstable_directions_deg quasi_static_change; do grep -q \"\\\"$k\\\"\" stab/summary.json || { echo missing key $k; exit 1; }; done")
+set_tests_properties(rve_stability_smoke PROPERTIES LABELS regression TIMEOUT 60
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_superposition_smoke
+         COMMAND sh -c "rm -rf sup && '$<TARGET_FILE:rve>' superposition --cells 4 --steps 0.4,0.2 --strain-rate 0.05 --threads 2 --no-plot --out sup && for k in steps dsigma_over_p0 delta_eps fit slope intercept quasi_static_change; do grep -q \"\\\"$k\\\"\" sup/summary.json || { echo missing key $k; exit 1; }; done && grep -q '\"status\": \"ok\"' sup/summary.json")
+set_tests_properties(rve_superposition_smoke PROPERTIES LABELS regression TIMEOUT 60
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_experiments_bad_arguments
+         COMMAND sh -c "('$<TARGET_FILE:rve>' response --ratios 0,x --out bad_resp 2> bad.txt; test $? -eq 2) && grep -q -- '--ratios' bad.txt && ('$<TARGET_FILE:rve>' stability --ratio-step -1 --out bad_stab 2> bad.txt; test $? -eq 2) && grep -q -- 'ratio-step' bad.txt && ('$<TARGET_FILE:rve>' superposition --steps 0.9 --out bad_sup 2> bad.txt; test $? -eq 2) && grep -q -- '--steps' bad.txt")
+set_tests_properties(rve_experiments_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
