@@ -10,6 +10,7 @@
 #include "dem/voronoi_packing.h"
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -81,6 +82,10 @@ Trial trial(const SearchSettings &s, double p, double ratio)
   t.stable       = r.ok;
   t.steps        = r.steps + ps.steps;
   t.axial_strain = c.control.strain()(1, 1);
+  char line[160];
+  std::snprintf(line, sizeof line, "[stability] p = %.0f Pa, q/p = %.4f: %s after %ld steps\n", p,
+                ratio, t.stable ? "at rest" : "not at rest", t.steps);
+  std::cerr << line;
   return t;
 }
 

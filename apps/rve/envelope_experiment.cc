@@ -28,7 +28,7 @@ struct BaseState
   std::string                 message;
 };
 
-BaseState drive_to_state(const EnvelopeSettings &st, std::uint64_t seed)
+BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
 {
   BaseState b;
   b.seed = seed;
@@ -83,6 +83,17 @@ double unwrap_near(double a, double ref, double period)
 }
 } // namespace
 
+CellSample drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+{
+  settings.validate();
+  BaseState b = base_state(settings, seed);
+  if (steps)
+    *steps = b.steps;
+  if (!b.sample)
+    throw std::runtime_error(b.message);
+  return *b.sample;
+}
+
 double thesis_range_deg(double angle_deg)
 {
   return angle_deg - 360.0 * std::floor((angle_deg + 90.0) / 360.0);
@@ -128,7 +139,7 @@ std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &
   Progress          prep_progress(name, n_samples, "samples prepared and driven to (p, q)");
   std::vector<std::shared_ptr<BaseState>> bases = parallel_map<std::shared_ptr<BaseState>>(
     n_samples, threads,
-    [&](std::size_t i) { return std::make_shared<BaseState>(drive_to_state(st, seeds[i])); },
+    [&](std::size_t i) { return std::make_shared<BaseState>(base_state(st, seeds[i])); },
     &prep_progress);
   prep_progress.finish();
 

@@ -125,6 +125,12 @@ EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se =
 /// object of `j`.
 void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k);
 
+/// MODEL.md §7 step (1) for the sample of `seed`: prepared at p − q (isotropic), loaded
+/// axially to (p, q) over path_ramp_time, relaxed under full stress control to the probe
+/// criterion (relative to |dσ|). `steps` receives the DEM steps of preparation and path.
+/// Throws std::runtime_error when the path does not relax.
+CellSample drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
+
 /// Runs the experiment on the samples `seeds` (tessellation and preparation seed each):
 /// preparation and path in parallel over samples, then all probes in parallel. Results are
 /// independent of `threads`. `name` labels the progress line.

@@ -46,3 +46,7 @@ add_test(NAME rve_experiments_bad_arguments
          COMMAND sh -c "('$<TARGET_FILE:rve>' response --ratios 0,x --out bad_resp 2> bad.txt; test $? -eq 2) && grep -q -- '--ratios' bad.txt && ('$<TARGET_FILE:rve>' stability --ratio-step -1 --out bad_stab 2> bad.txt; test $? -eq 2) && grep -q -- 'ratio-step' bad.txt && ('$<TARGET_FILE:rve>' superposition --steps 0.9 --out bad_sup 2> bad.txt; test $? -eq 2) && grep -q -- '--steps' bad.txt")
 set_tests_properties(rve_experiments_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_yield_probe_smoke
+         COMMAND sh -c "rm -rf yp && '$<TARGET_FILE:rve>' yield-probe --cells 4 --directions 3 --increments 4 --path-time 0.05 --threads 2 --out yp 2> /dev/null && for k in yield_points theta_deg yield_p_Pa yield_q_Pa quasi_static_change; do grep -q \"\\\"$k\\\"\" yp/summary.json || { echo missing key $k; exit 1; }; done && ('$<TARGET_FILE:rve>' yield-probe --unload 2 --out yp_bad 2> bad_yp.txt; test $? -eq 2) && grep -q unload bad_yp.txt")
+set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 60
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
