@@ -7,6 +7,7 @@
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
