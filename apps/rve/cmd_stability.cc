@@ -101,8 +101,9 @@ Search search(const SearchSettings &s, double p)
 {
   Search out;
   double lo = 0, hi = std::numeric_limits<double>::quiet_NaN();
-  for (double r = s.start_ratio; r <= s.max_ratio + 1e-12; r += s.ratio_step)
+  for (int k = 0; s.start_ratio + k * s.ratio_step <= s.max_ratio + 1e-12; ++k)
     {
+      const double r = s.start_ratio + k * s.ratio_step;
       out.trials.push_back(trial(s, p, r));
       if (!out.trials.back().stable)
         {
