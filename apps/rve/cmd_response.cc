@@ -107,48 +107,50 @@ int run_response(const std::vector<std::string> &args)
       throw UsageError("argument --ratios: ratios must lie in [0, 1)");
   base.validate();
 
-  std::vector<StateResult> states;
-  int                      index = 0;
+  std::vector<EnvelopeSettings> grid;
+  std::vector<double>           grid_ratio; // exactly as given, so the table is a grid
   for (double pr : pressures)
     for (double r : ratios)
       {
+        grid_ratio.push_back(r);
         EnvelopeSettings st = base;
         st.p                = pr;
         st.q                = r * pr;
         st.validate();
-        std::ostringstream name;
-        name << "response " << ++index << "/" << pressures.size() * ratios.size() << " p=" << pr
-             << " q/p=" << r;
-        const std::vector<SampleEnvelope> samples =
-          measure_envelopes(st, o.sample_seeds(), o.threads, name.str());
-        StateResult s;
-        s.p     = pr;
-        s.ratio = r;
-        std::vector<EnvelopeKeys> keys;
-        for (const SampleEnvelope &e : samples)
-          {
-            if (e.ok)
-              {
-                keys.push_back(envelope_keys(e, st));
-                ++s.samples_ok;
-              }
-            else if (s.message.empty())
-              s.message = "seed " + std::to_string(e.seed) + ": " + e.message;
-          }
-        s.ok = !keys.empty();
-        if (s.ok)
-          s.keys = mean_keys(keys);
-        else
-          s.keys = envelope_keys(samples.front(), st);
-        if (!s.ok)
-          std::cerr << "rve response: state p = " << pr << ", q/p = " << r << ": " << s.message
-                    << "\n";
-        const std::filesystem::path dir = o.out / "states" / std::to_string(index);
-        std::filesystem::create_directories(dir);
-        write_envelope_csv(dir, samples);
-        write_fits_csv(dir, s.keys);
-        states.push_back(s);
+        grid.push_back(st);
       }
+  const std::vector<std::vector<SampleEnvelope>> measured =
+    measure_envelope_grid(grid, o.sample_seeds(), o.threads, "response");
+  std::vector<StateResult> states;
+  for (std::size_t index = 0; index < grid.size(); ++index)
+    {
+      const EnvelopeSettings            &st      = grid[index];
+      const std::vector<SampleEnvelope> &samples = measured[index];
+      StateResult                        s;
+      s.p     = st.p;
+      s.ratio = grid_ratio[index];
+      std::vector<EnvelopeKeys> keys;
+      for (const SampleEnvelope &e : samples)
+        {
+          if (e.ok)
+            {
+              keys.push_back(envelope_keys(e, st));
+              ++s.samples_ok;
+            }
+          else if (s.message.empty())
+            s.message = "seed " + std::to_string(e.seed) + ": " + e.message;
+        }
+      s.ok   = !keys.empty();
+      s.keys = s.ok ? mean_keys(keys) : envelope_keys(samples.front(), st);
+      if (!s.ok)
+        std::cerr << "rve response: state p = " << s.p << ", q/p = " << s.ratio << ": "
+                  << s.message << "\n";
+      const std::filesystem::path dir = o.out / "states" / std::to_string(index + 1);
+      std::filesystem::create_directories(dir);
+      write_envelope_csv(dir, samples);
+      write_fits_csv(dir, s.keys);
+      states.push_back(s);
+    }
 
   std::vector<double> x, phi, psi;
   for (const StateResult &s : states)

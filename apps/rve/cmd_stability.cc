@@ -251,35 +251,40 @@ int run_stability(const std::vector<std::string> &args)
     bool         ok;
     std::string  message;
   };
-  std::vector<MapState> map;
+  std::vector<EnvelopeSettings> grid;
   for (std::size_t i = 0; i < pressures.size(); ++i)
     for (double r : map_ratios)
       {
         if (r > searches[i].stable_ratio)
           continue;
         EnvelopeSettings st;
-        st.cells         = s.cells;
-        st.shrink_factor = s.shrink;
-        st.p             = pressures[i];
-        st.q             = r * pressures[i];
-        st.directions    = directions;
-        st.qs_directions = 0;
-        st.elastic_check = false;
+        st.cells          = s.cells;
+        st.shrink_factor  = s.shrink;
+        st.p              = pressures[i];
+        st.q              = r * pressures[i];
+        st.directions     = directions;
+        st.qs_directions  = 0;
+        st.elastic_check  = false;
         st.path_ramp_time = s.path_time;
-        std::ostringstream name;
-        name << "stability d2W p=" << st.p << " q/p=" << r;
-        const std::vector<SampleEnvelope> e =
-          measure_envelopes(st, o.sample_seeds(), o.threads, name.str());
-        std::vector<EnvelopeKeys> keys;
-        std::string               message;
-        for (const SampleEnvelope &x : e)
-          if (x.ok)
-            keys.push_back(envelope_keys(x, st));
-          else if (message.empty())
-            message = x.message;
-        map.push_back({st.p, r, keys.empty() ? envelope_keys(e.front(), st) : mean_keys(keys),
-                       !keys.empty(), message});
+        grid.push_back(st);
       }
+  const std::vector<std::vector<SampleEnvelope>> measured =
+    measure_envelope_grid(grid, o.sample_seeds(), o.threads, "stability d2W map");
+  std::vector<MapState> map;
+  for (std::size_t g = 0; g < grid.size(); ++g)
+    {
+      const EnvelopeSettings   &st = grid[g];
+      std::vector<EnvelopeKeys> keys;
+      std::string               message;
+      for (const SampleEnvelope &x : measured[g])
+        if (x.ok)
+          keys.push_back(envelope_keys(x, st));
+        else if (message.empty())
+          message = x.message;
+      map.push_back({st.p, st.q / st.p,
+                     keys.empty() ? envelope_keys(measured[g].front(), st) : mean_keys(keys),
+                     !keys.empty(), message});
+    }
   {
     CsvWriter csv(o.out / "d2w_map.csv", {"p_Pa", "q_over_p", "theta_deg", "d2W_measured", "d2W_model"},
                   "second-order work dsigma.deps/|dsigma|^2 [1/Pa] (MODEL.md §7)");

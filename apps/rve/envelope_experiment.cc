@@ -134,67 +134,104 @@ std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &
                                               int                               threads,
                                               const std::string                &name)
 {
-  st.validate();
+  return measure_envelope_grid({st}, seeds, threads, name).front();
+}
+
+std::vector<std::vector<SampleEnvelope>>
+measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
+                      const std::vector<std::uint64_t>    &seeds,
+                      int                                  threads,
+                      const std::string                   &name)
+{
+  for (const EnvelopeSettings &st : states)
+    st.validate();
   const std::size_t n_samples = seeds.size();
-  Progress          prep_progress(name, n_samples, "samples prepared and driven to (p, q)");
+  // A unit is one sample of one state: u = state · n_samples + sample.
+  const std::size_t n_units = states.size() * n_samples;
+  Progress prep_progress(name, n_units, "samples prepared and driven to (p, q)");
   std::vector<std::shared_ptr<BaseState>> bases = parallel_map<std::shared_ptr<BaseState>>(
-    n_samples, threads,
-    [&](std::size_t i) { return std::make_shared<BaseState>(base_state(st, seeds[i])); },
+    n_units, threads,
+    [&](std::size_t u) {
+      return std::make_shared<BaseState>(base_state(states[u / n_samples], seeds[u % n_samples]));
+    },
     &prep_progress);
   prep_progress.finish();
 
-  ProbeParameters pp;
-  pp.dsigma    = st.dsigma();
-  pp.ramp_time = st.probe_ramp_time;
-  ProbeParameters half = pp;
-  half.ramp_time       = 2.0 * pp.ramp_time;
-  pp.validate();
-
-  const std::vector<int> qs = st.qs_indices();
-  // Tasks per sample: directions, the null probe, μ = ∞ probes, half-rate probes (and the
+  // Tasks of a unit: directions, the null probe, μ = ∞ probes, half-rate probes (and the
   // half-rate null probe when drift is subtracted).
-  const int n_dir     = st.directions;
-  const int n_elastic = st.elastic_check ? n_dir : 0;
-  const int n_qs      = static_cast<int>(qs.size());
-  const int n_qs_null = (n_qs > 0 && st.subtract_drift) ? 1 : 0;
-  const int per       = n_dir + 1 + n_elastic + n_qs + n_qs_null;
+  struct Layout
+  {
+    int              n_dir, n_elastic, n_qs, n_qs_null, per;
+    std::vector<int> qs;
+    ProbeParameters  pp, half;
+  };
+  std::vector<Layout> layout;
+  for (const EnvelopeSettings &st : states)
+    {
+      Layout l;
+      l.qs           = st.qs_indices();
+      l.n_dir        = st.directions;
+      l.n_elastic    = st.elastic_check ? l.n_dir : 0;
+      l.n_qs         = static_cast<int>(l.qs.size());
+      l.n_qs_null    = (l.n_qs > 0 && st.subtract_drift) ? 1 : 0;
+      l.per          = l.n_dir + 1 + l.n_elastic + l.n_qs + l.n_qs_null;
+      l.pp.dsigma    = st.dsigma();
+      l.pp.ramp_time = st.probe_ramp_time;
+      l.pp.validate();
+      l.half           = l.pp;
+      l.half.ramp_time = 2.0 * l.pp.ramp_time;
+      layout.push_back(l);
+    }
+  std::vector<std::size_t> first_task(n_units + 1, 0);
+  for (std::size_t u = 0; u < n_units; ++u)
+    first_task[u + 1] = first_task[u] + static_cast<std::size_t>(layout[u / n_samples].per);
 
-  std::vector<std::unique_ptr<CellSample>> frictionless(n_samples);
-  for (std::size_t i = 0; i < n_samples; ++i)
-    if (bases[i]->sample && st.elastic_check)
-      frictionless[i] = std::make_unique<CellSample>(frictionless_clone(*bases[i]->sample));
+  std::vector<std::unique_ptr<CellSample>> frictionless(n_units);
+  for (std::size_t u = 0; u < n_units; ++u)
+    if (bases[u]->sample && states[u / n_samples].elastic_check)
+      frictionless[u] = std::make_unique<CellSample>(frictionless_clone(*bases[u]->sample));
 
-  Progress probe_progress(name, n_samples * per, "probes");
+  Progress probe_progress(name, first_task.back(), "probes");
   const std::vector<ProbeResult> results = parallel_map<ProbeResult>(
-    n_samples * per, threads,
+    first_task.back(), threads,
     [&](std::size_t t) {
-      const std::size_t i = t / per;
-      const int         k = static_cast<int>(t % per);
-      ProbeResult       r;
-      if (!bases[i]->sample)
+      const std::size_t u =
+        static_cast<std::size_t>(std::upper_bound(first_task.begin(), first_task.end(), t) -
+                                 first_task.begin()) - 1;
+      const int               k  = static_cast<int>(t - first_task[u]);
+      const EnvelopeSettings &st = states[u / n_samples];
+      const Layout           &l  = layout[u / n_samples];
+      ProbeResult             r;
+      if (!bases[u]->sample)
         {
-          r.message = bases[i]->message;
+          r.message = bases[u]->message;
           return r;
         }
-      const CellSample &b = *bases[i]->sample;
-      if (k < n_dir)
-        return probe_direction(b, direction(st, k), pp);
-      if (k == n_dir)
-        return probe_direction(b, nan, pp);
-      if (k < n_dir + 1 + n_elastic)
-        return probe_direction(*frictionless[i], direction(st, k - n_dir - 1), pp);
-      if (k < n_dir + 1 + n_elastic + n_qs)
-        return probe_direction(b, direction(st, qs[k - n_dir - 1 - n_elastic]), half);
-      return probe_direction(b, nan, half);
+      const CellSample &b = *bases[u]->sample;
+      if (k < l.n_dir)
+        return probe_direction(b, direction(st, k), l.pp);
+      if (k == l.n_dir)
+        return probe_direction(b, nan, l.pp);
+      if (k < l.n_dir + 1 + l.n_elastic)
+        return probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
+      if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
+        return probe_direction(b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
+      return probe_direction(b, nan, l.half);
     },
     &probe_progress);
   probe_progress.finish();
 
-  std::vector<SampleEnvelope> out(n_samples);
-  for (std::size_t i = 0; i < n_samples; ++i)
+  std::vector<std::vector<SampleEnvelope>> grid(states.size(),
+                                                std::vector<SampleEnvelope>(n_samples));
+  for (std::size_t u = 0; u < n_units; ++u)
     {
-      SampleEnvelope &s = out[i];
-      const BaseState &b = *bases[i];
+      const EnvelopeSettings &st = states[u / n_samples];
+      const Layout           &l  = layout[u / n_samples];
+      const std::vector<int> &qs = l.qs;
+      const int n_dir = l.n_dir, n_elastic = l.n_elastic, n_qs = l.n_qs, per = l.per;
+      const int n_qs_null = l.n_qs_null;
+      SampleEnvelope  &s = grid[u / n_samples][u % n_samples];
+      const BaseState &b = *bases[u];
       s.seed             = b.seed;
       s.path_steps       = b.steps;
       if (!b.sample)
@@ -208,7 +245,7 @@ std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &
       s.pq_reached = pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
       s.fabric     = dem::fabric(b.sample->assembly, b.coordination);
       s.sliding_fraction = dem::sliding_fraction(b.sample->assembly);
-      const ProbeResult *r = &results[i * per];
+      const ProbeResult *r = &results[first_task[u]];
       s.probes.assign(r, r + n_dir);
       s.null_probe = r[n_dir];
       s.elastic_probes.assign(r + n_dir + 1, r + n_dir + 1 + n_elastic);
@@ -283,7 +320,7 @@ std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &
           s.message = std::string("analysis: ") + e.what();
         }
     }
-  return out;
+  return grid;
 }
 
 EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)

@@ -139,6 +139,14 @@ std::vector<SampleEnvelope> measure_envelopes(const EnvelopeSettings           &
                                               int                               threads,
                                               const std::string                &name);
 
+/// The same for several states at once (all preparations, then all probes, in one parallel
+/// map each): result[state][sample].
+std::vector<std::vector<SampleEnvelope>>
+measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
+                      const std::vector<std::uint64_t>    &seeds,
+                      int                                  threads,
+                      const std::string                   &name);
+
 /// Writes DIR/envelope.csv (per sample and direction) and DIR/fits.csv (the two fitted laws
 /// of `k`, usually the mean).
 void write_envelope_csv(const std::filesystem::path       &dir,
