@@ -6,6 +6,7 @@
 
 #include "cli.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
