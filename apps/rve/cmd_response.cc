@@ -245,6 +245,32 @@ int run_response(const std::vector<std::string> &args)
             ? (90.0 - psi_fit.first) / psi_fit.second
             : std::numeric_limits<double>::quiet_NaN());
   j.end_object();
+  // Where the measured ψ first crosses 90° (contractancy → dilatancy), per pressure, by
+  // linear interpolation between neighbouring resolved states.
+  j.key("psi_crossing_90");
+  j.begin_array();
+  for (double pr : pressures)
+    {
+      double      crossing = std::numeric_limits<double>::quiet_NaN();
+      const StateResult *prev = nullptr;
+      for (const StateResult &st : states)
+        {
+          if (st.p != pr || !st.ok || !plastic_envelope_resolved(st.keys))
+            continue;
+          if (prev && prev->keys.flow_direction_deg < 90.0 && st.keys.flow_direction_deg >= 90.0)
+            {
+              const double a = prev->keys.flow_direction_deg, b = st.keys.flow_direction_deg;
+              crossing = prev->ratio + (st.ratio - prev->ratio) * (90.0 - a) / (b - a);
+              break;
+            }
+          prev = &st;
+        }
+      j.begin_object();
+      j.field("p_Pa", pr);
+      j.field("q_over_p", crossing);
+      j.end_object();
+    }
+  j.end_array();
   j.field("failed_states", failed);
   j.field("status", failed == 0 ? "ok" : "failed");
   j.end_object();
