@@ -22,15 +22,17 @@ def main(directory):
     states = s["states"]
     pressures = sorted({st["p_Pa"] for st in states})
 
-    def series(p, key):
-        rows = sorted((st for st in states if st["p_Pa"] == p), key=lambda st: st["q_over_p"])
+    def series(p, key, resolved_only=False):
+        rows = sorted((st for st in states if st["p_Pa"] == p and
+                       (not resolved_only or st.get("plastic_envelope_resolved", True))),
+                      key=lambda st: st["q_over_p"])
         return [st["q_over_p"] for st in rows], [val(st[key]) for st in rows]
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for p in pressures:
-        x, y = series(p, "yield_direction_deg")
+        x, y = series(p, "yield_direction_deg", True)
         ax.plot(x, y, "o", label="φ, p = %.0f kPa" % (p / 1e3))
-        x, y = series(p, "flow_direction_deg")
+        x, y = series(p, "flow_direction_deg", True)
         ax.plot(x, y, "s", mfc="none", label="ψ, p = %.0f kPa" % (p / 1e3))
     fit = s["flow_rule_fit"]
     xs = [min(st["q_over_p"] for st in states), max(st["q_over_p"] for st in states)]
@@ -42,7 +44,7 @@ def main(directory):
     ax.axhline(90, color="0.7", lw=0.6)
     ax.set_xlabel("q/p")
     ax.set_ylabel("direction [deg]")
-    ax.set_title("flow rule: yield direction φ and flow direction ψ")
+    ax.set_title("flow rule (states with a resolved plastic envelope)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(directory, "flow_rule.png"), dpi=120)
