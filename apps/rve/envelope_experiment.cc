@@ -152,7 +152,19 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   std::vector<std::shared_ptr<BaseState>> bases = parallel_map<std::shared_ptr<BaseState>>(
     n_units, threads,
     [&](std::size_t u) {
-      return std::make_shared<BaseState>(base_state(states[u / n_samples], seeds[u % n_samples]));
+      // A sample that cannot be prepared fails alone, with its reason, not the whole grid.
+      try
+        {
+          return std::make_shared<BaseState>(
+            base_state(states[u / n_samples], seeds[u % n_samples]));
+        }
+      catch (const std::exception &e)
+        {
+          auto b     = std::make_shared<BaseState>();
+          b->seed    = seeds[u % n_samples];
+          b->message = std::string("preparation: ") + e.what();
+          return b;
+        }
     },
     &prep_progress);
   prep_progress.finish();
