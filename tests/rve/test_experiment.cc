@@ -1,5 +1,6 @@
 // Services of the rve experiments (apps/rve/experiment.h) and the stress-probe conversions
 // and probes of apps/rve/stress_probe.h.
+#include "apps/rve/envelope_experiment.h"
 #include "apps/rve/experiment.h"
 #include "apps/rve/stress_probe.h"
 
@@ -168,4 +169,35 @@ TEST(StressProbe, FrictionlessProbesAreLinearAndLeaveNoPlasticStrain)
   EXPECT_NEAR(a.point.deps[0], -b.point.deps[0], 0.03 * a.point.deps[0]);
   EXPECT_LT(a.point.deps_plastic.norm(), 0.03 * a.point.deps.norm());
   EXPECT_LE(a.stress_error_load, 0.01 * pp.dsigma);
+}
+
+TEST(EnvelopeExperiment, ConsistentChecksAndThreadIndependence)
+{
+  // A 4×4 perfect packing at p = 160 kPa, q/p = 0.25, 8 directions: the three routes to the
+  // elastic constants agree, the half-rate probes agree, the servo reaches dσ, and two
+  // thread counts give bit-identical envelopes.
+  EnvelopeSettings st;
+  st.cells          = 4;
+  st.directions     = 8;
+  st.qs_directions  = 2;
+  st.path_ramp_time = 0.05;
+  const std::vector<SampleEnvelope> a = measure_envelopes(st, {2}, 1, "test");
+  const std::vector<SampleEnvelope> b = measure_envelopes(st, {2}, 2, "test");
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_TRUE(a[0].ok) << a[0].message;
+  const EnvelopeKeys k = envelope_keys(a[0], st);
+  EXPECT_NEAR(k.E_direct_Pa, k.E_Pa, 0.05 * k.E_Pa) << "Fourier vs direct E";
+  EXPECT_NEAR(k.nu_direct, k.nu, 0.05 * k.nu) << "Fourier vs direct nu";
+  EXPECT_LT(k.elastic_check_difference, 0.05) << "mu = infinity compliance";
+  EXPECT_LT(k.quasi_static_change, 0.05);
+  EXPECT_NEAR(a[0].pq_reached[0], 160e3, 0.01 * st.dsigma());
+  EXPECT_NEAR(a[0].pq_reached[1], 40e3, 0.01 * st.dsigma());
+  for (const ProbeResult &p : a[0].probes)
+    EXPECT_NEAR(p.point.dsigma.norm(), st.dsigma(), 0.03 * st.dsigma()) << "theta " << p.point.theta;
+  ASSERT_TRUE(b[0].ok);
+  for (std::size_t i = 0; i < a[0].probes.size(); ++i)
+    {
+      EXPECT_EQ(a[0].probes[i].point.deps[0], b[0].probes[i].point.deps[0]);
+      EXPECT_EQ(a[0].probes[i].point.deps_plastic[1], b[0].probes[i].point.deps_plastic[1]);
+    }
 }
