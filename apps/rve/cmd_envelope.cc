@@ -19,9 +19,10 @@ int run_envelope(const std::vector<std::string> &args)
   ArgumentParser p(
     "rve envelope",
     "Incremental response envelope at one stress state (MODEL.md §7) on periodic samples\n"
-    "(full stress control of the cell; strains are cell strains). Each sample is prepared at\n"
-    "p - q (periodic route, MODEL.md §5), loaded axially to (p, q), relaxed, cloned, and each\n"
-    "clone is loaded by dsigma(theta) and unloaded. Stresses compressive positive [Pa], axis\n"
+    "(full stress control of the cell; strains are cell strains). Each sample (a perfect\n"
+    "packing by default, --shrink 1; MODEL.md §5) is compressed isotropically to p - q, loaded\n"
+    "axially to (p, q), relaxed, cloned, and each clone is loaded by dsigma(theta) and\n"
+    "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses compressive positive [Pa], axis\n"
     "1 = axial (y). Writes DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
     "--quick: 12 directions, 2 directions in the quasi-static check.");
   add_experiment_options(p);
