@@ -22,8 +22,9 @@ int run_envelope(const std::vector<std::string> &args)
     "(full stress control of the cell; strains are cell strains). Each sample (a perfect\n"
     "packing by default, --shrink 1; MODEL.md §5) is compressed isotropically to p - q, loaded\n"
     "axially to (p, q), relaxed, cloned, and each clone is loaded by dsigma(theta) and\n"
-    "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses compressive positive [Pa], axis\n"
-    "1 = axial (y). Writes DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
+    "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses\n"
+    "compressive positive [Pa], axis 1 = axial (y). Writes\n"
+    "DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
     "--quick: 12 directions, 2 directions in the quasi-static check.");
   add_experiment_options(p);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
