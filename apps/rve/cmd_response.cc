@@ -164,7 +164,7 @@ int run_response(const std::vector<std::string> &args)
 
   // The table needs the full grid: a failed state takes the values of the nearest successful
   // state at the same pressure (listed in a comment line).
-  std::string filled;
+  std::string filled, from_fit;
   {
     std::vector<EnvelopeKeys> table;
     for (std::size_t i = 0; i < states.size(); ++i)
@@ -185,6 +185,17 @@ int run_response(const std::vector<std::string> &args)
             filled += f.str();
           }
         table.push_back(states[best].keys);
+        // **choice:** an unresolved plastic envelope (h ≥ 10 E) has directions that are noise;
+        // the table, which the FE law interpolates in degrees, takes φ and ψ of the linear fits.
+        if (!plastic_envelope_resolved(table.back()) && std::isfinite(phi_fit.first) &&
+            std::isfinite(psi_fit.first))
+          {
+            table.back().yield_direction_deg = phi_fit.first + phi_fit.second * states[i].ratio;
+            table.back().flow_direction_deg  = psi_fit.first + psi_fit.second * states[i].ratio;
+            std::ostringstream f;
+            f << " (p=" << states[i].p << ", q/p=" << states[i].ratio << ")";
+            from_fit += f.str();
+          }
       }
     CsvWriter csv(o.out / "table.csv",
                   {"p_Pa", "q_over_p", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa",
@@ -193,7 +204,11 @@ int run_response(const std::vector<std::string> &args)
                   "of fem/response_table.h;\np, q compression positive, axis 1 = axial; periodic "
                   "cell strains" +
                     (filled.empty() ? std::string()
-                                    : "\nfailed states filled from the nearest ratio:" + filled));
+                                    : "\nfailed states filled from the nearest ratio:" + filled) +
+                    (from_fit.empty()
+                       ? std::string()
+                       : "\nunresolved plastic envelopes (h >= 10 E), phi and psi from the "
+                         "linear fits:" + from_fit));
     for (std::size_t i = 0; i < states.size(); ++i)
       {
         const EnvelopeKeys &k = table[i];
