@@ -6,6 +6,7 @@
 
 #include "dem/json_writer.h"
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -56,6 +57,7 @@ struct StateResult
   bool         ok = false;
   std::string  message;
   int          samples_ok = 0;
+  std::vector<EnvelopeKeys> per_sample; ///< by sample index (NaN keys for a failed sample)
 };
 
 int run_response(const std::vector<std::string> &args)
@@ -132,6 +134,7 @@ int run_response(const std::vector<std::string> &args)
       std::vector<EnvelopeKeys> keys;
       for (const SampleEnvelope &e : samples)
         {
+          s.per_sample.push_back(envelope_keys(e, st));
           if (e.ok)
             {
               keys.push_back(envelope_keys(e, st));
@@ -161,6 +164,28 @@ int run_response(const std::vector<std::string> &args)
         psi.push_back(s.keys.flow_direction_deg);
       }
   const auto phi_fit = fit_line(x, phi), psi_fit = fit_line(x, psi);
+  // The same fits per sample, for the pass rule over seeds (mean ± standard error).
+  std::vector<std::array<double, 4>> sample_fits;
+  for (int i = 0; i < o.samples; ++i)
+    {
+      std::vector<double> xs, ph, ps;
+      for (const StateResult &s : states)
+        if (static_cast<int>(s.per_sample.size()) > i &&
+            plastic_envelope_resolved(s.per_sample[i]))
+          {
+            xs.push_back(s.ratio);
+            ph.push_back(s.per_sample[i].yield_direction_deg);
+            ps.push_back(s.per_sample[i].flow_direction_deg);
+          }
+      const auto a = fit_line(xs, ph), b = fit_line(xs, ps);
+      sample_fits.push_back({a.first, a.second, b.first, b.second});
+    }
+  auto fit_se = [&](int c) {
+    std::vector<double> v;
+    for (const auto &f : sample_fits)
+      v.push_back(f[c]);
+    return mean_se(v);
+  };
 
   // The table needs the full grid: a failed state takes the values of the nearest successful
   // state at the same pressure (listed in a comment line).
@@ -254,6 +279,13 @@ int run_response(const std::vector<std::string> &args)
   j.field("psi0_deg", psi_fit.first);
   j.field("psi1_deg", psi_fit.second);
   j.field("states_used", static_cast<int>(x.size()));
+  if (o.samples > 1)
+    {
+      write_mean_se(j, "phi0_deg_over_samples", fit_se(0));
+      write_mean_se(j, "phi1_deg_over_samples", fit_se(1));
+      write_mean_se(j, "psi0_deg_over_samples", fit_se(2));
+      write_mean_se(j, "psi1_deg_over_samples", fit_se(3));
+    }
   j.field("rule", "least squares over the states with a resolved plastic envelope (h < 10 E)");
   j.field("psi_crosses_90_at_q_over_p",
           std::isfinite(psi_fit.second) && psi_fit.second != 0
