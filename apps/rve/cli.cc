@@ -335,4 +335,15 @@ std::string ArgumentParser::help() const
   return s.str();
 }
 
+std::vector<double> parse_double_list(const std::string &what, const std::string &text)
+{
+  std::vector<double> v;
+  std::stringstream   ss(text);
+  std::string         item;
+  while (std::getline(ss, item, ','))
+    v.push_back(parse_double(what, item));
+  if (v.empty())
+    throw UsageError("argument " + what + ": empty list");
+  return v;
+}
 } // namespace rve

@@ -126,5 +126,8 @@ private:
 long long     parse_int(const std::string &what, const std::string &text);
 std::uint64_t parse_uint64(const std::string &what, const std::string &text);
 double        parse_double(const std::string &what, const std::string &text);
+/// Comma-separated reals "a,b,c"; throws UsageError naming `what` for a malformed item or an
+/// empty list.
+std::vector<double> parse_double_list(const std::string &what, const std::string &text);
 
 } // namespace rve

@@ -19,20 +19,17 @@ using namespace rve;
 
 constexpr double deg = 180.0 / M_PI;
 
-std::vector<double> parse_list(const std::string &what, const std::string &text)
+/// Pressures in kPa → Pa, each positive.
+std::vector<double> parse_pressures_kpa(const std::string &what, const std::string &text)
 {
-  std::vector<double> v;
-  std::stringstream   ss(text);
-  std::string         item;
-  while (std::getline(ss, item, ','))
+  std::vector<double> v = parse_double_list(what, text);
+  for (double &x : v)
     {
-      const double x = parse_double(what, item) * 1e3;
       if (!(x > 0))
-        throw UsageError("argument " + what + ": pressure '" + item + "' must be positive");
-      v.push_back(x);
+        throw UsageError("argument " + what + ": pressure '" + std::to_string(x) +
+                         "' must be positive");
+      x *= 1e3;
     }
-  if (v.empty())
-    throw UsageError("argument " + what + ": no value given");
   return v;
 }
 
@@ -60,7 +57,7 @@ int run_biaxial(const std::vector<std::string> &args)
   if (!p.parse(args))
     return 0;
   const ExperimentOptions   o         = read_experiment_options(p);
-  const std::vector<double> pressures = parse_list("--pressures", p.get_string("pressures"));
+  const std::vector<double> pressures = parse_pressures_kpa("--pressures", p.get_string("pressures"));
   BiaxialTestParameters     base;
   base.cells           = static_cast<int>(p.get_int("cells"));
   base.strain_rate     = p.get_double("rate");

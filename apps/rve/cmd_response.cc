@@ -16,18 +16,6 @@ namespace
 {
 using namespace rve;
 
-std::vector<double> parse_list(const std::string &what, const std::string &text)
-{
-  std::vector<double> v;
-  std::stringstream   ss(text);
-  std::string         item;
-  while (std::getline(ss, item, ','))
-    v.push_back(parse_double(what, item));
-  if (v.empty())
-    throw UsageError("argument " + what + ": empty list");
-  return v;
-}
-
 /// Least-squares line y = a + b x over the finite pairs; NaN when fewer than two.
 std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y)
 {
@@ -92,8 +80,8 @@ int run_response(const std::vector<std::string> &args)
   base.path_ramp_time  = p.get_double("path-time");
   base.qs_directions   = static_cast<int>(p.get_int("qs-directions"));
   base.elastic_check   = p.get_flag("elastic-check");
-  std::vector<double> pressures = parse_list("--pressures", p.get_string("pressures"));
-  std::vector<double> ratios    = parse_list("--ratios", p.get_string("ratios"));
+  std::vector<double> pressures = parse_double_list("--pressures", p.get_string("pressures"));
+  std::vector<double> ratios    = parse_double_list("--ratios", p.get_string("ratios"));
   if (o.quick)
     {
       pressures       = {160e3};

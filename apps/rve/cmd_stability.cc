@@ -19,18 +19,6 @@ namespace
 {
 using namespace rve;
 
-std::vector<double> parse_list(const std::string &what, const std::string &text)
-{
-  std::vector<double> v;
-  std::stringstream   ss(text);
-  std::string         item;
-  while (std::getline(ss, item, ','))
-    v.push_back(parse_double(what, item));
-  if (v.empty())
-    throw UsageError("argument " + what + ": empty list");
-  return v;
-}
-
 /// Settings of the stability test of one state.
 struct SearchSettings
 {
@@ -161,8 +149,8 @@ int run_stability(const std::vector<std::string> &args)
   s.ratio_step  = p.get_double("ratio-step");
   s.bisections  = static_cast<int>(p.get_int("bisections"));
   const double p_ref = p.get_double("p-ref");
-  std::vector<double> pressures  = parse_list("--pressures", p.get_string("pressures"));
-  std::vector<double> map_ratios = parse_list("--map-ratios", p.get_string("map-ratios"));
+  std::vector<double> pressures  = parse_double_list("--pressures", p.get_string("pressures"));
+  std::vector<double> map_ratios = parse_double_list("--map-ratios", p.get_string("map-ratios"));
   const int           directions = static_cast<int>(p.get_int("directions"));
   if (o.quick)
     {

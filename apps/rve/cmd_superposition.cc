@@ -19,18 +19,6 @@ namespace
 {
 using namespace rve;
 
-std::vector<double> parse_list(const std::string &what, const std::string &text)
-{
-  std::vector<double> v;
-  std::stringstream   ss(text);
-  std::string         item;
-  while (std::getline(ss, item, ','))
-    v.push_back(parse_double(what, item));
-  if (v.empty())
-    throw UsageError("argument " + what + ": empty list");
-  return v;
-}
-
 struct Settings
 {
   int           cells    = 10;
@@ -195,7 +183,7 @@ int run_superposition(const std::vector<std::string> &args)
   s.q_end       = p.get_double("q-end");
   s.strain_rate = p.get_double("strain-rate");
   s.stair_rate  = p.get_double("stair-rate");
-  std::vector<double> steps = parse_list("--steps", p.get_string("steps"));
+  std::vector<double> steps = parse_double_list("--steps", p.get_string("steps"));
   if (o.quick)
     steps = {0.4, 0.1, 0.02};
   dem::check_range("cells", s.cells, 3, 100);
