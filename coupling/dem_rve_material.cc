@@ -96,6 +96,15 @@ std::unique_ptr<fem::Material> DemRveMaterial::clone() const
   return std::make_unique<DemRveMaterial>(*this);
 }
 
+std::unique_ptr<fem::Material> DemRveMaterial::clone_for_point(const std::uint64_t point_key) const
+{
+  if (!point_sampler_)
+    return clone();
+  auto m = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
+  m->point_sampler_ = point_sampler_;
+  return m;
+}
+
 fem::Voigt DemRveMaterial::committed_stress() const
 {
   return to_fem(committed_.stress);
@@ -319,7 +328,8 @@ std::vector<std::string> DemRveMaterial::write_snapshot(const std::string &prefi
   title << "RVE: p = " << pressure() << " Pa, q = " << deviator() << " Pa, e = " << void_ratio();
   o.title = title.str();
   dem::write_snapshot_svg(committed_.assembly, prefix + ".svg", o);
-  return {prefix + ".svg"};
+  const dem::SnapshotFiles csv = dem::write_snapshot_csv(committed_.assembly, prefix);
+  return {prefix + ".svg", csv.grains, csv.contacts};
 }
 
 fem::MaterialStatistics DemRveMaterial::statistics() const

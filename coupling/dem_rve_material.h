@@ -6,6 +6,8 @@
 #include "dem/periodic_rve.h"
 #include "fem/material.h"
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -64,6 +66,17 @@ public:
   DemRveMaterial(const dem::PreparedSample &sample, const DemRveParameters &parameters = {});
 
   std::unique_ptr<fem::Material> clone() const override;
+
+  /// Prepares the sample of one point. Must be thread safe and deterministic in the key.
+  using PointSampler = std::function<dem::PreparedSample(std::uint64_t point_key)>;
+
+  /// Seed policy 'per point': clone_for_point(key) builds a new material with the same
+  /// parameters from sampler(key) instead of copying this one's sample.
+  void set_point_sampler(PointSampler sampler) { point_sampler_ = std::move(sampler); }
+
+  /// clone() without a point sampler; otherwise a fresh material on sampler(point_key)
+  /// (same parameters and sampler).
+  std::unique_ptr<fem::Material> clone_for_point(std::uint64_t point_key) const override;
   std::string                    name() const override { return "dem_rve"; }
 
   /// The initial stress is the RVE's own prepared stress. The prescribed one is stored and
@@ -136,5 +149,6 @@ private:
   long                                 last_total_steps_        = 0;
   double                               initial_coordination_    = 0; ///< N0 of the fabric
   fem::MaterialStatistics              statistics_;
+  PointSampler                         point_sampler_; ///< empty: shared template
 };
 } // namespace coupling

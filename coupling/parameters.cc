@@ -49,7 +49,10 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     Selection("shared template|per point"),
                     "shared template: one sample prepared once at the problem's initial pressure "
                     "(Loading/Initial pressure), every quadrature point owns an exact copy. per "
-                    "point: not implemented (the FE solver has no per-point hook); refused.");
+                    "point: every quadrature point prepares its own sample the same way from "
+                    "the tessellation seed point_seed(Seed, point key), the key derived from "
+                    "the cell's CellId and the quadrature index (independent of ranks and "
+                    "threads).");
   prm.declare_entry("Strain rate",
                     str(d.strain_rate),
                     Double(1e-9, 1e9),
@@ -128,11 +131,8 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.material.initial_stress_tolerance = prm.get_double("Initial stress tolerance");
   prm.leave_subsection();
 
-  if (policy == "per point")
-    throw std::runtime_error(
-        "entry 'DEM RVE/Seed policy' = 'per point' is not implemented: the FE solver copies one "
-        "material prototype to every quadrature point and has no per-point hook; allowed: "
-        "'shared template'");
+  s.preparation.seed_policy =
+      policy == "per point" ? SeedPolicy::per_point : SeedPolicy::shared_template;
   if (!(preparation_pressure > 0))
     throw std::runtime_error("the DEM RVE is prepared at the problem's initial pressure: entry "
                              "'Loading/Initial pressure' = " +
@@ -149,6 +149,15 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       throw std::runtime_error(std::string("subsection 'DEM RVE': ") + e.what());
     }
   return s;
+}
+
+std::uint64_t point_seed(const std::uint64_t base_seed, const std::uint64_t point_key)
+{
+  // splitmix64 finaliser of base + golden-ratio multiple of the key
+  std::uint64_t z = base_seed + 0x9e3779b97f4a7c15ull * (point_key | 1ull);
+  z               = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z               = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
 }
 
 dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
@@ -187,7 +196,13 @@ public:
     return [s, log]() -> std::shared_ptr<const fem::Material> {
       const auto                t0     = std::chrono::steady_clock::now();
       const dem::PreparedSample sample = prepare_rve_template(s.preparation);
-      auto             material        = std::make_shared<const DemRveMaterial>(sample, s.material);
+      auto             material        = std::make_shared<DemRveMaterial>(sample, s.material);
+      if (s.preparation.seed_policy == SeedPolicy::per_point)
+        material->set_point_sampler([p = s.preparation](const std::uint64_t key) {
+          RvePreparationParameters q = p;
+          q.seed                     = point_seed(p.seed, key);
+          return prepare_rve_template(q);
+        });
       const fem::Voigt sigma           = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()
            << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination

@@ -19,7 +19,7 @@ namespace coupling
 enum class SeedPolicy
 {
   shared_template, ///< one sample prepared once, every quadrature point owns an exact copy
-  per_point        ///< one seed per quadrature point (not implemented: see parse_dem_rve)
+  per_point        ///< each point prepares its own sample, seed point_seed(seed, point key)
 };
 
 /// Preparation of the RVE template by the periodic route of MODEL.md §5 (plain struct).
@@ -53,6 +53,10 @@ void declare_dem_rve_parameters(dealii::ParameterHandler &prm);
 /// and the allowed range; `per point` seeds are refused (the FE solver copies one prototype
 /// to every quadrature point and has no per-point hook).
 DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double preparation_pressure);
+
+/// Tessellation seed of the quadrature point with key `point_key` (fem::point_key) under
+/// SeedPolicy::per_point: a splitmix64 mix of the base seed and the key.
+std::uint64_t point_seed(std::uint64_t base_seed, std::uint64_t point_key);
 
 /// The RVE template: Voronoi tessellation (cells × cells, ℓ, seed) prepared by
 /// dem::prepare_periodic_sample at the preparation pressure (default rotation seed).

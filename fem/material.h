@@ -2,6 +2,7 @@
 
 #include <deal.II/base/tensor.h>
 
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -117,6 +118,21 @@ inline void read_voigt(const std::string &in, std::size_t &offset, Voigt &v)
  * state shared between objects (shared read-only data such as a parameter
  * table is fine). Results must not depend on the evaluation order.
  */
+/// Key of quadrature point q of the cell with CellId string `cell_id` (CellId::to_string():
+/// level-0 index and child path): 64-bit FNV-1a of the string and q. Independent of the MPI
+/// partition, the thread count and the local loop order.
+inline std::uint64_t point_key(const std::string &cell_id, const unsigned int q)
+{
+  std::uint64_t h = 14695981039346656037ull;
+  auto          add = [&h](const unsigned char c) { h = (h ^ c) * 1099511628211ull; };
+  for (const char c : cell_id)
+    add(static_cast<unsigned char>(c));
+  add('/');
+  for (int b = 0; b < 4; ++b)
+    add(static_cast<unsigned char>((q >> (8 * b)) & 0xffu));
+  return h;
+}
+
 class Material
 {
 public:
@@ -124,6 +140,17 @@ public:
 
   /// A fresh object with the same parameters and the same committed state.
   virtual std::unique_ptr<Material> clone() const = 0;
+
+  /// The material of one quadrature point, created from this prototype. `point_key` is
+  /// deterministic and independent of the MPI partition and the thread count (the solver
+  /// derives it from the cell's CellId and the quadrature index, fem::point_key()). Materials
+  /// with per-point variability (e.g. an RVE with its own seed) override it; the default
+  /// is clone(). Called concurrently on one prototype: must be thread safe.
+  virtual std::unique_ptr<Material> clone_for_point(std::uint64_t point_key) const
+  {
+    (void)point_key;
+    return clone();
+  }
 
   /// Short name for logs and summary.json.
   virtual std::string name() const = 0;

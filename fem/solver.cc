@@ -331,6 +331,7 @@ public:
   unsigned int                                output_count = 0;
 
   void setup();
+  void create_point_materials();
   AffineConstraints<double>
   make_constraints(const Stage &stage, double l0, double l1, bool homogeneous) const;
   MaterialStatus
@@ -410,19 +411,14 @@ void QuasiStaticSolver::Impl::setup()
         const auto data = storage.get_data(cell);
         for (unsigned int q = 0; q < quadrature.size(); ++q)
           {
-            const Point<2> &x = fe_values.quadrature_point(q);
-            data[q]->material = prototype->clone();
-            data[q]->material->set_initial_stress(
-                programme.initial_stress ? programme.initial_stress(x) : Voigt(),
-                programme.initial_stress_zz ? programme.initial_stress_zz(x) : 0.);
-            data[q]->response.stress = data[q]->material->committed_stress();
             qps.push_back(data[q].get());
-            qp_points.push_back(x);
+            qp_points.push_back(fe_values.quadrature_point(q));
             qp_cells.push_back(cell->id().to_string());
             qp_in_cell.push_back(q);
           }
         cells.push_back(cell);
       }
+  create_point_materials();
   previous_inelastic.assign(qps.size(), false);
   {
     const unsigned int n_local = qps.size();
@@ -554,6 +550,48 @@ AffineConstraints<double> QuasiStaticSolver::Impl::make_constraints(const Stage 
     }
   c.close();
   return c;
+}
+
+/// Creates the material of every local quadrature point with
+/// prototype->clone_for_point(point_key(CellId, q)) on the material threads (each point by
+/// one thread, stored at its index: independent of the thread count), then sets the
+/// programme's initial stress serially in point order.
+void QuasiStaticSolver::Impl::create_point_materials()
+{
+  const std::size_t               n = qps.size();
+  std::atomic<std::size_t>        next{0};
+  std::vector<std::exception_ptr> errors(n_material_threads);
+  auto                            work = [&](const unsigned int worker) {
+    try
+      {
+        for (std::size_t i; (i = next++) < n;)
+          qps[i]->material = prototype->clone_for_point(point_key(qp_cells[i], qp_in_cell[i]));
+      }
+    catch (...)
+      {
+        errors[worker] = std::current_exception();
+        next           = n;
+      }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (unsigned int w = 1; w < std::min<std::size_t>(n_material_threads, n); ++w)
+      pool.emplace_back(work, w);
+    work(0);
+    for (auto &t : pool)
+      t.join();
+  }
+  for (const auto &e : errors)
+    if (e)
+      std::rethrow_exception(e);
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      const Point<2> &x = qp_points[i];
+      qps[i]->material->set_initial_stress(
+          programme.initial_stress ? programme.initial_stress(x) : Voigt(),
+          programme.initial_stress_zz ? programme.initial_stress_zz(x) : 0.);
+      qps[i]->response.stress = qps[i]->material->committed_stress();
+    }
 }
 
 MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
