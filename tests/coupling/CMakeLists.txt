@@ -42,7 +42,7 @@ fedem_add_test(NAME test_cross_check
 
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).
 if(TARGET fedem)
-  foreach(case "bad_probe_size|Probe size" "bad_seed_policy|DEM RVE/Seed policy")
+  foreach(case "bad_probe_size|Probe size" "bad_seed_policy|Seed policy")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 file)
     list(GET parts 1 expect)

@@ -166,11 +166,26 @@ TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
     }
 }
 
+TEST(CouplingParameters, PerPointSeedPolicy)
+{
+  EXPECT_EQ(setup("set Seed policy = per point\n", 160e3).preparation.seed_policy,
+            coupling::SeedPolicy::per_point);
+  EXPECT_TRUE(rejection(prm("set Seed policy = per point\n")).empty());
+  // the point seed depends on the base seed and on the key, and is deterministic
+  EXPECT_EQ(coupling::point_seed(3, 42), coupling::point_seed(3, 42));
+  EXPECT_NE(coupling::point_seed(3, 42), coupling::point_seed(3, 43));
+  EXPECT_NE(coupling::point_seed(3, 42), coupling::point_seed(4, 42));
+  // the key names cell and quadrature index, not the loop position
+  EXPECT_NE(fem::point_key("0_1:0", 0), fem::point_key("0_1:0", 1));
+  EXPECT_NE(fem::point_key("0_1:0", 0), fem::point_key("0_1:1", 0));
+  EXPECT_EQ(fem::point_key("1_0:", 2), fem::point_key("1_0:", 2));
+}
+
 TEST(CouplingParameters, RefusedCombinations)
 {
-  std::string m = rejection(prm("set Seed policy = per point\n"));
-  expect_contains(m, "DEM RVE/Seed policy");
-  expect_contains(m, "not implemented");
+  std::string m = rejection(prm("set Seed policy = random\n"));
+  expect_contains(m, "Seed policy");
+  expect_contains(m, "random");
   m = rejection("subsection Problem\n  set Type = footing\nend\n"
                 "subsection Geometry\n  set Width = 4\n  set Height = 2\nend\n"
                 "subsection Material\n  set Type = dem rve\nend\n");

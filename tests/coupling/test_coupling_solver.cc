@@ -1,8 +1,10 @@
 // The FE solver with DEM RVEs at its quadrature points (MODEL.md §9): bit-identical results
 // for 1 and 2 material threads, checkpoint/restart bit-identical to the uninterrupted run,
 // damaged and mismatched checkpoints refused, an RVE failure cutting the step and ending
-// the run with a message naming the point, per-point output files and the summary keys.
+// the run with a message naming the point, per-point output files and the summary keys;
+// per-point seeds: different RVEs per point, bit-identical for 1 and 2 threads.
 #include "coupling/dem_rve_material.h"
+#include "coupling/parameters.h"
 
 #include "dem/sample_preparation.h"
 #include "fem/load_programme.h"
@@ -280,6 +282,8 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
                         "points.h5",
                         "rve_point0_0001.svg",
                         "rve_point3_0001.svg",
+                        "rve_point0_0001_grains.csv",
+                        "rve_point0_0001_contacts.csv",
                         "solution.pvd"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   std::ifstream     vtu(dir + "/points_0001.vtu");
@@ -313,4 +317,69 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
                           "rve_noise_Pa",
                           "newton_tolerance"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key << "\n" << j;
+}
+
+// Seed policy 'per point': every quadrature point prepares its own 5×5 sample from
+// point_seed(3, point key). Different points get different RVEs; the run is bit-identical
+// for 1 and 2 material threads (the key comes from CellId and quadrature index). The
+// programme's uniform initial stress differs from each RVE's own by its preparation
+// scatter, which initial_stress_tolerance bounds (set_initial_stress keeps the RVE stress).
+TEST(CouplingSolver, PerPointSeedsDifferAndAreThreadIndependent)
+{
+  coupling::RvePreparationParameters prep;
+  prep.seed       = 1;
+  prep.pressure   = fem::BiaxialSetup().initial_pressure;
+  const auto t0   = std::chrono::steady_clock::now();
+  // choice: relaxation to 1e-3 p0 instead of 1e-4 p0: with seed 1 one of the four samples
+  // keeps a grain in contact vibrating above the 1e-4 kinetic criterion (not relaxed
+  // after 200000 steps)
+  DemRveParameters p;
+  p.relaxation.stress_scale = 1e-3 * prep.pressure;
+  const auto base = std::make_shared<DemRveMaterial>(coupling::prepare_rve_template(prep), p);
+  base->set_point_sampler([prep](const std::uint64_t key) {
+    coupling::RvePreparationParameters q = prep;
+    q.seed                               = coupling::point_seed(prep.seed, key);
+    return coupling::prepare_rve_template(q);
+  });
+
+  const std::string cell = "0_0:";
+  const auto a = std::unique_ptr<DemRveMaterial>(
+      static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 0)).release()));
+  const auto b = std::unique_ptr<DemRveMaterial>(
+      static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 1)).release()));
+  std::printf("2 point preparations: %.2f s; e = %.6f / %.6f, sigma_xx = %.1f / %.1f Pa\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+              a->void_ratio(),
+              b->void_ratio(),
+              a->committed_stress()[0],
+              b->committed_stress()[0]);
+  EXPECT_NE(a->void_ratio(), b->void_ratio());
+  EXPECT_NE(a->committed_stress()[0], b->committed_stress()[0]);
+  // without a sampler clone_for_point is clone()
+  const DemRveMaterial shared(sample());
+  EXPECT_EQ(static_cast<DemRveMaterial &>(*shared.clone_for_point(7)).void_ratio(),
+            shared.void_ratio());
+
+  fem::SolverSettings s = settings();
+  s.stop_after_steps    = 1;
+  const auto go         = [&](const unsigned int threads) {
+    s.threads = threads;
+    std::ostringstream     log;
+    fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, programme(), base, log);
+    Outcome                o;
+    o.summary  = solver.run();
+    o.stresses = solver.committed_stresses();
+    o.solution = solver.owned_solution();
+    return o;
+  };
+  const Outcome one = go(1), two = go(2);
+  expect_identical(one, two, "per-point seeds, 1 vs 2 material threads");
+  ASSERT_EQ(one.stresses.size(), 4u);
+  EXPECT_NE(one.stresses[0][0], one.stresses[1][0]) << "the points carry different RVEs";
+  std::printf("per point, after step 1: sigma_yy = %.1f / %.1f / %.1f / %.1f Pa; total %.2f s\n",
+              one.stresses[0][1],
+              one.stresses[1][1],
+              one.stresses[2][1],
+              one.stresses[3][1],
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
