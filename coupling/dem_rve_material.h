@@ -109,7 +109,8 @@ public:
   std::vector<double>      output_values() const override;
 
   /// SVG of the committed RVE, grains coloured by accumulated slip ξ, force chains
-  /// (dem/snapshot.h): `prefix` + ".svg".
+  /// (dem/snapshot.h): `prefix` + ".svg", and its data (write_snapshot_csv)
+  /// `prefix` + "_grains.csv" and `prefix` + "_contacts.csv".
   std::vector<std::string> write_snapshot(const std::string &prefix) const override;
 
   /// tangent_method, grains per RVE, evaluate() count, DEM steps (probes included), time,

@@ -153,8 +153,8 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
 
 std::uint64_t point_seed(const std::uint64_t base_seed, const std::uint64_t point_key)
 {
-  // splitmix64 finaliser of base + golden-ratio multiple of the key
-  std::uint64_t z = base_seed + 0x9e3779b97f4a7c15ull * (point_key | 1ull);
+  // splitmix64 finaliser of base + (key + 1) golden-ratio increments (odd: one-to-one in key)
+  std::uint64_t z = base_seed + 0x9e3779b97f4a7c15ull * (point_key + 1);
   z               = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
   z               = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
   return z ^ (z >> 31);

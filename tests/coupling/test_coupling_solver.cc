@@ -330,12 +330,7 @@ TEST(CouplingSolver, PerPointSeedsDifferAndAreThreadIndependent)
   prep.seed       = 1;
   prep.pressure   = fem::BiaxialSetup().initial_pressure;
   const auto t0   = std::chrono::steady_clock::now();
-  // choice: relaxation to 1e-3 p0 instead of 1e-4 p0: with seed 1 one of the four samples
-  // keeps a grain in contact vibrating above the 1e-4 kinetic criterion (not relaxed
-  // after 200000 steps)
-  DemRveParameters p;
-  p.relaxation.stress_scale = 1e-3 * prep.pressure;
-  const auto base = std::make_shared<DemRveMaterial>(coupling::prepare_rve_template(prep), p);
+  const auto base = std::make_shared<DemRveMaterial>(coupling::prepare_rve_template(prep));
   base->set_point_sampler([prep](const std::uint64_t key) {
     coupling::RvePreparationParameters q = prep;
     q.seed                               = coupling::point_seed(prep.seed, key);
