@@ -1,6 +1,6 @@
 # Tests of the coupling library. Labels: unit, regression, mpi, slow.
 fedem_add_test(NAME test_dem_rve_material
-               SOURCES test_dem_rve_material.cc
+               SOURCES test_dem_rve_material.cc mpi_environment.cc
                LIBS coupling LABELS unit TIMEOUT 120)
 if(TARGET fedem)
   add_test(NAME test_compare_tangents
@@ -17,11 +17,11 @@ fedem_add_test(NAME test_compare_tangents_unit
 target_compile_definitions(test_compare_tangents_unit PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 fedem_add_test(NAME test_coupling_solver
-               SOURCES test_coupling_solver.cc
+               SOURCES test_coupling_solver.cc mpi_environment.cc
                LIBS coupling LABELS unit TIMEOUT 120)
 
 # 1 vs 2 ranks within the RVE noise; only meaningful under mpirun -np 2 (label mpi).
-add_executable(test_coupling_ranks test_coupling_ranks.cc)
+add_executable(test_coupling_ranks test_coupling_ranks.cc mpi_environment.cc)
 target_link_libraries(test_coupling_ranks PRIVATE coupling GTest::gtest GTest::gtest_main)
 set_target_properties(test_coupling_ranks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 find_program(COUPLING_MPIEXEC NAMES mpirun mpiexec)
@@ -37,7 +37,7 @@ fedem_add_test(NAME test_coupling_parameters
                SOURCES test_coupling_parameters.cc
                LIBS coupling LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_cross_check
-               SOURCES test_cross_check.cc
+               SOURCES test_cross_check.cc mpi_environment.cc
                LIBS coupling LABELS regression TIMEOUT 300)
 
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).

@@ -23,26 +23,6 @@
 
 namespace
 {
-class MpiEnvironment : public ::testing::Environment
-{
-public:
-  void SetUp() override
-  {
-    static int    argc   = 1;
-    static char   name[] = "coupling_rank_tests";
-    static char  *args[] = {name, nullptr};
-    static char **argv   = args;
-    mpi_ = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
-  }
-  void TearDown() override { mpi_.reset(); }
-
-private:
-  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
-};
-
-[[maybe_unused]] ::testing::Environment *const environment =
-    ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
-
 std::vector<double> reactions(MPI_Comm comm)
 {
   static const dem::PreparedSample sample = [] {

@@ -27,26 +27,6 @@ using coupling::DemRveParameters;
 
 namespace
 {
-class MpiEnvironment : public ::testing::Environment
-{
-public:
-  void SetUp() override
-  {
-    static int    argc   = 1;
-    static char   name[] = "coupling_solver_tests";
-    static char  *args[] = {name, nullptr};
-    static char **argv   = args;
-    mpi_ = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
-  }
-  void TearDown() override { mpi_.reset(); }
-
-private:
-  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
-};
-
-[[maybe_unused]] ::testing::Environment *const environment =
-    ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
-
 /// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once.
 const dem::PreparedSample &sample()
 {

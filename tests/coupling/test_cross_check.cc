@@ -31,26 +31,6 @@
 
 namespace
 {
-class MpiEnvironment : public ::testing::Environment
-{
-public:
-  void SetUp() override
-  {
-    static int    argc   = 1;
-    static char   name[] = "test_cross_check";
-    static char  *args[] = {name, nullptr};
-    static char **argv   = args;
-    mpi_ = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
-  }
-  void TearDown() override { mpi_.reset(); }
-
-private:
-  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi_;
-};
-
-[[maybe_unused]] ::testing::Environment *const environment =
-    ::testing::AddGlobalTestEnvironment(new MpiEnvironment);
-
 /// What a quadrature point committed at one load step.
 struct Record
 {
