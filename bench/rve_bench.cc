@@ -89,9 +89,9 @@ int box_route(int n, int cycles, int batch, const std::string &out)
   while (static_cast<int>(s.void_ratio_per_cycle.size()) < cycles && s.step.ok() &&
          !s.reached_target)
     {
-      const int  todo = std::min(batch, cycles - static_cast<int>(s.void_ratio_per_cycle.size()));
+      const int  in_batch = std::min(batch, cycles - static_cast<int>(s.void_ratio_per_cycle.size()));
       const auto t0   = Clock::now();
-      dem::cycle_box_loads(s, prep, todo);
+      dem::cycle_box_loads(s, prep, in_batch);
       const double t = seconds_since(t0);
       cycle_seconds += t;
       j.begin_object();

@@ -36,6 +36,21 @@ public:
   void value(unsigned long long x);
   void value(bool x);
   void value(const std::string &s);
+  /// A matrix (anything with rows(), cols() and m(r, c), e.g. an Eigen matrix) as an array
+  /// of its rows.
+  template <class MatrixType>
+  void matrix(const MatrixType &m)
+  {
+    begin_array();
+    for (long r = 0; r < static_cast<long>(m.rows()); ++r)
+      {
+        begin_array();
+        for (long c = 0; c < static_cast<long>(m.cols()); ++c)
+          value(static_cast<double>(m(r, c)));
+        end_array();
+      }
+    end_array();
+  }
   void value(const char *s);
   void null();
 

@@ -57,19 +57,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void write_matrix(dem::JsonWriter &j, const dem::Matrix3 &m)
-{
-  j.begin_array();
-  for (int r = 0; r < 3; ++r)
-    {
-      j.begin_array();
-      for (int c = 0; c < 3; ++c)
-        j.value(m(r, c));
-      j.end_array();
-    }
-  j.end_array();
-}
-
 void write_vector(dem::JsonWriter &j, const Eigen::VectorXd &v)
 {
   j.begin_array();
@@ -483,15 +470,15 @@ int compare_tangents_command(const std::vector<std::string> &args)
       j.key("tangents");
       j.begin_object();
       j.key("probe");
-      write_matrix(j, probe);
+      j.matrix(probe);
       j.key("condensed");
-      write_matrix(j, condensed);
+      j.matrix(condensed);
       j.key("elastic");
-      write_matrix(j, elastic);
+      j.matrix(elastic);
       j.key("condensed_elastic");
-      write_matrix(j, condensed_elastic);
+      j.matrix(condensed_elastic);
       j.key("affine");
-      write_matrix(j, cc.affine);
+      j.matrix(cc.affine);
       j.end_object();
       j.key("condensed");
       j.begin_object();

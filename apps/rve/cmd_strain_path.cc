@@ -124,15 +124,7 @@ int run_strain_path(const std::vector<std::string> &args)
           dem::Matrix3 c;
           const dem::RveUpdateResult t = dem::probe_rve_tangent(up, trial, c);
           j.key("tangent_Pa");
-          j.begin_array();
-          for (int row = 0; row < 3; ++row)
-            {
-              j.begin_array();
-              for (int col = 0; col < 3; ++col)
-                j.value(c(row, col));
-              j.end_array();
-            }
-          j.end_array();
+          j.matrix(c);
           j.field("tangent_status", t.status == dem::RveStatus::ok ? "ok" : t.message);
         }
       j.end_object();
