@@ -317,6 +317,30 @@ int run_biaxial(const std::vector<std::string> &args)
   j.field("length_m", snap.band.length);
   j.field("width_m", snap.band.width);
   j.end_object();
+  j.key("runs");
+  j.begin_array();
+  for (std::size_t i = 0; i < n_runs; ++i)
+    {
+      const BiaxialRun &r = runs[i];
+      j.begin_object();
+      j.field("p0_Pa", r.p0);
+      j.field("seed", static_cast<unsigned long long>(seeds[i % seeds.size()]));
+      j.field("status", r.ok ? "ok" : r.message);
+      j.field("eps1_peak", r.ok ? r.peak.eps1_peak : nan());
+      j.field("sigma1_peak_Pa", r.ok ? r.peak.sigma1_peak : nan());
+      j.field("sigma2_peak_Pa", r.ok ? r.peak.sigma2_peak : nan());
+      j.field("friction_angle_deg", r.ok ? r.peak.friction_angle * deg : nan());
+      j.field("dilatancy_angle_deg", r.ok ? r.peak.dilatancy_angle * deg : nan());
+      j.field("post_peak_drop", r.ok ? r.peak.post_peak_drop : nan());
+      j.field("dilatancy_onset", r.ok ? r.peak.dilatancy_onset : nan());
+      j.field("peak_is_last", r.ok && r.peak.peak_is_last);
+      j.field("band_found", r.ok && r.band.found);
+      j.field("shear_band_deg", r.ok && r.band.found ? r.band.angle * deg : nan());
+      j.field("shear_band_error_deg", r.ok && r.band.found ? r.band.error * deg : nan());
+      j.field("wall_time_s", r.wall_time);
+      j.end_object();
+    }
+  j.end_array();
   j.field("shear_band_pressures",
           band_fallback ? "all (no p0 > 160 kPa given)" : "p0 > 160 kPa (TARGETS.md B3)");
   // TARGETS.md verdicts (pass rule: mean in band, inconclusive when se > half the band).

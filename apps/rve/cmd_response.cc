@@ -256,6 +256,17 @@ int run_response(const std::vector<std::string> &args)
       j.field("samples_ok", s.samples_ok);
       j.field("plastic_envelope_resolved", s.ok && plastic_envelope_resolved(s.keys));
       write_envelope_keys(j, s.keys);
+      j.key("per_sample");
+      j.begin_array();
+      for (std::size_t i = 0; i < s.per_sample.size(); ++i)
+        {
+          j.begin_object();
+          j.field("seed", static_cast<unsigned long long>(o.sample_seeds()[i]));
+          j.field("plastic_envelope_resolved", plastic_envelope_resolved(s.per_sample[i]));
+          write_envelope_keys(j, s.per_sample[i]);
+          j.end_object();
+        }
+      j.end_array();
       j.end_object();
       failed += s.ok ? 0 : 1;
     }

@@ -1,0 +1,870 @@
+#include "reproduce.h"
+
+#include "dem/json_writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace rve
+{
+namespace
+{
+using nlohmann::json;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+const double     nan = std::numeric_limits<double>::quiet_NaN();
+
+/// A number of `j` under `key`, NaN when absent or not a number (JsonWriter writes NaN as
+/// null).
+double num(const json &j, const std::string &key)
+{
+  if (!j.is_object())
+    return nan;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : nan;
+}
+
+std::string str(const json &j, const std::string &key)
+{
+  if (!j.is_object())
+    return "";
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : "";
+}
+
+const json &arr(const json &j, const std::string &key)
+{
+  static const json empty = json::array();
+  if (!j.is_object())
+    return empty;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_array() ? *it : empty;
+}
+
+std::string fmt(double x, int digits = 3)
+{
+  if (!std::isfinite(x))
+    return std::isnan(x) ? "n/a" : (x > 0 ? "∞" : "−∞");
+  std::ostringstream o;
+  o << std::setprecision(digits) << x;
+  return o.str();
+}
+
+ReproduceItem item(std::string name, std::string band_text, const MeanSe &m, Band band,
+                   std::string note = "")
+{
+  ReproduceItem i;
+  i.name      = std::move(name);
+  i.band_text = std::move(band_text);
+  i.value     = m;
+  i.band      = band;
+  i.verdict   = judge(m, band);
+  i.note      = std::move(note);
+  return i;
+}
+
+/// Least-squares line y = a + b x over the finite pairs (NaN with fewer than two).
+std::pair<double, double> line_fit(const std::vector<double> &x, const std::vector<double> &y)
+{
+  double      sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(y[i]))
+      {
+        sx += x[i];
+        sy += y[i];
+        sxx += x[i] * x[i];
+        sxy += x[i] * y[i];
+        ++n;
+      }
+  const double d = n * sxx - sx * sx;
+  if (n < 2 || d == 0)
+    return {nan, nan};
+  const double b = (n * sxy - sx * sy) / d;
+  return {(sy - b * sx) / n, b};
+}
+
+ReproduceRow make_row(std::string id, std::string experiment, std::string thesis)
+{
+  ReproduceRow r;
+  r.id         = std::move(id);
+  r.experiment = std::move(experiment);
+  r.thesis     = std::move(thesis);
+  return r;
+}
+
+bool usable(const std::map<std::string, ReproduceStage> &stages, const std::string &name,
+            ReproduceRow &row)
+{
+  row.stage     = name;
+  const auto it = stages.find(name);
+  if (it == stages.end() || it->second.exit_code < 0)
+    {
+      row.notes.push_back("stage `" + name + "` was not run");
+      return false;
+    }
+  if (!it->second.summary.is_object())
+    {
+      row.notes.push_back("stage `" + name + "` wrote no summary.json (exit code " +
+                          std::to_string(it->second.exit_code) + ")");
+      return false;
+    }
+  if (it->second.exit_code != 0)
+    row.notes.push_back("stage `" + name + "` exited with code " +
+                        std::to_string(it->second.exit_code) + " (failed runs are listed in its summary)");
+  return true;
+}
+
+std::string qs_text(double change, const std::string &what)
+{
+  if (!std::isfinite(change))
+    return "not available";
+  std::ostringstream o;
+  o << fmt(100 * change, 2) << " % (" << what << "; accepted below 5 %: "
+    << (change < 0.05 ? "yes" : "no") << ")";
+  return o.str();
+}
+
+// ---------------------------------------------------------------------------------------
+// V1 — Voronoi statistics (MODEL.md §1).
+ReproduceRow row_v1(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("V1", "Voronoi, a = ℓ, 5 × 60×60 cells",
+                            "edge-count frequencies of MODEL.md §1");
+  r.quasi_static = "no loading (not applicable)";
+  if (!usable(stages, "voronoi", r))
+    return r;
+  const json  &s    = stages.at("voronoi").summary;
+  const double n    = num(s, "n_tessellations");
+  const std::map<int, double> thesis = {{3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9},
+                                        {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
+  const json &freq = s.contains("per_sample") ? s["per_sample"]["edge_frequency"] : json();
+  for (const auto &[k, t] : thesis)
+    {
+      const double w = (k >= 4 && k <= 8) ? 1.0 : 0.3;
+      MeanSe       m;
+      const std::string key = std::to_string(k);
+      if (freq.is_object() && freq.contains(key))
+        {
+          m.mean = 100 * num(freq[key], "mean");
+          m.se   = 100 * num(freq[key], "standard_error");
+          m.n    = static_cast<std::size_t>(std::isfinite(n) ? n : 0);
+        }
+      else
+        m = {0.0, 0.0, static_cast<std::size_t>(std::isfinite(n) ? n : 0)};
+      r.items.push_back(item(key + " edges [%] (thesis " + fmt(t) + ")",
+                             fmt(t) + " ± " + fmt(w), m, {t - w, t + w}));
+    }
+  // Identities: pooled over the tessellations; exact integers and rounding.
+  const double sum_edges = num(s, "sum_edges"), six_n = num(s, "six_n_polygons");
+  const double area_err  = std::abs(num(s, "sum_areas_relative_error"));
+  const std::size_t ns   = static_cast<std::size_t>(std::isfinite(n) ? n : 0);
+  r.items.push_back(item("Σ edges − 6N (pooled)", "0", {sum_edges - six_n, 0.0, ns}, {0, 0}));
+  r.items.push_back(
+    item("|Σ areas − domain| / domain (pooled)", "≤ 1e-12", {area_err, 0.0, ns}, {0, 1e-12}));
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// B1–B3 — biaxial tests (MODEL.md §3). Per-seed values from the `runs` of the summary.
+struct BiaxialRuns
+{
+  std::vector<std::uint64_t>               seeds;
+  std::vector<double>                      pressures;
+  std::map<std::pair<std::uint64_t, double>, json> run; ///< (seed, p0) → run
+
+  /// The run of (seed, p0), null when there is none.
+  const json &at(std::uint64_t seed, double p0) const
+  {
+    static const json none;
+    const auto        it = run.find({seed, p0});
+    return it == run.end() ? none : it->second;
+  }
+};
+
+BiaxialRuns biaxial_runs(const json &s)
+{
+  BiaxialRuns           b;
+  std::set<std::uint64_t> seeds;
+  std::set<double>        ps;
+  for (const json &r : arr(s, "runs"))
+    {
+      const auto   seed = r.value("seed", std::uint64_t(0));
+      const double p0   = num(r, "p0_Pa");
+      seeds.insert(seed);
+      ps.insert(p0);
+      b.run[{seed, p0}] = r;
+    }
+  b.seeds.assign(seeds.begin(), seeds.end());
+  b.pressures.assign(ps.begin(), ps.end());
+  return b;
+}
+
+bool run_ok(const json &r)
+{
+  return str(r, "status") == "ok";
+}
+
+ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("B1", "biaxial, membrane sides + frictionless walls, perfect packing",
+                 "peak near ε1 ≈ 0.027 at 160 kPa; εv compaction then dilatancy; softening");
+  if (!usable(stages, "biaxial", r))
+    return r;
+  const json       &s = stages.at("biaxial").summary;
+  const BiaxialRuns b = biaxial_runs(s);
+  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
+  std::vector<double> peak160, drop, onset;
+  for (const std::uint64_t seed : b.seeds)
+    {
+      double d = 0, o = 0;
+      int    n = 0;
+      for (const double p : b.pressures)
+        {
+          const json &x = b.at(seed, p);
+          if (!run_ok(x))
+            continue;
+          d += num(x, "post_peak_drop");
+          o += num(x, "dilatancy_onset") < num(x, "eps1_peak") ? 1.0 : 0.0;
+          ++n;
+          if (std::abs(p - 160e3) < 1)
+            peak160.push_back(num(x, "eps1_peak"));
+        }
+      drop.push_back(n ? d / n : nan);
+      onset.push_back(n ? o / n : nan);
+    }
+  r.items.push_back(item("peak strain ε1 at 160 kPa", "0.01–0.05", mean_se(peak160), {0.01, 0.05}));
+  r.items.push_back(item("fraction of runs with the dilatancy onset before the peak",
+                         "≥ 0.9 (choice: 'before the peak' in ≥ 90 % of the runs)",
+                         mean_se(onset), {0.9, 1.0}));
+  r.items.push_back(item("post-peak drop of σ1 − σ2 (mean over the pressures)", "≥ 0.05",
+                         mean_se(drop), {0.05, inf}));
+  r.notes.push_back("'stiffness falls continuously from the start' is not judged by a number; "
+                    "see biaxial/stress_strain.png");
+  int failed = 0;
+  for (const auto &[key, x] : b.run)
+    failed += !run_ok(x);
+  if (failed)
+    r.notes.push_back(std::to_string(failed) + " runs failed and are left out (messages in "
+                      "biaxial/summary.json `failures`)");
+  return r;
+}
+
+ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("B2", "failure points of B1",
+                 "friction 30–40°, dilatancy 20–30° at μ = 0.25; failure stress slightly sub-linear");
+  if (!usable(stages, "biaxial", r))
+    return r;
+  const json       &s = stages.at("biaxial").summary;
+  const BiaxialRuns b = biaxial_runs(s);
+  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
+  std::vector<double> phi, psi, beta;
+  for (const std::uint64_t seed : b.seeds)
+    {
+      std::vector<double> lx, ly;
+      double              f = 0, g = 0;
+      int                 n = 0;
+      for (const double p : b.pressures)
+        {
+          const json &x = b.at(seed, p);
+          if (!run_ok(x))
+            continue;
+          f += num(x, "friction_angle_deg");
+          g += num(x, "dilatancy_angle_deg");
+          ++n;
+          const double q = num(x, "sigma1_peak_Pa") - num(x, "sigma2_peak_Pa");
+          if (q > 0)
+            {
+              lx.push_back(std::log(p));
+              ly.push_back(std::log(q));
+            }
+        }
+      phi.push_back(n ? f / n : nan);
+      psi.push_back(n ? g / n : nan);
+      beta.push_back(line_fit(lx, ly).second);
+    }
+  r.items.push_back(item("peak friction angle φ [°] (mean over the pressures)", "25–42",
+                         mean_se(phi), {25, 42}));
+  r.items.push_back(item("exponent β of (σ1 − σ2)_peak ∝ p^β", "0.85–1.0", mean_se(beta),
+                         {0.85, 1.0}));
+  const MeanSe d = mean_se(psi);
+  r.notes.push_back("dilatancy angle ψ (not a band of TARGETS.md; thesis 20–30°): " +
+                    fmt(d.mean) + " ± " + fmt(d.se, 2) + "°");
+  return r;
+}
+
+ReproduceRow row_b3(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("B3", "shear band angle of B1, p0 > 160 kPa",
+                 "between Coulomb 45° + φ/2 and Roscoe 45° + ψ/2, nearer Coulomb, 56°–66°");
+  if (!usable(stages, "biaxial", r))
+    return r;
+  const json       &s = stages.at("biaxial").summary;
+  const BiaxialRuns b = biaxial_runs(s);
+  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
+  std::vector<double> band, err, phi, psi;
+  for (const std::uint64_t seed : b.seeds)
+    {
+      double a = 0, e = 0, f = 0, g = 0;
+      int    n = 0;
+      for (const double p : b.pressures)
+        {
+          const json &x = b.at(seed, p);
+          if (p <= 160e3 + 1 || !run_ok(x) || !x.value("band_found", false))
+            continue;
+          a += num(x, "shear_band_deg");
+          e += num(x, "shear_band_error_deg");
+          f += num(x, "friction_angle_deg");
+          g += num(x, "dilatancy_angle_deg");
+          ++n;
+        }
+      band.push_back(n ? a / n : nan);
+      err.push_back(n ? e / n : nan);
+      phi.push_back(n ? f / n : nan);
+      psi.push_back(n ? g / n : nan);
+    }
+  const double coulomb = 45 + mean_se(phi).mean / 2, roscoe = 45 + mean_se(psi).mean / 2;
+  const double e       = mean_se(err).mean;
+  const Band   bb{std::min(coulomb, roscoe) - e, std::max(coulomb, roscoe) + e};
+  r.items.push_back(item("shear band angle from axis 2 [°]",
+                         "Roscoe " + fmt(roscoe) + "° … Coulomb " + fmt(coulomb) + "° ± error " +
+                           fmt(e, 2) + "° = [" + fmt(bb.lo) + ", " + fmt(bb.hi) + "]",
+                         mean_se(band), bb));
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// B4 — dense vs loose (rve critical-state).
+ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("B4", "dense vs loose sample", "same void ratio and residual stress at large strain");
+  if (!usable(stages, "critical", r))
+    return r;
+  const json &s  = stages.at("critical").summary;
+  r.quasi_static = qs_text(num(s, "quasi_static_change"), "residual e and q at half the strain rate");
+  std::vector<double> de, dq;
+  for (const json &x : arr(s, "samples"))
+    {
+      de.push_back(num(x, "void_ratio_difference"));
+      dq.push_back(num(x, "q_difference"));
+    }
+  r.items.push_back(item("|e_dense − e_loose| / mean, residual", "≤ 0.10", mean_se(de), {0, 0.10}));
+  r.items.push_back(item("|q_dense − q_loose| / mean, residual", "≤ 0.15", mean_se(dq), {0, 0.15}));
+  r.notes.push_back("choice: periodic cell, axial strain ramped with σ2 = p0 held (see "
+                    "apps/rve/README.md, rve critical-state)");
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// E1 — envelope at σ1 = 200 kPa, σ2 = 120 kPa.
+ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("E1", "envelope at σ1 = 200 kPa, σ2 = 120 kPa, 10×10 perfect packing",
+                 "φ ≈ 87.2°, ψ ≈ 76.7° (one sample); 93.7°, 68.1° by the E4 lines");
+  if (!usable(stages, "envelope", r))
+    return r;
+  const json         &s = stages.at("envelope").summary;
+  std::vector<double> phi, psi, diff, qs;
+  for (const json &x : arr(s, "per_sample"))
+    {
+      const bool ok = str(x, "status") == "ok";
+      phi.push_back(ok ? num(x, "yield_direction_deg") : nan);
+      psi.push_back(ok ? num(x, "flow_direction_deg") : nan);
+      diff.push_back(phi.back() - psi.back());
+      qs.push_back(ok ? num(x, "quasi_static_change") : nan);
+    }
+  r.quasi_static = qs_text(qs.empty() ? nan : *std::max_element(qs.begin(), qs.end()),
+                           "largest over the samples, probes at half the ramp rate");
+  r.items.push_back(item("yield direction φ [°]", "84.5–96.5", mean_se(phi), {84.5, 96.5}));
+  r.items.push_back(item("flow direction ψ [°]", "66.4–78.4", mean_se(psi), {66.4, 78.4}));
+  r.items.push_back(item("φ − ψ [°] (non-associated)", "5–30", mean_se(diff), {5, 30}));
+  r.notes.push_back("choice: periodic cell under full stress control instead of the membrane; "
+                    "cell strain instead of the contour strain (apps/rve/README.md)");
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// E2–E5 — the response sweep. Per (p, q/p) state the per-sample envelope keys.
+struct ResponseGrid
+{
+  std::vector<double>      pressures, ratios;
+  std::map<std::pair<double, double>, json> state; ///< (p, q/p) → state
+  std::size_t              samples = 0;
+  double                   worst_qs = nan;
+};
+
+ResponseGrid response_grid(const json &s)
+{
+  ResponseGrid     g;
+  std::set<double> ps, rs;
+  for (const json &x : arr(s, "states"))
+    {
+      const double p = num(x, "p_Pa"), q = num(x, "q_over_p");
+      ps.insert(p);
+      rs.insert(q);
+      g.state[{p, q}] = x;
+      g.samples       = std::max(g.samples, arr(x, "per_sample").size());
+      for (const json &k : arr(x, "per_sample"))
+        {
+          const double c = num(k, "quasi_static_change");
+          if (std::isfinite(c) && !(c <= g.worst_qs))
+            g.worst_qs = c;
+        }
+    }
+  g.pressures.assign(ps.begin(), ps.end());
+  g.ratios.assign(rs.begin(), rs.end());
+  return g;
+}
+
+/// Per-sample values of `key` at (p, q/p) (NaN for a missing state or sample).
+std::vector<double> per_sample(const ResponseGrid &g, double p, double ratio, const std::string &key)
+{
+  std::vector<double> v(g.samples, nan);
+  const auto          it = g.state.find({p, ratio});
+  if (it == g.state.end())
+    return v;
+  const json &list = arr(it->second, "per_sample");
+  for (std::size_t i = 0; i < list.size() && i < v.size(); ++i)
+    v[i] = num(list[i], key);
+  return v;
+}
+
+std::vector<double> direct_difference(const ResponseGrid &g, double p, double ratio,
+                                      const std::string &key)
+{
+  std::vector<double> v(g.samples, nan);
+  const auto          it = g.state.find({p, ratio});
+  if (it == g.state.end())
+    return v;
+  const json &list = arr(it->second, "per_sample");
+  for (std::size_t i = 0; i < list.size() && i < v.size(); ++i)
+    if (list[i].contains("direct_check"))
+      v[i] = num(list[i]["direct_check"], key);
+  return v;
+}
+
+double closest(const std::vector<double> &xs, double x)
+{
+  double best = nan;
+  for (const double y : xs)
+    if (!(std::abs(y - x) >= std::abs(best - x)))
+      best = y;
+  return best;
+}
+
+bool has_ratio(const ResponseGrid &g, double r)
+{
+  return std::any_of(g.ratios.begin(), g.ratios.end(), [&](double x) { return std::abs(x - r) < 1e-9; });
+}
+
+std::string kpa(double p)
+{
+  return fmt(p / 1e3, 4) + " kPa";
+}
+
+ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("E2", "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
+                 "centred ellipses; α ≈ 0 for q/p ≤ 0.4; compression–shear coupling above");
+  if (!usable(stages, "response", r))
+    return r;
+  const ResponseGrid g = response_grid(stages.at("response").summary);
+  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  const double p       = closest(g.pressures, 160e3);
+  for (const double q : g.ratios)
+    if (q <= 0.4 + 1e-9)
+      r.items.push_back(item("α at q/p = " + fmt(q, 2) + ", " + kpa(p), "|α| < 0.03",
+                             mean_se(per_sample(g, p, q, "alpha")), {-0.03, 0.03}));
+  if (has_ratio(g, 0.7))
+    {
+      std::vector<double> a = per_sample(g, p, 0.7, "alpha");
+      for (double &x : a)
+        x = std::abs(x);
+      r.items.push_back(item("|α| at q/p = 0.7, " + kpa(p), "> 0.1", mean_se(a), {0.1, inf}));
+    }
+  else
+    r.notes.push_back("q/p = 0.7 was not in the sweep");
+  return r;
+}
+
+ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("E3", "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
+                 "E ≈ 100–260 MPa rising with p, falling above q/p = 0.4; ν ≈ 0.06–0.2");
+  if (!usable(stages, "response", r))
+    return r;
+  const ResponseGrid g = response_grid(stages.at("response").summary);
+  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  const double plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
+  std::vector<double> e0 = per_sample(g, plo, 0.0, "E_Pa");
+  for (double &x : e0)
+    x /= 1e6;
+  r.items.push_back(item("E(" + kpa(plo) + ", q = 0) [MPa]", "100–260", mean_se(e0), {100, 260}));
+  {
+    const std::vector<double> a = per_sample(g, phi, 0.0, "E_Pa"), b = per_sample(g, plo, 0.0, "E_Pa");
+    std::vector<double>       ratio;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      ratio.push_back(a[i] / b[i]);
+    r.items.push_back(item("E(" + kpa(phi) + ") / E(" + kpa(plo) + ") at q = 0", "> 1.2",
+                           mean_se(ratio), {1.2, inf}));
+  }
+  if (has_ratio(g, 0.7) && has_ratio(g, 0.4))
+    for (const double p : g.pressures)
+      {
+        const std::vector<double> a = per_sample(g, p, 0.7, "E_Pa"), b = per_sample(g, p, 0.4, "E_Pa");
+        std::vector<double>       ratio;
+        for (std::size_t i = 0; i < a.size(); ++i)
+          ratio.push_back(a[i] / b[i]);
+        r.items.push_back(item("E(q/p = 0.7) / E(q/p = 0.4), " + kpa(p), "≤ 0.9", mean_se(ratio),
+                               {-inf, 0.9}));
+      }
+  for (const double p : g.pressures)
+    r.items.push_back(item("ν(q = 0), " + kpa(p), "0.03–0.15",
+                           mean_se(per_sample(g, p, 0.0, "nu")), {0.03, 0.15}));
+  // Fourier vs direct R(0°), R(90°): the largest relative difference over the states.
+  std::vector<double> worst_e(g.samples, 0.0), worst_nu(g.samples, 0.0);
+  for (const auto &[key, x] : g.state)
+    {
+      const std::vector<double> de = direct_difference(g, key.first, key.second, "E_relative_difference");
+      const std::vector<double> dn = direct_difference(g, key.first, key.second, "nu_relative_difference");
+      for (std::size_t i = 0; i < g.samples; ++i)
+        {
+          worst_e[i]  = std::isfinite(de[i]) ? std::max(worst_e[i], de[i]) : nan;
+          worst_nu[i] = std::isfinite(dn[i]) ? std::max(worst_nu[i], dn[i]) : nan;
+        }
+    }
+  r.items.push_back(item("Fourier vs direct E, largest relative difference over the states",
+                         "≤ 0.05", mean_se(worst_e), {0, 0.05}));
+  r.items.push_back(item("Fourier vs direct ν, largest relative difference over the states",
+                         "≤ 0.05", mean_se(worst_nu), {0, 0.05}));
+  r.notes.push_back("initial biaxial ν ≈ 0.07 of the thesis: see ν(q = 0)");
+  return r;
+}
+
+ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("E4", "flow rule vs q/p (4 pressures)",
+                 "φ = 78.9° + 59.1° q/p, ψ = 46° + 88.3° q/p; ψ < φ; ψ crosses 90° near q/p = 0.5");
+  if (!usable(stages, "response", r))
+    return r;
+  const ResponseGrid g = response_grid(stages.at("response").summary);
+  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  // Per sample: least squares over the states whose plastic envelope is resolved (h < 10 E,
+  // the rule of `rve response`), all pressures together.
+  std::vector<double> phi0, phi1, psi0, psi1, cross, gap;
+  for (std::size_t i = 0; i < g.samples; ++i)
+    {
+      std::vector<double> x, f, s;
+      for (const auto &[key, st] : g.state)
+        {
+          const json &list = arr(st, "per_sample");
+          if (i >= list.size() || !list[i].value("plastic_envelope_resolved", false))
+            continue;
+          x.push_back(key.second);
+          f.push_back(num(list[i], "yield_direction_deg"));
+          s.push_back(num(list[i], "flow_direction_deg"));
+        }
+      const auto a = line_fit(x, f), b = line_fit(x, s);
+      phi0.push_back(a.first);
+      phi1.push_back(a.second);
+      psi0.push_back(b.first);
+      psi1.push_back(b.second);
+      cross.push_back(b.second > 0 ? (90 - b.first) / b.second : nan);
+      double d = 0;
+      for (std::size_t k = 0; k < f.size(); ++k)
+        d += (f[k] - s[k]) / f.size();
+      gap.push_back(f.empty() ? nan : d);
+    }
+  r.items.push_back(item("φ0 [°]", "78.9 ± 10", mean_se(phi0), {68.9, 88.9}));
+  r.items.push_back(item("φ0′ [°]", "59.1 ± 25", mean_se(phi1), {34.1, 84.1}));
+  r.items.push_back(item("ψ0 [°]", "46 ± 10", mean_se(psi0), {36, 56}));
+  r.items.push_back(item("ψ0′ [°]", "88.3 ± 25", mean_se(psi1), {63.3, 113.3}));
+  r.items.push_back(item("q/p where the ψ line crosses 90°", "0.35–0.65", mean_se(cross), {0.35, 0.65}));
+  r.items.push_back(item("mean φ − ψ over the resolved states [°] (ψ < φ)", "> 0", mean_se(gap), {0, inf}));
+  r.notes.push_back("fits over the states with a resolved plastic envelope (h < 10 E), per "
+                    "sample, all pressures together");
+  return r;
+}
+
+ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("E5", "envelope fits (MODEL.md §7)",
+                 "the elasto-plastic law (two half-ellipses) fits better than the hypoplastic one");
+  if (!usable(stages, "response", r))
+    return r;
+  const ResponseGrid g = response_grid(stages.at("response").summary);
+  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  std::vector<double> worst(g.samples, 0.0);
+  int                 n_states = 0;
+  for (const auto &[key, st] : g.state)
+    {
+      if (key.second < 0.2 - 1e-9)
+        continue;
+      ++n_states;
+      const std::vector<double> a = per_sample(g, key.first, key.second, "fit_residual_elastoplastic");
+      const std::vector<double> b = per_sample(g, key.first, key.second, "fit_residual_hypoplastic");
+      for (std::size_t i = 0; i < g.samples; ++i)
+        worst[i] = std::isfinite(a[i] / b[i]) ? std::max(worst[i], a[i] / b[i]) : nan;
+    }
+  r.items.push_back(item("largest residual ratio elasto-plastic / hypoplastic over the " +
+                           std::to_string(n_states) + " states with q/p ≥ 0.2",
+                         "< 1", mean_se(worst), {0, 1}));
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// C1 — cyclic loading (MODEL.md §8).
+ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row("C1", "cyclic loading, Δσ = 0.6 p0, p0 = 160 kPa",
+                 "ratcheting regimes of constant Δγ per cycle separated by bursts; Φ ≈ 0.848, rising");
+  if (!usable(stages, "cyclic", r))
+    return r;
+  const json         &s       = stages.at("cyclic").summary;
+  const std::size_t   samples = static_cast<std::size_t>(std::max(0.0, num(s, "samples")));
+  r.quasi_static = qs_text(num(s, "quasi_static_change"), "γ amplitude of cycle 1 at 2 t0");
+  double longest = 0, r2 = nan;
+  for (const json &g : arr(s, "regimes"))
+    {
+      const double len = num(g, "last") - num(g, "first") + 1;
+      if (num(g, "r2") > 0.95 && len > longest)
+        {
+          longest = len;
+          r2      = num(g, "r2");
+        }
+    }
+  const json &cycles = arr(s, "cycles");
+  const double phi_first = cycles.empty() ? nan : num(cycles.front(), "volume_fraction");
+  const double phi_last  = cycles.empty() ? nan : num(cycles.back(), "volume_fraction");
+  const double se        = samples >= 2 ? 0.0 : nan; // one sample: no standard error
+  r.items.push_back(item("longest ratcheting regime with R² > 0.95 [cycles] (first sample)",
+                         "≥ 200", {longest, se, samples}, {200, inf},
+                         "R² " + fmt(r2, 4) + " of " + fmt(static_cast<double>(cycles.size()), 4) +
+                           " cycles"));
+  r.items.push_back(item("Φ after the last cycle (first sample)", "0.83–0.87", {phi_last, se, samples},
+                         {0.83, 0.87}));
+  r.items.push_back(item("Φ_last − Φ_first (rising)", "> 0", {phi_last - phi_first, se, samples},
+                         {0, inf}));
+  const json   &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
+  r.items.push_back(item("μ = ∞ control: mean |γ_N − γ_{N−1}| over the second half of its cycles",
+                         "< 1e-12", {num(ctrl, "mean_abs_accumulation_second_half"), se, samples},
+                         {0, 1e-12}, fmt(num(ctrl, "cycles"), 3) + " control cycles"));
+  const std::size_t bursts = arr(s, "bursts").size();
+  r.notes.push_back("bursts between regimes reported: " + std::to_string(bursts) +
+                    " (cyclic/summary.json `bursts`)");
+  r.notes.push_back("cycles per hour of this run: " + fmt(num(s, "cycles_per_hour"), 4) +
+                    " (thesis 20 at t0 = 0.25 s)");
+  return r;
+}
+} // namespace
+
+Verdict combine_verdicts(const std::vector<ReproduceItem> &items)
+{
+  if (items.empty())
+    return Verdict::inconclusive;
+  bool inconclusive = false;
+  for (const ReproduceItem &i : items)
+    {
+      if (i.verdict == Verdict::miss)
+        return Verdict::miss;
+      inconclusive |= i.verdict == Verdict::inconclusive;
+    }
+  return inconclusive ? Verdict::inconclusive : Verdict::pass;
+}
+
+std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceStage> &stages)
+{
+  std::vector<ReproduceRow> rows = {row_v1(stages), row_b1(stages), row_b2(stages),
+                                    row_b3(stages), row_b4(stages), row_e1(stages),
+                                    row_e2(stages), row_e3(stages), row_e4(stages),
+                                    row_e5(stages), row_c1(stages)};
+  for (ReproduceRow &r : rows)
+    {
+      r.verdict = combine_verdicts(r.items);
+      r.seeds   = r.items.empty() ? 0 : std::numeric_limits<std::size_t>::max();
+      for (const ReproduceItem &i : r.items)
+        r.seeds = std::min(r.seeds, i.value.n);
+      for (ReproduceItem &i : r.items)
+        if (i.verdict == Verdict::inconclusive && i.note.empty())
+          i.note = i.value.n < 5 ? "fewer than 5 seeds" : "standard error above half the band width";
+    }
+  return rows;
+}
+
+namespace
+{
+std::string value_text(const MeanSe &m)
+{
+  if (!std::isfinite(m.se))
+    return fmt(m.mean, 4);
+  return fmt(m.mean, 4) + " ± " + fmt(m.se, 2);
+}
+
+std::string hms(double s)
+{
+  if (!std::isfinite(s))
+    return "n/a";
+  std::ostringstream o;
+  const long t = std::lround(s);
+  if (t >= 3600)
+    o << t / 3600 << " h " << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << " min";
+  else if (t >= 60)
+    o << t / 60 << " min " << std::setw(2) << std::setfill('0') << t % 60 << " s";
+  else
+    o << fmt(s, 3) << " s";
+  return o.str();
+}
+
+std::string joined(const std::vector<std::string> &v)
+{
+  std::string s;
+  for (const std::string &x : v)
+    s += (s.empty() ? "" : " ") + x;
+  return s;
+}
+} // namespace
+
+void write_reproduce_report(const std::filesystem::path                &dir,
+                            const std::map<std::string, ReproduceStage> &stages,
+                            const std::vector<ReproduceRow>             &rows,
+                            const std::string                           &header_note)
+{
+  double total_cpu = 0, total_wall = 0;
+  for (const auto &[name, st] : stages)
+    if (st.exit_code >= 0)
+      {
+        total_cpu += st.cpu_s;
+        total_wall += st.wall_s;
+      }
+  std::ofstream md(dir / "report.md");
+  if (!md)
+    throw std::runtime_error("cannot write '" + (dir / "report.md").string() + "'");
+  md << "# Reproduction of the thesis targets (TARGETS.md)\n\n"
+     << "Generated by `rve reproduce`; do not edit by hand (rerun the command). " << header_note
+     << "\n\nPass rule (TARGETS.md): a condition passes when the mean over the seeds lies in "
+        "its band; it is INCONCLUSIVE with fewer than 5 seeds or when the standard error "
+        "exceeds half the band's width. A row is MISS when one of its conditions misses, "
+        "otherwise INCONCLUSIVE when one is, otherwise PASS. Values are mean ± standard error "
+        "over the seeds.\n\n";
+  md << "| row | experiment | verdict | seeds | quasi-static check | CPU of its stage |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const ReproduceRow &r : rows)
+    {
+      const auto it = stages.find(r.stage);
+      md << "| " << r.id << " | " << r.experiment << " | **" << to_string(r.verdict) << "** | "
+         << r.seeds << " | " << r.quasi_static << " | "
+         << (it != stages.end() && it->second.exit_code >= 0 ? hms(it->second.cpu_s) + " (`" + r.stage + "`)"
+                                                          : "not run")
+         << " |\n";
+    }
+  md << "\nTotal: " << hms(total_cpu) << " of CPU, " << hms(total_wall)
+     << " of wall-clock time (sum over the stages as they ran).\n";
+  for (const ReproduceRow &r : rows)
+    {
+      md << "\n## " << r.id << " — " << r.experiment << ": " << to_string(r.verdict) << "\n\n"
+         << "Thesis: " << r.thesis << ".\n\n";
+      if (!r.items.empty())
+        {
+          md << "| condition | measured | band | verdict | n | note |\n|---|---|---|---|---|---|\n";
+          for (const ReproduceItem &i : r.items)
+            md << "| " << i.name << " | " << value_text(i.value) << " | " << i.band_text << " | "
+               << to_string(i.verdict) << " | " << i.value.n << " | " << i.note << " |\n";
+        }
+      for (const std::string &n : r.notes)
+        md << "\n- " << n;
+      md << "\n\nQuasi-static check: " << r.quasi_static << ".\n";
+    }
+  md << "\n## Stages\n\n| stage | rows | command | CPU | wall | exit |\n|---|---|---|---|---|---|\n";
+  for (const auto &[name, st] : stages)
+    md << "| `" << name << "` | " << st.rows << " | `rve " << st.command << ' ' << joined(st.args)
+       << "` | " << (st.exit_code >= 0 ? hms(st.cpu_s) : "not run") << " | "
+       << (st.exit_code >= 0 ? hms(st.wall_s) : "") << " | "
+       << (st.exit_code >= 0 ? std::to_string(st.exit_code) : "") << " |\n";
+  md << "\n## Plots\n\n";
+  for (const auto &[name, st] : stages)
+    {
+      std::vector<std::string> pngs;
+      std::error_code          ec;
+      if (std::filesystem::is_directory(dir / name, ec))
+        for (const auto &e : std::filesystem::directory_iterator(dir / name))
+          if (e.path().extension() == ".png")
+            pngs.push_back(e.path().filename().string());
+      std::sort(pngs.begin(), pngs.end());
+      for (const std::string &p : pngs)
+        md << "![" << name << ": " << p << "](" << name << '/' << p << ")\n";
+    }
+  md.close();
+  if (!md)
+    throw std::runtime_error("error while writing report.md");
+
+  std::ostringstream json_text;
+  dem::JsonWriter    j(json_text);
+  j.begin_object();
+  j.field("program", "rve reproduce");
+  j.key("rows");
+  j.begin_array();
+  for (const ReproduceRow &r : rows)
+    {
+      j.begin_object();
+      j.field("id", r.id);
+      j.field("verdict", to_string(r.verdict));
+      j.field("seeds", static_cast<long long>(r.seeds));
+      j.field("stage", r.stage);
+      j.field("quasi_static", r.quasi_static);
+      const auto it = stages.find(r.stage);
+      j.field("cpu_s", it != stages.end() ? it->second.cpu_s : nan);
+      j.key("items");
+      j.begin_array();
+      for (const ReproduceItem &i : r.items)
+        {
+          j.begin_object();
+          j.field("name", i.name);
+          j.field("mean", i.value.mean);
+          j.field("se", i.value.se);
+          j.field("n", static_cast<long long>(i.value.n));
+          j.field("band_lo", i.band.lo);
+          j.field("band_hi", i.band.hi);
+          j.field("verdict", to_string(i.verdict));
+          j.end_object();
+        }
+      j.end_array();
+      j.key("notes");
+      j.begin_array();
+      for (const std::string &n : r.notes)
+        j.value(n);
+      j.end_array();
+      j.end_object();
+    }
+  j.end_array();
+  j.key("stages");
+  j.begin_array();
+  for (const auto &[name, st] : stages)
+    {
+      j.begin_object();
+      j.field("name", name);
+      j.field("command", st.command);
+      j.key("args");
+      j.begin_array();
+      for (const std::string &a : st.args)
+        j.value(a);
+      j.end_array();
+      j.field("rows", st.rows);
+      j.field("cpu_s", st.cpu_s);
+      j.field("wall_s", st.wall_s);
+      j.field("exit_code", st.exit_code);
+      j.end_object();
+    }
+  j.end_array();
+  j.field("total_cpu_s", total_cpu);
+  j.field("total_wall_s", total_wall);
+  j.end_object();
+  write_summary(dir, json_text.str());
+}
+} // namespace rve

@@ -1,0 +1,168 @@
+// The verdicts of `rve reproduce` (apps/rve/reproduce.h) on synthetic stage summaries whose
+// per-seed values are known: the pass rule over seeds, the row combination, the per-sample
+// flow-rule fits of E4 and missing stages.
+#include "apps/rve/reproduce.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace
+{
+using nlohmann::json;
+using rve::ReproduceRow;
+using rve::ReproduceStage;
+using rve::Verdict;
+
+ReproduceStage stage(const std::string &name, json summary)
+{
+  ReproduceStage s;
+  s.name      = name;
+  s.command   = name;
+  s.exit_code = 0;
+  s.cpu_s     = 1;
+  s.summary   = std::move(summary);
+  return s;
+}
+
+const ReproduceRow &row(const std::vector<ReproduceRow> &rows, const std::string &id)
+{
+  for (const ReproduceRow &r : rows)
+    if (r.id == id)
+      return r;
+  throw std::runtime_error("no row " + id);
+}
+
+json envelope_summary(const std::vector<double> &phi, const std::vector<double> &psi)
+{
+  json s = {{"per_sample", json::array()}};
+  for (std::size_t i = 0; i < phi.size(); ++i)
+    s["per_sample"].push_back({{"status", "ok"},
+                               {"yield_direction_deg", phi[i]},
+                               {"flow_direction_deg", psi[i]},
+                               {"quasi_static_change", 0.001}});
+  return s;
+}
+
+TEST(Reproduce, E1PassRuleOverSeeds)
+{
+  // φ in band, ψ in band, φ − ψ = 15°: PASS with 5 seeds.
+  std::map<std::string, ReproduceStage> st;
+  st["envelope"] = stage("envelope", envelope_summary({90, 91, 89, 90.5, 89.5}, {75, 76, 74, 75.5, 74.5}));
+  auto rows      = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E1").verdict, Verdict::pass);
+  EXPECT_EQ(row(rows, "E1").seeds, 5u);
+  EXPECT_NEAR(row(rows, "E1").items[0].value.mean, 90.0, 1e-12);
+  // Four seeds only: INCONCLUSIVE, with the reason.
+  st["envelope"] = stage("envelope", envelope_summary({90, 91, 89, 90.5}, {75, 76, 74, 75.5}));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E1").verdict, Verdict::inconclusive);
+  EXPECT_EQ(row(rows, "E1").items[0].note, "fewer than 5 seeds");
+  // ψ = 86° as measured on the periodic perfect packing: MISS.
+  st["envelope"] = stage("envelope", envelope_summary({94, 95, 94.5, 95, 94}, {85, 86, 85.5, 86, 85}));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E1").verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "E1").items[0].verdict, Verdict::pass);
+  EXPECT_EQ(row(rows, "E1").items[1].verdict, Verdict::miss);
+  // A spread larger than the band: standard error above half the width → INCONCLUSIVE.
+  st["envelope"] = stage("envelope", envelope_summary({60, 120, 70, 110, 90}, {75, 76, 74, 75.5, 74.5}));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E1").items[0].verdict, Verdict::inconclusive);
+}
+
+TEST(Reproduce, MissingStagesAreInconclusiveWithANote)
+{
+  const auto rows = rve::evaluate_rows({});
+  ASSERT_EQ(rows.size(), 11u);
+  for (const ReproduceRow &r : rows)
+    {
+      EXPECT_EQ(r.verdict, Verdict::inconclusive) << r.id;
+      EXPECT_TRUE(r.items.empty()) << r.id;
+      ASSERT_FALSE(r.notes.empty()) << r.id;
+      EXPECT_NE(r.notes[0].find("was not run"), std::string::npos) << r.id;
+    }
+}
+
+TEST(Reproduce, V1FrequenciesAndIdentities)
+{
+  const std::map<int, double> thesis = {{3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9},
+                                        {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
+  json freq = json::object();
+  for (const auto &[k, t] : thesis)
+    freq[std::to_string(k)] = {{"mean", t / 100 + (k == 5 ? 0.009 : 0.0)}, {"standard_error", 0.001}};
+  json s = {{"n_tessellations", 5},           {"sum_edges", 108000},
+            {"six_n_polygons", 108000},       {"sum_areas_relative_error", -6e-16},
+            {"per_sample", {{"edge_frequency", freq}}}};
+  std::map<std::string, ReproduceStage> st;
+  st["voronoi"] = stage("voronoi", s);
+  auto rows     = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "V1").verdict, Verdict::pass); // class 5 off by 0.9 points < 1.0
+  freq["9"]["mean"] = 0.0097 + 0.004;                  // class 9 off by 0.4 points > 0.3
+  s["per_sample"]["edge_frequency"] = freq;
+  st["voronoi"]                     = stage("voronoi", s);
+  rows                              = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "V1").verdict, Verdict::miss);
+  freq["9"]["mean"]                 = 0.0097;
+  s["per_sample"]["edge_frequency"] = freq;
+  s["sum_edges"]                    = 108002; // Σ edges ≠ 6N
+  st["voronoi"]                     = stage("voronoi", s);
+  rows                              = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "V1").verdict, Verdict::miss);
+}
+
+TEST(Reproduce, E4FitsPerSampleOverResolvedStates)
+{
+  // Five samples of an exact flow rule φ = 80 + 60 q/p, ψ = 50 + 90 q/p (crossing 90° at
+  // q/p = 0.444…) plus a per-sample offset; the unresolved state q/p = 0 carries nonsense
+  // directions that must be ignored.
+  json states = json::array();
+  for (const double p : {160e3, 1280e3})
+    for (const double q : {0.0, 0.2, 0.4, 0.6})
+      {
+        json per = json::array();
+        for (int i = 0; i < 5; ++i)
+          {
+            const double off = 0.5 * (i - 2);
+            const bool   res = q > 0;
+            per.push_back({{"plastic_envelope_resolved", res},
+                           {"yield_direction_deg", res ? 80 + 60 * q + off : 170.0},
+                           {"flow_direction_deg", res ? 50 + 90 * q + off : -20.0},
+                           {"E_Pa", 2e8},
+                           {"nu", 0.1},
+                           {"alpha", 0.0},
+                           {"fit_residual_elastoplastic", 1.0},
+                           {"fit_residual_hypoplastic", 2.0},
+                           {"quasi_static_change", 0.002}});
+          }
+        states.push_back({{"p_Pa", p}, {"q_over_p", q}, {"per_sample", per}});
+      }
+  std::map<std::string, ReproduceStage> st;
+  st["response"] = stage("response", {{"states", states}});
+  const auto rows = rve::evaluate_rows(st);
+  const auto &e4  = row(rows, "E4");
+  ASSERT_GE(e4.items.size(), 5u);
+  EXPECT_NEAR(e4.items[0].value.mean, 80, 1e-9);  // φ0
+  EXPECT_NEAR(e4.items[1].value.mean, 60, 1e-9);  // φ0′
+  EXPECT_NEAR(e4.items[2].value.mean, 50, 1e-9);  // ψ0
+  EXPECT_NEAR(e4.items[3].value.mean, 90, 1e-9);  // ψ0′
+  EXPECT_EQ(e4.items[3].verdict, Verdict::pass);
+  EXPECT_NEAR(e4.items[0].value.se, std::sqrt(0.625 / 5), 1e-9); // offsets −1 … 1 in steps of 0.5
+  EXPECT_EQ(e4.items[4].verdict, Verdict::pass);                  // crossing ≈ 0.44
+  EXPECT_EQ(e4.verdict, Verdict::pass);
+  // E5: ratio 0.5 everywhere → PASS; E3: E(1.28)/E(0.16) = 1 → MISS.
+  EXPECT_EQ(row(rows, "E5").verdict, Verdict::pass);
+  EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
+}
+
+TEST(Reproduce, CombineVerdicts)
+{
+  rve::ReproduceItem pass, miss, inc;
+  pass.verdict = Verdict::pass;
+  miss.verdict = Verdict::miss;
+  inc.verdict  = Verdict::inconclusive;
+  EXPECT_EQ(rve::combine_verdicts({pass, pass}), Verdict::pass);
+  EXPECT_EQ(rve::combine_verdicts({pass, inc}), Verdict::inconclusive);
+  EXPECT_EQ(rve::combine_verdicts({inc, miss, pass}), Verdict::miss);
+  EXPECT_EQ(rve::combine_verdicts({}), Verdict::inconclusive);
+}
+} // namespace
