@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace
@@ -42,6 +43,8 @@ int run_envelope(const std::vector<std::string> &args)
   p.add_int("qs-directions", "directions repeated at half the ramp rate (0: no check)", 4);
   p.add_flag("no-elastic-check", "skip the mu = infinity cross-check");
   p.add_flag("keep-drift", "do not subtract the null probe (creep of the base state)");
+  p.add_flag("path-check", "also repeat the first sample with the path to (p, q) at half the "
+                           "rate and report the change of its envelope");
   if (!p.parse(args))
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
@@ -95,6 +98,34 @@ int run_envelope(const std::vector<std::string> &args)
 
   const std::vector<SampleEnvelope> samples =
     measure_envelopes(st, o.sample_seeds(), o.threads, "envelope");
+  // The quasi-static check of the path (**choice**, with --path-check): the first sample
+  // again with the axial stage of the path at half the rate, all directions, no μ = ∞ or
+  // half-rate probes; the change of the whole envelope (dε and dεᵖ of every direction).
+  QuasiStaticCheck path_check{std::numeric_limits<double>::quiet_NaN()};
+  if (p.get_flag("path-check") && samples.front().ok)
+    {
+      EnvelopeSettings slow = st;
+      slow.path_ramp_time   = 2 * st.path_ramp_time;
+      slow.qs_directions    = 0;
+      slow.elastic_check    = false;
+      const SampleEnvelope again =
+        measure_envelopes(slow, {samples.front().seed}, o.threads, "envelope: path at half rate").front();
+      if (again.ok)
+        {
+          std::vector<double> a, b;
+          for (std::size_t k = 0; k < again.probes.size(); ++k)
+            for (int c = 0; c < 2; ++c)
+              {
+                a.push_back(samples.front().probes[k].point.deps[c]);
+                a.push_back(samples.front().probes[k].point.deps_plastic[c]);
+                b.push_back(again.probes[k].point.deps[c]);
+                b.push_back(again.probes[k].point.deps_plastic[c]);
+              }
+          path_check = quasi_static_check(a, b);
+        }
+      else
+        std::cerr << "rve envelope: path check: " << again.message << "\n";
+    }
 
   std::vector<EnvelopeKeys> keys;
   int                       status = 0;
@@ -133,6 +164,10 @@ int run_envelope(const std::vector<std::string> &args)
     j.value(360.0 * k / st.directions);
   j.end_array();
   j.field("drift_subtracted", st.subtract_drift);
+  j.field("path_quasi_static_change", path_check.relative_change);
+  j.field("path_quasi_static_quantity",
+          "first sample, path to (p, q) at half the rate: relative change of (de, dgamma, de_p, "
+          "dgamma_p) over all directions");
   j.field("samples", static_cast<int>(samples.size()));
   j.field("seed", static_cast<unsigned long long>(o.seed));
   write_envelope_keys(j, mean);

@@ -382,6 +382,10 @@ ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
     }
   r.quasi_static = qs_text(qs.empty() ? nan : *std::max_element(qs.begin(), qs.end()),
                            "largest over the samples, probes at half the ramp rate");
+  const double path = num(s, "path_quasi_static_change");
+  if (std::isfinite(path))
+    r.quasi_static += "; path to (p, q) at half the rate: " +
+                      qs_text(path, "first sample, whole envelope");
   r.items.push_back(item("yield direction φ [°]", "84.5–96.5", mean_se(phi), {84.5, 96.5}));
   r.items.push_back(item("flow direction ψ [°]", "66.4–78.4", mean_se(psi), {66.4, 78.4}));
   r.items.push_back(item("φ − ψ [°] (non-associated)", "5–30", mean_se(diff), {5, 30}));
