@@ -8,6 +8,7 @@
 #include "dem/json_writer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -106,10 +107,26 @@ int run_cyclic(const std::vector<std::string> &args)
   const std::size_t i_rate       = n_main + with_control; // when rate_check
   const std::size_t n_jobs       = n_main + with_control + rate_check;
   Progress          progress("rve cyclic", n_jobs, "runs");
+  // A line per cycle of the main run of the first sample (at most one every 10 s): the runs
+  // are long (one cycle is 2 t0 / dt steps).
+  const auto cycles_start = std::chrono::steady_clock::now();
+  auto       last_line    = cycles_start;
+  auto       cycle_line   = [&](const CycleRecord &c) {
+    const auto now = std::chrono::steady_clock::now();
+    if (c.n < base.cycles && std::chrono::duration<double>(now - last_line).count() < 10)
+      return;
+    last_line            = now;
+    const double elapsed = std::chrono::duration<double>(now - cycles_start).count();
+    std::cerr << "[rve cyclic] sample 1: cycle " << c.n << '/' << base.cycles << ", gamma "
+              << c.gamma << ", Phi " << c.volume_fraction << ", " << std::lround(elapsed)
+              << " s, ETA " << std::lround(elapsed / c.n * (base.cycles - c.n)) << " s\n";
+  };
   const std::vector<CyclicRun> runs = parallel_map<CyclicRun>(
     n_jobs, o.threads,
     [&](std::size_t i) {
       CyclicTestParameters q = base;
+      if (i == 0)
+        return run_cycles(samples[i], q, cycle_line);
       if (i < n_main)
         return run_cycles(samples[i], q);
       if (with_control && i == i_ctrl)

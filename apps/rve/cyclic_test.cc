@@ -108,7 +108,9 @@ CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
   return out;
 }
 
-CyclicRun run_cycles(const CyclicSample &sample, const CyclicTestParameters &prm)
+CyclicRun run_cycles(const CyclicSample                            &sample,
+                     const CyclicTestParameters                    &prm,
+                     const std::function<void(const CycleRecord &)> &on_cycle)
 {
   prm.validate();
   CyclicRun run;
@@ -202,6 +204,8 @@ CyclicRun run_cycles(const CyclicSample &sample, const CyclicTestParameters &prm
           c.sliding_fraction = ns_count ? ns_sum / ns_count : 0;
           c.coordination     = dem::coordination_number(a);
           run.cycles.push_back(c);
+          if (on_cycle)
+            on_cycle(c);
         }
     }
   catch (const std::exception &e)

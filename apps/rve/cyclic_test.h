@@ -25,6 +25,7 @@
 #include "dem/assembly.h"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -107,7 +108,11 @@ struct CyclicRun
 
 /// Runs parameters.cycles cycles on a copy of the prepared sample with μ = parameters.friction.
 /// Never throws for numerical trouble (ok = false with the message and the cycles so far).
-CyclicRun run_cycles(const CyclicSample &sample, const CyclicTestParameters &parameters);
+/// `on_cycle`, when set, is called after every cycle with its record (e.g. for a progress
+/// line; it must not depend on the results for determinism).
+CyclicRun run_cycles(const CyclicSample                            &sample,
+                     const CyclicTestParameters                    &parameters,
+                     const std::function<void(const CycleRecord &)> &on_cycle = {});
 
 /// σ2(t) = p0 + Δσ [1 − cos(π t/t0)]/2 (MODEL.md §8) [Pa].
 double cyclic_lateral_stress(double p0, double delta_sigma, double t0, double t);
