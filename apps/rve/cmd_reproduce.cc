@@ -66,7 +66,7 @@ std::vector<ReproduceStage> make_stages(const ExperimentOptions &o, int cyclic_c
       s.push_back(stage("voronoi", "voronoi", with({"--cells", "60"}, voronoi_common), "V1"));
       s.push_back(stage("envelope", "envelope", with({"--sigma1", "200e3", "--sigma2", "120e3", "--path-check"}, common), "E1"));
       s.push_back(stage("response", "response",
-                   with({"--pressures", "160e3,320e3,640e3,1280e3", "--ratios",
+                   with({"--pressures", "160e3,1280e3", "--ratios",
                          "0,0.1,0.2,0.3,0.4,0.5,0.6,0.7", "--directions", "18"},
                         common),
                    "E2 E3 E4 E5"));

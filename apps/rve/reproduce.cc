@@ -473,6 +473,19 @@ std::string kpa(double p)
   return fmt(p / 1e3, 4) + " kPa";
 }
 
+/// "measured at 160, 1280 kPa (…)" for rows whose experiment names four pressures.
+std::string pressures_note(const ResponseGrid &g)
+{
+  std::string s = "measured at p =";
+  for (std::size_t i = 0; i < g.pressures.size(); ++i)
+    s += (i ? ", " : " ") + fmt(g.pressures[i] / 1e3, 4);
+  s += " kPa";
+  if (g.pressures.size() < 4)
+    s += " (choice: the end pressures only; the perfect packing is scale-free, see "
+         "apps/rve/README.md, rve reproduce)";
+  return s;
+}
+
 ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E2", "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
@@ -549,6 +562,7 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("Fourier vs direct ν, largest relative difference over the states",
                          "≤ 0.05", mean_se(worst_nu), {0, 0.05}));
   r.notes.push_back("initial biaxial ν ≈ 0.07 of the thesis: see ν(q = 0)");
+  r.notes.push_back(pressures_note(g));
   return r;
 }
 
@@ -594,6 +608,7 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("mean φ − ψ over the resolved states [°] (ψ < φ)", "> 0", mean_se(gap), {0, inf}));
   r.notes.push_back("fits over the states with a resolved plastic envelope (h < 10 E), per "
                     "sample, all pressures together");
+  r.notes.push_back(pressures_note(g));
   return r;
 }
 
