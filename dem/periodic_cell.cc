@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace dem
 {
@@ -138,6 +140,50 @@ void PeriodicCellControl::reset_coupling()
   for (int i = 0; i < ns; ++i)
     for (int j = 0; j < nk; ++j)
       coupling_(s[i], k[j]) = a(i, j);
+}
+
+RelaxationResult PeriodicCellControl::measure_coupling(const Assembly          &a,
+                                                       double                   pilot_strain,
+                                                       const RelaxationCriteria &criteria)
+{
+  check_range("pilot_strain", pilot_strain, 0, std::numeric_limits<double>::infinity(), true, true);
+  if (stress_mask() == 0 || !ramping())
+    throw std::logic_error("measure_coupling: needs a running strain ramp and a stress-controlled component");
+  if (stress_mask() != coupling_modes_)
+    reset_coupling();
+  double largest = 0;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      largest = std::max(largest, std::abs(ramp_target_[c] - strain_[c]));
+  const double        f = largest > 0 ? std::min(1.0, pilot_strain / largest) : 1.0;
+  Assembly            b = a;
+  PeriodicCellControl pilot = *this;
+  for (int c = 0; c < 3; ++c)
+    if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
+      pilot.set_strain_target(static_cast<CellComponent>(c),
+                              strain_[c] + f * (ramp_target_[c] - strain_[c]),
+                              f * (ramp_time_[c] - ramp_elapsed_[c]));
+  const RelaxationResult r = relax(b, pilot, criteria);
+  if (!r.converged)
+    return r;
+  std::array<double, 3> de{};
+  double                norm2 = 0;
+  for (int c = 0; c < 3; ++c)
+    {
+      de[c] = pilot.strain_[c] - strain_[c];
+      if (mode_[c] == CellControlMode::strain)
+        norm2 += de[c] * de[c];
+    }
+  if (!(norm2 > 0))
+    return r;
+  coupling_ = CellStiffness::Zero();
+  for (int s = 0; s < 3; ++s)
+    if (mode_[s] == CellControlMode::stress)
+      for (int k = 0; k < 3; ++k)
+        if (mode_[k] == CellControlMode::strain)
+          coupling_(s, k) = de[s] * de[k] / norm2;
+  coupling_modes_ = stress_mask();
+  return r;
 }
 
 Mat2 PeriodicCellControl::strain() const

@@ -78,6 +78,37 @@ inline CellServoParameters mixed_control_servo()
   return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
 }
 
+/// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
+/// envelope probe σ_ref = |dσ|).
+struct RelaxationCriteria
+{
+  double stress_scale = 16.0; ///< σ_ref [Pa]
+  /// Stress-controlled components within stress_tolerance·σ_ref of their targets.
+  double stress_tolerance = 0.01;
+  /// Fluctuation kinetic energy of the grains in contact (rattlers excluded) below
+  /// kinetic_tolerance · V σ_ref²/kn (the elastic energy scale of a
+  /// stress change σ_ref in a cell of area V).
+  double kinetic_tolerance = 0.01;
+  /// Unbalanced-force ratio below this.
+  double unbalanced_tolerance = 1e-3;
+  long   check_interval = 50;     ///< steps between checks
+  long   max_steps      = 400000; ///< give up after this many steps
+
+  void validate() const;
+};
+
+struct RelaxationResult
+{
+  bool        converged = false;
+  long        steps     = 0;
+  double      kinetic_energy   = 0; ///< [J/m]
+  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
+  double      unbalanced_ratio = 0;
+  double      stress_error     = 0; ///< [Pa]
+  StepResult  step;                 ///< failure of the integration, if any
+  std::string message;
+};
+
 /// Drives the periodic cell of an assembly. Copyable: cloning the controller together with
 /// its assembly gives an independent, bit-identical continuation.
 class PeriodicCellControl
@@ -99,6 +130,26 @@ public:
   void set_stiffness_estimate(const CellStiffness &d);
   /// Current feed-forward coupling A_ck = ∂E_c/∂E_k (stress-controlled c, strained k).
   const CellStiffness &coupling() const { return coupling_; }
+  /// Measures the feed-forward coupling of mixed control before a ramp (a pilot ramp): on
+  /// clones of `a` and of this control, the running ramps of the strained components K go on
+  /// at their own rates for their first `pilot_strain` (of the largest |ΔE_k|; the whole
+  /// ramp if that is shorter), then the clone relaxes under the mixed control by `criteria`;
+  /// the coupling restarts from the secant A = ΔE_S ΔE_Kᵀ/|ΔE_K|² of that increment (exact
+  /// for one strained component; for several, exact along the ramp's direction, which is
+  /// all the feed-forward uses) and adapts online from there. `a` and this control's
+  /// strains are not changed. Returns the pilot's relaxation; the coupling is unchanged if
+  /// it did not converge. Throws std::logic_error without a running ramp or without a
+  /// stress-controlled component, ParameterError for pilot_strain ≤ 0.
+  /// **choice:** a pilot on the sample itself, not a tangent: the start of a first ramp
+  /// needs A of this loading direction (which contacts slide depends on it), and neither the
+  /// probe tangent (probes along +e_j) nor the condensed tangent of condensed_tangent.h
+  /// (sliding contacts slide both ways; μ = ∞: none slides) gives it. Measured A_xx,yy and
+  /// A_xy,yy on the prepared 10×10 samples of seeds 1 and 3 (σ_xx, σ_xy held, E_yy ramped
+  /// by −10⁻⁴; the value adapted by the end of the ramp in brackets): probe tangent
+  /// −0.281, −0.061 and −0.428, −0.064; condensed −0.407, 0.008 and −0.505, −0.049; condensed
+  /// with μ = ∞ −0.058, −0.030 and −0.164, 0.082 (−0.381, 0.030 and −0.184, 0.166).
+  RelaxationResult measure_coupling(const Assembly &a, double pilot_strain,
+                                    const RelaxationCriteria &criteria);
 
   /// Replaces the servo parameters (validated), e.g. a preparation servo by a probe servo.
   void set_servo(const CellServoParameters &servo)
@@ -151,37 +202,6 @@ private:
 /// Mean |net force| on the grains divided by the mean |contact force| (unbalanced-force
 /// ratio; 0 for an assembly without contacts).
 double unbalanced_force_ratio(const Assembly &a);
-
-/// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
-/// envelope probe σ_ref = |dσ|).
-struct RelaxationCriteria
-{
-  double stress_scale = 16.0; ///< σ_ref [Pa]
-  /// Stress-controlled components within stress_tolerance·σ_ref of their targets.
-  double stress_tolerance = 0.01;
-  /// Fluctuation kinetic energy of the grains in contact (rattlers excluded) below
-  /// kinetic_tolerance · V σ_ref²/kn (the elastic energy scale of a
-  /// stress change σ_ref in a cell of area V).
-  double kinetic_tolerance = 0.01;
-  /// Unbalanced-force ratio below this.
-  double unbalanced_tolerance = 1e-3;
-  long   check_interval = 50;     ///< steps between checks
-  long   max_steps      = 400000; ///< give up after this many steps
-
-  void validate() const;
-};
-
-struct RelaxationResult
-{
-  bool        converged = false;
-  long        steps     = 0;
-  double      kinetic_energy   = 0; ///< [J/m]
-  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
-  double      unbalanced_ratio = 0;
-  double      stress_error     = 0; ///< [Pa]
-  StepResult  step;                 ///< failure of the integration, if any
-  std::string message;
-};
 
 /// Diagnosis of a relaxation that does not settle: if the grain with the largest
 /// fluctuation kinetic energy oscillates with a period of two time steps (checked over two

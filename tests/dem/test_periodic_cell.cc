@@ -16,15 +16,25 @@ namespace
 const double p0     = 160e3;
 const double dsigma = 1e-4 * p0; // envelope increment |dσ| = 16 Pa
 
-/// One prepared 10×10 periodic sample shared by the tests (preparation takes seconds).
+PreparedSample prepared_sample(unsigned seed)
+{
+  VoronoiParameters vp;
+  vp.seed = seed;
+  return prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(),
+                                 PeriodicPreparationParameters());
+}
+
+/// Prepared 10×10 periodic samples shared by the tests (preparation takes seconds): seed 1
+/// and, for the mixed control, seed 3.
 const PreparedSample &sample()
 {
-  static const PreparedSample s = [] {
-    VoronoiParameters vp;
-    vp.seed = 1;
-    return prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(),
-                                   PeriodicPreparationParameters());
-  }();
+  static const PreparedSample s = prepared_sample(1);
+  return s;
+}
+
+const PreparedSample &second_sample()
+{
+  static const PreparedSample s = prepared_sample(3);
   return s;
 }
 
@@ -102,25 +112,30 @@ TEST(PeriodicCell, StressControlReachesAnEnvelopeIncrement)
 /// Lag of mixed control: σ_xx and σ_xy stress-controlled at their values −p0 and 0 while
 /// E_yy is ramped by −1e-4 (axial compression at constant lateral pressure, MODEL.md §7).
 /// Measured as the mean deviation of σ_xx and σ_xy from their targets over consecutive
-/// windows of 400 steps (1 ms = 40 ts, longer than the sample's wave periods); `late` is the
-/// largest over the windows of the second half of the ramp, `last` the final window.
+/// windows of 400 steps (1 ms = 40 ts, longer than the sample's wave periods); `largest` is
+/// the largest over all windows of the (last) ramp, `first` the first window, `late` the
+/// largest over the second half, `last` the final window.
 struct MixedRun
 {
-  double           largest = 0, late = 0, last = 0;
+  double           largest = 0, first = 0, late = 0, last = 0;
+  RelaxationResult pilot; ///< measure_coupling() before the first ramp, if asked for
   RelaxationResult relaxation;
   Mat2             sigma;
   Mat2             strain;
-  double           coupling = 0; ///< A_xx,yy at the end of the ramp
+  double           start_coupling = 0; ///< A_xx,yy at the start of the (first) ramp
+  double           coupling       = 0; ///< A_xx,yy at the end of the ramp
 };
 
-/// Ramps E_yy to `target` over `ramp_time` and records the window means into `out`.
+/// Ramps E_yy to `target` over `ramp_time` (unless that ramp is already set and running)
+/// and records the window means into `out`.
 void windowed_ramp(Assembly &a, PeriodicCellControl &c, double target, double ramp_time, MixedRun &out)
 {
   const int window = 400;
-  c.set_strain_target(cell_yy, target, ramp_time);
+  if (!c.ramping())
+    c.set_strain_target(cell_yy, target, ramp_time);
   const long steps  = std::lround(ramp_time / a.parameters().time_step);
   double     sum_xx = 0, sum_xy = 0;
-  out.largest = out.late = out.last = 0;
+  out.largest = out.first = out.late = out.last = 0;
   for (long n = 1; c.ramping(); ++n)
     {
       EXPECT_TRUE(c.step(a).ok());
@@ -131,6 +146,8 @@ void windowed_ramp(Assembly &a, PeriodicCellControl &c, double target, double ra
         {
           const double d = std::max(std::abs(sum_xx), std::abs(sum_xy)) / window;
           out.largest    = std::max(out.largest, d);
+          if (n == window)
+            out.first = d;
           if (n > steps / 2)
             out.late = std::max(out.late, d);
           out.last = d;
@@ -140,10 +157,11 @@ void windowed_ramp(Assembly &a, PeriodicCellControl &c, double target, double ra
   out.coupling = c.coupling()(cell_xx, cell_yy);
 }
 
-/// `ramps` consecutive ramps of E_yy by −1e-4/ramps, each over ramp_time/ramps; the figures
-/// are those of the last ramp, then the sample is relaxed.
-MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffness *estimate,
-                    int ramps = 1)
+/// `ramps` consecutive ramps of E_yy by −1e-4/ramps, each over ramp_time/ramps, from a
+/// sample relaxed at σ = −p0 I under the mixed-control servo; the coupling of the first
+/// ramp starts from zero or, for pilot_strain > 0, from measure_coupling(pilot_strain).
+/// The figures are those of the last ramp, then the sample is relaxed.
+MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, double pilot_strain, int ramps = 1)
 {
   Assembly            a = s.assembly;
   PeriodicCellControl c = s.control;
@@ -156,8 +174,14 @@ MixedRun mixed_ramp(const PreparedSample &s, double ramp_time, const CellStiffne
   out.relaxation = relax(a, c, crit);
   if (!out.relaxation.converged)
     return out;
-  if (estimate)
-    c.set_stiffness_estimate(*estimate);
+  c.set_strain_target(cell_yy, -1e-4 / ramps, ramp_time / ramps);
+  if (pilot_strain > 0)
+    {
+      out.pilot = c.measure_coupling(a, pilot_strain, crit);
+      if (!out.pilot.converged)
+        return out;
+    }
+  out.start_coupling = c.coupling()(cell_xx, cell_yy);
   for (int k = 1; k <= ramps; ++k)
     windowed_ramp(a, c, -1e-4 * k / ramps, ramp_time / ramps, out);
   out.relaxation = relax(a, c, crit);
@@ -177,59 +201,108 @@ void check_mixed_run(const MixedRun &r, const char *label)
   // (a secant ratio, also after the last, partial step of the ramp).
   EXPECT_LT(r.coupling, 0.0);
   EXPECT_GT(r.coupling, -1.0);
-  std::printf("%s: A_xx,yy = %.4f; window-mean lateral/shear deviation, whole ramp %.3f Pa, second half %.3f Pa "
-              "(%.2f %% of |dsigma|), last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
-              label, r.coupling, r.largest, r.late, 100 * r.late / dsigma, r.last, r.relaxation.steps,
-              r.relaxation.stress_error);
+  std::printf("%s: A_xx,yy = %.4f at the start (pilot: %ld steps), %.4f at the end; window-mean "
+              "lateral/shear deviation, whole ramp %.3f Pa (%.2f %% of |dsigma|), first window "
+              "%.3f Pa, second half %.3f Pa, last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
+              label, r.start_coupling, r.pilot.steps, r.coupling, r.largest, 100 * r.largest / dsigma,
+              r.first, r.late, r.last, r.relaxation.steps, r.relaxation.stress_error);
 }
+
+/// Pilot strain of measure_coupling() in the tests: the probe size h of RveUpdateParameters.
+const double pilot_strain = RveUpdateParameters().probe_size;
 } // namespace
 
+// The requirement: mixed control holds its stress components within 1 % of |dσ|
+// while straining, over the whole first ramp of a sample (all windows, the first included),
+// with the coupling started from a pilot (measure_coupling).
 TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
 {
-  // 1e-4 over t0 = 0.25 s (MODEL.md §4): 4e-4 /s; the requirement is 1 % of |dσ|.
-  const MixedRun r = mixed_ramp(sample(), 0.25, nullptr);
-  check_mixed_run(r, "seed 1, 4e-4 /s");
-  EXPECT_LE(r.late, 0.01 * dsigma);
-  EXPECT_LE(r.last, 0.01 * dsigma);
+  // 1e-4 over t0 = 0.25 s (MODEL.md §4): 4e-4 /s.
+  const MixedRun r = mixed_ramp(sample(), 0.25, pilot_strain);
+  ASSERT_TRUE(r.pilot.converged) << r.pilot.message;
+  check_mixed_run(r, "seed 1, 4e-4 /s, pilot");
+  EXPECT_LE(r.largest, 0.01 * dsigma);
 }
 
 TEST(PeriodicCell, MixedControlCarriesItsCouplingIntoTheNextRamp)
 {
-  // A strain path in two increments: the second ramp starts with the coupling adapted in
-  // the first, so the whole ramp, its start included, stays within 1 % of |dσ|.
-  const MixedRun r = mixed_ramp(sample(), 0.25, nullptr, 2);
+  // A strain path in two increments without a pilot: the second ramp starts with the
+  // coupling adapted in the first, so the whole ramp, its start included, stays within 1 %
+  // of |dσ|.
+  const MixedRun r = mixed_ramp(sample(), 0.25, 0, 2);
   check_mixed_run(r, "seed 1, 4e-4 /s, second of two ramps");
   EXPECT_LE(r.largest, 0.01 * dsigma);
 }
 
 TEST(PeriodicCell, MixedControlOnAnotherSample)
 {
-  VoronoiParameters vp;
-  vp.seed = 3;
-  const PreparedSample s = prepare_periodic_sample(
-    generate_voronoi_tessellation(vp), SimulationParameters(), PeriodicPreparationParameters());
-  const MixedRun r = mixed_ramp(s, 0.25, nullptr);
-  check_mixed_run(r, "seed 3, 4e-4 /s");
-  EXPECT_LE(r.late, 0.01 * dsigma);
-  EXPECT_LE(r.last, 0.01 * dsigma);
+  const MixedRun r = mixed_ramp(second_sample(), 0.25, pilot_strain);
+  ASSERT_TRUE(r.pilot.converged) << r.pilot.message;
+  check_mixed_run(r, "seed 3, 4e-4 /s, pilot");
+  EXPECT_LE(r.largest, 0.01 * dsigma);
 }
 
-TEST(PeriodicCell, MixedControlAtAFasterRateWithAStiffnessEstimate)
+TEST(PeriodicCell, MixedControlAtAFasterRate)
 {
-  // Five times faster (2e-3 /s), once with the coupling starting from zero, once from the
-  // probe tangent of the start state (periodic_rve.h): the estimate removes most of the
-  // transient at the start of the ramp.
-  PeriodicRveState base = initial_rve_state(sample());
-  Matrix3          tangent;
-  ASSERT_EQ(probe_rve_tangent(RveUpdateParameters(), base, tangent).status, RveStatus::ok);
-  const CellStiffness d = cell_stiffness_from_voigt(tangent);
-  const MixedRun      adaptive = mixed_ramp(sample(), 0.05, nullptr);
-  const MixedRun      fed      = mixed_ramp(sample(), 0.05, &d);
-  check_mixed_run(adaptive, "seed 1, 2e-3 /s, no estimate");
-  check_mixed_run(fed, "seed 1, 2e-3 /s, probe estimate");
+  // Five times faster (2e-3 /s), on both samples. Without the pilot the coupling starts
+  // from zero and the first windows deviate by several |dσ|/100 (the adaptation needs a
+  // few ms); the late windows are the same.
+  const MixedRun adaptive = mixed_ramp(sample(), 0.05, 0);
+  const MixedRun piloted  = mixed_ramp(sample(), 0.05, pilot_strain);
+  const MixedRun other    = mixed_ramp(second_sample(), 0.05, pilot_strain);
+  ASSERT_TRUE(piloted.pilot.converged) << piloted.pilot.message;
+  ASSERT_TRUE(other.pilot.converged) << other.pilot.message;
+  check_mixed_run(adaptive, "seed 1, 2e-3 /s, no pilot");
+  check_mixed_run(piloted, "seed 1, 2e-3 /s, pilot");
+  check_mixed_run(other, "seed 3, 2e-3 /s, pilot");
   EXPECT_LE(adaptive.late, 0.01 * dsigma);
-  EXPECT_LE(fed.late, 0.01 * dsigma);
-  EXPECT_LT(fed.largest, 0.5 * adaptive.largest);
+  EXPECT_LE(piloted.largest, 0.01 * dsigma);
+  EXPECT_LE(other.largest, 0.01 * dsigma);
+  EXPECT_LT(piloted.first, 0.1 * adaptive.first);
+}
+
+TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
+{
+  // The pilot leaves the sample and the control's strains as they were and sets A_S,yy to
+  // ΔE_S/ΔE_yy of the same pilot run by hand (ramp of the first h at the ramp's rate,
+  // then relaxed under mixed control).
+  Assembly            a = sample().assembly;
+  PeriodicCellControl c = sample().control;
+  c.set_servo(mixed_control_servo());
+  c.set_stress_target(cell_xx, -p0);
+  c.set_stress_target(cell_xy, 0);
+  RelaxationCriteria crit;
+  crit.stress_scale = dsigma;
+  EXPECT_THROW(c.measure_coupling(a, pilot_strain, crit), std::logic_error) << "no ramp";
+  const Mat2 e0 = c.strain();
+  c.set_strain_target(cell_yy, e0(1, 1) - 1e-4, 0.05);
+  EXPECT_THROW(c.measure_coupling(a, 0, crit), ParameterError);
+  const Assembly         before = a;
+  const RelaxationResult r      = c.measure_coupling(a, pilot_strain, crit);
+  ASSERT_TRUE(r.converged) << r.message;
+  EXPECT_EQ(c.strain(), e0);
+  EXPECT_TRUE(c.ramping());
+  for (int k = 0; k < max_derivatives; ++k)
+    ASSERT_EQ(0, std::memcmp(a.grain_motion().d[k].data(), before.grain_motion().d[k].data(),
+                             a.grain_motion().d[k].size() * sizeof(double)));
+
+  Assembly            b = sample().assembly;
+  PeriodicCellControl p = sample().control;
+  p.set_servo(mixed_control_servo());
+  p.set_stress_target(cell_xx, -p0);
+  p.set_stress_target(cell_xy, 0);
+  const double target = e0(1, 1) - 1e-4;
+  const double f      = std::min(1.0, pilot_strain / std::abs(target - e0(1, 1)));
+  p.set_strain_target(cell_yy, e0(1, 1) + f * (target - e0(1, 1)), f * 0.05);
+  ASSERT_TRUE(relax(b, p, crit).converged);
+  const Mat2 de = p.strain() - e0;
+  EXPECT_NEAR(c.coupling()(cell_xx, cell_yy), de(0, 0) / de(1, 1), 1e-12);
+  EXPECT_NEAR(c.coupling()(cell_xy, cell_yy), de(0, 1) / de(1, 1), 1e-12);
+  EXPECT_EQ(c.coupling()(cell_yy, cell_yy), 0.0);
+  EXPECT_LT(c.coupling()(cell_xx, cell_yy), 0.0);
+  EXPECT_GT(c.coupling()(cell_xx, cell_yy), -1.0);
+  std::printf("pilot of %.0e: A_xx,yy = %.4f, A_xy,yy = %.4f after %ld steps\n", pilot_strain,
+              c.coupling()(cell_xx, cell_yy), c.coupling()(cell_xy, cell_yy), r.steps);
 }
 
 TEST(PeriodicCell, NoChatterReportedOnARelaxedSample)
