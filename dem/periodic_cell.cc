@@ -148,15 +148,16 @@ RelaxationResult PeriodicCellControl::measure_coupling(const Assembly          &
 {
   check_range("pilot_strain", pilot_strain, 0, std::numeric_limits<double>::infinity(), true, true);
   if (stress_mask() == 0 || !ramping())
-    throw std::logic_error("measure_coupling: needs a running strain ramp and a stress-controlled component");
+    throw std::logic_error(
+      "measure_coupling: needs a running strain ramp and a stress-controlled component");
   if (stress_mask() != coupling_modes_)
     reset_coupling();
   double largest = 0;
   for (int c = 0; c < 3; ++c)
     if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)
       largest = std::max(largest, std::abs(ramp_target_[c] - strain_[c]));
-  const double        f = largest > 0 ? std::min(1.0, pilot_strain / largest) : 1.0;
-  Assembly            b = a;
+  const double        f     = largest > 0 ? std::min(1.0, pilot_strain / largest) : 1.0;
+  Assembly            b     = a;
   PeriodicCellControl pilot = *this;
   for (int c = 0; c < 3; ++c)
     if (mode_[c] == CellControlMode::strain && ramp_time_[c] > 0)

@@ -52,8 +52,9 @@ struct CellServoParameters
   double max_strain_rate = 2.0;
   /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are
   /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
-  /// for a stiffness D) starts from the stiffness estimate (set_stiffness_estimate; zero
-  /// without one) and is corrected online as a secant estimate:
+  /// for a stiffness D) starts from a pilot (PeriodicCellControl::measure_coupling), from the
+  /// stiffness estimate (set_stiffness_estimate) or from zero, and is corrected online as a
+  /// secant estimate:
   /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last, partial
   /// step of a ramp), which moves the steady servo correction into A.
   /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
@@ -71,8 +72,10 @@ struct CellServoParameters
 /// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
 /// as window means of 400 steps over the second half of the ramp (0.003–0.06 Pa on five
 /// tessellations; 0.02–0.16 Pa at 2·10⁻³ /s, where the preparation servo's τ = 0.5 ms
-/// gives 1–3 Pa). The first 1–2 ms of a ramp whose coupling starts from zero deviate by up to
-/// 0.9 Pa at 4·10⁻⁴ /s; later ramps with the same modes start from the adapted coupling.
+/// gives 1–3 Pa). The first ramp of a sample holds them over its whole length, its start
+/// included, when its coupling starts from measure_coupling() (0.04 Pa at 4·10⁻⁴ /s, 0.10 Pa
+/// at 2·10⁻³ /s); started from zero, its first 1–3 ms deviate by 0.4–0.8 Pa at 4·10⁻⁴ /s
+/// and 2–4 Pa at 2·10⁻³ /s. Later ramps with the same modes start from the adapted coupling.
 inline CellServoParameters mixed_control_servo()
 {
   return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
@@ -140,14 +143,35 @@ public:
   /// strains are not changed. Returns the pilot's relaxation; the coupling is unchanged if
   /// it did not converge. Throws std::logic_error without a running ramp or without a
   /// stress-controlled component, ParameterError for pilot_strain ≤ 0.
-  /// **choice:** a pilot on the sample itself, not a tangent: the start of a first ramp
-  /// needs A of this loading direction (which contacts slide depends on it), and neither the
-  /// probe tangent (probes along +e_j) nor the condensed tangent of condensed_tangent.h
-  /// (sliding contacts slide both ways; μ = ∞: none slides) gives it. Measured A_xx,yy and
-  /// A_xy,yy on the prepared 10×10 samples of seeds 1 and 3 (σ_xx, σ_xy held, E_yy ramped
-  /// by −10⁻⁴; the value adapted by the end of the ramp in brackets): probe tangent
-  /// −0.281, −0.061 and −0.428, −0.064; condensed −0.407, 0.008 and −0.505, −0.049; condensed
-  /// with μ = ∞ −0.058, −0.030 and −0.164, 0.082 (−0.381, 0.030 and −0.184, 0.166).
+  ///
+  /// What dominates the start of a first ramp is the error ΔA of the starting coupling: it
+  /// leaves a servo error of about K τ ΔA Ė_K (K τ = 16 kPa·s for mixed_control_servo(), so
+  /// 13 Pa for ΔA = 0.4 at 2·10⁻³ /s) that the adaptation (ζ ≈ 0.3) removes over a few ms;
+  /// the jump of the strain rate at the start is not: a half-cosine rise of the rate over
+  /// 1 | 3 ms (plateau raised to end on time) gave, at 2·10⁻³ /s with A from the end of the
+  /// ramp, 0.165 | 0.140 Pa instead of 0.139 on seed 1 and 0.115 | 0.090 instead of 0.102 on
+  /// seed 3, and with A from zero 4.01 | 2.78 instead of 4.11 Pa on seed 1, so the ramps
+  /// stay linear.
+  /// **choice:** a pilot on the sample itself, not a tangent: the start needs A of this
+  /// loading direction (which contacts slide depends on it), and neither the probe tangent
+  /// (probes along +e_j) nor the condensed tangent of condensed_tangent.h (sliding contacts
+  /// slide both ways; with μ = ∞ none slides) gives it. Prepared 10×10 samples of seeds 1
+  /// and 3, σ_xx = −p0 and σ_xy = 0 held, E_yy ramped by −10⁻⁴ (A_xx,yy, A_xy,yy adapted by
+  /// the end of the ramp: −0.381, 0.030 and −0.184, 0.166); largest window mean of 400
+  /// steps of |σ_S − target| over the whole ramp at 4·10⁻⁴ /s | 2·10⁻³ /s [Pa], seed 1; seed 3:
+  /// - A from zero: 0.839 | 4.109; 0.415 | 2.002
+  /// - A from the probe tangent (A = −0.281, −0.061; −0.428, −0.064): 0.254 | 1.190;
+  ///   0.636 | 3.247
+  /// - A from the condensed tangent (−0.407, 0.008; −0.505, −0.049): 0.066 | 0.316;
+  ///   0.822 | 4.171; with μ = ∞ (−0.058, −0.030; −0.164, 0.082): 0.719 | 3.514; 0.138 | 0.728
+  /// - A from the end of the same ramp (the best fixed start): 0.038 | 0.139; 0.051 | 0.102
+  /// - A from this pilot, pilot_strain = 10⁻⁵ (A = −0.380, 0.034; −0.177, 0.159 at
+  ///   4·10⁻⁴ /s): 0.036 | 0.095; 0.039 | 0.102, i.e. within 1 % of |dσ| = 0.16 Pa. The
+  ///   pilot costs 10600 and 10050 steps at 4·10⁻⁴ /s (10 % of the ramp), 2850 and 2400 at
+  ///   2·10⁻³ /s (13 %). Pilots of 2·10⁻⁶ and 3·10⁻⁵ give 0.036–0.130 Pa; a second pilot
+  ///   from the first one's A, or a pilot started from the condensed tangent, gives the same
+  ///   A to 10⁻³. A pilot ramped faster than the ramp (10⁻⁵ over 100 steps) misses A_xy,yy
+  ///   by 0.13 on seed 1 (dynamic sliding), hence the ramp's own rate.
   RelaxationResult measure_coupling(const Assembly &a, double pilot_strain,
                                     const RelaxationCriteria &criteria);
 
