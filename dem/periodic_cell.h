@@ -67,18 +67,25 @@ struct CellServoParameters
 };
 
 /// Servo for mixed control along a strain path (constant-lateral-pressure paths of
-/// MODEL.md §7): τ = 0.1 ms = 4 ts, τ_a = 4 τ. **choice:** on the prepared 10×10 samples
-/// the stress-controlled components then stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of
-/// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
-/// as window means of 400 steps over the second half of the ramp (0.003–0.06 Pa on five
-/// tessellations; 0.02–0.16 Pa at 2·10⁻³ /s, where the preparation servo's τ = 0.5 ms
-/// gives 1–3 Pa). The first ramp of a sample holds them over its whole length, its start
-/// included, when its coupling starts from measure_coupling() (0.04 Pa at 4·10⁻⁴ /s, 0.10 Pa
-/// at 2·10⁻³ /s); started from zero, its first 1–3 ms deviate by 0.4–0.8 Pa at 4·10⁻⁴ /s
-/// and 2–4 Pa at 2·10⁻³ /s. Later ramps with the same modes start from the adapted coupling.
+/// MODEL.md §7): K = 32 MPa, τ = 0.1 ms = 4 ts, τ_a = 4 τ; the coupling of a first ramp
+/// starts from PeriodicCellControl::measure_coupling().
+/// **choice:** K ≈ the elastic cell modulus of the prepared 10×10 samples at p0 (D_xx of
+/// the condensed tangent with μ = ∞: 3.0–3.2·10⁷ Pa on seeds 1 and 3), not kn: K τ sets the
+/// servo error per error of the coupling, and the loop follows the changes of the coupling
+/// along a ramp faster (ζ ≈ 0.8–1 instead of 0.35–0.45 for D_xx = 2–3·10⁷ Pa); still
+/// stable at K = 16 MPa on seed 1.
+/// With it, on the prepared 10×10 samples of seeds 1, 3, 4, 5, the stress-controlled
+/// components stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of their targets over the whole
+/// first ramp of E_yy by −10⁻⁴ (window means of 400 steps, the first window included):
+/// 0.008–0.018 Pa at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s), 0.026–0.085 Pa at 2·10⁻³ /s.
+/// With K = kn = 160 MPa and the same pilot: 0.036–0.101 Pa and 0.095–0.597 Pa (seeds 4
+/// and 5 miss at 2·10⁻³ /s: the coupling changes along the ramp faster than that loop
+/// follows). Without a pilot (coupling from zero) the first windows deviate by
+/// 0.06–0.19 Pa and 0.43–0.94 Pa (K = 160 MPa: 0.33–0.84 Pa and 1.7–4.1 Pa). Later ramps
+/// with the same modes start from the adapted coupling.
 inline CellServoParameters mixed_control_servo()
 {
-  return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
+  return CellServoParameters{32e6, 1e-4, 2.0, 4.0};
 }
 
 /// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
@@ -145,11 +152,11 @@ public:
   /// stress-controlled component, ParameterError for pilot_strain ≤ 0.
   ///
   /// What dominates the start of a first ramp is the error ΔA of the starting coupling: it
-  /// leaves a servo error of about K τ ΔA Ė_K (K τ = 16 kPa·s for mixed_control_servo(), so
-  /// 13 Pa for ΔA = 0.4 at 2·10⁻³ /s) that the adaptation (ζ ≈ 0.3) removes over a few ms;
-  /// the jump of the strain rate at the start is not: a half-cosine rise of the rate over
-  /// 1 | 3 ms (plateau raised to end on time) gave, at 2·10⁻³ /s with A from the end of the
-  /// ramp, 0.165 | 0.140 Pa instead of 0.139 on seed 1 and 0.115 | 0.090 instead of 0.102 on
+  /// leaves a servo error of about K τ ΔA Ė_K (K τ = 16 kPa·s with K = kn = 160 MPa, so
+  /// 13 Pa for ΔA = 0.4 at 2·10⁻³ /s) that the adaptation removes over a few ms; the jump
+  /// of the strain rate at the start is not: a half-cosine rise of the rate over 1 | 3 ms
+  /// (plateau raised to end on time) gave, at 2·10⁻³ /s with A from the end of the ramp,
+  /// 0.165 | 0.140 Pa instead of 0.139 on seed 1 and 0.115 | 0.090 instead of 0.102 on
   /// seed 3, and with A from zero 4.01 | 2.78 instead of 4.11 Pa on seed 1, so the ramps
   /// stay linear.
   /// **choice:** a pilot on the sample itself, not a tangent: the start needs A of this
@@ -157,8 +164,9 @@ public:
   /// (probes along +e_j) nor the condensed tangent of condensed_tangent.h (sliding contacts
   /// slide both ways; with μ = ∞ none slides) gives it. Prepared 10×10 samples of seeds 1
   /// and 3, σ_xx = −p0 and σ_xy = 0 held, E_yy ramped by −10⁻⁴ (A_xx,yy, A_xy,yy adapted by
-  /// the end of the ramp: −0.381, 0.030 and −0.184, 0.166); largest window mean of 400
-  /// steps of |σ_S − target| over the whole ramp at 4·10⁻⁴ /s | 2·10⁻³ /s [Pa], seed 1; seed 3:
+  /// the end of the ramp: −0.381, 0.030 and −0.184, 0.166), servo K = 160 MPa, τ = 0.1 ms;
+  /// largest window mean of 400 steps of |σ_S − target| over the whole ramp at
+  /// 4·10⁻⁴ /s | 2·10⁻³ /s [Pa], seed 1; seed 3:
   /// - A from zero: 0.839 | 4.109; 0.415 | 2.002
   /// - A from the probe tangent (A = −0.281, −0.061; −0.428, −0.064): 0.254 | 1.190;
   ///   0.636 | 3.247
@@ -166,12 +174,13 @@ public:
   ///   0.822 | 4.171; with μ = ∞ (−0.058, −0.030; −0.164, 0.082): 0.719 | 3.514; 0.138 | 0.728
   /// - A from the end of the same ramp (the best fixed start): 0.038 | 0.139; 0.051 | 0.102
   /// - A from this pilot, pilot_strain = 10⁻⁵ (A = −0.380, 0.034; −0.177, 0.159 at
-  ///   4·10⁻⁴ /s): 0.036 | 0.095; 0.039 | 0.102, i.e. within 1 % of |dσ| = 0.16 Pa. The
-  ///   pilot costs 10600 and 10050 steps at 4·10⁻⁴ /s (10 % of the ramp), 2850 and 2400 at
-  ///   2·10⁻³ /s (13 %). Pilots of 2·10⁻⁶ and 3·10⁻⁵ give 0.036–0.130 Pa; a second pilot
-  ///   from the first one's A, or a pilot started from the condensed tangent, gives the same
-  ///   A to 10⁻³. A pilot ramped faster than the ramp (10⁻⁵ over 100 steps) misses A_xy,yy
-  ///   by 0.13 on seed 1 (dynamic sliding), hence the ramp's own rate.
+  ///   4·10⁻⁴ /s): 0.036 | 0.095; 0.039 | 0.102
+  /// - the same with K = 32 MPa (mixed_control_servo()): 0.008 | 0.035; 0.010 | 0.026.
+  /// The pilot costs 10600 and 10100 steps at 4·10⁻⁴ /s (10 % of the ramp), 2450 and 2200
+  /// at 2·10⁻³ /s (12 %). With K = 160 MPa, pilots of 2·10⁻⁶ and 3·10⁻⁵ give 0.036–0.130 Pa;
+  /// a second pilot from the first one's A, or a pilot started from the condensed tangent,
+  /// gives the same A to 10⁻³; a pilot ramped faster than the ramp (10⁻⁵ over 100 steps)
+  /// misses A_xy,yy by 0.13 on seed 1 (dynamic sliding), hence the ramp's own rate.
   RelaxationResult measure_coupling(const Assembly &a, double pilot_strain,
                                     const RelaxationCriteria &criteria);
 
