@@ -77,7 +77,9 @@ struct CellServoParameters
 /// With it, on the prepared 10×10 samples of seeds 1, 3, 4, 5, the stress-controlled
 /// components stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of their targets over the whole
 /// first ramp of E_yy by −10⁻⁴ (window means of 400 steps, the first window included):
-/// 0.008–0.018 Pa at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s), 0.026–0.085 Pa at 2·10⁻³ /s.
+/// 0.008–0.053 Pa at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s), 0.026–0.085 Pa at 2·10⁻³ /s (the
+/// sample of seed 2 does not relax to 1 % of |dσ| at σ = −p0 I under this servo, nor with
+/// K = 160 MPa, so it has no ramp).
 /// With K = kn = 160 MPa and the same pilot: 0.036–0.101 Pa and 0.095–0.597 Pa (seeds 4
 /// and 5 miss at 2·10⁻³ /s: the coupling changes along the ramp faster than that loop
 /// follows). Without a pilot (coupling from zero) the first windows deviate by
