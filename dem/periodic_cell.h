@@ -2,7 +2,8 @@
 /// Control of a deformable periodic cell (MODEL.md §3): strain control (prescribed
 /// strain ramp), stress control (first-order servo on the cell stress) and mixed control
 /// (each of the components xx, yy, xy either way; the stress-controlled components get a
-/// feed-forward of the strained ones through an estimate of the cell stiffness). The cell
+/// feed-forward of the strained ones through a coupling measured by a pilot ramp on a clone
+/// or estimated from a cell stiffness, and adapted online). The cell
 /// matrix follows H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell
 /// strain ε = sym(H H0⁻¹) − I is exactly E.
 
