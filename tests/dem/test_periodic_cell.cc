@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 using namespace dem;
 
@@ -209,7 +211,7 @@ void check_mixed_run(const MixedRun &r, const char *label)
 }
 
 /// Pilot strain of measure_coupling() in the tests: the probe size h of RveUpdateParameters.
-const double pilot_strain = RveUpdateParameters().probe_size;
+const double pilot_size = RveUpdateParameters().probe_size;
 } // namespace
 
 // The requirement: mixed control holds its stress components within 1 % of |dσ|
@@ -218,7 +220,7 @@ const double pilot_strain = RveUpdateParameters().probe_size;
 TEST(PeriodicCell, MixedControlHoldsItsStressWhileStraining)
 {
   // 1e-4 over t0 = 0.25 s (MODEL.md §4): 4e-4 /s.
-  const MixedRun r = mixed_ramp(sample(), 0.25, pilot_strain);
+  const MixedRun r = mixed_ramp(sample(), 0.25, pilot_size);
   ASSERT_TRUE(r.pilot.converged) << r.pilot.message;
   check_mixed_run(r, "seed 1, 4e-4 /s, pilot");
   EXPECT_LE(r.largest, 0.01 * dsigma);
@@ -236,7 +238,7 @@ TEST(PeriodicCell, MixedControlCarriesItsCouplingIntoTheNextRamp)
 
 TEST(PeriodicCell, MixedControlOnAnotherSample)
 {
-  const MixedRun r = mixed_ramp(second_sample(), 0.25, pilot_strain);
+  const MixedRun r = mixed_ramp(second_sample(), 0.25, pilot_size);
   ASSERT_TRUE(r.pilot.converged) << r.pilot.message;
   check_mixed_run(r, "seed 3, 4e-4 /s, pilot");
   EXPECT_LE(r.largest, 0.01 * dsigma);
@@ -248,8 +250,8 @@ TEST(PeriodicCell, MixedControlAtAFasterRate)
   // from zero and the first windows deviate by several |dσ|/100 (the adaptation needs a
   // few ms); the late windows are the same.
   const MixedRun adaptive = mixed_ramp(sample(), 0.05, 0);
-  const MixedRun piloted  = mixed_ramp(sample(), 0.05, pilot_strain);
-  const MixedRun other    = mixed_ramp(second_sample(), 0.05, pilot_strain);
+  const MixedRun piloted  = mixed_ramp(sample(), 0.05, pilot_size);
+  const MixedRun other    = mixed_ramp(second_sample(), 0.05, pilot_size);
   ASSERT_TRUE(piloted.pilot.converged) << piloted.pilot.message;
   ASSERT_TRUE(other.pilot.converged) << other.pilot.message;
   check_mixed_run(adaptive, "seed 1, 2e-3 /s, no pilot");
@@ -273,12 +275,12 @@ TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
   c.set_stress_target(cell_xy, 0);
   RelaxationCriteria crit;
   crit.stress_scale = dsigma;
-  EXPECT_THROW(c.measure_coupling(a, pilot_strain, crit), std::logic_error) << "no ramp";
+  EXPECT_THROW(c.measure_coupling(a, pilot_size, crit), std::logic_error) << "no ramp";
   const Mat2 e0 = c.strain();
   c.set_strain_target(cell_yy, e0(1, 1) - 1e-4, 0.05);
   EXPECT_THROW(c.measure_coupling(a, 0, crit), ParameterError);
   const Assembly         before = a;
-  const RelaxationResult r      = c.measure_coupling(a, pilot_strain, crit);
+  const RelaxationResult r      = c.measure_coupling(a, pilot_size, crit);
   ASSERT_TRUE(r.converged) << r.message;
   EXPECT_EQ(c.strain(), e0);
   EXPECT_TRUE(c.ramping());
@@ -292,7 +294,7 @@ TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
   p.set_stress_target(cell_xx, -p0);
   p.set_stress_target(cell_xy, 0);
   const double target = e0(1, 1) - 1e-4;
-  const double f      = std::min(1.0, pilot_strain / std::abs(target - e0(1, 1)));
+  const double f      = std::min(1.0, pilot_size / std::abs(target - e0(1, 1)));
   p.set_strain_target(cell_yy, e0(1, 1) + f * (target - e0(1, 1)), f * 0.05);
   ASSERT_TRUE(relax(b, p, crit).converged);
   const Mat2 de = p.strain() - e0;
@@ -301,7 +303,7 @@ TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
   EXPECT_EQ(c.coupling()(cell_yy, cell_yy), 0.0);
   EXPECT_LT(c.coupling()(cell_xx, cell_yy), 0.0);
   EXPECT_GT(c.coupling()(cell_xx, cell_yy), -1.0);
-  std::printf("pilot of %.0e: A_xx,yy = %.4f, A_xy,yy = %.4f after %ld steps\n", pilot_strain,
+  std::printf("pilot of %.0e: A_xx,yy = %.4f, A_xy,yy = %.4f after %ld steps\n", pilot_size,
               c.coupling()(cell_xx, cell_yy), c.coupling()(cell_xy, cell_yy), r.steps);
 }
 
