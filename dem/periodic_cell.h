@@ -139,7 +139,8 @@ public:
   void set_stress_target(const Mat2 &sigma);
   /// Estimate of the cell stiffness for the feed-forward of mixed control (e.g.
   /// cell_stiffness_from_voigt() of a probe tangent of periodic_rve.h); the coupling
-  /// restarts from it.
+  /// restarts from it. For the start of a first ramp measure_coupling() is the better start
+  /// (figures there).
   void set_stiffness_estimate(const CellStiffness &d);
   /// Current feed-forward coupling A_ck = ∂E_c/∂E_k (stress-controlled c, strained k).
   const CellStiffness &coupling() const { return coupling_; }
