@@ -2,7 +2,8 @@
 /// Control of a deformable periodic cell (MODEL.md §3): strain control (prescribed
 /// strain ramp), stress control (first-order servo on the cell stress) and mixed control
 /// (each of the components xx, yy, xy either way; the stress-controlled components get a
-/// feed-forward of the strained ones through an estimate of the cell stiffness). The cell
+/// feed-forward of the strained ones through a coupling measured by a pilot ramp on a clone
+/// or estimated from a cell stiffness, and adapted online). The cell
 /// matrix follows H(t) = (I + E(t)) H0 with E symmetric (no cell rotation), so the cell
 /// strain ε = sym(H H0⁻¹) − I is exactly E.
 
@@ -52,8 +53,9 @@ struct CellServoParameters
   double max_strain_rate = 2.0;
   /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are
   /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
-  /// for a stiffness D) starts from the stiffness estimate (set_stiffness_estimate; zero
-  /// without one) and is corrected online as a secant estimate:
+  /// for a stiffness D) starts from a pilot (PeriodicCellControl::measure_coupling), from the
+  /// stiffness estimate (set_stiffness_estimate) or from zero, and is corrected online as a
+  /// secant estimate:
   /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last, partial
   /// step of a ramp), which moves the steady servo correction into A.
   /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
@@ -66,17 +68,59 @@ struct CellServoParameters
 };
 
 /// Servo for mixed control along a strain path (constant-lateral-pressure paths of
-/// MODEL.md §7): τ = 0.1 ms = 4 ts, τ_a = 4 τ. **choice:** on the prepared 10×10 samples
-/// the stress-controlled components then stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of
-/// their targets while the axial strain is ramped at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s),
-/// as window means of 400 steps over the second half of the ramp (0.003–0.06 Pa on five
-/// tessellations; 0.02–0.16 Pa at 2·10⁻³ /s, where the preparation servo's τ = 0.5 ms
-/// gives 1–3 Pa). The first 1–2 ms of a ramp whose coupling starts from zero deviate by up to
-/// 0.9 Pa at 4·10⁻⁴ /s; later ramps with the same modes start from the adapted coupling.
+/// MODEL.md §7): K = 32 MPa, τ = 0.1 ms = 4 ts, τ_a = 4 τ; the coupling of a first ramp
+/// starts from PeriodicCellControl::measure_coupling().
+/// **choice:** K ≈ the elastic cell modulus of the prepared 10×10 samples at p0 (D_xx of
+/// the condensed tangent with μ = ∞: 3.0–3.2·10⁷ Pa on seeds 1 and 3), not kn: K τ sets the
+/// servo error per error of the coupling, and the loop follows the changes of the coupling
+/// along a ramp faster (ζ ≈ 0.8–1 instead of 0.35–0.45 for D_xx = 2–3·10⁷ Pa); still
+/// stable at K = 16 MPa on seed 1.
+/// With it, on the prepared 10×10 samples of seeds 1, 3, 4, 5, the stress-controlled
+/// components stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of their targets over the whole
+/// first ramp of E_yy by −10⁻⁴ (window means of 400 steps, the first window included):
+/// 0.008–0.053 Pa at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s), 0.026–0.085 Pa at 2·10⁻³ /s (the
+/// sample of seed 2 does not relax to 1 % of |dσ| at σ = −p0 I under this servo, nor with
+/// K = 160 MPa, so it has no ramp).
+/// With K = kn = 160 MPa and the same pilot: 0.036–0.101 Pa and 0.095–0.597 Pa (seeds 4
+/// and 5 miss at 2·10⁻³ /s: the coupling changes along the ramp faster than that loop
+/// follows). Without a pilot (coupling from zero) the first windows deviate by
+/// 0.06–0.19 Pa and 0.43–0.94 Pa (K = 160 MPa: 0.33–0.84 Pa and 1.7–4.1 Pa). Later ramps
+/// with the same modes start from the adapted coupling.
 inline CellServoParameters mixed_control_servo()
 {
-  return CellServoParameters{160e6, 1e-4, 2.0, 4.0};
+  return CellServoParameters{32e6, 1e-4, 2.0, 4.0};
 }
+
+/// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
+/// envelope probe σ_ref = |dσ|).
+struct RelaxationCriteria
+{
+  double stress_scale = 16.0; ///< σ_ref [Pa]
+  /// Stress-controlled components within stress_tolerance·σ_ref of their targets.
+  double stress_tolerance = 0.01;
+  /// Fluctuation kinetic energy of the grains in contact (rattlers excluded) below
+  /// kinetic_tolerance · V σ_ref²/kn (the elastic energy scale of a
+  /// stress change σ_ref in a cell of area V).
+  double kinetic_tolerance = 0.01;
+  /// Unbalanced-force ratio below this.
+  double unbalanced_tolerance = 1e-3;
+  long   check_interval = 50;     ///< steps between checks
+  long   max_steps      = 400000; ///< give up after this many steps
+
+  void validate() const;
+};
+
+struct RelaxationResult
+{
+  bool        converged = false;
+  long        steps     = 0;
+  double      kinetic_energy   = 0; ///< [J/m]
+  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
+  double      unbalanced_ratio = 0;
+  double      stress_error     = 0; ///< [Pa]
+  StepResult  step;                 ///< failure of the integration, if any
+  std::string message;
+};
 
 /// Drives the periodic cell of an assembly. Copyable: cloning the controller together with
 /// its assembly gives an independent, bit-identical continuation.
@@ -95,10 +139,54 @@ public:
   void set_stress_target(const Mat2 &sigma);
   /// Estimate of the cell stiffness for the feed-forward of mixed control (e.g.
   /// cell_stiffness_from_voigt() of a probe tangent of periodic_rve.h); the coupling
-  /// restarts from it.
+  /// restarts from it. For the start of a first ramp measure_coupling() is the better start
+  /// (figures there).
   void set_stiffness_estimate(const CellStiffness &d);
   /// Current feed-forward coupling A_ck = ∂E_c/∂E_k (stress-controlled c, strained k).
   const CellStiffness &coupling() const { return coupling_; }
+  /// Measures the feed-forward coupling of mixed control before a ramp (a pilot ramp): on
+  /// clones of `a` and of this control, the running ramps of the strained components K go on
+  /// at their own rates for their first `pilot_strain` (of the largest |ΔE_k|; the whole
+  /// ramp if that is shorter), then the clone relaxes under the mixed control by `criteria`;
+  /// the coupling restarts from the secant A = ΔE_S ΔE_Kᵀ/|ΔE_K|² of that increment (exact
+  /// for one strained component; for several, exact along the ramp's direction, which is
+  /// all the feed-forward uses) and adapts online from there. `a` and this control's
+  /// strains are not changed. Returns the pilot's relaxation; the coupling is unchanged if
+  /// it did not converge. Throws std::logic_error without a running ramp or without a
+  /// stress-controlled component, ParameterError for pilot_strain ≤ 0.
+  ///
+  /// What dominates the start of a first ramp is the error ΔA of the starting coupling: it
+  /// leaves a servo error of about K τ ΔA Ė_K (K τ = 16 kPa·s with K = kn = 160 MPa, so
+  /// 13 Pa for ΔA = 0.4 at 2·10⁻³ /s) that the adaptation removes over a few ms; the jump
+  /// of the strain rate at the start is not: a half-cosine rise of the rate over 1 | 3 ms
+  /// (plateau raised to end on time) gave, at 2·10⁻³ /s with A from the end of the ramp,
+  /// 0.165 | 0.140 Pa instead of 0.139 on seed 1 and 0.115 | 0.090 instead of 0.102 on
+  /// seed 3, and with A from zero 4.01 | 2.78 instead of 4.11 Pa on seed 1, so the ramps
+  /// stay linear.
+  /// **choice:** a pilot on the sample itself, not a tangent: the start needs A of this
+  /// loading direction (which contacts slide depends on it), and neither the probe tangent
+  /// (probes along +e_j) nor the condensed tangent of condensed_tangent.h (sliding contacts
+  /// slide both ways; with μ = ∞ none slides) gives it. Prepared 10×10 samples of seeds 1
+  /// and 3, σ_xx = −p0 and σ_xy = 0 held, E_yy ramped by −10⁻⁴ (A_xx,yy, A_xy,yy adapted by
+  /// the end of the ramp: −0.381, 0.030 and −0.184, 0.166), servo K = 160 MPa, τ = 0.1 ms;
+  /// largest window mean of 400 steps of |σ_S − target| over the whole ramp at
+  /// 4·10⁻⁴ /s | 2·10⁻³ /s [Pa], seed 1; seed 3:
+  /// - A from zero: 0.839 | 4.109; 0.415 | 2.002
+  /// - A from the probe tangent (A = −0.281, −0.061; −0.428, −0.064): 0.254 | 1.190;
+  ///   0.636 | 3.247
+  /// - A from the condensed tangent (−0.407, 0.008; −0.505, −0.049): 0.066 | 0.316;
+  ///   0.822 | 4.171; with μ = ∞ (−0.058, −0.030; −0.164, 0.082): 0.719 | 3.514; 0.138 | 0.728
+  /// - A from the end of the same ramp (the best fixed start): 0.038 | 0.139; 0.051 | 0.102
+  /// - A from this pilot, pilot_strain = 10⁻⁵ (A = −0.380, 0.034; −0.177, 0.159 at
+  ///   4·10⁻⁴ /s): 0.036 | 0.095; 0.039 | 0.102
+  /// - the same with K = 32 MPa (mixed_control_servo()): 0.008 | 0.035; 0.010 | 0.026.
+  /// The pilot costs 10600 and 10100 steps at 4·10⁻⁴ /s (10 % of the ramp), 2450 and 2200
+  /// at 2·10⁻³ /s (12 %). With K = 160 MPa, pilots of 2·10⁻⁶ and 3·10⁻⁵ give 0.036–0.130 Pa;
+  /// a second pilot from the first one's A, or a pilot started from the condensed tangent,
+  /// gives the same A to 10⁻³; a pilot ramped faster than the ramp (10⁻⁵ over 100 steps)
+  /// misses A_xy,yy by 0.13 on seed 1 (dynamic sliding), hence the ramp's own rate.
+  RelaxationResult measure_coupling(const Assembly &a, double pilot_strain,
+                                    const RelaxationCriteria &criteria);
 
   /// Replaces the servo parameters (validated), e.g. a preparation servo by a probe servo.
   void set_servo(const CellServoParameters &servo)
@@ -151,37 +239,6 @@ private:
 /// Mean |net force| on the grains divided by the mean |contact force| (unbalanced-force
 /// ratio; 0 for an assembly without contacts).
 double unbalanced_force_ratio(const Assembly &a);
-
-/// Stop criterion of a relaxation (MODEL.md §4), relative to a stress scale σ_ref (for an
-/// envelope probe σ_ref = |dσ|).
-struct RelaxationCriteria
-{
-  double stress_scale = 16.0; ///< σ_ref [Pa]
-  /// Stress-controlled components within stress_tolerance·σ_ref of their targets.
-  double stress_tolerance = 0.01;
-  /// Fluctuation kinetic energy of the grains in contact (rattlers excluded) below
-  /// kinetic_tolerance · V σ_ref²/kn (the elastic energy scale of a
-  /// stress change σ_ref in a cell of area V).
-  double kinetic_tolerance = 0.01;
-  /// Unbalanced-force ratio below this.
-  double unbalanced_tolerance = 1e-3;
-  long   check_interval = 50;     ///< steps between checks
-  long   max_steps      = 400000; ///< give up after this many steps
-
-  void validate() const;
-};
-
-struct RelaxationResult
-{
-  bool        converged = false;
-  long        steps     = 0;
-  double      kinetic_energy   = 0; ///< [J/m]
-  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
-  double      unbalanced_ratio = 0;
-  double      stress_error     = 0; ///< [Pa]
-  StepResult  step;                 ///< failure of the integration, if any
-  std::string message;
-};
 
 /// Diagnosis of a relaxation that does not settle: if the grain with the largest
 /// fluctuation kinetic energy oscillates with a period of two time steps (checked over two
