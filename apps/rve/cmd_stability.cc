@@ -6,8 +6,6 @@
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
-#include "dem/sample_preparation.h"
-#include "dem/voronoi_packing.h"
 
 #include <cmath>
 #include <cstdio>
@@ -50,19 +48,8 @@ Trial trial(const SearchSettings &s, double p, double ratio)
 {
   Trial                  t;
   t.ratio = ratio;
-  dem::VoronoiParameters vp;
-  vp.cells_x = vp.cells_y = s.cells;
-  vp.seed                 = s.seed;
-  dem::PeriodicPreparationParameters prep;
-  prep.pressure      = p * (1 - ratio);
-  prep.seed          = s.seed;
-  prep.shrink_factor = s.shrink;
-  if (s.shrink >= 1.0)
-    prep.rotation_disorder = 0.0;
-  const dem::PreparedSample ps = dem::prepare_periodic_sample(
-    dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-  CellSample c{ps.assembly, ps.control};
-  c.control.set_servo(dem::CellServoParameters());
+  const dem::PreparedSample ps = prepare_isotropic_sample(s.cells, s.shrink, p * (1 - ratio), s.seed);
+  CellSample                c{ps.assembly, ps.control};
   const double            dt = c.assembly.parameters().time_step;
   dem::RelaxationCriteria crit{s.scale_over_p * p, 0.01, 0.01, 1e-3, 50,
                                static_cast<long>(std::ceil(s.rest_time / dt))};

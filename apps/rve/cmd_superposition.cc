@@ -6,8 +6,6 @@
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
-#include "dem/sample_preparation.h"
-#include "dem/voronoi_packing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -34,21 +32,8 @@ struct Settings
 /// The periodic sample prepared isotropically at p0 with the probe servo.
 CellSample prepare(const Settings &s)
 {
-  dem::VoronoiParameters vp;
-  vp.cells_x = vp.cells_y = s.cells;
-  vp.seed                 = s.seed;
-  dem::PeriodicPreparationParameters prep;
-  prep.pressure      = s.p0;
-  prep.seed          = s.seed;
-  prep.shrink_factor = s.shrink;
-  if (s.shrink >= 1.0)
-    prep.rotation_disorder = 0.0;
-  const dem::PreparedSample ps = dem::prepare_periodic_sample(
-    dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-  CellSample c{ps.assembly, ps.control};
-  c.control.set_servo(dem::CellServoParameters());
-  c.control.reset_reference(c.assembly);
-  return c;
+  const dem::PreparedSample ps = prepare_isotropic_sample(s.cells, s.shrink, s.p0, s.seed);
+  return CellSample{ps.assembly, ps.control};
 }
 
 /// A path in the (e, γ) plane (thesis variables, compression positive, from the start).
@@ -60,37 +45,30 @@ struct Path
   long                steps = 0;
 };
 
-/// Proportional path at constant lateral pressure: mixed control, axial strain ramped at
-/// strain_rate, lateral and shear stress servo-held (σ2 = p0, σ_xy = 0), recorded every
-/// 100 steps until q reaches q_end p0.
+/// Proportional path at constant lateral pressure (axial_path): axial strain ramped at
+/// strain_rate, σ2 = p0 and σ_xy = 0 servo-held, recorded every 100 steps until q reaches
+/// q_end p0 (failure after 10 s).
 Path proportional_path(const Settings &s, double strain_rate)
 {
-  Path       path;
-  CellSample c = prepare(s);
-  c.control.set_stress_target(dem::cell_xx, -s.p0);
-  c.control.set_stress_target(dem::cell_xy, 0.0);
-  const double dt    = c.assembly.parameters().time_step;
-  const long   chunk = 100;
-  path.e.push_back(0);
-  path.gamma.push_back(0);
-  path.q.push_back(pq_of_stress(dem::cell_stress(c.assembly))[1]);
-  const long max_steps = static_cast<long>(10.0 / dt);
-  while (path.q.back() < s.q_end * s.p0)
+  CellSample          c = prepare(s);
+  AxialPathParameters ap;
+  ap.pressure        = s.p0;
+  ap.strain_rate     = strain_rate;
+  ap.record_interval = 100;
+  ap.max_time        = 10.0;
+  const AxialPath a  = axial_path(c, ap, [&](const AxialPathRecord &r) {
+    return pq_of_stress(r.stress)[1] >= s.q_end * s.p0;
+  });
+  Path path;
+  path.ok      = a.ok;
+  path.message = a.message;
+  path.steps   = a.steps;
+  for (const AxialPathRecord &r : a.records)
     {
-      const double target = c.control.strain()(1, 1) - strain_rate * chunk * dt;
-      c.control.set_strain_target(dem::cell_yy, target, chunk * dt);
-      const dem::StepResult r = c.control.run(c.assembly, chunk);
-      path.steps += chunk;
-      if (!r.ok() || path.steps > max_steps)
-        {
-          path.ok      = false;
-          path.message = r.ok() ? "q did not reach q_end within 10 s" : r.message;
-          return path;
-        }
-      const Vec2 eg = strain_of_tensor(c.control.strain());
+      const Vec2 eg = strain_of_tensor(r.strain);
       path.e.push_back(eg[0]);
       path.gamma.push_back(eg[1]);
-      path.q.push_back(pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)))[1]);
+      path.q.push_back(pq_of_stress(r.stress)[1]);
     }
   return path;
 }

@@ -1,10 +1,13 @@
 #include "stress_probe.h"
 
 #include "dem/homogenization.h"
+#include "dem/rve_analysis.h"
+#include "dem/voronoi_packing.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace rve
 {
@@ -28,6 +31,24 @@ Vec2 strain_of_tensor(const dem::Mat2 &eps)
 dem::Mat2 stress_increment_of_pq(const Vec2 &dpq)
 {
   return stress_of_pq(dpq[0], dpq[1]);
+}
+
+dem::PreparedSample prepare_isotropic_sample(int cells, double shrink, double pressure, std::uint64_t seed)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = cells;
+  vp.seed                 = seed;
+  dem::PeriodicPreparationParameters prep;
+  prep.pressure      = pressure;
+  prep.seed          = seed;
+  prep.shrink_factor = shrink;
+  if (shrink >= 1.0)
+    prep.rotation_disorder = 0.0;
+  dem::PreparedSample ps = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+                                                        dem::SimulationParameters(), prep);
+  ps.control.set_servo(dem::CellServoParameters());
+  ps.control.reset_reference(ps.assembly);
+  return ps;
 }
 
 namespace
@@ -147,5 +168,61 @@ CellSample frictionless_clone(const CellSample &base)
   sp.contact.friction          = std::numeric_limits<double>::infinity();
   s.assembly.set_parameters(sp);
   return s;
+}
+
+void AxialPathParameters::validate() const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  dem::check_range("pressure", pressure, 0, inf, true, true);
+  dem::check_range("strain_rate", strain_rate, 0, 10, true, false);
+  dem::check_range("record_interval", static_cast<double>(record_interval), 1, 1e9);
+  dem::check_range("max_time", max_time, 0, inf, true, true);
+}
+
+namespace
+{
+AxialPathRecord record_of(const CellSample &c, const dem::Mat2 &strain0, long steps)
+{
+  AxialPathRecord r;
+  r.steps            = steps;
+  r.strain           = c.control.strain() - strain0;
+  r.stress           = dem::symmetric_part(dem::cell_stress(c.assembly));
+  r.void_ratio       = dem::cell_void_ratio(c.assembly).void_ratio;
+  r.coordination     = dem::coordination_number(c.assembly);
+  r.sliding_fraction = dem::sliding_fraction(c.assembly);
+  return r;
+}
+} // namespace
+
+AxialPath axial_path(CellSample                                         &c,
+                     const AxialPathParameters                          &p,
+                     const std::function<bool(const AxialPathRecord &)> &done)
+{
+  p.validate();
+  AxialPath path;
+  c.control.set_stress_target(dem::cell_xx, -p.pressure);
+  c.control.set_stress_target(dem::cell_xy, 0.0);
+  const double    dt        = c.assembly.parameters().time_step;
+  const long      chunk     = p.record_interval;
+  const long      max_steps = static_cast<long>(p.max_time / dt);
+  const dem::Mat2 strain0   = c.control.strain();
+  path.records.push_back(record_of(c, strain0, 0));
+  while (!done(path.records.back()))
+    {
+      const double target = c.control.strain()(1, 1) - p.strain_rate * chunk * dt;
+      c.control.set_strain_target(dem::cell_yy, target, chunk * dt);
+      const dem::StepResult r = c.control.run(c.assembly, chunk);
+      path.steps += chunk;
+      if (!r.ok() || path.steps > max_steps)
+        {
+          path.ok      = false;
+          std::ostringstream m;
+          m << "the path did not end within " << p.max_time << " s";
+          path.message = r.ok() ? m.str() : r.message;
+          return path;
+        }
+      path.records.push_back(record_of(c, strain0, path.steps));
+    }
+  return path;
 }
 } // namespace rve

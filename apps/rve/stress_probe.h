@@ -1,6 +1,7 @@
 #pragma once
-/// Stress-controlled loading of a periodic cell in the thesis variables of MODEL.md §0 and
-/// §7: the path to a stress state (p, q) and the load–unload probes of an envelope.
+/// Loading of a periodic cell in the thesis variables of MODEL.md §0 and §7: the isotropic
+/// sample, the path to a stress state (p, q), the load–unload probes of an envelope and the
+/// axial strain path at constant lateral pressure (mixed control).
 ///
 /// Axes and signs (MODEL.md §0): axis 1 = y (axial), axis 2 = x (lateral); p, q, de, dγ
 /// compression positive: p = −(σ_yy + σ_xx)/2, q = −(σ_yy − σ_xx)/2,
@@ -15,6 +16,11 @@
 #include "envelope_analysis.h"
 
 #include "dem/periodic_cell.h"
+#include "dem/sample_preparation.h"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
 
 #include <string>
 
@@ -35,6 +41,14 @@ struct CellSample
   dem::Assembly            assembly;
   dem::PeriodicCellControl control;
 };
+
+/// The periodic sample of `seed` (tessellation and turn seed) prepared isotropically at
+/// `pressure` [Pa, compressive] by the periodic route of MODEL.md §5 with the linear grain
+/// shrink `shrink` (1: the perfect packing, unshrunk and unturned) and the default
+/// PeriodicPreparationParameters otherwise (μ_prep = μ); its control is then given the
+/// default (probe) servo and its strain reference is reset. Throws std::runtime_error when
+/// the preparation does not relax.
+dem::PreparedSample prepare_isotropic_sample(int cells, double shrink, double pressure, std::uint64_t seed);
 
 /// Outcome of a stress ramp with its relaxation.
 struct StressRampResult
@@ -85,4 +99,43 @@ ProbeResult probe_direction(const CellSample &base, double theta, const ProbePar
 
 /// The same clone with friction μ = +∞ (MODEL.md §7 cross-check).
 CellSample frictionless_clone(const CellSample &base);
+
+/// Axial compression at constant lateral pressure (MODEL.md §3 mixed control): the axial
+/// cell strain E_yy ramped at a constant rate, σ_xx servo-held at −pressure and σ_xy at 0.
+struct AxialPathParameters
+{
+  double pressure        = 160e3; ///< lateral stress σ2, compressive [Pa]
+  double strain_rate     = 0.01;  ///< axial compression rate −dE_yy/dt [1/s]
+  long   record_interval = 100;   ///< steps between records (and between ramp updates)
+  double max_time        = 10.0;  ///< the path fails when it has not ended after this [s]
+
+  void validate() const;
+};
+
+/// One record of an axial path, at the end of a record interval (or at the start).
+struct AxialPathRecord
+{
+  long      steps = 0;                      ///< DEM steps since the start of the path
+  dem::Mat2 strain = dem::Mat2::Zero();     ///< cell strain E from the start of the path
+  dem::Mat2 stress = dem::Mat2::Zero();     ///< symmetric cell stress [Pa] (tension positive)
+  double    void_ratio       = 0;           ///< e of the cell (MODEL.md §5)
+  double    coordination     = 0;           ///< mean coordination number
+  double    sliding_fraction = 0;           ///< n_s of the last step
+};
+
+/// An axial path: its records and whether it ended as asked.
+struct AxialPath
+{
+  std::vector<AxialPathRecord> records;
+  bool                         ok = true;
+  std::string                  message; ///< why the path failed
+  long                         steps = 0;
+};
+
+/// Runs the axial path of `p` on `sample` (which it changes) from its current state, the
+/// strain measured from there: records the start, then every record_interval steps, until
+/// `done(record)` holds. A failed integration step or max_time ends it with ok = false.
+AxialPath axial_path(CellSample                                   &sample,
+                     const AxialPathParameters                    &p,
+                     const std::function<bool(const AxialPathRecord &)> &done);
 } // namespace rve

@@ -1,0 +1,85 @@
+#pragma once
+/// The critical-state test of TARGETS.md B4 (thesis §4.4): a dense and a loose periodic
+/// sample, both isotropic at p0, sheared by axial compression at constant lateral pressure
+/// to a large strain; at the critical state both should have the same void ratio and the
+/// same deviator σ1 − σ2.
+///
+/// **Choice:** the test runs on the periodic deformable cell with mixed control (the axial
+/// strain ramped at a constant rate, σ2 = p0 and σ_xy = 0 servo-held: axial_path() of
+/// stress_probe.h), not in the thesis's walls and membrane. Signs of MODEL.md §0,
+/// compression positive: ε1 = −E_yy, εv = −(E_xx + E_yy), σ1 = −σ_yy, σ2 = −σ_xx; the
+/// deviator q here is σ1 − σ2 (twice MODEL.md §0's q), as in `rve biaxial`.
+
+#include "stress_probe.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rve
+{
+/// Mean of y over x in [lo, hi]: the trapezoidal integral of the piecewise-linear curve
+/// (x_k, y_k), interpolated at lo and hi, divided by hi − lo (exact for a linear y). x must
+/// be strictly increasing. NaN when the curve does not cover [lo, hi], when lo ≥ hi, or
+/// when y is not finite inside the window. Throws std::invalid_argument for lengths that
+/// differ or an x that does not increase.
+double residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi);
+
+/// What a critical-state run does.
+struct CriticalStateSettings
+{
+  int    cells       = 10;    ///< grains along each side of the periodic sample
+  double p0          = 160e3; ///< confining pressure, isotropic and then lateral [Pa]
+  double max_strain  = 0.3;   ///< final axial strain ε1 (compression positive)
+  double strain_rate = 0.1;   ///< axial strain rate [1/s] (chosen by the quasi-static check)
+  long   record_interval = 1000; ///< DEM steps between records of the curves
+  /// Linear grain shrink of the loose sample's periodic route (MODEL.md §5, μ_prep = μ).
+  double loose_shrink = 0.6;
+  /// **Choice:** the residual values are means over the last third of the strain,
+  /// ε1 in [window_start · max_strain, max_strain] ([0.2, 0.3] by default).
+  double window_start = 2.0 / 3.0;
+
+  double window_lo() const { return window_start * max_strain; }
+  double window_hi() const { return max_strain; }
+  /// Throws dem::ParameterError naming the entry.
+  void validate() const;
+};
+
+/// One record of a curve (compression positive, from the start of the shear).
+struct CriticalStateRecord
+{
+  double eps1 = 0;             ///< axial strain
+  double eps_v = 0;            ///< volumetric strain (small-strain measure, > 0 compaction)
+  double sigma1 = 0, sigma2 = 0; ///< axial and lateral stress [Pa]
+  double q = 0;                ///< σ1 − σ2 [Pa]
+  double void_ratio = 0;       ///< e of the cell
+  double coordination = 0;
+  double sliding_fraction = 0;
+};
+
+/// One shear run of one sample.
+struct CriticalStateRun
+{
+  double                           initial_void_ratio = 0; ///< after the preparation at p0
+  std::vector<CriticalStateRecord> curve;
+  double residual_void_ratio = 0; ///< mean e over the residual window (NaN if not reached)
+  double residual_q          = 0; ///< mean σ1 − σ2 over the window [Pa]
+  double peak_q              = 0; ///< largest σ1 − σ2 of the curve [Pa]
+  double lateral_stress_error = 0; ///< largest |σ2 − p0| of the records [Pa]
+  long   steps = 0;                ///< DEM steps of the shear
+  bool   ok    = false;
+  std::string message;
+};
+
+/// Shears a copy of `sample` (isotropic at settings.p0, void ratio `initial_void_ratio`)
+/// at `strain_rate` [1/s] to settings.max_strain, records the curve every
+/// settings.record_interval steps and evaluates it. A failed path is a run with ok = false
+/// and its message (its curve so far is kept).
+CriticalStateRun shear_to_critical_state(const CellSample            &sample,
+                                         double                       initial_void_ratio,
+                                         const CriticalStateSettings &settings,
+                                         double                       strain_rate);
+
+/// |a − b| / ((a + b)/2): the relative difference of the dense and loose values.
+double relative_difference(double a, double b);
+} // namespace rve
