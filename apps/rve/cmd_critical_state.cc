@@ -59,7 +59,8 @@ void write_run(dem::JsonWriter &j, const std::string &key, const CriticalStateRu
   j.field("residual_void_ratio", r.residual_void_ratio);
   j.field("residual_q_Pa", r.residual_q);
   j.field("peak_q_Pa", r.peak_q);
-  j.field("lateral_stress_error_Pa", r.lateral_stress_error);
+  j.field("lateral_stress_error_max_Pa", r.lateral_stress_error);
+  j.field("lateral_stress_error_mean_Pa", r.mean_lateral_stress_error);
   j.field("steps", r.steps);
   j.field("ok", r.ok);
   j.field("message", r.message);
@@ -77,7 +78,7 @@ int run_critical_state(const std::vector<std::string> &args)
     "ratio and sigma1 - sigma2: means over eps1 in [2/3, 1] x strain; dense vs loose relative\n"
     "differences judged over the seeds (bands 10 % and 15 %). The quasi-static check repeats\n"
     "the first seed's runs at half the rate. Writes DIR/summary.json, DIR/curves.csv and\n"
-    "DIR/critical_state.png. --quick: 6x6 cells, strain 0.1, one sample.");
+    "DIR/critical_state.png. --quick: 6x6 cells, strain 0.1 at 0.2 /s, one sample.");
   add_experiment_options(p, 1, 5);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_double("p0", "confining pressure [Pa]", 160e3);
@@ -98,9 +99,10 @@ int run_critical_state(const std::vector<std::string> &args)
   st.validate();
   if (o.quick)
     {
-      st.cells      = 6;
-      st.max_strain = 0.1;
-      o.samples     = 1;
+      st.cells       = 6;
+      st.max_strain  = 0.1;
+      st.strain_rate = 0.2;
+      o.samples      = 1;
     }
   const std::clock_t               cpu0  = std::clock();
   const std::vector<std::uint64_t> seeds = o.sample_seeds();

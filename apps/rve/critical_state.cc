@@ -44,7 +44,7 @@ void CriticalStateSettings::validate() const
   dem::check_range("strain", max_strain, 0, 0.6, true);
   dem::check_range("rate", strain_rate, 0, 10, true);
   dem::check_range("record", static_cast<double>(record_interval), 1, 1e8);
-  dem::check_range("loose_shrink", loose_shrink, 0, 1, true, false);
+  dem::check_range("loose-shrink", loose_shrink, 0, 1, true, false);
   dem::check_range("window_start", window_start, 0, 1, false, true);
 }
 
@@ -84,7 +84,10 @@ CriticalStateRun shear_to_critical_state(const CellSample            &sample,
       e.push_back(k.void_ratio);
       q.push_back(k.q);
       run.lateral_stress_error = std::max(run.lateral_stress_error, std::abs(k.sigma2 - st.p0));
+      run.mean_lateral_stress_error += std::abs(k.sigma2 - st.p0);
     }
+  if (!run.curve.empty())
+    run.mean_lateral_stress_error /= static_cast<double>(run.curve.size());
   run.peak_q              = q.empty() ? std::nan("") : *std::max_element(q.begin(), q.end());
   run.residual_void_ratio = residual_mean(eps1, e, st.window_lo(), st.window_hi());
   run.residual_q          = residual_mean(eps1, q, st.window_lo(), st.window_hi());

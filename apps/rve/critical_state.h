@@ -65,7 +65,8 @@ struct CriticalStateRun
   double residual_void_ratio = 0; ///< mean e over the residual window (NaN if not reached)
   double residual_q          = 0; ///< mean σ1 − σ2 over the window [Pa]
   double peak_q              = 0; ///< largest σ1 − σ2 of the curve [Pa]
-  double lateral_stress_error = 0; ///< largest |σ2 − p0| of the records [Pa]
+  double lateral_stress_error      = 0; ///< largest |σ2 − p0| of the records [Pa]
+  double mean_lateral_stress_error = 0; ///< mean |σ2 − p0| over the records [Pa]
   long   steps = 0;                ///< DEM steps of the shear
   bool   ok    = false;
   std::string message;

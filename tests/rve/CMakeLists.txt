@@ -60,3 +60,11 @@ add_test(NAME rve_yield_probe_smoke
          COMMAND sh -c "rm -rf yp && '$<TARGET_FILE:rve>' yield-probe --cells 4 --directions 3 --increments 4 --path-time 0.05 --threads 2 --out yp 2> /dev/null && for k in yield_points theta_deg yield_p_Pa yield_q_Pa quasi_static_change; do grep -q \"\\\"$k\\\"\" yp/summary.json || { echo missing key $k; exit 1; }; done && ('$<TARGET_FILE:rve>' yield-probe --unload 2 --out yp_bad 2> bad_yp.txt; test $? -eq 2) && grep -q unload bad_yp.txt")
 set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# `rve critical-state` (TARGETS.md B4): the residual-window averaging on synthetic curves, and
+# a smoke test of --quick (keys of the summary, --threads 1 vs 2 identical, bad arguments).
+fedem_add_test(NAME test_critical_state SOURCES test_critical_state.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+add_test(NAME rve_critical_state_smoke
+         COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_critical_state_smoke
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_critical_state_cli.cmake)
+set_tests_properties(rve_critical_state_smoke PROPERTIES LABELS regression TIMEOUT 180)
