@@ -1,5 +1,6 @@
 // The residual-window averaging of `rve critical-state` (apps/rve/critical_state.h) on
-// synthetic curves with known means.
+// synthetic curves with known means, and the axial path at constant lateral pressure of
+// apps/rve/stress_probe.h on a small sample.
 #include "apps/rve/critical_state.h"
 
 #include <gtest/gtest.h>
@@ -95,4 +96,47 @@ TEST(RelativeDifference, IsTheDifferenceOverTheMean)
   EXPECT_DOUBLE_EQ(relative_difference(0.22, 0.18), 0.2);
   EXPECT_DOUBLE_EQ(relative_difference(0.18, 0.22), 0.2);
   EXPECT_EQ(relative_difference(5.0, 5.0), 0.0);
+}
+
+TEST(AxialPath, StrainsAtTheRateAndHoldsTheLateralStress)
+{
+  // 4×4 perfect packing at 160 kPa, axial compression at 0.1 /s for 20 000 steps (ε1 = 5e-3,
+  // well before the peak): the axial strain of every record is rate × time (the cell is
+  // strain-controlled exactly), the lateral stress stays at p0 and σ_xy at 0 within the
+  // servo error, and the deviator grows.
+  const double        p0 = 160e3;
+  dem::PreparedSample ps = prepare_isotropic_sample(4, 1.0, p0, 3);
+  CellSample          c{ps.assembly, ps.control};
+  c.control.set_servo(dem::mixed_control_servo());
+  AxialPathParameters ap;
+  ap.pressure        = p0;
+  ap.strain_rate     = 0.1;
+  ap.record_interval = 500;
+  const double    dt = c.assembly.parameters().time_step;
+  const AxialPath path =
+    axial_path(c, ap, [](const AxialPathRecord &r) { return r.steps >= 20000; });
+  ASSERT_TRUE(path.ok) << path.message;
+  ASSERT_EQ(path.records.size(), 41u);
+  for (const AxialPathRecord &r : path.records)
+    {
+      EXPECT_NEAR(-r.strain(1, 1), ap.strain_rate * r.steps * dt, 1e-12) << "step " << r.steps;
+      EXPECT_NEAR(-r.stress(0, 0), p0, 0.02 * p0) << "lateral stress at step " << r.steps;
+      EXPECT_NEAR(r.stress(0, 1), 0.0, 0.02 * p0) << "shear stress at step " << r.steps;
+    }
+  const dem::Mat2 &s = path.records.back().stress;
+  EXPECT_GT(-(s(1, 1) - s(0, 0)), 0.1 * p0) << "the deviator grows under axial compression";
+}
+
+TEST(AxialPath, FailsAfterMaxTime)
+{
+  dem::PreparedSample ps = prepare_isotropic_sample(3, 1.0, 160e3, 1);
+  CellSample          c{ps.assembly, ps.control};
+  AxialPathParameters ap;
+  ap.record_interval = 100;
+  ap.max_time        = 1.1e-3; // 440 steps: fails at the check after step 500
+  const AxialPath path = axial_path(c, ap, [](const AxialPathRecord &) { return false; });
+  EXPECT_FALSE(path.ok);
+  EXPECT_NE(path.message.find("did not end"), std::string::npos) << path.message;
+  EXPECT_EQ(path.records.size(), 5u) << "the start and the records after 100 … 400 steps";
+  EXPECT_EQ(path.steps, 500);
 }
