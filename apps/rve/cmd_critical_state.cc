@@ -31,24 +31,48 @@ const char *kind(bool dense)
   return dense ? "dense" : "loose";
 }
 
+/// Turn seed of the retry of a loose preparation that does not relax.
+constexpr std::uint64_t retry_turn_offset = 1000;
+
 /// Prepares the sample of the task (perfect packing or the loose periodic route) at p0 and
-/// shears it; a preparation that does not relax is a failed run.
+/// shears it. **Choice:** a loose preparation that does not relax (e.g. the period-two
+/// chatter of a grain at a sliding contact) is retried once with the grains turned by
+/// another seed, seed + 1000, on the same tessellation (said in the run's message); a
+/// second failure is a failed run.
 CriticalStateRun run_task(const Task &t, const CriticalStateSettings &st)
 {
-  try
+  const double shrink = t.dense ? 1.0 : st.loose_shrink;
+  std::string  first_failure;
+  for (std::uint64_t turn_seed : {t.seed, t.seed + retry_turn_offset})
     {
-      const dem::PreparedSample ps =
-        prepare_isotropic_sample(st.cells, t.dense ? 1.0 : st.loose_shrink, st.p0, t.seed);
-      return shear_to_critical_state(CellSample{ps.assembly, ps.control}, ps.void_ratio, st, t.rate);
+      try
+        {
+          const dem::PreparedSample ps =
+            prepare_isotropic_sample(st.cells, shrink, st.p0, t.seed, turn_seed);
+          CriticalStateRun r =
+            shear_to_critical_state(CellSample{ps.assembly, ps.control}, ps.void_ratio, st, t.rate);
+          if (!first_failure.empty())
+            r.message = "prepared with turn seed " + std::to_string(turn_seed) +
+                        " (turn seed " + std::to_string(t.seed) + ": " + first_failure + ")" +
+                        (r.message.empty() ? "" : "; " + r.message);
+          return r;
+        }
+      catch (const std::runtime_error &e)
+        {
+          if (!first_failure.empty() || t.dense)
+            {
+              CriticalStateRun r;
+              r.initial_void_ratio  = std::numeric_limits<double>::quiet_NaN();
+              r.residual_void_ratio = r.residual_q = r.peak_q = r.initial_void_ratio;
+              r.message = std::string("preparation: ") + e.what() +
+                          (first_failure.empty() ? "" : " (turn seed " + std::to_string(t.seed) +
+                                                          ": " + first_failure + ")");
+              return r;
+            }
+          first_failure = e.what();
+        }
     }
-  catch (const std::runtime_error &e)
-    {
-      CriticalStateRun r;
-      r.initial_void_ratio = std::numeric_limits<double>::quiet_NaN();
-      r.residual_void_ratio = r.residual_q = r.peak_q = r.initial_void_ratio;
-      r.message = std::string("preparation: ") + e.what();
-      return r;
-    }
+  return CriticalStateRun(); // not reached: the loop returns
 }
 
 void write_run(dem::JsonWriter &j, const std::string &key, const CriticalStateRun &r)

@@ -35,12 +35,21 @@ dem::Mat2 stress_increment_of_pq(const Vec2 &dpq)
 
 dem::PreparedSample prepare_isotropic_sample(int cells, double shrink, double pressure, std::uint64_t seed)
 {
+  return prepare_isotropic_sample(cells, shrink, pressure, seed, seed);
+}
+
+dem::PreparedSample prepare_isotropic_sample(int           cells,
+                                             double        shrink,
+                                             double        pressure,
+                                             std::uint64_t seed,
+                                             std::uint64_t turn_seed)
+{
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = cells;
   vp.seed                 = seed;
   dem::PeriodicPreparationParameters prep;
   prep.pressure      = pressure;
-  prep.seed          = seed;
+  prep.seed          = turn_seed;
   prep.shrink_factor = shrink;
   if (shrink >= 1.0)
     prep.rotation_disorder = 0.0;

@@ -42,12 +42,18 @@ struct CellSample
   dem::PeriodicCellControl control;
 };
 
-/// The periodic sample of `seed` (tessellation and turn seed) prepared isotropically at
-/// `pressure` [Pa, compressive] by the periodic route of MODEL.md §5 with the linear grain
-/// shrink `shrink` (1: the perfect packing, unshrunk and unturned) and the default
-/// PeriodicPreparationParameters otherwise (μ_prep = μ); its control is then given the
-/// default (probe) servo and its strain reference is reset. Throws std::runtime_error when
-/// the preparation does not relax.
+/// The periodic sample of the tessellation `seed` prepared isotropically at `pressure`
+/// [Pa, compressive] by the periodic route of MODEL.md §5 with the linear grain shrink
+/// `shrink` (1: the perfect packing, unshrunk and unturned), the grains turned with
+/// `turn_seed`, and the default PeriodicPreparationParameters otherwise (μ_prep = μ); its
+/// control is then given the default (probe) servo and its strain reference is reset.
+/// Throws std::runtime_error when the preparation does not relax.
+dem::PreparedSample prepare_isotropic_sample(int           cells,
+                                             double        shrink,
+                                             double        pressure,
+                                             std::uint64_t seed,
+                                             std::uint64_t turn_seed);
+/// The same with turn_seed = seed.
 dem::PreparedSample prepare_isotropic_sample(int cells, double shrink, double pressure, std::uint64_t seed);
 
 /// Outcome of a stress ramp with its relaxation.
