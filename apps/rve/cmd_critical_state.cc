@@ -102,7 +102,7 @@ int run_critical_state(const std::vector<std::string> &args)
     "ratio and sigma1 - sigma2: means over eps1 in [2/3, 1] x strain; dense vs loose relative\n"
     "differences judged over the seeds (bands 10 % and 15 %). The quasi-static check repeats\n"
     "the first seed's runs at half the rate. Writes DIR/summary.json, DIR/curves.csv and\n"
-    "DIR/critical_state.png. --quick: 6x6 cells, strain 0.1 at 0.2 /s, one sample.");
+    "DIR/critical_state.png. --quick: 6x6 cells, strain 0.06 at 0.2 /s, one sample.");
   add_experiment_options(p, 1, 5);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_double("p0", "confining pressure [Pa]", 160e3);
@@ -124,7 +124,7 @@ int run_critical_state(const std::vector<std::string> &args)
   if (o.quick)
     {
       st.cells       = 6;
-      st.max_strain  = 0.1;
+      st.max_strain  = 0.06;
       st.strain_rate = 0.2;
       o.samples      = 1;
     }

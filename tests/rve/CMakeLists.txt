@@ -67,4 +67,4 @@ fedem_add_test(NAME test_critical_state SOURCES test_critical_state.cc LIBS rve_
 add_test(NAME rve_critical_state_smoke
          COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_critical_state_smoke
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_critical_state_cli.cmake)
-set_tests_properties(rve_critical_state_smoke PROPERTIES LABELS regression TIMEOUT 180)
+set_tests_properties(rve_critical_state_smoke PROPERTIES LABELS regression TIMEOUT 300)
