@@ -73,7 +73,7 @@ std::vector<ReproduceStage> make_stages(const ExperimentOptions &o, int cyclic_c
       s.push_back(stage("biaxial", "biaxial",
                    with({"--pressures", "40,80,160,320,640,1280", "--cells", "20", "--strain", "0.08"}, common),
                    "B1 B2 B3"));
-      s.push_back(stage("critical", "critical-state", common, "B4"));
+      s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
       std::vector<std::string> c = {"--cycles", std::to_string(cyclic_cycles), "--t0",
                                     dem::JsonWriter::format_number(cyclic_t0), "--seed", seed, "--samples", std::to_string(cyclic_samples),
                                     "--threads", threads};

@@ -68,3 +68,11 @@ add_test(NAME rve_reproduce_quick
          COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && for r in V1 B1 B2 B3 B4 E1 E2 E3 E4 E5 C1; do grep -q \"^| $r | \" repro/report.md || { echo missing row $r; exit 1; }; grep -q \"\\\"id\\\": \\\"$r\\\"\" repro/summary.json || { echo missing row $r in summary.json; exit 1; }; done && for s in voronoi envelope response biaxial critical cyclic; do test -f repro/$s/stage.json && grep -q '\"exit_code\": 0' repro/$s/stage.json || { echo stage $s failed; exit 1; }; done && ! grep -q 'was not run' repro/report.md && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 6")
 set_tests_properties(rve_reproduce_quick PROPERTIES LABELS slow TIMEOUT 1800
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# `rve critical-state` (TARGETS.md B4): the residual-window averaging on synthetic curves, and
+# a smoke test of --quick (keys of the summary, --threads 1 vs 2 identical, bad arguments).
+fedem_add_test(NAME test_critical_state SOURCES test_critical_state.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+add_test(NAME rve_critical_state_smoke
+         COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_critical_state_smoke
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_critical_state_cli.cmake)
+set_tests_properties(rve_critical_state_smoke PROPERTIES LABELS regression TIMEOUT 300)
