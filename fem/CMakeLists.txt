@@ -1,6 +1,7 @@
 # fem: the deal.II plane-strain quasi-static solver (knows nothing about grains).
 add_library(fem
   elastoplastic.cc
+  fitted_envelope_law.cc
   hdf5_io.cc
   hypoplastic.cc
   linear_elastic.cc

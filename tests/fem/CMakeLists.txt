@@ -2,7 +2,7 @@
 set(FEM_EXAMPLES_DIR ${PROJECT_SOURCE_DIR}/examples/fem)
 
 fedem_add_test(NAME fem_test_materials
-               SOURCES test_materials.cc test_localization.cc
+               SOURCES test_materials.cc test_localization.cc test_fitted_envelope_law.cc
                LIBS fem LABELS unit TIMEOUT 60)
 
 fedem_add_test(NAME fem_test_discretisation
