@@ -251,19 +251,23 @@ void DemRveMaterial::save_committed_state(std::string &out) const
   out += bytes;
 }
 
-void DemRveMaterial::load_committed_state(const std::string &in)
+namespace
+{
+/// The state in the bytes of save_committed_state(); with `expected`, dem::load_state checks
+/// that the stored assembly is that system.
+dem::PeriodicRveState parse_committed_state(const std::string &in, const dem::Assembly *expected)
 {
   if (in.compare(0, 8, "dem_rve1") != 0)
     throw std::runtime_error("DemRveMaterial: the stored state is not a DEM RVE state");
-  std::size_t           k     = 8;
-  dem::PeriodicRveState state = committed_;
+  std::size_t k = 8;
+  dem::Voigt3 strain, stress;
   for (unsigned int i = 0; i < 3; ++i)
-    fem::read_bytes(in, k, state.strain[i]);
+    fem::read_bytes(in, k, strain[i]);
   for (unsigned int i = 0; i < 3; ++i)
-    fem::read_bytes(in, k, state.stress[i]);
+    fem::read_bytes(in, k, stress[i]);
   if (k + sizeof(dem::PeriodicCellControl) > in.size())
     throw std::runtime_error("DemRveMaterial: stored state too short");
-  std::memcpy(static_cast<void *>(&state.control), in.data() + k, sizeof(dem::PeriodicCellControl));
+  const std::size_t control_at = k;
   k += sizeof(dem::PeriodicCellControl);
   std::uint64_t n = 0;
   fem::read_bytes(in, k, n);
@@ -274,9 +278,10 @@ void DemRveMaterial::load_committed_state(const std::string &in)
     std::ofstream f(path, std::ios::binary);
     f.write(in.data() + k, static_cast<std::streamsize>(n));
   }
+  std::optional<dem::Assembly> assembly;
   try
     {
-      state.assembly = dem::load_state(path, committed_.assembly);
+      assembly.emplace(expected ? dem::load_state(path, *expected) : dem::load_state(path));
     }
   catch (...)
     {
@@ -284,7 +289,31 @@ void DemRveMaterial::load_committed_state(const std::string &in)
       throw;
     }
   std::remove(path.c_str());
-  committed_ = std::move(state);
+  dem::PeriodicRveState state{*assembly, dem::PeriodicCellControl(*assembly), strain, stress};
+  std::memcpy(static_cast<void *>(&state.control), in.data() + control_at,
+              sizeof(dem::PeriodicCellControl));
+  return state;
+}
+} // namespace
+
+dem::PeriodicRveState DemRveMaterial::read_committed_state(const std::string &bytes)
+{
+  return parse_committed_state(bytes, nullptr);
+}
+
+DemRveMaterial::DemRveMaterial(const dem::PeriodicRveState &state,
+                               const DemRveParameters      &parameters)
+    : parameters_(parameters), committed_(state),
+      initial_coordination_(dem::coordination_number(state.assembly))
+{
+  parameters_.validate();
+  statistics_.tangent_method = dem::to_string(parameters_.tangent_method);
+  statistics_.grains_per_rve = static_cast<unsigned int>(committed_.assembly.n_grains());
+}
+
+void DemRveMaterial::load_committed_state(const std::string &in)
+{
+  committed_ = parse_committed_state(in, &committed_.assembly);
   trial_.reset();
   elastic_tangent_.reset();
 }

@@ -65,6 +65,17 @@ public:
   /// confining stress) is the committed state at zero strain. Validates the parameters.
   DemRveMaterial(const dem::PreparedSample &sample, const DemRveParameters &parameters = {});
 
+  /// A material whose committed state is `state` (e.g. a point of a checkpoint, through
+  /// read_committed_state()); its strain stays the state's strain since its own prepared
+  /// state. **choice:** the fabric output is normalised by the coordination of `state` (the
+  /// prepared sample's is not stored). Validates the parameters.
+  DemRveMaterial(const dem::PeriodicRveState &state, const DemRveParameters &parameters);
+
+  /// The committed RVE state held by the bytes of save_committed_state() (a checkpoint's
+  /// material state), without a template to check the system against. Throws
+  /// std::runtime_error when the bytes are not a DEM RVE state or are damaged.
+  static dem::PeriodicRveState read_committed_state(const std::string &bytes);
+
   std::unique_ptr<fem::Material> clone() const override;
 
   /// Prepares the sample of one point. Must be thread safe and deterministic in the key.

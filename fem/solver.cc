@@ -195,6 +195,83 @@ StepRecord read_record(const std::string &in, std::size_t &k)
   return r;
 }
 
+/// One quadrature point of a checkpoint's rank block (the layout of save_checkpoint).
+struct PointRecord
+{
+  Voigt       strain, last_stress_increment, last_strain_increment, stress;
+  double      stress_zz = 0.;
+  VoigtMatrix tangent;
+  bool        inelastic = false, previous_inelastic = false;
+  LocalizationIndicators indicators;
+  std::string            material_state; ///< Material::save_committed_state()
+};
+
+void append_point_record(std::string &out, const PointRecord &q)
+{
+  for (const Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.stress})
+    append_voigt(out, *v);
+  append_bytes(out, q.stress_zz);
+  for (unsigned int a = 0; a < 3; ++a)
+    for (unsigned int b = 0; b < 3; ++b)
+      append_bytes(out, q.tangent[a][b]);
+  append_bytes(out, q.inelastic);
+  append_bytes(out, q.previous_inelastic);
+  for (const double x : {q.indicators.min_det_acoustic,
+                         q.indicators.normalized_min_det,
+                         q.indicators.critical_angle,
+                         q.indicators.second_order_work})
+    append_bytes(out, x);
+  append_string(out, q.material_state);
+}
+
+PointRecord read_point_record(const std::string &in, std::size_t &k)
+{
+  PointRecord q;
+  for (Voigt *v : {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.stress})
+    read_voigt(in, k, *v);
+  read_bytes(in, k, q.stress_zz);
+  for (unsigned int a = 0; a < 3; ++a)
+    for (unsigned int b = 0; b < 3; ++b)
+      read_bytes(in, k, q.tangent[a][b]);
+  read_bytes(in, k, q.inelastic);
+  read_bytes(in, k, q.previous_inelastic);
+  for (double *x : {&q.indicators.min_det_acoustic,
+                    &q.indicators.normalized_min_det,
+                    &q.indicators.critical_angle,
+                    &q.indicators.second_order_work})
+    read_bytes(in, k, *x);
+  q.material_state = read_string(in, k);
+  return q;
+}
+
+/// A rank block of a checkpoint: the owned displacement dofs and the points, in order.
+struct RankBlock
+{
+  std::vector<double>      dofs;
+  std::vector<PointRecord> points;
+};
+
+RankBlock read_rank_block(const std::string &in)
+{
+  RankBlock     b;
+  std::size_t   k = 0;
+  std::uint64_t n = 0;
+  read_bytes(in, k, n);
+  if (n > in.size())
+    throw std::runtime_error("rank block: more dofs than bytes");
+  b.dofs.resize(n);
+  for (double &x : b.dofs)
+    read_bytes(in, k, x);
+  read_bytes(in, k, n);
+  if (n > in.size())
+    throw std::runtime_error("rank block: more points than bytes");
+  for (std::uint64_t i = 0; i < n; ++i)
+    b.points.push_back(read_point_record(in, k));
+  if (k != in.size())
+    throw std::runtime_error("rank block of unexpected length");
+  return b;
+}
+
 /// Position in the load programme: where the stage loop continues.
 struct Position
 {
@@ -1191,23 +1268,18 @@ void QuasiStaticSolver::Impl::save_checkpoint(const Position &position, const Ru
   for (std::size_t i = 0; i < qps.size(); ++i)
     {
       const QuadraturePointState &q = *qps[i];
-      for (const Voigt *v :
-           {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.response.stress})
-        append_voigt(mine, *v);
-      append_bytes(mine, q.response.stress_zz);
-      for (unsigned int a = 0; a < 3; ++a)
-        for (unsigned int b = 0; b < 3; ++b)
-          append_bytes(mine, q.response.tangent[a][b]);
-      append_bytes(mine, q.response.inelastic);
-      append_bytes(mine, static_cast<bool>(previous_inelastic[i]));
-      for (const double x : {q.indicators.min_det_acoustic,
-                             q.indicators.normalized_min_det,
-                             q.indicators.critical_angle,
-                             q.indicators.second_order_work})
-        append_bytes(mine, x);
-      std::string state;
-      q.material->save_committed_state(state);
-      append_string(mine, state);
+      PointRecord                 r;
+      r.strain                = q.strain;
+      r.last_stress_increment = q.last_stress_increment;
+      r.last_strain_increment = q.last_strain_increment;
+      r.stress                = q.response.stress;
+      r.stress_zz             = q.response.stress_zz;
+      r.tangent               = q.response.tangent;
+      r.inelastic             = q.response.inelastic;
+      r.previous_inelastic    = previous_inelastic[i];
+      r.indicators            = q.indicators;
+      q.material->save_committed_state(r.material_state);
+      append_point_record(mine, r);
     }
   const std::vector<std::string> blocks = gather_bytes(comm, mine);
   const std::string              header = checkpoint_header(); // collective
@@ -1301,47 +1373,33 @@ void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &su
       for (std::uint64_t i = 0; i < n; ++i)
         summary.steps.push_back(read_record(pos, k));
 
-      const std::string &mine = f.blob("rank_" + std::to_string(rank));
-      k                       = 0;
-      read_bytes(mine, k, n);
-      if (n != owned.n_elements())
-        refuse("rank " + std::to_string(rank) + " owns " + std::to_string(n) +
+      const RankBlock mine = read_rank_block(f.blob("rank_" + std::to_string(rank)));
+      if (mine.dofs.size() != owned.n_elements())
+        refuse("rank " + std::to_string(rank) + " owns " + std::to_string(mine.dofs.size()) +
                " dofs in the file, " + std::to_string(owned.n_elements()) + " here");
+      std::size_t d = 0;
       for (const auto i : owned)
-        {
-          double x;
-          read_bytes(mine, k, x);
-          solution[i] = x;
-        }
+        solution[i] = mine.dofs[d++];
       solution.compress(VectorOperation::insert);
       solution_ghosted = solution;
-      read_bytes(mine, k, n);
-      if (n != qps.size())
-        refuse("rank " + std::to_string(rank) + " has " + std::to_string(n) +
+      if (mine.points.size() != qps.size())
+        refuse("rank " + std::to_string(rank) + " has " + std::to_string(mine.points.size()) +
                " quadrature points in the file, " + std::to_string(qps.size()) + " here");
       for (std::size_t i = 0; i < qps.size(); ++i)
         {
           QuadraturePointState &q = *qps[i];
-          for (Voigt *v :
-               {&q.strain, &q.last_stress_increment, &q.last_strain_increment, &q.response.stress})
-            read_voigt(mine, k, *v);
-          read_bytes(mine, k, q.response.stress_zz);
-          for (unsigned int a = 0; a < 3; ++a)
-            for (unsigned int b = 0; b < 3; ++b)
-              read_bytes(mine, k, q.response.tangent[a][b]);
-          read_bytes(mine, k, q.response.inelastic);
-          bool previous = false;
-          read_bytes(mine, k, previous);
-          previous_inelastic[i] = previous;
-          for (double *x : {&q.indicators.min_det_acoustic,
-                            &q.indicators.normalized_min_det,
-                            &q.indicators.critical_angle,
-                            &q.indicators.second_order_work})
-            read_bytes(mine, k, *x);
-          q.material->load_committed_state(read_string(mine, k));
+          const PointRecord    &r = mine.points[i];
+          q.strain                = r.strain;
+          q.last_stress_increment = r.last_stress_increment;
+          q.last_strain_increment = r.last_strain_increment;
+          q.response.stress       = r.stress;
+          q.response.stress_zz    = r.stress_zz;
+          q.response.tangent      = r.tangent;
+          q.response.inelastic    = r.inelastic;
+          previous_inelastic[i]   = r.previous_inelastic;
+          q.indicators            = r.indicators;
+          q.material->load_committed_state(r.material_state);
         }
-      if (k != mine.size())
-        refuse("rank block of unexpected length");
     }
   catch (const std::runtime_error &e)
     {
@@ -1668,5 +1726,47 @@ void write_summary_json(const std::string &filename,
     }
   out << "  \"wall_time_s\": " << s.wall_time << "\n";
   out << "}\n";
+}
+CheckpointContents read_checkpoint(const std::string &path)
+{
+  const BlobFile     f = read_blob_file(path);
+  CheckpointContents c;
+  c.header = f.header;
+  std::istringstream header(f.header);
+  std::string        line;
+  unsigned int       n_ranks = 0;
+  while (std::getline(header, line))
+    {
+      std::istringstream l(line);
+      std::string        key;
+      l >> key;
+      if (key == "material")
+        l >> c.material;
+      else if (key == "n_ranks")
+        l >> n_ranks;
+    }
+  try
+    {
+      if (n_ranks == 0)
+        throw std::runtime_error("its header has no n_ranks");
+      const std::string &pos = f.blob("position");
+      std::size_t        k   = 0;
+      Position           position;
+      read_bytes(pos, k, position.stage);
+      read_bytes(pos, k, position.lambda);
+      read_bytes(pos, k, position.dl);
+      read_bytes(pos, k, position.successes);
+      read_bytes(pos, k, position.cuts);
+      read_bytes(pos, k, position.step);
+      c.step = position.step;
+      for (unsigned int r = 0; r < n_ranks; ++r)
+        for (const PointRecord &q : read_rank_block(f.blob("rank_" + std::to_string(r))).points)
+          c.points.push_back({q.strain, q.stress, q.material_state});
+    }
+  catch (const std::runtime_error &e)
+    {
+      throw std::runtime_error("checkpoint '" + path + "': " + e.what());
+    }
+  return c;
 }
 } // namespace fem

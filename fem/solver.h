@@ -152,6 +152,30 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
+/// One quadrature point of a checkpoint.
+struct CheckpointPoint
+{
+  Voigt       strain;         ///< committed total strain since the start [-]
+  Voigt       stress;         ///< committed stress (σ_xx, σ_yy, σ_xy) [Pa]
+  std::string material_state; ///< the bytes of Material::save_committed_state()
+};
+
+/// The quadrature-point states of a checkpoint, read without a solver.
+struct CheckpointContents
+{
+  std::string                  header;   ///< "key value" lines (programme, material, n_ranks, ...)
+  std::string                  material; ///< the material name of the header
+  unsigned int                 step = 0; ///< accepted steps before the checkpoint
+  std::vector<CheckpointPoint> points;   ///< in the global point numbering
+};
+
+/// Reads a checkpoint written by QuasiStaticSolver (SolverSettings::checkpoint_interval)
+/// through read_blob_file (fem/hdf5_io.h). Points are in the global numbering of the solver:
+/// rank-major (rank blocks in rank order), cell order within a rank, quadrature order within a
+/// cell, the numbering of the per-point VTU/HDF5 output and of SolverSettings::snapshot_points.
+/// Throws std::runtime_error naming the file when it is missing, damaged or not a checkpoint.
+CheckpointContents read_checkpoint(const std::string &path);
+
 /// Writes summary.json (keys listed in fem/README.md).
 void write_summary_json(const std::string &filename,
                         const RunSummary  &summary,

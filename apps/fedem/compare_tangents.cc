@@ -6,14 +6,17 @@
 #include "dem/condensed_tangent.h"
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
+#include "dem/rve_analysis.h"
 #include "dem/sample_preparation.h"
 #include "fem/elastoplastic.h"
+#include "fem/fitted_envelope_law.h"
 #include "fem/load_programme.h"
 #include "fem/response_table.h"
 #include "fem/solver.h"
 
 #include <Eigen/LU>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -24,6 +27,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace fedem
@@ -83,11 +87,12 @@ struct NewtonRecord
 };
 
 /// The small FE problem of the comparison: one Q1 element (four quadrature points) of a
-/// smooth-platen biaxial test, 5 cm × 5 cm, initial and lateral stress −p0, the top shortened
-/// by `axial_strain` in `steps` steps; direct solver, Newton tolerance 1e-4 of |f_int| (above
-/// the RVE noise, as in the coupling tests).
+/// smooth-platen biaxial test, 5 cm × 5 cm, uniform initial stress σ0 (Voigt, Pa) held on the
+/// four sides as the tractions σ0·n (for σ0 = −p0 I the lateral pressure p0), the top
+/// shortened by `axial_strain` in `steps` steps; direct solver, Newton tolerance 1e-4 of
+/// |f_int| (above the RVE noise, as in the coupling tests).
 NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
-                            double                               p0,
+                            const dem::Voigt3                   &initial_stress,
                             double                               axial_strain,
                             unsigned int                         steps)
 {
@@ -95,9 +100,22 @@ NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
   b.width = b.height = 0.05;
   b.cells_x = b.cells_y = 1;
   b.rough_platens       = false;
-  b.initial_pressure = b.confining_pressure = p0;
-  b.axial_strain                            = axial_strain;
-  b.axial_steps                             = steps;
+  b.axial_strain        = axial_strain;
+  b.axial_steps         = steps;
+  fem::LoadProgramme lp = fem::make_biaxial(b);
+  const fem::Voigt   s0({initial_stress[0], initial_stress[1], initial_stress[2]});
+  lp.initial_stress     = [s0](const dealii::Point<2> &) { return s0; };
+  lp.initial_stress_zz  = [s0](const dealii::Point<2> &) { return (s0[0] + s0[1]) / 2; };
+  // boundary ids of make_biaxial: 0 left, 1 right, 2 bottom, 3 top
+  const std::array<std::pair<double, double>, 4> normals = {{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+  lp.stages.back().tractions.clear();
+  for (unsigned int id = 0; id < 4; ++id)
+    {
+      const auto [nx, ny] = normals[id];
+      const dealii::Tensor<1, 2> t({s0[0] * nx + s0[2] * ny, s0[2] * nx + s0[1] * ny});
+      lp.stages.back().tractions.push_back(
+        {static_cast<dealii::types::boundary_id>(id), [t](const dealii::Point<2> &, double) { return t; }});
+    }
   fem::SolverSettings s;
   s.degree                    = 1;
   s.linear_solver             = fem::LinearSolverType::direct;
@@ -107,7 +125,7 @@ NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
   s.verbose                   = false;
   std::ostringstream     log;
   const auto             t0 = std::chrono::steady_clock::now();
-  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, fem::make_biaxial(b), material, log);
+  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, lp, material, log);
   const fem::RunSummary  r = solver.run();
   NewtonRecord           out;
   out.seconds = seconds_since(t0);
@@ -125,6 +143,60 @@ NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
 Eigen::Vector2d thesis_stress(const dem::Voigt3 &s)
 {
   return Eigen::Vector2d(-(s[1] + s[0]) / 2, -(s[1] - s[0]) / 2);
+}
+
+/// Whether option --`name` appears on the command line (as "--name" or "--name=value").
+bool given(const std::vector<std::string> &args, const std::string &name)
+{
+  for (const std::string &a : args)
+    if (a == "--" + name || a.rfind("--" + name + "=", 0) == 0)
+      return true;
+  return false;
+}
+
+/// The committed RVE state of one point of a `fedem run` checkpoint.
+struct CheckpointPointInfo
+{
+  dem::PeriodicRveState state;
+  long long             point    = 0; ///< K, global numbering
+  unsigned int          n_points = 0; ///< quadrature points of the checkpoint
+  unsigned int          step     = 0; ///< accepted steps before the checkpoint
+  fem::Voigt            strain;       ///< the point's committed FE strain [-]
+};
+
+/// Reads point K of checkpoint `path` through fem::read_checkpoint and
+/// coupling::DemRveMaterial::read_committed_state; throws UsageError naming --checkpoint
+/// (missing, damaged, no DEM RVE states) or --point (out of range).
+CheckpointPointInfo read_checkpoint_point(const std::string &path, long long point)
+{
+  if (!std::filesystem::exists(path))
+    throw UsageError("argument --checkpoint: " + path + " does not exist");
+  fem::CheckpointContents c;
+  try
+    {
+      c = fem::read_checkpoint(path);
+    }
+  catch (const std::runtime_error &e)
+    {
+      throw UsageError(std::string("argument --checkpoint: ") + e.what());
+    }
+  if (c.material != "dem_rve")
+    throw UsageError("argument --checkpoint: " + path + " holds states of material '" +
+                     c.material + "', not DEM RVE states (material dem_rve)");
+  if (point < 0 || point >= static_cast<long long>(c.points.size()))
+    throw UsageError("argument --point = " + std::to_string(point) + ": allowed 0 to " +
+                     std::to_string(static_cast<long long>(c.points.size()) - 1) + " (" + path +
+                     " holds " + std::to_string(c.points.size()) + " quadrature points)");
+  const fem::CheckpointPoint &q = c.points[static_cast<std::size_t>(point)];
+  try
+    {
+      return {coupling::DemRveMaterial::read_committed_state(q.material_state), point,
+              static_cast<unsigned int>(c.points.size()), c.step, q.strain};
+    }
+  catch (const std::runtime_error &e)
+    {
+      throw UsageError("argument --checkpoint: point " + std::to_string(point) + ": " + e.what());
+    }
 }
 } // namespace
 
@@ -207,18 +279,26 @@ int compare_tangents_command(const std::vector<std::string> &args)
       rve::ArgumentParser p(
         "fedem compare-tangents",
         "At one periodic RVE state (a sample prepared by the periodic route of MODEL.md §5,\n"
-        "optionally strained first), computes the probe, condensed and elastic (mu = inf)\n"
+        "optionally strained first, or with --checkpoint FILE --point K the committed RVE of\n"
+        "quadrature point K of a `fedem run` checkpoint), computes the probe, condensed and elastic (mu = inf)\n"
         "tangents of MODEL.md §9, compares them with each other and, with --envelope, with\n"
         "the fitted elasto-plastic and hypoplastic laws of `rve envelope` (DIR/fits.csv),\n"
         "per loading direction in the (dp, dq) plane; and counts the Newton iterations each\n"
         "tangent needs in one Q1 element of a biaxial test. Writes OUT/summary.json,\n"
         "OUT/direction_response.csv and, with matplotlib, OUT/tangents.png. Voigt order\n"
-        "(xx, yy, xy), tension positive; thesis quantities compression positive, 1 = y.");
+        "(xx, yy, xy), tension positive; thesis quantities compression positive, 1 = y.\n"
+        "Points K are numbered as in the run's per-point output (points_*.vtu, points.h5):\n"
+        "rank-major, cell order within a rank, quadrature order within a cell.");
       p.add_int("cells", "grains along each side of the RVE", 5);
       p.add_uint64("seed", "seed of the Voronoi tessellation", 1);
       p.add_double("p0", "confining pressure of the preparation [Pa]", 160e3);
       p.add_string("strain", "total strain 'exx,eyy,gxy' applied before the comparison",
                    std::string());
+      p.add_string("checkpoint",
+                   "HDF5 checkpoint of `fedem run` with DEM RVE states (excludes --cells, "
+                   "--seed, --p0, --strain)",
+                   std::string());
+      p.add_optional_int("point", "quadrature point K of --checkpoint (global numbering)");
       p.add_string("envelope", "directory of `rve envelope` on the same sample (fits.csv)",
                    std::string());
       p.add_int("directions", "loading directions in the (dp, dq) plane", 36);
@@ -231,10 +311,24 @@ int compare_tangents_command(const std::vector<std::string> &args)
       if (!p.parse(args))
         return 0;
 
+      const std::string checkpoint     = p.get_string("checkpoint");
+      const bool        from_checkpoint = !checkpoint.empty();
+      if (from_checkpoint)
+        {
+          for (const char *excluded : {"cells", "seed", "p0", "strain"})
+            if (given(args, excluded))
+              throw UsageError(std::string("argument --") + excluded +
+                               ": not allowed with --checkpoint (the state comes from the "
+                               "checkpoint)");
+          if (!p.has("point"))
+            throw UsageError("argument --point: required with --checkpoint");
+        }
+      else if (p.has("point"))
+        throw UsageError("argument --point: only with --checkpoint");
       const long long cells = p.get_int("cells");
       if (cells < 3 || cells > 100)
         throw UsageError("argument --cells = " + std::to_string(cells) + ": allowed 3 to 100");
-      const double p0 = p.get_double("p0");
+      double p0 = p.get_double("p0");
       if (!(p0 > 0 && p0 <= 1e9))
         throw UsageError("argument --p0 = " + std::to_string(p0) + ": allowed (0, 1e9] Pa");
       const long long n_directions = p.get_int("directions");
@@ -249,8 +343,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
       if (fe_steps < 1 || fe_steps > 100)
         throw UsageError("argument --fe-steps = " + std::to_string(fe_steps) + ": allowed 1 to 100");
       dem::RveUpdateParameters up;
-      up.relaxation.stress_scale = 1e-4 * p0;
-      up.probe_size              = p.get_double("probe-size");
+      up.probe_size = p.get_double("probe-size");
       try
         {
           up.validate();
@@ -295,13 +388,32 @@ int compare_tangents_command(const std::vector<std::string> &args)
       dem::VoronoiParameters vp;
       vp.cells_x = vp.cells_y = static_cast<int>(cells);
       vp.seed                 = p.get_uint64("seed");
-      dem::PeriodicPreparationParameters prep;
-      prep.pressure = p0;
-      std::cerr << "fedem compare-tangents: preparing " << cells << "x" << cells << " RVE at "
-                << p0 << " Pa\n";
-      const dem::PreparedSample sample = dem::prepare_periodic_sample(
-        dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-      dem::PeriodicRveState state = dem::initial_rve_state(sample);
+      std::optional<dem::PreparedSample> sample;
+      std::optional<CheckpointPointInfo> point_info;
+      if (from_checkpoint)
+        {
+          point_info.emplace(read_checkpoint_point(checkpoint, p.get_int("point")));
+          p0 = thesis_stress(point_info->state.stress)[0];
+          if (!(p0 > 0))
+            {
+              std::cerr << "fedem compare-tangents: point " << point_info->point
+                        << " of the checkpoint has p = " << p0 << " Pa, not compressive\n";
+              return 1;
+            }
+          std::cerr << "fedem compare-tangents: point " << point_info->point << " of "
+                    << checkpoint << " (step " << point_info->step << ", p = " << p0 << " Pa)\n";
+        }
+      else
+        {
+          dem::PeriodicPreparationParameters prep;
+          prep.pressure = p0;
+          std::cerr << "fedem compare-tangents: preparing " << cells << "x" << cells
+                    << " RVE at " << p0 << " Pa\n";
+          sample = dem::prepare_periodic_sample(
+            dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+        }
+      up.relaxation.stress_scale  = 1e-4 * p0;
+      dem::PeriodicRveState state = point_info ? point_info->state : dem::initial_rve_state(*sample);
       if (strained)
         {
           const dem::RveUpdateResult r =
@@ -390,10 +502,10 @@ int compare_tangents_command(const std::vector<std::string> &args)
 
       // --- Newton iterations in the same FE problem -----------------------------------
       std::vector<std::pair<std::string, NewtonRecord>> newton;
-      std::string hypoplastic_note =
-        "not run: fem::Hypoplastic is dσ = L dε + N |dε| with an isotropic L of (E, ν) and "
-        "N = −c_N E σ/|σ| on the full tensor; the fitted dε = M dσ + m |dσ| has a general "
-        "2×2 M and a free shift m in the (p, q) plane, which that law cannot represent";
+      std::string hypoplastic_not_run; ///< why the fitted hypoplastic law was not run
+      // the FE problem starts from the prepared sample (isotropic) or the checkpoint's state
+      const dem::Voigt3 fe_initial_stress =
+        point_info ? point_info->state.stress : dem::Voigt3(-p0, -p0, 0);
       if (!p.get_flag("no-fe"))
         {
           for (dem::TangentMethod m : {dem::TangentMethod::probe, dem::TangentMethod::condensed,
@@ -405,8 +517,9 @@ int compare_tangents_command(const std::vector<std::string> &args)
               static_cast<dem::RveUpdateParameters &>(cp) = up;
               cp.tangent_method                            = m;
               newton.emplace_back(dem::to_string(m),
-                                  run_fe_problem(std::make_shared<coupling::DemRveMaterial>(sample, cp),
-                                                 p0, fe_strain, static_cast<unsigned>(fe_steps)));
+                                  run_fe_problem(point_info ? std::make_shared<coupling::DemRveMaterial>(point_info->state, cp)
+                                                            : std::make_shared<coupling::DemRveMaterial>(*sample, cp),
+                                                 fe_initial_stress, fe_strain, static_cast<unsigned>(fe_steps)));
             }
           if (fits.elastoplastic)
             {
@@ -418,8 +531,31 @@ int compare_tangents_command(const std::vector<std::string> &args)
               std::cerr << "fedem compare-tangents: FE problem with the fitted elasto-plastic law\n";
               auto table = std::make_shared<const fem::ResponseTable>(std::vector<fem::ResponseTable::Row>{row});
               newton.emplace_back("elastoplastic",
-                                  run_fe_problem(std::make_shared<fem::Elastoplastic>(table), p0,
+                                  run_fe_problem(std::make_shared<fem::Elastoplastic>(table), fe_initial_stress,
                                                  fe_strain, static_cast<unsigned>(fe_steps)));
+            }
+          if (fits.hypoplastic)
+            {
+              fem::FittedEnvelopeParameters fp;
+              for (unsigned int r = 0; r < 2; ++r)
+                {
+                  fp.shift[r] = fits.hypoplastic->shift[r];
+                  for (unsigned int c = 0; c < 2; ++c)
+                    fp.linear[r][c] = fits.hypoplastic->linear(r, c);
+                }
+              try
+                {
+                  auto law = std::make_shared<fem::FittedEnvelopeLaw>(fp);
+                  std::cerr << "fedem compare-tangents: FE problem with the fitted hypoplastic law\n";
+                  newton.emplace_back("hypoplastic",
+                                      run_fe_problem(law, fe_initial_stress, fe_strain,
+                                                     static_cast<unsigned>(fe_steps)));
+                }
+              catch (const std::invalid_argument &e)
+                {
+                  hypoplastic_not_run = std::string("not run: ") + e.what();
+                  std::cerr << "fedem compare-tangents: fitted hypoplastic law " << hypoplastic_not_run << '\n';
+                }
             }
         }
 
@@ -451,13 +587,26 @@ int compare_tangents_command(const std::vector<std::string> &args)
               "directions: (dp, dq) and (de, dgamma) compression positive, 1 = axial = y");
       j.key("state");
       j.begin_object();
-      j.field("cells", static_cast<long long>(cells));
-      j.field("seed", static_cast<unsigned long long>(vp.seed));
+      if (point_info)
+        {
+          j.field("checkpoint", checkpoint);
+          j.field("point", point_info->point);
+          j.field("checkpoint_points", point_info->n_points);
+          j.field("checkpoint_step", point_info->step);
+          j.key("fe_strain");
+          write_vector(j, Eigen::Vector3d(point_info->strain[0], point_info->strain[1],
+                                          point_info->strain[2]));
+        }
+      else
+        {
+          j.field("cells", static_cast<long long>(cells));
+          j.field("seed", static_cast<unsigned long long>(vp.seed));
+        }
       j.field("p0_Pa", p0);
       j.field("grains", state.assembly.n_grains());
       j.field("contacts", static_cast<long>(state.assembly.contacts().size()));
       j.field("sliding_fraction", dem::sliding_fraction(state.assembly));
-      j.field("void_ratio", sample.void_ratio);
+      j.field("void_ratio", dem::cell_void_ratio(state.assembly).void_ratio);
       j.key("strain");
       write_vector(j, state.strain);
       j.key("stress_Pa");
@@ -590,7 +739,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
           else
             j.null();
         }
-      if (fits.hypoplastic && !newton.empty())
+      if (!hypoplastic_not_run.empty())
         {
           j.key("hypoplastic");
           j.null();
@@ -599,10 +748,15 @@ int compare_tangents_command(const std::vector<std::string> &args)
       j.key("newton_details");
       j.begin_object();
       j.field("problem",
-              "one Q1 element (4 quadrature points) of a smooth-platen biaxial test, 5 x 5 cm, "
-              "initial and lateral stress -p0, top shortened by fe_strain in fe_steps steps, "
-              "direct solver, Newton tolerance 1e-4 |f_int|; the RVEs start from the prepared "
-              "sample (not the --strain state: the FE problem starts isotropic)");
+              std::string("one Q1 element (4 quadrature points) of a smooth-platen biaxial test, "
+                          "5 x 5 cm, top shortened by fe_strain in fe_steps steps, direct solver, "
+                          "Newton tolerance 1e-4 |f_int|; ") +
+                (point_info ? "the 4 RVEs are clones of the checkpoint's state, the initial "
+                              "stress is its stress, held on the sides as tractions sigma0.n"
+                            : "initial and lateral stress -p0, the RVEs start from the prepared "
+                              "sample (not the --strain state: the FE problem starts isotropic)"));
+      j.key("initial_stress_Pa");
+      write_vector(j, fe_initial_stress);
       j.field("fe_strain", fe_strain);
       j.field("fe_steps", static_cast<long long>(fe_steps));
       for (const auto &[name, rec] : newton)
@@ -620,8 +774,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
           j.field("seconds", rec.seconds);
           j.end_object();
         }
-      if (fits.hypoplastic)
-        j.field("hypoplastic", hypoplastic_note);
+      if (!hypoplastic_not_run.empty())
+        j.field("hypoplastic", hypoplastic_not_run);
       j.end_object();
       j.end_object();
       std::ofstream(dir / "summary.json") << json.str() << '\n';
