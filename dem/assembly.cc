@@ -239,6 +239,9 @@ void Assembly::restore_last_forces(const std::vector<double>      &grain_force,
   wall_force_    = wall_force;
   wall_load_     = wall_load;
   wall_contacts_ = wall_contacts;
+  // the predicted vertices of the last force evaluation are not stored; without this they
+  // would be unset after a restore (the next step recomputes them before any use)
+  update_world_vertices();
 }
 
 void Assembly::restore_neighbors(const std::vector<CandidatePair> &candidates,

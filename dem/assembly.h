@@ -197,7 +197,9 @@ public:
   /// Replaces the accumulated slip ξ of every grain [m]; size n_grains().
   void restore_accumulated_slip(const std::vector<double> &slip);
   /// Replaces the results of the last force evaluation: grain forces (3 per grain), wall
-  /// forces and loads (1 per wall) and the vertex–wall contacts.
+  /// forces and loads (1 per wall) and the vertex–wall contacts. Call after the grain motion
+  /// is restored: predicted_vertices() and the grain boxes are recomputed at the current
+  /// positions (the predicted positions of the last step are not part of a saved state).
   void restore_last_forces(const std::vector<double>      &grain_force,
                            const std::vector<double>      &wall_force,
                            const std::vector<double>      &wall_load,
