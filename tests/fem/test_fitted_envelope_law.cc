@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,22 @@ TEST(FittedEnvelopeLaw, EvaluateIsTheInverseInVoigtVariables)
       EXPECT_EQ(r.tangent[2][0], 0.);
     }
   EXPECT_EQ(m.committed_stress(), s0) << "evaluate does not commit";
+  {
+    // cost of one evaluate() with the consistent tangent (printed for fem/README.md)
+    const int  n  = 200000;
+    double     sum = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < n; ++k)
+      {
+        const double t = 1e-3 * k;
+        sum += m.evaluate(Voigt({1e-4 * std::cos(t), 1e-4 * std::sin(t), 1e-5}),
+                          TangentKind::consistent).tangent[0][0];
+      }
+    const double ns =
+        1e9 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
+    EXPECT_TRUE(std::isfinite(sum));
+    std::printf("evaluate() with the consistent tangent: %.0f ns per call\n", ns);
+  }
   m.commit();
   EXPECT_NE(m.committed_stress(), s0);
   const Voigt committed = m.committed_stress();
