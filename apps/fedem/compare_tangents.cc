@@ -16,7 +16,6 @@
 
 #include <Eigen/LU>
 
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -106,15 +105,22 @@ NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
   const fem::Voigt   s0({initial_stress[0], initial_stress[1], initial_stress[2]});
   lp.initial_stress     = [s0](const dealii::Point<2> &) { return s0; };
   lp.initial_stress_zz  = [s0](const dealii::Point<2> &) { return (s0[0] + s0[1]) / 2; };
-  // boundary ids of make_biaxial: 0 left, 1 right, 2 bottom, 3 top
-  const std::array<std::pair<double, double>, 4> normals = {{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
-  lp.stages.back().tractions.clear();
-  for (unsigned int id = 0; id < 4; ++id)
+  // σ0·n on the sides (boundary ids of make_biaxial: 0 left, 1 right) and its x part on the
+  // platens (2 bottom, 3 top), whose y displacement is prescribed; for σ0 = −p0 I this is
+  // make_biaxial's lateral pressure
+  std::vector<fem::TractionCondition> &tractions = lp.stages.back().tractions;
+  tractions.clear();
+  auto add = [&tractions](unsigned int id, double tx, double ty) {
+    const dealii::Tensor<1, 2> t({tx, ty});
+    tractions.push_back({static_cast<dealii::types::boundary_id>(id),
+                         [t](const dealii::Point<2> &, double) { return t; }});
+  };
+  add(0, -s0[0], -s0[2]);
+  add(1, s0[0], s0[2]);
+  if (s0[2] != 0)
     {
-      const auto [nx, ny] = normals[id];
-      const dealii::Tensor<1, 2> t({s0[0] * nx + s0[2] * ny, s0[2] * nx + s0[1] * ny});
-      lp.stages.back().tractions.push_back(
-        {static_cast<dealii::types::boundary_id>(id), [t](const dealii::Point<2> &, double) { return t; }});
+      add(2, -s0[2], 0);
+      add(3, s0[2], 0);
     }
   fem::SolverSettings s;
   s.degree                    = 1;
