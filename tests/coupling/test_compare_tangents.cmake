@@ -1,8 +1,9 @@
 # Command-line test of `fedem compare-tangents`: a 4×4 RVE with a synthetic fits.csv of
 # `rve envelope`; summary.json holds the three DEM tangents (3×3, finite), the Frobenius
 # and per-direction differences, the direction responses of all operators, and the Newton
-# iterations of each tangent in the FE problem; the condensed tangent with μ = ∞ is within
-# 2 % of the elastic probe tangent (0.5 % measured on this sample). Bad command lines exit
+# iterations of each tangent and of both fitted laws in the FE problem; the condensed tangent
+# with μ = ∞ is within 2 % of the elastic probe tangent (0.5 % measured on this sample). Bad
+# command lines exit
 # with 2 and a message naming the argument.
 # Usage: cmake -DFEDEM=<fedem binary> -DOUT=<scratch directory> -P test_compare_tangents.cmake
 
@@ -59,8 +60,10 @@ foreach(method probe condensed elastic)
   json_get(n json newton_iterations ${method})
   check("n GREATER 0" "newton_iterations.${method} = ${n}")
 endforeach()
-json_get(n json newton_iterations elastoplastic)
-check("n GREATER 0" "newton_iterations.elastoplastic = ${n}")
+foreach(law elastoplastic hypoplastic)
+  json_get(n json newton_iterations ${law})
+  check("n GREATER 0" "newton_iterations.${law} = ${n}")
+endforeach()
 json_get(d json frobenius_differences condensed_elastic_vs_elastic)
 check("d LESS 0.02" "condensed (mu = inf) vs elastic probe tangent: ${d}")
 json_get(d json frobenius_differences condensed_vs_probe)
