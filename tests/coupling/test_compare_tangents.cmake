@@ -3,8 +3,7 @@
 # and per-direction differences, the direction responses of all operators, and the Newton
 # iterations of each tangent and of both fitted laws in the FE problem; the condensed tangent
 # with μ = ∞ is within 2 % of the elastic probe tangent (0.5 % measured on this sample). Bad
-# command lines exit
-# with 2 and a message naming the argument.
+# command lines exit with 2 and a message naming the argument.
 # Usage: cmake -DFEDEM=<fedem binary> -DOUT=<scratch directory> -P test_compare_tangents.cmake
 
 if(NOT FEDEM OR NOT OUT)
