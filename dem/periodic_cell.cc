@@ -383,6 +383,34 @@ std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl 
       }
   if (!any)
     msg << " none";
+  // Stiffness of each grain's contacts, Σ kn |C|/Lc (MODEL.md §2: dA = |C| δn), against its
+  // mass: ω dt = dt √(k/m) of the chattering grain and the median over the grains, so the
+  // message says whether that grain is an outlier of the time-step stability (a light grain
+  // with long contact lines) and what time step would bring it to the median.
+  std::vector<double> stiffness(n, 0.0);
+  const double        kn = b.parameters().contact.normal_stiffness;
+  for (const Contact &k : b.contacts())
+    {
+      const double lc_inv = 0.5 * (1 / b.grain(k.key.i).radius + 1 / b.grain(k.key.j).radius);
+      const double kc     = kn * k.contact_line.norm() * lc_inv;
+      stiffness[k.key.i] += kc;
+      stiffness[k.key.j] += kc;
+    }
+  const double        dt = b.parameters().time_step;
+  std::vector<double> omega_dt;
+  for (int i = 0; i < n; ++i)
+    if (stiffness[i] > 0)
+      omega_dt.push_back(dt * std::sqrt(stiffness[i] / b.grain(i).mass));
+  if (!omega_dt.empty() && stiffness[top] > 0)
+    {
+      std::nth_element(omega_dt.begin(), omega_dt.begin() + omega_dt.size() / 2, omega_dt.end());
+      const double median = omega_dt[omega_dt.size() / 2];
+      const double mine   = dt * std::sqrt(stiffness[top] / b.grain(top).mass);
+      msg << "; dt sqrt(k/m) of its contacts " << mine << " (median over the grains " << median
+          << ", k = sum of kn |C|/Lc)";
+      if (mine > median)
+        msg << ": a time step of " << dt * median / mine << " s would bring it to the median";
+    }
   return msg.str();
 }
 

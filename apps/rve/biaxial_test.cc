@@ -333,8 +333,22 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
         return finish(false, "axial loading: " + r.message);
       const dem::MembraneStatus ms = s.membrane().status();
       if (ms != dem::MembraneStatus::ok && ms != dem::MembraneStatus::flipping)
-        return finish(false, "axial loading: membrane " + std::string(dem::to_string(ms)) +
-                               ": " + s.membrane().message());
+        {
+          // **choice:** a membrane that fails after the peak ends the test there (as a
+          // membrane that tears ends a laboratory test): the run keeps its peak and its curve
+          // up to that strain, marked ended_early; before the peak it is a failure.
+          const std::string why = "membrane " + std::string(dem::to_string(ms)) + ": " +
+                                  s.membrane().message();
+          record();
+          const BiaxialPeak peak = analyse_biaxial_curve(run.curve);
+          if (!peak.peak_is_last && peak.post_peak_drop > 0)
+            {
+              run.ended_early = true;
+              return finish(true, "ended at eps1 = " + std::to_string(run.curve.back().eps1) +
+                                    " after the peak: " + why);
+            }
+          return finish(false, "axial loading: " + why);
+        }
       if (k % prm.record_interval == 0 || k == n_steps)
         record();
     }

@@ -121,6 +121,9 @@ struct BiaxialRun
   ShearBand                  band;
   double                     band_eps1_end = 0; ///< end of the slip window of the band
   long                       membrane_changes = 0;
+  /// The membrane failed after the peak: the test ended there (ok, with the message); the
+  /// post-peak drop is then measured to that strain.
+  bool                       ended_early = false;
   /// Final state: centroids, slip after the peak ξ(band_eps1_end) − ξ(ε1_peak) [m], total
   /// slip [m], and
   /// per-grain principal stresses (compression positive) with the major direction [Pa, rad].

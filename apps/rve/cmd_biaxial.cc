@@ -326,6 +326,9 @@ int run_biaxial(const std::vector<std::string> &args)
       j.field("p0_Pa", r.p0);
       j.field("seed", static_cast<unsigned long long>(seeds[i % seeds.size()]));
       j.field("status", r.ok ? "ok" : r.message);
+      j.field("ended_early", r.ended_early);
+      if (r.ended_early)
+        j.field("end_message", r.message);
       j.field("eps1_peak", r.ok ? r.peak.eps1_peak : nan());
       j.field("sigma1_peak_Pa", r.ok ? r.peak.sigma1_peak : nan());
       j.field("sigma2_peak_Pa", r.ok ? r.peak.sigma2_peak : nan());

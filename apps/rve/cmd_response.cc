@@ -46,6 +46,7 @@ struct StateResult
   std::string  message;
   int          samples_ok = 0;
   std::vector<EnvelopeKeys> per_sample; ///< by sample index (NaN keys for a failed sample)
+  std::vector<std::string>  sample_status; ///< "ok" or the failure message, by sample index
 };
 
 int run_response(const std::vector<std::string> &args)
@@ -123,6 +124,7 @@ int run_response(const std::vector<std::string> &args)
       for (const SampleEnvelope &e : samples)
         {
           s.per_sample.push_back(envelope_keys(e, st));
+          s.sample_status.push_back(e.ok ? "ok" : e.message);
           if (e.ok)
             {
               keys.push_back(envelope_keys(e, st));
@@ -262,6 +264,7 @@ int run_response(const std::vector<std::string> &args)
         {
           j.begin_object();
           j.field("seed", static_cast<unsigned long long>(o.sample_seeds()[i]));
+          j.field("status", s.sample_status[i]);
           j.field("plastic_envelope_resolved", plastic_envelope_resolved(s.per_sample[i]));
           write_envelope_keys(j, s.per_sample[i]);
           j.end_object();

@@ -54,7 +54,21 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
   b.steps += r.steps;
   if (r.ok && st.q != 0.0)
     {
-      r = ramp_stress(*b.sample, stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
+      // Beyond the sample's failure line the stress-controlled cell flows until it is thinner
+      // than the contact cut-off, which the contact detection refuses with an exception: that
+      // is a result (the sample fails before (p, q)), said as such.
+      try
+        {
+          r = ramp_stress(*b.sample, stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
+        }
+      catch (const std::exception &e)
+        {
+          b.message = std::string("path to (p, q): the cell deformed without bound under the "
+                                  "prescribed stresses, the sample fails before this state (") +
+                      e.what() + ")";
+          b.sample.reset();
+          return b;
+        }
       b.steps += r.steps;
     }
   if (!r.ok)

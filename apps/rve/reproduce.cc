@@ -247,9 +247,15 @@ ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
                          mean_se(drop), {0.05, inf}));
   r.notes.push_back("'stiffness falls continuously from the start' is not judged by a number; "
                     "see biaxial/stress_strain.png");
-  int failed = 0;
+  int failed = 0, early = 0;
   for (const auto &[key, x] : b.run)
-    failed += !run_ok(x);
+    {
+      failed += !run_ok(x);
+      early += x.value("ended_early", false);
+    }
+  if (early)
+    r.notes.push_back(std::to_string(early) + " runs ended after their peak when the membrane "
+                      "failed (kept, drop measured to that strain; biaxial/summary.json `runs`)");
   if (failed)
     r.notes.push_back(std::to_string(failed) + " runs failed and are left out (messages in "
                       "biaxial/summary.json `failures`)");
@@ -473,6 +479,29 @@ std::string kpa(double p)
   return fmt(p / 1e3, 4) + " kPa";
 }
 
+/// The (state, seed) pairs of the sweep whose sample failed, with the reason when recorded
+/// ("" when none failed). Worst-over-states items use the states each seed reached.
+std::string failed_samples_note(const ResponseGrid &g)
+{
+  std::string s;
+  for (const auto &[key, st] : g.state)
+    {
+      const json &list = arr(st, "per_sample");
+      for (const json &x : list)
+        if (!std::isfinite(num(x, "E_Pa")))
+          {
+            const std::string why = str(x, "status");
+            s += (s.empty() ? "" : "; ") + std::string("p = ") + fmt(key.first / 1e3, 4) +
+                 " kPa, q/p = " + fmt(key.second, 2) + ", seed " +
+                 std::to_string(x.value("seed", 0ULL)) + (why.empty() ? "" : ": " + why);
+          }
+    }
+  return s.empty() ? s
+                   : "samples that did not reach or relax at their state (left out of that "
+                     "state's statistics; worst-over-states items use the states each seed "
+                     "reached): " + s;
+}
+
 /// "measured at 160, 1280 kPa (…)" for rows whose experiment names four pressures.
 std::string pressures_note(const ResponseGrid &g)
 {
@@ -494,6 +523,8 @@ ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
     return r;
   const ResponseGrid g = response_grid(stages.at("response").summary);
   r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  if (const std::string f = failed_samples_note(g); !f.empty())
+    r.notes.push_back(f);
   const double p       = closest(g.pressures, 160e3);
   for (const double q : g.ratios)
     if (q <= 0.4 + 1e-9)
@@ -519,6 +550,8 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
     return r;
   const ResponseGrid g = response_grid(stages.at("response").summary);
   r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  if (const std::string f = failed_samples_note(g); !f.empty())
+    r.notes.push_back(f);
   const double plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
   std::vector<double> e0 = per_sample(g, plo, 0.0, "E_Pa");
   for (double &x : e0)
@@ -553,8 +586,10 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
       const std::vector<double> dn = direct_difference(g, key.first, key.second, "nu_relative_difference");
       for (std::size_t i = 0; i < g.samples; ++i)
         {
-          worst_e[i]  = std::isfinite(de[i]) ? std::max(worst_e[i], de[i]) : nan;
-          worst_nu[i] = std::isfinite(dn[i]) ? std::max(worst_nu[i], dn[i]) : nan;
+          if (std::isfinite(de[i]))
+            worst_e[i] = std::max(worst_e[i], de[i]);
+          if (std::isfinite(dn[i]))
+            worst_nu[i] = std::max(worst_nu[i], dn[i]);
         }
     }
   r.items.push_back(item("Fourier vs direct E, largest relative difference over the states",
@@ -574,6 +609,8 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
     return r;
   const ResponseGrid g = response_grid(stages.at("response").summary);
   r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  if (const std::string f = failed_samples_note(g); !f.empty())
+    r.notes.push_back(f);
   // Per sample: least squares over the states whose plastic envelope is resolved (h < 10 E,
   // the rule of `rve response`), all pressures together.
   std::vector<double> phi0, phi1, psi0, psi1, cross, gap;
@@ -620,6 +657,8 @@ ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
     return r;
   const ResponseGrid g = response_grid(stages.at("response").summary);
   r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  if (const std::string f = failed_samples_note(g); !f.empty())
+    r.notes.push_back(f);
   std::vector<double> worst(g.samples, 0.0);
   int                 n_states = 0;
   for (const auto &[key, st] : g.state)
@@ -630,7 +669,8 @@ ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
       const std::vector<double> a = per_sample(g, key.first, key.second, "fit_residual_elastoplastic");
       const std::vector<double> b = per_sample(g, key.first, key.second, "fit_residual_hypoplastic");
       for (std::size_t i = 0; i < g.samples; ++i)
-        worst[i] = std::isfinite(a[i] / b[i]) ? std::max(worst[i], a[i] / b[i]) : nan;
+        if (std::isfinite(a[i] / b[i]))
+          worst[i] = std::max(worst[i], a[i] / b[i]);
     }
   r.items.push_back(item("largest residual ratio elasto-plastic / hypoplastic over the " +
                            std::to_string(n_states) + " states with q/p ≥ 0.2",
