@@ -297,6 +297,9 @@ int compare_tangents_command(const std::vector<std::string> &args)
         "rank-major, cell order within a rank, quadrature order within a cell.");
       p.add_int("cells", "grains along each side of the RVE", 5);
       p.add_uint64("seed", "seed of the Voronoi tessellation", 1);
+      p.add_double("shrink", "grain shrink factor of the preparation (0.6: the coupling's "
+                             "periodic route; 1: the perfect packing of `rve envelope`, so that "
+                             "its fits belong to the same sample)", 0.6);
       p.add_double("p0", "confining pressure of the preparation [Pa]", 160e3);
       p.add_string("strain", "total strain 'exx,eyy,gxy' applied before the comparison",
                    std::string());
@@ -321,7 +324,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
       const bool        from_checkpoint = !checkpoint.empty();
       if (from_checkpoint)
         {
-          for (const char *excluded : {"cells", "seed", "p0", "strain"})
+          for (const char *excluded : {"cells", "seed", "p0", "strain", "shrink"})
             if (given(args, excluded))
               throw UsageError(std::string("argument --") + excluded +
                                ": not allowed with --checkpoint (the state comes from the "
@@ -412,7 +415,17 @@ int compare_tangents_command(const std::vector<std::string> &args)
       else
         {
           dem::PeriodicPreparationParameters prep;
-          prep.pressure = p0;
+          prep.pressure      = p0;
+          prep.shrink_factor = p.get_double("shrink");
+          if (!(prep.shrink_factor > 0 && prep.shrink_factor <= 1))
+            throw rve::UsageError("argument --shrink: " + std::to_string(prep.shrink_factor) +
+                                  " is outside the allowed range (0, 1]");
+          if (prep.shrink_factor >= 1.0)
+            {
+              // The perfect packing exactly as `rve envelope` prepares it (envelope_experiment.cc).
+              prep.rotation_disorder = 0.0;
+              prep.seed              = vp.seed;
+            }
           std::cerr << "fedem compare-tangents: preparing " << cells << "x" << cells
                     << " RVE at " << p0 << " Pa\n";
           sample = dem::prepare_periodic_sample(
@@ -607,6 +620,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
         {
           j.field("cells", static_cast<long long>(cells));
           j.field("seed", static_cast<unsigned long long>(vp.seed));
+          j.field("shrink_factor", point_info ? std::numeric_limits<double>::quiet_NaN()
+                                              : p.get_double("shrink"));
         }
       j.field("p0_Pa", p0);
       j.field("grains", state.assembly.n_grains());

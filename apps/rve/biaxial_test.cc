@@ -339,7 +339,8 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
           // up to that strain, marked ended_early; before the peak it is a failure.
           const std::string why = "membrane " + std::string(dem::to_string(ms)) + ": " +
                                   s.membrane().message();
-          record();
+          // The curve as recorded before the failing step (the detachment itself can make the
+          // wall load jump).
           const BiaxialPeak peak = analyse_biaxial_curve(run.curve);
           if (!peak.peak_is_last && peak.post_peak_drop > 0)
             {

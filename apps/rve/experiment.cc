@@ -126,6 +126,27 @@ std::string to_string(Verdict v)
   return "INCONCLUSIVE";
 }
 
+std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y)
+{
+  double      sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(y[i]))
+      {
+        sx += x[i];
+        sy += y[i];
+        sxx += x[i] * x[i];
+        sxy += x[i] * y[i];
+        ++n;
+      }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double d   = n * sxx - sx * sx;
+  if (n < 2 || d == 0)
+    return {nan, nan};
+  const double b = (n * sxy - sx * sy) / d;
+  return {(sy - b * sx) / n, b};
+}
+
 Verdict judge(const MeanSe &m, const Band &band, std::size_t min_samples)
 {
   if (m.n < min_samples || !std::isfinite(m.mean) || !std::isfinite(m.se))

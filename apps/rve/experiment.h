@@ -18,6 +18,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace dem
@@ -156,6 +157,10 @@ std::vector<Result> parallel_map(std::size_t                               n,
       std::rethrow_exception(e);
   return results;
 }
+
+/// Least-squares line y = a + b x over the pairs with finite x and y: {a, b}, NaN when fewer
+/// than two or all x equal.
+std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y);
 
 /// Mean and standard error of the mean over independent samples.
 struct MeanSe

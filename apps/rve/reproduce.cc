@@ -69,27 +69,6 @@ ReproduceItem item(std::string name, std::string band_text, const MeanSe &m, Ban
   return i;
 }
 
-/// Least-squares line y = a + b x over the finite pairs (NaN with fewer than two).
-std::pair<double, double> line_fit(const std::vector<double> &x, const std::vector<double> &y)
-{
-  double      sx = 0, sy = 0, sxx = 0, sxy = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(y[i]))
-      {
-        sx += x[i];
-        sy += y[i];
-        sxx += x[i] * x[i];
-        sxy += x[i] * y[i];
-        ++n;
-      }
-  const double d = n * sxx - sx * sx;
-  if (n < 2 || d == 0)
-    return {nan, nan};
-  const double b = (n * sxy - sx * sy) / d;
-  return {(sy - b * sx) / n, b};
-}
-
 ReproduceRow make_row(std::string id, std::string experiment, std::string thesis)
 {
   ReproduceRow r;
@@ -211,15 +190,26 @@ bool run_ok(const json &r)
   return str(r, "status") == "ok";
 }
 
+/// Common start of the rows of the biaxial stage: its runs and the quasi-static check of `r`;
+/// false when the stage is missing.
+bool start_biaxial_row(const std::map<std::string, ReproduceStage> &stages, ReproduceRow &r,
+                       BiaxialRuns &b)
+{
+  if (!usable(stages, "biaxial", r))
+    return false;
+  const json &s  = stages.at("biaxial").summary;
+  b              = biaxial_runs(s);
+  r.quasi_static = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
+  return true;
+}
+
 ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("B1", "biaxial, membrane sides + frictionless walls, perfect packing",
                  "peak near ε1 ≈ 0.027 at 160 kPa; εv compaction then dilatancy; softening");
-  if (!usable(stages, "biaxial", r))
+  BiaxialRuns b;
+  if (!start_biaxial_row(stages, r, b))
     return r;
-  const json       &s = stages.at("biaxial").summary;
-  const BiaxialRuns b = biaxial_runs(s);
-  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
   std::vector<double> peak160, drop, onset;
   for (const std::uint64_t seed : b.seeds)
     {
@@ -266,11 +256,9 @@ ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("B2", "failure points of B1",
                  "friction 30–40°, dilatancy 20–30° at μ = 0.25; failure stress slightly sub-linear");
-  if (!usable(stages, "biaxial", r))
+  BiaxialRuns b;
+  if (!start_biaxial_row(stages, r, b))
     return r;
-  const json       &s = stages.at("biaxial").summary;
-  const BiaxialRuns b = biaxial_runs(s);
-  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
   std::vector<double> phi, psi, beta;
   for (const std::uint64_t seed : b.seeds)
     {
@@ -294,7 +282,7 @@ ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
         }
       phi.push_back(n ? f / n : nan);
       psi.push_back(n ? g / n : nan);
-      beta.push_back(line_fit(lx, ly).second);
+      beta.push_back(fit_line(lx, ly).second);
     }
   r.items.push_back(item("peak friction angle φ [°] (mean over the pressures)", "25–42",
                          mean_se(phi), {25, 42}));
@@ -310,11 +298,9 @@ ReproduceRow row_b3(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("B3", "shear band angle of B1, p0 > 160 kPa",
                  "between Coulomb 45° + φ/2 and Roscoe 45° + ψ/2, nearer Coulomb, 56°–66°");
-  if (!usable(stages, "biaxial", r))
+  BiaxialRuns b;
+  if (!start_biaxial_row(stages, r, b))
     return r;
-  const json       &s = stages.at("biaxial").summary;
-  const BiaxialRuns b = biaxial_runs(s);
-  r.quasi_static      = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
   std::vector<double> band, err, phi, psi;
   for (const std::uint64_t seed : b.seeds)
     {
@@ -515,16 +501,27 @@ std::string pressures_note(const ResponseGrid &g)
   return s;
 }
 
+/// Common start of the rows of the response sweep: the grid, the quasi-static check and the
+/// failed samples of `r`; false when the stage is missing.
+bool start_response_row(const std::map<std::string, ReproduceStage> &stages, ReproduceRow &r,
+                        ResponseGrid &g)
+{
+  if (!usable(stages, "response", r))
+    return false;
+  g              = response_grid(stages.at("response").summary);
+  r.quasi_static = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  if (const std::string f = failed_samples_note(g); !f.empty())
+    r.notes.push_back(f);
+  return true;
+}
+
 ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E2", "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
                  "centred ellipses; α ≈ 0 for q/p ≤ 0.4; compression–shear coupling above");
-  if (!usable(stages, "response", r))
+  ResponseGrid g;
+  if (!start_response_row(stages, r, g))
     return r;
-  const ResponseGrid g = response_grid(stages.at("response").summary);
-  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
-  if (const std::string f = failed_samples_note(g); !f.empty())
-    r.notes.push_back(f);
   const double p       = closest(g.pressures, 160e3);
   for (const double q : g.ratios)
     if (q <= 0.4 + 1e-9)
@@ -546,12 +543,9 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E3", "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
                  "E ≈ 100–260 MPa rising with p, falling above q/p = 0.4; ν ≈ 0.06–0.2");
-  if (!usable(stages, "response", r))
+  ResponseGrid g;
+  if (!start_response_row(stages, r, g))
     return r;
-  const ResponseGrid g = response_grid(stages.at("response").summary);
-  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
-  if (const std::string f = failed_samples_note(g); !f.empty())
-    r.notes.push_back(f);
   const double plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
   std::vector<double> e0 = per_sample(g, plo, 0.0, "E_Pa");
   for (double &x : e0)
@@ -605,12 +599,9 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E4", "flow rule vs q/p (4 pressures)",
                  "φ = 78.9° + 59.1° q/p, ψ = 46° + 88.3° q/p; ψ < φ; ψ crosses 90° near q/p = 0.5");
-  if (!usable(stages, "response", r))
+  ResponseGrid g;
+  if (!start_response_row(stages, r, g))
     return r;
-  const ResponseGrid g = response_grid(stages.at("response").summary);
-  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
-  if (const std::string f = failed_samples_note(g); !f.empty())
-    r.notes.push_back(f);
   // Per sample: least squares over the states whose plastic envelope is resolved (h < 10 E,
   // the rule of `rve response`), all pressures together.
   std::vector<double> phi0, phi1, psi0, psi1, cross, gap;
@@ -626,7 +617,7 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
           f.push_back(num(list[i], "yield_direction_deg"));
           s.push_back(num(list[i], "flow_direction_deg"));
         }
-      const auto a = line_fit(x, f), b = line_fit(x, s);
+      const auto a = fit_line(x, f), b = fit_line(x, s);
       phi0.push_back(a.first);
       phi1.push_back(a.second);
       psi0.push_back(b.first);
@@ -653,12 +644,9 @@ ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E5", "envelope fits (MODEL.md §7)",
                  "the elasto-plastic law (two half-ellipses) fits better than the hypoplastic one");
-  if (!usable(stages, "response", r))
+  ResponseGrid g;
+  if (!start_response_row(stages, r, g))
     return r;
-  const ResponseGrid g = response_grid(stages.at("response").summary);
-  r.quasi_static       = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
-  if (const std::string f = failed_samples_note(g); !f.empty())
-    r.notes.push_back(f);
   std::vector<double> worst(g.samples, 0.0);
   int                 n_states = 0;
   for (const auto &[key, st] : g.state)
@@ -840,14 +828,25 @@ void write_reproduce_report(const std::filesystem::path                &dir,
         md << "\n- " << n;
       md << "\n\nQuasi-static check: " << r.quasi_static << ".\n";
     }
-  md << "\n## Stages\n\n| stage | rows | command | CPU | wall | exit |\n|---|---|---|---|---|---|\n";
+  // Stages in the order of the rows they measure.
+  std::vector<std::string> order;
+  for (const ReproduceRow &r : rows)
+    if (stages.count(r.stage) && std::find(order.begin(), order.end(), r.stage) == order.end())
+      order.push_back(r.stage);
   for (const auto &[name, st] : stages)
-    md << "| `" << name << "` | " << st.rows << " | `rve " << st.command << ' ' << joined(st.args)
+    if (std::find(order.begin(), order.end(), name) == order.end())
+      order.push_back(name);
+  md << "\n## Stages\n\n| stage | rows | command | CPU | wall | exit |\n|---|---|---|---|---|---|\n";
+  for (const std::string &name : order)
+    {
+      const ReproduceStage &st = stages.at(name);
+      md << "| `" << name << "` | " << st.rows << " | `rve " << st.command << ' ' << joined(st.args)
        << "` | " << (st.exit_code >= 0 ? hms(st.cpu_s) : "not run") << " | "
        << (st.exit_code >= 0 ? hms(st.wall_s) : "") << " | "
        << (st.exit_code >= 0 ? std::to_string(st.exit_code) : "") << " |\n";
+    }
   md << "\n## Plots\n\n";
-  for (const auto &[name, st] : stages)
+  for (const std::string &name : order)
     {
       std::vector<std::string> pngs;
       std::error_code          ec;

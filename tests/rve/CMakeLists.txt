@@ -68,6 +68,10 @@ add_test(NAME rve_reproduce_quick
          COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && for r in V1 B1 B2 B3 B4 E1 E2 E3 E4 E5 C1; do grep -q \"^| $r | \" repro/report.md || { echo missing row $r; exit 1; }; grep -q \"\\\"id\\\": \\\"$r\\\"\" repro/summary.json || { echo missing row $r in summary.json; exit 1; }; done && for s in voronoi envelope response biaxial critical cyclic; do test -f repro/$s/stage.json && grep -q '\"exit_code\": 0' repro/$s/stage.json || { echo stage $s failed; exit 1; }; done && ! grep -q 'was not run' repro/report.md && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 6")
 set_tests_properties(rve_reproduce_quick PROPERTIES LABELS slow TIMEOUT 1800
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_reproduce_bad_arguments
+         COMMAND sh -c "('$<TARGET_FILE:rve>' reproduce --stages voronoi,nope --report-only --out bad_repro 2> bad_r.txt; test $? -eq 2) && grep -q -- '--stages' bad_r.txt && ('$<TARGET_FILE:rve>' reproduce --cyclic-t0 -1 --report-only --out bad_repro 2> bad_r.txt; test $? -eq 2) && grep -q -- '--cyclic-t0' bad_r.txt")
+set_tests_properties(rve_reproduce_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # `rve critical-state` (TARGETS.md B4): the residual-window averaging on synthetic curves, and
 # a smoke test of --quick (keys of the summary, --threads 1 vs 2 identical, bad arguments).
