@@ -419,30 +419,22 @@ ResponseGrid response_grid(const json &s)
   return g;
 }
 
-/// Per-sample values of `key` at (p, q/p) (NaN for a missing state or sample).
-std::vector<double> per_sample(const ResponseGrid &g, double p, double ratio, const std::string &key)
+/// Per-sample values of `key` at (p, q/p), read from the sub-object `object` of each sample
+/// when given (e.g. "direct_check"); NaN for a missing state, sample or key.
+std::vector<double> per_sample(const ResponseGrid &g, double p, double ratio, const std::string &key,
+                               const std::string &object = "")
 {
+  static const json   none;
   std::vector<double> v(g.samples, nan);
   const auto          it = g.state.find({p, ratio});
   if (it == g.state.end())
     return v;
   const json &list = arr(it->second, "per_sample");
   for (std::size_t i = 0; i < list.size() && i < v.size(); ++i)
-    v[i] = num(list[i], key);
-  return v;
-}
-
-std::vector<double> direct_difference(const ResponseGrid &g, double p, double ratio,
-                                      const std::string &key)
-{
-  std::vector<double> v(g.samples, nan);
-  const auto          it = g.state.find({p, ratio});
-  if (it == g.state.end())
-    return v;
-  const json &list = arr(it->second, "per_sample");
-  for (std::size_t i = 0; i < list.size() && i < v.size(); ++i)
-    if (list[i].contains("direct_check"))
-      v[i] = num(list[i]["direct_check"], key);
+    {
+      const json &x = object.empty() ? list[i] : (list[i].contains(object) ? list[i][object] : none);
+      v[i]          = num(x, key);
+    }
   return v;
 }
 
@@ -576,8 +568,8 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
   std::vector<double> worst_e(g.samples, 0.0), worst_nu(g.samples, 0.0);
   for (const auto &[key, x] : g.state)
     {
-      const std::vector<double> de = direct_difference(g, key.first, key.second, "E_relative_difference");
-      const std::vector<double> dn = direct_difference(g, key.first, key.second, "nu_relative_difference");
+      const std::vector<double> de = per_sample(g, key.first, key.second, "E_relative_difference", "direct_check");
+      const std::vector<double> dn = per_sample(g, key.first, key.second, "nu_relative_difference", "direct_check");
       for (std::size_t i = 0; i < g.samples; ++i)
         {
           if (std::isfinite(de[i]))
