@@ -122,14 +122,29 @@ nlohmann::json read_json(const std::filesystem::path &path)
     }
 }
 
+/// The arguments that decide a stage's results: all but `--threads N` (the commands give
+/// bit-identical results for any thread count).
+std::vector<std::string> result_args(const std::vector<std::string> &args)
+{
+  std::vector<std::string> r;
+  for (std::size_t i = 0; i < args.size(); ++i)
+    if (args[i] == "--threads" && i + 1 < args.size())
+      ++i;
+    else
+      r.push_back(args[i]);
+  return r;
+}
+
 /// Reads DIR/<stage>/stage.json: cost and exit code of an earlier run with the same
-/// command and arguments. Returns false when there is none or it differs.
+/// command and arguments (thread count aside). Returns false when there is none or it
+/// differs.
 bool load_finished(const std::filesystem::path &dir, ReproduceStage &st)
 {
   const nlohmann::json meta = read_json(dir / "stage.json");
   if (!meta.is_object() || meta.value("command", "") != st.command ||
-      meta.value("args", std::vector<std::string>{}) != st.args)
+      result_args(meta.value("args", std::vector<std::string>{})) != result_args(st.args))
     return false;
+  st.args      = meta.value("args", st.args); // as run
   st.cpu_s     = meta.value("cpu_s", 0.0);
   st.wall_s    = meta.value("wall_s", 0.0);
   st.exit_code = meta.value("exit_code", -1);
