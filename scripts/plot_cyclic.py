@@ -41,19 +41,35 @@ def main():
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     mu = summary.get("friction")
-    ax.plot(n, gamma, "k.-", ms=3, lw=0.8,
-            label=rf"$\mu$ = {mu:g}" if mu is not None else r"$\mu = \infty$")
-    byn = dict(zip(n, gamma))
-    for reg in summary.get("regimes", []):
-        a, b, rate = reg["first"], reg["last"], reg["rate_per_cycle"]
-        if a in byn:
-            ax.plot([a, b], [byn[a], byn[a] + rate * (b - a)], "r-", lw=1.5)
+    seeds = sorted({r["seed"] for r in cycles}, key=int)
+    per_sample = {str(p["seed"]): p for p in summary.get("per_sample", [])}
+    for k, sd in enumerate(seeds):
+        rows = [r for r in cycles if r["seed"] == sd]
+        ns = [int(r["n"]) for r in rows]
+        gs = [float(r["gamma"]) for r in rows]
+        label = None
+        if k == 0:
+            label = rf"$\mu$ = {mu:g}" if mu is not None else r"$\mu = \infty$"
+            label += f", seed {sd}" if len(seeds) > 1 else ""
+        elif k == 1:
+            label = "other seeds"
+        ax.plot(ns, gs, ".-" if k == 0 else "-", color="k" if k == 0 else "0.6", ms=3, lw=0.8,
+                label=label, zorder=3 if k == 0 else 2)
+        byn = dict(zip(ns, gs))
+        reg = (per_sample.get(sd) or {}).get("longest_regime")
+        regs = summary.get("regimes", []) if k == 0 else ([reg] if reg else [])
+        for g in regs:
+            a, b, rate = g["first"], g["last"], g["rate_per_cycle"]
+            if a in byn:
+                ax.plot([a, b], [byn[a], byn[a] + rate * (b - a)], "r-", lw=1.5, zorder=4,
+                        label="regimes (R$^2$ ≥ 0.95)" if (k == 0 and g is regs[0]) else None)
     ctl = os.path.join(d, "control.csv")
     if os.path.exists(ctl):
         c = read_csv(ctl)
-        if c:
-            ax.plot([int(r["n"]) for r in c], [float(r["gamma"]) for r in c], "b.-", ms=3, lw=0.8,
-                    label=r"$\mu = \infty$ control")
+        for k, sd in enumerate(sorted({r.get("seed", seed) for r in c}, key=lambda x: int(x))):
+            rows = [r for r in c if r.get("seed", seed) == sd]
+            ax.plot([int(r["n"]) for r in rows], [float(r["gamma"]) for r in rows], "b.-", ms=2,
+                    lw=0.6, label=r"$\mu = \infty$ control" if k == 0 else None)
     ax.set_xlabel("cycle N")
     ax.set_ylabel(r"$\gamma_N = \varepsilon_1 - \varepsilon_2$")
     ax.legend(fontsize=8)

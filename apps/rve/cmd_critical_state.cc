@@ -82,6 +82,8 @@ void write_run(dem::JsonWriter &j, const std::string &key, const CriticalStateRu
   j.field("initial_void_ratio", r.initial_void_ratio);
   j.field("residual_void_ratio", r.residual_void_ratio);
   j.field("residual_q_Pa", r.residual_q);
+  j.field("residual_void_ratio_se", r.residual_void_ratio_error);
+  j.field("residual_q_se_Pa", r.residual_q_error);
   j.field("peak_q_Pa", r.peak_q);
   j.field("lateral_stress_error_max_Pa", r.lateral_stress_error);
   j.field("lateral_stress_error_mean_Pa", r.mean_lateral_stress_error);
@@ -158,9 +160,14 @@ int run_critical_state(const std::vector<std::string> &args)
     }
   const MeanSe de_m = mean_se(de), dq_m = mean_se(dq);
   // Quasi-static check: residual e and q of the first seed, rate vs half rate.
-  double qs = nan;
+  // Next to the largest change, its statistical error: the batch-means errors of the two
+  // window means compared, √(se_r² + se_r/2²) / |x(r/2)| — a change below it is not a
+  // resolved rate effect (the residual state of a small cell fluctuates).
+  double qs = nan, qs_noise = nan;
+  std::string qs_quantity;
   {
-    std::vector<double> changes;
+    std::vector<double>      changes, noise;
+    std::vector<std::string> names;
     for (bool dense : {true, false})
       {
         const CriticalStateRun &full = run_of(0, dense), &half = runs[dense ? 0 : 1];
@@ -168,10 +175,22 @@ int run_critical_state(const std::vector<std::string> &args)
           continue;
         changes.push_back(
           quasi_static_check(full.residual_void_ratio, half.residual_void_ratio).relative_change);
+        noise.push_back(std::hypot(full.residual_void_ratio_error, half.residual_void_ratio_error) /
+                        std::abs(half.residual_void_ratio));
+        names.push_back(std::string("residual e, ") + (dense ? "dense" : "loose"));
         changes.push_back(quasi_static_check(full.residual_q, half.residual_q).relative_change);
+        noise.push_back(std::hypot(full.residual_q_error, half.residual_q_error) /
+                        std::abs(half.residual_q));
+        names.push_back(std::string("residual q, ") + (dense ? "dense" : "loose"));
       }
     if (changes.size() == 4)
-      qs = *std::max_element(changes.begin(), changes.end());
+      {
+        const std::size_t k =
+          static_cast<std::size_t>(std::max_element(changes.begin(), changes.end()) - changes.begin());
+        qs          = changes[k];
+        qs_noise    = noise[k];
+        qs_quantity = names[k];
+      }
   }
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
@@ -237,6 +256,8 @@ int run_critical_state(const std::vector<std::string> &args)
   j.field("B4_residual_q", to_string(judge(dq_m, {0.0, 0.15})));
   j.end_object();
   j.field("quasi_static_change", qs);
+  j.field("quasi_static_quantity", qs_quantity);
+  j.field("quasi_static_noise", qs_noise);
   j.key("half_rate");
   j.begin_object();
   j.field("strain_rate_per_s", 0.5 * st.strain_rate);

@@ -40,8 +40,8 @@ int run_cyclic(const std::vector<std::string> &args)
     "Cyclic loading (MODEL.md §8, TARGETS.md C1): dense sample in four walls (box route with "
     "short\npreparation cycles), isotropic compression to p0, sigma1 = p0 held, sigma2 = p0 + "
     "dsigma[1 - cos(pi t/t0)]/2.\nStrain of the RVE within --rve-radius grain sizes of the "
-    "centre (contour strain). Also runs the\nmu = infinity control (--control-cycles) and the "
-    "quasi-static check (one cycle at 2 t0) on the first\nsample. Writes DIR/summary.json, "
+    "centre (contour strain). Also runs the\nmu = infinity control (--control-cycles) on every "
+    "sample and the quasi-static check (three cycles at 2 t0)\non the first sample. Writes DIR/summary.json, "
     "cycles.csv, loops.csv, control.csv and PNG plots. Compression\npositive, gamma = eps1 - "
     "eps2, axis 1 = y. --quick: 3 cycles of t0 = 0.02 s, 5 preparation cycles.");
   add_experiment_options(p);
@@ -55,9 +55,10 @@ int run_cyclic(const std::vector<std::string> &args)
   p.add_int("prep-cycles", "wall-load cycles of the box preparation", 20);
   p.add_double("prep-cycle-time", "period of the preparation cycles [s]", 0.01);
   p.add_double("settle", "hold at p0 before the cycles [s]", 0.05);
-  p.add_int("control-cycles", "cycles of the mu = infinity control run (0: none)", 6);
+  p.add_int("control-cycles", "cycles of the mu = infinity control run of every sample (0: none)",
+            6);
   p.add_flag("mu-infinite", "run the main cycles with mu = infinity as well");
-  p.add_flag("no-rate-check", "skip the quasi-static check (one cycle at 2 t0)");
+  p.add_flag("no-rate-check", "skip the quasi-static check (three cycles at 2 t0)");
   if (!p.parse(args))
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
@@ -99,13 +100,15 @@ int run_cyclic(const std::vector<std::string> &args)
     &prep_progress);
   prep_progress.finish();
 
-  // Jobs: the main cycles of every sample, the μ = ∞ control and the half-rate check on the
-  // first sample.
+  // Jobs: the main cycles of every sample, then the μ = ∞ control of every sample and the
+  // half-rate check on the first sample (short, so they fill the threads at the end).
   const std::size_t n_main       = seeds.size();
   const bool        with_control = control_cycles > 0;
-  const std::size_t i_ctrl       = n_main;                // when with_control
-  const std::size_t i_rate       = n_main + with_control; // when rate_check
-  const std::size_t n_jobs       = n_main + with_control + rate_check;
+  const std::size_t n_ctrl       = with_control ? n_main : 0;
+  const std::size_t i_ctrl       = n_main;          // first control job
+  const std::size_t i_rate       = n_main + n_ctrl; // when rate_check
+  const std::size_t n_jobs       = n_main + n_ctrl + rate_check;
+  const int         rate_cycles  = std::min(3, base.cycles);
   Progress          progress("rve cyclic", n_jobs, "runs");
   // A line per cycle of the main run of the first sample (at most one every 10 s): the runs
   // are long (one cycle is 2 t0 / dt steps).
@@ -129,14 +132,14 @@ int run_cyclic(const std::vector<std::string> &args)
         return run_cycles(samples[i], q, cycle_line);
       if (i < n_main)
         return run_cycles(samples[i], q);
-      if (with_control && i == i_ctrl)
+      if (i < n_main + n_ctrl)
         {
           q.friction = std::numeric_limits<double>::infinity();
           q.cycles   = static_cast<int>(control_cycles);
-          return run_cycles(samples[0], q);
+          return run_cycles(samples[i - n_main], q);
         }
       q.t0     = 2 * base.t0;
-      q.cycles = 1;
+      q.cycles = rate_cycles;
       return run_cycles(samples[0], q);
     },
     &progress);
@@ -145,9 +148,10 @@ int run_cyclic(const std::vector<std::string> &args)
   {
   CsvWriter cyc(o.out / "cycles.csv",
                 {"seed", "n", "gamma", "eps1", "eps2", "volume_fraction", "sliding_fraction",
-                 "coordination"},
+                 "coordination", "contacts_made", "contacts_lost"},
                 "per cycle, at its end (sigma2 = p0); compression positive, gamma = eps1 - eps2 "
-                "of the RVE contour strain; sliding fraction averaged over the cycle");
+                "of the RVE contour strain; sliding fraction averaged over the cycle; contacts "
+                "made/lost between the cycle's records");
   CsvWriter loops(o.out / "loops.csv",
                   {"seed", "n", "time_s", "sigma2_Pa", "q_Pa", "eps1", "eps2", "gamma"},
                   "hysteresis loops; q = sigma1 - sigma2 (compression positive)");
@@ -156,7 +160,8 @@ int run_cyclic(const std::vector<std::string> &args)
       for (const CycleRecord &c : runs[s].cycles)
         {
           cyc.add(static_cast<long long>(seeds[s])).add(c.n).add(c.gamma).add(c.eps1).add(c.eps2);
-          cyc.add(c.volume_fraction).add(c.sliding_fraction).add(c.coordination).end_row();
+          cyc.add(c.volume_fraction).add(c.sliding_fraction).add(c.coordination);
+          cyc.add(c.contacts_made).add(c.contacts_lost).end_row();
         }
       for (const LoopPoint &l : runs[s].loops)
         {
@@ -165,46 +170,64 @@ int run_cyclic(const std::vector<std::string> &args)
         }
     }
   }
-  double control_mean = nan(), control_max = nan(), control_late = nan();
+
+  // μ = ∞ control of every sample: |γ_N − γ_{N−1}| for N ≥ 2, and its mean over the second
+  // half of the control cycles (after the shakedown), the number C1 compares with 1e-12.
+  struct ControlStats
+  {
+    double mean = nan(), max = nan(), late = nan(), made = nan(), lost = nan();
+  };
+  std::vector<ControlStats> control(n_main);
   if (with_control)
     {
-      const CyclicRun &c = runs[i_ctrl];
-      CsvWriter        ctl(o.out / "control.csv", {"n", "gamma", "increment"},
-                           "mu = infinity control on the first sample; increment = gamma_N - "
-                           "gamma_{N-1}");
-      double sum = 0, mx = 0;
-      int    count = 0;
-      for (std::size_t k = 0; k < c.cycles.size(); ++k)
+      CsvWriter ctl(o.out / "control.csv",
+                    {"seed", "n", "gamma", "increment", "contacts_made", "contacts_lost"},
+                    "mu = infinity control of every sample; increment = gamma_N - gamma_{N-1}");
+      for (std::size_t s = 0; s < n_main; ++s)
         {
-          const double inc = k ? c.cycles[k].gamma - c.cycles[k - 1].gamma : c.cycles[k].gamma;
-          ctl.add(c.cycles[k].n).add(c.cycles[k].gamma).add(inc).end_row();
-          if (k)
+          const CyclicRun &c = runs[i_ctrl + s];
+          double           sum = 0, mx = 0, late = 0, made = 0, lost = 0;
+          int              count = 0, n_late = 0;
+          const std::size_t from = std::max<std::size_t>(1, c.cycles.size() / 2);
+          for (std::size_t k = 0; k < c.cycles.size(); ++k)
             {
-              sum += std::abs(inc);
-              mx = std::max(mx, std::abs(inc));
-              ++count;
+              const double inc = k ? c.cycles[k].gamma - c.cycles[k - 1].gamma : c.cycles[k].gamma;
+              ctl.add(static_cast<long long>(seeds[s])).add(c.cycles[k].n).add(c.cycles[k].gamma);
+              ctl.add(inc).add(c.cycles[k].contacts_made).add(c.cycles[k].contacts_lost).end_row();
+              if (k)
+                {
+                  sum += std::abs(inc);
+                  mx = std::max(mx, std::abs(inc));
+                  ++count;
+                }
+              if (k >= from)
+                {
+                  late += std::abs(inc);
+                  made += c.cycles[k].contacts_made;
+                  lost += c.cycles[k].contacts_lost;
+                  ++n_late;
+                }
+            }
+          if (count)
+            {
+              control[s].mean = sum / count;
+              control[s].max  = mx;
+            }
+          if (n_late)
+            {
+              control[s].late = late / n_late;
+              control[s].made = made / n_late;
+              control[s].lost = lost / n_late;
             }
         }
-      if (count)
-        {
-          control_mean = sum / count;
-          control_max  = mx;
-        }
-      // After the shakedown: the second half of the control cycles.
-      const std::size_t from = std::max<std::size_t>(1, c.cycles.size() / 2);
-      double            late = 0;
-      for (std::size_t k = from; k < c.cycles.size(); ++k)
-        late += std::abs(c.cycles[k].gamma - c.cycles[k - 1].gamma);
-      if (c.cycles.size() > from)
-        control_late = late / static_cast<double>(c.cycles.size() - from);
     }
 
-  // Regimes of the first sample (and rates of all samples for the statistics).
+  // Regimes of every sample; the first sample's are also written at the top level.
   RegimeOptions ro;
-  ro.min_length = static_cast<std::size_t>(std::min(20, std::max(3, base.cycles / 2)));
-  std::vector<double>      rates;
-  RatchetingAnalysis       first;
-  std::vector<std::string> rate_source;
+  ro.min_length = static_cast<std::size_t>(std::min(20, std::max(4, base.cycles / 2)));
+  std::vector<RatchetingAnalysis> analysis(n_main);
+  std::vector<double>             rates;
+  std::vector<std::string>        rate_source;
   for (std::size_t s = 0; s < n_main; ++s)
     {
       std::vector<double> gamma;
@@ -216,10 +239,8 @@ int run_cyclic(const std::vector<std::string> &args)
           rate_source.push_back("too few cycles");
           continue;
         }
-      const RatchetingAnalysis a = detect_ratcheting(gamma, ro);
-      if (s == 0)
-        first = a;
-      if (const Regime *r = longest_regime(a))
+      analysis[s] = detect_ratcheting(gamma, ro);
+      if (const Regime *r = longest_regime(analysis[s]))
         {
           rates.push_back(r->rate_per_cycle);
           rate_source.push_back("longest regime");
@@ -234,14 +255,46 @@ int run_cyclic(const std::vector<std::string> &args)
   std::vector<double> cph;
   for (std::size_t s = 0; s < n_main; ++s)
     cph.push_back(runs[s].ok ? runs[s].cycles_per_hour : nan());
-  const MeanSe     cycles_per_hour = mean_se(cph);
-  QuasiStaticCheck qs;
-  qs.relative_change = nan();
+  const MeanSe cycles_per_hour = mean_se(cph);
+  // Quasi-static check on the first sample: the γ amplitude of cycle 1 and the ratchet
+  // γ_3 − γ_1 of cycles 2–3, at t0 and 2 t0; the larger relative change is reported.
+  QuasiStaticCheck qs, qs_amplitude, qs_ratchet;
+  qs.relative_change = qs_amplitude.relative_change = qs_ratchet.relative_change = nan();
   if (rate_check)
-    qs = quasi_static_check(loop_amplitude(runs[0], 1), loop_amplitude(runs[i_rate], 1));
+    {
+      qs_amplitude = quasi_static_check(loop_amplitude(runs[0], 1), loop_amplitude(runs[i_rate], 1));
+      const auto &a = runs[0].cycles, &b = runs[i_rate].cycles;
+      if (rate_cycles >= 3 && a.size() >= 3 && b.size() >= 3)
+        qs_ratchet = quasi_static_check(a[2].gamma - a[0].gamma, b[2].gamma - b[0].gamma);
+      qs = qs_amplitude;
+      if (std::isfinite(qs_ratchet.relative_change) &&
+          !(qs_ratchet.relative_change <= qs.relative_change))
+        qs = qs_ratchet;
+    }
 
   std::ostringstream json;
   dem::JsonWriter    j(json);
+  const auto         regime_object = [&](std::size_t s, const Regime &r) {
+    j.begin_object();
+    j.field("first", static_cast<long long>(runs[s].cycles[r.first].n));
+    j.field("last", static_cast<long long>(runs[s].cycles[r.last].n));
+    j.field("cycles", static_cast<long long>(r.last - r.first + 1));
+    j.field("rate_per_cycle", r.rate_per_cycle);
+    j.field("r2", r.r2);
+    j.end_object();
+  };
+  const auto burst_array = [&](std::size_t s) {
+    j.begin_array();
+    for (const Burst &b : analysis[s].bursts)
+      {
+        j.begin_object();
+        j.field("first", static_cast<long long>(runs[s].cycles[b.first].n));
+        j.field("last", static_cast<long long>(runs[s].cycles[b.last].n));
+        j.field("delta_gamma", b.delta_gamma);
+        j.end_object();
+      }
+    j.end_array();
+  };
   j.begin_object();
   j.field("program", "rve cyclic");
   j.field("sign_convention",
@@ -271,50 +324,89 @@ int run_cyclic(const std::vector<std::string> &args)
       j.field("volume_fraction", c.volume_fraction);
       j.field("sliding_fraction", c.sliding_fraction);
       j.field("coordination", c.coordination);
+      j.field("contacts_made", c.contacts_made);
+      j.field("contacts_lost", c.contacts_lost);
       j.end_object();
     }
   j.end_array();
   j.key("regimes");
   j.begin_array();
-  for (const Regime &r : first.regimes)
-    {
-      j.begin_object();
-      j.field("first", static_cast<long long>(runs[0].cycles[r.first].n));
-      j.field("last", static_cast<long long>(runs[0].cycles[r.last].n));
-      j.field("rate_per_cycle", r.rate_per_cycle);
-      j.field("r2", r.r2);
-      j.end_object();
-    }
+  for (const Regime &r : analysis[0].regimes)
+    regime_object(0, r);
   j.end_array();
   j.key("bursts");
-  j.begin_array();
-  for (const Burst &b : first.bursts)
-    {
-      j.begin_object();
-      j.field("first", static_cast<long long>(runs[0].cycles[b.first].n));
-      j.field("last", static_cast<long long>(runs[0].cycles[b.last].n));
-      j.field("delta_gamma", b.delta_gamma);
-      j.end_object();
-    }
-  j.end_array();
+  burst_array(0);
   j.field("regime_min_length", static_cast<long long>(ro.min_length));
+  j.field("regime_definition",
+          "R^2 >= 0.95 of the line of gamma_N, half slopes within a factor 1.5, no burst "
+          "increment (apps/rve/ratcheting.h)");
   j.field("ratchet_rate_per_cycle", rates.empty() ? nan() : rates[0]);
   j.field("ratchet_rate_source", rate_source.empty() ? "none" : rate_source[0]);
   write_mean_se(j, "ratchet_rate_over_samples", rate);
+  j.key("per_sample");
+  j.begin_array();
+  for (std::size_t s = 0; s < n_main; ++s)
+    {
+      const CyclicRun &r = runs[s];
+      j.begin_object();
+      j.field("seed", static_cast<unsigned long long>(seeds[s]));
+      j.field("ok", r.ok);
+      j.field("message", r.message);
+      j.field("cycles_run", static_cast<long long>(r.cycles.size()));
+      j.field("initial_volume_fraction", samples[s].volume_fraction);
+      j.field("volume_fraction_first", r.cycles.empty() ? nan() : r.cycles.front().volume_fraction);
+      j.field("volume_fraction_last", r.cycles.empty() ? nan() : r.cycles.back().volume_fraction);
+      j.field("gamma_last", r.cycles.empty() ? nan() : r.cycles.back().gamma);
+      j.key("longest_regime");
+      if (const Regime *g = longest_regime(analysis[s]))
+        regime_object(s, *g);
+      else
+        j.null();
+      j.field("regimes", static_cast<long long>(analysis[s].regimes.size()));
+      j.key("bursts");
+      burst_array(s);
+      j.field("ratchet_rate_per_cycle", rates[s]);
+      j.field("ratchet_rate_source", rate_source[s]);
+      j.field("cycles_per_hour", r.cycles_per_hour);
+      j.key("mu_infinite_control");
+      j.begin_object();
+      j.field("cycles", with_control ? static_cast<long long>(runs[i_ctrl + s].cycles.size()) : 0LL);
+      j.field("mean_abs_accumulation_per_cycle", control[s].mean);
+      j.field("max_abs_accumulation_per_cycle", control[s].max);
+      j.field("mean_abs_accumulation_second_half", control[s].late);
+      j.field("contacts_made_per_cycle_second_half", control[s].made);
+      j.field("contacts_lost_per_cycle_second_half", control[s].lost);
+      j.field("status", with_control ? runs[i_ctrl + s].message : std::string("not run"));
+      j.end_object();
+      j.end_object();
+    }
+  j.end_array();
   j.field("cycles_per_hour", runs[0].cycles_per_hour);
   write_mean_se(j, "cycles_per_hour_over_samples", cycles_per_hour);
   j.field("thesis_cycles_per_hour", 20.0);
   j.field("quasi_static_change", qs.relative_change);
   if (rate_check)
-    write_quasi_static(j, "quasi_static", qs);
-  j.field("quasi_static_quantity", "gamma amplitude of cycle 1, t0 vs 2 t0");
+    {
+      write_quasi_static(j, "quasi_static", qs);
+      write_quasi_static(j, "quasi_static_amplitude", qs_amplitude);
+      write_quasi_static(j, "quasi_static_ratchet", qs_ratchet);
+    }
+  j.field("quasi_static_quantity",
+          "largest of the relative changes of the gamma amplitude of cycle 1 and of the ratchet "
+          "gamma_3 - gamma_1, t0 vs 2 t0, first sample");
+  // The first sample's control at the top level (as before), the statistics over the
+  // samples next to it.
+  std::vector<double> late;
+  for (const ControlStats &c : control)
+    late.push_back(c.late);
   j.key("mu_infinite_control");
   j.begin_object();
   j.field("cycles", control_cycles);
-  j.field("mean_abs_accumulation_per_cycle", control_mean);
-  j.field("max_abs_accumulation_per_cycle", control_max);
-  j.field("mean_abs_accumulation_second_half", control_late);
-  j.field("below_1e-12", control_late < 1e-12);
+  j.field("mean_abs_accumulation_per_cycle", control[0].mean);
+  j.field("max_abs_accumulation_per_cycle", control[0].max);
+  j.field("mean_abs_accumulation_second_half", control[0].late);
+  j.field("below_1e-12", control[0].late < 1e-12);
+  write_mean_se(j, "second_half_over_samples", mean_se(late));
   j.field("status", with_control ? runs[i_ctrl].message : std::string("not run"));
   j.end_object();
   int failed = 0;
@@ -333,7 +425,7 @@ int run_cyclic(const std::vector<std::string> &args)
   std::cerr << "rve cyclic: " << runs[0].cycles.size() << " cycles, gamma_N = "
             << (runs[0].cycles.empty() ? nan() : runs[0].cycles.back().gamma)
             << ", rate/cycle " << (rates.empty() ? nan() : rates[0]) << ", "
-            << runs[0].cycles_per_hour << " cycles/hour, mu=inf accumulation " << control_late
+            << runs[0].cycles_per_hour << " cycles/hour, mu=inf accumulation " << control[0].late
             << ", " << failed << " failed runs\n";
   if (o.plot)
     run_plot_script("rve cyclic", "plot_cyclic.py", o.out);

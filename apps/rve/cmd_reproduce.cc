@@ -48,7 +48,8 @@ ReproduceStage stage(std::string name, std::string command, std::vector<std::str
 }
 
 std::vector<ReproduceStage> make_stages(const ExperimentOptions &o, int cyclic_cycles,
-                                        double cyclic_t0, int cyclic_samples)
+                                        double cyclic_t0, int cyclic_samples,
+                                        int cyclic_control_cycles, int biaxial_samples)
 {
   const std::string seed = std::to_string(o.seed), samples = std::to_string(o.samples);
   const std::string threads = std::to_string(o.threads);
@@ -70,12 +71,18 @@ std::vector<ReproduceStage> make_stages(const ExperimentOptions &o, int cyclic_c
                          "0,0.1,0.2,0.3,0.4,0.5,0.6,0.7", "--directions", "18"},
                         common),
                    "E2 E3 E4 E5"));
-      s.push_back(stage("biaxial", "biaxial",
-                   with({"--pressures", "40,80,160,320,640,1280", "--cells", "20", "--strain", "0.08"}, common),
-                   "B1 B2 B3"));
+      // One sample more than the others: a membrane that fails before the peak leaves a run
+      // out (B1), and the pass rule needs five seeds.
+      std::vector<std::string> b = {"--pressures", "40,80,160,320,640,1280", "--cells", "20",
+                                    "--strain", "0.08", "--seed", seed, "--samples",
+                                    std::to_string(biaxial_samples), "--threads", threads};
+      if (!o.plot)
+        b.push_back("--no-plot");
+      s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3"));
       s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
       std::vector<std::string> c = {"--cycles", std::to_string(cyclic_cycles), "--t0",
                                     dem::JsonWriter::format_number(cyclic_t0), "--seed", seed, "--samples", std::to_string(cyclic_samples),
+                                    "--control-cycles", std::to_string(cyclic_control_cycles),
                                     "--threads", threads};
       if (!o.plot)
         c.push_back("--no-plot");
@@ -209,9 +216,11 @@ int run_reproduce(const std::vector<std::string> &args)
                std::string(""));
   p.add_flag("force", "rerun stages that already finished with the same arguments");
   p.add_flag("report-only", "run nothing; write the report from the finished stages");
-  p.add_int("cyclic-cycles", "load cycles of the cyclic stage (C1)", 260);
-  p.add_double("cyclic-t0", "half period t0 of the cyclic stage [s] (by its quasi-static check)", 0.05);
-  p.add_int("cyclic-samples", "samples of the cyclic stage", 1);
+  p.add_int("cyclic-cycles", "load cycles of the cyclic stage (C1)", 300);
+  p.add_double("cyclic-t0", "half period t0 of the cyclic stage [s] (by its quasi-static check)", 0.025);
+  p.add_int("cyclic-samples", "samples of the cyclic stage", 5);
+  p.add_int("cyclic-control-cycles", "mu = infinity control cycles of every cyclic sample", 20);
+  p.add_int("biaxial-samples", "samples of the biaxial stage (B1-B3)", 6);
   if (!p.parse(args))
     return 0;
   ExperimentOptions o = read_experiment_options(p);
@@ -226,8 +235,18 @@ int run_reproduce(const std::vector<std::string> &args)
   if (cyclic_samples < 1 || cyclic_samples > 1000)
     throw UsageError("argument --cyclic-samples: " + std::to_string(cyclic_samples) +
                      " is outside the allowed range [1, 1000]");
-  std::vector<ReproduceStage> list =
-    make_stages(o, static_cast<int>(cycles), t0, static_cast<int>(cyclic_samples));
+  const long long biaxial_samples = p.get_int("biaxial-samples");
+  if (biaxial_samples < 1 || biaxial_samples > 1000)
+    throw UsageError("argument --biaxial-samples: " + std::to_string(biaxial_samples) +
+                     " is outside the allowed range [1, 1000]");
+  const long long control_cycles = p.get_int("cyclic-control-cycles");
+  if (control_cycles < 0 || control_cycles > 100000)
+    throw UsageError("argument --cyclic-control-cycles: " + std::to_string(control_cycles) +
+                     " is outside the allowed range [0, 100000]");
+  std::vector<ReproduceStage> list = make_stages(o, static_cast<int>(cycles), t0,
+                                                 static_cast<int>(cyclic_samples),
+                                                 static_cast<int>(control_cycles),
+                                                 static_cast<int>(biaxial_samples));
   std::set<std::string> selected;
   {
     std::stringstream ss(p.get_string("stages"));

@@ -32,6 +32,24 @@ double residual_mean(const std::vector<double> &x, const std::vector<double> &y,
   return std::isfinite(integral) ? integral / (hi - lo) : nan;
 }
 
+double residual_mean_error(const std::vector<double> &x, const std::vector<double> &y, double lo,
+                           double hi, int batches)
+{
+  if (batches < 2)
+    throw std::invalid_argument("residual_mean_error: batches = " + std::to_string(batches) +
+                                " < 2");
+  std::vector<double> m;
+  for (int b = 0; b < batches; ++b)
+    m.push_back(residual_mean(x, y, lo + (hi - lo) * b / batches, lo + (hi - lo) * (b + 1) / batches));
+  double mean = 0;
+  for (double v : m)
+    mean += v / batches;
+  double var = 0;
+  for (double v : m)
+    var += (v - mean) * (v - mean) / (batches - 1);
+  return std::sqrt(var / batches);
+}
+
 double relative_difference(double a, double b)
 {
   return std::abs(a - b) / (0.5 * (a + b));
@@ -91,6 +109,8 @@ CriticalStateRun shear_to_critical_state(const CellSample            &sample,
   run.peak_q              = q.empty() ? std::nan("") : *std::max_element(q.begin(), q.end());
   run.residual_void_ratio = residual_mean(eps1, e, st.window_lo(), st.window_hi());
   run.residual_q          = residual_mean(eps1, q, st.window_lo(), st.window_hi());
+  run.residual_void_ratio_error = residual_mean_error(eps1, e, st.window_lo(), st.window_hi());
+  run.residual_q_error          = residual_mean_error(eps1, q, st.window_lo(), st.window_hi());
   run.ok                  = path.ok;
   run.message             = path.message;
   if (run.ok && !(std::isfinite(run.residual_void_ratio) && std::isfinite(run.residual_q)))

@@ -25,6 +25,14 @@ namespace rve
 /// differ or an x that does not increase.
 double residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi);
 
+/// Standard error of residual_mean(x, y, lo, hi) by batch means: the window is cut into
+/// `batches` equal sub-windows, and the error is the standard deviation of their means over
+/// √batches (the records are correlated along the strain, so the spread of single records
+/// would understate it). NaN when a batch mean is NaN; throws std::invalid_argument for
+/// batches < 2 and as residual_mean.
+double residual_mean_error(const std::vector<double> &x, const std::vector<double> &y, double lo,
+                           double hi, int batches = 5);
+
 /// What a critical-state run does.
 struct CriticalStateSettings
 {
@@ -67,6 +75,8 @@ struct CriticalStateRun
   std::vector<CriticalStateRecord> curve;
   double residual_void_ratio = 0; ///< mean e over the residual window (NaN if not reached)
   double residual_q          = 0; ///< mean σ1 − σ2 over the window [Pa]
+  double residual_void_ratio_error = 0; ///< batch-means standard error of residual_void_ratio
+  double residual_q_error          = 0; ///< batch-means standard error of residual_q [Pa]
   double peak_q              = 0; ///< largest σ1 − σ2 of the curve [Pa]
   double lateral_stress_error      = 0; ///< largest |σ2 − p0| of the records [Pa]
   double mean_lateral_stress_error = 0; ///< mean |σ2 − p0| over the records [Pa]

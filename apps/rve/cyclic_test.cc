@@ -6,6 +6,7 @@
 #include "dem/rve_selection.h"
 #include "dem/sample_preparation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -46,6 +47,31 @@ void set_wall_stresses(dem::Assembly &a, double axial, double lateral)
 {
   a.wall(dem::box_bottom).target_stress = a.wall(dem::box_top).target_stress = axial;
   a.wall(dem::box_left).target_stress = a.wall(dem::box_right).target_stress = lateral;
+}
+
+/// Sorted keys of the grain–grain contacts.
+std::vector<dem::CandidatePair> contact_keys(const dem::Assembly &a)
+{
+  std::vector<dem::CandidatePair> k;
+  k.reserve(a.contacts().size());
+  for (const dem::Contact &c : a.contacts())
+    k.push_back(c.key);
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+/// Number of keys of the sorted list x that are not in the sorted list y.
+int count_missing(const std::vector<dem::CandidatePair> &x, const std::vector<dem::CandidatePair> &y)
+{
+  int         n = 0;
+  std::size_t j = 0;
+  for (const dem::CandidatePair &k : x)
+    {
+      while (j < y.size() && y[j] < k)
+        ++j;
+      n += !(j < y.size() && y[j] == k);
+    }
+  return n;
 }
 
 dem::Vec2 frame_centre(const dem::Assembly &a)
@@ -162,6 +188,8 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
           double                        ns_sum = 0;
           int                           ns_count = 0;
           double                        e1 = 0, e2 = 0;
+          int                           made = 0, lost = 0;
+          std::vector<dem::CandidatePair> keys = contact_keys(a);
           for (long k = 1; k <= steps_per_cycle; ++k)
             {
               ++step;
@@ -182,6 +210,10 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
                   e2                 = -de(0, 0);
                   ns_sum += dem::sliding_fraction(a);
                   ++ns_count;
+                  std::vector<dem::CandidatePair> now = contact_keys(a);
+                  made += count_missing(now, keys);
+                  lost += count_missing(keys, now);
+                  keys = std::move(now);
                   LoopPoint lp;
                   lp.n      = n;
                   lp.time   = t;
@@ -203,6 +235,8 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
           c.volume_fraction  = 1 / (1 + dem::box_void_ratio(a));
           c.sliding_fraction = ns_count ? ns_sum / ns_count : 0;
           c.coordination     = dem::coordination_number(a);
+          c.contacts_made    = made;
+          c.contacts_lost    = lost;
           run.cycles.push_back(c);
           if (on_cycle)
             on_cycle(c);

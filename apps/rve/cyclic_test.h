@@ -79,6 +79,12 @@ struct CycleRecord
   double volume_fraction  = 0; ///< Φ_N
   double sliding_fraction = 0; ///< mean n_s over the cycle's records
   double coordination     = 0;
+  /// Grain–grain contacts that appeared / disappeared between consecutive records of the
+  /// cycle (records_per_cycle per cycle; a contact that opens and closes between two records
+  /// is not seen). With μ = ∞ these are the only irreversible events left: a contact that
+  /// opens loses its tangential spring (MODEL.md §2).
+  int contacts_made = 0;
+  int contacts_lost = 0;
 };
 
 /// A point of a hysteresis loop.

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -20,26 +19,13 @@ double median(std::vector<double> v)
   return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
-/// σ = 1.4826 MAD(Δ²γ)/√6; 0 for fewer than 4 values.
-double estimate_noise(const std::vector<double> &gamma)
-{
-  if (gamma.size() < 4)
-    return 0.0;
-  std::vector<double> d2;
-  for (std::size_t i = 1; i + 1 < gamma.size(); ++i)
-    d2.push_back(gamma[i + 1] - 2.0 * gamma[i] + gamma[i - 1]);
-  const double m = median(d2);
-  for (double &d : d2)
-    d = std::abs(d - m);
-  return 1.4826 * median(d2) / std::sqrt(6.0);
-}
-
-/// Prefix sums of centred (N, γ_N) giving the SSE of the least-squares line of any
-/// segment in O(1); long double keeps the cancellation below the smallest penalty.
-class SegmentCost
+/// Prefix sums of centred (N, γ_N): the least-squares line of any window in O(1). Long
+/// double keeps the cancellation of a window's small variance against its offset from the
+/// series mean far below the R² resolution.
+class WindowLines
 {
 public:
-  explicit SegmentCost(const std::vector<double> &gamma)
+  explicit WindowLines(const std::vector<double> &gamma)
       : sx(gamma.size() + 1, 0.0L), sy(gamma.size() + 1, 0.0L), sxx(gamma.size() + 1, 0.0L),
         sxy(gamma.size() + 1, 0.0L), syy(gamma.size() + 1, 0.0L)
   {
@@ -61,61 +47,61 @@ public:
       }
   }
 
-  /// SSE of the line through γ_i … γ_{end−1}.
-  long double operator()(std::size_t begin, std::size_t end) const
+  /// SSE of the least-squares line over γ_first … γ_last.
+  long double sse(std::size_t first, std::size_t last) const
   {
-    const long double m   = static_cast<long double>(end - begin);
-    const long double x   = sx[end] - sx[begin];
-    const long double y   = sy[end] - sy[begin];
-    const long double cxx = sxx[end] - sxx[begin] - x * x / m;
-    const long double cxy = sxy[end] - sxy[begin] - x * y / m;
-    const long double cyy = syy[end] - syy[begin] - y * y / m;
-    const long double sse = end - begin > 2 ? cyy - cxy * cxy / cxx : 0.0L;
-    return std::max(sse, 0.0L);
+    const std::size_t b = first, e = last + 1;
+    const long double m   = static_cast<long double>(e - b);
+    const long double x   = sx[e] - sx[b];
+    const long double y   = sy[e] - sy[b];
+    const long double cxx = sxx[e] - sxx[b] - x * x / m;
+    const long double cxy = sxy[e] - sxy[b] - x * y / m;
+    const long double cyy = syy[e] - syy[b] - y * y / m;
+    return std::max(0.0L, cxx > 0 ? cyy - cxy * cxy / cxx : cyy);
+  }
+
+  struct Line
+  {
+    long double slope = 0, r2 = 0;
+  };
+
+  /// Line over γ_first … γ_last (inclusive, at least two values).
+  Line operator()(std::size_t first, std::size_t last) const
+  {
+    const std::size_t b = first, e = last + 1;
+    const long double m   = static_cast<long double>(e - b);
+    const long double x   = sx[e] - sx[b];
+    const long double y   = sy[e] - sy[b];
+    const long double cxx = sxx[e] - sxx[b] - x * x / m;
+    const long double cxy = sxy[e] - sxy[b] - x * y / m;
+    const long double cyy = syy[e] - syy[b] - y * y / m;
+    Line l;
+    l.slope = cxx > 0 ? cxy / cxx : 0.0L;
+    l.r2    = cxx > 0 && cyy > 0 ? std::min(1.0L, cxy * cxy / (cxx * cyy)) : 0.0L;
+    return l;
   }
 
 private:
   std::vector<long double> sx, sy, sxx, sxy, syy;
 };
 
-/// Optimal penalised segmentation (PELT); returns the first index of every segment.
-std::vector<std::size_t> segment(const std::vector<double> &gamma, long double beta)
+/// Criteria 1 and 2 of the header for the window first..last.
+bool constant_rate(const WindowLines &lines, std::size_t first, std::size_t last,
+                   const RegimeOptions &o, long double &r2)
 {
-  const std::size_t        n = gamma.size();
-  const SegmentCost        cost(gamma);
-  std::vector<long double> best(n + 1, 0.0L);
-  std::vector<std::size_t> previous(n + 1, 0);
-  std::vector<std::size_t> candidates{0};
-  best[0] = -beta;
-  std::vector<long double> value;
-  for (std::size_t t = 1; t <= n; ++t)
-    {
-      value.resize(candidates.size());
-      long double f   = std::numeric_limits<long double>::infinity();
-      std::size_t arg = 0;
-      for (std::size_t c = 0; c < candidates.size(); ++c)
-        {
-          value[c] = best[candidates[c]] + cost(candidates[c], t);
-          if (value[c] + beta < f)
-            {
-              f   = value[c] + beta;
-              arg = candidates[c];
-            }
-        }
-      best[t]          = f;
-      previous[t]      = arg;
-      std::size_t kept = 0;
-      for (std::size_t c = 0; c < candidates.size(); ++c)
-        if (value[c] <= f)
-          candidates[kept++] = candidates[c];
-      candidates.resize(kept);
-      candidates.push_back(t);
-    }
-  std::vector<std::size_t> starts;
-  for (std::size_t t = n; t > 0; t = previous[t])
-    starts.push_back(previous[t]);
-  std::reverse(starts.begin(), starts.end());
-  return starts;
+  const WindowLines::Line whole = lines(first, last);
+  if (!(whole.r2 >= o.min_r2) || whole.slope == 0)
+    return false;
+  const std::size_t half = (last - first + 1) / 2;
+  const long double s1   = lines(first, first + half - 1).slope;
+  const long double s2   = lines(first + half, last).slope;
+  if (!(s1 * whole.slope > 0 && s2 * whole.slope > 0))
+    return false;
+  const long double ratio = std::abs(s1) > std::abs(s2) ? s1 / s2 : s2 / s1;
+  if (!(ratio <= o.max_half_rate_ratio))
+    return false;
+  r2 = whole.r2;
+  return true;
 }
 } // namespace
 
@@ -153,31 +139,121 @@ LinearFit fit_line(const std::vector<double> &values, std::size_t first, std::si
   return fit;
 }
 
-RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const RegimeOptions &options)
+RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const RegimeOptions &o)
 {
+  if (o.min_length < 4)
+    throw std::invalid_argument("detect_ratcheting: min_length " + std::to_string(o.min_length) +
+                                " < 4 (each half of a regime needs a line)");
+  if (o.burst_window < 3 || o.burst_window % 2 == 0)
+    throw std::invalid_argument("detect_ratcheting: burst_window " +
+                                std::to_string(o.burst_window) + " must be odd and ≥ 3");
   RatchetingAnalysis a;
-  if (gamma.empty())
+  const std::size_t  n = gamma.size();
+  if (n < o.min_length)
     return a;
-  const auto [lo, hi] = std::minmax_element(gamma.begin(), gamma.end());
-  const double floor  = std::max(1e-9 * (*hi - *lo), 1e-300);
-  a.noise   = std::max(options.noise > 0.0 ? options.noise : estimate_noise(gamma), floor);
-  a.penalty = options.penalty > 0.0
-                  ? options.penalty
-                  : 4.0 * std::log(std::max<double>(2.0, static_cast<double>(gamma.size())));
-  const long double beta =
-      static_cast<long double>(a.penalty) * static_cast<long double>(a.noise) * a.noise;
-  a.segment_starts = segment(gamma, beta);
 
-  for (std::size_t s = 0; s < a.segment_starts.size(); ++s)
+  // Burst increments (criterion 3).
+  std::vector<double> deviation(n, 0.0); // deviation[i] of the increment γ_i − γ_{i−1}
+  std::vector<double> local_rate(n, 0.0); // median increment around i
+  const std::size_t   w = o.burst_window / 2;
+  for (std::size_t i = 1; i < n; ++i)
     {
-      const std::size_t first = a.segment_starts[s];
-      const std::size_t last =
-          s + 1 < a.segment_starts.size() ? a.segment_starts[s + 1] - 1 : gamma.size() - 1;
-      if (last - first + 1 < options.min_length)
+      const std::size_t   lo = i > w ? i - w : 1, hi = std::min(n - 1, i + w);
+      std::vector<double> local;
+      for (std::size_t k = lo; k <= hi; ++k)
+        local.push_back(gamma[k] - gamma[k - 1]);
+      local_rate[i] = median(local);
+      deviation[i]  = std::abs(gamma[i] - gamma[i - 1] - local_rate[i]);
+    }
+  const auto [lo, hi] = std::minmax_element(gamma.begin(), gamma.end());
+  a.increment_scale   = std::max(
+    1.4826 * median(std::vector<double>(deviation.begin() + 1, deviation.end())),
+    std::max(1e-12 * (*hi - *lo), 1e-300));
+  std::vector<std::size_t> bursts_before(n + 1, 0); // burst increments with index < i
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      const bool burst = i > 0 && deviation[i] > o.burst_threshold * a.increment_scale &&
+                         deviation[i] > std::abs(local_rate[i]);
+      if (burst)
+        a.burst_increments.push_back(i);
+      bursts_before[i + 1] = bursts_before[i] + burst;
+    }
+  // No burst increment among γ_{first+1} − γ_first … γ_last − γ_{last−1}.
+  const auto burst_free = [&](std::size_t first, std::size_t last) {
+    return bursts_before[last + 1] == bursts_before[first + 1];
+  };
+
+  // Longest windows first, in the free stretches of cycles.
+  const WindowLines                                 lines(gamma);
+  std::vector<std::pair<std::size_t, std::size_t>> free{{0, n - 1}};
+  while (!free.empty())
+    {
+      const auto [f0, f1] = free.back();
+      free.pop_back();
+      if (f1 < f0 || f1 - f0 + 1 < o.min_length)
         continue;
-      const LinearFit line = fit_line(gamma, first, last);
-      if (line.r2 >= options.min_r2 && line.rms_residual <= options.max_rms_over_noise * a.noise)
-        a.regimes.push_back({first, last, line.rate, line.r2, line.rms_residual});
+      std::size_t best_first = 0, best_last = 0, best_len = 0;
+      long double best_r2 = -1;
+      for (std::size_t first = f0; first + o.min_length - 1 <= f1; ++first)
+        {
+          if (f1 - first + 1 < best_len)
+            break;
+          for (std::size_t last = f1; last >= first + o.min_length - 1; --last)
+            {
+              const std::size_t len = last - first + 1;
+              if (len < best_len)
+                break;
+              long double r2 = 0;
+              if (!burst_free(first, last) || !constant_rate(lines, first, last, o, r2))
+                continue;
+              if (len > best_len || r2 > best_r2)
+                {
+                  best_first = first;
+                  best_last  = last;
+                  best_len   = len;
+                  best_r2    = r2;
+                }
+              break; // the longest window starting at `first`
+            }
+        }
+      if (best_len == 0)
+        continue;
+      const LinearFit line = fit_line(gamma, best_first, best_last);
+      a.regimes.push_back({best_first, best_last, line.rate, line.r2, line.rms_residual});
+      if (best_first > f0)
+        free.emplace_back(f0, best_first - 1);
+      free.emplace_back(best_last + 1, f1);
+    }
+  std::sort(a.regimes.begin(), a.regimes.end(),
+            [](const Regime &x, const Regime &y) { return x.first < y.first; });
+  // Two regimes that touch with no burst increment in either or between them: their common boundary
+  // moves to where two lines fit best, e.g. onto a kink of the rate, if both pieces still
+  // pass the criteria.
+  for (std::size_t k = 0; k + 1 < a.regimes.size(); ++k)
+    {
+      Regime &r = a.regimes[k], &s = a.regimes[k + 1];
+      if (r.last + 1 != s.first || !burst_free(r.first, s.last))
+        continue;
+      std::size_t best_t = r.last;
+      long double best   = lines.sse(r.first, r.last) + lines.sse(s.first, s.last);
+      for (std::size_t t = r.first + o.min_length - 1; t + o.min_length <= s.last; ++t)
+        {
+          long double r2a = 0, r2b = 0;
+          const long double e = lines.sse(r.first, t) + lines.sse(t + 1, s.last);
+          if (e < best && constant_rate(lines, r.first, t, o, r2a) &&
+              constant_rate(lines, t + 1, s.last, o, r2b))
+            {
+              best   = e;
+              best_t = t;
+            }
+        }
+      if (best_t == r.last)
+        continue;
+      const std::size_t r_first = r.first, s_last = s.last;
+      const LinearFit   a_line = fit_line(gamma, r_first, best_t);
+      const LinearFit   b_line = fit_line(gamma, best_t + 1, s_last);
+      r = {r_first, best_t, a_line.rate, a_line.r2, a_line.rms_residual};
+      s = {best_t + 1, s_last, b_line.rate, b_line.r2, b_line.rms_residual};
     }
   for (std::size_t k = 0; k + 1 < a.regimes.size(); ++k)
     {

@@ -340,7 +340,12 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
   if (!usable(stages, "critical", r))
     return r;
   const json &s  = stages.at("critical").summary;
-  r.quasi_static = qs_text(num(s, "quasi_static_change"), "residual e and q at half the strain rate");
+  const double noise = num(s, "quasi_static_noise");
+  std::string  what  = "residual e and q at half the strain rate";
+  if (std::isfinite(noise))
+    what += ", largest for " + str(s, "quasi_static_quantity") + "; statistical error of that "
+            "change (batch means of the two window means) " + fmt(100 * noise, 2) + " %";
+  r.quasi_static = qs_text(num(s, "quasi_static_change"), what);
   std::vector<double> de, dq;
   for (const json &x : arr(s, "samples"))
     {
@@ -351,6 +356,22 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("|q_dense − q_loose| / mean, residual", "≤ 0.15", mean_se(dq), {0, 0.15}));
   r.notes.push_back("choice: periodic cell, axial strain ramped with σ2 = p0 held (see "
                     "apps/rve/README.md, rve critical-state)");
+  // Diagnostic, not judged: the signed differences separate a systematic dense–loose gap
+  // from the scatter of one seed's window means (the mean of |Δ| contains both).
+  std::vector<double> se_, sq_;
+  for (const json &x : arr(s, "samples"))
+    {
+      const json  &d = x.contains("dense") ? x["dense"] : json();
+      const json  &l = x.contains("loose") ? x["loose"] : json();
+      const double ed = num(d, "residual_void_ratio"), el = num(l, "residual_void_ratio");
+      const double qd = num(d, "residual_q_Pa"), ql = num(l, "residual_q_Pa");
+      se_.push_back((ed - el) / (0.5 * (ed + el)));
+      sq_.push_back((qd - ql) / (0.5 * (qd + ql)));
+    }
+  const MeanSe me = mean_se(se_), mq = mean_se(sq_);
+  r.notes.push_back("signed (dense − loose) / mean, not judged: e " + fmt(me.mean, 3) + " ± " +
+                    fmt(me.se, 2) + ", q " + fmt(mq.mean, 3) + " ± " + fmt(mq.se, 2) +
+                    " over " + std::to_string(me.n) + " seeds");
   return r;
 }
 
@@ -666,38 +687,41 @@ ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
                  "ratcheting regimes of constant Δγ per cycle separated by bursts; Φ ≈ 0.848, rising");
   if (!usable(stages, "cyclic", r))
     return r;
-  const json         &s       = stages.at("cyclic").summary;
-  const std::size_t   samples = static_cast<std::size_t>(std::max(0.0, num(s, "samples")));
-  r.quasi_static = qs_text(num(s, "quasi_static_change"), "γ amplitude of cycle 1 at 2 t0");
-  double longest = 0, r2 = nan;
-  for (const json &g : arr(s, "regimes"))
+  const json &s = stages.at("cyclic").summary;
+  r.quasi_static = qs_text(num(s, "quasi_static_change"),
+                           "γ amplitude of cycle 1 and ratchet γ3 − γ1 at 2 t0, first sample");
+  // Per sample (cyclic/summary.json `per_sample`): a failed run counts as no value.
+  std::vector<double> longest, phi_last, phi_rise, control;
+  double              max_r2 = nan;
+  std::size_t         bursts = 0, cycles_run = 0;
+  for (const json &p : arr(s, "per_sample"))
     {
-      const double len = num(g, "last") - num(g, "first") + 1;
-      if (num(g, "r2") > 0.95 && len > longest)
-        {
-          longest = len;
-          r2      = num(g, "r2");
-        }
+      const bool ok = p.value("ok", false);
+      const json &g = p.contains("longest_regime") ? p["longest_regime"] : json();
+      longest.push_back(!ok ? nan : g.is_object() ? num(g, "cycles") : 0.0);
+      if (ok && g.is_object())
+        max_r2 = std::isfinite(max_r2) ? std::max(max_r2, num(g, "r2")) : num(g, "r2");
+      phi_last.push_back(ok ? num(p, "volume_fraction_last") : nan);
+      phi_rise.push_back(ok ? num(p, "volume_fraction_last") - num(p, "volume_fraction_first") : nan);
+      const json &c = p.contains("mu_infinite_control") ? p["mu_infinite_control"] : json();
+      control.push_back(num(c, "mean_abs_accumulation_second_half"));
+      bursts += arr(p, "bursts").size();
+      cycles_run = std::max(cycles_run, static_cast<std::size_t>(num(p, "cycles_run")));
     }
-  const json &cycles = arr(s, "cycles");
-  const double phi_first = cycles.empty() ? nan : num(cycles.front(), "volume_fraction");
-  const double phi_last  = cycles.empty() ? nan : num(cycles.back(), "volume_fraction");
-  const double se        = samples >= 2 ? 0.0 : nan; // one sample: no standard error
-  r.items.push_back(item("longest ratcheting regime with R² > 0.95 [cycles] (first sample)",
-                         "≥ 200", {longest, se, samples}, {200, inf},
-                         "R² " + fmt(r2, 4) + " of " + fmt(static_cast<double>(cycles.size()), 4) +
-                           " cycles"));
-  r.items.push_back(item("Φ after the last cycle (first sample)", "0.83–0.87", {phi_last, se, samples},
-                         {0.83, 0.87}));
-  r.items.push_back(item("Φ_last − Φ_first (rising)", "> 0", {phi_last - phi_first, se, samples},
-                         {0, inf}));
-  const json   &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
+  r.items.push_back(item("longest ratcheting regime [cycles] (R² ≥ 0.95, apps/rve/ratcheting.h)",
+                         "≥ 200", mean_se(longest), {200, inf},
+                         "of " + std::to_string(cycles_run) + " cycles"));
+  r.items.push_back(item("Φ after the last cycle", "0.83–0.87", mean_se(phi_last), {0.83, 0.87}));
+  r.items.push_back(item("Φ_last − Φ_first (rising)", "> 0", mean_se(phi_rise), {0, inf}));
+  const json &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
   r.items.push_back(item("μ = ∞ control: mean |γ_N − γ_{N−1}| over the second half of its cycles",
-                         "< 1e-12", {num(ctrl, "mean_abs_accumulation_second_half"), se, samples},
-                         {0, 1e-12}, fmt(num(ctrl, "cycles"), 3) + " control cycles"));
-  const std::size_t bursts = arr(s, "bursts").size();
-  r.notes.push_back("bursts between regimes reported: " + std::to_string(bursts) +
-                    " (cyclic/summary.json `bursts`)");
+                         "< 1e-12", mean_se(control), {0, 1e-12},
+                         fmt(num(ctrl, "cycles"), 3) + " control cycles per sample"));
+  r.notes.push_back("regime: R² ≥ 0.95 of the line of γ_N (TARGETS.md), halves' slopes within "
+                    "a factor 1.5, no burst increment; the largest R² of the longest regimes: " +
+                    fmt(max_r2, 4));
+  r.notes.push_back("bursts between regimes over the samples: " + std::to_string(bursts) +
+                    " (cyclic/summary.json `per_sample` `bursts`)");
   r.notes.push_back("cycles per hour of this run: " + fmt(num(s, "cycles_per_hour"), 4) +
                     " (thesis 20 at t0 = 0.25 s)");
   return r;

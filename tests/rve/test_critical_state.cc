@@ -27,6 +27,18 @@ void sample(double x_end, int n, F f, std::vector<double> &x, std::vector<double
 }
 } // namespace
 
+TEST(ResidualMeanError, BatchMeansOfKnownCurves)
+{
+  // y = x on [0, 1], 5 batches: batch means 0.1 … 0.9, sd √0.1, error √0.1/√5 = √0.02.
+  const std::vector<double> x{0.0, 0.25, 0.5, 0.75, 1.0};
+  EXPECT_NEAR(rve::residual_mean_error(x, x, 0.0, 1.0), std::sqrt(0.02), 1e-14);
+  EXPECT_NEAR(rve::residual_mean_error(x, {2.0, 2.0, 2.0, 2.0, 2.0}, 0.0, 1.0), 0.0, 1e-15);
+  // Two batches of y = x on [0, 1]: means 0.25 and 0.75, sd √0.125, error 0.25.
+  EXPECT_NEAR(rve::residual_mean_error(x, x, 0.0, 1.0, 2), 0.25, 1e-14);
+  EXPECT_THROW(rve::residual_mean_error(x, x, 0.0, 1.0, 1), std::invalid_argument);
+  EXPECT_TRUE(std::isnan(rve::residual_mean_error(x, x, 0.0, 1.5)));
+}
+
 TEST(ResidualMean, IsExactForALinearCurveWithAWindowBetweenSamples)
 {
   std::vector<double> x, y;

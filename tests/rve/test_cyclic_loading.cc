@@ -62,7 +62,16 @@ TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
       EXPECT_NEAR(c.gamma, c.eps1 - c.eps2, 1e-15);
       EXPECT_GT(c.coordination, 2.0);
       EXPECT_GE(c.sliding_fraction, 0.0);
+      EXPECT_GE(c.contacts_made, 0);
+      EXPECT_GE(c.contacts_lost, 0);
     }
+  // Contacts made minus lost over a cycle is the change of the contact count between the
+  // cycle ends (coordination = 2 N_c / N).
+  const double n_grains = static_cast<double>(s.assembly.n_grains());
+  for (std::size_t k = 1; k < r.cycles.size(); ++k)
+    EXPECT_NEAR(r.cycles[k].contacts_made - r.cycles[k].contacts_lost,
+                0.5 * n_grains * (r.cycles[k].coordination - r.cycles[k - 1].coordination), 1e-9)
+      << "cycle " << r.cycles[k].n;
   // Raising σ2 above σ1 = p0 extends the sample along axis 1: γ < 0 accumulates.
   EXPECT_LT(r.cycles.back().gamma, 0.0);
   const double frictional = std::abs(r.cycles[2].gamma - r.cycles[1].gamma);

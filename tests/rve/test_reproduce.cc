@@ -154,6 +154,54 @@ TEST(Reproduce, E4FitsPerSampleOverResolvedStates)
   EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
 }
 
+json cyclic_summary(const std::vector<double> &regime_cycles, const std::vector<double> &phi_rise,
+                    double control)
+{
+  json s = {{"per_sample", json::array()},
+            {"quasi_static_change", 0.003},
+            {"mu_infinite_control", {{"cycles", 20}}}};
+  for (std::size_t i = 0; i < regime_cycles.size(); ++i)
+    {
+      json p = {{"seed", i + 1},
+                {"ok", true},
+                {"cycles_run", 300},
+                {"volume_fraction_first", 0.84},
+                {"volume_fraction_last", 0.84 + phi_rise[i]},
+                {"bursts", json::array({json::object(), json::object()})},
+                {"mu_infinite_control", {{"mean_abs_accumulation_second_half", control}}}};
+      p["longest_regime"] = regime_cycles[i] > 0
+                              ? json{{"first", 50}, {"last", 49 + regime_cycles[i]},
+                                     {"cycles", regime_cycles[i]}, {"r2", 0.99}}
+                              : json();
+      s["per_sample"].push_back(p);
+    }
+  return s;
+}
+
+TEST(Reproduce, C1JudgedPerSample)
+{
+  std::map<std::string, ReproduceStage> st;
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 1e-14));
+  auto rows    = rve::evaluate_rows(st);
+  const ReproduceRow &c1 = row(rows, "C1");
+  EXPECT_EQ(c1.verdict, Verdict::pass);
+  EXPECT_EQ(c1.seeds, 5u);
+  EXPECT_NEAR(c1.items[0].value.mean, 240.0, 1e-12);
+  EXPECT_NEAR(c1.items[1].value.mean, 0.8414, 1e-12);
+  // A sample without a regime counts as 0 cycles; a drifting control misses.
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 0, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 2e-6));
+  rows         = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "C1").verdict, Verdict::miss);
+  EXPECT_NEAR(row(rows, "C1").items[0].value.mean, 192.0, 1e-12);
+  EXPECT_EQ(row(rows, "C1").items[0].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::miss);
+  // Compaction that reverses: Φ not rising.
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 220, 260, 230}, {-1e-3, -2e-3, -1e-3, -1e-3, -2e-3}, 0));
+  rows         = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "C1").items[2].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::pass);
+}
+
 TEST(Reproduce, CombineVerdicts)
 {
   rve::ReproduceItem pass, miss, inc;
