@@ -50,14 +50,8 @@ public:
   /// SSE of the least-squares line over γ_first … γ_last.
   long double sse(std::size_t first, std::size_t last) const
   {
-    const std::size_t b = first, e = last + 1;
-    const long double m   = static_cast<long double>(e - b);
-    const long double x   = sx[e] - sx[b];
-    const long double y   = sy[e] - sy[b];
-    const long double cxx = sxx[e] - sxx[b] - x * x / m;
-    const long double cxy = sxy[e] - sxy[b] - x * y / m;
-    const long double cyy = syy[e] - syy[b] - y * y / m;
-    return std::max(0.0L, cxx > 0 ? cyy - cxy * cxy / cxx : cyy);
+    const Moments c = moments(first, last);
+    return std::max(0.0L, c.xx > 0 ? c.yy - c.xy * c.xy / c.xx : c.yy);
   }
 
   struct Line
@@ -68,20 +62,28 @@ public:
   /// Line over γ_first … γ_last (inclusive, at least two values).
   Line operator()(std::size_t first, std::size_t last) const
   {
-    const std::size_t b = first, e = last + 1;
-    const long double m   = static_cast<long double>(e - b);
-    const long double x   = sx[e] - sx[b];
-    const long double y   = sy[e] - sy[b];
-    const long double cxx = sxx[e] - sxx[b] - x * x / m;
-    const long double cxy = sxy[e] - sxy[b] - x * y / m;
-    const long double cyy = syy[e] - syy[b] - y * y / m;
-    Line l;
-    l.slope = cxx > 0 ? cxy / cxx : 0.0L;
-    l.r2    = cxx > 0 && cyy > 0 ? std::min(1.0L, cxy * cxy / (cxx * cyy)) : 0.0L;
+    const Moments c = moments(first, last);
+    Line          l;
+    l.slope = c.xx > 0 ? c.xy / c.xx : 0.0L;
+    l.r2    = c.xx > 0 && c.yy > 0 ? std::min(1.0L, c.xy * c.xy / (c.xx * c.yy)) : 0.0L;
     return l;
   }
 
 private:
+  /// Centred second moments of the window: Σ(x − x̄)², Σ(x − x̄)(y − ȳ), Σ(y − ȳ)².
+  struct Moments
+  {
+    long double xx = 0, xy = 0, yy = 0;
+  };
+  Moments moments(std::size_t first, std::size_t last) const
+  {
+    const std::size_t b = first, e = last + 1;
+    const long double m = static_cast<long double>(e - b);
+    const long double x = sx[e] - sx[b];
+    const long double y = sy[e] - sy[b];
+    return {sxx[e] - sxx[b] - x * x / m, sxy[e] - sxy[b] - x * y / m, syy[e] - syy[b] - y * y / m};
+  }
+
   std::vector<long double> sx, sy, sxx, sxy, syy;
 };
 
