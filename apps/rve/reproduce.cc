@@ -587,22 +587,41 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
                            mean_se(per_sample(g, p, 0.0, "nu")), {0.03, 0.15}));
   // Fourier vs direct R(0°), R(90°): the largest relative difference over the states.
   std::vector<double> worst_e(g.samples, 0.0), worst_nu(g.samples, 0.0);
+  std::vector<double> worst_e_below(g.samples, 0.0), worst_nu_below(g.samples, 0.0);
+  double              top_ratio = -inf;
+  for (const auto &[key, x] : g.state)
+    top_ratio = std::max(top_ratio, key.second);
   for (const auto &[key, x] : g.state)
     {
       const std::vector<double> de = per_sample(g, key.first, key.second, "E_relative_difference", "direct_check");
       const std::vector<double> dn = per_sample(g, key.first, key.second, "nu_relative_difference", "direct_check");
+      const bool below = key.second < top_ratio - 1e-9;
       for (std::size_t i = 0; i < g.samples; ++i)
         {
           if (std::isfinite(de[i]))
-            worst_e[i] = std::max(worst_e[i], de[i]);
+            {
+              worst_e[i] = std::max(worst_e[i], de[i]);
+              if (below)
+                worst_e_below[i] = std::max(worst_e_below[i], de[i]);
+            }
           if (std::isfinite(dn[i]))
-            worst_nu[i] = std::max(worst_nu[i], dn[i]);
+            {
+              worst_nu[i] = std::max(worst_nu[i], dn[i]);
+              if (below)
+                worst_nu_below[i] = std::max(worst_nu_below[i], dn[i]);
+            }
         }
     }
   r.items.push_back(item("Fourier vs direct E, largest relative difference over the states",
                          "≤ 0.05", mean_se(worst_e), {0, 0.05}));
   r.items.push_back(item("Fourier vs direct ν, largest relative difference over the states",
                          "≤ 0.05", mean_se(worst_nu), {0, 0.05}));
+  {
+    const MeanSe be = mean_se(worst_e_below), bn = mean_se(worst_nu_below);
+    r.notes.push_back("Fourier vs direct without the highest ratio q/p = " + fmt(top_ratio, 2) +
+                      " (not judged): largest E difference " + fmt(be.mean, 3) + " ± " +
+                      fmt(be.se, 2) + ", ν " + fmt(bn.mean, 3) + " ± " + fmt(bn.se, 2));
+  }
   r.notes.push_back("initial biaxial ν ≈ 0.07 of the thesis: see ν(q = 0)");
   r.notes.push_back(pressures_note(g));
   return r;
