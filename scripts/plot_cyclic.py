@@ -37,7 +37,6 @@ def main():
     first = [r for r in cycles if r["seed"] == seed]
     n = [int(r["n"]) for r in first]
     gamma = [float(r["gamma"]) for r in first]
-    phi = [float(r["volume_fraction"]) for r in first]
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     mu = summary.get("friction")
@@ -79,7 +78,13 @@ def main():
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.plot(n, phi, "k.-", ms=3, lw=0.8)
+    for k, sd in enumerate(seeds):
+        rows = [r for r in cycles if r["seed"] == sd]
+        ax.plot([int(r["n"]) for r in rows], [float(r["volume_fraction"]) for r in rows],
+                ".-" if k == 0 else "-", color="k" if k == 0 else "0.6", ms=3, lw=0.8,
+                label=f"seed {sd}" if k == 0 else ("other seeds" if k == 1 else None))
+    if len(seeds) > 1:
+        ax.legend(fontsize=8)
     ax.set_xlabel("cycle N")
     ax.set_ylabel(r"volume fraction $\Phi_N$")
     fig.tight_layout()
