@@ -2,9 +2,10 @@
 """Plots of an `rve cyclic` run: usage plot_cyclic.py DIR.
 
 Reads DIR/cycles.csv, DIR/loops.csv, DIR/summary.json (and DIR/control.csv) and writes
-  DIR/gamma_cycles.png       gamma_N versus N (first sample) with the ratcheting regimes'
-                             fitted lines, and the mu = infinity control;
-  DIR/volume_fraction.png    Phi_N versus N;
+  DIR/gamma_cycles.png       gamma_N versus N (every sample, the first in black) with the
+                             ratcheting regimes' fitted lines (all of the first sample, the
+                             longest of the others), and the mu = infinity controls;
+  DIR/volume_fraction.png    Phi_N versus N (every sample);
   DIR/hysteresis.png         q = sigma1 - sigma2 versus gamma, one loop per cycle (colour ~ N).
 Signs: compression positive, gamma = eps1 - eps2, axis 1 = y (axial), axis 2 = x (lateral).
 """
@@ -34,9 +35,6 @@ def main():
         summary = json.load(f)
     cycles = read_csv(os.path.join(d, "cycles.csv"))
     seed = cycles[0]["seed"] if cycles else None
-    first = [r for r in cycles if r["seed"] == seed]
-    n = [int(r["n"]) for r in first]
-    gamma = [float(r["gamma"]) for r in first]
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     mu = summary.get("friction")
