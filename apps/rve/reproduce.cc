@@ -100,6 +100,19 @@ bool usable(const std::map<std::string, ReproduceStage> &stages, const std::stri
   return true;
 }
 
+/// Text for a Markdown table cell: a literal '|' (as in |α| or |Δe|) would end the cell.
+std::string cell(const std::string &text)
+{
+  std::string out;
+  for (char c : text)
+    {
+      if (c == '|')
+        out += '\\';
+      out += c;
+    }
+  return out;
+}
+
 std::string qs_text(double change, const std::string &what)
 {
   if (!std::isfinite(change))
@@ -856,8 +869,9 @@ void write_reproduce_report(const std::filesystem::path                &dir,
         {
           md << "| condition | measured | band | verdict | n | note |\n|---|---|---|---|---|---|\n";
           for (const ReproduceItem &i : r.items)
-            md << "| " << i.name << " | " << value_text(i.value) << " | " << i.band_text << " | "
-               << to_string(i.verdict) << " | " << i.value.n << " | " << i.note << " |\n";
+            md << "| " << cell(i.name) << " | " << value_text(i.value) << " | " << cell(i.band_text)
+               << " | " << to_string(i.verdict) << " | " << i.value.n << " | " << cell(i.note)
+               << " |\n";
         }
       for (const std::string &n : r.notes)
         md << "\n- " << n;
