@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
+#include <fstream>
+#include <filesystem>
 
 namespace
 {
@@ -200,6 +203,30 @@ TEST(Reproduce, C1JudgedPerSample)
   rows         = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "C1").items[2].verdict, Verdict::miss);
   EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::pass);
+}
+
+TEST(Reproduce, ReportEscapesBarsInTableCells)
+{
+  // E2's band "|α| < 0.03" must not end its Markdown cell.
+  std::map<std::string, ReproduceStage> st;
+  ReproduceRow                          r;
+  r.id         = "E2";
+  r.experiment = "test";
+  r.thesis     = "test";
+  r.stage      = "response";
+  rve::ReproduceItem i;
+  i.name      = "|x| of something";
+  i.band_text = "|α| < 0.03";
+  r.items.push_back(i);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "reproduce_report_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  rve::write_reproduce_report(dir, st, {r}, "note");
+  std::ifstream      in(dir / "report.md");
+  const std::string  text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| \\|x\\| of something | "), std::string::npos) << text;
+  EXPECT_NE(text.find(" | \\|α\\| < 0.03 | "), std::string::npos) << text;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Reproduce, CombineVerdicts)
