@@ -9,6 +9,7 @@
 
 #include "dem/json_writer.h"
 
+#include <algorithm>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -80,10 +81,15 @@ std::vector<ReproduceStage> make_stages(const ExperimentOptions &o, int cyclic_c
         b.push_back("--no-plot");
       s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3"));
       s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
+      // One thread per sample when more than one is allowed: the samples' runs are equally
+      // long, so on 2 cores five threads finish in 2.5 run lengths instead of 3 (the results
+      // do not depend on the thread count).
+      const int cyclic_threads = o.threads > 1 ? std::max(o.threads, cyclic_samples) : 1;
       std::vector<std::string> c = {"--cycles", std::to_string(cyclic_cycles), "--t0",
-                                    dem::JsonWriter::format_number(cyclic_t0), "--seed", seed, "--samples", std::to_string(cyclic_samples),
+                                    dem::JsonWriter::format_number(cyclic_t0), "--seed", seed,
+                                    "--samples", std::to_string(cyclic_samples),
                                     "--control-cycles", std::to_string(cyclic_control_cycles),
-                                    "--threads", threads};
+                                    "--threads", std::to_string(cyclic_threads)};
       if (!o.plot)
         c.push_back("--no-plot");
       s.push_back(stage("cyclic", "cyclic", c, "C1"));
