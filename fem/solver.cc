@@ -280,6 +280,20 @@ struct Position
   unsigned int successes = 0, cuts = 0, step = 0;
 };
 
+/// Reads the Position at offset k of a checkpoint's "position" blob (the layout the
+/// checkpoint writer appends), advancing k.
+Position read_position(const std::string &blob, std::size_t &k)
+{
+  Position p;
+  read_bytes(blob, k, p.stage);
+  read_bytes(blob, k, p.lambda);
+  read_bytes(blob, k, p.dl);
+  read_bytes(blob, k, p.successes);
+  read_bytes(blob, k, p.cuts);
+  read_bytes(blob, k, p.step);
+  return p;
+}
+
 /// ASCII VTU of a point set with one scalar per name (ParaView).
 void write_point_vtu(const std::string              &path,
                      const std::vector<double>      &xy,
@@ -1347,12 +1361,7 @@ void QuasiStaticSolver::Impl::load_checkpoint(Position &position, RunSummary &su
     {
       const std::string &pos = f.blob("position");
       std::size_t        k   = 0;
-      read_bytes(pos, k, position.stage);
-      read_bytes(pos, k, position.lambda);
-      read_bytes(pos, k, position.dl);
-      read_bytes(pos, k, position.successes);
-      read_bytes(pos, k, position.cuts);
-      read_bytes(pos, k, position.step);
+      position               = read_position(pos, k);
       read_bytes(pos, k, output_count);
       std::uint64_t n = 0;
       read_bytes(pos, k, n);
@@ -1751,14 +1760,7 @@ CheckpointContents read_checkpoint(const std::string &path)
         throw std::runtime_error("its header has no n_ranks");
       const std::string &pos = f.blob("position");
       std::size_t        k   = 0;
-      Position           position;
-      read_bytes(pos, k, position.stage);
-      read_bytes(pos, k, position.lambda);
-      read_bytes(pos, k, position.dl);
-      read_bytes(pos, k, position.successes);
-      read_bytes(pos, k, position.cuts);
-      read_bytes(pos, k, position.step);
-      c.step = position.step;
+      c.step                 = read_position(pos, k).step;
       for (unsigned int r = 0; r < n_ranks; ++r)
         for (const PointRecord &q : read_rank_block(f.blob("rank_" + std::to_string(r))).points)
           c.points.push_back({q.strain, q.stress, q.material_state});
