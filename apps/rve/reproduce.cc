@@ -371,17 +371,17 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
                     "apps/rve/README.md, rve critical-state)");
   // Diagnostic, not judged: the signed differences separate a systematic dense–loose gap
   // from the scatter of one seed's window means (the mean of |Δ| contains both).
-  std::vector<double> se_, sq_;
+  std::vector<double> signed_e, signed_q;
   for (const json &x : arr(s, "samples"))
     {
       const json  &d = x.contains("dense") ? x["dense"] : json();
       const json  &l = x.contains("loose") ? x["loose"] : json();
       const double ed = num(d, "residual_void_ratio"), el = num(l, "residual_void_ratio");
       const double qd = num(d, "residual_q_Pa"), ql = num(l, "residual_q_Pa");
-      se_.push_back((ed - el) / (0.5 * (ed + el)));
-      sq_.push_back((qd - ql) / (0.5 * (qd + ql)));
+      signed_e.push_back((ed - el) / (0.5 * (ed + el)));
+      signed_q.push_back((qd - ql) / (0.5 * (qd + ql)));
     }
-  const MeanSe me = mean_se(se_), mq = mean_se(sq_);
+  const MeanSe me = mean_se(signed_e), mq = mean_se(signed_q);
   r.notes.push_back("signed (dense − loose) / mean, not judged: e " + fmt(me.mean, 3) + " ± " +
                     fmt(me.se, 2) + ", q " + fmt(mq.mean, 3) + " ± " + fmt(mq.se, 2) +
                     " over " + std::to_string(me.n) + " seeds");
