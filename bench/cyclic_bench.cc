@@ -3,7 +3,7 @@
 // one thread) against the thesis's 20 cycles per hour on a 2.4 GHz processor. The sample is
 // prepared by the faster box route of `rve cyclic` (apps/rve/cyclic_test.h); its time is
 // reported separately. Prints one JSON document.
-#include "apps/rve/cyclic_test.h"
+#include "lab/cyclic_test.h"
 #include "dem/json_writer.h"
 
 #include "bench_common.h"

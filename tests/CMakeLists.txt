@@ -15,7 +15,7 @@ function(fedem_add_test)
 endfunction()
 
 add_subdirectory(dem)
-if(TARGET rve_lab)
+if(TARGET lab)
   add_subdirectory(rve)
 endif()
 if(FEDEM_WITH_DEALII AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem/CMakeLists.txt)

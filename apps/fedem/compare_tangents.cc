@@ -1,7 +1,7 @@
 #include "compare_tangents.h"
 
 #include "apps/rve/cli.h"
-#include "apps/rve/envelope_analysis.h"
+#include "lab/envelope_analysis.h"
 #include "coupling/dem_rve_material.h"
 #include "dem/condensed_tangent.h"
 #include "dem/homogenization.h"

@@ -1,9 +1,9 @@
 /// `rve biaxial`: the biaxial test of MODEL.md §3 (walls top/bottom, membrane sides) on
 /// perfect packings at a list of confining pressures (TARGETS.md B1–B3); see biaxial_test.h
 /// for the measured quantities and their definitions.
-#include "biaxial_test.h"
+#include "lab/biaxial_test.h"
 #include "cli.h"
-#include "experiment.h"
+#include "lab/experiment.h"
 
 #include "dem/json_writer.h"
 #include "dem/snapshot.h"

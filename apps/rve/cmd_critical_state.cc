@@ -2,8 +2,8 @@
 /// constant lateral pressure to a large axial strain (critical_state.h); residual void
 /// ratios and deviators compared per seed, judged over seeds.
 #include "cli.h"
-#include "critical_state.h"
-#include "experiment.h"
+#include "lab/critical_state.h"
+#include "lab/experiment.h"
 
 #include "dem/json_writer.h"
 

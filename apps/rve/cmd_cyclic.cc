@@ -1,9 +1,9 @@
 /// `rve cyclic`: the cyclic loading test of MODEL.md §8 (TARGETS.md C1) on dense frame
 /// samples; definitions of the measured quantities in cyclic_test.h.
 #include "cli.h"
-#include "cyclic_test.h"
-#include "experiment.h"
-#include "ratcheting.h"
+#include "lab/cyclic_test.h"
+#include "lab/experiment.h"
+#include "lab/ratcheting.h"
 
 #include "dem/json_writer.h"
 

@@ -2,7 +2,7 @@
 /// periodic samples: strain, elastic and plastic envelopes, E, ν, α, the fitted flow rule,
 /// the two six-parameter laws, the second-order work and the μ = ∞ elastic cross-check.
 #include "cli.h"
-#include "envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/json_writer.h"
 

@@ -4,8 +4,8 @@
 /// are not run again (a run can be continued, or split over several processes with
 /// --stages); --force reruns them.
 #include "cli.h"
-#include "experiment.h"
-#include "reproduce.h"
+#include "lab/experiment.h"
+#include "lab/reproduce.h"
 
 #include "dem/json_writer.h"
 

@@ -2,7 +2,7 @@
 /// ratios (MODEL.md §7, TARGETS.md E2–E5): E, ν, α, φ, ψ, h vs q/p, the linear fits of φ and
 /// ψ vs q/p, and the parameter table of the FE elasto-plastic law (fem/response_table.h).
 #include "cli.h"
-#include "envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/json_writer.h"
 

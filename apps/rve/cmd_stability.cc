@@ -2,7 +2,7 @@
 /// largest q at which the sample comes to rest after the load), its fit q = qc (p/p_ref)^β,
 /// and a map of the second-order work d2W over stress ratios below it.
 #include "cli.h"
-#include "envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"

@@ -2,7 +2,7 @@
 /// path at constant lateral pressure against stair paths of alternating Δp = Δσ and Δq = Δσ
 /// steps; Δε = max_e |γ(e) − γ0(e)| vs Δσ, fitted by a line.
 #include "cli.h"
-#include "envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"

@@ -2,7 +2,7 @@
 /// unload by Δ, reload in many directions in small stress steps and locate the sharp change
 /// of slope of the strain response along each direction.
 #include "cli.h"
-#include "envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"

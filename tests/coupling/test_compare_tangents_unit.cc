@@ -3,7 +3,7 @@
 // of `rve envelope`'s fits.csv.
 #include "apps/fedem/compare_tangents.h"
 
-#include "apps/rve/envelope_analysis.h"
+#include "lab/envelope_analysis.h"
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>

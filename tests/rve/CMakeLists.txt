@@ -1,6 +1,6 @@
 # Unit tests of the analysis mathematics of the rve laboratory, on synthetic data.
-fedem_add_test(NAME test_envelope_analysis SOURCES test_envelope_analysis.cc LIBS rve_lab LABELS unit TIMEOUT 60)
-fedem_add_test(NAME test_ratcheting SOURCES test_ratcheting.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_envelope_analysis SOURCES test_envelope_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_ratcheting SOURCES test_ratcheting.cc LIBS lab LABELS unit TIMEOUT 60)
 
 # `rve strain-path` runs a short path on a 5×5 RVE and writes its summary; a malformed path
 # is refused.
@@ -12,8 +12,8 @@ add_test(NAME rve_strain_path_bad_path COMMAND rve strain-path --path "1,2" --ou
 set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30 WILL_FAIL TRUE)
 
 # Biaxial and cyclic tests of `rve` (apps/rve/biaxial_test.h, cyclic_test.h).
-fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS rve_lab LABELS unit TIMEOUT 60)
-fedem_add_test(NAME test_cyclic_loading SOURCES test_cyclic_loading.cc LIBS rve_lab LABELS regression TIMEOUT 120)
+fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_cyclic_loading SOURCES test_cyclic_loading.cc LIBS lab LABELS regression TIMEOUT 120)
 foreach(which biaxial cyclic)
   add_test(NAME rve_${which}_smoke
            COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_${which}_smoke
@@ -22,7 +22,7 @@ foreach(which biaxial cyclic)
 endforeach()
 
 # Services of the experiments (parallel map, statistics, pass rule, CSV) and the stress probes.
-fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS lab LABELS unit TIMEOUT 60)
 
 # `rve envelope` on a tiny sample: the summary has every key of the issue and fits.csv its
 # header; a second run with another thread count writes bit-identical data.
@@ -63,7 +63,7 @@ set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 
 
 # `rve reproduce`: the verdicts on synthetic summaries (unit), and a reduced end-to-end run
 # (slow): every stage runs on small samples and the report lists every TARGETS.md row.
-fedem_add_test(NAME test_reproduce SOURCES test_reproduce.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_reproduce SOURCES test_reproduce.cc LIBS lab LABELS unit TIMEOUT 60)
 add_test(NAME rve_reproduce_quick
          COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && for r in V1 B1 B2 B3 B4 E1 E2 E3 E4 E5 C1; do grep -q \"^| $r | \" repro/report.md || { echo missing row $r; exit 1; }; grep -q \"\\\"id\\\": \\\"$r\\\"\" repro/summary.json || { echo missing row $r in summary.json; exit 1; }; done && for s in voronoi envelope response biaxial critical cyclic; do test -f repro/$s/stage.json && grep -q '\"exit_code\": 0' repro/$s/stage.json || { echo stage $s failed; exit 1; }; done && ! grep -q 'was not run' repro/report.md && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 6")
 set_tests_properties(rve_reproduce_quick PROPERTIES LABELS slow TIMEOUT 1800
@@ -75,7 +75,7 @@ set_tests_properties(rve_reproduce_bad_arguments PROPERTIES LABELS unit TIMEOUT 
 
 # `rve critical-state` (TARGETS.md B4): the residual-window averaging on synthetic curves, and
 # a smoke test of --quick (keys of the summary, --threads 1 vs 2 identical, bad arguments).
-fedem_add_test(NAME test_critical_state SOURCES test_critical_state.cc LIBS rve_lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_critical_state SOURCES test_critical_state.cc LIBS lab LABELS unit TIMEOUT 60)
 add_test(NAME rve_critical_state_smoke
          COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_critical_state_smoke
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_critical_state_cli.cmake)

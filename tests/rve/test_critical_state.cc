@@ -1,7 +1,7 @@
 // The residual-window averaging of `rve critical-state` (apps/rve/critical_state.h) on
 // synthetic curves with known means, and the axial path at constant lateral pressure of
 // apps/rve/stress_probe.h on a small sample.
-#include "apps/rve/critical_state.h"
+#include "lab/critical_state.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The cyclic loading driver (apps/rve/cyclic_test.h, MODEL.md §8) on a small frame: the load
 // law, the per-cycle record, the loops, and the μ = ∞ control accumulating far less than
 // the frictional sample.
-#include "apps/rve/cyclic_test.h"
+#include "lab/cyclic_test.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 /// Envelope analysis of MODEL.md §7 on synthetic envelopes built from known laws.
-#include "apps/rve/envelope_analysis.h"
+#include "lab/envelope_analysis.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // Services of the rve experiments (apps/rve/experiment.h) and the stress-probe conversions
 // and probes of apps/rve/stress_probe.h.
-#include "apps/rve/envelope_experiment.h"
-#include "apps/rve/experiment.h"
-#include "apps/rve/stress_probe.h"
+#include "lab/envelope_experiment.h"
+#include "lab/experiment.h"
+#include "lab/stress_probe.h"
 
 #include "dem/homogenization.h"
 #include "dem/sample_preparation.h"

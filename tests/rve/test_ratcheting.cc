@@ -1,5 +1,5 @@
 /// Ratcheting-regime detection (MODEL.md §8, TARGETS.md C1) on synthetic γ_N series.
-#include "apps/rve/ratcheting.h"
+#include "lab/ratcheting.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The verdicts of `rve reproduce` (apps/rve/reproduce.h) on synthetic stage summaries whose
 // per-seed values are known: the pass rule over seeds, the row combination, the per-sample
 // flow-rule fits of E4 and missing stages.
-#include "apps/rve/reproduce.h"
+#include "lab/reproduce.h"
 
 #include <gtest/gtest.h>
 

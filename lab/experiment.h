@@ -4,7 +4,7 @@
 /// independent tasks, a progress line, statistics over samples with the pass rule of
 /// TARGETS.md, the quasi-static check, CSV output and the optional plot script.
 
-#include "cli.h"
+#include "apps/rve/cli.h"
 
 #include <algorithm>
 #include <atomic>

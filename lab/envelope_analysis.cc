@@ -1,4 +1,4 @@
-#include "apps/rve/envelope_analysis.h"
+#include "lab/envelope_analysis.h"
 
 #include <Eigen/QR>
 

@@ -1,4 +1,4 @@
-#include "apps/rve/ratcheting.h"
+#include "lab/ratcheting.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "apps/rve/envelope_experiment.h"
+#include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"

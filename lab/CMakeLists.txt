@@ -1,0 +1,17 @@
+# lab: the RVE laboratory library (experiments and their analysis); depends on dem only,
+# no deal.II. The `rve` program (apps/rve), its tests and the benchmarks link it.
+# nlohmann/json (Debian nlohmann-json3-dev) reads the experiments' summaries in `rve reproduce`.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(lab STATIC
+  biaxial_test.cc
+  critical_state.cc
+  cyclic_test.cc
+  envelope_analysis.cc
+  envelope_experiment.cc
+  experiment.cc
+  ratcheting.cc
+  reproduce.cc
+  stress_probe.cc)
+target_include_directories(lab PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lab PUBLIC dem nlohmann_json::nlohmann_json)
+target_compile_definitions(lab PRIVATE FEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
