@@ -10,21 +10,8 @@ if(NOT FEDEM OR NOT OUT)
   message(FATAL_ERROR "pass -DFEDEM=<fedem binary> -DOUT=<scratch directory>")
 endif()
 file(REMOVE_RECURSE "${OUT}")
+include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/cli_checks.cmake)
 file(MAKE_DIRECTORY "${OUT}/envelope")
-
-function(check condition message)
-  cmake_language(EVAL CODE "if(NOT (${condition}))
-  message(FATAL_ERROR \"check failed: \${message}\")
-endif()")
-endfunction()
-
-function(json_get out json_variable)
-  string(JSON value ERROR_VARIABLE error GET "${${json_variable}}" ${ARGN})
-  if(error)
-    message(FATAL_ERROR "summary.json: ${error}")
-  endif()
-  set(${out} "${value}" PARENT_SCOPE)
-endfunction()
 
 file(WRITE "${OUT}/envelope/fits.csv"
 "# synthetic fits of the test (MODEL.md §7 laws, compression positive, 1 = y)

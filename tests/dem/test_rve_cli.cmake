@@ -7,23 +7,7 @@ if(NOT RVE OR NOT OUT)
   message(FATAL_ERROR "pass -DRVE=<rve binary> -DOUT=<scratch directory>")
 endif()
 file(REMOVE_RECURSE "${OUT}")
-
-# check("<if() condition>" "<message>"): the condition is re-parsed, so it may hold
-# several words (e.g. "n EQUAL 100").
-function(check condition message)
-  cmake_language(EVAL CODE "if(NOT (${condition}))
-  message(FATAL_ERROR \"check failed: \${message}\")
-endif()")
-endfunction()
-
-# json_get(<out> <variable holding the JSON text> <member path...>)
-function(json_get out json_variable)
-  string(JSON value ERROR_VARIABLE error GET "${${json_variable}}" ${ARGN})
-  if(error)
-    message(FATAL_ERROR "summary.json: ${error}")
-  endif()
-  set(${out} "${value}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/cli_checks.cmake)
 
 # One tessellation; the output directory is created (nested, missing).
 execute_process(COMMAND "${RVE}" voronoi --cells 10 --a 1 --seed 3 --out "${OUT}/one"
@@ -91,22 +75,14 @@ check("seeds MATCHES \"7.*8.*9\"" "seeds ${seeds}")
 json_get(se json per_sample edge_frequency 6 standard_error)
 check("se GREATER_EQUAL 0 AND se LESS 0.2" "per-sample standard error of the 6-gon fraction = ${se}")
 
-# Bad command lines: exit code 2 and the argument named on stderr.
-function(expect_usage_error pattern)
-  execute_process(COMMAND "${RVE}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                  ERROR_VARIABLE err)
-  check("rc EQUAL 2" "'rve ${ARGN}' exit code ${rc}, expected 2")
-  string(FIND "${err}" "${pattern}" at)
-  check("at GREATER -1" "'rve ${ARGN}' stderr names '${pattern}': ${err}")
-endfunction()
-expect_usage_error("--cells" voronoi --cells ten --a 1 --seed 1 --out "${OUT}/bad")
-expect_usage_error("--bogus" voronoi --cells 10 --a 1 --seed 1 --out "${OUT}/bad" --bogus 3)
-expect_usage_error("--out" voronoi --cells 10 --a 1 --seed 1)
-expect_usage_error("--seed" voronoi --cells 10 --a 1 --seed -4 --out "${OUT}/bad")
-expect_usage_error("--a" voronoi --cells 10 --a --seed 1 --out "${OUT}/bad")
-expect_usage_error("disorder" voronoi --cells 10 --a -1 --seed 1 --out "${OUT}/bad")
-expect_usage_error("cells" voronoi --cells 0 --a 1 --seed 1 --out "${OUT}/bad")
-expect_usage_error("nonsense" nonsense)
+expect_usage_error("--cells" "${RVE}" voronoi --cells ten --a 1 --seed 1 --out "${OUT}/bad")
+expect_usage_error("--bogus" "${RVE}" voronoi --cells 10 --a 1 --seed 1 --out "${OUT}/bad" --bogus 3)
+expect_usage_error("--out" "${RVE}" voronoi --cells 10 --a 1 --seed 1)
+expect_usage_error("--seed" "${RVE}" voronoi --cells 10 --a 1 --seed -4 --out "${OUT}/bad")
+expect_usage_error("--a" "${RVE}" voronoi --cells 10 --a --seed 1 --out "${OUT}/bad")
+expect_usage_error("disorder" "${RVE}" voronoi --cells 10 --a -1 --seed 1 --out "${OUT}/bad")
+expect_usage_error("cells" "${RVE}" voronoi --cells 0 --a 1 --seed 1 --out "${OUT}/bad")
+expect_usage_error("nonsense" "${RVE}" nonsense)
 check("NOT EXISTS ${OUT}/bad/summary.json" "no output for a bad command line")
 
 execute_process(COMMAND "${RVE}" voronoi --help RESULT_VARIABLE rc OUTPUT_VARIABLE out)

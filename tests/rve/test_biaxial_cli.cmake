@@ -7,37 +7,12 @@ if(NOT RVE OR NOT OUT OR NOT WHICH)
   message(FATAL_ERROR "pass -DRVE=<rve binary> -DOUT=<scratch directory> -DWHICH=biaxial|cyclic")
 endif()
 file(REMOVE_RECURSE "${OUT}")
-
-function(check condition message)
-  cmake_language(EVAL CODE "if(NOT (${condition}))
-  message(FATAL_ERROR \"check failed: \${message}\")
-endif()")
-endfunction()
-
-function(json_get out json_variable)
-  string(JSON value ERROR_VARIABLE error GET "${${json_variable}}" ${ARGN})
-  if(error)
-    message(FATAL_ERROR "summary.json: ${error}")
-  endif()
-  set(${out} "${value}" PARENT_SCOPE)
-endfunction()
-
-function(json_length out json_variable)
-  string(JSON value ERROR_VARIABLE error LENGTH "${${json_variable}}" ${ARGN})
-  if(error)
-    message(FATAL_ERROR "summary.json: ${error}")
-  endif()
-  set(${out} "${value}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/cli_checks.cmake)
 
 # bad(<argument named in the message> <args...>): exit code 2, message naming it.
-function(bad name)
-  execute_process(COMMAND "${RVE}" ${WHICH} ${ARGN} --out "${OUT}/bad"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  check("rc EQUAL 2" "rve ${WHICH} ${ARGN}: exit code ${rc} (expected 2): ${err}")
-  string(FIND "${err}" "${name}" pos)
-  check("NOT pos EQUAL -1" "rve ${WHICH} ${ARGN}: message '${err}' does not name ${name}")
-endfunction()
+macro(bad name)
+  expect_usage_error(${name} "${RVE}" ${WHICH} ${ARGN} --out "${OUT}/bad")
+endmacro()
 
 if(WHICH STREQUAL "biaxial")
   execute_process(COMMAND "${RVE}" biaxial --quick --pressures 160,320 --strain 0.01 --no-plot
