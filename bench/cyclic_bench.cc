@@ -1,7 +1,7 @@
 // The thesis's cyclic test (PERFORMANCE.md, MODEL.md §8): cycles per hour at the thesis
 // parameters (24×24 dense frame sample, p0 = 160 kPa, Δσ = 0.6 p0, t0 = 0.25 s, dt = 2.5 µs,
 // one thread) against the thesis's 20 cycles per hour on a 2.4 GHz processor. The sample is
-// prepared by the faster box route of `rve cyclic` (apps/rve/cyclic_test.h); its time is
+// prepared by the faster box route of `rve cyclic` (lab/cyclic_test.h); its time is
 // reported separately. Prints one JSON document.
 #include "lab/cyclic_test.h"
 #include "dem/json_writer.h"

@@ -3,15 +3,17 @@
 # nlohmann/json (Debian nlohmann-json3-dev) reads the experiments' summaries in `rve reproduce`.
 find_package(nlohmann_json 3 REQUIRED)
 add_library(lab STATIC
+  biaxial_experiment.cc
   biaxial_test.cc
   critical_state.cc
+  cyclic_experiment.cc
   cyclic_test.cc
   envelope_analysis.cc
   envelope_experiment.cc
   experiment.cc
+  isotropic_sample.cc
   ratcheting.cc
   reproduce.cc
-  stress_probe.cc)
+  stability_search.cc)
 target_include_directories(lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lab PUBLIC dem nlohmann_json::nlohmann_json)
-target_compile_definitions(lab PRIVATE FEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

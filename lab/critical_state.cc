@@ -66,7 +66,7 @@ void CriticalStateSettings::validate() const
   dem::check_range("window_start", window_start, 0, 1, false, true);
 }
 
-CriticalStateRun shear_to_critical_state(const CellSample            &sample,
+CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState            &sample,
                                          double                       initial_void_ratio,
                                          const CriticalStateSettings &st,
                                          double                       strain_rate)
@@ -74,19 +74,19 @@ CriticalStateRun shear_to_critical_state(const CellSample            &sample,
   st.validate();
   CriticalStateRun run;
   run.initial_void_ratio = initial_void_ratio;
-  CellSample          c  = sample;
+  dem::PeriodicRveState          c  = sample;
   c.control.set_servo(dem::mixed_control_servo());
-  AxialPathParameters ap;
+  dem::AxialPathParameters ap;
   ap.pressure        = st.p0;
   ap.strain_rate     = strain_rate;
   ap.record_interval = st.record_interval;
   ap.max_time        = 2.0 * st.max_strain / strain_rate;
-  const AxialPath path = axial_path(c, ap, [&](const AxialPathRecord &r) {
+  const dem::AxialPath path = dem::axial_path(c, ap, [&](const dem::AxialPathRecord &r) {
     return -r.strain(1, 1) >= st.max_strain;
   });
   run.steps = path.steps;
   std::vector<double> eps1, e, q;
-  for (const AxialPathRecord &r : path.records)
+  for (const dem::AxialPathRecord &r : path.records)
     {
       CriticalStateRecord k;
       k.eps1             = -r.strain(1, 1);

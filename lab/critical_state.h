@@ -5,12 +5,13 @@
 /// same deviator σ1 − σ2.
 ///
 /// **Choice:** the test runs on the periodic deformable cell with mixed control (the axial
-/// strain ramped at a constant rate, σ2 = p0 and σ_xy = 0 servo-held: axial_path() of
+/// strain ramped at a constant rate, σ2 = p0 and σ_xy = 0 servo-held: dem::axial_path() of
 /// stress_probe.h), not in the thesis's walls and membrane. Signs of MODEL.md §0,
 /// compression positive: ε1 = −E_yy, εv = −(E_xx + E_yy), σ1 = −σ_yy, σ2 = −σ_xx; the
 /// deviator q here is σ1 − σ2 (twice MODEL.md §0's q), as in `rve biaxial`.
 
-#include "stress_probe.h"
+#include "lab/isotropic_sample.h"
+#include "dem/stress_path.h"
 
 #include <cstdint>
 #include <string>
@@ -89,7 +90,7 @@ struct CriticalStateRun
 /// at `strain_rate` [1/s] to settings.max_strain, records the curve every
 /// settings.record_interval steps and evaluates it. A failed path is a run with ok = false
 /// and its message (its curve so far is kept).
-CriticalStateRun shear_to_critical_state(const CellSample            &sample,
+CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState            &sample,
                                          double                       initial_void_ratio,
                                          const CriticalStateSettings &settings,
                                          double                       strain_rate);

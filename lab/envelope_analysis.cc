@@ -190,11 +190,6 @@ negative_intervals_of(const std::vector<Sample>                                 
 }
 } // namespace
 
-double EnvelopePoint::direction() const
-{
-  return wrap_angle(std::atan2(dsigma.y(), dsigma.x()));
-}
-
 std::vector<double> uniform_directions(int n)
 {
   if (n < 1)

@@ -11,6 +11,7 @@
 /// direction atan2(dq, dp) and its norm; θ̂|dσ| of MODEL.md §7 is that vector, so a
 /// stress servo that misses its target direction slightly does not bias the fits.
 
+#include "dem/stress_path.h"
 #include "dem/types.h"
 
 #include <functional>
@@ -21,19 +22,8 @@ namespace rve
 using dem::Mat2;
 using dem::Vec2;
 
-/// One probe of an envelope: the load from σ to σ + dσ(θ) and back to σ.
-struct EnvelopePoint
-{
-  double theta = 0.0;  ///< nominal direction of (dp, dq), rad (labels and plots)
-  Vec2   dsigma;       ///< measured (dp, dq), Pa
-  Vec2   deps;         ///< total (de, dγ) at σ + dσ
-  Vec2   deps_plastic; ///< (de, dγ) left after unloading back to σ
-
-  /// Elastic part dεᵉ = dε − dεᵖ (MODEL.md §7, step 3).
-  Vec2 deps_elastic() const { return deps - deps_plastic; }
-  /// Direction of the measured dsigma in [0, 2π), rad.
-  double direction() const;
-};
+/// One probe of an envelope: the load from σ to σ + dσ(θ) and back to σ (dem/stress_path.h).
+using EnvelopePoint = dem::ProbePoint;
 
 /// n directions θ_k = 2πk/n, rad.
 std::vector<double> uniform_directions(int n);

@@ -21,7 +21,7 @@ const double     nan = std::numeric_limits<double>::quiet_NaN();
 /// A sample at its base state (p, q), or the reason it is not there.
 struct BaseState
 {
-  std::unique_ptr<CellSample> sample;
+  std::unique_ptr<dem::PeriodicRveState> sample;
   std::uint64_t               seed = 0;
   double                      void_ratio = 0, coordination = 0;
   long                        steps = 0;
@@ -46,11 +46,11 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
   b.void_ratio   = ps.void_ratio;
   b.coordination = ps.coordination;
   b.steps        = ps.steps;
-  b.sample       = std::make_unique<CellSample>(CellSample{ps.assembly, ps.control});
+  b.sample       = std::make_unique<dem::PeriodicRveState>(dem::rve_state_of(ps));
   b.sample->control.set_servo(dem::CellServoParameters());
   dem::RelaxationCriteria crit{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
   // MODEL.md §7 (1): isotropic to σ1 = σ2 = p − q (the preparation), then axial to p + q.
-  StressRampResult r = ramp_stress(*b.sample, stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
+  dem::StressRampResult r = dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
   b.steps += r.steps;
   if (r.ok && st.q != 0.0)
     {
@@ -59,7 +59,7 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
       // is a result (the sample fails before (p, q)), said as such.
       try
         {
-          r = ramp_stress(*b.sample, stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
+          r = dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
         }
       catch (const std::exception &e)
         {
@@ -97,7 +97,7 @@ double unwrap_near(double a, double ref, double period)
 }
 } // namespace
 
-CellSample drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+dem::PeriodicRveState drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
 {
   settings.validate();
   BaseState b = base_state(settings, seed);
@@ -189,7 +189,7 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   {
     int              n_dir, n_elastic, n_qs, n_qs_null, per;
     std::vector<int> qs;
-    ProbeParameters  pp, half;
+    dem::ProbeParameters  pp, half;
   };
   std::vector<Layout> layout;
   for (const EnvelopeSettings &st : states)
@@ -212,13 +212,13 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   for (std::size_t u = 0; u < n_units; ++u)
     first_task[u + 1] = first_task[u] + static_cast<std::size_t>(layout[u / n_samples].per);
 
-  std::vector<std::unique_ptr<CellSample>> frictionless(n_units);
+  std::vector<std::unique_ptr<dem::PeriodicRveState>> frictionless(n_units);
   for (std::size_t u = 0; u < n_units; ++u)
     if (bases[u]->sample && states[u / n_samples].elastic_check)
-      frictionless[u] = std::make_unique<CellSample>(frictionless_clone(*bases[u]->sample));
+      frictionless[u] = std::make_unique<dem::PeriodicRveState>(dem::frictionless_clone(*bases[u]->sample));
 
   Progress probe_progress(name, first_task.back(), "probes");
-  const std::vector<ProbeResult> results = parallel_map<ProbeResult>(
+  const std::vector<dem::ProbeResult> results = parallel_map<dem::ProbeResult>(
     first_task.back(), threads,
     [&](std::size_t t) {
       const std::size_t u =
@@ -227,22 +227,22 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
       const int               k  = static_cast<int>(t - first_task[u]);
       const EnvelopeSettings &st = states[u / n_samples];
       const Layout           &l  = layout[u / n_samples];
-      ProbeResult             r;
+      dem::ProbeResult             r;
       if (!bases[u]->sample)
         {
           r.message = bases[u]->message;
           return r;
         }
-      const CellSample &b = *bases[u]->sample;
+      const dem::PeriodicRveState &b = *bases[u]->sample;
       if (k < l.n_dir)
-        return probe_direction(b, direction(st, k), l.pp);
+        return dem::probe_direction(b, direction(st, k), l.pp);
       if (k == l.n_dir)
-        return probe_direction(b, nan, l.pp);
+        return dem::probe_direction(b, nan, l.pp);
       if (k < l.n_dir + 1 + l.n_elastic)
-        return probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
+        return dem::probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
       if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
-        return probe_direction(b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
-      return probe_direction(b, nan, l.half);
+        return dem::probe_direction(b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
+      return dem::probe_direction(b, nan, l.half);
     },
     &probe_progress);
   probe_progress.finish();
@@ -268,15 +268,15 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
       s.void_ratio           = b.void_ratio;
       s.initial_coordination = b.coordination;
       s.n_grains             = b.sample->assembly.n_grains();
-      s.pq_reached = pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
+      s.pq_reached = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
       s.fabric     = dem::fabric(b.sample->assembly, b.coordination);
       s.sliding_fraction = dem::sliding_fraction(b.sample->assembly);
-      const ProbeResult *r = &results[first_task[u]];
+      const dem::ProbeResult *r = &results[first_task[u]];
       s.probes.assign(r, r + n_dir);
       s.null_probe = r[n_dir];
       s.elastic_probes.assign(r + n_dir + 1, r + n_dir + 1 + n_elastic);
       s.qs_probes.assign(r + n_dir + 1 + n_elastic, r + n_dir + 1 + n_elastic + n_qs);
-      const ProbeResult *qs_null = n_qs_null ? &r[per - 1] : nullptr;
+      const dem::ProbeResult *qs_null = n_qs_null ? &r[per - 1] : nullptr;
       s.ok = true;
       for (int k = 0; k < per; ++k)
         {
@@ -291,17 +291,17 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
         continue;
       if (st.subtract_drift)
         {
-          auto remove = [](ProbeResult &p, const ProbeResult &null) {
+          auto remove = [](dem::ProbeResult &p, const dem::ProbeResult &null) {
             p.point.deps         = subtract(p.point.deps, null.point.deps);
             p.point.deps_plastic = subtract(p.point.deps_plastic, null.point.deps_plastic);
           };
-          for (ProbeResult &p : s.probes)
+          for (dem::ProbeResult &p : s.probes)
             remove(p, s.null_probe);
-          for (ProbeResult &p : s.qs_probes)
+          for (dem::ProbeResult &p : s.qs_probes)
             remove(p, *qs_null);
         }
       std::vector<EnvelopePoint> points;
-      for (const ProbeResult &p : s.probes)
+      for (const dem::ProbeResult &p : s.probes)
         points.push_back(p.point);
       try
         {
@@ -309,7 +309,7 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
           if (st.elastic_check)
             {
               std::vector<EnvelopePoint> ep;
-              for (const ProbeResult &p : s.elastic_probes)
+              for (const dem::ProbeResult &p : s.elastic_probes)
                 {
                   EnvelopePoint e = p.point;
                   e.deps_plastic  = Vec2::Zero(); // loading strain of μ = ∞ is elastic

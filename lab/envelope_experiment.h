@@ -6,7 +6,8 @@
 
 #include "envelope_analysis.h"
 #include "experiment.h"
-#include "stress_probe.h"
+#include "lab/isotropic_sample.h"
+#include "dem/stress_path.h"
 
 #include "dem/fabric.h"
 
@@ -64,10 +65,10 @@ struct SampleEnvelope
   double        initial_coordination = 0; ///< N0 of the fabric, after preparation
   Vec2          pq_reached    = Vec2::Zero(); ///< measured (p, q) of the base state [Pa]
   long          path_steps    = 0;
-  std::vector<ProbeResult>   probes;         ///< one per direction (drift subtracted if set)
-  ProbeResult                null_probe;     ///< dσ = 0: the drift of the base state
-  std::vector<ProbeResult>   elastic_probes; ///< μ = ∞ probes (empty without the check)
-  std::vector<ProbeResult>   qs_probes;      ///< half-rate probes of the qs_indices directions
+  std::vector<dem::ProbeResult>   probes;         ///< one per direction (drift subtracted if set)
+  dem::ProbeResult                null_probe;     ///< dσ = 0: the drift of the base state
+  std::vector<dem::ProbeResult>   elastic_probes; ///< μ = ∞ probes (empty without the check)
+  std::vector<dem::ProbeResult>   qs_probes;      ///< half-rate probes of the qs_indices directions
   EnvelopeAnalysis           analysis;
   ElasticFit                 elastic_check;  ///< fit of the μ = ∞ loading strains
   double elastic_check_difference = 0; ///< ‖C_μ=∞ − C‖_F/‖C‖_F of the compliances
@@ -129,7 +130,7 @@ void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k);
 /// axially to (p, q) over path_ramp_time, relaxed under full stress control to the probe
 /// criterion (relative to |dσ|). `steps` receives the DEM steps of preparation and path.
 /// Throws std::runtime_error when the path does not relax.
-CellSample drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
+dem::PeriodicRveState drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
 
 /// Runs the experiment on the samples `seeds` (tessellation and preparation seed each):
 /// preparation and path in parallel over samples, then all probes in parallel. Results are

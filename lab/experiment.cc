@@ -10,20 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#ifndef FEDEM_SOURCE_DIR
-#  error "rve_lab needs FEDEM_SOURCE_DIR (set in apps/CMakeLists.txt)"
-#endif
-
 namespace rve
 {
-std::vector<std::uint64_t> ExperimentOptions::sample_seeds() const
-{
-  std::vector<std::uint64_t> s;
-  for (int i = 0; i < samples; ++i)
-    s.push_back(seed + static_cast<std::uint64_t>(i));
-  return s;
-}
-
 Progress::Progress(std::string name_, std::size_t total_, std::string unit_)
   : name(std::move(name_))
   , total(total_)
@@ -282,34 +270,6 @@ void write_summary(const std::filesystem::path &dir, const std::string &json)
   if (!f)
     throw std::runtime_error("cannot write " + (dir / "summary.json").string());
   f << json << '\n';
-}
-
-bool matplotlib_available()
-{
-  if (!std::filesystem::exists("/usr/bin/python3"))
-    return false;
-  return std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
-}
-
-bool run_plot_script(const std::string           &program,
-                     const std::string           &script,
-                     const std::filesystem::path &dir)
-{
-  if (!matplotlib_available())
-    {
-      std::cerr << program << ": /usr/bin/python3 with matplotlib not found, no PNG plots (the "
-                << "data in " << dir.string() << " are complete)\n";
-      return false;
-    }
-  const std::string cmd = "/usr/bin/python3 '" FEDEM_SOURCE_DIR "/scripts/" + script + "' '" +
-                          dir.string() + "'";
-  if (std::system(cmd.c_str()) != 0)
-    {
-      std::cerr << program << ": " << script << " failed; the data in " << dir.string()
-                << " are complete\n";
-      return false;
-    }
-  return true;
 }
 
 } // namespace rve

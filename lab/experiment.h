@@ -1,10 +1,7 @@
 #pragma once
-/// Services shared by the experiment subcommands of `rve` (envelope, response, stability,
-/// biaxial, cyclic, …): the common command-line options, a deterministic parallel map over
-/// independent tasks, a progress line, statistics over samples with the pass rule of
-/// TARGETS.md, the quasi-static check, CSV output and the optional plot script.
-
-#include "apps/rve/cli.h"
+/// Services shared by the experiments (envelope, response, stability, biaxial, cyclic, …):
+/// a deterministic parallel map over independent tasks, a progress line, statistics over
+/// samples with the pass rule of TARGETS.md, the quasi-static check and CSV output.
 
 #include <algorithm>
 #include <atomic>
@@ -28,63 +25,6 @@ class JsonWriter;
 
 namespace rve
 {
-/// Options every experiment takes: `--seed`, `--samples`, `--out`, `--threads`, `--quick`,
-/// `--no-plot`.
-struct ExperimentOptions
-{
-  std::uint64_t         seed    = 1; ///< seed of the first sample
-  int                   samples = 1; ///< independent samples, seeds seed … seed + samples − 1
-  std::filesystem::path out;         ///< output directory (created)
-  int                   threads = 1; ///< worker threads of parallel_map (results do not depend on it)
-  bool                  quick   = false; ///< reduced run (the command says what it reduces)
-  bool                  plot    = true;  ///< run the plot script when matplotlib is available
-
-  /// Seeds of the independent samples, in order.
-  std::vector<std::uint64_t> sample_seeds() const;
-};
-
-// The two option functions are inline so that rve_lab does not depend on cli.cc, which
-// belongs to the program (tests link rve_lab without it).
-
-/// Declares the common options on `p` (`--out` is required).
-inline void
-add_experiment_options(ArgumentParser &p, std::uint64_t default_seed = 1, int default_samples = 1)
-{
-  p.add_uint64("seed", "seed of the first sample (samples use seed, seed+1, ...)", default_seed);
-  p.add_int("samples", "number of independent samples", default_samples);
-  p.add_string("out", "output directory (created if missing)", std::nullopt);
-  p.add_int("threads", "worker threads (results are identical for any count)", 1);
-  p.add_flag("quick", "reduced run (see the command's description)");
-  p.add_flag("no-plot", "do not run the plot script");
-}
-
-/// Reads and checks the common options (UsageError naming the argument) and creates `out`.
-inline ExperimentOptions read_experiment_options(const ArgumentParser &p)
-{
-  ExperimentOptions o;
-  o.seed                  = p.get_uint64("seed");
-  const long long samples = p.get_int("samples");
-  if (samples < 1 || samples > 1000)
-    throw UsageError("argument --samples: " + std::to_string(samples) +
-                     " is outside the allowed range [1, 1000]");
-  o.samples               = static_cast<int>(samples);
-  const long long threads = p.get_int("threads");
-  if (threads < 1 || threads > 256)
-    throw UsageError("argument --threads: " + std::to_string(threads) +
-                     " is outside the allowed range [1, 256]");
-  o.threads = static_cast<int>(threads);
-  o.out     = p.get_string("out");
-  if (o.out.empty())
-    throw UsageError("argument --out: empty directory name");
-  o.quick = p.get_flag("quick");
-  o.plot  = !p.get_flag("no-plot");
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec || !std::filesystem::is_directory(o.out))
-    throw UsageError("argument --out: cannot create directory '" + o.out.string() + "'");
-  return o;
-}
-
 /// Thread-safe progress line on stderr, "[name] 12/36 probes, 3.1 s, ETA 8 s", at most
 /// about once a second and once at the end.
 class Progress
@@ -249,15 +189,5 @@ private:
 
 /// Writes `json` (a complete document) to DIR/summary.json with a final newline.
 void write_summary(const std::filesystem::path &dir, const std::string &json);
-
-/// True when /usr/bin/python3 exists and imports matplotlib.
-bool matplotlib_available();
-
-/// Runs `/usr/bin/python3 <source>/scripts/<script> DIR` when matplotlib is available
-/// (a note on stderr otherwise, or when the script fails). Returns true when it ran
-/// successfully. `program` prefixes the messages.
-bool run_plot_script(const std::string           &program,
-                     const std::string           &script,
-                     const std::filesystem::path &dir);
 
 } // namespace rve

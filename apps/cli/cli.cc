@@ -1,4 +1,4 @@
-#include "cli.h"
+#include "apps/cli/cli.h"
 
 #include "dem/types.h"
 
@@ -27,10 +27,10 @@ std::string to_text(double x)
   return std::string(buf, r.ptr);
 }
 
-void print_usage(std::ostream &out)
+void print_usage(std::ostream &out, const std::string &program)
 {
-  out << "usage: rve <command> [--option value ...]\n"
-         "       rve <command> --help\n\ncommands:\n";
+  out << "usage: " << program << " <command> [--option value ...]\n"
+      << "       " << program << " <command> --help\n\ncommands:\n";
   for (const auto &[name, c] : commands())
     out << "  " << name << std::string(name.size() < 12 ? 12 - name.size() : 1, ' ') << c.summary
         << '\n';
@@ -47,24 +47,24 @@ CommandRegistration::CommandRegistration(const char *name, const char *summary, 
   registry()[name] = Command{name, summary, run};
 }
 
-int dispatch(int argc, char **argv)
+int dispatch(const std::string &program, int argc, char **argv)
 {
   if (argc < 2)
     {
-      print_usage(std::cerr);
+      print_usage(std::cerr, program);
       return exit_usage;
     }
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help")
     {
-      print_usage(std::cout);
+      print_usage(std::cout, program);
       return 0;
     }
   const auto it = commands().find(name);
   if (it == commands().end())
     {
-      std::cerr << "rve: unknown command '" << name << "'\n";
-      print_usage(std::cerr);
+      std::cerr << program << ": unknown command '" << name << "'\n";
+      print_usage(std::cerr, program);
       return exit_usage;
     }
   const std::vector<std::string> args(argv + 2, argv + argc);
@@ -74,17 +74,18 @@ int dispatch(int argc, char **argv)
     }
   catch (const UsageError &e)
     {
-      std::cerr << "rve " << name << ": " << e.what() << " (see 'rve " << name << " --help')\n";
+      std::cerr << program << ' ' << name << ": " << e.what() << " (see '" << program << ' ' << name
+                << " --help')\n";
       return exit_usage;
     }
   catch (const dem::ParameterError &e)
     {
-      std::cerr << "rve " << name << ": " << e.what() << '\n';
+      std::cerr << program << ' ' << name << ": " << e.what() << '\n';
       return exit_usage;
     }
   catch (const std::exception &e)
     {
-      std::cerr << "rve " << name << ": error: " << e.what() << '\n';
+      std::cerr << program << ' ' << name << ": error: " << e.what() << '\n';
       return 1;
     }
 }

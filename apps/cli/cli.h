@@ -1,8 +1,8 @@
 #pragma once
-/// Command-line layer of the `rve` program: a subcommand registry and a small
-/// `--name value` option parser.
+/// Command-line layer of the programs (`rve`, `fedem`, the examples): a subcommand registry
+/// and a small `--name value` option parser (target apps_cli).
 ///
-/// A subcommand lives in its own apps/rve/cmd_<name>.cc and registers itself with
+/// A subcommand of `rve` lives in its own apps/rve/cmd_<name>.cc and registers itself with
 /// one line at namespace scope:
 ///
 ///     RVE_COMMAND(biaxial, "biaxial test with membrane sides (MODEL.md §3)", run_biaxial);
@@ -51,8 +51,9 @@ struct CommandRegistration
 #define RVE_COMMAND(name, summary, function)                                                       \
   static const ::rve::CommandRegistration rve_command_registration_##name(#name, summary, function)
 
-/// Runs `rve <command> args…`: dispatches, prints errors to stderr, returns the exit code.
-int dispatch(int argc, char **argv);
+/// Runs `<program> <command> args…` over the registered commands: dispatches, prints errors
+/// to stderr prefixed by `program`, returns the exit code.
+int dispatch(const std::string &program, int argc, char **argv);
 
 /// Parser of `--name value` (or `--name=value`) options and `--flag` switches with
 /// typed values. Values are checked when parsed: unknown, repeated, missing or

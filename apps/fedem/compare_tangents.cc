@@ -1,6 +1,6 @@
 #include "compare_tangents.h"
 
-#include "apps/rve/cli.h"
+#include "apps/cli/cli.h"
 #include "lab/envelope_analysis.h"
 #include "coupling/dem_rve_material.h"
 #include "dem/condensed_tangent.h"

@@ -1,23 +1,18 @@
 /// `rve biaxial`: the biaxial test of MODEL.md §3 (walls top/bottom, membrane sides) on
-/// perfect packings at a list of confining pressures (TARGETS.md B1–B3); see biaxial_test.h
+/// perfect packings at a list of confining pressures (TARGETS.md B1–B3); see lab/biaxial_test.h
 /// for the measured quantities and their definitions.
-#include "lab/biaxial_test.h"
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
+#include "apps/rve/experiment_options.h"
+#include "lab/biaxial_experiment.h"
 #include "lab/experiment.h"
-
-#include "dem/json_writer.h"
-#include "dem/snapshot.h"
 
 #include <cmath>
 #include <iostream>
-#include <limits>
-#include <sstream>
 
 namespace
 {
 using namespace rve;
-
-constexpr double deg = 180.0 / M_PI;
 
 /// Pressures in kPa → Pa, each positive.
 std::vector<double> parse_pressures_kpa(const std::string &what, const std::string &text)
@@ -33,37 +28,36 @@ std::vector<double> parse_pressures_kpa(const std::string &what, const std::stri
   return v;
 }
 
-double nan() { return std::numeric_limits<double>::quiet_NaN(); }
-
 int run_biaxial(const std::vector<std::string> &args)
 {
   ArgumentParser p(
-    "rve biaxial",
-    "Biaxial tests (MODEL.md §3, TARGETS.md B1-B3): perfect Voronoi packing (a = l), "
-    "frictionless walls\ntop and bottom at a constant axial strain rate, membrane sides at "
-    "sigma2 = p0, for each pressure\nand sample. Writes DIR/summary.json, curves.csv, "
-    "peaks.csv, the snapshot of the highest pressure\n(snapshot_*.svg, grains.csv, "
-    "grain_stress.csv) and PNG plots. Compression positive, axis 1 = y.\n--quick: 8x8 "
-    "cells, eps1 up to 0.03.");
+      "rve biaxial",
+      "Biaxial tests (MODEL.md §3, TARGETS.md B1-B3): perfect Voronoi packing (a = l), "
+      "frictionless walls\ntop and bottom at a constant axial strain rate, membrane sides at "
+      "sigma2 = p0, for each pressure\nand sample. Writes DIR/summary.json, curves.csv, "
+      "peaks.csv, the snapshot of the highest pressure\n(snapshot_*.svg, grains.csv, "
+      "grain_stress.csv) and PNG plots. Compression positive, axis 1 = y.\n--quick: 8x8 "
+      "cells, eps1 up to 0.03.");
   add_experiment_options(p);
-  p.add_int("cells", "Voronoi cells along each side (default 20: about a minute per pressure)",
-            20);
-  p.add_string("pressures", "confining pressures p0 [kPa], comma separated",
-               "40,80,160,320,640,1280");
+  p.add_int("cells", "Voronoi cells along each side (default 20: about a minute per pressure)", 20);
+  p.add_string(
+      "pressures", "confining pressures p0 [kPa], comma separated", "40,80,160,320,640,1280");
   p.add_double("rate", "axial strain rate of the top wall [1/s]", 0.5);
   p.add_double("strain", "final axial strain eps1", 0.08);
   p.add_int("record", "steps between two records of the curves", 200);
   p.add_double("theta", "membrane bending threshold theta_th [rad]", M_PI / 4);
   if (!p.parse(args))
     return 0;
-  const ExperimentOptions   o         = read_experiment_options(p);
-  const std::vector<double> pressures = parse_pressures_kpa("--pressures", p.get_string("pressures"));
-  BiaxialTestParameters     base;
-  base.cells           = static_cast<int>(p.get_int("cells"));
-  base.strain_rate     = p.get_double("rate");
-  base.max_strain      = p.get_double("strain");
-  base.record_interval = p.get_int("record");
-  base.threshold_angle = p.get_double("theta");
+  const ExperimentOptions   o = read_experiment_options(p);
+  const std::vector<double> pressures =
+      parse_pressures_kpa("--pressures", p.get_string("pressures"));
+  BiaxialExperimentSettings s;
+  BiaxialTestParameters    &base = s.base;
+  base.cells                     = static_cast<int>(p.get_int("cells"));
+  base.strain_rate               = p.get_double("rate");
+  base.max_strain                = p.get_double("strain");
+  base.record_interval           = p.get_int("record");
+  base.threshold_angle           = p.get_double("theta");
   if (o.quick)
     {
       base.cells      = 8;
@@ -78,324 +72,24 @@ int run_biaxial(const std::vector<std::string> &args)
       throw UsageError(std::string("argument: ") + e.what());
     }
 
-  // Jobs: every pressure × sample, then the quasi-static check (half the rate) at 160 kPa
-  // (or the first pressure) on the first sample.
-  const std::vector<std::uint64_t> seeds = o.sample_seeds();
-  const std::size_t                n_runs = pressures.size() * seeds.size();
-  std::size_t                      check_p = 0;
-  for (std::size_t k = 0; k < pressures.size(); ++k)
-    if (std::abs(pressures[k] - 160e3) < 1e-6)
-      check_p = k;
-  auto job = [&](std::size_t i) {
-    BiaxialTestParameters q = base;
-    if (i < n_runs)
-      {
-        q.confining_pressure = pressures[i / seeds.size()];
-        q.seed               = seeds[i % seeds.size()];
-      }
-    else
-      {
-        q.confining_pressure = pressures[check_p];
-        q.seed               = seeds[0];
-        q.strain_rate        = 0.5 * base.strain_rate;
-        q.record_interval    = 2 * base.record_interval;
-      }
-    return run_biaxial_test(q);
-  };
-  Progress progress("rve biaxial", n_runs + 1, "runs");
-  const std::vector<BiaxialRun> runs =
-    parallel_map<BiaxialRun>(n_runs + 1, o.threads, job, &progress);
-  progress.finish();
-  const BiaxialRun &slow = runs.back();
-  const BiaxialRun &fast = runs[check_p * seeds.size()];
+  s.pressures = pressures;
+  s.seeds     = o.sample_seeds();
+  s.threads   = o.threads;
 
-  {
-  CsvWriter curves(o.out / "curves.csv",
-                   {"p0_Pa", "seed", "eps1", "eps_v", "sigma1_Pa", "sigma2_Pa", "q_Pa",
-                    "sliding_fraction", "coordination"},
-                   "biaxial curves; compression positive; eps_v from the membrane area, eps1 "
-                   "from the walls; q = sigma1 - sigma2");
-  CsvWriter peaks(o.out / "peaks.csv",
-                  {"p0_Pa", "seed", "status", "eps1_peak", "sigma1_Pa", "sigma2_Pa",
-                   "friction_deg", "dilatancy_deg", "post_peak_drop", "dilatancy_onset",
-                   "band_deg", "band_error_deg", "steps", "wall_time_s"},
-                  "peak of each run (MODEL.md §3, TARGETS.md B1-B3); angles in degrees; the "
-                  "messages of failed runs are in summary.json");
-  for (std::size_t i = 0; i < n_runs; ++i)
-    {
-      const BiaxialRun &r = runs[i];
-      for (const BiaxialRecord &c : r.curve)
-        {
-          curves.add(r.p0).add(static_cast<long long>(seeds[i % seeds.size()]));
-          curves.add(c.eps1).add(c.eps_v).add(c.sigma1).add(c.sigma2).add(c.sigma1 - c.sigma2);
-          curves.add(c.sliding_fraction).add(c.coordination);
-          curves.end_row();
-        }
-      peaks.add(r.p0).add(static_cast<long long>(seeds[i % seeds.size()]));
-      peaks.add(r.ok ? "ok" : "failed").add(r.peak.eps1_peak).add(r.peak.sigma1_peak);
-      peaks.add(r.peak.sigma2_peak).add(r.peak.friction_angle * deg);
-      peaks.add(r.peak.dilatancy_angle * deg).add(r.peak.post_peak_drop);
-      peaks.add(r.peak.dilatancy_onset).add(r.band.found ? r.band.angle * deg : nan());
-      peaks.add(r.band.found ? r.band.error * deg : nan()).add(static_cast<long long>(r.steps));
-      peaks.add(r.wall_time).end_row();
-    }
-
-  } // the CSV files are complete here (closed before the plot script runs)
-
-  // Statistics. A failed run (ok = false) contributes NaN.
-  std::vector<double> phi_all, psi_all, band_all, band_err_all, phi_band, psi_band;
-  std::vector<double> any_band, any_err, any_phi, any_psi; // all pressures (fallback)
-  std::vector<MeanSe> s1(pressures.size()), e1(pressures.size()), drop(pressures.size());
-  std::vector<double> q_peak_mean(pressures.size());
-  std::vector<int>    onset_before(pressures.size(), 0), n_ok(pressures.size(), 0);
-  for (std::size_t k = 0; k < pressures.size(); ++k)
-    {
-      std::vector<double> a, b, c;
-      for (std::size_t s = 0; s < seeds.size(); ++s)
-        {
-          const BiaxialRun &r = runs[k * seeds.size() + s];
-          a.push_back(r.ok ? r.peak.sigma1_peak : nan());
-          b.push_back(r.ok ? r.peak.eps1_peak : nan());
-          c.push_back(r.ok ? r.peak.post_peak_drop : nan());
-          phi_all.push_back(r.ok ? r.peak.friction_angle * deg : nan());
-          psi_all.push_back(r.ok ? r.peak.dilatancy_angle * deg : nan());
-          if (r.ok)
-            {
-              ++n_ok[k];
-              onset_before[k] += r.peak.dilatancy_onset < r.peak.eps1_peak;
-            }
-          if (r.ok && r.band.found)
-            {
-              any_band.push_back(r.band.angle * deg);
-              any_err.push_back(r.band.error * deg);
-              any_phi.push_back(r.peak.friction_angle * deg);
-              any_psi.push_back(r.peak.dilatancy_angle * deg);
-            }
-          if (r.ok && r.band.found && pressures[k] > 160e3)
-            {
-              band_all.push_back(r.band.angle * deg);
-              band_err_all.push_back(r.band.error * deg);
-              phi_band.push_back(r.peak.friction_angle * deg);
-              psi_band.push_back(r.peak.dilatancy_angle * deg);
-            }
-        }
-      s1[k]          = mean_se(a);
-      e1[k]          = mean_se(b);
-      drop[k]        = mean_se(c);
-      q_peak_mean[k] = s1[k].mean - pressures[k];
-    }
-  // **choice:** without any p0 > 160 kPa the band is taken over all pressures (and said so).
-  const bool band_fallback = band_all.empty();
-  if (band_fallback)
-    {
-      band_all     = any_band;
-      band_err_all = any_err;
-      phi_band     = any_phi;
-      psi_band     = any_psi;
-    }
-  // Exponent per sample (over the pressures) for its standard error, and of the means.
-  std::vector<double> beta_samples;
-  for (std::size_t s = 0; s < seeds.size(); ++s)
-    {
-      std::vector<double> x, y;
-      for (std::size_t k = 0; k < pressures.size(); ++k)
-        {
-          const BiaxialRun &r = runs[k * seeds.size() + s];
-          if (r.ok)
-            {
-              x.push_back(pressures[k]);
-              y.push_back(r.peak.sigma1_peak - r.peak.sigma2_peak);
-            }
-        }
-      beta_samples.push_back(x.size() >= 2 ? fit_power_law(x, y).exponent : nan());
-    }
-  const PowerLaw law  = fit_power_law(pressures, q_peak_mean);
-  const MeanSe   phi  = mean_se(phi_all);
-  const MeanSe   psi  = mean_se(psi_all);
-  const MeanSe   beta = mean_se(beta_samples);
-  const MeanSe   band = mean_se(band_all);
-  const MeanSe   berr = mean_se(band_err_all);
-  const double   phi_b = phi_band.empty() ? phi.mean : mean_se(phi_band).mean;
-  const double   psi_b = psi_band.empty() ? psi.mean : mean_se(psi_band).mean;
-  const double   coulomb = 45 + phi_b / 2, roscoe = 45 + psi_b / 2;
-  const QuasiStaticCheck qs =
-    quasi_static_check(fast.peak.sigma1_peak - fast.peak.sigma2_peak,
-                       slow.peak.sigma1_peak - slow.peak.sigma2_peak);
-
-  // Snapshot of the highest-pressure run of the first sample (localisation, B3).
-  std::size_t top = 0;
-  for (std::size_t k = 1; k < pressures.size(); ++k)
-    if (pressures[k] > pressures[top])
-      top = k;
-  const BiaxialRun &snap = runs[top * seeds.size()];
-  {
-    dem::write_snapshot_csv(snap.final_state, (o.out / "snapshot").string());
-    CsvWriter g(o.out / "grain_stress.csv",
-                {"grain", "cx", "cy", "slip_after_peak", "slip_total", "sigma_major_Pa",
-                 "sigma_minor_Pa", "major_angle_rad"},
-                "final state of the snapshot run: per-grain slip xi [m] and principal "
-                "stresses of the per-grain stress (compression positive), major direction "
-                "from x");
-    for (std::size_t i = 0; i < snap.centroids.size(); ++i)
-      {
-        g.add(static_cast<long long>(i)).add(snap.centroids[i].x()).add(snap.centroids[i].y());
-        g.add(snap.slip_after_peak[i]).add(snap.slip_total[i]).add(snap.stress_major[i]);
-        g.add(snap.stress_minor[i]).add(snap.stress_angle[i]).end_row();
-      }
-    dem::SvgOptions svg;
-    svg.field = dem::SnapshotField::slip;
-    svg.title = "slip at eps1 = " + std::to_string(base.max_strain) + ", p0 = " +
-                std::to_string(static_cast<int>(snap.p0 / 1e3)) + " kPa";
-    dem::write_snapshot_svg(snap.final_state, (o.out / "snapshot_slip.svg").string(), svg);
-    svg.field = dem::SnapshotField::pressure;
-    svg.title = "per-grain pressure, p0 = " + std::to_string(static_cast<int>(snap.p0 / 1e3)) +
-                " kPa";
-    dem::write_snapshot_svg(snap.final_state, (o.out / "snapshot_stress.svg").string(), svg);
-  }
-
-  std::ostringstream json;
-  dem::JsonWriter    j(json);
-  j.begin_object();
-  j.field("program", "rve biaxial");
-  j.field("sign_convention",
-          "compression positive; axis 1 = y (axial, walls), axis 2 = x (lateral, membrane)");
-  j.field("cells", base.cells);
-  j.field("n_grains", runs.front().n_grains);
-  j.field("samples", o.samples);
-  j.field("seed", static_cast<unsigned long long>(o.seed));
-  j.field("strain_rate_per_s", base.strain_rate);
-  j.field("max_strain", base.max_strain);
-  j.field("membrane_threshold_rad", base.threshold_angle);
-  j.field("definitions",
-          "eps1 = (h0-h)/h0 from the walls; eps_v = (V0-V)/V0 from the membrane area; sin phi "
-          "= (s1-s2)/(s1+s2) at the peak of s1-s2; sin psi = -d eps_v/d gamma, gamma = 2 eps1 - "
-          "eps_v, slope over |eps1 - eps1_peak| <= eps1_peak/2; band from the slip after the "
-          "peak (Radon strip of two grain diameters, then its principal axis), angle from "
-          "axis 2; error = atan(width/length); beta from a log-log fit of the mean (s1-s2)_peak");
-  j.key("failure_points");
-  j.begin_array();
-  for (std::size_t k = 0; k < pressures.size(); ++k)
-    {
-      j.begin_object();
-      j.field("p0_Pa", pressures[k]);
-      j.field("sigma1_Pa", s1[k].mean);
-      j.field("sigma2_Pa", pressures[k]);
-      j.field("eps1_peak", e1[k].mean);
-      j.field("sigma1_se_Pa", s1[k].se);
-      j.field("eps1_peak_se", e1[k].se);
-      j.field("post_peak_drop", drop[k].mean);
-      j.field("dilatancy_onset_before_peak", onset_before[k]);
-      j.field("runs_ok", n_ok[k]);
-      j.end_object();
-    }
-  j.end_array();
-  j.field("friction_angle_deg", phi.mean);
-  j.field("dilatancy_angle_deg", psi.mean);
-  j.field("peak_exponent", law.exponent);
-  j.field("shear_band_deg", band.mean);
-  j.field("shear_band_error_deg", berr.mean);
-  j.field("coulomb_deg", coulomb);
-  j.field("roscoe_deg", roscoe);
-  j.field("quasi_static_change", qs.relative_change);
-  write_quasi_static(j, "quasi_static", qs);
-  j.field("quasi_static_p0_Pa", pressures[check_p]);
-  j.field("quasi_static_eps1_peak_change",
-          std::abs(fast.peak.eps1_peak - slow.peak.eps1_peak) /
-            std::max(1e-300, std::abs(slow.peak.eps1_peak)));
-  write_mean_se(j, "friction_angle", phi);
-  write_mean_se(j, "dilatancy_angle", psi);
-  write_mean_se(j, "peak_exponent_per_sample", beta);
-  write_mean_se(j, "shear_band", band);
-  j.key("snapshot_band");
-  j.begin_object();
-  j.field("p0_Pa", snap.p0);
-  j.field("found", snap.band.found);
-  j.field("angle_deg", snap.band.found ? snap.band.angle * deg : nan());
-  j.field("raw_angle_deg", snap.band.found ? snap.band.raw_angle * deg : nan());
-  j.field("centre_x_m", snap.band.centre.x());
-  j.field("centre_y_m", snap.band.centre.y());
-  j.field("length_m", snap.band.length);
-  j.field("width_m", snap.band.width);
-  j.end_object();
-  j.key("runs");
-  j.begin_array();
-  for (std::size_t i = 0; i < n_runs; ++i)
-    {
-      const BiaxialRun &r = runs[i];
-      j.begin_object();
-      j.field("p0_Pa", r.p0);
-      j.field("seed", static_cast<unsigned long long>(seeds[i % seeds.size()]));
-      j.field("status", r.ok ? "ok" : r.message);
-      j.field("ended_early", r.ended_early);
-      if (r.ended_early)
-        j.field("end_message", r.message);
-      j.field("eps1_peak", r.ok ? r.peak.eps1_peak : nan());
-      j.field("sigma1_peak_Pa", r.ok ? r.peak.sigma1_peak : nan());
-      j.field("sigma2_peak_Pa", r.ok ? r.peak.sigma2_peak : nan());
-      j.field("friction_angle_deg", r.ok ? r.peak.friction_angle * deg : nan());
-      j.field("dilatancy_angle_deg", r.ok ? r.peak.dilatancy_angle * deg : nan());
-      j.field("post_peak_drop", r.ok ? r.peak.post_peak_drop : nan());
-      j.field("dilatancy_onset", r.ok ? r.peak.dilatancy_onset : nan());
-      j.field("peak_is_last", r.ok && r.peak.peak_is_last);
-      j.field("band_found", r.ok && r.band.found);
-      j.field("shear_band_deg", r.ok && r.band.found ? r.band.angle * deg : nan());
-      j.field("shear_band_error_deg", r.ok && r.band.found ? r.band.error * deg : nan());
-      j.field("wall_time_s", r.wall_time);
-      j.end_object();
-    }
-  j.end_array();
-  j.field("shear_band_pressures",
-          band_fallback ? "all (no p0 > 160 kPa given)" : "p0 > 160 kPa (TARGETS.md B3)");
-  // TARGETS.md verdicts (pass rule: mean in band, inconclusive when se > half the band).
-  j.key("targets");
-  j.begin_object();
-  {
-    std::size_t k160 = check_p;
-    std::vector<double> drops, onset;
-    for (std::size_t i = 0; i < n_runs; ++i)
-      if (runs[i].ok)
-        {
-          drops.push_back(runs[i].peak.post_peak_drop);
-          onset.push_back(runs[i].peak.dilatancy_onset < runs[i].peak.eps1_peak ? 1.0 : 0.0);
-        }
-    j.field("B1_peak_strain_160kPa", to_string(judge(e1[k160], {0.01, 0.05})));
-    j.field("B1_post_peak_drop_min", drops.empty() ? nan() : *std::min_element(drops.begin(), drops.end()));
-    j.field("B1_post_peak_drop", to_string(judge(mean_se(drops), {0.05, 1e300})));
-    j.field("B1_dilatancy_onset_before_peak_fraction", mean_se(onset).mean);
-    j.field("B2_friction_angle", to_string(judge(phi, {25, 42})));
-    j.field("B2_peak_exponent", to_string(judge(beta, {0.85, 1.0})));
-    const Band b3{std::min(roscoe, coulomb) - berr.mean, std::max(roscoe, coulomb) + berr.mean};
-    j.field("B3_band_lo_deg", b3.lo);
-    j.field("B3_band_hi_deg", b3.hi);
-    j.field("B3_shear_band", band.n ? to_string(judge(band, b3)) : "INCONCLUSIVE");
-  }
-  j.end_object();
-  double cpu = 0;
-  for (const BiaxialRun &r : runs)
-    cpu += r.wall_time;
-  j.field("run_time_s", progress.elapsed_s());
-  j.field("cpu_time_s", cpu);
-  int failed = 0;
-  for (const BiaxialRun &r : runs)
-    failed += !r.ok;
-  j.field("failed_runs", failed);
-  j.key("failures");
-  j.begin_array();
-  for (const BiaxialRun &r : runs)
-    if (!r.ok)
-      j.value("p0 " + std::to_string(r.p0) + " Pa: " + r.message);
-  j.end_array();
-  j.end_object();
-  write_summary(o.out, json.str());
-  std::cerr << "rve biaxial: phi = " << phi.mean << " deg, psi = " << psi.mean
-            << " deg, beta = " << law.exponent << ", band " << band.mean << " deg, "
-            << "quasi-static change " << qs.relative_change << ", " << failed
+  const BiaxialExperiment e = run_biaxial_experiment(s);
+  write_biaxial_tables(e, o.out);
+  BiaxialHeadline h;
+  write_summary(o.out, biaxial_summary_json(e, o.seed, o.samples, &h));
+  std::cerr << "rve biaxial: phi = " << h.phi_deg << " deg, psi = " << h.psi_deg
+            << " deg, beta = " << h.beta << ", band " << h.band_deg << " deg, "
+            << "quasi-static change " << h.quasi_static_change << ", " << h.failed
             << " failed runs\n";
   if (o.plot)
-    run_plot_script("rve biaxial", "plot_biaxial.py", o.out);
-  return failed == static_cast<int>(runs.size()) ? 1 : 0;
+    run_plot_script("rve biaxial", "plot_biaxial.py", o.out, o.python);
+  return h.failed == static_cast<int>(e.runs.size()) ? 1 : 0;
 }
 } // namespace
 
-RVE_COMMAND(biaxial, "biaxial tests with membrane sides at a list of pressures (MODEL.md §3)",
+RVE_COMMAND(biaxial,
+            "biaxial tests with membrane sides at a list of pressures (MODEL.md §3)",
             run_biaxial);

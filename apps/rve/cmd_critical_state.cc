@@ -1,7 +1,9 @@
 /// `rve critical-state`: TARGETS.md B4, a dense and a loose periodic sample sheared at
 /// constant lateral pressure to a large axial strain (critical_state.h); residual void
 /// ratios and deviators compared per seed, judged over seeds.
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/critical_state.h"
 #include "lab/experiment.h"
 
@@ -50,7 +52,7 @@ CriticalStateRun run_task(const Task &t, const CriticalStateSettings &st)
           const dem::PreparedSample ps =
             prepare_isotropic_sample(st.cells, shrink, st.p0, t.seed, turn_seed);
           CriticalStateRun r =
-            shear_to_critical_state(CellSample{ps.assembly, ps.control}, ps.void_ratio, st, t.rate);
+            shear_to_critical_state(dem::rve_state_of(ps), ps.void_ratio, st, t.rate);
           if (!first_failure.empty())
             r.message = "prepared with turn seed " + std::to_string(turn_seed) +
                         " (turn seed " + std::to_string(t.seed) + ": " + first_failure + ")" +
@@ -271,7 +273,7 @@ int run_critical_state(const std::vector<std::string> &args)
   j.end_object();
   write_summary(o.out, json.str());
   if (o.plot)
-    run_plot_script("rve critical-state", "plot_critical_state.py", o.out);
+    run_plot_script("rve critical-state", "plot_critical_state.py", o.out, o.python);
 
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (!runs[i].ok)

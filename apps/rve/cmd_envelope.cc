@@ -1,7 +1,9 @@
 /// `rve envelope`: the incremental response envelope at one stress state (MODEL.md §7) on
 /// periodic samples: strain, elastic and plastic envelopes, E, ν, α, the fitted flow rule,
 /// the two six-parameter laws, the second-order work and the μ = ∞ elastic cross-check.
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
 #include "dem/json_writer.h"
@@ -219,7 +221,7 @@ int run_envelope(const std::vector<std::string> &args)
   write_envelope_csv(o.out, samples);
   write_fits_csv(o.out, mean);
   if (o.plot)
-    run_plot_script("rve envelope", "plot_envelope.py", o.out);
+    run_plot_script("rve envelope", "plot_envelope.py", o.out, o.python);
   std::cerr << "rve envelope: E = " << mean.E_Pa / 1e6 << " MPa, nu = " << mean.nu
             << ", alpha = " << mean.alpha << ", phi = " << mean.yield_direction_deg
             << " deg, psi = " << mean.flow_direction_deg << " deg, h = " << mean.plastic_modulus_Pa / 1e6

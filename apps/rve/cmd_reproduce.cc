@@ -3,7 +3,8 @@
 /// with the verdicts of apps/rve/reproduce.h. Stages that finished with the same arguments
 /// are not run again (a run can be continued, or split over several processes with
 /// --stages); --force reruns them.
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/experiment.h"
 #include "lab/reproduce.h"
 

@@ -1,7 +1,9 @@
 /// `rve response`: the envelope experiment of `rve envelope` swept over pressures and stress
 /// ratios (MODEL.md §7, TARGETS.md E2–E5): E, ν, α, φ, ψ, h vs q/p, the linear fits of φ and
 /// ψ vs q/p, and the parameter table of the FE elasto-plastic law (fem/response_table.h).
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
 #include "dem/json_writer.h"
@@ -303,7 +305,7 @@ int run_response(const std::vector<std::string> &args)
   j.end_object();
   write_summary(o.out, json.str());
   if (o.plot)
-    run_plot_script("rve response", "plot_response.py", o.out);
+    run_plot_script("rve response", "plot_response.py", o.out, o.python);
   std::cerr << "rve response: phi = " << phi_fit.first << " + " << phi_fit.second
             << " q/p, psi = " << psi_fit.first << " + " << psi_fit.second << " q/p; " << failed
             << " failed states\n";

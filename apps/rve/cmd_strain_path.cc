@@ -1,7 +1,7 @@
 /// `rve strain-path`: one periodic RVE driven along a prescribed path of total strains
 /// (MODEL.md §9), with the same RVE update as the FE coupling (dem/periodic_rve.h), so that
 /// a homogeneous FE problem along the same path can be compared with it.
-#include "cli.h"
+#include "apps/cli/cli.h"
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"

@@ -1,7 +1,9 @@
 /// `rve superposition`: the superposition test of MODEL.md §7 (thesis §5.2.3): a proportional
 /// path at constant lateral pressure against stair paths of alternating Δp = Δσ and Δq = Δσ
 /// steps; Δε = max_e |γ(e) − γ0(e)| vs Δσ, fitted by a line.
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
@@ -30,10 +32,10 @@ struct Settings
 };
 
 /// The periodic sample prepared isotropically at p0 with the probe servo.
-CellSample prepare(const Settings &s)
+dem::PeriodicRveState prepare(const Settings &s)
 {
   const dem::PreparedSample ps = prepare_isotropic_sample(s.cells, s.shrink, s.p0, s.seed);
-  return CellSample{ps.assembly, ps.control};
+  return dem::rve_state_of(ps);
 }
 
 /// A path in the (e, γ) plane (thesis variables, compression positive, from the start).
@@ -50,25 +52,25 @@ struct Path
 /// q_end p0 (failure after 10 s).
 Path proportional_path(const Settings &s, double strain_rate)
 {
-  CellSample          c = prepare(s);
-  AxialPathParameters ap;
+  dem::PeriodicRveState          c = prepare(s);
+  dem::AxialPathParameters ap;
   ap.pressure        = s.p0;
   ap.strain_rate     = strain_rate;
   ap.record_interval = 100;
   ap.max_time        = 10.0;
-  const AxialPath a  = axial_path(c, ap, [&](const AxialPathRecord &r) {
-    return pq_of_stress(r.stress)[1] >= s.q_end * s.p0;
+  const dem::AxialPath a  = dem::axial_path(c, ap, [&](const dem::AxialPathRecord &r) {
+    return dem::pq_of_stress(r.stress)[1] >= s.q_end * s.p0;
   });
   Path path;
   path.ok      = a.ok;
   path.message = a.message;
   path.steps   = a.steps;
-  for (const AxialPathRecord &r : a.records)
+  for (const dem::AxialPathRecord &r : a.records)
     {
-      const Vec2 eg = strain_of_tensor(r.strain);
+      const Vec2 eg = dem::strain_of_tensor(r.strain);
       path.e.push_back(eg[0]);
       path.gamma.push_back(eg[1]);
-      path.q.push_back(pq_of_stress(r.stress)[1]);
+      path.q.push_back(dem::pq_of_stress(r.stress)[1]);
     }
   return path;
 }
@@ -78,7 +80,7 @@ Path proportional_path(const Settings &s, double strain_rate)
 Path stair_path(const Settings &s, double dsigma)
 {
   Path       path;
-  CellSample c = prepare(s);
+  dem::PeriodicRveState c = prepare(s);
   path.e.push_back(0);
   path.gamma.push_back(0);
   path.q.push_back(0);
@@ -89,7 +91,7 @@ Path stair_path(const Settings &s, double dsigma)
     for (int half = 0; half < 2; ++half)
       {
         (half == 0 ? pp : qq) += dsigma;
-        const StressRampResult r = ramp_stress(c, stress_of_pq(pp, qq), dsigma / s.stair_rate, crit);
+        const dem::StressRampResult r = dem::ramp_stress(c, dem::stress_of_pq(pp, qq), dsigma / s.stair_rate, crit);
         path.steps += r.steps;
         if (!r.ok)
           {
@@ -97,7 +99,7 @@ Path stair_path(const Settings &s, double dsigma)
             path.message = "stair " + std::to_string(k) + ": " + r.message;
             return path;
           }
-        const Vec2 eg = strain_of_tensor(c.control.strain());
+        const Vec2 eg = dem::strain_of_tensor(c.control.strain());
         path.e.push_back(eg[0]);
         path.gamma.push_back(eg[1]);
         path.q.push_back(qq);
@@ -267,7 +269,7 @@ int run_superposition(const std::vector<std::string> &args)
   j.end_object();
   write_summary(o.out, json.str());
   if (o.plot)
-    run_plot_script("rve superposition", "plot_superposition.py", o.out);
+    run_plot_script("rve superposition", "plot_superposition.py", o.out, o.python);
   std::cerr << "rve superposition: delta_eps = " << slope << " dsigma/p0 + " << intercept
             << "; quasi-static change " << qs.relative_change << "\n";
   return status;

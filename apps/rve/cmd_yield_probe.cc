@@ -1,7 +1,8 @@
 /// `rve yield-probe`: the yield-surface probe of MODEL.md §7 (thesis §6.3.4): load to (p, q),
 /// unload by Δ, reload in many directions in small stress steps and locate the sharp change
 /// of slope of the strain response along each direction.
-#include "cli.h"
+#include "apps/cli/cli.h"
+#include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
@@ -29,20 +30,20 @@ struct Reload
 
 /// Reloads a clone of `unloaded` along θ in n steps of δ (stress control, each ramped over
 /// ramp_time and relaxed with the stress scale δ).
-Reload reload(const CellSample &unloaded, const Vec2 &pq0, double theta, double delta, int n,
+Reload reload(const dem::PeriodicRveState &unloaded, const Vec2 &pq0, double theta, double delta, int n,
               double ramp_time)
 {
   Reload     out;
-  CellSample c = unloaded;
+  dem::PeriodicRveState c = unloaded;
   const Vec2 dir(std::cos(theta), std::sin(theta));
   const dem::Mat2 e0 = c.control.strain();
   dem::RelaxationCriteria crit{delta, 0.01, 0.01, 1e-3, 50, 1000000};
-  Vec2 prev_stress = pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)));
+  Vec2 prev_stress = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)));
   Vec2 prev_strain = Vec2::Zero();
   for (int k = 1; k <= n; ++k)
     {
       const Vec2 target = pq0 + (k * delta) * dir;
-      const StressRampResult r = ramp_stress(c, stress_of_pq(target[0], target[1]), ramp_time, crit);
+      const dem::StressRampResult r = dem::ramp_stress(c, dem::stress_of_pq(target[0], target[1]), ramp_time, crit);
       out.steps += r.steps;
       if (!r.ok)
         {
@@ -50,8 +51,8 @@ Reload reload(const CellSample &unloaded, const Vec2 &pq0, double theta, double 
           out.message = "reload step " + std::to_string(k) + ": " + r.message;
           return out;
         }
-      const Vec2 s = pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)));
-      const Vec2 e = strain_of_tensor(c.control.strain() - e0);
+      const Vec2 s = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)));
+      const Vec2 e = dem::strain_of_tensor(c.control.strain() - e0);
       out.stress.push_back(s);
       out.strain.push_back(e);
       out.slope.push_back((e - prev_strain).norm() / (s - prev_stress).norm());
@@ -128,14 +129,14 @@ int run_yield_probe(const std::vector<std::string> &args)
   std::cerr << "rve yield-probe: driving the sample to p = " << st.p << " Pa, q = " << st.q
             << " Pa\n";
   long       path_steps = 0;
-  CellSample base       = drive_to_state(st, o.seed, &path_steps);
+  dem::PeriodicRveState base       = drive_to_state(st, o.seed, &path_steps);
   const double delta    = unload * st.p / per;
   const Vec2   pq_top(st.p, st.q);
   const Vec2   pq_unloaded = pq_top + unload * st.p * Vec2(std::cos(unload_dir), std::sin(unload_dir));
   {
     dem::RelaxationCriteria crit{delta, 0.01, 0.01, 1e-3, 50, 2000000};
-    const StressRampResult  r =
-      ramp_stress(base, stress_of_pq(pq_unloaded[0], pq_unloaded[1]), ramp_time * per, crit);
+    const dem::StressRampResult  r =
+      dem::ramp_stress(base, dem::stress_of_pq(pq_unloaded[0], pq_unloaded[1]), ramp_time * per, crit);
     if (!r.ok)
       throw std::runtime_error("unloading: " + r.message);
   }

@@ -1,7 +1,7 @@
 /// The `rve` program: `rve <command> [--option value …]`. Subcommands register
-/// themselves with RVE_COMMAND (cli.h); this file holds main() and `rve voronoi`.
+/// themselves with RVE_COMMAND (apps/cli/cli.h); this file holds main() and `rve voronoi`.
 
-#include "cli.h"
+#include "apps/cli/cli.h"
 
 #include "dem/json_writer.h"
 #include "dem/polygon.h"
@@ -305,5 +305,5 @@ RVE_COMMAND(voronoi, "periodic Voronoi tessellation and its statistics (MODEL.md
 
 int main(int argc, char **argv)
 {
-  return rve::dispatch(argc, argv);
+  return rve::dispatch("rve", argc, argv);
 }

@@ -24,7 +24,7 @@
 /// Exit codes: 0 success, 1 run-time failure (a failed step: status in summary.json),
 /// 2 bad command line.
 
-#include "apps/rve/cli.h"
+#include "apps/cli/cli.h"
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
 #include "dem/packing.h"

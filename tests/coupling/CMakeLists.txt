@@ -12,14 +12,13 @@ if(TARGET fedem)
 endif()
 fedem_add_test(NAME test_compare_tangents_unit
                SOURCES test_compare_tangents_unit.cc ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc
-                       ${CMAKE_SOURCE_DIR}/apps/rve/cli.cc
-               LIBS coupling lab LABELS unit TIMEOUT 60)
+               LIBS coupling lab apps_cli LABELS unit TIMEOUT 60)
 target_compile_definitions(test_compare_tangents_unit PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # compare-tangents at a point of a tiny coupled run's checkpoint.
 fedem_add_test(NAME test_compare_tangents_checkpoint
                SOURCES test_compare_tangents_checkpoint.cc mpi_environment.cc
-                       ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc ${CMAKE_SOURCE_DIR}/apps/rve/cli.cc
-               LIBS coupling lab LABELS regression TIMEOUT 120)
+                       ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc
+               LIBS coupling lab apps_cli LABELS regression TIMEOUT 120)
 target_compile_definitions(test_compare_tangents_checkpoint PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 fedem_add_test(NAME test_coupling_solver

@@ -11,7 +11,7 @@ set_tests_properties(rve_strain_path_smoke PROPERTIES LABELS regression TIMEOUT 
 add_test(NAME rve_strain_path_bad_path COMMAND rve strain-path --path "1,2" --out ${CMAKE_BINARY_DIR}/tests/rve_strain_path_bad)
 set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30 WILL_FAIL TRUE)
 
-# Biaxial and cyclic tests of `rve` (apps/rve/biaxial_test.h, cyclic_test.h).
+# Biaxial and cyclic tests of `rve` (lab/biaxial_test.h, cyclic_test.h).
 fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_cyclic_loading SOURCES test_cyclic_loading.cc LIBS lab LABELS regression TIMEOUT 120)
 foreach(which biaxial cyclic)
@@ -20,6 +20,10 @@ foreach(which biaxial cyclic)
                    -DWHICH=${which} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_biaxial_cli.cmake)
   set_tests_properties(rve_${which}_smoke PROPERTIES LABELS regression TIMEOUT 120)
 endforeach()
+
+# The plot scripts are found relative to the executable, the interpreter from --python,
+# FEDEM_PYTHON or /usr/bin/python3 (apps/cli/plot.h).
+fedem_add_test(NAME test_plot_scripts SOURCES test_plot_scripts.cc LIBS apps_cli LABELS unit TIMEOUT 60)
 
 # Services of the experiments (parallel map, statistics, pass rule, CSV) and the stress probes.
 fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS lab LABELS unit TIMEOUT 60)

@@ -1,4 +1,4 @@
-// Analysis of the biaxial test on synthetic data (apps/rve/biaxial_test.h): the shear-band
+// Analysis of the biaxial test on synthetic data (lab/biaxial_test.h): the shear-band
 // estimator recovers the angle of a planted band, the peak analysis recovers φ, ψ and the
 // dilatancy onset of a synthetic curve, the power-law fit its exponent.
 #include "lab/biaxial_test.h"

@@ -1,6 +1,6 @@
-// The residual-window averaging of `rve critical-state` (apps/rve/critical_state.h) on
+// The residual-window averaging of `rve critical-state` (lab/critical_state.h) on
 // synthetic curves with known means, and the axial path at constant lateral pressure of
-// apps/rve/stress_probe.h on a small sample.
+// dem/stress_path.h on a small sample.
 #include "lab/critical_state.h"
 
 #include <gtest/gtest.h>
@@ -118,18 +118,18 @@ TEST(AxialPath, StrainsAtTheRateAndHoldsTheLateralStress)
   // servo error, and the deviator grows.
   const double        p0 = 160e3;
   dem::PreparedSample ps = prepare_isotropic_sample(4, 1.0, p0, 3);
-  CellSample          c{ps.assembly, ps.control};
+  dem::PeriodicRveState          c = dem::rve_state_of(ps);
   c.control.set_servo(dem::mixed_control_servo());
-  AxialPathParameters ap;
+  dem::AxialPathParameters ap;
   ap.pressure        = p0;
   ap.strain_rate     = 0.1;
   ap.record_interval = 500;
   const double    dt = c.assembly.parameters().time_step;
-  const AxialPath path =
-    axial_path(c, ap, [](const AxialPathRecord &r) { return r.steps >= 20000; });
+  const dem::AxialPath path =
+    dem::axial_path(c, ap, [](const dem::AxialPathRecord &r) { return r.steps >= 20000; });
   ASSERT_TRUE(path.ok) << path.message;
   ASSERT_EQ(path.records.size(), 41u);
-  for (const AxialPathRecord &r : path.records)
+  for (const dem::AxialPathRecord &r : path.records)
     {
       EXPECT_NEAR(-r.strain(1, 1), ap.strain_rate * r.steps * dt, 1e-12) << "step " << r.steps;
       EXPECT_NEAR(-r.stress(0, 0), p0, 0.02 * p0) << "lateral stress at step " << r.steps;
@@ -142,11 +142,11 @@ TEST(AxialPath, StrainsAtTheRateAndHoldsTheLateralStress)
 TEST(AxialPath, FailsAfterMaxTime)
 {
   dem::PreparedSample ps = prepare_isotropic_sample(3, 1.0, 160e3, 1);
-  CellSample          c{ps.assembly, ps.control};
-  AxialPathParameters ap;
+  dem::PeriodicRveState          c = dem::rve_state_of(ps);
+  dem::AxialPathParameters ap;
   ap.record_interval = 100;
   ap.max_time        = 1.1e-3; // 440 steps: fails at the check after step 500
-  const AxialPath path = axial_path(c, ap, [](const AxialPathRecord &) { return false; });
+  const dem::AxialPath path = dem::axial_path(c, ap, [](const dem::AxialPathRecord &) { return false; });
   EXPECT_FALSE(path.ok);
   EXPECT_NE(path.message.find("did not end"), std::string::npos) << path.message;
   EXPECT_EQ(path.records.size(), 5u) << "the start and the records after 100 … 400 steps";

@@ -1,4 +1,4 @@
-// The cyclic loading driver (apps/rve/cyclic_test.h, MODEL.md §8) on a small frame: the load
+// The cyclic loading driver (lab/cyclic_test.h, MODEL.md §8) on a small frame: the load
 // law, the per-cycle record, the loops, and the μ = ∞ control accumulating far less than
 // the frictional sample.
 #include "lab/cyclic_test.h"

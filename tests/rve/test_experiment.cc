@@ -1,8 +1,9 @@
-// Services of the rve experiments (apps/rve/experiment.h) and the stress-probe conversions
-// and probes of apps/rve/stress_probe.h.
+// Services of the experiments (lab/experiment.h) and the stress-path conversions
+// and probes of dem/stress_path.h.
 #include "lab/envelope_experiment.h"
 #include "lab/experiment.h"
-#include "lab/stress_probe.h"
+#include "lab/isotropic_sample.h"
+#include "dem/stress_path.h"
 
 #include "dem/homogenization.h"
 #include "dem/sample_preparation.h"
@@ -127,16 +128,16 @@ TEST(Experiment, CsvWriterWritesRoundTripNumbersAndChecksTheRowLength)
 
 TEST(StressProbe, ThesisVariablesFollowModelSection0)
 {
-  const dem::Mat2 s = stress_of_pq(160e3, 40e3);
+  const dem::Mat2 s = dem::stress_of_pq(160e3, 40e3);
   EXPECT_EQ(s(1, 1), -200e3) << "axis 1 = y carries sigma1 = p + q, compressive";
   EXPECT_EQ(s(0, 0), -120e3);
   EXPECT_EQ(s(0, 1), 0.0);
-  const Vec2 pq = pq_of_stress(s);
+  const Vec2 pq = dem::pq_of_stress(s);
   EXPECT_EQ(pq[0], 160e3);
   EXPECT_EQ(pq[1], 40e3);
   dem::Mat2 eps;
   eps << 0.0, 0.0, 0.0, -1e-3; // axial shortening
-  const Vec2 e = strain_of_tensor(eps);
+  const Vec2 e = dem::strain_of_tensor(eps);
   EXPECT_DOUBLE_EQ(e[0], 1e-3) << "compaction is de > 0";
   EXPECT_DOUBLE_EQ(e[1], 1e-3) << "axial shortening is dgamma > 0";
 }
@@ -153,15 +154,15 @@ TEST(StressProbe, FrictionlessProbesAreLinearAndLeaveNoPlasticStrain)
   prep.rotation_disorder = 0.0;
   const dem::PreparedSample ps = dem::prepare_periodic_sample(
     dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-  CellSample base{ps.assembly, ps.control};
+  dem::PeriodicRveState base = dem::rve_state_of(ps);
   base.control.set_servo(dem::CellServoParameters());
-  ProbeParameters pp;
-  const StressRampResult r =
-    ramp_stress(base, stress_of_pq(160e3, 0.0), 0.0, dem::RelaxationCriteria{16.0});
+  dem::ProbeParameters pp;
+  const dem::StressRampResult r =
+    dem::ramp_stress(base, dem::stress_of_pq(160e3, 0.0), 0.0, dem::RelaxationCriteria{16.0});
   ASSERT_TRUE(r.ok) << r.message;
-  const CellSample  elastic = frictionless_clone(base);
-  const ProbeResult a       = probe_direction(elastic, 0.0, pp);
-  const ProbeResult b       = probe_direction(elastic, M_PI, pp);
+  const dem::PeriodicRveState  elastic = dem::frictionless_clone(base);
+  const dem::ProbeResult a       = dem::probe_direction(elastic, 0.0, pp);
+  const dem::ProbeResult b       = dem::probe_direction(elastic, M_PI, pp);
   ASSERT_TRUE(a.ok) << a.message;
   ASSERT_TRUE(b.ok) << b.message;
   EXPECT_NEAR(a.point.dsigma[0], 16.0, 0.32) << "measured dp within 2 % of |dsigma|";
@@ -192,7 +193,7 @@ TEST(EnvelopeExperiment, ConsistentChecksAndThreadIndependence)
   EXPECT_LT(k.quasi_static_change, 0.05);
   EXPECT_NEAR(a[0].pq_reached[0], 160e3, 0.01 * st.dsigma());
   EXPECT_NEAR(a[0].pq_reached[1], 40e3, 0.01 * st.dsigma());
-  for (const ProbeResult &p : a[0].probes)
+  for (const dem::ProbeResult &p : a[0].probes)
     EXPECT_NEAR(p.point.dsigma.norm(), st.dsigma(), 0.03 * st.dsigma()) << "theta " << p.point.theta;
   ASSERT_TRUE(b[0].ok);
   for (std::size_t i = 0; i < a[0].probes.size(); ++i)

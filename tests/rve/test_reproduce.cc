@@ -1,4 +1,4 @@
-// The verdicts of `rve reproduce` (apps/rve/reproduce.h) on synthetic stage summaries whose
+// The verdicts of `rve reproduce` (lab/reproduce.h) on synthetic stage summaries whose
 // per-seed values are known: the pass rule over seeds, the row combination, the per-sample
 // flow-rule fits of E4 and missing stages.
 #include "lab/reproduce.h"

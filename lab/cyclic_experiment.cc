@@ -1,0 +1,408 @@
+#include "lab/cyclic_experiment.h"
+
+#include "dem/json_writer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+namespace rve
+{
+namespace
+{
+double nan()
+{
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+/// μ = ∞ control statistics of one run (see ControlStatistics).
+ControlStatistics control_statistics(const CyclicRun &c)
+{
+  ControlStatistics out;
+  double            sum = 0, mx = 0, late = 0, made = 0, lost = 0;
+  int               count = 0, n_late = 0;
+  const std::size_t from = std::max<std::size_t>(1, c.cycles.size() / 2);
+  for (std::size_t k = 0; k < c.cycles.size(); ++k)
+    {
+      const double inc = k ? c.cycles[k].gamma - c.cycles[k - 1].gamma : c.cycles[k].gamma;
+      if (k)
+        {
+          sum += std::abs(inc);
+          mx = std::max(mx, std::abs(inc));
+          ++count;
+        }
+      if (k >= from)
+        {
+          late += std::abs(inc);
+          made += c.cycles[k].contacts_made;
+          lost += c.cycles[k].contacts_lost;
+          ++n_late;
+        }
+    }
+  if (count)
+    {
+      out.mean = sum / count;
+      out.max  = mx;
+    }
+  if (n_late)
+    {
+      out.late = late / n_late;
+      out.made = made / n_late;
+      out.lost = lost / n_late;
+    }
+  return out;
+}
+
+/// Regimes and ratchet rate of every sample, and the quasi-static check.
+void analyse(CyclicExperiment &e)
+{
+  const CyclicTestParameters &base   = e.settings.base;
+  const std::size_t           n_main = e.n_samples();
+  e.control.assign(n_main, ControlStatistics());
+  if (e.with_control())
+    for (std::size_t s = 0; s < n_main; ++s)
+      e.control[s] = control_statistics(e.control_run(s));
+
+  e.regime_options.min_length =
+      static_cast<std::size_t>(std::min(20, std::max(4, base.cycles / 2)));
+  e.analysis.assign(n_main, RatchetingAnalysis());
+  for (std::size_t s = 0; s < n_main; ++s)
+    {
+      std::vector<double> gamma;
+      for (const CycleRecord &c : e.runs[s].cycles)
+        gamma.push_back(c.gamma);
+      if (gamma.size() < 3)
+        {
+          e.rates.push_back(nan());
+          e.rate_source.push_back("too few cycles");
+          continue;
+        }
+      e.analysis[s] = detect_ratcheting(gamma, e.regime_options);
+      if (const Regime *r = longest_regime(e.analysis[s]))
+        {
+          e.rates.push_back(r->rate_per_cycle);
+          e.rate_source.push_back("longest regime");
+        }
+      else
+        {
+          e.rates.push_back(fit_line(gamma, 1, gamma.size() - 1).rate);
+          e.rate_source.push_back("no regime: line fit over cycles 2..N");
+        }
+    }
+  e.rate = mean_se(e.rates);
+  std::vector<double> cph;
+  for (std::size_t s = 0; s < n_main; ++s)
+    cph.push_back(e.runs[s].ok ? e.runs[s].cycles_per_hour : nan());
+  e.cycles_per_hour = mean_se(cph);
+  // Quasi-static check on the first sample: the γ amplitude of cycle 1 and the ratchet
+  // γ_3 − γ_1 of cycles 2–3, at t0 and 2 t0; the larger relative change is reported.
+  e.qs.relative_change = e.qs_amplitude.relative_change = e.qs_ratchet.relative_change = nan();
+  if (e.settings.rate_check)
+    {
+      const int rate_cycles = std::min(3, base.cycles);
+      e.qs_amplitude =
+          quasi_static_check(loop_amplitude(e.runs[0], 1), loop_amplitude(e.rate_run(), 1));
+      const auto &a = e.runs[0].cycles, &b = e.rate_run().cycles;
+      if (rate_cycles >= 3 && a.size() >= 3 && b.size() >= 3)
+        e.qs_ratchet = quasi_static_check(a[2].gamma - a[0].gamma, b[2].gamma - b[0].gamma);
+      e.qs = e.qs_amplitude;
+      if (std::isfinite(e.qs_ratchet.relative_change) &&
+          !(e.qs_ratchet.relative_change <= e.qs.relative_change))
+        e.qs = e.qs_ratchet;
+    }
+}
+} // namespace
+
+const CyclicRun &CyclicExperiment::rate_run() const
+{
+  return runs[n_samples() + (with_control() ? n_samples() : 0)];
+}
+
+double loop_amplitude(const CyclicRun &r, int n)
+{
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const LoopPoint &p : r.loops)
+    if (p.n == n)
+      {
+        lo = std::min(lo, p.gamma);
+        hi = std::max(hi, p.gamma);
+      }
+  return hi >= lo ? hi - lo : nan();
+}
+
+CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings)
+{
+  settings.base.validate();
+  dem::check_range("control_cycles", settings.control_cycles, 0, 1000000);
+  CyclicExperiment                  e;
+  const CyclicTestParameters       &base  = settings.base;
+  const std::vector<std::uint64_t> &seeds = settings.seeds;
+  e.settings                              = settings;
+  Progress prep_progress("rve cyclic: preparation", seeds.size(), "samples");
+  e.samples = parallel_map<CyclicSample>(
+      seeds.size(),
+      settings.threads,
+      [&](std::size_t i) {
+        CyclicTestParameters q = base;
+        q.seed                 = seeds[i];
+        return prepare_cyclic_sample(q);
+      },
+      &prep_progress);
+  prep_progress.finish();
+
+  // Jobs: the main cycles of every sample, then the μ = ∞ control of every sample and the
+  // half-rate check on the first sample (short, so they fill the threads at the end).
+  const std::size_t n_main      = seeds.size();
+  const std::size_t n_ctrl      = e.with_control() ? n_main : 0;
+  const std::size_t n_jobs      = n_main + n_ctrl + settings.rate_check;
+  const int         rate_cycles = std::min(3, base.cycles);
+  Progress          progress("rve cyclic", n_jobs, "runs");
+  // A line per cycle of the main run of the first sample (at most one every 10 s): the runs
+  // are long (one cycle is 2 t0 / dt steps).
+  const auto cycles_start = std::chrono::steady_clock::now();
+  auto       last_line    = cycles_start;
+  auto       cycle_line   = [&](const CycleRecord &c) {
+    const auto now = std::chrono::steady_clock::now();
+    if (c.n < base.cycles && std::chrono::duration<double>(now - last_line).count() < 10)
+      return;
+    last_line            = now;
+    const double elapsed = std::chrono::duration<double>(now - cycles_start).count();
+    std::cerr << "[rve cyclic] sample 1: cycle " << c.n << '/' << base.cycles << ", gamma "
+              << c.gamma << ", Phi " << c.volume_fraction << ", " << std::lround(elapsed)
+              << " s, ETA " << std::lround(elapsed / c.n * (base.cycles - c.n)) << " s\n";
+  };
+  e.runs = parallel_map<CyclicRun>(
+      n_jobs,
+      settings.threads,
+      [&](std::size_t i) {
+        CyclicTestParameters q = base;
+        if (i == 0)
+          return run_cycles(e.samples[i], q, cycle_line);
+        if (i < n_main)
+          return run_cycles(e.samples[i], q);
+        if (i < n_main + n_ctrl)
+          {
+            q.friction = std::numeric_limits<double>::infinity();
+            q.cycles   = settings.control_cycles;
+            return run_cycles(e.samples[i - n_main], q);
+          }
+        q.t0     = 2 * base.t0;
+        q.cycles = rate_cycles;
+        return run_cycles(e.samples[0], q);
+      },
+      &progress);
+  progress.finish();
+  analyse(e);
+  e.run_time_s = prep_progress.elapsed_s();
+  return e;
+}
+
+void write_cyclic_tables(const CyclicExperiment &e, const std::filesystem::path &dir)
+{
+  const std::vector<std::uint64_t> &seeds = e.settings.seeds;
+  CsvWriter                         cyc(dir / "cycles.csv",
+                {"seed",
+                                         "n",
+                                         "gamma",
+                                         "eps1",
+                                         "eps2",
+                                         "volume_fraction",
+                                         "sliding_fraction",
+                                         "coordination",
+                                         "contacts_made",
+                                         "contacts_lost"},
+                "per cycle, at its end (sigma2 = p0); compression positive, gamma = eps1 - eps2 "
+                                        "of the RVE contour strain; sliding fraction averaged over the cycle; contacts "
+                                        "made/lost between the cycle's records");
+  CsvWriter                         loops(dir / "loops.csv",
+                  {"seed", "n", "time_s", "sigma2_Pa", "q_Pa", "eps1", "eps2", "gamma"},
+                  "hysteresis loops; q = sigma1 - sigma2 (compression positive)");
+  for (std::size_t s = 0; s < e.n_samples(); ++s)
+    {
+      for (const CycleRecord &c : e.runs[s].cycles)
+        {
+          cyc.add(static_cast<long long>(seeds[s])).add(c.n).add(c.gamma).add(c.eps1).add(c.eps2);
+          cyc.add(c.volume_fraction).add(c.sliding_fraction).add(c.coordination);
+          cyc.add(c.contacts_made).add(c.contacts_lost).end_row();
+        }
+      for (const LoopPoint &l : e.runs[s].loops)
+        {
+          loops.add(static_cast<long long>(seeds[s])).add(l.n).add(l.time).add(l.sigma2);
+          loops.add(l.q).add(l.eps1).add(l.eps2).add(l.gamma).end_row();
+        }
+    }
+  if (!e.with_control())
+    return;
+  CsvWriter ctl(dir / "control.csv",
+                {"seed", "n", "gamma", "increment", "contacts_made", "contacts_lost"},
+                "mu = infinity control of every sample; increment = gamma_N - gamma_{N-1}");
+  for (std::size_t s = 0; s < e.n_samples(); ++s)
+    {
+      const CyclicRun &c = e.control_run(s);
+      for (std::size_t k = 0; k < c.cycles.size(); ++k)
+        {
+          const double inc = k ? c.cycles[k].gamma - c.cycles[k - 1].gamma : c.cycles[k].gamma;
+          ctl.add(static_cast<long long>(seeds[s])).add(c.cycles[k].n).add(c.cycles[k].gamma);
+          ctl.add(inc).add(c.cycles[k].contacts_made).add(c.cycles[k].contacts_lost).end_row();
+        }
+    }
+}
+
+std::string cyclic_summary_json(const CyclicExperiment &e, std::uint64_t seed, int samples)
+{
+  const CyclicTestParameters       &base   = e.settings.base;
+  const std::vector<std::uint64_t> &seeds  = e.settings.seeds;
+  const std::vector<CyclicRun>     &runs   = e.runs;
+  const std::size_t                 n_main = e.n_samples();
+  std::ostringstream                json;
+  dem::JsonWriter                   j(json);
+  const auto                        regime_object = [&](std::size_t s, const Regime &r) {
+    j.begin_object();
+    j.field("first", static_cast<long long>(runs[s].cycles[r.first].n));
+    j.field("last", static_cast<long long>(runs[s].cycles[r.last].n));
+    j.field("cycles", static_cast<long long>(r.last - r.first + 1));
+    j.field("rate_per_cycle", r.rate_per_cycle);
+    j.field("r2", r.r2);
+    j.end_object();
+  };
+  const auto burst_array = [&](std::size_t s) {
+    j.begin_array();
+    for (const Burst &b : e.analysis[s].bursts)
+      {
+        j.begin_object();
+        j.field("first", static_cast<long long>(runs[s].cycles[b.first].n));
+        j.field("last", static_cast<long long>(runs[s].cycles[b.last].n));
+        j.field("delta_gamma", b.delta_gamma);
+        j.end_object();
+      }
+    j.end_array();
+  };
+  j.begin_object();
+  j.field("program", "rve cyclic");
+  j.field("sign_convention",
+          "compression positive; axis 1 = y (sigma1 = p0, top/bottom walls), axis 2 = x "
+          "(sigma2 cycled, left/right walls); gamma = eps1 - eps2");
+  j.field("cells", base.cells);
+  j.field("n_grains", e.samples[0].assembly.n_grains());
+  j.field("samples", samples);
+  j.field("seed", static_cast<unsigned long long>(seed));
+  j.field("p0_Pa", base.p0);
+  j.field("amplitude", base.amplitude);
+  j.field("t0_s", base.t0);
+  j.field("friction", base.friction);
+  j.field("preparation", e.samples[0].protocol);
+  j.field("preparation_time_s", e.samples[0].wall_time);
+  j.field("initial_volume_fraction", e.samples[0].volume_fraction);
+  j.field("rve_grains", runs[0].rve_grains);
+  j.field("rve_diameter_m", runs[0].rve_diameter);
+  j.field("grain_size_m", runs[0].grain_size);
+  j.key("cycles");
+  j.begin_array();
+  for (const CycleRecord &c : runs[0].cycles)
+    {
+      j.begin_object();
+      j.field("n", c.n);
+      j.field("gamma", c.gamma);
+      j.field("volume_fraction", c.volume_fraction);
+      j.field("sliding_fraction", c.sliding_fraction);
+      j.field("coordination", c.coordination);
+      j.field("contacts_made", c.contacts_made);
+      j.field("contacts_lost", c.contacts_lost);
+      j.end_object();
+    }
+  j.end_array();
+  j.key("regimes");
+  j.begin_array();
+  for (const Regime &r : e.analysis[0].regimes)
+    regime_object(0, r);
+  j.end_array();
+  j.key("bursts");
+  burst_array(0);
+  j.field("regime_min_length", static_cast<long long>(e.regime_options.min_length));
+  j.field("regime_definition",
+          "R^2 >= 0.95 of the line of gamma_N, half slopes within a factor 1.5, no burst "
+          "increment (lab/ratcheting.h)");
+  j.field("ratchet_rate_per_cycle", e.rates.empty() ? nan() : e.rates[0]);
+  j.field("ratchet_rate_source", e.rate_source.empty() ? "none" : e.rate_source[0]);
+  write_mean_se(j, "ratchet_rate_over_samples", e.rate);
+  j.key("per_sample");
+  j.begin_array();
+  for (std::size_t s = 0; s < n_main; ++s)
+    {
+      const CyclicRun         &r = runs[s];
+      const ControlStatistics &c = e.control[s];
+      j.begin_object();
+      j.field("seed", static_cast<unsigned long long>(seeds[s]));
+      j.field("ok", r.ok);
+      j.field("message", r.message);
+      j.field("cycles_run", static_cast<long long>(r.cycles.size()));
+      j.field("initial_volume_fraction", e.samples[s].volume_fraction);
+      j.field("volume_fraction_first", r.cycles.empty() ? nan() : r.cycles.front().volume_fraction);
+      j.field("volume_fraction_last", r.cycles.empty() ? nan() : r.cycles.back().volume_fraction);
+      j.field("gamma_last", r.cycles.empty() ? nan() : r.cycles.back().gamma);
+      j.key("longest_regime");
+      if (const Regime *g = longest_regime(e.analysis[s]))
+        regime_object(s, *g);
+      else
+        j.null();
+      j.field("regimes", static_cast<long long>(e.analysis[s].regimes.size()));
+      j.key("bursts");
+      burst_array(s);
+      j.field("ratchet_rate_per_cycle", e.rates[s]);
+      j.field("ratchet_rate_source", e.rate_source[s]);
+      j.field("cycles_per_hour", r.cycles_per_hour);
+      j.key("mu_infinite_control");
+      j.begin_object();
+      j.field("cycles",
+              e.with_control() ? static_cast<long long>(e.control_run(s).cycles.size()) : 0LL);
+      j.field("mean_abs_accumulation_per_cycle", c.mean);
+      j.field("max_abs_accumulation_per_cycle", c.max);
+      j.field("mean_abs_accumulation_second_half", c.late);
+      j.field("contacts_made_per_cycle_second_half", c.made);
+      j.field("contacts_lost_per_cycle_second_half", c.lost);
+      j.field("status", e.with_control() ? e.control_run(s).message : std::string("not run"));
+      j.end_object();
+      j.end_object();
+    }
+  j.end_array();
+  j.field("cycles_per_hour", runs[0].cycles_per_hour);
+  write_mean_se(j, "cycles_per_hour_over_samples", e.cycles_per_hour);
+  j.field("thesis_cycles_per_hour", 20.0);
+  j.field("quasi_static_change", e.qs.relative_change);
+  if (e.settings.rate_check)
+    {
+      write_quasi_static(j, "quasi_static", e.qs);
+      write_quasi_static(j, "quasi_static_amplitude", e.qs_amplitude);
+      write_quasi_static(j, "quasi_static_ratchet", e.qs_ratchet);
+    }
+  j.field("quasi_static_quantity",
+          "largest of the relative changes of the gamma amplitude of cycle 1 and of the ratchet "
+          "gamma_3 - gamma_1, t0 vs 2 t0, first sample");
+  // The first sample's control at the top level, the statistics over the samples next to it.
+  std::vector<double> late;
+  for (const ControlStatistics &c : e.control)
+    late.push_back(c.late);
+  j.key("mu_infinite_control");
+  j.begin_object();
+  j.field("cycles", static_cast<long long>(e.settings.control_cycles));
+  j.field("mean_abs_accumulation_per_cycle", e.control[0].mean);
+  j.field("max_abs_accumulation_per_cycle", e.control[0].max);
+  j.field("mean_abs_accumulation_second_half", e.control[0].late);
+  j.field("below_1e-12", e.control[0].late < 1e-12);
+  write_mean_se(j, "second_half_over_samples", mean_se(late));
+  j.field("status", e.with_control() ? e.control_run(0).message : std::string("not run"));
+  j.end_object();
+  j.key("failures");
+  j.begin_array();
+  for (const CyclicRun &r : runs)
+    if (!r.ok)
+      j.value(r.message);
+  j.end_array();
+  j.field("run_time_s", e.run_time_s);
+  j.end_object();
+  return json.str();
+}
+} // namespace rve

@@ -1,0 +1,70 @@
+#pragma once
+/// The cyclic experiment of `rve cyclic` (MODEL.md §8, TARGETS.md C1): the cycles of every
+/// sample (cyclic_test.h), the μ = ∞ control of every sample, the quasi-static check (three
+/// cycles at 2 t0 on the first sample) and the ratcheting regimes (ratcheting.h).
+
+#include "lab/cyclic_test.h"
+#include "lab/experiment.h"
+#include "lab/ratcheting.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace rve
+{
+/// What to run.
+struct CyclicExperimentSettings
+{
+  CyclicTestParameters       base;                  ///< parameters of the main cycles
+  std::vector<std::uint64_t> seeds;                 ///< one sample per seed
+  int                        threads        = 1;    ///< results do not depend on it
+  int                        control_cycles = 6;    ///< cycles of the μ = ∞ control (0: none)
+  bool                       rate_check     = true; ///< run the quasi-static check
+};
+
+/// |γ_N − γ_{N−1}| of a μ = ∞ control run for N ≥ 2 (mean, max), and over its second half
+/// (after the shakedown) the mean and the contacts made and lost per cycle.
+struct ControlStatistics
+{
+  static constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  double mean = nan, max = nan, late = nan, made = nan, lost = nan; ///< NaN when not run
+};
+
+/// Results: runs[s] the main cycles of sample s, then the controls, then the rate check.
+struct CyclicExperiment
+{
+  CyclicExperimentSettings        settings;
+  std::vector<CyclicSample>       samples;
+  std::vector<CyclicRun>          runs;
+  std::vector<ControlStatistics>  control; ///< per sample
+  RegimeOptions                   regime_options;
+  std::vector<RatchetingAnalysis> analysis;        ///< per sample
+  std::vector<double>             rates;           ///< ratchet rate per cycle, per sample
+  std::vector<std::string>        rate_source;     ///< how each rate was found
+  MeanSe                          rate;            ///< over the samples
+  MeanSe                          cycles_per_hour; ///< over the samples
+  QuasiStaticCheck                qs, qs_amplitude, qs_ratchet;
+  double                          run_time_s = 0;
+
+  std::size_t      n_samples() const { return settings.seeds.size(); }
+  bool             with_control() const { return settings.control_cycles > 0; }
+  const CyclicRun &control_run(std::size_t s) const { return runs[n_samples() + s]; }
+  const CyclicRun &rate_run() const;
+};
+
+/// Prepares the samples and runs every job on settings.threads threads (progress lines on
+/// stderr), then the analysis. Throws dem::ParameterError for invalid settings.
+CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings);
+
+/// Writes DIR/cycles.csv, loops.csv and (with the control) control.csv.
+void write_cyclic_tables(const CyclicExperiment &e, const std::filesystem::path &dir);
+
+/// The summary.json document; `seed` and `samples` are the command's options.
+std::string cyclic_summary_json(const CyclicExperiment &e, std::uint64_t seed, int samples);
+
+/// γ amplitude (max − min) over the loop points of cycle n of a run (NaN without points).
+double loop_amplitude(const CyclicRun &r, int n);
+} // namespace rve
