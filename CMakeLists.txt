@@ -30,6 +30,7 @@ include(cmake/dependencies.cmake)
 
 enable_testing()
 
+add_subdirectory(util)
 add_subdirectory(dem)
 if(FEDEM_WITH_DEALII AND EXISTS ${CMAKE_SOURCE_DIR}/fem/CMakeLists.txt)
   add_subdirectory(fem)

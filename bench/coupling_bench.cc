@@ -9,7 +9,7 @@
 // about a minute on this machine).
 #include "coupling/dem_rve_material.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "dem/periodic_rve.h"
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
@@ -96,7 +96,7 @@ double time_evaluate(const dem::PreparedSample        &sample,
   return median(s);
 }
 
-void write_voigt(dem::JsonWriter &j, const std::string &key, const dem::Voigt3 &v)
+void write_voigt(util::JsonWriter &j, const std::string &key, const dem::Voigt3 &v)
 {
   j.key(key);
   j.begin_array();
@@ -125,7 +125,7 @@ int main(int argc, char **argv)
   up.relaxation.stress_scale = 1e-4 * p0;
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter    j(json);
   j.begin_object();
   j.field("benchmark", "coupling");
   j.field("cpu", cpu_model());

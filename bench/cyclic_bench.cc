@@ -4,7 +4,7 @@
 // prepared by the faster box route of `rve cyclic` (apps/rve/cyclic_test.h); its time is
 // reported separately. Prints one JSON document.
 #include "apps/rve/cyclic_test.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include "bench_common.h"
 
@@ -62,7 +62,7 @@ int main(int argc, char **argv)
   const long contact_steps = static_cast<long>(s.assembly.contacts().size()) * r.steps;
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter    j(json);
   j.begin_object();
   j.field("benchmark", "cyclic");
   j.field("cpu", cpu_model());

@@ -16,7 +16,7 @@
 /// usage: dem_bench [--quick] [--reps N] [--out FILE]
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "dem/packing.h"
 #include "dem/polygon.h"
 #include "dem/polygon_intersection.h"
@@ -420,7 +420,7 @@ int run(int argc, char **argv)
   const char  *integrators[] = {"gear", "gear-3/20", "verlet"};
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter    j(json);
   j.begin_object();
   j.field("program", "dem_bench");
   j.field("quick", quick);
@@ -443,7 +443,7 @@ int run(int argc, char **argv)
   j.field("steps_per_repetition", steps);
   j.field("mean_contacts", contacts);
   j.field("wall_contacts", static_cast<unsigned long>(a30.wall_contacts().size()));
-  j.field("candidate_pairs", static_cast<unsigned long>(a30.neighbor_candidates().size()));
+  j.field("candidate_pairs", static_cast<unsigned long>(a30.state().neighbor_candidates.size()));
   for (int k = 0; k < 2; ++k)
     {
       const double t = k == 0 ? gear_time : verlet_time;

@@ -3,7 +3,7 @@
 // on a periodic 10×10 RVE to the envelope tolerance (MODEL.md §4). Prints one JSON document.
 // With --box-route (opt-in) it instead runs the thesis's box route (MODEL.md §5) at t0 for a
 // stated number of wall-load cycles and reports its compaction speed.
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "dem/sample_preparation.h"
 
 #include "bench_common.h"
@@ -66,7 +66,7 @@ int box_route(int n, int cycles, int batch, const std::string &out)
             << " after consolidation (" << consolidation_seconds << " s)\n";
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter    j(json);
   j.begin_object();
   j.field("benchmark", "rve_box_route");
   j.field("cpu", cpu_model());
@@ -185,7 +185,7 @@ int main(int argc, char **argv)
     return box_route(box_grains, box_cycles, box_batch, out);
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter    j(json);
   j.begin_object();
   j.field("benchmark", "rve");
   j.field("cpu", cpu_model());

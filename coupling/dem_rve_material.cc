@@ -6,17 +6,9 @@
 #include "dem/snapshot.h"
 #include "dem/state_io.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -213,51 +205,28 @@ void DemRveMaterial::rollback()
   trial_.reset();
 }
 
-namespace
-{
-/// A file name for one state round trip through dem/state_io.h, unique in the process.
-std::string scratch_state_path()
-{
-  static std::atomic<unsigned long> counter{0};
-  return (std::filesystem::temp_directory_path() /
-          ("fedem-rve-state-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-           ".h5"))
-      .string();
-}
-} // namespace
-
-// choice: the assembly goes through dem::save_state / dem::load_state (one format, its
-// hash and its system check) via a scratch file, whose bytes are the checkpoint blob.
+// choice: the assembly is stored as the bytes of a dem state file (dem::save_state_bytes:
+// one format, its hash and its system check), built in memory.
 void DemRveMaterial::save_committed_state(std::string &out) const
 {
-  const std::string path = scratch_state_path();
-  dem::save_state(committed_.assembly, path);
-  std::string bytes;
-  {
-    std::ifstream f(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  }
-  std::remove(path.c_str());
-  if (bytes.empty())
-    throw std::runtime_error("DemRveMaterial: cannot read back the saved RVE state");
-  out += "dem_rve1";
+  const std::string bytes = dem::save_state_bytes(committed_.assembly);
+  out += "dem_rve2";
   for (unsigned int i = 0; i < 3; ++i)
     fem::append_bytes(out, committed_.strain[i]);
   for (unsigned int i = 0; i < 3; ++i)
     fem::append_bytes(out, committed_.stress[i]);
-  // PeriodicCellControl holds numbers only (no pointers): stored as its bytes.
-  out.append(reinterpret_cast<const char *>(&committed_.control), sizeof(dem::PeriodicCellControl));
   fem::append_bytes(out, static_cast<std::uint64_t>(bytes.size()));
   out += bytes;
+  committed_.control.save_state(out);
 }
 
 namespace
 {
-/// The state in the bytes of save_committed_state(); with `expected`, dem::load_state checks
-/// that the stored assembly is that system.
+/// The state in the bytes of save_committed_state(); with `expected`, dem::load_state_bytes
+/// checks that the stored assembly is that system.
 dem::PeriodicRveState parse_committed_state(const std::string &in, const dem::Assembly *expected)
 {
-  if (in.compare(0, 8, "dem_rve1") != 0)
+  if (in.compare(0, 8, "dem_rve2") != 0)
     throw std::runtime_error("DemRveMaterial: the stored state is not a DEM RVE state");
   std::size_t k = 8;
   dem::Voigt3 strain, stress;
@@ -265,33 +234,18 @@ dem::PeriodicRveState parse_committed_state(const std::string &in, const dem::As
     fem::read_bytes(in, k, strain[i]);
   for (unsigned int i = 0; i < 3; ++i)
     fem::read_bytes(in, k, stress[i]);
-  if (k + sizeof(dem::PeriodicCellControl) > in.size())
-    throw std::runtime_error("DemRveMaterial: stored state too short");
-  const std::size_t control_at = k;
-  k += sizeof(dem::PeriodicCellControl);
   std::uint64_t n = 0;
   fem::read_bytes(in, k, n);
-  if (k + n != in.size())
+  if (n > in.size() - k)
+    throw std::runtime_error("DemRveMaterial: stored state too short");
+  const std::string   bytes    = in.substr(k, n);
+  const dem::Assembly assembly =
+      expected ? dem::load_state_bytes(bytes, *expected) : dem::load_state_bytes(bytes);
+  k += n;
+  dem::PeriodicRveState state{assembly, dem::PeriodicCellControl(assembly), strain, stress};
+  state.control.load_state(in, k);
+  if (k != in.size())
     throw std::runtime_error("DemRveMaterial: stored state of unexpected length");
-  const std::string path = scratch_state_path();
-  {
-    std::ofstream f(path, std::ios::binary);
-    f.write(in.data() + k, static_cast<std::streamsize>(n));
-  }
-  std::optional<dem::Assembly> assembly;
-  try
-    {
-      assembly.emplace(expected ? dem::load_state(path, *expected) : dem::load_state(path));
-    }
-  catch (...)
-    {
-      std::remove(path.c_str());
-      throw;
-    }
-  std::remove(path.c_str());
-  dem::PeriodicRveState state{*assembly, dem::PeriodicCellControl(*assembly), strain, stress};
-  std::memcpy(static_cast<void *>(&state.control), in.data() + control_at,
-              sizeof(dem::PeriodicCellControl));
   return state;
 }
 } // namespace

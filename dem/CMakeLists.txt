@@ -10,7 +10,7 @@ list(REMOVE_ITEM DEM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/voronoi_packing.cc)
 add_library(dem STATIC ${DEM_SOURCES} $<TARGET_OBJECTS:dem_voronoi>)
 target_include_directories(dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(dem
-  PUBLIC Eigen3::Eigen fedem_flags
+  PUBLIC util Eigen3::Eigen fedem_flags
   PRIVATE fedem_hdf5 Threads::Threads)
 target_link_libraries(dem PRIVATE $<LINK_ONLY:CGAL::CGAL>)
 set_target_properties(dem PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,6 +1,7 @@
 #include "assembly.h"
 
 #include "polygon.h"
+#include "util/assert.h"
 
 #include <algorithm>
 #include <cmath>
@@ -180,12 +181,6 @@ void Assembly::reset_accumulated_slip()
   std::fill(slip_.begin(), slip_.end(), 0.0);
 }
 
-void Assembly::restore_clock(double time, long steps)
-{
-  time_       = time;
-  step_count_ = steps;
-}
-
 int Assembly::add_raw_grain(const Grain &grain)
 {
   const int n = static_cast<int>(grain.shape.size());
@@ -212,57 +207,125 @@ int Assembly::add_raw_grain(const Grain &grain)
   return static_cast<int>(grains_.size()) - 1;
 }
 
-void Assembly::restore_accumulated_slip(const std::vector<double> &slip)
+namespace
 {
-  if (slip.size() != slip_.size())
-    throw std::invalid_argument("restore_accumulated_slip: " + std::to_string(slip.size()) +
-                                " values for " + std::to_string(slip_.size()) + " grains");
-  slip_ = slip;
+void check_size(const char *what, std::size_t size, std::size_t expected, const char *per)
+{
+  if (size != expected)
+    throw std::invalid_argument("AssemblyState: " + std::to_string(size) + " " + what + " for " +
+                                std::to_string(expected) + " " + per);
 }
 
-void Assembly::restore_last_forces(const std::vector<double>      &grain_force,
-                                   const std::vector<double>      &wall_force,
-                                   const std::vector<double>      &wall_load,
-                                   const std::vector<WallContact> &wall_contacts)
+void check_motion(const char *what, const MotionState &m, std::size_t dofs)
 {
-  if (grain_force.size() != force_.size() || wall_force.size() != wall_force_.size() ||
-      wall_load.size() != wall_load_.size())
-    throw std::invalid_argument("restore_last_forces: array sizes do not match the " +
-                                std::to_string(n_grains()) + " grains and " +
-                                std::to_string(n_walls()) + " walls");
-  for (const WallContact &c : wall_contacts)
+  check_size(what, m.size(), dofs, "DOFs");
+  for (const auto &d : m.d)
+    check_size(what, d.size(), dofs, "DOFs (a derivative)");
+}
+} // namespace
+
+Assembly::Assembly(const AssemblyState &s)
+  : Assembly(s.parameters)
+{
+  for (const Grain &g : s.grains)
+    add_raw_grain(g);
+  for (const Wall &w : s.walls)
+    add_wall(w);
+  if (s.periodic)
+    {
+      if (!(std::abs(s.cell.determinant()) > 0))
+        throw ParameterError("parameter 'cell' must be a non-singular matrix");
+      periodic_ = true;
+      cell_     = s.cell; // the grains were wrapped into it when the state was taken
+    }
+  const std::size_t n = grains_.size(), m = walls_.size();
+  check_motion("grain motion values", s.grain_motion, 3 * n);
+  check_motion("wall motion values", s.wall_motion, m);
+  check_size("external force values", s.external_force.size(), 3 * n, "grain DOFs");
+  check_size("grain force values", s.grain_force.size(), 3 * n, "grain DOFs");
+  check_size("wall force values", s.wall_force.size(), m, "walls");
+  check_size("wall load values", s.wall_load.size(), m, "walls");
+  check_size("accumulated slip values", s.accumulated_slip.size(), n, "grains");
+  for (const WallContact &c : s.wall_contacts)
     if (c.grain < 0 || c.grain >= n_grains() || c.wall < 0 || c.wall >= n_walls())
-      throw std::invalid_argument("restore_last_forces: wall contact of grain " +
+      throw std::invalid_argument("AssemblyState: wall contact of grain " +
                                   std::to_string(c.grain) + " and wall " +
                                   std::to_string(c.wall) + " out of range");
-  force_         = grain_force;
-  wall_force_    = wall_force;
-  wall_load_     = wall_load;
-  wall_contacts_ = wall_contacts;
+  auto check_pair = [this](const char *what, const CandidatePair &p) {
+    if (p.i < 0 || p.i >= n_grains() || p.j < 0 || p.j >= n_grains())
+      throw std::invalid_argument(std::string("AssemblyState: ") + what + " (" +
+                                  std::to_string(p.i) + ", " + std::to_string(p.j) +
+                                  ") out of range");
+  };
+  for (std::size_t k = 0; k < s.contacts.size(); ++k)
+    {
+      check_pair("contact", s.contacts[k].key);
+      if (k > 0 && !(s.contacts[k - 1].key < s.contacts[k].key))
+        throw std::invalid_argument("AssemblyState: contacts not sorted by key without duplicates");
+    }
+  for (const CandidatePair &p : s.neighbor_candidates)
+    check_pair("candidate pair", p);
+  if (s.neighbors_valid)
+    check_size("build positions", s.neighbor_build_positions.size(), n, "grains");
+
+  motion_                 = s.grain_motion;
+  wall_motion_            = s.wall_motion;
+  external_               = s.external_force;
+  force_                  = s.grain_force;
+  wall_force_             = s.wall_force;
+  wall_load_              = s.wall_load;
+  slip_                   = s.accumulated_slip;
+  contacts_               = s.contacts;
+  wall_contacts_          = s.wall_contacts;
+  candidates_             = s.neighbor_candidates;
+  built_positions_        = s.neighbor_build_positions;
+  built_cell_             = s.neighbor_build_cell;
+  skin_                   = s.neighbor_skin;
+  neighbors_valid_        = s.neighbors_valid;
+  cell_velocity_gradient_ = s.cell_velocity_gradient;
+  time_                   = s.time;
+  step_count_             = s.step_count;
   // the predicted vertices of the last force evaluation are not stored; without this they
   // would be unset after a restore (the next step recomputes them before any use)
   update_world_vertices();
+  FEDEM_ASSERT(vertex_offset_.size() == grains_.size() + 1 &&
+                   static_cast<std::size_t>(vertex_offset_.back()) == world_vertices_.size(),
+               "vertex offsets cover every grain's vertices");
 }
 
-void Assembly::restore_neighbors(const std::vector<CandidatePair> &candidates,
-                                 const std::vector<Vec2>          &built_positions,
-                                 const Mat2                       &built_cell,
-                                 double                            skin,
-                                 bool                              valid)
+AssemblyState Assembly::state() const
 {
-  built_cell_ = built_cell;
-  if (valid && built_positions.size() != grains_.size())
-    throw std::invalid_argument("restore_neighbors: " + std::to_string(built_positions.size()) +
-                                " build positions for " + std::to_string(n_grains()) +
-                                " grains");
-  for (const CandidatePair &p : candidates)
-    if (p.i < 0 || p.i >= n_grains() || p.j < 0 || p.j >= n_grains())
-      throw std::invalid_argument("restore_neighbors: candidate pair (" + std::to_string(p.i) +
-                                  ", " + std::to_string(p.j) + ") out of range");
-  candidates_      = candidates;
-  built_positions_ = built_positions;
-  skin_            = skin;
-  neighbors_valid_ = valid;
+  FEDEM_ASSERT(std::is_sorted(contacts_.begin(),
+                              contacts_.end(),
+                              [](const Contact &a, const Contact &b) { return a.key < b.key; }),
+               "contacts sorted by key");
+  FEDEM_ASSERT(force_.size() == 3 * grains_.size() && slip_.size() == grains_.size() &&
+                   wall_load_.size() == walls_.size(),
+               "per-grain and per-wall arrays sized to the grains and walls");
+  AssemblyState s;
+  s.parameters               = param_;
+  s.grains                   = grains_;
+  s.walls                    = walls_;
+  s.grain_motion             = motion_;
+  s.wall_motion              = wall_motion_;
+  s.external_force           = external_;
+  s.grain_force              = force_;
+  s.wall_force               = wall_force_;
+  s.wall_load                = wall_load_;
+  s.accumulated_slip         = slip_;
+  s.contacts                 = contacts_;
+  s.wall_contacts            = wall_contacts_;
+  s.neighbor_candidates      = candidates_;
+  s.neighbor_build_positions = built_positions_;
+  s.neighbor_build_cell      = built_cell_;
+  s.neighbor_skin            = skin_;
+  s.neighbors_valid          = neighbors_valid_;
+  s.periodic                 = periodic_;
+  s.cell                     = cell_;
+  s.cell_velocity_gradient   = cell_velocity_gradient_;
+  s.time                     = time_;
+  s.step_count               = step_count_;
+  return s;
 }
 
 std::vector<Vec2> Assembly::vertices(int i) const

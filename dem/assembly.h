@@ -8,6 +8,7 @@
 #include "neighbor_search.h"
 #include "polygon_intersection.h"
 #include "wall.h"
+#include "util/assert.h"
 
 #include <memory>
 #include <string>
@@ -86,10 +87,43 @@ struct StepResult
   bool        ok() const { return status == StepStatus::ok; }
 };
 
+/// Everything an Assembly holds except its force fields, as plain data: what a state file
+/// stores (state_io.h) and what restarts continue from bit-identically. Arrays per grain
+/// DOF hold x, y, φ of each grain; per wall one value.
+struct AssemblyState
+{
+  SimulationParameters parameters;
+  std::vector<Grain>   grains;
+  std::vector<Wall>    walls;
+  MotionState          grain_motion;     ///< 3 DOFs per grain
+  MotionState          wall_motion;      ///< 1 DOF per wall
+  std::vector<double>  external_force;   ///< constant external forces of the grain DOFs
+  std::vector<double>  grain_force;      ///< generalised forces at the last evaluation
+  std::vector<double>  wall_force;       ///< net force on each wall DOF at the last step [N/m]
+  std::vector<double>  wall_load;        ///< normal load of the grains on each wall [N/m]
+  std::vector<double>  accumulated_slip; ///< ξ per grain [m]
+  std::vector<Contact>       contacts;   ///< sorted by key, without duplicates
+  std::vector<WallContact>   wall_contacts;
+  std::vector<CandidatePair> neighbor_candidates;      ///< Verlet list
+  std::vector<Vec2>          neighbor_build_positions; ///< grain positions at its build [m]
+  Mat2                       neighbor_build_cell = Mat2::Identity(); ///< cell at its build
+  double                     neighbor_skin       = 0; ///< [m]
+  bool                       neighbors_valid     = false;
+  bool                       periodic            = false;
+  Mat2                       cell                = Mat2::Identity(); ///< H [m]
+  Mat2                       cell_velocity_gradient = Mat2::Zero();  ///< L [1/s]
+  double                     time                   = 0; ///< [s]
+  long                       step_count             = 0;
+};
+
 class Assembly
 {
 public:
   explicit Assembly(const SimulationParameters &param = SimulationParameters());
+  /// An assembly in `state`, without force fields (add them with add_force_field). Throws
+  /// std::invalid_argument naming the first array whose size or contents do not fit the
+  /// grains and walls of the state.
+  explicit Assembly(const AssemblyState &state);
   Assembly(const Assembly &other);
   Assembly &operator=(const Assembly &other);
 
@@ -139,7 +173,11 @@ public:
   std::vector<Vec2> vertices(int i) const;
   /// World vertices of grain i as computed at the last force evaluation (predicted state):
   /// pointer to n_vertices(i) points.
-  const Vec2 *predicted_vertices(int i) const { return &world_vertices_[vertex_offset_[i]]; }
+  const Vec2 *predicted_vertices(int i) const
+  {
+    FEDEM_ASSERT(i >= 0 && i < n_grains(), "grain index in range");
+    return &world_vertices_[vertex_offset_[i]];
+  }
   int         n_vertices(int i) const { return vertex_offset_[i + 1] - vertex_offset_[i]; }
   /// Net force and torque on grain i at the last force evaluation (predicted state).
   Vec2          net_force(int i) const { return Vec2(force_[3 * i], force_[3 * i + 1]); }
@@ -175,49 +213,17 @@ public:
   /// no damping slows down) are left out of the sum.
   double fluctuation_kinetic_energy(bool contacting_only = false) const;
 
-  // Raw state for save/load and integrator tests.
+  /// Copy of the complete state without the force fields (see AssemblyState).
+  AssemblyState state() const;
+
+  // Raw motion state for integrator tests and wall drivers.
   MotionState       &grain_motion() { return motion_; }
   const MotionState &grain_motion() const { return motion_; }
   MotionState       &wall_motion() { return wall_motion_; }
   const MotionState &wall_motion() const { return wall_motion_; }
-  std::vector<Contact> &mutable_contacts() { return contacts_; }
-  void restore_clock(double time, long steps);
-  const Integrator &integrator() const { return *integrator_; }
-  /// Forces the neighbour list to be rebuilt at the next step.
-  void invalidate_neighbors() { neighbors_valid_ = false; }
-  /// Adds a grain whose shape and mass properties are taken as given (no recomputation),
-  /// at rest at the origin with φ = 0 and free DOFs. Returns its index.
-  int add_raw_grain(const Grain &grain);
-  /// Constant external generalised forces of the grain DOFs (x, y, φ per grain) [N/m, N].
-  const std::vector<double> &external_forces() const { return external_; }
+  const Integrator  &integrator() const { return *integrator_; }
   /// Generalised forces of the grain DOFs at the last force evaluation [N/m, N].
   const std::vector<double> &grain_forces() const { return force_; }
-  /// Net generalised force on each wall DOF at the last step [N/m].
-  const std::vector<double> &wall_forces() const { return wall_force_; }
-  /// Replaces the accumulated slip ξ of every grain [m]; size n_grains().
-  void restore_accumulated_slip(const std::vector<double> &slip);
-  /// Replaces the results of the last force evaluation: grain forces (3 per grain), wall
-  /// forces and loads (1 per wall) and the vertex–wall contacts. Call after the grain motion
-  /// is restored: predicted_vertices() and the grain boxes are recomputed at the current
-  /// positions (the predicted positions of the last step are not part of a saved state).
-  void restore_last_forces(const std::vector<double>      &grain_force,
-                           const std::vector<double>      &wall_force,
-                           const std::vector<double>      &wall_load,
-                           const std::vector<WallContact> &wall_contacts);
-  /// Verlet list: candidate pairs, grain positions at its last build [m], skin [m], and
-  /// whether it is valid (otherwise rebuilt at the next step).
-  const std::vector<CandidatePair> &neighbor_candidates() const { return candidates_; }
-  const std::vector<Vec2>          &neighbor_build_positions() const { return built_positions_; }
-  double                            neighbor_skin() const { return skin_; }
-  bool                              neighbors_valid() const { return neighbors_valid_; }
-  /// Replaces the Verlet list, so that a restarted run rebuilds it at the same steps.
-  void restore_neighbors(const std::vector<CandidatePair> &candidates,
-                         const std::vector<Vec2>          &built_positions,
-                         const Mat2                       &built_cell,
-                         double                            skin,
-                         bool                              valid);
-  /// Cell matrix at the last neighbour build.
-  const Mat2 &neighbor_build_cell() const { return built_cell_; }
 
 private:
   void       compute_forces(StepResult &result);
@@ -226,6 +232,8 @@ private:
   void       wrap_into_cell();
   void       check_finite(StepResult &result) const;
   Vec2       image_shift(const CandidatePair &p) const;
+  /// Adds a grain whose shape and mass properties are taken as given, at rest at the origin.
+  int        add_raw_grain(const Grain &grain);
 
   SimulationParameters        param_;
   std::unique_ptr<Integrator> integrator_;

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -454,5 +456,97 @@ RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const Relaxati
     msg << "; " << chatter;
   res.message = msg.str();
   return res;
+}
+namespace
+{
+void put(std::string &out, const double x)
+{
+  char b[sizeof x];
+  std::memcpy(b, &x, sizeof x);
+  out.append(b, sizeof b);
+}
+
+void put(std::string &out, const std::int32_t x)
+{
+  char b[sizeof x];
+  std::memcpy(b, &x, sizeof x);
+  out.append(b, sizeof b);
+}
+
+template <class T> T get(const std::string &in, std::size_t &offset)
+{
+  T x;
+  if (offset + sizeof x > in.size())
+    throw std::runtime_error("PeriodicCellControl::load_state: the state is too short (" +
+                             std::to_string(in.size()) + " bytes)");
+  std::memcpy(&x, in.data() + offset, sizeof x);
+  offset += sizeof x;
+  return x;
+}
+
+void put_matrix(std::string &out, const Eigen::Ref<const Eigen::MatrixXd> &m)
+{
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      put(out, m(r, c));
+}
+
+template <class M> void get_matrix(const std::string &in, std::size_t &offset, M &m)
+{
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      m(r, c) = get<double>(in, offset);
+}
+} // namespace
+
+void PeriodicCellControl::save_state(std::string &out) const
+{
+  put(out, servo_.stiffness);
+  put(out, servo_.time_constant);
+  put(out, servo_.max_strain_rate);
+  put(out, servo_.adaptation_ratio);
+  put_matrix(out, h0_);
+  for (int c = 0; c < 3; ++c)
+    {
+      put(out, strain_[c]);
+      put(out, static_cast<std::int32_t>(mode_[c]));
+      put(out, ramp_start_[c]);
+      put(out, ramp_target_[c]);
+      put(out, ramp_elapsed_[c]);
+      put(out, ramp_time_[c]);
+      put(out, stress_target_[c]);
+    }
+  put_matrix(out, stiffness_);
+  put(out, static_cast<std::int32_t>(has_stiffness_ ? 1 : 0));
+  put_matrix(out, coupling_);
+  put(out, static_cast<std::int32_t>(coupling_modes_));
+}
+
+void PeriodicCellControl::load_state(const std::string &in, std::size_t &offset)
+{
+  servo_.stiffness        = get<double>(in, offset);
+  servo_.time_constant    = get<double>(in, offset);
+  servo_.max_strain_rate  = get<double>(in, offset);
+  servo_.adaptation_ratio = get<double>(in, offset);
+  get_matrix(in, offset, h0_);
+  for (int c = 0; c < 3; ++c)
+    {
+      strain_[c]       = get<double>(in, offset);
+      const auto mode  = get<std::int32_t>(in, offset);
+      if (mode != static_cast<std::int32_t>(CellControlMode::strain) &&
+          mode != static_cast<std::int32_t>(CellControlMode::stress))
+        throw std::runtime_error("PeriodicCellControl::load_state: invalid control mode " +
+                                 std::to_string(mode) + " of component " + std::to_string(c));
+      mode_[c]          = static_cast<CellControlMode>(mode);
+      ramp_start_[c]    = get<double>(in, offset);
+      ramp_target_[c]   = get<double>(in, offset);
+      ramp_elapsed_[c]  = get<double>(in, offset);
+      ramp_time_[c]     = get<double>(in, offset);
+      stress_target_[c] = get<double>(in, offset);
+    }
+  get_matrix(in, offset, stiffness_);
+  has_stiffness_ = get<std::int32_t>(in, offset) != 0;
+  get_matrix(in, offset, coupling_);
+  coupling_modes_ = get<std::int32_t>(in, offset);
 }
 } // namespace dem

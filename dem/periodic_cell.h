@@ -216,6 +216,14 @@ public:
   /// Runs n steps of step(a), stopping at the first failure.
   StepResult run(Assembly &a, long n);
 
+  /// Appends the complete controller state to `out`, field by field (doubles as IEEE
+  /// binary64, modes and flags as int32, host byte order), for checkpoints that continue
+  /// bit-identically. load_state() reads it back.
+  void save_state(std::string &out) const;
+  /// Restores a state written by save_state() from `in` at `offset`, which is advanced.
+  /// Throws std::runtime_error when the bytes are too short or hold an invalid mode.
+  void load_state(const std::string &in, std::size_t &offset);
+
 private:
   CellServoParameters              servo_;
   Mat2                             h0_;

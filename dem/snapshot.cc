@@ -1,7 +1,7 @@
 #include "snapshot.h"
 
 #include "homogenization.h"
-#include "json_writer.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <array>
@@ -33,7 +33,7 @@ void close_output(std::ofstream &f, const std::string &path)
 /// Shortest round-trip form, without negative zeros.
 std::string num(double x)
 {
-  return JsonWriter::format_number(x == 0 ? 0.0 : x);
+  return util::JsonWriter::format_number(x == 0 ? 0.0 : x);
 }
 
 std::string xml_escape(const std::string &s)

@@ -2,18 +2,20 @@
 
 #include "membrane.h"
 #include "sample_preparation.h"
+#include "util/atomic_file.h"
+#include "util/hash.h"
+#include "util/hdf5.h"
 
 #include <hdf5.h>
 
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -32,78 +34,14 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-herr_t record_innermost(unsigned n, const H5E_error2_t *err, void *data)
-{
-  auto *out = static_cast<std::string *>(data);
-  if (n == 0 && err->desc != nullptr)
-    *out = err->desc;
-  return 0;
-}
+using util::hdf5::check;
+using util::hdf5::Handle;
+using util::hdf5::QuietErrors;
 
-/// The most specific message on HDF5's error stack, which is then cleared.
 std::string hdf5_detail()
 {
-  std::string detail;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, record_innermost, &detail);
-  H5Eclear2(H5E_DEFAULT);
-  return detail.empty() ? std::string() : " (HDF5: " + detail + ")";
+  return util::hdf5::error_detail();
 }
-
-void check(herr_t status, const std::string &what)
-{
-  if (status < 0)
-    throw StateError(what + hdf5_detail());
-}
-
-/// Silences HDF5's automatic error printing for its lifetime.
-class QuietErrors
-{
-public:
-  QuietErrors()
-  {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietErrors(const QuietErrors &)            = delete;
-  QuietErrors &operator=(const QuietErrors &) = delete;
-
-private:
-  H5E_auto2_t func_ = nullptr;
-  void       *data_ = nullptr;
-};
-
-/// Owns an HDF5 identifier and closes it with `close`.
-class Handle
-{
-public:
-  Handle(hid_t id, herr_t (*close)(hid_t), const std::string &what) : id_(id), close_(close)
-  {
-    if (id_ < 0)
-      throw StateError(what + hdf5_detail());
-  }
-  ~Handle()
-  {
-    if (id_ >= 0)
-      close_(id_);
-  }
-  Handle(Handle &&other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
-  Handle(const Handle &)            = delete;
-  Handle &operator=(const Handle &) = delete;
-  Handle &operator=(Handle &&)      = delete;
-  hid_t   get() const { return id_; }
-  /// Closes now, reporting a failure (the destructor cannot).
-  void close(const std::string &what)
-  {
-    const hid_t id = id_;
-    id_            = -1;
-    check(close_(id), what);
-  }
-
-private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
 
 template <class T> struct H5Traits;
 template <> struct H5Traits<double>
@@ -297,7 +235,8 @@ std::vector<std::int32_t> pair_keys(const std::vector<CandidatePair> &pairs)
 
 void write_state(hid_t file, const Assembly &a)
 {
-  Writer w(file);
+  Writer              w(file);
+  const AssemblyState st = a.state();
   write_root_attributes(file);
 
   const SimulationParameters &p = a.parameters();
@@ -340,8 +279,8 @@ void write_state(hid_t file, const Assembly &a)
   w.array("/grains/circumradius", circumradius, {n});
   w.array("/grains/derivatives", derivatives(a.grain_motion()), {max_derivatives, 3 * n});
   w.array("/grains/inv_mass", a.grain_motion().inv_mass, {3 * n});
-  w.array("/grains/external_force", a.external_forces(), {3 * n});
-  w.array("/grains/force", a.grain_forces(), {3 * n});
+  w.array("/grains/external_force", st.external_force, {3 * n});
+  w.array("/grains/force", st.grain_force, {3 * n});
   w.array("/grains/accumulated_slip", a.accumulated_slip(), {n});
 
   const hsize_t       m = static_cast<hsize_t>(a.n_walls());
@@ -376,7 +315,7 @@ void write_state(hid_t file, const Assembly &a)
   w.array("/walls/span_walls", span, {m, 2});
   w.array("/walls/derivatives", derivatives(a.wall_motion()), {max_derivatives, m});
   w.array("/walls/inv_mass", a.wall_motion().inv_mass, {m});
-  w.array("/walls/force", a.wall_forces(), {m});
+  w.array("/walls/force", st.wall_force, {m});
   w.array("/walls/load", load, {m});
 
   const hsize_t             q = a.wall_contacts().size();
@@ -438,13 +377,13 @@ void write_state(hid_t file, const Assembly &a)
 
   w.group("/neighbors");
   w.array("/neighbors/candidates",
-          pair_keys(a.neighbor_candidates()),
-          {a.neighbor_candidates().size(), 4});
+          pair_keys(st.neighbor_candidates),
+          {st.neighbor_candidates.size(), 4});
   w.array("/neighbors/built_positions",
-          flatten(a.neighbor_build_positions()),
-          {a.neighbor_build_positions().size(), 2});
-  w.scalar("/neighbors/skin", a.neighbor_skin());
-  w.scalar("/neighbors/valid", static_cast<std::uint8_t>(a.neighbors_valid() ? 1 : 0));
+          flatten(st.neighbor_build_positions),
+          {st.neighbor_build_positions.size(), 2});
+  w.scalar("/neighbors/skin", st.neighbor_skin);
+  w.scalar("/neighbors/valid", static_cast<std::uint8_t>(st.neighbors_valid ? 1 : 0));
 
   const Mat2  &h         = a.cell();
   const double matrix[4] = {h(0, 0), h(0, 1), h(1, 0), h(1, 1)};
@@ -454,7 +393,7 @@ void write_state(hid_t file, const Assembly &a)
   const Mat2  &l           = a.cell_velocity_gradient();
   const double gradient[4] = {l(0, 0), l(0, 1), l(1, 0), l(1, 1)};
   w.array("/cell/velocity_gradient", gradient, {2, 2});
-  const Mat2  &hb       = a.neighbor_build_cell();
+  const Mat2  &hb       = st.neighbor_build_cell;
   const double built[4] = {hb(0, 0), hb(0, 1), hb(1, 0), hb(1, 1)};
   w.array("/neighbors/built_cell", built, {2, 2});
 
@@ -525,27 +464,11 @@ std::unique_ptr<ForceField> make_force_field(const std::string &type)
 /// File access: the 1.10 format (checksummed metadata, single-chunk index), no file locking.
 Handle file_access()
 {
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "cannot create a file access list");
+  Handle fapl = util::hdf5::file_access();
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110),
         "cannot set the file format bounds");
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "cannot set the file close degree");
-#if H5_VERSION_GE(1, 10, 7)
-  check(H5Pset_file_locking(fapl.get(), 0, 1), "cannot disable file locking");
-#else
-  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 0);
-#endif
   return fapl;
-}
-
-void sync_to_disk(const std::string &path)
-{
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0)
-    throw StateError("cannot reopen the written file to flush it");
-  const int status = ::fsync(fd);
-  ::close(fd);
-  if (status != 0)
-    throw StateError("cannot flush the written file to disk");
 }
 
 /// Bytes reserved before the HDF5 superblock for a plain-text header with the size and a
@@ -554,13 +477,7 @@ constexpr std::size_t user_block_size = 512;
 
 std::uint64_t fnv1a64(const char *data, std::size_t n)
 {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t k = 0; k < n; ++k)
-  {
-    h ^= static_cast<unsigned char>(data[k]);
-    h *= 1099511628211ull;
-  }
-  return h;
+  return util::fnv1a64(util::fnv1a64_basis, data, n);
 }
 
 std::string user_block_header(std::uint64_t size, std::uint64_t hash)
@@ -576,44 +493,35 @@ std::string user_block_header(std::uint64_t size, std::uint64_t hash)
   return buffer;
 }
 
-std::vector<char> file_contents(const std::string &path)
+/// Writes the header into the user block of a state image.
+void stamp_user_block(std::string &bytes)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw StateError("cannot open '" + path + "' for reading");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad())
-    throw StateError("cannot read '" + path + "'");
-  return bytes;
-}
-
-/// Writes the header into the user block of a closed state file.
-void stamp_user_block(const std::string &path)
-{
-  const std::vector<char> bytes = file_contents(path);
   if (bytes.size() < user_block_size)
-    throw StateError("'" + path + "' is shorter than its user block");
+    throw StateError("the state image is shorter than its user block");
   std::string header = user_block_header(
       bytes.size(), fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size));
   header.resize(user_block_size, '\0');
-  std::fstream out(path, std::ios::binary | std::ios::in | std::ios::out);
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.flush();
-  if (!out)
-    throw StateError("cannot write the header of '" + path + "'");
+  bytes.replace(0, user_block_size, header);
 }
 
-/// Checks the header, size and hash of a state file before HDF5 opens it.
-void check_user_block(const std::string &path)
+/// Whether `bytes` hold the HDF5 signature at one of its allowed offsets (0, 512, 1024, ...).
+bool has_hdf5_signature(const std::string &bytes)
 {
-  const std::vector<char> bytes      = file_contents(path);
-  const std::string       magic_line = std::string(state_magic) + "\n";
-  if (bytes.size() < magic_line.size() ||
-      std::string(bytes.begin(), bytes.begin() + magic_line.size()) != magic_line)
+  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  for (std::size_t at = 0; at + signature.size() <= bytes.size(); at = at == 0 ? 512 : 2 * at)
+    if (bytes.compare(at, signature.size(), signature) == 0)
+      return true;
+  return false;
+}
+
+/// Checks the header, size and hash of a state image before HDF5 opens it.
+void check_user_block(const std::string &bytes)
+{
+  const std::string magic_line = std::string(state_magic) + "\n";
+  if (bytes.compare(0, magic_line.size(), magic_line) != 0)
   {
-    if (H5Fis_hdf5(path.c_str()) > 0)
+    if (has_hdf5_signature(bytes))
       throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
-    H5Eclear2(H5E_DEFAULT);
     throw StateError("not an HDF5 file");
   }
   if (bytes.size() < user_block_size)
@@ -635,6 +543,22 @@ void check_user_block(const std::string &path)
                      " bytes where the header says " + std::to_string(size));
   if (fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size) != hash)
     throw StateError("damaged: the contents do not match the checksum in the header");
+}
+
+/// A name for an in-memory HDF5 file, unique in the process (HDF5 identifies open files by
+/// name; nothing is written under it).
+std::string memory_file_name()
+{
+  static std::atomic<unsigned long> counter{0};
+  return "fedem-dem-state-in-memory-" + std::to_string(counter++);
+}
+
+/// File access in memory: HDF5's core driver without a backing store.
+Handle memory_file_access()
+{
+  Handle fapl = file_access();
+  check(H5Pset_fapl_core(fapl.get(), 1 << 16, 0), "cannot select the in-memory file driver");
+  return fapl;
 }
 
 class Reader
@@ -808,7 +732,8 @@ Assembly read_state(hid_t file)
   check_root_attributes(file);
   Reader r(file);
 
-  SimulationParameters p;
+  AssemblyState         st;
+  SimulationParameters &p = st.parameters;
   p.contact.normal_stiffness     = r.scalar<double>("/parameters/normal_stiffness");
   p.contact.tangential_stiffness = r.scalar<double>("/parameters/tangential_stiffness");
   p.contact.friction             = r.scalar<double>("/parameters/friction");
@@ -821,20 +746,18 @@ Assembly read_state(hid_t file)
   p.skin_fraction                = r.scalar<double>("/parameters/skin_fraction");
   p.max_overlap_fraction         = r.scalar<double>("/parameters/max_overlap_fraction");
   p.integrator                   = r.string("/parameters/integrator");
-  Assembly a(p);
-
   const std::uint8_t        periodic = r.scalar<std::uint8_t>("/cell/periodic");
   const std::vector<double> matrix   = r.array<double>("/cell/matrix", {2, 2});
   Mat2                      cell;
   cell << matrix[0], matrix[1], matrix[2], matrix[3];
   if (periodic > 1)
     throw StateError("dataset '/cell/periodic' is not 0 or 1");
-  if (periodic == 1)
-    a.set_periodic_cell(cell);
+  st.periodic = periodic == 1;
+  st.cell     = cell;
   const std::vector<double> gradient = r.array<double>("/cell/velocity_gradient", {2, 2});
   Mat2                      l;
   l << gradient[0], gradient[1], gradient[2], gradient[3];
-  a.set_cell_velocity_gradient(l);
+  st.cell_velocity_gradient = l;
 
   std::vector<hsize_t>            dims;
   const std::vector<std::int64_t> offset = r.array<std::int64_t>("/grains/vertex_offset", dims);
@@ -861,14 +784,12 @@ Assembly read_state(hid_t file)
     g.inertia      = inertia[i];
     g.radius       = radius[i];
     g.circumradius = circumradius[i];
-    a.add_raw_grain(g);
+    st.grains.push_back(g);
   }
-  a.grain_motion() = motion_state(r.array<double>("/grains/derivatives", {max_derivatives, 3 * n}),
+  st.grain_motion = motion_state(r.array<double>("/grains/derivatives", {max_derivatives, 3 * n}),
                                   r.array<double>("/grains/inv_mass", {3 * n}));
-  const std::vector<double> external = r.array<double>("/grains/external_force", {3 * n});
-  for (int i = 0; i < a.n_grains(); ++i)
-    a.set_external_force(i, Vec2(external[3 * i], external[3 * i + 1]), external[3 * i + 2]);
-  a.restore_accumulated_slip(r.array<double>("/grains/accumulated_slip", {n}));
+  st.external_force   = r.array<double>("/grains/external_force", {3 * n});
+  st.accumulated_slip = r.array<double>("/grains/accumulated_slip", {n});
 
   const std::vector<double> normal = r.array<double>("/walls/normal", dims);
   if (dims.size() != 2 || dims[1] != 2)
@@ -903,9 +824,9 @@ Assembly read_state(hid_t file)
     wall.span_walls[1] = span[2 * k + 1];
     wall.mass          = wall_mass[k];
     wall.damping       = damping[k];
-    a.add_wall(wall);
+    st.walls.push_back(wall);
   }
-  a.wall_motion() = motion_state(r.array<double>("/walls/derivatives", {max_derivatives, m}),
+  st.wall_motion = motion_state(r.array<double>("/walls/derivatives", {max_derivatives, m}),
                                  r.array<double>("/walls/inv_mass", {m}));
 
   const std::vector<std::int32_t> grain_wall =
@@ -918,16 +839,15 @@ Assembly read_state(hid_t file)
       unflatten(r.array<double>("/walls/vertex_contacts/point", {q, 2}));
   const std::vector<Vec2> wc_force =
       unflatten(r.array<double>("/walls/vertex_contacts/force", {q, 2}));
-  std::vector<WallContact> wall_contacts(q);
+  st.wall_contacts.resize(q);
   for (hsize_t k = 0; k < q; ++k)
-    wall_contacts[k] = {grain_wall[2 * k], grain_wall[2 * k + 1], wc_point[k], wc_force[k]};
-  a.restore_last_forces(r.array<double>("/grains/force", {3 * n}),
-                        r.array<double>("/walls/force", {m}),
-                        r.array<double>("/walls/load", {m}),
-                        wall_contacts);
+    st.wall_contacts[k] = {grain_wall[2 * k], grain_wall[2 * k + 1], wc_point[k], wc_force[k]};
+  st.grain_force = r.array<double>("/grains/force", {3 * n});
+  st.wall_force  = r.array<double>("/walls/force", {m});
+  st.wall_load   = r.array<double>("/walls/load", {m});
 
   const std::vector<CandidatePair> keys =
-      pairs_from_keys(r.array<std::int32_t>("/contacts/key", dims), a.n_grains(), "/contacts/key");
+      pairs_from_keys(r.array<std::int32_t>("/contacts/key", dims), static_cast<int>(n), "/contacts/key");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/contacts/key' has shape " + shape_string(dims) +
                      " where (n_contacts×4) is expected");
@@ -969,10 +889,10 @@ Assembly read_state(hid_t file)
     x.sliding                         = sliding[c] != 0;
     x.n_crossings                     = crossings[c];
   }
-  a.mutable_contacts() = std::move(contacts);
+  st.contacts = std::move(contacts);
 
   const std::vector<CandidatePair> candidates = pairs_from_keys(
-      r.array<std::int32_t>("/neighbors/candidates", dims), a.n_grains(), "/neighbors/candidates");
+      r.array<std::int32_t>("/neighbors/candidates", dims), static_cast<int>(n), "/neighbors/candidates");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/neighbors/candidates' has shape " + shape_string(dims) +
                      " where (n_pairs×4) is expected");
@@ -985,11 +905,17 @@ Assembly read_state(hid_t file)
   const std::vector<double> built_cell = r.array<double>("/neighbors/built_cell", {2, 2});
   Mat2                      hb;
   hb << built_cell[0], built_cell[1], built_cell[2], built_cell[3];
-  a.restore_neighbors(candidates, built, hb, skin, valid != 0);
+  st.neighbor_candidates      = candidates;
+  st.neighbor_build_positions = built;
+  st.neighbor_build_cell      = hb;
+  st.neighbor_skin            = skin;
+  st.neighbors_valid          = valid != 0;
 
   const double       time  = r.scalar<double>("/clock/time");
   const std::int64_t steps = r.scalar<std::int64_t>("/clock/step_count");
-  a.restore_clock(time, static_cast<long>(steps));
+  st.time       = time;
+  st.step_count = static_cast<long>(steps);
+  Assembly a(st);
 
   const std::int64_t n_fields = r.scalar<std::int64_t>("/force_fields/count");
   if (n_fields < 0 || n_fields > 1000)
@@ -1053,33 +979,94 @@ void check_same_system(const Assembly &loaded, const Assembly &expected)
 }
 } // namespace
 
-void save_state(const Assembly &assembly, const std::string &path)
+std::string save_state_bytes(const Assembly &assembly)
 {
-  QuietErrors       quiet;
-  const std::string tmp = path + ".tmp";
+  QuietErrors quiet;
   try
   {
-    {
-      Handle fapl = file_access();
-      Handle fcpl = group_properties(H5P_FILE_CREATE);
-      check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
-            "cannot set the file space strategy");
-      check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
-      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
-                  H5Fclose,
-                  "cannot create '" + tmp + "'");
-      write_state(file.get(), assembly);
-      check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
-      file.close("cannot close '" + tmp + "'");
-    }
-    stamp_user_block(tmp);
-    sync_to_disk(tmp);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-      throw StateError("cannot rename '" + tmp + "' to it");
+    std::string bytes;
+    Handle      fapl = memory_file_access();
+    Handle      fcpl = group_properties(H5P_FILE_CREATE);
+    check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
+          "cannot set the file space strategy");
+    check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+    Handle file(H5Fcreate(memory_file_name().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                H5Fclose,
+                "cannot create an in-memory file");
+    write_state(file.get(), assembly);
+    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the in-memory file");
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+    if (size < 0)
+      throw StateError("cannot size the file image" + hdf5_detail());
+    bytes.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size)
+      throw StateError("cannot copy the file image" + hdf5_detail());
+    file.close("cannot close the in-memory file");
+    stamp_user_block(bytes);
+    return bytes;
   }
   catch (const std::exception &e)
   {
-    std::remove(tmp.c_str());
+    throw std::runtime_error(std::string("save_state_bytes: ") + e.what());
+  }
+}
+
+namespace
+{
+Assembly load_image(const std::string &bytes)
+{
+  check_user_block(bytes);
+  Handle fapl = memory_file_access();
+  // HDF5 copies the image (the API takes a non-const pointer but only reads it).
+  check(H5Pset_file_image(fapl.get(), const_cast<char *>(bytes.data()), bytes.size()),
+        "cannot hand the image to HDF5");
+  Handle file(H5Fopen(memory_file_name().c_str(), H5F_ACC_RDONLY, fapl.get()),
+              H5Fclose,
+              "cannot open it as HDF5 (truncated or damaged?)");
+  return read_state(file.get());
+}
+
+Assembly checked(Assembly loaded, const Assembly &expected, const std::string &what)
+{
+  try
+  {
+    check_same_system(loaded, expected);
+  }
+  catch (const std::exception &e)
+  {
+    throw std::runtime_error(what + " does not match the expected assembly: " + e.what());
+  }
+  return loaded;
+}
+} // namespace
+
+Assembly load_state_bytes(const std::string &bytes)
+{
+  QuietErrors quiet;
+  try
+  {
+    return load_image(bytes);
+  }
+  catch (const std::exception &e)
+  {
+    throw std::runtime_error(std::string("load_state_bytes: cannot load the state: ") +
+                             e.what());
+  }
+}
+
+Assembly load_state_bytes(const std::string &bytes, const Assembly &expected)
+{
+  return checked(load_state_bytes(bytes), expected, "load_state_bytes: the state");
+}
+
+void save_state(const Assembly &assembly, const std::string &path)
+{
+  try
+  {
+    util::write_file_atomically(path, save_state_bytes(assembly));
+  }
+  catch (const std::exception &e)
+  {
     throw std::runtime_error("save_state: cannot write '" + path + "': " + e.what());
   }
 }
@@ -1091,12 +1078,7 @@ Assembly load_state(const std::string &path)
   {
     if (::access(path.c_str(), R_OK) != 0)
       throw StateError("the file does not exist or is not readable");
-    check_user_block(path);
-    Handle fapl = file_access();
-    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
-                H5Fclose,
-                "cannot open it as HDF5 (truncated or damaged?)");
-    return read_state(file.get());
+    return load_image(util::read_file(path));
   }
   catch (const std::exception &e)
   {
@@ -1106,16 +1088,6 @@ Assembly load_state(const std::string &path)
 
 Assembly load_state(const std::string &path, const Assembly &expected)
 {
-  Assembly loaded = load_state(path);
-  try
-  {
-    check_same_system(loaded, expected);
-  }
-  catch (const std::exception &e)
-  {
-    throw std::runtime_error("load_state: '" + path +
-                             "' does not match the expected assembly: " + e.what());
-  }
-  return loaded;
+  return checked(load_state(path), expected, "load_state: '" + path + "'");
 }
 } // namespace dem

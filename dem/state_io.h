@@ -33,6 +33,9 @@
 ///   /cell                   scalar periodic, matrix (2×2, H)
 ///   /clock                  scalars time, step_count (int64)
 ///
+/// The same bytes are produced in memory (HDF5's core driver) by save_state_bytes(), for
+/// states nested in other files such as the FE checkpoints.
+///
 /// Besides the hash, array data carry Fletcher-32 checksums and all metadata (1.10 format)
 /// is checksummed. Objects carry no time stamps, so equal states give byte-identical files.
 /// Files are opened with HDF5 file locking off (STACK.md). A file edited with other HDF5
@@ -47,9 +50,21 @@ namespace dem
 /// Format version written by save_state and the only one load_state accepts.
 constexpr int state_format_version = 1;
 
-/// Writes the complete state of `assembly` to the HDF5 file `path`, atomically: the data go
-/// to `path + ".tmp"`, which is flushed to disk and renamed to `path`. Throws
-/// std::runtime_error naming the file when it cannot be written.
+/// The complete state of `assembly` as the bytes of a state file (the layout above), built
+/// in memory. Throws std::runtime_error when HDF5 fails.
+std::string save_state_bytes(const Assembly &assembly);
+
+/// Reads the bytes of save_state_bytes() (or of a state file); the same checks as
+/// load_state(path). Throws std::runtime_error saying what is wrong.
+Assembly load_state_bytes(const std::string &bytes);
+
+/// As load_state_bytes(bytes), and checks that they hold the system of `expected` as
+/// load_state(path, expected) does.
+Assembly load_state_bytes(const std::string &bytes, const Assembly &expected);
+
+/// Writes save_state_bytes(assembly) to `path` atomically: the data go to `path + ".tmp"`,
+/// which is flushed to disk and renamed to `path`. Throws std::runtime_error naming the file
+/// when it cannot be written.
 void save_state(const Assembly &assembly, const std::string &path);
 
 /// Reads a state written by save_state; stepping the result continues exactly as the saved

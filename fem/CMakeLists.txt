@@ -15,5 +15,5 @@ add_library(fem
 # through the SYSTEM PUBLIC include below and the transitive plain link interface.
 target_include_directories(fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(fem SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
-target_link_libraries(fem fedem_flags fedem_hdf5)
+target_link_libraries(fem util fedem_flags fedem_hdf5)
 deal_ii_setup_target(fem)

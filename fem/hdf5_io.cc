@@ -1,8 +1,11 @@
 #include "hdf5_io.h"
 
+#include "util/atomic_file.h"
+#include "util/hash.h"
+#include "util/hdf5.h"
+
 #include <hdf5.h>
 
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -16,83 +19,20 @@ namespace
 {
 constexpr int format_version = 1;
 
-/// Owns an hid_t and closes it with the matching H5*close.
-class Handle
-{
-public:
-  Handle(hid_t id, herr_t (*close)(hid_t), const std::string &what) : id_(id), close_(close)
-  {
-    if (id_ < 0)
-      throw std::runtime_error(what);
-  }
-  Handle(const Handle &)            = delete;
-  Handle &operator=(const Handle &) = delete;
-  Handle(Handle &&other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
-  ~Handle()
-  {
-    if (id_ >= 0)
-      close_(id_);
-  }
-  hid_t get() const { return id_; }
-
-private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void check(herr_t status, const std::string &what)
-{
-  if (status < 0)
-    throw std::runtime_error(what);
-}
-
-/// Silences the HDF5 error stack while alive (errors become exceptions with our messages).
-class QuietErrors
-{
-public:
-  QuietErrors()
-  {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-
-private:
-  H5E_auto2_t func_ = nullptr;
-  void       *data_ = nullptr;
-};
-
-Handle file_access()
-{
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "cannot create a file access list");
-#if H5_VERSION_GE(1, 10, 7)
-  check(H5Pset_file_locking(fapl.get(), 0, 1), "cannot disable file locking");
-#else
-  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 0);
-#endif
-  return fapl;
-}
-
-std::uint64_t fnv1a64(std::uint64_t h, const char *data, std::size_t n)
-{
-  for (std::size_t i = 0; i < n; ++i)
-    {
-      h ^= static_cast<unsigned char>(data[i]);
-      h *= 1099511628211ull;
-    }
-  return h;
-}
+using util::hdf5::check;
+using util::hdf5::file_access;
+using util::hdf5::Handle;
+using util::hdf5::QuietErrors;
 
 std::uint64_t file_hash(const BlobFile &f)
 {
-  std::uint64_t h = 14695981039346656037ull;
-  h               = fnv1a64(h, f.header.data(), f.header.size());
+  std::uint64_t h = util::fnv1a64(f.header);
   for (const auto &[name, bytes] : f.blobs)
     {
       const std::uint64_t size = bytes.size();
-      h                        = fnv1a64(h, name.data(), name.size());
-      h                        = fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
-      h                        = fnv1a64(h, bytes.data(), bytes.size());
+      h                        = util::fnv1a64(h, name.data(), name.size());
+      h                        = util::fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
+      h                        = util::fnv1a64(h, bytes.data(), bytes.size());
     }
   return h;
 }
@@ -148,16 +88,6 @@ template <typename T> T read_attribute(hid_t where, const char *name, hid_t type
   return value;
 }
 
-void sync_to_disk(const std::string &path)
-{
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0)
-    throw std::runtime_error("cannot reopen '" + path + "' to flush it");
-  const int status = ::fsync(fd);
-  ::close(fd);
-  if (status != 0)
-    throw std::runtime_error("cannot flush '" + path + "' to disk");
-}
 } // namespace
 
 const std::string &BlobFile::blob(const std::string &name) const
@@ -170,11 +100,10 @@ const std::string &BlobFile::blob(const std::string &name) const
 
 void write_blob_file(const std::string &path, const BlobFile &f)
 {
-  QuietErrors       quiet;
-  const std::string tmp = path + ".tmp";
+  QuietErrors quiet;
   try
     {
-      {
+      util::replace_file_atomically(path, [&f](const std::string &tmp) {
         Handle      fapl = file_access();
         Handle      file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
                     H5Fclose,
@@ -202,15 +131,11 @@ void write_blob_file(const std::string &path, const BlobFile &f)
           }
         write_bytes(group.get(), ".order", order);
         check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
-      }
-      sync_to_disk(tmp);
-      if (std::rename(tmp.c_str(), path.c_str()) != 0)
-        throw std::runtime_error("cannot rename '" + tmp + "' to it");
+      });
     }
   catch (const std::exception &e)
     {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("checkpoint: cannot write '" + path + "': " + e.what());
+      throw std::runtime_error(std::string("checkpoint: ") + e.what());
     }
 }
 

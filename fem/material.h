@@ -1,5 +1,7 @@
 #pragma once
 
+#include "util/hash.h"
+
 #include <deal.II/base/tensor.h>
 
 #include <cstdint>
@@ -123,14 +125,12 @@ inline void read_voigt(const std::string &in, std::size_t &offset, Voigt &v)
 /// partition, the thread count and the local loop order.
 inline std::uint64_t point_key(const std::string &cell_id, const unsigned int q)
 {
-  std::uint64_t h = 14695981039346656037ull;
-  auto          add = [&h](const unsigned char c) { h = (h ^ c) * 1099511628211ull; };
-  for (const char c : cell_id)
-    add(static_cast<unsigned char>(c));
-  add('/');
-  for (int b = 0; b < 4; ++b)
-    add(static_cast<unsigned char>((q >> (8 * b)) & 0xffu));
-  return h;
+  const char index[5] = {'/',
+                        static_cast<char>(q & 0xffu),
+                        static_cast<char>((q >> 8) & 0xffu),
+                        static_cast<char>((q >> 16) & 0xffu),
+                        static_cast<char>((q >> 24) & 0xffu)};
+  return util::fnv1a64(util::fnv1a64(cell_id), index, sizeof index);
 }
 
 class Material

@@ -1,6 +1,8 @@
 #include "solver.h"
 
 #include "hdf5_io.h"
+#include "util/json_writer.h"
+#include "util/parallel_for.h"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/function.h>
@@ -649,32 +651,10 @@ AffineConstraints<double> QuasiStaticSolver::Impl::make_constraints(const Stage 
 /// programme's initial stress serially in point order.
 void QuasiStaticSolver::Impl::create_point_materials()
 {
-  const std::size_t               n = qps.size();
-  std::atomic<std::size_t>        next{0};
-  std::vector<std::exception_ptr> errors(n_material_threads);
-  auto                            work = [&](const unsigned int worker) {
-    try
-      {
-        for (std::size_t i; (i = next++) < n;)
-          qps[i]->material = prototype->clone_for_point(point_key(qp_cells[i], qp_in_cell[i]));
-      }
-    catch (...)
-      {
-        errors[worker] = std::current_exception();
-        next           = n;
-      }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (unsigned int w = 1; w < std::min<std::size_t>(n_material_threads, n); ++w)
-      pool.emplace_back(work, w);
-    work(0);
-    for (auto &t : pool)
-      t.join();
-  }
-  for (const auto &e : errors)
-    if (e)
-      std::rethrow_exception(e);
+  const std::size_t n = qps.size();
+  util::parallel_for(n_material_threads, n, [&](const std::size_t i, unsigned int) {
+    qps[i]->material = prototype->clone_for_point(point_key(qp_cells[i], qp_in_cell[i]));
+  });
   for (std::size_t i = 0; i < n; ++i)
     {
       const Point<2> &x = qp_points[i];
@@ -704,46 +684,23 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
   const TangentKind               tangent = settings.tangent;
   const std::size_t               n       = qps.size();
   std::vector<double>             seconds(n, 0.);
-  std::atomic<std::size_t>        next{0}, done{0};
-  std::vector<std::exception_ptr> errors(n_material_threads);
-  // Each point is evaluated by exactly one thread and its result stored at its index, so
-  // the outcome does not depend on the thread count or the schedule.
-  auto work = [&](const unsigned int worker, const bool report) {
-    auto last_report = std::chrono::steady_clock::now();
-    try
+  std::atomic<std::size_t>        done{0};
+  auto                            last_report = std::chrono::steady_clock::now();
+  // Each point's result is stored at its index, so the outcome does not depend on the thread
+  // count or the schedule; worker 0 (this thread) reports progress.
+  util::parallel_for(n_material_threads, n, [&](const std::size_t i, const unsigned int worker) {
+    const auto t     = std::chrono::steady_clock::now();
+    qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
+    seconds[i]       = seconds_since(t);
+    ++done;
+    if (worker == 0 && seconds_since(last_report) >= 2.)
       {
-        for (std::size_t i; (i = next++) < n;)
-          {
-            const auto t     = std::chrono::steady_clock::now();
-            qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
-            seconds[i]       = seconds_since(t);
-            ++done;
-            if (report && seconds_since(last_report) >= 2.)
-              {
-                last_report = std::chrono::steady_clock::now();
-                progress_out << "    material pass: " << done << '/' << n
-                             << " points of rank 0 done, " << std::fixed << std::setprecision(1)
-                             << seconds_since(t0) << " s" << std::defaultfloat << std::endl;
-              }
-          }
+        last_report = std::chrono::steady_clock::now();
+        progress_out << "    material pass: " << done << '/' << n << " points of rank 0 done, "
+                     << std::fixed << std::setprecision(1) << seconds_since(t0)
+                     << std::defaultfloat << std::endl;
       }
-    catch (...)
-      {
-        errors[worker] = std::current_exception();
-        next           = n;
-      }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (unsigned int w = 1; w < std::min<std::size_t>(n_material_threads, n); ++w)
-      pool.emplace_back(work, w, false);
-    work(0, true);
-    for (auto &t : pool)
-      t.join();
-  }
-  for (const auto &e : errors)
-    if (e)
-      std::rethrow_exception(e);
+  });
   material_evaluations += n;
   for (const double t : seconds)
     record.slowest_evaluation = std::max(record.slowest_evaluation, t);
@@ -1673,32 +1630,23 @@ void write_summary_json(const std::string &filename,
                         const unsigned int degree,
                         const unsigned int n_ranks)
 {
-  std::ofstream out(filename);
-  out << std::setprecision(15);
-  auto escape = [](const std::string &t) {
-    std::string r;
-    for (const char c : t)
-      {
-        if (c == '"' || c == '\\')
-          r += '\\';
-        r += c;
-      }
-    return r;
-  };
-  out << "{\n";
-  out << "  \"status\": \"" << escape(s.status) << "\",\n";
-  out << "  \"material\": \"" << material_name << "\",\n";
-  out << "  \"degree\": " << degree << ",\n";
-  out << "  \"n_ranks\": " << n_ranks << ",\n";
-  out << "  \"n_dofs\": " << s.n_dofs << ",\n";
-  out << "  \"n_cells\": " << s.n_cells << ",\n";
-  out << "  \"n_quadrature_points\": " << s.n_quadrature_points << ",\n";
-  out << "  \"n_steps\": " << s.steps.size() << ",\n";
-  auto list = [&out, &s](const char *key, auto get) {
-    out << "  \"" << key << "\": [";
-    for (std::size_t i = 0; i < s.steps.size(); ++i)
-      out << (i ? ", " : "") << get(s.steps[i]);
-    out << "],\n";
+  std::ofstream    out(filename);
+  util::JsonWriter j(out);
+  j.begin_object();
+  j.field("status", s.status);
+  j.field("material", material_name);
+  j.field("degree", degree);
+  j.field("n_ranks", n_ranks);
+  j.field("n_dofs", s.n_dofs);
+  j.field("n_cells", s.n_cells);
+  j.field("n_quadrature_points", s.n_quadrature_points);
+  j.field("n_steps", s.steps.size());
+  auto list = [&j, &s](const char *key, auto get) {
+    j.key(key);
+    j.begin_array();
+    for (const StepRecord &r : s.steps)
+      j.value(get(r));
+    j.end_array();
   };
   list("newton_iterations", [](const StepRecord &r) { return r.newton_iterations; });
   list("step_cuts", [](const StepRecord &r) { return r.cuts; });
@@ -1706,36 +1654,38 @@ void write_summary_json(const std::string &filename,
   list("reaction_force_history_N_per_m", [](const StepRecord &r) { return r.reaction_force; });
   list("boundary_displacement_history_m",
        [](const StepRecord &r) { return r.boundary_displacement; });
-  const double force = s.steps.empty() ? 0. : s.steps.back().reaction_force;
-  const double disp  = s.steps.empty() ? 0. : s.steps.back().boundary_displacement;
-  out << "  \"reaction_force_N_per_m\": " << force << ",\n";
-  out << "  \"boundary_displacement_m\": " << disp << ",\n";
-  out << "  \"solution_l2_norm\": " << s.solution_l2_norm << ",\n";
-  out << "  \"min_normalized_det_acoustic\": " << s.min_normalized_det_acoustic << ",\n";
-  out << "  \"negative_second_order_work_qps\": " << s.negative_second_order_work << ",\n";
-  out << "  \"newton_tolerance\": " << s.newton_tolerance << ",\n";
-  out << "  \"newton_absolute_tolerance_N_per_m\": " << s.newton_absolute_tolerance << ",\n";
-  out << "  \"first_step\": " << s.first_step << ",\n";
-  out << "  \"material_evaluations\": " << s.material_evaluations << ",\n";
-  out << "  \"material_time_s\": " << s.material_time << ",\n";
+  j.field("reaction_force_N_per_m", s.steps.empty() ? 0. : s.steps.back().reaction_force);
+  j.field("boundary_displacement_m", s.steps.empty() ? 0. : s.steps.back().boundary_displacement);
+  j.field("solution_l2_norm", s.solution_l2_norm);
+  j.field("min_normalized_det_acoustic", s.min_normalized_det_acoustic);
+  j.field("negative_second_order_work_qps", s.negative_second_order_work);
+  j.field("newton_tolerance", s.newton_tolerance);
+  j.field("newton_absolute_tolerance_N_per_m", s.newton_absolute_tolerance);
+  j.field("first_step", s.first_step);
+  j.field("material_evaluations", s.material_evaluations);
+  j.field("material_time_s", s.material_time);
   const double per_s = s.material_time > 0. ? s.material_evaluations / s.material_time : 0.;
-  out << "  \"material_evaluations_per_s\": " << per_s << ",\n";
+  j.field("material_evaluations_per_s", per_s);
   if (!s.material.tangent_method.empty())
-    out << "  \"tangent_method\": \"" << escape(s.material.tangent_method) << "\",\n";
-  out << "  \"material_noise_Pa\": " << s.material.noise_level << ",\n";
+    j.field("tangent_method", s.material.tangent_method);
+  j.field("material_noise_Pa", s.material.noise_level);
   if (s.material.grains_per_rve > 0)
     {
-      out << "  \"n_rves\": " << s.n_quadrature_points << ",\n";
-      out << "  \"grains_per_rve\": " << s.material.grains_per_rve << ",\n";
-      out << "  \"rve_updates\": " << s.material_evaluations << ",\n";
-      out << "  \"rve_updates_per_s\": " << per_s << ",\n";
-      out << "  \"rve_dem_steps\": " << s.material.work_units << ",\n";
-      out << "  \"rve_noise_Pa\": " << s.material.noise_level << ",\n";
-      out << "  \"slowest_rve_update_s\": " << s.material.slowest_evaluation << ",\n";
+      j.field("n_rves", s.n_quadrature_points);
+      j.field("grains_per_rve", s.material.grains_per_rve);
+      j.field("rve_updates", s.material_evaluations);
+      j.field("rve_updates_per_s", per_s);
+      j.field("rve_dem_steps", s.material.work_units);
+      j.field("rve_noise_Pa", s.material.noise_level);
+      j.field("slowest_rve_update_s", s.material.slowest_evaluation);
     }
-  out << "  \"wall_time_s\": " << s.wall_time << "\n";
-  out << "}\n";
+  j.field("wall_time_s", s.wall_time);
+  j.end_object();
+  out << '\n';
+  if (!out)
+    throw std::runtime_error("cannot write '" + filename + "'");
 }
+
 CheckpointContents read_checkpoint(const std::string &path)
 {
   const BlobFile     f = read_blob_file(path);

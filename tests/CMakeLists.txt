@@ -14,6 +14,7 @@ function(fedem_add_test)
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
+add_subdirectory(util)
 add_subdirectory(dem)
 if(TARGET rve_lab)
   add_subdirectory(rve)

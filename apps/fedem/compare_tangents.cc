@@ -5,7 +5,7 @@
 #include "coupling/dem_rve_material.h"
 #include "dem/condensed_tangent.h"
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "dem/rve_analysis.h"
 #include "dem/sample_preparation.h"
 #include "fem/elastoplastic.h"
@@ -60,7 +60,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void write_vector(dem::JsonWriter &j, const Eigen::VectorXd &v)
+void write_vector(util::JsonWriter &j, const Eigen::VectorXd &v)
 {
   j.begin_array();
   for (Eigen::Index k = 0; k < v.size(); ++k)
@@ -598,7 +598,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
           }
       }
       std::ostringstream json;
-      dem::JsonWriter    j(json);
+      util::JsonWriter    j(json);
       j.begin_object();
       j.field("program", "fedem compare-tangents");
       j.field("sign_convention",

@@ -1,6 +1,6 @@
 #include "compare_tangents.h"
 #include "coupling/parameters.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "fem/parameters.h"
 #include "fem/solver.h"
 
@@ -90,7 +90,7 @@ void write_dem_rve_summary(const std::string        &filename,
   if (!rve)
     return;
   std::ofstream   out(filename);
-  dem::JsonWriter j(out);
+  util::JsonWriter j(out);
   j.begin_object();
   j.field("material", "dem rve");
   j.field("n_rves", summary.n_quadrature_points);

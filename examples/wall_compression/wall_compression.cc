@@ -26,7 +26,7 @@
 
 #include "apps/rve/cli.h"
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 #include "dem/packing.h"
 #include "dem/snapshot.h"
 #include "dem/voronoi_packing.h"
@@ -97,7 +97,7 @@ Measures measure(const Assembly &a, const Box &box0, const std::vector<int> &all
 
 void write_history_row(std::ostream &f, const char *phase, const Measures &m)
 {
-  using dem::JsonWriter;
+  using util::JsonWriter;
   const double p = 0.5 * (m.sigma1 + m.sigma2), q = 0.5 * (m.sigma1 - m.sigma2);
   f << phase << ',' << JsonWriter::format_number(m.time) << ',' << JsonWriter::format_number(m.eps1)
     << ',' << JsonWriter::format_number(m.epsv) << ',' << JsonWriter::format_number(m.sigma1) << ','
@@ -107,7 +107,7 @@ void write_history_row(std::ostream &f, const char *phase, const Measures &m)
     << JsonWriter::format_number(m.elastic) << '\n';
 }
 
-void write_stresses(dem::JsonWriter &j, const std::string &name, const Measures &m)
+void write_stresses(util::JsonWriter &j, const std::string &name, const Measures &m)
 {
   j.key(name);
   j.begin_object();
@@ -338,7 +338,7 @@ int run(const std::vector<std::string> &args)
 
   {
     std::ofstream   f(dir / "summary.json");
-    dem::JsonWriter j(f);
+    util::JsonWriter j(f);
     j.begin_object();
     j.field("program", "dem_demo");
     j.field("sign_convention",

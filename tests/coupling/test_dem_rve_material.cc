@@ -14,6 +14,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -280,6 +282,52 @@ TEST(DemRveMaterial, CopiesAreBitIdentical)
       b->commit();
     }
   EXPECT_EQ(a.committed_stress(), b->committed_stress());
+}
+
+// A checkpoint of an RVE is built in memory: no file appears in the temporary directory,
+// and the restored RVE continues bit-identically.
+TEST(DemRveMaterial, CheckpointWritesNoFileAndRestoresBitIdentically)
+{
+  namespace fs             = std::filesystem;
+  const fs::path     tmp   = fs::temp_directory_path() / "fedem-rve-checkpoint-tmpdir";
+  const char        *old   = std::getenv("TMPDIR");
+  const std::string  saved = old ? old : "";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  ASSERT_EQ(::setenv("TMPDIR", tmp.c_str(), 1), 0);
+  ASSERT_EQ(fs::temp_directory_path(), tmp) << "TMPDIR is what the library would use";
+
+  DemRveMaterial a(sample());
+  ASSERT_EQ(a.evaluate(voigt(-1e-4, 5e-5, 2e-5), TangentKind::elastic).status, MaterialStatus::ok);
+  a.commit();
+  std::string bytes;
+  a.save_committed_state(bytes);
+  std::unique_ptr<fem::Material> b = DemRveMaterial(sample()).clone();
+  b->load_committed_state(bytes);
+  const bool empty = fs::is_empty(tmp);
+
+  if (old)
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  else
+    ::unsetenv("TMPDIR");
+  fs::remove_all(tmp);
+  EXPECT_TRUE(empty) << "a checkpoint wrote into the temporary directory";
+
+  EXPECT_EQ(a.committed_stress(), b->committed_stress());
+  const Voigt                 d  = voigt(-5e-5, -5e-5, -1e-5);
+  const fem::MaterialResponse ra = a.evaluate(d, TangentKind::consistent);
+  const fem::MaterialResponse rb = b->evaluate(d, TangentKind::consistent);
+  ASSERT_EQ(ra.status, MaterialStatus::ok) << ra.message;
+  EXPECT_EQ(ra.stress, rb.stress) << "the restored RVE continues bit-identically";
+  EXPECT_EQ(ra.tangent, rb.tangent);
+  std::string again;
+  b->save_committed_state(again);
+  EXPECT_EQ(again, bytes) << "saving the restored state gives the same bytes";
+  std::string first;
+  DemRveMaterial(sample()).save_committed_state(first);
+  EXPECT_NE(first, bytes) << "the saved state is the committed one, not the prepared sample";
+  EXPECT_THROW(b->load_committed_state(bytes.substr(0, bytes.size() - 1)), std::runtime_error);
+  EXPECT_THROW(b->load_committed_state(bytes + "x"), std::runtime_error);
 }
 
 TEST(DemRveMaterial, SmallRelaxationBudgetIsAStatus)

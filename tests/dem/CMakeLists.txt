@@ -7,7 +7,6 @@ fedem_add_test(NAME test_state_io SOURCES test_state_io.cc LIBS dem LABELS unit 
 target_link_libraries(test_state_io PRIVATE fedem_hdf5)
 fedem_add_test(NAME test_contact_law SOURCES test_contact_law.cc LIBS dem LABELS unit TIMEOUT 120)
 fedem_add_test(NAME test_voronoi_statistics SOURCES test_voronoi_statistics.cc LIBS dem LABELS regression TIMEOUT 120)
-fedem_add_test(NAME test_json_writer SOURCES test_json_writer.cc LIBS dem LABELS unit TIMEOUT 60)
 add_test(NAME test_rve_cli
          COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_cli
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_rve_cli.cmake)

@@ -158,9 +158,9 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
   }
   expect_same(a.grain_motion(), b.grain_motion(), "grain motion");
   expect_same(a.wall_motion(), b.wall_motion(), "wall motion");
-  expect_same_values(a.external_forces(), b.external_forces(), "external forces");
+  expect_same_values(a.state().external_force, b.state().external_force, "external forces");
   expect_same_values(a.grain_forces(), b.grain_forces(), "grain forces");
-  expect_same_values(a.wall_forces(), b.wall_forces(), "wall forces");
+  expect_same_values(a.state().wall_force, b.state().wall_force, "wall forces");
   expect_same_values(a.accumulated_slip(), b.accumulated_slip(), "accumulated slip");
 
   ASSERT_EQ(a.n_walls(), b.n_walls());
@@ -222,13 +222,14 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
   EXPECT_EQ(a.periodic(), b.periodic());
   for (int k = 0; k < 4; ++k)
     EXPECT_TRUE(same_bits(a.cell()(k), b.cell()(k))) << "cell entry " << k;
-  EXPECT_EQ(a.neighbors_valid(), b.neighbors_valid());
-  EXPECT_TRUE(same_bits(a.neighbor_skin(), b.neighbor_skin())) << "skin";
-  EXPECT_TRUE(a.neighbor_candidates() == b.neighbor_candidates()) << "candidate pairs";
-  ASSERT_EQ(a.neighbor_build_positions().size(), b.neighbor_build_positions().size());
-  for (std::size_t k = 0; k < a.neighbor_build_positions().size(); ++k)
-    expect_same(a.neighbor_build_positions()[k],
-                b.neighbor_build_positions()[k],
+  const dem::AssemblyState sa = a.state(), sb = b.state();
+  EXPECT_EQ(sa.neighbors_valid, sb.neighbors_valid);
+  EXPECT_TRUE(same_bits(a.state().neighbor_skin, b.state().neighbor_skin)) << "skin";
+  EXPECT_TRUE(a.state().neighbor_candidates == b.state().neighbor_candidates) << "candidate pairs";
+  ASSERT_EQ(sa.neighbor_build_positions.size(), sb.neighbor_build_positions.size());
+  for (std::size_t k = 0; k < sa.neighbor_build_positions.size(); ++k)
+    expect_same(sa.neighbor_build_positions[k],
+                sb.neighbor_build_positions[k],
                 "neighbour build position");
 }
 
@@ -299,7 +300,7 @@ void check_restart(Assembly a, const std::string &tag)
   ASSERT_FALSE(a.contacts().empty()) << "the scenario must have grain contacts at the save";
   save_state(a, file.str());
   EXPECT_FALSE(fs::exists(file.str() + ".tmp"));
-  const std::vector<Vec2> built_at_save = a.neighbor_build_positions();
+  const std::vector<Vec2> built_at_save = a.state().neighbor_build_positions;
 
   const auto run_a = a.run(n_after);
   ASSERT_TRUE(run_a.ok()) << run_a.message;
@@ -309,8 +310,9 @@ void check_restart(Assembly a, const std::string &tag)
 
   EXPECT_GT(max_slip(a), 0.0) << "the scenario must have sliding contacts";
   bool rebuilt = false;
+  const std::vector<Vec2> built_after = a.state().neighbor_build_positions;
   for (std::size_t k = 0; k < built_at_save.size(); ++k)
-    rebuilt = rebuilt || built_at_save[k] != a.neighbor_build_positions()[k];
+    rebuilt = rebuilt || built_at_save[k] != built_after[k];
   EXPECT_TRUE(rebuilt) << "the neighbour list must be rebuilt after the save";
   expect_bit_identical(a, b);
 }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace dem
+namespace util
 {
 JsonWriter::JsonWriter(std::ostream &out, bool pretty)
   : out(out)
@@ -208,4 +208,4 @@ std::string JsonWriter::format_number(double x)
   const auto res = std::to_chars(buf, buf + sizeof buf, x);
   return std::string(buf, res.ptr);
 }
-} // namespace dem
+} // namespace util

@@ -1,4 +1,4 @@
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 
 namespace
 {
-std::string compact(void (*write)(dem::JsonWriter &))
+std::string compact(void (*write)(util::JsonWriter &))
 {
   std::ostringstream s;
-  dem::JsonWriter    j(s, false);
+  util::JsonWriter    j(s, false);
   write(j);
   return s.str();
 }
@@ -20,7 +20,7 @@ std::string compact(void (*write)(dem::JsonWriter &))
 
 TEST(JsonWriter, NestedCompact)
 {
-  const std::string s = compact([](dem::JsonWriter &j) {
+  const std::string s = compact([](util::JsonWriter &j) {
     j.begin_object();
     j.field("a", 1);
     j.key("b");
@@ -42,7 +42,7 @@ TEST(JsonWriter, NestedCompact)
 TEST(JsonWriter, PrettyIndentsTwoSpaces)
 {
   std::ostringstream s;
-  dem::JsonWriter    j(s);
+  util::JsonWriter    j(s);
   j.begin_object();
   j.field("n", 3);
   j.key("v");
@@ -71,18 +71,18 @@ TEST(JsonWriter, DoublesRoundTrip)
                        123456789012345678.0};
   for (const double x : xs)
     {
-      const std::string t = dem::JsonWriter::format_number(x);
+      const std::string t = util::JsonWriter::format_number(x);
       EXPECT_EQ(std::strtod(t.c_str(), nullptr), x) << t;
       EXPECT_LE(t.size(), 24u) << t;
       EXPECT_EQ(t.find(','), std::string::npos) << "locale-independent: " << t;
     }
-  EXPECT_EQ(dem::JsonWriter::format_number(0.1), "0.1");
-  EXPECT_EQ(dem::JsonWriter::format_number(2.0), "2");
+  EXPECT_EQ(util::JsonWriter::format_number(0.1), "0.1");
+  EXPECT_EQ(util::JsonWriter::format_number(2.0), "2");
 }
 
 TEST(JsonWriter, NonFiniteIsNull)
 {
-  const std::string s = compact([](dem::JsonWriter &j) {
+  const std::string s = compact([](util::JsonWriter &j) {
     j.begin_array();
     j.value(std::nan(""));
     j.value(std::numeric_limits<double>::infinity());
@@ -94,7 +94,7 @@ TEST(JsonWriter, NonFiniteIsNull)
 
 TEST(JsonWriter, IntegerTypes)
 {
-  const std::string s = compact([](dem::JsonWriter &j) {
+  const std::string s = compact([](util::JsonWriter &j) {
     j.begin_array();
     j.value(-7);
     j.value(-8L);
@@ -110,11 +110,11 @@ TEST(JsonWriter, IntegerTypes)
 
 TEST(JsonWriter, EscapesStrings)
 {
-  EXPECT_EQ(dem::JsonWriter::escape("a\"b\\c"), R"("a\"b\\c")");
-  EXPECT_EQ(dem::JsonWriter::escape("line\nnext\ttab\r\b\f"), R"("line\nnext\ttab\r\b\f")");
-  EXPECT_EQ(dem::JsonWriter::escape(std::string("\x01\x1f", 2)), R"("\u0001\u001f")");
-  EXPECT_EQ(dem::JsonWriter::escape("σ₁ ℓ²"), "\"σ₁ ℓ²\"") << "UTF-8 passes through";
-  const std::string s = compact([](dem::JsonWriter &j) {
+  EXPECT_EQ(util::JsonWriter::escape("a\"b\\c"), R"("a\"b\\c")");
+  EXPECT_EQ(util::JsonWriter::escape("line\nnext\ttab\r\b\f"), R"("line\nnext\ttab\r\b\f")");
+  EXPECT_EQ(util::JsonWriter::escape(std::string("\x01\x1f", 2)), R"("\u0001\u001f")");
+  EXPECT_EQ(util::JsonWriter::escape("σ₁ ℓ²"), "\"σ₁ ℓ²\"") << "UTF-8 passes through";
+  const std::string s = compact([](util::JsonWriter &j) {
     j.begin_object();
     j.field("k\"", "v\n");
     j.end_object();
@@ -124,7 +124,7 @@ TEST(JsonWriter, EscapesStrings)
 
 TEST(JsonWriter, TopLevelScalar)
 {
-  EXPECT_EQ(compact([](dem::JsonWriter &j) {
+  EXPECT_EQ(compact([](util::JsonWriter &j) {
               j.value(42);
             }),
             "42");
@@ -134,7 +134,7 @@ TEST(JsonWriter, MisuseThrowsLogicError)
 {
   std::ostringstream s;
   {
-    dem::JsonWriter j(s);
+    util::JsonWriter j(s);
     j.begin_object();
     EXPECT_THROW(j.value(1), std::logic_error) << "value without key";
     EXPECT_THROW(j.end_array(), std::logic_error) << "end_array in an object";
@@ -149,7 +149,7 @@ TEST(JsonWriter, MisuseThrowsLogicError)
     EXPECT_THROW(j.end_object(), std::logic_error) << "unbalanced end";
   }
   {
-    dem::JsonWriter j(s);
+    util::JsonWriter j(s);
     EXPECT_THROW(j.key("a"), std::logic_error) << "key at top level";
     j.begin_array();
     EXPECT_THROW(j.key("a"), std::logic_error) << "key in an array";
