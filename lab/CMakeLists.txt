@@ -14,6 +14,7 @@ add_library(lab STATIC
   isotropic_sample.cc
   ratcheting.cc
   reproduce.cc
-  stability_search.cc)
+  stability_search.cc
+  superposition.cc)
 target_include_directories(lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lab PUBLIC dem nlohmann_json::nlohmann_json)

@@ -42,7 +42,7 @@ struct CriticalStateSettings
   double max_strain  = 0.3;   ///< final axial strain ε1 (compression positive)
   /// Axial strain rate [1/s]. **Choice:** 0.1 /s (inertial number ≈ 8·10⁻⁵), the largest
   /// that keeps the default run near 10 CPU-minutes; the halving check is limited by the
-  /// noise of a 100-grain cell (apps/rve/README.md gives the measured change).
+  /// noise of a 100-grain cell (lab/README.md gives the measured change).
   double strain_rate = 0.1;
   long   record_interval = 1000; ///< DEM steps between records of the curves
   /// Linear grain shrink of the loose sample's periodic route (MODEL.md §5, μ_prep = μ).

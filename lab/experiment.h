@@ -3,18 +3,18 @@
 /// a deterministic parallel map over independent tasks, a progress line, statistics over
 /// samples with the pass rule of TARGETS.md, the quasi-static check and CSV output.
 
+#include "util/parallel_for.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -52,49 +52,23 @@ private:
   bool                                  finished = false;
 };
 
-/// Calls `f(i)` for i = 0 … n − 1 on `threads` worker threads and returns the results by
-/// index, so the output is bit-identical for any thread count as long as each task
-/// depends on its index only. Tasks are handed out in increasing index order. If tasks
-/// throw, the exception of the lowest index is rethrown after all workers have stopped.
+/// Calls `f(i)` for i = 0 … n − 1 on `threads` threads (util::parallel_for) and returns the
+/// results by index, so the output is bit-identical for any thread count as long as each
+/// task depends on its index only. If tasks throw, the exception of the lowest index is
+/// rethrown after all threads have stopped.
 template <class Result>
 std::vector<Result> parallel_map(std::size_t                               n,
                                  int                                       threads,
                                  const std::function<Result(std::size_t)> &f,
                                  Progress                                 *progress = nullptr)
 {
-  std::vector<Result>             results(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<std::size_t>        next{0};
-  auto                            worker = [&]() {
-    for (std::size_t i = next++; i < n; i = next++)
-      {
-        try
-          {
-            results[i] = f(i);
-          }
-        catch (...)
-          {
-            errors[i] = std::current_exception();
-          }
+  std::vector<Result> results(n);
+  util::parallel_for(
+      static_cast<unsigned int>(std::max(threads, 1)), n, [&](std::size_t i, unsigned int) {
+        results[i] = f(i);
         if (progress)
           progress->advance();
-      }
-  };
-  const std::size_t n_threads =
-    std::max<std::size_t>(1, std::min<std::size_t>(n, static_cast<std::size_t>(std::max(threads, 1))));
-  if (n_threads == 1)
-    worker();
-  else
-    {
-      std::vector<std::thread> pool;
-      for (std::size_t t = 0; t < n_threads; ++t)
-        pool.emplace_back(worker);
-      for (std::thread &t : pool)
-        t.join();
-    }
-  for (const std::exception_ptr &e : errors)
-    if (e)
-      std::rethrow_exception(e);
+      });
   return results;
 }
 
@@ -165,7 +139,7 @@ class CsvWriter
 {
 public:
   /// Opens `path` (throws std::runtime_error if it cannot) and writes the header.
-  CsvWriter(const std::filesystem::path &path,
+  CsvWriter(const std::filesystem::path    &path,
             const std::vector<std::string> &header,
             const std::string              &comment = "");
 

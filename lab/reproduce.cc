@@ -368,7 +368,7 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("|e_dense − e_loose| / mean, residual", "≤ 0.10", mean_se(de), {0, 0.10}));
   r.items.push_back(item("|q_dense − q_loose| / mean, residual", "≤ 0.15", mean_se(dq), {0, 0.15}));
   r.notes.push_back("choice: periodic cell, axial strain ramped with σ2 = p0 held (see "
-                    "apps/rve/README.md, rve critical-state)");
+                    "lab/README.md, rve critical-state)");
   // Diagnostic, not judged: the signed differences separate a systematic dense–loose gap
   // from the scatter of one seed's window means (the mean of |Δ| contains both).
   std::vector<double> signed_e, signed_q;
@@ -416,7 +416,7 @@ ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("flow direction ψ [°]", "66.4–78.4", mean_se(psi), {66.4, 78.4}));
   r.items.push_back(item("φ − ψ [°] (non-associated)", "5–30", mean_se(diff), {5, 30}));
   r.notes.push_back("choice: periodic cell under full stress control instead of the membrane; "
-                    "cell strain instead of the contour strain (apps/rve/README.md)");
+                    "cell strain instead of the contour strain (lab/README.md)");
   return r;
 }
 
@@ -523,7 +523,7 @@ std::string pressures_note(const ResponseGrid &g)
   s += " kPa";
   if (g.pressures.size() < 4)
     s += " (choice: the end pressures only; the perfect packing is scale-free, see "
-         "apps/rve/README.md, rve reproduce)";
+         "lab/README.md, rve reproduce)";
   return s;
 }
 
@@ -740,7 +740,7 @@ ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
       bursts += arr(p, "bursts").size();
       cycles_run = std::max(cycles_run, static_cast<std::size_t>(num(p, "cycles_run")));
     }
-  r.items.push_back(item("longest ratcheting regime [cycles] (R² ≥ 0.95, apps/rve/ratcheting.h)",
+  r.items.push_back(item("longest ratcheting regime [cycles] (R² ≥ 0.95, lab/ratcheting.h)",
                          "≥ 200", mean_se(longest), {200, inf},
                          "of " + std::to_string(cycles_run) + " cycles"));
   r.items.push_back(item("Φ after the last cycle", "0.83–0.87", mean_se(phi_last), {0.83, 0.87}));

@@ -1,6 +1,6 @@
 /// `rve reproduce`: runs the experiments that measure every row of TARGETS.md, each as a
 /// stage (one `rve` command in DIR/<stage>/), and writes DIR/report.md and DIR/summary.json
-/// with the verdicts of apps/rve/reproduce.h. Stages that finished with the same arguments
+/// with the verdicts of lab/reproduce.h. Stages that finished with the same arguments
 /// are not run again (a run can be continued, or split over several processes with
 /// --stages); --force reruns them.
 #include "apps/cli/cli.h"
@@ -36,7 +36,7 @@ double cpu_seconds()
   return seconds(self) + seconds(children);
 }
 
-/// The stages of a full run (the sizes are the choices documented in apps/rve/README.md)
+/// The stages of a full run (the sizes are the choices documented in lab/README.md)
 /// or of the reduced run of --quick.
 ReproduceStage stage(std::string name, std::string command, std::vector<std::string> args,
                      std::string rows)
@@ -215,7 +215,7 @@ int run_reproduce(const std::vector<std::string> &args)
     "mean +- standard error, seeds, PASS / MISS / INCONCLUSIVE, quasi-static check, CPU time)\n"
     "and DIR/summary.json. Finished stages with the same arguments are reused (--force reruns\n"
     "them); --stages runs a subset, so two processes can share the work. The full run takes\n"
-    "about 1.5 h on 2 cores (apps/rve/README.md). --quick: small samples, few directions\n"
+    "about 1.5 h on 2 cores (lab/README.md). --quick: small samples, few directions\n"
     "(checks the pipeline, judges nothing).");
   add_experiment_options(p, 1, 5);
   p.add_string("stages", "comma-separated stages to run (voronoi, envelope, response, biaxial, "
@@ -287,7 +287,7 @@ int run_reproduce(const std::vector<std::string> &args)
   write_reproduce_report(o.out, stages, rows,
                          o.quick ? "**Reduced run (--quick): small samples, few directions; the "
                                    "verdicts mean nothing.**"
-                                 : "Full run: sizes and rates as chosen in apps/rve/README.md "
+                                 : "Full run: sizes and rates as chosen in lab/README.md "
                                    "(rve reproduce).");
   std::cerr << "rve reproduce:";
   for (const ReproduceRow &r : rows)
