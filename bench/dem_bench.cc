@@ -13,7 +13,7 @@
 ///     "bounded" = no failed step and the total (kinetic + elastic) energy never above
 ///     twice its initial value over 400 ts. Done with the default damping and undamped.
 ///
-/// usage: dem_bench [--quick] [--reps N] [--out FILE]
+/// usage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]
 
 #include "dem/homogenization.h"
 #include "dem/json_writer.h"
@@ -41,6 +41,15 @@ namespace
 using dem::Assembly;
 using dem::Vec2;
 using namespace bench;
+
+/// CPU time of the calling thread [s]: on a shared machine it is far less inflated by the
+/// load than the wall clock, so the single-thread figures use it.
+double thread_cpu_seconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 /// Perfect packing of an n×n box tessellation (a = ℓ, seed 1; whole cells, no slivers).
 Assembly box_packing(int n, const dem::SimulationParameters &sp)
@@ -83,18 +92,21 @@ void fix_walls(Assembly &a)
 
 struct StepTiming
 {
-  double seconds       = 0;
+  double seconds       = 0; ///< CPU time of the stepping thread
+  double wall_seconds  = 0;
   double mean_contacts = 0;
 };
 
-StepTiming time_steps(const Assembly &base, const std::string &integrator, long steps)
+StepTiming time_steps(const Assembly &base, const std::string &integrator, long steps, int threads = 1)
 {
   Assembly                  a  = base;
   dem::SimulationParameters sp = a.parameters();
   sp.integrator                = integrator;
   a.set_parameters(sp);
-  double     contacts = 0;
-  const auto t0       = Clock::now();
+  a.set_threads(threads);
+  double       contacts = 0;
+  const auto   t0       = Clock::now();
+  const double c0       = thread_cpu_seconds();
   for (long s = 0; s < steps; ++s)
     {
       const dem::StepResult r = a.step();
@@ -102,7 +114,7 @@ StepTiming time_steps(const Assembly &base, const std::string &integrator, long 
         throw std::runtime_error(integrator + " step failed: " + r.message);
       contacts += a.contacts().size();
     }
-  return {seconds_since(t0), contacts / steps};
+  return {thread_cpu_seconds() - c0, seconds_since(t0), contacts / steps};
 }
 
 // ---------------------------------------------------------------------------------------
@@ -209,7 +221,10 @@ std::vector<PolygonPair> random_pairs(int count)
 
 struct NarrowPhaseTiming
 {
-  double ns_intersect = 0, ns_naive = 0;
+  double ns_intersect = 0, ns_full = 0, ns_naive = 0;
+  /// largest |fast − full| of area, centroid and contact line over the pairs, relative
+  /// to the area, √area and |contact line| (0: bit-identical)
+  double max_fast_full_difference = 0;
   double max_relative_area_difference = 0;
   double max_centroid_difference      = 0; ///< relative to √(overlap area)
 };
@@ -222,7 +237,15 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
     {
       Vec2         c;
       const double an = naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
+      dem::ConvexOverlap full;
+      dem::intersect_convex_full(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), full);
       dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+      const double sa = std::sqrt(full.area), lc = full.contact_line.norm();
+      t.max_fast_full_difference =
+          std::max({t.max_fast_full_difference,
+                    std::abs(ov.area - full.area) / full.area,
+                    (ov.centroid - full.centroid).norm() / sa,
+                    lc > 0 ? (ov.contact_line - full.contact_line).norm() / lc : 0.0});
       t.max_relative_area_difference =
           std::max(t.max_relative_area_difference, std::abs(ov.area - an) / an);
       t.max_centroid_difference =
@@ -230,11 +253,11 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
     }
   const long          sweeps = std::max<long>(1, calls / static_cast<long>(pairs.size()));
   const double        n      = double(sweeps) * pairs.size();
-  std::vector<double> ti, tn;
+  std::vector<double> ti, tf, tn;
   volatile double     sink = 0;
   for (int r = 0; r < reps; ++r)
     {
-      auto   t0 = Clock::now();
+      double t0 = thread_cpu_seconds();
       double s  = 0;
       for (long k = 0; k < sweeps; ++k)
         for (const PolygonPair &p : pairs)
@@ -242,18 +265,27 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
             dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
             s += ov.area;
           }
-      ti.push_back(1e9 * seconds_since(t0) / n);
-      t0 = Clock::now();
+      ti.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
+      t0 = thread_cpu_seconds();
+      for (long k = 0; k < sweeps; ++k)
+        for (const PolygonPair &p : pairs)
+          {
+            dem::intersect_convex_full(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+            s += ov.area;
+          }
+      tf.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
+      t0 = thread_cpu_seconds();
       for (long k = 0; k < sweeps; ++k)
         for (const PolygonPair &p : pairs)
           {
             Vec2 c;
             s += naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
           }
-      tn.push_back(1e9 * seconds_since(t0) / n);
+      tn.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
       sink = sink + s;
     }
   t.ns_intersect = median(ti);
+  t.ns_full      = median(tf);
   t.ns_naive     = median(tn);
   return t;
 }
@@ -331,13 +363,13 @@ CriticalStep critical_step(const Assembly    &base,
 
 int usage_error(const std::string &msg)
 {
-  std::cerr << "dem_bench: " << msg << "\nusage: dem_bench [--quick] [--reps N] [--out FILE]\n";
+  std::cerr << "dem_bench: " << msg << "\nusage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]\n";
   return 2;
 }
 
 int run(int argc, char **argv)
 {
-  bool        quick = false;
+  bool        quick = false, skip_critical = false;
   int         reps  = 5;
   std::string out_file;
   for (int i = 1; i < argc; ++i)
@@ -345,6 +377,8 @@ int run(int argc, char **argv)
       const std::string arg = argv[i];
       if (arg == "--quick")
         quick = true;
+      else if (arg == "--skip-critical-step")
+        skip_critical = true;
       else if (arg == "--reps" || arg == "--out")
         {
           if (i + 1 >= argc)
@@ -370,7 +404,7 @@ int run(int argc, char **argv)
         }
       else if (arg == "--help" || arg == "-h")
         {
-          std::cout << "usage: dem_bench [--quick] [--reps N] [--out FILE]\n"
+          std::cout << "usage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]\n"
                        "Prints the DEM core speed figures of PERFORMANCE.md as JSON.\n";
           return 0;
         }
@@ -389,7 +423,7 @@ int run(int argc, char **argv)
   Assembly a30 = box_packing(30, sp);
   compress(a30, p0, quick ? 500 : 2000, quick ? 500 : 2000);
   const long          steps = quick ? 100 : 1000;
-  std::vector<double> gear_s, verlet_s, gear_c, verlet_c;
+  std::vector<double> gear_s, verlet_s, gear_c, verlet_c, gear_w, verlet_w;
   for (int r = 0; r < reps; ++r)
     for (int k = 0; k < 2; ++k)
       {
@@ -397,10 +431,22 @@ int run(int argc, char **argv)
         const bool       is_gear    = (k == 0) == gear_first;
         const StepTiming t          = time_steps(a30, is_gear ? "gear" : "verlet", steps);
         (is_gear ? gear_s : verlet_s).push_back(t.seconds);
+        (is_gear ? gear_w : verlet_w).push_back(t.wall_seconds);
         (is_gear ? gear_c : verlet_c).push_back(t.mean_contacts);
       }
   const double gear_time = median(gear_s), verlet_time = median(verlet_s);
   const double contacts = median(gear_c);
+
+  // Threads of the contact loop: wall time of Gear steps with 1 and 2 threads, interleaved.
+  const int           max_threads = 2;
+  std::vector<double> wall_1, wall_n;
+  for (int r = 0; r < reps; ++r)
+    for (int k = 0; k < 2; ++k)
+      {
+        const bool one = (k == 0) == (r % 2 == 0);
+        const StepTiming t = time_steps(a30, "gear", steps, one ? 1 : max_threads);
+        (one ? wall_1 : wall_n).push_back(t.wall_seconds);
+      }
 
   // (b) narrow phase.
   std::vector<PolygonPair> packing_pairs;
@@ -412,7 +458,8 @@ int run(int argc, char **argv)
 
   // (c) critical time step.
   Assembly a10 = box_packing(10, sp);
-  compress(a10, p0, 2000, 4000);
+  if (!skip_critical)
+    compress(a10, p0, 2000, 4000);
   fix_walls(a10);
   const double ts            = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
   const double duration      = (quick ? 100 : 400) * ts;
@@ -453,9 +500,17 @@ int run(int argc, char **argv)
       j.field("ns_per_contact_step", 1e9 * t / (steps * c));
       j.field("us_per_step", 1e6 * t / steps);
       j.field("steps_per_second", steps / t);
+      j.field("wall_us_per_step", 1e6 * median(k == 0 ? gear_w : verlet_w) / steps);
       j.end_object();
     }
   j.field("ratio_verlet_over_gear_time", verlet_time / gear_time);
+  j.key("threads");
+  j.begin_object();
+  j.field("threads", max_threads);
+  j.field("gear_wall_us_per_step_1_thread", 1e6 * median(wall_1) / steps);
+  j.field("gear_wall_us_per_step_n_threads", 1e6 * median(wall_n) / steps);
+  j.field("speedup_wall", median(wall_1) / median(wall_n));
+  j.end_object();
   j.end_object();
 
   j.key("narrow_phase");
@@ -467,8 +522,11 @@ int run(int argc, char **argv)
       j.begin_object();
       j.field("n_pairs", static_cast<unsigned long>(k == 0 ? packing_pairs.size() : 1000));
       j.field("ns_per_pair_intersect_convex", t.ns_intersect);
+      j.field("ns_per_pair_intersect_convex_full", t.ns_full);
       j.field("ns_per_pair_naive_sutherland_hodgman", t.ns_naive);
       j.field("ratio_intersect_over_naive", t.ns_intersect / t.ns_naive);
+      j.field("ratio_intersect_over_full", t.ns_intersect / t.ns_full);
+      j.field("max_relative_fast_full_difference", t.max_fast_full_difference);
       j.field("max_relative_area_difference", t.max_relative_area_difference);
       j.field("max_centroid_difference_over_sqrt_area", t.max_centroid_difference);
       j.end_object();
@@ -479,6 +537,7 @@ int run(int argc, char **argv)
 
   j.key("critical_time_step");
   j.begin_object();
+  j.field("skipped", skip_critical);
   j.field("ts", ts);
   j.field("packing",
           "10x10 box packing compressed to 160 kPa, then walls fixed; random grain velocities "
@@ -487,7 +546,7 @@ int run(int argc, char **argv)
   j.field("run_time_over_ts", duration / ts);
   j.field("bisection_iterations", iterations);
   j.field("n_grains", a10.n_grains());
-  for (int d = 0; d < 2; ++d)
+  for (int d = 0; d < 2 && !skip_critical; ++d)
     {
       j.key(d == 0 ? "default_damping" : "undamped");
       j.begin_object();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace dem
 {
@@ -64,12 +65,19 @@ Assembly &Assembly::operator=(const Assembly &other)
   cell_            = other.cell_;
   cell_velocity_gradient_ = other.cell_velocity_gradient_;
   built_cell_      = other.built_cell_;
+  threads_         = other.threads_;
   fields_.clear();
   for (const auto &f : other.fields_)
     fields_.push_back(f->clone());
   time_            = other.time_;
   step_count_      = other.step_count_;
   return *this;
+}
+
+void Assembly::set_threads(int n_threads)
+{
+  check_range("threads", n_threads, 1, 256);
+  threads_ = n_threads;
 }
 
 void Assembly::set_parameters(const SimulationParameters &param)
@@ -355,9 +363,11 @@ void Assembly::wrap_into_cell()
 {
   if (!periodic_)
     return;
-  const Mat2       inv = cell_.inverse();
-  std::vector<int> mx(n_grains(), 0), my(n_grains(), 0);
-  bool             any = false;
+  const Mat2        inv = cell_.inverse();
+  std::vector<int> &mx = wrap_mx_, &my = wrap_my_;
+  mx.assign(n_grains(), 0);
+  my.assign(n_grains(), 0);
+  bool any = false;
   for (int i = 0; i < n_grains(); ++i)
     {
       const Vec2 s = inv * position(i);
@@ -416,13 +426,14 @@ void Assembly::update_neighbors()
   if (periodic_)
     update_world_vertices();
   built_positions_.resize(n);
-  std::vector<double> radius(n);
+  std::vector<double> &radius = neighbor_radius_;
+  radius.resize(n);
   for (int i = 0; i < n; ++i)
     {
       built_positions_[i] = position(i);
       radius[i]           = grains_[i].circumradius;
     }
-  find_candidate_pairs(built_positions_, radius, skin_, periodic_, cell_, candidates_);
+  find_candidate_pairs(built_positions_, radius, skin_, periodic_, cell_, candidates_, neighbor_work_);
   built_cell_ = cell_;
   neighbors_valid_ = true;
 }
@@ -477,6 +488,97 @@ void Assembly::check_finite(StepResult &result) const
       }
 }
 
+void Assembly::evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const
+{
+  out.clear();
+  if (begin >= end)
+    return;
+  std::size_t old = std::lower_bound(contacts_.begin(),
+                                     contacts_.end(),
+                                     candidates_[begin],
+                                     [](const Contact &c, const CandidatePair &p) { return c.key < p; }) -
+                    contacts_.begin();
+  for (std::size_t k = begin; k < end; ++k)
+    {
+      const CandidatePair &cand = candidates_[k];
+      while (old < contacts_.size() && contacts_[old].key < cand)
+        ++old;
+      const bool had = old < contacts_.size() && contacts_[old].key == cand;
+      evaluate_pair(cand, had ? &contacts_[old].history : nullptr, out);
+    }
+}
+
+bool Assembly::evaluate_pair(const CandidatePair  &cand,
+                             const ContactHistory *old,
+                             std::vector<Contact> &out) const
+{
+  const int    i     = cand.i, j = cand.j;
+  const Vec2   shift = image_shift(cand);
+  const Vec2   xi    = position(i);
+  const Vec2   xj    = position(j) + shift;
+  const Vec2   d     = xj - xi;
+  const double rsum  = grains_[i].circumradius + grains_[j].circumradius;
+  if (d.squaredNorm() >= rsum * rsum)
+    return false;
+  // Axis-aligned boxes of this step (update_world_vertices), j's shifted to its image.
+  const Vec2 lo_j = box_lo_[j] + shift, hi_j = box_hi_[j] + shift;
+  if (!(box_lo_[i].x() < hi_j.x() && lo_j.x() < box_hi_[i].x() && box_lo_[i].y() < hi_j.y() &&
+        lo_j.y() < box_hi_[i].y()))
+    return false;
+  const Vec2 *vi = &world_vertices_[vertex_offset_[i]];
+  const int   ni = vertex_offset_[i + 1] - vertex_offset_[i];
+  const Vec2 *vj = &world_vertices_[vertex_offset_[j]];
+  const int   nj = vertex_offset_[j + 1] - vertex_offset_[j];
+  std::array<Vec2, max_polygon_vertices> shifted;
+  if (shift.x() != 0 || shift.y() != 0)
+    {
+      for (int k = 0; k < nj; ++k)
+        shifted[k] = vj[k] + shift;
+      vj = shifted.data();
+    }
+  ConvexOverlap ov;
+  if (!intersect_convex(vi, ni, vj, nj, ov))
+    return false;
+
+  Contact &c = out.emplace_back();
+  c.key      = cand;
+  c.history  = old ? *old : ContactHistory();
+  ContactKinematics kin;
+  kin.area           = ov.area;
+  kin.inv_length     = 0.5 * (1.0 / grains_[i].radius + 1.0 / grains_[j].radius);
+  const double inv_m = motion_.inv_mass[3 * i] + motion_.inv_mass[3 * j];
+  kin.eff_mass       = inv_m > 0 ? 1.0 / inv_m : 0.0;
+  contact_frame(ov.contact_line,
+                d,
+                c.history.tangent,
+                grains_[i].radius + grains_[j].radius,
+                kin.normal,
+                kin.tangent);
+  const Vec2 li = ov.centroid - xi, lj = ov.centroid - xj;
+  const Vec2 vel_i = velocity(i) + spin_cross(angular_velocity(i), li);
+  Vec2       vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
+  if (shift.x() != 0 || shift.y() != 0)
+    vel_j += cell_velocity_gradient_ * shift;
+  kin.rel_velocity = vel_i - vel_j;
+  const ContactForce f = evaluate_contact(param_.contact, kin, param_.time_step, c.history);
+
+  c.point          = ov.centroid;
+  c.normal         = kin.normal;
+  c.force          = f.force_on_i;
+  c.branch         = d;
+  c.contact_line   = ov.contact_line;
+  c.area           = ov.area;
+  c.normal_elastic = f.normal_elastic;
+  c.slip           = f.slip;
+  c.sliding        = f.sliding;
+  c.n_crossings    = ov.n_crossings;
+  Vec2 mid         = Vec2::Zero();
+  for (int k = 0; k < ov.n_crossings; ++k)
+    mid += ov.crossings[k];
+  c.chord_midpoint = ov.n_crossings > 0 ? Vec2(mid / ov.n_crossings) : ov.centroid;
+  return true;
+}
+
 void Assembly::compute_forces(StepResult &result)
 {
   const int n = n_grains();
@@ -485,104 +587,65 @@ void Assembly::compute_forces(StepResult &result)
   update_world_vertices();
   update_neighbors();
 
-  const double           dt = param_.time_step;
-  std::vector<Contact>  &fresh = contact_buffer_;
-  fresh.clear();
-  std::size_t            old = 0;
-  std::array<Vec2, max_polygon_vertices> shifted;
-  ConvexOverlap          ov;
-
-  for (const CandidatePair &cand : candidates_)
+  // Grain–grain contacts (MODEL.md §2). Each candidate pair is evaluated on its own (in
+  // parallel with threads_ > 1: contiguous ranges of the sorted candidate list, each
+  // range's contacts in order), then the forces are summed per grain in key order. The
+  // sums see the same terms in the same order for any partition, so every thread count
+  // gives the same bits.
+  const std::size_t nc        = candidates_.size();
+  const int         n_threads = static_cast<int>(
+      std::min<std::size_t>(threads_, std::max<std::size_t>(1, nc / 64)));
+  if (n_threads <= 1)
+    evaluate_candidates(0, nc, contact_buffer_);
+  else
     {
-      while (old < contacts_.size() && contacts_[old].key < cand)
-        ++old;
-      const bool had   = old < contacts_.size() && contacts_[old].key == cand;
-      const int  i     = cand.i, j = cand.j;
-      const Vec2 shift = image_shift(cand);
-      const Vec2 xi    = position(i);
-      const Vec2 xj    = position(j) + shift;
-      const Vec2 d     = xj - xi;
-      const double rsum = grains_[i].circumradius + grains_[j].circumradius;
-      if (d.squaredNorm() >= rsum * rsum)
-        continue;
-      // Axis-aligned boxes of this step (update_world_vertices), j's shifted to its image.
-      const Vec2 lo_j = box_lo_[j] + shift, hi_j = box_hi_[j] + shift;
-      if (!(box_lo_[i].x() < hi_j.x() && lo_j.x() < box_hi_[i].x() &&
-            box_lo_[i].y() < hi_j.y() && lo_j.y() < box_hi_[i].y()))
-        continue;
-      const Vec2 *vi = &world_vertices_[vertex_offset_[i]];
-      const int   ni = vertex_offset_[i + 1] - vertex_offset_[i];
-      const Vec2 *vj = &world_vertices_[vertex_offset_[j]];
-      const int   nj = vertex_offset_[j + 1] - vertex_offset_[j];
-      if (shift.x() != 0 || shift.y() != 0)
-        {
-          for (int k = 0; k < nj; ++k)
-            shifted[k] = vj[k] + shift;
-          vj = shifted.data();
-        }
-      if (!intersect_convex(vi, ni, vj, nj, ov))
-        continue;
+      // The one place that starts threads: one per extra range for this step, joined
+      // before the sums (a thread pool can replace it without changing any result).
+      thread_contacts_.resize(n_threads - 1);
+      std::vector<std::thread> workers;
+      workers.reserve(n_threads - 1);
+      for (int t = 1; t < n_threads; ++t)
+        workers.emplace_back([this, t, nc, n_threads] {
+          evaluate_candidates(nc * t / n_threads, nc * (t + 1) / n_threads,
+                              thread_contacts_[t - 1]);
+        });
+      evaluate_candidates(0, nc / n_threads, contact_buffer_);
+      for (std::thread &w : workers)
+        w.join();
+      for (int t = 1; t < n_threads; ++t)
+        contact_buffer_.insert(contact_buffer_.end(),
+                               thread_contacts_[t - 1].begin(),
+                               thread_contacts_[t - 1].end());
+    }
+  contacts_.swap(contact_buffer_);
 
-      Contact c;
-      c.key     = cand;
-      c.history = had ? contacts_[old].history : ContactHistory();
-      ContactKinematics kin;
-      kin.area       = ov.area;
-      kin.inv_length = 0.5 * (1.0 / grains_[i].radius + 1.0 / grains_[j].radius);
-      const double inv_m = motion_.inv_mass[3 * i] + motion_.inv_mass[3 * j];
-      kin.eff_mass       = inv_m > 0 ? 1.0 / inv_m : 0.0;
-      contact_frame(ov.contact_line,
-                    d,
-                    c.history.tangent,
-                    grains_[i].radius + grains_[j].radius,
-                    kin.normal,
-                    kin.tangent);
-      const Vec2 li = ov.centroid - xi, lj = ov.centroid - xj;
-      const Vec2 vel_i = velocity(i) + spin_cross(angular_velocity(i), li);
-      Vec2       vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
-      if (shift.x() != 0 || shift.y() != 0)
-        vel_j += cell_velocity_gradient_ * shift;
-      kin.rel_velocity = vel_i - vel_j;
-      const ContactForce f = evaluate_contact(param_.contact, kin, dt, c.history);
-
-      c.point          = ov.centroid;
-      c.normal         = kin.normal;
-      c.force          = f.force_on_i;
-      c.branch         = d;
-      c.contact_line   = ov.contact_line;
-      c.area           = ov.area;
-      c.normal_elastic = f.normal_elastic;
-      c.slip           = f.slip;
-      c.sliding        = f.sliding;
-      c.n_crossings    = ov.n_crossings;
-      Vec2 mid         = Vec2::Zero();
-      for (int k = 0; k < ov.n_crossings; ++k)
-        mid += ov.crossings[k];
-      c.chord_midpoint = ov.n_crossings > 0 ? Vec2(mid / ov.n_crossings) : ov.centroid;
-
-      force_[3 * i] += f.force_on_i.x();
-      force_[3 * i + 1] += f.force_on_i.y();
-      force_[3 * i + 2] += cross(li, f.force_on_i);
-      force_[3 * j] -= f.force_on_i.x();
-      force_[3 * j + 1] -= f.force_on_i.y();
-      force_[3 * j + 2] -= cross(lj, f.force_on_i);
-      slip_[i] += f.slip;
-      slip_[j] += f.slip;
+  for (const Contact &c : contacts_)
+    {
+      const int  i  = c.key.i, j = c.key.j;
+      const Vec2 xi = position(i);
+      const Vec2 xj = position(j) + image_shift(c.key);
+      const Vec2 li = c.point - xi, lj = c.point - xj;
+      force_[3 * i] += c.force.x();
+      force_[3 * i + 1] += c.force.y();
+      force_[3 * i + 2] += cross(li, c.force);
+      force_[3 * j] -= c.force.x();
+      force_[3 * j + 1] -= c.force.y();
+      force_[3 * j + 2] -= cross(lj, c.force);
+      slip_[i] += c.slip;
+      slip_[j] += c.slip;
 
       if (result.ok() &&
-          ov.area > param_.max_overlap_fraction * std::min(grains_[i].area, grains_[j].area))
+          c.area > param_.max_overlap_fraction * std::min(grains_[i].area, grains_[j].area))
         {
           std::ostringstream msg;
-          msg << "overlap of grains " << i << " and " << j << " reached " << ov.area
+          msg << "overlap of grains " << i << " and " << j << " reached " << c.area
               << " m², more than max_overlap_fraction = " << param_.max_overlap_fraction
               << " of the smaller grain, at step " << result.step
               << " (time step too large or loading too fast?)";
           result.status  = StepStatus::excessive_overlap;
           result.message = msg.str();
         }
-      fresh.push_back(c);
     }
-  contacts_.swap(fresh);
 
   // Vertex–wall contacts (MODEL.md §3).
   wall_contacts_.clear();

@@ -219,8 +219,21 @@ public:
   /// Cell matrix at the last neighbour build.
   const Mat2 &neighbor_build_cell() const { return built_cell_; }
 
+  /// Threads of the grain–grain contact loop (default 1). Results are bit-identical for
+  /// any count: contacts are evaluated independently, then summed per grain in key order.
+  void set_threads(int n_threads);
+  int  threads() const { return threads_; }
+
 private:
   void       compute_forces(StepResult &result);
+  /// Narrow phase and contact law of candidate pair `cand` at the predicted state; `old` is
+  /// its history (null for a new contact). Appends the contact to out and returns true when
+  /// the grains overlap. Reads the assembly only (safe to call from several threads).
+  bool evaluate_pair(const CandidatePair  &cand,
+                     const ContactHistory *old,
+                     std::vector<Contact> &out) const;
+  /// Evaluates candidates_[begin, end) into out (cleared), in order.
+  void       evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const;
   void       update_world_vertices();
   void       update_neighbors();
   void       wrap_into_cell();
@@ -250,6 +263,12 @@ private:
   std::vector<Vec2> world_vertices_;
   std::vector<Vec2> box_lo_, box_hi_;  ///< axis-aligned box of each grain's world vertices
   std::vector<Contact> contact_buffer_; ///< reused storage of the next step's contacts
+  /// Per-thread contacts of threads 1 … threads_ − 1 (thread 0 writes contact_buffer_).
+  std::vector<std::vector<Contact>> thread_contacts_;
+  int                               threads_ = 1;
+  std::vector<double>               neighbor_radius_; ///< circumradii for the search
+  std::vector<int>                  wrap_mx_, wrap_my_; ///< image shifts of wrap_into_cell
+  NeighborSearchWorkspace           neighbor_work_;
 
   std::vector<std::unique_ptr<ForceField>> fields_;
 

@@ -50,6 +50,18 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
                           const Mat2                &cell,
                           std::vector<CandidatePair> &out)
 {
+  NeighborSearchWorkspace work;
+  find_candidate_pairs(position, radius, skin, periodic, cell, out, work);
+}
+
+void find_candidate_pairs(const std::vector<Vec2>   &position,
+                          const std::vector<double> &radius,
+                          double                     skin,
+                          bool                       periodic,
+                          const Mat2                &cell,
+                          std::vector<CandidatePair> &out,
+                          NeighborSearchWorkspace    &work)
+{
   out.clear();
   const int n = static_cast<int>(position.size());
   if (n == 0)
@@ -98,7 +110,10 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
     }
 
   // Counting sort of the grains into bins.
-  std::vector<int> bin_of(n), start(nb1 * nb2 + 1, 0), members(n);
+  std::vector<int> &bin_of = work.bin_of, &start = work.start, &members = work.members;
+  bin_of.resize(n);
+  members.resize(n);
+  start.assign(nb1 * nb2 + 1, 0);
   for (int i = 0; i < n; ++i)
     {
       const Vec2 s  = to_scaled * (position[i] - origin);
@@ -118,7 +133,8 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
   for (int b = 0; b < nb1 * nb2; ++b)
     start[b + 1] += start[b];
   {
-    std::vector<int> fill(start.begin(), start.end() - 1);
+    std::vector<int> &fill = work.fill;
+    fill.assign(start.begin(), start.end() - 1);
     for (int i = 0; i < n; ++i)
       members[fill[bin_of[i]]++] = i;
   }

@@ -32,6 +32,13 @@ struct CandidatePair
   }
 };
 
+/// Reusable storage of find_candidate_pairs (bins of the cell list), so that repeated
+/// searches do not allocate once it has grown.
+struct NeighborSearchWorkspace
+{
+  std::vector<int> bin_of, start, members, fill;
+};
+
 /// Builds the sorted list of pairs with |x_i − x_j − H k| < r_i + r_j + skin.
 /// Without a periodic cell (periodic = false) k = 0 and H is ignored. With a periodic cell
 /// the positions must lie inside it (scaled coordinates in [0, 1)) and each cell height
@@ -43,6 +50,14 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
                           bool                       periodic,
                           const Mat2                &cell,
                           std::vector<CandidatePair> &out);
+/// The same search with caller-owned storage of the bins.
+void find_candidate_pairs(const std::vector<Vec2>   &position,
+                          const std::vector<double> &radius,
+                          double                     skin,
+                          bool                       periodic,
+                          const Mat2                &cell,
+                          std::vector<CandidatePair> &out,
+                          NeighborSearchWorkspace    &work);
 
 /// Reference O(N²) version of find_candidate_pairs, for tests.
 void find_candidate_pairs_brute_force(const std::vector<Vec2>   &position,

@@ -83,7 +83,7 @@ bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb)
   return ax0 < bx1 && bx0 < ax1 && ay0 < by1 && by0 < ay1;
 }
 
-bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
+bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
   out.n_vertices   = 0;
   out.area         = 0;
@@ -166,6 +166,110 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
           else
             out.contact_line += c;
         }
+    }
+  return true;
+}
+
+bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
+{
+  out.n_vertices   = 0;
+  out.area         = 0;
+  out.centroid     = Vec2::Zero();
+  out.n_crossings  = 0;
+  out.contact_line = Vec2::Zero();
+
+  LabelledPolygon buf[2];
+  buf[0].n = na;
+  double lx = a[0].x(), hx = lx, ly = a[0].y(), hy = ly;
+  for (int i = 0; i < na; ++i)
+    {
+      buf[0].v[i]     = a[i];
+      buf[0].owner[i] = 0;
+      lx              = std::min(lx, a[i].x());
+      hx              = std::max(hx, a[i].x());
+      ly              = std::min(ly, a[i].y());
+      hy              = std::max(hy, a[i].y());
+    }
+  // Box of A: centre c, half extents (ex, ey). Every working polygon lies in it (up to
+  // rounding), so a half-plane that contains the box with a margin far above rounding
+  // contains the working polygon, and clip_half_plane would return false for it.
+  const double cx = 0.5 * (lx + hx), cy = 0.5 * (ly + hy);
+  const double ex = 0.5 * (hx - lx), ey = 0.5 * (hy - ly);
+  const double scale = std::abs(cx) + std::abs(cy) + ex + ey;
+  int          cur   = 0;
+  for (int k = 0; k < nb && buf[cur].n > 0; ++k)
+    {
+      const Vec2  &e0 = b[k];
+      const Vec2  &e1 = k + 1 == nb ? b[0] : b[k + 1];
+      const double tx = e1.x() - e0.x(), ty = e1.y() - e0.y();
+      const double lower = tx * (cy - e0.y()) - ty * (cx - e0.x()) -
+                           (std::abs(tx) * ey + std::abs(ty) * ex);
+      const double margin = 1e-12 * (std::abs(tx) + std::abs(ty)) *
+                            (scale + std::abs(e0.x()) + std::abs(e0.y()));
+      if (lower > margin)
+        continue;
+      if (clip_half_plane(buf[cur], e0, e1, buf[1 - cur]))
+        cur = 1 - cur;
+    }
+  LabelledPolygon &p = buf[cur];
+  if (p.n < 3)
+    return false;
+
+  double size2 = 0;
+  for (int i = 1; i < p.n; ++i)
+    size2 = std::max(size2, (p.v[i] - p.v[0]).squaredNorm());
+  const double tol2 = 1e-28 * size2;
+  int          m    = 0;
+  for (int i = 0; i < p.n; ++i)
+    {
+      const int next = i + 1 == p.n ? 0 : i + 1;
+      if ((p.v[next] - p.v[i]).squaredNorm() <= tol2)
+        continue;
+      out.vertices[m] = p.v[i];
+      out.owner[m]    = p.owner[i];
+      ++m;
+    }
+  if (m < 3)
+    return false;
+
+  const Vec2 o  = out.vertices[0];
+  double     a2 = 0, sx = 0, sy = 0;
+  for (int i = 1; i + 1 < m; ++i)
+    {
+      const Vec2   u = out.vertices[i] - o, w = out.vertices[i + 1] - o;
+      const double c = cross(u, w);
+      a2 += c;
+      sx += (u.x() + w.x()) * c;
+      sy += (u.y() + w.y()) * c;
+    }
+  if (!(a2 > 0))
+    return false;
+  out.n_vertices = m;
+  out.area       = 0.5 * a2;
+  out.centroid   = o + Vec2(sx, sy) / (3.0 * a2);
+
+  int first = -1;
+  for (int i = 0, prev = m - 1; i < m; prev = i++)
+    if (out.owner[prev] == 1 && out.owner[i] == 0)
+      {
+        first = i;
+        break;
+      }
+  if (first < 0)
+    return true;
+  for (int s = 0, i = first; s < m; ++s)
+    {
+      const int prev = i == 0 ? m - 1 : i - 1;
+      if (out.owner[prev] != out.owner[i])
+        {
+          const Vec2 &c = out.vertices[i];
+          out.crossings[out.n_crossings++] = c;
+          if (out.owner[i] == 0)
+            out.contact_line -= c;
+          else
+            out.contact_line += c;
+        }
+      i = i + 1 == m ? 0 : i + 1;
     }
   return true;
 }

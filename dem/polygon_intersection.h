@@ -36,8 +36,14 @@ struct ConvexOverlap
 /// Intersects the convex counter-clockwise polygons a[0..na) and b[0..nb) by
 /// Sutherland–Hodgman clipping of A against the half-planes of B, tracking which
 /// boundary each overlap edge lies on. Returns false (and n_vertices = 0, area = 0)
-/// when the interiors do not overlap.
+/// when the interiors do not overlap. Half-planes of B that contain A's axis-aligned box
+/// (with a margin far above rounding) are skipped without a vertex test: the result is
+/// bit-identical to intersect_convex_full.
 bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
+
+/// The same clip with every half-plane of B tested on every working vertex: the reference
+/// of intersect_convex in tests and benchmarks.
+bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
 
 /// Quick rejection: true when the axis-aligned boxes of a and b overlap.
 bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb);
