@@ -19,7 +19,8 @@ struct LabelledPolygon
 /// Clips `in` against the half-plane left of the directed line e0 → e1; edges created
 /// along that line get owner 1 (boundary of B). Returns false, leaving `out` untouched, when
 /// every vertex is already inside (the common case for small overlaps).
-bool clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, LabelledPolygon &out)
+[[gnu::always_inline]] inline bool
+clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, LabelledPolygon &out)
 {
   const Vec2 edge = e1 - e0;
   double     d[max_overlap_vertices];
