@@ -46,6 +46,7 @@ void RveUpdateParameters::validate() const
   check_range("strain_rate", strain_rate, 0, inf, true, true);
   check_range("minimum_ramp_time", minimum_ramp_time, 0, inf, false, true);
   relaxation.validate();
+  protocol.validate();
   check_range("probe_size", probe_size, 0, 1e-2, true, false);
 }
 
@@ -76,6 +77,36 @@ double rve_ramp_time(const RveUpdateParameters &p, const Voigt3 &increment)
 RveUpdateResult
 deform_rve(const RveUpdateParameters &p, PeriodicRveState &state, const Voigt3 &target, double ramp)
 {
+  if (p.use_protocol)
+    {
+      const Eigen::Vector3d cell(target[0], target[1], 0.5 * target[2]);
+      const ProtocolResult  r =
+        run_protocol(p.protocol, state.assembly, state.control, cell, state.stress);
+      state.strain = target;
+      state.stress = voigt_cell_stress(state.assembly);
+      RveUpdateResult out;
+      out.steps      = r.steps;
+      out.ramp_steps = r.ramp_steps;
+      out.residual   = r.force_ratio;
+      switch (r.status)
+        {
+          case ProtocolStatus::converged:
+            break;
+          case ProtocolStatus::stagnated:
+            out.status  = RveStatus::stagnated;
+            out.message = "DEM RVE protocol " + r.message;
+            break;
+          case ProtocolStatus::not_converged:
+            out.status  = RveStatus::not_converged;
+            out.message = "DEM RVE protocol " + r.message;
+            break;
+          case ProtocolStatus::failed:
+            out.status  = RveStatus::failed;
+            out.message = "DEM RVE protocol: " + r.message;
+            break;
+        }
+      return out;
+    }
   for (int c = 0; c < 3; ++c)
     state.control.set_strain_target(static_cast<CellComponent>(c), cell_component(target, c), ramp);
   const RelaxationResult r = relax(state.assembly, state.control, p.relaxation);
@@ -121,7 +152,7 @@ probe_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Ma
           const RveUpdateResult r =
               deform_rve(p, probe, base.strain + double(sign) * delta, p.minimum_ramp_time);
           total.steps += r.steps;
-          if (r.status != RveStatus::ok)
+          if (r.status != RveStatus::ok && r.status != RveStatus::stagnated)
             {
               total.status   = r.status;
               total.residual = r.residual;

@@ -5,6 +5,7 @@
 /// coupling (coupling/dem_rve_material.h), so both give the same numbers.
 
 #include "periodic_cell.h"
+#include "relaxation.h"
 #include "sample_preparation.h"
 
 #include <Eigen/Core>
@@ -41,6 +42,9 @@ enum class RveStatus
 {
   ok,
   not_converged, ///< the relaxation did not meet its criteria within max_steps
+  /// (update protocol only) the stress no longer changes but the unbalanced-force ratio is
+  /// not met: the stress is relaxed to the protocol's tolerance, the force ratio is not
+  stagnated,
   failed         ///< a DEM step failed (non-finite state, excessive overlap)
 };
 
@@ -64,6 +68,10 @@ struct RveUpdateParameters
   double probe_size = 1e-5;
   /// Tangent of rve_tangent() (the consistent tangent asked for by the FE solver).
   TangentMethod tangent_method = TangentMethod::probe;
+  /// When true, every update (and probe) runs the update protocol of relaxation.h instead of
+  /// the ramp at strain_rate and the relaxation above (the "legacy" behaviour).
+  bool           use_protocol = false;
+  UpdateProtocol protocol;
 
   /// Throws ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -85,6 +93,7 @@ struct RveUpdateResult
   RveStatus   status   = RveStatus::ok;
   double      residual = 0; ///< unbalanced-force ratio after the relaxation
   long        steps    = 0; ///< DEM steps (ramp and relaxation)
+  long        ramp_steps = 0; ///< of which ramp (protocol only)
   std::string message;
 };
 
@@ -99,7 +108,9 @@ Voigt3 voigt_cell_stress(const Assembly &a);
 double rve_ramp_time(const RveUpdateParameters &p, const Voigt3 &increment);
 
 /// Ramps the cell of `state` linearly from its strain to `target` (Voigt; E_xy = γ_xy/2) over
-/// `ramp_time`, relaxes, and updates state.strain and state.stress.
+/// `ramp_time`, relaxes, and updates state.strain and state.stress. With p.use_protocol the
+/// ramp and relaxation are run_protocol()'s (its ramp at the inertial number; `ramp_time`
+/// unused).
 RveUpdateResult deform_rve(const RveUpdateParameters &p,
                            PeriodicRveState          &state,
                            const Voigt3              &target,

@@ -24,3 +24,4 @@ fedem_add_test(NAME test_periodic_preparation SOURCES test_periodic_preparation.
 fedem_add_test(NAME test_relaxation_chatter SOURCES test_relaxation_chatter.cc LIBS dem LABELS slow TIMEOUT 1800)
 fedem_add_test(NAME test_box_preparation SOURCES test_box_preparation.cc LIBS dem LABELS regression TIMEOUT 300)
 fedem_add_test(NAME test_condensed_tangent SOURCES test_condensed_tangent.cc LIBS dem LABELS unit TIMEOUT 120)
+fedem_add_test(NAME test_relaxation SOURCES test_relaxation.cc LIBS dem LABELS unit TIMEOUT 300)
