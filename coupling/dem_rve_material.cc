@@ -53,6 +53,10 @@ fem::MaterialStatus to_fem(dem::RveStatus s)
     {
     case dem::RveStatus::ok:
       return fem::MaterialStatus::ok;
+    // The protocol's stress window is met (the stress is what the FE solver uses); only the
+    // unbalanced-force ratio is not: accepted, with the protocol's message kept.
+    case dem::RveStatus::stagnated:
+      return fem::MaterialStatus::ok;
     case dem::RveStatus::not_converged:
       return fem::MaterialStatus::not_converged;
     case dem::RveStatus::failed:
@@ -163,7 +167,9 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
   response.stress                      = to_fem(trial_->stress);
   response.inelastic = total_slip(trial_->assembly) > total_slip(committed_.assembly);
   response.residual  = r.residual;
-  if (r.status != dem::RveStatus::ok)
+  if (r.status == dem::RveStatus::stagnated)
+    response.message = r.message;
+  else if (r.status != dem::RveStatus::ok)
     {
       response.status  = to_fem(r.status);
       response.message = r.message;

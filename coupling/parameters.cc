@@ -53,6 +53,16 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "the tessellation seed point_seed(Seed, point key), the key derived from "
                     "the cell's CellId and the quadrature index (independent of ranks and "
                     "threads).");
+  prm.declare_entry("Update protocol",
+                    "legacy",
+                    Selection("legacy|fast|accurate"),
+                    "Route of an RVE update to its relaxed state (dem/relaxation.h, "
+                    "coupling/README.md). legacy: the ramp at 'Strain rate' with the relaxation "
+                    "criteria below. fast, accurate: presets of the update protocol (velocity "
+                    "Verlet at half the critical dt, ramp at an inertial number, local "
+                    "damping, stop at a fraction of the update's own stress increment) for the "
+                    "update and the tangent probes; the entries Strain rate to Maximum steps "
+                    "are then unused.");
   prm.declare_entry("Strain rate",
                     str(d.strain_rate),
                     Double(1e-9, 1e9),
@@ -116,6 +126,10 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.preparation.grain_size                   = prm.get_double("Grain size");
   s.preparation.seed                         = static_cast<std::uint64_t>(prm.get_integer("Seed"));
   const std::string policy                   = prm.get("Seed policy");
+  const std::string protocol                  = prm.get("Update protocol");
+  s.material.use_protocol                    = protocol != "legacy";
+  if (s.material.use_protocol)
+    s.material.protocol = dem::protocol_preset(protocol);
   s.material.strain_rate                     = prm.get_double("Strain rate");
   s.material.minimum_ramp_time               = prm.get_double("Minimum ramp time");
   s.relative_stress_scale                    = prm.get_double("Relaxation stress scale");
