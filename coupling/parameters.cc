@@ -59,8 +59,9 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "Route of an RVE update to its relaxed state (dem/relaxation.h, "
                     "coupling/README.md). legacy: the ramp at 'Strain rate' with the relaxation "
                     "criteria below. fast, accurate: presets of the update protocol (velocity "
-                    "Verlet at half the critical dt, ramp at an inertial number, local "
-                    "damping, stop at a fraction of the update's own stress increment) for the "
+                    "Verlet at 0.8 of the critical dt, ramp at an inertial number, FIRE or "
+                    "viscous relaxation, stop at a fraction of the update's own stress "
+                    "increment) for the "
                     "update and the tangent probes; the entries Strain rate to Maximum steps "
                     "are then unused.");
   prm.declare_entry("Strain rate",

@@ -88,8 +88,8 @@ UpdateProtocol protocol_preset(const std::string &name)
   if (name == "accurate")
     {
       p.inertial_number  = 3e-5;
-      p.stress_tolerance = 1e-4;
-      p.force_tolerance  = 3e-3;
+      p.scheme           = RelaxationScheme::viscous;
+      p.stress_tolerance = 1e-3;
       p.max_steps        = 100000;
       return p;
     }

@@ -60,7 +60,7 @@ struct UpdateProtocol
   /// 0 keeps the sample's dt.
   double dt_fraction = 0.8;
   /// Inertial number of the ramp, I = γ̇ d √(ρ/p) (inertial_strain_rate()).
-  double inertial_number = 1e-4;
+  double inertial_number = 3e-4;
   /// Shortest ramp [steps].
   long             minimum_ramp_steps = 20;
   RelaxationScheme scheme             = RelaxationScheme::fire;
@@ -69,7 +69,7 @@ struct UpdateProtocol
   FireParameters fire;
   /// Stop: |σ − σ one check earlier| ≤ stress_tolerance · max(|Δσ|, stress_floor · p)
   /// (Frobenius norms; Δσ = σ − σ at the start of this update, p = the start pressure) …
-  double stress_tolerance = 1e-3;
+  double stress_tolerance = 1e-2;
   double stress_floor     = 1e-4;
   /// … and the unbalanced-force ratio of the non-rattlers (unbalanced_force_ratio_no_rattlers)
   /// ≤ force_tolerance.
@@ -82,8 +82,12 @@ struct UpdateProtocol
   void validate() const;
 };
 
-/// Named presets: "legacy" is not a protocol (the coupling's old ramp at a fixed strain rate
-/// with the relaxation of RelaxationCriteria); "fast", "accurate" and "reference" are.
+/// Named presets (measured in bench/README.md, "update protocol"): "fast" = the defaults
+/// above, the cheapest point at ≤ 0.5 % error of the 400-grain front; "accurate" = Verlet
+/// at 0.8, I = 3e-5, viscous, stress tolerance 1e-3 (the front's point at ≤ 0.05 %);
+/// "reference" = the reference of `rve update-pareto` (Gear at the sample's dt, I = 2.5e-5,
+/// viscous, tolerances 1e-5 and 1e-4). "legacy" is not a protocol (the coupling's ramp at a
+/// fixed strain rate with the relaxation of RelaxationCriteria).
 UpdateProtocol protocol_preset(const std::string &name);
 
 /// Outcome of one protocol update.
