@@ -39,6 +39,7 @@ add_executable(rve
   rve/cmd_stability.cc
   rve/cmd_strain_path.cc
   rve/cmd_superposition.cc
+  rve/cmd_update_pareto.cc
   rve/cmd_yield_probe.cc)
 target_link_libraries(rve PRIVATE lab apps_cli)
 install(TARGETS rve DESTINATION bin)

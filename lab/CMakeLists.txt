@@ -15,6 +15,7 @@ add_library(lab STATIC
   ratcheting.cc
   reproduce.cc
   stability_search.cc
-  superposition.cc)
+  superposition.cc
+  update_pareto.cc)
 target_include_directories(lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lab PUBLIC dem nlohmann_json::nlohmann_json)
