@@ -7,6 +7,7 @@
 #include "dem/sample_preparation.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -295,9 +296,10 @@ TEST(CondensedTangent, SingularFallsBackToProbe)
   EXPECT_GT(rc.steps, 0);
 }
 
-// The test: on a prepared 5×5 periodic sample with μ = ∞, the probe tangent
-// (elastic_rve_tangent: forward probes, h = 1e-5) and the condensed tangent agree within
-// 1 % (relative Frobenius). With μ = 0.25 the agreement and the costs are reported.
+// On a prepared 5×5 periodic sample with μ = ∞, the probe tangent (elastic_rve_tangent:
+// forward probes, h = 1e-5) and the condensed tangent agree within 0.2 % (relative
+// Frobenius), 4 times better than without the geometric terms; with μ = 0.25 the sliding
+// count and the difference of coupling/README.md hold.
 TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
 {
   const PeriodicRveState &s = prepared();
@@ -327,14 +329,21 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
               c.n_grains, c.n_rattlers, c.n_contacts, c.reciprocal_condition, diff_elastic,
               relative_frobenius_difference(c.affine, probe_elastic), 1e6 * t_condensed,
               1e6 * t_probe);
-  EXPECT_LT(diff_elastic, 0.01);
+  // Measured 0.0012 (coupling/README.md); bound 0.002. The probes' own error (forward vs
+  // central 4.5e-4) is below that.
+  EXPECT_LT(diff_elastic, 0.002) << "condensed (full linearisation) vs probe at mu = inf";
   CondensationOptions plain;
   plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
   const CondensedTangentResult c0 = condensed_tangent(elastic_state, plain);
   ASSERT_TRUE(c0.ok) << c0.message;
+  const double diff_plain = relative_frobenius_difference(c0.tangent, probe_elastic);
   std::printf("mu = inf, plain (fixed frame and stress geometry, bending term k_r only): "
-              "|C - C_probe|/|C_probe| = %.4f\n",
-              relative_frobenius_difference(c0.tangent, probe_elastic));
+              "|C - C_probe|/|C_probe| = %.4f (%.1f times the full form)\n",
+              diff_plain, diff_plain / diff_elastic);
+  // Measured 0.0093, 7.7 times the full form: the three geometric terms are what brings
+  // the condensed tangent to the probe's; bound a factor 4.
+  EXPECT_GT(diff_plain, 4 * diff_elastic)
+    << "the full linearisation must beat the bending term alone by a clear factor";
   // The fluctuations matter: the affine stiffness is far stiffer.
   EXPECT_GT(relative_frobenius_difference(c.affine, probe_elastic), 0.1);
 
@@ -343,14 +352,16 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   const CondensedTangentResult cf = condensed_tangent(s);
   ASSERT_EQ(probe_rve_tangent(p, s, probe).status, RveStatus::ok);
   print("mu = 0.25: probe [MPa]", probe);
-  if (cf.ok)
-    {
-      print("mu = 0.25: condensed [MPa]", cf.tangent);
-      std::printf("mu = 0.25: %d of %d contacts sliding; |C_cond - C_probe|/|C_probe| = %.4f\n",
-                  cf.n_sliding, cf.n_contacts, relative_frobenius_difference(cf.tangent, probe));
-    }
-  else
-    std::printf("mu = 0.25: condensed not available: %s\n", cf.message.c_str());
+  ASSERT_TRUE(cf.ok) << "mu = 0.25: " << cf.message;
+  print("mu = 0.25: condensed [MPa]", cf.tangent);
+  const double diff_sliding = relative_frobenius_difference(cf.tangent, probe);
+  std::printf("mu = 0.25: %d of %d contacts sliding; |C_cond - C_probe|/|C_probe| = %.4f\n",
+              cf.n_sliding, cf.n_contacts, diff_sliding);
+  // The figures of coupling/README.md: 28 of 53 contacts sliding, 47 % (the incremental
+  // non-linearity of sliding, not the linearisation); bound ±2 %.
+  EXPECT_EQ(cf.n_contacts, 53);
+  EXPECT_EQ(cf.n_sliding, 28);
+  EXPECT_NEAR(diff_sliding, 0.47, 0.02);
 }
 
 namespace
@@ -538,4 +549,109 @@ TEST(CondensedTangent, LinearisationMatchesDemIncrement)
     f_diff_no_moment += std::pow((k % 3 == 2 ? 1.0 / 0.005 : 1.0) * (f_dem[k] - f_lin[k]), 2);
   std::printf("fixed application point: relative difference %.4f\n", std::sqrt(f_diff_no_moment / f_norm));
   EXPECT_GT(std::sqrt(f_diff_no_moment / f_norm), 10 * force_difference);
+}
+
+namespace
+{
+/// Grains with at least two contacts among kept grains (a contact with the own image counting
+/// twice), removed iteratively as condense_contact_network() states.
+std::vector<bool> kept_grains(const ContactNetwork &net)
+{
+  std::vector<bool> kept(net.n_grains, true);
+  for (bool changed = true; changed;)
+    {
+      std::vector<int> degree(net.n_grains, 0);
+      for (const LinearContact &c : net.contacts)
+        if (kept[c.i] && kept[c.j])
+          {
+            ++degree[c.i];
+            ++degree[c.j];
+          }
+      changed = false;
+      for (int g = 0; g < net.n_grains; ++g)
+        if (kept[g] && degree[g] < 2)
+          {
+            kept[g] = false;
+            changed = true;
+          }
+    }
+  return kept;
+}
+
+/// C by a dense condensation of network_increment()'s own linear map (an assembly
+/// independent of condense_contact_network's): its columns for unit fluctuations of the kept
+/// grains and unit strains, with the translation of one kept grain held (a rigid translation
+/// changes neither forces nor stress, so this replaces the constraint Σ ũ = 0):
+/// C = S_E − S_q F_q⁻¹ F_E; `affine` = S_E.
+Matrix3 dense_condensation(const ContactNetwork &full, const CondensationOptions &options,
+                           Matrix3 &affine)
+{
+  const std::vector<bool> kept = kept_grains(full);
+  ContactNetwork          net  = full;
+  net.contacts.clear();
+  for (const LinearContact &c : full.contacts)
+    if (kept[c.i] && kept[c.j])
+      net.contacts.push_back(c);
+  std::vector<int> dofs;
+  bool             held = false;
+  for (int g = 0; g < net.n_grains; ++g)
+    if (kept[g])
+      {
+        if (held)
+          {
+            dofs.push_back(3 * g);
+            dofs.push_back(3 * g + 1);
+          }
+        dofs.push_back(3 * g + 2);
+        held = true;
+      }
+  const int           n = static_cast<int>(dofs.size());
+  Eigen::MatrixXd     fq(n, n), fe(n, 3), sq(3, n);
+  std::vector<double> q(3 * net.n_grains, 0.0), force;
+  for (int k = 0; k < n; ++k)
+    {
+      q[dofs[k]]      = 1.0;
+      const Voigt3 ds = network_increment(net, Voigt3::Zero(), q, force, options);
+      q[dofs[k]]      = 0.0;
+      for (int r = 0; r < n; ++r)
+        fq(r, k) = force[dofs[r]];
+      sq.col(k) = ds;
+    }
+  for (int j = 0; j < 3; ++j)
+    {
+      affine.col(j) = network_increment(net, Voigt3::Unit(j), q, force, options);
+      for (int r = 0; r < n; ++r)
+        fe(r, j) = force[dofs[r]];
+    }
+  return affine - sq * fq.fullPivLu().solve(fe);
+}
+} // namespace
+
+// The sparse condensation of condensed_tangent() against a dense condensation of the
+// test's own contact-by-contact linearisation (network_increment, checked against the
+// DEM's first-order response above), with all geometric terms and without them, at μ = ∞
+// and with the sliding contacts of μ = 0.25: the assembled matrix is the linearisation.
+TEST(CondensedTangent, AssemblyMatchesContactByContactLinearisation)
+{
+  CondensationOptions plain;
+  plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
+  for (const double mu : {std::numeric_limits<double>::infinity(), 0.25})
+    for (const bool full : {true, false})
+      {
+        const PeriodicRveState       s   = with_friction(prepared(), mu);
+        const CondensationOptions    opt = full ? CondensationOptions() : plain;
+        const CondensedTangentResult c   = condensed_tangent(s, opt);
+        ASSERT_TRUE(c.ok) << c.message;
+        Matrix3       affine;
+        const Matrix3 dense = dense_condensation(
+          linearise_contacts(s.assembly, s.control.strain()), opt, affine);
+        const double d = relative_frobenius_difference(c.tangent, dense);
+        const double a = relative_frobenius_difference(c.affine, affine);
+        std::printf("mu = %g, %s: |C - C_dense|/|C_dense| = %.2e, affine %.2e (%d sliding, %d "
+                    "rattlers)\n",
+                    mu, full ? "full" : "plain", d, a, c.n_sliding, c.n_rattlers);
+        // Measured below 1e-15: round-off of two factorisations; bound 1e-12.
+        EXPECT_LT(d, 1e-12) << "mu = " << mu << (full ? ", full" : ", plain") << " linearisation";
+        EXPECT_LT(a, 1e-12) << "mu = " << mu << (full ? ", full" : ", plain") << ": affine part";
+      }
 }
