@@ -1,10 +1,13 @@
 // Order of the integrators on oscillators (MODEL.md §4): Gear's six-value
 // predictor–corrector with c0 = 3/20 and 3/16, and velocity Verlet.
 //
-// Measured behaviour (consistent start, phase-space error at t = 2 periods):
-// undamped (position-only force): c0 = 3/20 converges with order ≈ 7 in position,
-// c0 = 3/16 with order ≈ 5; damped (velocity-dependent force): the advantage of 3/20
-// disappears (both order ≈ 5) and 3/16 gives the smaller velocity error. Verlet: order 2.
+// Measured behaviour (consistent start, phase-space error max(|Δx|, |Δv|/ω) at t = 2
+// periods, 50–400 steps per period): every Gear variant is fifth order, damped or not
+// (undamped c0 = 3/16 4.95, c0 = 3/20 5.49, falling to 4.92 at 200–1600 steps per period);
+// undamped, 3/20 has the smaller error (0.67 to 0.28 times that of 3/16). The position alone
+// at t = 2 periods (an extremum: the phase error enters it squared) converges with order ≈ 7
+// for 3/20, its amplitude error. Damped (velocity-dependent force): 3/16 gives the smaller
+// velocity error. Verlet: order 2.
 #include "dem/integrator.h"
 #include "dem/types.h"
 
@@ -83,9 +86,12 @@ TEST(Integrator, GearIsFifthOrderWithBothCoefficients)
   const dem::GearIntegrator gear16(3.0 / 16.0), gear20(3.0 / 20.0);
   for (double gamma : {0.0, 2.0, 6.0})
     {
-      const double p16 = convergence_order(gear16, omega, gamma, dt0);
-      const double p20 = convergence_order(gear20, omega, gamma, dt0);
-      std::printf("gamma = %.1f: order c0=3/16 %.2f, c0=3/20 %.2f\n", gamma, p16, p20);
+      const double p16 = convergence_order(gear16, omega, gamma, dt0, true);
+      const double p20 = convergence_order(gear20, omega, gamma, dt0, true);
+      std::printf("gamma = %.1f: phase-space order c0=3/16 %.2f, c0=3/20 %.2f; position at an "
+                  "extremum %.2f, %.2f\n",
+                  gamma, p16, p20, convergence_order(gear16, omega, gamma, dt0),
+                  convergence_order(gear20, omega, gamma, dt0));
       EXPECT_GT(p16, 4.6) << "gamma = " << gamma;
       EXPECT_GT(p20, 4.6) << "gamma = " << gamma;
     }
@@ -94,12 +100,31 @@ TEST(Integrator, GearIsFifthOrderWithBothCoefficients)
 TEST(Integrator, ThreeTwentiethsWinsOnlyForPositionOnlyForces)
 {
   const dem::GearIntegrator gear16(3.0 / 16.0), gear20(3.0 / 20.0);
-  // Position-only force: 3/20 superconverges, 3/16 stays fifth order.
+  // Position-only force: both fifth order in phase space (measured 4.95 and 5.49; bounds
+  // 4.6–5.8), 3/20 with the smaller phase-space error at every step size (measured 0.67,
+  // 0.41, 0.28 times that of 3/16; bound 0.8).
+  const double p16 = convergence_order(gear16, omega, 0.0, dt0, true);
+  const double p20 = convergence_order(gear20, omega, 0.0, dt0, true);
+  EXPECT_GT(p16, 4.6);
+  EXPECT_LT(p16, 5.8);
+  EXPECT_GT(p20, 4.6);
+  EXPECT_LT(p20, 5.8) << "3/20 is not superconvergent in phase space";
+  for (double dt : {dt0, dt0 / 2, dt0 / 4})
+    {
+      const OscillatorError e16 = oscillator_error(gear16, omega, 0.0, dt);
+      const OscillatorError e20 = oscillator_error(gear20, omega, 0.0, dt);
+      const double          r   = std::max(e20.position, e20.velocity) /
+                       std::max(e16.position, e16.velocity);
+      std::printf("undamped, dt = %.4f: phase-space error 3/20 over 3/16 %.2f\n", dt, r);
+      EXPECT_LT(r, 0.8) << "dt = " << dt;
+    }
+  // The position at t = 2 periods, an extremum, sees the phase error squared: there 3/20's
+  // amplitude error shows, order ≈ 7 (measured 7.11), against 4.90 for 3/16.
   EXPECT_GT(convergence_order(gear20, omega, 0.0, dt0), 6.5);
   EXPECT_LT(convergence_order(gear16, omega, 0.0, dt0), 5.5);
-  // Velocity-dependent force: the advantage of 3/20 is gone, and 3/16 has the smaller
-  // velocity error at every step size.
-  EXPECT_LT(convergence_order(gear20, omega, 2.0, dt0), 5.5);
+  // Velocity-dependent force: the advantage of 3/20 is gone (measured 5.11), and 3/16 has
+  // the smaller velocity error at every step size.
+  EXPECT_LT(convergence_order(gear20, omega, 2.0, dt0, true), 5.5);
   for (double dt : {dt0, dt0 / 2, dt0 / 4})
     EXPECT_LT(oscillator_error(gear16, omega, 2.0, dt).velocity,
               oscillator_error(gear20, omega, 2.0, dt).velocity)
