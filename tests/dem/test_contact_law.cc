@@ -24,49 +24,72 @@ dem::SimulationParameters default_parameters(double dt = 2.5e-6)
 
 // A small square hitting the face of a large one: the overlap is s·δ, so
 // f = kn s δ / Lc + γn m_eff δ̇ is a linear spring–dashpot (MODEL.md §2). Duration π/ω_d and
-// restitution exp(−γn t_c / 2) are analytic.
+// restitution e = exp(−γn t_c / 2) are analytic. The restitution is checked in ln e (at the
+// default γn, e ≈ 0.94, so 1 % of e would be 16 % of γn) and at a heavy damping ζ = 0.6
+// (e ≈ 0.095) as well.
 TEST(ContactLaw, RestitutionAndDurationOfFaceToFaceImpact)
 {
   for (const char *integrator : {"gear", "verlet"})
-    {
-      auto p       = default_parameters(1e-8);
-      p.integrator = integrator;
-      Assembly     a(p);
-      const double s_small = 0.005, s_big = 0.01, gap = 1e-6;
-      const int    i = a.add_grain(rectangle(Vec2(-s_big / 2 - s_small / 2 - gap, 0), s_small, s_small));
-      const int    j = a.add_grain(rectangle(Vec2(0, 0), s_big, s_big));
-      const double v0 = 0.2;
-      a.set_grain_velocity(i, Vec2(v0, 0), 0);
-
-      const double m_eff = 1.0 / (1.0 / a.grain(i).mass + 1.0 / a.grain(j).mass);
-      const double inv_lc = 0.5 * (1.0 / a.grain(i).radius + 1.0 / a.grain(j).radius);
-      const double k      = p.contact.normal_stiffness * s_small * inv_lc;
-      const double gn     = p.contact.normal_damping;
-      const double wd     = std::sqrt(k / m_eff - gn * gn / 4);
-      const double t_c    = M_PI / wd;
-      const double e      = std::exp(-gn * t_c / 2);
-
-      long n_contact = 0;
-      bool started = false, ended = false;
-      for (long step = 0; step < 200000 && !ended; ++step)
+    for (const bool heavy : {false, true})
+      {
+        auto          p       = default_parameters(1e-8);
+        p.integrator          = integrator;
+        const double  s_small = 0.005, s_big = 0.01, gap = 1e-6;
+        const Vec2    at_i(-s_big / 2 - s_small / 2 - gap, 0);
+        double        m_eff = 0, k = 0;
         {
-          ASSERT_TRUE(a.step().ok());
-          if (!a.contacts().empty())
-            {
-              started = true;
-              ++n_contact;
-            }
-          else if (started)
-            ended = true;
+          Assembly probe(p);
+          const int i = probe.add_grain(rectangle(at_i, s_small, s_small));
+          const int j = probe.add_grain(rectangle(Vec2(0, 0), s_big, s_big));
+          m_eff = 1.0 / (1.0 / probe.grain(i).mass + 1.0 / probe.grain(j).mass);
+          const double inv_lc = 0.5 * (1.0 / probe.grain(i).radius + 1.0 / probe.grain(j).radius);
+          k = p.contact.normal_stiffness * s_small * inv_lc;
         }
-      ASSERT_TRUE(ended) << integrator;
-      const double v_rel_after = (a.velocity(i) - a.velocity(j)).x();
-      const double duration    = n_contact * p.time_step;
-      EXPECT_NEAR(duration / t_c, 1.0, 0.01) << integrator << ": duration " << duration << " s";
-      EXPECT_NEAR(-v_rel_after / v0 / e, 1.0, 0.01) << integrator << ": restitution";
-      EXPECT_NEAR(a.angular_velocity(i), 0.0, 1e-9);
-      EXPECT_NEAR(a.velocity(i).y(), 0.0, 1e-12);
-    }
+        if (heavy)
+          p.contact.normal_damping = 2 * 0.6 * std::sqrt(k / m_eff); // ζ = 0.6
+        Assembly     a(p);
+        const int    i  = a.add_grain(rectangle(at_i, s_small, s_small));
+        const int    j  = a.add_grain(rectangle(Vec2(0, 0), s_big, s_big));
+        const double v0 = 0.2;
+        a.set_grain_velocity(i, Vec2(v0, 0), 0);
+
+        const double gn  = p.contact.normal_damping;
+        const double wd  = std::sqrt(k / m_eff - gn * gn / 4);
+        const double t_c = M_PI / wd;
+        const double e   = std::exp(-gn * t_c / 2);
+
+        long n_contact = 0;
+        bool started = false, ended = false;
+        for (long step = 0; step < 200000 && !ended; ++step)
+          {
+            ASSERT_TRUE(a.step().ok());
+            if (!a.contacts().empty())
+              {
+                started = true;
+                ++n_contact;
+              }
+            else if (started)
+              ended = true;
+          }
+        ASSERT_TRUE(ended) << integrator;
+        const double v_rel_after = (a.velocity(i) - a.velocity(j)).x();
+        const double duration    = n_contact * p.time_step;
+        const double e_measured  = -v_rel_after / v0;
+        const std::string what =
+          std::string(integrator) + (heavy ? ", zeta = 0.6" : ", default damping");
+        std::printf("%s: gamma_n %.4g 1/s, e %.6f (analytic %.6f), ln e / ln e_analytic - 1 = "
+                    "%.2e, duration / t_c - 1 = %.2e\n",
+                    what.c_str(), gn, e_measured, e, std::log(e_measured) / std::log(e) - 1,
+                    duration / t_c - 1);
+        // Measured: ln e within 6.4e-4 of the analytic value (Gear and Verlet, both
+        // dampings), the duration within 3.2e-4 (counted in whole steps of 1e-8 s); bounds
+        // 2e-3 and 1e-3, so γn is checked to 0.2 %.
+        EXPECT_NEAR(std::log(e_measured) / std::log(e), 1.0, 2e-3)
+          << what << ": restitution " << e_measured << " vs " << e;
+        EXPECT_NEAR(duration / t_c, 1.0, 1e-3) << what << ": duration " << duration << " s";
+        EXPECT_NEAR(a.angular_velocity(i), 0.0, 1e-9) << what;
+        EXPECT_NEAR(a.velocity(i).y(), 0.0, 1e-12) << what;
+      }
 }
 
 // A square resting on a fixed long block under a normal load and a slowly oscillating
