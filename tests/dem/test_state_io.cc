@@ -1,6 +1,7 @@
 #include "dem/state_io.h"
 
 #include "dem/biaxial_sample.h"
+#include "dem/sample_preparation.h"
 
 #include <hdf5.h>
 
@@ -8,12 +9,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -558,4 +561,36 @@ TEST(StateIo, MembraneRestartIsBitIdentical)
   EXPECT_TRUE(sa.reals == sb.reals);
   EXPECT_TRUE(sa.integers == sb.integers);
   EXPECT_GT(sa.integers.at("point_grain").size(), 0u);
+}
+
+// The box of the restart tests under the centripetal gravity of the box preparation (a force
+// field with its own state, MODEL.md §5) restarts bit-identically, and the gravity acts: the
+// same run without it ends elsewhere.
+TEST(StateIo, GravityRestartIsBitIdentical)
+{
+  const Vec2   centre(0.028, 0.038);
+  const double g = 2e4; // [1/s²]
+  Assembly     a = box_assembly("gear");
+  a.add_force_field(std::make_unique<dem::CentripetalGravity>(centre, g));
+  Assembly without = box_assembly("gear");
+  ASSERT_TRUE(a.run(n_before).ok());
+  ASSERT_TRUE(without.run(n_before).ok());
+  const std::string path = ::testing::TempDir() + "gravity_state.h5";
+  save_state(a, path);
+  ASSERT_TRUE(a.run(n_after).ok());
+  ASSERT_TRUE(without.run(n_after).ok());
+  Assembly b = load_state(path);
+  ASSERT_EQ(b.n_force_fields(), 1);
+  EXPECT_EQ(b.force_field(0).name(), "centripetal_gravity");
+  ASSERT_TRUE(b.run(n_after).ok());
+  expect_bit_identical(a, b);
+  const auto sa = a.force_field(0).state(), sb = b.force_field(0).state();
+  EXPECT_TRUE(sa.reals == sb.reals) << "centre and g";
+  EXPECT_EQ(sb.reals.at("g"), std::vector<double>{g});
+  double moved = 0;
+  for (int i = 0; i < a.n_grains(); ++i)
+    moved = std::max(moved, (a.position(i) - without.position(i)).norm());
+  std::printf("largest displacement by the gravity over %ld steps: %.3g m\n", n_before + n_after,
+              moved);
+  EXPECT_GT(moved, 1e-7) << "the gravity changes the run";
 }
