@@ -204,9 +204,9 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
   std::string flipped = bytes;
   // a byte inside the largest blob (the RVE states): the hash no longer matches
   flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x5a);
-  refused(flipped, "flipped.h5", "");
-  refused(bytes.substr(0, bytes.size() / 2), "truncated.h5", "");
-  refused("not a checkpoint", "garbage.h5", "");
+  refused(flipped, "flipped.h5", "damaged: the content does not match its hash");
+  refused(bytes.substr(0, bytes.size() / 2), "truncated.h5", "cannot open it as HDF5");
+  refused("not a checkpoint", "garbage.h5", "cannot open it as HDF5");
 
   // mismatched: the checkpoint of a 1-element problem for a 2-element one
   fem::SolverSettings m = settings();
@@ -221,8 +221,12 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
     }
   catch (const std::runtime_error &e)
     {
-      std::printf("mismatch: %s\n", e.what());
-      EXPECT_NE(std::string(e.what()).find("n_cells"), std::string::npos) << e.what();
+      const std::string what = e.what();
+      std::printf("mismatch: %s\n", what.c_str());
+      EXPECT_NE(what.find("refused: it was written for 'n_cells 1', this run has 'n_cells 2'"),
+                std::string::npos)
+          << what;
+      EXPECT_NE(what.find(saved), std::string::npos) << "names the file: " << what;
     }
 }
 
