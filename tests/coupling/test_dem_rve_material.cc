@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -373,4 +374,67 @@ TEST(DemRveMaterial, SingleElementBiaxialThroughTheFeSolver)
   const double err = solver.max_stress_error(voigt(-b.initial_pressure, sigma_yy, 0));
   std::printf("max |sigma - (-p0, sigma_yy, 0)| over the quadrature points: %.3g Pa\n", err);
   EXPECT_LT(err, 5e-4 * b.initial_pressure) << "homogeneous state with the lateral traction held";
+}
+
+// A checkpoint's RVE state holds its cell control (save_committed_state /
+// read_committed_state, the restart path of the coupled solver). Saved in the middle of a
+// mixed-control ramp (σ_xx and σ_xy held by the servo while E_yy ramps, the feed-forward
+// coupling adapting) and during a stress-controlled relaxation towards a changed target, the
+// state read back continues bit for bit: grain derivatives, cell, strain, coupling, stress.
+TEST(DemRveMaterial, MixedAndStressControlledRestartIsBitIdentical)
+{
+  for (const bool mixed : {true, false})
+    {
+      const char           *what = mixed ? "mixed control" : "stress control";
+      dem::PeriodicRveState s    = dem::initial_rve_state(sample());
+      if (mixed)
+        {
+          s.control.set_servo(dem::mixed_control_servo());
+          s.control.set_stress_target(dem::cell_xx, s.stress[0]);
+          s.control.set_stress_target(dem::cell_xy, s.stress[2]);
+          s.control.set_strain_target(dem::cell_yy, -1e-4, 0.005); // 2000 steps
+        }
+      else
+        {
+          dem::Mat2 sigma;
+          sigma << 1.01 * s.stress[0], s.stress[2], s.stress[2], 0.99 * s.stress[1];
+          s.control.set_stress_target(sigma);
+        }
+      ASSERT_TRUE(s.control.run(s.assembly, 400).ok()) << what;
+      if (mixed)
+        {
+          ASSERT_TRUE(s.control.ramping()) << what << ": saved in the middle of the ramp";
+          EXPECT_NE(s.control.coupling(), dem::CellStiffness::Zero()) << what << ": adapted coupling";
+        }
+      std::string bytes;
+      DemRveMaterial(s, DemRveParameters()).save_committed_state(bytes);
+      dem::PeriodicRveState r = DemRveMaterial::read_committed_state(bytes);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(r.control.mode(static_cast<dem::CellComponent>(c)),
+                  s.control.mode(static_cast<dem::CellComponent>(c)))
+          << what << ": mode of component " << c;
+
+      // The same state with a fresh (strain-controlled) control goes elsewhere: the control
+      // state is what the restart must carry.
+      dem::PeriodicRveState fresh{r.assembly, dem::PeriodicCellControl(r.assembly), r.strain,
+                                  r.stress};
+      ASSERT_TRUE(s.control.run(s.assembly, 400).ok()) << what;
+      ASSERT_TRUE(r.control.run(r.assembly, 400).ok()) << what;
+      ASSERT_TRUE(fresh.control.run(fresh.assembly, 400).ok()) << what;
+      for (int k = 0; k < dem::max_derivatives; ++k)
+        EXPECT_EQ(0, std::memcmp(s.assembly.grain_motion().d[k].data(),
+                                 r.assembly.grain_motion().d[k].data(),
+                                 s.assembly.grain_motion().d[k].size() * sizeof(double)))
+          << what << ": derivative " << k << " after the restart";
+      EXPECT_EQ(s.assembly.cell(), r.assembly.cell()) << what;
+      EXPECT_EQ(s.control.strain(), r.control.strain()) << what;
+      EXPECT_EQ(s.control.coupling(), r.control.coupling()) << what;
+      EXPECT_EQ(dem::voigt_cell_stress(s.assembly), dem::voigt_cell_stress(r.assembly)) << what;
+      EXPECT_NE(s.assembly.cell(), fresh.assembly.cell())
+        << what << ": without its control the state would continue differently";
+      std::printf("%s: stress after the restart (%.3f, %.3f, %.3f) Pa, strain (%.3g, %.3g, %.3g)\n",
+                  what, dem::voigt_cell_stress(r.assembly)[0], dem::voigt_cell_stress(r.assembly)[1],
+                  dem::voigt_cell_stress(r.assembly)[2], r.control.strain()(0, 0),
+                  r.control.strain()(1, 1), r.control.strain()(0, 1));
+    }
 }
