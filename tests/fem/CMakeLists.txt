@@ -19,14 +19,20 @@ fedem_add_test(NAME fem_test_rank_agreement
                SOURCES mpi_environment.cc test_rank_agreement.cc
                LIBS fem LABELS unit TIMEOUT 120)
 target_compile_definitions(fem_test_rank_agreement PRIVATE FEM_EXAMPLES_DIR="${FEM_EXAMPLES_DIR}")
+# On one rank RankAgreement.* would compare a run with itself: only under mpirun.
+set_tests_properties(fem_test_rank_agreement PROPERTIES ENVIRONMENT "GTEST_FILTER=-RankAgreement.*")
 find_program(FEM_MPIEXEC NAMES mpirun mpiexec)
 if(FEM_MPIEXEC)
   add_test(NAME fem_test_rank_agreement_np2
            COMMAND ${FEM_MPIEXEC} --allow-run-as-root --oversubscribe -np 2
                    $<TARGET_FILE:fem_test_rank_agreement>
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  set_tests_properties(fem_test_rank_agreement_np2 PROPERTIES LABELS mpi TIMEOUT 180)
+else()
+  # Without mpirun the rank tests fail with the reason instead of vanishing from the suite.
+  add_test(NAME fem_test_rank_agreement_np2
+           COMMAND sh -c "echo 'fem_test_rank_agreement_np2: neither mpirun nor mpiexec was found at configure time' >&2; exit 1")
 endif()
+set_tests_properties(fem_test_rank_agreement_np2 PROPERTIES LABELS mpi TIMEOUT 180)
 
 # Bad .prm files: non-zero exit and a message naming the entry.
 foreach(case

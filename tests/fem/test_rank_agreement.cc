@@ -1,7 +1,8 @@
 // 1 vs N ranks: the same problem on MPI_COMM_WORLD and on MPI_COMM_SELF (rank 0)
 // agrees within 1e-8 relative (reaction force history and |u|), elastic and
-// elasto-plastic; run under `mpirun -np 2` by the mpi-labelled ctest. Repeated
-// runs and 1 vs 2 threads are bit-identical (see fem/README.md).
+// elasto-plastic; run under `mpirun -np 2` by the mpi-labelled ctest, and refused on one
+// rank (the unit-labelled ctest filters it out). Repeated runs and 1 vs 2 threads are
+// bit-identical (see fem/README.md).
 #include "elastoplastic.h"
 #include "linear_elastic.h"
 #include "load_programme.h"
@@ -51,6 +52,9 @@ void compare(const std::shared_ptr<const Material> &m,
              const bool                             confine,
              const std::string                     &what)
 {
+  ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u)
+      << what << ": RankAgreement needs mpirun -np 2 (ctest fem_test_rank_agreement_np2); on one "
+                 "rank it would compare a run with itself";
   const std::vector<double> world = signature(MPI_COMM_WORLD, m, rough, confine);
   std::vector<double>       serial(world.size(), 0.);
   const unsigned int        rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
