@@ -201,7 +201,47 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
   EXPECT_GT(json_number(json, "newton_iterations", "hypoplastic"), 0)
       << "the fitted hypoplastic law runs in the FE problem";
   EXPECT_EQ(json.find("not run"), std::string::npos);
-  EXPECT_GT(json_number(json, "frobenius_differences", "condensed_vs_probe"), 0);
+  // The state of a checkpoint is loaded, not stepped: its condensed tangent needs the
+  // predicted vertices that Assembly::restore_last_forces recomputes (without them condensed
+  // vs probe read 0.23 or 0.35 and 1/cond 4e-3 or 4e-10, depending on the run).
+  const double condensed_vs_probe = json_number(json, "frobenius_differences", "condensed_vs_probe");
+  const double condensed_elastic =
+      json_number(json, "frobenius_differences", "condensed_elastic_vs_elastic");
+  const double rcond = json_number(json, "condensed", "reciprocal_condition");
+  std::printf("point %u: condensed vs probe %.4f, condensed (mu = inf) vs elastic probe %.4f, "
+              "1/cond %.3g\n",
+              point, condensed_vs_probe, condensed_elastic, rcond);
+  const std::size_t condensed_ok = json.find("\"ok\": ", json.find("\"condensed\": {"));
+  ASSERT_NE(condensed_ok, std::string::npos);
+  EXPECT_EQ(json.compare(condensed_ok, 10, "\"ok\": true"), 0)
+      << "condensed tangent of the loaded state: " << json.substr(condensed_ok, 200);
+  // Measured 0.0025; bound 0.004.
+  EXPECT_LT(condensed_elastic, 0.004) << "condensed with mu = inf vs the elastic probe tangent";
+  // Measured 0.409 (sliding contacts, see coupling/README.md); bound ±0.02.
+  EXPECT_NEAR(condensed_vs_probe, 0.409, 0.02) << "condensed vs probe tangent";
+  // Measured 3.8e-3 (4e-10 in a run that read unset vertices).
+  EXPECT_GT(rcond, 1e-4) << "reciprocal condition of the condensed system";
+
+  // A second invocation on the same point gives the same tangents, condensation and
+  // differences, byte for byte.
+  ASSERT_EQ(command({"--checkpoint", checkpoint, "--point", std::to_string(point), "--no-fe",
+                     "--no-plot", "--out", dir + "/at_point_again"}),
+            0);
+  const std::string again   = read_text(dir + "/at_point_again/summary.json");
+  const auto        section = [](const std::string &text, const std::string &from,
+                                 const std::string &to) {
+    const std::size_t a = text.find("\"" + from + "\": ");
+    const std::size_t b = text.find("\"" + to + "\": ", a);
+    return a == std::string::npos || b == std::string::npos ? std::string()
+                                                            : text.substr(a, b - a);
+  };
+  for (const auto &[from, to] : {std::make_pair("tangents", "tangent_times_us"),
+                                 std::make_pair("frobenius_differences", "fits")})
+    {
+      const std::string first = section(json, from, to), second = section(again, from, to);
+      ASSERT_FALSE(first.empty()) << from;
+      EXPECT_EQ(first, second) << from << " of two invocations on the same point";
+    }
   const std::vector<double> initial = json_array(json, "initial_stress_Pa");
   ASSERT_EQ(initial.size(), 3u);
   for (unsigned int c = 0; c < 3; ++c)
