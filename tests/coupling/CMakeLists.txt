@@ -36,8 +36,12 @@ if(COUPLING_MPIEXEC)
            COMMAND ${COUPLING_MPIEXEC} --allow-run-as-root --oversubscribe -np 2
                    $<TARGET_FILE:test_coupling_ranks>
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  set_tests_properties(test_coupling_ranks_np2 PROPERTIES LABELS mpi TIMEOUT 180)
+else()
+  # Without mpirun the rank test fails with the reason instead of vanishing from the suite.
+  add_test(NAME test_coupling_ranks_np2
+           COMMAND sh -c "echo 'test_coupling_ranks_np2: neither mpirun nor mpiexec was found at configure time' >&2; exit 1")
 endif()
+set_tests_properties(test_coupling_ranks_np2 PROPERTIES LABELS mpi TIMEOUT 180)
 
 fedem_add_test(NAME test_coupling_parameters
                SOURCES test_coupling_parameters.cc

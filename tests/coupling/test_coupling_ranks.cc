@@ -2,11 +2,11 @@
 // problem (8 RVEs of 5×5 grains, one load step) on MPI_COMM_WORLD and on MPI_COMM_SELF (rank 0).
 // Bit-identity across rank counts is not the goal: the partition changes the assembly
 // order, the displacement differs in the last bits and the RVEs relax from those strains.
-// The reaction forces must agree within the accuracy of each run: the Newton tolerance
-// (1e-4 of |f_int|, each run) plus the RVE noise (relaxation stress scale 16 Pa = 1e-4 p0):
-// bound 5e-4 relative. The same with per-point seeds (8 different RVEs of 4×4 grains, seeds
-// from the partition-independent point keys, 5e-5 axial strain): the same bound. Run under `mpirun -np 2` (ctest
-// label mpi).
+// On this problem the direct solver and the 2-cell partition give the same last bits, so
+// the final reactions (and the step counts) are asserted equal, as measured; the same with
+// per-point seeds (8 different RVEs of 4×4 grains, seeds from the partition-independent
+// point keys, 5e-5 axial strain). The increment R − R0 is reported. Run under
+// `mpirun -np 2` (ctest label mpi); refused on one rank.
 #include "coupling/dem_rve_material.h"
 #include "coupling/parameters.h"
 
@@ -97,6 +97,9 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
 /// when a step is cut on one of them).
 void expect_rank_agreement(const bool per_point)
 {
+  ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u)
+    << "needs mpirun -np 2 (ctest test_coupling_ranks_np2); on one rank it would compare a run "
+       "with itself";
   const std::vector<double> world = reactions(MPI_COMM_WORLD, per_point);
   const unsigned int        rank  = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
   double                    serial[2] = {0., 0.}; // final reaction, accepted steps
@@ -113,18 +116,30 @@ void expect_rank_agreement(const bool per_point)
       ASSERT_EQ(world.size(), 1u);
       ASSERT_EQ(serial[1], 1.);
     }
-  const double rel = std::abs(world.back() - serial[0]) / std::abs(serial[0]);
+  // The total reaction is dominated by the initial p0 (R0 = −p0 × width = −16 kN/m), so the
+  // comparison is of the increment R − R0 (10–100 N/m here).
+  const double r0          = -160e3 * 0.1;
+  const double increment   = serial[0] - r0;
+  const double rel         = std::abs(world.back() - serial[0]) / std::abs(increment);
   if (rank == 0)
-    std::printf("%s: final reaction %.17g (%u ranks, %zu steps) vs %.17g (1 rank, %.0f steps), "
-                "relative %.3g\n",
+    std::printf("%s: final reaction %.17g (%u ranks, %zu steps) vs %.17g (1 rank, %.0f steps); "
+                "increment R - R0 %.6g N/m, difference %.3g of it\n",
                 per_point ? "per-point seeds" : "shared template",
                 world.back(),
                 dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
                 world.size(),
                 serial[0],
                 serial[1],
+                increment,
                 rel);
-  EXPECT_LT(rel, 5e-4);
+  EXPECT_GT(std::abs(increment), 1.0) << "the load step changes the reaction";
+  // Measured equal (0) for both problems: the direct solver and the 2-cell partition give the
+  // same last bits. That is asserted; a change that legitimately alters the last bits must
+  // replace it by a bound on the increment of about 1e-2 (Newton tolerance 1e-4 |f_int| ≈
+  // 1.6 N/m plus the RVE noise 16 Pa × 0.1 m per run, against increments of 10–100 N/m:
+  // 79 N/m for the shared template).
+  EXPECT_EQ(world.back(), serial[0]) << "final reaction, 2 ranks vs 1";
+  EXPECT_EQ(static_cast<double>(world.size()), serial[1]) << "accepted steps, 2 ranks vs 1";
 }
 } // namespace
 
