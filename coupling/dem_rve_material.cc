@@ -79,8 +79,6 @@ DemRveMaterial::DemRveMaterial(const dem::PreparedSample &sample,
       initial_coordination_(dem::coordination_number(sample.assembly))
 {
   parameters_.validate();
-  statistics_.tangent_method = dem::to_string(parameters_.tangent_method);
-  statistics_.grains_per_rve = static_cast<unsigned int>(committed_.assembly.n_grains());
 }
 
 std::unique_ptr<fem::Material> DemRveMaterial::clone() const
@@ -261,8 +259,6 @@ DemRveMaterial::DemRveMaterial(const dem::PeriodicRveState &state,
       initial_coordination_(dem::coordination_number(state.assembly))
 {
   parameters_.validate();
-  statistics_.tangent_method = dem::to_string(parameters_.tangent_method);
-  statistics_.grains_per_rve = static_cast<unsigned int>(committed_.assembly.n_grains());
 }
 
 void DemRveMaterial::load_committed_state(const std::string &in)
@@ -318,6 +314,39 @@ std::vector<std::string> DemRveMaterial::write_snapshot(const std::string &prefi
 fem::MaterialStatistics DemRveMaterial::statistics() const
 {
   return statistics_;
+}
+
+void DemRveMaterial::set_seed(const std::uint64_t seed, const std::string &policy)
+{
+  seed_        = seed;
+  seed_policy_ = policy;
+}
+
+fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals &t) const
+{
+  fem::SummaryEntries e;
+  e.texts.emplace_back("tangent_method", dem::to_string(parameters_.tangent_method));
+  if (seed_)
+    e.texts.emplace_back("rve_seed_policy", seed_policy_);
+  const double per_s = t.time > 0. ? static_cast<double>(t.evaluations) / t.time : 0.;
+  e.numbers = {{"n_rves", t.n_points},
+               {"grains_per_rve", committed_.assembly.n_grains()},
+               {"rve_updates", static_cast<double>(t.evaluations)},
+               {"rve_updates_per_s", per_s},
+               {"rve_dem_steps", static_cast<double>(t.statistics.work_units)},
+               {"rve_noise_Pa", t.statistics.noise_level},
+               {"slowest_rve_update_s", t.statistics.slowest_evaluation},
+               {"rve_void_ratio", void_ratio()},
+               {"rve_coordination", coordination()},
+               {"rve_initial_stress_xx_Pa", committed_.stress[0]},
+               {"rve_initial_stress_yy_Pa", committed_.stress[1]},
+               {"rve_initial_stress_xy_Pa", committed_.stress[2]},
+               {"rve_relaxation_stress_scale_Pa", parameters_.relaxation.stress_scale}};
+  std::vector<double> steps(t.step_work_units.begin(), t.step_work_units.end());
+  e.lists.emplace_back("rve_dem_steps_per_step", std::move(steps));
+  if (seed_)
+    e.seeds.emplace_back("rve_tessellation_seed", *seed_);
+  return e;
 }
 
 double DemRveMaterial::void_ratio() const

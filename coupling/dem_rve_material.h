@@ -125,10 +125,21 @@ public:
   /// `prefix` + "_grains.csv" and `prefix` + "_contacts.csv".
   std::vector<std::string> write_snapshot(const std::string &prefix) const override;
 
-  /// tangent_method, grains per RVE, evaluate() count, DEM steps (probes included), time,
-  /// and as noise level the largest |σ(Δε = 0) − σ_committed| component seen [Pa]: the
-  /// solver evaluates Δε = 0 at the start of every load step, so every step measures it.
+  /// evaluate() count, DEM steps (probes included), time, and as noise level the largest
+  /// |σ(Δε = 0) − σ_committed| component seen [Pa]: the solver evaluates Δε = 0 at the
+  /// start of every load step, so every step measures it.
   fem::MaterialStatistics statistics() const override;
+
+  /// The RVE keys of summary.json (coupling/README.md): tangent_method, n_rves,
+  /// grains_per_rve, rve_updates, rve_updates_per_s, rve_dem_steps, rve_noise_Pa,
+  /// slowest_rve_update_s, the template (rve_void_ratio, rve_coordination,
+  /// rve_initial_stress_*_Pa, rve_relaxation_stress_scale_Pa), rve_dem_steps_per_step, and
+  /// the tessellation seed when set_seed() gave one.
+  fem::SummaryEntries summary_entries(const fem::MaterialRunTotals &totals) const override;
+
+  /// Records the tessellation seed and its policy ("shared template", "per point") of the
+  /// template, for the provenance of summary.json.
+  void set_seed(std::uint64_t seed, const std::string &policy);
 
   const DemRveParameters &parameters() const { return parameters_; }
   /// Committed total strain since the prepared state, Voigt [-].
@@ -163,5 +174,7 @@ private:
   double                               initial_coordination_    = 0; ///< N0 of the fabric
   fem::MaterialStatistics              statistics_;
   PointSampler                         point_sampler_; ///< empty: shared template
+  std::optional<std::uint64_t>         seed_;          ///< tessellation seed (set_seed)
+  std::string                          seed_policy_;
 };
 } // namespace coupling

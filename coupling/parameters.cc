@@ -197,6 +197,9 @@ public:
       const auto                t0     = std::chrono::steady_clock::now();
       const dem::PreparedSample sample = prepare_rve_template(s.preparation);
       auto             material        = std::make_shared<DemRveMaterial>(sample, s.material);
+      material->set_seed(s.preparation.seed,
+                         s.preparation.seed_policy == SeedPolicy::per_point ? "per point"
+                                                                            : "shared template");
       if (s.preparation.seed_policy == SeedPolicy::per_point)
         material->set_point_sampler([p = s.preparation](const std::uint64_t key) {
           RvePreparationParameters q = p;

@@ -50,8 +50,7 @@ void declare_dem_rve_parameters(dealii::ParameterHandler &prm);
 
 /// Reads subsection "DEM RVE"; the preparation pressure is `preparation_pressure`
 /// (the problem's initial pressure). Throws std::runtime_error naming the entry, the value
-/// and the allowed range; `per point` seeds are refused (the FE solver copies one prototype
-/// to every quadrature point and has no per-point hook).
+/// and the allowed range.
 DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double preparation_pressure);
 
 /// Tessellation seed of the quadrature point with key `point_key` (fem::point_key) under

@@ -1,14 +1,19 @@
 # fem: the deal.II plane-strain quasi-static solver (knows nothing about grains).
 add_library(fem
+  checkpoint.cc
   elastoplastic.cc
   fitted_envelope_law.cc
   hdf5_io.cc
   hypoplastic.cc
   linear_elastic.cc
   load_programme.cc
+  load_stepper.cc
   localization.cc
+  material_pass.cc
   parameters.cc
+  point_output.cc
   response_table.cc
+  run_summary.cc
   solver.cc)
 # deal_ii_setup_target() uses the plain target_link_libraries signature and adds
 # deal.II's include directories PRIVATE; consumers (fedem, tests, bench) get them

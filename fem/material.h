@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 /// Plane-strain quasi-static finite elements (deal.II); knows nothing about grains.
@@ -53,17 +54,35 @@ struct MaterialResponse
   std::string message; ///< human-readable reason when status != ok
 };
 
-/// What a law tells the run summary about itself and its work so far (summed or maximised
-/// over the quadrature points by the solver, in a fixed order).
+/// What a law tells the run summary about its work so far (summed or maximised over the
+/// quadrature points by the solver, in a fixed order).
 struct MaterialStatistics
 {
-  std::string        tangent_method; ///< how the consistent tangent is computed ("" if analytic)
-  unsigned int       grains_per_rve     = 0; ///< grains of the RVE behind the point (0: not an RVE)
   unsigned long long evaluations        = 0; ///< evaluate() calls since construction or restart
   unsigned long long work_units         = 0; ///< law-specific work of those calls (DEM steps)
   double             evaluation_time    = 0.; ///< wall time spent in evaluate() [s]
   double             slowest_evaluation = 0.; ///< longest single evaluate() [s]
   double             noise_level = 0.; ///< largest stress drift of evaluate(0) seen [Pa] (0: exact)
+};
+
+/// The run totals the solver hands to Material::summary_entries(), over all points and ranks.
+struct MaterialRunTotals
+{
+  unsigned int       n_points    = 0;  ///< quadrature points of the mesh
+  unsigned long long evaluations = 0;  ///< evaluate() calls of the solver
+  double             time        = 0.; ///< wall time of the material passes [s]
+  MaterialStatistics statistics;       ///< of the points, summed (max for slowest and noise)
+  std::vector<unsigned long long> step_work_units; ///< work_units of each accepted load step
+};
+
+/// Entries a law adds to summary.json (Material::summary_entries): numbers, texts and lists
+/// with one value per accepted load step, each under its key, in this order.
+struct SummaryEntries
+{
+  std::vector<std::pair<std::string, double>>              numbers;
+  std::vector<std::pair<std::string, std::string>>         texts;
+  std::vector<std::pair<std::string, std::vector<double>>> lists;
+  std::vector<std::pair<std::string, unsigned long long>>  seeds; ///< for the provenance
 };
 
 /// Appends the bytes of a trivially copyable value (checkpoint helpers).
@@ -207,5 +226,13 @@ public:
 
   /// Work and noise statistics of this point (see MaterialStatistics).
   virtual MaterialStatistics statistics() const { return {}; }
+
+  /// The law's own summary.json entries for a run with these totals (called on the
+  /// prototype); none by default.
+  virtual SummaryEntries summary_entries(const MaterialRunTotals &totals) const
+  {
+    (void)totals;
+    return {};
+  }
 };
 } // namespace fem

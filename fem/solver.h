@@ -1,8 +1,10 @@
 #pragma once
 
 #include "load_programme.h"
+#include "load_stepper.h"
 #include "localization.h"
 #include "material.h"
+#include "util/provenance.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -81,6 +83,8 @@ struct StepRecord
   unsigned int linear_iterations = 0;  ///< Krylov iterations summed over the solves of the attempt
   unsigned int n_assemblies = 0, n_solves = 0, n_material_passes = 0; ///< counts behind those times
   double       slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
+  double       wall_time          = 0.; ///< the step, its rejected attempts included [s]
+  unsigned long long material_work_units = 0; ///< MaterialStatistics::work_units of the step
 };
 
 /// Result of QuasiStaticSolver::run().
@@ -96,6 +100,8 @@ struct RunSummary
   unsigned int            negative_second_order_work  = 0;  ///< qps with d²W < 0, last step
   unsigned int            first_step = 0; ///< steps taken before a restart (0 without restart)
   MaterialStatistics      material;       ///< summed (max for slowest/noise) over all points
+  SummaryEntries          material_entries; ///< Material::summary_entries() of the run
+  double                  peak_rss_mib = 0.; ///< largest peak resident set of a rank [MiB]
   unsigned long long      material_evaluations = 0;  ///< evaluate() calls of the solver, all points
   double                  material_time        = 0.; ///< material passes, wall time [s]
   double                  newton_tolerance = 0., newton_absolute_tolerance = 0.; ///< of the run
@@ -176,10 +182,13 @@ struct CheckpointContents
 /// Throws std::runtime_error naming the file when it is missing, damaged or not a checkpoint.
 CheckpointContents read_checkpoint(const std::string &path);
 
-/// Writes summary.json (keys listed in fem/README.md).
-void write_summary_json(const std::string &filename,
-                        const RunSummary  &summary,
-                        const std::string &material_name,
-                        unsigned int       degree,
-                        unsigned int       n_ranks);
+/// Writes summary.json (keys listed in fem/README.md): the run, the material's own entries
+/// (Material::summary_entries), and the provenance (build, `provenance.parameters`, the seeds
+/// of `provenance` and of the material). Throws std::runtime_error naming the file.
+void write_summary_json(const std::string      &filename,
+                        const RunSummary       &summary,
+                        const std::string      &material_name,
+                        unsigned int            degree,
+                        unsigned int            n_ranks,
+                        const util::Provenance &provenance);
 } // namespace fem

@@ -2,7 +2,7 @@
 # Installs the dependencies, builds, and runs the main job with its embedded defaults: the
 # FE x DEM biaxial compression of examples/coupling/biaxial_dem.prm (a DEM RVE at every
 # quadrature point). Results in results/fedem/: VTU/PVD fields, summary.json,
-# load_displacement.csv, pq_path.csv, dem_rve.json and the PNG plots of scripts/plot_fedem.py.
+# load_displacement.csv, pq_path.csv and the PNG plots of scripts/plot_fedem.py.
 # `bash scripts/main.sh demo` runs the DEM demo instead (results/demo/).
 set -euo pipefail
 cd "$(dirname "$0")/.."

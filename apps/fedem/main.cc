@@ -1,6 +1,6 @@
 #include "compare_tangents.h"
 #include "coupling/parameters.h"
-#include "util/json_writer.h"
+#include "util/atomic_file.h"
 #include "fem/parameters.h"
 #include "fem/solver.h"
 
@@ -80,37 +80,6 @@ void write_pq_path(const std::string        &filename,
     }
 }
 
-/// dem_rve.json: the RVE side of a `dem rve` run (template, tangent, counts).
-void write_dem_rve_summary(const std::string        &filename,
-                           const fem::RunParameters &run,
-                           const fem::Material      &prototype,
-                           const fem::RunSummary    &summary)
-{
-  const auto *rve = dynamic_cast<const coupling::DemRveMaterial *>(&prototype);
-  if (!rve)
-    return;
-  std::ofstream   out(filename);
-  util::JsonWriter j(out);
-  j.begin_object();
-  j.field("material", "dem rve");
-  j.field("n_rves", summary.n_quadrature_points);
-  j.field("grains_per_rve", static_cast<long>(rve->committed_assembly().n_grains()));
-  j.field("tangent_method", dem::to_string(rve->parameters().tangent_method));
-  j.field("fe_tangent",
-          run.settings.tangent == fem::TangentKind::elastic ? "elastic" : "consistent");
-  j.field("void_ratio", rve->void_ratio());
-  j.field("coordination", rve->coordination());
-  j.key("initial_stress_Pa");
-  j.begin_array();
-  for (unsigned int i = 0; i < 3; ++i)
-    j.value(rve->committed_stress()[i]);
-  j.end_array();
-  j.field("relaxation_stress_scale_Pa", rve->parameters().relaxation.stress_scale);
-  j.field("newton_relative_tolerance", run.settings.newton_tolerance);
-  j.end_object();
-  out << '\n';
-}
-
 int run_command(const std::vector<std::string> &args)
 {
   const bool redirect = args.size() == 3 && args[1] == "--output-directory";
@@ -151,12 +120,11 @@ int run_command(const std::vector<std::string> &args)
                               summary,
                               material->name(),
                               parameters.settings.degree,
-                              dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+                              dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
+                              {util::read_file(args[0]), {}});
       if (parameters.problem == "biaxial")
         write_pq_path(
             parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
-      write_dem_rve_summary(
-          parameters.settings.output_directory + "/dem_rve.json", parameters, *material, summary);
       std::cout << "fedem: " << summary.status << "; " << summary.steps.size() << " steps, "
                 << summary.wall_time << " s; wrote " << json << '\n';
     }
@@ -176,7 +144,7 @@ const std::map<std::string, Subcommand> &subcommands()
       {"run",
        {"run PARAMS.prm [--output-directory DIR]",
         "solve the boundary-value problem of a .prm file; writes VTU/PVD, "
-        "load_displacement.csv, summary.json (biaxial: pq_path.csv; dem rve: dem_rve.json) "
+        "load_displacement.csv, summary.json (biaxial: pq_path.csv) "
         "to its output directory (or DIR)",
         run_command}},
       {"compare-tangents",

@@ -274,8 +274,24 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
   EXPECT_NE(o.log.find("step 1 (stage 0"), std::string::npos) << "progress line:\n" << o.log;
 
   const fem::RunSummary &r = o.summary;
-  EXPECT_EQ(r.material.grains_per_rve, 25u);
-  EXPECT_EQ(r.material.tangent_method, "probe");
+  auto number = [&r](const std::string &key) {
+    for (const auto &[k, x] : r.material_entries.numbers)
+      if (k == key)
+        return x;
+    return -1.;
+  };
+  auto text = [&r](const std::string &key) {
+    for (const auto &[k, t] : r.material_entries.texts)
+      if (k == key)
+        return t;
+    return std::string("(none)");
+  };
+  EXPECT_EQ(number("grains_per_rve"), 25.);
+  EXPECT_EQ(text("tangent_method"), "probe");
+  EXPECT_EQ(number("n_rves"), static_cast<double>(r.n_quadrature_points));
+  ASSERT_EQ(r.material_entries.lists.size(), 1u);
+  EXPECT_EQ(r.material_entries.lists[0].second.size(), r.steps.size())
+      << "one rve_dem_steps_per_step entry per load step";
   EXPECT_EQ(r.material_evaluations, r.material.evaluations);
   EXPECT_GT(r.material.evaluations, 4u);
   EXPECT_GT(r.material.work_units, 0u);
@@ -286,7 +302,7 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
               r.material.evaluations,
               r.material.work_units,
               r.material_evaluations / r.material_time);
-  fem::write_summary_json(dir + "/summary.json", r, "dem_rve", 1, 1);
+  fem::write_summary_json(dir + "/summary.json", r, "dem_rve", 1, 1, {"Material/Type = dem rve", {}});
   std::ifstream     json(dir + "/summary.json");
   const std::string j((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
   for (const char *key : {"n_rves",
@@ -295,7 +311,14 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
                           "rve_updates_per_s",
                           "tangent_method",
                           "rve_noise_Pa",
-                          "newton_tolerance"})
+                          "newton_tolerance",
+                          "step_wall_time_s",
+                          "rve_dem_steps_per_step",
+                          "peak_rss_MiB",
+                          "provenance",
+                          "commit",
+                          "build_type",
+                          "compiler"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key << "\n" << j;
 }
 

@@ -1,0 +1,260 @@
+#include "solver_impl.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <cstring>
+#include <iomanip>
+#include <stdexcept>
+
+namespace fem
+{
+namespace
+{
+/// ASCII VTU of a point set with one scalar per name (ParaView).
+void write_point_vtu(const std::string              &path,
+                     const std::vector<double>      &xy,
+                     const std::vector<std::string> &names,
+                     const std::vector<double>      &values)
+{
+  const std::size_t n = xy.size() / 2;
+  std::ofstream     f(path);
+  f << std::setprecision(17);
+  f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+       "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\""
+    << n << "\" NumberOfCells=\"" << n << "\">\n<Points>\n<DataArray type=\"Float64\" "
+    << "NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << xy[2 * i] << ' ' << xy[2 * i + 1] << " 0\n";
+  f << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+       "format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << i << '\n';
+  f << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << i + 1 << '\n';
+  f << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    f << "1\n";
+  f << "</DataArray>\n</Cells>\n<PointData>\n";
+  for (std::size_t k = 0; k < names.size(); ++k)
+    {
+      f << "<DataArray type=\"Float64\" Name=\"" << names[k] << "\" format=\"ascii\">\n";
+      for (std::size_t i = 0; i < n; ++i)
+        f << values[k * n + i] << '\n';
+      f << "</DataArray>\n";
+    }
+  f << "</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  if (!f)
+    throw std::runtime_error("cannot write '" + path + "'");
+}
+
+} // namespace
+
+/// Gathers every rank's bytes on rank 0 (in rank order); other ranks get an empty list.
+std::vector<std::string> gather_bytes(MPI_Comm comm, const std::string &mine)
+{
+  const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+  const unsigned int rank    = Utilities::MPI::this_mpi_process(comm);
+  int                size    = static_cast<int>(mine.size());
+  std::vector<int>   sizes(n_ranks), displacements(n_ranks);
+  MPI_Gather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, comm);
+  std::string all;
+  if (rank == 0)
+    {
+      int total = 0;
+      for (unsigned int r = 0; r < n_ranks; ++r)
+        {
+          displacements[r] = total;
+          total += sizes[r];
+        }
+      all.resize(total);
+    }
+  MPI_Gatherv(mine.data(),
+              size,
+              MPI_CHAR,
+              all.data(),
+              sizes.data(),
+              displacements.data(),
+              MPI_CHAR,
+              0,
+              comm);
+  std::vector<std::string> out;
+  if (rank == 0)
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      out.push_back(all.substr(displacements[r], sizes[r]));
+  return out;
+}
+
+void QuasiStaticSolver::Impl::write_output(const unsigned int step, const double time)
+{
+  DataOut<2> data_out;
+  data_out.attach_dof_handler(dof_handler);
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_kind(
+      2, DataComponentInterpretation::component_is_part_of_vector);
+  data_out.add_data_vector(solution_ghosted,
+                           std::vector<std::string>{"displacement", "displacement"},
+                           DataOut<2>::type_dof_data,
+                           vector_kind);
+  static const char         *names[]  = {"eps_xx",
+                                         "eps_yy",
+                                         "gamma_xy",
+                                         "sigma_xx",
+                                         "sigma_yy",
+                                         "sigma_xy",
+                                         "sigma_zz",
+                                         "p_thesis",
+                                         "q_thesis",
+                                         "min_det_acoustic",
+                                         "min_det_acoustic_normalized",
+                                         "second_order_work",
+                                         "second_order_work_sign",
+                                         "inelastic_fraction"};
+  constexpr unsigned int     n_fields = 14;
+  std::vector<Vector<float>> fields(n_fields, Vector<float>(tria.n_active_cells()));
+  std::size_t                k  = 0;
+  const double               nq = quadrature.size();
+  for (const auto &cell : cells)
+    {
+      const auto c = cell->active_cell_index();
+      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
+        {
+          const QuadraturePointState &s                = *qps[k];
+          const Voigt                 sg               = s.material->committed_stress();
+          const double                values[n_fields] = {s.strain[0],
+                                                          s.strain[1],
+                                                          s.strain[2],
+                                                          sg[0],
+                                                          sg[1],
+                                                          sg[2],
+                                                          s.response.stress_zz,
+                                                          -0.5 * (sg[1] + sg[0]),
+                                                          -0.5 * (sg[1] - sg[0]),
+                                                          s.indicators.min_det_acoustic,
+                                                          s.indicators.normalized_min_det,
+                                                          s.indicators.second_order_work,
+                                           s.indicators.second_order_work > 0.   ? 1.
+                                                          : s.indicators.second_order_work < 0. ? -1.
+                                                                                                : 0.,
+                                           s.response.inelastic ? 1. : 0.};
+          for (unsigned int f = 0; f < n_fields; ++f)
+            fields[f][c] += values[f] / nq;
+        }
+    }
+  for (unsigned int f = 0; f < n_fields; ++f)
+    data_out.add_data_vector(fields[f], names[f], DataOut<2>::type_cell_data);
+  Vector<float> subdomain(tria.n_active_cells());
+  for (const auto &cell : cells)
+    subdomain[cell->active_cell_index()] = rank;
+  data_out.add_data_vector(subdomain, "subdomain", DataOut<2>::type_cell_data);
+  data_out.build_patches(settings.degree);
+  const std::string pvtu = data_out.write_vtu_with_pvtu_record(
+      settings.output_directory + "/", "solution", output_count++, comm, 4, 0);
+  (void)step;
+  pvd_records.emplace_back(time, pvtu);
+  if (rank == 0)
+    {
+      std::ofstream pvd(settings.output_directory + "/solution.pvd");
+      DataOutBase::write_pvd_record(pvd, pvd_records);
+    }
+}
+
+void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
+{
+  double       m   = std::numeric_limits<double>::max();
+  unsigned int neg = 0;
+  for (const auto *qp : qps)
+    {
+      m = std::min(m, qp->indicators.normalized_min_det);
+      if (qp->indicators.second_order_work < 0.)
+        ++neg;
+    }
+  summary.min_normalized_det_acoustic = Utilities::MPI::min(m, comm);
+  summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
+}
+
+void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRecord &r)
+{
+  if (rank == 0 && csv.is_open())
+    csv << step << ',' << r.stage << ',' << programme.stages[r.stage].name << ','
+        << std::setprecision(12) << r.lambda << ',' << r.boundary_displacement << ','
+        << r.reaction_force << ',' << r.newton_iterations << ',' << r.cuts << std::endl;
+}
+
+void QuasiStaticSolver::Impl::write_point_output(const double time)
+{
+  const std::vector<std::string> names = prototype->output_names();
+  if (names.empty() || !settings.point_output)
+    return;
+  // rank-major, point-major local block: x, y, then the values of each point
+  std::string mine;
+  for (std::size_t i = 0; i < qps.size(); ++i)
+    {
+      append_bytes(mine, qp_points[i][0]);
+      append_bytes(mine, qp_points[i][1]);
+      const std::vector<double> v = qps[i]->material->output_values();
+      if (v.size() != names.size())
+        throw std::logic_error("material output_values() does not match output_names()");
+      for (const double x : v)
+        append_bytes(mine, x);
+    }
+  const std::vector<std::string> blocks = gather_bytes(comm, mine);
+  const std::string              tag    = Utilities::int_to_string(point_pvd_records.size(), 4);
+  std::string                    error;
+  if (rank == 0)
+    try
+      {
+        std::vector<double> xy, flat;
+        for (const std::string &b : blocks)
+          for (std::size_t k = 0; k < b.size(); k += sizeof(double))
+            {
+              double x;
+              std::memcpy(&x, b.data() + k, sizeof(double));
+              flat.push_back(x);
+            }
+        const std::size_t   stride = 2 + names.size();
+        const std::size_t   n      = flat.size() / stride;
+        std::vector<double> values(n * names.size());
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            xy.insert(xy.end(), {flat[i * stride], flat[i * stride + 1]});
+            for (std::size_t k = 0; k < names.size(); ++k)
+              values[k * n + i] = flat[i * stride + 2 + k];
+          }
+        const std::string vtu = "points_" + tag + ".vtu";
+        write_point_vtu(settings.output_directory + "/" + vtu, xy, names, values);
+        point_pvd_records.emplace_back(time, vtu);
+        std::ofstream pvd(settings.output_directory + "/points.pvd");
+        DataOutBase::write_pvd_record(pvd, point_pvd_records);
+        append_point_output(
+            settings.output_directory + "/points.h5", "output_" + tag, time, xy, names, values);
+      }
+    catch (const std::exception &e)
+      {
+        error = e.what();
+      }
+  if (rank != 0)
+    point_pvd_records.emplace_back(time, "");
+  // an output error on rank 0 ends the run on every rank (no rank left in a collective)
+  error = Utilities::MPI::broadcast(comm, error, 0);
+  if (!error.empty())
+    throw std::runtime_error(error);
+  std::string snapshot_error;
+  try
+    {
+      for (const unsigned int g : snapshot_global)
+        if (g >= qp_offset && g < qp_offset + qps.size())
+          qps[g - qp_offset]->material->write_snapshot(settings.output_directory + "/rve_point" +
+                                                       std::to_string(g) + "_" + tag);
+    }
+  catch (const std::exception &e)
+    {
+      snapshot_error = e.what();
+    }
+  for (const std::string &e : Utilities::MPI::all_gather(comm, snapshot_error))
+    if (!e.empty())
+      throw std::runtime_error("snapshot: " + e);
+}
+
+} // namespace fem
