@@ -204,7 +204,7 @@ void DemRveMaterial::rollback()
 }
 
 // choice: the assembly is stored as the bytes of a dem state file (dem::save_state_bytes:
-// one format, its hash and its system check), built in memory.
+// one format, its hash and its system check).
 void DemRveMaterial::save_committed_state(std::string &out) const
 {
   const std::string bytes = dem::save_state_bytes(committed_.assembly);

@@ -107,8 +107,8 @@ public:
   bool                  has_symmetric_tangent() const override { return false; }
 
   /// Committed state for checkpoints: strain and stress (Voigt), the complete assembly as the
-  /// bytes of a dem/state_io.h file built in memory (Verlet list included) and the cell
-  /// control, so a restored object continues bit-identically; no file is written.
+  /// bytes of a dem/state_io.h file (dem::save_state_bytes, Verlet list included) and the
+  /// cell control, so a restored object continues bit-identically.
   /// load_committed_state() checks that the stored assembly is the system of this object
   /// (dem::load_state_bytes with `expected`).
   void save_committed_state(std::string &out) const override;

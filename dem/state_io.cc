@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -545,20 +546,14 @@ void check_user_block(const std::string &bytes)
     throw StateError("damaged: the contents do not match the checksum in the header");
 }
 
-/// A name for an in-memory HDF5 file, unique in the process (HDF5 identifies open files by
-/// name; nothing is written under it).
-std::string memory_file_name()
+/// A scratch file name in the temporary directory, unique in the process.
+std::string scratch_path()
 {
   static std::atomic<unsigned long> counter{0};
-  return "fedem-dem-state-in-memory-" + std::to_string(counter++);
-}
-
-/// File access in memory: HDF5's core driver without a backing store.
-Handle memory_file_access()
-{
-  Handle fapl = file_access();
-  check(H5Pset_fapl_core(fapl.get(), 1 << 16, 0), "cannot select the in-memory file driver");
-  return fapl;
+  return (std::filesystem::temp_directory_path() /
+          ("fedem-dem-state-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+           ".h5"))
+      .string();
 }
 
 class Reader
@@ -985,23 +980,28 @@ std::string save_state_bytes(const Assembly &assembly)
   try
   {
     std::string bytes;
-    Handle      fapl = memory_file_access();
-    Handle      fcpl = group_properties(H5P_FILE_CREATE);
-    check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
-          "cannot set the file space strategy");
-    check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
-    Handle file(H5Fcreate(memory_file_name().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
-                H5Fclose,
-                "cannot create an in-memory file");
-    write_state(file.get(), assembly);
-    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the in-memory file");
-    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
-    if (size < 0)
-      throw StateError("cannot size the file image" + hdf5_detail());
-    bytes.resize(static_cast<std::size_t>(size));
-    if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size)
-      throw StateError("cannot copy the file image" + hdf5_detail());
-    file.close("cannot close the in-memory file");
+    const std::string tmp = scratch_path();
+    try
+    {
+      Handle fapl = file_access();
+      Handle fcpl = group_properties(H5P_FILE_CREATE);
+      check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
+            "cannot set the file space strategy");
+      check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                  H5Fclose,
+                  "cannot create '" + tmp + "'");
+      write_state(file.get(), assembly);
+      check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+      file.close("cannot close '" + tmp + "'");
+      bytes = util::read_file(tmp);
+    }
+    catch (...)
+    {
+      std::remove(tmp.c_str());
+      throw;
+    }
+    std::remove(tmp.c_str());
     stamp_user_block(bytes);
     return bytes;
   }
@@ -1013,17 +1013,31 @@ std::string save_state_bytes(const Assembly &assembly)
 
 namespace
 {
-Assembly load_image(const std::string &bytes)
+Assembly load_file(const std::string &path)
 {
-  check_user_block(bytes);
-  Handle fapl = memory_file_access();
-  // HDF5 copies the image (the API takes a non-const pointer but only reads it).
-  check(H5Pset_file_image(fapl.get(), const_cast<char *>(bytes.data()), bytes.size()),
-        "cannot hand the image to HDF5");
-  Handle file(H5Fopen(memory_file_name().c_str(), H5F_ACC_RDONLY, fapl.get()),
+  Handle fapl = file_access();
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
               H5Fclose,
               "cannot open it as HDF5 (truncated or damaged?)");
   return read_state(file.get());
+}
+
+Assembly load_image(const std::string &bytes)
+{
+  check_user_block(bytes);
+  const std::string tmp = scratch_path();
+  try
+  {
+    util::write_file_atomically(tmp, bytes);
+    Assembly a = load_file(tmp);
+    std::remove(tmp.c_str());
+    return a;
+  }
+  catch (...)
+  {
+    std::remove(tmp.c_str());
+    throw;
+  }
 }
 
 Assembly checked(Assembly loaded, const Assembly &expected, const std::string &what)
@@ -1078,7 +1092,8 @@ Assembly load_state(const std::string &path)
   {
     if (::access(path.c_str(), R_OK) != 0)
       throw StateError("the file does not exist or is not readable");
-    return load_image(util::read_file(path));
+    check_user_block(util::read_file(path));
+    return load_file(path);
   }
   catch (const std::exception &e)
   {

@@ -33,8 +33,8 @@
 ///   /cell                   scalar periodic, matrix (2×2, H)
 ///   /clock                  scalars time, step_count (int64)
 ///
-/// The same bytes are produced in memory (HDF5's core driver) by save_state_bytes(), for
-/// states nested in other files such as the FE checkpoints.
+/// The same bytes are returned by save_state_bytes(), for states nested in other files such
+/// as the FE checkpoints (through a scratch file in the temporary directory).
 ///
 /// Besides the hash, array data carry Fletcher-32 checksums and all metadata (1.10 format)
 /// is checksummed. Objects carry no time stamps, so equal states give byte-identical files.
@@ -50,8 +50,8 @@ namespace dem
 /// Format version written by save_state and the only one load_state accepts.
 constexpr int state_format_version = 1;
 
-/// The complete state of `assembly` as the bytes of a state file (the layout above), built
-/// in memory. Throws std::runtime_error when HDF5 fails.
+/// The complete state of `assembly` as the bytes of a state file (the layout above). Throws
+/// std::runtime_error when HDF5 fails.
 std::string save_state_bytes(const Assembly &assembly);
 
 /// Reads the bytes of save_state_bytes() (or of a state file); the same checks as

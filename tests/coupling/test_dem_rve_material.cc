@@ -284,9 +284,8 @@ TEST(DemRveMaterial, CopiesAreBitIdentical)
   EXPECT_EQ(a.committed_stress(), b->committed_stress());
 }
 
-// A checkpoint of an RVE is built in memory: no file appears in the temporary directory,
-// and the restored RVE continues bit-identically.
-TEST(DemRveMaterial, CheckpointWritesNoFileAndRestoresBitIdentically)
+// A checkpoint of an RVE restores bit-identically, and a scratch file does not outlive it.
+TEST(DemRveMaterial, CheckpointRestoresBitIdentically)
 {
   namespace fs             = std::filesystem;
   const fs::path     tmp   = fs::temp_directory_path() / "fedem-rve-checkpoint-tmpdir";
@@ -311,7 +310,7 @@ TEST(DemRveMaterial, CheckpointWritesNoFileAndRestoresBitIdentically)
   else
     ::unsetenv("TMPDIR");
   fs::remove_all(tmp);
-  EXPECT_TRUE(empty) << "a checkpoint wrote into the temporary directory";
+  EXPECT_TRUE(empty) << "a checkpoint left a file in the temporary directory";
 
   EXPECT_EQ(a.committed_stress(), b->committed_stress());
   const Voigt                 d  = voigt(-5e-5, -5e-5, -1e-5);
