@@ -9,10 +9,10 @@
 // about a minute on this machine).
 #include "coupling/dem_rve_material.h"
 
-#include "util/json_writer.h"
 #include "dem/periodic_rve.h"
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include "bench_common.h"
 
@@ -125,7 +125,7 @@ int main(int argc, char **argv)
   up.relaxation.stress_scale = 1e-4 * p0;
 
   std::ostringstream json;
-  util::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("benchmark", "coupling");
   j.field("cpu", cpu_model());

@@ -49,7 +49,7 @@ int main(int argc, char **argv)
       return 1;
     }
   std::cerr << "cyclic_bench: " << cycles << " cycle(s) of 2 t0 = " << 2 * p.t0 << " s\n";
-  const std::clock_t    c0 = std::clock();
+  const std::clock_t   c0 = std::clock();
   const rve::CyclicRun r  = rve::run_cycles(s, p);
   // Process CPU time: on a shared machine the wall-clock rate depends on the load.
   const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -62,7 +62,7 @@ int main(int argc, char **argv)
   const long contact_steps = static_cast<long>(s.assembly.contacts().size()) * r.steps;
 
   std::ostringstream json;
-  util::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("benchmark", "cyclic");
   j.field("cpu", cpu_model());

@@ -16,11 +16,11 @@
 /// usage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]
 
 #include "dem/homogenization.h"
-#include "util/json_writer.h"
 #include "dem/packing.h"
 #include "dem/polygon.h"
 #include "dem/polygon_intersection.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include "bench_common.h"
 
@@ -97,7 +97,8 @@ struct StepTiming
   double mean_contacts = 0;
 };
 
-StepTiming time_steps(const Assembly &base, const std::string &integrator, long steps, int threads = 1)
+StepTiming
+time_steps(const Assembly &base, const std::string &integrator, long steps, int threads = 1)
 {
   Assembly                  a  = base;
   dem::SimulationParameters sp = a.parameters();
@@ -224,7 +225,7 @@ struct NarrowPhaseTiming
   double ns_intersect = 0, ns_full = 0, ns_naive = 0;
   /// largest |fast − full| of area, centroid and contact line over the pairs, relative
   /// to the area, √area and |contact line| (0: bit-identical)
-  double max_fast_full_difference = 0;
+  double max_fast_full_difference     = 0;
   double max_relative_area_difference = 0;
   double max_centroid_difference      = 0; ///< relative to √(overlap area)
 };
@@ -270,7 +271,8 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
       for (long k = 0; k < sweeps; ++k)
         for (const PolygonPair &p : pairs)
           {
-            dem::intersect_convex_full(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+            dem::intersect_convex_full(
+                p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
             s += ov.area;
           }
       tf.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
@@ -363,14 +365,15 @@ CriticalStep critical_step(const Assembly    &base,
 
 int usage_error(const std::string &msg)
 {
-  std::cerr << "dem_bench: " << msg << "\nusage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]\n";
+  std::cerr << "dem_bench: " << msg
+            << "\nusage: dem_bench [--quick] [--skip-critical-step] [--reps N] [--out FILE]\n";
   return 2;
 }
 
 int run(int argc, char **argv)
 {
   bool        quick = false, skip_critical = false;
-  int         reps  = 5;
+  int         reps = 5;
   std::string out_file;
   for (int i = 1; i < argc; ++i)
     {
@@ -443,8 +446,8 @@ int run(int argc, char **argv)
   for (int r = 0; r < reps; ++r)
     for (int k = 0; k < 2; ++k)
       {
-        const bool one = (k == 0) == (r % 2 == 0);
-        const StepTiming t = time_steps(a30, "gear", steps, one ? 1 : max_threads);
+        const bool       one = (k == 0) == (r % 2 == 0);
+        const StepTiming t   = time_steps(a30, "gear", steps, one ? 1 : max_threads);
         (one ? wall_1 : wall_n).push_back(t.wall_seconds);
       }
 
@@ -467,7 +470,7 @@ int run(int argc, char **argv)
   const char  *integrators[] = {"gear", "gear-3/20", "verlet"};
 
   std::ostringstream json;
-  util::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "dem_bench");
   j.field("quick", quick);

@@ -3,8 +3,8 @@
 // on a periodic 10×10 RVE to the envelope tolerance (MODEL.md §4). Prints one JSON document.
 // With --box-route (opt-in) it instead runs the thesis's box route (MODEL.md §5) at t0 for a
 // stated number of wall-load cycles and reports its compaction speed.
-#include "util/json_writer.h"
 #include "dem/sample_preparation.h"
+#include "util/json_writer.h"
 
 #include "bench_common.h"
 
@@ -26,7 +26,7 @@ dem::PreparedSample prepare(int n, double &seconds)
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = n;
   const auto t0           = Clock::now();
-  auto       s = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+  auto       s            = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
                                         dem::SimulationParameters(),
                                         dem::PeriodicPreparationParameters());
   seconds                 = seconds_since(t0);
@@ -35,7 +35,7 @@ dem::PreparedSample prepare(int n, double &seconds)
 /// Least-squares line y = a + b x.
 void fit_line(const std::vector<double> &x, const std::vector<double> &y, double &a, double &b)
 {
-  const double n = static_cast<double>(x.size());
+  const double n  = static_cast<double>(x.size());
   double       sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < x.size(); ++i)
     {
@@ -57,16 +57,16 @@ int box_route(int n, int cycles, int batch, const std::string &out)
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = n;
   dem::BoxPreparationParameters prep;
-  prep.max_cycles = cycles;
-  const auto            t_start = Clock::now();
+  prep.max_cycles                = cycles;
+  const auto             t_start = Clock::now();
   dem::PreparedBoxSample s       = dem::consolidate_box_sample(
-    dem::box_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+      dem::box_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
   const double consolidation_seconds = seconds_since(t_start);
   std::cerr << "rve_bench: box route " << n << "x" << n << ", e = " << s.void_ratio
             << " after consolidation (" << consolidation_seconds << " s)\n";
 
   std::ostringstream json;
-  util::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("benchmark", "rve_box_route");
   j.field("cpu", cpu_model());
@@ -84,13 +84,14 @@ int box_route(int n, int cycles, int batch, const std::string &out)
   j.field("void_ratio_after_consolidation", s.void_ratio);
   j.key("batches");
   j.begin_array();
-  double            cycle_seconds = 0;
+  double             cycle_seconds = 0;
   const std::clock_t cpu_start     = std::clock();
   while (static_cast<int>(s.void_ratio_per_cycle.size()) < cycles && s.step.ok() &&
          !s.reached_target)
     {
-      const int  in_batch = std::min(batch, cycles - static_cast<int>(s.void_ratio_per_cycle.size()));
-      const auto t0   = Clock::now();
+      const int in_batch =
+          std::min(batch, cycles - static_cast<int>(s.void_ratio_per_cycle.size()));
+      const auto t0 = Clock::now();
       dem::cycle_box_loads(s, prep, in_batch);
       const double t = seconds_since(t0);
       cycle_seconds += t;
@@ -99,8 +100,8 @@ int box_route(int n, int cycles, int batch, const std::string &out)
       j.field("void_ratio", s.void_ratio_per_cycle.back());
       j.field("seconds", t);
       j.end_object();
-      std::cerr << "rve_bench: cycle " << s.void_ratio_per_cycle.size() << ", e = "
-                << s.void_ratio_per_cycle.back() << ", " << t << " s\n";
+      std::cerr << "rve_bench: cycle " << s.void_ratio_per_cycle.size()
+                << ", e = " << s.void_ratio_per_cycle.back() << ", " << t << " s\n";
     }
   j.end_array();
   const std::vector<double> &e = s.void_ratio_per_cycle;
@@ -145,9 +146,9 @@ int box_route(int n, int cycles, int batch, const std::string &out)
 int main(int argc, char **argv)
 {
   std::string out;
-  bool        box = false;
+  bool        box        = false;
   int         box_grains = 20, box_cycles = 8, box_batch = 1;
-  auto        integer    = [&](int &k) {
+  auto        integer = [&](int &k) {
     if (k + 1 >= argc)
       throw std::invalid_argument(argv[k]);
     const int v = std::stoi(argv[++k]);
@@ -185,7 +186,7 @@ int main(int argc, char **argv)
     return box_route(box_grains, box_cycles, box_batch, out);
 
   std::ostringstream json;
-  util::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("benchmark", "rve");
   j.field("cpu", cpu_model());
@@ -221,10 +222,10 @@ int main(int argc, char **argv)
   c.set_strain_target(dem::cell_xy, 0.0, 0);
   c.set_strain_target(dem::cell_yy, -1e-4, 1000 * a.parameters().time_step);
   dem::RelaxationCriteria crit;
-  crit.stress_scale          = 16.0;
-  const auto             t0 = Clock::now();
-  const dem::RelaxationResult r = dem::relax(a, c, crit);
-  const double           t  = seconds_since(t0);
+  crit.stress_scale              = 16.0;
+  const auto                  t0 = Clock::now();
+  const dem::RelaxationResult r  = dem::relax(a, c, crit);
+  const double                t  = seconds_since(t0);
   j.key("strain_increment");
   j.begin_object();
   j.field("grains", a.n_grains());

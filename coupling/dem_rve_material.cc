@@ -94,7 +94,7 @@ std::unique_ptr<fem::Material> DemRveMaterial::clone_for_point(const std::uint64
 {
   if (!point_sampler_)
     return clone();
-  auto m = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
+  auto m            = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
   m->point_sampler_ = point_sampler_;
   return m;
 }
@@ -242,7 +242,7 @@ dem::PeriodicRveState parse_committed_state(const std::string &in, const dem::As
   fem::read_bytes(in, k, n);
   if (n > in.size() - k)
     throw std::runtime_error("DemRveMaterial: stored state too short");
-  const std::string   bytes    = in.substr(k, n);
+  const std::string   bytes = in.substr(k, n);
   const dem::Assembly assembly =
       expected ? dem::load_state_bytes(bytes, *expected) : dem::load_state_bytes(bytes);
   k += n;
@@ -335,19 +335,19 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
   if (seed_)
     e.texts.emplace_back("rve_seed_policy", seed_policy_);
   const double per_s = t.time > 0. ? static_cast<double>(t.evaluations) / t.time : 0.;
-  e.numbers = {{"n_rves", t.n_points},
-               {"grains_per_rve", committed_.assembly.n_grains()},
-               {"rve_updates", static_cast<double>(t.evaluations)},
-               {"rve_updates_per_s", per_s},
-               {"rve_dem_steps", static_cast<double>(t.statistics.work_units)},
-               {"rve_noise_Pa", t.statistics.noise_level},
-               {"slowest_rve_update_s", t.statistics.slowest_evaluation},
-               {"rve_void_ratio", void_ratio()},
-               {"rve_coordination", coordination()},
-               {"rve_initial_stress_xx_Pa", committed_.stress[0]},
-               {"rve_initial_stress_yy_Pa", committed_.stress[1]},
-               {"rve_initial_stress_xy_Pa", committed_.stress[2]},
-               {"rve_relaxation_stress_scale_Pa", parameters_.relaxation.stress_scale}};
+  e.numbers          = {{"n_rves", t.n_points},
+                        {"grains_per_rve", committed_.assembly.n_grains()},
+                        {"rve_updates", static_cast<double>(t.evaluations)},
+                        {"rve_updates_per_s", per_s},
+                        {"rve_dem_steps", static_cast<double>(t.statistics.work_units)},
+                        {"rve_noise_Pa", t.statistics.noise_level},
+                        {"slowest_rve_update_s", t.statistics.slowest_evaluation},
+                        {"rve_void_ratio", void_ratio()},
+                        {"rve_coordination", coordination()},
+                        {"rve_initial_stress_xx_Pa", committed_.stress[0]},
+                        {"rve_initial_stress_yy_Pa", committed_.stress[1]},
+                        {"rve_initial_stress_xy_Pa", committed_.stress[2]},
+                        {"rve_relaxation_stress_scale_Pa", parameters_.relaxation.stress_scale}};
   std::vector<double> steps(t.step_work_units.begin(), t.step_work_units.end());
   e.lists.emplace_back("rve_dem_steps_per_step", std::move(steps));
   if (seed_)

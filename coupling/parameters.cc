@@ -123,12 +123,12 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
 {
   DemRveSetup s;
   prm.enter_subsection("DEM RVE");
-  s.preparation.cells                        = prm.get_integer("Cells");
-  s.preparation.grain_size                   = prm.get_double("Grain size");
-  s.preparation.seed                         = static_cast<std::uint64_t>(prm.get_integer("Seed"));
-  const std::string policy                   = prm.get("Seed policy");
-  const std::string protocol                  = prm.get("Update protocol");
-  s.material.use_protocol                    = protocol != "legacy";
+  s.preparation.cells        = prm.get_integer("Cells");
+  s.preparation.grain_size   = prm.get_double("Grain size");
+  s.preparation.seed         = static_cast<std::uint64_t>(prm.get_integer("Seed"));
+  const std::string policy   = prm.get("Seed policy");
+  const std::string protocol = prm.get("Update protocol");
+  s.material.use_protocol    = protocol != "legacy";
   if (s.material.use_protocol)
     s.material.protocol = dem::protocol_preset(protocol);
   s.material.strain_rate                     = prm.get_double("Strain rate");
@@ -209,9 +209,9 @@ public:
     const DemRveSetup s   = parse_dem_rve_parameters(prm, run.biaxial.initial_pressure);
     std::ostream     *log = &log_;
     return [s, log]() -> std::shared_ptr<const fem::Material> {
-      const auto                t0     = std::chrono::steady_clock::now();
-      const dem::PreparedSample sample = prepare_rve_template(s.preparation);
-      auto             material        = std::make_shared<DemRveMaterial>(sample, s.material);
+      const auto                t0       = std::chrono::steady_clock::now();
+      const dem::PreparedSample sample   = prepare_rve_template(s.preparation);
+      auto                      material = std::make_shared<DemRveMaterial>(sample, s.material);
       material->set_seed(s.preparation.seed,
                          s.preparation.seed_policy == SeedPolicy::per_point ? "per point"
                                                                             : "shared template");
@@ -221,7 +221,7 @@ public:
           q.seed                     = point_seed(p.seed, key);
           return prepare_rve_template(q);
         });
-      const fem::Voigt sigma           = material->committed_stress();
+      const fem::Voigt sigma = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()
            << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination
            << ", " << sample.steps << " preparation steps, "

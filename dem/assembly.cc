@@ -1,13 +1,14 @@
 #include "assembly.h"
 
 #include "polygon.h"
+
 #include "util/assert.h"
+#include "util/parallel_for.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 namespace dem
 {
@@ -24,8 +25,7 @@ void SimulationParameters::validate() const
   make_integrator(integrator);
 }
 
-Assembly::Assembly(const SimulationParameters &param)
-  : param_(param)
+Assembly::Assembly(const SimulationParameters &param) : param_(param)
 {
   param_.validate();
   integrator_ = make_integrator(param_.integrator);
@@ -41,37 +41,37 @@ Assembly &Assembly::operator=(const Assembly &other)
 {
   if (this == &other)
     return *this;
-  param_           = other.param_;
-  integrator_      = make_integrator(param_.integrator);
-  grains_          = other.grains_;
-  walls_           = other.walls_;
-  motion_          = other.motion_;
-  wall_motion_     = other.wall_motion_;
-  force_           = other.force_;
-  external_        = other.external_;
-  wall_force_      = other.wall_force_;
-  wall_load_       = other.wall_load_;
-  slip_            = other.slip_;
-  contacts_        = other.contacts_;
-  wall_contacts_   = other.wall_contacts_;
-  candidates_      = other.candidates_;
-  built_positions_ = other.built_positions_;
-  neighbors_valid_ = other.neighbors_valid_;
-  skin_            = other.skin_;
-  vertex_offset_   = other.vertex_offset_;
-  world_vertices_  = other.world_vertices_;
-  box_lo_          = other.box_lo_;
-  box_hi_          = other.box_hi_;
-  periodic_        = other.periodic_;
-  cell_            = other.cell_;
+  param_                  = other.param_;
+  integrator_             = make_integrator(param_.integrator);
+  grains_                 = other.grains_;
+  walls_                  = other.walls_;
+  motion_                 = other.motion_;
+  wall_motion_            = other.wall_motion_;
+  force_                  = other.force_;
+  external_               = other.external_;
+  wall_force_             = other.wall_force_;
+  wall_load_              = other.wall_load_;
+  slip_                   = other.slip_;
+  contacts_               = other.contacts_;
+  wall_contacts_          = other.wall_contacts_;
+  candidates_             = other.candidates_;
+  built_positions_        = other.built_positions_;
+  neighbors_valid_        = other.neighbors_valid_;
+  skin_                   = other.skin_;
+  vertex_offset_          = other.vertex_offset_;
+  world_vertices_         = other.world_vertices_;
+  box_lo_                 = other.box_lo_;
+  box_hi_                 = other.box_hi_;
+  periodic_               = other.periodic_;
+  cell_                   = other.cell_;
   cell_velocity_gradient_ = other.cell_velocity_gradient_;
-  built_cell_      = other.built_cell_;
-  threads_         = other.threads_;
+  built_cell_             = other.built_cell_;
+  threads_                = other.threads_;
   fields_.clear();
   for (const auto &f : other.fields_)
     fields_.push_back(f->clone());
-  time_            = other.time_;
-  step_count_      = other.step_count_;
+  time_       = other.time_;
+  step_count_ = other.step_count_;
   return *this;
 }
 
@@ -110,7 +110,7 @@ int Assembly::add_grain(const std::vector<Vec2> &world_vertices)
       g.shape.push_back(v - prop.centroid);
       g.circumradius = std::max(g.circumradius, (v - prop.centroid).norm());
     }
-  const int i          = add_raw_grain(g);
+  const int i             = add_raw_grain(g);
   motion_.d[0][3 * i]     = prop.centroid.x();
   motion_.d[0][3 * i + 1] = prop.centroid.y();
   return i;
@@ -160,7 +160,7 @@ int Assembly::add_force_field(std::unique_ptr<ForceField> field)
 
 void Assembly::set_grain_fixed(int grain, bool fixed)
 {
-  const Grain &g             = grains_.at(grain);
+  const Grain &g                  = grains_.at(grain);
   motion_.inv_mass[3 * grain]     = fixed ? 0.0 : 1.0 / g.mass;
   motion_.inv_mass[3 * grain + 1] = fixed ? 0.0 : 1.0 / g.mass;
   motion_.inv_mass[3 * grain + 2] = fixed ? 0.0 : 1.0 / g.inertia;
@@ -232,8 +232,7 @@ void check_motion(const char *what, const MotionState &m, std::size_t dofs)
 }
 } // namespace
 
-Assembly::Assembly(const AssemblyState &s)
-  : Assembly(s.parameters)
+Assembly::Assembly(const AssemblyState &s) : Assembly(s.parameters)
 {
   for (const Grain &g : s.grains)
     add_raw_grain(g);
@@ -257,8 +256,8 @@ Assembly::Assembly(const AssemblyState &s)
   for (const WallContact &c : s.wall_contacts)
     if (c.grain < 0 || c.grain >= n_grains() || c.wall < 0 || c.wall >= n_walls())
       throw std::invalid_argument("AssemblyState: wall contact of grain " +
-                                  std::to_string(c.grain) + " and wall " +
-                                  std::to_string(c.wall) + " out of range");
+                                  std::to_string(c.grain) + " and wall " + std::to_string(c.wall) +
+                                  " out of range");
   auto check_pair = [this](const char *what, const CandidatePair &p) {
     if (p.i < 0 || p.i >= n_grains() || p.j < 0 || p.j >= n_grains())
       throw std::invalid_argument(std::string("AssemblyState: ") + what + " (" +
@@ -368,7 +367,7 @@ double Assembly::fluctuation_kinetic_energy(bool contacting_only) const
   std::vector<char> counted(n, contacting_only ? 0 : 1);
   for (const Contact &c : contacts_)
     counted[c.key.i] = counted[c.key.j] = 1;
-  double mass = 0;
+  double mass   = 0;
   Vec2   x_mean = Vec2::Zero(), p_mean = Vec2::Zero();
   for (int i = 0; i < n; ++i)
     {
@@ -496,15 +495,16 @@ void Assembly::update_neighbors()
       built_positions_[i] = position(i);
       radius[i]           = grains_[i].circumradius;
     }
-  find_candidate_pairs(built_positions_, radius, skin_, periodic_, cell_, candidates_, neighbor_work_);
-  built_cell_ = cell_;
+  find_candidate_pairs(
+      built_positions_, radius, skin_, periodic_, cell_, candidates_, neighbor_work_);
+  built_cell_      = cell_;
   neighbors_valid_ = true;
 }
 
 StepResult Assembly::step()
 {
   StepResult result;
-  result.step    = step_count_ + 1;
+  result.step     = step_count_ + 1;
   const double dt = param_.time_step;
   integrator_->predict(motion_, dt);
   integrator_->predict(wall_motion_, dt);
@@ -551,16 +551,19 @@ void Assembly::check_finite(StepResult &result) const
       }
 }
 
-void Assembly::evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const
+void Assembly::evaluate_candidates(std::size_t           begin,
+                                   std::size_t           end,
+                                   std::vector<Contact> &out) const
 {
   out.clear();
   if (begin >= end)
     return;
-  std::size_t old = std::lower_bound(contacts_.begin(),
-                                     contacts_.end(),
-                                     candidates_[begin],
-                                     [](const Contact &c, const CandidatePair &p) { return c.key < p; }) -
-                    contacts_.begin();
+  std::size_t old =
+      std::lower_bound(contacts_.begin(),
+                       contacts_.end(),
+                       candidates_[begin],
+                       [](const Contact &c, const CandidatePair &p) { return c.key < p; }) -
+      contacts_.begin();
   for (std::size_t k = begin; k < end; ++k)
     {
       const CandidatePair &cand = candidates_[k];
@@ -575,7 +578,7 @@ bool Assembly::evaluate_pair(const CandidatePair  &cand,
                              const ContactHistory *old,
                              std::vector<Contact> &out) const
 {
-  const int    i     = cand.i, j = cand.j;
+  const int    i = cand.i, j = cand.j;
   const Vec2   shift = image_shift(cand);
   const Vec2   xi    = position(i);
   const Vec2   xj    = position(j) + shift;
@@ -588,10 +591,10 @@ bool Assembly::evaluate_pair(const CandidatePair  &cand,
   if (!(box_lo_[i].x() < hi_j.x() && lo_j.x() < box_hi_[i].x() && box_lo_[i].y() < hi_j.y() &&
         lo_j.y() < box_hi_[i].y()))
     return false;
-  const Vec2 *vi = &world_vertices_[vertex_offset_[i]];
-  const int   ni = vertex_offset_[i + 1] - vertex_offset_[i];
-  const Vec2 *vj = &world_vertices_[vertex_offset_[j]];
-  const int   nj = vertex_offset_[j + 1] - vertex_offset_[j];
+  const Vec2                            *vi = &world_vertices_[vertex_offset_[i]];
+  const int                              ni = vertex_offset_[i + 1] - vertex_offset_[i];
+  const Vec2                            *vj = &world_vertices_[vertex_offset_[j]];
+  const int                              nj = vertex_offset_[j + 1] - vertex_offset_[j];
   std::array<Vec2, max_polygon_vertices> shifted;
   if (shift.x() != 0 || shift.y() != 0)
     {
@@ -622,7 +625,7 @@ bool Assembly::evaluate_pair(const CandidatePair  &cand,
   Vec2       vel_j = velocity(j) + spin_cross(angular_velocity(j), lj);
   if (shift.x() != 0 || shift.y() != 0)
     vel_j += cell_velocity_gradient_ * shift;
-  kin.rel_velocity = vel_i - vel_j;
+  kin.rel_velocity     = vel_i - vel_j;
   const ContactForce f = evaluate_contact(param_.contact, kin, param_.time_step, c.history);
 
   c.point          = ov.centroid;
@@ -655,36 +658,32 @@ void Assembly::compute_forces(StepResult &result)
   // range's contacts in order), then the forces are summed per grain in key order. The
   // sums see the same terms in the same order for any partition, so every thread count
   // gives the same bits.
-  const std::size_t nc        = candidates_.size();
-  const int         n_threads = static_cast<int>(
-      std::min<std::size_t>(threads_, std::max<std::size_t>(1, nc / 64)));
+  const std::size_t nc = candidates_.size();
+  const int         n_threads =
+      static_cast<int>(std::min<std::size_t>(threads_, std::max<std::size_t>(1, nc / 64)));
   if (n_threads <= 1)
     evaluate_candidates(0, nc, contact_buffer_);
   else
     {
-      // The one place that starts threads: one per extra range for this step, joined
-      // before the sums (a thread pool can replace it without changing any result).
+      // Range 0 goes to contact_buffer_, range t > 0 to thread_contacts_[t - 1]; the ranges
+      // are fixed by n_threads, so which thread runs which range changes nothing.
       thread_contacts_.resize(n_threads - 1);
-      std::vector<std::thread> workers;
-      workers.reserve(n_threads - 1);
+      util::parallel_for(static_cast<unsigned int>(n_threads),
+                         static_cast<std::size_t>(n_threads),
+                         [this, nc, n_threads](std::size_t t, unsigned int) {
+                           evaluate_candidates(nc * t / n_threads,
+                                               nc * (t + 1) / n_threads,
+                                               t == 0 ? contact_buffer_ : thread_contacts_[t - 1]);
+                         });
       for (int t = 1; t < n_threads; ++t)
-        workers.emplace_back([this, t, nc, n_threads] {
-          evaluate_candidates(nc * t / n_threads, nc * (t + 1) / n_threads,
-                              thread_contacts_[t - 1]);
-        });
-      evaluate_candidates(0, nc / n_threads, contact_buffer_);
-      for (std::thread &w : workers)
-        w.join();
-      for (int t = 1; t < n_threads; ++t)
-        contact_buffer_.insert(contact_buffer_.end(),
-                               thread_contacts_[t - 1].begin(),
-                               thread_contacts_[t - 1].end());
+        contact_buffer_.insert(
+            contact_buffer_.end(), thread_contacts_[t - 1].begin(), thread_contacts_[t - 1].end());
     }
   contacts_.swap(contact_buffer_);
 
   for (const Contact &c : contacts_)
     {
-      const int  i  = c.key.i, j = c.key.j;
+      const int  i = c.key.i, j = c.key.j;
       const Vec2 xi = position(i);
       const Vec2 xj = position(j) + image_shift(c.key);
       const Vec2 li = c.point - xi, lj = c.point - xj;
@@ -722,18 +721,19 @@ void Assembly::compute_forces(StepResult &result)
           const Vec2 xi = position(i);
           if (xi.dot(nw) + grains_[i].circumradius <= s)
             continue;
-          const Grain &g = grains_[i];
-          const Vec2  *v = &world_vertices_[vertex_offset_[i]];
+          const Grain &g  = grains_[i];
+          const Vec2  *v  = &world_vertices_[vertex_offset_[i]];
           const int    nv = vertex_offset_[i + 1] - vertex_offset_[i];
           for (int k = 0; k < nv; ++k)
             {
               const double delta = v[k].dot(nw) - s;
               if (delta <= 0)
                 continue;
-              const Vec2   l   = v[k] - xi;
-              const Vec2   vv  = velocity(i) + spin_cross(angular_velocity(i), l);
-              const double vn  = vv.dot(nw) - vw;
-              const Vec2   f   = -(param_.wall_stiffness * delta + param_.wall_damping * g.mass * vn) * nw;
+              const Vec2   l  = v[k] - xi;
+              const Vec2   vv = velocity(i) + spin_cross(angular_velocity(i), l);
+              const double vn = vv.dot(nw) - vw;
+              const Vec2   f =
+                  -(param_.wall_stiffness * delta + param_.wall_damping * g.mass * vn) * nw;
               force_[3 * i] += f.x();
               force_[3 * i + 1] += f.y();
               force_[3 * i + 2] += cross(l, f);
@@ -767,8 +767,8 @@ void Assembly::compute_forces(StepResult &result)
           const double span = std::abs(wall_motion_.d[0][a] + wall_motion_.d[0][b]);
           wall.target_force = wall.target_stress * span;
         }
-      wall_force_[w] = wall_load_[w] - wall.target_force -
-                       wall.damping * wall.mass * wall_motion_.d[1][w];
+      wall_force_[w] =
+          wall_load_[w] - wall.target_force - wall.damping * wall.mass * wall_motion_.d[1][w];
     }
 
   for (auto &field : fields_)
@@ -777,9 +777,9 @@ void Assembly::compute_forces(StepResult &result)
   for (double f : force_)
     if (!std::isfinite(f))
       {
-        result.status  = StepStatus::non_finite;
-        result.message = "non-finite force at step " + std::to_string(result.step) +
-                         " (time step too large?)";
+        result.status = StepStatus::non_finite;
+        result.message =
+            "non-finite force at step " + std::to_string(result.step) + " (time step too large?)";
         return;
       }
 }

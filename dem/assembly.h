@@ -7,8 +7,8 @@
 #include "integrator.h"
 #include "neighbor_search.h"
 #include "polygon_intersection.h"
-#include "wall.h"
 #include "util/assert.h"
+#include "wall.h"
 
 #include <memory>
 #include <string>
@@ -20,9 +20,9 @@ namespace dem
 struct SimulationParameters
 {
   ContactParameters contact;
-  double            wall_stiffness = 160e6; ///< kn of vertex–wall contacts [N/m²]
-  double            wall_damping   = 4e1;   ///< γb [1/s]
-  double            density        = 1e3;   ///< ρ [kg/m³]
+  double            wall_stiffness = 160e6;  ///< kn of vertex–wall contacts [N/m²]
+  double            wall_damping   = 4e1;    ///< γb [1/s]
+  double            density        = 1e3;    ///< ρ [kg/m³]
   double            time_step      = 2.5e-6; ///< dt [s]
   std::string       integrator     = "gear"; ///< gear (c0 = 3/16), gear-3/20, verlet
   /// Verlet-list skin as a fraction of the mean equal-area radius.
@@ -38,29 +38,29 @@ struct SimulationParameters
 struct Grain
 {
   std::vector<Vec2> shape;            ///< vertices relative to the centroid at φ = 0, ccw [m]
-  double            area    = 0;      ///< [m²]
-  double            mass    = 0;      ///< ρ A [kg/m]
-  double            inertia = 0;      ///< ρ ∫|x − c|² dA [kg m]
-  double            radius  = 0;      ///< equal-area radius R [m]
+  double            area         = 0; ///< [m²]
+  double            mass         = 0; ///< ρ A [kg/m]
+  double            inertia      = 0; ///< ρ ∫|x − c|² dA [kg m]
+  double            radius       = 0; ///< equal-area radius R [m]
   double            circumradius = 0; ///< largest vertex distance from the centroid [m]
 };
 
 /// An active grain–grain contact: key, history and the results of the last step.
 struct Contact
 {
-  CandidatePair  key;              ///< grains i < j and the periodic image of j
+  CandidatePair  key; ///< grains i < j and the periodic image of j
   ContactHistory history;
-  Vec2           point    = Vec2::Zero(); ///< centroid of the overlap polygon [m]
-  Vec2           normal   = Vec2::Zero(); ///< n from i to j
-  Vec2           force    = Vec2::Zero(); ///< force on i [N/m]
-  Vec2           branch   = Vec2::Zero(); ///< x_j + H k − x_i [m]
-  Vec2           contact_line = Vec2::Zero(); ///< C of MODEL.md §2 [m]
+  Vec2           point          = Vec2::Zero(); ///< centroid of the overlap polygon [m]
+  Vec2           normal         = Vec2::Zero(); ///< n from i to j
+  Vec2           force          = Vec2::Zero(); ///< force on i [N/m]
+  Vec2           branch         = Vec2::Zero(); ///< x_j + H k − x_i [m]
+  Vec2           contact_line   = Vec2::Zero(); ///< C of MODEL.md §2 [m]
   Vec2           chord_midpoint = Vec2::Zero(); ///< (C1 + C2)/2 of the first chord [m]
-  double         area     = 0;      ///< overlap area [m²]
-  double         normal_elastic = 0; ///< kn A / Lc [N/m]
-  double         slip     = 0;      ///< slipped tangential displacement this step [m]
-  bool           sliding  = false;
-  int            n_crossings = 0;
+  double         area           = 0;            ///< overlap area [m²]
+  double         normal_elastic = 0;            ///< kn A / Lc [N/m]
+  double         slip           = 0;            ///< slipped tangential displacement this step [m]
+  bool           sliding        = false;
+  int            n_crossings    = 0;
 };
 
 /// A vertex–wall contact of the last step.
@@ -92,27 +92,27 @@ struct StepResult
 /// DOF hold x, y, φ of each grain; per wall one value.
 struct AssemblyState
 {
-  SimulationParameters parameters;
-  std::vector<Grain>   grains;
-  std::vector<Wall>    walls;
-  MotionState          grain_motion;     ///< 3 DOFs per grain
-  MotionState          wall_motion;      ///< 1 DOF per wall
-  std::vector<double>  external_force;   ///< constant external forces of the grain DOFs
-  std::vector<double>  grain_force;      ///< generalised forces at the last evaluation
-  std::vector<double>  wall_force;       ///< net force on each wall DOF at the last step [N/m]
-  std::vector<double>  wall_load;        ///< normal load of the grains on each wall [N/m]
-  std::vector<double>  accumulated_slip; ///< ξ per grain [m]
-  std::vector<Contact>       contacts;   ///< sorted by key, without duplicates
+  SimulationParameters       parameters;
+  std::vector<Grain>         grains;
+  std::vector<Wall>          walls;
+  MotionState                grain_motion;   ///< 3 DOFs per grain
+  MotionState                wall_motion;    ///< 1 DOF per wall
+  std::vector<double>        external_force; ///< constant external forces of the grain DOFs
+  std::vector<double>        grain_force;    ///< generalised forces at the last evaluation
+  std::vector<double>        wall_force;     ///< net force on each wall DOF at the last step [N/m]
+  std::vector<double>        wall_load;      ///< normal load of the grains on each wall [N/m]
+  std::vector<double>        accumulated_slip; ///< ξ per grain [m]
+  std::vector<Contact>       contacts;         ///< sorted by key, without duplicates
   std::vector<WallContact>   wall_contacts;
   std::vector<CandidatePair> neighbor_candidates;      ///< Verlet list
   std::vector<Vec2>          neighbor_build_positions; ///< grain positions at its build [m]
-  Mat2                       neighbor_build_cell = Mat2::Identity(); ///< cell at its build
-  double                     neighbor_skin       = 0; ///< [m]
-  bool                       neighbors_valid     = false;
-  bool                       periodic            = false;
-  Mat2                       cell                = Mat2::Identity(); ///< H [m]
-  Mat2                       cell_velocity_gradient = Mat2::Zero();  ///< L [1/s]
-  double                     time                   = 0; ///< [s]
+  Mat2                       neighbor_build_cell    = Mat2::Identity(); ///< cell at its build
+  double                     neighbor_skin          = 0;                ///< [m]
+  bool                       neighbors_valid        = false;
+  bool                       periodic               = false;
+  Mat2                       cell                   = Mat2::Identity(); ///< H [m]
+  Mat2                       cell_velocity_gradient = Mat2::Zero();     ///< L [1/s]
+  double                     time                   = 0;                ///< [s]
   long                       step_count             = 0;
 };
 
@@ -142,11 +142,11 @@ public:
   /// Constant external force and torque on a grain, added every step [N/m], [N].
   void set_external_force(int grain, const Vec2 &force, double torque);
   /// Adds a force field evaluated every step; returns its index. The assembly owns it.
-  int add_force_field(std::unique_ptr<ForceField> field);
-  int n_force_fields() const { return static_cast<int>(fields_.size()); }
+  int               add_force_field(std::unique_ptr<ForceField> field);
+  int               n_force_fields() const { return static_cast<int>(fields_.size()); }
   ForceField       &force_field(int k) { return *fields_.at(k); }
   const ForceField &force_field(int k) const { return *fields_.at(k); }
-  void remove_force_fields() { fields_.clear(); }
+  void              remove_force_fields() { fields_.clear(); }
 
   /// Periodic cell deformation (MODEL.md §3): velocity gradient L of the homogeneous field,
   /// Ḣ = L H. Grain velocities are absolute; a contact across the boundary sees the image
@@ -163,12 +163,12 @@ public:
   StepResult run(long n_steps);
 
   // --- state access -------------------------------------------------------------
-  int           n_grains() const { return static_cast<int>(grains_.size()); }
-  const Grain  &grain(int i) const { return grains_[i]; }
-  Vec2          position(int i) const { return Vec2(motion_.d[0][3 * i], motion_.d[0][3 * i + 1]); }
-  double        orientation(int i) const { return motion_.d[0][3 * i + 2]; }
-  Vec2          velocity(int i) const { return Vec2(motion_.d[1][3 * i], motion_.d[1][3 * i + 1]); }
-  double        angular_velocity(int i) const { return motion_.d[1][3 * i + 2]; }
+  int          n_grains() const { return static_cast<int>(grains_.size()); }
+  const Grain &grain(int i) const { return grains_[i]; }
+  Vec2         position(int i) const { return Vec2(motion_.d[0][3 * i], motion_.d[0][3 * i + 1]); }
+  double       orientation(int i) const { return motion_.d[0][3 * i + 2]; }
+  Vec2         velocity(int i) const { return Vec2(motion_.d[1][3 * i], motion_.d[1][3 * i + 1]); }
+  double       angular_velocity(int i) const { return motion_.d[1][3 * i + 2]; }
   /// World vertices of grain i at the current state.
   std::vector<Vec2> vertices(int i) const;
   /// World vertices of grain i as computed at the last force evaluation (predicted state):
@@ -178,25 +178,25 @@ public:
     FEDEM_ASSERT(i >= 0 && i < n_grains(), "grain index in range");
     return &world_vertices_[vertex_offset_[i]];
   }
-  int         n_vertices(int i) const { return vertex_offset_[i + 1] - vertex_offset_[i]; }
+  int n_vertices(int i) const { return vertex_offset_[i + 1] - vertex_offset_[i]; }
   /// Net force and torque on grain i at the last force evaluation (predicted state).
-  Vec2          net_force(int i) const { return Vec2(force_[3 * i], force_[3 * i + 1]); }
-  double        net_torque(int i) const { return force_[3 * i + 2]; }
+  Vec2   net_force(int i) const { return Vec2(force_[3 * i], force_[3 * i + 1]); }
+  double net_torque(int i) const { return force_[3 * i + 2]; }
 
   const std::vector<Contact>     &contacts() const { return contacts_; }
   const std::vector<WallContact> &wall_contacts() const { return wall_contacts_; }
   int                             n_walls() const { return static_cast<int>(walls_.size()); }
   const Wall                     &wall(int w) const { return walls_[w]; }
   Wall                           &wall(int w) { return walls_[w]; }
-  double wall_position(int w) const { return wall_motion_.d[0][w]; }
-  double wall_velocity(int w) const { return wall_motion_.d[1][w]; }
+  double                          wall_position(int w) const { return wall_motion_.d[0][w]; }
+  double                          wall_velocity(int w) const { return wall_motion_.d[1][w]; }
   /// Normal force of the grains on wall w at the last step (along its normal) [N/m].
   double wall_load(int w) const { return wall_load_[w]; }
 
-  bool        periodic() const { return periodic_; }
-  const Mat2 &cell() const { return cell_; }
-  double      time() const { return time_; }
-  long        step_count() const { return step_count_; }
+  bool                        periodic() const { return periodic_; }
+  const Mat2                 &cell() const { return cell_; }
+  double                      time() const { return time_; }
+  long                        step_count() const { return step_count_; }
   const SimulationParameters &parameters() const { return param_; }
   /// Changes parameters (e.g. μ for preparation); validated.
   void set_parameters(const SimulationParameters &param);
@@ -215,6 +215,8 @@ public:
 
   /// Copy of the complete state without the force fields (see AssemblyState).
   AssemblyState state() const;
+  /// Forces the Verlet list to be rebuilt at the next step (e.g. after grains were moved).
+  void invalidate_neighbors() { neighbors_valid_ = false; }
 
   // Raw motion state for integrator tests and wall drivers.
   MotionState       &grain_motion() { return motion_; }
@@ -231,7 +233,7 @@ public:
   int  threads() const { return threads_; }
 
 private:
-  void       compute_forces(StepResult &result);
+  void compute_forces(StepResult &result);
   /// Narrow phase and contact law of candidate pair `cand` at the predicted state; `old` is
   /// its history (null for a new contact). Appends the contact to out and returns true when
   /// the grains overlap. Reads the assembly only (safe to call from several threads).
@@ -239,14 +241,14 @@ private:
                      const ContactHistory *old,
                      std::vector<Contact> &out) const;
   /// Evaluates candidates_[begin, end) into out (cleared), in order.
-  void       evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const;
-  void       update_world_vertices();
-  void       update_neighbors();
-  void       wrap_into_cell();
-  void       check_finite(StepResult &result) const;
-  Vec2       image_shift(const CandidatePair &p) const;
+  void evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const;
+  void update_world_vertices();
+  void update_neighbors();
+  void wrap_into_cell();
+  void check_finite(StepResult &result) const;
+  Vec2 image_shift(const CandidatePair &p) const;
   /// Adds a grain whose shape and mass properties are taken as given, at rest at the origin.
-  int        add_raw_grain(const Grain &grain);
+  int add_raw_grain(const Grain &grain);
 
   SimulationParameters        param_;
   std::unique_ptr<Integrator> integrator_;
@@ -267,24 +269,24 @@ private:
   bool                       neighbors_valid_ = false;
   double                     skin_            = 0;
 
-  std::vector<int>  vertex_offset_; ///< into world_vertices_, size n_grains + 1
-  std::vector<Vec2> world_vertices_;
-  std::vector<Vec2> box_lo_, box_hi_;  ///< axis-aligned box of each grain's world vertices
-  std::vector<Contact> contact_buffer_; ///< reused storage of the next step's contacts
+  std::vector<int>     vertex_offset_; ///< into world_vertices_, size n_grains + 1
+  std::vector<Vec2>    world_vertices_;
+  std::vector<Vec2>    box_lo_, box_hi_; ///< axis-aligned box of each grain's world vertices
+  std::vector<Contact> contact_buffer_;  ///< reused storage of the next step's contacts
   /// Per-thread contacts of threads 1 … threads_ − 1 (thread 0 writes contact_buffer_).
   std::vector<std::vector<Contact>> thread_contacts_;
   int                               threads_ = 1;
-  std::vector<double>               neighbor_radius_; ///< circumradii for the search
+  std::vector<double>               neighbor_radius_;   ///< circumradii for the search
   std::vector<int>                  wrap_mx_, wrap_my_; ///< image shifts of wrap_into_cell
   NeighborSearchWorkspace           neighbor_work_;
 
   std::vector<std::unique_ptr<ForceField>> fields_;
 
-  bool   periodic_ = false;
-  Mat2   cell_     = Mat2::Identity();
+  bool   periodic_               = false;
+  Mat2   cell_                   = Mat2::Identity();
   Mat2   cell_velocity_gradient_ = Mat2::Zero();
   Mat2   built_cell_             = Mat2::Identity(); ///< cell at the last neighbour build
-  double time_       = 0;
-  long   step_count_ = 0;
+  double time_                   = 0;
+  long   step_count_             = 0;
 };
 } // namespace dem

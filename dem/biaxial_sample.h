@@ -11,8 +11,8 @@
 /// step); the axial test drives it at constant velocity.
 
 #include "assembly.h"
-#include "packing.h"
 #include "membrane.h"
+#include "packing.h"
 #include "voronoi_packing.h"
 
 #include <string>

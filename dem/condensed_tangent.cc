@@ -64,7 +64,7 @@ Eigen::Matrix<double, 2, 6> relative_rows(const Vec2 &ri, const Vec2 &rj, double
 {
   Eigen::Matrix<double, 2, 6> m;
   m << 1, 0, -ri.y() / lbar, -1, 0, rj.y() / lbar, //
-       0, 1, ri.x() / lbar, 0, -1, -rj.x() / lbar;
+      0, 1, ri.x() / lbar, 0, -1, -rj.x() / lbar;
   return m;
 }
 
@@ -85,9 +85,9 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
 {
   if (!a.periodic())
     throw std::invalid_argument("linearise_contacts: the assembly is not periodic");
-  const ContactParameters &cp = a.parameters().contact;
-  const bool              can_slide = std::isfinite(cp.friction);
-  const Mat2              to_reference = (Mat2::Identity() + cell_strain).inverse();
+  const ContactParameters &cp           = a.parameters().contact;
+  const bool               can_slide    = std::isfinite(cp.friction);
+  const Mat2               to_reference = (Mat2::Identity() + cell_strain).inverse();
 
   ContactNetwork net;
   net.n_grains = a.n_grains();
@@ -100,22 +100,22 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
   net.contacts.reserve(a.contacts().size());
   for (const Contact &c : a.contacts())
     {
-      const int    i = c.key.i, j = c.key.j;
-      const double inv_length = 0.5 * (1.0 / a.grain(i).radius + 1.0 / a.grain(j).radius);
-      const Vec2   xi = a.position(i);
-      const Vec2   xj = xi + c.branch;
+      const int     i = c.key.i, j = c.key.j;
+      const double  inv_length = 0.5 * (1.0 / a.grain(i).radius + 1.0 / a.grain(j).radius);
+      const Vec2    xi         = a.position(i);
+      const Vec2    xj         = xi + c.branch;
       LinearContact l;
-      l.i                    = i;
-      l.j                    = j;
-      l.branch               = c.branch;
-      l.reference_branch     = to_reference * c.branch;
-      l.point_arm_i          = c.point - xi;
-      l.point_arm_j          = c.point - xj;
-      l.midpoint_arm_i       = c.chord_midpoint - xi;
-      l.midpoint_arm_j       = c.chord_midpoint - xj;
-      l.normal               = c.normal;
-      l.tangent              = c.history.tangent.squaredNorm() > 0 ? c.history.tangent : perp(c.normal);
-      l.normal_stiffness     = cp.normal_stiffness * c.contact_line.norm() * inv_length;
+      l.i                = i;
+      l.j                = j;
+      l.branch           = c.branch;
+      l.reference_branch = to_reference * c.branch;
+      l.point_arm_i      = c.point - xi;
+      l.point_arm_j      = c.point - xj;
+      l.midpoint_arm_i   = c.chord_midpoint - xi;
+      l.midpoint_arm_j   = c.chord_midpoint - xj;
+      l.normal           = c.normal;
+      l.tangent          = c.history.tangent.squaredNorm() > 0 ? c.history.tangent : perp(c.normal);
+      l.normal_stiffness = cp.normal_stiffness * c.contact_line.norm() * inv_length;
       l.tangential_stiffness = cp.tangential_stiffness;
       l.rotational_stiffness = l.normal_stiffness * c.contact_line.squaredNorm() / 12;
       l.friction             = cp.friction;
@@ -133,8 +133,8 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
               const Vec2 x        = c.chord_midpoint + (k == 0 ? -0.5 : 0.5) * c.contact_line;
               l.crossing_arm_i[k] = x - xi;
               l.crossing_arm_j[k] = x - xj;
-              l.edge_i[k]         = nearest_edge(a.predicted_vertices(i), a.n_vertices(i), Vec2::Zero(), x);
-              l.edge_j[k]         = nearest_edge(a.predicted_vertices(j), a.n_vertices(j), shift_j, x);
+              l.edge_i[k] = nearest_edge(a.predicted_vertices(i), a.n_vertices(i), Vec2::Zero(), x);
+              l.edge_j[k] = nearest_edge(a.predicted_vertices(j), a.n_vertices(j), shift_j, x);
             }
           l.frame_data = true;
           // The overlap again, for the cap R_i of i beyond the chord.
@@ -142,7 +142,8 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
           for (int k = 0; k < a.n_vertices(j); ++k)
             vj[k] = a.predicted_vertices(j)[k] + shift_j;
           ConvexOverlap ov;
-          if (intersect_convex(a.predicted_vertices(i), a.n_vertices(i), vj.data(), a.n_vertices(j), ov) &&
+          if (intersect_convex(
+                  a.predicted_vertices(i), a.n_vertices(i), vj.data(), a.n_vertices(j), ov) &&
               ov.n_crossings == 2 && ov.area > 0)
             {
               // The i-owned edges form one chain between the crossings; with the chord it
@@ -157,20 +158,22 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
                 {
                   // Relative to m: the overlap is tiny against the coordinates.
                   const Vec2 m = c.chord_midpoint;
-                  for (int k = first; ov.owner[k % nv] == 0 && static_cast<int>(chain.size()) < nv; ++k)
+                  for (int k = first; ov.owner[k % nv] == 0 && static_cast<int>(chain.size()) < nv;
+                       ++k)
                     chain.push_back(ov.vertices[k % nv] - m);
                   chain.push_back(ov.vertices[(first + static_cast<int>(chain.size())) % nv] - m);
-                  double area2 = 0;
+                  double area2  = 0;
                   Vec2   moment = Vec2::Zero();
                   for (std::size_t k = 0; k < chain.size(); ++k)
                     {
                       const Vec2  &p0 = chain[k], &p1 = chain[(k + 1) % chain.size()];
-                      const double w  = cross(p0, p1);
+                      const double w = cross(p0, p1);
                       area2 += w;
                       moment += w * (p0 + p1);
                     }
                   // A vertex of j in an edge of i leaves R_i empty (a one-edge chain).
-                  const Vec2 centroid = m + (std::abs(area2) > 0 ? Vec2(moment / (3 * area2)) : Vec2::Zero());
+                  const Vec2 centroid =
+                      m + (std::abs(area2) > 0 ? Vec2(moment / (3 * area2)) : Vec2::Zero());
                   l.overlap_data = true;
                   l.area         = ov.area;
                   l.cap_area     = 0.5 * std::abs(area2);
@@ -184,10 +187,11 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
   return net;
 }
 
-CondensedTangentResult condense_contact_network(const ContactNetwork &net, const CondensationOptions &options)
+CondensedTangentResult condense_contact_network(const ContactNetwork      &net,
+                                                const CondensationOptions &options)
 {
   CondensedTangentResult out;
-  const int              ng = net.n_grains;
+  const int              ng   = net.n_grains;
   const double           lbar = net.rotation_scale;
 
   // Rattlers: grains with fewer than two contacts to kept grains, removed until none is left.
@@ -216,8 +220,8 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
       index[g] = out.n_grains++;
   if (out.n_grains == 0)
     {
-      out.message = "no load-bearing contact network (all " + std::to_string(ng) +
-                    " grains are rattlers)";
+      out.message =
+          "no load-bearing contact network (all " + std::to_string(ng) + " grains are rattlers)";
       return out;
     }
 
@@ -226,7 +230,7 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
   Eigen::MatrixXd                     kge = Eigen::MatrixXd::Zero(n + 2, 3);
   Eigen::Matrix3d                     kee = Eigen::Matrix3d::Zero();
   // K_Eg, dense 3 × n: small compared with the factorisation.
-  Eigen::MatrixXd keg = Eigen::MatrixXd::Zero(3, n);
+  Eigen::MatrixXd keg    = Eigen::MatrixXd::Zero(3, n);
   Eigen::Vector3d stress = Eigen::Vector3d::Zero(); // V σ, all contacts
   for (const LinearContact &c : net.contacts)
     stress += stress_map(c.branch) * c.force;
@@ -273,14 +277,15 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
               }
             // dX = w_i(X) − e_i cross(δ(X), e_j)/cross(e_i, e_j), δ_E = −G d_ref.
             const Eigen::Matrix<double, 2, 6> delta =
-              relative_rows(c.crossing_arm_i[e], c.crossing_arm_j[e], lbar);
+                relative_rows(c.crossing_arm_i[e], c.crossing_arm_j[e], lbar);
             Eigen::Matrix<double, 2, 6> wi = delta;
             wi.rightCols<3>().setZero();
             const Eigen::RowVector2d          rho(ej.y(), -ej.x());
             const Eigen::Matrix<double, 2, 6> dx   = wi - ei * (rho * delta) / c12;
             const Eigen::Matrix<double, 2, 3> dx_e = ei * (rho * g) / c12;
-            const Eigen::RowVector2d pc = perp(c.contact_line).transpose() / c.contact_line.squaredNorm();
-            const double             sign = e == 0 ? -1.0 : 1.0; // C = X_end − X_start
+            const Eigen::RowVector2d          pc =
+                perp(c.contact_line).transpose() / c.contact_line.squaredNorm();
+            const double sign = e == 0 ? -1.0 : 1.0; // C = X_end − X_start
             ag += sign * pc * dx;
             bg += sign * pc * dx_e;
           }
@@ -290,38 +295,38 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
       k += qg * ag;
       // Motion of P in the torques: dτ_i = cross(dP − ũ_i, f), dτ_j = −cross(dP − w_j(x_j), f),
       // dP = w_j(P) + [A_Ri δ(c_Ri) + (m − P)|C| n·δ(m) + t (t⊥·n) dθ |C|³/12]/A.
-      Eigen::Matrix<double, 2, 6> tau = Eigen::Matrix<double, 2, 6>::Zero(); // rows: τ_i, τ_j
+      Eigen::Matrix<double, 2, 6> tau   = Eigen::Matrix<double, 2, 6>::Zero(); // rows: τ_i, τ_j
       Eigen::Matrix<double, 2, 3> tau_e = Eigen::Matrix<double, 2, 3>::Zero();
       const bool                  with_point = options.point_motion && c.overlap_data;
       if (with_point)
         {
-          const double clen = c.contact_line.norm();
-          const Vec2   tc   = c.contact_line / clen;
+          const double                clen = c.contact_line.norm();
+          const Vec2                  tc   = c.contact_line / clen;
           Eigen::Matrix<double, 2, 6> dp =
-            c.cap_area * relative_rows(c.cap_arm_i, c.cap_arm_j, lbar) +
-            (c.midpoint_arm_i - c.point_arm_i) * clen * c.normal.transpose() *
-              relative_rows(c.midpoint_arm_i, c.midpoint_arm_j, lbar);
+              c.cap_area * relative_rows(c.cap_arm_i, c.cap_arm_j, lbar) +
+              (c.midpoint_arm_i - c.point_arm_i) * clen * c.normal.transpose() *
+                  relative_rows(c.midpoint_arm_i, c.midpoint_arm_j, lbar);
           Eigen::Matrix<double, 1, 6> turn = Eigen::Matrix<double, 1, 6>::Zero();
-          turn(2) = 1 / lbar;
-          turn(5) = -1 / lbar;
+          turn(2)                          = 1 / lbar;
+          turn(5)                          = -1 / lbar;
           dp += tc * (perp(tc).dot(c.normal) * clen * clen * clen / 12) * turn;
           // δ_E = −g everywhere: A_Ri + (m − P)|C| n·(−g d) terms.
-          Eigen::Matrix<double, 2, 3> dp_e =
-            -c.cap_area * g - (c.midpoint_arm_i - c.point_arm_i) * clen * c.normal.transpose() * g;
+          Eigen::Matrix<double, 2, 3> dp_e = -c.cap_area * g - (c.midpoint_arm_i - c.point_arm_i) *
+                                                                   clen * c.normal.transpose() * g;
           dp /= c.area;
           dp_e /= c.area;
           Eigen::Matrix<double, 2, 6> wj = Eigen::Matrix<double, 2, 6>::Zero();
           wj << 0, 0, 0, 1, 0, -c.point_arm_j.y() / lbar, 0, 0, 0, 0, 1, c.point_arm_j.x() / lbar;
           dp += wj;
           dp_e += g;
-          const Eigen::RowVector2d rho_f(c.force.y(), -c.force.x()); // cross(v, f) = rho_f v
+          const Eigen::RowVector2d    rho_f(c.force.y(), -c.force.x()); // cross(v, f) = rho_f v
           Eigen::Matrix<double, 2, 6> ui = Eigen::Matrix<double, 2, 6>::Zero(), uj = ui;
           ui(0, 0) = ui(1, 1) = 1;
           uj(0, 3) = uj(1, 4) = 1;
-          tau.row(0)   = rho_f * (dp - ui);
-          tau.row(1)   = -rho_f * (dp - uj);
-          tau_e.row(0) = rho_f * dp_e;
-          tau_e.row(1) = -rho_f * (dp_e - g);
+          tau.row(0)          = rho_f * (dp - ui);
+          tau.row(1)          = -rho_f * (dp - uj);
+          tau_e.row(0)        = rho_f * dp_e;
+          tau_e.row(1)        = -rho_f * (dp_e - g);
         }
 
       // Geometry of the stress: (1/V) sym((G d_ref + ũ_j − ũ_i) ⊗ f).
@@ -329,8 +334,12 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
       if (options.stress_geometry)
         kee += sf * g;
 
-      const int dof[6] = {3 * index[c.i], 3 * index[c.i] + 1, 3 * index[c.i] + 2,
-                          3 * index[c.j], 3 * index[c.j] + 1, 3 * index[c.j] + 2};
+      const int dof[6] = {3 * index[c.i],
+                          3 * index[c.i] + 1,
+                          3 * index[c.i] + 2,
+                          3 * index[c.j],
+                          3 * index[c.j] + 1,
+                          3 * index[c.j] + 2};
       for (int r = 0; r < 6; ++r)
         {
           const double kr = with_point ? 0.0 : c.rotational_stiffness / (lbar * lbar);
@@ -408,7 +417,8 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
         break;
       v = w / norm_inv;
     }
-  out.reciprocal_condition = std::isfinite(norm_inv) && norm_inv > 0 ? 1.0 / (norm_k * norm_inv) : 0.0;
+  out.reciprocal_condition =
+      std::isfinite(norm_inv) && norm_inv > 0 ? 1.0 / (norm_k * norm_inv) : 0.0;
   if (!(out.reciprocal_condition >= 1e-12))
     {
       std::ostringstream msg;
@@ -429,7 +439,8 @@ CondensedTangentResult condense_contact_network(const ContactNetwork &net, const
   return out;
 }
 
-CondensedTangentResult condensed_tangent(const PeriodicRveState &state, const CondensationOptions &options)
+CondensedTangentResult condensed_tangent(const PeriodicRveState    &state,
+                                         const CondensationOptions &options)
 {
   const Assembly &a = state.assembly;
   if (a.n_walls() > 0 || a.n_force_fields() > 0)

@@ -60,22 +60,22 @@ namespace dem
 /// (for j: from the centroid of the image x_j + H k).
 struct LinearContact
 {
-  int    i = 0, j = 0;                    ///< grains (i == j allowed: a grain and its own image)
-  Vec2   branch           = Vec2::Zero(); ///< d = x_j + H k − x_i, current [m]
-  Vec2   reference_branch = Vec2::Zero(); ///< (I + E)⁻¹ d [m]
-  Vec2   point_arm_i      = Vec2::Zero(); ///< P − x_i [m]
-  Vec2   point_arm_j      = Vec2::Zero(); ///< P − x_j − H k [m]
-  Vec2   midpoint_arm_i   = Vec2::Zero(); ///< m − x_i [m]
-  Vec2   midpoint_arm_j   = Vec2::Zero(); ///< m − x_j − H k [m]
-  Vec2   normal           = Vec2::Zero(); ///< n, from i towards j
-  Vec2   tangent          = Vec2::Zero(); ///< t
-  double normal_stiffness = 0;            ///< k_n,eff = kn |C|/Lc [N/m²]
-  double tangential_stiffness = 0;        ///< kt [N/m²]
-  double rotational_stiffness = 0;        ///< k_r = kn |C|³/(12 Lc) [N], without overlap data
-  bool   sliding          = false;        ///< df_t = s μ df_n instead of kt δ_t
-  double sliding_sign     = 0;            ///< s = ±1 (sign of the tangential elastic force)
-  double friction         = 0;            ///< μ [-]
-  Vec2   force            = Vec2::Zero(); ///< f on i (elastic, at rest) [N/m]
+  int    i = 0, j = 0; ///< grains (i == j allowed: a grain and its own image)
+  Vec2   branch               = Vec2::Zero(); ///< d = x_j + H k − x_i, current [m]
+  Vec2   reference_branch     = Vec2::Zero(); ///< (I + E)⁻¹ d [m]
+  Vec2   point_arm_i          = Vec2::Zero(); ///< P − x_i [m]
+  Vec2   point_arm_j          = Vec2::Zero(); ///< P − x_j − H k [m]
+  Vec2   midpoint_arm_i       = Vec2::Zero(); ///< m − x_i [m]
+  Vec2   midpoint_arm_j       = Vec2::Zero(); ///< m − x_j − H k [m]
+  Vec2   normal               = Vec2::Zero(); ///< n, from i towards j
+  Vec2   tangent              = Vec2::Zero(); ///< t
+  double normal_stiffness     = 0;            ///< k_n,eff = kn |C|/Lc [N/m²]
+  double tangential_stiffness = 0;            ///< kt [N/m²]
+  double rotational_stiffness = 0;            ///< k_r = kn |C|³/(12 Lc) [N], without overlap data
+  bool   sliding              = false;        ///< df_t = s μ df_n instead of kt δ_t
+  double sliding_sign         = 0;            ///< s = ±1 (sign of the tangential elastic force)
+  double friction             = 0;            ///< μ [-]
+  Vec2   force                = Vec2::Zero(); ///< f on i (elastic, at rest) [N/m]
   /// Frame rotation data (two-crossing contacts): X_start, X_end = m ∓ C/2 measured from x_i
   /// and from x_j + H k, and the edges of i and j through each crossing.
   bool                frame_data = false;
@@ -83,10 +83,10 @@ struct LinearContact
   Vec2                contact_line = Vec2::Zero(); ///< C = X_end − X_start [m]
   /// Overlap data for the motion of P (two-crossing contacts).
   bool   overlap_data = false;
-  double area         = 0;            ///< A [m²]
-  double cap_area     = 0;            ///< A_Ri: the part of the overlap bounded by i's edges and the chord [m²]
-  Vec2   cap_arm_i    = Vec2::Zero(); ///< c_Ri − x_i [m]
-  Vec2   cap_arm_j    = Vec2::Zero(); ///< c_Ri − x_j − H k [m]
+  double area         = 0; ///< A [m²]
+  double cap_area  = 0; ///< A_Ri: the part of the overlap bounded by i's edges and the chord [m²]
+  Vec2   cap_arm_i = Vec2::Zero(); ///< c_Ri − x_i [m]
+  Vec2   cap_arm_j = Vec2::Zero(); ///< c_Ri − x_j − H k [m]
 };
 
 /// Which of the optional first-order terms the condensation includes.
@@ -100,7 +100,7 @@ struct CondensationOptions
 /// The linearised contact network of a periodic cell.
 struct ContactNetwork
 {
-  int                        n_grains = 0;
+  int                        n_grains       = 0;
   double                     rotation_scale = 1; ///< ℓ̄ [m]
   double                     volume         = 0; ///< V = |det H| [m²]
   std::vector<LinearContact> contacts;
@@ -110,14 +110,14 @@ struct ContactNetwork
 struct CondensedTangentResult
 {
   bool        ok = false;
-  std::string message;                     ///< the reason when !ok
-  Matrix3     tangent = Matrix3::Zero();   ///< C = (1/V)(K_EE − K_Eg K_gg⁻¹ K_gE), Voigt [Pa]
-  Matrix3     affine  = Matrix3::Zero();   ///< (1/V) K_EE: the stiffness without fluctuations [Pa]
-  int         n_grains   = 0; ///< grains kept (rattlers removed)
-  int         n_rattlers = 0; ///< grains removed, iteratively, for fewer than two contacts
-  int         n_contacts = 0; ///< contacts between kept grains
-  int         n_sliding  = 0; ///< of those, sliding
-  double      reciprocal_condition = 0; ///< estimate of 1/(‖K‖∞ ‖K⁻¹‖) of the bordered K_gg
+  std::string message;                      ///< the reason when !ok
+  Matrix3     tangent    = Matrix3::Zero(); ///< C = (1/V)(K_EE − K_Eg K_gg⁻¹ K_gE), Voigt [Pa]
+  Matrix3     affine     = Matrix3::Zero(); ///< (1/V) K_EE: the stiffness without fluctuations [Pa]
+  int         n_grains   = 0;               ///< grains kept (rattlers removed)
+  int         n_rattlers = 0;      ///< grains removed, iteratively, for fewer than two contacts
+  int         n_contacts = 0;      ///< contacts between kept grains
+  int         n_sliding  = 0;      ///< of those, sliding
+  double reciprocal_condition = 0; ///< estimate of 1/(‖K‖∞ ‖K⁻¹‖) of the bordered K_gg
 };
 
 /// Linearises the grain–grain contacts of a periodic assembly at its last force evaluation
@@ -137,7 +137,7 @@ CondensedTangentResult condense_contact_network(const ContactNetwork      &netwo
 
 /// linearise_contacts() and condense_contact_network() for an RVE state; !ok also for walls
 /// or force fields (not linearised).
-CondensedTangentResult condensed_tangent(const PeriodicRveState  &state,
+CondensedTangentResult condensed_tangent(const PeriodicRveState    &state,
                                          const CondensationOptions &options = {});
 
 /// ‖A − B‖_F / ‖B‖_F (‖A‖_F when B = 0).

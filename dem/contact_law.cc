@@ -44,8 +44,8 @@ ContactForce evaluate_contact(const ContactParameters &param,
                               ContactHistory          &history)
 {
   ContactForce out;
-  const double vn = kin.rel_velocity.dot(kin.normal);
-  const double vt = kin.rel_velocity.dot(kin.tangent);
+  const double vn    = kin.rel_velocity.dot(kin.normal);
+  const double vt    = kin.rel_velocity.dot(kin.tangent);
   out.normal_elastic = param.normal_stiffness * kin.area * kin.inv_length;
 
   double       dxt   = history.tangential_displacement + vt * dt;

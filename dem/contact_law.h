@@ -33,22 +33,22 @@ struct ContactHistory
 /// Geometry and kinematics of one contact at the current (predicted) state.
 struct ContactKinematics
 {
-  double area        = 0;            ///< overlap area A [m²]
-  double inv_length  = 0;            ///< 1/Lc = ½(1/Ri + 1/Rj) [1/m] (MODEL.md §2 choice)
-  double eff_mass    = 0;            ///< m_eff = (1/m_i + 1/m_j)⁻¹ [kg/m]
-  Vec2   normal      = Vec2::Zero(); ///< n, from i towards j
-  Vec2   tangent     = Vec2::Zero(); ///< t, continuous with the history's tangent
+  double area         = 0;            ///< overlap area A [m²]
+  double inv_length   = 0;            ///< 1/Lc = ½(1/Ri + 1/Rj) [1/m] (MODEL.md §2 choice)
+  double eff_mass     = 0;            ///< m_eff = (1/m_i + 1/m_j)⁻¹ [kg/m]
+  Vec2   normal       = Vec2::Zero(); ///< n, from i towards j
+  Vec2   tangent      = Vec2::Zero(); ///< t, continuous with the history's tangent
   Vec2   rel_velocity = Vec2::Zero(); ///< v_c of i relative to j at the application point [m/s]
 };
 
 /// Outcome of the contact law for one step.
 struct ContactForce
 {
-  Vec2   force_on_i       = Vec2::Zero(); ///< f; grain j receives −f [N/m]
-  double normal_elastic   = 0;            ///< kn A / Lc [N/m]
-  double tangential_elastic = 0;          ///< kt Δx_t after truncation [N/m]
-  double slip             = 0;            ///< |truncated part of Δx_t| this step [m]
-  bool   sliding          = false;
+  Vec2   force_on_i         = Vec2::Zero(); ///< f; grain j receives −f [N/m]
+  double normal_elastic     = 0;            ///< kn A / Lc [N/m]
+  double tangential_elastic = 0;            ///< kt Δx_t after truncation [N/m]
+  double slip               = 0;            ///< |truncated part of Δx_t| this step [m]
+  bool   sliding            = false;
 };
 
 /// Orients the tangent from the contact line C (MODEL.md §2): t = ±C/|C|, keeping

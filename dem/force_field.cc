@@ -7,7 +7,8 @@ namespace dem
 namespace
 {
 template <class Map>
-const typename Map::mapped_type &entry(const Map &m, const ForceFieldState &s, const std::string &name)
+const typename Map::mapped_type &
+entry(const Map &m, const ForceFieldState &s, const std::string &name)
 {
   const auto it = m.find(name);
   if (it == m.end())

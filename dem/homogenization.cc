@@ -117,9 +117,8 @@ double sliding_fraction(const Assembly &a)
 {
   if (a.contacts().empty())
     return 0;
-  const long n = std::count_if(a.contacts().begin(), a.contacts().end(), [](const Contact &c) {
-    return c.sliding;
-  });
+  const long n = std::count_if(
+      a.contacts().begin(), a.contacts().end(), [](const Contact &c) { return c.sliding; });
   return static_cast<double>(n) / a.contacts().size();
 }
 } // namespace dem

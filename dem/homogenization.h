@@ -35,6 +35,12 @@ double sliding_fraction(const Assembly &a);
 double elastic_energy(const Assembly &a);
 
 /// Symmetric and antisymmetric parts of a tensor.
-inline Mat2 symmetric_part(const Mat2 &m) { return 0.5 * (m + m.transpose()); }
-inline Mat2 antisymmetric_part(const Mat2 &m) { return 0.5 * (m - m.transpose()); }
+inline Mat2 symmetric_part(const Mat2 &m)
+{
+  return 0.5 * (m + m.transpose());
+}
+inline Mat2 antisymmetric_part(const Mat2 &m)
+{
+  return 0.5 * (m - m.transpose());
+}
 } // namespace dem

@@ -5,7 +5,7 @@
 namespace dem
 {
 GearIntegrator::GearIntegrator(double c0)
-  : coeff_{c0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0}
+    : coeff_{c0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0}
 {
   check_range("gear_c0", c0, 0, 1, true, false);
 }

@@ -770,8 +770,9 @@ ForceFieldState Membrane::state() const
       n["point_wall"].push_back(p.wall);
     }
   for (const MembraneSegment &g : segments_)
-    n["segment"].insert(n["segment"].end(),
-                        {g.first, g.second, g.edge_grain, g.loaded ? 1 : 0, g.first_wall, g.second_wall});
+    n["segment"].insert(
+        n["segment"].end(),
+        {g.first, g.second, g.edge_grain, g.loaded ? 1 : 0, g.first_wall, g.second_wall});
   for (const BoundaryForce &f : forces_)
     {
       put(r["force_point"], f.point);
@@ -782,8 +783,8 @@ ForceFieldState Membrane::state() const
   for (std::uint64_t sig : signatures_)
     n["signatures"].push_back(to_int(sig));
   n["flags"]         = {static_cast<std::int64_t>(status_),
-                        frozen_ ? 1 : 0,
-                        detection_requested_ ? 1 : 0,
+                frozen_ ? 1 : 0,
+                detection_requested_ ? 1 : 0,
                         steps_since_detection_,
                         n_detections_,
                         n_changes_};

@@ -26,9 +26,9 @@ struct MotionState
       v.resize(n, 0.0);
     inv_mass.resize(n, 0.0);
   }
-  double       &position(std::size_t i) { return d[0][i]; }
-  double        position(std::size_t i) const { return d[0][i]; }
-  double       &velocity(std::size_t i) { return d[1][i]; }
-  double        velocity(std::size_t i) const { return d[1][i]; }
+  double &position(std::size_t i) { return d[0][i]; }
+  double  position(std::size_t i) const { return d[0][i]; }
+  double &velocity(std::size_t i) { return d[1][i]; }
+  double  velocity(std::size_t i) const { return d[1][i]; }
 };
 } // namespace dem

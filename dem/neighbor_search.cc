@@ -8,7 +8,10 @@ namespace dem
 {
 namespace
 {
-bool close_enough(const Vec2 &d, double cut) { return d.squaredNorm() < cut * cut; }
+bool close_enough(const Vec2 &d, double cut)
+{
+  return d.squaredNorm() < cut * cut;
+}
 
 /// Heights of the parallelogram spanned by the columns of H (distance between
 /// opposite sides).
@@ -20,16 +23,16 @@ void cell_heights(const Mat2 &h, double &h1, double &h2)
 }
 } // namespace
 
-void find_candidate_pairs_brute_force(const std::vector<Vec2>   &position,
-                                      const std::vector<double> &radius,
-                                      double                     skin,
-                                      bool                       periodic,
-                                      const Mat2                &cell,
+void find_candidate_pairs_brute_force(const std::vector<Vec2>    &position,
+                                      const std::vector<double>  &radius,
+                                      double                      skin,
+                                      bool                        periodic,
+                                      const Mat2                 &cell,
                                       std::vector<CandidatePair> &out)
 {
   out.clear();
-  const int n   = static_cast<int>(position.size());
-  const int kr  = periodic ? 1 : 0;
+  const int n  = static_cast<int>(position.size());
+  const int kr = periodic ? 1 : 0;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
       for (int kx = -kr; kx <= kr; ++kx)
@@ -43,22 +46,22 @@ void find_candidate_pairs_brute_force(const std::vector<Vec2>   &position,
   std::sort(out.begin(), out.end());
 }
 
-void find_candidate_pairs(const std::vector<Vec2>   &position,
-                          const std::vector<double> &radius,
-                          double                     skin,
-                          bool                       periodic,
-                          const Mat2                &cell,
+void find_candidate_pairs(const std::vector<Vec2>    &position,
+                          const std::vector<double>  &radius,
+                          double                      skin,
+                          bool                        periodic,
+                          const Mat2                 &cell,
                           std::vector<CandidatePair> &out)
 {
   NeighborSearchWorkspace work;
   find_candidate_pairs(position, radius, skin, periodic, cell, out, work);
 }
 
-void find_candidate_pairs(const std::vector<Vec2>   &position,
-                          const std::vector<double> &radius,
-                          double                     skin,
-                          bool                       periodic,
-                          const Mat2                &cell,
+void find_candidate_pairs(const std::vector<Vec2>    &position,
+                          const std::vector<double>  &radius,
+                          double                      skin,
+                          bool                        periodic,
+                          const Mat2                 &cell,
                           std::vector<CandidatePair> &out,
                           NeighborSearchWorkspace    &work)
 {
@@ -103,7 +106,8 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
       // At most about 2n bins, so that a scattered assembly cannot exhaust the memory.
       const double max_bins = 2.0 * n + 16;
       nb1 = static_cast<int>(std::clamp(std::floor(span.x() / cut), 1.0, max_bins));
-      nb2 = static_cast<int>(std::clamp(std::floor(span.y() / cut), 1.0, std::max(1.0, max_bins / nb1)));
+      nb2 = static_cast<int>(
+          std::clamp(std::floor(span.y() / cut), 1.0, std::max(1.0, max_bins / nb1)));
       to_scaled       = Mat2::Identity();
       to_scaled(0, 0) = 1.0 / span.x();
       to_scaled(1, 1) = 1.0 / span.y();
@@ -167,8 +171,7 @@ void find_candidate_pairs(const std::vector<Vec2>   &position,
                 if (j <= i)
                   continue;
                 if (close_enough(position[j] + shift - position[i], radius[i] + radius[j] + skin))
-                  out.push_back(
-                    {i, j, static_cast<std::int8_t>(kx), static_cast<std::int8_t>(ky)});
+                  out.push_back({i, j, static_cast<std::int8_t>(kx), static_cast<std::int8_t>(ky)});
               }
           }
     }

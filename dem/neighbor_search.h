@@ -44,26 +44,26 @@ struct NeighborSearchWorkspace
 /// the positions must lie inside it (scaled coordinates in [0, 1)) and each cell height
 /// must exceed the largest cut-off, so that only the nearest images can touch; otherwise
 /// std::runtime_error is thrown.
-void find_candidate_pairs(const std::vector<Vec2>   &position,
-                          const std::vector<double> &radius,
-                          double                     skin,
-                          bool                       periodic,
-                          const Mat2                &cell,
+void find_candidate_pairs(const std::vector<Vec2>    &position,
+                          const std::vector<double>  &radius,
+                          double                      skin,
+                          bool                        periodic,
+                          const Mat2                 &cell,
                           std::vector<CandidatePair> &out);
 /// The same search with caller-owned storage of the bins.
-void find_candidate_pairs(const std::vector<Vec2>   &position,
-                          const std::vector<double> &radius,
-                          double                     skin,
-                          bool                       periodic,
-                          const Mat2                &cell,
+void find_candidate_pairs(const std::vector<Vec2>    &position,
+                          const std::vector<double>  &radius,
+                          double                      skin,
+                          bool                        periodic,
+                          const Mat2                 &cell,
                           std::vector<CandidatePair> &out,
                           NeighborSearchWorkspace    &work);
 
 /// Reference O(N²) version of find_candidate_pairs, for tests.
-void find_candidate_pairs_brute_force(const std::vector<Vec2>   &position,
-                                      const std::vector<double> &radius,
-                                      double                     skin,
-                                      bool                       periodic,
-                                      const Mat2                &cell,
+void find_candidate_pairs_brute_force(const std::vector<Vec2>    &position,
+                                      const std::vector<double>  &radius,
+                                      double                      skin,
+                                      bool                        periodic,
+                                      const Mat2                 &cell,
                                       std::vector<CandidatePair> &out);
 } // namespace dem

@@ -45,11 +45,8 @@ void BoxOptions::validate() const
   check_range("min_area_fraction", min_area_fraction, 0, 1);
 }
 
-std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
-                                    double                   x0,
-                                    double                   y0,
-                                    double                   x1,
-                                    double                   y1)
+std::vector<Vec2>
+clip_to_rectangle(const std::vector<Vec2> &polygon, double x0, double y0, double x1, double y1)
 {
   const Vec2    box[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
   ConvexOverlap ov;
@@ -137,20 +134,23 @@ Assembly make_box_packing(const VoronoiTessellation  &tess,
     return wall;
   };
   Wall bottom = make_wall(Vec2(0, -1), 0, false, options.axial_stress, 0);
-  Wall top    = make_wall(Vec2(0, 1), h, options.axial_force_control, options.axial_stress,
-                       -options.axial_velocity);
-  Wall left   = make_wall(Vec2(-1, 0), 0, false, options.lateral_stress, 0);
-  Wall right  = make_wall(Vec2(1, 0), w, options.lateral_force_control, options.lateral_stress,
-                        -options.lateral_velocity);
+  Wall top    = make_wall(
+      Vec2(0, 1), h, options.axial_force_control, options.axial_stress, -options.axial_velocity);
+  Wall left  = make_wall(Vec2(-1, 0), 0, false, options.lateral_stress, 0);
+  Wall right = make_wall(Vec2(1, 0),
+                         w,
+                         options.lateral_force_control,
+                         options.lateral_stress,
+                         -options.lateral_velocity);
   if (options.axial_force_control)
     {
-      bottom.control = WallControl::force;
+      bottom.control    = WallControl::force;
       top.span_walls[0] = bottom.span_walls[0] = box_left;
       top.span_walls[1] = bottom.span_walls[1] = box_right;
     }
   if (options.lateral_force_control)
     {
-      left.control      = WallControl::force;
+      left.control       = WallControl::force;
       left.span_walls[0] = right.span_walls[0] = box_bottom;
       left.span_walls[1] = right.span_walls[1] = box_top;
     }
@@ -167,7 +167,7 @@ Assembly make_periodic_packing(const VoronoiTessellation  &tess,
   Assembly a(parameters);
   for (const auto &cell : tess.cells)
     a.add_grain(cell);
-  Mat2 h = Mat2::Zero();
+  Mat2 h  = Mat2::Zero();
   h(0, 0) = tess.width;
   h(1, 1) = tess.height;
   a.set_periodic_cell(h);

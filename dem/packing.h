@@ -21,8 +21,8 @@ struct BoxOptions
 {
   /// Compressive stresses on the walls [Pa]: axial (top/bottom, axis 1 = y) and lateral
   /// (left/right, axis 2 = x). Used by the walls under force control.
-  double axial_stress   = 160e3;
-  double lateral_stress = 160e3;
+  double axial_stress          = 160e3;
+  double lateral_stress        = 160e3;
   bool   axial_force_control   = true; ///< false: top/bottom walls at prescribed velocity
   bool   lateral_force_control = true;
   double axial_velocity   = 0; ///< speed of the top wall towards the sample (bottom fixed) [m/s]
@@ -52,11 +52,8 @@ Assembly make_periodic_packing(const VoronoiTessellation  &tessellation,
                                const SimulationParameters &parameters);
 
 /// Clips a convex counter-clockwise polygon to the rectangle [x0, x1] × [y0, y1].
-std::vector<Vec2> clip_to_rectangle(const std::vector<Vec2> &polygon,
-                                    double                   x0,
-                                    double                   y0,
-                                    double                   x1,
-                                    double                   y1);
+std::vector<Vec2>
+clip_to_rectangle(const std::vector<Vec2> &polygon, double x0, double y0, double x1, double y1);
 
 /// Adds the cells of a tessellation clipped to [0, W] × [0, H] as grains (MODEL.md §5 perfect
 /// packing, no walls); pieces smaller than min_area_fraction ℓ² are dropped. Returns the

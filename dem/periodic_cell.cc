@@ -65,8 +65,7 @@ void RelaxationCriteria::validate() const
 }
 
 PeriodicCellControl::PeriodicCellControl(const Assembly &a, const CellServoParameters &servo)
-  : servo_(servo)
-  , h0_(a.cell())
+    : servo_(servo), h0_(a.cell())
 {
   if (!a.periodic())
     throw std::invalid_argument("PeriodicCellControl: the assembly is not periodic");
@@ -144,14 +143,14 @@ void PeriodicCellControl::reset_coupling()
       coupling_(s[i], k[j]) = a(i, j);
 }
 
-RelaxationResult PeriodicCellControl::measure_coupling(const Assembly          &a,
-                                                       double                   pilot_strain,
+RelaxationResult PeriodicCellControl::measure_coupling(const Assembly           &a,
+                                                       double                    pilot_strain,
                                                        const RelaxationCriteria &criteria)
 {
   check_range("pilot_strain", pilot_strain, 0, std::numeric_limits<double>::infinity(), true, true);
   if (stress_mask() == 0 || !ramping())
     throw std::logic_error(
-      "measure_coupling: needs a running strain ramp and a stress-controlled component");
+        "measure_coupling: needs a running strain ramp and a stress-controlled component");
   if (stress_mask() != coupling_modes_)
     reset_coupling();
   double largest = 0;
@@ -253,8 +252,8 @@ StepResult PeriodicCellControl::step(Assembly &a)
         rate[c] = (next[c] - strain_[c]) / dt;
       }
   // The last step of a ramp is a partial one (ΔE_k below Ė_k dt): no adaptation there.
-  const bool adapt = servo_.adaptation_ratio > 0 && nominal_norm2 > 0 && !ramp_ended;
-  const double kt = servo_.stiffness * servo_.time_constant;
+  const bool   adapt = servo_.adaptation_ratio > 0 && nominal_norm2 > 0 && !ramp_ended;
+  const double kt    = servo_.stiffness * servo_.time_constant;
   for (int c = 0; c < 3; ++c)
     if (mode_[c] == CellControlMode::stress)
       {
@@ -266,9 +265,9 @@ StepResult PeriodicCellControl::step(Assembly &a)
           for (int k = 0; k < 3; ++k)
             coupling_(c, k) += dt / (servo_.adaptation_ratio * servo_.time_constant) *
                                (error / kt) * nominal[k] / nominal_norm2;
-        const double r = std::clamp(feed_forward + error / kt, -servo_.max_strain_rate,
-                                    servo_.max_strain_rate);
-        next[c]        = strain_[c] + r * dt;
+        const double r =
+            std::clamp(feed_forward + error / kt, -servo_.max_strain_rate, servo_.max_strain_rate);
+        next[c] = strain_[c] + r * dt;
       }
   const Mat2 e_new = strain_matrix(next);
   const Mat2 e_dot = (e_new - strain_matrix(strain_)) / dt;
@@ -282,7 +281,8 @@ StepResult PeriodicCellControl::step(Assembly &a)
     {
       const Vec2 centre = mean_position(a);
       for (int i = 0; i < a.n_grains(); ++i)
-        a.set_grain_velocity(i, a.velocity(i) + dl * (a.position(i) - centre), a.angular_velocity(i));
+        a.set_grain_velocity(
+            i, a.velocity(i) + dl * (a.position(i) - centre), a.angular_velocity(i));
     }
   strain_ = next;
   a.set_cell(f_new * h0_);
@@ -348,7 +348,7 @@ std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl 
         return "";
       snapshot(v[k]);
     }
-  int    top = -1;
+  int    top        = -1;
   double top_energy = 0;
   for (int i = 0; i < n; ++i)
     {
@@ -421,8 +421,8 @@ RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const Relaxati
   crit.validate();
   RelaxationResult res;
   const double     volume = std::abs(a.cell().determinant());
-  res.kinetic_scale       = volume * crit.stress_scale * crit.stress_scale /
-                      a.parameters().contact.normal_stiffness;
+  res.kinetic_scale =
+      volume * crit.stress_scale * crit.stress_scale / a.parameters().contact.normal_stiffness;
   while (res.steps < crit.max_steps)
     {
       res.step = control.run(a, crit.check_interval);
@@ -531,8 +531,8 @@ void PeriodicCellControl::load_state(const std::string &in, std::size_t &offset)
   get_matrix(in, offset, h0_);
   for (int c = 0; c < 3; ++c)
     {
-      strain_[c]       = get<double>(in, offset);
-      const auto mode  = get<std::int32_t>(in, offset);
+      strain_[c]      = get<double>(in, offset);
+      const auto mode = get<std::int32_t>(in, offset);
       if (mode != static_cast<std::int32_t>(CellControlMode::strain) &&
           mode != static_cast<std::int32_t>(CellControlMode::stress))
         throw std::runtime_error("PeriodicCellControl::load_state: invalid control mode " +

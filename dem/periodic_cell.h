@@ -52,14 +52,13 @@ struct CellServoParameters
   /// Upper bound of the servo strain rate [1/s].
   double max_strain_rate = 2.0;
   /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are
-  /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A = −D_SS⁻¹ D_SK
-  /// for a stiffness D) starts from a pilot (PeriodicCellControl::measure_coupling), from the
-  /// stiffness estimate (set_stiffness_estimate) or from zero, and is corrected online as a
-  /// secant estimate:
-  /// dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last, partial
-  /// step of a ramp), which moves the steady servo correction into A.
-  /// Without straining (Ė_K = 0) neither term acts, so a relaxation sees the proportional
-  /// servo alone. 0 disables the adaptation (fixed feed-forward).
+  /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A =
+  /// −D_SS⁻¹ D_SK for a stiffness D) starts from a pilot (PeriodicCellControl::measure_coupling),
+  /// from the stiffness estimate (set_stiffness_estimate) or from zero, and is corrected online as
+  /// a secant estimate: dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last,
+  /// partial step of a ramp), which moves the steady servo correction into A. Without straining
+  /// (Ė_K = 0) neither term acts, so a relaxation sees the proportional servo alone. 0 disables the
+  /// adaptation (fixed feed-forward).
   /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K (underdamped, ζ ≈ 0.3,
   /// for the D_cc ≈ 0.1 K of the prepared 10×10 samples, but faster than a damped one).
   double adaptation_ratio = 4;
@@ -104,16 +103,16 @@ struct RelaxationCriteria
   double kinetic_tolerance = 0.01;
   /// Unbalanced-force ratio below this.
   double unbalanced_tolerance = 1e-3;
-  long   check_interval = 50;     ///< steps between checks
-  long   max_steps      = 400000; ///< give up after this many steps
+  long   check_interval       = 50;     ///< steps between checks
+  long   max_steps            = 400000; ///< give up after this many steps
 
   void validate() const;
 };
 
 struct RelaxationResult
 {
-  bool        converged = false;
-  long        steps     = 0;
+  bool        converged        = false;
+  long        steps            = 0;
   double      kinetic_energy   = 0; ///< [J/m]
   double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
   double      unbalanced_ratio = 0;
@@ -185,8 +184,8 @@ public:
   /// a second pilot from the first one's A, or a pilot started from the condensed tangent,
   /// gives the same A to 10⁻³; a pilot ramped faster than the ramp (10⁻⁵ over 100 steps)
   /// misses A_xy,yy by 0.13 on seed 1 (dynamic sliding), hence the ramp's own rate.
-  RelaxationResult measure_coupling(const Assembly &a, double pilot_strain,
-                                    const RelaxationCriteria &criteria);
+  RelaxationResult
+  measure_coupling(const Assembly &a, double pilot_strain, const RelaxationCriteria &criteria);
 
   /// Replaces the servo parameters (validated), e.g. a preparation servo by a probe servo.
   void set_servo(const CellServoParameters &servo)
@@ -225,21 +224,22 @@ public:
   void load_state(const std::string &in, std::size_t &offset);
 
 private:
-  CellServoParameters              servo_;
-  Mat2                             h0_;
-  std::array<double, 3>            strain_{};        ///< E_xx, E_yy, E_xy
-  std::array<CellControlMode, 3>   mode_{{CellControlMode::strain, CellControlMode::strain, CellControlMode::strain}};
-  std::array<double, 3>            ramp_start_{};    ///< E_c at the start of the ramp
-  std::array<double, 3>            ramp_target_{};   ///< E_c at its end
-  std::array<double, 3>            ramp_elapsed_{};  ///< [s]
-  std::array<double, 3>            ramp_time_{};     ///< [s], 0 when no ramp
-  std::array<double, 3>            stress_target_{}; ///< [Pa]
-  CellStiffness                    stiffness_ = CellStiffness::Zero(); ///< D estimate [Pa]
-  bool                             has_stiffness_ = false;
-  CellStiffness                    coupling_ = CellStiffness::Zero(); ///< A [-]
-  int                              coupling_modes_ = -1; ///< stress-controlled set of A (bits)
+  CellServoParameters            servo_;
+  Mat2                           h0_;
+  std::array<double, 3>          strain_{}; ///< E_xx, E_yy, E_xy
+  std::array<CellControlMode, 3> mode_{
+      {CellControlMode::strain, CellControlMode::strain, CellControlMode::strain}};
+  std::array<double, 3> ramp_start_{};                           ///< E_c at the start of the ramp
+  std::array<double, 3> ramp_target_{};                          ///< E_c at its end
+  std::array<double, 3> ramp_elapsed_{};                         ///< [s]
+  std::array<double, 3> ramp_time_{};                            ///< [s], 0 when no ramp
+  std::array<double, 3> stress_target_{};                        ///< [Pa]
+  CellStiffness         stiffness_      = CellStiffness::Zero(); ///< D estimate [Pa]
+  bool                  has_stiffness_  = false;
+  CellStiffness         coupling_       = CellStiffness::Zero(); ///< A [-]
+  int                   coupling_modes_ = -1; ///< stress-controlled set of A (bits)
 
-  int  stress_mask() const;
+  int stress_mask() const;
   /// Recomputes A = −D_SS⁻¹ D_SK for the current modes (zero without an estimate).
   void reset_coupling();
 };
@@ -257,5 +257,6 @@ std::string period_two_oscillation(const Assembly &a, const PeriodicCellControl 
 /// Relaxes a periodic assembly under its cell control until the criteria hold (checked
 /// every check_interval steps, after any running strain ramp has ended). A failure message
 /// includes period_two_oscillation() when it finds one.
-RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &criteria);
+RelaxationResult
+relax(Assembly &a, PeriodicCellControl &control, const RelaxationCriteria &criteria);
 } // namespace dem

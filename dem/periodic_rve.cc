@@ -22,12 +22,12 @@ const char *to_string(TangentMethod method)
 {
   switch (method)
     {
-      case TangentMethod::probe:
-        return "probe";
-      case TangentMethod::condensed:
-        return "condensed";
-      case TangentMethod::elastic:
-        return "elastic";
+    case TangentMethod::probe:
+      return "probe";
+    case TangentMethod::condensed:
+      return "condensed";
+    case TangentMethod::elastic:
+      return "elastic";
     }
   return "unknown";
 }
@@ -81,7 +81,7 @@ deform_rve(const RveUpdateParameters &p, PeriodicRveState &state, const Voigt3 &
     {
       const Eigen::Vector3d cell(target[0], target[1], 0.5 * target[2]);
       const ProtocolResult  r =
-        run_protocol(p.protocol, state.assembly, state.control, cell, state.stress);
+          run_protocol(p.protocol, state.assembly, state.control, cell, state.stress);
       state.strain = target;
       state.stress = voigt_cell_stress(state.assembly);
       RveUpdateResult out;
@@ -90,20 +90,20 @@ deform_rve(const RveUpdateParameters &p, PeriodicRveState &state, const Voigt3 &
       out.residual   = r.force_ratio;
       switch (r.status)
         {
-          case ProtocolStatus::converged:
-            break;
-          case ProtocolStatus::stagnated:
-            out.status  = RveStatus::stagnated;
-            out.message = "DEM RVE protocol " + r.message;
-            break;
-          case ProtocolStatus::not_converged:
-            out.status  = RveStatus::not_converged;
-            out.message = "DEM RVE protocol " + r.message;
-            break;
-          case ProtocolStatus::failed:
-            out.status  = RveStatus::failed;
-            out.message = "DEM RVE protocol: " + r.message;
-            break;
+        case ProtocolStatus::converged:
+          break;
+        case ProtocolStatus::stagnated:
+          out.status  = RveStatus::stagnated;
+          out.message = "DEM RVE protocol " + r.message;
+          break;
+        case ProtocolStatus::not_converged:
+          out.status  = RveStatus::not_converged;
+          out.message = "DEM RVE protocol " + r.message;
+          break;
+        case ProtocolStatus::failed:
+          out.status  = RveStatus::failed;
+          out.message = "DEM RVE protocol: " + r.message;
+          break;
         }
       return out;
     }
@@ -188,7 +188,7 @@ condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base
       return r;
     }
   RveUpdateResult r = probe_rve_tangent(p, base, tangent);
-  r.message = "condensed tangent: " + c.message + "; probe tangent used" +
+  r.message         = "condensed tangent: " + c.message + "; probe tangent used" +
               (r.message.empty() ? "" : "; " + r.message);
   return r;
 }
@@ -198,12 +198,12 @@ rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 
 {
   switch (p.tangent_method)
     {
-      case TangentMethod::condensed:
-        return condensed_rve_tangent(p, base, tangent);
-      case TangentMethod::elastic:
-        return elastic_rve_tangent(p, base, tangent);
-      case TangentMethod::probe:
-        break;
+    case TangentMethod::condensed:
+      return condensed_rve_tangent(p, base, tangent);
+    case TangentMethod::elastic:
+      return elastic_rve_tangent(p, base, tangent);
+    case TangentMethod::probe:
+      break;
     }
   return probe_rve_tangent(p, base, tangent);
 }

@@ -45,7 +45,7 @@ enum class RveStatus
   /// (update protocol only) the stress no longer changes but the unbalanced-force ratio is
   /// not met: the stress is relaxed to the protocol's tolerance, the force ratio is not
   stagnated,
-  failed         ///< a DEM step failed (non-finite state, excessive overlap)
+  failed ///< a DEM step failed (non-finite state, excessive overlap)
 };
 
 /// Parameters of an RVE update (plain struct; validate() names the offending entry).
@@ -90,9 +90,9 @@ struct PeriodicRveState
 /// Outcome of ramping a state to a new strain and relaxing it.
 struct RveUpdateResult
 {
-  RveStatus   status   = RveStatus::ok;
-  double      residual = 0; ///< unbalanced-force ratio after the relaxation
-  long        steps    = 0; ///< DEM steps (ramp and relaxation)
+  RveStatus   status     = RveStatus::ok;
+  double      residual   = 0; ///< unbalanced-force ratio after the relaxation
+  long        steps      = 0; ///< DEM steps (ramp and relaxation)
   long        ramp_steps = 0; ///< of which ramp (protocol only)
   std::string message;
 };

@@ -19,7 +19,10 @@ Vec2 centroid(const Vec2 *v, int n);
 double polar_second_moment(const Vec2 *v, int n, const Vec2 &c);
 
 /// Radius of the circle with the same area, sqrt(A/π) [m] (MODEL.md §2, R_i).
-inline double equal_area_radius(double area) { return std::sqrt(area / M_PI); }
+inline double equal_area_radius(double area)
+{
+  return std::sqrt(area / M_PI);
+}
 
 /// True when v[0..n) is strictly convex and counter-clockwise (tolerance relative to the size).
 bool is_convex_ccw(const Vec2 *v, int n);
@@ -27,10 +30,10 @@ bool is_convex_ccw(const Vec2 *v, int n);
 /// Geometric properties of one polygon.
 struct PolygonProperties
 {
-  double area              = 0; ///< [m²]
+  double area              = 0;            ///< [m²]
   Vec2   centroid          = Vec2::Zero(); ///< [m]
-  double polar_moment      = 0; ///< ∫|x − centroid|² dA [m⁴]
-  double equal_area_radius = 0; ///< [m]
+  double polar_moment      = 0;            ///< ∫|x − centroid|² dA [m⁴]
+  double equal_area_radius = 0;            ///< [m]
 };
 
 PolygonProperties polygon_properties(const std::vector<Vec2> &v);

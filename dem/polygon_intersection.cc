@@ -32,7 +32,7 @@ clip_half_plane(const LabelledPolygon &in, const Vec2 &e0, const Vec2 &e1, Label
     }
   if (all_inside)
     return false;
-  out.n = 0;
+  out.n     = 0;
   int s_idx = in.n - 1;
   for (int k = 0; k < in.n; ++k)
     {
@@ -160,7 +160,7 @@ bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexO
       const int i = (first + s) % m;
       if (out.owner[(i + m - 1) % m] != out.owner[i])
         {
-          const Vec2 &c = out.vertices[i];
+          const Vec2 &c                    = out.vertices[i];
           out.crossings[out.n_crossings++] = c;
           if (out.owner[i] == 0)
             out.contact_line -= c;
@@ -180,7 +180,7 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
   out.contact_line = Vec2::Zero();
 
   LabelledPolygon buf[2];
-  buf[0].n = na;
+  buf[0].n  = na;
   double lx = a[0].x(), hx = lx, ly = a[0].y(), hy = ly;
   for (int i = 0; i < na; ++i)
     {
@@ -203,10 +203,10 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
       const Vec2  &e0 = b[k];
       const Vec2  &e1 = k + 1 == nb ? b[0] : b[k + 1];
       const double tx = e1.x() - e0.x(), ty = e1.y() - e0.y();
-      const double lower = tx * (cy - e0.y()) - ty * (cx - e0.x()) -
-                           (std::abs(tx) * ey + std::abs(ty) * ex);
-      const double margin = 1e-12 * (std::abs(tx) + std::abs(ty)) *
-                            (scale + std::abs(e0.x()) + std::abs(e0.y()));
+      const double lower =
+          tx * (cy - e0.y()) - ty * (cx - e0.x()) - (std::abs(tx) * ey + std::abs(ty) * ex);
+      const double margin =
+          1e-12 * (std::abs(tx) + std::abs(ty)) * (scale + std::abs(e0.x()) + std::abs(e0.y()));
       if (lower > margin)
         continue;
       if (clip_half_plane(buf[cur], e0, e1, buf[1 - cur]))
@@ -263,7 +263,7 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
       const int prev = i == 0 ? m - 1 : i - 1;
       if (out.owner[prev] != out.owner[i])
         {
-          const Vec2 &c = out.vertices[i];
+          const Vec2 &c                    = out.vertices[i];
           out.crossings[out.n_crossings++] = c;
           if (out.owner[i] == 0)
             out.contact_line -= c;

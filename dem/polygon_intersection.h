@@ -18,14 +18,14 @@ constexpr int max_overlap_vertices = 2 * max_polygon_vertices;
 /// Result of intersecting two convex counter-clockwise polygons A and B.
 struct ConvexOverlap
 {
-  int                                      n_vertices = 0; ///< vertices of the overlap polygon
-  std::array<Vec2, max_overlap_vertices>   vertices;       ///< counter-clockwise [m]
+  int                                    n_vertices = 0; ///< vertices of the overlap polygon
+  std::array<Vec2, max_overlap_vertices> vertices;       ///< counter-clockwise [m]
   /// owner[k] = 0 when the edge vertices[k] → vertices[k+1] lies on the boundary of A,
   /// 1 when it lies on the boundary of B.
   std::array<std::uint8_t, max_overlap_vertices> owner;
-  double area     = 0;             ///< overlap area A [m²]
-  Vec2   centroid = Vec2::Zero();  ///< centroid of the overlap polygon [m]
-  int    n_crossings = 0;          ///< number of boundary intersection points (2, 4, 6 …)
+  double                                         area = 0; ///< overlap area A [m²]
+  Vec2 centroid    = Vec2::Zero();                         ///< centroid of the overlap polygon [m]
+  int  n_crossings = 0; ///< number of boundary intersection points (2, 4, 6 …)
   std::array<Vec2, max_overlap_vertices> crossings; ///< C_k in counter-clockwise order [m]
   /// Contact line C (MODEL.md §2): sum over the chains of A's boundary inside B of
   /// (chain end − chain start), walking counter-clockwise. Two crossings give the chord

@@ -92,30 +92,30 @@ void PeriodicPreparationParameters::validate(double friction) const
   servo.validate();
 }
 
-PreparedSample prepare_periodic_sample(const VoronoiTessellation          &tess,
-                                       const SimulationParameters         &parameters,
+PreparedSample prepare_periodic_sample(const VoronoiTessellation           &tess,
+                                       const SimulationParameters          &parameters,
                                        const PeriodicPreparationParameters &prep)
 {
   parameters.validate();
   prep.validate(parameters.contact.friction);
 
   const VoronoiTessellation shrunk =
-    shrunk_and_turned(tess, prep.shrink_factor, prep.rotation_disorder, prep.seed, true);
-  SimulationParameters p_prep  = parameters;
-  p_prep.contact.friction      = prep.preparation_friction;
-  Assembly            a        = make_periodic_packing(shrunk, p_prep);
+      shrunk_and_turned(tess, prep.shrink_factor, prep.rotation_disorder, prep.seed, true);
+  SimulationParameters p_prep = parameters;
+  p_prep.contact.friction     = prep.preparation_friction;
+  Assembly            a       = make_periodic_packing(shrunk, p_prep);
   PeriodicCellControl control(a, prep.servo);
   const Mat2          target = -prep.pressure * Mat2::Identity();
   control.set_stress_target(target);
 
   std::ostringstream protocol;
   protocol << "periodic route: " << tess.cells.size() << " Voronoi grains (cell size "
-           << tess.cell_size << " m) shrunk by " << prep.shrink_factor
-           << " and turned by up to " << prep.rotation_disorder << " rad (seed " << prep.seed
-           << "), isotropic servo compression to " << prep.pressure << " Pa with mu_prep = "
-           << prep.preparation_friction << ", relaxed";
+           << tess.cell_size << " m) shrunk by " << prep.shrink_factor << " and turned by up to "
+           << prep.rotation_disorder << " rad (seed " << prep.seed
+           << "), isotropic servo compression to " << prep.pressure
+           << " Pa with mu_prep = " << prep.preparation_friction << ", relaxed";
 
-  RelaxationResult r = relax(a, control, prep.relaxation);
+  RelaxationResult r     = relax(a, control, prep.relaxation);
   long             steps = r.steps;
   if (!r.converged)
     throw std::runtime_error("sample preparation (compression with mu_prep): " + r.message);
@@ -129,16 +129,15 @@ PreparedSample prepare_periodic_sample(const VoronoiTessellation          &tess,
       protocol << "; mu restored to " << parameters.contact.friction << ", relaxed";
     }
   control.reset_reference(a);
-  PreparedSample s{a, control, cell_void_ratio(a).void_ratio, coordination_number(a), steps, true, ""};
-  protocol << "; e = " << s.void_ratio << ", coordination " << s.coordination << " after "
-           << steps << " steps";
+  PreparedSample s{
+      a, control, cell_void_ratio(a).void_ratio, coordination_number(a), steps, true, ""};
+  protocol << "; e = " << s.void_ratio << ", coordination " << s.coordination << " after " << steps
+           << " steps";
   s.protocol = protocol.str();
   return s;
 }
 
-CentripetalGravity::CentripetalGravity(const Vec2 &centre, double g)
-  : centre_(centre)
-  , g_(g)
+CentripetalGravity::CentripetalGravity(const Vec2 &centre, double g) : centre_(centre), g_(g)
 {
   check_range("gravity", g, 0, std::numeric_limits<double>::infinity(), false, true);
 }
@@ -198,20 +197,20 @@ double box_void_ratio(const Assembly &a)
   return void_ratio(width * height, vf, v0).void_ratio;
 }
 
-PreparedBoxSample consolidate_box_sample(const VoronoiTessellation     &tess,
-                                         const SimulationParameters    &parameters,
+PreparedBoxSample consolidate_box_sample(const VoronoiTessellation      &tess,
+                                         const SimulationParameters     &parameters,
                                          const BoxPreparationParameters &prep)
 {
   parameters.validate();
   prep.validate();
   const VoronoiTessellation shrunk =
-    shrunk_and_turned(tess, prep.shrink_factor, prep.rotation_disorder, prep.seed, false);
+      shrunk_and_turned(tess, prep.shrink_factor, prep.rotation_disorder, prep.seed, false);
   BoxOptions box;
   box.axial_stress = box.lateral_stress = prep.pressure;
   PreparedBoxSample out{make_box_packing(shrunk, parameters, box), {}, 0, false, {}, ""};
   Assembly         &a = out.assembly;
-  a.add_force_field(
-    std::make_unique<CentripetalGravity>(Vec2(0.5 * tess.width, 0.5 * tess.height), prep.gravity));
+  a.add_force_field(std::make_unique<CentripetalGravity>(Vec2(0.5 * tess.width, 0.5 * tess.height),
+                                                         prep.gravity));
   out.step = a.run(std::lround(prep.consolidation_time / parameters.time_step));
   a.remove_force_fields();
   out.void_ratio = box_void_ratio(a);
@@ -221,19 +220,20 @@ PreparedBoxSample consolidate_box_sample(const VoronoiTessellation     &tess,
 int cycle_box_loads(PreparedBoxSample &out, const BoxPreparationParameters &prep, int cycles)
 {
   prep.validate();
-  Assembly  &a               = out.assembly;
-  const long steps_per_cycle = std::max(1L, std::lround(prep.cycle_time / a.parameters().time_step));
-  int        done            = 0;
+  Assembly  &a = out.assembly;
+  const long steps_per_cycle =
+      std::max(1L, std::lround(prep.cycle_time / a.parameters().time_step));
+  int done = 0;
   for (; done < cycles && out.step.ok() && !out.reached_target; ++done)
     {
       for (long k = 0; k < steps_per_cycle && out.step.ok(); ++k)
         {
-          const double phase   = 2 * M_PI * (k + 1) / steps_per_cycle;
-          const double axial   = prep.pressure + prep.load_amplitude * std::sin(phase);
-          const double lateral = prep.pressure + prep.load_amplitude * std::cos(phase);
+          const double phase               = 2 * M_PI * (k + 1) / steps_per_cycle;
+          const double axial               = prep.pressure + prep.load_amplitude * std::sin(phase);
+          const double lateral             = prep.pressure + prep.load_amplitude * std::cos(phase);
           a.wall(box_bottom).target_stress = a.wall(box_top).target_stress = axial;
           a.wall(box_left).target_stress = a.wall(box_right).target_stress = lateral;
-          out.step = a.step();
+          out.step                                                         = a.step();
         }
       out.void_ratio_per_cycle.push_back(box_void_ratio(a));
       out.reached_target = out.void_ratio_per_cycle.back() <= prep.target_void_ratio;
@@ -253,8 +253,8 @@ int cycle_box_loads(PreparedBoxSample &out, const BoxPreparationParameters &prep
   return done;
 }
 
-PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation     &tess,
-                                           const SimulationParameters    &parameters,
+PreparedBoxSample prepare_dense_box_sample(const VoronoiTessellation      &tess,
+                                           const SimulationParameters     &parameters,
                                            const BoxPreparationParameters &prep)
 {
   PreparedBoxSample out = consolidate_box_sample(tess, parameters, prep);

@@ -12,11 +12,11 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <filesystem>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -116,12 +116,12 @@ public:
                  std::string("cannot create the dataspace of '") + name + "'");
     Handle dcpl = object_properties(H5P_DATASET_CREATE);
     if (count > 0)
-    {
-      check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()),
-            std::string("cannot set the chunks of '") + name + "'");
-      check(H5Pset_fletcher32(dcpl.get()),
-            std::string("cannot set the checksum of '") + name + "'");
-    }
+      {
+        check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()),
+              std::string("cannot set the chunks of '") + name + "'");
+        check(H5Pset_fletcher32(dcpl.get()),
+              std::string("cannot set the checksum of '") + name + "'");
+      }
     write(
         name, H5Traits<T>::file(), H5Traits<T>::memory(), space.get(), dcpl.get(), data, count > 0);
   }
@@ -204,10 +204,10 @@ std::vector<double> flatten(const std::vector<Vec2> &v)
   std::vector<double> out;
   out.reserve(2 * v.size());
   for (const Vec2 &x : v)
-  {
-    out.push_back(x.x());
-    out.push_back(x.y());
-  }
+    {
+      out.push_back(x.x());
+      out.push_back(x.y());
+    }
   return out;
 }
 
@@ -216,12 +216,12 @@ std::vector<double> derivatives(const MotionState &s)
   std::vector<double> out;
   out.reserve(max_derivatives * s.size());
   for (const auto &d : s.d)
-  {
-    if (d.size() != s.size())
-      throw StateError("inconsistent motion state: " + std::to_string(d.size()) +
-                       " derivative values for " + std::to_string(s.size()) + " DOFs");
-    out.insert(out.end(), d.begin(), d.end());
-  }
+    {
+      if (d.size() != s.size())
+        throw StateError("inconsistent motion state: " + std::to_string(d.size()) +
+                         " derivative values for " + std::to_string(s.size()) + " DOFs");
+      out.insert(out.end(), d.begin(), d.end());
+    }
   return out;
 }
 
@@ -260,16 +260,16 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<Vec2>         vertices;
   std::vector<double>       area, mass, inertia, radius, circumradius;
   for (int i = 0; i < a.n_grains(); ++i)
-  {
-    const Grain &g = a.grain(i);
-    vertices.insert(vertices.end(), g.shape.begin(), g.shape.end());
-    offset.push_back(static_cast<std::int64_t>(vertices.size()));
-    area.push_back(g.area);
-    mass.push_back(g.mass);
-    inertia.push_back(g.inertia);
-    radius.push_back(g.radius);
-    circumradius.push_back(g.circumradius);
-  }
+    {
+      const Grain &g = a.grain(i);
+      vertices.insert(vertices.end(), g.shape.begin(), g.shape.end());
+      offset.push_back(static_cast<std::int64_t>(vertices.size()));
+      area.push_back(g.area);
+      mass.push_back(g.mass);
+      inertia.push_back(g.inertia);
+      radius.push_back(g.radius);
+      circumradius.push_back(g.circumradius);
+    }
   w.group("/grains");
   w.array("/grains/vertex_offset", offset, {n + 1});
   w.array("/grains/vertices", flatten(vertices), {vertices.size(), 2});
@@ -290,20 +290,20 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<std::uint8_t> control;
   std::vector<std::int32_t> span;
   for (int k = 0; k < a.n_walls(); ++k)
-  {
-    const Wall &wall = a.wall(k);
-    normal.push_back(wall.normal);
-    position.push_back(wall.position);
-    velocity.push_back(wall.velocity);
-    target_force.push_back(wall.target_force);
-    target_stress.push_back(wall.target_stress);
-    wall_mass.push_back(wall.mass);
-    damping.push_back(wall.damping);
-    control.push_back(wall.control == WallControl::force ? 1 : 0);
-    span.push_back(wall.span_walls[0]);
-    span.push_back(wall.span_walls[1]);
-    load.push_back(a.wall_load(k));
-  }
+    {
+      const Wall &wall = a.wall(k);
+      normal.push_back(wall.normal);
+      position.push_back(wall.position);
+      velocity.push_back(wall.velocity);
+      target_force.push_back(wall.target_force);
+      target_stress.push_back(wall.target_stress);
+      wall_mass.push_back(wall.mass);
+      damping.push_back(wall.damping);
+      control.push_back(wall.control == WallControl::force ? 1 : 0);
+      span.push_back(wall.span_walls[0]);
+      span.push_back(wall.span_walls[1]);
+      load.push_back(a.wall_load(k));
+    }
   w.group("/walls");
   w.array("/walls/normal", flatten(normal), {m, 2});
   w.array("/walls/position", position, {m});
@@ -323,12 +323,12 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<std::int32_t> grain_wall;
   std::vector<Vec2>         wc_point, wc_force;
   for (const WallContact &c : a.wall_contacts())
-  {
-    grain_wall.push_back(c.grain);
-    grain_wall.push_back(c.wall);
-    wc_point.push_back(c.point);
-    wc_force.push_back(c.force);
-  }
+    {
+      grain_wall.push_back(c.grain);
+      grain_wall.push_back(c.wall);
+      wc_point.push_back(c.point);
+      wc_force.push_back(c.force);
+    }
   w.group("/walls/vertex_contacts");
   w.array("/walls/vertex_contacts/grain_wall", grain_wall, {q, 2});
   w.array("/walls/vertex_contacts/point", flatten(wc_point), {q, 2});
@@ -342,23 +342,23 @@ void write_state(hid_t file, const Assembly &a)
   std::vector<std::uint8_t>   history_sliding, sliding;
   std::vector<std::int32_t>   crossings;
   for (const Contact &c : contacts)
-  {
-    keys.push_back(c.key);
-    tdisp.push_back(c.history.tangential_displacement);
-    tangent.push_back(c.history.tangent);
-    history_sliding.push_back(c.history.sliding ? 1 : 0);
-    point.push_back(c.point);
-    c_normal.push_back(c.normal);
-    force.push_back(c.force);
-    branch.push_back(c.branch);
-    line.push_back(c.contact_line);
-    mid.push_back(c.chord_midpoint);
-    c_area.push_back(c.area);
-    normal_elastic.push_back(c.normal_elastic);
-    slip.push_back(c.slip);
-    sliding.push_back(c.sliding ? 1 : 0);
-    crossings.push_back(c.n_crossings);
-  }
+    {
+      keys.push_back(c.key);
+      tdisp.push_back(c.history.tangential_displacement);
+      tangent.push_back(c.history.tangent);
+      history_sliding.push_back(c.history.sliding ? 1 : 0);
+      point.push_back(c.point);
+      c_normal.push_back(c.normal);
+      force.push_back(c.force);
+      branch.push_back(c.branch);
+      line.push_back(c.contact_line);
+      mid.push_back(c.chord_midpoint);
+      c_area.push_back(c.area);
+      normal_elastic.push_back(c.normal_elastic);
+      slip.push_back(c.slip);
+      sliding.push_back(c.sliding ? 1 : 0);
+      crossings.push_back(c.n_crossings);
+    }
   w.group("/contacts");
   w.array("/contacts/key", pair_keys(keys), {k, 4});
   w.array("/contacts/tangential_displacement", tdisp, {k});
@@ -520,11 +520,11 @@ void check_user_block(const std::string &bytes)
 {
   const std::string magic_line = std::string(state_magic) + "\n";
   if (bytes.compare(0, magic_line.size(), magic_line) != 0)
-  {
-    if (has_hdf5_signature(bytes))
-      throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
-    throw StateError("not an HDF5 file");
-  }
+    {
+      if (has_hdf5_signature(bytes))
+        throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
+      throw StateError("not an HDF5 file");
+    }
   if (bytes.size() < user_block_size)
     throw StateError("truncated: " + std::to_string(bytes.size()) + " bytes");
   const std::string  header(bytes.data(), user_block_size);
@@ -708,17 +708,17 @@ pairs_from_keys(const std::vector<std::int32_t> &keys, int n_grains, const char 
 {
   std::vector<CandidatePair> out(keys.size() / 4);
   for (std::size_t k = 0; k < out.size(); ++k)
-  {
-    const std::int32_t *key = &keys[4 * k];
-    if (key[0] < 0 || key[0] >= key[1] || key[1] >= n_grains || key[2] < -128 || key[2] > 127 ||
-        key[3] < -128 || key[3] > 127)
-      throw StateError(std::string("dataset '") + name + "' row " + std::to_string(k) +
-                       " is not a valid pair of the " + std::to_string(n_grains) + " grains");
-    out[k].i  = key[0];
-    out[k].j  = key[1];
-    out[k].kx = static_cast<std::int8_t>(key[2]);
-    out[k].ky = static_cast<std::int8_t>(key[3]);
-  }
+    {
+      const std::int32_t *key = &keys[4 * k];
+      if (key[0] < 0 || key[0] >= key[1] || key[1] >= n_grains || key[2] < -128 || key[2] > 127 ||
+          key[3] < -128 || key[3] > 127)
+        throw StateError(std::string("dataset '") + name + "' row " + std::to_string(k) +
+                         " is not a valid pair of the " + std::to_string(n_grains) + " grains");
+      out[k].i  = key[0];
+      out[k].j  = key[1];
+      out[k].kx = static_cast<std::int8_t>(key[2]);
+      out[k].ky = static_cast<std::int8_t>(key[3]);
+    }
   return out;
 }
 
@@ -728,27 +728,27 @@ Assembly read_state(hid_t file)
   Reader r(file);
 
   AssemblyState         st;
-  SimulationParameters &p = st.parameters;
-  p.contact.normal_stiffness     = r.scalar<double>("/parameters/normal_stiffness");
-  p.contact.tangential_stiffness = r.scalar<double>("/parameters/tangential_stiffness");
-  p.contact.friction             = r.scalar<double>("/parameters/friction");
-  p.contact.normal_damping       = r.scalar<double>("/parameters/normal_damping");
-  p.contact.tangential_damping   = r.scalar<double>("/parameters/tangential_damping");
-  p.wall_stiffness               = r.scalar<double>("/parameters/wall_stiffness");
-  p.wall_damping                 = r.scalar<double>("/parameters/wall_damping");
-  p.density                      = r.scalar<double>("/parameters/density");
-  p.time_step                    = r.scalar<double>("/parameters/time_step");
-  p.skin_fraction                = r.scalar<double>("/parameters/skin_fraction");
-  p.max_overlap_fraction         = r.scalar<double>("/parameters/max_overlap_fraction");
-  p.integrator                   = r.string("/parameters/integrator");
+  SimulationParameters &p            = st.parameters;
+  p.contact.normal_stiffness         = r.scalar<double>("/parameters/normal_stiffness");
+  p.contact.tangential_stiffness     = r.scalar<double>("/parameters/tangential_stiffness");
+  p.contact.friction                 = r.scalar<double>("/parameters/friction");
+  p.contact.normal_damping           = r.scalar<double>("/parameters/normal_damping");
+  p.contact.tangential_damping       = r.scalar<double>("/parameters/tangential_damping");
+  p.wall_stiffness                   = r.scalar<double>("/parameters/wall_stiffness");
+  p.wall_damping                     = r.scalar<double>("/parameters/wall_damping");
+  p.density                          = r.scalar<double>("/parameters/density");
+  p.time_step                        = r.scalar<double>("/parameters/time_step");
+  p.skin_fraction                    = r.scalar<double>("/parameters/skin_fraction");
+  p.max_overlap_fraction             = r.scalar<double>("/parameters/max_overlap_fraction");
+  p.integrator                       = r.string("/parameters/integrator");
   const std::uint8_t        periodic = r.scalar<std::uint8_t>("/cell/periodic");
   const std::vector<double> matrix   = r.array<double>("/cell/matrix", {2, 2});
   Mat2                      cell;
   cell << matrix[0], matrix[1], matrix[2], matrix[3];
   if (periodic > 1)
     throw StateError("dataset '/cell/periodic' is not 0 or 1");
-  st.periodic = periodic == 1;
-  st.cell     = cell;
+  st.periodic                        = periodic == 1;
+  st.cell                            = cell;
   const std::vector<double> gradient = r.array<double>("/cell/velocity_gradient", {2, 2});
   Mat2                      l;
   l << gradient[0], gradient[1], gradient[2], gradient[3];
@@ -768,22 +768,22 @@ Assembly read_state(hid_t file)
   const std::vector<double> radius       = r.array<double>("/grains/radius", {n});
   const std::vector<double> circumradius = r.array<double>("/grains/circumradius", {n});
   for (hsize_t i = 0; i < n; ++i)
-  {
-    if (offset[0] != 0 || offset[i + 1] < offset[i] + 3 || offset[i + 1] > offset.back())
-      throw StateError("dataset '/grains/vertex_offset' is not an increasing list of offsets "
-                       "of polygons with at least 3 vertices");
-    Grain g;
-    g.shape.assign(vertices.begin() + offset[i], vertices.begin() + offset[i + 1]);
-    g.area         = area[i];
-    g.mass         = mass[i];
-    g.inertia      = inertia[i];
-    g.radius       = radius[i];
-    g.circumradius = circumradius[i];
-    st.grains.push_back(g);
-  }
-  st.grain_motion = motion_state(r.array<double>("/grains/derivatives", {max_derivatives, 3 * n}),
-                                  r.array<double>("/grains/inv_mass", {3 * n}));
-  st.external_force   = r.array<double>("/grains/external_force", {3 * n});
+    {
+      if (offset[0] != 0 || offset[i + 1] < offset[i] + 3 || offset[i + 1] > offset.back())
+        throw StateError("dataset '/grains/vertex_offset' is not an increasing list of offsets "
+                         "of polygons with at least 3 vertices");
+      Grain g;
+      g.shape.assign(vertices.begin() + offset[i], vertices.begin() + offset[i + 1]);
+      g.area         = area[i];
+      g.mass         = mass[i];
+      g.inertia      = inertia[i];
+      g.radius       = radius[i];
+      g.circumradius = circumradius[i];
+      st.grains.push_back(g);
+    }
+  st.grain_motion   = motion_state(r.array<double>("/grains/derivatives", {max_derivatives, 3 * n}),
+                                 r.array<double>("/grains/inv_mass", {3 * n}));
+  st.external_force = r.array<double>("/grains/external_force", {3 * n});
   st.accumulated_slip = r.array<double>("/grains/accumulated_slip", {n});
 
   const std::vector<double> normal = r.array<double>("/walls/normal", dims);
@@ -800,29 +800,29 @@ Assembly read_state(hid_t file)
   const std::vector<std::uint8_t> control       = r.array<std::uint8_t>("/walls/control", {m});
   const std::vector<std::int32_t> span = r.array<std::int32_t>("/walls/span_walls", {m, 2});
   for (hsize_t k = 0; k < m; ++k)
-  {
-    if (control[k] > 1)
-      throw StateError("dataset '/walls/control' row " + std::to_string(k) +
-                       " is neither 0 (velocity) nor 1 (force)");
-    for (int s = 0; s < 2; ++s)
-      if (span[2 * k + s] < -1 || span[2 * k + s] >= static_cast<std::int32_t>(m))
-        throw StateError("dataset '/walls/span_walls' row " + std::to_string(k) +
-                         " names a wall that does not exist");
-    Wall wall;
-    wall.normal        = Vec2(normal[2 * k], normal[2 * k + 1]);
-    wall.position      = position[k];
-    wall.control       = control[k] == 1 ? WallControl::force : WallControl::velocity;
-    wall.velocity      = velocity[k];
-    wall.target_force  = target_force[k];
-    wall.target_stress = target_stress[k];
-    wall.span_walls[0] = span[2 * k];
-    wall.span_walls[1] = span[2 * k + 1];
-    wall.mass          = wall_mass[k];
-    wall.damping       = damping[k];
-    st.walls.push_back(wall);
-  }
+    {
+      if (control[k] > 1)
+        throw StateError("dataset '/walls/control' row " + std::to_string(k) +
+                         " is neither 0 (velocity) nor 1 (force)");
+      for (int s = 0; s < 2; ++s)
+        if (span[2 * k + s] < -1 || span[2 * k + s] >= static_cast<std::int32_t>(m))
+          throw StateError("dataset '/walls/span_walls' row " + std::to_string(k) +
+                           " names a wall that does not exist");
+      Wall wall;
+      wall.normal        = Vec2(normal[2 * k], normal[2 * k + 1]);
+      wall.position      = position[k];
+      wall.control       = control[k] == 1 ? WallControl::force : WallControl::velocity;
+      wall.velocity      = velocity[k];
+      wall.target_force  = target_force[k];
+      wall.target_stress = target_stress[k];
+      wall.span_walls[0] = span[2 * k];
+      wall.span_walls[1] = span[2 * k + 1];
+      wall.mass          = wall_mass[k];
+      wall.damping       = damping[k];
+      st.walls.push_back(wall);
+    }
   st.wall_motion = motion_state(r.array<double>("/walls/derivatives", {max_derivatives, m}),
-                                 r.array<double>("/walls/inv_mass", {m}));
+                                r.array<double>("/walls/inv_mass", {m}));
 
   const std::vector<std::int32_t> grain_wall =
       r.array<std::int32_t>("/walls/vertex_contacts/grain_wall", dims);
@@ -841,8 +841,8 @@ Assembly read_state(hid_t file)
   st.wall_force  = r.array<double>("/walls/force", {m});
   st.wall_load   = r.array<double>("/walls/load", {m});
 
-  const std::vector<CandidatePair> keys =
-      pairs_from_keys(r.array<std::int32_t>("/contacts/key", dims), static_cast<int>(n), "/contacts/key");
+  const std::vector<CandidatePair> keys = pairs_from_keys(
+      r.array<std::int32_t>("/contacts/key", dims), static_cast<int>(n), "/contacts/key");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/contacts/key' has shape " + shape_string(dims) +
                      " where (n_contacts×4) is expected");
@@ -864,30 +864,32 @@ Assembly read_state(hid_t file)
   const std::vector<std::int32_t> crossings = r.array<std::int32_t>("/contacts/n_crossings", {k});
   std::vector<Contact>            contacts(k);
   for (hsize_t c = 0; c < k; ++c)
-  {
-    if (c > 0 && !(keys[c - 1] < keys[c]))
-      throw StateError("dataset '/contacts/key' is not sorted without duplicates");
-    Contact &x                        = contacts[c];
-    x.key                             = keys[c];
-    x.history.tangential_displacement = tdisp[c];
-    x.history.tangent                 = tangent[c];
-    x.history.sliding                 = history_sliding[c] != 0;
-    x.point                           = point[c];
-    x.normal                          = c_normal[c];
-    x.force                           = force[c];
-    x.branch                          = branch[c];
-    x.contact_line                    = line[c];
-    x.chord_midpoint                  = mid[c];
-    x.area                            = c_area[c];
-    x.normal_elastic                  = elastic[c];
-    x.slip                            = slip[c];
-    x.sliding                         = sliding[c] != 0;
-    x.n_crossings                     = crossings[c];
-  }
+    {
+      if (c > 0 && !(keys[c - 1] < keys[c]))
+        throw StateError("dataset '/contacts/key' is not sorted without duplicates");
+      Contact &x                        = contacts[c];
+      x.key                             = keys[c];
+      x.history.tangential_displacement = tdisp[c];
+      x.history.tangent                 = tangent[c];
+      x.history.sliding                 = history_sliding[c] != 0;
+      x.point                           = point[c];
+      x.normal                          = c_normal[c];
+      x.force                           = force[c];
+      x.branch                          = branch[c];
+      x.contact_line                    = line[c];
+      x.chord_midpoint                  = mid[c];
+      x.area                            = c_area[c];
+      x.normal_elastic                  = elastic[c];
+      x.slip                            = slip[c];
+      x.sliding                         = sliding[c] != 0;
+      x.n_crossings                     = crossings[c];
+    }
   st.contacts = std::move(contacts);
 
-  const std::vector<CandidatePair> candidates = pairs_from_keys(
-      r.array<std::int32_t>("/neighbors/candidates", dims), static_cast<int>(n), "/neighbors/candidates");
+  const std::vector<CandidatePair> candidates =
+      pairs_from_keys(r.array<std::int32_t>("/neighbors/candidates", dims),
+                      static_cast<int>(n),
+                      "/neighbors/candidates");
   if (dims.size() != 2 || dims[1] != 4)
     throw StateError("dataset '/neighbors/candidates' has shape " + shape_string(dims) +
                      " where (n_pairs×4) is expected");
@@ -895,8 +897,8 @@ Assembly read_state(hid_t file)
   if (dims.size() != 2 || dims[1] != 2)
     throw StateError("dataset '/neighbors/built_positions' has shape " + shape_string(dims) +
                      " where (n_grains×2) is expected");
-  const double       skin  = r.scalar<double>("/neighbors/skin");
-  const std::uint8_t valid = r.scalar<std::uint8_t>("/neighbors/valid");
+  const double              skin       = r.scalar<double>("/neighbors/skin");
+  const std::uint8_t        valid      = r.scalar<std::uint8_t>("/neighbors/valid");
   const std::vector<double> built_cell = r.array<double>("/neighbors/built_cell", {2, 2});
   Mat2                      hb;
   hb << built_cell[0], built_cell[1], built_cell[2], built_cell[3];
@@ -908,8 +910,8 @@ Assembly read_state(hid_t file)
 
   const double       time  = r.scalar<double>("/clock/time");
   const std::int64_t steps = r.scalar<std::int64_t>("/clock/step_count");
-  st.time       = time;
-  st.step_count = static_cast<long>(steps);
+  st.time                  = time;
+  st.step_count            = static_cast<long>(steps);
   Assembly a(st);
 
   const std::int64_t n_fields = r.scalar<std::int64_t>("/force_fields/count");
@@ -947,20 +949,20 @@ void check_same_system(const Assembly &loaded, const Assembly &expected)
     throw StateError("the file has " + std::to_string(loaded.n_grains()) + " grains, " +
                      std::to_string(expected.n_grains()) + " expected");
   for (int i = 0; i < loaded.n_grains(); ++i)
-  {
-    const std::vector<Vec2> &a = loaded.grain(i).shape;
-    const std::vector<Vec2> &b = expected.grain(i).shape;
-    if (a.size() != b.size())
-      throw StateError("grain " + std::to_string(i) + " has " + std::to_string(a.size()) +
-                       " vertices in the file, " + std::to_string(b.size()) + " expected");
-    const double tol = 1e-12 * expected.grain(i).circumradius;
-    for (std::size_t v = 0; v < a.size(); ++v)
-      if (!((a[v] - b[v]).lpNorm<Eigen::Infinity>() <= tol))
-        throw StateError("grain " + std::to_string(i) +
-                         " has another shape in the file "
-                         "(vertex " +
-                         std::to_string(v) + " differs)");
-  }
+    {
+      const std::vector<Vec2> &a = loaded.grain(i).shape;
+      const std::vector<Vec2> &b = expected.grain(i).shape;
+      if (a.size() != b.size())
+        throw StateError("grain " + std::to_string(i) + " has " + std::to_string(a.size()) +
+                         " vertices in the file, " + std::to_string(b.size()) + " expected");
+      const double tol = 1e-12 * expected.grain(i).circumradius;
+      for (std::size_t v = 0; v < a.size(); ++v)
+        if (!((a[v] - b[v]).lpNorm<Eigen::Infinity>() <= tol))
+          throw StateError("grain " + std::to_string(i) +
+                           " has another shape in the file "
+                           "(vertex " +
+                           std::to_string(v) + " differs)");
+    }
   if (loaded.n_walls() != expected.n_walls())
     throw StateError("the file has " + std::to_string(loaded.n_walls()) + " walls, " +
                      std::to_string(expected.n_walls()) + " expected");
@@ -978,37 +980,37 @@ std::string save_state_bytes(const Assembly &assembly)
 {
   QuietErrors quiet;
   try
-  {
-    std::string bytes;
-    const std::string tmp = scratch_path();
-    try
     {
-      Handle fapl = file_access();
-      Handle fcpl = group_properties(H5P_FILE_CREATE);
-      check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
-            "cannot set the file space strategy");
-      check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
-      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
-                  H5Fclose,
-                  "cannot create '" + tmp + "'");
-      write_state(file.get(), assembly);
-      check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
-      file.close("cannot close '" + tmp + "'");
-      bytes = util::read_file(tmp);
-    }
-    catch (...)
-    {
+      std::string       bytes;
+      const std::string tmp = scratch_path();
+      try
+        {
+          Handle fapl = file_access();
+          Handle fcpl = group_properties(H5P_FILE_CREATE);
+          check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
+                "cannot set the file space strategy");
+          check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+          Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                      H5Fclose,
+                      "cannot create '" + tmp + "'");
+          write_state(file.get(), assembly);
+          check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+          file.close("cannot close '" + tmp + "'");
+          bytes = util::read_file(tmp);
+        }
+      catch (...)
+        {
+          std::remove(tmp.c_str());
+          throw;
+        }
       std::remove(tmp.c_str());
-      throw;
+      stamp_user_block(bytes);
+      return bytes;
     }
-    std::remove(tmp.c_str());
-    stamp_user_block(bytes);
-    return bytes;
-  }
   catch (const std::exception &e)
-  {
-    throw std::runtime_error(std::string("save_state_bytes: ") + e.what());
-  }
+    {
+      throw std::runtime_error(std::string("save_state_bytes: ") + e.what());
+    }
 }
 
 namespace
@@ -1027,29 +1029,29 @@ Assembly load_image(const std::string &bytes)
   check_user_block(bytes);
   const std::string tmp = scratch_path();
   try
-  {
-    util::write_file_atomically(tmp, bytes);
-    Assembly a = load_file(tmp);
-    std::remove(tmp.c_str());
-    return a;
-  }
+    {
+      util::write_file_atomically(tmp, bytes);
+      Assembly a = load_file(tmp);
+      std::remove(tmp.c_str());
+      return a;
+    }
   catch (...)
-  {
-    std::remove(tmp.c_str());
-    throw;
-  }
+    {
+      std::remove(tmp.c_str());
+      throw;
+    }
 }
 
 Assembly checked(Assembly loaded, const Assembly &expected, const std::string &what)
 {
   try
-  {
-    check_same_system(loaded, expected);
-  }
+    {
+      check_same_system(loaded, expected);
+    }
   catch (const std::exception &e)
-  {
-    throw std::runtime_error(what + " does not match the expected assembly: " + e.what());
-  }
+    {
+      throw std::runtime_error(what + " does not match the expected assembly: " + e.what());
+    }
   return loaded;
 }
 } // namespace
@@ -1058,14 +1060,13 @@ Assembly load_state_bytes(const std::string &bytes)
 {
   QuietErrors quiet;
   try
-  {
-    return load_image(bytes);
-  }
+    {
+      return load_image(bytes);
+    }
   catch (const std::exception &e)
-  {
-    throw std::runtime_error(std::string("load_state_bytes: cannot load the state: ") +
-                             e.what());
-  }
+    {
+      throw std::runtime_error(std::string("load_state_bytes: cannot load the state: ") + e.what());
+    }
 }
 
 Assembly load_state_bytes(const std::string &bytes, const Assembly &expected)
@@ -1076,29 +1077,29 @@ Assembly load_state_bytes(const std::string &bytes, const Assembly &expected)
 void save_state(const Assembly &assembly, const std::string &path)
 {
   try
-  {
-    util::write_file_atomically(path, save_state_bytes(assembly));
-  }
+    {
+      util::write_file_atomically(path, save_state_bytes(assembly));
+    }
   catch (const std::exception &e)
-  {
-    throw std::runtime_error("save_state: cannot write '" + path + "': " + e.what());
-  }
+    {
+      throw std::runtime_error("save_state: cannot write '" + path + "': " + e.what());
+    }
 }
 
 Assembly load_state(const std::string &path)
 {
   QuietErrors quiet;
   try
-  {
-    if (::access(path.c_str(), R_OK) != 0)
-      throw StateError("the file does not exist or is not readable");
-    check_user_block(util::read_file(path));
-    return load_file(path);
-  }
+    {
+      if (::access(path.c_str(), R_OK) != 0)
+        throw StateError("the file does not exist or is not readable");
+      check_user_block(util::read_file(path));
+      return load_file(path);
+    }
   catch (const std::exception &e)
-  {
-    throw std::runtime_error("load_state: cannot load '" + path + "': " + e.what());
-  }
+    {
+      throw std::runtime_error("load_state: cannot load '" + path + "': " + e.what());
+    }
 }
 
 Assembly load_state(const std::string &path, const Assembly &expected)

@@ -4,12 +4,8 @@
 
 namespace dem
 {
-void check_range(const std::string &name,
-                 double             value,
-                 double             lo,
-                 double             hi,
-                 bool               lo_open,
-                 bool               hi_open)
+void check_range(
+    const std::string &name, double value, double lo, double hi, bool lo_open, bool hi_open)
 {
   const bool ok = !std::isnan(value) && (lo_open ? value > lo : value >= lo) &&
                   (hi_open ? value < hi : value <= hi);

@@ -17,13 +17,22 @@ using Vec2 = Eigen::Vector2d;
 using Mat2 = Eigen::Matrix2d;
 
 /// z-component of the cross product a × b.
-inline double cross(const Vec2 &a, const Vec2 &b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross(const Vec2 &a, const Vec2 &b)
+{
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 /// ω × ℓ for an out-of-plane rotation rate ω: ω (−ℓ_y, ℓ_x) (MODEL.md §0).
-inline Vec2 spin_cross(double omega, const Vec2 &l) { return Vec2(-omega * l.y(), omega * l.x()); }
+inline Vec2 spin_cross(double omega, const Vec2 &l)
+{
+  return Vec2(-omega * l.y(), omega * l.x());
+}
 
 /// Vector rotated by +90°.
-inline Vec2 perp(const Vec2 &v) { return Vec2(-v.y(), v.x()); }
+inline Vec2 perp(const Vec2 &v)
+{
+  return Vec2(-v.y(), v.x());
+}
 
 /// Rotation matrix of angle phi (counter-clockwise).
 inline Mat2 rotation(double phi)

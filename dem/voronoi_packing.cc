@@ -111,9 +111,7 @@ Vec2 circumcentre(const Vec2 &p0, const Vec2 &p1, const Vec2 &p2)
 class PeriodicUnionFind
 {
 public:
-  explicit PeriodicUnionFind(std::size_t n)
-    : parent(n)
-    , rel(n)
+  explicit PeriodicUnionFind(std::size_t n) : parent(n), rel(n)
   {
     for (std::size_t i = 0; i < n; ++i)
       parent[i] = i;
@@ -354,9 +352,7 @@ VoronoiTessellation periodic_voronoi(double                   width,
       face_of[order[n]] = centre.size() - 1;
     }
   const std::size_t n_faces = centre.size();
-  auto              shifted = [&](const Vec2 &x, const Shift &s) -> Vec2 {
-    return x + Vec2(s.x * W, s.y * H);
-  };
+  auto shifted = [&](const Vec2 &x, const Shift &s) -> Vec2 { return x + Vec2(s.x * W, s.y * H); };
 
   // Merge periodic Voronoi vertices joined by an edge shorter than the tolerance.
   const double      tol = merge_tolerance * length_unit;

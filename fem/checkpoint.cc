@@ -95,10 +95,10 @@ StepRecord read_record(const std::string &in, std::size_t &k)
 /// One quadrature point of a checkpoint's rank block (the layout of save_checkpoint).
 struct PointRecord
 {
-  Voigt       strain, last_stress_increment, last_strain_increment, stress;
-  double      stress_zz = 0.;
-  VoigtMatrix tangent;
-  bool        inelastic = false, previous_inelastic = false;
+  Voigt                  strain, last_stress_increment, last_strain_increment, stress;
+  double                 stress_zz = 0.;
+  VoigtMatrix            tangent;
+  bool                   inelastic = false, previous_inelastic = false;
   LocalizationIndicators indicators;
   std::string            material_state; ///< Material::save_committed_state()
 };

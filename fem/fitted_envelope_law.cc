@@ -52,7 +52,7 @@ std::string number(const double x)
 
 void FittedEnvelopeParameters::validate() const
 {
-  const Matrix2 &m = linear;
+  const Matrix2 &m      = linear;
   bool           finite = std::isfinite(shift[0]) && std::isfinite(shift[1]);
   for (unsigned int i = 0; i < 2; ++i)
     for (unsigned int j = 0; j < 2; ++j)

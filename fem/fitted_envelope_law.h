@@ -16,9 +16,9 @@ struct FittedEnvelopeParameters
   dealii::Tensor<1, 2> shift;  ///< m [1/Pa]
 
   /// Throws std::invalid_argument (fem does not depend on dem) naming the entry, its value and
-  /// the allowed range when the law has no unique inverse: det M = 0 or non-finite entries ("M"), |M⁻¹ m| ≥ 1 ("m": the
-  /// response ellipse does not enclose the origin, so some strain directions are reached
-  /// twice and others never), or a non-positive shear stiffness (M⁻¹)_22 ("M22").
+  /// the allowed range when the law has no unique inverse: det M = 0 or non-finite entries ("M"),
+  /// |M⁻¹ m| ≥ 1 ("m": the response ellipse does not enclose the origin, so some strain directions
+  /// are reached twice and others never), or a non-positive shear stiffness (M⁻¹)_22 ("M22").
   void validate() const;
 };
 
@@ -36,8 +36,8 @@ struct FittedEnvelopeParameters
  * of cancellation. Exact to rounding, no iteration, and the existence condition is explicit.
  *
  * Consistent tangent: the implicit derivative ∂dσ/∂dε = (M + m dσᵀ/|dσ|)⁻¹, mapped to the
- * xx/yy block of the Voigt tangent (never singular: det = det M (1 + n·dσ/|dσ|) and |n| < 1); at dε = 0 (not differentiable there) and for
- * TangentKind::elastic it is M⁻¹ mapped the same way.
+ * xx/yy block of the Voigt tangent (never singular: det = det M (1 + n·dσ/|dσ|) and |n| < 1); at dε
+ * = 0 (not differentiable there) and for TangentKind::elastic it is M⁻¹ mapped the same way.
  *
  * Shear (**choice**, as fedem::voigt_strain_response, which holds γ_xy = 0 and uses only the
  * xx/yy block): the law has fixed principal axes, so σ_xy is decoupled from (dp, dq):
@@ -73,9 +73,9 @@ public:
 
 private:
   FittedEnvelopeParameters parameters_;
-  dealii::Tensor<2, 2>     inverse_;   ///< M⁻¹ [Pa]
-  dealii::Tensor<1, 2>     n_;         ///< M⁻¹ m [-]
-  Voigt                    stress_;    ///< committed σ [Pa]
+  dealii::Tensor<2, 2>     inverse_; ///< M⁻¹ [Pa]
+  dealii::Tensor<1, 2>     n_;       ///< M⁻¹ m [-]
+  Voigt                    stress_;  ///< committed σ [Pa]
   Voigt                    trial_stress_;
 };
 } // namespace fem

@@ -31,8 +31,8 @@ std::uint64_t file_hash(const BlobFile &f)
     {
       const std::uint64_t size = bytes.size();
       h                        = util::fnv1a64(h, name.data(), name.size());
-      h                        = util::fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
-      h                        = util::fnv1a64(h, bytes.data(), bytes.size());
+      h = util::fnv1a64(h, reinterpret_cast<const char *>(&size), sizeof(size));
+      h = util::fnv1a64(h, bytes.data(), bytes.size());
     }
   return h;
 }

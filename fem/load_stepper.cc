@@ -7,8 +7,7 @@
 
 namespace fem
 {
-LoadStepper::LoadStepper(const std::vector<unsigned int> &steps_per_stage)
-  : steps_(steps_per_stage)
+LoadStepper::LoadStepper(const std::vector<unsigned int> &steps_per_stage) : steps_(steps_per_stage)
 {
   dl_ = done() ? 1. : nominal();
 }
@@ -34,7 +33,7 @@ double LoadStepper::target() const
 
 unsigned int LoadStepper::accept()
 {
-  lambda_                 = target();
+  lambda_ = target();
   ++step_;
   const unsigned int cuts = cuts_;
   cuts_                   = 0;

@@ -58,8 +58,8 @@ struct MaterialResponse
 /// quadrature points by the solver, in a fixed order).
 struct MaterialStatistics
 {
-  unsigned long long evaluations        = 0; ///< evaluate() calls since construction or restart
-  unsigned long long work_units         = 0; ///< law-specific work of those calls (DEM steps)
+  unsigned long long evaluations        = 0;  ///< evaluate() calls since construction or restart
+  unsigned long long work_units         = 0;  ///< law-specific work of those calls (DEM steps)
   double             evaluation_time    = 0.; ///< wall time spent in evaluate() [s]
   double             slowest_evaluation = 0.; ///< longest single evaluate() [s]
   double             noise_level = 0.; ///< largest stress drift of evaluate(0) seen [Pa] (0: exact)
@@ -68,10 +68,10 @@ struct MaterialStatistics
 /// The run totals the solver hands to Material::summary_entries(), over all points and ranks.
 struct MaterialRunTotals
 {
-  unsigned int       n_points    = 0;  ///< quadrature points of the mesh
-  unsigned long long evaluations = 0;  ///< evaluate() calls of the solver
-  double             time        = 0.; ///< wall time of the material passes [s]
-  MaterialStatistics statistics;       ///< of the points, summed (max for slowest and noise)
+  unsigned int                    n_points    = 0;  ///< quadrature points of the mesh
+  unsigned long long              evaluations = 0;  ///< evaluate() calls of the solver
+  double                          time        = 0.; ///< wall time of the material passes [s]
+  MaterialStatistics              statistics; ///< of the points, summed (max for slowest and noise)
   std::vector<unsigned long long> step_work_units; ///< work_units of each accepted load step
 };
 
@@ -145,10 +145,10 @@ inline void read_voigt(const std::string &in, std::size_t &offset, Voigt &v)
 inline std::uint64_t point_key(const std::string &cell_id, const unsigned int q)
 {
   const char index[5] = {'/',
-                        static_cast<char>(q & 0xffu),
-                        static_cast<char>((q >> 8) & 0xffu),
-                        static_cast<char>((q >> 16) & 0xffu),
-                        static_cast<char>((q >> 24) & 0xffu)};
+                         static_cast<char>(q & 0xffu),
+                         static_cast<char>((q >> 8) & 0xffu),
+                         static_cast<char>((q >> 16) & 0xffu),
+                         static_cast<char>((q >> 24) & 0xffu)};
   return util::fnv1a64(util::fnv1a64(cell_id), index, sizeof index);
 }
 

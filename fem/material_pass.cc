@@ -24,7 +24,6 @@ unsigned int material_threads(const unsigned int setting)
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-
 /// Creates the material of every local quadrature point with
 /// prototype->clone_for_point(point_key(CellId, q)) on the material threads (each point by
 /// one thread, stored at its index: independent of the thread count), then sets the
@@ -61,11 +60,11 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
     }
-  const TangentKind               tangent = settings.tangent;
-  const std::size_t               n       = qps.size();
-  std::vector<double>             seconds(n, 0.);
-  std::atomic<std::size_t>        done{0};
-  auto                            last_report = std::chrono::steady_clock::now();
+  const TangentKind        tangent = settings.tangent;
+  const std::size_t        n       = qps.size();
+  std::vector<double>      seconds(n, 0.);
+  std::atomic<std::size_t> done{0};
+  auto                     last_report = std::chrono::steady_clock::now();
   // Each point's result is stored at its index, so the outcome does not depend on the thread
   // count or the schedule; worker 0 (this thread) reports progress.
   util::parallel_for(n_material_threads, n, [&](const std::size_t i, const unsigned int worker) {
@@ -77,8 +76,8 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
       {
         last_report = std::chrono::steady_clock::now();
         progress_out << "    material pass: " << done << '/' << n << " points of rank 0 done, "
-                     << std::fixed << std::setprecision(1) << seconds_since(t0)
-                     << std::defaultfloat << std::endl;
+                     << std::fixed << std::setprecision(1) << seconds_since(t0) << std::defaultfloat
+                     << std::endl;
       }
   });
   material_evaluations += n;

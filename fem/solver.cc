@@ -639,7 +639,7 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.ok                 = true;
   summary.status             = "ok";
   bool               stop    = false;
-  unsigned long long work    = material_totals().work_units; // collective
+  unsigned long long work    = material_totals().work_units;     // collective
   auto               t_first = std::chrono::steady_clock::now(); // first attempt of the step
   for (; !stepper.done() && summary.ok && !stop; stepper.next_stage())
     {

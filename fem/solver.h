@@ -98,10 +98,10 @@ struct RunSummary
   double                  solution_l2_norm            = 0.; ///< |u| of the dof vector [m]
   double                  min_normalized_det_acoustic = 0.; ///< over all qps, last step [-]
   unsigned int            negative_second_order_work  = 0;  ///< qps with d²W < 0, last step
-  unsigned int            first_step = 0; ///< steps taken before a restart (0 without restart)
-  MaterialStatistics      material;       ///< summed (max for slowest/noise) over all points
+  unsigned int            first_step = 0;   ///< steps taken before a restart (0 without restart)
+  MaterialStatistics      material;         ///< summed (max for slowest/noise) over all points
   SummaryEntries          material_entries; ///< Material::summary_entries() of the run
-  double                  peak_rss_mib = 0.; ///< largest peak resident set of a rank [MiB]
+  double                  peak_rss_mib         = 0.; ///< largest peak resident set of a rank [MiB]
   unsigned long long      material_evaluations = 0;  ///< evaluate() calls of the solver, all points
   double                  material_time        = 0.; ///< material passes, wall time [s]
   double                  newton_tolerance = 0., newton_absolute_tolerance = 0.; ///< of the run

@@ -2,8 +2,8 @@
 
 #include "lab/experiment.h"
 
-#include "dem/json_writer.h"
 #include "dem/snapshot.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -254,7 +254,7 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
                                                  slow.peak.sigma1_peak - slow.peak.sigma2_peak);
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "rve biaxial");
   j.field("sign_convention",

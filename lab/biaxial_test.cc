@@ -79,7 +79,7 @@ BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &c)
     ++hi;
   if (hi > lo)
     {
-      const double s     = slope(c, lo, hi);
+      const double s    = slope(c, lo, hi);
       p.dilatancy_angle = std::asin(std::clamp(-s / (2 - s), -1.0, 1.0));
     }
   return p;
@@ -90,7 +90,7 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
                               double                        strip_width,
                               double                        high_fraction)
 {
-  ShearBand b;
+  ShearBand              b;
   std::vector<dem::Vec2> x;
   std::vector<double>    slip;
   for (std::size_t i = 0; i < std::min(x_all.size(), slip_all.size()); ++i)
@@ -105,7 +105,7 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
   std::vector<double> sorted = slip;
   std::sort(sorted.begin(), sorted.end());
   const std::size_t cut = std::min(
-    n - 1, static_cast<std::size_t>(std::floor((1 - high_fraction) * static_cast<double>(n))));
+      n - 1, static_cast<std::size_t>(std::floor((1 - high_fraction) * static_cast<double>(n))));
   const double threshold = sorted[cut];
   if (!(threshold > sorted.front()))
     return b; // no contrast: no band
@@ -121,7 +121,7 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
     return b;
 
   std::vector<std::pair<double, double>> proj(n);
-  double best_score = -std::numeric_limits<double>::infinity(), best_theta = 0, best_lo = 0;
+  double    best_score = -std::numeric_limits<double>::infinity(), best_theta = 0, best_lo = 0;
   const int n_angles = 720;
   for (int a = 0; a < n_angles; ++a)
     {
@@ -146,8 +146,8 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
         }
     }
   const dem::Vec2 normal(-std::sin(best_theta), std::cos(best_theta));
-  double          wsum = 0;
-  dem::Vec2       mean = dem::Vec2::Zero();
+  double          wsum   = 0;
+  dem::Vec2       mean   = dem::Vec2::Zero();
   auto            inside = [&](std::size_t i) {
     const double s = x[i].dot(normal);
     return w[i] > 0 && s >= best_lo && s <= best_lo + strip_width;
@@ -170,8 +170,8 @@ ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,
       }
   m /= wsum;
   Eigen::SelfAdjointEigenSolver<dem::Mat2> eig(m);
-  const dem::Vec2 major = eig.eigenvectors().col(1);
-  double          theta = std::atan2(major.y(), major.x());
+  const dem::Vec2                          major = eig.eigenvectors().col(1);
+  double                                   theta = std::atan2(major.y(), major.x());
   if (theta < 0)
     theta += M_PI;
   if (theta >= M_PI)
@@ -223,30 +223,30 @@ PowerLaw fit_power_law(const std::vector<double> &x, const std::vector<double> &
 BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
 {
   prm.validate();
-  const auto       t_start = std::chrono::steady_clock::now();
-  BiaxialRun       run;
+  const auto t_start = std::chrono::steady_clock::now();
+  BiaxialRun run;
   run.p0 = prm.confining_pressure;
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = prm.cells;
   vp.seed                 = prm.seed;
   dem::BiaxialOptions opt;
-  opt.confining_pressure         = prm.confining_pressure;
-  opt.membrane.threshold_angle   = prm.threshold_angle;
+  opt.confining_pressure       = prm.confining_pressure;
+  opt.membrane.threshold_angle = prm.threshold_angle;
   const dem::SimulationParameters sim;
   dem::BiaxialSample s = dem::make_biaxial_sample(dem::box_voronoi_tessellation(vp), sim, opt);
   dem::Assembly     &a = s.assembly;
   run.n_grains         = a.n_grains();
 
   dem::CompressionOptions co;
-  co.max_steps                  = prm.max_compression_steps;
+  co.max_steps                   = prm.max_compression_steps;
   const dem::CompressionResult c = dem::compress_isotropically(s, co);
   run.compression_steps          = c.steps;
   std::vector<std::vector<double>>    slip_history;     // ξ at every record
   std::vector<std::vector<dem::Vec2>> position_history; // centroids at every record
-  auto finish = [&](bool ok, const std::string &message) {
-    run.ok      = ok;
-    run.message = message;
-    run.peak    = analyse_biaxial_curve(run.curve);
+  auto                                finish = [&](bool ok, const std::string &message) {
+    run.ok               = ok;
+    run.message          = message;
+    run.peak             = analyse_biaxial_curve(run.curve);
     run.membrane_changes = s.membrane().n_changes();
     run.centroids.resize(a.n_grains());
     for (int i = 0; i < a.n_grains(); ++i)
@@ -283,19 +283,19 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
     // The band is located in the configuration at the peak.
     run.band = estimate_shear_band(position_history.empty() ? run.centroids
                                                             : position_history[run.peak.index],
-                                   band_slip, 4 * mean_radius);
+                                   band_slip,
+                                   4 * mean_radius);
     const std::vector<dem::Mat2> gs = dem::grain_stresses(a);
     for (const dem::Mat2 &g : gs)
       {
         Eigen::SelfAdjointEigenSolver<dem::Mat2> e(-dem::symmetric_part(g));
         run.stress_major.push_back(e.eigenvalues()(1));
         run.stress_minor.push_back(e.eigenvalues()(0));
-        run.stress_angle.push_back(
-          std::atan2(e.eigenvectors()(1, 1), e.eigenvectors()(0, 1)));
+        run.stress_angle.push_back(std::atan2(e.eigenvectors()(1, 1), e.eigenvectors()(0, 1)));
       }
     run.final_state = a;
     run.wall_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     return run;
   };
   if (!c.converged)
@@ -307,9 +307,8 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
   a.reset_accumulated_slip();
   run.wall_speed = prm.strain_rate * run.h0;
   dem::start_axial_loading(s, run.wall_speed);
-  const long n_steps =
-    std::lround(prm.max_strain / (prm.strain_rate * sim.time_step));
-  auto record = [&]() {
+  const long n_steps = std::lround(prm.max_strain / (prm.strain_rate * sim.time_step));
+  auto       record  = [&]() {
     BiaxialRecord r;
     r.eps1             = (run.h0 - s.height()) / run.h0;
     r.eps_v            = (run.v0 - s.membrane().enclosed_area()) / run.v0;
@@ -337,16 +336,17 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
           // **choice:** a membrane that fails after the peak ends the test there (as a
           // membrane that tears ends a laboratory test): the run keeps its peak and its curve
           // up to that strain, marked ended_early; before the peak it is a failure.
-          const std::string why = "membrane " + std::string(dem::to_string(ms)) + ": " +
-                                  s.membrane().message();
+          const std::string why =
+              "membrane " + std::string(dem::to_string(ms)) + ": " + s.membrane().message();
           // The curve as recorded before the failing step (the detachment itself can make the
           // wall load jump).
           const BiaxialPeak peak = analyse_biaxial_curve(run.curve);
           if (!peak.peak_is_last && peak.post_peak_drop > 0)
             {
               run.ended_early = true;
-              return finish(true, "ended at eps1 = " + std::to_string(run.curve.back().eps1) +
-                                    " after the peak: " + why);
+              return finish(true,
+                            "ended at eps1 = " + std::to_string(run.curve.back().eps1) +
+                                " after the peak: " + why);
             }
           return finish(false, "axial loading: " + why);
         }

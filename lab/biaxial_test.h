@@ -36,14 +36,14 @@ namespace rve
 /// Parameters of one biaxial run.
 struct BiaxialTestParameters
 {
-  int           cells               = 20;    ///< Voronoi cells along each side of the sample
-  std::uint64_t seed                = 1;     ///< seed of the tessellation
-  double        confining_pressure  = 160e3; ///< p0 = σ2 [Pa]
-  double        strain_rate         = 0.5;   ///< axial strain rate dε1/dt of the wall [1/s]
-  double        max_strain          = 0.08;  ///< the axial loading stops at this ε1
-  long          record_interval     = 200;   ///< steps between two records of the curves
-  double        threshold_angle     = M_PI / 4; ///< θth of the membrane [rad]
-  long          max_compression_steps = 400000; ///< budget of the isotropic compression
+  int           cells                 = 20;       ///< Voronoi cells along each side of the sample
+  std::uint64_t seed                  = 1;        ///< seed of the tessellation
+  double        confining_pressure    = 160e3;    ///< p0 = σ2 [Pa]
+  double        strain_rate           = 0.5;      ///< axial strain rate dε1/dt of the wall [1/s]
+  double        max_strain            = 0.08;     ///< the axial loading stops at this ε1
+  long          record_interval       = 200;      ///< steps between two records of the curves
+  double        threshold_angle       = M_PI / 4; ///< θth of the membrane [rad]
+  long          max_compression_steps = 400000;   ///< budget of the isotropic compression
 
   /// Throws dem::ParameterError naming the first parameter outside its range.
   void validate() const;
@@ -52,10 +52,10 @@ struct BiaxialTestParameters
 /// One record of a biaxial curve (compression positive).
 struct BiaxialRecord
 {
-  double eps1   = 0; ///< axial strain ε1 [-]
-  double eps_v  = 0; ///< volumetric strain εv, compaction positive [-]
-  double sigma1 = 0; ///< axial stress [Pa]
-  double sigma2 = 0; ///< lateral stress [Pa]
+  double eps1             = 0; ///< axial strain ε1 [-]
+  double eps_v            = 0; ///< volumetric strain εv, compaction positive [-]
+  double sigma1           = 0; ///< axial stress [Pa]
+  double sigma2           = 0; ///< lateral stress [Pa]
   double sliding_fraction = 0; ///< fraction of sliding contacts n_s
   double coordination     = 0; ///< mean coordination number
 };
@@ -63,27 +63,27 @@ struct BiaxialRecord
 /// Analysis of one curve (see the header comment for the definitions).
 struct BiaxialPeak
 {
-  std::size_t index             = 0;
-  double      eps1_peak         = 0;
-  double      sigma1_peak       = 0; ///< [Pa]
-  double      sigma2_peak       = 0; ///< [Pa]
-  double      friction_angle    = 0; ///< φ [rad]
-  double      dilatancy_angle   = 0; ///< ψ [rad]
-  double      post_peak_drop    = 0; ///< relative drop of σ1 − σ2 from the peak to the end
-  double      dilatancy_onset   = 0; ///< ε1 of the maximal compaction
-  bool        peak_is_last      = false; ///< no softening within the loading
+  std::size_t index           = 0;
+  double      eps1_peak       = 0;
+  double      sigma1_peak     = 0;     ///< [Pa]
+  double      sigma2_peak     = 0;     ///< [Pa]
+  double      friction_angle  = 0;     ///< φ [rad]
+  double      dilatancy_angle = 0;     ///< ψ [rad]
+  double      post_peak_drop  = 0;     ///< relative drop of σ1 − σ2 from the peak to the end
+  double      dilatancy_onset = 0;     ///< ε1 of the maximal compaction
+  bool        peak_is_last    = false; ///< no softening within the loading
 };
 
 /// Shear band from a slip field (see estimate_shear_band).
 struct ShearBand
 {
-  bool   found     = false;
-  double angle     = 0; ///< band direction from the lateral axis 2 (x), in [0, π/2] [rad]
-  double width     = 0; ///< √12 × weighted r.m.s. distance across the band [m]
-  double length    = 0; ///< √12 × weighted r.m.s. distance along the band [m]
-  double error     = 0; ///< measurement error atan(width/length) [rad]
-  double raw_angle = 0; ///< direction in [0, π) before folding [rad]
-  dem::Vec2 centre = dem::Vec2::Zero(); ///< centroid of the band's high-slip grains [m]
+  bool      found     = false;
+  double    angle     = 0; ///< band direction from the lateral axis 2 (x), in [0, π/2] [rad]
+  double    width     = 0; ///< √12 × weighted r.m.s. distance across the band [m]
+  double    length    = 0; ///< √12 × weighted r.m.s. distance along the band [m]
+  double    error     = 0; ///< measurement error atan(width/length) [rad]
+  double    raw_angle = 0; ///< direction in [0, π) before folding [rad]
+  dem::Vec2 centre    = dem::Vec2::Zero(); ///< centroid of the band's high-slip grains [m]
 };
 
 /// Shear band of a per-grain slip field ξ at centroids x (line fit of the Radon type,
@@ -109,21 +109,21 @@ struct BiaxialRun
 {
   bool                       ok = false;
   std::string                message;
-  double                     p0         = 0;
-  int                        n_grains   = 0;
-  long                       steps      = 0;
+  double                     p0                = 0;
+  int                        n_grains          = 0;
+  long                       steps             = 0;
   long                       compression_steps = 0;
-  double                     wall_speed = 0; ///< [m/s]
-  double                     h0 = 0, v0 = 0; ///< initial height [m] and area [m²]
-  double                     wall_time  = 0; ///< [s]
+  double                     wall_speed        = 0; ///< [m/s]
+  double                     h0 = 0, v0 = 0;        ///< initial height [m] and area [m²]
+  double                     wall_time = 0;         ///< [s]
   std::vector<BiaxialRecord> curve;
   BiaxialPeak                peak;
   ShearBand                  band;
-  double                     band_eps1_end = 0; ///< end of the slip window of the band
+  double                     band_eps1_end    = 0; ///< end of the slip window of the band
   long                       membrane_changes = 0;
   /// The membrane failed after the peak: the test ended there (ok, with the message); the
   /// post-peak drop is then measured to that strain.
-  bool                       ended_early = false;
+  bool ended_early = false;
   /// Final state: centroids, slip after the peak ξ(band_eps1_end) − ξ(ε1_peak) [m], total
   /// slip [m], and
   /// per-grain principal stresses (compression positive) with the major direction [Pa, rad].
@@ -146,7 +146,7 @@ BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &curve);
 /// x, y > 0, otherwise returns β = 0.
 struct PowerLaw
 {
-  double exponent = 0;
+  double exponent  = 0;
   double prefactor = 0;
 };
 PowerLaw fit_power_law(const std::vector<double> &x, const std::vector<double> &y);

@@ -9,13 +9,15 @@
 
 namespace rve
 {
-double residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi)
+double
+residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi)
 {
   if (x.size() != y.size())
     throw std::invalid_argument("residual_mean: x and y differ in length");
   for (std::size_t k = 1; k < x.size(); ++k)
     if (!(x[k] > x[k - 1]))
-      throw std::invalid_argument("residual_mean: x does not increase at index " + std::to_string(k));
+      throw std::invalid_argument("residual_mean: x does not increase at index " +
+                                  std::to_string(k));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (x.size() < 2 || !(lo < hi) || lo < x.front() || hi > x.back())
     return nan;
@@ -32,15 +34,16 @@ double residual_mean(const std::vector<double> &x, const std::vector<double> &y,
   return std::isfinite(integral) ? integral / (hi - lo) : nan;
 }
 
-double residual_mean_error(const std::vector<double> &x, const std::vector<double> &y, double lo,
-                           double hi, int batches)
+double residual_mean_error(
+    const std::vector<double> &x, const std::vector<double> &y, double lo, double hi, int batches)
 {
   if (batches < 2)
     throw std::invalid_argument("residual_mean_error: batches = " + std::to_string(batches) +
                                 " < 2");
   std::vector<double> m;
   for (int b = 0; b < batches; ++b)
-    m.push_back(residual_mean(x, y, lo + (hi - lo) * b / batches, lo + (hi - lo) * (b + 1) / batches));
+    m.push_back(
+        residual_mean(x, y, lo + (hi - lo) * b / batches, lo + (hi - lo) * (b + 1) / batches));
   double mean = 0;
   for (double v : m)
     mean += v / batches;
@@ -66,24 +69,23 @@ void CriticalStateSettings::validate() const
   dem::check_range("window_start", window_start, 0, 1, false, true);
 }
 
-CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState            &sample,
+CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState &sample,
                                          double                       initial_void_ratio,
                                          const CriticalStateSettings &st,
                                          double                       strain_rate)
 {
   st.validate();
   CriticalStateRun run;
-  run.initial_void_ratio = initial_void_ratio;
-  dem::PeriodicRveState          c  = sample;
+  run.initial_void_ratio  = initial_void_ratio;
+  dem::PeriodicRveState c = sample;
   c.control.set_servo(dem::mixed_control_servo());
   dem::AxialPathParameters ap;
-  ap.pressure        = st.p0;
-  ap.strain_rate     = strain_rate;
-  ap.record_interval = st.record_interval;
-  ap.max_time        = 2.0 * st.max_strain / strain_rate;
-  const dem::AxialPath path = dem::axial_path(c, ap, [&](const dem::AxialPathRecord &r) {
-    return -r.strain(1, 1) >= st.max_strain;
-  });
+  ap.pressure               = st.p0;
+  ap.strain_rate            = strain_rate;
+  ap.record_interval        = st.record_interval;
+  ap.max_time               = 2.0 * st.max_strain / strain_rate;
+  const dem::AxialPath path = dem::axial_path(
+      c, ap, [&](const dem::AxialPathRecord &r) { return -r.strain(1, 1) >= st.max_strain; });
   run.steps = path.steps;
   std::vector<double> eps1, e, q;
   for (const dem::AxialPathRecord &r : path.records)
@@ -106,13 +108,13 @@ CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState            
     }
   if (!run.curve.empty())
     run.mean_lateral_stress_error /= static_cast<double>(run.curve.size());
-  run.peak_q              = q.empty() ? std::nan("") : *std::max_element(q.begin(), q.end());
-  run.residual_void_ratio = residual_mean(eps1, e, st.window_lo(), st.window_hi());
-  run.residual_q          = residual_mean(eps1, q, st.window_lo(), st.window_hi());
+  run.peak_q                    = q.empty() ? std::nan("") : *std::max_element(q.begin(), q.end());
+  run.residual_void_ratio       = residual_mean(eps1, e, st.window_lo(), st.window_hi());
+  run.residual_q                = residual_mean(eps1, q, st.window_lo(), st.window_hi());
   run.residual_void_ratio_error = residual_mean_error(eps1, e, st.window_lo(), st.window_hi());
   run.residual_q_error          = residual_mean_error(eps1, q, st.window_lo(), st.window_hi());
-  run.ok                  = path.ok;
-  run.message             = path.message;
+  run.ok                        = path.ok;
+  run.message                   = path.message;
   if (run.ok && !(std::isfinite(run.residual_void_ratio) && std::isfinite(run.residual_q)))
     {
       run.ok      = false;

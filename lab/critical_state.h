@@ -10,8 +10,8 @@
 /// compression positive: ε1 = −E_yy, εv = −(E_xx + E_yy), σ1 = −σ_yy, σ2 = −σ_xx; the
 /// deviator q here is σ1 − σ2 (twice MODEL.md §0's q), as in `rve biaxial`.
 
-#include "lab/isotropic_sample.h"
 #include "dem/stress_path.h"
+#include "lab/isotropic_sample.h"
 
 #include <cstdint>
 #include <string>
@@ -24,26 +24,30 @@ namespace rve
 /// be strictly increasing. NaN when the curve does not cover [lo, hi], when lo ≥ hi, or
 /// when y is not finite inside the window. Throws std::invalid_argument for lengths that
 /// differ or an x that does not increase.
-double residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi);
+double
+residual_mean(const std::vector<double> &x, const std::vector<double> &y, double lo, double hi);
 
 /// Standard error of residual_mean(x, y, lo, hi) by batch means: the window is cut into
 /// `batches` equal sub-windows, and the error is the standard deviation of their means over
 /// √batches (the records are correlated along the strain, so the spread of single records
 /// would understate it). NaN when a batch mean is NaN; throws std::invalid_argument for
 /// batches < 2 and as residual_mean.
-double residual_mean_error(const std::vector<double> &x, const std::vector<double> &y, double lo,
-                           double hi, int batches = 5);
+double residual_mean_error(const std::vector<double> &x,
+                           const std::vector<double> &y,
+                           double                     lo,
+                           double                     hi,
+                           int                        batches = 5);
 
 /// What a critical-state run does.
 struct CriticalStateSettings
 {
-  int    cells       = 10;    ///< grains along each side of the periodic sample
-  double p0          = 160e3; ///< confining pressure, isotropic and then lateral [Pa]
-  double max_strain  = 0.3;   ///< final axial strain ε1 (compression positive)
+  int    cells      = 10;    ///< grains along each side of the periodic sample
+  double p0         = 160e3; ///< confining pressure, isotropic and then lateral [Pa]
+  double max_strain = 0.3;   ///< final axial strain ε1 (compression positive)
   /// Axial strain rate [1/s]. **Choice:** 0.1 /s (inertial number ≈ 8·10⁻⁵), the largest
   /// that keeps the default run near 10 CPU-minutes; the halving check is limited by the
   /// noise of a 100-grain cell (lab/README.md gives the measured change).
-  double strain_rate = 0.1;
+  double strain_rate     = 0.1;
   long   record_interval = 1000; ///< DEM steps between records of the curves
   /// Linear grain shrink of the loose sample's periodic route (MODEL.md §5, μ_prep = μ).
   double loose_shrink = 0.6;
@@ -60,12 +64,12 @@ struct CriticalStateSettings
 /// One record of a curve (compression positive, from the start of the shear).
 struct CriticalStateRecord
 {
-  double eps1 = 0;             ///< axial strain
-  double eps_v = 0;            ///< volumetric strain (small-strain measure, > 0 compaction)
+  double eps1   = 0;             ///< axial strain
+  double eps_v  = 0;             ///< volumetric strain (small-strain measure, > 0 compaction)
   double sigma1 = 0, sigma2 = 0; ///< axial and lateral stress [Pa]
-  double q = 0;                ///< σ1 − σ2 [Pa]
-  double void_ratio = 0;       ///< e of the cell
-  double coordination = 0;
+  double q                = 0;   ///< σ1 − σ2 [Pa]
+  double void_ratio       = 0;   ///< e of the cell
+  double coordination     = 0;
   double sliding_fraction = 0;
 };
 
@@ -74,15 +78,15 @@ struct CriticalStateRun
 {
   double                           initial_void_ratio = 0; ///< after the preparation at p0
   std::vector<CriticalStateRecord> curve;
-  double residual_void_ratio = 0; ///< mean e over the residual window (NaN if not reached)
-  double residual_q          = 0; ///< mean σ1 − σ2 over the window [Pa]
-  double residual_void_ratio_error = 0; ///< batch-means standard error of residual_void_ratio
-  double residual_q_error          = 0; ///< batch-means standard error of residual_q [Pa]
-  double peak_q              = 0; ///< largest σ1 − σ2 of the curve [Pa]
-  double lateral_stress_error      = 0; ///< largest |σ2 − p0| of the records [Pa]
-  double mean_lateral_stress_error = 0; ///< mean |σ2 − p0| over the records [Pa]
-  long   steps = 0;                ///< DEM steps of the shear
-  bool   ok    = false;
+  double      residual_void_ratio = 0; ///< mean e over the residual window (NaN if not reached)
+  double      residual_q          = 0; ///< mean σ1 − σ2 over the window [Pa]
+  double      residual_void_ratio_error = 0; ///< batch-means standard error of residual_void_ratio
+  double      residual_q_error          = 0; ///< batch-means standard error of residual_q [Pa]
+  double      peak_q                    = 0; ///< largest σ1 − σ2 of the curve [Pa]
+  double      lateral_stress_error      = 0; ///< largest |σ2 − p0| of the records [Pa]
+  double      mean_lateral_stress_error = 0; ///< mean |σ2 − p0| over the records [Pa]
+  long        steps                     = 0; ///< DEM steps of the shear
+  bool        ok                        = false;
   std::string message;
 };
 
@@ -90,7 +94,7 @@ struct CriticalStateRun
 /// at `strain_rate` [1/s] to settings.max_strain, records the curve every
 /// settings.record_interval steps and evaluates it. A failed path is a run with ok = false
 /// and its message (its curve so far is kept).
-CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState            &sample,
+CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState &sample,
                                          double                       initial_void_ratio,
                                          const CriticalStateSettings &settings,
                                          double                       strain_rate);

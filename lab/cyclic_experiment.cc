@@ -1,6 +1,6 @@
 #include "lab/cyclic_experiment.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -258,7 +258,7 @@ std::string cyclic_summary_json(const CyclicExperiment &e, std::uint64_t seed, i
   const std::vector<CyclicRun>     &runs   = e.runs;
   const std::size_t                 n_main = e.n_samples();
   std::ostringstream                json;
-  dem::JsonWriter                   j(json);
+  util::JsonWriter                  j(json);
   const auto                        regime_object = [&](std::size_t s, const Regime &r) {
     j.begin_object();
     j.field("first", static_cast<long long>(runs[s].cycles[r.first].n));

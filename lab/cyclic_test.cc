@@ -61,7 +61,8 @@ std::vector<dem::CandidatePair> contact_keys(const dem::Assembly &a)
 }
 
 /// Number of keys of the sorted list x that are not in the sorted list y.
-int count_missing(const std::vector<dem::CandidatePair> &x, const std::vector<dem::CandidatePair> &y)
+int count_missing(const std::vector<dem::CandidatePair> &x,
+                  const std::vector<dem::CandidatePair> &y)
 {
   int         n = 0;
   std::size_t j = 0;
@@ -84,8 +85,8 @@ dem::Vec2 frame_centre(const dem::Assembly &a)
 CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
 {
   prm.validate();
-  const auto   start = std::chrono::steady_clock::now();
-  CyclicSample out;
+  const auto             start = std::chrono::steady_clock::now();
+  CyclicSample           out;
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = prm.cells;
   vp.seed                 = prm.seed;
@@ -96,13 +97,13 @@ CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
   prep.target_void_ratio = 0;
   dem::SimulationParameters sim;
   dem::PreparedBoxSample    box =
-    dem::prepare_dense_box_sample(dem::box_voronoi_tessellation(vp), sim, prep);
-  out.assembly = std::move(box.assembly);
+      dem::prepare_dense_box_sample(dem::box_voronoi_tessellation(vp), sim, prep);
+  out.assembly     = std::move(box.assembly);
   dem::Assembly &a = out.assembly;
   out.steps        = a.step_count();
   if (!box.step.ok())
     {
-      out.message = "box preparation: " + box.step.message;
+      out.message   = "box preparation: " + box.step.message;
       out.wall_time = seconds_since(start);
       return out;
     }
@@ -124,8 +125,8 @@ CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
   out.void_ratio      = dem::box_void_ratio(a);
   out.volume_fraction = 1 / (1 + out.void_ratio);
   std::ostringstream protocol;
-  protocol << box.protocol << "; wall stresses ramped to " << prm.p0 << " Pa over "
-           << prm.ramp_time << " s and held " << prm.settle_time << " s: e = " << out.void_ratio
+  protocol << box.protocol << "; wall stresses ramped to " << prm.p0 << " Pa over " << prm.ramp_time
+           << " s and held " << prm.settle_time << " s: e = " << out.void_ratio
            << ", Phi = " << out.volume_fraction;
   out.protocol  = protocol.str();
   out.ok        = true;
@@ -134,8 +135,8 @@ CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
   return out;
 }
 
-CyclicRun run_cycles(const CyclicSample                            &sample,
-                     const CyclicTestParameters                    &prm,
+CyclicRun run_cycles(const CyclicSample                             &sample,
+                     const CyclicTestParameters                     &prm,
                      const std::function<void(const CycleRecord &)> &on_cycle)
 {
   prm.validate();
@@ -154,13 +155,12 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
   double area = 0;
   for (int i = 0; i < a.n_grains(); ++i)
     area += a.grain(i).area;
-  run.grain_size              = std::sqrt(area / a.n_grains());
-  run.rve_diameter            = 2 * prm.rve_radius * run.grain_size;
-  const dem::Vec2 centre      = frame_centre(a);
-  const double    half_extent = 0.5 * std::min(a.wall_position(dem::box_left) +
-                                                 a.wall_position(dem::box_right),
-                                               a.wall_position(dem::box_bottom) +
-                                                 a.wall_position(dem::box_top));
+  run.grain_size         = std::sqrt(area / a.n_grains());
+  run.rve_diameter       = 2 * prm.rve_radius * run.grain_size;
+  const dem::Vec2 centre = frame_centre(a);
+  const double    half_extent =
+      0.5 * std::min(a.wall_position(dem::box_left) + a.wall_position(dem::box_right),
+                     a.wall_position(dem::box_bottom) + a.wall_position(dem::box_top));
   if (0.5 * run.rve_diameter > half_extent - run.grain_size)
     {
       std::ostringstream m;
@@ -183,12 +183,12 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
     {
       for (int n = 1; n <= prm.cycles; ++n)
         {
-          const dem::RveContour         contour   = dem::rve_contour(a, grains, centre);
-          const dem::GrainConfiguration reference = dem::grain_configuration(a);
-          double                        ns_sum = 0;
-          int                           ns_count = 0;
-          double                        e1 = 0, e2 = 0;
-          int                           made = 0, lost = 0;
+          const dem::RveContour           contour   = dem::rve_contour(a, grains, centre);
+          const dem::GrainConfiguration   reference = dem::grain_configuration(a);
+          double                          ns_sum    = 0;
+          int                             ns_count  = 0;
+          double                          e1 = 0, e2 = 0;
+          int                             made = 0, lost = 0;
           std::vector<dem::CandidatePair> keys = contact_keys(a);
           for (long k = 1; k <= steps_per_cycle; ++k)
             {
@@ -198,8 +198,8 @@ CyclicRun run_cycles(const CyclicSample                            &sample,
               const dem::StepResult r = a.step();
               if (!r.ok())
                 {
-                  run.message = "cycle " + std::to_string(n) + ": " + r.message;
-                  run.steps   = step;
+                  run.message   = "cycle " + std::to_string(n) + ": " + r.message;
+                  run.steps     = step;
                   run.wall_time = seconds_since(start);
                   return run;
                 }

@@ -34,15 +34,15 @@ namespace rve
 /// Parameters of the cyclic test (defaults: MODEL.md §4 and §8).
 struct CyclicTestParameters
 {
-  int           cells     = 24;     ///< Voronoi cells along each side
-  std::uint64_t seed      = 1;
-  double        p0        = 160e3;  ///< σ1 and the base of σ2 [Pa]
-  double        amplitude = 0.6;    ///< Δσ/p0, in (0, 1]
-  double        t0        = 0.25;   ///< half period [s] (MODEL.md §4 choice)
-  int           cycles    = 10;
-  double        friction  = 0.25;   ///< μ of the cycles; +∞ for the control
-  double        rve_radius = 10;    ///< RVE radius in units of ℓg
-  int           records_per_cycle = 40; ///< points of the hysteresis loops per cycle
+  int           cells             = 24; ///< Voronoi cells along each side
+  std::uint64_t seed              = 1;
+  double        p0                = 160e3; ///< σ1 and the base of σ2 [Pa]
+  double        amplitude         = 0.6;   ///< Δσ/p0, in (0, 1]
+  double        t0                = 0.25;  ///< half period [s] (MODEL.md §4 choice)
+  int           cycles            = 10;
+  double        friction          = 0.25; ///< μ of the cycles; +∞ for the control
+  double        rve_radius        = 10;   ///< RVE radius in units of ℓg
+  int           records_per_cycle = 40;   ///< points of the hysteresis loops per cycle
   // Preparation.
   double prep_cycle_time = 0.01; ///< period of the preparation's wall-load cycles [s]
   int    prep_cycles     = 20;   ///< number of preparation cycles
@@ -90,10 +90,10 @@ struct CycleRecord
 /// A point of a hysteresis loop.
 struct LoopPoint
 {
-  int    n      = 0;  ///< cycle
-  double time   = 0;  ///< since the start of the cycles [s]
-  double sigma2 = 0;  ///< applied lateral stress [Pa]
-  double q      = 0;  ///< (σ1 − σ2), compression positive [Pa]
+  int    n      = 0; ///< cycle
+  double time   = 0; ///< since the start of the cycles [s]
+  double sigma2 = 0; ///< applied lateral stress [Pa]
+  double q      = 0; ///< (σ1 − σ2), compression positive [Pa]
   double eps1 = 0, eps2 = 0, gamma = 0;
 };
 
@@ -102,11 +102,11 @@ struct CyclicRun
 {
   bool                     ok = false;
   std::string              message;
-  int                      rve_grains  = 0;
-  double                   rve_diameter = 0; ///< [m]
-  double                   grain_size   = 0; ///< ℓg [m]
-  long                     steps       = 0;
-  double                   wall_time   = 0;  ///< of the cycles only [s]
+  int                      rve_grains      = 0;
+  double                   rve_diameter    = 0; ///< [m]
+  double                   grain_size      = 0; ///< ℓg [m]
+  long                     steps           = 0;
+  double                   wall_time       = 0; ///< of the cycles only [s]
   double                   cycles_per_hour = 0;
   std::vector<CycleRecord> cycles;
   std::vector<LoopPoint>   loops;
@@ -116,8 +116,8 @@ struct CyclicRun
 /// Never throws for numerical trouble (ok = false with the message and the cycles so far).
 /// `on_cycle`, when set, is called after every cycle with its record (e.g. for a progress
 /// line; it must not depend on the results for determinism).
-CyclicRun run_cycles(const CyclicSample                            &sample,
-                     const CyclicTestParameters                    &parameters,
+CyclicRun run_cycles(const CyclicSample                             &sample,
+                     const CyclicTestParameters                     &parameters,
                      const std::function<void(const CycleRecord &)> &on_cycle = {});
 
 /// σ2(t) = p0 + Δσ [1 − cos(π t/t0)]/2 (MODEL.md §8) [Pa].

@@ -1,9 +1,9 @@
 #include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,10 +22,10 @@ const double     nan = std::numeric_limits<double>::quiet_NaN();
 struct BaseState
 {
   std::unique_ptr<dem::PeriodicRveState> sample;
-  std::uint64_t               seed = 0;
-  double                      void_ratio = 0, coordination = 0;
-  long                        steps = 0;
-  std::string                 message;
+  std::uint64_t                          seed       = 0;
+  double                                 void_ratio = 0, coordination = 0;
+  long                                   steps = 0;
+  std::string                            message;
 };
 
 BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
@@ -36,13 +36,13 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
   vp.cells_x = vp.cells_y = st.cells;
   vp.seed                 = seed;
   dem::PeriodicPreparationParameters prep;
-  prep.pressure = st.p - st.q;
-  prep.seed     = seed;
+  prep.pressure      = st.p - st.q;
+  prep.seed          = seed;
   prep.shrink_factor = st.shrink_factor;
   if (st.shrink_factor >= 1.0)
     prep.rotation_disorder = 0.0;
-  dem::PreparedSample ps = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                                        dem::SimulationParameters(), prep);
+  dem::PreparedSample ps = dem::prepare_periodic_sample(
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
   b.void_ratio   = ps.void_ratio;
   b.coordination = ps.coordination;
   b.steps        = ps.steps;
@@ -50,7 +50,8 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
   b.sample->control.set_servo(dem::CellServoParameters());
   dem::RelaxationCriteria crit{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
   // MODEL.md §7 (1): isotropic to σ1 = σ2 = p − q (the preparation), then axial to p + q.
-  dem::StressRampResult r = dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
+  dem::StressRampResult r =
+      dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
   b.steps += r.steps;
   if (r.ok && st.q != 0.0)
     {
@@ -97,7 +98,8 @@ double unwrap_near(double a, double ref, double period)
 }
 } // namespace
 
-dem::PeriodicRveState drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+dem::PeriodicRveState
+drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
 {
   settings.validate();
   BaseState b = base_state(settings, seed);
@@ -162,34 +164,35 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   const std::size_t n_samples = seeds.size();
   // A unit is one sample of one state: u = state · n_samples + sample.
   const std::size_t n_units = states.size() * n_samples;
-  Progress prep_progress(name, n_units, "samples prepared and driven to (p, q)");
+  Progress          prep_progress(name, n_units, "samples prepared and driven to (p, q)");
   std::vector<std::shared_ptr<BaseState>> bases = parallel_map<std::shared_ptr<BaseState>>(
-    n_units, threads,
-    [&](std::size_t u) {
-      // A sample that cannot be prepared fails alone, with its reason, not the whole grid.
-      try
-        {
-          return std::make_shared<BaseState>(
-            base_state(states[u / n_samples], seeds[u % n_samples]));
-        }
-      catch (const std::exception &e)
-        {
-          auto b     = std::make_shared<BaseState>();
-          b->seed    = seeds[u % n_samples];
-          b->message = std::string("preparation: ") + e.what();
-          return b;
-        }
-    },
-    &prep_progress);
+      n_units,
+      threads,
+      [&](std::size_t u) {
+        // A sample that cannot be prepared fails alone, with its reason, not the whole grid.
+        try
+          {
+            return std::make_shared<BaseState>(
+                base_state(states[u / n_samples], seeds[u % n_samples]));
+          }
+        catch (const std::exception &e)
+          {
+            auto b     = std::make_shared<BaseState>();
+            b->seed    = seeds[u % n_samples];
+            b->message = std::string("preparation: ") + e.what();
+            return b;
+          }
+      },
+      &prep_progress);
   prep_progress.finish();
 
   // Tasks of a unit: directions, the null probe, μ = ∞ probes, half-rate probes (and the
   // half-rate null probe when drift is subtracted).
   struct Layout
   {
-    int              n_dir, n_elastic, n_qs, n_qs_null, per;
-    std::vector<int> qs;
-    dem::ProbeParameters  pp, half;
+    int                  n_dir, n_elastic, n_qs, n_qs_null, per;
+    std::vector<int>     qs;
+    dem::ProbeParameters pp, half;
   };
   std::vector<Layout> layout;
   for (const EnvelopeSettings &st : states)
@@ -215,51 +218,55 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   std::vector<std::unique_ptr<dem::PeriodicRveState>> frictionless(n_units);
   for (std::size_t u = 0; u < n_units; ++u)
     if (bases[u]->sample && states[u / n_samples].elastic_check)
-      frictionless[u] = std::make_unique<dem::PeriodicRveState>(dem::frictionless_clone(*bases[u]->sample));
+      frictionless[u] =
+          std::make_unique<dem::PeriodicRveState>(dem::frictionless_clone(*bases[u]->sample));
 
-  Progress probe_progress(name, first_task.back(), "probes");
+  Progress                            probe_progress(name, first_task.back(), "probes");
   const std::vector<dem::ProbeResult> results = parallel_map<dem::ProbeResult>(
-    first_task.back(), threads,
-    [&](std::size_t t) {
-      const std::size_t u =
-        static_cast<std::size_t>(std::upper_bound(first_task.begin(), first_task.end(), t) -
-                                 first_task.begin()) - 1;
-      const int               k  = static_cast<int>(t - first_task[u]);
-      const EnvelopeSettings &st = states[u / n_samples];
-      const Layout           &l  = layout[u / n_samples];
-      dem::ProbeResult             r;
-      if (!bases[u]->sample)
-        {
-          r.message = bases[u]->message;
-          return r;
-        }
-      const dem::PeriodicRveState &b = *bases[u]->sample;
-      if (k < l.n_dir)
-        return dem::probe_direction(b, direction(st, k), l.pp);
-      if (k == l.n_dir)
-        return dem::probe_direction(b, nan, l.pp);
-      if (k < l.n_dir + 1 + l.n_elastic)
-        return dem::probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
-      if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
-        return dem::probe_direction(b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
-      return dem::probe_direction(b, nan, l.half);
-    },
-    &probe_progress);
+      first_task.back(),
+      threads,
+      [&](std::size_t t) {
+        const std::size_t u =
+            static_cast<std::size_t>(std::upper_bound(first_task.begin(), first_task.end(), t) -
+                                     first_task.begin()) -
+            1;
+        const int               k  = static_cast<int>(t - first_task[u]);
+        const EnvelopeSettings &st = states[u / n_samples];
+        const Layout           &l  = layout[u / n_samples];
+        dem::ProbeResult        r;
+        if (!bases[u]->sample)
+          {
+            r.message = bases[u]->message;
+            return r;
+          }
+        const dem::PeriodicRveState &b = *bases[u]->sample;
+        if (k < l.n_dir)
+          return dem::probe_direction(b, direction(st, k), l.pp);
+        if (k == l.n_dir)
+          return dem::probe_direction(b, nan, l.pp);
+        if (k < l.n_dir + 1 + l.n_elastic)
+          return dem::probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
+        if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
+          return dem::probe_direction(
+              b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
+        return dem::probe_direction(b, nan, l.half);
+      },
+      &probe_progress);
   probe_progress.finish();
 
   std::vector<std::vector<SampleEnvelope>> grid(states.size(),
                                                 std::vector<SampleEnvelope>(n_samples));
   for (std::size_t u = 0; u < n_units; ++u)
     {
-      const EnvelopeSettings &st = states[u / n_samples];
-      const Layout           &l  = layout[u / n_samples];
-      const std::vector<int> &qs = l.qs;
-      const int n_dir = l.n_dir, n_elastic = l.n_elastic, n_qs = l.n_qs, per = l.per;
-      const int n_qs_null = l.n_qs_null;
-      SampleEnvelope  &s = grid[u / n_samples][u % n_samples];
-      const BaseState &b = *bases[u];
-      s.seed             = b.seed;
-      s.path_steps       = b.steps;
+      const EnvelopeSettings &st    = states[u / n_samples];
+      const Layout           &l     = layout[u / n_samples];
+      const std::vector<int> &qs    = l.qs;
+      const int               n_dir = l.n_dir, n_elastic = l.n_elastic, n_qs = l.n_qs, per = l.per;
+      const int               n_qs_null = l.n_qs_null;
+      SampleEnvelope         &s         = grid[u / n_samples][u % n_samples];
+      const BaseState        &b         = *bases[u];
+      s.seed                            = b.seed;
+      s.path_steps                      = b.steps;
       if (!b.sample)
         {
           s.message = b.message;
@@ -270,14 +277,14 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
       s.n_grains             = b.sample->assembly.n_grains();
       s.pq_reached = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
       s.fabric     = dem::fabric(b.sample->assembly, b.coordination);
-      s.sliding_fraction = dem::sliding_fraction(b.sample->assembly);
+      s.sliding_fraction        = dem::sliding_fraction(b.sample->assembly);
       const dem::ProbeResult *r = &results[first_task[u]];
       s.probes.assign(r, r + n_dir);
       s.null_probe = r[n_dir];
       s.elastic_probes.assign(r + n_dir + 1, r + n_dir + 1 + n_elastic);
       s.qs_probes.assign(r + n_dir + 1 + n_elastic, r + n_dir + 1 + n_elastic + n_qs);
       const dem::ProbeResult *qs_null = n_qs_null ? &r[per - 1] : nullptr;
-      s.ok = true;
+      s.ok                            = true;
       for (int k = 0; k < per; ++k)
         {
           s.probe_steps += r[k].steps;
@@ -315,9 +322,9 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
                   e.deps_plastic  = Vec2::Zero(); // loading strain of μ = ∞ is elastic
                   ep.push_back(e);
                 }
-              s.elastic_check = fit_elastic(ep);
-              const Mat2 c0   = s.analysis.elastic.compliance.compliance();
-              const Mat2 c1   = s.elastic_check.compliance.compliance();
+              s.elastic_check            = fit_elastic(ep);
+              const Mat2 c0              = s.analysis.elastic.compliance.compliance();
+              const Mat2 c1              = s.elastic_check.compliance.compliance();
               s.elastic_check_difference = (c1 - c0).norm() / c0.norm();
             }
           if (!qs.empty())
@@ -355,13 +362,35 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
   k.dsigma_Pa = st.dsigma();
   if (!s.ok)
     {
-      for (double *x : {&k.E_Pa, &k.nu, &k.alpha, &k.yield_direction_deg, &k.flow_direction_deg,
-                        &k.plastic_modulus_Pa, &k.d2w_min, &k.sliding_fraction, &k.a0, &k.a1,
-                        &k.a2, &k.c0, &k.c1, &k.c2, &k.fit_residual_elastoplastic,
-                        &k.fit_residual_hypoplastic, &k.quasi_static_change, &k.E_direct_Pa,
-                        &k.nu_direct, &k.E_elastic_check_Pa, &k.nu_elastic_check,
-                        &k.alpha_elastic_check, &k.elastic_check_difference, &k.ep_E_Pa,
-                        &k.ep_nu, &k.ep_alpha, &k.ep_phi_deg, &k.ep_psi_deg, &k.ep_h_Pa})
+      for (double *x : {&k.E_Pa,
+                        &k.nu,
+                        &k.alpha,
+                        &k.yield_direction_deg,
+                        &k.flow_direction_deg,
+                        &k.plastic_modulus_Pa,
+                        &k.d2w_min,
+                        &k.sliding_fraction,
+                        &k.a0,
+                        &k.a1,
+                        &k.a2,
+                        &k.c0,
+                        &k.c1,
+                        &k.c2,
+                        &k.fit_residual_elastoplastic,
+                        &k.fit_residual_hypoplastic,
+                        &k.quasi_static_change,
+                        &k.E_direct_Pa,
+                        &k.nu_direct,
+                        &k.E_elastic_check_Pa,
+                        &k.nu_elastic_check,
+                        &k.alpha_elastic_check,
+                        &k.elastic_check_difference,
+                        &k.ep_E_Pa,
+                        &k.ep_nu,
+                        &k.ep_alpha,
+                        &k.ep_phi_deg,
+                        &k.ep_psi_deg,
+                        &k.ep_h_Pa})
         *x = nan;
       k.M = Mat2::Constant(nan);
       k.m = Vec2::Constant(nan);
@@ -399,8 +428,8 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
       k.elastic_check_difference = s.elastic_check_difference;
     }
   else
-    k.E_elastic_check_Pa = k.nu_elastic_check = k.alpha_elastic_check =
-      k.elastic_check_difference = nan;
+    k.E_elastic_check_Pa = k.nu_elastic_check = k.alpha_elastic_check = k.elastic_check_difference =
+        nan;
   const ElastoPlasticLaw &ep = a.elastoplastic.law;
   k.ep_E_Pa                  = ep.elastic.youngs_modulus;
   k.ep_nu                    = ep.elastic.poisson_ratio;
@@ -408,8 +437,8 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
   k.ep_phi_deg               = thesis_range_deg(ep.flow.yield_direction * deg);
   k.ep_psi_deg               = thesis_range_deg(ep.flow.flow_direction * deg);
   k.ep_h_Pa                  = ep.flow.plastic_modulus;
-  k.M = a.hypoplastic.law.linear;
-  k.m = a.hypoplastic.law.shift;
+  k.M                        = a.hypoplastic.law.linear;
+  k.m                        = a.hypoplastic.law.shift;
   return k;
 }
 
@@ -527,7 +556,7 @@ EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se)
   return m;
 }
 
-void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k)
+void write_envelope_keys(util::JsonWriter &j, const EnvelopeKeys &k)
 {
   j.field("E_Pa", k.E_Pa);
   j.field("nu", k.nu);
@@ -582,12 +611,25 @@ void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k)
   j.end_object();
 }
 
-void write_envelope_csv(const std::filesystem::path &dir, const std::vector<SampleEnvelope> &samples)
+void write_envelope_csv(const std::filesystem::path       &dir,
+                        const std::vector<SampleEnvelope> &samples)
 {
   CsvWriter csv(dir / "envelope.csv",
-                {"seed", "theta_deg", "dp_Pa", "dq_Pa", "de", "dgamma", "de_p", "dgamma_p",
-                 "de_e", "dgamma_e", "de_mu_inf", "dgamma_mu_inf", "de_p_mu_inf",
-                 "dgamma_p_mu_inf", "steps"},
+                {"seed",
+                 "theta_deg",
+                 "dp_Pa",
+                 "dq_Pa",
+                 "de",
+                 "dgamma",
+                 "de_p",
+                 "dgamma_p",
+                 "de_e",
+                 "dgamma_e",
+                 "de_mu_inf",
+                 "dgamma_mu_inf",
+                 "de_p_mu_inf",
+                 "dgamma_p_mu_inf",
+                 "steps"},
                 "envelope probes (MODEL.md §7), compression positive, axis 1 = axial (y);\n"
                 "de = -(de11 + de22), dgamma = -(de11 - de22); _p after unloading, _e = total - "
                 "plastic;\n_mu_inf: the same probe on a clone with friction = infinity (elastic "
@@ -615,8 +657,20 @@ void write_envelope_csv(const std::filesystem::path &dir, const std::vector<Samp
 void write_fits_csv(const std::filesystem::path &dir, const EnvelopeKeys &k)
 {
   CsvWriter csv(dir / "fits.csv",
-                {"law", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa", "M11", "M12", "M21",
-                 "M22", "m1", "m2", "residual"});
+                {"law",
+                 "E_Pa",
+                 "nu",
+                 "alpha",
+                 "phi_deg",
+                 "psi_deg",
+                 "h_Pa",
+                 "M11",
+                 "M12",
+                 "M21",
+                 "M22",
+                 "m1",
+                 "m2",
+                 "residual"});
   csv.add("elastoplastic").add(k.ep_E_Pa).add(k.ep_nu).add(k.ep_alpha);
   csv.add(k.ep_phi_deg).add(k.ep_psi_deg).add(k.ep_h_Pa);
   for (int i = 0; i < 6; ++i)

@@ -4,10 +4,10 @@
 /// quasi-static check, and analyse the envelopes (envelope_analysis.h). Shared by
 /// `rve envelope`, `rve response` and `rve stability`.
 
+#include "dem/stress_path.h"
 #include "envelope_analysis.h"
 #include "experiment.h"
 #include "lab/isotropic_sample.h"
-#include "dem/stress_path.h"
 
 #include "dem/fabric.h"
 
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace dem
+namespace util
 {
 class JsonWriter;
 }
@@ -25,16 +25,16 @@ namespace rve
 /// What an envelope run does; defaults are the E1 state of TARGETS.md on 10×10 samples.
 struct EnvelopeSettings
 {
-  int    cells      = 10;      ///< grains along each side of the periodic sample
-  double p          = 160e3;   ///< mean pressure p, compressive [Pa]
-  double q          = 40e3;    ///< deviator q = −(σ1 − σ2)/2 [Pa]
+  int    cells = 10;    ///< grains along each side of the periodic sample
+  double p     = 160e3; ///< mean pressure p, compressive [Pa]
+  double q     = 40e3;  ///< deviator q = −(σ1 − σ2)/2 [Pa]
   /// Linear shrink of the grains in the periodic route (MODEL.md §5). 1 (default) keeps the
   /// tessellation unshrunk and unturned: the perfect packing of TARGETS.md E1 compressed to
   /// p − q. **Choice:** with the porous route (0.6, e ≈ 0.2) a 10×10 sample deforms by about
   /// 3 % axially on the way to q/p = 0.25 and is still creeping after 1.5 s, so that base
   /// state cannot be relaxed to the probe tolerance.
   double shrink_factor = 1.0;
-  int    directions = 36;      ///< uniform probe directions θ_k = 2πk/n
+  int    directions    = 36;   ///< uniform probe directions θ_k = 2πk/n
   double dsigma_over_p = 1e-4; ///< |dσ|/p (MODEL.md §7 default 10⁻⁴ p0 with p0 = p)
   /// Time of each load and unload ramp of a probe [s] (chosen by the quasi-static check).
   double probe_ramp_time = 2.5e-3;
@@ -59,41 +59,41 @@ struct EnvelopeSettings
 /// The measured envelope of one sample and its analysis.
 struct SampleEnvelope
 {
-  std::uint64_t seed          = 0;
-  int           n_grains      = 0;
-  double        void_ratio    = 0; ///< after preparation at p − q
-  double        initial_coordination = 0; ///< N0 of the fabric, after preparation
-  Vec2          pq_reached    = Vec2::Zero(); ///< measured (p, q) of the base state [Pa]
-  long          path_steps    = 0;
-  std::vector<dem::ProbeResult>   probes;         ///< one per direction (drift subtracted if set)
-  dem::ProbeResult                null_probe;     ///< dσ = 0: the drift of the base state
-  std::vector<dem::ProbeResult>   elastic_probes; ///< μ = ∞ probes (empty without the check)
-  std::vector<dem::ProbeResult>   qs_probes;      ///< half-rate probes of the qs_indices directions
-  EnvelopeAnalysis           analysis;
-  ElasticFit                 elastic_check;  ///< fit of the μ = ∞ loading strains
+  std::uint64_t seed                 = 0;
+  int           n_grains             = 0;
+  double        void_ratio           = 0;            ///< after preparation at p − q
+  double        initial_coordination = 0;            ///< N0 of the fabric, after preparation
+  Vec2          pq_reached           = Vec2::Zero(); ///< measured (p, q) of the base state [Pa]
+  long          path_steps           = 0;
+  std::vector<dem::ProbeResult> probes;         ///< one per direction (drift subtracted if set)
+  dem::ProbeResult              null_probe;     ///< dσ = 0: the drift of the base state
+  std::vector<dem::ProbeResult> elastic_probes; ///< μ = ∞ probes (empty without the check)
+  std::vector<dem::ProbeResult> qs_probes;      ///< half-rate probes of the qs_indices directions
+  EnvelopeAnalysis              analysis;
+  ElasticFit                    elastic_check; ///< fit of the μ = ∞ loading strains
   double elastic_check_difference = 0; ///< ‖C_μ=∞ − C‖_F/‖C‖_F of the compliances
-  QuasiStaticCheck           quasi_static;
-  dem::Fabric                fabric;            ///< at the base state
-  double                     sliding_fraction = 0; ///< at the base state
-  long                       probe_steps      = 0; ///< all probe steps of this sample
-  bool                       ok = false;
-  std::string                message;
+  QuasiStaticCheck quasi_static;
+  dem::Fabric      fabric;               ///< at the base state
+  double           sliding_fraction = 0; ///< at the base state
+  long             probe_steps      = 0; ///< all probe steps of this sample
+  bool             ok               = false;
+  std::string      message;
 };
 
 /// The summary keys of one envelope (`rve envelope`, and per state of `rve response`).
 struct EnvelopeKeys
 {
-  double E_Pa = 0, nu = 0, alpha = 0;
-  double yield_direction_deg = 0, flow_direction_deg = 0, plastic_modulus_Pa = 0;
+  double              E_Pa = 0, nu = 0, alpha = 0;
+  double              yield_direction_deg = 0, flow_direction_deg = 0, plastic_modulus_Pa = 0;
   std::vector<double> d2w_theta_deg, d2w_measured, d2w_model; ///< 1/Pa
-  double              d2w_min = 0;                             ///< 1/Pa
+  double              d2w_min = 0;                            ///< 1/Pa
   std::vector<double> unstable_directions_deg;
   double              sliding_fraction = 0;
-  double a0 = 0, a1 = 0, a2 = 0, c0 = 0, c1 = 0, c2 = 0;
-  double fit_residual_elastoplastic = 0, fit_residual_hypoplastic = 0;
-  double dsigma_Pa = 0, quasi_static_change = 0;
+  double              a0 = 0, a1 = 0, a2 = 0, c0 = 0, c1 = 0, c2 = 0;
+  double              fit_residual_elastoplastic = 0, fit_residual_hypoplastic = 0;
+  double              dsigma_Pa = 0, quasi_static_change = 0;
   // Further numbers of fits.csv and of the checks.
-  double E_direct_Pa = 0, nu_direct = 0;  ///< R(0°), R(90°) check
+  double E_direct_Pa = 0, nu_direct = 0; ///< R(0°), R(90°) check
   double E_elastic_check_Pa = 0, nu_elastic_check = 0, alpha_elastic_check = 0;
   double elastic_check_difference = 0;
   /// The six parameters of the elasto-plastic fit to the total envelope (fits.csv).
@@ -124,13 +124,14 @@ EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se =
 
 /// Writes the envelope keys of the summary (the exact names of the issue) into the open
 /// object of `j`.
-void write_envelope_keys(dem::JsonWriter &j, const EnvelopeKeys &k);
+void write_envelope_keys(util::JsonWriter &j, const EnvelopeKeys &k);
 
 /// MODEL.md §7 step (1) for the sample of `seed`: prepared at p − q (isotropic), loaded
 /// axially to (p, q) over path_ramp_time, relaxed under full stress control to the probe
 /// criterion (relative to |dσ|). `steps` receives the DEM steps of preparation and path.
 /// Throws std::runtime_error when the path does not relax.
-dem::PeriodicRveState drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
+dem::PeriodicRveState
+drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
 
 /// Runs the experiment on the samples `seeds` (tessellation and preparation seed each):
 /// preparation and path in parallel over samples, then all probes in parallel. Results are

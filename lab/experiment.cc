@@ -1,6 +1,6 @@
 #include "experiment.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -13,12 +13,10 @@
 namespace rve
 {
 Progress::Progress(std::string name_, std::size_t total_, std::string unit_)
-  : name(std::move(name_))
-  , total(total_)
-  , unit(std::move(unit_))
-  , start(std::chrono::steady_clock::now())
-  , last_print(start)
-{}
+    : name(std::move(name_)), total(total_), unit(std::move(unit_)),
+      start(std::chrono::steady_clock::now()), last_print(start)
+{
+}
 
 double Progress::elapsed_s() const
 {
@@ -27,8 +25,8 @@ double Progress::elapsed_s() const
 
 void Progress::advance(std::size_t n)
 {
-  const std::size_t d   = (done += n);
-  const auto        now = std::chrono::steady_clock::now();
+  const std::size_t           d   = (done += n);
+  const auto                  now = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mutex);
   if (finished)
     return;
@@ -51,13 +49,20 @@ void Progress::print(std::size_t d, bool final)
   const double t = elapsed_s();
   char         buf[256];
   if (final)
-    std::snprintf(buf, sizeof buf, "[%s] %zu/%zu %s, %.1f s\n", name.c_str(), d, total,
-                  unit.c_str(), t);
+    std::snprintf(
+        buf, sizeof buf, "[%s] %zu/%zu %s, %.1f s\n", name.c_str(), d, total, unit.c_str(), t);
   else
     {
       const double eta = d > 0 ? t * static_cast<double>(total - d) / static_cast<double>(d) : 0;
-      std::snprintf(buf, sizeof buf, "[%s] %zu/%zu %s, %.1f s, ETA %.0f s\n", name.c_str(), d,
-                    total, unit.c_str(), t, eta);
+      std::snprintf(buf,
+                    sizeof buf,
+                    "[%s] %zu/%zu %s, %.1f s, ETA %.0f s\n",
+                    name.c_str(),
+                    d,
+                    total,
+                    unit.c_str(),
+                    t,
+                    eta);
     }
   std::cerr << buf << std::flush;
   finished = final;
@@ -90,7 +95,7 @@ MeanSe mean_se(const std::vector<double> &values)
   return m;
 }
 
-void write_mean_se(dem::JsonWriter &j, const std::string &key, const MeanSe &m)
+void write_mean_se(util::JsonWriter &j, const std::string &key, const MeanSe &m)
 {
   j.key(key);
   j.begin_object();
@@ -104,12 +109,12 @@ std::string to_string(Verdict v)
 {
   switch (v)
     {
-      case Verdict::pass:
-        return "PASS";
-      case Verdict::miss:
-        return "MISS";
-      case Verdict::inconclusive:
-        return "INCONCLUSIVE";
+    case Verdict::pass:
+      return "PASS";
+    case Verdict::miss:
+      return "MISS";
+    case Verdict::inconclusive:
+      return "INCONCLUSIVE";
     }
   return "INCONCLUSIVE";
 }
@@ -147,13 +152,12 @@ Verdict judge(const MeanSe &m, const Band &band, std::size_t min_samples)
 
 QuasiStaticCheck quasi_static_check(double at_rate, double at_half_rate, double tolerance)
 {
-  return quasi_static_check(std::vector<double>{at_rate}, std::vector<double>{at_half_rate},
-                            tolerance);
+  return quasi_static_check(
+      std::vector<double>{at_rate}, std::vector<double>{at_half_rate}, tolerance);
 }
 
-QuasiStaticCheck quasi_static_check(const std::vector<double> &a,
-                                    const std::vector<double> &b,
-                                    double                     tolerance)
+QuasiStaticCheck
+quasi_static_check(const std::vector<double> &a, const std::vector<double> &b, double tolerance)
 {
   if (a.size() != b.size())
     throw std::invalid_argument("quasi_static_check: results of different sizes");
@@ -172,7 +176,7 @@ QuasiStaticCheck quasi_static_check(const std::vector<double> &a,
   return c;
 }
 
-void write_quasi_static(dem::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c)
+void write_quasi_static(util::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c)
 {
   j.key(key);
   j.begin_object();
@@ -182,11 +186,10 @@ void write_quasi_static(dem::JsonWriter &j, const std::string &key, const QuasiS
   j.end_object();
 }
 
-CsvWriter::CsvWriter(const std::filesystem::path  &path,
+CsvWriter::CsvWriter(const std::filesystem::path    &path,
                      const std::vector<std::string> &header,
                      const std::string              &comment)
-  : out(path)
-  , columns(header.size())
+    : out(path), columns(header.size())
 {
   if (!out)
     throw std::runtime_error("cannot write " + path.string());
@@ -212,7 +215,7 @@ CsvWriter &CsvWriter::add(double x)
 {
   next_cell();
   if (std::isfinite(x))
-    out << dem::JsonWriter::format_number(x);
+    out << util::JsonWriter::format_number(x);
   return *this;
 }
 

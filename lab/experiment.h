@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-namespace dem
+namespace util
 {
 class JsonWriter;
 }
@@ -89,7 +89,7 @@ struct MeanSe
 MeanSe mean_se(const std::vector<double> &values);
 
 /// Writes {"mean": …, "se": …, "n": …} under `key`.
-void write_mean_se(dem::JsonWriter &j, const std::string &key, const MeanSe &m);
+void write_mean_se(util::JsonWriter &j, const std::string &key, const MeanSe &m);
 
 /// Outcome of a TARGETS.md row.
 enum class Verdict
@@ -131,7 +131,7 @@ QuasiStaticCheck quasi_static_check(const std::vector<double> &at_rate,
                                     double                     tolerance = 0.05);
 
 /// Writes {"relative_change": …, "tolerance": …, "ok": …} under `key`.
-void write_quasi_static(dem::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c);
+void write_quasi_static(util::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c);
 
 /// CSV file written cell by cell: numbers in the shortest round-trip form, NaN as an
 /// empty cell; optional leading comment lines start with '#'.

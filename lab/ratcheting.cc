@@ -88,8 +88,11 @@ private:
 };
 
 /// Criteria 1 and 2 of the header for the window first..last.
-bool constant_rate(const WindowLines &lines, std::size_t first, std::size_t last,
-                   const RegimeOptions &o, long double &r2)
+bool constant_rate(const WindowLines   &lines,
+                   std::size_t          first,
+                   std::size_t          last,
+                   const RegimeOptions &o,
+                   long double         &r2)
 {
   const WindowLines::Line whole = lines(first, last);
   if (!(whole.r2 >= o.min_r2) || whole.slope == 0)
@@ -155,7 +158,7 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
     return a;
 
   // Burst increments (criterion 3).
-  std::vector<double> deviation(n, 0.0); // deviation[i] of the increment γ_i − γ_{i−1}
+  std::vector<double> deviation(n, 0.0);  // deviation[i] of the increment γ_i − γ_{i−1}
   std::vector<double> local_rate(n, 0.0); // median increment around i
   const std::size_t   w = o.burst_window / 2;
   for (std::size_t i = 1; i < n; ++i)
@@ -168,9 +171,9 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
       deviation[i]  = std::abs(gamma[i] - gamma[i - 1] - local_rate[i]);
     }
   const auto [lo, hi] = std::minmax_element(gamma.begin(), gamma.end());
-  a.increment_scale   = std::max(
-    1.4826 * median(std::vector<double>(deviation.begin() + 1, deviation.end())),
-    std::max(1e-12 * (*hi - *lo), 1e-300));
+  a.increment_scale =
+      std::max(1.4826 * median(std::vector<double>(deviation.begin() + 1, deviation.end())),
+               std::max(1e-12 * (*hi - *lo), 1e-300));
   std::vector<std::size_t> bursts_before(n + 1, 0); // burst increments with index < i
   for (std::size_t i = 0; i < n; ++i)
     {
@@ -186,7 +189,7 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
   };
 
   // Longest windows first, in the free stretches of cycles.
-  const WindowLines                                 lines(gamma);
+  const WindowLines                                lines(gamma);
   std::vector<std::pair<std::size_t, std::size_t>> free{{0, n - 1}};
   while (!free.empty())
     {
@@ -226,8 +229,9 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
         free.emplace_back(f0, best_first - 1);
       free.emplace_back(best_last + 1, f1);
     }
-  std::sort(a.regimes.begin(), a.regimes.end(),
-            [](const Regime &x, const Regime &y) { return x.first < y.first; });
+  std::sort(a.regimes.begin(), a.regimes.end(), [](const Regime &x, const Regime &y) {
+    return x.first < y.first;
+  });
   // Two regimes that touch with no burst increment in either or between them: their common boundary
   // moves to where two lines fit best, e.g. onto a kink of the rate, if both pieces still
   // pass the criteria.
@@ -240,7 +244,7 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
       long double best   = lines.sse(r.first, r.last) + lines.sse(s.first, s.last);
       for (std::size_t t = r.first + o.min_length - 1; t + o.min_length <= s.last; ++t)
         {
-          long double r2a = 0, r2b = 0;
+          long double       r2a = 0, r2b = 0;
           const long double e = lines.sse(r.first, t) + lines.sse(t + 1, s.last);
           if (e < best && constant_rate(lines, r.first, t, o, r2a) &&
               constant_rate(lines, t + 1, s.last, o, r2b))
@@ -254,8 +258,8 @@ RatchetingAnalysis detect_ratcheting(const std::vector<double> &gamma, const Reg
       const std::size_t r_first = r.first, s_last = s.last;
       const LinearFit   a_line = fit_line(gamma, r_first, best_t);
       const LinearFit   b_line = fit_line(gamma, best_t + 1, s_last);
-      r = {r_first, best_t, a_line.rate, a_line.r2, a_line.rms_residual};
-      s = {best_t + 1, s_last, b_line.rate, b_line.r2, b_line.rms_residual};
+      r                        = {r_first, best_t, a_line.rate, a_line.r2, a_line.rms_residual};
+      s                        = {best_t + 1, s_last, b_line.rate, b_line.r2, b_line.rms_residual};
     }
   for (std::size_t k = 0; k + 1 < a.regimes.size(); ++k)
     {

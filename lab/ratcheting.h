@@ -76,8 +76,8 @@ struct Burst
 
 struct RatchetingAnalysis
 {
-  std::vector<Regime>      regimes;          ///< in cycle order
-  std::vector<Burst>       bursts;           ///< one between each pair of consecutive regimes
+  std::vector<Regime>      regimes;               ///< in cycle order
+  std::vector<Burst>       bursts;                ///< one between each pair of consecutive regimes
   double                   increment_scale = 0.0; ///< s of the burst test, strain per cycle
   std::vector<std::size_t> burst_increments; ///< indices N of the burst increments γ_N − γ_{N−1}
 };

@@ -1,6 +1,6 @@
 #include "reproduce.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -56,8 +56,8 @@ std::string fmt(double x, int digits = 3)
   return o.str();
 }
 
-ReproduceItem item(std::string name, std::string band_text, const MeanSe &m, Band band,
-                   std::string note = "")
+ReproduceItem
+item(std::string name, std::string band_text, const MeanSe &m, Band band, std::string note = "")
 {
   ReproduceItem i;
   i.name      = std::move(name);
@@ -78,8 +78,9 @@ ReproduceRow make_row(std::string id, std::string experiment, std::string thesis
   return r;
 }
 
-bool usable(const std::map<std::string, ReproduceStage> &stages, const std::string &name,
-            ReproduceRow &row)
+bool usable(const std::map<std::string, ReproduceStage> &stages,
+            const std::string                           &name,
+            ReproduceRow                                &row)
 {
   row.stage     = name;
   const auto it = stages.find(name);
@@ -96,7 +97,8 @@ bool usable(const std::map<std::string, ReproduceStage> &stages, const std::stri
     }
   if (it->second.exit_code != 0)
     row.notes.push_back("stage `" + name + "` exited with code " +
-                        std::to_string(it->second.exit_code) + " (failed runs are listed in its summary)");
+                        std::to_string(it->second.exit_code) +
+                        " (failed runs are listed in its summary)");
   return true;
 }
 
@@ -118,8 +120,8 @@ std::string qs_text(double change, const std::string &what)
   if (!std::isfinite(change))
     return "not available";
   std::ostringstream o;
-  o << fmt(100 * change, 2) << " % (" << what << "; accepted below 5 %: "
-    << (change < 0.05 ? "yes" : "no") << ")";
+  o << fmt(100 * change, 2) << " % (" << what
+    << "; accepted below 5 %: " << (change < 0.05 ? "yes" : "no") << ")";
   return o.str();
 }
 
@@ -127,20 +129,20 @@ std::string qs_text(double change, const std::string &what)
 // V1 — Voronoi statistics (MODEL.md §1).
 ReproduceRow row_v1(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("V1", "Voronoi, a = ℓ, 5 × 60×60 cells",
-                            "edge-count frequencies of MODEL.md §1");
+  ReproduceRow r =
+      make_row("V1", "Voronoi, a = ℓ, 5 × 60×60 cells", "edge-count frequencies of MODEL.md §1");
   r.quasi_static = "no loading (not applicable)";
   if (!usable(stages, "voronoi", r))
     return r;
-  const json  &s    = stages.at("voronoi").summary;
-  const double n    = num(s, "n_tessellations");
-  const std::map<int, double> thesis = {{3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9},
-                                        {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
+  const json                 &s      = stages.at("voronoi").summary;
+  const double                n      = num(s, "n_tessellations");
+  const std::map<int, double> thesis = {
+      {3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9}, {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
   const json &freq = s.contains("per_sample") ? s["per_sample"]["edge_frequency"] : json();
   for (const auto &[k, t] : thesis)
     {
-      const double w = (k >= 4 && k <= 8) ? 1.0 : 0.3;
-      MeanSe       m;
+      const double      w = (k >= 4 && k <= 8) ? 1.0 : 0.3;
+      MeanSe            m;
       const std::string key = std::to_string(k);
       if (freq.is_object() && freq.contains(key))
         {
@@ -150,16 +152,16 @@ ReproduceRow row_v1(const std::map<std::string, ReproduceStage> &stages)
         }
       else
         m = {0.0, 0.0, static_cast<std::size_t>(std::isfinite(n) ? n : 0)};
-      r.items.push_back(item(key + " edges [%] (thesis " + fmt(t) + ")",
-                             fmt(t) + " ± " + fmt(w), m, {t - w, t + w}));
+      r.items.push_back(item(
+          key + " edges [%] (thesis " + fmt(t) + ")", fmt(t) + " ± " + fmt(w), m, {t - w, t + w}));
     }
   // Identities: pooled over the tessellations; exact integers and rounding.
-  const double sum_edges = num(s, "sum_edges"), six_n = num(s, "six_n_polygons");
-  const double area_err  = std::abs(num(s, "sum_areas_relative_error"));
-  const std::size_t ns   = static_cast<std::size_t>(std::isfinite(n) ? n : 0);
+  const double      sum_edges = num(s, "sum_edges"), six_n = num(s, "six_n_polygons");
+  const double      area_err = std::abs(num(s, "sum_areas_relative_error"));
+  const std::size_t ns       = static_cast<std::size_t>(std::isfinite(n) ? n : 0);
   r.items.push_back(item("Σ edges − 6N (pooled)", "0", {sum_edges - six_n, 0.0, ns}, {0, 0}));
   r.items.push_back(
-    item("|Σ areas − domain| / domain (pooled)", "≤ 1e-12", {area_err, 0.0, ns}, {0, 1e-12}));
+      item("|Σ areas − domain| / domain (pooled)", "≤ 1e-12", {area_err, 0.0, ns}, {0, 1e-12}));
   return r;
 }
 
@@ -167,8 +169,8 @@ ReproduceRow row_v1(const std::map<std::string, ReproduceStage> &stages)
 // B1–B3 — biaxial tests (MODEL.md §3). Per-seed values from the `runs` of the summary.
 struct BiaxialRuns
 {
-  std::vector<std::uint64_t>               seeds;
-  std::vector<double>                      pressures;
+  std::vector<std::uint64_t>                       seeds;
+  std::vector<double>                              pressures;
   std::map<std::pair<std::uint64_t, double>, json> run; ///< (seed, p0) → run
 
   /// The run of (seed, p0), null when there is none.
@@ -182,7 +184,7 @@ struct BiaxialRuns
 
 BiaxialRuns biaxial_runs(const json &s)
 {
-  BiaxialRuns           b;
+  BiaxialRuns             b;
   std::set<std::uint64_t> seeds;
   std::set<double>        ps;
   for (const json &r : arr(s, "runs"))
@@ -205,21 +207,24 @@ bool run_ok(const json &r)
 
 /// Common start of the rows of the biaxial stage: its runs and the quasi-static check of `r`;
 /// false when the stage is missing.
-bool start_biaxial_row(const std::map<std::string, ReproduceStage> &stages, ReproduceRow &r,
-                       BiaxialRuns &b)
+bool start_biaxial_row(const std::map<std::string, ReproduceStage> &stages,
+                       ReproduceRow                                &r,
+                       BiaxialRuns                                 &b)
 {
   if (!usable(stages, "biaxial", r))
     return false;
-  const json &s  = stages.at("biaxial").summary;
-  b              = biaxial_runs(s);
+  const json &s = stages.at("biaxial").summary;
+  b             = biaxial_runs(s);
   r.quasi_static = qs_text(num(s, "quasi_static_change"), "peak σ1 − σ2 at half the strain rate");
   return true;
 }
 
 ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("B1", "biaxial, membrane sides + frictionless walls, perfect packing",
-                 "peak near ε1 ≈ 0.027 at 160 kPa; εv compaction then dilatancy; softening");
+  ReproduceRow r =
+      make_row("B1",
+               "biaxial, membrane sides + frictionless walls, perfect packing",
+               "peak near ε1 ≈ 0.027 at 160 kPa; εv compaction then dilatancy; softening");
   BiaxialRuns b;
   if (!start_biaxial_row(stages, r, b))
     return r;
@@ -245,9 +250,10 @@ ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("peak strain ε1 at 160 kPa", "0.01–0.05", mean_se(peak160), {0.01, 0.05}));
   r.items.push_back(item("fraction of runs with the dilatancy onset before the peak",
                          "≥ 0.9 (choice: 'before the peak' in ≥ 90 % of the runs)",
-                         mean_se(onset), {0.9, 1.0}));
-  r.items.push_back(item("post-peak drop of σ1 − σ2 (mean over the pressures)", "≥ 0.05",
-                         mean_se(drop), {0.05, inf}));
+                         mean_se(onset),
+                         {0.9, 1.0}));
+  r.items.push_back(item(
+      "post-peak drop of σ1 − σ2 (mean over the pressures)", "≥ 0.05", mean_se(drop), {0.05, inf}));
   r.notes.push_back("'stiffness falls continuously from the start' is not judged by a number; "
                     "see biaxial/stress_strain.png");
   int failed = 0, early = 0;
@@ -257,18 +263,21 @@ ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
       early += x.value("ended_early", false);
     }
   if (early)
-    r.notes.push_back(std::to_string(early) + " runs ended after their peak when the membrane "
+    r.notes.push_back(std::to_string(early) +
+                      " runs ended after their peak when the membrane "
                       "failed (kept, drop measured to that strain; biaxial/summary.json `runs`)");
   if (failed)
     r.notes.push_back(std::to_string(failed) + " runs failed and are left out (messages in "
-                      "biaxial/summary.json `failures`)");
+                                               "biaxial/summary.json `failures`)");
   return r;
 }
 
 ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("B2", "failure points of B1",
-                 "friction 30–40°, dilatancy 20–30° at μ = 0.25; failure stress slightly sub-linear");
+  ReproduceRow r =
+      make_row("B2",
+               "failure points of B1",
+               "friction 30–40°, dilatancy 20–30° at μ = 0.25; failure stress slightly sub-linear");
   BiaxialRuns b;
   if (!start_biaxial_row(stages, r, b))
     return r;
@@ -297,20 +306,22 @@ ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
       psi.push_back(n ? g / n : nan);
       beta.push_back(fit_line(lx, ly).second);
     }
-  r.items.push_back(item("peak friction angle φ [°] (mean over the pressures)", "25–42",
-                         mean_se(phi), {25, 42}));
-  r.items.push_back(item("exponent β of (σ1 − σ2)_peak ∝ p^β", "0.85–1.0", mean_se(beta),
-                         {0.85, 1.0}));
+  r.items.push_back(
+      item("peak friction angle φ [°] (mean over the pressures)", "25–42", mean_se(phi), {25, 42}));
+  r.items.push_back(
+      item("exponent β of (σ1 − σ2)_peak ∝ p^β", "0.85–1.0", mean_se(beta), {0.85, 1.0}));
   const MeanSe d = mean_se(psi);
-  r.notes.push_back("dilatancy angle ψ (not a band of TARGETS.md; thesis 20–30°): " +
-                    fmt(d.mean) + " ± " + fmt(d.se, 2) + "°");
+  r.notes.push_back("dilatancy angle ψ (not a band of TARGETS.md; thesis 20–30°): " + fmt(d.mean) +
+                    " ± " + fmt(d.se, 2) + "°");
   return r;
 }
 
 ReproduceRow row_b3(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("B3", "shear band angle of B1, p0 > 160 kPa",
-                 "between Coulomb 45° + φ/2 and Roscoe 45° + ψ/2, nearer Coulomb, 56°–66°");
+  ReproduceRow r =
+      make_row("B3",
+               "shear band angle of B1, p0 > 160 kPa",
+               "between Coulomb 45° + φ/2 and Roscoe 45° + ψ/2, nearer Coulomb, 56°–66°");
   BiaxialRuns b;
   if (!start_biaxial_row(stages, r, b))
     return r;
@@ -336,12 +347,13 @@ ReproduceRow row_b3(const std::map<std::string, ReproduceStage> &stages)
       psi.push_back(n ? g / n : nan);
     }
   const double coulomb = 45 + mean_se(phi).mean / 2, roscoe = 45 + mean_se(psi).mean / 2;
-  const double e       = mean_se(err).mean;
+  const double e = mean_se(err).mean;
   const Band   bb{std::min(coulomb, roscoe) - e, std::max(coulomb, roscoe) + e};
   r.items.push_back(item("shear band angle from axis 2 [°]",
                          "Roscoe " + fmt(roscoe) + "° … Coulomb " + fmt(coulomb) + "° ± error " +
-                           fmt(e, 2) + "° = [" + fmt(bb.lo) + ", " + fmt(bb.hi) + "]",
-                         mean_se(band), bb));
+                             fmt(e, 2) + "° = [" + fmt(bb.lo) + ", " + fmt(bb.hi) + "]",
+                         mean_se(band),
+                         bb));
   return r;
 }
 
@@ -349,15 +361,18 @@ ReproduceRow row_b3(const std::map<std::string, ReproduceStage> &stages)
 // B4 — dense vs loose (rve critical-state).
 ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("B4", "dense vs loose sample", "same void ratio and residual stress at large strain");
+  ReproduceRow r = make_row(
+      "B4", "dense vs loose sample", "same void ratio and residual stress at large strain");
   if (!usable(stages, "critical", r))
     return r;
-  const json &s  = stages.at("critical").summary;
+  const json  &s     = stages.at("critical").summary;
   const double noise = num(s, "quasi_static_noise");
   std::string  what  = "residual e and q at half the strain rate";
   if (std::isfinite(noise))
-    what += ", largest for " + str(s, "quasi_static_quantity") + "; statistical error of that "
-            "change (batch means of the two window means) " + fmt(100 * noise, 2) + " %";
+    what += ", largest for " + str(s, "quasi_static_quantity") +
+            "; statistical error of that "
+            "change (batch means of the two window means) " +
+            fmt(100 * noise, 2) + " %";
   r.quasi_static = qs_text(num(s, "quasi_static_change"), what);
   std::vector<double> de, dq;
   for (const json &x : arr(s, "samples"))
@@ -374,8 +389,8 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
   std::vector<double> signed_e, signed_q;
   for (const json &x : arr(s, "samples"))
     {
-      const json  &d = x.contains("dense") ? x["dense"] : json();
-      const json  &l = x.contains("loose") ? x["loose"] : json();
+      const json  &d  = x.contains("dense") ? x["dense"] : json();
+      const json  &l  = x.contains("loose") ? x["loose"] : json();
       const double ed = num(d, "residual_void_ratio"), el = num(l, "residual_void_ratio");
       const double qd = num(d, "residual_q_Pa"), ql = num(l, "residual_q_Pa");
       signed_e.push_back((ed - el) / (0.5 * (ed + el)));
@@ -383,8 +398,8 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
     }
   const MeanSe me = mean_se(signed_e), mq = mean_se(signed_q);
   r.notes.push_back("signed (dense − loose) / mean, not judged: e " + fmt(me.mean, 3) + " ± " +
-                    fmt(me.se, 2) + ", q " + fmt(mq.mean, 3) + " ± " + fmt(mq.se, 2) +
-                    " over " + std::to_string(me.n) + " seeds");
+                    fmt(me.se, 2) + ", q " + fmt(mq.mean, 3) + " ± " + fmt(mq.se, 2) + " over " +
+                    std::to_string(me.n) + " seeds");
   return r;
 }
 
@@ -392,8 +407,9 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
 // E1 — envelope at σ1 = 200 kPa, σ2 = 120 kPa.
 ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("E1", "envelope at σ1 = 200 kPa, σ2 = 120 kPa, 10×10 perfect packing",
-                 "φ ≈ 87.2°, ψ ≈ 76.7° (one sample); 93.7°, 68.1° by the E4 lines");
+  ReproduceRow r = make_row("E1",
+                            "envelope at σ1 = 200 kPa, σ2 = 120 kPa, 10×10 perfect packing",
+                            "φ ≈ 87.2°, ψ ≈ 76.7° (one sample); 93.7°, 68.1° by the E4 lines");
   if (!usable(stages, "envelope", r))
     return r;
   const json         &s = stages.at("envelope").summary;
@@ -410,8 +426,8 @@ ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
                            "largest over the samples, probes at half the ramp rate");
   const double path = num(s, "path_quasi_static_change");
   if (std::isfinite(path))
-    r.quasi_static += "; path to (p, q) at half the rate: " +
-                      qs_text(path, "first sample, whole envelope");
+    r.quasi_static +=
+        "; path to (p, q) at half the rate: " + qs_text(path, "first sample, whole envelope");
   r.items.push_back(item("yield direction φ [°]", "84.5–96.5", mean_se(phi), {84.5, 96.5}));
   r.items.push_back(item("flow direction ψ [°]", "66.4–78.4", mean_se(psi), {66.4, 78.4}));
   r.items.push_back(item("φ − ψ [°] (non-associated)", "5–30", mean_se(diff), {5, 30}));
@@ -424,10 +440,10 @@ ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
 // E2–E5 — the response sweep. Per (p, q/p) state the per-sample envelope keys.
 struct ResponseGrid
 {
-  std::vector<double>      pressures, ratios;
+  std::vector<double>                       pressures, ratios;
   std::map<std::pair<double, double>, json> state; ///< (p, q/p) → state
-  std::size_t              samples = 0;
-  double                   worst_qs = nan;
+  std::size_t                               samples  = 0;
+  double                                    worst_qs = nan;
 };
 
 ResponseGrid response_grid(const json &s)
@@ -455,8 +471,11 @@ ResponseGrid response_grid(const json &s)
 
 /// Per-sample values of `key` at (p, q/p), read from the sub-object `object` of each sample
 /// when given (e.g. "direct_check"); NaN for a missing state, sample or key.
-std::vector<double> per_sample(const ResponseGrid &g, double p, double ratio, const std::string &key,
-                               const std::string &object = "")
+std::vector<double> per_sample(const ResponseGrid &g,
+                               double              p,
+                               double              ratio,
+                               const std::string  &key,
+                               const std::string  &object = "")
 {
   static const json   none;
   std::vector<double> v(g.samples, nan);
@@ -466,8 +485,9 @@ std::vector<double> per_sample(const ResponseGrid &g, double p, double ratio, co
   const json &list = arr(it->second, "per_sample");
   for (std::size_t i = 0; i < list.size() && i < v.size(); ++i)
     {
-      const json &x = object.empty() ? list[i] : (list[i].contains(object) ? list[i][object] : none);
-      v[i]          = num(x, key);
+      const json &x =
+          object.empty() ? list[i] : (list[i].contains(object) ? list[i][object] : none);
+      v[i] = num(x, key);
     }
   return v;
 }
@@ -483,7 +503,8 @@ double closest(const std::vector<double> &xs, double x)
 
 bool has_ratio(const ResponseGrid &g, double r)
 {
-  return std::any_of(g.ratios.begin(), g.ratios.end(), [&](double x) { return std::abs(x - r) < 1e-9; });
+  return std::any_of(
+      g.ratios.begin(), g.ratios.end(), [&](double x) { return std::abs(x - r) < 1e-9; });
 }
 
 std::string kpa(double p)
@@ -511,7 +532,8 @@ std::string failed_samples_note(const ResponseGrid &g)
   return s.empty() ? s
                    : "samples that did not reach or relax at their state (left out of that "
                      "state's statistics; worst-over-states items use the states each seed "
-                     "reached): " + s;
+                     "reached): " +
+                         s;
 }
 
 /// "measured at 160, 1280 kPa (…)" for rows whose experiment names four pressures.
@@ -529,13 +551,15 @@ std::string pressures_note(const ResponseGrid &g)
 
 /// Common start of the rows of the response sweep: the grid, the quasi-static check and the
 /// failed samples of `r`; false when the stage is missing.
-bool start_response_row(const std::map<std::string, ReproduceStage> &stages, ReproduceRow &r,
-                        ResponseGrid &g)
+bool start_response_row(const std::map<std::string, ReproduceStage> &stages,
+                        ReproduceRow                                &r,
+                        ResponseGrid                                &g)
 {
   if (!usable(stages, "response", r))
     return false;
-  g              = response_grid(stages.at("response").summary);
-  r.quasi_static = qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
+  g = response_grid(stages.at("response").summary);
+  r.quasi_static =
+      qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
   if (const std::string f = failed_samples_note(g); !f.empty())
     r.notes.push_back(f);
   return true;
@@ -543,16 +567,20 @@ bool start_response_row(const std::map<std::string, ReproduceStage> &stages, Rep
 
 ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("E2", "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
-                 "centred ellipses; α ≈ 0 for q/p ≤ 0.4; compression–shear coupling above");
+  ReproduceRow r =
+      make_row("E2",
+               "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
+               "centred ellipses; α ≈ 0 for q/p ≤ 0.4; compression–shear coupling above");
   ResponseGrid g;
   if (!start_response_row(stages, r, g))
     return r;
-  const double p       = closest(g.pressures, 160e3);
+  const double p = closest(g.pressures, 160e3);
   for (const double q : g.ratios)
     if (q <= 0.4 + 1e-9)
-      r.items.push_back(item("α at q/p = " + fmt(q, 2) + ", " + kpa(p), "|α| < 0.03",
-                             mean_se(per_sample(g, p, q, "alpha")), {-0.03, 0.03}));
+      r.items.push_back(item("α at q/p = " + fmt(q, 2) + ", " + kpa(p),
+                             "|α| < 0.03",
+                             mean_se(per_sample(g, p, q, "alpha")),
+                             {-0.03, 0.03}));
   if (has_ratio(g, 0.7))
     {
       std::vector<double> a = per_sample(g, p, 0.7, "alpha");
@@ -567,37 +595,40 @@ ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
 
 ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("E3", "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
-                 "E ≈ 100–260 MPa rising with p, falling above q/p = 0.4; ν ≈ 0.06–0.2");
+  ReproduceRow r = make_row("E3",
+                            "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
+                            "E ≈ 100–260 MPa rising with p, falling above q/p = 0.4; ν ≈ 0.06–0.2");
   ResponseGrid g;
   if (!start_response_row(stages, r, g))
     return r;
-  const double plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
+  const double        plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
   std::vector<double> e0 = per_sample(g, plo, 0.0, "E_Pa");
   for (double &x : e0)
     x /= 1e6;
   r.items.push_back(item("E(" + kpa(plo) + ", q = 0) [MPa]", "100–260", mean_se(e0), {100, 260}));
   {
-    const std::vector<double> a = per_sample(g, phi, 0.0, "E_Pa"), b = per_sample(g, plo, 0.0, "E_Pa");
-    std::vector<double>       ratio;
+    const std::vector<double> a = per_sample(g, phi, 0.0, "E_Pa"),
+                              b = per_sample(g, plo, 0.0, "E_Pa");
+    std::vector<double> ratio;
     for (std::size_t i = 0; i < a.size(); ++i)
       ratio.push_back(a[i] / b[i]);
-    r.items.push_back(item("E(" + kpa(phi) + ") / E(" + kpa(plo) + ") at q = 0", "> 1.2",
-                           mean_se(ratio), {1.2, inf}));
+    r.items.push_back(item(
+        "E(" + kpa(phi) + ") / E(" + kpa(plo) + ") at q = 0", "> 1.2", mean_se(ratio), {1.2, inf}));
   }
   if (has_ratio(g, 0.7) && has_ratio(g, 0.4))
     for (const double p : g.pressures)
       {
-        const std::vector<double> a = per_sample(g, p, 0.7, "E_Pa"), b = per_sample(g, p, 0.4, "E_Pa");
-        std::vector<double>       ratio;
+        const std::vector<double> a = per_sample(g, p, 0.7, "E_Pa"),
+                                  b = per_sample(g, p, 0.4, "E_Pa");
+        std::vector<double> ratio;
         for (std::size_t i = 0; i < a.size(); ++i)
           ratio.push_back(a[i] / b[i]);
-        r.items.push_back(item("E(q/p = 0.7) / E(q/p = 0.4), " + kpa(p), "≤ 0.9", mean_se(ratio),
-                               {-inf, 0.9}));
+        r.items.push_back(
+            item("E(q/p = 0.7) / E(q/p = 0.4), " + kpa(p), "≤ 0.9", mean_se(ratio), {-inf, 0.9}));
       }
   for (const double p : g.pressures)
-    r.items.push_back(item("ν(q = 0), " + kpa(p), "0.03–0.15",
-                           mean_se(per_sample(g, p, 0.0, "nu")), {0.03, 0.15}));
+    r.items.push_back(item(
+        "ν(q = 0), " + kpa(p), "0.03–0.15", mean_se(per_sample(g, p, 0.0, "nu")), {0.03, 0.15}));
   // Fourier vs direct R(0°), R(90°): the largest relative difference over the states.
   std::vector<double> worst_e(g.samples, 0.0), worst_nu(g.samples, 0.0);
   std::vector<double> worst_e_below(g.samples, 0.0), worst_nu_below(g.samples, 0.0);
@@ -606,8 +637,10 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
     top_ratio = std::max(top_ratio, key.second);
   for (const auto &[key, x] : g.state)
     {
-      const std::vector<double> de = per_sample(g, key.first, key.second, "E_relative_difference", "direct_check");
-      const std::vector<double> dn = per_sample(g, key.first, key.second, "nu_relative_difference", "direct_check");
+      const std::vector<double> de =
+          per_sample(g, key.first, key.second, "E_relative_difference", "direct_check");
+      const std::vector<double> dn =
+          per_sample(g, key.first, key.second, "nu_relative_difference", "direct_check");
       const bool below = key.second < top_ratio - 1e-9;
       for (std::size_t i = 0; i < g.samples; ++i)
         {
@@ -626,9 +659,13 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
         }
     }
   r.items.push_back(item("Fourier vs direct E, largest relative difference over the states",
-                         "≤ 0.05", mean_se(worst_e), {0, 0.05}));
+                         "≤ 0.05",
+                         mean_se(worst_e),
+                         {0, 0.05}));
   r.items.push_back(item("Fourier vs direct ν, largest relative difference over the states",
-                         "≤ 0.05", mean_se(worst_nu), {0, 0.05}));
+                         "≤ 0.05",
+                         mean_se(worst_nu),
+                         {0, 0.05}));
   {
     const MeanSe be = mean_se(worst_e_below), bn = mean_se(worst_nu_below);
     r.notes.push_back("Fourier vs direct without the highest ratio q/p = " + fmt(top_ratio, 2) +
@@ -642,8 +679,10 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
 
 ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("E4", "flow rule vs q/p (4 pressures)",
-                 "φ = 78.9° + 59.1° q/p, ψ = 46° + 88.3° q/p; ψ < φ; ψ crosses 90° near q/p = 0.5");
+  ReproduceRow r =
+      make_row("E4",
+               "flow rule vs q/p (4 pressures)",
+               "φ = 78.9° + 59.1° q/p, ψ = 46° + 88.3° q/p; ψ < φ; ψ crosses 90° near q/p = 0.5");
   ResponseGrid g;
   if (!start_response_row(stages, r, g))
     return r;
@@ -677,8 +716,10 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("φ0′ [°]", "59.1 ± 25", mean_se(phi1), {34.1, 84.1}));
   r.items.push_back(item("ψ0 [°]", "46 ± 10", mean_se(psi0), {36, 56}));
   r.items.push_back(item("ψ0′ [°]", "88.3 ± 25", mean_se(psi1), {63.3, 113.3}));
-  r.items.push_back(item("q/p where the ψ line crosses 90°", "0.35–0.65", mean_se(cross), {0.35, 0.65}));
-  r.items.push_back(item("mean φ − ψ over the resolved states [°] (ψ < φ)", "> 0", mean_se(gap), {0, inf}));
+  r.items.push_back(
+      item("q/p where the ψ line crosses 90°", "0.35–0.65", mean_se(cross), {0.35, 0.65}));
+  r.items.push_back(
+      item("mean φ − ψ over the resolved states [°] (ψ < φ)", "> 0", mean_se(gap), {0, inf}));
   r.notes.push_back("fits over the states with a resolved plastic envelope (h < 10 E), per "
                     "sample, all pressures together");
   r.notes.push_back(pressures_note(g));
@@ -687,8 +728,10 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
 
 ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("E5", "envelope fits (MODEL.md §7)",
-                 "the elasto-plastic law (two half-ellipses) fits better than the hypoplastic one");
+  ReproduceRow r =
+      make_row("E5",
+               "envelope fits (MODEL.md §7)",
+               "the elasto-plastic law (two half-ellipses) fits better than the hypoplastic one");
   ResponseGrid g;
   if (!start_response_row(stages, r, g))
     return r;
@@ -699,15 +742,19 @@ ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
       if (key.second < 0.2 - 1e-9)
         continue;
       ++n_states;
-      const std::vector<double> a = per_sample(g, key.first, key.second, "fit_residual_elastoplastic");
-      const std::vector<double> b = per_sample(g, key.first, key.second, "fit_residual_hypoplastic");
+      const std::vector<double> a =
+          per_sample(g, key.first, key.second, "fit_residual_elastoplastic");
+      const std::vector<double> b =
+          per_sample(g, key.first, key.second, "fit_residual_hypoplastic");
       for (std::size_t i = 0; i < g.samples; ++i)
         if (std::isfinite(a[i] / b[i]))
           worst[i] = std::max(worst[i], a[i] / b[i]);
     }
   r.items.push_back(item("largest residual ratio elasto-plastic / hypoplastic over the " +
-                           std::to_string(n_states) + " states with q/p ≥ 0.2",
-                         "< 1", mean_se(worst), {0, 1}));
+                             std::to_string(n_states) + " states with q/p ≥ 0.2",
+                         "< 1",
+                         mean_se(worst),
+                         {0, 1}));
   return r;
 }
 
@@ -715,11 +762,13 @@ ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
 // C1 — cyclic loading (MODEL.md §8).
 ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r = make_row("C1", "cyclic loading, Δσ = 0.6 p0, p0 = 160 kPa",
-                 "ratcheting regimes of constant Δγ per cycle separated by bursts; Φ ≈ 0.848, rising");
+  ReproduceRow r = make_row(
+      "C1",
+      "cyclic loading, Δσ = 0.6 p0, p0 = 160 kPa",
+      "ratcheting regimes of constant Δγ per cycle separated by bursts; Φ ≈ 0.848, rising");
   if (!usable(stages, "cyclic", r))
     return r;
-  const json &s = stages.at("cyclic").summary;
+  const json &s  = stages.at("cyclic").summary;
   r.quasi_static = qs_text(num(s, "quasi_static_change"),
                            "γ amplitude of cycle 1 and ratchet γ3 − γ1 at 2 t0, first sample");
   // Per sample (cyclic/summary.json `per_sample`): a failed run counts as no value.
@@ -728,26 +777,31 @@ ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
   std::size_t         bursts = 0, cycles_run = 0;
   for (const json &p : arr(s, "per_sample"))
     {
-      const bool ok = p.value("ok", false);
-      const json &g = p.contains("longest_regime") ? p["longest_regime"] : json();
+      const bool  ok = p.value("ok", false);
+      const json &g  = p.contains("longest_regime") ? p["longest_regime"] : json();
       longest.push_back(!ok ? nan : g.is_object() ? num(g, "cycles") : 0.0);
       if (ok && g.is_object())
         max_r2 = std::isfinite(max_r2) ? std::max(max_r2, num(g, "r2")) : num(g, "r2");
       phi_last.push_back(ok ? num(p, "volume_fraction_last") : nan);
-      phi_rise.push_back(ok ? num(p, "volume_fraction_last") - num(p, "volume_fraction_first") : nan);
+      phi_rise.push_back(ok ? num(p, "volume_fraction_last") - num(p, "volume_fraction_first")
+                            : nan);
       const json &c = p.contains("mu_infinite_control") ? p["mu_infinite_control"] : json();
       control.push_back(num(c, "mean_abs_accumulation_second_half"));
       bursts += arr(p, "bursts").size();
       cycles_run = std::max(cycles_run, static_cast<std::size_t>(num(p, "cycles_run")));
     }
   r.items.push_back(item("longest ratcheting regime [cycles] (R² ≥ 0.95, lab/ratcheting.h)",
-                         "≥ 200", mean_se(longest), {200, inf},
+                         "≥ 200",
+                         mean_se(longest),
+                         {200, inf},
                          "of " + std::to_string(cycles_run) + " cycles"));
   r.items.push_back(item("Φ after the last cycle", "0.83–0.87", mean_se(phi_last), {0.83, 0.87}));
   r.items.push_back(item("Φ_last − Φ_first (rising)", "> 0", mean_se(phi_rise), {0, inf}));
   const json &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
   r.items.push_back(item("μ = ∞ control: mean |γ_N − γ_{N−1}| over the second half of its cycles",
-                         "< 1e-12", mean_se(control), {0, 1e-12},
+                         "< 1e-12",
+                         mean_se(control),
+                         {0, 1e-12},
                          fmt(num(ctrl, "cycles"), 3) + " control cycles per sample"));
   r.notes.push_back("regime: R² ≥ 0.95 of the line of γ_N (TARGETS.md), halves' slopes within "
                     "a factor 1.5, no burst increment; the largest R² of the longest regimes: " +
@@ -776,10 +830,17 @@ Verdict combine_verdicts(const std::vector<ReproduceItem> &items)
 
 std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceStage> &stages)
 {
-  std::vector<ReproduceRow> rows = {row_v1(stages), row_b1(stages), row_b2(stages),
-                                    row_b3(stages), row_b4(stages), row_e1(stages),
-                                    row_e2(stages), row_e3(stages), row_e4(stages),
-                                    row_e5(stages), row_c1(stages)};
+  std::vector<ReproduceRow> rows = {row_v1(stages),
+                                    row_b1(stages),
+                                    row_b2(stages),
+                                    row_b3(stages),
+                                    row_b4(stages),
+                                    row_e1(stages),
+                                    row_e2(stages),
+                                    row_e3(stages),
+                                    row_e4(stages),
+                                    row_e5(stages),
+                                    row_c1(stages)};
   for (ReproduceRow &r : rows)
     {
       r.verdict = combine_verdicts(r.items);
@@ -788,7 +849,8 @@ std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceSta
         r.seeds = std::min(r.seeds, i.value.n);
       for (ReproduceItem &i : r.items)
         if (i.verdict == Verdict::inconclusive && i.note.empty())
-          i.note = i.value.n < 5 ? "fewer than 5 seeds" : "standard error above half the band width";
+          i.note =
+              i.value.n < 5 ? "fewer than 5 seeds" : "standard error above half the band width";
     }
   return rows;
 }
@@ -807,7 +869,7 @@ std::string hms(double s)
   if (!std::isfinite(s))
     return "n/a";
   std::ostringstream o;
-  const long t = std::lround(s);
+  const long         t = std::lround(s);
   if (t >= 3600)
     o << t / 3600 << " h " << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << " min";
   else if (t >= 60)
@@ -826,7 +888,7 @@ std::string joined(const std::vector<std::string> &v)
 }
 } // namespace
 
-void write_reproduce_report(const std::filesystem::path                &dir,
+void write_reproduce_report(const std::filesystem::path                 &dir,
                             const std::map<std::string, ReproduceStage> &stages,
                             const std::vector<ReproduceRow>             &rows,
                             const std::string                           &header_note)
@@ -855,8 +917,9 @@ void write_reproduce_report(const std::filesystem::path                &dir,
       const auto it = stages.find(r.stage);
       md << "| " << r.id << " | " << r.experiment << " | **" << to_string(r.verdict) << "** | "
          << r.seeds << " | " << r.quasi_static << " | "
-         << (it != stages.end() && it->second.exit_code >= 0 ? hms(it->second.cpu_s) + " (`" + r.stage + "`)"
-                                                          : "not run")
+         << (it != stages.end() && it->second.exit_code >= 0
+                 ? hms(it->second.cpu_s) + " (`" + r.stage + "`)"
+                 : "not run")
          << " |\n";
     }
   md << "\nTotal: " << hms(total_cpu) << " of CPU, " << hms(total_wall)
@@ -885,14 +948,15 @@ void write_reproduce_report(const std::filesystem::path                &dir,
   for (const auto &[name, st] : stages)
     if (std::find(order.begin(), order.end(), name) == order.end())
       order.push_back(name);
-  md << "\n## Stages\n\n| stage | rows | command | CPU | wall | exit |\n|---|---|---|---|---|---|\n";
+  md << "\n## Stages\n\n| stage | rows | command | CPU | wall | exit "
+        "|\n|---|---|---|---|---|---|\n";
   for (const std::string &name : order)
     {
       const ReproduceStage &st = stages.at(name);
       md << "| `" << name << "` | " << st.rows << " | `rve " << st.command << ' ' << joined(st.args)
-       << "` | " << (st.exit_code >= 0 ? hms(st.cpu_s) : "not run") << " | "
-       << (st.exit_code >= 0 ? hms(st.wall_s) : "") << " | "
-       << (st.exit_code >= 0 ? std::to_string(st.exit_code) : "") << " |\n";
+         << "` | " << (st.exit_code >= 0 ? hms(st.cpu_s) : "not run") << " | "
+         << (st.exit_code >= 0 ? hms(st.wall_s) : "") << " | "
+         << (st.exit_code >= 0 ? std::to_string(st.exit_code) : "") << " |\n";
     }
   md << "\n## Plots\n\n";
   for (const std::string &name : order)
@@ -912,7 +976,7 @@ void write_reproduce_report(const std::filesystem::path                &dir,
     throw std::runtime_error("error while writing report.md");
 
   std::ostringstream json_text;
-  dem::JsonWriter    j(json_text);
+  util::JsonWriter   j(json_text);
   j.begin_object();
   j.field("program", "rve reproduce");
   j.key("rows");

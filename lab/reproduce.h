@@ -24,25 +24,25 @@ namespace rve
 /// One experiment run by `rve reproduce`: the `rve` command, its arguments and cost.
 struct ReproduceStage
 {
-  std::string              name;    ///< directory name under the report directory
-  std::string              command; ///< `rve` subcommand
-  std::vector<std::string> args;    ///< arguments (without --out)
-  std::string              rows;    ///< TARGETS.md rows it measures, e.g. "B1 B2 B3"
-  double                   cpu_s  = 0; ///< CPU time of the stage (all threads, plot scripts)
-  double                   wall_s = 0; ///< wall-clock time of the stage
-  int                      exit_code = -1;   ///< -1: not run
-  nlohmann::json           summary;          ///< its summary.json (null when missing)
+  std::string              name;           ///< directory name under the report directory
+  std::string              command;        ///< `rve` subcommand
+  std::vector<std::string> args;           ///< arguments (without --out)
+  std::string              rows;           ///< TARGETS.md rows it measures, e.g. "B1 B2 B3"
+  double                   cpu_s     = 0;  ///< CPU time of the stage (all threads, plot scripts)
+  double                   wall_s    = 0;  ///< wall-clock time of the stage
+  int                      exit_code = -1; ///< -1: not run
+  nlohmann::json           summary;        ///< its summary.json (null when missing)
 };
 
 /// One judged condition of a row.
 struct ReproduceItem
 {
-  std::string name;        ///< what is judged, e.g. "E(0.16 MPa, q = 0) [MPa]"
-  std::string band_text;   ///< the band as written in the report
-  MeanSe      value;       ///< mean ± standard error over seeds
+  std::string name;      ///< what is judged, e.g. "E(0.16 MPa, q = 0) [MPa]"
+  std::string band_text; ///< the band as written in the report
+  MeanSe      value;     ///< mean ± standard error over seeds
   Band        band{0, 0};
   Verdict     verdict = Verdict::inconclusive;
-  std::string note;        ///< why it is inconclusive, what it is measured on, …
+  std::string note; ///< why it is inconclusive, what it is measured on, …
 };
 
 /// One TARGETS.md row.
@@ -53,10 +53,10 @@ struct ReproduceRow
   std::string                thesis;     ///< TARGETS.md "thesis result" column (short)
   std::string                stage;      ///< stage that measured it
   std::vector<ReproduceItem> items;
-  std::vector<std::string>   notes;      ///< conditions not judged, choices, causes
+  std::vector<std::string>   notes;        ///< conditions not judged, choices, causes
   std::string                quasi_static; ///< the quasi-static check of its stage, as text
   Verdict                    verdict = Verdict::inconclusive;
-  std::size_t                seeds   = 0;  ///< smallest number of seeds of its items
+  std::size_t                seeds   = 0; ///< smallest number of seeds of its items
 };
 
 /// The row verdict from its items (MISS > INCONCLUSIVE > PASS; no items: INCONCLUSIVE).
@@ -69,7 +69,7 @@ std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceSta
 /// Writes `dir`/report.md (tables per row, the stages with their costs, the plots) and
 /// `dir`/summary.json (`rows` with `id`, `verdict`, `seeds`, `items`; `stages` with
 /// `command`, `args`, `cpu_s`, `wall_s`; `total_cpu_s`, `total_wall_s`).
-void write_reproduce_report(const std::filesystem::path                &dir,
+void write_reproduce_report(const std::filesystem::path                 &dir,
                             const std::map<std::string, ReproduceStage> &stages,
                             const std::vector<ReproduceRow>             &rows,
                             const std::string                           &header_note);

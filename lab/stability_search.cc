@@ -1,8 +1,8 @@
 #include "lab/stability_search.h"
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
 #include "dem/stress_path.h"
+#include "util/json_writer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -202,7 +202,7 @@ std::string stability_summary_json(const StabilityExperiment &e, std::uint64_t s
   const QuasiStaticCheck             &qs       = e.qs;
   const std::vector<StabilitySearch> &searches = e.searches;
   std::ostringstream                  json;
-  dem::JsonWriter                     j(json);
+  util::JsonWriter                    j(json);
   j.begin_object();
   j.field("program", "rve stability");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");

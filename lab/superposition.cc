@@ -3,8 +3,8 @@
 #include "lab/isotropic_sample.h"
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
 #include "dem/stress_path.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -194,7 +194,7 @@ std::string superposition_summary_json(const SuperpositionExperiment &e)
   const SuperpositionSettings &s     = e.settings;
   const std::vector<double>   &steps = e.steps;
   std::ostringstream           json;
-  dem::JsonWriter              j(json);
+  util::JsonWriter             j(json);
   j.begin_object();
   j.field("program", "rve superposition");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); gamma = -(e11 - e22)");

@@ -2,10 +2,10 @@
 
 #include "experiment.h"
 
-#include "dem/json_writer.h"
 #include "dem/relaxation.h"
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -284,7 +284,7 @@ UpdateParetoResult run_update_pareto(const UpdateParetoOptions &o)
 }
 namespace
 {
-void write_point(dem::JsonWriter &j, const UpdateParetoPoint &p)
+void write_point(util::JsonWriter &j, const UpdateParetoPoint &p)
 {
   j.begin_object();
   j.field("grains", p.grains);
@@ -343,7 +343,7 @@ void write_update_pareto(const std::filesystem::path &dir,
       row(p);
   }
   std::ostringstream text;
-  dem::JsonWriter    j(text);
+  util::JsonWriter   j(text);
   j.begin_object();
   j.field("increment", "diag(-1e-3 axial, +0.5e-3 lateral)");
   j.field("seed", static_cast<unsigned long long>(o.seed));

@@ -3,7 +3,7 @@
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(
-  cmake g++ make
+  cmake g++ make clang-format
   libdeal.ii-dev libeigen3-dev libcgal-dev libhdf5-dev libhdf5-openmpi-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3-matplotlib python3-numpy python3-h5py

@@ -5,17 +5,15 @@
 /// neither `cond` nor `msg`.
 
 #ifdef NDEBUG
-#  define FEDEM_ASSERT(cond, msg) static_cast<void>(false && (cond)) // never evaluated
+#define FEDEM_ASSERT(cond, msg) static_cast<void>(false && (cond)) // never evaluated
 #else
-#  define FEDEM_ASSERT(cond, msg)                                                       \
-    ((cond) ? static_cast<void>(0) : ::util::assertion_failed(#cond, (msg), __FILE__, __LINE__))
+#define FEDEM_ASSERT(cond, msg)                                                                    \
+  ((cond) ? static_cast<void>(0) : ::util::assertion_failed(#cond, (msg), __FILE__, __LINE__))
 #endif
 
 namespace util
 {
 /// Reports a failed FEDEM_ASSERT and aborts.
-[[noreturn]] void assertion_failed(const char *condition,
-                                   const char *message,
-                                   const char *file,
-                                   int         line);
+[[noreturn]] void
+assertion_failed(const char *condition, const char *message, const char *file, int line);
 } // namespace util

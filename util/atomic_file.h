@@ -10,7 +10,7 @@ namespace util
 /// and renames it to `path`, so that `path` holds either its old or its complete new
 /// contents. On any failure the temporary file is removed and std::runtime_error names
 /// `path` and the reason (the message of an exception thrown by `write` included).
-void replace_file_atomically(const std::string                              &path,
+void replace_file_atomically(const std::string                                 &path,
                              const std::function<void(const std::string &tmp)> &write);
 
 /// replace_file_atomically() with `bytes` as the new contents.

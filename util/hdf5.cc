@@ -42,8 +42,7 @@ QuietErrors::~QuietErrors()
 }
 
 Handle::Handle(const hid_t id, herr_t (*close)(hid_t), const std::string &what)
-  : id_(id)
-  , close_(close)
+    : id_(id), close_(close)
 {
   if (id_ < 0)
     throw std::runtime_error(what + error_detail());
@@ -55,9 +54,7 @@ Handle::~Handle()
     close_(id_);
 }
 
-Handle::Handle(Handle &&other) noexcept
-  : id_(other.id_)
-  , close_(other.close_)
+Handle::Handle(Handle &&other) noexcept : id_(other.id_), close_(other.close_)
 {
   other.id_ = -1;
 }

@@ -6,11 +6,7 @@
 
 namespace util
 {
-JsonWriter::JsonWriter(std::ostream &out, bool pretty)
-  : out(out)
-  , pretty(pretty)
-{
-}
+JsonWriter::JsonWriter(std::ostream &out, bool pretty) : out(out), pretty(pretty) {}
 
 void JsonWriter::newline_indent()
 {
@@ -164,36 +160,36 @@ std::string JsonWriter::escape(const std::string &s)
       const auto c = static_cast<unsigned char>(ch);
       switch (c)
         {
-          case '"':
-            r += "\\\"";
-            break;
-          case '\\':
-            r += "\\\\";
-            break;
-          case '\n':
-            r += "\\n";
-            break;
-          case '\t':
-            r += "\\t";
-            break;
-          case '\r':
-            r += "\\r";
-            break;
-          case '\b':
-            r += "\\b";
-            break;
-          case '\f':
-            r += "\\f";
-            break;
-          default:
-            if (c < 0x20)
-              {
-                r += "\\u00";
-                r += hex[c >> 4];
-                r += hex[c & 0xf];
-              }
-            else
-              r += ch;
+        case '"':
+          r += "\\\"";
+          break;
+        case '\\':
+          r += "\\\\";
+          break;
+        case '\n':
+          r += "\\n";
+          break;
+        case '\t':
+          r += "\\t";
+          break;
+        case '\r':
+          r += "\\r";
+          break;
+        case '\b':
+          r += "\\b";
+          break;
+        case '\f':
+          r += "\\f";
+          break;
+        default:
+          if (c < 0x20)
+            {
+              r += "\\u00";
+              r += hex[c >> 4];
+              r += hex[c & 0xf];
+            }
+          else
+            r += ch;
         }
     }
   r += '"';

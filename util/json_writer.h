@@ -38,8 +38,7 @@ public:
   void value(const std::string &s);
   /// A matrix (anything with rows(), cols() and m(r, c), e.g. an Eigen matrix) as an array
   /// of its rows.
-  template <class MatrixType>
-  void matrix(const MatrixType &m)
+  template <class MatrixType> void matrix(const MatrixType &m)
   {
     begin_array();
     for (long r = 0; r < static_cast<long>(m.rows()); ++r)
@@ -54,8 +53,7 @@ public:
   void value(const char *s);
   void null();
 
-  template <class T>
-  void field(const std::string &k, const T &v)
+  template <class T> void field(const std::string &k, const T &v)
   {
     key(k);
     value(v);

@@ -8,8 +8,8 @@
 
 namespace util
 {
-void parallel_for(const unsigned int                                              n_threads,
-                  const std::size_t                                               n,
+void parallel_for(const unsigned int                                             n_threads,
+                  const std::size_t                                              n,
                   const std::function<void(std::size_t i, unsigned int worker)> &f)
 {
   const unsigned int workers =

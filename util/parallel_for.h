@@ -12,7 +12,7 @@ namespace util
 /// accumulate across indices), so that results are independent of the thread count and of
 /// which thread ran which index. After an exception no new index is started; once all
 /// threads have stopped, the exception of the lowest failed index is rethrown.
-void parallel_for(unsigned int                                          n_threads,
-                  std::size_t                                           n,
+void parallel_for(unsigned int                                                   n_threads,
+                  std::size_t                                                    n,
                   const std::function<void(std::size_t i, unsigned int worker)> &f);
 } // namespace util

@@ -122,8 +122,7 @@ double parse_double(const std::string &what, const std::string &text)
 }
 
 ArgumentParser::ArgumentParser(std::string program, std::string description)
-  : program(std::move(program))
-  , description(std::move(description))
+    : program(std::move(program)), description(std::move(description))
 {
 }
 
@@ -189,18 +188,18 @@ void ArgumentParser::check_value(const std::string &name,
 {
   switch (o.type)
     {
-      case Type::integer:
-        parse_int(name, text);
-        break;
-      case Type::uint64:
-        parse_uint64(name, text);
-        break;
-      case Type::real:
-        parse_double(name, text);
-        break;
-      case Type::string:
-      case Type::flag:
-        break;
+    case Type::integer:
+      parse_int(name, text);
+      break;
+    case Type::uint64:
+      parse_uint64(name, text);
+      break;
+    case Type::real:
+      parse_double(name, text);
+      break;
+    case Type::string:
+    case Type::flag:
+      break;
     }
 }
 

@@ -1,11 +1,9 @@
 #include "compare_tangents.h"
 
 #include "apps/cli/cli.h"
-#include "lab/envelope_analysis.h"
 #include "coupling/dem_rve_material.h"
 #include "dem/condensed_tangent.h"
 #include "dem/homogenization.h"
-#include "util/json_writer.h"
 #include "dem/rve_analysis.h"
 #include "dem/sample_preparation.h"
 #include "fem/elastoplastic.h"
@@ -13,6 +11,8 @@
 #include "fem/load_programme.h"
 #include "fem/response_table.h"
 #include "fem/solver.h"
+#include "lab/envelope_analysis.h"
+#include "util/json_writer.h"
 
 #include <Eigen/LU>
 
@@ -76,7 +76,7 @@ struct NewtonRecord
   std::vector<unsigned int> iterations; ///< per accepted step
   unsigned int              cuts    = 0;
   double                    seconds = 0;
-  unsigned int total() const
+  unsigned int              total() const
   {
     unsigned int n = 0;
     for (unsigned int k : iterations)
@@ -103,8 +103,8 @@ NewtonRecord run_fe_problem(std::shared_ptr<const fem::Material> material,
   b.axial_steps         = steps;
   fem::LoadProgramme lp = fem::make_biaxial(b);
   const fem::Voigt   s0({initial_stress[0], initial_stress[1], initial_stress[2]});
-  lp.initial_stress     = [s0](const dealii::Point<2> &) { return s0; };
-  lp.initial_stress_zz  = [s0](const dealii::Point<2> &) { return (s0[0] + s0[1]) / 2; };
+  lp.initial_stress    = [s0](const dealii::Point<2> &) { return s0; };
+  lp.initial_stress_zz = [s0](const dealii::Point<2> &) { return (s0[0] + s0[1]) / 2; };
   // σ0·n on the sides (boundary ids of make_biaxial: 0 left, 1 right) and its x part on the
   // platens (2 bottom, 3 top), whose y displacement is prescribed; for σ0 = −p0 I this is
   // make_biaxial's lateral pressure
@@ -187,8 +187,8 @@ CheckpointPointInfo read_checkpoint_point(const std::string &path, long long poi
       throw UsageError(std::string("argument --checkpoint: ") + e.what());
     }
   if (c.material != "dem_rve")
-    throw UsageError("argument --checkpoint: " + path + " holds states of material '" +
-                     c.material + "', not DEM RVE states (material dem_rve)");
+    throw UsageError("argument --checkpoint: " + path + " holds states of material '" + c.material +
+                     "', not DEM RVE states (material dem_rve)");
   if (point < 0 || point >= static_cast<long long>(c.points.size()))
     throw UsageError("argument --point = " + std::to_string(point) + ": allowed 0 to " +
                      std::to_string(static_cast<long long>(c.points.size()) - 1) + " (" + path +
@@ -196,8 +196,11 @@ CheckpointPointInfo read_checkpoint_point(const std::string &path, long long poi
   const fem::CheckpointPoint &q = c.points[static_cast<std::size_t>(point)];
   try
     {
-      return {coupling::DemRveMaterial::read_committed_state(q.material_state), point,
-              static_cast<unsigned int>(c.points.size()), c.step, q.strain};
+      return {coupling::DemRveMaterial::read_committed_state(q.material_state),
+              point,
+              static_cast<unsigned int>(c.points.size()),
+              c.step,
+              q.strain};
     }
   catch (const std::runtime_error &e)
     {
@@ -208,9 +211,9 @@ CheckpointPointInfo read_checkpoint_point(const std::string &path, long long poi
 
 Eigen::Vector2d voigt_strain_response(const dem::Matrix3 &tangent, const Eigen::Vector2d &dsigma)
 {
-  const double          dp = dsigma[0], dq = dsigma[1];
-  const Eigen::Vector2d ds(-(dp - dq), -(dp + dq)); // (dσ_xx, dσ_yy)
-  const Eigen::Matrix2d block = tangent.topLeftCorner<2, 2>();
+  const double                      dp = dsigma[0], dq = dsigma[1];
+  const Eigen::Vector2d             ds(-(dp - dq), -(dp + dq)); // (dσ_xx, dσ_yy)
+  const Eigen::Matrix2d             block = tangent.topLeftCorner<2, 2>();
   Eigen::FullPivLU<Eigen::Matrix2d> lu(block);
   if (!lu.isInvertible())
     return Eigen::Vector2d(nan, nan);
@@ -238,8 +241,20 @@ EnvelopeFits read_envelope_fits(const std::string &filename)
         {
           for (std::size_t k = 0; k < fields.size(); ++k)
             column[trim(fields[k])] = static_cast<int>(k);
-          for (const char *name : {"law", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa",
-                                   "M11", "M12", "M21", "M22", "m1", "m2", "residual"})
+          for (const char *name : {"law",
+                                   "E_Pa",
+                                   "nu",
+                                   "alpha",
+                                   "phi_deg",
+                                   "psi_deg",
+                                   "h_Pa",
+                                   "M11",
+                                   "M12",
+                                   "M21",
+                                   "M22",
+                                   "m1",
+                                   "m2",
+                                   "residual"})
             if (!column.count(name))
               throw std::runtime_error(filename + ":" + std::to_string(line_number) +
                                        ": header has no column '" + name + "'");
@@ -283,33 +298,36 @@ int compare_tangents_command(const std::vector<std::string> &args)
   try
     {
       rve::ArgumentParser p(
-        "fedem compare-tangents",
-        "At one periodic RVE state (a sample prepared by the periodic route of MODEL.md §5,\n"
-        "optionally strained first, or with --checkpoint FILE --point K the committed RVE of\n"
-        "quadrature point K of a `fedem run` checkpoint), computes the probe, condensed and elastic (mu = inf)\n"
-        "tangents of MODEL.md §9, compares them with each other and, with --envelope, with\n"
-        "the fitted elasto-plastic and hypoplastic laws of `rve envelope` (DIR/fits.csv),\n"
-        "per loading direction in the (dp, dq) plane; and counts the Newton iterations each\n"
-        "tangent needs in one Q1 element of a biaxial test. Writes OUT/summary.json,\n"
-        "OUT/direction_response.csv and, with matplotlib, OUT/tangents.png. Voigt order\n"
-        "(xx, yy, xy), tension positive; thesis quantities compression positive, 1 = y.\n"
-        "Points K are numbered as in the run's per-point output (points_*.vtu, points.h5):\n"
-        "rank-major, cell order within a rank, quadrature order within a cell.");
+          "fedem compare-tangents",
+          "At one periodic RVE state (a sample prepared by the periodic route of MODEL.md §5,\n"
+          "optionally strained first, or with --checkpoint FILE --point K the committed RVE of\n"
+          "quadrature point K of a `fedem run` checkpoint), computes the probe, condensed and "
+          "elastic (mu = inf)\n"
+          "tangents of MODEL.md §9, compares them with each other and, with --envelope, with\n"
+          "the fitted elasto-plastic and hypoplastic laws of `rve envelope` (DIR/fits.csv),\n"
+          "per loading direction in the (dp, dq) plane; and counts the Newton iterations each\n"
+          "tangent needs in one Q1 element of a biaxial test. Writes OUT/summary.json,\n"
+          "OUT/direction_response.csv and, with matplotlib, OUT/tangents.png. Voigt order\n"
+          "(xx, yy, xy), tension positive; thesis quantities compression positive, 1 = y.\n"
+          "Points K are numbered as in the run's per-point output (points_*.vtu, points.h5):\n"
+          "rank-major, cell order within a rank, quadrature order within a cell.");
       p.add_int("cells", "grains along each side of the RVE", 5);
       p.add_uint64("seed", "seed of the Voronoi tessellation", 1);
-      p.add_double("shrink", "grain shrink factor of the preparation (0.6: the coupling's "
-                             "periodic route; 1: the perfect packing of `rve envelope`, so that "
-                             "its fits belong to the same sample)", 0.6);
+      p.add_double("shrink",
+                   "grain shrink factor of the preparation (0.6: the coupling's "
+                   "periodic route; 1: the perfect packing of `rve envelope`, so that "
+                   "its fits belong to the same sample)",
+                   0.6);
       p.add_double("p0", "confining pressure of the preparation [Pa]", 160e3);
-      p.add_string("strain", "total strain 'exx,eyy,gxy' applied before the comparison",
-                   std::string());
+      p.add_string(
+          "strain", "total strain 'exx,eyy,gxy' applied before the comparison", std::string());
       p.add_string("checkpoint",
                    "HDF5 checkpoint of `fedem run` with DEM RVE states (excludes --cells, "
                    "--seed, --p0, --strain)",
                    std::string());
       p.add_optional_int("point", "quadrature point K of --checkpoint (global numbering)");
-      p.add_string("envelope", "directory of `rve envelope` on the same sample (fits.csv)",
-                   std::string());
+      p.add_string(
+          "envelope", "directory of `rve envelope` on the same sample (fits.csv)", std::string());
       p.add_int("directions", "loading directions in the (dp, dq) plane", 36);
       p.add_double("probe-size", "probe size h of the probe tangents [-]", 1e-5);
       p.add_double("fe-strain", "axial strain of the FE problem [-]", 2.5e-4);
@@ -320,7 +338,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
       if (!p.parse(args))
         return 0;
 
-      const std::string checkpoint     = p.get_string("checkpoint");
+      const std::string checkpoint      = p.get_string("checkpoint");
       const bool        from_checkpoint = !checkpoint.empty();
       if (from_checkpoint)
         {
@@ -350,7 +368,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
                          ": allowed (0, 0.05]");
       const long long fe_steps = p.get_int("fe-steps");
       if (fe_steps < 1 || fe_steps > 100)
-        throw UsageError("argument --fe-steps = " + std::to_string(fe_steps) + ": allowed 1 to 100");
+        throw UsageError("argument --fe-steps = " + std::to_string(fe_steps) +
+                         ": allowed 1 to 100");
       dem::RveUpdateParameters up;
       up.probe_size = p.get_double("probe-size");
       try
@@ -361,7 +380,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
         {
           throw UsageError(std::string("argument --probe-size: ") + e.what());
         }
-      dem::Voigt3 strain = dem::Voigt3::Zero();
+      dem::Voigt3 strain   = dem::Voigt3::Zero();
       const bool  strained = !p.get_string("strain").empty();
       if (strained)
         {
@@ -378,7 +397,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
       const bool   with_envelope = !p.get_string("envelope").empty();
       if (with_envelope)
         {
-          const std::filesystem::path f = std::filesystem::path(p.get_string("envelope")) / "fits.csv";
+          const std::filesystem::path f =
+              std::filesystem::path(p.get_string("envelope")) / "fits.csv";
           if (!std::filesystem::exists(f))
             throw UsageError("argument --envelope: " + f.string() + " does not exist");
           try
@@ -409,8 +429,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
                         << " of the checkpoint has p = " << p0 << " Pa, not compressive\n";
               return 1;
             }
-          std::cerr << "fedem compare-tangents: point " << point_info->point << " of "
-                    << checkpoint << " (step " << point_info->step << ", p = " << p0 << " Pa)\n";
+          std::cerr << "fedem compare-tangents: point " << point_info->point << " of " << checkpoint
+                    << " (step " << point_info->step << ", p = " << p0 << " Pa)\n";
         }
       else
         {
@@ -426,17 +446,18 @@ int compare_tangents_command(const std::vector<std::string> &args)
               prep.rotation_disorder = 0.0;
               prep.seed              = vp.seed;
             }
-          std::cerr << "fedem compare-tangents: preparing " << cells << "x" << cells
-                    << " RVE at " << p0 << " Pa\n";
+          std::cerr << "fedem compare-tangents: preparing " << cells << "x" << cells << " RVE at "
+                    << p0 << " Pa\n";
           sample = dem::prepare_periodic_sample(
-            dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+              dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
         }
-      up.relaxation.stress_scale  = 1e-4 * p0;
-      dem::PeriodicRveState state = point_info ? point_info->state : dem::initial_rve_state(*sample);
+      up.relaxation.stress_scale = 1e-4 * p0;
+      dem::PeriodicRveState state =
+          point_info ? point_info->state : dem::initial_rve_state(*sample);
       if (strained)
         {
           const dem::RveUpdateResult r =
-            dem::deform_rve(up, state, strain, dem::rve_ramp_time(up, strain));
+              dem::deform_rve(up, state, strain, dem::rve_ramp_time(up, strain));
           if (r.status != dem::RveStatus::ok)
             {
               std::cerr << "fedem compare-tangents: --strain: " << r.message << '\n';
@@ -446,24 +467,24 @@ int compare_tangents_command(const std::vector<std::string> &args)
 
       // --- the DEM tangents ---------------------------------------------------------
       std::cerr << "fedem compare-tangents: tangents\n";
-      dem::Matrix3 probe, condensed, elastic, condensed_elastic;
-      auto         t0 = std::chrono::steady_clock::now();
-      const dem::RveUpdateResult rp = dem::probe_rve_tangent(up, state, probe);
-      const double               t_probe = seconds_since(t0);
-      t0                                 = std::chrono::steady_clock::now();
-      const dem::RveUpdateResult re = dem::elastic_rve_tangent(up, state, elastic);
-      const double               t_elastic = seconds_since(t0);
-      t0                                   = std::chrono::steady_clock::now();
-      const dem::CondensedTangentResult cc = dem::condensed_tangent(state);
-      const double                      t_condensed = seconds_since(t0);
+      dem::Matrix3               probe, condensed, elastic, condensed_elastic;
+      auto                       t0                  = std::chrono::steady_clock::now();
+      const dem::RveUpdateResult rp                  = dem::probe_rve_tangent(up, state, probe);
+      const double               t_probe             = seconds_since(t0);
+      t0                                             = std::chrono::steady_clock::now();
+      const dem::RveUpdateResult re                  = dem::elastic_rve_tangent(up, state, elastic);
+      const double               t_elastic           = seconds_since(t0);
+      t0                                             = std::chrono::steady_clock::now();
+      const dem::CondensedTangentResult cc           = dem::condensed_tangent(state);
+      const double                      t_condensed  = seconds_since(t0);
       dem::PeriodicRveState             frictionless = state;
       {
         dem::SimulationParameters sp = frictionless.assembly.parameters();
         sp.contact.friction          = std::numeric_limits<double>::infinity();
         frictionless.assembly.set_parameters(sp);
       }
-      t0                                   = std::chrono::steady_clock::now();
-      const dem::CondensedTangentResult ce = dem::condensed_tangent(frictionless);
+      t0                                                    = std::chrono::steady_clock::now();
+      const dem::CondensedTangentResult ce                  = dem::condensed_tangent(frictionless);
       const double                      t_condensed_elastic = seconds_since(t0);
       for (const dem::RveUpdateResult *r : {&rp, &re})
         if (r->status != dem::RveStatus::ok)
@@ -476,38 +497,44 @@ int compare_tangents_command(const std::vector<std::string> &args)
       condensed_elastic = ce.ok ? ce.tangent : elastic;
 
       // --- per loading direction ----------------------------------------------------
-      const double                                      dsigma = 1e-4 * p0;
+      const double dsigma = 1e-4 * p0;
       std::vector<std::pair<std::string, std::function<Eigen::Vector2d(const Eigen::Vector2d &)>>>
-        operators = {
-          {"probe", [&](const Eigen::Vector2d &d) { return voigt_strain_response(probe, d); }},
-          {"condensed", [&](const Eigen::Vector2d &d) { return voigt_strain_response(condensed, d); }},
-          {"elastic", [&](const Eigen::Vector2d &d) { return voigt_strain_response(elastic, d); }},
-          {"condensed_elastic",
-           [&](const Eigen::Vector2d &d) { return voigt_strain_response(condensed_elastic, d); }}};
+          operators = {
+              {"probe", [&](const Eigen::Vector2d &d) { return voigt_strain_response(probe, d); }},
+              {"condensed",
+               [&](const Eigen::Vector2d &d) { return voigt_strain_response(condensed, d); }},
+              {"elastic",
+               [&](const Eigen::Vector2d &d) { return voigt_strain_response(elastic, d); }},
+              {"condensed_elastic", [&](const Eigen::Vector2d &d) {
+                 return voigt_strain_response(condensed_elastic, d);
+               }}};
       rve::ElastoPlasticLaw ep;
       rve::HypoplasticLaw   hp;
       if (fits.elastoplastic)
         {
-          const EnvelopeFit &f            = *fits.elastoplastic;
-          ep.elastic.youngs_modulus       = f.youngs_modulus;
-          ep.elastic.poisson_ratio        = f.poisson_ratio;
-          ep.elastic.coupling             = f.coupling;
-          ep.flow.yield_direction         = f.yield_direction_deg * M_PI / 180;
-          ep.flow.flow_direction          = f.flow_direction_deg * M_PI / 180;
-          ep.flow.plastic_modulus         = f.plastic_modulus;
-          operators.emplace_back("elastoplastic", [&](const Eigen::Vector2d &d) { return ep.strain(d); });
+          const EnvelopeFit &f      = *fits.elastoplastic;
+          ep.elastic.youngs_modulus = f.youngs_modulus;
+          ep.elastic.poisson_ratio  = f.poisson_ratio;
+          ep.elastic.coupling       = f.coupling;
+          ep.flow.yield_direction   = f.yield_direction_deg * M_PI / 180;
+          ep.flow.flow_direction    = f.flow_direction_deg * M_PI / 180;
+          ep.flow.plastic_modulus   = f.plastic_modulus;
+          operators.emplace_back("elastoplastic",
+                                 [&](const Eigen::Vector2d &d) { return ep.strain(d); });
         }
       if (fits.hypoplastic)
         {
           hp.linear = fits.hypoplastic->linear;
           hp.shift  = fits.hypoplastic->shift;
-          operators.emplace_back("hypoplastic", [&](const Eigen::Vector2d &d) { return hp.strain(d); });
+          operators.emplace_back("hypoplastic",
+                                 [&](const Eigen::Vector2d &d) { return hp.strain(d); });
         }
-      const std::vector<double>                 theta = rve::uniform_directions(static_cast<int>(n_directions));
+      const std::vector<double> theta = rve::uniform_directions(static_cast<int>(n_directions));
       std::vector<std::vector<Eigen::Vector2d>> response(operators.size());
       for (std::size_t o = 0; o < operators.size(); ++o)
         for (double t : theta)
-          response[o].push_back(operators[o].second(dsigma * Eigen::Vector2d(std::cos(t), std::sin(t))));
+          response[o].push_back(
+              operators[o].second(dsigma * Eigen::Vector2d(std::cos(t), std::sin(t))));
       // sqrt(Σ_θ |dε_a − dε_b|² / Σ_θ |dε_b|²), the normalised residual of the envelope fits.
       auto direction_difference = [&](std::size_t a, std::size_t b) {
         double num = 0, den = 0;
@@ -524,34 +551,48 @@ int compare_tangents_command(const std::vector<std::string> &args)
       std::string hypoplastic_not_run; ///< why the fitted hypoplastic law was not run
       // the FE problem starts from the prepared sample (isotropic) or the checkpoint's state
       const dem::Voigt3 fe_initial_stress =
-        point_info ? point_info->state.stress : dem::Voigt3(-p0, -p0, 0);
+          point_info ? point_info->state.stress : dem::Voigt3(-p0, -p0, 0);
       if (!p.get_flag("no-fe"))
         {
-          for (dem::TangentMethod m : {dem::TangentMethod::probe, dem::TangentMethod::condensed,
+          for (dem::TangentMethod m : {dem::TangentMethod::probe,
+                                       dem::TangentMethod::condensed,
                                        dem::TangentMethod::elastic})
             {
               std::cerr << "fedem compare-tangents: FE problem with the " << dem::to_string(m)
                         << " tangent\n";
               coupling::DemRveParameters cp;
               static_cast<dem::RveUpdateParameters &>(cp) = up;
-              cp.tangent_method                            = m;
-              newton.emplace_back(dem::to_string(m),
-                                  run_fe_problem(point_info ? std::make_shared<coupling::DemRveMaterial>(point_info->state, cp)
-                                                            : std::make_shared<coupling::DemRveMaterial>(*sample, cp),
-                                                 fe_initial_stress, fe_strain, static_cast<unsigned>(fe_steps)));
+              cp.tangent_method                           = m;
+              newton.emplace_back(
+                  dem::to_string(m),
+                  run_fe_problem(
+                      point_info ? std::make_shared<coupling::DemRveMaterial>(point_info->state, cp)
+                                 : std::make_shared<coupling::DemRveMaterial>(*sample, cp),
+                      fe_initial_stress,
+                      fe_strain,
+                      static_cast<unsigned>(fe_steps)));
             }
           if (fits.elastoplastic)
             {
-              const EnvelopeFit    &f = *fits.elastoplastic;
-              const Eigen::Vector2d pq = thesis_stress(state.stress);
-              const fem::ResponseTable::Row row{pq[0], pq[1] / pq[0], f.youngs_modulus,
-                                                f.poisson_ratio, f.coupling, f.yield_direction_deg,
-                                                f.flow_direction_deg, f.plastic_modulus};
-              std::cerr << "fedem compare-tangents: FE problem with the fitted elasto-plastic law\n";
-              auto table = std::make_shared<const fem::ResponseTable>(std::vector<fem::ResponseTable::Row>{row});
+              const EnvelopeFit            &f  = *fits.elastoplastic;
+              const Eigen::Vector2d         pq = thesis_stress(state.stress);
+              const fem::ResponseTable::Row row{pq[0],
+                                                pq[1] / pq[0],
+                                                f.youngs_modulus,
+                                                f.poisson_ratio,
+                                                f.coupling,
+                                                f.yield_direction_deg,
+                                                f.flow_direction_deg,
+                                                f.plastic_modulus};
+              std::cerr
+                  << "fedem compare-tangents: FE problem with the fitted elasto-plastic law\n";
+              auto table = std::make_shared<const fem::ResponseTable>(
+                  std::vector<fem::ResponseTable::Row>{row});
               newton.emplace_back("elastoplastic",
-                                  run_fe_problem(std::make_shared<fem::Elastoplastic>(table), fe_initial_stress,
-                                                 fe_strain, static_cast<unsigned>(fe_steps)));
+                                  run_fe_problem(std::make_shared<fem::Elastoplastic>(table),
+                                                 fe_initial_stress,
+                                                 fe_strain,
+                                                 static_cast<unsigned>(fe_steps)));
             }
           if (fits.hypoplastic)
             {
@@ -565,15 +606,18 @@ int compare_tangents_command(const std::vector<std::string> &args)
               try
                 {
                   auto law = std::make_shared<fem::FittedEnvelopeLaw>(fp);
-                  std::cerr << "fedem compare-tangents: FE problem with the fitted hypoplastic law\n";
-                  newton.emplace_back("hypoplastic",
-                                      run_fe_problem(law, fe_initial_stress, fe_strain,
-                                                     static_cast<unsigned>(fe_steps)));
+                  std::cerr
+                      << "fedem compare-tangents: FE problem with the fitted hypoplastic law\n";
+                  newton.emplace_back(
+                      "hypoplastic",
+                      run_fe_problem(
+                          law, fe_initial_stress, fe_strain, static_cast<unsigned>(fe_steps)));
                 }
               catch (const std::invalid_argument &e)
                 {
                   hypoplastic_not_run = std::string("not run: ") + e.what();
-                  std::cerr << "fedem compare-tangents: fitted hypoplastic law " << hypoplastic_not_run << '\n';
+                  std::cerr << "fedem compare-tangents: fitted hypoplastic law "
+                            << hypoplastic_not_run << '\n';
                 }
             }
         }
@@ -598,7 +642,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
           }
       }
       std::ostringstream json;
-      util::JsonWriter    j(json);
+      util::JsonWriter   j(json);
       j.begin_object();
       j.field("program", "fedem compare-tangents");
       j.field("sign_convention",
@@ -613,15 +657,16 @@ int compare_tangents_command(const std::vector<std::string> &args)
           j.field("checkpoint_points", point_info->n_points);
           j.field("checkpoint_step", point_info->step);
           j.key("fe_strain");
-          write_vector(j, Eigen::Vector3d(point_info->strain[0], point_info->strain[1],
-                                          point_info->strain[2]));
+          write_vector(
+              j,
+              Eigen::Vector3d(point_info->strain[0], point_info->strain[1], point_info->strain[2]));
         }
       else
         {
           j.field("cells", static_cast<long long>(cells));
           j.field("seed", static_cast<unsigned long long>(vp.seed));
-          j.field("shrink_factor", point_info ? std::numeric_limits<double>::quiet_NaN()
-                                              : p.get_double("shrink"));
+          j.field("shrink_factor",
+                  point_info ? std::numeric_limits<double>::quiet_NaN() : p.get_double("shrink"));
         }
       j.field("p0_Pa", p0);
       j.field("grains", state.assembly.n_grains());
@@ -660,7 +705,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
       j.field("sliding_contacts", cc.n_sliding);
       j.field("reciprocal_condition", cc.reciprocal_condition);
       j.field("elastic_ok", ce.ok);
-      j.field("elastic_message", ce.ok ? std::string() : ce.message + "; elastic probe tangent used");
+      j.field("elastic_message",
+              ce.ok ? std::string() : ce.message + "; elastic probe tangent used");
       j.end_object();
       j.key("tangent_times_us");
       j.begin_object();
@@ -738,7 +784,7 @@ int compare_tangents_command(const std::vector<std::string> &args)
         for (std::size_t o = 0; o < operators.size(); ++o)
           index[operators[o].first] = o;
         std::vector<std::pair<std::string, std::string>> pairs = {
-          {"condensed", "probe"}, {"elastic", "probe"}, {"condensed_elastic", "elastic"}};
+            {"condensed", "probe"}, {"elastic", "probe"}, {"condensed_elastic", "elastic"}};
         for (const char *law : {"elastoplastic", "hypoplastic"})
           if (index.count(law))
             for (const char *t : {"probe", "condensed", "elastic", "condensed_elastic"})
@@ -772,10 +818,11 @@ int compare_tangents_command(const std::vector<std::string> &args)
               std::string("one Q1 element (4 quadrature points) of a smooth-platen biaxial test, "
                           "5 x 5 cm, top shortened by fe_strain in fe_steps steps, direct solver, "
                           "Newton tolerance 1e-4 |f_int|; ") +
-                (point_info ? "the 4 RVEs are clones of the checkpoint's state, the initial "
-                              "stress is its stress, held on the sides as tractions sigma0.n"
-                            : "initial and lateral stress -p0, the RVEs start from the prepared "
-                              "sample (not the --strain state: the FE problem starts isotropic)"));
+                  (point_info
+                       ? "the 4 RVEs are clones of the checkpoint's state, the initial "
+                         "stress is its stress, held on the sides as tractions sigma0.n"
+                       : "initial and lateral stress -p0, the RVEs start from the prepared "
+                         "sample (not the --strain state: the FE problem starts isotropic)"));
       j.key("initial_stress_Pa");
       write_vector(j, fe_initial_stress);
       j.field("fe_strain", fe_strain);
@@ -802,7 +849,8 @@ int compare_tangents_command(const std::vector<std::string> &args)
       std::ofstream(dir / "summary.json") << json.str() << '\n';
 
       std::cerr << "fedem compare-tangents: condensed vs probe "
-                << dem::relative_frobenius_difference(condensed, probe) << ", condensed (mu = inf) vs elastic "
+                << dem::relative_frobenius_difference(condensed, probe)
+                << ", condensed (mu = inf) vs elastic "
                 << dem::relative_frobenius_difference(condensed_elastic, elastic);
       for (const auto &[name, rec] : newton)
         std::cerr << "; " << name << " " << rec.total() << " Newton iterations";
@@ -810,22 +858,26 @@ int compare_tangents_command(const std::vector<std::string> &args)
 
       if (!p.get_flag("no-plot"))
         {
-          const bool have = std::filesystem::exists("/usr/bin/python3") &&
-                            std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
+          const bool have =
+              std::filesystem::exists("/usr/bin/python3") &&
+              std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
           if (have)
             {
-              const std::string cmd = "/usr/bin/python3 '" FEDEM_SOURCE_DIR "/scripts/plot_tangents.py' '" +
+              const std::string cmd = "/usr/bin/python3 '" FEDEM_SOURCE_DIR
+                                      "/scripts/plot_tangents.py' '" +
                                       dir.string() + "'";
               if (std::system(cmd.c_str()) != 0)
                 std::cerr << "fedem compare-tangents: plot script failed: " << cmd << '\n';
             }
           else
-            std::cerr << "fedem compare-tangents: /usr/bin/python3 with matplotlib not found, no PNG\n";
+            std::cerr
+                << "fedem compare-tangents: /usr/bin/python3 with matplotlib not found, no PNG\n";
         }
       for (const auto &[name, rec] : newton)
         if (!rec.ok)
           {
-            std::cerr << "fedem compare-tangents: FE problem with " << name << ": " << rec.status << '\n';
+            std::cerr << "fedem compare-tangents: FE problem with " << name << ": " << rec.status
+                      << '\n';
             return 1;
           }
       return 0;

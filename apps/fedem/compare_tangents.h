@@ -18,14 +18,14 @@ namespace fedem
 /// Missing or empty fields are NaN.
 struct EnvelopeFit
 {
-  double youngs_modulus = 0;  ///< E [Pa]
-  double poisson_ratio  = 0;  ///< ν [-]
-  double coupling       = 0;  ///< α [-]
-  double yield_direction_deg = 0; ///< φ [°]
-  double flow_direction_deg  = 0; ///< ψ [°]
-  double plastic_modulus     = 0; ///< h [Pa]
-  Eigen::Matrix2d linear = Eigen::Matrix2d::Zero(); ///< M [1/Pa]: (dp, dq) → (de, dγ)
-  Eigen::Vector2d shift  = Eigen::Vector2d::Zero(); ///< m [1/Pa]
+  double          youngs_modulus      = 0;            ///< E [Pa]
+  double          poisson_ratio       = 0;            ///< ν [-]
+  double          coupling            = 0;            ///< α [-]
+  double          yield_direction_deg = 0;            ///< φ [°]
+  double          flow_direction_deg  = 0;            ///< ψ [°]
+  double          plastic_modulus     = 0;            ///< h [Pa]
+  Eigen::Matrix2d linear   = Eigen::Matrix2d::Zero(); ///< M [1/Pa]: (dp, dq) → (de, dγ)
+  Eigen::Vector2d shift    = Eigen::Vector2d::Zero(); ///< m [1/Pa]
   double          residual = 0;
 };
 

@@ -1,8 +1,8 @@
 #include "compare_tangents.h"
 #include "coupling/parameters.h"
-#include "util/atomic_file.h"
 #include "fem/parameters.h"
 #include "fem/solver.h"
+#include "util/atomic_file.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>

@@ -7,7 +7,7 @@
 #include "lab/critical_state.h"
 #include "lab/experiment.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -50,12 +50,12 @@ CriticalStateRun run_task(const Task &t, const CriticalStateSettings &st)
       try
         {
           const dem::PreparedSample ps =
-            prepare_isotropic_sample(st.cells, shrink, st.p0, t.seed, turn_seed);
+              prepare_isotropic_sample(st.cells, shrink, st.p0, t.seed, turn_seed);
           CriticalStateRun r =
-            shear_to_critical_state(dem::rve_state_of(ps), ps.void_ratio, st, t.rate);
+              shear_to_critical_state(dem::rve_state_of(ps), ps.void_ratio, st, t.rate);
           if (!first_failure.empty())
-            r.message = "prepared with turn seed " + std::to_string(turn_seed) +
-                        " (turn seed " + std::to_string(t.seed) + ": " + first_failure + ")" +
+            r.message = "prepared with turn seed " + std::to_string(turn_seed) + " (turn seed " +
+                        std::to_string(t.seed) + ": " + first_failure + ")" +
                         (r.message.empty() ? "" : "; " + r.message);
           return r;
         }
@@ -67,8 +67,9 @@ CriticalStateRun run_task(const Task &t, const CriticalStateSettings &st)
               r.initial_void_ratio  = std::numeric_limits<double>::quiet_NaN();
               r.residual_void_ratio = r.residual_q = r.peak_q = r.initial_void_ratio;
               r.message = std::string("preparation: ") + e.what() +
-                          (first_failure.empty() ? "" : " (turn seed " + std::to_string(t.seed) +
-                                                          ": " + first_failure + ")");
+                          (first_failure.empty() ? ""
+                                                 : " (turn seed " + std::to_string(t.seed) + ": " +
+                                                       first_failure + ")");
               return r;
             }
           first_failure = e.what();
@@ -77,7 +78,7 @@ CriticalStateRun run_task(const Task &t, const CriticalStateSettings &st)
   return CriticalStateRun(); // not reached: the loop returns
 }
 
-void write_run(dem::JsonWriter &j, const std::string &key, const CriticalStateRun &r)
+void write_run(util::JsonWriter &j, const std::string &key, const CriticalStateRun &r)
 {
   j.key(key);
   j.begin_object();
@@ -98,15 +99,15 @@ void write_run(dem::JsonWriter &j, const std::string &key, const CriticalStateRu
 int run_critical_state(const std::vector<std::string> &args)
 {
   ArgumentParser p(
-    "rve critical-state",
-    "Critical state (TARGETS.md B4): per seed a dense sample (the perfect packing) and a loose\n"
-    "one (periodic route of MODEL.md §5, grains shrunk by --loose-shrink, mu_prep = mu), both\n"
-    "isotropic at p0, sheared on the periodic cell with mixed control (axial strain ramped at\n"
-    "--rate, sigma2 = p0 and the shear stress servo-held) to eps1 = --strain. Residual void\n"
-    "ratio and sigma1 - sigma2: means over eps1 in [2/3, 1] x strain; dense vs loose relative\n"
-    "differences judged over the seeds (bands 10 % and 15 %). The quasi-static check repeats\n"
-    "the first seed's runs at half the rate. Writes DIR/summary.json, DIR/curves.csv and\n"
-    "DIR/critical_state.png. --quick: 6x6 cells, strain 0.06 at 0.2 /s, one sample.");
+      "rve critical-state",
+      "Critical state (TARGETS.md B4): per seed a dense sample (the perfect packing) and a loose\n"
+      "one (periodic route of MODEL.md §5, grains shrunk by --loose-shrink, mu_prep = mu), both\n"
+      "isotropic at p0, sheared on the periodic cell with mixed control (axial strain ramped at\n"
+      "--rate, sigma2 = p0 and the shear stress servo-held) to eps1 = --strain. Residual void\n"
+      "ratio and sigma1 - sigma2: means over eps1 in [2/3, 1] x strain; dense vs loose relative\n"
+      "differences judged over the seeds (bands 10 % and 15 %). The quasi-static check repeats\n"
+      "the first seed's runs at half the rate. Writes DIR/summary.json, DIR/curves.csv and\n"
+      "DIR/critical_state.png. --quick: 6x6 cells, strain 0.06 at 0.2 /s, one sample.");
   add_experiment_options(p, 1, 5);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_double("p0", "confining pressure [Pa]", 160e3);
@@ -143,9 +144,9 @@ int run_critical_state(const std::vector<std::string> &args)
   for (std::uint64_t seed : seeds)
     for (bool dense : {true, false})
       tasks.push_back({seed, dense, st.strain_rate});
-  Progress progress("critical-state", tasks.size(), "shear runs");
+  Progress                            progress("critical-state", tasks.size(), "shear runs");
   const std::vector<CriticalStateRun> runs = parallel_map<CriticalStateRun>(
-    tasks.size(), o.threads, [&](std::size_t i) { return run_task(tasks[i], st); }, &progress);
+      tasks.size(), o.threads, [&](std::size_t i) { return run_task(tasks[i], st); }, &progress);
   progress.finish();
   const auto run_of = [&](std::size_t sample, bool dense) -> const CriticalStateRun & {
     return runs[2 + 2 * sample + (dense ? 0 : 1)];
@@ -165,7 +166,7 @@ int run_critical_state(const std::vector<std::string> &args)
   // Next to the largest change, its statistical error: the batch-means errors of the two
   // window means compared, √(se_r² + se_r/2²) / |x(r/2)| — a change below it is not a
   // resolved rate effect (the residual state of a small cell fluctuates).
-  double qs = nan, qs_noise = nan;
+  double      qs = nan, qs_noise = nan;
   std::string qs_quantity;
   {
     std::vector<double>      changes, noise;
@@ -176,7 +177,7 @@ int run_critical_state(const std::vector<std::string> &args)
         if (!(full.ok && half.ok))
           continue;
         changes.push_back(
-          quasi_static_check(full.residual_void_ratio, half.residual_void_ratio).relative_change);
+            quasi_static_check(full.residual_void_ratio, half.residual_void_ratio).relative_change);
         noise.push_back(std::hypot(full.residual_void_ratio_error, half.residual_void_ratio_error) /
                         std::abs(half.residual_void_ratio));
         names.push_back(std::string("residual e, ") + (dense ? "dense" : "loose"));
@@ -187,8 +188,8 @@ int run_critical_state(const std::vector<std::string> &args)
       }
     if (changes.size() == 4)
       {
-        const std::size_t k =
-          static_cast<std::size_t>(std::max_element(changes.begin(), changes.end()) - changes.begin());
+        const std::size_t k = static_cast<std::size_t>(
+            std::max_element(changes.begin(), changes.end()) - changes.begin());
         qs          = changes[k];
         qs_noise    = noise[k];
         qs_quantity = names[k];
@@ -197,12 +198,21 @@ int run_critical_state(const std::vector<std::string> &args)
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   {
-    CsvWriter csv(o.out / "curves.csv",
-                  {"seed", "sample", "rate_per_s", "eps1", "eps_v", "sigma1_Pa", "sigma2_Pa",
-                   "q_Pa", "void_ratio", "coordination", "sliding_fraction"},
+    CsvWriter                csv(o.out / "curves.csv",
+                  {"seed",
+                                  "sample",
+                                  "rate_per_s",
+                                  "eps1",
+                                  "eps_v",
+                                  "sigma1_Pa",
+                                  "sigma2_Pa",
+                                  "q_Pa",
+                                  "void_ratio",
+                                  "coordination",
+                                  "sliding_fraction"},
                   "critical-state curves (TARGETS.md B4); compression positive, axis 1 = axial "
-                  "(y); q = sigma1 - sigma2;\nsample = dense or loose; rows at half the rate are "
-                  "the quasi-static check of the first seed");
+                                 "(y); q = sigma1 - sigma2;\nsample = dense or loose; rows at half the rate are "
+                                 "the quasi-static check of the first seed");
     std::vector<std::size_t> order;
     for (std::size_t i = 2; i < tasks.size(); ++i)
       order.push_back(i);
@@ -211,7 +221,9 @@ int run_critical_state(const std::vector<std::string> &args)
     for (std::size_t i : order)
       for (const CriticalStateRecord &r : runs[i].curve)
         {
-          csv.add(static_cast<long long>(tasks[i].seed)).add(kind(tasks[i].dense)).add(tasks[i].rate);
+          csv.add(static_cast<long long>(tasks[i].seed))
+              .add(kind(tasks[i].dense))
+              .add(tasks[i].rate);
           csv.add(r.eps1).add(r.eps_v).add(r.sigma1).add(r.sigma2).add(r.q).add(r.void_ratio);
           csv.add(r.coordination).add(r.sliding_fraction);
           csv.end_row();
@@ -222,7 +234,7 @@ int run_critical_state(const std::vector<std::string> &args)
   for (const CriticalStateRun &r : runs)
     failed += !r.ok;
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "rve critical-state");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); q = sigma1 - sigma2");
@@ -288,4 +300,4 @@ int run_critical_state(const std::vector<std::string> &args)
 
 // A name with a hyphen cannot go through RVE_COMMAND (it pastes the name into an identifier).
 static const rve::CommandRegistration critical_state_registration(
-  "critical-state", "dense vs loose sample at large strain (TARGETS.md B4)", run_critical_state);
+    "critical-state", "dense vs loose sample at large strain (TARGETS.md B4)", run_critical_state);

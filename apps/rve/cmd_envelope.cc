@@ -6,7 +6,7 @@
 #include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <cmath>
 #include <iostream>
@@ -20,24 +20,27 @@ using namespace rve;
 int run_envelope(const std::vector<std::string> &args)
 {
   ArgumentParser p(
-    "rve envelope",
-    "Incremental response envelope at one stress state (MODEL.md §7) on periodic samples\n"
-    "(full stress control of the cell; strains are cell strains). Each sample (a perfect\n"
-    "packing by default, --shrink 1; MODEL.md §5) is compressed isotropically to p - q, loaded\n"
-    "axially to (p, q), relaxed, cloned, and each clone is loaded by dsigma(theta) and\n"
-    "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses\n"
-    "compressive positive [Pa], axis 1 = axial (y). Writes\n"
-    "DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
-    "--quick: 12 directions, 2 directions in the quasi-static check.");
+      "rve envelope",
+      "Incremental response envelope at one stress state (MODEL.md §7) on periodic samples\n"
+      "(full stress control of the cell; strains are cell strains). Each sample (a perfect\n"
+      "packing by default, --shrink 1; MODEL.md §5) is compressed isotropically to p - q, loaded\n"
+      "axially to (p, q), relaxed, cloned, and each clone is loaded by dsigma(theta) and\n"
+      "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses\n"
+      "compressive positive [Pa], axis 1 = axial (y). Writes\n"
+      "DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
+      "--quick: 12 directions, 2 directions in the quasi-static check.");
   add_experiment_options(p);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_optional_double("sigma1", "axial stress sigma1, compressive [Pa] (with --sigma2)");
   p.add_optional_double("sigma2", "lateral stress sigma2, compressive [Pa] (with --sigma1)");
-  p.add_optional_double("p", "mean pressure p [Pa] (with --q; default sigma1 = 200 kPa, "
-                             "sigma2 = 120 kPa)");
+  p.add_optional_double("p",
+                        "mean pressure p [Pa] (with --q; default sigma1 = 200 kPa, "
+                        "sigma2 = 120 kPa)");
   p.add_optional_double("q", "deviator q = (sigma1 - sigma2)/2 [Pa] (with --p)");
-  p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing, 0.6: "
-                         "porous periodic route)", 1.0);
+  p.add_double("shrink",
+               "grain shrink factor of the preparation (1: perfect packing, 0.6: "
+               "porous periodic route)",
+               1.0);
   p.add_int("directions", "number of probe directions", 36);
   p.add_double("dsigma", "|dsigma| / p", 1e-4);
   p.add_double("ramp-time", "time of each load and unload ramp of a probe [s]", 2.5e-3);
@@ -45,14 +48,15 @@ int run_envelope(const std::vector<std::string> &args)
   p.add_int("qs-directions", "directions repeated at half the ramp rate (0: no check)", 4);
   p.add_flag("no-elastic-check", "skip the mu = infinity cross-check");
   p.add_flag("keep-drift", "do not subtract the null probe (creep of the base state)");
-  p.add_flag("path-check", "also repeat the first sample with the path to (p, q) at half the "
-                           "rate and report the change of its envelope");
+  p.add_flag("path-check",
+             "also repeat the first sample with the path to (p, q) at half the "
+             "rate and report the change of its envelope");
   if (!p.parse(args))
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
 
   EnvelopeSettings st;
-  st.cells = static_cast<int>(p.get_int("cells"));
+  st.cells            = static_cast<int>(p.get_int("cells"));
   const bool by_sigma = p.has("sigma1") || p.has("sigma2");
   const bool by_pq    = p.has("p") || p.has("q");
   if (by_sigma && by_pq)
@@ -99,7 +103,7 @@ int run_envelope(const std::vector<std::string> &args)
   st.validate();
 
   const std::vector<SampleEnvelope> samples =
-    measure_envelopes(st, o.sample_seeds(), o.threads, "envelope");
+      measure_envelopes(st, o.sample_seeds(), o.threads, "envelope");
   // The quasi-static check of the path (**choice**, with --path-check): the first sample
   // again with the axial stage of the path at half the rate, all directions, no μ = ∞ or
   // half-rate probes; the change of the whole envelope (dε and dεᵖ of every direction).
@@ -111,7 +115,8 @@ int run_envelope(const std::vector<std::string> &args)
       slow.qs_directions    = 0;
       slow.elastic_check    = false;
       const SampleEnvelope again =
-        measure_envelopes(slow, {samples.front().seed}, o.threads, "envelope: path at half rate").front();
+          measure_envelopes(slow, {samples.front().seed}, o.threads, "envelope: path at half rate")
+              .front();
       if (again.ok)
         {
           std::vector<double> a, b;
@@ -144,7 +149,7 @@ int run_envelope(const std::vector<std::string> &args)
   const EnvelopeKeys mean = mean_keys(keys, &se);
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "rve envelope");
   j.field("sign_convention",
@@ -224,11 +229,13 @@ int run_envelope(const std::vector<std::string> &args)
     run_plot_script("rve envelope", "plot_envelope.py", o.out, o.python);
   std::cerr << "rve envelope: E = " << mean.E_Pa / 1e6 << " MPa, nu = " << mean.nu
             << ", alpha = " << mean.alpha << ", phi = " << mean.yield_direction_deg
-            << " deg, psi = " << mean.flow_direction_deg << " deg, h = " << mean.plastic_modulus_Pa / 1e6
-            << " MPa, quasi-static change " << mean.quasi_static_change << "\n";
+            << " deg, psi = " << mean.flow_direction_deg
+            << " deg, h = " << mean.plastic_modulus_Pa / 1e6 << " MPa, quasi-static change "
+            << mean.quasi_static_change << "\n";
   return status;
 }
 } // namespace
 
-RVE_COMMAND(envelope, "incremental response envelope at one stress state (MODEL.md §7)",
+RVE_COMMAND(envelope,
+            "incremental response envelope at one stress state (MODEL.md §7)",
             run_envelope);

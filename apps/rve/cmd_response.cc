@@ -6,7 +6,7 @@
 #include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <array>
 #include <cmath>
@@ -20,29 +20,32 @@ using namespace rve;
 
 struct StateResult
 {
-  double       p = 0, ratio = 0;
-  EnvelopeKeys keys;
-  bool         ok = false;
-  std::string  message;
-  int          samples_ok = 0;
-  std::vector<EnvelopeKeys> per_sample; ///< by sample index (NaN keys for a failed sample)
+  double                    p = 0, ratio = 0;
+  EnvelopeKeys              keys;
+  bool                      ok = false;
+  std::string               message;
+  int                       samples_ok = 0;
+  std::vector<EnvelopeKeys> per_sample;    ///< by sample index (NaN keys for a failed sample)
   std::vector<std::string>  sample_status; ///< "ok" or the failure message, by sample index
 };
 
 int run_response(const std::vector<std::string> &args)
 {
   ArgumentParser p(
-    "rve response",
-    "The envelope of `rve envelope` at every state of a grid of pressures p and stress ratios\n"
-    "q/p (MODEL.md §7): E, nu, alpha, phi, psi, h vs q/p, linear fits of phi and psi vs q/p,\n"
-    "and DIR/table.csv, the parameter table of the FE elasto-plastic law (fem/response_table.h).\n"
-    "Writes DIR/summary.json, DIR/table.csv, DIR/states/<i>/ (envelope.csv, fits.csv) and PNG\n"
-    "plots. --quick: p = 160 kPa, q/p = 0, 0.25, 0.5, 12 directions.");
+      "rve response",
+      "The envelope of `rve envelope` at every state of a grid of pressures p and stress ratios\n"
+      "q/p (MODEL.md §7): E, nu, alpha, phi, psi, h vs q/p, linear fits of phi and psi vs q/p,\n"
+      "and DIR/table.csv, the parameter table of the FE elasto-plastic law "
+      "(fem/response_table.h).\n"
+      "Writes DIR/summary.json, DIR/table.csv, DIR/states/<i>/ (envelope.csv, fits.csv) and PNG\n"
+      "plots. --quick: p = 160 kPa, q/p = 0, 0.25, 0.5, 12 directions.");
   add_experiment_options(p);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing)", 1.0);
-  p.add_string("pressures", "comma-separated pressures p [Pa]", std::string("160e3,320e3,640e3,1280e3"));
-  p.add_string("ratios", "comma-separated stress ratios q/p", std::string("0,0.1,0.2,0.3,0.4,0.5,0.6,0.7"));
+  p.add_string(
+      "pressures", "comma-separated pressures p [Pa]", std::string("160e3,320e3,640e3,1280e3"));
+  p.add_string(
+      "ratios", "comma-separated stress ratios q/p", std::string("0,0.1,0.2,0.3,0.4,0.5,0.6,0.7"));
   p.add_int("directions", "number of probe directions", 36);
   p.add_double("dsigma", "|dsigma| / p", 1e-4);
   p.add_double("ramp-time", "time of each load and unload ramp of a probe [s]", 2.5e-3);
@@ -53,21 +56,21 @@ int run_response(const std::vector<std::string> &args)
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
   EnvelopeSettings        base;
-  base.cells           = static_cast<int>(p.get_int("cells"));
-  base.shrink_factor   = p.get_double("shrink");
-  base.directions      = static_cast<int>(p.get_int("directions"));
-  base.dsigma_over_p   = p.get_double("dsigma");
-  base.probe_ramp_time = p.get_double("ramp-time");
-  base.path_ramp_time  = p.get_double("path-time");
-  base.qs_directions   = static_cast<int>(p.get_int("qs-directions"));
-  base.elastic_check   = p.get_flag("elastic-check");
+  base.cells                    = static_cast<int>(p.get_int("cells"));
+  base.shrink_factor            = p.get_double("shrink");
+  base.directions               = static_cast<int>(p.get_int("directions"));
+  base.dsigma_over_p            = p.get_double("dsigma");
+  base.probe_ramp_time          = p.get_double("ramp-time");
+  base.path_ramp_time           = p.get_double("path-time");
+  base.qs_directions            = static_cast<int>(p.get_int("qs-directions"));
+  base.elastic_check            = p.get_flag("elastic-check");
   std::vector<double> pressures = parse_double_list("--pressures", p.get_string("pressures"));
   std::vector<double> ratios    = parse_double_list("--ratios", p.get_string("ratios"));
   if (o.quick)
     {
-      pressures       = {160e3};
-      ratios          = {0.0, 0.25, 0.5};
-      base.directions = 12;
+      pressures          = {160e3};
+      ratios             = {0.0, 0.25, 0.5};
+      base.directions    = 12;
       base.qs_directions = std::min(base.qs_directions, 1);
     }
   for (double x : pressures)
@@ -91,7 +94,7 @@ int run_response(const std::vector<std::string> &args)
         grid.push_back(st);
       }
   const std::vector<std::vector<SampleEnvelope>> measured =
-    measure_envelope_grid(grid, o.sample_seeds(), o.threads, "response");
+      measure_envelope_grid(grid, o.sample_seeds(), o.threads, "response");
   std::vector<StateResult> states;
   for (std::size_t index = 0; index < grid.size(); ++index)
     {
@@ -116,8 +119,8 @@ int run_response(const std::vector<std::string> &args)
       s.ok   = !keys.empty();
       s.keys = s.ok ? mean_keys(keys) : envelope_keys(samples.front(), st);
       if (!s.ok)
-        std::cerr << "rve response: state p = " << s.p << ", q/p = " << s.ratio << ": "
-                  << s.message << "\n";
+        std::cerr << "rve response: state p = " << s.p << ", q/p = " << s.ratio << ": " << s.message
+                  << "\n";
       const std::filesystem::path dir = o.out / "states" / std::to_string(index + 1);
       std::filesystem::create_directories(dir);
       write_envelope_csv(dir, samples);
@@ -140,8 +143,7 @@ int run_response(const std::vector<std::string> &args)
     {
       std::vector<double> xs, ph, ps;
       for (const StateResult &s : states)
-        if (static_cast<int>(s.per_sample.size()) > i &&
-            plastic_envelope_resolved(s.per_sample[i]))
+        if (static_cast<int>(s.per_sample.size()) > i && plastic_envelope_resolved(s.per_sample[i]))
           {
             xs.push_back(s.ratio);
             ph.push_back(s.per_sample[i].yield_direction_deg);
@@ -193,17 +195,27 @@ int run_response(const std::vector<std::string> &args)
           }
       }
     CsvWriter csv(o.out / "table.csv",
-                  {"p_Pa", "q_over_p", "E_Pa", "nu", "alpha", "phi_deg", "psi_deg", "h_Pa",
-                   "d2W_min", "fit_residual_elastoplastic", "fit_residual_hypoplastic"},
+                  {"p_Pa",
+                   "q_over_p",
+                   "E_Pa",
+                   "nu",
+                   "alpha",
+                   "phi_deg",
+                   "psi_deg",
+                   "h_Pa",
+                   "d2W_min",
+                   "fit_residual_elastoplastic",
+                   "fit_residual_hypoplastic"},
                   "parameters of the elasto-plastic law (MODEL.md §7) by `rve response`; format "
                   "of fem/response_table.h;\np, q compression positive, axis 1 = axial; periodic "
                   "cell strains" +
-                    (filled.empty() ? std::string()
-                                    : "\nfailed states filled from the nearest ratio:" + filled) +
-                    (from_fit.empty()
-                       ? std::string()
-                       : "\nunresolved plastic envelopes (h >= 10 E), phi and psi from the "
-                         "linear fits:" + from_fit));
+                      (filled.empty() ? std::string()
+                                      : "\nfailed states filled from the nearest ratio:" + filled) +
+                      (from_fit.empty()
+                           ? std::string()
+                           : "\nunresolved plastic envelopes (h >= 10 E), phi and psi from the "
+                             "linear fits:" +
+                                 from_fit));
     for (std::size_t i = 0; i < states.size(); ++i)
       {
         const EnvelopeKeys &k = table[i];
@@ -215,7 +227,7 @@ int run_response(const std::vector<std::string> &args)
   }
 
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "rve response");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");
@@ -271,8 +283,8 @@ int run_response(const std::vector<std::string> &args)
   j.field("rule", "least squares over the states with a resolved plastic envelope (h < 10 E)");
   j.field("psi_crosses_90_at_q_over_p",
           std::isfinite(psi_fit.second) && psi_fit.second != 0
-            ? (90.0 - psi_fit.first) / psi_fit.second
-            : std::numeric_limits<double>::quiet_NaN());
+              ? (90.0 - psi_fit.first) / psi_fit.second
+              : std::numeric_limits<double>::quiet_NaN());
   j.end_object();
   // Where the measured ψ first crosses 90° (contractancy → dilatancy), per pressure, by
   // linear interpolation between neighbouring resolved states.
@@ -280,8 +292,8 @@ int run_response(const std::vector<std::string> &args)
   j.begin_array();
   for (double pr : pressures)
     {
-      double      crossing = std::numeric_limits<double>::quiet_NaN();
-      const StateResult *prev = nullptr;
+      double             crossing = std::numeric_limits<double>::quiet_NaN();
+      const StateResult *prev     = nullptr;
       for (const StateResult &st : states)
         {
           if (st.p != pr || !st.ok || !plastic_envelope_resolved(st.keys))
@@ -313,5 +325,6 @@ int run_response(const std::vector<std::string> &args)
 }
 } // namespace
 
-RVE_COMMAND(response, "envelopes over a grid of pressures and stress ratios (MODEL.md §7)",
+RVE_COMMAND(response,
+            "envelopes over a grid of pressures and stress ratios (MODEL.md §7)",
             run_response);

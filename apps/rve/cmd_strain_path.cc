@@ -4,9 +4,9 @@
 #include "apps/cli/cli.h"
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
 #include "dem/periodic_rve.h"
 #include "dem/rve_analysis.h"
+#include "util/json_writer.h"
 
 #include <chrono>
 #include <filesystem>
@@ -60,7 +60,7 @@ int run_strain_path(const std::vector<std::string> &args)
   dem::check_range("cells", static_cast<double>(cells), 3, 100);
   const double p0 = p.get_double("p0");
   dem::check_range("p0", p0, 0, 1e9, true, false);
-  const std::vector<dem::Voigt3> path = parse_path(p.get_string("path"));
+  const std::vector<dem::Voigt3> path         = parse_path(p.get_string("path"));
   const bool                     with_tangent = p.get_flag("tangent");
   const std::filesystem::path    dir          = p.get_string("out");
   std::filesystem::create_directories(dir);
@@ -72,19 +72,19 @@ int run_strain_path(const std::vector<std::string> &args)
   prep.pressure = p0;
   std::cerr << "rve strain-path: preparing " << cells << "x" << cells << " RVE at " << p0
             << " Pa\n";
-  const auto               t0     = std::chrono::steady_clock::now();
+  const auto                t0     = std::chrono::steady_clock::now();
   const dem::PreparedSample sample = dem::prepare_periodic_sample(
-    dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
   dem::RveUpdateParameters up;
-  up.relaxation.stress_scale = 1e-4 * p0;
+  up.relaxation.stress_scale      = 1e-4 * p0;
   dem::PeriodicRveState committed = dem::initial_rve_state(sample);
 
   std::ofstream csv(dir / "history.csv");
   csv << "# total strain (Voigt, tension positive) and RVE stress [Pa]\n"
          "point,exx,eyy,gxy,sxx,syy,sxy,steps,status\n";
-  std::ostringstream  json;
-  dem::JsonWriter     j(json);
-  int                 status = 0;
+  std::ostringstream json;
+  util::JsonWriter   j(json);
+  int                status = 0;
   j.begin_object();
   j.field("program", "rve strain-path");
   j.field("sign_convention", "tension positive; Voigt (xx, yy, xy), gxy = 2 exy; axis 1 = y");
@@ -103,9 +103,9 @@ int run_strain_path(const std::vector<std::string> &args)
   j.begin_array();
   for (std::size_t k = 0; k < path.size(); ++k)
     {
-      dem::PeriodicRveState trial = committed;
+      dem::PeriodicRveState      trial = committed;
       const dem::RveUpdateResult r =
-        dem::deform_rve(up, trial, path[k], dem::rve_ramp_time(up, path[k] - committed.strain));
+          dem::deform_rve(up, trial, path[k], dem::rve_ramp_time(up, path[k] - committed.strain));
       j.begin_object();
       j.key("strain");
       j.begin_array();
@@ -121,7 +121,7 @@ int run_strain_path(const std::vector<std::string> &args)
       j.field("status", r.status == dem::RveStatus::ok ? "ok" : r.message);
       if (with_tangent && r.status == dem::RveStatus::ok)
         {
-          dem::Matrix3 c;
+          dem::Matrix3               c;
           const dem::RveUpdateResult t = dem::probe_rve_tangent(up, trial, c);
           j.key("tangent_Pa");
           j.matrix(c);
@@ -129,8 +129,8 @@ int run_strain_path(const std::vector<std::string> &args)
         }
       j.end_object();
       csv << k << ',' << path[k][0] << ',' << path[k][1] << ',' << path[k][2] << ','
-          << trial.stress[0] << ',' << trial.stress[1] << ',' << trial.stress[2] << ','
-          << r.steps << ',' << (r.status == dem::RveStatus::ok ? "ok" : "failed") << '\n';
+          << trial.stress[0] << ',' << trial.stress[1] << ',' << trial.stress[2] << ',' << r.steps
+          << ',' << (r.status == dem::RveStatus::ok ? "ok" : "failed") << '\n';
       std::cerr << "rve strain-path: point " << k + 1 << "/" << path.size() << ", " << r.steps
                 << " steps, stress (" << trial.stress.transpose() << ") Pa\n";
       if (r.status != dem::RveStatus::ok)
@@ -152,5 +152,7 @@ int run_strain_path(const std::vector<std::string> &args)
 } // namespace
 
 // A name with a hyphen cannot go through RVE_COMMAND (it pastes the name into an identifier).
-static const rve::CommandRegistration strain_path_registration(
-  "strain-path", "one periodic RVE along a prescribed strain path (MODEL.md §9)", run_strain_path);
+static const rve::CommandRegistration
+    strain_path_registration("strain-path",
+                             "one periodic RVE along a prescribed strain path (MODEL.md §9)",
+                             run_strain_path);

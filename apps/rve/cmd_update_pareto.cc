@@ -29,8 +29,10 @@ int run_update_pareto_command(const std::vector<std::string> &args)
   p.add_flag("reduced", "an 8-point sweep instead of the full 52-point one");
   p.add_flag("no-legacy", "do not run today's coupling update (legacy) as a point");
   p.add_flag("no-plot", "do not run the plot script");
-  p.add_string("python", "Python interpreter of the plot script (default: FEDEM_PYTHON, else "
-               "/usr/bin/python3)", std::string());
+  p.add_string("python",
+               "Python interpreter of the plot script (default: FEDEM_PYTHON, else "
+               "/usr/bin/python3)",
+               std::string());
   if (!p.parse(args))
     return 0;
   UpdateParetoOptions o;

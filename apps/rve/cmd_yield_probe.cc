@@ -6,7 +6,7 @@
 #include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
-#include "dem/json_writer.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,9 +20,9 @@ using namespace rve;
 
 struct Reload
 {
-  std::vector<Vec2>   stress;    ///< measured (p, q) after each step [Pa]
-  std::vector<Vec2>   strain;    ///< (e, γ) from the unloaded state
-  std::vector<double> slope;     ///< |Δε|/|Δσ| of each step [1/Pa]
+  std::vector<Vec2>   stress; ///< measured (p, q) after each step [Pa]
+  std::vector<Vec2>   strain; ///< (e, γ) from the unloaded state
+  std::vector<double> slope;  ///< |Δε|/|Δσ| of each step [1/Pa]
   bool                ok = true;
   std::string         message;
   long                steps = 0;
@@ -30,20 +30,25 @@ struct Reload
 
 /// Reloads a clone of `unloaded` along θ in n steps of δ (stress control, each ramped over
 /// ramp_time and relaxed with the stress scale δ).
-Reload reload(const dem::PeriodicRveState &unloaded, const Vec2 &pq0, double theta, double delta, int n,
-              double ramp_time)
+Reload reload(const dem::PeriodicRveState &unloaded,
+              const Vec2                  &pq0,
+              double                       theta,
+              double                       delta,
+              int                          n,
+              double                       ramp_time)
 {
-  Reload     out;
-  dem::PeriodicRveState c = unloaded;
-  const Vec2 dir(std::cos(theta), std::sin(theta));
-  const dem::Mat2 e0 = c.control.strain();
+  Reload                  out;
+  dem::PeriodicRveState   c = unloaded;
+  const Vec2              dir(std::cos(theta), std::sin(theta));
+  const dem::Mat2         e0 = c.control.strain();
   dem::RelaxationCriteria crit{delta, 0.01, 0.01, 1e-3, 50, 1000000};
   Vec2 prev_stress = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(c.assembly)));
   Vec2 prev_strain = Vec2::Zero();
   for (int k = 1; k <= n; ++k)
     {
-      const Vec2 target = pq0 + (k * delta) * dir;
-      const dem::StressRampResult r = dem::ramp_stress(c, dem::stress_of_pq(target[0], target[1]), ramp_time, crit);
+      const Vec2                  target = pq0 + (k * delta) * dir;
+      const dem::StressRampResult r =
+          dem::ramp_stress(c, dem::stress_of_pq(target[0], target[1]), ramp_time, crit);
       out.steps += r.steps;
       if (!r.ok)
         {
@@ -79,14 +84,14 @@ int slope_change(const std::vector<double> &slope, double jump)
 int run_yield_probe(const std::vector<std::string> &args)
 {
   ArgumentParser p(
-    "rve yield-probe",
-    "Yield-surface probe (MODEL.md §7, thesis §6.3.4) on a periodic sample: driven to (p, q)\n"
-    "by the path of MODEL.md §7, unloaded by --unload (a fraction of p) along\n"
-    "--unload-direction, then clones are reloaded in --directions directions by --increments\n"
-    "stress steps of unload/--per-unload each; along each direction the first step whose\n"
-    "compliance |de|/|ds| exceeds --jump times the mean of the steps before it is the yield\n"
-    "point. The quasi-static check repeats direction 0 at half the ramp rate. Writes\n"
-    "DIR/summary.json and DIR/reload.csv. --quick: 4 directions.");
+      "rve yield-probe",
+      "Yield-surface probe (MODEL.md §7, thesis §6.3.4) on a periodic sample: driven to (p, q)\n"
+      "by the path of MODEL.md §7, unloaded by --unload (a fraction of p) along\n"
+      "--unload-direction, then clones are reloaded in --directions directions by --increments\n"
+      "stress steps of unload/--per-unload each; along each direction the first step whose\n"
+      "compliance |de|/|ds| exceeds --jump times the mean of the steps before it is the yield\n"
+      "point. The quasi-static check repeats direction 0 at half the ramp rate. Writes\n"
+      "DIR/summary.json and DIR/reload.csv. --quick: 4 directions.");
   add_experiment_options(p);
   p.add_int("cells", "grains along each side of the periodic sample", 10);
   p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing)", 1.0);
@@ -104,11 +109,11 @@ int run_yield_probe(const std::vector<std::string> &args)
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
   EnvelopeSettings        st;
-  st.cells         = static_cast<int>(p.get_int("cells"));
-  st.shrink_factor = p.get_double("shrink");
-  st.p             = p.get_double("p");
-  st.q             = p.get_double("q");
-  st.path_ramp_time = p.get_double("path-time");
+  st.cells                = static_cast<int>(p.get_int("cells"));
+  st.shrink_factor        = p.get_double("shrink");
+  st.p                    = p.get_double("p");
+  st.q                    = p.get_double("q");
+  st.path_ramp_time       = p.get_double("path-time");
   const double unload     = p.get_double("unload");
   const double unload_dir = p.get_double("unload-direction") * M_PI / 180.0;
   int          directions = static_cast<int>(p.get_int("directions"));
@@ -128,30 +133,36 @@ int run_yield_probe(const std::vector<std::string> &args)
 
   std::cerr << "rve yield-probe: driving the sample to p = " << st.p << " Pa, q = " << st.q
             << " Pa\n";
-  long       path_steps = 0;
+  long                  path_steps = 0;
   dem::PeriodicRveState base       = drive_to_state(st, o.seed, &path_steps);
-  const double delta    = unload * st.p / per;
-  const Vec2   pq_top(st.p, st.q);
-  const Vec2   pq_unloaded = pq_top + unload * st.p * Vec2(std::cos(unload_dir), std::sin(unload_dir));
+  const double          delta      = unload * st.p / per;
+  const Vec2            pq_top(st.p, st.q);
+  const Vec2            pq_unloaded =
+      pq_top + unload * st.p * Vec2(std::cos(unload_dir), std::sin(unload_dir));
   {
-    dem::RelaxationCriteria crit{delta, 0.01, 0.01, 1e-3, 50, 2000000};
-    const dem::StressRampResult  r =
-      dem::ramp_stress(base, dem::stress_of_pq(pq_unloaded[0], pq_unloaded[1]), ramp_time * per, crit);
+    dem::RelaxationCriteria     crit{delta, 0.01, 0.01, 1e-3, 50, 2000000};
+    const dem::StressRampResult r = dem::ramp_stress(
+        base, dem::stress_of_pq(pq_unloaded[0], pq_unloaded[1]), ramp_time * per, crit);
     if (!r.ok)
       throw std::runtime_error("unloading: " + r.message);
   }
 
   // Tasks: the directions, then direction 0 at half the ramp rate.
-  const std::size_t n = static_cast<std::size_t>(directions) + 1;
-  Progress          progress("yield-probe", n, "reloading directions");
+  const std::size_t         n = static_cast<std::size_t>(directions) + 1;
+  Progress                  progress("yield-probe", n, "reloading directions");
   const std::vector<Reload> runs = parallel_map<Reload>(
-    n, o.threads,
-    [&](std::size_t i) {
-      const double theta = 2.0 * M_PI * static_cast<double>(i % directions) / directions;
-      return reload(base, pq_unloaded, theta, delta, increments,
-                    i < static_cast<std::size_t>(directions) ? ramp_time : 2 * ramp_time);
-    },
-    &progress);
+      n,
+      o.threads,
+      [&](std::size_t i) {
+        const double theta = 2.0 * M_PI * static_cast<double>(i % directions) / directions;
+        return reload(base,
+                      pq_unloaded,
+                      theta,
+                      delta,
+                      increments,
+                      i < static_cast<std::size_t>(directions) ? ramp_time : 2 * ramp_time);
+      },
+      &progress);
   progress.finish();
 
   int status = 0;
@@ -186,7 +197,7 @@ int run_yield_probe(const std::vector<std::string> &args)
         }
   }
   std::ostringstream json;
-  dem::JsonWriter    j(json);
+  util::JsonWriter   j(json);
   j.begin_object();
   j.field("program", "rve yield-probe");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");
@@ -209,7 +220,9 @@ int run_yield_probe(const std::vector<std::string> &args)
       j.field("theta_deg", 360.0 * i / directions);
       j.field("yielded", k >= 0);
       // The yield point lies in step k: its start is the last point of elastic response.
-      const Vec2 y = k > 0 ? r.stress[k - 1] : k == 0 ? pq_unloaded : Vec2(std::nan(""), std::nan(""));
+      const Vec2 y = k > 0    ? r.stress[k - 1]
+                     : k == 0 ? pq_unloaded
+                              : Vec2(std::nan(""), std::nan(""));
       j.field("yield_p_Pa", y[0]);
       j.field("yield_q_Pa", y[1]);
       j.field("initial_compliance_per_Pa", r.ok ? r.slope[0] : std::nan(""));
@@ -228,5 +241,6 @@ int run_yield_probe(const std::vector<std::string> &args)
 } // namespace
 
 static const rve::CommandRegistration yield_probe_registration(
-  "yield-probe", "load, unload, reload in many directions: the yield surface (MODEL.md §7)",
-  run_yield_probe);
+    "yield-probe",
+    "load, unload, reload in many directions: the yield surface (MODEL.md §7)",
+    run_yield_probe);

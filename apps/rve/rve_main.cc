@@ -3,9 +3,9 @@
 
 #include "apps/cli/cli.h"
 
-#include "dem/json_writer.h"
 #include "dem/polygon.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include <cmath>
 #include <filesystem>
@@ -56,8 +56,8 @@ void write_cells_csv(const dem::VoronoiTessellation &t, const std::filesystem::p
   f << "cell,vertex,x,y\n";
   for (std::size_t c = 0; c < t.cells.size(); ++c)
     for (std::size_t v = 0; v < t.cells[c].size(); ++v)
-      f << c << ',' << v << ',' << dem::JsonWriter::format_number(t.cells[c][v].x()) << ','
-        << dem::JsonWriter::format_number(t.cells[c][v].y()) << '\n';
+      f << c << ',' << v << ',' << util::JsonWriter::format_number(t.cells[c][v].x()) << ','
+        << util::JsonWriter::format_number(t.cells[c][v].y()) << '\n';
   close_output(f, path);
 }
 
@@ -76,12 +76,8 @@ void write_svg(const dem::VoronoiTessellation &t, const std::filesystem::path &p
   const double margin = 10, legend = 30;
   const double scale = 800.0 / std::max(t.width, t.height);
   const double w = t.width * scale + 2 * margin, h = t.height * scale + 2 * margin + legend;
-  auto         sx = [&](double x) {
-    return margin + x * scale;
-  };
-  auto sy = [&](double y) {
-    return margin + (t.height - y) * scale;
-  };
+  auto         sx = [&](double x) { return margin + x * scale; };
+  auto         sy = [&](double y) { return margin + (t.height - y) * scale; };
 
   std::ofstream f = open_output(path);
   f.setf(std::ios::fixed);
@@ -202,7 +198,7 @@ int run_voronoi(const std::vector<std::string> &args)
 
   const std::filesystem::path summary = dir / "summary.json";
   std::ofstream               f       = open_output(summary);
-  dem::JsonWriter             j(f);
+  util::JsonWriter            j(f);
   j.begin_object();
   j.field("command", "voronoi");
   j.key("parameters");

@@ -26,10 +26,10 @@
 
 #include "apps/cli/cli.h"
 #include "dem/homogenization.h"
-#include "util/json_writer.h"
 #include "dem/packing.h"
 #include "dem/snapshot.h"
 #include "dem/voronoi_packing.h"
+#include "util/json_writer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -44,7 +44,6 @@ namespace
 {
 using dem::Assembly;
 using dem::Vec2;
-
 
 /// Box dimensions from the wall positions [m].
 struct Box
@@ -190,7 +189,6 @@ int run(const std::vector<std::string> &args)
   const double rate = p.get_double("rate");
   dem::check_range("rate", rate, 0, 1e3, true, false);
 
-
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = static_cast<int>(cells);
   vp.seed                 = p.get_uint64("seed");
@@ -207,9 +205,9 @@ int run(const std::vector<std::string> &args)
   const std::filesystem::path dir = p.get_string("out");
   std::filesystem::create_directories(dir);
 
-  const auto wall_start   = std::chrono::steady_clock::now();
+  const auto wall_start = std::chrono::steady_clock::now();
   // Whole Voronoi cells tiling the box: no slivers at the walls (packing.h).
-  Assembly a = dem::make_box_packing(dem::box_voronoi_tessellation(vp), sp, bo);
+  Assembly         a    = dem::make_box_packing(dem::box_voronoi_tessellation(vp), sp, bo);
   const Box        box0 = box(a);
   const double     dt   = sp.time_step;
   std::vector<int> all(a.n_grains());
@@ -337,7 +335,7 @@ int run(const std::vector<std::string> &args)
   }
 
   {
-    std::ofstream   f(dir / "summary.json");
+    std::ofstream    f(dir / "summary.json");
     util::JsonWriter j(f);
     j.begin_object();
     j.field("program", "dem_demo");

@@ -35,7 +35,8 @@ std::string read_text(const std::string &path)
 }
 
 /// The numbers of the JSON array that follows "key": after position `from`.
-std::vector<double> json_array(const std::string &json, const std::string &key, std::size_t from = 0)
+std::vector<double>
+json_array(const std::string &json, const std::string &key, std::size_t from = 0)
 {
   const std::size_t at = json.find("\"" + key + "\": [", from);
   if (at == std::string::npos)
@@ -66,9 +67,9 @@ double json_number(const std::string &json, const std::string &object, const std
   const std::size_t at    = json.find("\"" + key + "\": ", o);
   if (at == std::string::npos || at > close)
     return std::nan("");
-  const char *p   = json.c_str() + at + key.size() + 4;
-  char       *end = nullptr;
-  const double x  = std::strtod(p, &end);
+  const char  *p   = json.c_str() + at + key.size() + 4;
+  char        *end = nullptr;
+  const double x   = std::strtod(p, &end);
   return end == p ? std::nan("") : x;
 }
 
@@ -78,7 +79,7 @@ std::vector<double> vtu_array(const std::string &vtu, const std::string &name)
   const std::size_t at = vtu.find("Name=\"" + name + "\"");
   if (at == std::string::npos)
     return {};
-  std::istringstream in(vtu.substr(vtu.find('>', at) + 1));
+  std::istringstream  in(vtu.substr(vtu.find('>', at) + 1));
   std::vector<double> v;
   double              x;
   while (in >> x)
@@ -116,8 +117,10 @@ int command(const std::vector<std::string> &args)
 {
   const auto t0 = std::chrono::steady_clock::now();
   const int  rc = fedem::compare_tangents_command(args);
-  std::printf("compare-tangents %s ...: exit %d, %.2f s\n", args.size() > 1 ? args[1].c_str() : "",
-              rc, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::printf("compare-tangents %s ...: exit %d, %.2f s\n",
+              args.size() > 1 ? args[1].c_str() : "",
+              rc,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return rc;
 }
 } // namespace
@@ -130,10 +133,9 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
 
   // the coupled run: 4 RVEs with their own seeds, so that the points differ
   coupling::RvePreparationParameters prep;
-  prep.cells = 4;
-  prep.seed  = 7;
-  auto material =
-      std::make_shared<coupling::DemRveMaterial>(coupling::prepare_rve_template(prep));
+  prep.cells    = 4;
+  prep.seed     = 7;
+  auto material = std::make_shared<coupling::DemRveMaterial>(coupling::prepare_rve_template(prep));
   material->set_point_sampler([prep](const std::uint64_t key) {
     coupling::RvePreparationParameters q = prep;
     q.seed                               = coupling::point_seed(prep.seed, key);
@@ -144,12 +146,14 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
   {
     const auto             t0 = std::chrono::steady_clock::now();
     std::ostringstream     log;
-    fem::QuasiStaticSolver solver(MPI_COMM_WORLD, settings(dir + "/run"), programme(), material, log);
-    const fem::RunSummary  r = solver.run();
+    fem::QuasiStaticSolver solver(
+        MPI_COMM_WORLD, settings(dir + "/run"), programme(), material, log);
+    const fem::RunSummary r = solver.run();
     ASSERT_TRUE(r.ok) << r.status;
     stresses = solver.committed_stresses();
     steps    = r.steps.size();
-    std::printf("coupled run: %zu steps, %.2f s\n", r.steps.size(),
+    std::printf("coupled run: %zu steps, %.2f s\n",
+                r.steps.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   ASSERT_EQ(stresses.size(), 4u);
@@ -161,8 +165,18 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
       << "law,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa,M11,M12,M21,M22,m1,m2,residual\n"
          "hypoplastic,,,,,,,5e-8,-1e-8,-1e-8,6e-8,1e-8,2e-8,0.08\n";
   const unsigned int point = 2;
-  ASSERT_EQ(command({"--checkpoint", checkpoint, "--point", std::to_string(point), "--directions",
-                     "8", "--fe-strain", "2e-5", "--envelope", dir + "/envelope", "--no-plot", "--out",
+  ASSERT_EQ(command({"--checkpoint",
+                     checkpoint,
+                     "--point",
+                     std::to_string(point),
+                     "--directions",
+                     "8",
+                     "--fe-strain",
+                     "2e-5",
+                     "--envelope",
+                     dir + "/envelope",
+                     "--no-plot",
+                     "--out",
                      dir + "/at_point"}),
             0);
   const std::string json = read_text(dir + "/at_point/summary.json");
@@ -177,7 +191,7 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
         e.path().string() > last_vtu)
       last_vtu = e.path().string();
   ASSERT_FALSE(last_vtu.empty()) << "per-point VTU written";
-  const std::string vtu = read_text(last_vtu);
+  const std::string vtu      = read_text(last_vtu);
   const char       *names[3] = {"sigma_xx", "sigma_yy", "sigma_xy"};
   const double      scale    = std::abs(stresses[point][0]) + std::abs(stresses[point][1]);
   for (unsigned int c = 0; c < 3; ++c)
@@ -204,13 +218,17 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
   // The state of a checkpoint is loaded, not stepped: its condensed tangent needs the
   // predicted vertices that Assembly::restore_last_forces recomputes (without them condensed
   // vs probe read 0.23 or 0.35 and 1/cond 4e-3 or 4e-10, depending on the run).
-  const double condensed_vs_probe = json_number(json, "frobenius_differences", "condensed_vs_probe");
+  const double condensed_vs_probe =
+      json_number(json, "frobenius_differences", "condensed_vs_probe");
   const double condensed_elastic =
       json_number(json, "frobenius_differences", "condensed_elastic_vs_elastic");
   const double rcond = json_number(json, "condensed", "reciprocal_condition");
   std::printf("point %u: condensed vs probe %.4f, condensed (mu = inf) vs elastic probe %.4f, "
               "1/cond %.3g\n",
-              point, condensed_vs_probe, condensed_elastic, rcond);
+              point,
+              condensed_vs_probe,
+              condensed_elastic,
+              rcond);
   const std::size_t condensed_ok = json.find("\"ok\": ", json.find("\"condensed\": {"));
   ASSERT_NE(condensed_ok, std::string::npos);
   EXPECT_EQ(json.compare(condensed_ok, 10, "\"ok\": true"), 0)
@@ -224,16 +242,20 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
 
   // A second invocation on the same point gives the same tangents, condensation and
   // differences, byte for byte.
-  ASSERT_EQ(command({"--checkpoint", checkpoint, "--point", std::to_string(point), "--no-fe",
-                     "--no-plot", "--out", dir + "/at_point_again"}),
+  ASSERT_EQ(command({"--checkpoint",
+                     checkpoint,
+                     "--point",
+                     std::to_string(point),
+                     "--no-fe",
+                     "--no-plot",
+                     "--out",
+                     dir + "/at_point_again"}),
             0);
-  const std::string again   = read_text(dir + "/at_point_again/summary.json");
-  const auto        section = [](const std::string &text, const std::string &from,
-                                 const std::string &to) {
+  const std::string again = read_text(dir + "/at_point_again/summary.json");
+  const auto section = [](const std::string &text, const std::string &from, const std::string &to) {
     const std::size_t a = text.find("\"" + from + "\": ");
     const std::size_t b = text.find("\"" + to + "\": ", a);
-    return a == std::string::npos || b == std::string::npos ? std::string()
-                                                            : text.substr(a, b - a);
+    return a == std::string::npos || b == std::string::npos ? std::string() : text.substr(a, b - a);
   };
   for (const auto &[from, to] : {std::make_pair("tangents", "tangent_times_us"),
                                  std::make_pair("frobenius_differences", "fits")})
@@ -249,10 +271,10 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
 
   // a checkpoint of another material: exit 2 naming --checkpoint
   {
-    fem::SolverSettings s = settings(dir + "/elastic");
-    std::ostringstream  log;
-    fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, programme(),
-                                  std::make_shared<fem::LinearElastic>(40e6, 0.2), log);
+    fem::SolverSettings    s = settings(dir + "/elastic");
+    std::ostringstream     log;
+    fem::QuasiStaticSolver solver(
+        MPI_COMM_WORLD, s, programme(), std::make_shared<fem::LinearElastic>(40e6, 0.2), log);
     ASSERT_TRUE(solver.run().ok);
   }
   std::ofstream(dir + "/garbage.h5") << "not a checkpoint";

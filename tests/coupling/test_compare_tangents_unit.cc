@@ -20,7 +20,7 @@ dem::Matrix3 isotropic_2d(double e, double nu)
   Eigen::Matrix2d compliance;
   compliance << 1, -nu, -nu, 1;
   compliance /= e;
-  dem::Matrix3 c = dem::Matrix3::Zero();
+  dem::Matrix3 c          = dem::Matrix3::Zero();
   c.topLeftCorner<2, 2>() = compliance.inverse();
   c(2, 2)                 = e / (2 * (1 + nu));
   return c;
@@ -31,7 +31,7 @@ dem::Matrix3 isotropic_2d(double e, double nu)
 // (de, dγ) = (2/E)[[1 − ν, 0], [0, 1 + ν]] (dp, dq), for every direction.
 TEST(CompareTangents, IsotropicResponseIsTheThesisTensor)
 {
-  const double         e = 40e6, nu = 0.2;
+  const double          e = 40e6, nu = 0.2;
   rve::ElasticConstants k;
   k.youngs_modulus = e;
   k.poisson_ratio  = nu;
@@ -48,10 +48,10 @@ TEST(CompareTangents, IsotropicResponseIsTheThesisTensor)
 // dσ_yy = −2 dp, dσ_xx = 0) strains y by −2 dp/C_yy: de = dγ = 2 dp/C_yy.
 TEST(CompareTangents, AxisOneIsY)
 {
-  dem::Matrix3 c = dem::Matrix3::Zero();
-  c(0, 0)        = 100e6;
-  c(1, 1)        = 10e6;
-  c(2, 2)        = 5e6;
+  dem::Matrix3 c          = dem::Matrix3::Zero();
+  c(0, 0)                 = 100e6;
+  c(1, 1)                 = 10e6;
+  c(2, 2)                 = 5e6;
   const Eigen::Vector2d r = fedem::voigt_strain_response(c, Eigen::Vector2d(10, 10));
   EXPECT_NEAR(r[0], 2 * 10 / 10e6, 1e-18);
   EXPECT_NEAR(r[1], 2 * 10 / 10e6, 1e-18);

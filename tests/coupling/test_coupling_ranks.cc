@@ -98,16 +98,16 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
 void expect_rank_agreement(const bool per_point)
 {
   ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u)
-    << "needs mpirun -np 2 (ctest test_coupling_ranks_np2); on one rank it would compare a run "
-       "with itself";
-  const std::vector<double> world = reactions(MPI_COMM_WORLD, per_point);
-  const unsigned int        rank  = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      << "needs mpirun -np 2 (ctest test_coupling_ranks_np2); on one rank it would compare a run "
+         "with itself";
+  const std::vector<double> world     = reactions(MPI_COMM_WORLD, per_point);
+  const unsigned int        rank      = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
   double                    serial[2] = {0., 0.}; // final reaction, accepted steps
   if (rank == 0)
     {
       const std::vector<double> r = reactions(MPI_COMM_SELF, per_point);
-      serial[0] = r.empty() ? std::nan("") : r.back();
-      serial[1] = static_cast<double>(r.size());
+      serial[0]                   = r.empty() ? std::nan("") : r.back();
+      serial[1]                   = static_cast<double>(r.size());
     }
   MPI_Bcast(serial, 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   ASSERT_FALSE(world.empty());
@@ -118,9 +118,9 @@ void expect_rank_agreement(const bool per_point)
     }
   // The total reaction is dominated by the initial p0 (R0 = −p0 × width = −16 kN/m), so the
   // comparison is of the increment R − R0 (10–100 N/m here).
-  const double r0          = -160e3 * 0.1;
-  const double increment   = serial[0] - r0;
-  const double rel         = std::abs(world.back() - serial[0]) / std::abs(increment);
+  const double r0        = -160e3 * 0.1;
+  const double increment = serial[0] - r0;
+  const double rel       = std::abs(world.back() - serial[0]) / std::abs(increment);
   if (rank == 0)
     std::printf("%s: final reaction %.17g (%u ranks, %zu steps) vs %.17g (1 rank, %.0f steps); "
                 "increment R - R0 %.6g N/m, difference %.3g of it\n",

@@ -271,14 +271,15 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
                         "solution.pvd"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   std::ifstream     vtu(dir + "/points_0001.vtu");
-  const std::string text((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
+  const std::string vtu_text((std::istreambuf_iterator<char>(vtu)),
+                             std::istreambuf_iterator<char>());
   for (const char *name :
        {"sigma_yy", "void_ratio", "coordination", "sliding_fraction", "fabric_a2"})
-    EXPECT_NE(text.find(std::string("Name=\"") + name + "\""), std::string::npos) << name;
+    EXPECT_NE(vtu_text.find(std::string("Name=\"") + name + "\""), std::string::npos) << name;
   EXPECT_NE(o.log.find("step 1 (stage 0"), std::string::npos) << "progress line:\n" << o.log;
 
-  const fem::RunSummary &r = o.summary;
-  auto number = [&r](const std::string &key) {
+  const fem::RunSummary &r      = o.summary;
+  auto                   number = [&r](const std::string &key) {
     for (const auto &[k, x] : r.material_entries.numbers)
       if (k == key)
         return x;
@@ -306,7 +307,8 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
               r.material.evaluations,
               r.material.work_units,
               r.material_evaluations / r.material_time);
-  fem::write_summary_json(dir + "/summary.json", r, "dem_rve", 1, 1, {"Material/Type = dem rve", {}});
+  fem::write_summary_json(
+      dir + "/summary.json", r, "dem_rve", 1, 1, {"Material/Type = dem rve", {}});
   std::ifstream     json(dir + "/summary.json");
   const std::string j((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
   for (const char *key : {"n_rves",
@@ -345,7 +347,7 @@ TEST(CouplingSolver, PerPointSeedsDifferAndAreThreadIndependent)
   });
 
   const std::string cell = "0_0:";
-  const auto a = std::unique_ptr<DemRveMaterial>(
+  const auto        a    = std::unique_ptr<DemRveMaterial>(
       static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 0)).release()));
   const auto b = std::unique_ptr<DemRveMaterial>(
       static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 1)).release()));

@@ -15,8 +15,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -288,10 +288,10 @@ TEST(DemRveMaterial, CopiesAreBitIdentical)
 // A checkpoint of an RVE restores bit-identically, and a scratch file does not outlive it.
 TEST(DemRveMaterial, CheckpointRestoresBitIdentically)
 {
-  namespace fs             = std::filesystem;
-  const fs::path     tmp   = fs::temp_directory_path() / "fedem-rve-checkpoint-tmpdir";
-  const char        *old   = std::getenv("TMPDIR");
-  const std::string  saved = old ? old : "";
+  namespace fs            = std::filesystem;
+  const fs::path    tmp   = fs::temp_directory_path() / "fedem-rve-checkpoint-tmpdir";
+  const char       *old   = std::getenv("TMPDIR");
+  const std::string saved = old ? old : "";
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   ASSERT_EQ(::setenv("TMPDIR", tmp.c_str(), 1), 0);
@@ -451,7 +451,8 @@ TEST(DemRveMaterial, MixedAndStressControlledRestartIsBitIdentical)
       if (mixed)
         {
           ASSERT_TRUE(s.control.ramping()) << what << ": saved in the middle of the ramp";
-          EXPECT_NE(s.control.coupling(), dem::CellStiffness::Zero()) << what << ": adapted coupling";
+          EXPECT_NE(s.control.coupling(), dem::CellStiffness::Zero())
+              << what << ": adapted coupling";
         }
       std::string bytes;
       DemRveMaterial(s, DemRveParameters()).save_committed_state(bytes);
@@ -459,29 +460,34 @@ TEST(DemRveMaterial, MixedAndStressControlledRestartIsBitIdentical)
       for (int c = 0; c < 3; ++c)
         EXPECT_EQ(r.control.mode(static_cast<dem::CellComponent>(c)),
                   s.control.mode(static_cast<dem::CellComponent>(c)))
-          << what << ": mode of component " << c;
+            << what << ": mode of component " << c;
 
       // The same state with a fresh (strain-controlled) control goes elsewhere: the control
       // state is what the restart must carry.
-      dem::PeriodicRveState fresh{r.assembly, dem::PeriodicCellControl(r.assembly), r.strain,
-                                  r.stress};
+      dem::PeriodicRveState fresh{
+          r.assembly, dem::PeriodicCellControl(r.assembly), r.strain, r.stress};
       ASSERT_TRUE(s.control.run(s.assembly, 400).ok()) << what;
       ASSERT_TRUE(r.control.run(r.assembly, 400).ok()) << what;
       ASSERT_TRUE(fresh.control.run(fresh.assembly, 400).ok()) << what;
       for (int k = 0; k < dem::max_derivatives; ++k)
-        EXPECT_EQ(0, std::memcmp(s.assembly.grain_motion().d[k].data(),
-                                 r.assembly.grain_motion().d[k].data(),
-                                 s.assembly.grain_motion().d[k].size() * sizeof(double)))
-          << what << ": derivative " << k << " after the restart";
+        EXPECT_EQ(0,
+                  std::memcmp(s.assembly.grain_motion().d[k].data(),
+                              r.assembly.grain_motion().d[k].data(),
+                              s.assembly.grain_motion().d[k].size() * sizeof(double)))
+            << what << ": derivative " << k << " after the restart";
       EXPECT_EQ(s.assembly.cell(), r.assembly.cell()) << what;
       EXPECT_EQ(s.control.strain(), r.control.strain()) << what;
       EXPECT_EQ(s.control.coupling(), r.control.coupling()) << what;
       EXPECT_EQ(dem::voigt_cell_stress(s.assembly), dem::voigt_cell_stress(r.assembly)) << what;
       EXPECT_NE(s.assembly.cell(), fresh.assembly.cell())
-        << what << ": without its control the state would continue differently";
+          << what << ": without its control the state would continue differently";
       std::printf("%s: stress after the restart (%.3f, %.3f, %.3f) Pa, strain (%.3g, %.3g, %.3g)\n",
-                  what, dem::voigt_cell_stress(r.assembly)[0], dem::voigt_cell_stress(r.assembly)[1],
-                  dem::voigt_cell_stress(r.assembly)[2], r.control.strain()(0, 0),
-                  r.control.strain()(1, 1), r.control.strain()(0, 1));
+                  what,
+                  dem::voigt_cell_stress(r.assembly)[0],
+                  dem::voigt_cell_stress(r.assembly)[1],
+                  dem::voigt_cell_stress(r.assembly)[2],
+                  r.control.strain()(0, 0),
+                  r.control.strain()(1, 1),
+                  r.control.strain()(0, 1));
     }
 }

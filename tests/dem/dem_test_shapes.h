@@ -12,7 +12,10 @@ using dem::Vec2;
 /// Axis-aligned rectangle of size w × h centred at c, counter-clockwise.
 inline std::vector<Vec2> rectangle(Vec2 c, double w, double h)
 {
-  return {c + Vec2(-w / 2, -h / 2), c + Vec2(w / 2, -h / 2), c + Vec2(w / 2, h / 2), c + Vec2(-w / 2, h / 2)};
+  return {c + Vec2(-w / 2, -h / 2),
+          c + Vec2(w / 2, -h / 2),
+          c + Vec2(w / 2, h / 2),
+          c + Vec2(-w / 2, h / 2)};
 }
 
 /// Regular n-gon of circumradius r centred at c, first vertex at angle phase.

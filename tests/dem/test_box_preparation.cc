@@ -15,7 +15,7 @@ TEST(BoxPreparation, CyclicWallLoadsCompactTheSample)
   prep.max_cycles        = 6;
   prep.target_void_ratio = 0;
   const PreparedBoxSample s =
-    prepare_dense_box_sample(box_voronoi_tessellation(vp), SimulationParameters(), prep);
+      prepare_dense_box_sample(box_voronoi_tessellation(vp), SimulationParameters(), prep);
   ASSERT_TRUE(s.step.ok()) << s.step.message;
   ASSERT_EQ(s.void_ratio_per_cycle.size(), 6u);
   for (double e : s.void_ratio_per_cycle)
@@ -36,12 +36,12 @@ TEST(BoxPreparation, CyclesInBatchesContinueExactly)
   VoronoiParameters vp;
   vp.cells_x = vp.cells_y = 6;
   BoxPreparationParameters prep;
-  prep.cycle_time        = 0.005;
-  prep.max_cycles        = 4;
-  prep.target_void_ratio = 0;
-  const VoronoiTessellation tess = box_voronoi_tessellation(vp);
-  const PreparedBoxSample   once = prepare_dense_box_sample(tess, SimulationParameters(), prep);
-  PreparedBoxSample batches = consolidate_box_sample(tess, SimulationParameters(), prep);
+  prep.cycle_time                   = 0.005;
+  prep.max_cycles                   = 4;
+  prep.target_void_ratio            = 0;
+  const VoronoiTessellation tess    = box_voronoi_tessellation(vp);
+  const PreparedBoxSample   once    = prepare_dense_box_sample(tess, SimulationParameters(), prep);
+  PreparedBoxSample         batches = consolidate_box_sample(tess, SimulationParameters(), prep);
   EXPECT_EQ(cycle_box_loads(batches, prep, 1), 1);
   EXPECT_EQ(cycle_box_loads(batches, prep, 3), 3);
   ASSERT_EQ(batches.void_ratio_per_cycle.size(), 4u);

@@ -23,16 +23,16 @@ namespace
 LinearContact contact(int i, int j, const Vec2 &d, const Vec2 &arm_i, double kn, double kt)
 {
   LinearContact c;
-  c.i = i;
-  c.j = j;
+  c.i      = i;
+  c.j      = j;
   c.branch = c.reference_branch = d;
   c.point_arm_i = c.midpoint_arm_i = arm_i;
   c.point_arm_j = c.midpoint_arm_j = arm_i - d;
-  c.normal                        = d.normalized();
-  c.tangent                       = perp(c.normal);
-  c.normal_stiffness              = kn;
-  c.tangential_stiffness          = kt;
-  c.friction                      = 0.25;
+  c.normal                         = d.normalized();
+  c.tangent                        = perp(c.normal);
+  c.normal_stiffness               = kn;
+  c.tangential_stiffness           = kt;
+  c.friction                       = 0.25;
   return c;
 }
 
@@ -47,7 +47,7 @@ ContactNetwork square_lattice(int n, double spacing, double kn, double kt)
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x)
       {
-        const int g = x + n * y;
+        const int g     = x + n * y;
         const int right = (x + 1) % n + n * y, up = x + n * ((y + 1) % n);
         net.contacts.push_back(contact(g, right, Vec2(spacing, 0), Vec2(0.5 * spacing, 0), kn, kt));
         net.contacts.push_back(contact(g, up, Vec2(0, spacing), Vec2(0, 0.5 * spacing), kn, kt));
@@ -101,8 +101,9 @@ const PeriodicRveState &prepared()
     vp.cells_x = 5;
     vp.cells_y = 5;
     vp.seed    = 3;
-    return initial_rve_state(prepare_periodic_sample(
-      generate_voronoi_tessellation(vp), SimulationParameters(), PeriodicPreparationParameters()));
+    return initial_rve_state(prepare_periodic_sample(generate_voronoi_tessellation(vp),
+                                                     SimulationParameters(),
+                                                     PeriodicPreparationParameters()));
   }();
   return s;
 }
@@ -116,8 +117,10 @@ PeriodicRveState with_friction(const PeriodicRveState &s, double mu)
   return out;
 }
 
-Voigt3 dem_increment(const PeriodicRveState &s, const Voigt3 &de, const std::vector<double> &fluct,
-                     std::vector<double> *force = nullptr);
+Voigt3 dem_increment(const PeriodicRveState    &s,
+                     const Voigt3              &de,
+                     const std::vector<double> &fluct,
+                     std::vector<double>       *force = nullptr);
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
 {
@@ -131,7 +134,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
 TEST(CondensedTangent, SquareLatticeIsAffine)
 {
   const double           kn = 3e7, kt = 1e7, L = 0.01;
-  CondensedTangentResult r  = condense_contact_network(square_lattice(3, L, kn, kt));
+  CondensedTangentResult r = condense_contact_network(square_lattice(3, L, kn, kt));
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(r.n_grains, 9);
   EXPECT_EQ(r.n_rattlers, 0);
@@ -174,7 +177,8 @@ TEST(CondensedTangent, TwoGrainChainInSeries)
   const Eigen::Vector3d z   = (A.transpose() * A).ldlt().solve(A.transpose() * c);
   const double          c33 = kt * (c - A * z).squaredNorm() / V;
 
-  const Matrix3 expected = diagonal(Lx * Lx * kA * kB / (kA + kB) / V, (k0 + k1) * Ly * Ly / V, c33);
+  const Matrix3 expected =
+      diagonal(Lx * Lx * kA * kB / (kA + kB) / V, (k0 + k1) * Ly * Ly / V, c33);
   print("two-grain chain, condensed [MPa]", r.tangent);
   print("expected [MPa]", expected);
   EXPECT_LT(relative_frobenius_difference(r.tangent, expected), 1e-12);
@@ -241,24 +245,25 @@ TEST(CondensedTangent, MechanismIsSingular)
 // The overlap of two tips is a square of diagonal δ = 2a − L, its chord |C| = δ, so
 // k_n,eff = kn δ/R (R the equal-area radius, 1/Lc = 1/R). The condensed tangent is
 // diag(k_n,eff, k_n,eff, kt/2) (no fluctuations by symmetry), and the DEM's response to an
-// affine increment agrees within the geometric terms. The tips' chord turns by δ_t/δ when they slide on
-// each other, which softens the shear by ≈ (kn/kt) δ/(2R) ×(…): 19 % at δ = 5 % of L,
-// so the overlap here is δ = 0.1 % of L.
+// affine increment agrees within the geometric terms. The tips' chord turns by δ_t/δ when they
+// slide on each other, which softens the shear by ≈ (kn/kt) δ/(2R) ×(…): 19 % at δ = 5 % of L, so
+// the overlap here is δ = 0.1 % of L.
 TEST(CondensedTangent, DiamondLatticeMatchesAnalyticAndDem)
 {
   const double           L = 0.01, a = 0.5 * L + 5e-6;
-  const PeriodicRveState s = diamond_lattice(3, 3, a, L, L, std::numeric_limits<double>::infinity());
+  const PeriodicRveState s =
+      diamond_lattice(3, 3, a, L, L, std::numeric_limits<double>::infinity());
   ASSERT_EQ(s.assembly.contacts().size(), 18u);
   const ContactParameters cp;
-  const double            R   = std::sqrt(2 * a * a / M_PI);
-  const double            kne = cp.normal_stiffness * (2 * a - L) / R;
+  const double            R        = std::sqrt(2 * a * a / M_PI);
+  const double            kne      = cp.normal_stiffness * (2 * a - L) / R;
   const Matrix3           expected = diagonal(kne, kne, 0.5 * cp.tangential_stiffness);
 
   // The plain linearisation (fixed frame, fixed application point, fixed stress geometry) is
   // the analytic one; the full one agrees with the DEM's own first-order response.
   CondensationOptions plain;
   plain.point_motion = plain.frame_rotation = plain.stress_geometry = false;
-  const CondensedTangentResult r0 = condensed_tangent(s, plain);
+  const CondensedTangentResult r0                                   = condensed_tangent(s, plain);
   ASSERT_TRUE(r0.ok) << r0.message;
   EXPECT_LT(relative_frobenius_difference(r0.tangent, expected), 1e-6);
   const CondensedTangentResult r = condensed_tangent(s);
@@ -324,11 +329,17 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   print("mu = inf: condensed [MPa]", c.tangent);
   print("mu = inf: probe [MPa]", probe_elastic);
   const double diff_elastic = relative_frobenius_difference(c.tangent, probe_elastic);
-  std::printf("mu = inf: %d grains, %d rattlers, %d contacts, rcond %.2e; |C_cond - C_probe|/|C_probe| "
-              "= %.4f; affine/probe - 1 = %.3f; condensed %.1f us, probe %.0f us\n",
-              c.n_grains, c.n_rattlers, c.n_contacts, c.reciprocal_condition, diff_elastic,
-              relative_frobenius_difference(c.affine, probe_elastic), 1e6 * t_condensed,
-              1e6 * t_probe);
+  std::printf(
+      "mu = inf: %d grains, %d rattlers, %d contacts, rcond %.2e; |C_cond - C_probe|/|C_probe| "
+      "= %.4f; affine/probe - 1 = %.3f; condensed %.1f us, probe %.0f us\n",
+      c.n_grains,
+      c.n_rattlers,
+      c.n_contacts,
+      c.reciprocal_condition,
+      diff_elastic,
+      relative_frobenius_difference(c.affine, probe_elastic),
+      1e6 * t_condensed,
+      1e6 * t_probe);
   // Measured 0.0012 (coupling/README.md); bound 0.002. The probes' own error (forward vs
   // central 4.5e-4) is below that.
   EXPECT_LT(diff_elastic, 0.002) << "condensed (full linearisation) vs probe at mu = inf";
@@ -339,11 +350,12 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   const double diff_plain = relative_frobenius_difference(c0.tangent, probe_elastic);
   std::printf("mu = inf, plain (fixed frame and stress geometry, bending term k_r only): "
               "|C - C_probe|/|C_probe| = %.4f (%.1f times the full form)\n",
-              diff_plain, diff_plain / diff_elastic);
+              diff_plain,
+              diff_plain / diff_elastic);
   // Measured 0.0093, 7.7 times the full form: the three geometric terms are what brings
   // the condensed tangent to the probe's; bound a factor 4.
   EXPECT_GT(diff_plain, 4 * diff_elastic)
-    << "the full linearisation must beat the bending term alone by a clear factor";
+      << "the full linearisation must beat the bending term alone by a clear factor";
   // The fluctuations matter: the affine stiffness is far stiffer.
   EXPECT_GT(relative_frobenius_difference(c.affine, probe_elastic), 0.1);
 
@@ -356,7 +368,9 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   print("mu = 0.25: condensed [MPa]", cf.tangent);
   const double diff_sliding = relative_frobenius_difference(cf.tangent, probe);
   std::printf("mu = 0.25: %d of %d contacts sliding; |C_cond - C_probe|/|C_probe| = %.4f\n",
-              cf.n_sliding, cf.n_contacts, diff_sliding);
+              cf.n_sliding,
+              cf.n_contacts,
+              diff_sliding);
   // The figures of coupling/README.md: 28 of 53 contacts sliding, 47 % (the incremental
   // non-linearity of sliding, not the linearisation); bound ±2 %.
   EXPECT_EQ(cf.n_contacts, 53);
@@ -371,11 +385,13 @@ namespace
 /// dE): returns the change of the cell stress. The force law is evaluated at the moved
 /// state, and the tangential springs are incremented by exactly the relative tangential
 /// displacement, so this is the DEM's own first-order response to the increment.
-Voigt3 dem_increment(const PeriodicRveState &s, const Voigt3 &de, const std::vector<double> &fluct,
-                     std::vector<double> *force)
+Voigt3 dem_increment(const PeriodicRveState    &s,
+                     const Voigt3              &de,
+                     const std::vector<double> &fluct,
+                     std::vector<double>       *force)
 {
-  Assembly             a  = s.assembly;
-  SimulationParameters sp = a.parameters();
+  Assembly             a    = s.assembly;
+  SimulationParameters sp   = a.parameters();
   sp.contact.normal_damping = sp.contact.tangential_damping = 0;
   a.set_parameters(sp);
   const double dt = sp.time_step;
@@ -384,7 +400,7 @@ Voigt3 dem_increment(const PeriodicRveState &s, const Voigt3 &de, const std::vec
   MotionState &m = a.grain_motion();
   for (int i = 0; i < a.n_grains(); ++i)
     {
-      const Vec2 u = g * a.position(i) + Vec2(fluct[3 * i], fluct[3 * i + 1]);
+      const Vec2 u      = g * a.position(i) + Vec2(fluct[3 * i], fluct[3 * i + 1]);
       m.d[1][3 * i]     = u.x() / dt;
       m.d[1][3 * i + 1] = u.y() / dt;
       m.d[1][3 * i + 2] = fluct[3 * i + 2] / dt;
@@ -428,8 +444,11 @@ namespace
 /// evaluation of MODEL.md §9's linearisation): generalised force increments (f_x, f_y,
 /// torque per grain) and the stress increment for an increment dE and fluctuations
 /// (ũ_x, ũ_y, θ) per grain.
-Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std::vector<double> &q,
-                         std::vector<double> &force, const CondensationOptions &options = {})
+Voigt3 network_increment(const ContactNetwork      &net,
+                         const Voigt3              &de,
+                         const std::vector<double> &q,
+                         std::vector<double>       &force,
+                         const CondensationOptions &options = {})
 {
   Mat2 g;
   g << de[0], 0.5 * de[2], 0.5 * de[2], de[1];
@@ -444,8 +463,9 @@ Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std:
         return Vec2(moved(c.i, ri) - moved(c.j, rj) - g * c.reference_branch);
       };
       const double dn = c.normal_stiffness * c.normal.dot(rel(c.midpoint_arm_i, c.midpoint_arm_j));
-      const double dt = c.sliding ? c.sliding_sign * c.friction * dn
-                                  : c.tangential_stiffness * c.tangent.dot(rel(c.point_arm_i, c.point_arm_j));
+      const double dt =
+          c.sliding ? c.sliding_sign * c.friction * dn
+                    : c.tangential_stiffness * c.tangent.dot(rel(c.point_arm_i, c.point_arm_j));
       Vec2 df = -dn * c.normal - dt * c.tangent;
       if (options.frame_rotation && c.frame_data)
         {
@@ -456,8 +476,8 @@ Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std:
               const Vec2 wi = moved(c.i, c.crossing_arm_i[e]);
               const Vec2 wj = moved(c.j, c.crossing_arm_j[e]) + g * c.reference_branch;
               Mat2       m;
-              m.col(0) = c.edge_i[e];
-              m.col(1) = -c.edge_j[e];
+              m.col(0)      = c.edge_i[e];
+              m.col(1)      = -c.edge_j[e];
               const Vec2 sr = m.inverse() * (wj - wi);
               dx[e]         = wi + sr[0] * c.edge_i[e];
             }
@@ -473,13 +493,13 @@ Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std:
       const double turn = q[3 * c.i + 2] - q[3 * c.j + 2];
       if (options.point_motion && c.overlap_data)
         {
-          const double len = c.contact_line.norm();
-          const Vec2   t   = c.contact_line / len;
-          const Vec2   dp_rel =
-            (c.cap_area * rel(c.cap_arm_i, c.cap_arm_j) +
-             (c.midpoint_arm_i - c.point_arm_i) * len * c.normal.dot(rel(c.midpoint_arm_i, c.midpoint_arm_j)) +
-             t * perp(t).dot(c.normal) * turn * len * len * len / 12) /
-            c.area;
+          const double len    = c.contact_line.norm();
+          const Vec2   t      = c.contact_line / len;
+          const Vec2   dp_rel = (c.cap_area * rel(c.cap_arm_i, c.cap_arm_j) +
+                               (c.midpoint_arm_i - c.point_arm_i) * len *
+                                   c.normal.dot(rel(c.midpoint_arm_i, c.midpoint_arm_j)) +
+                               t * perp(t).dot(c.normal) * turn * len * len * len / 12) /
+                              c.area;
           const Vec2 uj = Vec2(q[3 * c.j], q[3 * c.j + 1]) + g * c.reference_branch;
           const Vec2 dp = uj + spin_cross(q[3 * c.j + 2], c.point_arm_j) + dp_rel;
           force[3 * c.i + 2] += cross(dp - Vec2(q[3 * c.i], q[3 * c.i + 1]), c.force);
@@ -511,7 +531,7 @@ Voigt3 network_increment(const ContactNetwork &net, const Voigt3 &de, const std:
 // the omitted geometric terms.
 TEST(CondensedTangent, LinearisationMatchesDemIncrement)
 {
-  const PeriodicRveState s = with_friction(prepared(), std::numeric_limits<double>::infinity());
+  const PeriodicRveState s   = with_friction(prepared(), std::numeric_limits<double>::infinity());
   const ContactNetwork   net = linearise_contacts(s.assembly, s.control.strain());
   const int              n   = s.assembly.n_grains();
   std::vector<double>    q(3 * n);
@@ -534,7 +554,12 @@ TEST(CondensedTangent, LinearisationMatchesDemIncrement)
   const double force_difference = std::sqrt(f_diff / f_norm);
   std::printf("generalised forces: relative difference %.4f\n", force_difference);
   std::printf("stress increment: linear (%.2f, %.2f, %.2f), DEM (%.2f, %.2f, %.2f) Pa\n",
-              ds_lin[0], ds_lin[1], ds_lin[2], ds_dem[0], ds_dem[1], ds_dem[2]);
+              ds_lin[0],
+              ds_lin[1],
+              ds_lin[2],
+              ds_dem[0],
+              ds_dem[1],
+              ds_dem[2]);
   // Measured 1e-4 and 1e-3 (what is left: the O(p/kn) parts of the torque arms and the
   // second order of the increment).
   EXPECT_LT(force_difference, 1e-3);
@@ -547,7 +572,8 @@ TEST(CondensedTangent, LinearisationMatchesDemIncrement)
   double f_diff_no_moment = 0;
   for (int k = 0; k < 3 * n; ++k)
     f_diff_no_moment += std::pow((k % 3 == 2 ? 1.0 / 0.005 : 1.0) * (f_dem[k] - f_lin[k]), 2);
-  std::printf("fixed application point: relative difference %.4f\n", std::sqrt(f_diff_no_moment / f_norm));
+  std::printf("fixed application point: relative difference %.4f\n",
+              std::sqrt(f_diff_no_moment / f_norm));
   EXPECT_GT(std::sqrt(f_diff_no_moment / f_norm), 10 * force_difference);
 }
 
@@ -583,8 +609,8 @@ std::vector<bool> kept_grains(const ContactNetwork &net)
 /// grains and unit strains, with the translation of one kept grain held (a rigid translation
 /// changes neither forces nor stress, so this replaces the constraint Σ ũ = 0):
 /// C = S_E − S_q F_q⁻¹ F_E; `affine` = S_E.
-Matrix3 dense_condensation(const ContactNetwork &full, const CondensationOptions &options,
-                           Matrix3 &affine)
+Matrix3
+dense_condensation(const ContactNetwork &full, const CondensationOptions &options, Matrix3 &affine)
 {
   const std::vector<bool> kept = kept_grains(full);
   ContactNetwork          net  = full;
@@ -643,13 +669,18 @@ TEST(CondensedTangent, AssemblyMatchesContactByContactLinearisation)
         const CondensedTangentResult c   = condensed_tangent(s, opt);
         ASSERT_TRUE(c.ok) << c.message;
         Matrix3       affine;
-        const Matrix3 dense = dense_condensation(
-          linearise_contacts(s.assembly, s.control.strain()), opt, affine);
+        const Matrix3 dense =
+            dense_condensation(linearise_contacts(s.assembly, s.control.strain()), opt, affine);
         const double d = relative_frobenius_difference(c.tangent, dense);
         const double a = relative_frobenius_difference(c.affine, affine);
         std::printf("mu = %g, %s: |C - C_dense|/|C_dense| = %.2e, affine %.2e (%d sliding, %d "
                     "rattlers)\n",
-                    mu, full ? "full" : "plain", d, a, c.n_sliding, c.n_rattlers);
+                    mu,
+                    full ? "full" : "plain",
+                    d,
+                    a,
+                    c.n_sliding,
+                    c.n_rattlers);
         // Measured below 1e-15: round-off of two factorisations; bound 1e-12.
         EXPECT_LT(d, 1e-12) << "mu = " << mu << (full ? ", full" : ", plain") << " linearisation";
         EXPECT_LT(a, 1e-12) << "mu = " << mu << (full ? ", full" : ", plain") << ": affine part";

@@ -32,18 +32,18 @@ TEST(ContactLaw, RestitutionAndDurationOfFaceToFaceImpact)
   for (const char *integrator : {"gear", "verlet"})
     for (const bool heavy : {false, true})
       {
-        auto          p       = default_parameters(1e-8);
-        p.integrator          = integrator;
-        const double  s_small = 0.005, s_big = 0.01, gap = 1e-6;
-        const Vec2    at_i(-s_big / 2 - s_small / 2 - gap, 0);
-        double        m_eff = 0, k = 0;
+        auto p               = default_parameters(1e-8);
+        p.integrator         = integrator;
+        const double s_small = 0.005, s_big = 0.01, gap = 1e-6;
+        const Vec2   at_i(-s_big / 2 - s_small / 2 - gap, 0);
+        double       m_eff = 0, k = 0;
         {
-          Assembly probe(p);
-          const int i = probe.add_grain(rectangle(at_i, s_small, s_small));
-          const int j = probe.add_grain(rectangle(Vec2(0, 0), s_big, s_big));
-          m_eff = 1.0 / (1.0 / probe.grain(i).mass + 1.0 / probe.grain(j).mass);
+          Assembly  probe(p);
+          const int i         = probe.add_grain(rectangle(at_i, s_small, s_small));
+          const int j         = probe.add_grain(rectangle(Vec2(0, 0), s_big, s_big));
+          m_eff               = 1.0 / (1.0 / probe.grain(i).mass + 1.0 / probe.grain(j).mass);
           const double inv_lc = 0.5 * (1.0 / probe.grain(i).radius + 1.0 / probe.grain(j).radius);
-          k = p.contact.normal_stiffness * s_small * inv_lc;
+          k                   = p.contact.normal_stiffness * s_small * inv_lc;
         }
         if (heavy)
           p.contact.normal_damping = 2 * 0.6 * std::sqrt(k / m_eff); // ζ = 0.6
@@ -72,20 +72,24 @@ TEST(ContactLaw, RestitutionAndDurationOfFaceToFaceImpact)
               ended = true;
           }
         ASSERT_TRUE(ended) << integrator;
-        const double v_rel_after = (a.velocity(i) - a.velocity(j)).x();
-        const double duration    = n_contact * p.time_step;
-        const double e_measured  = -v_rel_after / v0;
+        const double      v_rel_after = (a.velocity(i) - a.velocity(j)).x();
+        const double      duration    = n_contact * p.time_step;
+        const double      e_measured  = -v_rel_after / v0;
         const std::string what =
-          std::string(integrator) + (heavy ? ", zeta = 0.6" : ", default damping");
+            std::string(integrator) + (heavy ? ", zeta = 0.6" : ", default damping");
         std::printf("%s: gamma_n %.4g 1/s, e %.6f (analytic %.6f), ln e / ln e_analytic - 1 = "
                     "%.2e, duration / t_c - 1 = %.2e\n",
-                    what.c_str(), gn, e_measured, e, std::log(e_measured) / std::log(e) - 1,
+                    what.c_str(),
+                    gn,
+                    e_measured,
+                    e,
+                    std::log(e_measured) / std::log(e) - 1,
                     duration / t_c - 1);
         // Measured: ln e within 6.4e-4 of the analytic value (Gear and Verlet, both
         // dampings), the duration within 3.2e-4 (counted in whole steps of 1e-8 s); bounds
         // 2e-3 and 1e-3, so γn is checked to 0.2 %.
         EXPECT_NEAR(std::log(e_measured) / std::log(e), 1.0, 2e-3)
-          << what << ": restitution " << e_measured << " vs " << e;
+            << what << ": restitution " << e_measured << " vs " << e;
         EXPECT_NEAR(duration / t_c, 1.0, 1e-3) << what << ": duration " << duration << " s";
         EXPECT_NEAR(a.angular_velocity(i), 0.0, 1e-9) << what;
         EXPECT_NEAR(a.velocity(i).y(), 0.0, 1e-12) << what;
@@ -97,8 +101,8 @@ TEST(ContactLaw, RestitutionAndDurationOfFaceToFaceImpact)
 // |kt Δx_t| = μ kn A/Lc exactly, and unloads elastically when the load reverses.
 TEST(ContactLaw, StickSlipAndElasticUnloading)
 {
-  auto       p = default_parameters();
-  Assembly   a(p);
+  auto         p = default_parameters();
+  Assembly     a(p);
   const double s = 0.01, fn = 1000.0;
   const int    base  = a.add_grain(rectangle(Vec2(0, -0.01), 0.1, 0.02));
   const int    block = a.add_grain(rectangle(Vec2(0, s / 2 - 4e-6), s, s));
@@ -109,8 +113,8 @@ TEST(ContactLaw, StickSlipAndElasticUnloading)
 
   const double mu = p.contact.friction, kt = p.contact.tangential_stiffness;
   const double period = 0.04, amplitude = 1.1 * mu * fn;
-  const long   n      = std::lround(period / p.time_step);
-  const long   window = std::lround(2e-3 / p.time_step);
+  const long   n            = std::lround(period / p.time_step);
+  const long   window       = std::lround(2e-3 / p.time_step);
   double       mean_elastic = 0, mean_load = 0;
   int          slid_positive = 0, slid_negative = 0, stuck_checked = 0;
   double       max_truncation_error = 0;
@@ -126,9 +130,9 @@ TEST(ContactLaw, StickSlipAndElasticUnloading)
       const double        elastic = kt * c.history.tangential_displacement;
       if (c.sliding)
         {
-          max_truncation_error =
-            std::max(max_truncation_error, std::abs(std::abs(elastic) - mu * c.normal_elastic) /
-                                             (mu * c.normal_elastic));
+          max_truncation_error = std::max(max_truncation_error,
+                                          std::abs(std::abs(elastic) - mu * c.normal_elastic) /
+                                              (mu * c.normal_elastic));
           (elastic > 0 ? slid_positive : slid_negative)++;
         }
       // While the load grows in magnitude and stays below 0.9 μ F_n the contact sticks.
@@ -150,7 +154,7 @@ TEST(ContactLaw, StickSlipAndElasticUnloading)
         }
     }
   EXPECT_NEAR(mean_elastic, mean_load, 0.01 * mu * fn)
-    << "elastic tangential force does not follow the unloading";
+      << "elastic tangential force does not follow the unloading";
   EXPECT_LT(mean_load, 0.9 * mu * fn);
   EXPECT_LT(max_truncation_error, 1e-12);
   EXPECT_GT(slid_positive, 10);
@@ -166,14 +170,15 @@ TEST(ContactLaw, MomentumConservation)
     {
       auto p       = default_parameters();
       p.integrator = integrator;
-      Assembly a(p);
+      Assembly  a(p);
       const int n_side = 3;
       for (int ix = 0; ix < n_side; ++ix)
         for (int iy = 0; iy < n_side; ++iy)
           {
-            const int g = a.add_grain(regular_polygon(Vec2(0.0095 * ix, 0.0095 * iy), 0.0055,
-                                                      5 + (ix + iy) % 3, 0.3 * ix + 0.7 * iy));
-            a.set_grain_velocity(g, Vec2(0.3 * std::sin(1.0 + 2 * g), 0.3 * std::cos(3.0 * g)),
+            const int g = a.add_grain(regular_polygon(
+                Vec2(0.0095 * ix, 0.0095 * iy), 0.0055, 5 + (ix + iy) % 3, 0.3 * ix + 0.7 * iy));
+            a.set_grain_velocity(g,
+                                 Vec2(0.3 * std::sin(1.0 + 2 * g), 0.3 * std::cos(3.0 * g)),
                                  20.0 * std::sin(5.0 * g));
           }
       auto momentum = [&](Vec2 &lin, double &ang, double &scale) {
@@ -184,7 +189,8 @@ TEST(ContactLaw, MomentumConservation)
           {
             const double m = a.grain(g).mass;
             lin += m * a.velocity(g);
-            ang += m * dem::cross(a.position(g), a.velocity(g)) + a.grain(g).inertia * a.angular_velocity(g);
+            ang += m * dem::cross(a.position(g), a.velocity(g)) +
+                   a.grain(g).inertia * a.angular_velocity(g);
             scale += m * a.velocity(g).norm();
           }
       };
@@ -217,7 +223,7 @@ TEST(ContactLaw, InvarianceUnderRigidRotation)
       a.add_grain(pent);
       b.add_grain(rotated(hex, alpha));
       b.add_grain(rotated(pent, alpha));
-      const dem::Mat2 r  = dem::rotation(alpha);
+      const dem::Mat2 r = dem::rotation(alpha);
       const Vec2      v0(0.05, -0.02), v1(-0.03, 0.01);
       a.set_grain_velocity(0, v0, 3.0);
       a.set_grain_velocity(1, v1, -2.0);
@@ -235,7 +241,8 @@ TEST(ContactLaw, InvarianceUnderRigidRotation)
           const Vec2   fa = a.contacts()[0].force, fb = b.contacts()[0].force;
           const double tol = 1e-9 * fa.norm() * (1 + k);
           EXPECT_LT((r * fa - fb).norm(), tol) << "alpha = " << alpha << ", step " << k;
-          EXPECT_NEAR(a.net_torque(0), b.net_torque(0), 1e-9 * std::abs(a.net_torque(0)) * (1 + k) + 1e-15);
+          EXPECT_NEAR(
+              a.net_torque(0), b.net_torque(0), 1e-9 * std::abs(a.net_torque(0)) * (1 + k) + 1e-15);
         }
       EXPECT_GT(steps_in_contact, 20) << "the pair must be in contact";
     }

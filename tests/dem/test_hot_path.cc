@@ -166,7 +166,7 @@ TEST(HotPath, FastClipEqualsFullClipOnAMovingPacking)
   for (int s = 0; s < 300; ++s)
     {
       ASSERT_TRUE(a.step().ok());
-      for (const dem::CandidatePair &p : a.neighbor_candidates())
+      for (const dem::CandidatePair &p : a.state().neighbor_candidates)
         expect_same_overlap(a.predicted_vertices(p.i),
                             a.n_vertices(p.i),
                             a.predicted_vertices(p.j),

@@ -26,7 +26,8 @@ struct OscillatorError
 
 /// Integrates x'' = −ω² x − γ x' from x = 1, v = 0 to t = 2 with consistent initial higher
 /// derivatives (from the ODE) and returns the errors against the exact solution.
-OscillatorError oscillator_error(const dem::Integrator &integ, double omega, double gamma, double dt)
+OscillatorError
+oscillator_error(const dem::Integrator &integ, double omega, double gamma, double dt)
 {
   dem::MotionState s;
   s.resize(1);
@@ -43,8 +44,9 @@ OscillatorError oscillator_error(const dem::Integrator &integ, double omega, dou
       f[0] = -omega * omega * s.d[0][0] - gamma * s.d[1][0];
       integ.correct(s, f, dt);
     }
-  const double               t    = n * dt;
-  const std::complex<double> disc = std::sqrt(std::complex<double>(gamma * gamma / 4 - omega * omega));
+  const double               t = n * dt;
+  const std::complex<double> disc =
+      std::sqrt(std::complex<double>(gamma * gamma / 4 - omega * omega));
   const std::complex<double> r1 = -gamma / 2 + disc, r2 = -gamma / 2 - disc;
   const std::complex<double> a = r2 / (r2 - r1), b = -r1 / (r2 - r1);
   const double               x = std::real(a * std::exp(r1 * t) + b * std::exp(r2 * t));
@@ -55,20 +57,17 @@ OscillatorError oscillator_error(const dem::Integrator &integ, double omega, dou
 /// Least-squares slope of log(error) vs log(dt) over dt0, dt0/2, dt0/4, dt0/8; the error is
 /// the position error, or with phase_space the larger of the position and velocity errors
 /// (at t = 2 periods an undamped position error is second order in the phase error).
-double convergence_order(const dem::Integrator &integ,
-                         double                 omega,
-                         double                 gamma,
-                         double                 dt0,
-                         bool                   phase_space = false)
+double convergence_order(
+    const dem::Integrator &integ, double omega, double gamma, double dt0, bool phase_space = false)
 {
   double    sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const int m  = 4;
+  const int m = 4;
   for (int k = 0; k < m; ++k)
     {
-      const double dt = dt0 / std::pow(2.0, k);
-      const OscillatorError e = oscillator_error(integ, omega, gamma, dt);
-      const double          x = std::log(dt);
-      const double          y = std::log(phase_space ? std::max(e.position, e.velocity) : e.position);
+      const double          dt = dt0 / std::pow(2.0, k);
+      const OscillatorError e  = oscillator_error(integ, omega, gamma, dt);
+      const double          x  = std::log(dt);
+      const double y = std::log(phase_space ? std::max(e.position, e.velocity) : e.position);
       sx += x;
       sy += y;
       sxx += x * x;
@@ -90,7 +89,10 @@ TEST(Integrator, GearIsFifthOrderWithBothCoefficients)
       const double p20 = convergence_order(gear20, omega, gamma, dt0, true);
       std::printf("gamma = %.1f: phase-space order c0=3/16 %.2f, c0=3/20 %.2f; position at an "
                   "extremum %.2f, %.2f\n",
-                  gamma, p16, p20, convergence_order(gear16, omega, gamma, dt0),
+                  gamma,
+                  p16,
+                  p20,
+                  convergence_order(gear16, omega, gamma, dt0),
                   convergence_order(gear20, omega, gamma, dt0));
       EXPECT_GT(p16, 4.6) << "gamma = " << gamma;
       EXPECT_GT(p20, 4.6) << "gamma = " << gamma;
@@ -113,8 +115,7 @@ TEST(Integrator, ThreeTwentiethsWinsOnlyForPositionOnlyForces)
     {
       const OscillatorError e16 = oscillator_error(gear16, omega, 0.0, dt);
       const OscillatorError e20 = oscillator_error(gear20, omega, 0.0, dt);
-      const double          r   = std::max(e20.position, e20.velocity) /
-                       std::max(e16.position, e16.velocity);
+      const double r = std::max(e20.position, e20.velocity) / std::max(e16.position, e16.velocity);
       std::printf("undamped, dt = %.4f: phase-space error 3/20 over 3/16 %.2f\n", dt, r);
       EXPECT_LT(r, 0.8) << "dt = " << dt;
     }
@@ -128,7 +129,7 @@ TEST(Integrator, ThreeTwentiethsWinsOnlyForPositionOnlyForces)
   for (double dt : {dt0, dt0 / 2, dt0 / 4})
     EXPECT_LT(oscillator_error(gear16, omega, 2.0, dt).velocity,
               oscillator_error(gear20, omega, 2.0, dt).velocity)
-      << "dt = " << dt;
+        << "dt = " << dt;
 }
 
 TEST(Integrator, VerletIsSecondOrder)

@@ -22,8 +22,8 @@ PreparedSample prepared_sample(unsigned seed)
 {
   VoronoiParameters vp;
   vp.seed = seed;
-  return prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(),
-                                 PeriodicPreparationParameters());
+  return prepare_periodic_sample(
+      generate_voronoi_tessellation(vp), SimulationParameters(), PeriodicPreparationParameters());
 }
 
 /// Prepared 10×10 periodic samples shared by the tests (preparation takes seconds): seed 1
@@ -67,11 +67,11 @@ TEST(PeriodicCell, PreparedSampleIsInEquilibriumAtP0)
   // Stress symmetric at equilibrium.
   EXPECT_LT(antisymmetric_part(sigma).norm() / sigma.norm(), 1e-3);
   // Cell form and branch-vector form (over all grains, V = |det H|) agree.
-  const Mat2 branch = branch_vector_stress(s.assembly, all_grains(s.assembly),
-                                           std::abs(s.assembly.cell().determinant()));
+  const Mat2 branch = branch_vector_stress(
+      s.assembly, all_grains(s.assembly), std::abs(s.assembly.cell().determinant()));
   EXPECT_LT((branch - sigma).norm(), 1e-10 * sigma.norm());
-  std::printf("prepared: e = %.4f, coordination %.3f, %ld steps\n", s.void_ratio, s.coordination,
-              s.steps);
+  std::printf(
+      "prepared: e = %.4f, coordination %.3f, %ld steps\n", s.void_ratio, s.coordination, s.steps);
 }
 
 TEST(PeriodicCell, CellStrainEqualsTheImposedOneExactly)
@@ -88,27 +88,29 @@ TEST(PeriodicCell, CellStrainEqualsTheImposedOneExactly)
   EXPECT_EQ(e(1, 1), -1e-3);
   EXPECT_EQ(e(0, 1), 2e-4);
   const Mat2 cell_strain =
-    symmetric_part(a.cell() * c.reference_cell().inverse()) - Mat2::Identity();
+      symmetric_part(a.cell() * c.reference_cell().inverse()) - Mat2::Identity();
   EXPECT_LT((cell_strain - e).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 TEST(PeriodicCell, StressControlReachesAnEnvelopeIncrement)
 {
-  Assembly            a = sample().assembly;
-  PeriodicCellControl c = sample().control;
-  Mat2 target = -p0 * Mat2::Identity();
+  Assembly            a      = sample().assembly;
+  PeriodicCellControl c      = sample().control;
+  Mat2                target = -p0 * Mat2::Identity();
   target(1, 1) -= dsigma;
   c.set_stress_target(target);
   RelaxationCriteria crit;
-  crit.stress_scale = dsigma;
+  crit.stress_scale        = dsigma;
   const RelaxationResult r = relax(a, c, crit);
   ASSERT_TRUE(r.converged) << r.message;
   const Mat2 sigma = cell_stress(a);
   for (CellComponent k : {cell_xx, cell_yy, cell_xy})
     EXPECT_LE(std::abs(component(sigma, k) - component(target, k)), 0.01 * dsigma)
-      << "component " << k;
-  std::printf("increment of %.1f Pa reached within %.3f Pa after %ld steps\n", dsigma,
-              r.stress_error, r.steps);
+        << "component " << k;
+  std::printf("increment of %.1f Pa reached within %.3f Pa after %ld steps\n",
+              dsigma,
+              r.stress_error,
+              r.steps);
 }
 
 /// Lag of mixed control: σ_xx and σ_xy stress-controlled at their values −p0 and 0 while
@@ -130,7 +132,8 @@ struct MixedRun
 
 /// Ramps E_yy to `target` over `ramp_time` (unless that ramp is already set and running)
 /// and records the window means into `out`.
-void windowed_ramp(Assembly &a, PeriodicCellControl &c, double target, double ramp_time, MixedRun &out)
+void windowed_ramp(
+    Assembly &a, PeriodicCellControl &c, double target, double ramp_time, MixedRun &out)
 {
   const int window = 400;
   if (!c.ramping())
@@ -203,11 +206,21 @@ void check_mixed_run(const MixedRun &r, const char *label)
   // (a secant ratio, also after the last, partial step of the ramp).
   EXPECT_LT(r.coupling, 0.0);
   EXPECT_GT(r.coupling, -1.0);
-  std::printf("%s: A_xx,yy = %.4f at the start (pilot: %ld steps), %.4f at the end; window-mean "
-              "lateral/shear deviation, whole ramp %.3f Pa (%.2f %% of |dsigma|), first window "
-              "%.3f Pa, second half %.3f Pa, last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
-              label, r.start_coupling, r.pilot.steps, r.coupling, r.largest, 100 * r.largest / dsigma,
-              r.first, r.late, r.last, r.relaxation.steps, r.relaxation.stress_error);
+  std::printf(
+      "%s: A_xx,yy = %.4f at the start (pilot: %ld steps), %.4f at the end; window-mean "
+      "lateral/shear deviation, whole ramp %.3f Pa (%.2f %% of |dsigma|), first window "
+      "%.3f Pa, second half %.3f Pa, last window %.3f Pa; relaxed in %ld steps to %.3f Pa\n",
+      label,
+      r.start_coupling,
+      r.pilot.steps,
+      r.coupling,
+      r.largest,
+      100 * r.largest / dsigma,
+      r.first,
+      r.late,
+      r.last,
+      r.relaxation.steps,
+      r.relaxation.stress_error);
 }
 
 /// Pilot strain of measure_coupling() in the tests: the probe size h of RveUpdateParameters.
@@ -285,8 +298,10 @@ TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
   EXPECT_EQ(c.strain(), e0);
   EXPECT_TRUE(c.ramping());
   for (int k = 0; k < max_derivatives; ++k)
-    ASSERT_EQ(0, std::memcmp(a.grain_motion().d[k].data(), before.grain_motion().d[k].data(),
-                             a.grain_motion().d[k].size() * sizeof(double)));
+    ASSERT_EQ(0,
+              std::memcmp(a.grain_motion().d[k].data(),
+                          before.grain_motion().d[k].data(),
+                          a.grain_motion().d[k].size() * sizeof(double)));
 
   Assembly            b = sample().assembly;
   PeriodicCellControl p = sample().control;
@@ -303,8 +318,11 @@ TEST(PeriodicCell, MeasureCouplingIsASecantOnAClone)
   EXPECT_EQ(c.coupling()(cell_yy, cell_yy), 0.0);
   EXPECT_LT(c.coupling()(cell_xx, cell_yy), 0.0);
   EXPECT_GT(c.coupling()(cell_xx, cell_yy), -1.0);
-  std::printf("pilot of %.0e: A_xx,yy = %.4f, A_xy,yy = %.4f after %ld steps\n", pilot_size,
-              c.coupling()(cell_xx, cell_yy), c.coupling()(cell_xy, cell_yy), r.steps);
+  std::printf("pilot of %.0e: A_xx,yy = %.4f, A_xy,yy = %.4f after %ld steps\n",
+              pilot_size,
+              c.coupling()(cell_xx, cell_yy),
+              c.coupling()(cell_xy, cell_yy),
+              r.steps);
 }
 
 TEST(PeriodicCell, NoChatterReportedOnARelaxedSample)
@@ -318,8 +336,8 @@ TEST(PeriodicCell, FeedForwardCouplingFromAStiffness)
   PeriodicCellControl c = sample().control;
   CellStiffness       d;
   d << 4, 1, 0.5, //
-    1, 3, 0.2,    //
-    0.5, 0.2, 2;
+      1, 3, 0.2,  //
+      0.5, 0.2, 2;
   c.set_stiffness_estimate(d);
   c.set_stress_target(cell_xx, -p0);
   c.set_stress_target(cell_xy, 0);
@@ -340,18 +358,20 @@ TEST(PeriodicCell, FeedForwardCouplingFromAStiffness)
 
 TEST(PeriodicCell, ClonesEvolveBitIdentically)
 {
-  Assembly            a = sample().assembly;
+  Assembly            a  = sample().assembly;
   PeriodicCellControl ca = sample().control;
-  Assembly            b = a;
+  Assembly            b  = a;
   PeriodicCellControl cb = ca;
   ca.set_strain_target(cell_yy, -2e-4, 2.5e-3);
   cb.set_strain_target(cell_yy, -2e-4, 2.5e-3);
   ASSERT_TRUE(ca.run(a, 2000).ok());
   ASSERT_TRUE(cb.run(b, 2000).ok());
   for (int k = 0; k < max_derivatives; ++k)
-    ASSERT_EQ(0, std::memcmp(a.grain_motion().d[k].data(), b.grain_motion().d[k].data(),
-                             a.grain_motion().d[k].size() * sizeof(double)))
-      << "derivative " << k;
+    ASSERT_EQ(0,
+              std::memcmp(a.grain_motion().d[k].data(),
+                          b.grain_motion().d[k].data(),
+                          a.grain_motion().d[k].size() * sizeof(double)))
+        << "derivative " << k;
   ASSERT_EQ(a.contacts().size(), b.contacts().size());
   for (std::size_t i = 0; i < a.contacts().size(); ++i)
     {
@@ -372,8 +392,8 @@ TEST(PeriodicCell, BadParametersAreRejected)
   PeriodicPreparationParameters prep;
   prep.preparation_friction = 0.5;
   EXPECT_THROW(prep.validate(0.25), ParameterError);
-  prep                      = PeriodicPreparationParameters();
-  prep.shrink_factor        = 1.5;
+  prep               = PeriodicPreparationParameters();
+  prep.shrink_factor = 1.5;
   try
     {
       prep.validate(0.25);

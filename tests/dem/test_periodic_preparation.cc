@@ -17,12 +17,15 @@ TEST(PeriodicPreparation, VoidRatioOfTenByTenSamples)
       VoronoiParameters vp;
       vp.seed = seed;
       const PeriodicPreparationParameters prep;
-      const PreparedSample s =
-        prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
+      const PreparedSample                s =
+          prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
       ASSERT_TRUE(s.converged);
       e.push_back(s.void_ratio);
       std::printf("seed %llu: e = %.4f, coordination %.3f, %ld steps\n",
-                  static_cast<unsigned long long>(seed), s.void_ratio, s.coordination, s.steps);
+                  static_cast<unsigned long long>(seed),
+                  s.void_ratio,
+                  s.coordination,
+                  s.steps);
     }
   double mean = 0, var = 0;
   for (double x : e)
@@ -43,7 +46,7 @@ TEST(PeriodicPreparation, TessellationThreeWithTurnSeedThree)
   PeriodicPreparationParameters prep;
   prep.seed = 3;
   const PreparedSample s =
-    prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
+      prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
   ASSERT_TRUE(s.converged);
   EXPECT_NEAR(s.void_ratio, 0.18, 0.02);
   EXPECT_LT(s.steps, prep.relaxation.max_steps);

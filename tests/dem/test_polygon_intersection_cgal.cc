@@ -31,10 +31,7 @@ using FT           = Exact::FT;
 class Random
 {
 public:
-  explicit Random(std::uint64_t seed)
-    : g(seed)
-  {
-  }
+  explicit Random(std::uint64_t seed) : g(seed) {}
   double uniform() { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   int    integer(int lo, int hi)

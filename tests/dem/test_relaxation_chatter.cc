@@ -20,18 +20,20 @@ void prepare_or_name_the_chatter(std::uint64_t tessellation_seed, std::uint64_t 
   try
     {
       const PreparedSample s =
-        prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
+          prepare_periodic_sample(generate_voronoi_tessellation(vp), SimulationParameters(), prep);
       EXPECT_TRUE(s.converged);
       std::printf("tessellation %llu, turns %llu: prepared, %s\n",
                   static_cast<unsigned long long>(tessellation_seed),
-                  static_cast<unsigned long long>(turn_seed), s.protocol.c_str());
+                  static_cast<unsigned long long>(turn_seed),
+                  s.protocol.c_str());
     }
   catch (const std::runtime_error &e)
     {
       const std::string msg = e.what();
       std::printf("tessellation %llu, turns %llu: %s\n",
                   static_cast<unsigned long long>(tessellation_seed),
-                  static_cast<unsigned long long>(turn_seed), msg.c_str());
+                  static_cast<unsigned long long>(turn_seed),
+                  msg.c_str());
       EXPECT_NE(msg.find("oscillates with a period of two steps"), std::string::npos) << msg;
       EXPECT_NE(msg.find("its sliding contacts:"), std::string::npos) << msg;
     }

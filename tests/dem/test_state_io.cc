@@ -37,10 +37,10 @@ std::vector<Vec2> regular_polygon(const Vec2 &c, double r, int n, double phase)
 {
   std::vector<Vec2> v;
   for (int k = 0; k < n; ++k)
-  {
-    const double a = phase + 2 * M_PI * k / n;
-    v.push_back(c + r * Vec2(std::cos(a), std::sin(a)));
-  }
+    {
+      const double a = phase + 2 * M_PI * k / n;
+      v.push_back(c + r * Vec2(std::cos(a), std::sin(a)));
+    }
   return v;
 }
 
@@ -55,12 +55,12 @@ Assembly box_assembly(const std::string &integrator)
   const double r = 0.0105, h = 0.0185, margin = 0.01;
   for (int iy = 0; iy < 4; ++iy)
     for (int ix = 0; ix < 3; ++ix)
-    {
-      const int id = a.add_grain(regular_polygon(
-          Vec2(margin + ix * h, margin + iy * h), r, 5 + (ix + iy) % 4, 0.1 * (ix + 2 * iy)));
-      a.set_grain_velocity(
-          id, Vec2(0.8 * std::sin(1.3 * id), 0.8 * std::cos(0.7 * id)), 5 * std::sin(id));
-    }
+      {
+        const int id = a.add_grain(regular_polygon(
+            Vec2(margin + ix * h, margin + iy * h), r, 5 + (ix + iy) % 4, 0.1 * (ix + 2 * iy)));
+        a.set_grain_velocity(
+            id, Vec2(0.8 * std::sin(1.3 * id), 0.8 * std::cos(0.7 * id)), 5 * std::sin(id));
+      }
   a.set_external_force(0, Vec2(0.5, -3.0), 0.01);
   const double lx = 2 * margin + 2 * h, ly = 2 * margin + 3 * h;
   dem::Wall    left, right, bottom, top;
@@ -73,12 +73,12 @@ Assembly box_assembly(const std::string &integrator)
   top.normal      = Vec2(0, 1);
   top.position    = ly;
   for (dem::Wall *w : {&right, &top})
-  {
-    w->control       = dem::WallControl::force;
-    w->target_stress = 1e5;
-    w->mass          = 0.5;
-    w->damping       = 50;
-  }
+    {
+      w->control       = dem::WallControl::force;
+      w->target_stress = 1e5;
+      w->mass          = 0.5;
+      w->damping       = 50;
+    }
   right.span_walls[0] = 2;
   right.span_walls[1] = 3;
   top.span_walls[0]   = 0;
@@ -101,13 +101,13 @@ Assembly periodic_assembly(const std::string &integrator)
   const double r = 0.0105, h = 0.0185;
   for (int iy = 0; iy < 3; ++iy)
     for (int ix = 0; ix < 3; ++ix)
-    {
-      const int id = a.add_grain(regular_polygon(
-          Vec2(0.0005 + ix * h, 0.0004 + iy * h), r, 6 + (ix + 2 * iy) % 3, 0.2 * (ix + iy)));
-      a.set_grain_velocity(id,
-                           Vec2(-0.5 + 0.6 * std::sin(1.7 * id), -0.4 + 0.6 * std::cos(0.9 * id)),
-                           3 * std::cos(id));
-    }
+      {
+        const int id = a.add_grain(regular_polygon(
+            Vec2(0.0005 + ix * h, 0.0004 + iy * h), r, 6 + (ix + 2 * iy) % 3, 0.2 * (ix + iy)));
+        a.set_grain_velocity(id,
+                             Vec2(-0.5 + 0.6 * std::sin(1.7 * id), -0.4 + 0.6 * std::cos(0.9 * id)),
+                             3 * std::cos(id));
+      }
   dem::Mat2 cell;
   cell << 3 * h, 0.002, 0, 3 * h;
   a.set_periodic_cell(cell);
@@ -149,16 +149,16 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
   EXPECT_EQ(a.parameters().integrator, b.parameters().integrator);
   ASSERT_EQ(a.n_grains(), b.n_grains());
   for (int i = 0; i < a.n_grains(); ++i)
-  {
-    const dem::Grain &ga = a.grain(i), &gb = b.grain(i);
-    const std::string g = "grain " + std::to_string(i);
-    ASSERT_EQ(ga.shape.size(), gb.shape.size()) << g;
-    for (std::size_t v = 0; v < ga.shape.size(); ++v)
-      expect_same(ga.shape[v], gb.shape[v], g + " vertex");
-    expect_same_values({ga.area, ga.mass, ga.inertia, ga.radius, ga.circumradius},
-                       {gb.area, gb.mass, gb.inertia, gb.radius, gb.circumradius},
-                       g + " mass properties");
-  }
+    {
+      const dem::Grain &ga = a.grain(i), &gb = b.grain(i);
+      const std::string g = "grain " + std::to_string(i);
+      ASSERT_EQ(ga.shape.size(), gb.shape.size()) << g;
+      for (std::size_t v = 0; v < ga.shape.size(); ++v)
+        expect_same(ga.shape[v], gb.shape[v], g + " vertex");
+      expect_same_values({ga.area, ga.mass, ga.inertia, ga.radius, ga.circumradius},
+                         {gb.area, gb.mass, gb.inertia, gb.radius, gb.circumradius},
+                         g + " mass properties");
+    }
   expect_same(a.grain_motion(), b.grain_motion(), "grain motion");
   expect_same(a.wall_motion(), b.wall_motion(), "wall motion");
   expect_same_values(a.state().external_force, b.state().external_force, "external forces");
@@ -168,59 +168,59 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
 
   ASSERT_EQ(a.n_walls(), b.n_walls());
   for (int w = 0; w < a.n_walls(); ++w)
-  {
-    const dem::Wall  &wa = a.wall(w), &wb = b.wall(w);
-    const std::string s = "wall " + std::to_string(w);
-    expect_same(wa.normal, wb.normal, s + " normal");
-    expect_same_values({wa.position,
-                        wa.velocity,
-                        wa.target_force,
-                        wa.target_stress,
-                        wa.mass,
-                        wa.damping,
-                        a.wall_load(w)},
-                       {wb.position,
-                        wb.velocity,
-                        wb.target_force,
-                        wb.target_stress,
-                        wb.mass,
-                        wb.damping,
-                        b.wall_load(w)},
-                       s + " fields");
-    EXPECT_EQ(wa.control, wb.control) << s;
-    EXPECT_EQ(wa.span_walls[0], wb.span_walls[0]) << s;
-    EXPECT_EQ(wa.span_walls[1], wb.span_walls[1]) << s;
-  }
+    {
+      const dem::Wall  &wa = a.wall(w), &wb = b.wall(w);
+      const std::string s = "wall " + std::to_string(w);
+      expect_same(wa.normal, wb.normal, s + " normal");
+      expect_same_values({wa.position,
+                          wa.velocity,
+                          wa.target_force,
+                          wa.target_stress,
+                          wa.mass,
+                          wa.damping,
+                          a.wall_load(w)},
+                         {wb.position,
+                          wb.velocity,
+                          wb.target_force,
+                          wb.target_stress,
+                          wb.mass,
+                          wb.damping,
+                          b.wall_load(w)},
+                         s + " fields");
+      EXPECT_EQ(wa.control, wb.control) << s;
+      EXPECT_EQ(wa.span_walls[0], wb.span_walls[0]) << s;
+      EXPECT_EQ(wa.span_walls[1], wb.span_walls[1]) << s;
+    }
   ASSERT_EQ(a.wall_contacts().size(), b.wall_contacts().size());
   for (std::size_t k = 0; k < a.wall_contacts().size(); ++k)
-  {
-    const dem::WallContact &ca = a.wall_contacts()[k], &cb = b.wall_contacts()[k];
-    EXPECT_EQ(ca.grain, cb.grain);
-    EXPECT_EQ(ca.wall, cb.wall);
-    expect_same(ca.point, cb.point, "wall contact point");
-    expect_same(ca.force, cb.force, "wall contact force");
-  }
+    {
+      const dem::WallContact &ca = a.wall_contacts()[k], &cb = b.wall_contacts()[k];
+      EXPECT_EQ(ca.grain, cb.grain);
+      EXPECT_EQ(ca.wall, cb.wall);
+      expect_same(ca.point, cb.point, "wall contact point");
+      expect_same(ca.force, cb.force, "wall contact force");
+    }
 
   ASSERT_EQ(a.contacts().size(), b.contacts().size());
   for (std::size_t k = 0; k < a.contacts().size(); ++k)
-  {
-    const dem::Contact &ca = a.contacts()[k], &cb = b.contacts()[k];
-    const std::string   s = "contact " + std::to_string(k);
-    EXPECT_TRUE(ca.key == cb.key) << s;
-    expect_same_values({ca.history.tangential_displacement, ca.area, ca.normal_elastic, ca.slip},
-                       {cb.history.tangential_displacement, cb.area, cb.normal_elastic, cb.slip},
-                       s + " scalars");
-    expect_same(ca.history.tangent, cb.history.tangent, s + " tangent");
-    expect_same(ca.point, cb.point, s + " point");
-    expect_same(ca.normal, cb.normal, s + " normal");
-    expect_same(ca.force, cb.force, s + " force");
-    expect_same(ca.branch, cb.branch, s + " branch");
-    expect_same(ca.contact_line, cb.contact_line, s + " contact line");
-    expect_same(ca.chord_midpoint, cb.chord_midpoint, s + " chord midpoint");
-    EXPECT_EQ(ca.history.sliding, cb.history.sliding) << s;
-    EXPECT_EQ(ca.sliding, cb.sliding) << s;
-    EXPECT_EQ(ca.n_crossings, cb.n_crossings) << s;
-  }
+    {
+      const dem::Contact &ca = a.contacts()[k], &cb = b.contacts()[k];
+      const std::string   s = "contact " + std::to_string(k);
+      EXPECT_TRUE(ca.key == cb.key) << s;
+      expect_same_values({ca.history.tangential_displacement, ca.area, ca.normal_elastic, ca.slip},
+                         {cb.history.tangential_displacement, cb.area, cb.normal_elastic, cb.slip},
+                         s + " scalars");
+      expect_same(ca.history.tangent, cb.history.tangent, s + " tangent");
+      expect_same(ca.point, cb.point, s + " point");
+      expect_same(ca.normal, cb.normal, s + " normal");
+      expect_same(ca.force, cb.force, s + " force");
+      expect_same(ca.branch, cb.branch, s + " branch");
+      expect_same(ca.contact_line, cb.contact_line, s + " contact line");
+      expect_same(ca.chord_midpoint, cb.chord_midpoint, s + " chord midpoint");
+      EXPECT_EQ(ca.history.sliding, cb.history.sliding) << s;
+      EXPECT_EQ(ca.sliding, cb.sliding) << s;
+      EXPECT_EQ(ca.n_crossings, cb.n_crossings) << s;
+    }
 
   EXPECT_EQ(a.periodic(), b.periodic());
   for (int k = 0; k < 4; ++k)
@@ -231,9 +231,8 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
   EXPECT_TRUE(a.state().neighbor_candidates == b.state().neighbor_candidates) << "candidate pairs";
   ASSERT_EQ(sa.neighbor_build_positions.size(), sb.neighbor_build_positions.size());
   for (std::size_t k = 0; k < sa.neighbor_build_positions.size(); ++k)
-    expect_same(sa.neighbor_build_positions[k],
-                sb.neighbor_build_positions[k],
-                "neighbour build position");
+    expect_same(
+        sa.neighbor_build_positions[k], sb.neighbor_build_positions[k], "neighbour build position");
 }
 
 /// A fresh path in the temporary directory; the file and its .tmp are removed at the end.
@@ -276,13 +275,13 @@ void write_bytes(const std::string &path, const std::vector<char> &bytes)
 std::string load_error(const std::string &path)
 {
   try
-  {
-    load_state(path);
-  }
+    {
+      load_state(path);
+    }
   catch (const std::runtime_error &e)
-  {
-    return e.what();
-  }
+    {
+      return e.what();
+    }
   ADD_FAILURE() << "load_state('" << path << "') did not throw";
   return "";
 }
@@ -312,7 +311,7 @@ void check_restart(Assembly a, const std::string &tag)
   ASSERT_TRUE(run_b.ok()) << run_b.message;
 
   EXPECT_GT(max_slip(a), 0.0) << "the scenario must have sliding contacts";
-  bool rebuilt = false;
+  bool                    rebuilt     = false;
   const std::vector<Vec2> built_after = a.state().neighbor_build_positions;
   for (std::size_t k = 0; k < built_at_save.size(); ++k)
     rebuilt = rebuilt || built_at_save[k] != built_after[k];
@@ -359,19 +358,19 @@ TEST(StateIo, PeriodicRestartCrossesTheCellBoundary)
 TEST(StateIo, SaveLoadSaveGivesIdenticalFiles)
 {
   for (const bool periodic : {false, true})
-  {
-    Assembly a = periodic ? periodic_assembly("gear") : box_assembly("verlet");
-    ASSERT_TRUE(a.run(n_before).ok());
-    TempPath first("first.h5"), second("second.h5");
-    save_state(a, first.str());
-    const Assembly b = load_state(first.str());
-    expect_bit_identical(a, b);
-    save_state(b, second.str());
-    const std::vector<char> bytes_first = file_bytes(first.str());
-    EXPECT_GT(bytes_first.size(), 0u);
-    EXPECT_TRUE(bytes_first == file_bytes(second.str()))
-        << "save → load → save changed the file (periodic = " << periodic << ")";
-  }
+    {
+      Assembly a = periodic ? periodic_assembly("gear") : box_assembly("verlet");
+      ASSERT_TRUE(a.run(n_before).ok());
+      TempPath first("first.h5"), second("second.h5");
+      save_state(a, first.str());
+      const Assembly b = load_state(first.str());
+      expect_bit_identical(a, b);
+      save_state(b, second.str());
+      const std::vector<char> bytes_first = file_bytes(first.str());
+      EXPECT_GT(bytes_first.size(), 0u);
+      EXPECT_TRUE(bytes_first == file_bytes(second.str()))
+          << "save → load → save changed the file (periodic = " << periodic << ")";
+    }
 }
 
 TEST(StateIo, EmptyAssemblyRoundTrips)
@@ -433,16 +432,16 @@ TEST(StateIo, OverwrittenBytesAreDetected)
   const std::vector<char> good = file_bytes(file.str());
   ASSERT_GT(good.size(), 256u);
   for (const double where : {0.25, 0.5, 0.75})
-  {
-    std::vector<char> bad   = good;
-    const std::size_t start = static_cast<std::size_t>(where * static_cast<double>(bad.size()));
-    for (std::size_t k = start; k < start + 32; ++k)
-      bad[k] = static_cast<char>(bad[k] ^ 0x5a);
-    write_bytes(file.str(), bad);
-    const std::string msg = load_error(file.str());
-    EXPECT_NE(msg.find(file.str()), std::string::npos) << "damage at " << where << ": " << msg;
-    EXPECT_NE(msg.find("damaged"), std::string::npos) << "damage at " << where << ": " << msg;
-  }
+    {
+      std::vector<char> bad   = good;
+      const std::size_t start = static_cast<std::size_t>(where * static_cast<double>(bad.size()));
+      for (std::size_t k = start; k < start + 32; ++k)
+        bad[k] = static_cast<char>(bad[k] ^ 0x5a);
+      write_bytes(file.str(), bad);
+      const std::string msg = load_error(file.str());
+      EXPECT_NE(msg.find(file.str()), std::string::npos) << "damage at " << where << ": " << msg;
+      EXPECT_NE(msg.find("damaged"), std::string::npos) << "damage at " << where << ": " << msg;
+    }
 }
 
 TEST(StateIo, OtherFormatVersionIsRejected)
@@ -499,16 +498,16 @@ TEST(StateIo, LoadIntoTemplateChecksTheSystem)
   Assembly fewer = box_assembly("gear");
   fewer.add_grain(regular_polygon(Vec2(0.03, 0.03), 0.005, 4, 0));
   try
-  {
-    load_state(file.str(), fewer);
-    ADD_FAILURE() << "a file with another grain count was accepted";
-  }
+    {
+      load_state(file.str(), fewer);
+      ADD_FAILURE() << "a file with another grain count was accepted";
+    }
   catch (const std::runtime_error &e)
-  {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("12 grains, 13 expected"), std::string::npos) << msg;
-  }
+    {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(file.str()), std::string::npos) << msg;
+      EXPECT_NE(msg.find("12 grains, 13 expected"), std::string::npos) << msg;
+    }
   EXPECT_THROW(load_state(file.str(), periodic_assembly("gear")), std::runtime_error);
 }
 
@@ -525,14 +524,14 @@ TEST(StateIo, SaveIsAtomic)
 
   const std::string bad = "/nonexistent_dir_fedem/state.h5";
   try
-  {
-    save_state(a, bad);
-    ADD_FAILURE() << "saving into a missing directory succeeded";
-  }
+    {
+      save_state(a, bad);
+      ADD_FAILURE() << "saving into a missing directory succeeded";
+    }
   catch (const std::runtime_error &e)
-  {
-    EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
-  }
+    {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
   EXPECT_FALSE(fs::exists(bad + ".tmp"));
 }
 } // namespace
@@ -544,7 +543,7 @@ TEST(StateIo, MembraneRestartIsBitIdentical)
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = 6;
   dem::BiaxialSample s    = dem::make_biaxial_sample(
-    dem::box_voronoi_tessellation(vp), dem::SimulationParameters(), dem::BiaxialOptions());
+      dem::box_voronoi_tessellation(vp), dem::SimulationParameters(), dem::BiaxialOptions());
   dem::Assembly &a = s.assembly;
   ASSERT_EQ(a.n_force_fields(), 1);
   ASSERT_TRUE(a.run(250).ok());
@@ -556,9 +555,11 @@ TEST(StateIo, MembraneRestartIsBitIdentical)
   EXPECT_EQ(b.force_field(0).name(), "membrane");
   ASSERT_TRUE(b.run(450).ok());
   for (int k = 0; k < dem::max_derivatives; ++k)
-    ASSERT_EQ(0, std::memcmp(a.grain_motion().d[k].data(), b.grain_motion().d[k].data(),
-                             a.grain_motion().d[k].size() * sizeof(double)))
-      << "derivative " << k;
+    ASSERT_EQ(0,
+              std::memcmp(a.grain_motion().d[k].data(),
+                          b.grain_motion().d[k].data(),
+                          a.grain_motion().d[k].size() * sizeof(double)))
+        << "derivative " << k;
   const auto sa = a.force_field(0).state(), sb = b.force_field(0).state();
   EXPECT_TRUE(sa.reals == sb.reals);
   EXPECT_TRUE(sa.integers == sb.integers);
@@ -592,7 +593,7 @@ TEST(StateIo, GravityRestartIsBitIdentical)
   double moved = 0;
   for (int i = 0; i < a.n_grains(); ++i)
     moved = std::max(moved, (a.position(i) - without.position(i)).norm());
-  std::printf("largest displacement by the gravity over %ld steps: %.3g m\n", n_before + n_after,
-              moved);
+  std::printf(
+      "largest displacement by the gravity over %ld steps: %.3g m\n", n_before + n_after, moved);
   EXPECT_GT(moved, 1e-7) << "the gravity changes the run";
 }

@@ -104,11 +104,9 @@ TEST(Voronoi, ClusteredSeedsWidenTheBand)
   // these configurations give wrong cells (e.g. trials 20, 27, 41, 58, 81).
   for (int trial = 0; trial < 100; ++trial)
     {
-      std::mt19937_64 g(trial);
-      const auto      uniform = [&g] {
-        return static_cast<double>(g() >> 11) * 0x1.0p-53;
-      };
-      const int         n = 3 + trial % 60;
+      std::mt19937_64   g(trial);
+      const auto        uniform = [&g] { return static_cast<double>(g() >> 11) * 0x1.0p-53; };
+      const int         n       = 3 + trial % 60;
       const double      W = 0.5 + uniform(), H = 0.5 + uniform();
       const double      cx = uniform() * W, cy = uniform() * H;
       const double      sx = 0.02 + 0.3 * uniform() * W, sy = 0.02 + 0.3 * uniform() * H;

@@ -84,14 +84,15 @@ TEST(FittedEnvelopeLaw, EvaluateIsTheInverseInVoigtVariables)
   m.set_initial_stress(s0, -160e3);
   for (int k = 0; k < 24; ++k)
     {
-      const double t = 2 * M_PI * k / 24;
-      const Voigt  de({1e-4 * std::cos(t), 1e-4 * std::sin(t), 3e-5 * std::cos(3 * t)});
+      const double           t = 2 * M_PI * k / 24;
+      const Voigt            de({1e-4 * std::cos(t), 1e-4 * std::sin(t), 3e-5 * std::cos(3 * t)});
       const MaterialResponse r = m.evaluate(de, TangentKind::consistent);
       ASSERT_EQ(r.status, MaterialStatus::ok);
       EXPECT_TRUE(std::isnan(r.stress_zz));
       const Vector2 forward = m.strain_increment(thesis_stress(r.stress - s0));
       EXPECT_LT((forward - thesis_strain(de)).norm(), 1e-10 * thesis_strain(de).norm()) << k;
-      EXPECT_NEAR(r.stress[2] - s0[2], dealii::invert(p.linear)[1][1] * de[2],
+      EXPECT_NEAR(r.stress[2] - s0[2],
+                  dealii::invert(p.linear)[1][1] * de[2],
                   1e-12 * std::abs(r.stress[2]));
       EXPECT_EQ(r.tangent[0][2], 0.);
       EXPECT_EQ(r.tangent[2][0], 0.);
@@ -99,14 +100,15 @@ TEST(FittedEnvelopeLaw, EvaluateIsTheInverseInVoigtVariables)
   EXPECT_EQ(m.committed_stress(), s0) << "evaluate does not commit";
   {
     // cost of one evaluate() with the consistent tangent (printed for fem/README.md)
-    const int  n  = 200000;
+    const int  n   = 200000;
     double     sum = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0  = std::chrono::steady_clock::now();
     for (int k = 0; k < n; ++k)
       {
         const double t = 1e-3 * k;
         sum += m.evaluate(Voigt({1e-4 * std::cos(t), 1e-4 * std::sin(t), 1e-5}),
-                          TangentKind::consistent).tangent[0][0];
+                          TangentKind::consistent)
+                   .tangent[0][0];
       }
     const double ns =
         1e9 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
@@ -134,14 +136,13 @@ TEST(FittedEnvelopeLaw, EvaluateIsTheInverseInVoigtVariables)
 // elastic stiffness, shear term included.
 TEST(FittedEnvelopeLaw, WithoutShiftItIsLinearAndIsotropicMIsPlaneStrainElasticity)
 {
-  const double e3 = 80e6, nu3 = 0.25;
-  const double e2 = e3 / (1 - nu3 * nu3), nu2 = nu3 / (1 - nu3);
-  const FittedEnvelopeParameters iso =
-      law(2 * (1 - nu2) / e2, 0, 0, 2 * (1 + nu2) / e2, 0, 0);
-  FittedEnvelopeLaw   m(iso);
-  const VoigtMatrix   c = plane_strain_stiffness(e3, nu3);
-  const Voigt         de({2e-4, -5e-4, 1e-4});
-  const MaterialResponse r = m.evaluate(de, TangentKind::consistent);
+  const double                   e3 = 80e6, nu3 = 0.25;
+  const double                   e2 = e3 / (1 - nu3 * nu3), nu2 = nu3 / (1 - nu3);
+  const FittedEnvelopeParameters iso = law(2 * (1 - nu2) / e2, 0, 0, 2 * (1 + nu2) / e2, 0, 0);
+  FittedEnvelopeLaw              m(iso);
+  const VoigtMatrix              c = plane_strain_stiffness(e3, nu3);
+  const Voigt                    de({2e-4, -5e-4, 1e-4});
+  const MaterialResponse         r = m.evaluate(de, TangentKind::consistent);
   for (unsigned int i = 0; i < 3; ++i)
     for (unsigned int j = 0; j < 3; ++j)
       EXPECT_NEAR(r.tangent[i][j], c[i][j], 1e-9 * c.norm()) << i << j;
@@ -153,7 +154,7 @@ TEST(FittedEnvelopeLaw, WithoutShiftItIsLinearAndIsotropicMIsPlaneStrainElastici
   FittedEnvelopeLaw              g(general);
   const dealii::Tensor<2, 2>     inv = dealii::invert(general.linear);
   // B M⁻¹ A with A: (ε_xx, ε_yy) → (de, dγ), B: (dp, dq) → (σ_xx, σ_yy)
-  const double a[2][2] = {{-1, -1}, {1, -1}}, b[2][2] = {{-1, 1}, {-1, -1}};
+  const double           a[2][2] = {{-1, -1}, {1, -1}}, b[2][2] = {{-1, 1}, {-1, -1}};
   const MaterialResponse r0 = g.evaluate(Voigt(), TangentKind::consistent);
   for (const Voigt &d : {Voigt({1e-4, 0, 0}), Voigt({-3e-4, 2e-4, 5e-5}), Voigt()})
     {
@@ -182,8 +183,8 @@ TEST(FittedEnvelopeLaw, ConsistentTangentMatchesCentralDifferences)
       double            worst = 0;
       for (int k = 0; k < 36; ++k)
         {
-          const double t = 2 * M_PI * (k + 0.5) / 36;
-          const Voigt  de({2e-4 * std::cos(t), 2e-4 * std::sin(t), 1e-4 * std::sin(2 * t)});
+          const double      t = 2 * M_PI * (k + 0.5) / 36;
+          const Voigt       de({2e-4 * std::cos(t), 2e-4 * std::sin(t), 1e-4 * std::sin(2 * t)});
           const VoigtMatrix c = m.evaluate(de, TangentKind::consistent).tangent;
           const double      h = 1e-5 * de.norm();
           VoigtMatrix       fd;

@@ -53,8 +53,9 @@ void compare(const std::shared_ptr<const Material> &m,
              const std::string                     &what)
 {
   ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u)
-      << what << ": RankAgreement needs mpirun -np 2 (ctest fem_test_rank_agreement_np2); on one "
-                 "rank it would compare a run with itself";
+      << what
+      << ": RankAgreement needs mpirun -np 2 (ctest fem_test_rank_agreement_np2); on one "
+         "rank it would compare a run with itself";
   const std::vector<double> world = signature(MPI_COMM_WORLD, m, rough, confine);
   std::vector<double>       serial(world.size(), 0.);
   const unsigned int        rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);

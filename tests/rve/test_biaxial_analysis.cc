@@ -66,18 +66,18 @@ TEST(BiaxialCurve, PeakFrictionDilatancyAndOnset)
 {
   // q(ε1) = qp sin(π ε1/(2 εp)) up to εp, then a linear drop of 30 % to ε1 = 3 εp;
   // εv compacts to ε1 = 0.4 εp, then dilates with dεv/dε1 = s = −0.5 from there on.
-  const double p0 = 160e3, qp = 3 * p0, ep = 0.02, s = -0.5;
+  const double               p0 = 160e3, qp = 3 * p0, ep = 0.02, s = -0.5;
   std::vector<BiaxialRecord> c;
   for (int k = 0; k <= 300; ++k)
     {
       BiaxialRecord r;
-      r.eps1   = 3 * ep * k / 300;
-      r.sigma2 = p0;
-      const double q =
-        r.eps1 <= ep ? qp * std::sin(M_PI * r.eps1 / (2 * ep)) : qp * (1 - 0.15 * (r.eps1 - ep) / ep);
-      r.sigma1 = p0 + q;
+      r.eps1          = 3 * ep * k / 300;
+      r.sigma2        = p0;
+      const double q  = r.eps1 <= ep ? qp * std::sin(M_PI * r.eps1 / (2 * ep))
+                                     : qp * (1 - 0.15 * (r.eps1 - ep) / ep);
+      r.sigma1        = p0 + q;
       const double e0 = 0.4 * ep;
-      r.eps_v = r.eps1 <= e0 ? 0.25 * r.eps1 : 0.25 * e0 + s * (r.eps1 - e0);
+      r.eps_v         = r.eps1 <= e0 ? 0.25 * r.eps1 : 0.25 * e0 + s * (r.eps1 - e0);
       c.push_back(r);
     }
   const BiaxialPeak p = analyse_biaxial_curve(c);
@@ -109,8 +109,8 @@ TEST(BiaxialParameters, BadValuesAreRejected)
   BiaxialTestParameters p;
   p.strain_rate = -1;
   EXPECT_THROW(p.validate(), dem::ParameterError);
-  p             = BiaxialTestParameters();
-  p.cells       = 2;
+  p       = BiaxialTestParameters();
+  p.cells = 2;
   EXPECT_THROW(p.validate(), dem::ParameterError);
 }
 

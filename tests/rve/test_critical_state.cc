@@ -42,7 +42,8 @@ TEST(ResidualMeanError, BatchMeansOfKnownCurves)
 TEST(ResidualMean, IsExactForALinearCurveWithAWindowBetweenSamples)
 {
   std::vector<double> x, y;
-  sample(0.3, 37, [](double e) { return 2.0 + 5.0 * e; }, x, y);
+  sample(
+      0.3, 37, [](double e) { return 2.0 + 5.0 * e; }, x, y);
   // 0.2 and 0.3 - 1e-3 fall between samples (h = 0.3/37).
   const double lo = 0.2, hi = 0.299;
   EXPECT_NEAR(residual_mean(x, y, lo, hi), 2.0 + 5.0 * 0.5 * (lo + hi), 1e-13);
@@ -69,16 +70,19 @@ TEST(ResidualMean, AveragesOverStrainNotOverRecords)
 TEST(ResidualMean, MatchesTheAnalyticMeanOfASmoothCurve)
 {
   // Softening to a residual value with a fluctuation: y = q_r + a exp(-x/s) + b sin(2π x/λ).
-  const double qr = 300e3, a = 500e3, s = 0.03, b = 20e3, lambda = 0.013;
+  const double        qr = 300e3, a = 500e3, s = 0.03, b = 20e3, lambda = 0.013;
   std::vector<double> x, y;
-  sample(0.3, 3000,
-         [&](double e) { return qr + a * std::exp(-e / s) + b * std::sin(2 * M_PI * e / lambda); },
-         x, y);
+  sample(
+      0.3,
+      3000,
+      [&](double e) { return qr + a * std::exp(-e / s) + b * std::sin(2 * M_PI * e / lambda); },
+      x,
+      y);
   const double lo = 0.2, hi = 0.3;
-  const double exact =
-    qr + a * s * (std::exp(-lo / s) - std::exp(-hi / s)) / (hi - lo) +
-    b * lambda / (2 * M_PI) * (std::cos(2 * M_PI * lo / lambda) - std::cos(2 * M_PI * hi / lambda)) /
-      (hi - lo);
+  const double exact = qr + a * s * (std::exp(-lo / s) - std::exp(-hi / s)) / (hi - lo) +
+                       b * lambda / (2 * M_PI) *
+                           (std::cos(2 * M_PI * lo / lambda) - std::cos(2 * M_PI * hi / lambda)) /
+                           (hi - lo);
   // Trapezoid error ≈ h² |y''| / 12 with h = 1e-4: ≈ 0.2 Pa from the sine.
   EXPECT_NEAR(residual_mean(x, y, lo, hi), exact, 1.0);
   // The plain mean over the whole curve differs by far more (the peak), so the window matters.
@@ -88,7 +92,8 @@ TEST(ResidualMean, MatchesTheAnalyticMeanOfASmoothCurve)
 TEST(ResidualMean, IsNanWhenTheWindowIsNotCovered)
 {
   std::vector<double> x, y;
-  sample(0.25, 10, [](double e) { return e; }, x, y);
+  sample(
+      0.25, 10, [](double e) { return e; }, x, y);
   EXPECT_TRUE(std::isnan(residual_mean(x, y, 0.2, 0.3))) << "curve ends before the window";
   EXPECT_TRUE(std::isnan(residual_mean(x, y, 0.2, 0.2))) << "empty window";
   EXPECT_TRUE(std::isnan(residual_mean({0.0}, {1.0}, 0.0, 0.0)));
@@ -116,17 +121,17 @@ TEST(AxialPath, StrainsAtTheRateAndHoldsTheLateralStress)
   // well before the peak): the axial strain of every record is rate × time (the cell is
   // strain-controlled exactly), the lateral stress stays at p0 and σ_xy at 0 within the
   // servo error, and the deviator grows.
-  const double        p0 = 160e3;
-  dem::PreparedSample ps = prepare_isotropic_sample(4, 1.0, p0, 3);
-  dem::PeriodicRveState          c = dem::rve_state_of(ps);
+  const double          p0 = 160e3;
+  dem::PreparedSample   ps = prepare_isotropic_sample(4, 1.0, p0, 3);
+  dem::PeriodicRveState c  = dem::rve_state_of(ps);
   c.control.set_servo(dem::mixed_control_servo());
   dem::AxialPathParameters ap;
-  ap.pressure        = p0;
-  ap.strain_rate     = 0.1;
-  ap.record_interval = 500;
-  const double    dt = c.assembly.parameters().time_step;
+  ap.pressure             = p0;
+  ap.strain_rate          = 0.1;
+  ap.record_interval      = 500;
+  const double         dt = c.assembly.parameters().time_step;
   const dem::AxialPath path =
-    dem::axial_path(c, ap, [](const dem::AxialPathRecord &r) { return r.steps >= 20000; });
+      dem::axial_path(c, ap, [](const dem::AxialPathRecord &r) { return r.steps >= 20000; });
   ASSERT_TRUE(path.ok) << path.message;
   ASSERT_EQ(path.records.size(), 41u);
   for (const dem::AxialPathRecord &r : path.records)
@@ -141,12 +146,13 @@ TEST(AxialPath, StrainsAtTheRateAndHoldsTheLateralStress)
 
 TEST(AxialPath, FailsAfterMaxTime)
 {
-  dem::PreparedSample ps = prepare_isotropic_sample(3, 1.0, 160e3, 1);
-  dem::PeriodicRveState          c = dem::rve_state_of(ps);
+  dem::PreparedSample      ps = prepare_isotropic_sample(3, 1.0, 160e3, 1);
+  dem::PeriodicRveState    c  = dem::rve_state_of(ps);
   dem::AxialPathParameters ap;
   ap.record_interval = 100;
   ap.max_time        = 1.1e-3; // 440 steps: fails at the check after step 500
-  const dem::AxialPath path = dem::axial_path(c, ap, [](const dem::AxialPathRecord &) { return false; });
+  const dem::AxialPath path =
+      dem::axial_path(c, ap, [](const dem::AxialPathRecord &) { return false; });
   EXPECT_FALSE(path.ok);
   EXPECT_NE(path.message.find("did not end"), std::string::npos) << path.message;
   EXPECT_EQ(path.records.size(), 5u) << "the start and the records after 100 … 400 steps";

@@ -35,12 +35,12 @@ TEST(CyclicLoad, BadParametersAreRejected)
 TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
 {
   CyclicTestParameters p;
-  p.cells             = 10;
-  p.rve_radius        = 3;
-  p.t0                = 0.01;
-  p.cycles            = 3;
-  p.prep_cycles       = 3;
-  p.records_per_cycle = 10;
+  p.cells              = 10;
+  p.rve_radius         = 3;
+  p.t0                 = 0.01;
+  p.cycles             = 3;
+  p.prep_cycles        = 3;
+  p.records_per_cycle  = 10;
   const CyclicSample s = prepare_cyclic_sample(p);
   ASSERT_TRUE(s.ok) << s.message;
   EXPECT_GT(s.volume_fraction, 0.7);
@@ -70,8 +70,9 @@ TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
   const double n_grains = static_cast<double>(s.assembly.n_grains());
   for (std::size_t k = 1; k < r.cycles.size(); ++k)
     EXPECT_NEAR(r.cycles[k].contacts_made - r.cycles[k].contacts_lost,
-                0.5 * n_grains * (r.cycles[k].coordination - r.cycles[k - 1].coordination), 1e-9)
-      << "cycle " << r.cycles[k].n;
+                0.5 * n_grains * (r.cycles[k].coordination - r.cycles[k - 1].coordination),
+                1e-9)
+        << "cycle " << r.cycles[k].n;
   // Raising σ2 above σ1 = p0 extends the sample along axis 1: γ < 0 accumulates.
   EXPECT_LT(r.cycles.back().gamma, 0.0);
   const double frictional = std::abs(r.cycles[2].gamma - r.cycles[1].gamma);
@@ -92,9 +93,9 @@ TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
 TEST(CyclicLoad, AnRveThatDoesNotFitIsAStatus)
 {
   CyclicTestParameters p;
-  p.cells       = 6;
-  p.prep_cycles = 1;
-  p.rve_radius  = 10;
+  p.cells              = 6;
+  p.prep_cycles        = 1;
+  p.rve_radius         = 10;
   const CyclicSample s = prepare_cyclic_sample(p);
   ASSERT_TRUE(s.ok) << s.message;
   const CyclicRun r = run_cycles(s, p);

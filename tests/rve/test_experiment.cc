@@ -1,9 +1,9 @@
 // Services of the experiments (lab/experiment.h) and the stress-path conversions
 // and probes of dem/stress_path.h.
+#include "dem/stress_path.h"
 #include "lab/envelope_experiment.h"
 #include "lab/experiment.h"
 #include "lab/isotropic_sample.h"
-#include "dem/stress_path.h"
 
 #include "dem/homogenization.h"
 #include "dem/sample_preparation.h"
@@ -110,7 +110,7 @@ TEST(Experiment, QuasiStaticCheck)
 TEST(Experiment, CsvWriterWritesRoundTripNumbersAndChecksTheRowLength)
 {
   const std::filesystem::path path =
-    std::filesystem::temp_directory_path() / "fedem_test_experiment.csv";
+      std::filesystem::temp_directory_path() / "fedem_test_experiment.csv";
   {
     CsvWriter csv(path, {"a", "b", "c"}, "two\nlines");
     csv.add(0.1).add(std::numeric_limits<double>::quiet_NaN()).add("x");
@@ -121,8 +121,7 @@ TEST(Experiment, CsvWriterWritesRoundTripNumbersAndChecksTheRowLength)
   std::ifstream     in(path);
   std::stringstream ss;
   ss << in.rdbuf();
-  EXPECT_EQ(ss.str().substr(0, 30), "# two\n# lines\na,b,c\n0.1,,x\n1")
-    << ss.str();
+  EXPECT_EQ(ss.str().substr(0, 30), "# two\n# lines\na,b,c\n0.1,,x\n1") << ss.str();
   std::filesystem::remove(path);
 }
 
@@ -150,19 +149,19 @@ TEST(StressProbe, FrictionlessProbesAreLinearAndLeaveNoPlasticStrain)
   vp.cells_x = vp.cells_y = 4;
   vp.seed                 = 3;
   dem::PeriodicPreparationParameters prep;
-  prep.shrink_factor     = 1.0;
-  prep.rotation_disorder = 0.0;
+  prep.shrink_factor           = 1.0;
+  prep.rotation_disorder       = 0.0;
   const dem::PreparedSample ps = dem::prepare_periodic_sample(
-    dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
   dem::PeriodicRveState base = dem::rve_state_of(ps);
   base.control.set_servo(dem::CellServoParameters());
-  dem::ProbeParameters pp;
+  dem::ProbeParameters        pp;
   const dem::StressRampResult r =
-    dem::ramp_stress(base, dem::stress_of_pq(160e3, 0.0), 0.0, dem::RelaxationCriteria{16.0});
+      dem::ramp_stress(base, dem::stress_of_pq(160e3, 0.0), 0.0, dem::RelaxationCriteria{16.0});
   ASSERT_TRUE(r.ok) << r.message;
-  const dem::PeriodicRveState  elastic = dem::frictionless_clone(base);
-  const dem::ProbeResult a       = dem::probe_direction(elastic, 0.0, pp);
-  const dem::ProbeResult b       = dem::probe_direction(elastic, M_PI, pp);
+  const dem::PeriodicRveState elastic = dem::frictionless_clone(base);
+  const dem::ProbeResult      a       = dem::probe_direction(elastic, 0.0, pp);
+  const dem::ProbeResult      b       = dem::probe_direction(elastic, M_PI, pp);
   ASSERT_TRUE(a.ok) << a.message;
   ASSERT_TRUE(b.ok) << b.message;
   EXPECT_NEAR(a.point.dsigma[0], 16.0, 0.32) << "measured dp within 2 % of |dsigma|";
@@ -178,10 +177,10 @@ TEST(EnvelopeExperiment, ConsistentChecksAndThreadIndependence)
   // elastic constants agree, the half-rate probes agree, the servo reaches dσ, and two
   // thread counts give bit-identical envelopes.
   EnvelopeSettings st;
-  st.cells          = 4;
-  st.directions     = 8;
-  st.qs_directions  = 2;
-  st.path_ramp_time = 0.05;
+  st.cells                            = 4;
+  st.directions                       = 8;
+  st.qs_directions                    = 2;
+  st.path_ramp_time                   = 0.05;
   const std::vector<SampleEnvelope> a = measure_envelopes(st, {2}, 1, "test");
   const std::vector<SampleEnvelope> b = measure_envelopes(st, {2}, 2, "test");
   ASSERT_EQ(a.size(), 1u);
@@ -194,7 +193,8 @@ TEST(EnvelopeExperiment, ConsistentChecksAndThreadIndependence)
   EXPECT_NEAR(a[0].pq_reached[0], 160e3, 0.01 * st.dsigma());
   EXPECT_NEAR(a[0].pq_reached[1], 40e3, 0.01 * st.dsigma());
   for (const dem::ProbeResult &p : a[0].probes)
-    EXPECT_NEAR(p.point.dsigma.norm(), st.dsigma(), 0.03 * st.dsigma()) << "theta " << p.point.theta;
+    EXPECT_NEAR(p.point.dsigma.norm(), st.dsigma(), 0.03 * st.dsigma())
+        << "theta " << p.point.theta;
   ASSERT_TRUE(b[0].ok);
   for (std::size_t i = 0; i < a[0].probes.size(); ++i)
     {

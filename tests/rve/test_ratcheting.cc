@@ -198,7 +198,7 @@ TEST(DetectRatcheting, EmptyTinySeriesAndBadOptions)
   rve::RegimeOptions o;
   o.min_length = 3;
   EXPECT_THROW(rve::detect_ratcheting({1.0, 2.0, 3.0, 4.0}, o), std::invalid_argument);
-  o            = rve::RegimeOptions();
+  o              = rve::RegimeOptions();
   o.burst_window = 20;
   EXPECT_THROW(rve::detect_ratcheting({1.0, 2.0, 3.0, 4.0}, o), std::invalid_argument);
 }

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <iterator>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 namespace
 {
@@ -51,8 +51,9 @@ TEST(Reproduce, E1PassRuleOverSeeds)
 {
   // φ in band, ψ in band, φ − ψ = 15°: PASS with 5 seeds.
   std::map<std::string, ReproduceStage> st;
-  st["envelope"] = stage("envelope", envelope_summary({90, 91, 89, 90.5, 89.5}, {75, 76, 74, 75.5, 74.5}));
-  auto rows      = rve::evaluate_rows(st);
+  st["envelope"] =
+      stage("envelope", envelope_summary({90, 91, 89, 90.5, 89.5}, {75, 76, 74, 75.5, 74.5}));
+  auto rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "E1").verdict, Verdict::pass);
   EXPECT_EQ(row(rows, "E1").seeds, 5u);
   EXPECT_NEAR(row(rows, "E1").items[0].value.mean, 90.0, 1e-12);
@@ -62,14 +63,16 @@ TEST(Reproduce, E1PassRuleOverSeeds)
   EXPECT_EQ(row(rows, "E1").verdict, Verdict::inconclusive);
   EXPECT_EQ(row(rows, "E1").items[0].note, "fewer than 5 seeds");
   // ψ = 86° as measured on the periodic perfect packing: MISS.
-  st["envelope"] = stage("envelope", envelope_summary({94, 95, 94.5, 95, 94}, {85, 86, 85.5, 86, 85}));
-  rows           = rve::evaluate_rows(st);
+  st["envelope"] =
+      stage("envelope", envelope_summary({94, 95, 94.5, 95, 94}, {85, 86, 85.5, 86, 85}));
+  rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "E1").verdict, Verdict::miss);
   EXPECT_EQ(row(rows, "E1").items[0].verdict, Verdict::pass);
   EXPECT_EQ(row(rows, "E1").items[1].verdict, Verdict::miss);
   // A spread larger than the band: standard error above half the width → INCONCLUSIVE.
-  st["envelope"] = stage("envelope", envelope_summary({60, 120, 70, 110, 90}, {75, 76, 74, 75.5, 74.5}));
-  rows           = rve::evaluate_rows(st);
+  st["envelope"] =
+      stage("envelope", envelope_summary({60, 120, 70, 110, 90}, {75, 76, 74, 75.5, 74.5}));
+  rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "E1").items[0].verdict, Verdict::inconclusive);
 }
 
@@ -88,19 +91,22 @@ TEST(Reproduce, MissingStagesAreInconclusiveWithANote)
 
 TEST(Reproduce, V1FrequenciesAndIdentities)
 {
-  const std::map<int, double> thesis = {{3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9},
-                                        {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
+  const std::map<int, double> thesis = {
+      {3, 0.19}, {4, 5.44}, {5, 26.9}, {6, 37.9}, {7, 22.0}, {8, 6.52}, {9, 0.97}, {10, 0.09}};
   json freq = json::object();
   for (const auto &[k, t] : thesis)
-    freq[std::to_string(k)] = {{"mean", t / 100 + (k == 5 ? 0.009 : 0.0)}, {"standard_error", 0.001}};
-  json s = {{"n_tessellations", 5},           {"sum_edges", 108000},
-            {"six_n_polygons", 108000},       {"sum_areas_relative_error", -6e-16},
-            {"per_sample", {{"edge_frequency", freq}}}};
+    freq[std::to_string(k)] = {{"mean", t / 100 + (k == 5 ? 0.009 : 0.0)},
+                               {"standard_error", 0.001}};
+  json                                  s = {{"n_tessellations", 5},
+                                             {"sum_edges", 108000},
+                                             {"six_n_polygons", 108000},
+                                             {"sum_areas_relative_error", -6e-16},
+                                             {"per_sample", {{"edge_frequency", freq}}}};
   std::map<std::string, ReproduceStage> st;
   st["voronoi"] = stage("voronoi", s);
   auto rows     = rve::evaluate_rows(st);
-  EXPECT_EQ(row(rows, "V1").verdict, Verdict::pass); // class 5 off by 0.9 points < 1.0
-  freq["9"]["mean"] = 0.0097 + 0.004;                  // class 9 off by 0.4 points > 0.3
+  EXPECT_EQ(row(rows, "V1").verdict, Verdict::pass);  // class 5 off by 0.9 points < 1.0
+  freq["9"]["mean"]                 = 0.0097 + 0.004; // class 9 off by 0.4 points > 0.3
   s["per_sample"]["edge_frequency"] = freq;
   st["voronoi"]                     = stage("voronoi", s);
   rows                              = rve::evaluate_rows(st);
@@ -140,42 +146,44 @@ TEST(Reproduce, E4FitsPerSampleOverResolvedStates)
         states.push_back({{"p_Pa", p}, {"q_over_p", q}, {"per_sample", per}});
       }
   std::map<std::string, ReproduceStage> st;
-  st["response"] = stage("response", {{"states", states}});
-  const auto rows = rve::evaluate_rows(st);
-  const auto &e4  = row(rows, "E4");
+  st["response"]   = stage("response", {{"states", states}});
+  const auto  rows = rve::evaluate_rows(st);
+  const auto &e4   = row(rows, "E4");
   ASSERT_GE(e4.items.size(), 5u);
-  EXPECT_NEAR(e4.items[0].value.mean, 80, 1e-9);  // φ0
-  EXPECT_NEAR(e4.items[1].value.mean, 60, 1e-9);  // φ0′
-  EXPECT_NEAR(e4.items[2].value.mean, 50, 1e-9);  // ψ0
-  EXPECT_NEAR(e4.items[3].value.mean, 90, 1e-9);  // ψ0′
+  EXPECT_NEAR(e4.items[0].value.mean, 80, 1e-9); // φ0
+  EXPECT_NEAR(e4.items[1].value.mean, 60, 1e-9); // φ0′
+  EXPECT_NEAR(e4.items[2].value.mean, 50, 1e-9); // ψ0
+  EXPECT_NEAR(e4.items[3].value.mean, 90, 1e-9); // ψ0′
   EXPECT_EQ(e4.items[3].verdict, Verdict::pass);
   EXPECT_NEAR(e4.items[0].value.se, std::sqrt(0.625 / 5), 1e-9); // offsets −1 … 1 in steps of 0.5
-  EXPECT_EQ(e4.items[4].verdict, Verdict::pass);                  // crossing ≈ 0.44
+  EXPECT_EQ(e4.items[4].verdict, Verdict::pass);                 // crossing ≈ 0.44
   EXPECT_EQ(e4.verdict, Verdict::pass);
   // E5: ratio 0.5 everywhere → PASS; E3: E(1.28)/E(0.16) = 1 → MISS.
   EXPECT_EQ(row(rows, "E5").verdict, Verdict::pass);
   EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
 }
 
-json cyclic_summary(const std::vector<double> &regime_cycles, const std::vector<double> &phi_rise,
-                    double control)
+json cyclic_summary(const std::vector<double> &regime_cycles,
+                    const std::vector<double> &phi_rise,
+                    double                     control)
 {
   json s = {{"per_sample", json::array()},
             {"quasi_static_change", 0.003},
             {"mu_infinite_control", {{"cycles", 20}}}};
   for (std::size_t i = 0; i < regime_cycles.size(); ++i)
     {
-      json p = {{"seed", i + 1},
-                {"ok", true},
-                {"cycles_run", 300},
-                {"volume_fraction_first", 0.84},
-                {"volume_fraction_last", 0.84 + phi_rise[i]},
-                {"bursts", json::array({json::object(), json::object()})},
-                {"mu_infinite_control", {{"mean_abs_accumulation_second_half", control}}}};
-      p["longest_regime"] = regime_cycles[i] > 0
-                              ? json{{"first", 50}, {"last", 49 + regime_cycles[i]},
-                                     {"cycles", regime_cycles[i]}, {"r2", 0.99}}
-                              : json();
+      json p              = {{"seed", i + 1},
+                             {"ok", true},
+                             {"cycles_run", 300},
+                             {"volume_fraction_first", 0.84},
+                             {"volume_fraction_last", 0.84 + phi_rise[i]},
+                             {"bursts", json::array({json::object(), json::object()})},
+                             {"mu_infinite_control", {{"mean_abs_accumulation_second_half", control}}}};
+      p["longest_regime"] = regime_cycles[i] > 0 ? json{{"first", 50},
+                                                        {"last", 49 + regime_cycles[i]},
+                                                        {"cycles", regime_cycles[i]},
+                                                        {"r2", 0.99}}
+                                                 : json();
       s["per_sample"].push_back(p);
     }
   return s;
@@ -184,23 +192,26 @@ json cyclic_summary(const std::vector<double> &regime_cycles, const std::vector<
 TEST(Reproduce, C1JudgedPerSample)
 {
   std::map<std::string, ReproduceStage> st;
-  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 1e-14));
-  auto rows    = rve::evaluate_rows(st);
-  const ReproduceRow &c1 = row(rows, "C1");
+  st["cyclic"] = stage(
+      "cyclic", cyclic_summary({250, 240, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 1e-14));
+  auto                rows = rve::evaluate_rows(st);
+  const ReproduceRow &c1   = row(rows, "C1");
   EXPECT_EQ(c1.verdict, Verdict::pass);
   EXPECT_EQ(c1.seeds, 5u);
   EXPECT_NEAR(c1.items[0].value.mean, 240.0, 1e-12);
   EXPECT_NEAR(c1.items[1].value.mean, 0.8414, 1e-12);
   // A sample without a regime counts as 0 cycles; a drifting control misses.
-  st["cyclic"] = stage("cyclic", cyclic_summary({250, 0, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 2e-6));
-  rows         = rve::evaluate_rows(st);
+  st["cyclic"] = stage(
+      "cyclic", cyclic_summary({250, 0, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 2e-6));
+  rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "C1").verdict, Verdict::miss);
   EXPECT_NEAR(row(rows, "C1").items[0].value.mean, 192.0, 1e-12);
   EXPECT_EQ(row(rows, "C1").items[0].verdict, Verdict::miss);
   EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::miss);
   // Compaction that reverses: Φ not rising.
-  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 220, 260, 230}, {-1e-3, -2e-3, -1e-3, -1e-3, -2e-3}, 0));
-  rows         = rve::evaluate_rows(st);
+  st["cyclic"] = stage(
+      "cyclic", cyclic_summary({250, 240, 220, 260, 230}, {-1e-3, -2e-3, -1e-3, -1e-3, -2e-3}, 0));
+  rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "C1").items[2].verdict, Verdict::miss);
   EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::pass);
 }
@@ -218,12 +229,13 @@ TEST(Reproduce, ReportEscapesBarsInTableCells)
   i.name      = "|x| of something";
   i.band_text = "|α| < 0.03";
   r.items.push_back(i);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "reproduce_report_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "reproduce_report_test";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   rve::write_reproduce_report(dir, st, {r}, "note");
-  std::ifstream      in(dir / "report.md");
-  const std::string  text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ifstream     in(dir / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| \\|x\\| of something | "), std::string::npos) << text;
   EXPECT_NE(text.find(" | \\|α\\| < 0.03 | "), std::string::npos) << text;
   std::filesystem::remove_all(dir);

@@ -12,7 +12,7 @@ namespace
 std::string compact(void (*write)(util::JsonWriter &))
 {
   std::ostringstream s;
-  util::JsonWriter    j(s, false);
+  util::JsonWriter   j(s, false);
   write(j);
   return s.str();
 }
@@ -42,7 +42,7 @@ TEST(JsonWriter, NestedCompact)
 TEST(JsonWriter, PrettyIndentsTwoSpaces)
 {
   std::ostringstream s;
-  util::JsonWriter    j(s);
+  util::JsonWriter   j(s);
   j.begin_object();
   j.field("n", 3);
   j.key("v");
@@ -124,10 +124,7 @@ TEST(JsonWriter, EscapesStrings)
 
 TEST(JsonWriter, TopLevelScalar)
 {
-  EXPECT_EQ(compact([](util::JsonWriter &j) {
-              j.value(42);
-            }),
-            "42");
+  EXPECT_EQ(compact([](util::JsonWriter &j) { j.value(42); }), "42");
 }
 
 TEST(JsonWriter, MisuseThrowsLogicError)

@@ -22,8 +22,7 @@ namespace
 class TempDir
 {
 public:
-  TempDir()
-    : path_(fs::temp_directory_path() / ("fedem-util-test-" + std::to_string(::getpid())))
+  TempDir() : path_(fs::temp_directory_path() / ("fedem-util-test-" + std::to_string(::getpid())))
   {
     fs::remove_all(path_);
     fs::create_directories(path_);
@@ -190,8 +189,8 @@ TEST(Hdf5, FileAccessWithoutLocking)
 
 TEST(Assert, DebugOnly)
 {
-  int evaluated = 0;
-  auto cond     = [&evaluated] {
+  int  evaluated = 0;
+  auto cond      = [&evaluated] {
     ++evaluated;
     return true;
   };
