@@ -987,8 +987,6 @@ std::string save_state_bytes(const Assembly &assembly)
         {
           Handle fapl = file_access();
           Handle fcpl = group_properties(H5P_FILE_CREATE);
-          check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
-                "cannot set the file space strategy");
           check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
           Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
                       H5Fclose,

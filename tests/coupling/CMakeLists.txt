@@ -23,7 +23,14 @@ target_compile_definitions(test_compare_tangents_checkpoint PRIVATE FEDEM_SOURCE
 
 fedem_add_test(NAME test_coupling_solver
                SOURCES test_coupling_solver.cc mpi_environment.cc
-               LIBS coupling LABELS unit TIMEOUT 120)
+               LIBS coupling LABELS unit TIMEOUT 300
+               ARGS --gtest_filter=-CouplingSolver.PerPointSeeds*)
+# The per-point seed test (four RVE preparations per run) as its own entry, so that the two
+# halves run side by side under ctest -j and each stays well inside its timeout.
+add_test(NAME test_coupling_solver_per_point_seeds
+         COMMAND test_coupling_solver --gtest_filter=CouplingSolver.PerPointSeeds*
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+set_tests_properties(test_coupling_solver_per_point_seeds PROPERTIES LABELS unit TIMEOUT 300)
 
 # 1 vs 2 ranks within the RVE noise; only meaningful under mpirun -np 2 (label mpi).
 add_executable(test_coupling_ranks test_coupling_ranks.cc mpi_environment.cc)

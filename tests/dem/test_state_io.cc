@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace
@@ -365,6 +367,8 @@ TEST(StateIo, SaveLoadSaveGivesIdenticalFiles)
       save_state(a, first.str());
       const Assembly b = load_state(first.str());
       expect_bit_identical(a, b);
+      // More than a second later: a time stamp anywhere in the file would now differ.
+      std::this_thread::sleep_for(std::chrono::milliseconds(1100));
       save_state(b, second.str());
       const std::vector<char> bytes_first = file_bytes(first.str());
       EXPECT_GT(bytes_first.size(), 0u);
