@@ -5,6 +5,7 @@
 #include "dem/rve_analysis.h"
 #include "dem/snapshot.h"
 #include "dem/state_io.h"
+#include "util/hash.h"
 
 #include <algorithm>
 #include <chrono>
@@ -75,6 +76,9 @@ void DemRveParameters::validate() const
                    std::numeric_limits<double>::infinity(),
                    false,
                    true);
+  if (noise_sample_interval < 1)
+    throw dem::ParameterError("noise_sample_interval = " + std::to_string(noise_sample_interval) +
+                              " is out of range: allowed at least 1");
 }
 
 DemRveMaterial::DemRveMaterial(const dem::PreparedSample &sample,
@@ -93,9 +97,14 @@ std::unique_ptr<fem::Material> DemRveMaterial::clone() const
 std::unique_ptr<fem::Material> DemRveMaterial::clone_for_point(const std::uint64_t point_key) const
 {
   if (!point_sampler_)
-    return clone();
+    {
+      auto m        = std::make_unique<DemRveMaterial>(*this);
+      m->point_key_ = point_key;
+      return m;
+    }
   auto m            = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
   m->point_sampler_ = point_sampler_;
+  m->point_key_     = point_key;
   return m;
 }
 
@@ -136,15 +145,67 @@ fem::MaterialResponse DemRveMaterial::evaluate(const fem::Voigt &strain_incremen
   statistics_.work_units += static_cast<unsigned long long>(last_total_steps_);
   statistics_.evaluation_time += seconds;
   statistics_.slowest_evaluation = std::max(statistics_.slowest_evaluation, seconds);
-  if (response.status == fem::MaterialStatus::ok && strain_increment.norm() == 0. && trial_)
-    statistics_.noise_level = std::max(statistics_.noise_level,
-                                       (trial_->stress - committed_.stress).cwiseAbs().maxCoeff());
+  return response;
+}
+
+bool DemRveMaterial::committed_tangent(const fem::TangentKind kind, fem::MaterialResponse &response)
+{
+  std::optional<fem::VoigtMatrix> &cache =
+      kind == fem::TangentKind::elastic ? elastic_tangent_ : consistent_tangent_;
+  if (!cache)
+    {
+      dem::Matrix3               c;
+      const dem::RveUpdateResult t = kind == fem::TangentKind::elastic
+                                         ? dem::elastic_rve_tangent(parameters_, committed_, c)
+                                         : dem::rve_tangent(parameters_, committed_, c);
+      last_total_steps_ += t.steps;
+      if (t.status != dem::RveStatus::ok)
+        {
+          response.status   = to_fem(t.status);
+          response.residual = t.residual;
+          response.message  = t.message;
+          return false;
+        }
+      cache = to_fem(c);
+    }
+  response.tangent = *cache;
+  return true;
+}
+
+fem::MaterialResponse DemRveMaterial::evaluate_committed(const fem::TangentKind kind)
+{
+  fem::MaterialResponse response;
+  trial_.emplace(committed_);
+  last_relaxation_steps_ = 0;
+  last_total_steps_      = 0;
+  response.stress        = to_fem(committed_.stress);
+  // The noise sample: a hash of the point and of its committed state, so the same points
+  // are measured for any thread count, partition or restart.
+  const std::uint64_t words[2] = {point_key_,
+                                  static_cast<std::uint64_t>(committed_.assembly.step_count())};
+  const std::uint64_t sample =
+      util::fnv1a64(util::fnv1a64_basis, reinterpret_cast<const char *>(words), sizeof words);
+  if (sample % parameters_.noise_sample_interval == 0)
+    {
+      dem::PeriodicRveState      relaxed = committed_;
+      const dem::RveUpdateResult r       = dem::deform_rve(
+          parameters_, relaxed, committed_.strain, dem::rve_ramp_time(parameters_, {}));
+      last_total_steps_ += r.steps;
+      if (r.status == dem::RveStatus::ok || r.status == dem::RveStatus::stagnated)
+        statistics_.noise_level = std::max(
+            statistics_.noise_level, (relaxed.stress - committed_.stress).cwiseAbs().maxCoeff());
+    }
+  if (committed_tangent(kind, response) && kind == fem::TangentKind::consistent)
+    trial_tangent_ = response.tangent;
   return response;
 }
 
 fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_increment,
                                                      fem::TangentKind  kind)
 {
+  trial_tangent_.reset();
+  if (strain_increment[0] == 0. && strain_increment[1] == 0. && strain_increment[2] == 0.)
+    return evaluate_committed(kind);
   fem::MaterialResponse response;
   trial_.emplace(committed_);
   const dem::Voigt3          increment = to_dem(strain_increment);
@@ -166,25 +227,14 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
       return response;
     }
 
-  dem::RveUpdateResult t;
   if (kind == fem::TangentKind::elastic)
     {
-      if (!elastic_tangent_)
-        {
-          dem::Matrix3 c;
-          t = dem::elastic_rve_tangent(parameters_, committed_, c);
-          if (t.status == dem::RveStatus::ok)
-            elastic_tangent_ = to_fem(c);
-        }
-      if (elastic_tangent_)
-        response.tangent = *elastic_tangent_;
+      committed_tangent(kind, response);
+      return response;
     }
-  else
-    {
-      dem::Matrix3 c;
-      t                = dem::rve_tangent(parameters_, *trial_, c);
-      response.tangent = to_fem(c);
-    }
+  dem::Matrix3               c;
+  const dem::RveUpdateResult t = dem::rve_tangent(parameters_, *trial_, c);
+  response.tangent             = to_fem(c);
   last_total_steps_ += t.steps;
   if (t.status != dem::RveStatus::ok)
     {
@@ -192,6 +242,8 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
       response.residual = t.residual;
       response.message  = t.message;
     }
+  else
+    trial_tangent_ = response.tangent;
   return response;
 }
 
@@ -199,14 +251,21 @@ void DemRveMaterial::commit()
 {
   if (!trial_)
     throw std::logic_error("DemRveMaterial::commit: no trial state (call evaluate() first)");
-  committed_ = std::move(*trial_);
+  const bool unchanged = committed_.assembly.step_count() == trial_->assembly.step_count();
+  committed_           = std::move(*trial_);
   trial_.reset();
-  elastic_tangent_.reset();
+  if (!unchanged)
+    {
+      elastic_tangent_.reset();
+      consistent_tangent_ = trial_tangent_;
+    }
+  trial_tangent_.reset();
 }
 
 void DemRveMaterial::rollback()
 {
   trial_.reset();
+  trial_tangent_.reset();
 }
 
 // choice: the assembly is stored as the bytes of a dem state file (dem::save_state_bytes:
@@ -272,6 +331,8 @@ void DemRveMaterial::load_committed_state(const std::string &in)
   committed_ = parse_committed_state(in, &committed_.assembly);
   trial_.reset();
   elastic_tangent_.reset();
+  consistent_tangent_.reset();
+  trial_tangent_.reset();
 }
 
 std::vector<std::string> DemRveMaterial::output_names() const

@@ -25,6 +25,12 @@ struct DemRveParameters : dem::RveUpdateParameters
   /// more than this times the RVE's pressure p [-].
   double initial_stress_tolerance = 1e-2;
 
+  /// evaluate(Δε = 0) returns the committed response without DEM steps; the relaxation
+  /// noise |σ(0) − σ_committed| is measured (a relaxation of a copy) at the points whose
+  /// hash of (point key, committed step count) is 0 modulo this [-]; 1 = every point and
+  /// step, as an evaluate(0) that relaxed every time.
+  unsigned int noise_sample_interval = 16;
+
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
 };
@@ -48,6 +54,12 @@ struct DemRveParameters : dem::RveUpdateParameters
  * TangentKind::elastic: the same probes, forward or central, at the *committed* state on a
  * copy with friction μ = +∞ (no sliding: the elastic stiffness of MODEL.md §7's
  * cross-check), computed once per committed state and cached.
+ *
+ * evaluate(Δε = 0) (the solver's first pass of every load step) returns the committed
+ * response: the committed stress, and the tangent of the committed state (the consistent one
+ * of the trial that was committed, or the cached elastic one), with no DEM step; on a
+ * deterministic sample of points (noise_sample_interval) a copy is relaxed to measure the
+ * noise.
  *
  * Failure is a status: a relaxation (of the trial or of a probe) that does not meet the
  * criteria within relaxation.max_steps gives MaterialStatus::not_converged with the
@@ -126,8 +138,8 @@ public:
   std::vector<std::string> write_snapshot(const std::string &prefix) const override;
 
   /// evaluate() count, DEM steps (probes included), time, and as noise level the largest
-  /// |σ(Δε = 0) − σ_committed| component seen [Pa]: the solver evaluates Δε = 0 at the
-  /// start of every load step, so every step measures it.
+  /// |σ(Δε = 0) − σ_committed| component seen [Pa] on the sampled points
+  /// (noise_sample_interval) at the start of each load step.
   fem::MaterialStatistics statistics() const override;
 
   /// The RVE keys of summary.json (coupling/README.md): tangent_method, n_rves,
@@ -163,18 +175,26 @@ public:
 private:
   /// evaluate() without the statistics.
   fem::MaterialResponse evaluate_trial(const fem::Voigt &strain_increment, fem::TangentKind kind);
+  /// evaluate(Δε = 0): the committed response, and the noise on the sampled points.
+  fem::MaterialResponse evaluate_committed(fem::TangentKind kind);
+  /// The tangent of `kind` at the committed state (cached); false with `response` set on
+  /// a failed probe.
+  bool committed_tangent(fem::TangentKind kind, fem::MaterialResponse &response);
 
   DemRveParameters                     parameters_;
   dem::PeriodicRveState                committed_;
   std::optional<dem::PeriodicRveState> trial_;
   std::optional<fem::VoigtMatrix>      elastic_tangent_; ///< of the committed state, μ = ∞
-  double                               initial_stress_mismatch_ = 0;
-  long                                 last_relaxation_steps_   = 0;
-  long                                 last_total_steps_        = 0;
-  double                               initial_coordination_    = 0; ///< N0 of the fabric
-  fem::MaterialStatistics              statistics_;
-  PointSampler                         point_sampler_; ///< empty: shared template
-  std::optional<std::uint64_t>         seed_;          ///< tessellation seed (set_seed)
-  std::string                          seed_policy_;
+  std::optional<fem::VoigtMatrix> consistent_tangent_;   ///< of the committed state (its trial's)
+  std::optional<fem::VoigtMatrix> trial_tangent_;        ///< consistent tangent of the trial state
+  std::uint64_t                   point_key_ = 0;        ///< clone_for_point's key (noise sample)
+  double                          initial_stress_mismatch_ = 0;
+  long                            last_relaxation_steps_   = 0;
+  long                            last_total_steps_        = 0;
+  double                          initial_coordination_    = 0; ///< N0 of the fabric
+  fem::MaterialStatistics         statistics_;
+  PointSampler                    point_sampler_; ///< empty: shared template
+  std::optional<std::uint64_t>    seed_;          ///< tessellation seed (set_seed)
+  std::string                     seed_policy_;
 };
 } // namespace coupling

@@ -116,6 +116,12 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     Double(0., 1e3),
                     "Largest |sigma_prescribed - sigma_RVE| component accepted at the start, "
                     "as a fraction of the RVE pressure [-].");
+  prm.declare_entry("Noise sample interval",
+                    std::to_string(d.noise_sample_interval),
+                    Integer(1, 1000000),
+                    "evaluate(0) at the start of a load step returns the committed response; "
+                    "the relaxation noise is measured on about one point in this many per step "
+                    "(1 = every point) [-].");
   prm.leave_subsection();
 }
 
@@ -142,7 +148,9 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       dem::parse_tangent_method("DEM RVE/Tangent method", prm.get("Tangent method"));
   s.material.probe_scheme =
       prm.get("Probe scheme") == "central" ? ProbeScheme::central : ProbeScheme::forward;
-  s.material.probe_size               = prm.get_double("Probe size");
+  s.material.probe_size = prm.get_double("Probe size");
+  s.material.noise_sample_interval =
+      static_cast<unsigned int>(prm.get_integer("Noise sample interval"));
   s.material.initial_stress_tolerance = prm.get_double("Initial stress tolerance");
   prm.leave_subsection();
 

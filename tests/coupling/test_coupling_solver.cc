@@ -258,7 +258,9 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
   s.snapshot_corners      = true;
   s.stop_after_steps      = 1;
   s.progress              = true;
-  const Outcome o         = run(s);
+  DemRveParameters every; // every point measures the noise at every step start
+  every.noise_sample_interval = 1;
+  const Outcome o             = run(s, every);
   ASSERT_TRUE(o.summary.ok) << o.summary.status;
   for (const char *f : {"points.pvd",
                         "points_0000.vtu",

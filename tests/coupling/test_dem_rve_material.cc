@@ -163,6 +163,51 @@ TEST(DemRveMaterial, EvaluateCommitRollback)
       << "zero increment from the new committed state returns its stress";
 }
 
+// evaluate(0), the solver's first pass of every load step, returns the committed response
+// without DEM steps: the committed stress exactly and the consistent tangent of the trial that
+// was committed; only the sampled points relax a copy to measure the noise.
+TEST(DemRveMaterial, ZeroIncrementReturnsTheCommittedResponse)
+{
+  DemRveParameters never;
+  never.noise_sample_interval = 1000000; // this point (key 0) is not in the sample
+  DemRveMaterial              m(sample(), never);
+  const Voigt                 compress({-2e-4, -2e-4, 0.});
+  const fem::MaterialResponse c = m.evaluate(compress, TangentKind::consistent);
+  ASSERT_EQ(c.status, MaterialStatus::ok) << c.message;
+  m.commit();
+  const fem::MaterialResponse zero = m.evaluate(Voigt(), TangentKind::consistent);
+  ASSERT_EQ(zero.status, MaterialStatus::ok) << zero.message;
+  EXPECT_EQ(zero.stress, c.stress) << "the committed stress, bit for bit";
+  EXPECT_EQ(zero.tangent, c.tangent) << "the tangent of the committed trial";
+  EXPECT_EQ(m.last_total_steps(), 0) << "no DEM step";
+  EXPECT_EQ(m.statistics().noise_level, 0.) << "not a sampled point";
+  m.commit(); // Newton converged at its first pass: the committed state stays
+  EXPECT_EQ(m.committed_stress(), c.stress);
+
+  // A restored copy (no cached tangent) probes the committed state and gets the same bits.
+  std::string bytes;
+  m.save_committed_state(bytes);
+  DemRveMaterial restored(sample(), never);
+  restored.load_committed_state(bytes);
+  const fem::MaterialResponse again = restored.evaluate(Voigt(), TangentKind::consistent);
+  EXPECT_EQ(again.stress, c.stress);
+  EXPECT_EQ(again.tangent, c.tangent) << "probes at the committed state = the trial's tangent";
+  EXPECT_GT(restored.last_total_steps(), 0) << "the probes ran";
+
+  DemRveParameters every;
+  every.noise_sample_interval = 1;
+  DemRveMaterial              n(sample(), every);
+  const fem::MaterialResponse z = n.evaluate(Voigt(), TangentKind::elastic);
+  ASSERT_EQ(z.status, MaterialStatus::ok) << z.message;
+  EXPECT_EQ(z.stress, n.committed_stress());
+  EXPECT_GT(n.statistics().noise_level, 0.) << "a sampled point relaxes a copy";
+  EXPECT_LT(n.statistics().noise_level, 1e-4 * n.pressure());
+
+  DemRveParameters bad;
+  bad.noise_sample_interval = 0;
+  EXPECT_THROW(DemRveMaterial(sample(), bad), dem::ParameterError);
+}
+
 /// Tangent accuracy: σ(Δε) − σ(0) against C Δε and forward against central probes.
 struct TangentCheck
 {
