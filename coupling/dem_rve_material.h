@@ -4,6 +4,7 @@
 /// strain, relax, return the homogenised stress and a finite-difference (probe) tangent.
 
 #include "dem/periodic_rve.h"
+#include "dem/relaxation.h"
 #include "fem/material.h"
 
 #include <cstdint>
@@ -21,6 +22,15 @@ using ProbeScheme = dem::ProbeScheme;
 /// initial-stress check (plain struct; validate() names the offending entry).
 struct DemRveParameters : dem::RveUpdateParameters
 {
+  /// The coupling's default update is the protocol preset "fast" (dem::protocol_preset;
+  /// coupling/README.md); use_protocol = false restores the ramp at strain_rate with the
+  /// relaxation criteria of dem::RveUpdateParameters ("legacy").
+  DemRveParameters()
+  {
+    use_protocol = true;
+    protocol     = dem::protocol_preset("fast");
+  }
+
   /// set_initial_stress() throws when the prescribed stress differs from the RVE's own by
   /// more than this times the RVE's pressure p [-].
   double initial_stress_tolerance = 1e-2;

@@ -54,7 +54,7 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "the cell's CellId and the quadrature index (independent of ranks and "
                     "threads).");
   prm.declare_entry("Update protocol",
-                    "legacy",
+                    "fast",
                     Selection("legacy|fast|accurate"),
                     "Route of an RVE update to its relaxed state (dem/relaxation.h, "
                     "coupling/README.md). legacy: the ramp at 'Strain rate' with the relaxation "

@@ -235,8 +235,9 @@ TEST(CompareTangentsCheckpoint, PointOfARunAndBadArguments)
       << "condensed tangent of the loaded state: " << json.substr(condensed_ok, 200);
   // Measured 0.0025; bound 0.004.
   EXPECT_LT(condensed_elastic, 0.004) << "condensed with mu = inf vs the elastic probe tangent";
-  // Measured 0.409 (sliding contacts, see coupling/README.md); bound ±0.02.
-  EXPECT_NEAR(condensed_vs_probe, 0.409, 0.02) << "condensed vs probe tangent";
+  // Measured 0.364 with the coupling's default update (the fast protocol; 0.409 with the
+  // legacy relaxation): sliding contacts, see coupling/README.md; bound ±0.02.
+  EXPECT_NEAR(condensed_vs_probe, 0.364, 0.02) << "condensed vs probe tangent";
   // Measured 3.8e-3 (4e-10 in a run that read unset vertices).
   EXPECT_GT(rcond, 1e-4) << "reciprocal condition of the condensed system";
 

@@ -233,7 +233,7 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
 TEST(CouplingSolver, RveFailureCutsTheStepAndEndsWithAMessage)
 {
   DemRveParameters p;
-  p.relaxation.max_steps  = 50; // shorter than the 100-step minimum ramp: never relaxes
+  p.protocol.max_steps    = 50; // shorter than the update's ramp: never relaxes
   fem::SolverSettings s   = settings();
   s.minimum_step_fraction = 0.2;
   s.progress              = true;
@@ -303,7 +303,9 @@ TEST(CouplingSolver, PointOutputSnapshotsAndSummary)
   EXPECT_GT(r.material.evaluations, 4u);
   EXPECT_GT(r.material.work_units, 0u);
   EXPECT_GT(r.material.noise_level, 0.) << "evaluate(0) at the step start measures the noise";
-  EXPECT_LT(r.material.noise_level, 16.) << "within the relaxation stress scale";
+  // The fast protocol (the default) stops at 1e-2 of max(|dsigma|, 1e-4 p0): from the prepared
+  // state it moves 31 Pa (measured); bound 1e-3 p0.
+  EXPECT_LT(r.material.noise_level, 160.) << "within the protocol's reach";
   std::printf("noise %.3g Pa, %llu RVE updates, %llu DEM steps, %.3g updates/s\n",
               r.material.noise_level,
               r.material.evaluations,

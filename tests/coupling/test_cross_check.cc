@@ -187,6 +187,7 @@ TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
 {
   const std::vector<dem::Voigt3> path = strain_path();
   coupling::DemRveParameters     p;
+  p.use_protocol            = false;        // the relaxation of `rve strain-path` (legacy)
   p.relaxation.stress_scale = 1e-4 * 160e3; // as `rve strain-path --p0 160e3`
 
   // The driver: exactly the calls of apps/rve/cmd_strain_path.cc.

@@ -201,7 +201,9 @@ TEST(DemRveMaterial, ZeroIncrementReturnsTheCommittedResponse)
   ASSERT_EQ(z.status, MaterialStatus::ok) << z.message;
   EXPECT_EQ(z.stress, n.committed_stress());
   EXPECT_GT(n.statistics().noise_level, 0.) << "a sampled point relaxes a copy";
-  EXPECT_LT(n.statistics().noise_level, 1e-4 * n.pressure());
+  // The fast protocol moves the prepared state by 31 Pa (2e-4 p) before it stops (its
+  // criterion is relative to the update's own increment, here none): bound 1e-3 p.
+  EXPECT_LT(n.statistics().noise_level, 1e-3 * n.pressure());
 
   DemRveParameters bad;
   bad.noise_sample_interval = 0;
@@ -215,11 +217,14 @@ struct TangentCheck
   double prediction_error   = 0; ///< max_i |Δσ_i − (C_f Δε)_i| / max_i |Δσ_i|
 };
 
-TangentCheck check_tangent(const dem::PreparedSample &s, const Voigt &d, const char *label)
+TangentCheck check_tangent(const dem::PreparedSample &s,
+                           const Voigt               &d,
+                           const char                *label,
+                           const DemRveParameters    &route = {})
 {
-  DemRveParameters forward;
-  DemRveParameters central;
-  central.probe_scheme = ProbeScheme::central;
+  DemRveParameters forward = route;
+  DemRveParameters central = route;
+  central.probe_scheme     = ProbeScheme::central;
   DemRveMaterial mf(s, forward);
   DemRveMaterial mc(s, central);
 
@@ -281,15 +286,21 @@ TEST(DemRveMaterial, ProbeTangentWithoutSliding)
 // increment of 0.3 h within 0.5–2.2 % (measured; the relaxation noise is ≈ 0.4 Pa of
 // 20–100 Pa), while superposition across directions fails by ≈ 50 % and forward and
 // central probes differ by ≈ 55 % (printed, not asserted: that is the physics, MODEL.md §7).
+// These figures need the legacy relaxation (to 0.4 Pa): the fast protocol stops at 1e-2 of
+// an increment of 20–100 Pa, below its 1e-4 p floor, and predicts the ray within 21.5 %
+// (coupling/README.md: use a probe size of 1e-4 with it).
 TEST(DemRveMaterial, ProbeTangentWithFriction)
 {
-  const double h = DemRveParameters().probe_size;
-  check_tangent(sample(), voigt(0.3 * h, -0.2 * h, 0.25 * h), "mu = 0.25, mixed direction");
+  DemRveParameters legacy;
+  legacy.use_protocol = false;
+  const double h      = legacy.probe_size;
+  check_tangent(sample(), voigt(0.3 * h, -0.2 * h, 0.25 * h), "mu = 0.25, mixed direction", legacy);
   for (unsigned int j = 0; j < 3; ++j)
     {
       Voigt d;
-      d[j]                   = 0.3 * h;
-      const TangentCheck ray = check_tangent(sample(), d, "mu = 0.25, along a probe direction");
+      d[j] = 0.3 * h;
+      const TangentCheck ray =
+          check_tangent(sample(), d, "mu = 0.25, along a probe direction", legacy);
       EXPECT_LT(ray.prediction_error, 0.05) << "increment 0.3 h along Voigt component " << j;
     }
 }
@@ -378,7 +389,7 @@ TEST(DemRveMaterial, CheckpointRestoresBitIdentically)
 TEST(DemRveMaterial, SmallRelaxationBudgetIsAStatus)
 {
   DemRveParameters p;
-  p.relaxation.max_steps = 50; // shorter than the 100-step minimum ramp
+  p.protocol.max_steps = 50; // shorter than the ramp of the update
   DemRveMaterial        m(sample(), p);
   fem::MaterialResponse r;
   ASSERT_NO_THROW(r = m.evaluate(voigt(-1e-4, 0, 0), TangentKind::consistent));
