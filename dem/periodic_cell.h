@@ -51,40 +51,18 @@ struct CellServoParameters
   double time_constant = 2.5e-3;
   /// Upper bound of the servo strain rate [1/s].
   double max_strain_rate = 2.0;
-  /// τ_a/τ: adaptation time of the feed-forward in units of τ. While some components are
-  /// strained and others stress-controlled, the coupling A (Ė_S = A Ė_K keeps σ_S constant, A =
-  /// −D_SS⁻¹ D_SK for a stiffness D) starts from a pilot (PeriodicCellControl::measure_coupling),
-  /// from the stiffness estimate (set_stiffness_estimate) or from zero, and is corrected online as
-  /// a secant estimate: dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|² (Ė_K the ramp rates; not in the last,
-  /// partial step of a ramp), which moves the steady servo correction into A. Without straining
-  /// (Ė_K = 0) neither term acts, so a relaxation sees the proportional servo alone. 0 disables the
-  /// adaptation (fixed feed-forward).
-  /// **choice:** τ_a = 4 τ, the critically damped loop for D_cc ≈ K (underdamped, ζ ≈ 0.3,
-  /// for the D_cc ≈ 0.1 K of the prepared 10×10 samples, but faster than a damped one).
+  /// τ_a/τ: adaptation time of the feed-forward coupling A (Ė_S = A Ė_K), corrected online
+  /// while straining as dA_c·/dt = e_c/(K τ τ_a) Ė_Kᵀ/|Ė_K|²; 0 keeps A fixed. A starts from
+  /// measure_coupling(), set_stiffness_estimate() or zero. **choice:** 4 (dem/README.md).
   double adaptation_ratio = 4;
 
   void validate() const;
 };
 
 /// Servo for mixed control along a strain path (constant-lateral-pressure paths of
-/// MODEL.md §7): K = 32 MPa, τ = 0.1 ms = 4 ts, τ_a = 4 τ; the coupling of a first ramp
-/// starts from PeriodicCellControl::measure_coupling().
-/// **choice:** K ≈ the elastic cell modulus of the prepared 10×10 samples at p0 (D_xx of
-/// the condensed tangent with μ = ∞: 3.0–3.2·10⁷ Pa on seeds 1 and 3), not kn: K τ sets the
-/// servo error per error of the coupling, and the loop follows the changes of the coupling
-/// along a ramp faster (ζ ≈ 0.8–1 instead of 0.35–0.45 for D_xx = 2–3·10⁷ Pa); still
-/// stable at K = 16 MPa on seed 1.
-/// With it, on the prepared 10×10 samples of seeds 1, 3, 4, 5, the stress-controlled
-/// components stay within 0.16 Pa (1 % of |dσ| = 10⁻⁴ p0) of their targets over the whole
-/// first ramp of E_yy by −10⁻⁴ (window means of 400 steps, the first window included):
-/// 0.008–0.053 Pa at 4·10⁻⁴ /s (10⁻⁴ over t0 = 0.25 s), 0.026–0.085 Pa at 2·10⁻³ /s (the
-/// sample of seed 2 does not relax to 1 % of |dσ| at σ = −p0 I under this servo, nor with
-/// K = 160 MPa, so it has no ramp).
-/// With K = kn = 160 MPa and the same pilot: 0.036–0.101 Pa and 0.095–0.597 Pa (seeds 4
-/// and 5 miss at 2·10⁻³ /s: the coupling changes along the ramp faster than that loop
-/// follows). Without a pilot (coupling from zero) the first windows deviate by
-/// 0.06–0.19 Pa and 0.43–0.94 Pa (K = 160 MPa: 0.33–0.84 Pa and 1.7–4.1 Pa). Later ramps
-/// with the same modes start from the adapted coupling.
+/// MODEL.md §7): K = 32 MPa, τ = 0.1 ms = 4 ts, τ_a = 4 τ; a first ramp starts from
+/// PeriodicCellControl::measure_coupling(). **choice:** K ≈ the cell modulus of the prepared
+/// 10×10 samples, not kn; the measured servo errors are in dem/README.md.
 inline CellServoParameters mixed_control_servo()
 {
   return CellServoParameters{32e6, 1e-4, 2.0, 4.0};
