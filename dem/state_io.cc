@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -546,14 +546,76 @@ void check_user_block(const std::string &bytes)
     throw StateError("damaged: the contents do not match the checksum in the header");
 }
 
-/// A scratch file name in the temporary directory, unique in the process.
-std::string scratch_path()
+/// A name for an in-memory HDF5 file, unique in the process (HDF5 identifies open files by
+/// name; nothing is written under it).
+std::string memory_file_name()
 {
   static std::atomic<unsigned long> counter{0};
-  return (std::filesystem::temp_directory_path() /
-          ("fedem-dem-state-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-           ".h5"))
-      .string();
+  return "fedem-dem-state-in-memory-" + std::to_string(counter++);
+}
+
+/// The memory of a core-driver file, kept when HDF5 releases it at closing: then the
+/// superblock is final (status flags cleared, checksum recomputed), unlike the image of
+/// H5Fget_file_image, whose cleared flags leave a stale superblock checksum.
+struct FileMemory
+{
+  std::size_t size      = 0; ///< the file's end (its EOA) to keep
+  std::size_t allocated = 0;
+  std::string kept;
+  bool        closed = false;
+};
+
+void *memory_malloc(std::size_t size, H5FD_file_image_op_t, void *udata)
+{
+  static_cast<FileMemory *>(udata)->allocated = size;
+  return std::calloc(1, size);
+}
+
+void *memory_memcpy(void *dest, const void *src, std::size_t size, H5FD_file_image_op_t, void *)
+{
+  return std::memcpy(dest, src, size);
+}
+
+/// Grows with zeros, as a file grows.
+void *memory_realloc(void *ptr, std::size_t size, H5FD_file_image_op_t, void *udata)
+{
+  auto *memory = static_cast<FileMemory *>(udata);
+  void *grown  = std::realloc(ptr, size);
+  if (grown != nullptr && size > memory->allocated)
+    std::memset(static_cast<char *>(grown) + memory->allocated, 0, size - memory->allocated);
+  if (grown != nullptr)
+    memory->allocated = size;
+  return grown;
+}
+
+herr_t memory_free(void *ptr, H5FD_file_image_op_t op, void *udata)
+{
+  auto *memory = static_cast<FileMemory *>(udata);
+  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr != nullptr && memory->size <= memory->allocated)
+    {
+      memory->kept.assign(static_cast<const char *>(ptr), memory->size);
+      memory->closed = true;
+    }
+  std::free(ptr);
+  return 0;
+}
+
+void *memory_udata_copy(void *udata)
+{
+  return udata;
+}
+
+herr_t memory_udata_free(void *)
+{
+  return 0;
+}
+
+/// File access in memory: HDF5's core driver without a backing store.
+Handle memory_file_access()
+{
+  Handle fapl = file_access();
+  check(H5Pset_fapl_core(fapl.get(), 1 << 16, 0), "cannot select the in-memory file driver");
+  return fapl;
 }
 
 class Reader
@@ -981,29 +1043,33 @@ std::string save_state_bytes(const Assembly &assembly)
   QuietErrors quiet;
   try
     {
-      std::string       bytes;
-      const std::string tmp = scratch_path();
-      try
-        {
-          Handle fapl = file_access();
-          Handle fcpl = group_properties(H5P_FILE_CREATE);
-          check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
-          Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
-                      H5Fclose,
-                      "cannot create '" + tmp + "'");
-          write_state(file.get(), assembly);
-          check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
-          file.close("cannot close '" + tmp + "'");
-          bytes = util::read_file(tmp);
-        }
-      catch (...)
-        {
-          std::remove(tmp.c_str());
-          throw;
-        }
-      std::remove(tmp.c_str());
-      stamp_user_block(bytes);
-      return bytes;
+      FileMemory                  memory;
+      Handle                      fapl = memory_file_access();
+      H5FD_file_image_callbacks_t callbacks{memory_malloc,
+                                            memory_memcpy,
+                                            memory_realloc,
+                                            memory_free,
+                                            memory_udata_copy,
+                                            memory_udata_free,
+                                            &memory};
+      check(H5Pset_file_image_callbacks(fapl.get(), &callbacks), "cannot keep the in-memory file");
+      Handle fcpl = group_properties(H5P_FILE_CREATE);
+      check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+      Handle file(H5Fcreate(memory_file_name().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                  H5Fclose,
+                  "cannot create an in-memory file");
+      write_state(file.get(), assembly);
+      check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the in-memory file");
+      // The image starts at the superblock: the file's end is the user block past it.
+      const ssize_t image_size = H5Fget_file_image(file.get(), nullptr, 0);
+      if (image_size < 0)
+        throw StateError("cannot size the in-memory file" + hdf5_detail());
+      memory.size = user_block_size + static_cast<std::size_t>(image_size);
+      file.close("cannot close the in-memory file");
+      if (!memory.closed)
+        throw StateError("the in-memory file was not released at closing");
+      stamp_user_block(memory.kept);
+      return std::move(memory.kept);
     }
   catch (const std::exception &e)
     {
@@ -1025,19 +1091,13 @@ Assembly load_file(const std::string &path)
 Assembly load_image(const std::string &bytes)
 {
   check_user_block(bytes);
-  const std::string tmp = scratch_path();
-  try
-    {
-      util::write_file_atomically(tmp, bytes);
-      Assembly a = load_file(tmp);
-      std::remove(tmp.c_str());
-      return a;
-    }
-  catch (...)
-    {
-      std::remove(tmp.c_str());
-      throw;
-    }
+  Handle fapl = memory_file_access();
+  check(H5Pset_file_image(fapl.get(), const_cast<char *>(bytes.data()), bytes.size()),
+        "cannot hand the bytes to HDF5");
+  Handle file(H5Fopen(memory_file_name().c_str(), H5F_ACC_RDONLY, fapl.get()),
+              H5Fclose,
+              "cannot open it as HDF5 (truncated or damaged?)");
+  return read_state(file.get());
 }
 
 Assembly checked(Assembly loaded, const Assembly &expected, const std::string &what)

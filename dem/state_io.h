@@ -34,7 +34,7 @@
 ///   /clock                  scalars time, step_count (int64)
 ///
 /// The same bytes are returned by save_state_bytes(), for states nested in other files such
-/// as the FE checkpoints (through a scratch file in the temporary directory).
+/// as the FE checkpoints, built and read in memory (HDF5's core driver, no file written).
 ///
 /// Besides the hash, array data carry Fletcher-32 checksums and all metadata (1.10 format)
 /// is checksummed. Objects carry no time stamps, so equal states give byte-identical files.

@@ -285,7 +285,7 @@ TEST(DemRveMaterial, CopiesAreBitIdentical)
   EXPECT_EQ(a.committed_stress(), b->committed_stress());
 }
 
-// A checkpoint of an RVE restores bit-identically, and a scratch file does not outlive it.
+// A checkpoint of an RVE restores bit-identically and writes no file in the temporary directory.
 TEST(DemRveMaterial, CheckpointRestoresBitIdentically)
 {
   namespace fs            = std::filesystem;

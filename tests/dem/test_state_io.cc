@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -375,6 +376,42 @@ TEST(StateIo, SaveLoadSaveGivesIdenticalFiles)
       EXPECT_TRUE(bytes_first == file_bytes(second.str()))
           << "save → load → save changed the file (periodic = " << periodic << ")";
     }
+}
+
+// The bytes are built and read in memory (HDF5's core driver): with no temporary directory
+// they still round trip, equal to the file save_state writes.
+TEST(StateIo, StateBytesNeedNoTemporaryDirectory)
+{
+  Assembly a = periodic_assembly("gear");
+  ASSERT_TRUE(a.run(n_before).ok());
+  TempPath file("bytes.h5");
+  save_state(a, file.str());
+  const std::vector<char> on_disk = file_bytes(file.str());
+  const char *const       old     = std::getenv("TMPDIR");
+  const std::string       kept    = old ? old : "";
+  ::setenv("TMPDIR", "/nonexistent_dir_fedem", 1);
+  std::string bytes, error;
+  Assembly    b;
+  try
+    {
+      bytes = dem::save_state_bytes(a);
+      b     = dem::load_state_bytes(bytes, a);
+    }
+  catch (const std::exception &e)
+    {
+      error = e.what();
+    }
+  if (old)
+    ::setenv("TMPDIR", kept.c_str(), 1);
+  else
+    ::unsetenv("TMPDIR");
+  ASSERT_EQ(error, "");
+  EXPECT_TRUE(std::vector<char>(bytes.begin(), bytes.end()) == on_disk)
+      << "save_state_bytes differs from the file save_state writes";
+  expect_bit_identical(a, b);
+  ASSERT_TRUE(a.run(n_after).ok());
+  ASSERT_TRUE(b.run(n_after).ok());
+  expect_bit_identical(a, b);
 }
 
 TEST(StateIo, EmptyAssemblyRoundTrips)
