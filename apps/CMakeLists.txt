@@ -2,7 +2,7 @@
 
 # apps/cli: the argument parser, the command registry and the plot-script runner shared by
 # the programs.
-add_library(apps_cli STATIC cli/cli.cc cli/plot.cc)
+add_library(apps_cli STATIC cli/arguments.cc cli/cli.cc cli/plot.cc)
 target_include_directories(apps_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(apps_cli PUBLIC dem)
 
@@ -40,6 +40,7 @@ add_executable(rve
   rve/cmd_strain_path.cc
   rve/cmd_superposition.cc
   rve/cmd_update_pareto.cc
+  rve/cmd_voronoi.cc
   rve/cmd_yield_probe.cc)
 target_link_libraries(rve PRIVATE lab apps_cli)
 install(TARGETS rve DESTINATION bin)

@@ -14,8 +14,11 @@ add_library(lab STATIC
   isotropic_sample.cc
   ratcheting.cc
   reproduce.cc
+  response.cc
   stability_search.cc
   superposition.cc
-  update_pareto.cc)
+  update_pareto.cc
+  voronoi_experiment.cc
+  yield_probe.cc)
 target_include_directories(lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lab PUBLIC dem nlohmann_json::nlohmann_json)

@@ -11,9 +11,11 @@
 /// deviator q here is σ1 − σ2 (twice MODEL.md §0's q), as in `rve biaxial`.
 
 #include "dem/stress_path.h"
+#include "lab/experiment.h"
 #include "lab/isotropic_sample.h"
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -101,4 +103,54 @@ CriticalStateRun shear_to_critical_state(const dem::PeriodicRveState &sample,
 
 /// |a − b| / ((a + b)/2): the relative difference of the dense and loose values.
 double relative_difference(double a, double b);
+
+/// One shear task of the experiment: a sample of one seed, dense or loose, at one rate.
+struct CriticalStateTask
+{
+  std::uint64_t seed  = 0;
+  bool          dense = true;
+  double        rate  = 0; ///< [1/s]
+};
+
+/// The experiment of `rve critical-state`: per seed a dense and a loose run, and the first
+/// seed's runs at half the rate (the quasi-static check).
+struct CriticalStateExperiment
+{
+  CriticalStateSettings          settings;
+  std::vector<std::uint64_t>     seeds;
+  std::vector<CriticalStateTask> tasks; ///< 0, 1: half rate (dense, loose); then per seed
+  std::vector<CriticalStateRun>  runs;  ///< by task
+  std::vector<double>            void_ratio_difference, q_difference; ///< per seed
+  MeanSe                         void_ratio_difference_mean, q_difference_mean;
+  /// The largest relative change of the residual e and q of the first seed (rate vs half
+  /// rate), the name of that quantity and its statistical error √(se_r² + se_r/2²)/|x(r/2)|.
+  double      quasi_static_change = 0, quasi_static_noise = 0;
+  std::string quasi_static_quantity;
+  double      cpu_s = 0, wall_s = 0;
+
+  const CriticalStateRun &run(std::size_t sample, bool dense) const
+  {
+    return runs[2 + 2 * sample + (dense ? 0 : 1)];
+  }
+  int failed_runs() const;
+};
+
+/// Prepares and shears every sample (parallel over `threads`, progress on stderr).
+/// **Choice:** a loose preparation that does not relax (e.g. the period-two chatter of a
+/// grain at a sliding contact) is retried once with the grains turned by another seed,
+/// seed + 1000, on the same tessellation (said in the run's message); a second failure is a
+/// failed run.
+CriticalStateExperiment run_critical_state_experiment(const CriticalStateSettings      &settings,
+                                                      const std::vector<std::uint64_t> &seeds,
+                                                      int                               threads);
+
+/// "dense" or "loose".
+const char *sample_kind(bool dense);
+
+/// Writes DIR/curves.csv (the runs at the rate by seed, then the half-rate runs).
+void write_critical_state_curves(const CriticalStateExperiment &e,
+                                 const std::filesystem::path   &dir);
+
+/// The summary.json document (B4 verdicts over the seeds).
+std::string critical_state_summary_json(const CriticalStateExperiment &e);
 } // namespace rve

@@ -7,8 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 
 namespace rve
@@ -654,23 +659,169 @@ void write_envelope_csv(const std::filesystem::path       &dir,
       }
 }
 
+EnvelopeExperiment run_envelope_experiment(const EnvelopeSettings           &st,
+                                           const std::vector<std::uint64_t> &seeds,
+                                           int                               threads,
+                                           bool                              with_path_check)
+{
+  EnvelopeExperiment e;
+  e.settings                                 = st;
+  e.samples                                  = measure_envelopes(st, seeds, threads, "envelope");
+  const std::vector<SampleEnvelope> &samples = e.samples;
+  // The quasi-static check of the path (**choice**, with --path-check): the first sample
+  // again with the axial stage of the path at half the rate, all directions, no μ = ∞ or
+  // half-rate probes; the change of the whole envelope (dε and dεᵖ of every direction).
+  QuasiStaticCheck &path_check = e.path_check;
+  path_check                   = QuasiStaticCheck{std::numeric_limits<double>::quiet_NaN()};
+  if (with_path_check && samples.front().ok)
+    {
+      EnvelopeSettings slow = st;
+      slow.path_ramp_time   = 2 * st.path_ramp_time;
+      slow.qs_directions    = 0;
+      slow.elastic_check    = false;
+      const SampleEnvelope again =
+          measure_envelopes(slow, {samples.front().seed}, threads, "envelope: path at half rate")
+              .front();
+      if (again.ok)
+        {
+          std::vector<double> a, b;
+          for (std::size_t k = 0; k < again.probes.size(); ++k)
+            for (int c = 0; c < 2; ++c)
+              {
+                a.push_back(samples.front().probes[k].point.deps[c]);
+                a.push_back(samples.front().probes[k].point.deps_plastic[c]);
+                b.push_back(again.probes[k].point.deps[c]);
+                b.push_back(again.probes[k].point.deps_plastic[c]);
+              }
+          path_check = quasi_static_check(a, b);
+        }
+      else
+        std::cerr << "rve envelope: path check: " << again.message << "\n";
+    }
+
+  std::vector<EnvelopeKeys> &keys   = e.keys;
+  int                       &status = e.status;
+  for (const SampleEnvelope &s : samples)
+    {
+      keys.push_back(envelope_keys(s, st));
+      if (!s.ok)
+        {
+          std::cerr << "rve envelope: sample seed " << s.seed << ": " << s.message << "\n";
+          status = 1;
+        }
+    }
+  e.mean = mean_keys(keys, &e.standard_error);
+  return e;
+}
+
+std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t seed)
+{
+  const EnvelopeSettings            &st         = e.settings;
+  const std::vector<SampleEnvelope> &samples    = e.samples;
+  const std::vector<EnvelopeKeys>   &keys       = e.keys;
+  const EnvelopeKeys                &mean       = e.mean;
+  const EnvelopeKeys                &se         = e.standard_error;
+  const QuasiStaticCheck            &path_check = e.path_check;
+  const int                          status     = e.status;
+  std::ostringstream                 json;
+  util::JsonWriter                   j(json);
+  j.begin_object();
+  j.field("program", "rve envelope");
+  j.field("sign_convention",
+          "compression positive; axis 1 = axial (y); p = (s1 + s2)/2, q = (s1 - s2)/2; "
+          "de = -(de11 + de22), dgamma = -(de11 - de22); d2W in 1/Pa");
+  j.field("strain_measure", "periodic cell strain (full stress control of the cell)");
+  j.field("p_Pa", st.p);
+  j.field("q_Pa", st.q);
+  j.field("sigma1_Pa", st.p + st.q);
+  j.field("sigma2_Pa", st.p - st.q);
+  j.field("cells", st.cells);
+  j.field("shrink_factor", st.shrink_factor);
+  j.field("directions", st.directions);
+  j.field("probe_ramp_time_s", st.probe_ramp_time);
+  j.field("path_ramp_time_s", st.path_ramp_time);
+  j.key("quasi_static_directions_deg");
+  j.begin_array();
+  for (int k : st.qs_indices())
+    j.value(360.0 * k / st.directions);
+  j.end_array();
+  j.field("drift_subtracted", st.subtract_drift);
+  j.field("path_quasi_static_change", path_check.relative_change);
+  j.field("path_quasi_static_quantity",
+          "first sample, path to (p, q) at half the rate: relative change of (de, dgamma, de_p, "
+          "dgamma_p) over all directions");
+  j.field("samples", static_cast<int>(samples.size()));
+  j.field("seed", static_cast<unsigned long long>(seed));
+  write_envelope_keys(j, mean);
+  if (samples.size() > 1)
+    {
+      j.key("standard_error");
+      j.begin_object();
+      j.field("E_Pa", se.E_Pa);
+      j.field("nu", se.nu);
+      j.field("alpha", se.alpha);
+      j.field("yield_direction_deg", se.yield_direction_deg);
+      j.field("flow_direction_deg", se.flow_direction_deg);
+      j.field("plastic_modulus_Pa", se.plastic_modulus_Pa);
+      j.field("d2W_min", se.d2w_min);
+      j.field("fit_residual_elastoplastic", se.fit_residual_elastoplastic);
+      j.field("fit_residual_hypoplastic", se.fit_residual_hypoplastic);
+      j.field("quasi_static_change", se.quasi_static_change);
+      j.end_object();
+    }
+  j.key("per_sample");
+  j.begin_array();
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    {
+      const SampleEnvelope &s = samples[i];
+      j.begin_object();
+      j.field("seed", static_cast<unsigned long long>(s.seed));
+      j.field("status", s.ok ? "ok" : s.message);
+      j.field("n_grains", s.n_grains);
+      j.field("void_ratio", s.void_ratio);
+      j.field("initial_coordination", s.initial_coordination);
+      j.field("p_reached_Pa", s.pq_reached[0]);
+      j.field("q_reached_Pa", s.pq_reached[1]);
+      j.field("path_steps", s.path_steps);
+      j.field("probe_steps", s.probe_steps);
+      j.key("drift");
+      j.begin_object();
+      j.field("de", s.null_probe.point.deps[0]);
+      j.field("dgamma", s.null_probe.point.deps[1]);
+      j.field("de_p", s.null_probe.point.deps_plastic[0]);
+      j.field("dgamma_p", s.null_probe.point.deps_plastic[1]);
+      j.end_object();
+      write_envelope_keys(j, keys[i]);
+      j.end_object();
+    }
+  j.end_array();
+  j.field("status", status == 0 ? "ok" : "failed");
+  j.end_object();
+  return json.str();
+}
+
+const std::vector<std::string> &fits_csv_columns()
+{
+  static const std::vector<std::string> columns = {"law",
+                                                   "E_Pa",
+                                                   "nu",
+                                                   "alpha",
+                                                   "phi_deg",
+                                                   "psi_deg",
+                                                   "h_Pa",
+                                                   "M11",
+                                                   "M12",
+                                                   "M21",
+                                                   "M22",
+                                                   "m1",
+                                                   "m2",
+                                                   "residual"};
+  return columns;
+}
+
 void write_fits_csv(const std::filesystem::path &dir, const EnvelopeKeys &k)
 {
-  CsvWriter csv(dir / "fits.csv",
-                {"law",
-                 "E_Pa",
-                 "nu",
-                 "alpha",
-                 "phi_deg",
-                 "psi_deg",
-                 "h_Pa",
-                 "M11",
-                 "M12",
-                 "M21",
-                 "M22",
-                 "m1",
-                 "m2",
-                 "residual"});
+  CsvWriter csv(dir / "fits.csv", fits_csv_columns());
   csv.add("elastoplastic").add(k.ep_E_Pa).add(k.ep_nu).add(k.ep_alpha);
   csv.add(k.ep_phi_deg).add(k.ep_psi_deg).add(k.ep_h_Pa);
   for (int i = 0; i < 6; ++i)
@@ -683,5 +834,86 @@ void write_fits_csv(const std::filesystem::path &dir, const EnvelopeKeys &k)
   csv.add(k.M(0, 0)).add(k.M(0, 1)).add(k.M(1, 0)).add(k.M(1, 1)).add(k.m[0]).add(k.m[1]);
   csv.add(k.fit_residual_hypoplastic);
   csv.end_row();
+}
+
+namespace
+{
+std::vector<std::string> split(const std::string &text, char separator)
+{
+  std::vector<std::string> out;
+  std::string              item;
+  std::istringstream       in(text);
+  while (std::getline(in, item, separator))
+    out.push_back(item);
+  if (!text.empty() && text.back() == separator)
+    out.emplace_back();
+  return out;
+}
+
+std::string trim(const std::string &s)
+{
+  const auto b = s.find_first_not_of(" \t\r");
+  const auto e = s.find_last_not_of(" \t\r");
+  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+} // namespace
+
+EnvelopeFits read_envelope_fits(const std::string &filename)
+{
+  std::ifstream in(filename);
+  if (!in)
+    throw std::runtime_error(filename + ": cannot be read");
+  std::string                        line;
+  std::map<std::string, std::size_t> column;
+  int                                line_number = 0;
+  EnvelopeFits                       fits;
+  while (std::getline(in, line))
+    {
+      ++line_number;
+      const std::string t = trim(line);
+      if (t.empty() || t[0] == '#')
+        continue;
+      const std::vector<std::string> fields = split(t, ',');
+      if (column.empty())
+        {
+          for (std::size_t k = 0; k < fields.size(); ++k)
+            column[trim(fields[k])] = k;
+          for (const std::string &name : fits_csv_columns())
+            if (!column.count(name))
+              throw std::runtime_error(filename + ":" + std::to_string(line_number) +
+                                       ": header has no column '" + name + "'");
+          continue;
+        }
+      auto number = [&](const char *name) {
+        const std::size_t k = column.at(name);
+        const std::string f = k < fields.size() ? trim(fields[k]) : std::string();
+        if (f.empty() || f == "nan" || f == "NaN")
+          return nan;
+        char        *end = nullptr;
+        const double v   = std::strtod(f.c_str(), &end);
+        if (end != f.c_str() + f.size())
+          throw std::runtime_error(filename + ":" + std::to_string(line_number) + ": column " +
+                                   name + " = '" + f + "' is not a number");
+        return v;
+      };
+      EnvelopeFit fit;
+      fit.youngs_modulus      = number("E_Pa");
+      fit.poisson_ratio       = number("nu");
+      fit.coupling            = number("alpha");
+      fit.yield_direction_deg = number("phi_deg");
+      fit.flow_direction_deg  = number("psi_deg");
+      fit.plastic_modulus     = number("h_Pa");
+      fit.linear << number("M11"), number("M12"), number("M21"), number("M22");
+      fit.shift << number("m1"), number("m2");
+      fit.residual          = number("residual");
+      const std::string law = trim(fields.at(column.at("law")));
+      if (law == "elastoplastic")
+        fits.elastoplastic = fit;
+      else if (law == "hypoplastic")
+        fits.hypoplastic = fit;
+    }
+  if (column.empty())
+    throw std::runtime_error(filename + ": no header line");
+  return fits;
 }
 } // namespace rve

@@ -12,6 +12,7 @@
 #include "dem/fabric.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -154,4 +155,59 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
 void write_envelope_csv(const std::filesystem::path       &dir,
                         const std::vector<SampleEnvelope> &samples);
 void write_fits_csv(const std::filesystem::path &dir, const EnvelopeKeys &k);
+
+/// The experiment of `rve envelope`: the envelopes of the samples, their keys, the mean and
+/// standard error, and the quasi-static check of the path.
+struct EnvelopeExperiment
+{
+  EnvelopeSettings            settings;
+  std::vector<SampleEnvelope> samples;
+  std::vector<EnvelopeKeys>   keys; ///< per sample
+  EnvelopeKeys                mean, standard_error;
+  /// **choice**, with the path check: the first sample again with the axial stage of the
+  /// path at half the rate, all directions, no μ = ∞ or half-rate probes; the relative change
+  /// of the whole envelope (dε and dεᵖ of every direction). NaN without it.
+  QuasiStaticCheck path_check;
+  int              status = 0; ///< 1 when a sample failed (named on stderr)
+};
+
+/// Measures the envelopes at one state on the samples of `seeds`.
+EnvelopeExperiment run_envelope_experiment(const EnvelopeSettings           &settings,
+                                           const std::vector<std::uint64_t> &seeds,
+                                           int                               threads,
+                                           bool                              with_path_check);
+
+/// The summary.json document of `rve envelope`; `seed` is the first sample's.
+std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t seed);
+
+/// The columns of fits.csv: law, the elasto-plastic E_Pa, nu, alpha, phi_deg, psi_deg, h_Pa,
+/// the hypoplastic M11, M12, M21, M22, m1, m2, and the fit residual.
+const std::vector<std::string> &fits_csv_columns();
+
+/// One row of fits.csv (MODEL.md §7, compression positive, 1 = axial = y). Missing or empty
+/// fields are NaN.
+struct EnvelopeFit
+{
+  double          youngs_modulus      = 0;            ///< E [Pa]
+  double          poisson_ratio       = 0;            ///< ν [-]
+  double          coupling            = 0;            ///< α [-]
+  double          yield_direction_deg = 0;            ///< φ [°]
+  double          flow_direction_deg  = 0;            ///< ψ [°]
+  double          plastic_modulus     = 0;            ///< h [Pa]
+  Eigen::Matrix2d linear   = Eigen::Matrix2d::Zero(); ///< M [1/Pa]: (dp, dq) → (de, dγ)
+  Eigen::Vector2d shift    = Eigen::Vector2d::Zero(); ///< m [1/Pa]
+  double          residual = 0;
+};
+
+/// The two fitted laws of fits.csv.
+struct EnvelopeFits
+{
+  std::optional<EnvelopeFit> elastoplastic;
+  std::optional<EnvelopeFit> hypoplastic;
+};
+
+/// Reads a fits.csv (the columns of fits_csv_columns() in any order, rows `elastoplastic`
+/// and `hypoplastic`, lines starting with # skipped); throws std::runtime_error naming the
+/// file and line on bad input.
+EnvelopeFits read_envelope_fits(const std::string &filename);
 } // namespace rve

@@ -186,6 +186,28 @@ void write_quasi_static(util::JsonWriter &j, const std::string &key, const Quasi
   j.end_object();
 }
 
+std::string sample_summary_json(const SampleHeader                            &header,
+                                const std::function<void(util::JsonWriter &)> &body)
+{
+  std::ostringstream json;
+  util::JsonWriter   j(json);
+  j.begin_object();
+  j.field("program", header.program);
+  j.field("sign_convention", header.sign_convention);
+  j.field("cells", header.cells);
+  j.field("shrink_factor", header.shrink_factor);
+  j.field("seed", static_cast<unsigned long long>(header.seed));
+  body(j);
+  j.end_object();
+  return json.str();
+}
+
+void write_quasi_static_with_change(util::JsonWriter &j, const QuasiStaticCheck &c)
+{
+  write_quasi_static(j, "quasi_static", c);
+  j.field("quasi_static_change", c.relative_change);
+}
+
 CsvWriter::CsvWriter(const std::filesystem::path    &path,
                      const std::vector<std::string> &header,
                      const std::string              &comment)

@@ -133,6 +133,24 @@ QuasiStaticCheck quasi_static_check(const std::vector<double> &at_rate,
 /// Writes {"relative_change": …, "tolerance": …, "ok": …} under `key`.
 void write_quasi_static(util::JsonWriter &j, const std::string &key, const QuasiStaticCheck &c);
 
+/// The members every summary.json of a one-sample experiment starts with.
+struct SampleHeader
+{
+  std::string   program;
+  std::string   sign_convention;
+  int           cells         = 0;
+  double        shrink_factor = 1;
+  std::uint64_t seed          = 0;
+};
+
+/// A summary.json document of a one-sample experiment: one object with the members of
+/// `header` (program, sign_convention, cells, shrink_factor, seed), then those `body` writes.
+std::string sample_summary_json(const SampleHeader                            &header,
+                                const std::function<void(util::JsonWriter &)> &body);
+
+/// "quasi_static" (write_quasi_static) and "quasi_static_change" = its relative change.
+void write_quasi_static_with_change(util::JsonWriter &j, const QuasiStaticCheck &c);
+
 /// CSV file written cell by cell: numbers in the shortest round-trip form, NaN as an
 /// empty cell; optional leading comment lines start with '#'.
 class CsvWriter

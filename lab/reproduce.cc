@@ -2,10 +2,14 @@
 
 #include "util/json_writer.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -1037,5 +1041,227 @@ void write_reproduce_report(const std::filesystem::path                 &dir,
   j.field("total_wall_s", total_wall);
   j.end_object();
   write_summary(dir, json_text.str());
+}
+namespace
+{
+/// CPU time of this process and of its finished children (plot scripts) [s].
+double cpu_seconds()
+{
+  auto seconds = [](const rusage &u) {
+    return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+           1e-6 * u.ru_stime.tv_usec;
+  };
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  return seconds(self) + seconds(children);
+}
+
+ReproduceStage
+stage(std::string name, std::string command, std::vector<std::string> args, std::string rows)
+{
+  ReproduceStage s;
+  s.name    = std::move(name);
+  s.command = std::move(command);
+  s.args    = std::move(args);
+  s.rows    = std::move(rows);
+  return s;
+}
+
+} // namespace
+
+std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
+{
+  const int                cyclic_cycles         = o.cyclic_cycles;
+  const double             cyclic_t0             = o.cyclic_t0;
+  const int                cyclic_samples        = o.cyclic_samples;
+  const int                cyclic_control_cycles = o.cyclic_control_cycles;
+  const int                biaxial_samples       = o.biaxial_samples;
+  const std::string        seed = std::to_string(o.seed), samples = std::to_string(o.samples);
+  const std::string        threads = std::to_string(o.threads);
+  std::vector<std::string> common  = {"--seed", seed, "--samples", samples, "--threads", threads};
+  if (!o.plot)
+    common.push_back("--no-plot");
+  auto with = [&](std::vector<std::string> a, const std::vector<std::string> &base) {
+    a.insert(a.end(), base.begin(), base.end());
+    return a;
+  };
+  std::vector<ReproduceStage>    s;
+  const std::vector<std::string> voronoi_common = {
+      "--a", "1", "--seed", seed, "--samples", samples};
+  if (!o.quick)
+    {
+      s.push_back(stage("voronoi", "voronoi", with({"--cells", "60"}, voronoi_common), "V1"));
+      s.push_back(stage("envelope",
+                        "envelope",
+                        with({"--sigma1", "200e3", "--sigma2", "120e3", "--path-check"}, common),
+                        "E1"));
+      s.push_back(stage("response",
+                        "response",
+                        with({"--pressures",
+                              "160e3,1280e3",
+                              "--ratios",
+                              "0,0.1,0.2,0.3,0.4,0.5,0.6,0.7",
+                              "--directions",
+                              "18"},
+                             common),
+                        "E2 E3 E4 E5"));
+      // One sample more than the others: a membrane that fails before the peak leaves a run
+      // out (B1), and the pass rule needs five seeds.
+      std::vector<std::string> b = {"--pressures",
+                                    "40,80,160,320,640,1280",
+                                    "--cells",
+                                    "20",
+                                    "--strain",
+                                    "0.08",
+                                    "--seed",
+                                    seed,
+                                    "--samples",
+                                    std::to_string(biaxial_samples),
+                                    "--threads",
+                                    threads};
+      if (!o.plot)
+        b.push_back("--no-plot");
+      s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3"));
+      s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
+      // One thread per sample when more than one is allowed: the samples' runs are equally
+      // long, so on 2 cores five threads finish in 2.5 run lengths instead of 3 (the results
+      // do not depend on the thread count).
+      const int cyclic_threads   = o.threads > 1 ? std::max(o.threads, cyclic_samples) : 1;
+      std::vector<std::string> c = {"--cycles",
+                                    std::to_string(cyclic_cycles),
+                                    "--t0",
+                                    util::JsonWriter::format_number(cyclic_t0),
+                                    "--seed",
+                                    seed,
+                                    "--samples",
+                                    std::to_string(cyclic_samples),
+                                    "--control-cycles",
+                                    std::to_string(cyclic_control_cycles),
+                                    "--threads",
+                                    std::to_string(cyclic_threads)};
+      if (!o.plot)
+        c.push_back("--no-plot");
+      s.push_back(stage("cyclic", "cyclic", c, "C1"));
+    }
+  else
+    {
+      s.push_back(stage("voronoi", "voronoi", with({"--cells", "20"}, voronoi_common), "V1"));
+      s.push_back(stage(
+          "envelope",
+          "envelope",
+          with({"--cells", "6", "--directions", "8", "--qs-directions", "1", "--no-elastic-check"},
+               common),
+          "E1"));
+      s.push_back(stage("response",
+                        "response",
+                        with({"--cells",
+                              "6",
+                              "--pressures",
+                              "160e3,1280e3",
+                              "--ratios",
+                              "0,0.4,0.7",
+                              "--directions",
+                              "8",
+                              "--qs-directions",
+                              "1"},
+                             common),
+                        "E2 E3 E4 E5"));
+      s.push_back(stage(
+          "biaxial", "biaxial", with({"--quick", "--pressures", "160,640"}, common), "B1 B2 B3"));
+      s.push_back(stage("critical", "critical-state", with({"--quick"}, common), "B4"));
+      std::vector<std::string> c = {
+          "--quick", "--control-cycles", "2", "--seed", seed, "--threads", threads};
+      if (!o.plot)
+        c.push_back("--no-plot");
+      s.push_back(stage("cyclic", "cyclic", c, "C1"));
+    }
+  return s;
+}
+
+namespace
+{
+nlohmann::json read_json(const std::filesystem::path &path)
+{
+  std::ifstream in(path);
+  if (!in)
+    return nullptr;
+  try
+    {
+      return nlohmann::json::parse(in);
+    }
+  catch (const nlohmann::json::exception &e)
+    {
+      std::cerr << "rve reproduce: '" << path.string() << "' is not valid JSON (" << e.what()
+                << "); the stage counts as not run\n";
+      return nullptr;
+    }
+}
+
+/// The arguments that decide a stage's results: all but `--threads N` (the commands give
+/// bit-identical results for any thread count).
+std::vector<std::string> result_args(const std::vector<std::string> &args)
+{
+  std::vector<std::string> r;
+  for (std::size_t i = 0; i < args.size(); ++i)
+    if (args[i] == "--threads" && i + 1 < args.size())
+      ++i;
+    else
+      r.push_back(args[i]);
+  return r;
+}
+
+} // namespace
+
+bool load_finished_stage(const std::filesystem::path &dir, ReproduceStage &st)
+{
+  const nlohmann::json meta = read_json(dir / "stage.json");
+  if (!meta.is_object() || meta.value("command", "") != st.command ||
+      result_args(meta.value("args", std::vector<std::string>{})) != result_args(st.args))
+    return false;
+  st.args      = meta.value("args", st.args); // as run
+  st.cpu_s     = meta.value("cpu_s", 0.0);
+  st.wall_s    = meta.value("wall_s", 0.0);
+  st.exit_code = meta.value("exit_code", -1);
+  st.summary   = read_json(dir / "summary.json");
+  return st.exit_code >= 0;
+}
+
+void run_reproduce_stage(const std::filesystem::path &dir,
+                         ReproduceStage              &st,
+                         const StageRunner           &run)
+{
+  std::filesystem::create_directories(dir);
+  std::filesystem::remove(dir / "summary.json");
+  std::vector<std::string> args = st.args;
+  args.push_back("--out");
+  args.push_back(dir.string());
+  std::cerr << "[rve reproduce] stage " << st.name << " (" << st.rows << "): rve " << st.command;
+  for (const std::string &a : st.args)
+    std::cerr << ' ' << a;
+  std::cerr << '\n';
+  const double cpu0  = cpu_seconds();
+  const auto   wall0 = std::chrono::steady_clock::now();
+  try
+    {
+      st.exit_code = run(st, args);
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "rve reproduce: stage " << st.name << " failed: " << e.what() << '\n';
+      st.exit_code = 1;
+    }
+  st.cpu_s   = cpu_seconds() - cpu0;
+  st.wall_s  = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  st.summary = read_json(dir / "summary.json");
+  nlohmann::json meta = {{"command", st.command},
+                         {"args", st.args},
+                         {"rows", st.rows},
+                         {"cpu_s", st.cpu_s},
+                         {"wall_s", st.wall_s},
+                         {"exit_code", st.exit_code}};
+  std::ofstream(dir / "stage.json") << meta.dump(2) << '\n';
+  std::cerr << "[rve reproduce] stage " << st.name << ": exit " << st.exit_code << ", " << st.cpu_s
+            << " s CPU, " << st.wall_s << " s wall\n";
 }
 } // namespace rve

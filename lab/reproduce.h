@@ -14,7 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -58,6 +60,40 @@ struct ReproduceRow
   Verdict                    verdict = Verdict::inconclusive;
   std::size_t                seeds   = 0; ///< smallest number of seeds of its items
 };
+
+/// What `rve reproduce` runs: the common options and the sizes of the cyclic and biaxial
+/// stages.
+struct ReproducePlan
+{
+  std::uint64_t seed                  = 1;
+  int           samples               = 5;
+  int           threads               = 1;
+  bool          plot                  = true;
+  bool          quick                 = false; ///< the reduced run: small samples, few directions
+  int           cyclic_cycles         = 300;
+  double        cyclic_t0             = 0.025; ///< [s]
+  int           cyclic_samples        = 5;
+  int           cyclic_control_cycles = 20;
+  int           biaxial_samples       = 6;
+};
+
+/// The stages of a full run (the sizes are the choices documented in lab/README.md) or of
+/// the reduced run of `quick`.
+std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &plan);
+
+/// Reads DIR/stage.json: cost and exit code of an earlier run of `st` with the same command
+/// and arguments (thread count aside: the commands give bit-identical results for any).
+/// Returns false when there is none or it differs.
+bool load_finished_stage(const std::filesystem::path &dir, ReproduceStage &st);
+
+/// Runs the stage's command with its arguments (and --out) and returns the exit code.
+using StageRunner = std::function<int(const ReproduceStage &, const std::vector<std::string> &)>;
+
+/// Runs `st` in DIR through `run` (progress and cost on stderr): its CPU and wall time, exit
+/// code (1 for an exception) and summary.json; writes DIR/stage.json.
+void run_reproduce_stage(const std::filesystem::path &dir,
+                         ReproduceStage              &st,
+                         const StageRunner           &run);
 
 /// The row verdict from its items (MISS > INCONCLUSIVE > PASS; no items: INCONCLUSIVE).
 Verdict combine_verdicts(const std::vector<ReproduceItem> &items);

@@ -201,58 +201,55 @@ std::string stability_summary_json(const StabilityExperiment &e, std::uint64_t s
   const double                        qc = e.qc, beta = e.beta;
   const QuasiStaticCheck             &qs       = e.qs;
   const std::vector<StabilitySearch> &searches = e.searches;
-  std::ostringstream                  json;
-  util::JsonWriter                    j(json);
-  j.begin_object();
-  j.field("program", "rve stability");
-  j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");
-  j.field("cells", s.cells);
-  j.field("shrink_factor", s.shrink);
-  j.field("seed", static_cast<unsigned long long>(seed));
-  j.field("path_time_s", s.path_time);
-  j.field("rest_time_s", s.rest_time);
-  j.field("rest_criterion",
-          "relaxation (kinetic energy, unbalanced force, stress within 1 % "
-          "of 1e-3 p) met within rest_time_s");
-  j.key("failure_line");
-  j.begin_object();
-  j.field("qc_Pa", qc);
-  j.field("beta", beta);
-  j.field("p_ref_Pa", p_ref);
-  j.end_object();
-  j.key("failure_points");
-  j.begin_array();
-  for (std::size_t i = 0; i < pressures.size(); ++i)
-    {
-      j.begin_object();
-      j.field("p_Pa", pressures[i]);
-      j.field("q_max_Pa", searches[i].stable_ratio * pressures[i]);
-      j.field("stable_q_over_p", searches[i].stable_ratio);
-      j.field("unstable_q_over_p", searches[i].unstable_ratio);
-      j.end_object();
-    }
-  j.end_array();
-  write_quasi_static(j, "quasi_static", qs);
-  j.field("quasi_static_change", qs.relative_change);
-  j.key("states");
-  j.begin_array();
-  for (const StabilityMapState &m : e.map)
-    {
-      j.begin_object();
-      j.field("p_Pa", m.p);
-      j.field("q_over_p", m.ratio);
-      j.field("status", m.ok ? "ok" : m.message);
-      j.field("d2W_min", m.keys.d2w_min);
-      j.key("unstable_directions_deg");
-      j.begin_array();
-      for (double t : m.keys.unstable_directions_deg)
-        j.value(t);
-      j.end_array();
-      j.end_object();
-    }
-  j.end_array();
-  j.field("status", "ok");
-  j.end_object();
-  return json.str();
+  return sample_summary_json(
+      {"rve stability",
+       "compression positive; axis 1 = axial (y); q = (s1 - s2)/2",
+       s.cells,
+       s.shrink,
+       seed},
+      [&](util::JsonWriter &j) {
+        j.field("path_time_s", s.path_time);
+        j.field("rest_time_s", s.rest_time);
+        j.field("rest_criterion",
+                "relaxation (kinetic energy, unbalanced force, stress within 1 % "
+                "of 1e-3 p) met within rest_time_s");
+        j.key("failure_line");
+        j.begin_object();
+        j.field("qc_Pa", qc);
+        j.field("beta", beta);
+        j.field("p_ref_Pa", p_ref);
+        j.end_object();
+        j.key("failure_points");
+        j.begin_array();
+        for (std::size_t i = 0; i < pressures.size(); ++i)
+          {
+            j.begin_object();
+            j.field("p_Pa", pressures[i]);
+            j.field("q_max_Pa", searches[i].stable_ratio * pressures[i]);
+            j.field("stable_q_over_p", searches[i].stable_ratio);
+            j.field("unstable_q_over_p", searches[i].unstable_ratio);
+            j.end_object();
+          }
+        j.end_array();
+        write_quasi_static_with_change(j, qs);
+        j.key("states");
+        j.begin_array();
+        for (const StabilityMapState &m : e.map)
+          {
+            j.begin_object();
+            j.field("p_Pa", m.p);
+            j.field("q_over_p", m.ratio);
+            j.field("status", m.ok ? "ok" : m.message);
+            j.field("d2W_min", m.keys.d2w_min);
+            j.key("unstable_directions_deg");
+            j.begin_array();
+            for (double t : m.keys.unstable_directions_deg)
+              j.value(t);
+            j.end_array();
+            j.end_object();
+          }
+        j.end_array();
+        j.field("status", "ok");
+      });
 }
 } // namespace rve

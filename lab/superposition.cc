@@ -193,38 +193,34 @@ std::string superposition_summary_json(const SuperpositionExperiment &e)
 {
   const SuperpositionSettings &s     = e.settings;
   const std::vector<double>   &steps = e.steps;
-  std::ostringstream           json;
-  util::JsonWriter             j(json);
-  j.begin_object();
-  j.field("program", "rve superposition");
-  j.field("sign_convention", "compression positive; axis 1 = axial (y); gamma = -(e11 - e22)");
-  j.field("cells", s.cells);
-  j.field("shrink_factor", s.shrink);
-  j.field("seed", static_cast<unsigned long long>(s.seed));
-  j.field("p0_Pa", s.p0);
-  j.field("q_end_over_p0", s.q_end);
-  j.field("strain_rate_per_s", s.strain_rate);
-  j.field("stair_rate_Pa_per_s", s.stair_rate);
-  j.key("steps");
-  j.begin_array();
-  for (std::size_t i = 0; i < steps.size(); ++i)
-    {
-      j.begin_object();
-      j.field("dsigma_over_p0", steps[i]);
-      j.field("delta_eps", e.deviation[i]);
-      j.field("dem_steps", e.paths[i + 2].steps);
-      j.end_object();
-    }
-  j.end_array();
-  j.key("fit");
-  j.begin_object();
-  j.field("slope", e.slope);
-  j.field("intercept", e.intercept);
-  j.end_object();
-  write_quasi_static(j, "quasi_static", e.qs);
-  j.field("quasi_static_change", e.qs.relative_change);
-  j.field("status", e.ok ? "ok" : "failed");
-  j.end_object();
-  return json.str();
+  return sample_summary_json({"rve superposition",
+                              "compression positive; axis 1 = axial (y); gamma = -(e11 - e22)",
+                              s.cells,
+                              s.shrink,
+                              s.seed},
+                             [&](util::JsonWriter &j) {
+                               j.field("p0_Pa", s.p0);
+                               j.field("q_end_over_p0", s.q_end);
+                               j.field("strain_rate_per_s", s.strain_rate);
+                               j.field("stair_rate_Pa_per_s", s.stair_rate);
+                               j.key("steps");
+                               j.begin_array();
+                               for (std::size_t i = 0; i < steps.size(); ++i)
+                                 {
+                                   j.begin_object();
+                                   j.field("dsigma_over_p0", steps[i]);
+                                   j.field("delta_eps", e.deviation[i]);
+                                   j.field("dem_steps", e.paths[i + 2].steps);
+                                   j.end_object();
+                                 }
+                               j.end_array();
+                               j.key("fit");
+                               j.begin_object();
+                               j.field("slope", e.slope);
+                               j.field("intercept", e.intercept);
+                               j.end_object();
+                               write_quasi_static_with_change(j, e.qs);
+                               j.field("status", e.ok ? "ok" : "failed");
+                             });
 }
 } // namespace rve

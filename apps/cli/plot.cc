@@ -1,5 +1,7 @@
 #include "plot.h"
 
+#include "cli.h"
+
 #include <cstdlib>
 #include <iostream>
 #include <system_error>
@@ -17,6 +19,24 @@ std::string shell_quote(const std::string &text)
   return q + "'";
 }
 } // namespace
+
+void add_plot_options(ArgumentParser &p, const std::string &no_plot_help)
+{
+  p.add_flag("no-plot", no_plot_help);
+  p.add_string("python",
+               "Python interpreter of the plot script (default: $FEDEM_PYTHON, else "
+               "/usr/bin/python3 when it exists)",
+               "");
+}
+
+int read_thread_count(const ArgumentParser &p)
+{
+  const long long threads = p.get_int("threads");
+  if (threads < 1 || threads > 256)
+    throw UsageError("argument --threads: " + std::to_string(threads) +
+                     " is outside the allowed range [1, 256]");
+  return static_cast<int>(threads);
+}
 
 std::filesystem::path executable_directory()
 {

@@ -8,6 +8,15 @@
 
 namespace rve
 {
+class ArgumentParser;
+
+/// Declares --no-plot (help `no_plot_help`) and --python (the interpreter, see
+/// python_interpreter) on `p`.
+void add_plot_options(ArgumentParser &p, const std::string &no_plot_help);
+
+/// The checked --threads of `p` (1 to 256; UsageError naming the argument otherwise).
+int read_thread_count(const ArgumentParser &p);
+
 /// Directory of the running executable (from /proc/self/exe); empty when unknown.
 std::filesystem::path executable_directory();
 

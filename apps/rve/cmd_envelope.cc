@@ -6,12 +6,8 @@
 #include "apps/rve/experiment_options.h"
 #include "lab/envelope_experiment.h"
 
-#include "util/json_writer.h"
-
 #include <cmath>
 #include <iostream>
-#include <limits>
-#include <sstream>
 
 namespace
 {
@@ -102,137 +98,20 @@ int run_envelope(const std::vector<std::string> &args)
     }
   st.validate();
 
-  const std::vector<SampleEnvelope> samples =
-      measure_envelopes(st, o.sample_seeds(), o.threads, "envelope");
-  // The quasi-static check of the path (**choice**, with --path-check): the first sample
-  // again with the axial stage of the path at half the rate, all directions, no μ = ∞ or
-  // half-rate probes; the change of the whole envelope (dε and dεᵖ of every direction).
-  QuasiStaticCheck path_check{std::numeric_limits<double>::quiet_NaN()};
-  if (p.get_flag("path-check") && samples.front().ok)
-    {
-      EnvelopeSettings slow = st;
-      slow.path_ramp_time   = 2 * st.path_ramp_time;
-      slow.qs_directions    = 0;
-      slow.elastic_check    = false;
-      const SampleEnvelope again =
-          measure_envelopes(slow, {samples.front().seed}, o.threads, "envelope: path at half rate")
-              .front();
-      if (again.ok)
-        {
-          std::vector<double> a, b;
-          for (std::size_t k = 0; k < again.probes.size(); ++k)
-            for (int c = 0; c < 2; ++c)
-              {
-                a.push_back(samples.front().probes[k].point.deps[c]);
-                a.push_back(samples.front().probes[k].point.deps_plastic[c]);
-                b.push_back(again.probes[k].point.deps[c]);
-                b.push_back(again.probes[k].point.deps_plastic[c]);
-              }
-          path_check = quasi_static_check(a, b);
-        }
-      else
-        std::cerr << "rve envelope: path check: " << again.message << "\n";
-    }
-
-  std::vector<EnvelopeKeys> keys;
-  int                       status = 0;
-  for (const SampleEnvelope &s : samples)
-    {
-      keys.push_back(envelope_keys(s, st));
-      if (!s.ok)
-        {
-          std::cerr << "rve envelope: sample seed " << s.seed << ": " << s.message << "\n";
-          status = 1;
-        }
-    }
-  EnvelopeKeys       se;
-  const EnvelopeKeys mean = mean_keys(keys, &se);
-
-  std::ostringstream json;
-  util::JsonWriter   j(json);
-  j.begin_object();
-  j.field("program", "rve envelope");
-  j.field("sign_convention",
-          "compression positive; axis 1 = axial (y); p = (s1 + s2)/2, q = (s1 - s2)/2; "
-          "de = -(de11 + de22), dgamma = -(de11 - de22); d2W in 1/Pa");
-  j.field("strain_measure", "periodic cell strain (full stress control of the cell)");
-  j.field("p_Pa", st.p);
-  j.field("q_Pa", st.q);
-  j.field("sigma1_Pa", st.p + st.q);
-  j.field("sigma2_Pa", st.p - st.q);
-  j.field("cells", st.cells);
-  j.field("shrink_factor", st.shrink_factor);
-  j.field("directions", st.directions);
-  j.field("probe_ramp_time_s", st.probe_ramp_time);
-  j.field("path_ramp_time_s", st.path_ramp_time);
-  j.key("quasi_static_directions_deg");
-  j.begin_array();
-  for (int k : st.qs_indices())
-    j.value(360.0 * k / st.directions);
-  j.end_array();
-  j.field("drift_subtracted", st.subtract_drift);
-  j.field("path_quasi_static_change", path_check.relative_change);
-  j.field("path_quasi_static_quantity",
-          "first sample, path to (p, q) at half the rate: relative change of (de, dgamma, de_p, "
-          "dgamma_p) over all directions");
-  j.field("samples", static_cast<int>(samples.size()));
-  j.field("seed", static_cast<unsigned long long>(o.seed));
-  write_envelope_keys(j, mean);
-  if (samples.size() > 1)
-    {
-      j.key("standard_error");
-      j.begin_object();
-      j.field("E_Pa", se.E_Pa);
-      j.field("nu", se.nu);
-      j.field("alpha", se.alpha);
-      j.field("yield_direction_deg", se.yield_direction_deg);
-      j.field("flow_direction_deg", se.flow_direction_deg);
-      j.field("plastic_modulus_Pa", se.plastic_modulus_Pa);
-      j.field("d2W_min", se.d2w_min);
-      j.field("fit_residual_elastoplastic", se.fit_residual_elastoplastic);
-      j.field("fit_residual_hypoplastic", se.fit_residual_hypoplastic);
-      j.field("quasi_static_change", se.quasi_static_change);
-      j.end_object();
-    }
-  j.key("per_sample");
-  j.begin_array();
-  for (std::size_t i = 0; i < samples.size(); ++i)
-    {
-      const SampleEnvelope &s = samples[i];
-      j.begin_object();
-      j.field("seed", static_cast<unsigned long long>(s.seed));
-      j.field("status", s.ok ? "ok" : s.message);
-      j.field("n_grains", s.n_grains);
-      j.field("void_ratio", s.void_ratio);
-      j.field("initial_coordination", s.initial_coordination);
-      j.field("p_reached_Pa", s.pq_reached[0]);
-      j.field("q_reached_Pa", s.pq_reached[1]);
-      j.field("path_steps", s.path_steps);
-      j.field("probe_steps", s.probe_steps);
-      j.key("drift");
-      j.begin_object();
-      j.field("de", s.null_probe.point.deps[0]);
-      j.field("dgamma", s.null_probe.point.deps[1]);
-      j.field("de_p", s.null_probe.point.deps_plastic[0]);
-      j.field("dgamma_p", s.null_probe.point.deps_plastic[1]);
-      j.end_object();
-      write_envelope_keys(j, keys[i]);
-      j.end_object();
-    }
-  j.end_array();
-  j.field("status", status == 0 ? "ok" : "failed");
-  j.end_object();
-  write_summary(o.out, json.str());
-  write_envelope_csv(o.out, samples);
-  write_fits_csv(o.out, mean);
+  const EnvelopeExperiment e =
+      run_envelope_experiment(st, o.sample_seeds(), o.threads, p.get_flag("path-check"));
+  write_summary(o.out, envelope_summary_json(e, o.seed));
+  write_envelope_csv(o.out, e.samples);
+  write_fits_csv(o.out, e.mean);
   if (o.plot)
     run_plot_script("rve envelope", "plot_envelope.py", o.out, o.python);
+  const EnvelopeKeys &mean = e.mean;
   std::cerr << "rve envelope: E = " << mean.E_Pa / 1e6 << " MPa, nu = " << mean.nu
             << ", alpha = " << mean.alpha << ", phi = " << mean.yield_direction_deg
             << " deg, psi = " << mean.flow_direction_deg
             << " deg, h = " << mean.plastic_modulus_Pa / 1e6 << " MPa, quasi-static change "
             << mean.quasi_static_change << "\n";
-  return status;
+  return e.status;
 }
 } // namespace
 

@@ -28,11 +28,7 @@ int run_update_pareto_command(const std::vector<std::string> &args)
   p.add_flag("quick", "25 grains only");
   p.add_flag("reduced", "an 8-point sweep instead of the full 52-point one");
   p.add_flag("no-legacy", "do not run today's coupling update (legacy) as a point");
-  p.add_flag("no-plot", "do not run the plot script");
-  p.add_string("python",
-               "Python interpreter of the plot script (default: FEDEM_PYTHON, else "
-               "/usr/bin/python3)",
-               std::string());
+  add_plot_options(p, "do not run the plot script");
   if (!p.parse(args))
     return 0;
   UpdateParetoOptions o;
@@ -40,15 +36,11 @@ int run_update_pareto_command(const std::vector<std::string> &args)
     o.grains = {static_cast<int>(p.get_int("grains"))};
   else if (p.get_flag("quick"))
     o.grains = {25};
-  o.reduced               = p.get_flag("reduced");
-  o.legacy                = !p.get_flag("no-legacy");
-  o.seed                  = p.get_uint64("seed");
-  o.pressure              = p.get_double("p0");
-  const long long threads = p.get_int("threads");
-  if (threads < 1 || threads > 256)
-    throw UsageError("argument --threads: " + std::to_string(threads) +
-                     " is outside the allowed range [1, 256]");
-  o.threads             = static_cast<int>(threads);
+  o.reduced             = p.get_flag("reduced");
+  o.legacy              = !p.get_flag("no-legacy");
+  o.seed                = p.get_uint64("seed");
+  o.pressure            = p.get_double("p0");
+  o.threads             = read_thread_count(p);
   const std::string out = p.get_string("out");
   if (out.empty())
     throw UsageError("argument --out: empty directory name");

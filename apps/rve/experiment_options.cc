@@ -1,5 +1,7 @@
 #include "apps/rve/experiment_options.h"
 
+#include "apps/cli/plot.h"
+
 #include <system_error>
 
 namespace rve
@@ -19,11 +21,7 @@ void add_experiment_options(ArgumentParser &p, std::uint64_t default_seed, int d
   p.add_string("out", "output directory (created if missing)", std::nullopt);
   p.add_int("threads", "worker threads (results are identical for any count)", 1);
   p.add_flag("quick", "reduced run (see the command's description)");
-  p.add_flag("no-plot", "do not run the plot script");
-  p.add_string("python",
-               "Python interpreter of the plot script (default: $FEDEM_PYTHON, else "
-               "/usr/bin/python3 when it exists)",
-               "");
+  add_plot_options(p, "do not run the plot script");
 }
 
 ExperimentOptions read_experiment_options(const ArgumentParser &p)
@@ -34,12 +32,8 @@ ExperimentOptions read_experiment_options(const ArgumentParser &p)
   if (samples < 1 || samples > 1000)
     throw UsageError("argument --samples: " + std::to_string(samples) +
                      " is outside the allowed range [1, 1000]");
-  o.samples               = static_cast<int>(samples);
-  const long long threads = p.get_int("threads");
-  if (threads < 1 || threads > 256)
-    throw UsageError("argument --threads: " + std::to_string(threads) +
-                     " is outside the allowed range [1, 256]");
-  o.threads = static_cast<int>(threads);
+  o.samples = static_cast<int>(samples);
+  o.threads = read_thread_count(p);
   o.out     = p.get_string("out");
   if (o.out.empty())
     throw UsageError("argument --out: empty directory name");

@@ -1,7 +1,6 @@
 # dem_demo: isotropic then axial wall compression of a Voronoi perfect packing.
 add_executable(dem_demo wall_compression.cc)
 target_link_libraries(dem_demo PRIVATE dem apps_cli)
-target_compile_definitions(dem_demo PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Smoke run of a tiny sample: the program must finish and write summary.json with status ok.
 set(DEMO_SMOKE_DIR ${CMAKE_BINARY_DIR}/tests/demo_smoke)

@@ -20,11 +20,13 @@
 ///
 /// Outputs in DIR: summary.json, history.csv, snapshot.svg and final_{grains,contacts}.csv
 /// (end of the run), isotropic.svg and isotropic_{grains,contacts}.csv, and the PNGs of
-/// scripts/plot_demo.py when /usr/bin/python3 with matplotlib is available.
+/// scripts/plot_demo.py (found in share/fedem/scripts beside the program's bin/) when a
+/// Python with matplotlib is available (--python, $FEDEM_PYTHON or /usr/bin/python3).
 /// Exit codes: 0 success, 1 run-time failure (a failed step: status in summary.json),
 /// 2 bad command line.
 
 #include "apps/cli/cli.h"
+#include "apps/cli/plot.h"
 #include "dem/homogenization.h"
 #include "dem/packing.h"
 #include "dem/snapshot.h"
@@ -141,13 +143,6 @@ void set_wall_velocity(Assembly &a, int w, double v)
     s.d[k][w] = 0;
 }
 
-bool matplotlib_available()
-{
-  if (!std::filesystem::exists("/usr/bin/python3"))
-    return false;
-  return std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
-}
-
 int run(const std::vector<std::string> &args)
 {
   rve::ArgumentParser p(
@@ -169,7 +164,7 @@ int run(const std::vector<std::string> &args)
   p.add_double("ke-tol", "isotropic equilibrium: kinetic / elastic energy below this", 1e-4);
   p.add_double("axial-strain", "axial strain of the axial phase (from the isotropic state)", 0.03);
   p.add_double("rate", "axial strain rate of the axial phase [1/s]", 0.1);
-  p.add_flag("no-plot", "do not run scripts/plot_demo.py");
+  rve::add_plot_options(p, "do not run the plot script plot_demo.py");
   if (!p.parse(args))
     return 0;
 
@@ -394,19 +389,8 @@ int run(const std::vector<std::string> &args)
     f << '\n';
   }
 
-  if (p.get_flag("no-plot"))
-    ;
-  else if (matplotlib_available())
-    {
-      const std::string cmd =
-          "/usr/bin/python3 '" FEDEM_SOURCE_DIR "/scripts/plot_demo.py' '" + dir.string() + "'";
-      if (std::system(cmd.c_str()) != 0)
-        std::cerr << "dem_demo: plot_demo.py failed; the data in " << dir << " are complete\n";
-    }
-  else
-    std::cerr << "dem_demo: /usr/bin/python3 with matplotlib not found, no PNG plots (the data "
-                 "in "
-              << dir << " are complete)\n";
+  if (!p.get_flag("no-plot"))
+    rve::run_plot_script("dem_demo", "plot_demo.py", dir, p.get_string("python"));
   return result.ok() ? 0 : 1;
 }
 } // namespace
