@@ -11,15 +11,14 @@ if(TARGET fedem)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
 endif()
 fedem_add_test(NAME test_compare_tangents_unit
-               SOURCES test_compare_tangents_unit.cc ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc
-               LIBS coupling lab apps_cli LABELS unit TIMEOUT 60)
-target_compile_definitions(test_compare_tangents_unit PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# compare-tangents at a point of a tiny coupled run's checkpoint.
-fedem_add_test(NAME test_compare_tangents_checkpoint
-               SOURCES test_compare_tangents_checkpoint.cc mpi_environment.cc
-                       ${CMAKE_SOURCE_DIR}/apps/fedem/compare_tangents.cc
-               LIBS coupling lab apps_cli LABELS regression TIMEOUT 120)
-target_compile_definitions(test_compare_tangents_checkpoint PRIVATE FEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+               SOURCES test_compare_tangents_unit.cc
+               LIBS studies LABELS unit TIMEOUT 60)
+# compare-tangents at a point of a tiny coupled run's checkpoint (the command line included).
+if(TARGET fedem_commands)
+  fedem_add_test(NAME test_compare_tangents_checkpoint
+                 SOURCES test_compare_tangents_checkpoint.cc mpi_environment.cc
+                 LIBS fedem_commands coupling LABELS regression TIMEOUT 120)
+endif()
 
 fedem_add_test(NAME test_coupling_solver
                SOURCES test_coupling_solver.cc mpi_environment.cc

@@ -1,4 +1,4 @@
-// `fedem compare-tangents --checkpoint FILE --point K` (apps/fedem/compare_tangents.h): a
+// `fedem compare-tangents --checkpoint FILE --point K` (studies/compare_tangents.h): a
 // tiny coupled run (one Q1 element, 4 RVEs of 4×4 grains with per-point seeds, 5e-5 axial strain)
 // writes a checkpoint and its per-point output; compare-tangents at point K reports that
 // point's committed RVE stress (equal to the run's stress and to its per-point VTU to

@@ -1,7 +1,7 @@
-// Pieces of `fedem compare-tangents` (apps/fedem/compare_tangents.h): the strain response
-// of a Voigt tangent in the thesis's (p, q)/(de, dγ) plane (MODEL.md §0, §7) and the reader
-// of `rve envelope`'s fits.csv.
-#include "apps/fedem/compare_tangents.h"
+// Pieces of the tangent comparison (studies/compare_tangents.h): the strain response of a
+// Voigt tangent in the thesis's (p, q)/(de, dγ) plane (MODEL.md §0, §7) and the reader of
+// `rve envelope`'s fits.csv (lab/envelope_experiment.h).
+#include "studies/compare_tangents.h"
 
 #include "lab/envelope_analysis.h"
 
@@ -38,7 +38,7 @@ TEST(CompareTangents, IsotropicResponseIsTheThesisTensor)
   for (const double theta : rve::uniform_directions(16))
     {
       const Eigen::Vector2d ds(16 * std::cos(theta), 16 * std::sin(theta));
-      const Eigen::Vector2d got  = fedem::voigt_strain_response(isotropic_2d(e, nu), ds);
+      const Eigen::Vector2d got  = studies::voigt_strain_response(isotropic_2d(e, nu), ds);
       const Eigen::Vector2d want = k.compliance() * ds;
       EXPECT_LT((got - want).norm(), 1e-12 * want.norm()) << theta;
     }
@@ -52,11 +52,11 @@ TEST(CompareTangents, AxisOneIsY)
   c(0, 0)                 = 100e6;
   c(1, 1)                 = 10e6;
   c(2, 2)                 = 5e6;
-  const Eigen::Vector2d r = fedem::voigt_strain_response(c, Eigen::Vector2d(10, 10));
+  const Eigen::Vector2d r = studies::voigt_strain_response(c, Eigen::Vector2d(10, 10));
   EXPECT_NEAR(r[0], 2 * 10 / 10e6, 1e-18);
   EXPECT_NEAR(r[1], 2 * 10 / 10e6, 1e-18);
   c(1, 1) = 0;
-  EXPECT_TRUE(std::isnan(fedem::voigt_strain_response(c, Eigen::Vector2d(10, 10))[0]));
+  EXPECT_TRUE(std::isnan(studies::voigt_strain_response(c, Eigen::Vector2d(10, 10))[0]));
 }
 
 TEST(CompareTangents, ReadsFitsCsv)
@@ -68,7 +68,7 @@ TEST(CompareTangents, ReadsFitsCsv)
          "0.05,elastoplastic,,,,,,,40e6,0.1,0.05,30,60,20e6\n"
          "0.08,hypoplastic,5e-8,-1e-8,-2e-8,6e-8,1e-8,2e-8,,,,,,\n";
   }
-  const fedem::EnvelopeFits fits = fedem::read_envelope_fits(name);
+  const rve::EnvelopeFits fits = rve::read_envelope_fits(name);
   ASSERT_TRUE(fits.elastoplastic && fits.hypoplastic);
   EXPECT_EQ(fits.elastoplastic->youngs_modulus, 40e6);
   EXPECT_EQ(fits.elastoplastic->flow_direction_deg, 60);
@@ -80,12 +80,12 @@ TEST(CompareTangents, ReadsFitsCsv)
     std::ofstream f(name);
     f << "law,E_Pa\nelastoplastic,1\n";
   }
-  EXPECT_THROW(fedem::read_envelope_fits(name), std::runtime_error);
+  EXPECT_THROW(rve::read_envelope_fits(name), std::runtime_error);
   {
     std::ofstream f(name);
     f << "law,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa,M11,M12,M21,M22,m1,m2,residual\n"
          "elastoplastic,4x,0,0,0,0,1,,,,,,,0\n";
   }
-  EXPECT_THROW(fedem::read_envelope_fits(name), std::runtime_error);
+  EXPECT_THROW(rve::read_envelope_fits(name), std::runtime_error);
   std::remove(name);
 }
