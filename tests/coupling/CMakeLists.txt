@@ -55,6 +55,23 @@ fedem_add_test(NAME test_cross_check
                SOURCES test_cross_check.cc mpi_environment.cc
                LIBS coupling LABELS regression TIMEOUT 300)
 
+# A one-element DEM RVE run against its committed summary, as the fem examples are checked:
+# status, n_dofs, n_steps, the RVE counts and the Newton iterations exactly; the reaction
+# history, the RVE updates and DEM steps, void ratio and initial stress within 1e-6.
+if(TARGET fedem)
+  add_test(NAME coupling_example_one_element_dem
+           COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
+                   -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.prm
+                   -DOUT=${CMAKE_BINARY_DIR}/tests/coupling_example_one_element_dem
+                   -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.summary.json
+                   -DRTOL=1e-6
+                   "-DEXACT=n_rves;grains_per_rve;newton_iterations;step_cuts;tangent_method"
+                   "-DCLOSE=reaction_force_history_N_per_m;rve_updates;rve_dem_steps;rve_void_ratio;rve_initial_stress_xx_Pa;rve_initial_stress_yy_Pa"
+                   -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
+  set_tests_properties(coupling_example_one_element_dem PROPERTIES LABELS regression TIMEOUT 300
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+endif()
+
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).
 if(TARGET fedem)
   foreach(case "bad_probe_size|Probe size" "bad_seed_policy|Seed policy")

@@ -1,7 +1,9 @@
 # Runs an example .prm with its output redirected to OUT and compares its
 # summary.json with a committed reference: status, n_dofs and n_steps exactly,
-# the final reaction force within RTOL relative.
-# Usage: cmake -DFEDEM=... -DPRM=... -DOUT=dir -DREFERENCE=file.json -DRTOL=1e-6 -P check_example.cmake
+# the final reaction force within RTOL relative; optionally the keys of EXACT as
+# written (numbers, arrays) and the numbers or number arrays of CLOSE each within RTOL.
+# Usage: cmake -DFEDEM=... -DPRM=... -DOUT=dir -DREFERENCE=file.json -DRTOL=1e-6
+#              [-DEXACT="k1;k2"] [-DCLOSE="k3;k4"] -P check_example.cmake
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${FEDEM} run ${PRM} --output-directory ${OUT}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -10,19 +12,42 @@ if(NOT rc EQUAL 0)
 endif()
 file(READ ${OUT}/summary.json got)
 file(READ ${REFERENCE} want)
-foreach(key status n_dofs n_steps)
+foreach(key status n_dofs n_steps ${EXACT})
   string(JSON g GET "${got}" ${key})
   string(JSON w GET "${want}" ${key})
   if(NOT g STREQUAL w)
     message(FATAL_ERROR "${key}: got ${g}, reference ${w}")
   endif()
 endforeach()
+# |g - w| <= RTOL |w|; CMake has no floating-point arithmetic: compare with awk.
+function(check_close what g w)
+  execute_process(COMMAND awk "BEGIN { d = (${g}) - (${w}); if (d < 0) d = -d; a = (${w}); if (a < 0) a = -a; exit (d <= ${RTOL} * a) ? 0 : 1 }"
+                  RESULT_VARIABLE close)
+  if(NOT close EQUAL 0)
+    message(FATAL_ERROR "${what}: got ${g}, reference ${w} (rtol ${RTOL})")
+  endif()
+endfunction()
 string(JSON g GET "${got}" reaction_force_N_per_m)
 string(JSON w GET "${want}" reaction_force_N_per_m)
-# CMake has no floating-point arithmetic: compare with awk.
-execute_process(COMMAND awk "BEGIN { d = (${g}) - (${w}); if (d < 0) d = -d; a = (${w}); if (a < 0) a = -a; exit (d <= ${RTOL} * a) ? 0 : 1 }"
-                RESULT_VARIABLE close)
-if(NOT close EQUAL 0)
-  message(FATAL_ERROR "reaction_force_N_per_m: got ${g}, reference ${w} (rtol ${RTOL})")
-endif()
+check_close(reaction_force_N_per_m "${g}" "${w}")
+foreach(key ${CLOSE})
+  string(JSON type TYPE "${want}" ${key})
+  if(type STREQUAL "ARRAY")
+    string(JSON n LENGTH "${want}" ${key})
+    string(JSON m LENGTH "${got}" ${key})
+    if(NOT n EQUAL m)
+      message(FATAL_ERROR "${key}: ${m} entries, reference ${n}")
+    endif()
+    math(EXPR last "${n} - 1")
+    foreach(i RANGE ${last})
+      string(JSON g GET "${got}" ${key} ${i})
+      string(JSON w GET "${want}" ${key} ${i})
+      check_close("${key}[${i}]" "${g}" "${w}")
+    endforeach()
+  else()
+    string(JSON g GET "${got}" ${key})
+    string(JSON w GET "${want}" ${key})
+    check_close(${key} "${g}" "${w}")
+  endif()
+endforeach()
 message(STATUS "${PRM}: reaction ${g} N/m (reference ${w})")
