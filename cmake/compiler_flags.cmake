@@ -12,6 +12,18 @@ if(FEDEM_SANITIZE)
   target_link_options(fedem_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/README.md): every target instrumented for coverage and ASan; the
+# fuzzers themselves add -fsanitize=fuzzer (its main). Clang only.
+option(FEDEM_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
+if(FEDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FEDEM_FUZZ=ON needs clang (CMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  target_compile_options(fedem_flags INTERFACE
+    -fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer -g)
+  target_link_options(fedem_flags INTERFACE -fsanitize=address)
+endif()
+
 # deal.II's cache initialisation empties CMAKE_CXX_FLAGS_<CONFIG> (its own flags travel with
 # deal_ii_setup_target), so the optimisation level of our own targets is set here.
 target_compile_options(fedem_flags INTERFACE

@@ -1,3 +1,4 @@
+#include "restart_refused.h"
 #include "solver_impl.h"
 
 #include <deal.II/base/mpi.h>
@@ -259,9 +260,17 @@ void QuasiStaticSolver::Impl::save_checkpoint(const LoadStepper &stepper, const 
 
 void QuasiStaticSolver::Impl::load_checkpoint(LoadStepper &stepper, RunSummary &summary)
 {
-  const BlobFile f      = read_blob_file(settings.restart_file);
-  const auto     refuse = [this](const std::string &why) {
-    throw std::runtime_error("checkpoint '" + settings.restart_file + "' refused: " + why);
+  BlobFile f;
+  try
+    {
+      f = read_blob_file(settings.restart_file);
+    }
+  catch (const std::runtime_error &e)
+    {
+      throw RestartRefused(e.what());
+    }
+  const auto refuse = [this](const std::string &why) {
+    throw RestartRefused("checkpoint '" + settings.restart_file + "' refused: " + why);
   };
   {
     std::istringstream expected(checkpoint_header()), found(f.header);
@@ -327,12 +336,13 @@ void QuasiStaticSolver::Impl::load_checkpoint(LoadStepper &stepper, RunSummary &
           q.material->load_committed_state(r.material_state);
         }
     }
-  catch (const std::runtime_error &e)
+  catch (const RestartRefused &)
     {
-      const std::string what = e.what();
-      if (what.find("refused") != std::string::npos)
-        throw;
-      refuse(what);
+      throw;
+    }
+  catch (const std::exception &e)
+    {
+      refuse(e.what());
     }
   summary.first_step = stepper.step();
   pcout << "restarted from " << settings.restart_file << " after step " << stepper.step()

@@ -407,6 +407,9 @@ RunParameters read_parameters(const std::string &filename, const MaterialPlugins
 {
   if (!std::filesystem::exists(filename))
     throw std::runtime_error("parameter file '" + filename + "' does not exist");
+  // a directory opens as an empty stream: the run would go on with the defaults
+  if (!std::filesystem::is_regular_file(filename))
+    throw std::runtime_error("parameter file '" + filename + "' is not a regular file");
   const std::string base = std::filesystem::absolute(filename).parent_path().string();
   return parse_with([&filename](ParameterHandler &prm) { prm.parse_input(filename, "", false); },
                     "'" + filename + "'",

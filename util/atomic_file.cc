@@ -61,9 +61,16 @@ std::string read_file(const std::string &path)
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw std::runtime_error("cannot open '" + path + "' for reading");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad())
-    throw std::runtime_error("cannot read '" + path + "'");
-  return bytes;
+  try
+    {
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (in.bad())
+        throw std::runtime_error("read error");
+      return bytes;
+    }
+  catch (const std::exception &e) // libstdc++ throws from underflow, e.g. for a directory
+    {
+      throw std::runtime_error("cannot read '" + path + "': " + e.what());
+    }
 }
 } // namespace util

@@ -1,6 +1,7 @@
 #include "compare_tangents.h"
 #include "coupling/parameters.h"
 #include "fem/parameters.h"
+#include "fem/restart_refused.h"
 #include "fem/solver.h"
 #include "util/atomic_file.h"
 
@@ -111,7 +112,17 @@ int run_command(const std::vector<std::string> &args)
           : fem::make_programme(parameters);
   fem::QuasiStaticSolver solver(
       MPI_COMM_WORLD, parameters.settings, programme, material, std::cout);
-  const fem::RunSummary summary = solver.run();
+  fem::RunSummary summary;
+  try
+    {
+      summary = solver.run();
+    }
+  catch (const fem::RestartRefused &e)
+    {
+      if (root_rank())
+        std::cerr << "fedem: error: " << e.what() << '\n';
+      return 2;
+    }
   if (root_rank())
     {
       std::filesystem::create_directories(parameters.settings.output_directory);
@@ -177,7 +188,7 @@ int main(int argc, char **argv)
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help")
     {
       if (root_rank())
-        print_help(std::cout);
+        print_help(args.empty() ? std::cerr : std::cout);
       return args.empty() ? 2 : 0;
     }
   const auto it = subcommands().find(args[0]);

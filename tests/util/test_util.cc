@@ -97,6 +97,22 @@ TEST(AtomicFile, FailedWriteKeepsTheOldFileAndNamesIt)
   EXPECT_THROW(util::read_file(missing), std::runtime_error);
 }
 
+TEST(AtomicFile, ReadingADirectoryNamesIt)
+{
+  TempDir           dir;
+  const std::string sub = dir.file("sub");
+  fs::create_directories(sub);
+  try
+    {
+      util::read_file(sub);
+      ADD_FAILURE() << "reading a directory as a file succeeded";
+    }
+  catch (const std::runtime_error &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("'" + sub + "'"), std::string::npos) << e.what();
+    }
+}
+
 TEST(ParallelFor, EveryIndexOnceAndResultsIndependentOfThreads)
 {
   const std::size_t   n = 1000;

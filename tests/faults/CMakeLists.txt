@@ -1,0 +1,44 @@
+# Fault tests (issue 17, README "Reliability"): kill at any moment and the bad-input corpus.
+if(EXISTS /usr/bin/python3)
+  set(FAULTS_PYTHON /usr/bin/python3)
+else()
+  find_program(FAULTS_PYTHON NAMES python3 REQUIRED)
+endif()
+set(FAULTS_PRM ${CMAKE_CURRENT_SOURCE_DIR}/tiny_coupled.prm)
+set(FAULTS_WORK ${CMAKE_BINARY_DIR}/tests/faults)
+set(FAULTS_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+
+# SIGKILL a checkpointed coupled run at seeded random moments, restart, compare.
+add_test(NAME faults_kill_restart
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.sh $<TARGET_FILE:fedem> ${FAULTS_PRM}
+                 ${FAULTS_WORK}/kill 2 1)
+set_tests_properties(faults_kill_restart PROPERTIES LABELS regression TIMEOUT 240
+                     ENVIRONMENT "${FAULTS_ENV}")
+add_test(NAME faults_kill_restart_20
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.sh $<TARGET_FILE:fedem> ${FAULTS_PRM}
+                 ${FAULTS_WORK}/kill_20 20 17)
+set_tests_properties(faults_kill_restart_20 PROPERTIES LABELS slow TIMEOUT 2400
+                     ENVIRONMENT "${FAULTS_ENV}")
+
+# The bad-input corpus: one ctest case per row of bad_input.table; the good state and
+# checkpoints it damages are those of the fuzz corpus (fuzz/README.md).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.table)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.table table)
+string(REGEX MATCHALL "\n[a-z][a-z0-9_]* \\|" rows "\n${table}")
+foreach(row ${rows})
+  string(REGEX REPLACE "[\n |]" "" name "${row}")
+  add_test(NAME faults_bad_input_${name}
+           COMMAND ${FAULTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_input.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.table ${name}
+                   --fedem $<TARGET_FILE:fedem> --rve $<TARGET_FILE:rve>
+                   --replay $<TARGET_FILE:fuzz_replay> --prm ${FAULTS_PRM}
+                   --state ${PROJECT_SOURCE_DIR}/fuzz/corpus/state/valid_prepared_3x3.h5
+                   --checkpoint ${PROJECT_SOURCE_DIR}/fuzz/corpus/checkpoint/valid_elastic_step1.h5
+                   --dem-checkpoint ${PROJECT_SOURCE_DIR}/fuzz/corpus/checkpoint/valid_dem_rve_step1.h5
+                   --work ${FAULTS_WORK}/bad_input --timeout 50)
+  set_tests_properties(faults_bad_input_${name} PROPERTIES LABELS unit TIMEOUT 60
+                       ENVIRONMENT "${FAULTS_ENV}")
+endforeach()
+list(LENGTH rows n_rows)
+message(STATUS "bad-input corpus: ${n_rows} cases")
