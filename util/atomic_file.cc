@@ -3,7 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -12,6 +15,26 @@ namespace util
 {
 namespace
 {
+/// Test hook of the fault tests (tests/faults/write_failure.sh): with FEDEM_FAULT_WRITE =
+/// "<text>:<n>" the n-th replacement (counted from 1 in this process) of a file whose path
+/// contains <text> fails as a full disk would: its temporary file is cut to half its size
+/// and the write reports an error.
+bool injected_write_failure(const std::string &path)
+{
+  static const std::pair<std::string, long> rule = []() -> std::pair<std::string, long> {
+    const char *spec = std::getenv("FEDEM_FAULT_WRITE");
+    if (!spec)
+      return {"", 0};
+    const std::string text(spec);
+    const auto        colon = text.rfind(':');
+    if (colon == std::string::npos)
+      return {"", 0};
+    return {text.substr(0, colon), std::atol(text.c_str() + colon + 1)};
+  }();
+  static std::atomic<long> count{0};
+  return rule.second > 0 && path.find(rule.first) != std::string::npos && ++count == rule.second;
+}
+
 void sync_to_disk(const std::string &path)
 {
   const int fd = ::open(path.c_str(), O_RDONLY);
@@ -31,6 +54,11 @@ void replace_file_atomically(const std::string                                 &
   try
     {
       write(tmp);
+      if (injected_write_failure(path))
+        {
+          std::filesystem::resize_file(tmp, std::filesystem::file_size(tmp) / 2);
+          throw std::runtime_error("no space left on device (injected by FEDEM_FAULT_WRITE)");
+        }
       sync_to_disk(tmp);
       if (std::rename(tmp.c_str(), path.c_str()) != 0)
         throw std::runtime_error("cannot rename '" + tmp + "' to it");

@@ -42,3 +42,10 @@ foreach(row ${rows})
 endforeach()
 list(LENGTH rows n_rows)
 message(STATUS "bad-input corpus: ${n_rows} cases")
+
+# A checkpoint write failing half-way (injected): the previous checkpoint stays intact.
+add_test(NAME faults_checkpoint_write_failure
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/write_failure.sh $<TARGET_FILE:fedem> ${FAULTS_PRM}
+                 ${FAULTS_WORK}/write_failure)
+set_tests_properties(faults_checkpoint_write_failure PROPERTIES LABELS unit TIMEOUT 120
+                     ENVIRONMENT "${FAULTS_ENV}")

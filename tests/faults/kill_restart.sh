@@ -1,10 +1,10 @@
 #!/bin/bash
 # Kill at any moment: a coupled `fedem run` with a checkpoint after every step is killed
 # (SIGKILL) at N seeded random moments, one fresh run per trial, the trials cycling through
-# three kinds of moment: (1) uniform in [5 %, 95 %] of the uninterrupted run's duration
-# (preparation included), (2) uniform within the load steps (after the first checkpoint,
-# before the last step's end), (3) during a checkpoint write (0-3 ms after the K-th
-# appearance of checkpoint.h5.tmp, K random). Each killed run is restarted from its last
+# three kinds of moment: (1) during a checkpoint write (0-3 ms after the K-th appearance of
+# checkpoint.h5.tmp, K random), (2) uniform within the load steps (after the first
+# checkpoint, before the last step's end), (3) uniform in [5 %, 95 %] of the uninterrupted
+# run's duration (the RVE preparation included). Each killed run is restarted from its last
 # checkpoint (from scratch when it had none) in the same output directory until it
 # finishes, and compared with the uninterrupted run: every number of every output except
 # timing keys (compare_outputs.py). Last line: "killed N, restarted N, identical N"; exits 1
@@ -42,9 +42,10 @@ for trial in $(seq 1 "$n"); do
     pid=$!
     case $((trial % 3)) in
       1)
-        ms=$(((duration_ms * (5 + RANDOM % 91) / 100) >> (attempt - 1)))
-        how="at $ms ms"
-        result=$("$py" "$here/kill_at.py" $pid after "$(seconds $ms)")
+        k=$((1 + RANDOM % steps))
+        us=$((100 * (RANDOM % 31)))
+        how="$us us into checkpoint write $k"
+        result=$("$py" "$here/kill_at.py" $pid write "$dir/checkpoint.h5.tmp" $k "0.$(printf '%06d' $us)")
         ;;
       2)
         ms=$(((step_ms * (RANDOM % 91) / 100) >> (attempt - 1)))
@@ -52,10 +53,9 @@ for trial in $(seq 1 "$n"); do
         result=$("$py" "$here/kill_at.py" $pid write "$dir/checkpoint.h5" 1 "$(seconds $ms)")
         ;;
       0)
-        k=$((1 + RANDOM % steps))
-        us=$((100 * (RANDOM % 31)))
-        how="$us us into checkpoint write $k"
-        result=$("$py" "$here/kill_at.py" $pid write "$dir/checkpoint.h5.tmp" $k "0.$(printf '%06d' $us)")
+        ms=$(((duration_ms * (5 + RANDOM % 91) / 100) >> (attempt - 1)))
+        how="at $ms ms"
+        result=$("$py" "$here/kill_at.py" $pid after "$(seconds $ms)")
         ;;
     esac
     wait $pid 2> /dev/null
