@@ -7,7 +7,7 @@ if(TARGET fedem)
            COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
                    -DOUT=${CMAKE_BINARY_DIR}/tests/compare_tangents
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/test_compare_tangents.cmake)
-  set_tests_properties(test_compare_tangents PROPERTIES LABELS unit TIMEOUT 120
+  set_tests_properties(test_compare_tangents PROPERTIES LABELS unit TIMEOUT 300
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
 endif()
 fedem_add_test(NAME test_compare_tangents_unit

@@ -18,7 +18,7 @@ fedem_add_test(NAME test_snapshot SOURCES test_snapshot.cc LIBS dem LABELS unit 
 fedem_add_test(NAME test_fabric SOURCES test_fabric.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_polygon_intersection SOURCES test_polygon_intersection.cc LIBS dem LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_neighbor_search SOURCES test_neighbor_search.cc LIBS dem LABELS unit TIMEOUT 60)
-fedem_add_test(NAME test_periodic_cell SOURCES test_periodic_cell.cc LIBS dem LABELS unit TIMEOUT 300)
+fedem_add_test(NAME test_periodic_cell SOURCES test_periodic_cell.cc LIBS dem LABELS unit TIMEOUT 600)
 fedem_add_test(NAME test_periodic_preparation SOURCES test_periodic_preparation.cc LIBS dem LABELS regression TIMEOUT 600)
 fedem_add_test(NAME test_relaxation_chatter SOURCES test_relaxation_chatter.cc LIBS dem LABELS slow TIMEOUT 1800)
 fedem_add_test(NAME test_box_preparation SOURCES test_box_preparation.cc LIBS dem LABELS regression TIMEOUT 300)

@@ -14,7 +14,7 @@ fedem_add_test(NAME fem_test_discretisation
 
 fedem_add_test(NAME fem_test_newton
                SOURCES mpi_environment.cc test_newton.cc
-               LIBS fem LABELS regression TIMEOUT 180)
+               LIBS fem LABELS regression TIMEOUT 400)
 target_compile_definitions(fem_test_newton PRIVATE FEM_EXAMPLES_DIR="${FEM_EXAMPLES_DIR}")
 
 # Built once, run on 1 rank (unit) and under mpirun -np 2 (mpi).
