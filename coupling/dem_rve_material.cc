@@ -188,8 +188,11 @@ fem::MaterialResponse DemRveMaterial::evaluate_committed(const fem::TangentKind 
   if (sample % parameters_.noise_sample_interval == 0)
     {
       dem::PeriodicRveState      relaxed = committed_;
-      const dem::RveUpdateResult r       = dem::deform_rve(
-          parameters_, relaxed, committed_.strain, dem::rve_ramp_time(parameters_, {}));
+      const dem::RveUpdateResult r =
+          dem::deform_rve(parameters_,
+                          relaxed,
+                          committed_.strain,
+                          dem::rve_ramp_time(parameters_, dem::Voigt3::Zero()));
       last_total_steps_ += r.steps;
       if (r.status == dem::RveStatus::ok || r.status == dem::RveStatus::stagnated)
         statistics_.noise_level = std::max(
