@@ -55,6 +55,7 @@ Assembly &Assembly::operator=(const Assembly &other)
   contacts_               = other.contacts_;
   wall_contacts_          = other.wall_contacts_;
   candidates_             = other.candidates_;
+  separating_             = other.separating_;
   built_positions_        = other.built_positions_;
   neighbors_valid_        = other.neighbors_valid_;
   skin_                   = other.skin_;
@@ -497,6 +498,7 @@ void Assembly::update_neighbors()
     }
   find_candidate_pairs(
       built_positions_, radius, skin_, periodic_, cell_, candidates_, neighbor_work_);
+  separating_.assign(candidates_.size(), no_separating_edge);
   built_cell_      = cell_;
   neighbors_valid_ = true;
 }
@@ -570,13 +572,14 @@ void Assembly::evaluate_candidates(std::size_t           begin,
       while (old < contacts_.size() && contacts_[old].key < cand)
         ++old;
       const bool had = old < contacts_.size() && contacts_[old].key == cand;
-      evaluate_pair(cand, had ? &contacts_[old].history : nullptr, out);
+      evaluate_pair(cand, had ? &contacts_[old].history : nullptr, out, separating_[k]);
     }
 }
 
 bool Assembly::evaluate_pair(const CandidatePair  &cand,
                              const ContactHistory *old,
-                             std::vector<Contact> &out) const
+                             std::vector<Contact> &out,
+                             std::int8_t          &separating) const
 {
   const int    i = cand.i, j = cand.j;
   const Vec2   shift = image_shift(cand);
@@ -602,9 +605,15 @@ bool Assembly::evaluate_pair(const CandidatePair  &cand,
         shifted[k] = vj[k] + shift;
       vj = shifted.data();
     }
+  if (separating != no_separating_edge && separated_by(vi, ni, vj, nj, separating))
+    return false;
   ConvexOverlap ov;
   if (!intersect_convex(vi, ni, vj, nj, ov))
-    return false;
+    {
+      separating = static_cast<std::int8_t>(separating_edge(vi, ni, vj, nj));
+      return false;
+    }
+  separating = no_separating_edge;
 
   Contact &c = out.emplace_back();
   c.key      = cand;
@@ -659,7 +668,9 @@ void Assembly::compute_forces(StepResult &result)
   // sums see the same terms in the same order for any partition, so every thread count
   // gives the same bits.
   const std::size_t nc = candidates_.size();
-  const int         n_threads =
+  if (separating_.size() != nc)
+    separating_.assign(nc, no_separating_edge);
+  const int n_threads =
       static_cast<int>(std::min<std::size_t>(threads_, std::max<std::size_t>(1, nc / 64)));
   if (n_threads <= 1)
     evaluate_candidates(0, nc, contact_buffer_);

@@ -236,10 +236,14 @@ private:
   void compute_forces(StepResult &result);
   /// Narrow phase and contact law of candidate pair `cand` at the predicted state; `old` is
   /// its history (null for a new contact). Appends the contact to out and returns true when
-  /// the grains overlap. Reads the assembly only (safe to call from several threads).
+  /// the grains overlap. `separating` is the pair's separating-edge cache (temporal
+  /// coherence, polygon_intersection.h: tested before the clip, set when the clip finds no
+  /// overlap); it changes no result. Reads the assembly only otherwise (safe to call from
+  /// several threads, each on its own pairs).
   bool evaluate_pair(const CandidatePair  &cand,
                      const ContactHistory *old,
-                     std::vector<Contact> &out) const;
+                     std::vector<Contact> &out,
+                     std::int8_t          &separating) const;
   /// Evaluates candidates_[begin, end) into out (cleared), in order.
   void evaluate_candidates(std::size_t begin, std::size_t end, std::vector<Contact> &out) const;
   void update_world_vertices();
@@ -265,9 +269,12 @@ private:
   std::vector<Contact>       contacts_; ///< active contacts, sorted by key
   std::vector<WallContact>   wall_contacts_;
   std::vector<CandidatePair> candidates_;
-  std::vector<Vec2>          built_positions_;
-  bool                       neighbors_valid_ = false;
-  double                     skin_            = 0;
+  /// Per candidate: last separating edge of its grains (separating_edge()), a cache that
+  /// changes no result; reset when the candidates are rebuilt.
+  mutable std::vector<std::int8_t> separating_;
+  std::vector<Vec2>                built_positions_;
+  bool                             neighbors_valid_ = false;
+  double                           skin_            = 0;
 
   std::vector<int>     vertex_offset_; ///< into world_vertices_, size n_grains + 1
   std::vector<Vec2>    world_vertices_;

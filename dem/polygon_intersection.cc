@@ -84,6 +84,48 @@ bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb)
   return ax0 < bx1 && bx0 < ax1 && ay0 < by1 && by0 < ay1;
 }
 
+namespace
+{
+/// True when every vertex of q[0..nq) lies right of the directed line e0 → e1 by more than
+/// the margin of separated_by().
+bool outside_edge(const Vec2 &e0, const Vec2 &e1, const Vec2 *q, int nq)
+{
+  const double tx = e1.x() - e0.x(), ty = e1.y() - e0.y();
+  const double t = std::abs(tx) + std::abs(ty);
+  for (int k = 0; k < nq; ++k)
+    {
+      const double d = tx * (q[k].y() - e0.y()) - ty * (q[k].x() - e0.x());
+      const double margin =
+          1e-12 * t *
+          (std::abs(q[k].x()) + std::abs(q[k].y()) + std::abs(e0.x()) + std::abs(e0.y()) + t);
+      if (!(d < -margin))
+        return false;
+    }
+  return true;
+}
+} // namespace
+
+bool separated_by(const Vec2 *a, int na, const Vec2 *b, int nb, const int code)
+{
+  if (code >= separating_edge_b)
+    {
+      const int k = code - separating_edge_b;
+      return k < nb && outside_edge(b[k], b[k + 1 == nb ? 0 : k + 1], a, na);
+    }
+  return code >= 0 && code < na && outside_edge(a[code], a[code + 1 == na ? 0 : code + 1], b, nb);
+}
+
+int separating_edge(const Vec2 *a, int na, const Vec2 *b, int nb)
+{
+  for (int k = 0; k < nb; ++k)
+    if (outside_edge(b[k], b[k + 1 == nb ? 0 : k + 1], a, na))
+      return separating_edge_b + k;
+  for (int k = 0; k < na; ++k)
+    if (outside_edge(a[k], a[k + 1 == na ? 0 : k + 1], b, nb))
+      return k;
+  return no_separating_edge;
+}
+
 bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
   out.n_vertices   = 0;
@@ -191,13 +233,14 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
       ly              = std::min(ly, a[i].y());
       hy              = std::max(hy, a[i].y());
     }
-  // Box of A: centre c, half extents (ex, ey). Every working polygon lies in it (up to
-  // rounding), so a half-plane that contains the box with a margin far above rounding
-  // contains the working polygon, and clip_half_plane would return false for it.
-  const double cx = 0.5 * (lx + hx), cy = 0.5 * (ly + hy);
-  const double ex = 0.5 * (hx - lx), ey = 0.5 * (hy - ly);
-  const double scale = std::abs(cx) + std::abs(cy) + ex + ey;
-  int          cur   = 0;
+  // Box of the working polygon: centre c, half extents (ex, ey). A half-plane that contains
+  // the box with a margin far above rounding contains the working polygon, and
+  // clip_half_plane would return false for it. The box starts as A's and shrinks to the
+  // working polygon's after every cut (a small overlap is a small cap of A).
+  double cx = 0.5 * (lx + hx), cy = 0.5 * (ly + hy);
+  double ex = 0.5 * (hx - lx), ey = 0.5 * (hy - ly);
+  double scale = std::abs(cx) + std::abs(cy) + ex + ey;
+  int    cur   = 0;
   for (int k = 0; k < nb && buf[cur].n > 0; ++k)
     {
       const Vec2  &e0 = b[k];
@@ -210,7 +253,26 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
       if (lower > margin)
         continue;
       if (clip_half_plane(buf[cur], e0, e1, buf[1 - cur]))
-        cur = 1 - cur;
+        {
+          cur                      = 1 - cur;
+          const LabelledPolygon &w = buf[cur];
+          if (w.n == 0)
+            break;
+          lx = hx = w.v[0].x();
+          ly = hy = w.v[0].y();
+          for (int i = 1; i < w.n; ++i)
+            {
+              lx = std::min(lx, w.v[i].x());
+              hx = std::max(hx, w.v[i].x());
+              ly = std::min(ly, w.v[i].y());
+              hy = std::max(hy, w.v[i].y());
+            }
+          cx    = 0.5 * (lx + hx);
+          cy    = 0.5 * (ly + hy);
+          ex    = 0.5 * (hx - lx);
+          ey    = 0.5 * (hy - ly);
+          scale = std::abs(cx) + std::abs(cy) + ex + ey;
+        }
     }
   LabelledPolygon &p = buf[cur];
   if (p.n < 3)

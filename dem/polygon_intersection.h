@@ -36,14 +36,30 @@ struct ConvexOverlap
 /// Intersects the convex counter-clockwise polygons a[0..na) and b[0..nb) by
 /// Sutherland–Hodgman clipping of A against the half-planes of B, tracking which
 /// boundary each overlap edge lies on. Returns false (and n_vertices = 0, area = 0)
-/// when the interiors do not overlap. Half-planes of B that contain A's axis-aligned box
-/// (with a margin far above rounding) are skipped without a vertex test: the result is
-/// bit-identical to intersect_convex_full.
+/// when the interiors do not overlap. Half-planes of B that contain the axis-aligned box of
+/// the working polygon (A, then what is left of it after each cut; with a margin far above
+/// rounding) are skipped without a vertex test: the result is bit-identical to
+/// intersect_convex_full.
 bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
 
 /// The same clip with every half-plane of B tested on every working vertex: the reference
 /// of intersect_convex in tests and benchmarks.
 bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
+
+/// Code of a separating edge for separated_by(): k in [0, na) is edge k of A,
+/// separating_edge_b + k edge k of B; no_separating_edge for none.
+constexpr int separating_edge_b  = 32;
+constexpr int no_separating_edge = -1;
+
+/// True when edge `code` (separating_edge()) separates A and B by a gap far above rounding:
+/// every vertex of the other polygon lies outside that edge's half-plane by more than
+/// 1e-12 × the coordinates. Then intersect_convex returns false; the test costs one pass
+/// over the other polygon's vertices (temporal coherence: last step's separating edge).
+bool separated_by(const Vec2 *a, int na, const Vec2 *b, int nb, int code);
+
+/// An edge of A or B that separates them in the sense of separated_by(), or
+/// no_separating_edge (the boundaries overlap or touch within the margin).
+int separating_edge(const Vec2 *a, int na, const Vec2 *b, int nb);
 
 /// Quick rejection: true when the axis-aligned boxes of a and b overlap.
 bool bounding_boxes_overlap(const Vec2 *a, int na, const Vec2 *b, int nb);

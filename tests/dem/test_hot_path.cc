@@ -91,6 +91,23 @@ void expect_same_overlap(const Vec2 *a, int na, const Vec2 *b, int nb, long &n_h
     EXPECT_TRUE(same_bits(fast.crossings[k].x(), full.crossings[k].x()) &&
                 same_bits(fast.crossings[k].y(), full.crossings[k].y()))
         << "crossing " << k;
+
+  // The separating-edge cache of the contact loop: an edge it accepts (found, or any
+  // stale code) proves that the clip finds no overlap.
+  const int code = dem::separating_edge(a, na, b, nb);
+  if (code != dem::no_separating_edge)
+    {
+      EXPECT_FALSE(hr) << "separating edge " << code << " found for overlapping polygons";
+      EXPECT_TRUE(dem::separated_by(a, na, b, nb, code));
+    }
+  for (int c = 0; c < na; ++c)
+    if (dem::separated_by(a, na, b, nb, c))
+      EXPECT_FALSE(hr) << "edge " << c << " of A accepted as separating an overlap";
+  for (int c = 0; c < nb; ++c)
+    if (dem::separated_by(a, na, b, nb, dem::separating_edge_b + c))
+      EXPECT_FALSE(hr) << "edge " << c << " of B accepted as separating an overlap";
+  EXPECT_FALSE(dem::separated_by(a, na, b, nb, dem::no_separating_edge));
+  EXPECT_FALSE(dem::separated_by(a, na, b, nb, dem::separating_edge_b + nb));
 }
 
 /// Convex n-gon (3 ≤ n ≤ 12) with vertices on a circle of radius r around c.
@@ -138,6 +155,25 @@ TEST(HotPath, FastClipEqualsFullClipOnRandomPairs)
         }
     }
   EXPECT_GT(n_hits, n_pairs / 4) << "the corpus must hold many overlapping pairs";
+}
+
+TEST(HotPath, SeparatingEdgeOfDisjointPolygons)
+{
+  // A unit square and a triangle right of it: the square's edge 1 (x = 1) and the
+  // triangle's edge 2 separate them (B's edges are searched first); the triangle touching
+  // the square (gap 0) is not separated within the margin.
+  const Vec2 a[4]   = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const Vec2 far[3] = {{1.5, 0}, {2.5, 0}, {2, 1}};
+  EXPECT_EQ(dem::separating_edge(a, 4, far, 3), dem::separating_edge_b + 2);
+  EXPECT_TRUE(dem::separated_by(a, 4, far, 3, 1));
+  EXPECT_FALSE(dem::separated_by(a, 4, far, 3, 0)) << "edge 0 of the square does not separate";
+  EXPECT_EQ(dem::separating_edge(far, 3, a, 4), dem::separating_edge_b + 1);
+  const Vec2 touching[3] = {{1, 0}, {2, 0}, {1, 1}};
+  EXPECT_EQ(dem::separating_edge(a, 4, touching, 3), dem::no_separating_edge);
+  const Vec2 close[3] = {{1 + 1e-9, 0}, {2, 0}, {1 + 1e-9, 1}};
+  EXPECT_EQ(dem::separating_edge(a, 4, close, 3), dem::separating_edge_b + 2)
+      << "a gap far above rounding separates";
+  EXPECT_TRUE(dem::separated_by(a, 4, close, 3, 1));
 }
 
 /// 10×10 perfect packing in four force-controlled walls, compressed to p0.
