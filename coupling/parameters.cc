@@ -1,5 +1,9 @@
 #include "parameters.h"
 
+#include <mutex>
+#include <optional>
+#include <vector>
+
 #include "dem/voronoi_packing.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -21,6 +25,7 @@ void RvePreparationParameters::validate() const
   dem::check_range("cells", cells, 3, 100);
   dem::check_range("grain_size", grain_size, 0, 1e3, true, false);
   dem::check_range("pressure", pressure, 0, 1e10, true, false);
+  dem::check_range("template_pool_size", template_pool_size, 1, 4096);
 }
 
 void declare_dem_rve_parameters(ParameterHandler &prm)
@@ -46,13 +51,19 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "default seed, dem/sample_preparation.h).");
   prm.declare_entry("Seed policy",
                     "shared template",
-                    Selection("shared template|per point"),
+                    Selection("shared template|per point|template pool"),
                     "shared template: one sample prepared once at the problem's initial pressure "
                     "(Loading/Initial pressure), every quadrature point owns an exact copy. per "
                     "point: every quadrature point prepares its own sample the same way from "
                     "the tessellation seed point_seed(Seed, point key), the key derived from "
                     "the cell's CellId and the quadrature index (independent of ranks and "
-                    "threads).");
+                    "threads). template pool: 'Template pool size' samples, template k from "
+                    "the seed point_seed(Seed, k), each prepared once at its first use; every "
+                    "point owns a copy of the template its key selects (a mix of the key "
+                    "modulo the pool size): heterogeneous samples at the cost of a few "
+                    "preparations.");
+  prm.declare_entry(
+      "Template pool size", "16", Integer(1, 4096), "Templates of 'Seed policy' = template pool.");
   prm.declare_entry("Update protocol",
                     "fast",
                     Selection("legacy|fast|accurate"),
@@ -129,12 +140,13 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
 {
   DemRveSetup s;
   prm.enter_subsection("DEM RVE");
-  s.preparation.cells        = prm.get_integer("Cells");
-  s.preparation.grain_size   = prm.get_double("Grain size");
-  s.preparation.seed         = static_cast<std::uint64_t>(prm.get_integer("Seed"));
-  const std::string policy   = prm.get("Seed policy");
-  const std::string protocol = prm.get("Update protocol");
-  s.material.use_protocol    = protocol != "legacy";
+  s.preparation.cells              = prm.get_integer("Cells");
+  s.preparation.grain_size         = prm.get_double("Grain size");
+  s.preparation.seed               = static_cast<std::uint64_t>(prm.get_integer("Seed"));
+  const std::string policy         = prm.get("Seed policy");
+  s.preparation.template_pool_size = static_cast<int>(prm.get_integer("Template pool size"));
+  const std::string protocol       = prm.get("Update protocol");
+  s.material.use_protocol          = protocol != "legacy";
   if (s.material.use_protocol)
     s.material.protocol = dem::protocol_preset(protocol);
   s.material.strain_rate                     = prm.get_double("Strain rate");
@@ -154,8 +166,10 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.material.initial_stress_tolerance = prm.get_double("Initial stress tolerance");
   prm.leave_subsection();
 
-  s.preparation.seed_policy =
-      policy == "per point" ? SeedPolicy::per_point : SeedPolicy::shared_template;
+  s.preparation.seed_policy = policy == "per point"       ? SeedPolicy::per_point
+                              : policy == "template pool" ? SeedPolicy::template_pool
+                                                          : SeedPolicy::shared_template;
+
   if (!(preparation_pressure > 0))
     throw std::runtime_error("the DEM RVE is prepared at the problem's initial pressure: entry "
                              "'Loading/Initial pressure' = " +
@@ -181,6 +195,60 @@ std::uint64_t point_seed(const std::uint64_t base_seed, const std::uint64_t poin
   z               = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
   z               = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
   return z ^ (z >> 31);
+}
+
+int pool_index(const std::uint64_t point_key, const int pool_size)
+{
+  if (pool_size < 1)
+    throw std::invalid_argument("pool_index: pool size " + std::to_string(pool_size) +
+                                " is out of range: allowed at least 1");
+  return static_cast<int>(point_seed(0, point_key) % static_cast<std::uint64_t>(pool_size));
+}
+
+namespace
+{
+/// Templates of a pool, each prepared by the first thread that needs it.
+struct TemplatePool
+{
+  explicit TemplatePool(const RvePreparationParameters &p)
+      : parameters(p), prepared(new std::once_flag[p.template_pool_size]),
+        samples(p.template_pool_size)
+  {
+  }
+  RvePreparationParameters                        parameters;
+  std::unique_ptr<std::once_flag[]>               prepared;
+  std::vector<std::optional<dem::PreparedSample>> samples;
+};
+} // namespace
+
+DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p)
+{
+  p.validate();
+  switch (p.seed_policy)
+    {
+    case SeedPolicy::per_point:
+      return [p](const std::uint64_t key) {
+        RvePreparationParameters q = p;
+        q.seed                     = point_seed(p.seed, key);
+        return prepare_rve_template(q);
+      };
+    case SeedPolicy::template_pool:
+      {
+        auto pool = std::make_shared<TemplatePool>(p);
+        return [pool](const std::uint64_t key) {
+          const int k = pool_index(key, pool->parameters.template_pool_size);
+          std::call_once(pool->prepared[k], [&pool, k] {
+            RvePreparationParameters q = pool->parameters;
+            q.seed                     = point_seed(pool->parameters.seed, k);
+            pool->samples[k]           = prepare_rve_template(q);
+          });
+          return *pool->samples[k];
+        };
+      }
+    case SeedPolicy::shared_template:
+      break;
+    }
+  throw std::invalid_argument("point_sampler: the shared template has no point sampler");
 }
 
 dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
@@ -222,13 +290,12 @@ public:
       auto                      material = std::make_shared<DemRveMaterial>(sample, s.material);
       material->set_seed(s.preparation.seed,
                          s.preparation.seed_policy == SeedPolicy::per_point ? "per point"
-                                                                            : "shared template");
-      if (s.preparation.seed_policy == SeedPolicy::per_point)
-        material->set_point_sampler([p = s.preparation](const std::uint64_t key) {
-          RvePreparationParameters q = p;
-          q.seed                     = point_seed(p.seed, key);
-          return prepare_rve_template(q);
-        });
+                         : s.preparation.seed_policy == SeedPolicy::template_pool
+                             ? "template pool of " +
+                                   std::to_string(s.preparation.template_pool_size)
+                             : "shared template");
+      if (s.preparation.seed_policy != SeedPolicy::shared_template)
+        material->set_point_sampler(point_sampler(s.preparation));
       const fem::Voigt sigma = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()
            << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination

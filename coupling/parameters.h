@@ -19,7 +19,10 @@ namespace coupling
 enum class SeedPolicy
 {
   shared_template, ///< one sample prepared once, every quadrature point owns an exact copy
-  per_point        ///< each point prepares its own sample, seed point_seed(seed, point key)
+  per_point,       ///< each point prepares its own sample, seed point_seed(seed, point key)
+  /// template_pool_size samples, template k of seed point_seed(seed, k), each prepared once
+  /// (on first use); a point takes template pool_index(point key, size)
+  template_pool
 };
 
 /// Preparation of the RVE template by the periodic route of MODEL.md §5 (plain struct).
@@ -30,6 +33,7 @@ struct RvePreparationParameters
   std::uint64_t seed        = 1;    ///< seed of the Voronoi tessellation
   SeedPolicy    seed_policy = SeedPolicy::shared_template;
   double        pressure = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
+  int           template_pool_size = 16; ///< templates of SeedPolicy::template_pool
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -56,6 +60,16 @@ DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double prepa
 /// Tessellation seed of the quadrature point with key `point_key` (fem::point_key) under
 /// SeedPolicy::per_point: a splitmix64 mix of the base seed and the key.
 std::uint64_t point_seed(std::uint64_t base_seed, std::uint64_t point_key);
+
+/// Template of the point with key `point_key` in a pool of `pool_size` templates
+/// (SeedPolicy::template_pool): a splitmix64 mix of the key, modulo the size.
+int pool_index(std::uint64_t point_key, int pool_size);
+
+/// The point sampler of a per-point or pool seed policy (DemRveMaterial::set_point_sampler):
+/// per_point prepares the sample of seed point_seed(seed, key) at every call; template_pool
+/// prepares template k (seed point_seed(seed, k)) at its first use, once, and returns copies.
+/// Safe to call from several threads. Throws std::invalid_argument for shared_template.
+DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p);
 
 /// The RVE template: Voronoi tessellation (cells × cells, ℓ, seed) prepared by
 /// dem::prepare_periodic_sample at the preparation pressure (default rotation seed).

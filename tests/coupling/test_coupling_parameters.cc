@@ -9,9 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include "dem/state_io.h"
+
+#include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace
 {
@@ -164,6 +169,69 @@ TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
       expect_contains(m, c.value);
       expect_contains(m, c.range);
     }
+}
+
+TEST(CouplingParameters, TemplatePoolSeedPolicy)
+{
+  const auto pool =
+      setup("set Seed policy = template pool\nset Template pool size = 3\n", 160e3).preparation;
+  EXPECT_EQ(pool.seed_policy, coupling::SeedPolicy::template_pool);
+  EXPECT_EQ(pool.template_pool_size, 3);
+  const std::string m = rejection(prm("set Template pool size = 0\n"));
+  expect_contains(m, "Template pool size");
+  // every template is used, and the index depends on the key alone
+  std::set<int> used;
+  for (std::uint64_t key = 0; key < 64; ++key)
+    {
+      const int k = coupling::pool_index(key, 4);
+      ASSERT_GE(k, 0);
+      ASSERT_LT(k, 4);
+      EXPECT_EQ(k, coupling::pool_index(key, 4));
+      used.insert(k);
+    }
+  EXPECT_EQ(used.size(), 4u);
+  EXPECT_THROW(coupling::pool_index(1, 0), std::invalid_argument);
+}
+
+TEST(CouplingParameters, TemplatePoolSamplesEachTemplateOnceAndCopiesIt)
+{
+  coupling::RvePreparationParameters p;
+  p.cells              = 3;
+  p.seed               = 5;
+  p.seed_policy        = coupling::SeedPolicy::template_pool;
+  p.template_pool_size = 2;
+  const auto sampler   = coupling::point_sampler(p);
+  // two keys of each template, sampled from two threads at once
+  std::uint64_t keys[2][2] = {};
+  int           found[2]   = {0, 0};
+  for (std::uint64_t key = 0; found[0] < 2 || found[1] < 2; ++key)
+    {
+      const int k = coupling::pool_index(key, 2);
+      if (found[k] < 2)
+        keys[k][found[k]++] = key;
+    }
+  // (HDF5 is not thread-safe: the bytes are taken on this thread afterwards)
+  std::optional<dem::PreparedSample> samples[2][2];
+  std::thread                        other([&] {
+    samples[0][1] = sampler(keys[0][1]);
+    samples[1][1] = sampler(keys[1][1]);
+  });
+  samples[1][0] = sampler(keys[1][0]);
+  samples[0][0] = sampler(keys[0][0]);
+  other.join();
+  std::string bytes[2][2];
+  for (int k = 0; k < 2; ++k)
+    for (int c = 0; c < 2; ++c)
+      bytes[k][c] = dem::save_state_bytes(samples[k][c]->assembly);
+  EXPECT_EQ(bytes[0][0], bytes[0][1]) << "one template, one sample";
+  EXPECT_EQ(bytes[1][0], bytes[1][1]) << "one template, one sample";
+  EXPECT_NE(bytes[0][0], bytes[1][0]) << "two templates, two tessellations";
+  // template k is the sample of seed point_seed(seed, k)
+  coupling::RvePreparationParameters q = p;
+  q.seed                               = coupling::point_seed(p.seed, 1);
+  EXPECT_EQ(bytes[1][0], dem::save_state_bytes(coupling::prepare_rve_template(q).assembly));
+  p.seed_policy = coupling::SeedPolicy::shared_template;
+  EXPECT_THROW(coupling::point_sampler(p), std::invalid_argument);
 }
 
 TEST(CouplingParameters, PerPointSeedPolicy)
