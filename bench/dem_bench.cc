@@ -19,6 +19,7 @@
 #include "dem/packing.h"
 #include "dem/polygon.h"
 #include "dem/polygon_intersection.h"
+#include "dem/time_step_limit.h"
 #include "dem/voronoi_packing.h"
 #include "util/json_writer.h"
 
@@ -64,27 +65,9 @@ Assembly box_packing(int n, const dem::SimulationParameters &sp)
 /// Ramps the wall stresses to p0 over `ramp` steps, then holds them for `hold` steps.
 void compress(Assembly &a, double p0, long ramp, long hold)
 {
-  for (long s = 0; s < ramp + hold; ++s)
-    {
-      const double f = std::min(1.0, double(s + 1) / ramp);
-      for (int w = 0; w < a.n_walls(); ++w)
-        a.wall(w).target_stress = f * p0;
-      const dem::StepResult r = a.step();
-      if (!r.ok())
-        throw std::runtime_error("compression failed: " + r.message);
-    }
-}
-
-void fix_walls(Assembly &a)
-{
-  for (int w = 0; w < a.n_walls(); ++w)
-    {
-      a.wall(w).control           = dem::WallControl::velocity;
-      a.wall(w).velocity          = 0;
-      a.wall_motion().inv_mass[w] = 0;
-      for (int k = 1; k < dem::max_derivatives; ++k)
-        a.wall_motion().d[k][w] = 0;
-    }
+  const dem::StepResult r = dem::ramp_wall_stresses(a, p0, ramp, hold);
+  if (!r.ok())
+    throw std::runtime_error("compression failed: " + r.message);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -295,51 +278,13 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
 // ---------------------------------------------------------------------------------------
 // (c) critical time step
 
-/// True when a run of `duration` [s] at time step dt stays bounded (see the file comment).
-bool bounded_run(
-    const Assembly &base, const std::string &integrator, bool damped, double dt, double duration)
-{
-  Assembly                  a  = base;
-  dem::SimulationParameters sp = a.parameters();
-  sp.integrator                = integrator;
-  sp.time_step                 = dt;
-  if (!damped)
-    {
-      sp.contact.normal_damping     = 0;
-      sp.contact.tangential_damping = 0;
-      sp.wall_damping               = 0;
-    }
-  a.set_parameters(sp);
-  const double e_el = dem::elastic_energy(a);
-  // Random velocities with kinetic energy 0.2 e_el (fixed seed).
-  std::mt19937_64                  rng(7);
-  std::normal_distribution<double> g(0, 1);
-  dem::MotionState                &m = a.grain_motion();
-  for (std::size_t k = 0; k < m.size(); ++k)
-    m.d[1][k] = g(rng);
-  const double ke = a.kinetic_energy();
-  const double f  = std::sqrt(0.2 * e_el / ke);
-  for (std::size_t k = 0; k < m.size(); ++k)
-    m.d[1][k] *= f;
-  const double e0    = e_el + a.kinetic_energy();
-  const long   steps = std::lround(duration / dt);
-  for (long s = 0; s < steps; ++s)
-    {
-      const dem::StepResult r = a.step();
-      if (!r.ok())
-        return false;
-      if (s % 10 == 0 && a.kinetic_energy() + dem::elastic_energy(a) > 2 * e0)
-        return false;
-    }
-  return a.kinetic_energy() + dem::elastic_energy(a) <= 2 * e0;
-}
-
 struct CriticalStep
 {
   double dt_over_ts = 0; ///< largest bounded dt found (lower end of the bracket)
   double upper      = 0; ///< smallest unbounded dt found
 };
 
+/// Bisection of dem/time_step_limit.h on dt/ts in [0.02, 4].
 CriticalStep critical_step(const Assembly    &base,
                            const std::string &integrator,
                            bool               damped,
@@ -347,20 +292,13 @@ CriticalStep critical_step(const Assembly    &base,
                            double             duration,
                            int                iterations)
 {
-  double lo = 0.02, hi = 4.0;
-  if (!bounded_run(base, integrator, damped, lo * ts, duration))
-    return {0, lo};
-  if (bounded_run(base, integrator, damped, hi * ts, duration))
-    return {hi, std::numeric_limits<double>::infinity()};
-  for (int k = 0; k < iterations; ++k)
-    {
-      const double mid = std::sqrt(lo * hi);
-      if (bounded_run(base, integrator, damped, mid * ts, duration))
-        lo = mid;
-      else
-        hi = mid;
-    }
-  return {lo, hi};
+  dem::TimeStepRunSettings settings;
+  settings.integrator = integrator;
+  settings.damped     = damped;
+  settings.duration   = duration;
+  const dem::CriticalTimeStep c =
+      dem::bisect_critical_time_step(base, settings, 0.02 * ts, 4.0 * ts, iterations);
+  return {c.lower / ts, c.upper / ts};
 }
 
 int usage_error(const std::string &msg)
@@ -463,7 +401,7 @@ int run(int argc, char **argv)
   Assembly a10 = box_packing(10, sp);
   if (!skip_critical)
     compress(a10, p0, 2000, 4000);
-  fix_walls(a10);
+  dem::fix_walls(a10);
   const double ts            = std::sqrt(sp.density * 1e-4 / sp.contact.normal_stiffness);
   const double duration      = (quick ? 100 : 400) * ts;
   const int    iterations    = quick ? 5 : 12;
