@@ -34,6 +34,7 @@ add_executable(rve
   rve/cmd_critical_state.cc
   rve/cmd_cyclic.cc
   rve/cmd_envelope.cc
+  rve/cmd_limits.cc
   rve/cmd_reproduce.cc
   rve/cmd_response.cc
   rve/cmd_stability.cc

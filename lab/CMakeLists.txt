@@ -12,6 +12,7 @@ add_library(lab STATIC
   envelope_experiment.cc
   experiment.cc
   isotropic_sample.cc
+  limits.cc
   ratcheting.cc
   reproduce.cc
   response.cc

@@ -92,3 +92,11 @@ add_test(NAME rve_update_pareto_quick
          COMMAND sh -c "rm -rf up && '$<TARGET_FILE:rve>' update-pareto --quick --reduced --no-legacy --no-plot --threads 2 --out up && test -f up/pareto.csv && python3 -c \"import json, math; s = json.load(open('up/summary.json')); assert all(k in s for k in ('points', 'front', 'reference', 'default')); assert len(s['points']) >= 9 and len(s['front']) >= 1; d = s['default']; assert all(math.isfinite(d[k]) for k in ('steps', 'cpu_s', 'error_of_increment')); assert all(math.isfinite(p['error_of_increment']) and p['steps'] > 0 for p in s['points']); assert s['reference'][0]['status'] != 'failed'\"")
 set_tests_properties(rve_update_pareto_quick PROPERTIES LABELS regression TIMEOUT 300
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# `rve limits` (lab/limits.h): each numerical limit of the DEM ends with its status and a
+# diagnosis; the whole quick run through the command line is slow.
+fedem_add_test(NAME test_limits SOURCES test_limits.cc LIBS lab LABELS unit TIMEOUT 300)
+add_test(NAME rve_limits_quick
+         COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_limits_quick
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_limits_cli.cmake)
+set_tests_properties(rve_limits_quick PROPERTIES LABELS slow TIMEOUT 1200)
