@@ -78,7 +78,10 @@ void LimitsSettings::validate() const
   dem::check_range("relaxation_stress_scale", relaxation_stress_scale, 0, 1e12, true);
   dem::check_range("budget_dt_over_ts", budget_dt_over_ts, 0, 10, true);
   dem::check_range("chatter_budget", static_cast<double>(chatter_budget), 1, 1e9);
-  dem::check_range("chatter_dt_over_ts", chatter_dt_over_ts, 0, 10, true);
+  for (double x : chatter_dt_over_ts)
+    dem::check_range("chatter_dt_over_ts", x, 0, 10, true);
+  if (chatter_dt_over_ts.empty())
+    throw dem::ParameterError("chatter_dt_over_ts: empty (at least one dt / ts in (0, 10])");
   dem::check_range("rate_shrink", rate_shrink, 0, 1, true);
   dem::check_range("threads", threads, 1, 256);
 }
@@ -101,6 +104,7 @@ LimitsSettings limits_settings(bool quick)
       s.membrane_axial_strain      = 0.02;
       s.relaxation_budget          = {250, 1000, 4000};
       s.chatter_budget             = 20000;
+      s.chatter_dt_over_ts         = {0.12, 0.15};
     }
   else
     {
@@ -121,6 +125,7 @@ LimitsSettings limits_settings(bool quick)
       s.membrane_axial_strain      = 0.02;
       s.relaxation_budget          = {100, 300, 1000, 3000, 10000, 30000};
       s.chatter_budget             = 40000;
+      s.chatter_dt_over_ts         = {0.11, 0.12, 0.13, 0.15};
     }
   return s;
 }
@@ -573,9 +578,12 @@ LimitCase relaxation_case(const dem::PreparedSample &ps,
 static void
 run_relaxation_sweep(const LimitsSettings &s, const dem::PreparedSample &ps, LimitsResult &out)
 {
-  // The budget sweep, then the chatter case (Gear c0 = 3/16 at chatter_dt_over_ts) and its
-  // control (Verlet at the same dt).
-  const std::size_t            nb = s.relaxation_budget.size(), n = nb + 2;
+  // The budget sweep, then the chatter cases (Gear c0 = 3/16 above its default dt) and
+  // their control (Verlet at the largest of those dt).
+  const std::size_t nb = s.relaxation_budget.size(), nc = s.chatter_dt_over_ts.size();
+  const std::size_t n = nb + nc + 1;
+  const double      verlet_dt =
+      *std::max_element(s.chatter_dt_over_ts.begin(), s.chatter_dt_over_ts.end());
   Progress                     progress("limits: relaxation", n, "cases");
   const std::vector<LimitCase> cases = parallel_map<LimitCase>(
       n,
@@ -583,8 +591,9 @@ run_relaxation_sweep(const LimitsSettings &s, const dem::PreparedSample &ps, Lim
       [&](std::size_t k) {
         if (k < nb)
           return relaxation_case(ps, s, "gear", s.budget_dt_over_ts, s.relaxation_budget[k]);
-        return relaxation_case(
-            ps, s, k == nb ? "gear" : "verlet", s.chatter_dt_over_ts, s.chatter_budget);
+        if (k < nb + nc)
+          return relaxation_case(ps, s, "gear", s.chatter_dt_over_ts[k - nb], s.chatter_budget);
+        return relaxation_case(ps, s, "verlet", verlet_dt, s.chatter_budget);
       },
       &progress);
   progress.finish();
@@ -844,8 +853,8 @@ void write_limits_report(const std::filesystem::path &dir,
      << number(s.relaxation_increment) << " over 25 ts, then relaxed with the criteria of "
      << "MODEL.md §4 relative to sigma_ref = " << number(s.relaxation_stress_scale)
      << " Pa (|dsigma| of the envelopes): budgets of steps with Gear c0 = 3/16 at "
-     << number(s.budget_dt_over_ts) << " ts, then Gear c0 = 3/16 and Verlet at "
-     << number(s.chatter_dt_over_ts) << " ts with " << s.chatter_budget
+     << number(s.budget_dt_over_ts) << " ts, then Gear c0 = 3/16 at slightly larger dt and "
+     << "Verlet at the largest of them, with " << s.chatter_budget
      << " steps (the period-two chatter, diagnosed by period_two_oscillation() of "
         "dem/periodic_cell.h). Sweep: "
      << status_counts(r, "relaxation") << ".\n\n";

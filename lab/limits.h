@@ -67,8 +67,9 @@ struct LimitsSettings
   double relaxation_stress_scale = 16;
   double budget_dt_over_ts       = 0.1;   ///< dt of the budget sweep (Gear c0 = 3/16) / ts
   long   chatter_budget          = 20000; ///< budget of the chatter cases [steps]
-  /// dt / ts of the chatter cases: Gear c0 = 3/16 there, and Verlet as the control.
-  double chatter_dt_over_ts = 0.15;
+  /// dt / ts of the chatter cases: Gear c0 = 3/16 at each, and Verlet at the largest as
+  /// the control.
+  std::vector<double> chatter_dt_over_ts;
 
   int threads = 1; ///< cases run in parallel (results do not depend on it)
 

@@ -95,7 +95,7 @@ set_tests_properties(rve_update_pareto_quick PROPERTIES LABELS regression TIMEOU
 
 # `rve limits` (lab/limits.h): each numerical limit of the DEM ends with its status and a
 # diagnosis; the whole quick run through the command line is slow.
-fedem_add_test(NAME test_limits SOURCES test_limits.cc LIBS lab LABELS unit TIMEOUT 300)
+fedem_add_test(NAME test_limits SOURCES test_limits.cc LIBS lab LABELS regression TIMEOUT 300)
 add_test(NAME rve_limits_quick
          COMMAND ${CMAKE_COMMAND} -DRVE=$<TARGET_FILE:rve> -DOUT=${CMAKE_BINARY_DIR}/tests/rve_limits_quick
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_limits_cli.cmake)

@@ -10,7 +10,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
 
 using namespace rve;
 
@@ -32,12 +36,14 @@ std::string read(const std::filesystem::path &p)
   return s.str();
 }
 
-/// Every number of a JSON document is finite (NaN would have been written as null, so a
-/// literal nan/inf means some writer bypassed util::JsonWriter).
+/// No NaN or infinity written as a word anywhere in an output (util::JsonWriter writes
+/// them as null, the CSV writer as an empty cell).
 void expect_no_nan_text(const std::string &text, const std::string &what)
 {
-  for (const char *bad : {"nan", "NaN", "inf", "Infinity"})
-    EXPECT_EQ(text.find(bad), std::string::npos) << what << " contains '" << bad << "'";
+  static const std::regex bad(R"((^|[^A-Za-z_])(nan|inf|infinity)([^A-Za-z_]|$))",
+                              std::regex::icase);
+  std::smatch             m;
+  EXPECT_FALSE(std::regex_search(text, m, bad)) << what << " contains '" << m.str(0) << "'";
 }
 
 const LimitCase *find_case(const LimitsResult &r, const std::string &sweep, double value)
@@ -112,4 +118,106 @@ TEST(Limits, SettingsNameTheBadEntry)
   EXPECT_TRUE(is_limit_status("membrane_flipping"));
   EXPECT_FALSE(is_limit_status("flipping"));
   EXPECT_TRUE(is_limit_parameter("relaxation_budget"));
+}
+
+// The quick run end to end: every sweep reaches its edge and each case ends with the status
+// the issue names for it, a diagnosis, and nothing NaN in the outputs.
+TEST(Limits, QuickRunEndsWithTheExpectedStatuses)
+{
+  const LimitsSettings s = limits_settings(true);
+  const LimitsResult   r = run_limits(s);
+  for (const LimitCase &c : r.cases)
+    {
+      EXPECT_TRUE(is_limit_status(c.status)) << c.status;
+      EXPECT_TRUE(is_limit_parameter(c.parameter)) << c.parameter;
+      EXPECT_GT(c.diagnosis.size(), 20u) << c.variant << ": " << c.diagnosis;
+      EXPECT_TRUE(std::isfinite(c.value)) << c.variant;
+      std::cout << c.parameter << " = " << c.value << ": " << c.status << " — "
+                << c.diagnosis.substr(0, 160) << '\n';
+    }
+  // dt: Gear bounded at 0.1 ts and blown up at 0.6 ts (step, grain, cause), Verlet bounded
+  // at 0.4 ts.
+  auto dt_case = [&](const std::string &variant, double value) -> const LimitCase & {
+    for (const LimitCase &c : r.cases)
+      if (c.variant == variant && c.parameter == "dt_over_ts" && std::abs(c.value - value) < 1e-12)
+        return c;
+    throw std::runtime_error("no case " + variant);
+  };
+  EXPECT_EQ(dt_case("gear (c0 = 3/16) damped", 0.1).status, "ok");
+  const LimitCase &blown = dt_case("gear (c0 = 3/16) damped", 0.6);
+  EXPECT_EQ(blown.status, "blow_up");
+  EXPECT_GE(blown.step, 1);
+  EXPECT_GE(blown.grain, 0);
+  EXPECT_FALSE(blown.cause.empty());
+  EXPECT_EQ(dt_case("verlet undamped", 0.4).status, "ok");
+  EXPECT_EQ(dt_case("verlet undamped", 0.6).status, "blow_up");
+  ASSERT_EQ(r.critical.size(), 6u);
+  for (const CriticalTimeStepRow &c : r.critical)
+    {
+      const bool verlet = c.integrator == "verlet";
+      EXPECT_GT(c.measured_lower, verlet ? 0.4 : 0.15) << c.integrator;
+      EXPECT_LT(c.measured_lower, verlet ? 0.8 : 0.3) << c.integrator;
+      EXPECT_GT(c.measured_upper, c.measured_lower);
+      EXPECT_LT(c.estimate, c.measured_lower) << "the linear estimate is conservative";
+      EXPECT_FALSE(c.blow_up.empty());
+    }
+  // Loading rate: the fastest ramp is not quasi-static, the slowest is.
+  const LimitCase *fastest = nullptr, *slowest = nullptr;
+  for (const LimitCase &c : r.cases)
+    if (c.parameter == "loading_rate")
+      {
+        if (!fastest)
+          fastest = &c;
+        slowest = &c;
+      }
+  ASSERT_NE(fastest, nullptr);
+  EXPECT_EQ(fastest->status, "not_quasi_static") << fastest->diagnosis;
+  EXPECT_EQ(slowest->status, "ok") << slowest->diagnosis;
+  EXPECT_TRUE(std::isfinite(r.quasi_static_rate));
+  EXPECT_TRUE(std::isfinite(r.first_not_quasi_static_rate));
+  EXPECT_GT(r.first_not_quasi_static_rate, r.quasi_static_rate);
+  // Membrane: detaching at a tiny θth, flipping near π, detaching at π, intact at π/4.
+  auto membrane = [&](double theta) -> const LimitCase & {
+    const LimitCase *c = find_case(r, "membrane", theta);
+    if (!c)
+      throw std::runtime_error("no membrane case");
+    return *c;
+  };
+  EXPECT_EQ(membrane(0.01 * M_PI).status, "membrane_detached") << membrane(0.01 * M_PI).diagnosis;
+  EXPECT_EQ(membrane(M_PI / 4).status, "ok") << membrane(M_PI / 4).diagnosis;
+  EXPECT_EQ(membrane(0.9 * M_PI).status, "membrane_flipping") << membrane(0.9 * M_PI).diagnosis;
+  EXPECT_EQ(membrane(M_PI).status, "membrane_detached") << membrane(M_PI).diagnosis;
+  // Relaxation: a short budget is not enough, a long one is; Gear 3/16 at 0.15 ts chatters
+  // (the grain named), Verlet at the same dt relaxes.
+  std::vector<const LimitCase *> relax;
+  for (const LimitCase &c : r.cases)
+    if (c.parameter == "relaxation_budget")
+      relax.push_back(&c);
+  ASSERT_EQ(relax.size(), s.relaxation_budget.size() + s.chatter_dt_over_ts.size() + 1);
+  EXPECT_EQ(relax.front()->status, "not_relaxed") << relax.front()->diagnosis;
+  EXPECT_EQ(relax[s.relaxation_budget.size() - 1]->status, "ok");
+  const LimitCase &chatter = *relax[relax.size() - 2];
+  EXPECT_NE(chatter.variant.find("at 0.15 ts"), std::string::npos) << chatter.variant;
+  EXPECT_EQ(chatter.status, "chatter") << chatter.diagnosis;
+  EXPECT_GE(chatter.grain, 0);
+  EXPECT_NE(chatter.diagnosis.find("period of two steps"), std::string::npos);
+  EXPECT_EQ(relax.back()->status, "ok") << relax.back()->diagnosis;
+
+  // Outputs: parseable, the issue's keys in every case, no NaN or infinity anywhere.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("test_limits_" + std::to_string(::getpid()));
+  write_limits(dir, s, r);
+  write_limits_report(dir, s, r);
+  const std::string json = read(dir / "summary.json");
+  expect_no_nan_text(json, "summary.json");
+  expect_no_nan_text(read(dir / "limits.csv"), "limits.csv");
+  expect_no_nan_text(read(dir / "critical_dt.csv"), "critical_dt.csv");
+  const nlohmann::json j = nlohmann::json::parse(json);
+  ASSERT_EQ(j["cases"].size(), r.cases.size());
+  for (const auto &c : j["cases"])
+    for (const char *key : {"parameter", "value", "status", "diagnosis"})
+      EXPECT_TRUE(c.contains(key)) << key;
+  EXPECT_NE(read(dir / "stability.md").find("Time step through its critical value"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
 }
