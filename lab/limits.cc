@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -400,6 +401,11 @@ LimitCase membrane_case(const LimitsSettings &s, double theta)
     c.status = ms == dem::MembraneStatus::flipping ? "membrane_flipping" : "membrane_detached";
     c.cause  = dem::to_string(ms);
     c.step   = step;
+    // The grain a detachment names ("… lost contact …: grain 3 (…").
+    const std::string &m  = sample.membrane().message();
+    const std::size_t  at = m.find(": grain ", m.find("lost contact"));
+    if (ms == dem::MembraneStatus::detached && at != std::string::npos)
+      c.grain = std::atoi(m.c_str() + at + 8);
     d << "membrane " << dem::to_string(ms) << ", seen after step " << step << " of the " << stage
       << ": " << sample.membrane().message();
     if (ms == dem::MembraneStatus::detached && theta > M_PI / 2)

@@ -71,6 +71,15 @@ def plot_rate(s, d):
     plt.close(fig)
 
 
+def label(c):
+    """Short label of a status case: where the membrane failed, or the integrator and dt."""
+    if c["sweep"] == "membrane":
+        if c["step"] is None or c["status"] == "ok":
+            return ""
+        return "ε1 = %.3g" % c["measure"] if c["measure"] else "compression"
+    return c["variant"].split(",")[0].replace(" (c0 = 3/16)", " 3/16")
+
+
 def plot_status(s, d, sweep, name, xlabel, scale, logx):
     fig, ax = plt.subplots(figsize=(6, 3.5))
     pts = cases(s, sweep)
@@ -78,11 +87,15 @@ def plot_status(s, d, sweep, name, xlabel, scale, logx):
     for c in pts:
         if c["status"] not in statuses:
             statuses.append(c["status"])
+    seen = {}
     for c in pts:
         y = statuses.index(c["status"])
         ax.scatter([c["value"] / scale], [y], color=COLOURS[c["status"]], s=60, zorder=4)
-        ax.annotate(c["variant"][:28], (c["value"] / scale, y), fontsize=6,
-                    xytext=(3, 5), textcoords="offset points")
+        key = (round(c["value"] / scale, 3), y)
+        k = seen.get(key, 0)
+        seen[key] = k + 1
+        ax.annotate(label(c), (c["value"] / scale, y), fontsize=6, rotation=30,
+                    xytext=(3, 5 + 9 * k), textcoords="offset points")
     ax.set_yticks(range(len(statuses)))
     ax.set_yticklabels(statuses)
     ax.set_ylim(-0.5, len(statuses) - 0.5)

@@ -1,6 +1,6 @@
 # `rve limits --quick` through the command line: exit code 0, every output written, every
 # case of the summary with a parameter and a status of the issue's names and a diagnosis,
-# no NaN or infinity in any output; a bad command line exits with code 2 naming the argument.
+# no NaN or infinity in any output, the same cases with one thread; a bad command line exits with code 2 naming the argument.
 # Usage: cmake -DRVE=<path of rve> -DOUT=<scratch directory> -P test_limits_cli.cmake
 
 if(NOT RVE OR NOT OUT)
@@ -52,4 +52,13 @@ foreach(s ok blow_up not_quasi_static not_relaxed)
 endforeach()
 json_length(n json critical_time_step)
 check("n EQUAL 6" "six critical dt rows, got ${n}")
+# One thread gives the same cases bit for bit (summary.json holds the wall time).
+execute_process(COMMAND "${RVE}" limits --quick --threads 1 --no-plot --out "${OUT}/one"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+check("rc EQUAL 0" "rve limits --threads 1 exit code ${rc}: ${err}")
+foreach(f limits.csv critical_dt.csv)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${OUT}/run/${f}" "${OUT}/one/${f}"
+                  RESULT_VARIABLE same)
+  check("same EQUAL 0" "${f} differs between --threads 2 and --threads 1")
+endforeach()
 expect_usage_error(--threads "${RVE}" limits --quick --threads 0 --out "${OUT}/bad")
