@@ -814,6 +814,40 @@ void write_limits_report(const std::filesystem::path &dir,
      << " s. Every case is a row of `limits.csv` and of `cases` in `summary.json` (parameter, "
         "value, status, diagnosis); the plots are `limits_*.png`.\n\n";
 
+  // Findings, from the cases themselves.
+  md << "## Findings\n\n";
+  {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    md << "- Critical dt / ts (largest bounded):";
+    for (const CriticalTimeStepRow &c : r.critical)
+      {
+        md << " " << c.integrator << (c.damped ? "" : " undamped") << " "
+           << number(c.measured_lower, 3) << ";";
+        lo = std::min(lo, c.measured_over_estimate);
+        hi = std::max(hi, c.measured_over_estimate);
+      }
+    md << " the linear estimate is below the measured limit by a factor " << number(lo, 3) << "–"
+       << number(hi, 3) << ".\n";
+  }
+  md << "- Quasi-static (< " << number(100 * s.qs_tolerance) << " % at half the rate) at "
+     << number(r.quasi_static_rate) << " /s and slower; not at "
+     << number(r.first_not_quasi_static_rate) << " /s.\n";
+  md << "- Membrane:";
+  for (const LimitCase &c : r.cases)
+    if (c.sweep == "membrane")
+      md << " θth = " << number(c.value / M_PI, 3) << " π " << c.status
+         << (c.status == "ok" ? ""
+             : c.measure > 0  ? " (axial loading, eps1 = " + number(c.measure, 3) + ")"
+                              : " (isotropic compression)")
+         << ";";
+  md << "\n- Relaxation:";
+  for (const LimitCase &c : r.cases)
+    if (c.sweep == "relaxation")
+      md << " " << c.variant.substr(0, c.variant.find(',')) << ", budget "
+         << static_cast<long>(c.value) << ": " << c.status
+         << (c.status == "ok" ? " in " + std::to_string(c.steps) + " steps" : "") << ";";
+  md << "\n\n";
+
   md << "## Time step through its critical value (MODEL.md §4)\n\n"
      << r.time_step_grains << "-grain box packing compressed to p0 between walls, then the walls "
      << "fixed; each run adds random grain velocities of kinetic energy 0.2 x the elastic energy "
