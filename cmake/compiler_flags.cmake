@@ -6,9 +6,12 @@ target_compile_options(fedem_flags INTERFACE
   -Wall -Wextra -Woverloaded-virtual -Wsuggest-override -Wsign-compare
   -ffp-contract=off)
 
+# scripts/test-sanitize.sh runs the dem/ and util/ unit tests so built; every UBSan report
+# ends the program (no recovery), so that it fails its test.
 option(FEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(FEDEM_SANITIZE)
-  target_compile_options(fedem_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_options(fedem_flags INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
   target_link_options(fedem_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -1,4 +1,5 @@
 #include "solver_impl.h"
+#include "util/atomic_file.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
@@ -6,6 +7,7 @@
 
 #include <cstring>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace fem
@@ -46,8 +48,7 @@ void write_point_vtu(const std::string              &path,
       f << "</DataArray>\n";
     }
   f << "</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  if (!f)
-    throw std::runtime_error("cannot write '" + path + "'");
+  util::check_written(f, path);
 }
 
 } // namespace
@@ -153,11 +154,28 @@ void QuasiStaticSolver::Impl::write_output(const unsigned int step, const double
       settings.output_directory + "/", "solution", output_count++, comm, 4, 0);
   (void)step;
   pvd_records.emplace_back(time, pvtu);
+  write_on_root([this] {
+    std::ostringstream pvd;
+    DataOutBase::write_pvd_record(pvd, pvd_records);
+    util::write_file_atomically(settings.output_directory + "/solution.pvd", pvd.str());
+  });
+}
+
+void QuasiStaticSolver::Impl::write_on_root(const std::function<void()> &write)
+{
+  std::string error;
   if (rank == 0)
-    {
-      std::ofstream pvd(settings.output_directory + "/solution.pvd");
-      DataOutBase::write_pvd_record(pvd, pvd_records);
-    }
+    try
+      {
+        write();
+      }
+    catch (const std::exception &e)
+      {
+        error = e.what();
+      }
+  error = Utilities::MPI::broadcast(comm, error, 0);
+  if (!error.empty())
+    throw std::runtime_error(error);
 }
 
 void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
@@ -177,9 +195,12 @@ void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
 void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRecord &r)
 {
   if (rank == 0 && csv.is_open())
-    csv << step << ',' << r.stage << ',' << programme.stages[r.stage].name << ','
-        << std::setprecision(12) << r.lambda << ',' << r.boundary_displacement << ','
-        << r.reaction_force << ',' << r.newton_iterations << ',' << r.cuts << std::endl;
+    {
+      csv << step << ',' << r.stage << ',' << programme.stages[r.stage].name << ','
+          << std::setprecision(12) << r.lambda << ',' << r.boundary_displacement << ','
+          << r.reaction_force << ',' << r.newton_iterations << ',' << r.cuts << '\n';
+      util::check_written(csv, settings.output_directory + "/load_displacement.csv");
+    }
 }
 
 void QuasiStaticSolver::Impl::write_point_output(const double time)
@@ -225,8 +246,9 @@ void QuasiStaticSolver::Impl::write_point_output(const double time)
         const std::string vtu = "points_" + tag + ".vtu";
         write_point_vtu(settings.output_directory + "/" + vtu, xy, names, values);
         point_pvd_records.emplace_back(time, vtu);
-        std::ofstream pvd(settings.output_directory + "/points.pvd");
+        std::ostringstream pvd;
         DataOutBase::write_pvd_record(pvd, point_pvd_records);
+        util::write_file_atomically(settings.output_directory + "/points.pvd", pvd.str());
         append_point_output(
             settings.output_directory + "/points.h5", "output_" + tag, time, xy, names, values);
       }

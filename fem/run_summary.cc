@@ -1,8 +1,8 @@
 #include "solver.h"
+#include "util/atomic_file.h"
 #include "util/json_writer.h"
 
-#include <fstream>
-#include <stdexcept>
+#include <sstream>
 
 namespace fem
 {
@@ -13,8 +13,8 @@ void write_summary_json(const std::string      &filename,
                         const unsigned int      n_ranks,
                         const util::Provenance &provenance)
 {
-  std::ofstream    out(filename);
-  util::JsonWriter j(out);
+  std::ostringstream out;
+  util::JsonWriter   j(out);
   j.begin_object();
   j.field("status", s.status);
   j.field("material", material_name);
@@ -71,7 +71,7 @@ void write_summary_json(const std::string      &filename,
   util::write_provenance(j, p);
   j.end_object();
   out << '\n';
-  if (!out)
-    throw std::runtime_error("cannot write '" + filename + "'");
+  // atomically: a summary.json is complete or absent (it marks a finished run)
+  util::write_file_atomically(filename, out.str());
 }
 } // namespace fem

@@ -1,4 +1,5 @@
 #include "solver_impl.h"
+#include "util/atomic_file.h"
 #include "util/resources.h"
 
 #include <deal.II/base/conditional_ostream.h>
@@ -611,21 +612,22 @@ RunSummary QuasiStaticSolver::Impl::run()
   const bool write = !settings.output_directory.empty();
   if (write)
     {
-      if (rank == 0)
-        std::filesystem::create_directories(settings.output_directory);
-      MPI_Barrier(comm);
-      if (rank == 0)
-        {
-          // after a restart the rows up to the checkpoint come from its step records (a
-          // killed run may have written rows past it)
-          csv.open(settings.output_directory + "/load_displacement.csv");
-          csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
-                 "tension positive; displacement: mean u_y of that boundary [m]\n"
-              << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
-                 "newton_iterations,cuts\n";
-          for (std::size_t i = 0; i < summary.steps.size(); ++i)
-            write_csv_row(i + 1, summary.steps[i]);
-        }
+      write_on_root([this] { std::filesystem::create_directories(settings.output_directory); });
+      write_on_root([&] {
+        // after a restart the rows up to the checkpoint come from its step records (a
+        // killed run may have written rows past it); a run's summary.json is written at its
+        // end, so one left by an earlier run in this directory goes first
+        std::filesystem::remove(settings.output_directory + "/summary.json");
+        const std::string path = settings.output_directory + "/load_displacement.csv";
+        csv.open(path);
+        csv << "# reaction force: y-force the reaction boundary applies to the body [N/m], "
+               "tension positive; displacement: mean u_y of that boundary [m]\n"
+            << "step,stage,stage_name,lambda,boundary_displacement_m,reaction_force_N_per_m,"
+               "newton_iterations,cuts\n";
+        util::check_written(csv, path);
+        for (std::size_t i = 0; i < summary.steps.size(); ++i)
+          write_csv_row(i + 1, summary.steps[i]);
+      });
       if (!restart)
         {
           write_output(0, 0.);
@@ -675,7 +677,7 @@ RunSummary QuasiStaticSolver::Impl::run()
               record.wall_time = Utilities::MPI::max(seconds_since(t_first), comm);
               t_first          = std::chrono::steady_clock::now();
               summary.steps.push_back(record);
-              write_csv_row(step, record);
+              write_on_root([&] { write_csv_row(step, record); });
               const double slowest = Utilities::MPI::max(record.slowest_evaluation, comm);
               const double fref    = internal_force.l2_norm();
               progress_out << "step " << step << " (stage " << si << ", lambda " << l1

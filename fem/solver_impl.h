@@ -21,6 +21,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -122,7 +123,10 @@ public:
   void write_output(unsigned int step, double time);
   void write_point_output(double time);
   void write_csv_row(std::size_t step, const StepRecord &record);
-  void final_indicators(RunSummary &summary) const;
+  /// Runs `write` (an output of rank 0) on rank 0 and rethrows its error on every rank, so
+  /// that a failed write ends the run everywhere (no rank left waiting in a collective).
+  void        write_on_root(const std::function<void()> &write);
+  void        final_indicators(RunSummary &summary) const;
   std::string checkpoint_header() const;
   std::string checkpoint_path() const;
   void        save_checkpoint(const LoadStepper &stepper, const RunSummary &summary);

@@ -1,13 +1,21 @@
 #include "lab/cyclic_experiment.h"
 
+#include "util/atomic_file.h"
 #include "util/json_writer.h"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace rve
 {
@@ -16,6 +24,41 @@ namespace
 double nan()
 {
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The bit pattern of `x` as 16 hex digits (exact for every double, NaN and ±∞ included).
+std::string bits(double x)
+{
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(u));
+  return text;
+}
+
+double from_bits(const nlohmann::json &j)
+{
+  const std::string text = j.get<std::string>();
+  if (text.size() != 16 || text.find_first_not_of("0123456789abcdef") != std::string::npos)
+    throw std::runtime_error("'" + text + "' is not the bit pattern of a double");
+  const std::uint64_t u = std::stoull(text, nullptr, 16);
+  double              x;
+  std::memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+/// What decides the result of job `job` on the sample of `seed`: every parameter of the test
+/// (exactly), the seed and the job. A parameter added to CyclicTestParameters belongs here.
+std::string run_key(const CyclicTestParameters &q, std::uint64_t seed, std::size_t job)
+{
+  std::ostringstream k;
+  k << "job " << job << "; seed " << seed << "; cells " << q.cells << "; cycles " << q.cycles
+    << "; records " << q.records_per_cycle << "; prep_cycles " << q.prep_cycles << "; p0 "
+    << bits(q.p0) << "; amplitude " << bits(q.amplitude) << "; t0 " << bits(q.t0) << "; friction "
+    << bits(q.friction) << "; rve_radius " << bits(q.rve_radius) << "; prep_cycle_time "
+    << bits(q.prep_cycle_time) << "; ramp_time " << bits(q.ramp_time) << "; settle_time "
+    << bits(q.settle_time);
+  return k.str();
 }
 
 /// μ = ∞ control statistics of one run (see ControlStatistics).
@@ -116,6 +159,91 @@ void analyse(CyclicExperiment &e)
 }
 } // namespace
 
+std::string cyclic_run_checkpoint(const std::string &key, const CyclicRun &run)
+{
+  nlohmann::json cycles = nlohmann::json::array(), loops = nlohmann::json::array();
+  for (const CycleRecord &c : run.cycles)
+    cycles.push_back({c.n,
+                      bits(c.gamma),
+                      bits(c.eps1),
+                      bits(c.eps2),
+                      bits(c.volume_fraction),
+                      bits(c.sliding_fraction),
+                      bits(c.coordination),
+                      c.contacts_made,
+                      c.contacts_lost});
+  for (const LoopPoint &l : run.loops)
+    loops.push_back(
+        {l.n, bits(l.time), bits(l.sigma2), bits(l.q), bits(l.eps1), bits(l.eps2), bits(l.gamma)});
+  const nlohmann::json j = {{"format", "fedem rve cyclic run"},
+                            {"version", 1},
+                            {"key", key},
+                            {"ok", run.ok},
+                            {"message", run.message},
+                            {"rve_grains", run.rve_grains},
+                            {"rve_diameter", bits(run.rve_diameter)},
+                            {"grain_size", bits(run.grain_size)},
+                            {"steps", run.steps},
+                            {"wall_time", bits(run.wall_time)},
+                            {"cycles_per_hour", bits(run.cycles_per_hour)},
+                            {"cycles", cycles},
+                            {"loops", loops}};
+  return j.dump() + '\n';
+}
+
+CyclicRun read_cyclic_run_checkpoint(const std::string &text, const std::string &key)
+{
+  try
+    {
+      const nlohmann::json j = nlohmann::json::parse(text);
+      if (j.at("format").get<std::string>() != "fedem rve cyclic run" ||
+          j.at("version").get<int>() != 1)
+        throw std::runtime_error("not a checkpoint of version 1 of a cyclic run");
+      if (j.at("key").get<std::string>() != key)
+        throw std::runtime_error("a run of other parameters");
+      CyclicRun r;
+      r.ok              = j.at("ok").get<bool>();
+      r.message         = j.at("message").get<std::string>();
+      r.rve_grains      = j.at("rve_grains").get<int>();
+      r.rve_diameter    = from_bits(j.at("rve_diameter"));
+      r.grain_size      = from_bits(j.at("grain_size"));
+      r.steps           = j.at("steps").get<long>();
+      r.wall_time       = from_bits(j.at("wall_time"));
+      r.cycles_per_hour = from_bits(j.at("cycles_per_hour"));
+      for (const nlohmann::json &c : j.at("cycles"))
+        {
+          if (c.size() != 9)
+            throw std::runtime_error("a cycle record without 9 fields");
+          r.cycles.push_back({c.at(0).get<int>(),
+                              from_bits(c.at(1)),
+                              from_bits(c.at(2)),
+                              from_bits(c.at(3)),
+                              from_bits(c.at(4)),
+                              from_bits(c.at(5)),
+                              from_bits(c.at(6)),
+                              c.at(7).get<int>(),
+                              c.at(8).get<int>()});
+        }
+      for (const nlohmann::json &l : j.at("loops"))
+        {
+          if (l.size() != 7)
+            throw std::runtime_error("a loop point without 7 fields");
+          r.loops.push_back({l.at(0).get<int>(),
+                             from_bits(l.at(1)),
+                             from_bits(l.at(2)),
+                             from_bits(l.at(3)),
+                             from_bits(l.at(4)),
+                             from_bits(l.at(5)),
+                             from_bits(l.at(6))});
+        }
+      return r;
+    }
+  catch (const nlohmann::json::exception &e)
+    {
+      throw std::runtime_error(e.what());
+    }
+}
+
 const CyclicRun &CyclicExperiment::rate_run() const
 {
   return runs[n_samples() + (with_control() ? n_samples() : 0)];
@@ -174,27 +302,57 @@ CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings)
               << c.gamma << ", Phi " << c.volume_fraction << ", " << std::lround(elapsed)
               << " s, ETA " << std::lround(elapsed / c.n * (base.cycles - c.n)) << " s\n";
   };
+  const std::filesystem::path &dir = settings.checkpoint_directory;
+  if (!dir.empty())
+    std::filesystem::create_directories(dir);
+  std::atomic<int> reused{0};
   e.runs = parallel_map<CyclicRun>(
       n_jobs,
       settings.threads,
       [&](std::size_t i) {
-        CyclicTestParameters q = base;
-        if (i == 0)
-          return run_cycles(e.samples[i], q, cycle_line);
+        CyclicTestParameters q      = base;
+        std::size_t          sample = 0;
         if (i < n_main)
-          return run_cycles(e.samples[i], q);
-        if (i < n_main + n_ctrl)
+          sample = i;
+        else if (i < n_main + n_ctrl)
           {
+            sample     = i - n_main;
             q.friction = std::numeric_limits<double>::infinity();
             q.cycles   = settings.control_cycles;
-            return run_cycles(e.samples[i - n_main], q);
           }
-        q.t0     = 2 * base.t0;
-        q.cycles = rate_cycles;
-        return run_cycles(e.samples[0], q);
+        else
+          {
+            q.t0     = 2 * base.t0;
+            q.cycles = rate_cycles;
+          }
+        std::function<void(const CycleRecord &)> line;
+        if (i == 0)
+          line = cycle_line;
+        if (dir.empty())
+          return run_cycles(e.samples[sample], q, line);
+        const std::string           key  = run_key(q, seeds[sample], i);
+        const std::filesystem::path path = dir / ("run_" + std::to_string(i) + ".json");
+        if (std::filesystem::exists(path))
+          try
+            {
+              CyclicRun r = read_cyclic_run_checkpoint(util::read_file(path.string()), key);
+              ++reused;
+              return r;
+            }
+          catch (const std::exception &error)
+            {
+              std::cerr << "[rve cyclic] checkpoint '" << path.string()
+                        << "' not used (run again): " << error.what() << '\n';
+            }
+        CyclicRun r = run_cycles(e.samples[sample], q, line);
+        util::write_file_atomically(path.string(), cyclic_run_checkpoint(key, r));
+        return r;
       },
       &progress);
   progress.finish();
+  if (reused > 0)
+    std::cerr << "[rve cyclic] " << reused << " of " << n_jobs << " runs read from checkpoints in "
+              << dir.string() << '\n';
   analyse(e);
   e.run_time_s = prep_progress.elapsed_s();
   return e;

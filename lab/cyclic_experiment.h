@@ -23,6 +23,10 @@ struct CyclicExperimentSettings
   int                        threads        = 1;    ///< results do not depend on it
   int                        control_cycles = 6;    ///< cycles of the μ = ∞ control (0: none)
   bool                       rate_check     = true; ///< run the quasi-static check
+  /// Where every finished run (the main cycles, the control and the rate check of each
+  /// sample) is saved as a checkpoint, and read back instead of being run again when its
+  /// parameters and sample match (empty: no checkpoints). See run_cyclic_experiment.
+  std::filesystem::path checkpoint_directory;
 };
 
 /// |γ_N − γ_{N−1}| of a μ = ∞ control run for N ≥ 2 (mean, max), and over its second half
@@ -57,7 +61,21 @@ struct CyclicExperiment
 
 /// Prepares the samples and runs every job on settings.threads threads (progress lines on
 /// stderr), then the analysis. Throws dem::ParameterError for invalid settings.
+///
+/// With a checkpoint directory, each finished run is written there (run_<job>.json, atomically:
+/// complete or absent) with the parameters and seed that decide it, every number bit for
+/// bit. A killed experiment started again with the same settings prepares its samples again
+/// (deterministic) and reads the runs that finished instead of running them; a checkpoint
+/// that is damaged or of other parameters is ignored and its run redone. The results are
+/// those of an uninterrupted run, the runs' wall times and cycles per hour aside.
 CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings);
+
+/// The checkpoint of a run (run_cyclic_experiment): `key` names what decides it.
+std::string cyclic_run_checkpoint(const std::string &key, const CyclicRun &run);
+
+/// The run of a checkpoint written by cyclic_run_checkpoint with the same `key`; throws
+/// std::runtime_error saying why when the text is not one (damaged, other key or version).
+CyclicRun read_cyclic_run_checkpoint(const std::string &text, const std::string &key);
 
 /// Writes DIR/cycles.csv, loops.csv and (with the control) control.csv.
 void write_cyclic_tables(const CyclicExperiment &e, const std::filesystem::path &dir);

@@ -1,5 +1,6 @@
 #include "experiment.h"
 
+#include "util/atomic_file.h"
 #include "util/json_writer.h"
 
 #include <cmath>
@@ -291,10 +292,7 @@ void CsvWriter::end_row()
 
 void write_summary(const std::filesystem::path &dir, const std::string &json)
 {
-  std::ofstream f(dir / "summary.json");
-  if (!f)
-    throw std::runtime_error("cannot write " + (dir / "summary.json").string());
-  f << json << '\n';
+  util::write_file_atomically((dir / "summary.json").string(), json + '\n');
 }
 
 } // namespace rve

@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -16,9 +18,9 @@ namespace util
 namespace
 {
 /// Test hook of the fault tests (tests/faults/write_failure.sh): with FEDEM_FAULT_WRITE =
-/// "<text>:<n>" the n-th replacement (counted from 1 in this process) of a file whose path
-/// contains <text> fails as a full disk would: its temporary file is cut to half its size
-/// and the write reports an error.
+/// "<text>:<n>" the n-th write (counted from 1 in this process: atomic replacements and
+/// check_written calls) of a file whose path contains <text> fails as a full disk would: a
+/// temporary file is cut to half its size and the write reports an error.
 bool injected_write_failure(const std::string &path)
 {
   static const std::pair<std::string, long> rule = []() -> std::pair<std::string, long> {
@@ -82,6 +84,22 @@ void write_file_atomically(const std::string &path, const std::string &bytes)
       throw std::runtime_error("cannot write " + std::to_string(bytes.size()) + " bytes to '" +
                                tmp + "'");
   });
+}
+
+void check_written(std::ostream &out, const std::string &path)
+{
+  errno = 0;
+  out.flush();
+  const int error = errno;
+  if (injected_write_failure(path))
+    {
+      out.setstate(std::ios::badbit);
+      throw std::runtime_error("cannot write '" + path +
+                               "': no space left on device (injected by FEDEM_FAULT_WRITE)");
+    }
+  if (!out)
+    throw std::runtime_error("cannot write '" + path +
+                             "': " + (error ? std::strerror(error) : "the write failed"));
 }
 
 std::string read_file(const std::string &path)

@@ -2,6 +2,7 @@
 /// Files replaced atomically: written under a temporary name, flushed to disk, renamed.
 
 #include <functional>
+#include <ostream>
 #include <string>
 
 namespace util
@@ -15,6 +16,12 @@ void replace_file_atomically(const std::string                                 &
 
 /// replace_file_atomically() with `bytes` as the new contents.
 void write_file_atomically(const std::string &path, const std::string &bytes);
+
+/// Throws std::runtime_error "cannot write '`path`': …" when the stream `out` writing
+/// `path` has failed (a full disk, an unwritable file); call it after writing and flushing.
+/// The test hook FEDEM_FAULT_WRITE (tests/faults/) counts these checks with the atomic
+/// replacements and can make one of them fail.
+void check_written(std::ostream &out, const std::string &path);
 
 /// The contents of the file `path`; throws std::runtime_error naming it when unreadable.
 std::string read_file(const std::string &path);

@@ -13,6 +13,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,7 @@ void write_pq_path(const std::string        &filename,
   const dealii::Point<2> side(width, 0.5 * height);
   const fem::Voigt       sigma0 =
       programme.initial_stress ? programme.initial_stress(side) : fem::Voigt();
-  std::ofstream csv(filename);
+  std::ostringstream csv;
   csv << "# biaxial p-q path: sigma_axial = reaction / width, sigma_lateral = side traction "
          "(tension positive, Pa); p = -(s1 + s2)/2, q = -(s1 - s2)/2 with 1 = axial (y), "
          "compression positive; axial_strain = -u_top / H\n"
@@ -79,6 +80,7 @@ void write_pq_path(const std::string        &filename,
           s2 = t.traction(side, s.lambda)[0];
       row(k + 1, s.stage, s.lambda, s.boundary_displacement, s.reaction_force / width, s2);
     }
+  util::write_file_atomically(filename, csv.str());
 }
 
 int run_command(const std::vector<std::string> &args)
@@ -126,6 +128,10 @@ int run_command(const std::vector<std::string> &args)
   if (root_rank())
     {
       std::filesystem::create_directories(parameters.settings.output_directory);
+      if (parameters.problem == "biaxial")
+        write_pq_path(
+            parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
+      // last: a summary.json says that every other output of the run is complete
       const std::string json = parameters.settings.output_directory + "/summary.json";
       fem::write_summary_json(json,
                               summary,
@@ -133,9 +139,6 @@ int run_command(const std::vector<std::string> &args)
                               parameters.settings.degree,
                               dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
                               {util::read_file(args[0]), {}});
-      if (parameters.problem == "biaxial")
-        write_pq_path(
-            parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
       std::cout << "fedem: " << summary.status << "; " << summary.steps.size() << " steps, "
                 << summary.wall_time << " s; wrote " << json << '\n';
     }

@@ -24,7 +24,9 @@ int run_cyclic(const std::vector<std::string> &args)
       "sample and the quasi-static check (three cycles at 2 t0)\non the first sample. Writes "
       "DIR/summary.json, "
       "cycles.csv, loops.csv, control.csv and PNG plots. Compression\npositive, gamma = eps1 - "
-      "eps2, axis 1 = y. --quick: 3 cycles of t0 = 0.02 s, 5 preparation cycles.");
+      "eps2, axis 1 = y. --quick: 3 cycles of t0 = 0.02 s, 5 preparation cycles.\nEvery finished "
+      "run is kept in DIR/checkpoints/ until the end: a killed run started again\nwith the same "
+      "arguments reads them instead of running them again.");
   add_experiment_options(p);
   p.add_int("cells", "Voronoi cells along each side (>= 24 for the RVE of radius 10)", 24);
   p.add_int("cycles", "load cycles (one cycle = 2 t0)", 10);
@@ -70,8 +72,9 @@ int run_cyclic(const std::vector<std::string> &args)
       base.prep_cycles = 5;
     }
   base.validate();
-  s.seeds   = o.sample_seeds();
-  s.threads = o.threads;
+  s.seeds                = o.sample_seeds();
+  s.threads              = o.threads;
+  s.checkpoint_directory = o.out / "checkpoints";
 
   const CyclicExperiment e = run_cyclic_experiment(s);
   write_cyclic_tables(e, o.out);
@@ -86,6 +89,8 @@ int run_cyclic(const std::vector<std::string> &args)
             << e.control[0].late << ", " << failed << " failed runs\n";
   if (o.plot)
     run_plot_script("rve cyclic", "plot_cyclic.py", o.out, o.python);
+  // finished: the checkpoints served only to continue a killed run
+  std::filesystem::remove_all(s.checkpoint_directory);
   return first.ok ? 0 : 1;
 }
 } // namespace

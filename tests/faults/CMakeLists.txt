@@ -49,3 +49,11 @@ add_test(NAME faults_checkpoint_write_failure
                  ${FAULTS_WORK}/write_failure)
 set_tests_properties(faults_checkpoint_write_failure PROPERTIES LABELS unit TIMEOUT 120
                      ENVIRONMENT "${FAULTS_ENV}")
+
+# Write failures in the output directory (injected and a real full device): a clear message
+# naming the file, a non-zero exit, no summary.json.
+add_test(NAME faults_output_write_failure
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/output_write_failure.sh $<TARGET_FILE:fedem>
+                 ${FAULTS_PRM} ${FAULTS_WORK}/output_write_failure)
+set_tests_properties(faults_output_write_failure PROPERTIES LABELS unit TIMEOUT 120
+                     ENVIRONMENT "${FAULTS_ENV}")

@@ -253,3 +253,32 @@ TEST(Reproduce, CombineVerdicts)
   EXPECT_EQ(rve::combine_verdicts({}), Verdict::inconclusive);
 }
 } // namespace
+
+TEST(Reproduce, AStageBeingRunIsNeverMarkedFinished)
+{
+  // A stage rerun (--force) in a directory holding the stage.json of an earlier finished run:
+  // while it runs, no stage.json may be there, so that a run killed in the stage leaves it
+  // unfinished (run again next time) instead of reused with half its outputs rewritten.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "reproduce_stage_marker_test";
+  std::filesystem::remove_all(dir);
+  ReproduceStage st;
+  st.name     = "voronoi";
+  st.command  = "voronoi";
+  st.args     = {"--cells", "6"};
+  auto finish = [](const ReproduceStage &, const std::vector<std::string> &) { return 0; };
+  rve::run_reproduce_stage(dir, st, finish);
+  ReproduceStage again = st;
+  ASSERT_TRUE(rve::load_finished_stage(dir, again)) << "a finished stage is found again";
+
+  bool marker_seen = true;
+  auto killed      = [&](const ReproduceStage &, const std::vector<std::string> &) {
+    marker_seen = std::filesystem::exists(dir / "stage.json");
+    return 0;
+  };
+  rve::run_reproduce_stage(dir, st, killed);
+  EXPECT_FALSE(marker_seen) << "stage.json of the earlier run is still there while it runs";
+  EXPECT_TRUE(rve::load_finished_stage(dir, again)) << "the rerun stage is finished again";
+  EXPECT_FALSE(std::filesystem::exists(dir / "stage.json.tmp")) << "no temporary file left";
+  std::filesystem::remove_all(dir);
+}

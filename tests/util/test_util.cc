@@ -218,3 +218,27 @@ TEST(Assert, DebugOnly)
   EXPECT_DEATH(FEDEM_ASSERT(1 + 1 == 3, "arithmetic"), "1 \\+ 1 == 3.*arithmetic");
 #endif
 }
+
+TEST(AtomicFile, CheckWrittenNamesTheFileOfAFailedStream)
+{
+  TempDir           dir;
+  const std::string good = dir.file("good.csv");
+  std::ofstream     out(good);
+  out << "a,b\n";
+  EXPECT_NO_THROW(util::check_written(out, good)) << "a good stream passes";
+  if (!fs::exists("/dev/full"))
+    GTEST_SKIP() << "no /dev/full";
+  std::ofstream full("/dev/full");
+  full << "x\n"; // buffered: the write fails at the flush of the check
+  try
+    {
+      util::check_written(full, "/dev/full");
+      ADD_FAILURE() << "a write to a full device passed the check";
+    }
+  catch (const std::runtime_error &e)
+    {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("cannot write '/dev/full'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("No space left"), std::string::npos) << msg;
+    }
+}
