@@ -11,13 +11,90 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 namespace fem
 {
 namespace
 {
-constexpr int format_version = 1;
+/// Version 2: the HDF5 file after a 512-byte user block with a plain-text header (magic line,
+/// format version, size, FNV-1a hash of the bytes after the block) that is checked before
+/// HDF5 parses anything: HDF5 1.10 reads damaged files out of bounds (the checkpoint fuzzer
+/// found heap-buffer-overflows inside it), so a damaged file must never reach it.
+constexpr int         format_version  = 2;
+constexpr std::size_t user_block_size = 512;
+const char           *magic_line      = "fedem-checkpoint\n";
+
+std::string user_block_header(std::uint64_t size, std::uint64_t hash)
+{
+  char text[160];
+  std::snprintf(text,
+                sizeof text,
+                "%sformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
+                magic_line,
+                format_version,
+                static_cast<unsigned long long>(size),
+                static_cast<unsigned long long>(hash));
+  std::string header(text);
+  header.resize(user_block_size, '\0');
+  return header;
+}
+
+/// Writes the header into the user block of the closed HDF5 file `path`.
+void stamp_user_block(const std::string &path)
+{
+  std::string bytes = util::read_file(path);
+  if (bytes.size() < user_block_size)
+    throw std::runtime_error("'" + path + "' is shorter than its user block");
+  const std::string header = user_block_header(bytes.size(),
+                                               util::fnv1a64(util::fnv1a64_basis,
+                                                             bytes.data() + user_block_size,
+                                                             bytes.size() - user_block_size));
+  std::fstream      f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.write(header.data(), static_cast<std::streamsize>(header.size()));
+  f.close();
+  if (!f)
+    throw std::runtime_error("cannot write the header of '" + path + "'");
+}
+
+/// Checks the header, size and hash of the file's bytes before HDF5 opens it.
+void check_user_block(const std::string &bytes)
+{
+  const std::string magic(magic_line);
+  if (bytes.compare(0, magic.size(), magic) != 0)
+    {
+      if (bytes.compare(0, 4, "\x89HDF") == 0)
+        throw std::runtime_error("an HDF5 file without the header of a checkpoint of format "
+                                 "version " +
+                                 std::to_string(format_version) +
+                                 " (an older checkpoint or not a checkpoint)");
+      throw std::runtime_error("not a fedem checkpoint (no header)");
+    }
+  if (bytes.size() < user_block_size)
+    throw std::runtime_error("truncated: " + std::to_string(bytes.size()) + " bytes");
+  const std::string  header(bytes.data(), user_block_size);
+  int                version = -1;
+  unsigned long long size = 0, hash = 0;
+  if (std::sscanf(header.c_str() + magic.size(),
+                  "format_version %d\nsize %llu\nfnv1a64 %llx",
+                  &version,
+                  &size,
+                  &hash) != 3)
+    throw std::runtime_error("damaged header");
+  if (version != format_version)
+    throw std::runtime_error("format version " + std::to_string(version) + ", expected " +
+                             std::to_string(format_version));
+  if (header != user_block_header(size, hash))
+    throw std::runtime_error("damaged header");
+  if (size != bytes.size())
+    throw std::runtime_error("truncated or damaged: " + std::to_string(bytes.size()) +
+                             " bytes where the header says " + std::to_string(size));
+  if (util::fnv1a64(util::fnv1a64_basis,
+                    bytes.data() + user_block_size,
+                    bytes.size() - user_block_size) != hash)
+    throw std::runtime_error("damaged: the content does not match its hash");
+}
 
 using util::hdf5::check;
 using util::hdf5::file_access;
@@ -63,6 +140,17 @@ std::string read_bytes_set(hid_t where, const std::string &name)
   if (H5Sget_simple_extent_ndims(space.get()) != 1 ||
       H5Sget_simple_extent_dims(space.get(), &n, nullptr) < 0 || n < 1)
     throw std::runtime_error("dataset " + name + " has an unexpected shape");
+  // a damaged header may declare any size: never allocate more than the file can hold
+  hsize_t file_size = 0;
+  {
+    Handle file(H5Iget_file_id(where), H5Fclose, "no file of dataset " + name);
+    check(H5Fget_filesize(file.get(), &file_size), "cannot get the size of the file");
+  }
+  const hsize_t stored = H5Dget_storage_size(set.get());
+  if (n > stored || n > file_size)
+    throw std::runtime_error("dataset " + name + " declares " + std::to_string(n) +
+                             " bytes, more than the file stores (" + std::to_string(stored) +
+                             " of " + std::to_string(file_size) + " bytes): damaged");
   std::string bytes(n, '\0');
   check(H5Dread(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()),
         "cannot read dataset " + name);
@@ -104,33 +192,39 @@ void write_blob_file(const std::string &path, const BlobFile &f)
   try
     {
       util::replace_file_atomically(path, [&f](const std::string &tmp) {
-        Handle      fapl = file_access();
-        Handle      file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
-                    H5Fclose,
-                    "cannot create '" + tmp + "'");
-        const char *magic = "fedem-checkpoint";
-        Handle      str(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create a string type");
-        check(H5Tset_size(str.get(), std::string(magic).size() + 1), "string type");
-        Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a dataspace");
-        Handle a(H5Acreate2(file.get(), "magic", str.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                 H5Aclose,
-                 "cannot create attribute magic");
-        check(H5Awrite(a.get(), str.get(), magic), "cannot write attribute magic");
-        write_attribute(file.get(), "format_version", H5T_NATIVE_INT, format_version);
-        const unsigned long long hash = file_hash(f);
-        write_attribute(file.get(), "fnv1a64", H5T_NATIVE_ULLONG, hash);
-        write_bytes(file.get(), "header", f.header);
-        Handle      group(H5Gcreate2(file.get(), "blobs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                     H5Gclose,
-                     "cannot create group blobs");
-        std::string order;
-        for (const auto &[name, bytes] : f.blobs)
-          {
-            write_bytes(group.get(), name, bytes);
-            order += name + '\n';
-          }
-        write_bytes(group.get(), ".order", order);
-        check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+        {
+          Handle fapl = file_access();
+          Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "cannot create a property list");
+          check(H5Pset_userblock(fcpl.get(), user_block_size), "cannot reserve the user block");
+          Handle      file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
+                      H5Fclose,
+                      "cannot create '" + tmp + "'");
+          const char *magic = "fedem-checkpoint";
+          Handle      str(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create a string type");
+          check(H5Tset_size(str.get(), std::string(magic).size() + 1), "string type");
+          Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a dataspace");
+          Handle a(
+              H5Acreate2(file.get(), "magic", str.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose,
+              "cannot create attribute magic");
+          check(H5Awrite(a.get(), str.get(), magic), "cannot write attribute magic");
+          write_attribute(file.get(), "format_version", H5T_NATIVE_INT, format_version);
+          const unsigned long long hash = file_hash(f);
+          write_attribute(file.get(), "fnv1a64", H5T_NATIVE_ULLONG, hash);
+          write_bytes(file.get(), "header", f.header);
+          Handle      group(H5Gcreate2(file.get(), "blobs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                       H5Gclose,
+                       "cannot create group blobs");
+          std::string order;
+          for (const auto &[name, bytes] : f.blobs)
+            {
+              write_bytes(group.get(), name, bytes);
+              order += name + '\n';
+            }
+          write_bytes(group.get(), ".order", order);
+          check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush '" + tmp + "'");
+        }
+        stamp_user_block(tmp); // the file closed: its bytes are final
       });
     }
   catch (const std::exception &e)
@@ -146,6 +240,7 @@ BlobFile read_blob_file(const std::string &path)
     {
       if (::access(path.c_str(), R_OK) != 0)
         throw std::runtime_error("the file does not exist or is not readable");
+      check_user_block(util::read_file(path));
       Handle fapl = file_access();
       Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
                   H5Fclose,

@@ -20,8 +20,11 @@ struct BlobFile
 
 /**
  * Writes `file` to `path` atomically: the data go to `path + ".tmp"`, which is flushed to
- * disk and renamed to `path`. Layout (format version 1): root attributes magic =
- * "fedem-checkpoint", format_version = 1, fnv1a64 (FNV-1a hash of the header and of every
+ * disk and renamed to `path`. Layout (format version 2): a 512-byte user block holding the
+ * text "fedem-checkpoint\nformat_version 2\nsize N\nfnv1a64 H\n" (N the file's size, H the
+ * FNV-1a hash of the bytes after the block; read_blob_file checks it before HDF5 opens the
+ * file), then the HDF5 file: root attributes magic =
+ * "fedem-checkpoint", format_version = 2, fnv1a64 (FNV-1a hash of the header and of every
  * blob's name, size and bytes, in order); dataset /header (uint8, the text); group /blobs
  * with one uint8 dataset per blob (name = blob name, a trailing zero byte so that empty
  * blobs have a dataset) and attribute order (the names joined by '\n'). HDF5 file locking
@@ -30,8 +33,8 @@ struct BlobFile
 void write_blob_file(const std::string &path, const BlobFile &file);
 
 /// Reads a file written by write_blob_file. Throws std::runtime_error naming the file and the
-/// problem when it is missing, not a checkpoint, of another format version, or damaged
-/// (unreadable by HDF5 or hash mismatch).
+/// problem when it is missing, not a checkpoint, of another format version, or damaged (size
+/// or hash of the user block, unreadable by HDF5, hash of the contents).
 BlobFile read_blob_file(const std::string &path);
 
 /// Appends group `group` to the HDF5 file `path` (created if missing, with the dataset

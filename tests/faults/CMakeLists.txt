@@ -57,3 +57,26 @@ add_test(NAME faults_output_write_failure
                  ${FAULTS_PRM} ${FAULTS_WORK}/output_write_failure)
 set_tests_properties(faults_output_write_failure PROPERTIES LABELS unit TIMEOUT 120
                      ENVIRONMENT "${FAULTS_ENV}")
+
+# `rve cyclic` (per-run checkpoints) and `rve reproduce` (stages) killed at seeded random
+# moments and continued (kill_rve.sh): a short version in the default suite, 20 kills each
+# (slow). The smallest runs: a 6 x 6-cell frame, one sample of 3 quick cycles with a 1-cycle
+# control and the rate check (3 runs, 4 s of CPU); the quick reproduction.
+set(KILL_CYCLIC $<TARGET_FILE:rve> cyclic --quick --cells 6 --rve-radius 1.5 --samples 1
+    --control-cycles 1 --no-plot --threads 1)
+set(KILL_CYCLIC_WATCH checkpoints/run_%K.json.tmp 3 checkpoints/run_0.json)
+add_test(NAME faults_kill_rve_cyclic
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_cyclic 2 5
+                 ${KILL_CYCLIC_WATCH} -- ${KILL_CYCLIC})
+set_tests_properties(faults_kill_rve_cyclic PROPERTIES LABELS regression TIMEOUT 150)
+add_test(NAME faults_kill_rve_cyclic_20
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_cyclic_20 20 23
+                 ${KILL_CYCLIC_WATCH} -- ${KILL_CYCLIC})
+set_tests_properties(faults_kill_rve_cyclic_20 PROPERTIES LABELS slow TIMEOUT 1800)
+set(KILL_REPRODUCE $<TARGET_FILE:rve> reproduce --quick --samples 1 --no-plot --threads 1)
+set(KILL_REPRODUCE_WATCH cyclic/checkpoints/run_%K.json.tmp 3 voronoi/stage.json)
+add_test(NAME faults_kill_rve_reproduce_20
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_reproduce_20 20 29
+                 ${KILL_REPRODUCE_WATCH} -- ${KILL_REPRODUCE})
+set_tests_properties(faults_kill_rve_reproduce_20 PROPERTIES LABELS slow TIMEOUT 5400
+                     ENVIRONMENT "${FAULTS_ENV}")

@@ -12,6 +12,7 @@ complete). Control cases (exit code 0) show that the unmutated file is accepted.
 Table columns, separated by " | ":
   name | file | prm edits | command | exit code | expected texts (separated by " ;; ")
 file: "-" (none), "text ESCAPED" (the bytes, Python escapes), "random N SEED",
+  "corpus NAME" (a file of the fuzz corpus of checkpoints, found by the fuzzer),
   "checkpoint MUTATION", "dem_checkpoint MUTATION" or "state MUTATION" (a copy of the good
   file, mutated: "copy", "zero", "truncate FRACTION", "flip FRACTION", "dir", "version V",
   "missing"); a trailing "as EXT" names the file input.EXT (default .h5 for the copies,
@@ -87,16 +88,11 @@ def mutate(source, mutation, target, kind):
     elif what == "flip":
         at = int(len(data) * float(words[1]))
         data = data[:at] + bytes([data[at] ^ 0x10]) + data[at + 1 :]
-    elif what == "version" and kind == "state":
-        # the user block is plain text outside the hashed bytes
-        data = data.replace(b"format_version 1\n", f"format_version {words[1]}\n".encode(), 1)
-    elif what == "version" and kind == "checkpoint":
-        import h5py
-
-        shutil.copyfile(source, target)
-        with h5py.File(target, "r+") as f:
-            f.attrs.modify("format_version", int(words[1]))
-        return
+    elif what == "version":
+        # the user block (state: version 1, checkpoint: version 2) is plain text outside the
+        # hashed bytes
+        data = re.sub(rb"format_version [0-9]+\n", f"format_version {words[1]}\n".encode(), data,
+                      count=1)
     else:
         raise SystemExit(f"unknown mutation '{mutation}'")
     open(target, "wb").write(data)
@@ -126,7 +122,7 @@ def main():
 
     if file_spec != "-":
         kind, _, rest = file_spec.partition(" ")
-        ext = ".h5" if kind in ("state", "checkpoint") else ".prm"
+        ext = ".h5" if kind in ("state", "checkpoint", "corpus") else ".prm"
         if " as " in rest:
             rest, _, ext = rest.partition(" as ")
             ext = "." + ext
@@ -136,6 +132,9 @@ def main():
         elif kind == "random":
             n, seed = (int(x) for x in rest.split())
             open(path, "wb").write(random.Random(seed).randbytes(n))
+        elif kind == "corpus":
+            # a file the fuzzer found, kept in the checkpoint corpus beside --checkpoint
+            shutil.copyfile(os.path.join(os.path.dirname(o.checkpoint), rest), path)
         elif kind in ("state", "checkpoint", "dem_checkpoint"):
             source = {"state": o.state, "checkpoint": o.checkpoint}.get(kind, o.dem_checkpoint)
             mutate(source, rest, path, "state" if kind == "state" else "checkpoint")

@@ -1,11 +1,12 @@
 #!/usr/bin/python3
-"""Compares two output directories of `fedem run` number for number.
+"""Compares two output directories of `fedem run` (or `rve cyclic`, `rve reproduce`) number
+for number.
 
 Usage: compare_outputs.py REFERENCE CANDIDATE
 
 Every file of either directory must exist in the other. JSON files are compared member by
-member, except the timing keys (names containing "time", ending in "_s", "_per_s" or
-"_per_hour"),
+member, except the timing keys (names containing "time" or "per_hour", ending in "_s" or
+"_per_s"),
 `peak_rss_MiB` (a measure of the process), `first_step` (the steps before a restart),
 `provenance` (the .prm text differs by the `Restart file` entry) and the work statistics
 that count since the start of the process (fem/material.h, MaterialStatistics: a restarted
@@ -43,7 +44,7 @@ def skipped(key):
         or "time" in key
         or key.endswith("_s")
         or key.endswith("_per_s")
-        or key.endswith("_per_hour")
+        or "per_hour" in key
     )
 
 

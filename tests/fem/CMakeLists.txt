@@ -8,6 +8,10 @@ fedem_add_test(NAME fem_test_materials
 fedem_add_test(NAME fem_test_load_stepper SOURCES test_load_stepper.cc
                LIBS fem LABELS unit TIMEOUT 30)
 
+fedem_add_test(NAME fem_test_checkpoint_file SOURCES test_checkpoint_file.cc
+               LIBS fem LABELS unit TIMEOUT 60)
+set_tests_properties(fem_test_checkpoint_file PROPERTIES ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")
+
 fedem_add_test(NAME fem_test_discretisation
                SOURCES mpi_environment.cc test_patch.cc test_convergence.cc test_parameters.cc
                LIBS fem LABELS unit TIMEOUT 120)
