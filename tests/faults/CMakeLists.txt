@@ -73,10 +73,16 @@ add_test(NAME faults_kill_rve_cyclic_20
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_cyclic_20 20 23
                  ${KILL_CYCLIC_WATCH} -- ${KILL_CYCLIC})
 set_tests_properties(faults_kill_rve_cyclic_20 PROPERTIES LABELS slow TIMEOUT 1800)
-set(KILL_REPRODUCE $<TARGET_FILE:rve> reproduce --quick --samples 1 --no-plot --threads 1)
-set(KILL_REPRODUCE_WATCH cyclic/checkpoints/run_%K.json.tmp 3 voronoi/stage.json)
+# the reproduction with its two cheapest stages (voronoi, envelope: 8 s of CPU); a stage
+# finished before the kill is reused, the killed one run again
+set(KILL_REPRODUCE $<TARGET_FILE:rve> reproduce --quick --samples 1 --no-plot --threads 1
+    --stages voronoi,envelope)
+set(KILL_REPRODUCE_WATCH envelope/stage.json.tmp 1 voronoi/stage.json)
+add_test(NAME faults_kill_rve_reproduce
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_reproduce 2 7
+                 ${KILL_REPRODUCE_WATCH} -- ${KILL_REPRODUCE})
+set_tests_properties(faults_kill_rve_reproduce PROPERTIES LABELS regression TIMEOUT 240)
 add_test(NAME faults_kill_rve_reproduce_20
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_reproduce_20 20 29
                  ${KILL_REPRODUCE_WATCH} -- ${KILL_REPRODUCE})
-set_tests_properties(faults_kill_rve_reproduce_20 PROPERTIES LABELS slow TIMEOUT 5400
-                     ENVIRONMENT "${FAULTS_ENV}")
+set_tests_properties(faults_kill_rve_reproduce_20 PROPERTIES LABELS slow TIMEOUT 3600)

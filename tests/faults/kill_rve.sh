@@ -42,7 +42,10 @@ for trial in $(seq 1 "$n"); do
     rm -rf "$dir"
     "${command[@]}" --out "$dir" > "$dir.log" 2>&1 &
     pid=$!
-    case $((trial % 3)) in
+    kind=$((trial % 3))
+    # a checkpoint write can be too short to be seen: after two misses, a uniform moment
+    [ $kind -eq 1 ] && [ $attempt -ge 3 ] && kind=0
+    case $kind in
       1)
         k=$((1 + RANDOM % k_max))
         us=$((100 * (RANDOM % 31)))
