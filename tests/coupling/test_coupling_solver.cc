@@ -205,8 +205,8 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
   // a byte inside the largest blob (the RVE states): the hash no longer matches
   flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x5a);
   refused(flipped, "flipped.h5", "damaged: the content does not match its hash");
-  refused(bytes.substr(0, bytes.size() / 2), "truncated.h5", "cannot open it as HDF5");
-  refused("not a checkpoint", "garbage.h5", "cannot open it as HDF5");
+  refused(bytes.substr(0, bytes.size() / 2), "truncated.h5", "truncated or damaged");
+  refused("not a checkpoint", "garbage.h5", "not a fedem checkpoint (no header)");
 
   // mismatched: the checkpoint of a 1-element problem for a 2-element one
   fem::SolverSettings m = settings();
