@@ -65,14 +65,11 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
   if (per_point)
     {
       coupling::RvePreparationParameters prep;
-      prep.cells = 4;
-      prep.seed  = 7;
-      material   = std::make_shared<coupling::DemRveMaterial>(coupling::prepare_rve_template(prep));
-      material->set_point_sampler([prep](const std::uint64_t key) {
-        coupling::RvePreparationParameters q = prep;
-        q.seed                               = coupling::point_seed(prep.seed, key);
-        return coupling::prepare_rve_template(q);
-      });
+      prep.cells       = 4;
+      prep.seed        = 7;
+      prep.seed_policy = coupling::SeedPolicy::per_point;
+      material = std::make_shared<coupling::DemRveMaterial>(coupling::prepare_rve_template(prep));
+      material->set_point_sampler(coupling::point_sampler(prep));
     }
   else
     material = std::make_shared<coupling::DemRveMaterial>(sample);
