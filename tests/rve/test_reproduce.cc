@@ -1,6 +1,7 @@
 // The verdicts of `rve reproduce` (lab/reproduce.h) on synthetic stage summaries whose
 // per-seed values are known: the pass rule over seeds, the row combination, the per-sample
-// flow-rule fits of E4 and missing stages.
+// flow-rule fits of E4, missing stages, and B1–B4 and E2 each with a pass, a miss and the
+// edges of its bands (B3's band widened by the estimator's error).
 #include "lab/reproduce.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 namespace
@@ -251,6 +253,312 @@ TEST(Reproduce, CombineVerdicts)
   EXPECT_EQ(rve::combine_verdicts({pass, inc}), Verdict::inconclusive);
   EXPECT_EQ(rve::combine_verdicts({inc, miss, pass}), Verdict::miss);
   EXPECT_EQ(rve::combine_verdicts({}), Verdict::inconclusive);
+}
+
+// ---------------------------------------------------------------------------------------
+// B1–B4 and E2 on synthetic summaries: a pass, a miss and each band's edge (a mean just
+// inside and just outside it; `eps` is far above the rounding of a five-value mean).
+constexpr double eps = 1e-6;
+
+/// One run of the biaxial summary (lab/biaxial_test.h keys read by rows B1–B3).
+json biaxial_run(std::uint64_t seed, double p0, const json &values)
+{
+  json r = {{"seed", seed},
+            {"p0_Pa", p0},
+            {"status", "ok"},
+            {"eps1_peak", 0.027},
+            {"dilatancy_onset", 0.01},
+            {"post_peak_drop", 0.2},
+            {"friction_angle_deg", 32.0},
+            {"dilatancy_angle_deg", 12.0},
+            {"sigma1_peak_Pa", 3.0 * p0},
+            {"sigma2_peak_Pa", p0},
+            {"band_found", true},
+            {"shear_band_deg", 58.0},
+            {"shear_band_error_deg", 2.0}};
+  r.update(values);
+  return r;
+}
+
+/// A biaxial summary of five seeds at `pressures`; `values(seed, p0)` overrides keys of a run.
+json biaxial_summary(const std::vector<double>                        &pressures,
+                     const std::function<json(std::uint64_t, double)> &values)
+{
+  json s = {{"runs", json::array()}, {"quasi_static_change", 0.01}};
+  for (std::uint64_t seed = 1; seed <= 5; ++seed)
+    for (const double p0 : pressures)
+      s["runs"].push_back(biaxial_run(seed, p0, values(seed, p0)));
+  return s;
+}
+
+std::vector<ReproduceRow> biaxial_rows(const json &summary)
+{
+  std::map<std::string, ReproduceStage> st;
+  st["biaxial"] = stage("biaxial", summary);
+  return rve::evaluate_rows(st);
+}
+
+TEST(Reproduce, B1PeakStrainOnsetAndDrop)
+{
+  const std::vector<double> ps = {160e3, 640e3};
+  // ε1 peak at 160 kPa 0.025–0.029 over the seeds, onset before the peak, drop 0.2: PASS.
+  auto                rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t seed, double) {
+    return json{{"eps1_peak", 0.024 + 0.001 * seed}};
+  }));
+  const ReproduceRow *b1   = &row(rows, "B1");
+  ASSERT_EQ(b1->items.size(), 3u);
+  EXPECT_EQ(b1->verdict, Verdict::pass);
+  EXPECT_EQ(b1->seeds, 5u);
+  EXPECT_NEAR(b1->items[0].value.mean, 0.027, 1e-12);
+  EXPECT_NEAR(b1->items[1].value.mean, 1.0, 1e-12);
+  EXPECT_NEAR(b1->items[2].value.mean, 0.2, 1e-12);
+  // Only the 160 kPa runs give the peak strain: a 640 kPa peak of 0.2 does not count.
+  rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t, double p0) {
+    return p0 > 200e3 ? json{{"eps1_peak", 0.2}} : json::object();
+  }));
+  EXPECT_NEAR(row(rows, "B1").items[0].value.mean, 0.027, 1e-12);
+  EXPECT_EQ(row(rows, "B1").items[0].value.n, 5u);
+  // Peak strain 0.06 > 0.05: MISS of that item and of the row.
+  rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t, double) {
+    return json{{"eps1_peak", 0.06}, {"dilatancy_onset", 0.001}};
+  }));
+  b1   = &row(rows, "B1");
+  EXPECT_EQ(b1->items[0].verdict, Verdict::miss);
+  EXPECT_EQ(b1->verdict, Verdict::miss);
+  // Dilatancy onset after the peak at one of the two pressures in every seed: 0.5 < 0.9.
+  rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t, double p0) {
+    return json{{"dilatancy_onset", p0 > 200e3 ? 0.03 : 0.01}};
+  }));
+  EXPECT_NEAR(row(rows, "B1").items[1].value.mean, 0.5, 1e-12);
+  EXPECT_EQ(row(rows, "B1").items[1].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "B1").verdict, Verdict::miss);
+  // Edges: the peak strain at 0.05 ∓ eps, the drop at 0.05 ± eps.
+  for (const double d : {-eps, eps})
+    {
+      rows = biaxial_rows(biaxial_summary(ps, [d](std::uint64_t, double) {
+        return json{{"eps1_peak", 0.05 + d}};
+      }));
+      EXPECT_EQ(row(rows, "B1").items[0].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, [d](std::uint64_t, double) {
+        return json{{"post_peak_drop", 0.05 + d}};
+      }));
+      EXPECT_EQ(row(rows, "B1").items[2].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+    }
+  // A failed run is left out and named in a note; its seed keeps the other pressure.
+  rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t seed, double p0) {
+    return seed == 3 && p0 < 200e3 ? json{{"status", "failed"}} : json::object();
+  }));
+  EXPECT_EQ(row(rows, "B1").items[0].value.n, 4u);
+  EXPECT_EQ(row(rows, "B1").items[0].verdict, Verdict::inconclusive);
+  EXPECT_EQ(row(rows, "B1").items[2].value.n, 5u);
+  bool named = false;
+  for (const std::string &n : row(rows, "B1").notes)
+    named = named || n.find("1 runs failed") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(Reproduce, B2FrictionAngleAndExponent)
+{
+  const std::vector<double> ps = {160e3, 320e3, 640e3, 1280e3};
+  // (σ1 − σ2)_peak = c p^β per seed: the exponent is the slope of log q against log p.
+  auto peak = [](double beta, double phi) {
+    return [beta, phi](std::uint64_t seed, double p0) {
+      const double q = 1e3 * seed * std::pow(p0, beta);
+      return json{{"sigma1_peak_Pa", p0 + q}, {"sigma2_peak_Pa", p0}, {"friction_angle_deg", phi}};
+    };
+  };
+  auto                rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 33)));
+  const ReproduceRow *b2   = &row(rows, "B2");
+  ASSERT_EQ(b2->items.size(), 2u);
+  EXPECT_NEAR(b2->items[0].value.mean, 33, 1e-12);
+  EXPECT_NEAR(b2->items[1].value.mean, 0.95, 1e-9);
+  EXPECT_EQ(b2->verdict, Verdict::pass);
+  ASSERT_FALSE(b2->notes.empty());
+  EXPECT_NE(b2->notes[0].find("12 ± 0"), std::string::npos) << b2->notes[0]; // ψ, not judged
+  // Super-linear failure stress (β = 1.1): MISS; friction angle 45° > 42°: MISS.
+  rows = biaxial_rows(biaxial_summary(ps, peak(1.1, 33)));
+  EXPECT_EQ(row(rows, "B2").items[1].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "B2").verdict, Verdict::miss);
+  rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 45)));
+  EXPECT_EQ(row(rows, "B2").items[0].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "B2").items[1].verdict, Verdict::pass);
+  // Edges: β at 0.85 and 1.0 ± eps, φ at 25 and 42 ± eps.
+  for (const double d : {-eps, eps})
+    {
+      rows = biaxial_rows(biaxial_summary(ps, peak(1.0 + d, 33)));
+      EXPECT_EQ(row(rows, "B2").items[1].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.85 + d, 33)));
+      EXPECT_EQ(row(rows, "B2").items[1].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 42 + d)));
+      EXPECT_EQ(row(rows, "B2").items[0].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 25 + d)));
+      EXPECT_EQ(row(rows, "B2").items[0].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+    }
+}
+
+TEST(Reproduce, B3BandBetweenRoscoeAndCoulombWidenedByItsError)
+{
+  const std::vector<double> ps = {160e3, 320e3, 640e3};
+  // φ = 30° → Coulomb 60°, ψ = 10° → Roscoe 50°; the band is [50 − e, 60 + e] with e the
+  // mean error of the estimator. The 160 kPa runs and runs without a band are left out.
+  auto runs = [](double angle, double error) {
+    return [angle, error](std::uint64_t, double p0) {
+      if (p0 < 200e3)
+        return json{{"shear_band_deg", 90.0}, {"shear_band_error_deg", 50.0}};
+      if (p0 > 500e3)
+        return json{{"band_found", false}, {"shear_band_deg", 10.0}};
+      return json{{"friction_angle_deg", 30.0},
+                  {"dilatancy_angle_deg", 10.0},
+                  {"shear_band_deg", angle},
+                  {"shear_band_error_deg", error}};
+    };
+  };
+  auto                rows = biaxial_rows(biaxial_summary(ps, runs(57, 2)));
+  const ReproduceRow *b3   = &row(rows, "B3");
+  ASSERT_EQ(b3->items.size(), 1u);
+  EXPECT_NEAR(b3->items[0].band.lo, 48, 1e-12);
+  EXPECT_NEAR(b3->items[0].band.hi, 62, 1e-12);
+  EXPECT_NEAR(b3->items[0].value.mean, 57, 1e-12);
+  EXPECT_EQ(b3->verdict, Verdict::pass);
+  // Outside Coulomb by more than the error: MISS.
+  rows = biaxial_rows(biaxial_summary(ps, runs(66, 2)));
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::miss);
+  // The widening: 61° lies beyond Coulomb's 60°; it passes with an error of 2° and misses
+  // with an error of 0, and 63° misses even with the error of 2°.
+  rows = biaxial_rows(biaxial_summary(ps, runs(61, 0)));
+  EXPECT_NEAR(row(rows, "B3").items[0].band.hi, 60, 1e-12);
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::miss);
+  rows = biaxial_rows(biaxial_summary(ps, runs(61, 2)));
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::pass);
+  rows = biaxial_rows(biaxial_summary(ps, runs(49, 2))); // below Roscoe, within its error
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::pass);
+  rows = biaxial_rows(biaxial_summary(ps, runs(63, 2)));
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::miss);
+  // Edges of the widened band: 62 ∓ eps and 48 ± eps.
+  for (const double d : {-eps, eps})
+    {
+      rows = biaxial_rows(biaxial_summary(ps, runs(62 + d, 2)));
+      EXPECT_EQ(row(rows, "B3").verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, runs(48 + d, 2)));
+      EXPECT_EQ(row(rows, "B3").verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+    }
+}
+
+json critical_summary(const std::vector<double> &de, const std::vector<double> &dq)
+{
+  json s = {{"samples", json::array()},
+            {"quasi_static_change", 0.02},
+            {"quasi_static_noise", 0.01},
+            {"quasi_static_quantity", "q"}};
+  for (std::size_t i = 0; i < de.size(); ++i)
+    s["samples"].push_back(
+        {{"void_ratio_difference", de[i]},
+         {"q_difference", dq[i]},
+         {"dense", {{"residual_void_ratio", 0.2 + de[i] / 2}, {"residual_q_Pa", 1e5}}},
+         {"loose", {{"residual_void_ratio", 0.2 - de[i] / 2}, {"residual_q_Pa", 1e5}}}});
+  return s;
+}
+
+TEST(Reproduce, B4DenseAndLooseMeetAtLargeStrain)
+{
+  std::map<std::string, ReproduceStage> st;
+  st["critical"] = stage(
+      "critical", critical_summary({0.04, 0.05, 0.06, 0.05, 0.05}, {0.1, 0.12, 0.08, 0.1, 0.1}));
+  auto                rows = rve::evaluate_rows(st);
+  const ReproduceRow *b4   = &row(rows, "B4");
+  ASSERT_EQ(b4->items.size(), 2u);
+  EXPECT_NEAR(b4->items[0].value.mean, 0.05, 1e-12);
+  EXPECT_NEAR(b4->items[1].value.mean, 0.10, 1e-12);
+  EXPECT_EQ(b4->verdict, Verdict::pass);
+  EXPECT_NE(b4->quasi_static.find("1 %"), std::string::npos) << b4->quasi_static; // the noise
+  // The void ratios 12 % apart: MISS.
+  st["critical"] = stage(
+      "critical", critical_summary(std::vector<double>(5, 0.12), std::vector<double>(5, 0.1)));
+  rows = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "B4").items[0].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "B4").verdict, Verdict::miss);
+  // Edges: e at 0.10 ∓ eps, q at 0.15 ∓ eps.
+  for (const double d : {-eps, eps})
+    {
+      st["critical"] = stage(
+          "critical",
+          critical_summary(std::vector<double>(5, 0.10 + d), std::vector<double>(5, 0.15 + d)));
+      rows            = rve::evaluate_rows(st);
+      const Verdict v = d < 0 ? Verdict::pass : Verdict::miss;
+      EXPECT_EQ(row(rows, "B4").items[0].verdict, v) << d;
+      EXPECT_EQ(row(rows, "B4").items[1].verdict, v) << d;
+    }
+}
+
+/// A response summary at 160 and 1280 kPa, five samples per state, α from `alpha(p, q/p)`.
+json response_summary(const std::vector<double>                   &ratios,
+                      const std::function<double(double, double)> &alpha)
+{
+  json states = json::array();
+  for (const double p : {160e3, 1280e3})
+    for (const double q : ratios)
+      {
+        json per = json::array();
+        for (int i = 0; i < 5; ++i)
+          per.push_back({{"seed", i + 1},
+                         {"E_Pa", 2e8},
+                         {"nu", 0.1},
+                         {"alpha", alpha(p, q) + 0.001 * (i - 2)},
+                         {"quasi_static_change", 0.002}});
+        states.push_back({{"p_Pa", p}, {"q_over_p", q}, {"per_sample", per}});
+      }
+  return {{"states", states}};
+}
+
+TEST(Reproduce, E2CentredBelowAndCoupledAbove)
+{
+  const std::vector<double>             ratios = {0.0, 0.2, 0.4, 0.5, 0.7};
+  std::map<std::string, ReproduceStage> st;
+  // α ≈ 0 up to q/p = 0.4 at 160 kPa, α = −0.2 at 0.7 (its magnitude is judged); the
+  // 1280 kPa states and q/p = 0.5 are not judged.
+  st["response"]           = stage("response", response_summary(ratios, [](double p, double q) {
+                           return p > 200e3 ? 0.5 : q > 0.6 ? -0.2 : q > 0.45 ? 0.5 : 0.01;
+                         }));
+  auto                rows = rve::evaluate_rows(st);
+  const ReproduceRow *e2   = &row(rows, "E2");
+  ASSERT_EQ(e2->items.size(), 4u); // q/p = 0, 0.2, 0.4 and |α| at 0.7
+  EXPECT_NEAR(e2->items[0].value.mean, 0.01, 1e-12);
+  EXPECT_NEAR(e2->items[3].value.mean, 0.2, 1e-12);
+  EXPECT_EQ(e2->verdict, Verdict::pass);
+  // An inclined ellipse at q/p = 0.2: MISS.
+  st["response"] = stage("response", response_summary(ratios, [](double, double q) {
+                           return q > 0.6 ? 0.2 : std::abs(q - 0.2) < 1e-9 ? -0.05 : 0.0;
+                         }));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E2").items[1].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "E2").verdict, Verdict::miss);
+  // No coupling at 0.7: MISS.
+  st["response"] = stage("response", response_summary(ratios, [](double, double) { return 0.0; }));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E2").items[3].verdict, Verdict::miss);
+  // Edges: |α| < 0.03 at ±(0.03 ∓ eps); |α| at 0.7 against 0.1 ± eps.
+  for (const double d : {-eps, eps})
+    {
+      st["response"]        = stage("response", response_summary(ratios, [d](double, double q) {
+                               return q > 0.6 ? -(0.1 + d) : q > 0.3 ? -(0.03 + d) : 0.03 + d;
+                             }));
+      rows                  = rve::evaluate_rows(st);
+      const ReproduceRow &r = row(rows, "E2");
+      const Verdict       inside = d < 0 ? Verdict::pass : Verdict::miss;
+      EXPECT_EQ(r.items[0].verdict, inside) << d; // α = 0.03 + d (mean over the samples)
+      EXPECT_EQ(r.items[2].verdict, inside) << d; // α = −(0.03 + d)
+      EXPECT_EQ(r.items[3].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+    }
+  // Without q/p = 0.7 in the sweep: no coupling item, a note instead.
+  st["response"] =
+      stage("response", response_summary({0.0, 0.4}, [](double, double) { return 0.0; }));
+  rows = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E2").items.size(), 2u);
+  EXPECT_EQ(row(rows, "E2").verdict, Verdict::pass);
+  bool noted = false;
+  for (const std::string &n : row(rows, "E2").notes)
+    noted = noted || n == "q/p = 0.7 was not in the sweep";
+  EXPECT_TRUE(noted);
 }
 } // namespace
 
