@@ -1,15 +1,21 @@
+# check_summary.py: the value checks of the `rve` smoke runs below (one helper for all).
+set(RVE_CHECK_SUMMARY ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.py)
+
 # Unit tests of the analysis mathematics of the rve laboratory, on synthetic data.
 fedem_add_test(NAME test_envelope_analysis SOURCES test_envelope_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_ratcheting SOURCES test_ratcheting.cc LIBS lab LABELS unit TIMEOUT 60)
 
-# `rve strain-path` runs a short path on a 5×5 RVE and writes its summary; a malformed path
-# is refused.
+# `rve strain-path` runs a short path on a 5×5 RVE; check_summary.py asserts its values (the
+# stresses, tangents and statuses of the fixed seed). A malformed path is refused with exit
+# code 2 and a message naming the argument.
 add_test(NAME rve_strain_path_smoke
-         COMMAND rve strain-path --cells 5 --path "0,-1e-4,0;0,-2e-4,0" --tangent
-                 --out ${CMAKE_BINARY_DIR}/tests/rve_strain_path)
-set_tests_properties(rve_strain_path_smoke PROPERTIES LABELS regression TIMEOUT 120)
-add_test(NAME rve_strain_path_bad_path COMMAND rve strain-path --path "1,2" --out ${CMAKE_BINARY_DIR}/tests/rve_strain_path_bad)
-set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30 WILL_FAIL TRUE)
+         COMMAND sh -c "rm -rf sp && '$<TARGET_FILE:rve>' strain-path --cells 5 --path '0,-1e-4,0;0,-2e-4,0' --tangent --out sp && python3 '${RVE_CHECK_SUMMARY}' strain-path sp")
+set_tests_properties(rve_strain_path_smoke PROPERTIES LABELS regression TIMEOUT 120
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME rve_strain_path_bad_path
+         COMMAND sh -c "('$<TARGET_FILE:rve>' strain-path --path '1,2' --out sp_bad 2> bad_sp.txt; test $? -eq 2) && grep -q -- '--path' bad_sp.txt")
+set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # Biaxial and cyclic tests of `rve` (lab/biaxial_test.h, cyclic_test.h).
 fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
@@ -28,11 +34,12 @@ fedem_add_test(NAME test_plot_scripts SOURCES test_plot_scripts.cc LIBS apps_cli
 # Services of the experiments (parallel map, statistics, pass rule, CSV) and the stress probes.
 fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS lab LABELS unit TIMEOUT 60)
 
-# `rve envelope` on a tiny sample: the summary has every key of the issue and fits.csv its
-# header; a second run with another thread count writes bit-identical data.
+# `rve envelope` on a tiny sample: check_summary.py asserts the values of summary.json and
+# fits.csv (E, ν, α, φ, ψ, d2W > 0, fractions, residuals near their measured values); a
+# second run with another thread count writes bit-identical data.
 set(RVE_ENVELOPE_SMOKE_ARGS "--cells 5 --directions 8 --qs-directions 2 --no-plot")
 add_test(NAME rve_envelope_smoke
-         COMMAND sh -c "rm -rf a b && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 2 --out a && for k in E_Pa nu alpha yield_direction_deg flow_direction_deg plastic_modulus_Pa d2W theta_deg measured model d2W_min unstable_directions_deg sliding_fraction fabric a0 a1 a2 c0 c1 c2 fit_residual_elastoplastic fit_residual_hypoplastic dsigma_Pa quasi_static_change; do grep -q \"\\\"$k\\\"\" a/summary.json || { echo missing key $k; exit 1; }; done && grep -q '\"status\": \"ok\"' a/summary.json && head -1 a/fits.csv | grep -qx 'law,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa,M11,M12,M21,M22,m1,m2,residual' && test $(grep -c '^elastoplastic,\\|^hypoplastic,' a/fits.csv) -eq 2 && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 1 --out b && cmp a/envelope.csv b/envelope.csv && cmp a/fits.csv b/fits.csv")
+         COMMAND sh -c "rm -rf a b && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 2 --out a && python3 '${RVE_CHECK_SUMMARY}' envelope a && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 1 --out b && cmp a/envelope.csv b/envelope.csv && cmp a/fits.csv b/fits.csv")
 set_tests_properties(rve_envelope_smoke PROPERTIES LABELS regression TIMEOUT 120
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
@@ -42,18 +49,19 @@ add_test(NAME rve_envelope_bad_arguments
 set_tests_properties(rve_envelope_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
-# `rve response`, `rve stability`, `rve superposition` on tiny samples: exit code 0 and the keys
-# of the issue; bad arguments give exit code 2 naming the argument.
+# `rve response`, `rve stability`, `rve superposition` on tiny samples: exit code 0 and the
+# values of their outputs (check_summary.py); bad arguments give exit code 2 naming the
+# argument.
 add_test(NAME rve_response_smoke
-         COMMAND sh -c "rm -rf resp && '$<TARGET_FILE:rve>' response --cells 4 --pressures 160e3 --ratios 0,0.3 --directions 6 --qs-directions 1 --path-time 0.05 --no-plot --out resp && for k in states p_Pa q_over_p E_Pa yield_direction_deg d2W flow_rule_fit phi0_deg phi1_deg psi0_deg psi1_deg; do grep -q \"\\\"$k\\\"\" resp/summary.json || { echo missing key $k; exit 1; }; done && grep -q '^p_Pa,q_over_p,E_Pa,nu,alpha,phi_deg,psi_deg,h_Pa' resp/table.csv && test $(grep -c '^160000,' resp/table.csv) -eq 2")
+         COMMAND sh -c "rm -rf resp && '$<TARGET_FILE:rve>' response --cells 4 --pressures 160e3 --ratios 0,0.3 --directions 6 --qs-directions 1 --path-time 0.05 --no-plot --out resp && python3 '${RVE_CHECK_SUMMARY}' response resp")
 set_tests_properties(rve_response_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_stability_smoke
-         COMMAND sh -c "rm -rf stab && '$<TARGET_FILE:rve>' stability --cells 4 --pressures 160e3,320e3 --start-ratio 0.3 --ratio-step 0.3 --bisections 1 --path-time 0.02 --rest-time 0.05 --map-ratios 0.1 --directions 6 --threads 2 --no-plot --out stab && for k in failure_line qc_Pa beta p_ref_Pa states p_Pa q_over_p d2W_min unstable_directions_deg quasi_static_change; do grep -q \"\\\"$k\\\"\" stab/summary.json || { echo missing key $k; exit 1; }; done")
+         COMMAND sh -c "rm -rf stab && '$<TARGET_FILE:rve>' stability --cells 4 --pressures 160e3,320e3 --start-ratio 0.3 --ratio-step 0.3 --bisections 1 --path-time 0.02 --rest-time 0.05 --map-ratios 0.1 --directions 6 --threads 2 --no-plot --out stab && python3 '${RVE_CHECK_SUMMARY}' stability stab")
 set_tests_properties(rve_stability_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_superposition_smoke
-         COMMAND sh -c "rm -rf sup && '$<TARGET_FILE:rve>' superposition --cells 4 --steps 0.4,0.2 --strain-rate 0.05 --threads 2 --no-plot --out sup && for k in steps dsigma_over_p0 delta_eps fit slope intercept quasi_static_change; do grep -q \"\\\"$k\\\"\" sup/summary.json || { echo missing key $k; exit 1; }; done && grep -q '\"status\": \"ok\"' sup/summary.json")
+         COMMAND sh -c "rm -rf sup && '$<TARGET_FILE:rve>' superposition --cells 4 --steps 0.4,0.2 --strain-rate 0.05 --threads 2 --no-plot --out sup && python3 '${RVE_CHECK_SUMMARY}' superposition sup")
 set_tests_properties(rve_superposition_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_experiments_bad_arguments
@@ -61,7 +69,7 @@ add_test(NAME rve_experiments_bad_arguments
 set_tests_properties(rve_experiments_bad_arguments PROPERTIES LABELS unit TIMEOUT 30
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_yield_probe_smoke
-         COMMAND sh -c "rm -rf yp && '$<TARGET_FILE:rve>' yield-probe --cells 4 --directions 3 --increments 4 --path-time 0.05 --threads 2 --out yp 2> /dev/null && for k in yield_points theta_deg yield_p_Pa yield_q_Pa quasi_static_change; do grep -q \"\\\"$k\\\"\" yp/summary.json || { echo missing key $k; exit 1; }; done && ('$<TARGET_FILE:rve>' yield-probe --unload 2 --out yp_bad 2> bad_yp.txt; test $? -eq 2) && grep -q unload bad_yp.txt")
+         COMMAND sh -c "rm -rf yp && '$<TARGET_FILE:rve>' yield-probe --cells 4 --directions 3 --increments 4 --path-time 0.05 --threads 2 --out yp 2> /dev/null && python3 '${RVE_CHECK_SUMMARY}' yield-probe yp && ('$<TARGET_FILE:rve>' yield-probe --unload 2 --out yp_bad 2> bad_yp.txt; test $? -eq 2) && grep -q unload bad_yp.txt")
 set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
