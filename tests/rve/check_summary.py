@@ -4,7 +4,8 @@
     python3 check_summary.py KIND DIR
 
 KIND is the command (envelope, response, stability, superposition, yield-probe,
-strain-path) run with the arguments of its ctest entry; DIR its --out directory. Every
+strain-path, and reproduce-reduced / reproduce-quick for the two runs of `rve reproduce`)
+run with the arguments of its ctest entry; DIR its --out directory. Every
 check: status ok, every number of summary.json and of the CSV files finite (JsonWriter
 writes NaN as null: a null is accepted only where named below), and the measured values of
 those fixed seeds within bands. The runs are deterministic (bit-identical for any thread
@@ -396,8 +397,122 @@ def strain_path(d):
     check([r["status"] for r in rows] == ["ok", "ok"], "history.csv statuses")
 
 
+# ---------------------------------------------------------------------------------------
+# rve reproduce: summary.json of the report (lab/reproduce.h write_reproduce_report).
+ROWS = ["V1", "B1", "B2", "B3", "B4", "E1", "E2", "E3", "E4", "E5", "C1"]
+VERDICTS = {"PASS", "MISS", "INCONCLUSIVE"}
+STAGE_OF = {"V1": "voronoi", "B1": "biaxial", "B2": "biaxial", "B3": "biaxial",
+            "B4": "critical", "E1": "envelope", "E2": "response", "E3": "response",
+            "E4": "response", "E5": "response", "C1": "cyclic"}
+
+
+def judge(item):
+    """The pass rule of TARGETS.md (lab/experiment.h judge()), recomputed from the reported
+    mean, se, n and band (a null band end is infinite)."""
+    lo = -math.inf if item["band_lo"] is None else item["band_lo"]
+    hi = math.inf if item["band_hi"] is None else item["band_hi"]
+    m, se, n = item["mean"], item["se"], item["n"]
+    if n < 5 or m is None or se is None:
+        return "INCONCLUSIVE"
+    if se > 0.5 * (hi - lo):
+        return "INCONCLUSIVE"
+    return "PASS" if lo <= m <= hi else "MISS"
+
+
+def reproduce_rows(d, run_stages):
+    """Generic checks of a report whose stages `run_stages` ran: every row of TARGETS.md in
+    order, verdicts of the allowed kinds and equal to the pass rule and the row combination,
+    numbers finite, the rows of stages not run without items and with a note saying so.
+    Returns {id: row}."""
+    s = load_json(d / "summary.json")
+    # a null is an infinite band end, or the mean / se of an item without values
+    finite_everywhere(s, "summary.json", {".rows[*].items[*].band_lo", ".rows[*].items[*].band_hi",
+                                          ".rows[*].items[*].mean", ".rows[*].items[*].se"})
+    equal(s, "program", "rve reproduce")
+    rows = get(s, "rows") or []
+    check([r.get("id") for r in rows] == ROWS, "rows %r, expected %r" % ([r.get("id") for r in rows], ROWS))
+    stages = {x.get("name"): x for x in get(s, "stages") or []}
+    for name in run_stages:
+        x = stages.get(name, {})
+        check(x.get("exit_code") == 0, "stage %s: exit code %r" % (name, x.get("exit_code")))
+        check(is_num(x.get("cpu_s")) and x["cpu_s"] > 0, "stage %s: cpu_s %r" % (name, x.get("cpu_s")))
+        check((d / name / "stage.json").is_file(), "stage %s: no stage.json" % name)
+    for name, x in stages.items():
+        if name not in run_stages:
+            check(x.get("exit_code") == -1, "stage %s: ran (exit %r), not asked for" % (name, x.get("exit_code")))
+    out = {}
+    for r in rows:
+        rid = r.get("id")
+        out[rid] = r
+        check(r.get("verdict") in VERDICTS, "%s: verdict %r" % (rid, r.get("verdict")))
+        check(r.get("stage") == STAGE_OF.get(rid), "%s: stage %r" % (rid, r.get("stage")))
+        items = r.get("items") or []
+        if STAGE_OF.get(rid) not in run_stages:
+            check(not items, "%s: items although its stage was not run" % rid)
+            check(r.get("verdict") == "INCONCLUSIVE", "%s: %s without its stage" % (rid, r.get("verdict")))
+            check(any("was not run" in n for n in r.get("notes") or []), "%s: no 'was not run' note" % rid)
+            continue
+        if not check(items, "%s: no items although its stage ran" % rid):
+            continue
+        for i in items:
+            for k in ("name", "mean", "se", "n", "band_lo", "band_hi", "verdict"):
+                check(k in i, "%s: item without %s: %r" % (rid, k, i))
+            if not all(k in i for k in ("mean", "se", "n", "band_lo", "band_hi", "verdict")):
+                continue
+            check(i["verdict"] in VERDICTS, "%s: item verdict %r" % (rid, i["verdict"]))
+            check(i["verdict"] == judge(i), "%s, %s: verdict %s, the pass rule gives %s (mean %r, "
+                  "se %r, n %r, band [%r, %r])" % (rid, i["name"], i["verdict"], judge(i), i["mean"],
+                                                   i["se"], i["n"], i["band_lo"], i["band_hi"]))
+        kinds = {i.get("verdict") for i in items}
+        combined = "MISS" if "MISS" in kinds else "INCONCLUSIVE" if "INCONCLUSIVE" in kinds else "PASS"
+        check(r.get("verdict") == combined, "%s: row verdict %s, its items give %s" % (rid, r.get("verdict"), combined))
+        check(r.get("seeds") == min(i.get("n", 0) for i in items),
+              "%s: seeds %r is not the smallest n of its items" % (rid, r.get("seeds")))
+        check("accepted below 5 %: no" not in (r.get("quasi_static") or ""),
+              "%s: not quasi-static: %s" % (rid, r.get("quasi_static")))
+    check((d / "report.md").is_file(), "no report.md")
+    if (d / "report.md").is_file():
+        text = (d / "report.md").read_text()
+        for rid in ROWS:
+            check(("| %s | " % rid) in text, "report.md: no row %s" % rid)
+    return out
+
+
+def item_band(rows, rid, index, lo, hi, why):
+    items = (rows.get(rid) or {}).get("items") or []
+    if not check(index < len(items), "%s: no item %d" % (rid, index)):
+        return
+    band({"x": items[index].get("mean")}, "x", lo, hi, "%s, %s: %s" % (rid, items[index].get("name"), why))
+
+
+def reproduce_reduced(d):
+    # --quick --samples 5 --stages voronoi,envelope: V1 on 5 tessellations of 20×20 cells,
+    # E1 on five 6×6 perfect packings.
+    rows = reproduce_rows(d, {"voronoi", "envelope"})
+    v1, e1 = rows.get("V1", {}), rows.get("E1", {})
+    equal(v1, "seeds", 5)
+    equal(e1, "seeds", 5)
+    items = v1.get("items") or []
+    check(len(items) == 10, "V1: %d items, expected 8 classes and 2 identities" % len(items))
+    if len(items) == 10:
+        total = sum(i["mean"] for i in items[:8])
+        check(99 <= total <= 100 + 1e-9, "V1: the classes 3–10 hold %g %% of the cells" % total)
+        item_band(rows, "V1", 3, 36.9, 38.9, "MEASURED 37.9; the share of hexagons")
+        equal(items[8], "mean", 0)  # Σ edges − 6N
+        item_band(rows, "V1", 9, 0, 1e-12, "MEASURED 1.4e-16; areas tile the domain")
+        check(v1.get("verdict") == "PASS", "V1: %s (MEASURED PASS)" % v1.get("verdict"))
+    check(len(e1.get("items") or []) == 3, "E1: 3 items expected")
+    item_band(rows, "E1", 0, 93.5, 99.5, "MEASURED φ 96.49 ± 3")
+    item_band(rows, "E1", 1, 84.1, 90.1, "MEASURED ψ 87.11 ± 3 (periodic perfect packing, README)")
+    item_band(rows, "E1", 2, 6.4, 12.4, "MEASURED φ − ψ 9.39 ± 3")
+    # ψ ≈ 87° lies 9° above the band 66.4–78.4 with se ≈ 1.1: a MISS by any margin
+    check(e1.get("verdict") == "MISS", "E1: %s (MEASURED MISS: ψ ≈ 87° > 78.4°)" % e1.get("verdict"))
+    check("accepted below 5 %: yes" in (e1.get("quasi_static") or ""), "E1: quasi-static check")
+
+
 KINDS = {"envelope": envelope, "response": response, "stability": stability,
-         "superposition": superposition, "yield-probe": yield_probe, "strain-path": strain_path}
+         "superposition": superposition, "yield-probe": yield_probe, "strain-path": strain_path,
+         "reproduce-reduced": reproduce_reduced}
 
 
 def main():
