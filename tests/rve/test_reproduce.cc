@@ -11,6 +11,16 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <ostream>
+
+namespace rve
+{
+/// Verdicts print as PASS, MISS, INCONCLUSIVE in failure messages.
+void PrintTo(Verdict v, std::ostream *os)
+{
+  *os << to_string(v);
+}
+} // namespace rve
 
 namespace
 {
