@@ -80,7 +80,7 @@ set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 
 fedem_add_test(NAME test_reproduce SOURCES test_reproduce.cc LIBS lab LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_cyclic_checkpoint SOURCES test_cyclic_checkpoint.cc LIBS lab LABELS unit TIMEOUT 60)
 add_test(NAME rve_reproduce_quick
-         COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && for r in V1 B1 B2 B3 B4 E1 E2 E3 E4 E5 C1; do grep -q \"^| $r | \" repro/report.md || { echo missing row $r; exit 1; }; grep -q \"\\\"id\\\": \\\"$r\\\"\" repro/summary.json || { echo missing row $r in summary.json; exit 1; }; done && for s in voronoi envelope response biaxial critical cyclic; do test -f repro/$s/stage.json && grep -q '\"exit_code\": 0' repro/$s/stage.json || { echo stage $s failed; exit 1; }; done && ! grep -q 'was not run' repro/report.md && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 6")
+         COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && python3 '${RVE_CHECK_SUMMARY}' reproduce-quick repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 6")
 set_tests_properties(rve_reproduce_quick PROPERTIES LABELS slow TIMEOUT 1800
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_reproduce_reduced

@@ -419,11 +419,11 @@ def judge(item):
     return "PASS" if lo <= m <= hi else "MISS"
 
 
-def reproduce_rows(d, run_stages):
+def reproduce_rows(d, run_stages, not_quasi_static=()):
     """Generic checks of a report whose stages `run_stages` ran: every row of TARGETS.md in
     order, verdicts of the allowed kinds and equal to the pass rule and the row combination,
     numbers finite, the rows of stages not run without items and with a note saying so.
-    Returns {id: row}."""
+    Rows in `not_quasi_static` may fail their stage's quasi-static check. Returns {id: row}."""
     s = load_json(d / "summary.json")
     # a null is an infinite band end, or the mean / se of an item without values
     finite_everywhere(s, "summary.json", {".rows[*].items[*].band_lo", ".rows[*].items[*].band_hi",
@@ -468,8 +468,9 @@ def reproduce_rows(d, run_stages):
         check(r.get("verdict") == combined, "%s: row verdict %s, its items give %s" % (rid, r.get("verdict"), combined))
         check(r.get("seeds") == min(i.get("n", 0) for i in items),
               "%s: seeds %r is not the smallest n of its items" % (rid, r.get("seeds")))
-        check("accepted below 5 %: no" not in (r.get("quasi_static") or ""),
-              "%s: not quasi-static: %s" % (rid, r.get("quasi_static")))
+        if rid not in not_quasi_static:
+            check("accepted below 5 %: no" not in (r.get("quasi_static") or ""),
+                  "%s: not quasi-static: %s" % (rid, r.get("quasi_static")))
     check((d / "report.md").is_file(), "no report.md")
     if (d / "report.md").is_file():
         text = (d / "report.md").read_text()
@@ -510,9 +511,39 @@ def reproduce_reduced(d):
     check("accepted below 5 %: yes" in (e1.get("quasi_static") or ""), "E1: quasi-static check")
 
 
+def reproduce_quick(d):
+    # --quick --samples 2: every stage on small samples; two seeds (one for critical and
+    # cyclic), so every verdict is INCONCLUSIVE by the pass rule. C1's reduced cyclic run
+    # (t0 of --quick) is not quasi-static (MEASURED 20 %).
+    rows = reproduce_rows(d, {"voronoi", "envelope", "response", "biaxial", "critical", "cyclic"},
+                          not_quasi_static={"C1"})
+    for rid, r in rows.items():
+        check(r.get("verdict") == "INCONCLUSIVE", "%s: %s with fewer than 5 seeds" % (rid, r.get("verdict")))
+    item_band(rows, "V1", 3, 34.9, 36.9, "MEASURED 35.9 % hexagons on 2 × 20×20 cells")
+    item_band(rows, "B1", 0, 0.0125, 0.0153, "MEASURED peak ε1 0.0139 ± 10 %")
+    item_band(rows, "B1", 2, 0.09, 0.15, "MEASURED post-peak drop 0.118")
+    item_band(rows, "B2", 0, 41.9, 45.9, "MEASURED φ 43.9 ± 2°")
+    item_band(rows, "B2", 1, 0.80, 0.86, "MEASURED β 0.828 ± 0.03")
+    item_band(rows, "B3", 0, 47.7, 55.7, "MEASURED band angle 51.7 ± 4°")
+    items = (rows.get("B3") or {}).get("items") or [{}]
+    band(items[0], "band_lo", 38.5, 42.5, "B3: Roscoe − error, MEASURED 40.5")
+    band(items[0], "band_hi", 76.6, 80.6, "B3: Coulomb + error, MEASURED 78.6")
+    item_band(rows, "B4", 0, 0.30, 0.45, "MEASURED |Δe| / e 0.374 (one seed, --quick strain)")
+    item_band(rows, "E1", 0, 93.5, 99.5, "MEASURED φ 96.5 ± 3")
+    item_band(rows, "E1", 1, 84.3, 90.3, "MEASURED ψ 87.3 ± 3")
+    item_band(rows, "E2", 2, 0.34, 0.54, "MEASURED |α| at q/p = 0.7: 0.44")
+    item_band(rows, "E3", 0, 204.6, 226.1, "MEASURED E(160 kPa) 215.4 MPa ± 5 %")
+    item_band(rows, "E3", 1, 0.976, 1.016, "MEASURED 0.996: the perfect packing is scale-free")
+    item_band(rows, "E3", 4, 0.256, 0.286, "MEASURED ν 0.271")
+    item_band(rows, "E4", 4, 0.38, 0.44, "MEASURED ψ crosses 90° at q/p 0.4125")
+    item_band(rows, "E5", 0, 0, 0.2, "MEASURED 0.070: the hypoplastic law fits worse")
+    item_band(rows, "C1", 1, 0.825, 0.836, "MEASURED Φ 0.8306")
+    item_band(rows, "C1", 2, 0, 0.003, "MEASURED Φ rise 8.2e-4")
+
+
 KINDS = {"envelope": envelope, "response": response, "stability": stability,
          "superposition": superposition, "yield-probe": yield_probe, "strain-path": strain_path,
-         "reproduce-reduced": reproduce_reduced}
+         "reproduce-reduced": reproduce_reduced, "reproduce-quick": reproduce_quick}
 
 
 def main():
