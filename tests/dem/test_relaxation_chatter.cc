@@ -2,16 +2,18 @@
 // c0 = 3/16 a grain at a sliding contact can lock into an oscillation with a period of two
 // time steps; relax() then fails with a message naming the grain and its sliding contacts.
 //
-// RelaxationChatter (default suite, ≈ 7 s CPU): the 25-grain periodic sample (seed 1, shrink
-// 0.6, 160 kPa; the quick sample of `rve limits`) ramped by an axial strain of 1e-4 and
-// relaxed at dt = 0.15 ts within 20000 steps: Gear 3/16 ends not relaxed with that
-// diagnosis, and so does Gear 3/20 from the same state and dt (measured 2026-12-17: it
-// chatters wherever Gear 3/16 did, on this sample and on those of seeds 2–8 at 0.13–0.15 ts
-// and the 100-grain sample at 0.11–0.13 ts); Verlet relaxes it.
+// RelaxationChatter (default suite, ≈ 10 s CPU): the 25-grain periodic sample (seed 1,
+// shrink 0.6, 160 kPa; the quick sample of `rve limits`) ramped by an axial strain of 1e-4
+// and relaxed at dt = 0.15 ts within 20000 steps: Gear 3/16 ends not relaxed with that
+// diagnosis, and so does Gear 3/20 from the same state and dt (measured 2026-12-17: it did
+// not relax wherever Gear 3/16 chattered, on this sample and on those of seeds 2–8 at
+// 0.13–0.15 ts and the 100-grain sample at 0.11–0.13 ts); Verlet relaxes it. And the 10×10
+// preparation of tessellation 4 with turn seed 4, which chatters under both Gear variants
+// (below), prepares with Verlet.
 //
-// RelaxationChatterPreparation (slow, ≈ 13 min): the 10×10 preparation of tessellation 4
-// stalls in the chatter under Gear 3/16 with turn seeds 2 and 4, and under Gear 3/20 with
-// turn seed 4; with Verlet, turn seed 4 prepares.
+// RelaxationChatterPreparation (slow, 15 min at load 8): the 10×10 preparation of
+// tessellation 4 stalls in the chatter under Gear 3/16 with turn seeds 2 and 4 and under
+// Gear 3/20 with turn seed 4 (each runs its budget of 10⁶ steps).
 #include "dem/sample_preparation.h"
 
 #include <gtest/gtest.h>
@@ -115,6 +117,17 @@ TEST(RelaxationChatter, GearChattersWhereVerletRelaxes)
   EXPECT_LT(verlet.steps, 5000) << "Verlet relaxed in 1250 steps when measured";
 }
 
+TEST(RelaxationChatter, TessellationFourTurnsFourPreparesWithVerlet)
+{
+  const PreparedSample s = prepare(10, 4, 4, "verlet");
+  EXPECT_TRUE(s.converged) << s.protocol;
+  EXPECT_NEAR(s.void_ratio, 0.187, 0.005) << "README: 83 600 steps, e = 0.187";
+  std::printf("tessellation 4, turns 4 (verlet): prepared in %ld steps, e = %g; %s\n",
+              s.steps,
+              s.void_ratio,
+              s.protocol.c_str());
+}
+
 TEST(RelaxationChatterPreparation, TessellationFourStallsInTheChatterUnderGear)
 {
   const std::pair<std::uint64_t, const char *> cases[] = {
@@ -136,14 +149,4 @@ TEST(RelaxationChatterPreparation, TessellationFourStallsInTheChatterUnderGear)
           expect_chatter(e.what());
         }
     }
-}
-
-TEST(RelaxationChatterPreparation, TessellationFourTurnsFourPreparesWithVerlet)
-{
-  const PreparedSample s = prepare(10, 4, 4, "verlet");
-  EXPECT_TRUE(s.converged) << s.protocol;
-  std::printf("tessellation 4, turns 4 (verlet): prepared in %ld steps, e = %g; %s\n",
-              s.steps,
-              s.void_ratio,
-              s.protocol.c_str());
 }
