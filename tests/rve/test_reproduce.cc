@@ -444,6 +444,11 @@ TEST(Reproduce, B3BandBetweenRoscoeAndCoulombWidenedByItsError)
   EXPECT_EQ(row(rows, "B3").verdict, Verdict::pass);
   rows = biaxial_rows(biaxial_summary(ps, runs(63, 2)));
   EXPECT_EQ(row(rows, "B3").verdict, Verdict::miss);
+  // The band is closed: 62 and 48 (exact in binary, as are the band's ends) pass.
+  rows = biaxial_rows(biaxial_summary(ps, runs(62, 2)));
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::pass);
+  rows = biaxial_rows(biaxial_summary(ps, runs(48, 2)));
+  EXPECT_EQ(row(rows, "B3").verdict, Verdict::pass);
   // Edges of the widened band: 62 ∓ eps and 48 ± eps.
   for (const double d : {-eps, eps})
     {
