@@ -307,8 +307,11 @@ def superposition(d):
     equal(s, "q_end_over_p0", 0.4)
     steps = get(s, "steps") or []
     check([x.get("dsigma_over_p0") for x in steps] == [0.4, 0.2], "steps %r" % steps)
-    # MEASURED Δε: 2.85e-5 at 0.4 (its point after the Δp step lies beyond the proportional
-    # path's e and is not compared), 1.53e-3 at 0.2
+    # MEASURED Δε: 2.85e-5 at 0.4, 1.53e-3 at 0.2. The small value at 0.4 is how
+    # lab/superposition.cc deviation() measures (documented: at the stair points only): the
+    # point after the Δp step lies beyond the proportional path's e and is skipped, the end
+    # point meets that path by construction. Compared along the stair's segments it would be
+    # ≈ 2.8e-3 (a slope > 0, as the thesis expects); if deviation() changes, re-measure.
     band(s, "steps[0].delta_eps", 0, 1e-4, "MEASURED 2.85e-5")
     near(s, "steps[1].delta_eps", 1.529e-3, 0.1)
     if len(steps) == 2 and all(is_num(x.get("delta_eps")) for x in steps):
