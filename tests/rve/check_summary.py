@@ -311,7 +311,7 @@ def superposition(d):
     # lab/superposition.cc deviation() measures (documented: at the stair points only): the
     # point after the Δp step lies beyond the proportional path's e and is skipped, the end
     # point meets that path by construction. Compared along the stair's segments it would be
-    # ≈ 2.8e-3 (a slope > 0, as the thesis expects); if deviation() changes, re-measure.
+    # ≈ 2.9e-3 (a slope > 0, as the thesis expects); if deviation() changes, re-measure.
     band(s, "steps[0].delta_eps", 0, 1e-4, "MEASURED 2.85e-5")
     near(s, "steps[1].delta_eps", 1.529e-3, 0.1)
     if len(steps) == 2 and all(is_num(x.get("delta_eps")) for x in steps):
