@@ -5,6 +5,7 @@
 #include "util/atomic_file.h"
 #include "util/hash.h"
 #include "util/hdf5.h"
+#include "util/user_block.h"
 
 #include <hdf5.h>
 
@@ -472,79 +473,12 @@ Handle file_access()
   return fapl;
 }
 
-/// Bytes reserved before the HDF5 superblock for a plain-text header with the size and a
-/// hash of the rest of the file, checked before HDF5 parses anything.
-constexpr std::size_t user_block_size = 512;
-
-std::uint64_t fnv1a64(const char *data, std::size_t n)
-{
-  return util::fnv1a64(util::fnv1a64_basis, data, n);
-}
-
-std::string user_block_header(std::uint64_t size, std::uint64_t hash)
-{
-  char buffer[160];
-  std::snprintf(buffer,
-                sizeof buffer,
-                "%s\nformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
-                state_magic,
-                state_format_version,
-                static_cast<unsigned long long>(size),
-                static_cast<unsigned long long>(hash));
-  return buffer;
-}
-
-/// Writes the header into the user block of a state image.
-void stamp_user_block(std::string &bytes)
-{
-  if (bytes.size() < user_block_size)
-    throw StateError("the state image is shorter than its user block");
-  std::string header = user_block_header(
-      bytes.size(), fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size));
-  header.resize(user_block_size, '\0');
-  bytes.replace(0, user_block_size, header);
-}
-
-/// Whether `bytes` hold the HDF5 signature at one of its allowed offsets (0, 512, 1024, ...).
-bool has_hdf5_signature(const std::string &bytes)
-{
-  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
-  for (std::size_t at = 0; at + signature.size() <= bytes.size(); at = at == 0 ? 512 : 2 * at)
-    if (bytes.compare(at, signature.size(), signature) == 0)
-      return true;
-  return false;
-}
-
-/// Checks the header, size and hash of a state image before HDF5 opens it.
-void check_user_block(const std::string &bytes)
-{
-  const std::string magic_line = std::string(state_magic) + "\n";
-  if (bytes.compare(0, magic_line.size(), magic_line) != 0)
-    {
-      if (has_hdf5_signature(bytes))
-        throw StateError(std::string("an HDF5 file, but not a ") + state_magic + " file");
-      throw StateError("not an HDF5 file");
-    }
-  if (bytes.size() < user_block_size)
-    throw StateError("truncated: " + std::to_string(bytes.size()) + " bytes");
-  const std::string  header(bytes.data(), user_block_size);
-  int                version = -1;
-  unsigned long long size = 0, hash = 0;
-  if (std::sscanf(header.c_str() + magic_line.size(),
-                  "format_version %d\nsize %llu\nfnv1a64 %llx",
-                  &version,
-                  &size,
-                  &hash) != 3)
-    throw StateError("damaged header");
-  if (version != state_format_version)
-    throw StateError("format version " + std::to_string(version) + ", this build reads version " +
-                     std::to_string(state_format_version));
-  if (size != bytes.size())
-    throw StateError("truncated or damaged: " + std::to_string(bytes.size()) +
-                     " bytes where the header says " + std::to_string(size));
-  if (fnv1a64(bytes.data() + user_block_size, bytes.size() - user_block_size) != hash)
-    throw StateError("damaged: the contents do not match the checksum in the header");
-}
+/// The header in the user block, checked before HDF5 parses anything (util/user_block.h).
+const util::user_block::Format state_file_format{state_magic,
+                                                 state_format_version,
+                                                 "an HDF5 file, but not a fedem-dem-state file",
+                                                 "not an HDF5 file"};
+constexpr std::size_t          user_block_size = util::user_block::size;
 
 /// A name for an in-memory HDF5 file, unique in the process (HDF5 identifies open files by
 /// name; nothing is written under it).
@@ -1068,7 +1002,7 @@ std::string save_state_bytes(const Assembly &assembly)
       file.close("cannot close the in-memory file");
       if (!memory.closed)
         throw StateError("the in-memory file was not released at closing");
-      stamp_user_block(memory.kept);
+      util::user_block::stamp(state_file_format, memory.kept);
       return std::move(memory.kept);
     }
   catch (const std::exception &e)
@@ -1090,7 +1024,7 @@ Assembly load_file(const std::string &path)
 
 Assembly load_image(const std::string &bytes)
 {
-  check_user_block(bytes);
+  util::user_block::check(state_file_format, bytes);
   Handle fapl = memory_file_access();
   check(H5Pset_file_image(fapl.get(), const_cast<char *>(bytes.data()), bytes.size()),
         "cannot hand the bytes to HDF5");
@@ -1151,7 +1085,7 @@ Assembly load_state(const std::string &path)
     {
       if (::access(path.c_str(), R_OK) != 0)
         throw StateError("the file does not exist or is not readable");
-      check_user_block(util::read_file(path));
+      util::user_block::check(state_file_format, util::read_file(path));
       return load_file(path);
     }
   catch (const std::exception &e)

@@ -3,6 +3,7 @@
 #include "util/atomic_file.h"
 #include "util/hash.h"
 #include "util/hdf5.h"
+#include "util/user_block.h"
 
 #include <hdf5.h>
 
@@ -18,82 +19,28 @@ namespace fem
 {
 namespace
 {
-/// Version 2: the HDF5 file after a 512-byte user block with a plain-text header (magic line,
-/// format version, size, FNV-1a hash of the bytes after the block) that is checked before
-/// HDF5 parses anything: HDF5 1.10 reads damaged files out of bounds (the checkpoint fuzzer
-/// found heap-buffer-overflows inside it), so a damaged file must never reach it.
-constexpr int         format_version  = 2;
-constexpr std::size_t user_block_size = 512;
-const char           *magic_line      = "fedem-checkpoint\n";
-
-std::string user_block_header(std::uint64_t size, std::uint64_t hash)
-{
-  char text[160];
-  std::snprintf(text,
-                sizeof text,
-                "%sformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
-                magic_line,
-                format_version,
-                static_cast<unsigned long long>(size),
-                static_cast<unsigned long long>(hash));
-  std::string header(text);
-  header.resize(user_block_size, '\0');
-  return header;
-}
+/// Version 2: the HDF5 file after a 512-byte user block whose header is checked before
+/// HDF5 parses anything (util/user_block.h).
+constexpr int                  format_version = 2;
+const char *const              magic_name     = "fedem-checkpoint";
+const util::user_block::Format checkpoint_format{
+    magic_name,
+    format_version,
+    "an HDF5 file without the header of a checkpoint of format version 2 (an older "
+    "checkpoint or not a checkpoint)",
+    "not a fedem checkpoint (no header)"};
+constexpr std::size_t user_block_size = util::user_block::size;
 
 /// Writes the header into the user block of the closed HDF5 file `path`.
 void stamp_user_block(const std::string &path)
 {
   std::string bytes = util::read_file(path);
-  if (bytes.size() < user_block_size)
-    throw std::runtime_error("'" + path + "' is shorter than its user block");
-  const std::string header = user_block_header(bytes.size(),
-                                               util::fnv1a64(util::fnv1a64_basis,
-                                                             bytes.data() + user_block_size,
-                                                             bytes.size() - user_block_size));
-  std::fstream      f(path, std::ios::in | std::ios::out | std::ios::binary);
-  f.write(header.data(), static_cast<std::streamsize>(header.size()));
+  util::user_block::stamp(checkpoint_format, bytes);
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.write(bytes.data(), static_cast<std::streamsize>(user_block_size));
   f.close();
   if (!f)
     throw std::runtime_error("cannot write the header of '" + path + "'");
-}
-
-/// Checks the header, size and hash of the file's bytes before HDF5 opens it.
-void check_user_block(const std::string &bytes)
-{
-  const std::string magic(magic_line);
-  if (bytes.compare(0, magic.size(), magic) != 0)
-    {
-      if (bytes.compare(0, 4, "\x89HDF") == 0)
-        throw std::runtime_error("an HDF5 file without the header of a checkpoint of format "
-                                 "version " +
-                                 std::to_string(format_version) +
-                                 " (an older checkpoint or not a checkpoint)");
-      throw std::runtime_error("not a fedem checkpoint (no header)");
-    }
-  if (bytes.size() < user_block_size)
-    throw std::runtime_error("truncated: " + std::to_string(bytes.size()) + " bytes");
-  const std::string  header(bytes.data(), user_block_size);
-  int                version = -1;
-  unsigned long long size = 0, hash = 0;
-  if (std::sscanf(header.c_str() + magic.size(),
-                  "format_version %d\nsize %llu\nfnv1a64 %llx",
-                  &version,
-                  &size,
-                  &hash) != 3)
-    throw std::runtime_error("damaged header");
-  if (version != format_version)
-    throw std::runtime_error("format version " + std::to_string(version) + ", expected " +
-                             std::to_string(format_version));
-  if (header != user_block_header(size, hash))
-    throw std::runtime_error("damaged header");
-  if (size != bytes.size())
-    throw std::runtime_error("truncated or damaged: " + std::to_string(bytes.size()) +
-                             " bytes where the header says " + std::to_string(size));
-  if (util::fnv1a64(util::fnv1a64_basis,
-                    bytes.data() + user_block_size,
-                    bytes.size() - user_block_size) != hash)
-    throw std::runtime_error("damaged: the content does not match its hash");
 }
 
 using util::hdf5::check;
@@ -116,20 +63,9 @@ std::uint64_t file_hash(const BlobFile &f)
 
 void write_bytes(hid_t where, const std::string &name, const std::string &bytes)
 {
-  std::string   padded = bytes + '\0';
-  const hsize_t n      = padded.size();
-  Handle        space(H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot create a dataspace");
-  Handle        set(H5Dcreate2(where,
-                        name.c_str(),
-                        H5T_NATIVE_UINT8,
-                        space.get(),
-                        H5P_DEFAULT,
-                        H5P_DEFAULT,
-                        H5P_DEFAULT),
-             H5Dclose,
-             "cannot create dataset " + name);
-  check(H5Dwrite(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()),
-        "cannot write dataset " + name);
+  const std::string padded = bytes + '\0';
+  const hsize_t     n      = padded.size();
+  util::hdf5::write_dataset(where, name, H5T_NATIVE_UINT8, 1, &n, padded.data());
 }
 
 std::string read_bytes_set(hid_t where, const std::string &name)
@@ -199,7 +135,7 @@ void write_blob_file(const std::string &path, const BlobFile &f)
           Handle      file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
                       H5Fclose,
                       "cannot create '" + tmp + "'");
-          const char *magic = "fedem-checkpoint";
+          const char *magic = magic_name;
           Handle      str(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create a string type");
           check(H5Tset_size(str.get(), std::string(magic).size() + 1), "string type");
           Handle space(H5Screate(H5S_SCALAR), H5Sclose, "cannot create a dataspace");
@@ -240,7 +176,7 @@ BlobFile read_blob_file(const std::string &path)
     {
       if (::access(path.c_str(), R_OK) != 0)
         throw std::runtime_error("the file does not exist or is not readable");
-      check_user_block(util::read_file(path));
+      util::user_block::check(checkpoint_format, util::read_file(path));
       Handle fapl = file_access();
       Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()),
                   H5Fclose,
@@ -252,7 +188,7 @@ BlobFile read_blob_file(const std::string &path)
         Handle      type(H5Aget_type(a.get()), H5Tclose, "cannot read attribute magic");
         std::string magic(H5Tget_size(type.get()), '\0');
         check(H5Aread(a.get(), type.get(), magic.data()), "cannot read attribute magic");
-        if (std::string(magic.c_str()) != "fedem-checkpoint")
+        if (std::string(magic.c_str()) != magic_name)
           throw std::runtime_error("not a fedem checkpoint (magic '" + std::string(magic.c_str()) +
                                    "')");
       }
@@ -302,18 +238,7 @@ void append_point_output(const std::string              &path,
       auto          write =
           [](hid_t where, const std::string &name, const double *data, hsize_t rows, hsize_t cols) {
             const hsize_t dims[2] = {rows, cols};
-            Handle space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose, "dataspace");
-            Handle set(H5Dcreate2(where,
-                                  name.c_str(),
-                                  H5T_NATIVE_DOUBLE,
-                                  space.get(),
-                                  H5P_DEFAULT,
-                                  H5P_DEFAULT,
-                                  H5P_DEFAULT),
-                       H5Dclose,
-                       "cannot create dataset " + name);
-            check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-                  "cannot write dataset " + name);
+            util::hdf5::write_dataset(where, name, H5T_NATIVE_DOUBLE, cols > 1 ? 2 : 1, dims, data);
           };
       if (fresh)
         write(file.get(), "coordinates", coordinates.data(), n, 2);

@@ -15,7 +15,8 @@ endif()
 configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/util/build_info.h @ONLY)
 
 add_library(util STATIC
-  assert.cc atomic_file.cc hdf5.cc json_writer.cc parallel_for.cc provenance.cc resources.cc)
+  assert.cc atomic_file.cc hdf5.cc json_writer.cc parallel_for.cc provenance.cc resources.cc
+  user_block.cc)
 target_include_directories(util PUBLIC ${CMAKE_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(util PUBLIC fedem_flags fedem_hdf5 Threads::Threads)

@@ -76,4 +76,20 @@ Handle file_access()
 #endif
   return fapl;
 }
+
+void write_dataset(hid_t              where,
+                   const std::string &name,
+                   hid_t              type,
+                   const int          rank,
+                   const hsize_t     *dims,
+                   const void        *data)
+{
+  Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose, "cannot create a dataspace");
+  Handle set(
+      H5Dcreate2(where, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose,
+      "cannot create dataset " + name);
+  check(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+        "cannot write dataset " + name);
+}
 } // namespace util::hdf5

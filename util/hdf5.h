@@ -53,4 +53,13 @@ private:
 
 /// A file access property list with HDF5 file locking off.
 Handle file_access();
+
+/// Creates the dataset `name` under `where` with `rank` dimensions `dims` and the default
+/// properties, and writes `data` into it (`type` in memory and in the file).
+void write_dataset(hid_t              where,
+                   const std::string &name,
+                   hid_t              type,
+                   int                rank,
+                   const hsize_t     *dims,
+                   const void        *data);
 } // namespace util::hdf5

@@ -79,7 +79,8 @@ TEST(CheckpointFile, ADamagedFileIsRefusedBeforeHdf5)
       const std::string why = refusal(path);
       EXPECT_NE(why.find(path), std::string::npos) << "flip at " << at << ": " << why;
       const std::size_t k = static_cast<std::size_t>(at * bad.size());
-      EXPECT_NE(why.find(k == 0    ? "no header"
+      // a damaged first byte leaves an HDF5 file (its signature at 512) without our header
+      EXPECT_NE(why.find(k == 0    ? "without the header of a checkpoint"
                          : k < 512 ? "damaged header"
                                    : "does not match its hash"),
                 std::string::npos)

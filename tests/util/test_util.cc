@@ -3,6 +3,7 @@
 #include "util/hash.h"
 #include "util/hdf5.h"
 #include "util/parallel_for.h"
+#include "util/user_block.h"
 
 #include <gtest/gtest.h>
 
@@ -241,4 +242,79 @@ TEST(AtomicFile, CheckWrittenNamesTheFileOfAFailedStream)
       EXPECT_NE(msg.find("cannot write '/dev/full'"), std::string::npos) << msg;
       EXPECT_NE(msg.find("No space left"), std::string::npos) << msg;
     }
+}
+
+namespace
+{
+const util::user_block::Format test_format{"test-kind", 3, "hdf5 but not test-kind", "foreign"};
+
+/// The refusal of check(), or "" when it accepts.
+std::string refusal(const std::string &bytes)
+{
+  try
+    {
+      util::user_block::check(test_format, bytes);
+      return "";
+    }
+  catch (const std::runtime_error &e)
+    {
+      return e.what();
+    }
+}
+
+/// A stamped image: the block, then an HDF5 signature and some content.
+std::string stamped_image()
+{
+  std::string bytes(util::user_block::size, '\0');
+  bytes += std::string("\x89HDF\r\n\x1a\n", 8) + "content of the file";
+  util::user_block::stamp(test_format, bytes);
+  return bytes;
+}
+} // namespace
+
+TEST(UserBlock, HeaderIsTheDocumentedText)
+{
+  // the layout the state files and checkpoints on disk carry: changing it breaks every file
+  const std::string h = util::user_block::header(test_format, 1000, 0xabcdefull);
+  ASSERT_EQ(h.size(), util::user_block::size);
+  EXPECT_EQ(h.substr(0, h.find('\0')),
+            "test-kind\nformat_version 3\nsize 1000\nfnv1a64 0000000000abcdef\n");
+  EXPECT_EQ(h.find_first_not_of('\0', h.find('\0')), std::string::npos);
+}
+
+TEST(UserBlock, StampedImageIsAcceptedAndEveryDamageRefusedWithItsReason)
+{
+  const std::string good = stamped_image();
+  EXPECT_EQ(refusal(good), "");
+  const std::uint64_t hash = util::fnv1a64(util::fnv1a64_basis,
+                                           good.data() + util::user_block::size,
+                                           good.size() - util::user_block::size);
+  EXPECT_EQ(good.substr(0, util::user_block::size),
+            util::user_block::header(test_format, good.size(), hash));
+
+  EXPECT_EQ(refusal(""), "foreign");
+  EXPECT_EQ(refusal("random bytes"), "foreign");
+  EXPECT_EQ(refusal(good.substr(util::user_block::size)), "hdf5 but not test-kind");
+  std::string other_kind = good;
+  other_kind[0]          = 'T'; // the HDF5 signature at 512 stays
+  EXPECT_EQ(refusal(other_kind), "hdf5 but not test-kind");
+  EXPECT_NE(refusal(good.substr(0, 100)).find("truncated: 100 bytes"), std::string::npos);
+  EXPECT_NE(refusal(good.substr(0, good.size() - 1)).find("truncated or damaged"),
+            std::string::npos);
+
+  std::string version = good;
+  version.replace(version.find("format_version 3"), 16, "format_version 4");
+  EXPECT_EQ(refusal(version), "format version 4, this build reads version 3");
+  std::string header                 = good;
+  header[util::user_block::size - 1] = 'x'; // in the zero padding
+  EXPECT_EQ(refusal(header), "damaged header");
+  std::string unparsable = good;
+  unparsable.replace(unparsable.find("size"), 4, "SIZE");
+  EXPECT_EQ(refusal(unparsable), "damaged header");
+  std::string content = good;
+  content[good.size() - 3] ^= 1;
+  EXPECT_EQ(refusal(content), "damaged: the content does not match its hash");
+
+  std::string tiny(10, 'a');
+  EXPECT_THROW(util::user_block::stamp(test_format, tiny), std::runtime_error);
 }
