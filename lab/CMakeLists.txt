@@ -17,6 +17,7 @@ add_library(lab STATIC
   reproduce.cc
   response.cc
   stability_search.cc
+  strain_path.cc
   superposition.cc
   update_pareto.cc
   voronoi_experiment.cc

@@ -50,6 +50,14 @@ public:
       }
     end_array();
   }
+  /// A vector (anything with size() and v[i], e.g. an Eigen vector) as an array.
+  template <class VectorType> void vector(const VectorType &v)
+  {
+    begin_array();
+    for (long i = 0; i < static_cast<long>(v.size()); ++i)
+      value(static_cast<double>(v[i]));
+    end_array();
+  }
   void value(const char *s);
   void null();
 

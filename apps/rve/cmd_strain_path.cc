@@ -3,14 +3,10 @@
 /// a homogeneous FE problem along the same path can be compared with it.
 #include "apps/cli/cli.h"
 
-#include "dem/homogenization.h"
-#include "dem/periodic_rve.h"
 #include "dem/rve_analysis.h"
-#include "util/json_writer.h"
+#include "lab/strain_path.h"
 
-#include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -41,7 +37,7 @@ std::vector<dem::Voigt3> parse_path(const std::string &text)
   return path;
 }
 
-int run_strain_path(const std::vector<std::string> &args)
+int strain_path_command(const std::vector<std::string> &args)
 {
   ArgumentParser p("rve strain-path",
                    "Drives one periodic RVE (prepared by the periodic route of MODEL.md §5) along "
@@ -65,89 +61,18 @@ int run_strain_path(const std::vector<std::string> &args)
   const std::filesystem::path    dir          = p.get_string("out");
   std::filesystem::create_directories(dir);
 
-  dem::VoronoiParameters vp;
-  vp.cells_x = vp.cells_y = static_cast<int>(cells);
-  vp.seed                 = p.get_uint64("seed");
-  dem::PeriodicPreparationParameters prep;
-  prep.pressure = p0;
+  StrainPathSettings settings;
+  settings.cells   = static_cast<int>(cells);
+  settings.seed    = p.get_uint64("seed");
+  settings.p0      = p0;
+  settings.path    = path;
+  settings.tangent = with_tangent;
   std::cerr << "rve strain-path: preparing " << cells << "x" << cells << " RVE at " << p0
             << " Pa\n";
-  const auto                t0     = std::chrono::steady_clock::now();
-  const dem::PreparedSample sample = dem::prepare_periodic_sample(
-      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-  dem::RveUpdateParameters up;
-  up.relaxation.stress_scale      = 1e-4 * p0;
-  dem::PeriodicRveState committed = dem::initial_rve_state(sample);
-
-  std::ofstream csv(dir / "history.csv");
-  csv << "# total strain (Voigt, tension positive) and RVE stress [Pa]\n"
-         "point,exx,eyy,gxy,sxx,syy,sxy,steps,status\n";
-  std::ostringstream json;
-  util::JsonWriter   j(json);
-  int                status = 0;
-  j.begin_object();
-  j.field("program", "rve strain-path");
-  j.field("sign_convention", "tension positive; Voigt (xx, yy, xy), gxy = 2 exy; axis 1 = y");
-  j.field("n_grains", sample.assembly.n_grains());
-  j.field("p0_Pa", p0);
-  j.field("seed", static_cast<unsigned long long>(vp.seed));
-  j.field("void_ratio", sample.void_ratio);
-  j.field("preparation", sample.protocol);
-  j.field("relaxation_stress_scale_Pa", up.relaxation.stress_scale);
-  j.key("initial_stress_Pa");
-  j.begin_array();
-  for (int i = 0; i < 3; ++i)
-    j.value(committed.stress[i]);
-  j.end_array();
-  j.key("points");
-  j.begin_array();
-  for (std::size_t k = 0; k < path.size(); ++k)
-    {
-      dem::PeriodicRveState      trial = committed;
-      const dem::RveUpdateResult r =
-          dem::deform_rve(up, trial, path[k], dem::rve_ramp_time(up, path[k] - committed.strain));
-      j.begin_object();
-      j.key("strain");
-      j.begin_array();
-      for (int i = 0; i < 3; ++i)
-        j.value(path[k][i]);
-      j.end_array();
-      j.key("stress_Pa");
-      j.begin_array();
-      for (int i = 0; i < 3; ++i)
-        j.value(trial.stress[i]);
-      j.end_array();
-      j.field("steps", r.steps);
-      j.field("status", r.status == dem::RveStatus::ok ? "ok" : r.message);
-      if (with_tangent && r.status == dem::RveStatus::ok)
-        {
-          dem::Matrix3               c;
-          const dem::RveUpdateResult t = dem::probe_rve_tangent(up, trial, c);
-          j.key("tangent_Pa");
-          j.matrix(c);
-          j.field("tangent_status", t.status == dem::RveStatus::ok ? "ok" : t.message);
-        }
-      j.end_object();
-      csv << k << ',' << path[k][0] << ',' << path[k][1] << ',' << path[k][2] << ','
-          << trial.stress[0] << ',' << trial.stress[1] << ',' << trial.stress[2] << ',' << r.steps
-          << ',' << (r.status == dem::RveStatus::ok ? "ok" : "failed") << '\n';
-      std::cerr << "rve strain-path: point " << k + 1 << "/" << path.size() << ", " << r.steps
-                << " steps, stress (" << trial.stress.transpose() << ") Pa\n";
-      if (r.status != dem::RveStatus::ok)
-        {
-          std::cerr << "rve strain-path: " << r.message << "\n";
-          status = 1;
-          break;
-        }
-      committed = std::move(trial);
-    }
-  j.end_array();
-  j.field("wall_time_s",
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  j.field("status", status == 0 ? "ok" : "failed");
-  j.end_object();
-  std::ofstream(dir / "summary.json") << json.str() << "\n";
-  return status;
+  const dem::PreparedSample sample = strain_path_sample(settings);
+  const StrainPathRun       run    = rve::run_strain_path(settings, sample, std::cerr);
+  write_strain_path(run, sample, dir);
+  return run.ok() ? 0 : 1;
 }
 } // namespace
 
@@ -155,4 +80,4 @@ int run_strain_path(const std::vector<std::string> &args)
 static const rve::CommandRegistration
     strain_path_registration("strain-path",
                              "one periodic RVE along a prescribed strain path (MODEL.md §9)",
-                             run_strain_path);
+                             strain_path_command);

@@ -1,18 +1,17 @@
-// Cross-check of MODEL.md §9 (issue 6): one RVE driven along a strain path by the calls of
-// the standalone driver (`rve strain-path`: initial_rve_state, deform_rve with
-// rve_ramp_time of the increment, probe_rve_tangent, commit by copy) against a one-element
-// homogeneous FE problem (fem::QuasiStaticSolver, one Q1 element, all four sides under the
-// affine displacement of the same path, DemRveMaterial at its 4 quadrature points). Every
-// quadrature point owns its own RVE copy; all must give the driver's stress and tangent:
-// along the nominal path within the rounding of the FE strain (1e-10 stress), and bit for bit
-// when the driver replays the strains the points committed.
+// Cross-check of MODEL.md §9 (issue 6): one RVE driven along a strain path by the standalone
+// driver itself (lab/strain_path.h, the code of `rve strain-path`: its sample, its update
+// parameters, its calls) against a one-element homogeneous FE problem (fem::QuasiStaticSolver,
+// one Q1 element, all four sides under the affine displacement of the same path,
+// DemRveMaterial at its 4 quadrature points). Every quadrature point owns its own RVE copy; all
+// must give the driver's stress and tangent: along the nominal path within the rounding of the
+// FE strain (1e-10 stress), and bit for bit when the driver replays the strains the points
+// committed.
 #include "coupling/dem_rve_material.h"
 
 #include "dem/periodic_rve.h"
-#include "dem/sample_preparation.h"
-#include "dem/voronoi_packing.h"
 #include "fem/load_programme.h"
 #include "fem/solver.h"
+#include "lab/strain_path.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
@@ -102,16 +101,12 @@ private:
   int                                       point_          = -1;
 };
 
+/// The driver's settings: `rve strain-path --cells 5 --seed 3 --p0 160e3 --tangent --path ...`.
+rve::StrainPathSettings driver_settings();
+
 const dem::PreparedSample &sample()
 {
-  static const dem::PreparedSample s = [] {
-    dem::VoronoiParameters vp;
-    vp.cells_x = vp.cells_y = 5;
-    vp.seed                 = 3;
-    return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                        dem::SimulationParameters(),
-                                        dem::PeriodicPreparationParameters());
-  }();
+  static const dem::PreparedSample s = rve::strain_path_sample(driver_settings());
   return s;
 }
 
@@ -121,6 +116,17 @@ std::vector<dem::Voigt3> strain_path()
   return {dem::Voigt3(1e-4, -3e-4, 0.),
           dem::Voigt3(1.5e-4, -6e-4, 2e-4),
           dem::Voigt3(1e-4, -4e-4, 1e-4)};
+}
+
+rve::StrainPathSettings driver_settings()
+{
+  rve::StrainPathSettings settings;
+  settings.cells   = 5;
+  settings.seed    = 3;
+  settings.p0      = 160e3;
+  settings.path    = strain_path();
+  settings.tangent = true;
+  return settings;
 }
 
 /// u = ε·x for the Voigt strain ε (γ_xy = 2ε_xy) [m].
@@ -186,30 +192,25 @@ double relative_difference(const fem::VoigtMatrix &a, const dem::Matrix3 &b)
 TEST(CrossCheck, SingleElementFeProblemReproducesTheStrainPathDriver)
 {
   const std::vector<dem::Voigt3> path = strain_path();
-  coupling::DemRveParameters     p;
-  p.use_protocol            = false;        // the relaxation of `rve strain-path` (legacy)
-  p.relaxation.stress_scale = 1e-4 * 160e3; // as `rve strain-path --p0 160e3`
-
-  // The driver: exactly the calls of apps/rve/cmd_strain_path.cc.
-  const auto                t0        = std::chrono::steady_clock::now();
-  dem::PeriodicRveState     committed = dem::initial_rve_state(sample());
-  const dem::Voigt3         sigma0    = committed.stress;
+  // The driver: the code of `rve strain-path`; the coupling gets its update parameters.
+  std::ostringstream         driver_log;
+  const rve::StrainPathRun   driver = rve::run_strain_path(driver_settings(), sample(), driver_log);
+  coupling::DemRveParameters p;
+  static_cast<dem::RveUpdateParameters &>(p) = driver.update;
+  ASSERT_FALSE(p.use_protocol) << "rve strain-path runs the legacy relaxation";
+  ASSERT_EQ(p.relaxation.stress_scale, 1e-4 * 160e3);
+  ASSERT_TRUE(driver.ok()) << driver_log.str();
+  ASSERT_EQ(driver.points.size(), path.size());
+  const dem::Voigt3         sigma0 = driver.initial_stress;
   std::vector<dem::Voigt3>  driver_stress;
   std::vector<dem::Matrix3> driver_tangent;
-  for (const dem::Voigt3 &target : path)
+  for (const rve::StrainPathPoint &point : driver.points)
     {
-      dem::PeriodicRveState      trial = committed;
-      const dem::RveUpdateResult r =
-          dem::deform_rve(p, trial, target, dem::rve_ramp_time(p, target - committed.strain));
-      ASSERT_EQ(r.status, dem::RveStatus::ok) << r.message;
-      dem::Matrix3 c;
-      ASSERT_EQ(dem::probe_rve_tangent(p, trial, c).status, dem::RveStatus::ok);
-      driver_stress.push_back(trial.stress);
-      driver_tangent.push_back(c);
-      committed = std::move(trial);
+      ASSERT_TRUE(point.tangent && point.tangent_status == "ok") << point.tangent_status;
+      driver_stress.push_back(point.stress);
+      driver_tangent.push_back(*point.tangent);
     }
-  const double driver_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double driver_time = driver.wall_time_s;
 
   // The FE problem: no free dof, so each step evaluates at Δε = 0 (iteration 0) and at the
   // prescribed increment, then commits.

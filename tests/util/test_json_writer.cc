@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 namespace
 {
@@ -155,4 +156,23 @@ TEST(JsonWriter, MisuseThrowsLogicError)
     j.end_array();
     EXPECT_TRUE(j.complete());
   }
+}
+
+TEST(JsonWriter, VectorAndMatrixAsArrays)
+{
+  struct Rows
+  {
+    long   rows() const { return 2; }
+    long   cols() const { return 2; }
+    double operator()(long r, long c) const { return 10 * r + c; }
+  };
+  const std::string s = compact([](util::JsonWriter &j) {
+    j.begin_object();
+    j.key("v");
+    j.vector(std::vector<double>{1.5, -2, std::nan("")});
+    j.key("m");
+    j.matrix(Rows());
+    j.end_object();
+  });
+  EXPECT_EQ(s, R"({"v":[1.5,-2,null],"m":[[0,1],[10,11]]})");
 }
