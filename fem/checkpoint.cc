@@ -65,8 +65,14 @@ void append_record(std::string &out, const StepRecord &r)
                          r.wall_time})
     append_bytes(out, x);
   append_bytes(out, r.material_work_units);
-  for (const unsigned int x :
-       {r.linear_iterations, r.n_assemblies, r.n_solves, r.n_material_passes})
+  for (const unsigned int x : {r.linear_iterations,
+                               r.n_assemblies,
+                               r.n_solves,
+                               r.n_material_passes,
+                               r.negative_second_order_work_qps,
+                               r.min_det_point})
+    append_bytes(out, x);
+  for (const double x : {r.min_normalized_det_acoustic, r.min_det_x, r.min_det_y, r.min_det_angle})
     append_bytes(out, x);
 }
 
@@ -88,7 +94,14 @@ StepRecord read_record(const std::string &in, std::size_t &k)
                     &r.wall_time})
     read_bytes(in, k, *x);
   read_bytes(in, k, r.material_work_units);
-  for (unsigned int *x : {&r.linear_iterations, &r.n_assemblies, &r.n_solves, &r.n_material_passes})
+  for (unsigned int *x : {&r.linear_iterations,
+                          &r.n_assemblies,
+                          &r.n_solves,
+                          &r.n_material_passes,
+                          &r.negative_second_order_work_qps,
+                          &r.min_det_point})
+    read_bytes(in, k, *x);
+  for (double *x : {&r.min_normalized_det_acoustic, &r.min_det_x, &r.min_det_y, &r.min_det_angle})
     read_bytes(in, k, *x);
   return r;
 }
@@ -190,7 +203,8 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
     << "n_quadrature_points " << Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm)
     << '\n'
     << "n_stages " << programme.stages.size() << '\n'
-    << "layout 2\n"; // 2: step records carry their wall time and material work
+    << "layout 3\n"; // 2: step records carry their wall time and material work; 3: and the
+                     // localisation indicators of the step
   return h.str();
 }
 

@@ -7,8 +7,11 @@
 
 #include <cstring>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
+#include <vector>
 
 namespace fem
 {
@@ -190,6 +193,40 @@ void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
     }
   summary.min_normalized_det_acoustic = Utilities::MPI::min(m, comm);
   summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
+}
+
+void QuasiStaticSolver::Impl::step_indicators(StepRecord &record) const
+{
+  // the local minimum as (value, x, y, angle, index); ties go to the smaller (x, y), so that
+  // the point does not depend on how the points are distributed over ranks
+  std::vector<double> mine{std::numeric_limits<double>::infinity(), 0., 0., 0., 0.};
+  unsigned int        neg    = 0;
+  const auto          before = [](const std::vector<double> &a, const std::vector<double> &b) {
+    return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+  };
+  for (std::size_t i = 0; i < qps.size(); ++i)
+    {
+      const LocalizationIndicators &ind = qps[i]->indicators;
+      if (ind.second_order_work < 0.)
+        ++neg;
+      const std::vector<double> here{ind.normalized_min_det,
+                                     qp_points[i][0],
+                                     qp_points[i][1],
+                                     ind.critical_angle,
+                                     static_cast<double>(qp_offset + i)};
+      if (before(here, mine))
+        mine = here;
+    }
+  std::vector<double> best = mine;
+  for (const std::vector<double> &other : Utilities::MPI::all_gather(comm, mine))
+    if (before(other, best))
+      best = other;
+  record.negative_second_order_work_qps = Utilities::MPI::sum(neg, comm);
+  record.min_normalized_det_acoustic    = best[0];
+  record.min_det_x                      = best[1];
+  record.min_det_y                      = best[2];
+  record.min_det_angle                  = best[3];
+  record.min_det_point                  = static_cast<unsigned int>(best[4]);
 }
 
 void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRecord &r)

@@ -2,6 +2,7 @@
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace fem
@@ -43,6 +44,41 @@ void write_summary_json(const std::string      &filename,
   j.field("solution_l2_norm", s.solution_l2_norm);
   j.field("min_normalized_det_acoustic", s.min_normalized_det_acoustic);
   j.field("negative_second_order_work_qps", s.negative_second_order_work);
+  // localisation per step (MODEL.md §7): onset = the first accepted step (1-based) where the
+  // acoustic tensor of some point loses its positive determinant in some direction, or where
+  // some point's second-order work is negative; null when it never happens
+  list("negative_second_order_work_qps_per_step",
+       [](const StepRecord &r) { return r.negative_second_order_work_qps; });
+  list("min_normalized_det_acoustic_per_step",
+       [](const StepRecord &r) { return r.min_normalized_det_acoustic; });
+  const auto first_step_where = [&s](auto condition) -> const StepRecord * {
+    for (const StepRecord &r : s.steps)
+      if (condition(r))
+        return &r;
+    return nullptr;
+  };
+  const auto        step_number = [&s](const StepRecord *r) { return 1 + (r - s.steps.data()); };
+  const StepRecord *onset =
+      first_step_where([](const StepRecord &r) { return r.min_normalized_det_acoustic <= 0.; });
+  const StepRecord *negative =
+      first_step_where([](const StepRecord &r) { return r.negative_second_order_work_qps > 0; });
+  j.key("localization_onset_step");
+  onset ? j.value(static_cast<long>(step_number(onset))) : j.null();
+  j.key("localization_onset_point");
+  if (onset)
+    {
+      j.begin_object();
+      j.field("index", onset->min_det_point);
+      j.field("x_m", onset->min_det_x);
+      j.field("y_m", onset->min_det_y);
+      j.field("normal_angle_deg", onset->min_det_angle * 180. / M_PI);
+      j.field("normalized_det_acoustic", onset->min_normalized_det_acoustic);
+      j.end_object();
+    }
+  else
+    j.null();
+  j.key("negative_second_order_work_onset_step");
+  negative ? j.value(static_cast<long>(step_number(negative))) : j.null();
   j.field("newton_tolerance", s.newton_tolerance);
   j.field("newton_absolute_tolerance_N_per_m", s.newton_absolute_tolerance);
   j.field("first_step", s.first_step);

@@ -665,6 +665,7 @@ RunSummary QuasiStaticSolver::Impl::run()
               record.cuts             = stepper.accept();
               const unsigned int step = stepper.step();
               boundary_state(record.reaction_force, record.boundary_displacement);
+              step_indicators(record);
               const unsigned long long work_now = material_totals().work_units; // collective
               record.material_work_units        = work_now - work;
               work                              = work_now;

@@ -85,6 +85,13 @@ struct StepRecord
   double       slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
   double       wall_time          = 0.; ///< the step, its rejected attempts included [s]
   unsigned long long material_work_units = 0; ///< MaterialStatistics::work_units of the step
+  /// Localisation indicators of all points after the step (MODEL.md §7; fem/localization.h).
+  unsigned int negative_second_order_work_qps = 0; ///< points with d²W = Δσ·Δε < 0
+  double       min_normalized_det_acoustic = 0.;   ///< min over points of min_n det A / max_n det A
+  /// The point of that minimum: global index (rank-major, so it depends on the rank count),
+  /// position [m] (it does not) and the angle of its critical normal from x [rad].
+  unsigned int min_det_point = 0;
+  double       min_det_x = 0., min_det_y = 0., min_det_angle = 0.;
 };
 
 /// Result of QuasiStaticSolver::run().

@@ -53,7 +53,7 @@ fedem_add_test(NAME test_coupling_parameters
                LIBS coupling LABELS unit TIMEOUT 60)
 fedem_add_test(NAME test_cross_check
                SOURCES test_cross_check.cc mpi_environment.cc
-               LIBS coupling LABELS regression TIMEOUT 300)
+               LIBS coupling lab LABELS regression TIMEOUT 300)
 
 # A one-element DEM RVE run against its committed summary, as the fem examples are checked:
 # status, n_dofs, n_steps, the RVE counts and the Newton iterations exactly; the reaction
@@ -69,6 +69,20 @@ if(TARGET fedem)
                    "-DCLOSE=reaction_force_history_N_per_m;rve_updates;rve_dem_steps;rve_void_ratio;rve_initial_stress_xx_Pa;rve_initial_stress_yy_Pa"
                    -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
   set_tests_properties(coupling_example_one_element_dem PROPERTIES LABELS regression TIMEOUT 300
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # The main job itself (examples/coupling/biaxial_dem.prm, README "Quick start") against its
+  # committed summary (scripts/regenerate-references.sh), with the same keys; its RVEs are
+  # copies of one template and the element is homogeneous, so it carries no onset keys yet.
+  add_test(NAME coupling_example_main_job
+           COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
+                   -DPRM=${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_dem.prm
+                   -DOUT=${CMAKE_BINARY_DIR}/tests/coupling_example_main_job
+                   -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_dem.summary.json
+                   -DRTOL=1e-6
+                   "-DEXACT=n_rves;grains_per_rve;newton_iterations;step_cuts;tangent_method;localization_onset_step;negative_second_order_work_qps_per_step"
+                   "-DCLOSE=reaction_force_history_N_per_m;rve_updates;rve_dem_steps;rve_void_ratio;rve_initial_stress_xx_Pa;rve_initial_stress_yy_Pa;min_normalized_det_acoustic_per_step"
+                   -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
+  set_tests_properties(coupling_example_main_job PROPERTIES LABELS regression TIMEOUT 600
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
 endif()
 

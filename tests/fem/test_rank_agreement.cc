@@ -1,5 +1,6 @@
 // 1 vs N ranks: the same problem on MPI_COMM_WORLD and on MPI_COMM_SELF (rank 0)
-// agrees within 1e-8 relative (reaction force history and |u|), elastic and
+// agrees within 1e-8 relative (reaction force history and |u|; the minimum normalised
+// determinant of the acoustic tensor per step within 1e-8), elastic and
 // elasto-plastic; run under `mpirun -np 2` by the mpi-labelled ctest, and refused on one
 // rank (the unit-labelled ctest filters it out). Repeated runs and 1 vs 2 threads are
 // bit-identical (see fem/README.md).
@@ -13,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 using namespace fem;
@@ -44,6 +47,9 @@ std::vector<double> signature(MPI_Comm                               comm,
   for (const auto &r : summary.steps)
     v.push_back(r.reaction_force);
   v.push_back(summary.solution_l2_norm);
+  // the localisation indicator of every step, the minimum over all points (in [-1, 1])
+  for (const auto &r : summary.steps)
+    v.push_back(r.min_normalized_det_acoustic);
   return v;
 }
 
@@ -64,8 +70,9 @@ void compare(const std::shared_ptr<const Material> &m,
   MPI_Bcast(serial.data(), serial.size(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
   ASSERT_EQ(world.size(), serial.size()) << what;
   for (std::size_t i = 0; i < world.size(); ++i)
-    EXPECT_NEAR(world[i], serial[i], 1e-8 * std::abs(serial[i]))
-        << what << ": entry " << i << " (reaction forces per step, then |u|) with "
+    EXPECT_NEAR(world[i], serial[i], 1e-8 * std::max(1., std::abs(serial[i])))
+        << what << ": entry " << i
+        << " (reaction forces per step, |u|, min normalised det A per step) with "
         << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " ranks vs 1";
 }
 } // namespace
@@ -130,7 +137,7 @@ TEST(ThreadDeterminism, RepeatableAndBitIdenticalForAnyThreadCount)
     }
 }
 
-// Checkpoint after every step, stop after step 2, restart, finish: bit-identical to the
+// Checkpoint after every step, stop after step 3, restart, finish: bit-identical to the
 // uninterrupted run on the same ranks (under mpirun -np 2 the gather/scatter of the
 // per-rank blocks is exercised).
 TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
@@ -144,7 +151,7 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
     b.cells_x       = 4;
     b.cells_y       = 8;
     b.rough_platens = true;
-    b.axial_strain  = 0.008;
+    b.axial_strain  = 0.024; // past the peak of the table's law: d²W < 0 from 1.2 %
     b.axial_steps   = 4;
     SolverSettings s;
     s.degree              = 2;
@@ -161,12 +168,12 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
     return std::make_pair(r, solver.owned_solution());
   };
   const auto full    = run(0, "");
-  const auto stopped = run(2, "");
-  ASSERT_EQ(stopped.first.status, "stopped after step 2");
+  const auto stopped = run(3, "");
+  ASSERT_EQ(stopped.first.status, "stopped after step 3");
   const auto resumed = run(0, dir + "/checkpoint.h5");
   ASSERT_TRUE(full.first.ok && resumed.first.ok)
       << full.first.status << " / " << resumed.first.status;
-  EXPECT_EQ(resumed.first.first_step, 2u);
+  EXPECT_EQ(resumed.first.first_step, 3u);
   ASSERT_EQ(full.first.steps.size(), resumed.first.steps.size());
   for (std::size_t i = 0; i < full.first.steps.size(); ++i)
     {
@@ -174,6 +181,21 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
           << "residual history of step " << i;
       EXPECT_EQ(full.first.steps[i].reaction_force, resumed.first.steps[i].reaction_force)
           << "reaction force of step " << i;
+      const StepRecord &a = full.first.steps[i], &b = resumed.first.steps[i];
+      EXPECT_EQ(a.negative_second_order_work_qps, b.negative_second_order_work_qps) << "step " << i;
+      EXPECT_EQ(a.min_normalized_det_acoustic, b.min_normalized_det_acoustic) << "step " << i;
+      EXPECT_EQ(a.min_det_point, b.min_det_point) << "step " << i;
+      EXPECT_EQ(a.min_det_x, b.min_det_x) << "step " << i;
+      EXPECT_EQ(a.min_det_y, b.min_det_y) << "step " << i;
+      EXPECT_EQ(a.min_det_angle, b.min_det_angle) << "step " << i;
     }
+  for (const StepRecord &r : full.first.steps)
+    std::printf("step: %u points with d2W < 0, min normalised det A %.3g\n",
+                r.negative_second_order_work_qps,
+                r.min_normalized_det_acoustic);
+  // the localisation indicators of the steps before the checkpoint are restored from it, so
+  // the restart is tested on them: ellipticity is lost from step 2, d²W < 0 from step 3
+  EXPECT_LT(full.first.steps[1].min_normalized_det_acoustic, 0.);
+  EXPECT_GT(full.first.steps[2].negative_second_order_work_qps, 0u);
   EXPECT_EQ(full.second, resumed.second) << "displacement dofs of this rank";
 }
