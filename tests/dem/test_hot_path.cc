@@ -63,6 +63,13 @@ bool same_bits(double a, double b)
   return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
+// bit for bit; an empty vector's data() may be null, which memcmp must not be given (UBSan)
+bool same_bits(const std::vector<double> &x, const std::vector<double> &y)
+{
+  return x.size() == y.size() &&
+         (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0);
+}
+
 /// Every output of the fast clip equals the full clip's, bit for bit (which implies the
 /// 1e-12 relative agreement of area, centroid and contact line asked of a faster clip).
 void expect_same_overlap(const Vec2 *a, int na, const Vec2 *b, int nb, long &n_hits)
@@ -218,20 +225,11 @@ void expect_same_state(const Assembly &a, const Assembly &b)
     {
       const auto &x = a.grain_motion().d[k], &y = b.grain_motion().d[k];
       ASSERT_EQ(x.size(), y.size());
-      EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0)
-          << "grain derivative " << k;
-      const auto &wx = a.wall_motion().d[k], &wy = b.wall_motion().d[k];
-      EXPECT_EQ(std::memcmp(wx.data(), wy.data(), wx.size() * sizeof(double)), 0)
-          << "wall derivative " << k;
+      EXPECT_TRUE(same_bits(x, y)) << "grain derivative " << k;
+      EXPECT_TRUE(same_bits(a.wall_motion().d[k], b.wall_motion().d[k])) << "wall derivative " << k;
     }
-  EXPECT_EQ(std::memcmp(a.grain_forces().data(),
-                        b.grain_forces().data(),
-                        a.grain_forces().size() * sizeof(double)),
-            0);
-  EXPECT_EQ(std::memcmp(a.accumulated_slip().data(),
-                        b.accumulated_slip().data(),
-                        a.accumulated_slip().size() * sizeof(double)),
-            0);
+  EXPECT_TRUE(same_bits(a.grain_forces(), b.grain_forces()));
+  EXPECT_TRUE(same_bits(a.accumulated_slip(), b.accumulated_slip()));
   ASSERT_EQ(a.contacts().size(), b.contacts().size());
   for (std::size_t c = 0; c < a.contacts().size(); ++c)
     {
