@@ -25,9 +25,14 @@
 
 namespace dem
 {
+const util::user_block::Format state_file_format{"fedem-dem-state",
+                                                 state_format_version,
+                                                 "an HDF5 file, but not a fedem-dem-state file",
+                                                 "not an HDF5 file"};
+
 namespace
 {
-const char *const state_magic = "fedem-dem-state";
+const char *const state_magic = state_file_format.magic;
 
 /// Internal failure; the public functions add the file name.
 class StateError : public std::runtime_error
@@ -473,12 +478,7 @@ Handle file_access()
   return fapl;
 }
 
-/// The header in the user block, checked before HDF5 parses anything (util/user_block.h).
-const util::user_block::Format state_file_format{state_magic,
-                                                 state_format_version,
-                                                 "an HDF5 file, but not a fedem-dem-state file",
-                                                 "not an HDF5 file"};
-constexpr std::size_t          user_block_size = util::user_block::size;
+constexpr std::size_t user_block_size = util::user_block::size;
 
 /// A name for an in-memory HDF5 file, unique in the process (HDF5 identifies open files by
 /// name; nothing is written under it).

@@ -42,6 +42,7 @@
 /// tools no longer matches its hash and is reported as damaged.
 
 #include "assembly.h"
+#include "util/user_block.h"
 
 #include <string>
 
@@ -49,6 +50,10 @@ namespace dem
 {
 /// Format version written by save_state and the only one load_state accepts.
 constexpr int state_format_version = 1;
+
+/// The header in the user block of a state file (util/user_block.h), checked before HDF5
+/// parses anything.
+extern const util::user_block::Format state_file_format;
 
 /// The complete state of `assembly` as the bytes of a state file (the layout above). Throws
 /// std::runtime_error when HDF5 fails.

@@ -1,7 +1,7 @@
 #include "targets.h"
 
 #include "dem/state_io.h"
-#include "util/hash.h"
+#include "util/user_block.h"
 
 #ifdef FEDEM_FUZZ_WITH_FEM
 #include "coupling/parameters.h"
@@ -38,27 +38,13 @@ Outcome state(const std::string &bytes)
   return guarded([&] { dem::load_state_bytes(bytes); });
 }
 
-/// The user block of dem/state_io.h (format version 1) restamped with the input's size and
-/// hash: the input then passes the header check unless its first line or version is wrong.
+/// The user block of dem/state_io.h restamped (magic line, version, the input's size and
+/// hash): the input then passes the header check and reaches HDF5 and the loader.
 Outcome state_rehashed(const std::string &input)
 {
-  constexpr std::size_t block = 512;
-  std::string           bytes = input;
-  if (bytes.size() > block)
-    {
-      const std::uint64_t hash =
-          util::fnv1a64(util::fnv1a64_basis, bytes.data() + block, bytes.size() - block);
-      char header[160];
-      std::snprintf(header,
-                    sizeof header,
-                    "fedem-dem-state\nformat_version %d\nsize %llu\nfnv1a64 %016llx\n",
-                    dem::state_format_version,
-                    static_cast<unsigned long long>(bytes.size()),
-                    static_cast<unsigned long long>(hash));
-      std::string h(header);
-      h.resize(block, '\0');
-      bytes.replace(0, block, h);
-    }
+  std::string bytes = input;
+  if (bytes.size() > util::user_block::size)
+    util::user_block::stamp(dem::state_file_format, bytes);
   return state(bytes);
 }
 

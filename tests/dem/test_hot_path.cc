@@ -108,11 +108,19 @@ void expect_same_overlap(const Vec2 *a, int na, const Vec2 *b, int nb, long &n_h
       EXPECT_TRUE(dem::separated_by(a, na, b, nb, code));
     }
   for (int c = 0; c < na; ++c)
-    if (dem::separated_by(a, na, b, nb, c))
-      EXPECT_FALSE(hr) << "edge " << c << " of A accepted as separating an overlap";
+    {
+      if (dem::separated_by(a, na, b, nb, c))
+        {
+          EXPECT_FALSE(hr) << "edge " << c << " of A accepted as separating an overlap";
+        }
+    }
   for (int c = 0; c < nb; ++c)
-    if (dem::separated_by(a, na, b, nb, dem::separating_edge_b + c))
-      EXPECT_FALSE(hr) << "edge " << c << " of B accepted as separating an overlap";
+    {
+      if (dem::separated_by(a, na, b, nb, dem::separating_edge_b + c))
+        {
+          EXPECT_FALSE(hr) << "edge " << c << " of B accepted as separating an overlap";
+        }
+    }
   EXPECT_FALSE(dem::separated_by(a, na, b, nb, dem::no_separating_edge));
   EXPECT_FALSE(dem::separated_by(a, na, b, nb, dem::separating_edge_b + nb));
 }
