@@ -715,8 +715,19 @@ RunSummary QuasiStaticSolver::Impl::run()
                   summary.ok = false;
                   std::ostringstream m;
                   m << "failed: load step below the minimum (" << settings.minimum_step_fraction
-                    << " of nominal) in stage " << si << " (" << stage.name << ") at lambda "
-                    << lambda << "; last reason: " << reason;
+                    << " of nominal) in step " << stepper.step() + 1 << ", stage " << si << " ("
+                    << stage.name << ") at lambda " << lambda << "; last reason: " << reason;
+                  // the last converged state stays: checkpointed when the run checkpoints
+                  // (its stepper carries the cut step, so a restart goes on from there)
+                  if (checkpoints)
+                    {
+                      save_checkpoint(stepper, summary);
+                      m << "; the last converged state (step " << stepper.step()
+                        << ") is in the checkpoint " << checkpoint_path();
+                    }
+                  else
+                    m << "; the last converged state is step " << stepper.step()
+                      << " (not checkpointed: Checkpoint interval = 0)";
                   summary.status = m.str();
                   pcout << summary.status << '\n';
                   progress_out << summary.status << std::endl;

@@ -3,6 +3,7 @@
 // of plastically loading quadrature points stops changing; the elastic tangent
 // converges linearly and needs more iterations (the measured slowdown is printed).
 #include "elastoplastic.h"
+#include "linear_elastic.h"
 #include "load_programme.h"
 #include "response_table.h"
 #include "solver.h"
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -99,4 +101,92 @@ TEST(NewtonElastoplastic, ConsistentTangentConvergesQuadratically)
               consistent.steps.back().reaction_force,
               1e-7 * std::abs(consistent.steps.back().reaction_force))
       << "both tangents converge to the same solution";
+}
+
+namespace
+{
+/// Linear elasticity that fails (MaterialStatus::failed) when |σ_yy| would exceed a limit: a
+/// law that cannot go past a given load, so the run must end there.
+class StressLimited final : public Material
+{
+public:
+  explicit StressLimited(const double limit) : inner_(50e6, 0.25), limit_(limit) {}
+  std::unique_ptr<Material> clone() const override
+  {
+    return std::make_unique<StressLimited>(*this);
+  }
+  std::string name() const override { return "stress-limited elastic"; }
+  void        set_initial_stress(const Voigt &s, const double zz) override
+  {
+    inner_.set_initial_stress(s, zz);
+  }
+  Voigt            committed_stress() const override { return inner_.committed_stress(); }
+  MaterialResponse evaluate(const Voigt &d, const TangentKind k) override
+  {
+    MaterialResponse r = inner_.evaluate(d, k);
+    if (std::abs(r.stress[1]) > limit_)
+      r.status = MaterialStatus::failed;
+    return r;
+  }
+  void commit() override { inner_.commit(); }
+  void rollback() override { inner_.rollback(); }
+  bool has_symmetric_tangent() const override { return true; }
+  void save_committed_state(std::string &out) const override { inner_.save_committed_state(out); }
+  void load_committed_state(const std::string &in) override { inner_.load_committed_state(in); }
+
+private:
+  LinearElastic inner_;
+  double        limit_;
+};
+} // namespace
+
+// A run that cannot go on ends with a message naming the step, the stage, λ and the reason,
+// and the last converged state stays: checkpointed when the run checkpoints, and a restart
+// from that checkpoint goes on from the same state (it fails again the same way, as nothing
+// changed).
+TEST(LoadStepping, FailureNamesTheStepAndKeepsTheLastConvergedStateCheckpointed)
+{
+  const std::string dir = "fem_failure_checkpoint";
+  // axial steps of 2.5e-2 (about 1.25 MPa each at E = 50 MPa) until the law's 3.5 MPa; the
+  // run checkpoints every 100 steps, so only the failure writes a checkpoint
+  auto run = [&](const std::string &restart) {
+    BiaxialSetup b;
+    b.cells_x      = 2;
+    b.cells_y      = 4;
+    b.axial_strain = 0.1;
+    b.axial_steps  = 4;
+    SolverSettings s;
+    s.degree                = 1;
+    s.linear_solver         = LinearSolverType::direct;
+    s.minimum_step_fraction = 0.25;
+    s.output_directory      = dir;
+    s.point_output          = false;
+    s.checkpoint_interval   = 100;
+    s.restart_file          = restart;
+    s.verbose               = false;
+    s.progress              = false;
+    std::ostringstream log;
+    QuasiStaticSolver  solver(
+        MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<StressLimited>(3.5e6), log);
+    return solver.run();
+  };
+  const RunSummary failed = run("");
+  std::printf("status: %s\n", failed.status.c_str());
+  ASSERT_FALSE(failed.ok);
+  ASSERT_FALSE(failed.steps.empty()) << "the test wants a failure after a converged step";
+  const std::string step = "step " + std::to_string(failed.steps.size() + 1) + ", stage ";
+  EXPECT_NE(failed.status.find("load step below the minimum (0.25 of nominal) in " + step),
+            std::string::npos)
+      << failed.status;
+  EXPECT_NE(failed.status.find("last reason: "), std::string::npos) << failed.status;
+  EXPECT_NE(failed.status.find("the last converged state (step " +
+                               std::to_string(failed.steps.size()) + ") is in the checkpoint " +
+                               dir + "/checkpoint.h5"),
+            std::string::npos)
+      << failed.status;
+  const RunSummary again = run(dir + "/checkpoint.h5");
+  EXPECT_EQ(again.first_step, failed.steps.size()) << "restarted from the last converged step";
+  ASSERT_EQ(again.steps.size(), failed.steps.size());
+  EXPECT_EQ(again.steps.back().reaction_force, failed.steps.back().reaction_force);
+  EXPECT_FALSE(again.ok) << again.status;
 }
