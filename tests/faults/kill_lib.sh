@@ -6,7 +6,10 @@
 # [0, KILL_SPAN_MS) after the first appearance of KILL_FIRST, (3) uniform in [5 %, 95 %] of
 # the uninterrupted run's duration. Each killed run is continued once (kill_continue) and its
 # outputs compared with the uninterrupted run's: every number of every output except the
-# timing keys (compare_outputs.py). Last line: "killed N, restarted N, identical N"; the
+# timing keys (compare_outputs.py). After a kill no process may still run on the trial's
+# directory and no summary.json (written last by every program here) may be left: either
+# means the kill missed the program. Last line: "killed N,
+# restarted N, identical N"; the
 # status of kill_trials is 1 unless every trial was killed, restarted and identical.
 #
 # The caller sets KILL_NAME (the prefix of its messages) and KILL_COMMAND (an array: the
@@ -97,6 +100,14 @@ kill_trials() {
       echo "trial $trial: the run finished before the kill ($how), again"
     done
     [ "$result" = killed ] || fail "trial $trial: could not kill the run before it finished"
+    # the kill must stop the program itself (not a shell around it), or the trial tests
+    # nothing: no process may still run on the trial's directory, and no summary.json (every
+    # program here writes it last) may be left
+    sleep 0.2
+    pgrep -f -- "$dir\$" > /dev/null &&
+      fail "trial $trial: a process still runs on $dir after the kill ($how): the kill missed the program"
+    [ -e "$dir/summary.json" ] &&
+      fail "trial $trial: the killed run left a summary.json ($how): the kill did not stop it"
     killed=$((killed + 1))
     left=$(cd "$dir" 2> /dev/null && find . -name '*.tmp' | sed 's|^\./||' | paste -sd ' ' -)
     [ -n "$left" ] && during_write=$((during_write + 1))
