@@ -7,6 +7,7 @@ packages=(
   libdeal.ii-dev libeigen3-dev libcgal-dev libhdf5-dev libhdf5-openmpi-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3-matplotlib python3-numpy python3-h5py
+  procps  # pgrep, for the kill harness (tests/faults)
 )
 missing=()
 for p in "${packages[@]}"; do
