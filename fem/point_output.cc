@@ -181,20 +181,6 @@ void QuasiStaticSolver::Impl::write_on_root(const std::function<void()> &write)
     throw std::runtime_error(error);
 }
 
-void QuasiStaticSolver::Impl::final_indicators(RunSummary &summary) const
-{
-  double       m   = std::numeric_limits<double>::max();
-  unsigned int neg = 0;
-  for (const auto *qp : qps)
-    {
-      m = std::min(m, qp->indicators.normalized_min_det);
-      if (qp->indicators.second_order_work < 0.)
-        ++neg;
-    }
-  summary.min_normalized_det_acoustic = Utilities::MPI::min(m, comm);
-  summary.negative_second_order_work  = Utilities::MPI::sum(neg, comm);
-}
-
 void QuasiStaticSolver::Impl::step_indicators(StepRecord &record) const
 {
   // the local minimum as (value, x, y, angle, index); ties go to the smaller (x, y), so that

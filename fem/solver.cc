@@ -720,11 +720,17 @@ RunSummary QuasiStaticSolver::Impl::run()
                   // the last converged state stays: checkpointed when the run checkpoints
                   // (its stepper carries the cut step, so a restart goes on from there)
                   if (checkpoints)
-                    {
-                      save_checkpoint(stepper, summary);
-                      m << "; the last converged state (step " << stepper.step()
-                        << ") is in the checkpoint " << checkpoint_path();
-                    }
+                    try
+                      {
+                        save_checkpoint(stepper, summary); // collective: same outcome on all ranks
+                        m << "; the last converged state (step " << stepper.step()
+                          << ") is in the checkpoint " << checkpoint_path();
+                      }
+                    catch (const std::exception &e)
+                      {
+                        m << "; the last converged state (step " << stepper.step()
+                          << ") could not be checkpointed: " << e.what();
+                      }
                   else
                     m << "; the last converged state is step " << stepper.step()
                       << " (not checkpointed: Checkpoint interval = 0)";
@@ -736,7 +742,12 @@ RunSummary QuasiStaticSolver::Impl::run()
             }
         }
     }
-  final_indicators(summary);
+  // the indicators of the last accepted step (0 without one: the points' initial indicators)
+  if (!summary.steps.empty())
+    {
+      summary.min_normalized_det_acoustic = summary.steps.back().min_normalized_det_acoustic;
+      summary.negative_second_order_work  = summary.steps.back().negative_second_order_work_qps;
+    }
   summary.solution_l2_norm = solution.l2_norm();
 
   summary.material = material_totals();

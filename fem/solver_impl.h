@@ -126,7 +126,6 @@ public:
   /// Runs `write` (an output of rank 0) on rank 0 and rethrows its error on every rank, so
   /// that a failed write ends the run everywhere (no rank left waiting in a collective).
   void write_on_root(const std::function<void()> &write);
-  void final_indicators(RunSummary &summary) const;
   /// The localisation indicators of all points after an accepted step (collective).
   void        step_indicators(StepRecord &record) const;
   std::string checkpoint_header() const;
