@@ -55,35 +55,34 @@ fedem_add_test(NAME test_cross_check
                SOURCES test_cross_check.cc mpi_environment.cc
                LIBS coupling lab LABELS regression TIMEOUT 300)
 
-# A one-element DEM RVE run against its committed summary, as the fem examples are checked:
-# status, n_dofs, n_steps, the RVE counts and the Newton iterations exactly; the reaction
-# history, the RVE updates and DEM steps, void ratio and initial stress within 1e-6.
+# DEM RVE runs against their committed summaries (scripts/regenerate-references.sh), as the
+# fem examples are checked: status, n_dofs, n_steps, the RVE counts and the Newton iterations
+# exactly; the reaction history, the RVE updates and DEM steps, void ratio and initial stress
+# within 1e-6; EXACT and CLOSE add keys.
+function(coupling_example name prm reference timeout)
+  cmake_parse_arguments(PARSE_ARGV 4 arg "" "" "EXACT;CLOSE")
+  set(exact n_rves grains_per_rve newton_iterations step_cuts tangent_method ${arg_EXACT})
+  set(close reaction_force_history_N_per_m rve_updates rve_dem_steps rve_void_ratio
+            rve_initial_stress_xx_Pa rve_initial_stress_yy_Pa ${arg_CLOSE})
+  add_test(NAME coupling_example_${name}
+           COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem> -DPRM=${prm}
+                   -DOUT=${CMAKE_BINARY_DIR}/tests/coupling_example_${name}
+                   -DREFERENCE=${reference} -DRTOL=1e-6 "-DEXACT=${exact}" "-DCLOSE=${close}"
+                   -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
+  set_tests_properties(coupling_example_${name} PROPERTIES LABELS regression TIMEOUT ${timeout}
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+endfunction()
 if(TARGET fedem)
-  add_test(NAME coupling_example_one_element_dem
-           COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
-                   -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.prm
-                   -DOUT=${CMAKE_BINARY_DIR}/tests/coupling_example_one_element_dem
-                   -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.summary.json
-                   -DRTOL=1e-6
-                   "-DEXACT=n_rves;grains_per_rve;newton_iterations;step_cuts;tangent_method"
-                   "-DCLOSE=reaction_force_history_N_per_m;rve_updates;rve_dem_steps;rve_void_ratio;rve_initial_stress_xx_Pa;rve_initial_stress_yy_Pa"
-                   -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
-  set_tests_properties(coupling_example_one_element_dem PROPERTIES LABELS regression TIMEOUT 300
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
-  # The main job itself (examples/coupling/biaxial_dem.prm, README "Quick start") against its
-  # committed summary (scripts/regenerate-references.sh), with the same keys; its RVEs are
-  # copies of one template and the element is homogeneous, so it carries no onset keys yet.
-  add_test(NAME coupling_example_main_job
-           COMMAND ${CMAKE_COMMAND} -DFEDEM=$<TARGET_FILE:fedem>
-                   -DPRM=${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_dem.prm
-                   -DOUT=${CMAKE_BINARY_DIR}/tests/coupling_example_main_job
-                   -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_dem.summary.json
-                   -DRTOL=1e-6
-                   "-DEXACT=n_rves;grains_per_rve;newton_iterations;step_cuts;tangent_method;localization_onset_step;negative_second_order_work_qps_per_step"
-                   "-DCLOSE=reaction_force_history_N_per_m;rve_updates;rve_dem_steps;rve_void_ratio;rve_initial_stress_xx_Pa;rve_initial_stress_yy_Pa;min_normalized_det_acoustic_per_step"
-                   -P ${CMAKE_SOURCE_DIR}/tests/fem/check_example.cmake)
-  set_tests_properties(coupling_example_main_job PROPERTIES LABELS regression TIMEOUT 600
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # one element, 4 RVEs of 25 grains, 2 axial steps
+  coupling_example(one_element_dem ${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.prm
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/one_element_dem.summary.json 300)
+  # the main job itself (examples/coupling/biaxial_dem.prm, README "Quick start"); its RVEs
+  # are copies of one template and the mesh is homogeneous, so it localises nowhere: the onset
+  # keys are compared as null
+  coupling_example(main_job ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_dem.prm
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_dem.summary.json 600
+                   EXACT localization_onset_step negative_second_order_work_qps_per_step
+                   CLOSE min_normalized_det_acoustic_per_step)
 endif()
 
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).

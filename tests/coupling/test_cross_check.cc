@@ -101,15 +101,6 @@ private:
   int                                       point_          = -1;
 };
 
-/// The driver's settings: `rve strain-path --cells 5 --seed 3 --p0 160e3 --tangent --path ...`.
-rve::StrainPathSettings driver_settings();
-
-const dem::PreparedSample &sample()
-{
-  static const dem::PreparedSample s = rve::strain_path_sample(driver_settings());
-  return s;
-}
-
 /// Total Voigt strains of the path (tension positive): compression, shear, partial unloading.
 std::vector<dem::Voigt3> strain_path()
 {
@@ -118,6 +109,7 @@ std::vector<dem::Voigt3> strain_path()
           dem::Voigt3(1e-4, -4e-4, 1e-4)};
 }
 
+/// The driver's settings: `rve strain-path --cells 5 --seed 3 --p0 160e3 --tangent --path ...`.
 rve::StrainPathSettings driver_settings()
 {
   rve::StrainPathSettings settings;
@@ -127,6 +119,12 @@ rve::StrainPathSettings driver_settings()
   settings.path    = strain_path();
   settings.tangent = true;
   return settings;
+}
+
+const dem::PreparedSample &sample()
+{
+  static const dem::PreparedSample s = rve::strain_path_sample(driver_settings());
+  return s;
 }
 
 /// u = ε·x for the Voigt strain ε (γ_xy = 2ε_xy) [m].
