@@ -103,6 +103,8 @@ void write_biaxial_tables(const BiaxialExperiment &e, const std::filesystem::pat
                      "dilatancy_onset",
                      "band_deg",
                      "band_error_deg",
+                     "initial_poisson_ratio",
+                     "initial_poisson_ratio_plane_strain",
                      "steps",
                      "wall_time_s"},
                     "peak of each run (MODEL.md §3, TARGETS.md B1-B3); angles in degrees; the "
@@ -122,7 +124,9 @@ void write_biaxial_tables(const BiaxialExperiment &e, const std::filesystem::pat
         peaks.add(r.peak.sigma2_peak).add(r.peak.friction_angle * deg);
         peaks.add(r.peak.dilatancy_angle * deg).add(r.peak.post_peak_drop);
         peaks.add(r.peak.dilatancy_onset).add(r.band.found ? r.band.angle * deg : nan());
-        peaks.add(r.band.found ? r.band.error * deg : nan()).add(static_cast<long long>(r.steps));
+        peaks.add(r.band.found ? r.band.error * deg : nan());
+        peaks.add(r.peak.initial_poisson_ratio).add(r.peak.initial_poisson_ratio_plane_strain);
+        peaks.add(static_cast<long long>(r.steps));
         peaks.add(r.wall_time).end_row();
       }
   }
@@ -241,6 +245,34 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
         }
       beta_samples.push_back(x.size() >= 2 ? fit_power_law(x, y).exponent : nan());
     }
+  // The failure line in p, q (B2) per sample, with its tangent angles at 160 and 1280 kPa.
+  std::vector<double> line_beta, line_c, line_t160, line_t1280;
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    {
+      std::vector<double> a, b;
+      for (std::size_t k = 0; k < pressures.size(); ++k)
+        {
+          const BiaxialRun &r = runs[k * seeds.size() + s];
+          if (r.ok)
+            {
+              a.push_back(r.peak.sigma1_peak);
+              b.push_back(r.peak.sigma2_peak);
+            }
+        }
+      const FailureLine line = fit_failure_line(a, b);
+      line_beta.push_back(line.exponent);
+      line_c.push_back(line.coefficient);
+      line_t160.push_back(line.tangent_friction_angle(160e3) * deg);
+      line_t1280.push_back(line.tangent_friction_angle(1280e3) * deg);
+    }
+  // Initial Poisson ratio (B5) at 160 kPa (check_p is the pressure closest to it).
+  std::vector<double> nu0, nu0_ps;
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    {
+      const BiaxialRun &r = runs[check_p * seeds.size() + s];
+      nu0.push_back(r.ok ? r.peak.initial_poisson_ratio : nan());
+      nu0_ps.push_back(r.ok ? r.peak.initial_poisson_ratio_plane_strain : nan());
+    }
   const PowerLaw         law     = fit_power_law(pressures, q_peak_mean);
   const MeanSe           phi     = mean_se(phi_all);
   const MeanSe           psi     = mean_se(psi_all);
@@ -305,6 +337,25 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
   write_mean_se(j, "friction_angle", phi);
   write_mean_se(j, "dilatancy_angle", psi);
   write_mean_se(j, "peak_exponent_per_sample", beta);
+  j.key("failure_line");
+  j.begin_object();
+  j.field("definition",
+          "q/p_r = c (p/p_r)^beta at the peaks of one sample, p = (s1+s2)/2, q = (s1-s2)/2, "
+          "p_r = 1 MPa (TARGETS.md B2); tangent angle sin phi_t = dq/dp of the line");
+  write_mean_se(j, "exponent", mean_se(line_beta));
+  write_mean_se(j, "coefficient", mean_se(line_c));
+  write_mean_se(j, "tangent_friction_angle_160kPa_deg", mean_se(line_t160));
+  write_mean_se(j, "tangent_friction_angle_1280kPa_deg", mean_se(line_t1280));
+  j.end_object();
+  j.key("initial_poisson_ratio");
+  j.begin_object();
+  j.field("p0_Pa", pressures[check_p]);
+  j.field("definition",
+          "s0 = d eps_v/d eps1 over eps1 <= eps1_peak/10 (at least 3 records); nu0 = 1 - s0 "
+          "(2D), plane strain r/(1+r) with r = 1 - s0 (TARGETS.md B5)");
+  write_mean_se(j, "nu0", mean_se(nu0));
+  write_mean_se(j, "nu0_plane_strain", mean_se(nu0_ps));
+  j.end_object();
   write_mean_se(j, "shear_band", band);
   j.key("snapshot_band");
   j.begin_object();
@@ -336,6 +387,9 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
       j.field("dilatancy_angle_deg", r.ok ? r.peak.dilatancy_angle * deg : nan());
       j.field("post_peak_drop", r.ok ? r.peak.post_peak_drop : nan());
       j.field("dilatancy_onset", r.ok ? r.peak.dilatancy_onset : nan());
+      j.field("initial_poisson_ratio", r.ok ? r.peak.initial_poisson_ratio : nan());
+      j.field("initial_poisson_ratio_plane_strain",
+              r.ok ? r.peak.initial_poisson_ratio_plane_strain : nan());
       j.field("peak_is_last", r.ok && r.peak.peak_is_last);
       j.field("band_found", r.ok && r.band.found);
       j.field("shear_band_deg", r.ok && r.band.found ? r.band.angle * deg : nan());
@@ -363,8 +417,11 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
             drops.empty() ? nan() : *std::min_element(drops.begin(), drops.end()));
     j.field("B1_post_peak_drop", to_string(judge(mean_se(drops), {0.05, 1e300})));
     j.field("B1_dilatancy_onset_before_peak_fraction", mean_se(onset).mean);
-    j.field("B2_friction_angle", to_string(judge(phi, {25, 42})));
-    j.field("B2_peak_exponent", to_string(judge(beta, {0.85, 1.0})));
+    j.field("B2_exponent", to_string(judge(mean_se(line_beta), {0.85, 1.0})));
+    j.field("B2_coefficient", to_string(judge(mean_se(line_c), {0.50, 0.75})));
+    j.field("B2_tangent_friction_angle_160kPa", to_string(judge(mean_se(line_t160), {27, 43})));
+    j.field("B2_tangent_friction_angle_1280kPa", to_string(judge(mean_se(line_t1280), {27, 43})));
+    j.field("B5_initial_poisson_ratio", to_string(judge(mean_se(nu0), {0.03, 0.15})));
     const Band b3{std::min(roscoe, coulomb) - berr.mean, std::max(roscoe, coulomb) + berr.mean};
     j.field("B3_band_lo_deg", b3.lo);
     j.field("B3_band_hi_deg", b3.hi);

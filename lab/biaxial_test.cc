@@ -82,7 +82,50 @@ BiaxialPeak analyse_biaxial_curve(const std::vector<BiaxialRecord> &c)
       const double s    = slope(c, lo, hi);
       p.dilatancy_angle = std::asin(std::clamp(-s / (2 - s), -1.0, 1.0));
     }
+  // Initial slope (B5): from the start to ε1_peak/10, at least three records.
+  std::size_t end = 0;
+  while (end + 1 < c.size() && (c[end + 1].eps1 <= 0.1 * p.eps1_peak || end + 1 < 3))
+    ++end;
+  if (end > 0)
+    {
+      p.initial_slope                      = slope(c, 0, end);
+      const double r                       = 1 - p.initial_slope;
+      p.initial_poisson_ratio              = r;
+      p.initial_poisson_ratio_plane_strain = r / (1 + r);
+    }
   return p;
+}
+
+double FailureLine::tangent_friction_angle(double p) const
+{
+  const double p_r = 1e6;
+  const double t   = coefficient * exponent * std::pow(p / p_r, exponent - 1);
+  return std::isfinite(t) && t >= 0 && t <= 1 ? std::asin(t)
+                                              : std::numeric_limits<double>::quiet_NaN();
+}
+
+FailureLine fit_failure_line(const std::vector<double> &sigma1_peak,
+                             const std::vector<double> &sigma2_peak)
+{
+  const double        p_r = 1e6;
+  std::vector<double> p, q;
+  for (std::size_t k = 0; k < std::min(sigma1_peak.size(), sigma2_peak.size()); ++k)
+    {
+      const double pk = (sigma1_peak[k] + sigma2_peak[k]) / 2 / p_r;
+      const double qk = (sigma1_peak[k] - sigma2_peak[k]) / 2 / p_r;
+      if (std::isfinite(pk) && std::isfinite(qk) && pk > 0 && qk > 0)
+        {
+          p.push_back(pk);
+          q.push_back(qk);
+        }
+    }
+  FailureLine line;
+  if (p.size() < 2)
+    return line;
+  const PowerLaw law = fit_power_law(p, q);
+  line.exponent      = law.exponent;
+  line.coefficient   = law.prefactor;
+  return line;
 }
 
 ShearBand estimate_shear_band(const std::vector<dem::Vec2> &x_all,

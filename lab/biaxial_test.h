@@ -19,6 +19,11 @@
 /// - dilatancy angle (**choice**): sin ψ = −dεv/dγ with γ = ε1 − ε2 = 2ε1 − εv, from the
 ///   least-squares slope s = dεv/dε1 over the records with |ε1 − ε1_peak| ≤ ½ ε1_peak
 ///   ("the peak region"): dεv/dγ = s/(2 − s); ψ > 0 for dilation;
+/// - initial Poisson ratio (TARGETS.md B5): the least-squares slope s0 = dεv/dε1 over the
+///   records from the start with ε1 ≤ ε1_peak/10 (at least the first three records;
+///   **choice**: the window of "the initial slope"), ν0 = 1 − s0 (the 2D reading,
+///   ν0 = −dε2/dε1 with σ2 held, εv = ε1 + ε2 in 2D) and the plane-strain reading r/(1 + r)
+///   with r = 1 − s0;
 /// - shear band (estimate_shear_band): from the per-grain slip ξ accumulated from the peak
 ///   to ε1_peak + max(ε1_peak, 0.01) (**choice:** the band forms at the peak; at larger
 ///   strains the sample breaks up into blocks and the slip field shows their boundaries),
@@ -28,6 +33,7 @@
 #include "dem/biaxial_sample.h"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -63,15 +69,18 @@ struct BiaxialRecord
 /// Analysis of one curve (see the header comment for the definitions).
 struct BiaxialPeak
 {
-  std::size_t index           = 0;
-  double      eps1_peak       = 0;
-  double      sigma1_peak     = 0;     ///< [Pa]
-  double      sigma2_peak     = 0;     ///< [Pa]
-  double      friction_angle  = 0;     ///< φ [rad]
-  double      dilatancy_angle = 0;     ///< ψ [rad]
-  double      post_peak_drop  = 0;     ///< relative drop of σ1 − σ2 from the peak to the end
-  double      dilatancy_onset = 0;     ///< ε1 of the maximal compaction
-  bool        peak_is_last    = false; ///< no softening within the loading
+  std::size_t index                 = 0;
+  double      eps1_peak             = 0;
+  double      sigma1_peak           = 0; ///< [Pa]
+  double      sigma2_peak           = 0; ///< [Pa]
+  double      friction_angle        = 0; ///< φ [rad]
+  double      dilatancy_angle       = 0; ///< ψ [rad]
+  double      post_peak_drop        = 0; ///< relative drop of σ1 − σ2 from the peak to the end
+  double      dilatancy_onset       = 0; ///< ε1 of the maximal compaction
+  bool        peak_is_last          = false;          ///< no softening within the loading
+  double      initial_slope         = 0;              ///< s0 = dεv/dε1 at the start [-]
+  double      initial_poisson_ratio = 0;              ///< ν0 = 1 − s0 (2D reading) [-]
+  double      initial_poisson_ratio_plane_strain = 0; ///< r/(1 + r), r = 1 − s0 [-]
 };
 
 /// Shear band from a slip field (see estimate_shear_band).
@@ -150,4 +159,22 @@ struct PowerLaw
   double prefactor = 0;
 };
 PowerLaw fit_power_law(const std::vector<double> &x, const std::vector<double> &y);
+
+/// The failure line of TARGETS.md B2 in the thesis's variables (Eq. 4.5, read with p and q
+/// in the order that keeps σ2 compressive, **choice** of TARGETS.md):
+/// q/p_r = c (p/p_r)^β with p = (σ1 + σ2)/2, q = (σ1 − σ2)/2 at the peak, p_r = 1 MPa.
+struct FailureLine
+{
+  double exponent    = std::numeric_limits<double>::quiet_NaN(); ///< β [-]
+  double coefficient = std::numeric_limits<double>::quiet_NaN(); ///< c [-]
+  /// Tangent friction angle of the line at p (Eq. 4.4): sin φ_t = dq/dp = c β (p/p_r)^(β−1)
+  /// [rad]; NaN when dq/dp is outside [0, 1] or the line is not fitted.
+  double tangent_friction_angle(double p) const;
+};
+
+/// Least-squares fit of the failure line to the peak stresses σ1, σ2 (compression
+/// positive) [Pa] of the runs of one sample; NaN fields with fewer than two runs with
+/// q > 0.
+FailureLine fit_failure_line(const std::vector<double> &sigma1_peak,
+                             const std::vector<double> &sigma2_peak);
 } // namespace rve

@@ -1,5 +1,7 @@
 #include "reproduce.h"
 
+#include "biaxial_test.h"
+
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
 
@@ -205,6 +207,22 @@ BiaxialRuns biaxial_runs(const json &s)
   return b;
 }
 
+/// A pressure in kPa, e.g. "160 kPa".
+std::string kpa(double p)
+{
+  return fmt(p / 1e3, 4) + " kPa";
+}
+
+/// The element of xs nearest to x (NaN for an empty list).
+double closest(const std::vector<double> &xs, double x)
+{
+  double best = nan;
+  for (const double y : xs)
+    if (!(std::abs(y - x) >= std::abs(best - x)))
+      best = y;
+  return best;
+}
+
 bool run_ok(const json &r)
 {
   return str(r, "status") == "ok";
@@ -279,17 +297,18 @@ ReproduceRow row_b1(const std::map<std::string, ReproduceStage> &stages)
 
 ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
 {
-  ReproduceRow r =
-      make_row("B2",
-               "failure points of B1",
-               "friction 30–40°, dilatancy 20–30° at μ = 0.25; failure stress slightly sub-linear");
-  BiaxialRuns b;
+  ReproduceRow r = make_row("B2",
+                            "failure points of B1",
+                            "q/p_r = 0.625 (p/p_r)^0.93 at failure (Eq. 4.5, p and q in the order "
+                            "that keeps σ2 compressive); friction 30–40° (§3.6)");
+  BiaxialRuns  b;
   if (!start_biaxial_row(stages, r, b))
     return r;
-  std::vector<double> phi, psi, beta;
+  // Per sample: the failure line in p, q at the peaks (lab/biaxial_test.h fit_failure_line).
+  std::vector<double> beta, coefficient, t160, t1280, secant, psi;
   for (const std::uint64_t seed : b.seeds)
     {
-      std::vector<double> lx, ly;
+      std::vector<double> s1, s2;
       double              f = 0, g = 0;
       int                 n = 0;
       for (const double p : b.pressures)
@@ -297,25 +316,35 @@ ReproduceRow row_b2(const std::map<std::string, ReproduceStage> &stages)
           const json &x = b.at(seed, p);
           if (!run_ok(x))
             continue;
+          s1.push_back(num(x, "sigma1_peak_Pa"));
+          s2.push_back(num(x, "sigma2_peak_Pa"));
           f += num(x, "friction_angle_deg");
           g += num(x, "dilatancy_angle_deg");
           ++n;
-          const double q = num(x, "sigma1_peak_Pa") - num(x, "sigma2_peak_Pa");
-          if (q > 0)
-            {
-              lx.push_back(std::log(p));
-              ly.push_back(std::log(q));
-            }
         }
-      phi.push_back(n ? f / n : nan);
+      const FailureLine line = fit_failure_line(s1, s2);
+      beta.push_back(line.exponent);
+      coefficient.push_back(line.coefficient);
+      t160.push_back(line.tangent_friction_angle(160e3) * 180 / M_PI);
+      t1280.push_back(line.tangent_friction_angle(1280e3) * 180 / M_PI);
+      secant.push_back(n ? f / n : nan);
       psi.push_back(n ? g / n : nan);
-      beta.push_back(fit_line(lx, ly).second);
     }
+  r.items.push_back(item(
+      "exponent β of q/p_r = c (p/p_r)^β at the peaks", "0.85–1.0", mean_se(beta), {0.85, 1.0}));
   r.items.push_back(
-      item("peak friction angle φ [°] (mean over the pressures)", "25–42", mean_se(phi), {25, 42}));
+      item("coefficient c of that line", "0.50–0.75", mean_se(coefficient), {0.50, 0.75}));
+  r.items.push_back(item("tangent friction angle sin φ_t = dq/dp of the line at p = 160 kPa [°]",
+                         "27–43",
+                         mean_se(t160),
+                         {27, 43}));
   r.items.push_back(
-      item("exponent β of (σ1 − σ2)_peak ∝ p^β", "0.85–1.0", mean_se(beta), {0.85, 1.0}));
-  const MeanSe d = mean_se(psi);
+      item("tangent friction angle at p = 1280 kPa [°]", "27–43", mean_se(t1280), {27, 43}));
+  const MeanSe sec = mean_se(secant), d = mean_se(psi);
+  r.notes.push_back("p and q are those of the failure state (the peak), not the confining p0");
+  r.notes.push_back("secant friction angle sin φ = q/p at the peak (reported, no band; mean over "
+                    "the pressures): " +
+                    fmt(sec.mean) + " ± " + fmt(sec.se, 2) + "°");
   r.notes.push_back("dilatancy angle ψ (not a band of TARGETS.md; thesis 20–30°): " + fmt(d.mean) +
                     " ± " + fmt(d.se, 2) + "°");
   return r;
@@ -410,6 +439,33 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
 
 // ---------------------------------------------------------------------------------------
 // E1 — envelope at σ1 = 200 kPa, σ2 = 120 kPa.
+ReproduceRow row_b5(const std::map<std::string, ReproduceStage> &stages)
+{
+  ReproduceRow r = make_row(
+      "B5", "initial Poisson ratio of B1 at 160 kPa", "ν0 = 0.07 (§3.6: kt chosen to give it)");
+  BiaxialRuns b;
+  if (!start_biaxial_row(stages, r, b))
+    return r;
+  const double        p160 = closest(b.pressures, 160e3);
+  std::vector<double> nu, nu_ps;
+  for (const std::uint64_t seed : b.seeds)
+    {
+      const json &x = b.at(seed, p160);
+      nu.push_back(run_ok(x) ? num(x, "initial_poisson_ratio") : nan);
+      nu_ps.push_back(run_ok(x) ? num(x, "initial_poisson_ratio_plane_strain") : nan);
+    }
+  r.items.push_back(item("ν0 = 1 − dεv/dε1 at the start (2D reading), " + kpa(p160),
+                         "0.03–0.15",
+                         mean_se(nu),
+                         {0.03, 0.15}));
+  const MeanSe ps = mean_se(nu_ps);
+  r.notes.push_back("plane-strain reading r/(1 + r), r = 1 − dεv/dε1 (reported, no band): " +
+                    fmt(ps.mean, 3) + " ± " + fmt(ps.se, 2));
+  r.notes.push_back("initial slope: least squares over ε1 ≤ ε1_peak/10, at least three records "
+                    "(choice, lab/biaxial_test.h)");
+  return r;
+}
+
 ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E1",
@@ -497,24 +553,10 @@ std::vector<double> per_sample(const ResponseGrid &g,
   return v;
 }
 
-double closest(const std::vector<double> &xs, double x)
-{
-  double best = nan;
-  for (const double y : xs)
-    if (!(std::abs(y - x) >= std::abs(best - x)))
-      best = y;
-  return best;
-}
-
 bool has_ratio(const ResponseGrid &g, double r)
 {
   return std::any_of(
       g.ratios.begin(), g.ratios.end(), [&](double x) { return std::abs(x - r) < 1e-9; });
-}
-
-std::string kpa(double p)
-{
-  return fmt(p / 1e3, 4) + " kPa";
 }
 
 /// The (state, seed) pairs of the sweep whose sample failed, with the reason when recorded
@@ -602,7 +644,8 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
 {
   ReproduceRow r = make_row("E3",
                             "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
-                            "E ≈ 100–260 MPa rising with p, falling above q/p = 0.4; ν ≈ 0.06–0.2");
+                            "E in 100–260 MPa, E ≈ E(0)(1 − 22.5 a) for all four pressures, "
+                            "falling above q/p = 0.4; ν ≈ 0.06–0.2 rising with q/p");
   ResponseGrid g;
   if (!start_response_row(stages, r, g))
     return r;
@@ -617,8 +660,11 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
     std::vector<double> ratio;
     for (std::size_t i = 0; i < a.size(); ++i)
       ratio.push_back(a[i] / b[i]);
-    r.items.push_back(item(
-        "E(" + kpa(phi) + ") / E(" + kpa(plo) + ") at q = 0", "> 1.2", mean_se(ratio), {1.2, inf}));
+    const MeanSe m = mean_se(ratio);
+    r.notes.push_back("E(" + kpa(phi) + ") / E(" + kpa(plo) +
+                      ") at q = 0 (reported, no band: the "
+                      "thesis states no rise with p): " +
+                      fmt(m.mean, 3) + " ± " + fmt(m.se, 2));
   }
   if (has_ratio(g, 0.7) && has_ratio(g, 0.4))
     for (const double p : g.pressures)
@@ -634,6 +680,16 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
   for (const double p : g.pressures)
     r.items.push_back(item(
         "ν(q = 0), " + kpa(p), "0.03–0.15", mean_se(per_sample(g, p, 0.0, "nu")), {0.03, 0.15}));
+  if (has_ratio(g, 0.7))
+    for (const double p : g.pressures)
+      {
+        const std::vector<double> a = per_sample(g, p, 0.7, "nu"), b = per_sample(g, p, 0.0, "nu");
+        std::vector<double>       rise;
+        for (std::size_t i = 0; i < a.size(); ++i)
+          rise.push_back(a[i] - b[i]);
+        r.items.push_back(
+            item("ν(q/p = 0.7) − ν(q = 0), " + kpa(p), "> 0", mean_se(rise), {0, inf}));
+      }
   // Fourier vs direct R(0°), R(90°): the largest relative difference over the states.
   std::vector<double> worst_e(g.samples, 0.0), worst_nu(g.samples, 0.0);
   std::vector<double> worst_e_below(g.samples, 0.0), worst_nu_below(g.samples, 0.0);
@@ -677,7 +733,7 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
                       " (not judged): largest E difference " + fmt(be.mean, 3) + " ± " +
                       fmt(be.se, 2) + ", ν " + fmt(bn.mean, 3) + " ± " + fmt(bn.se, 2));
   }
-  r.notes.push_back("initial biaxial ν ≈ 0.07 of the thesis: see ν(q = 0)");
+  r.notes.push_back("the initial biaxial ν0 ≈ 0.07 of the thesis is row B5");
   r.notes.push_back(pressures_note(g));
   return r;
 }
@@ -840,6 +896,7 @@ std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceSta
                                     row_b2(stages),
                                     row_b3(stages),
                                     row_b4(stages),
+                                    row_b5(stages),
                                     row_e1(stages),
                                     row_e2(stages),
                                     row_e3(stages),
@@ -1120,7 +1177,7 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
                                     threads};
       if (!o.plot)
         b.push_back("--no-plot");
-      s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3"));
+      s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3 B5"));
       s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
       // One thread per sample when more than one is allowed: the samples' runs are equally
       // long, so on 2 cores five threads finish in 2.5 run lengths instead of 3 (the results
@@ -1165,8 +1222,10 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
                               "1"},
                              common),
                         "E2 E3 E4 E5"));
-      s.push_back(stage(
-          "biaxial", "biaxial", with({"--quick", "--pressures", "160,640"}, common), "B1 B2 B3"));
+      s.push_back(stage("biaxial",
+                        "biaxial",
+                        with({"--quick", "--pressures", "160,640"}, common),
+                        "B1 B2 B3 B5"));
       s.push_back(stage("critical", "critical-state", with({"--quick"}, common), "B4"));
       std::vector<std::string> c = {
           "--quick", "--control-cycles", "2", "--seed", seed, "--threads", threads};

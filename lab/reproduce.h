@@ -98,7 +98,7 @@ void run_reproduce_stage(const std::filesystem::path &dir,
 /// The row verdict from its items (MISS > INCONCLUSIVE > PASS; no items: INCONCLUSIVE).
 Verdict combine_verdicts(const std::vector<ReproduceItem> &items);
 
-/// Judges every TARGETS.md row (V1, B1–B4, E1–E5, C1) from the stages' summaries; a row
+/// Judges every TARGETS.md row (V1, B1–B5, E1–E5, C1) from the stages' summaries; a row
 /// whose stage is missing or failed has no items and a note saying so.
 std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceStage> &stages);
 

@@ -38,7 +38,7 @@ int run_reproduce(const std::vector<std::string> &args)
 {
   ArgumentParser p(
       "rve reproduce",
-      "Runs every row of TARGETS.md (V1, B1-B4, E1-E5, C1) as stages of the other commands in\n"
+      "Runs every row of TARGETS.md (V1, B1-B5, E1-E5, C1) as stages of the other commands in\n"
       "DIR/<stage>/ and writes DIR/report.md (verdicts under the pass rule: thesis value, band,\n"
       "mean +- standard error, seeds, PASS / MISS / INCONCLUSIVE, quasi-static check, CPU time)\n"
       "and DIR/summary.json. Finished stages with the same arguments are reused (--force reruns\n"

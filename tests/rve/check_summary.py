@@ -402,10 +402,10 @@ def strain_path(d):
 
 # ---------------------------------------------------------------------------------------
 # rve reproduce: summary.json of the report (lab/reproduce.h write_reproduce_report).
-ROWS = ["V1", "B1", "B2", "B3", "B4", "E1", "E2", "E3", "E4", "E5", "C1"]
+ROWS = ["V1", "B1", "B2", "B3", "B4", "B5", "E1", "E2", "E3", "E4", "E5", "C1"]
 VERDICTS = {"PASS", "MISS", "INCONCLUSIVE"}
 STAGE_OF = {"V1": "voronoi", "B1": "biaxial", "B2": "biaxial", "B3": "biaxial",
-            "B4": "critical", "E1": "envelope", "E2": "response", "E3": "response",
+            "B4": "critical", "B5": "biaxial", "E1": "envelope", "E2": "response", "E3": "response",
             "E4": "response", "E5": "response", "C1": "cyclic"}
 
 

@@ -104,6 +104,50 @@ TEST(BiaxialCurve, PowerLawExponent)
   EXPECT_EQ(fit_power_law({1.0}, {2.0}).exponent, 0.0);
 }
 
+/// The curve of a linear elastic 2D continuum under σ2 held (MODEL.md TARGETS B5):
+/// ε2 = −ν ε1, εv = ε1 + ε2 = (1 − ν) ε1, up to the strain `elastic_end`; beyond it the
+/// volume dilates (slope −0.5); q peaks at ε1 = 0.02.
+std::vector<BiaxialRecord> elastic_curve(double nu, double elastic_end)
+{
+  std::vector<BiaxialRecord> c;
+  const double               p0 = 160e3, youngs = 2e8, peak = 0.02;
+  for (int k = 0; k <= 400; ++k)
+    {
+      BiaxialRecord r;
+      r.eps1   = 2 * peak * k / 400;
+      r.sigma2 = p0;
+      r.sigma1 = p0 + youngs * std::min(r.eps1, peak) - (r.eps1 > peak ? 1e5 : 0.0);
+      r.eps_v  = r.eps1 <= elastic_end ? (1 - nu) * r.eps1
+                                       : (1 - nu) * elastic_end - 0.5 * (r.eps1 - elastic_end);
+      c.push_back(r);
+    }
+  return c;
+}
+
+TEST(BiaxialCurve, InitialPoissonRatioOfAnElasticContinuum)
+{
+  // 2D reading: ν0 = 1 − dεv/dε1 recovers the 2D Poisson ratio exactly (the window
+  // ε1 ≤ ε1_peak/10 lies inside the elastic part).
+  for (const double nu : {0.0, 0.07, 0.2, 0.33})
+    {
+      const BiaxialPeak p = analyse_biaxial_curve(elastic_curve(nu, 0.004));
+      EXPECT_NEAR(p.initial_slope, 1 - nu, 1e-9) << nu;
+      EXPECT_NEAR(p.initial_poisson_ratio, nu, 1e-9) << nu;
+    }
+  // Plane strain of a 3D isotropic solid with ν3: dε2/dε1 = −ν3/(1 − ν3) at σ2 held, so
+  // r = ν3/(1 − ν3) and the plane-strain reading r/(1 + r) gives ν3 back.
+  for (const double nu3 : {0.1, 0.25, 0.4})
+    {
+      const double      r = nu3 / (1 - nu3);
+      const BiaxialPeak p = analyse_biaxial_curve(elastic_curve(r, 0.004));
+      EXPECT_NEAR(p.initial_poisson_ratio_plane_strain, nu3, 1e-9) << nu3;
+    }
+  // The window ends at ε1_peak/10 = 0.002: dilation from ε1 = 0.0021 on does not enter it,
+  // dilation from 0.001 on does.
+  EXPECT_NEAR(analyse_biaxial_curve(elastic_curve(0.1, 0.0021)).initial_poisson_ratio, 0.1, 1e-9);
+  EXPECT_GT(analyse_biaxial_curve(elastic_curve(0.1, 0.001)).initial_poisson_ratio, 0.3);
+}
+
 TEST(BiaxialParameters, BadValuesAreRejected)
 {
   BiaxialTestParameters p;

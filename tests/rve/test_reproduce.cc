@@ -91,7 +91,7 @@ TEST(Reproduce, E1PassRuleOverSeeds)
 TEST(Reproduce, MissingStagesAreInconclusiveWithANote)
 {
   const auto rows = rve::evaluate_rows({});
-  ASSERT_EQ(rows.size(), 11u);
+  ASSERT_EQ(rows.size(), 12u);
   for (const ReproduceRow &r : rows)
     {
       EXPECT_EQ(r.verdict, Verdict::inconclusive) << r.id;
@@ -170,8 +170,63 @@ TEST(Reproduce, E4FitsPerSampleOverResolvedStates)
   EXPECT_NEAR(e4.items[0].value.se, std::sqrt(0.625 / 5), 1e-9); // offsets −1 … 1 in steps of 0.5
   EXPECT_EQ(e4.items[4].verdict, Verdict::pass);                 // crossing ≈ 0.44
   EXPECT_EQ(e4.verdict, Verdict::pass);
-  // E5: ratio 0.5 everywhere → PASS; E3: E(1.28)/E(0.16) = 1 → MISS.
+  // E5: ratio 0.5 everywhere → PASS.
   EXPECT_EQ(row(rows, "E5").verdict, Verdict::pass);
+}
+
+/// A response grid at 160 and 1280 kPa, q/p = 0, 0.4, 0.7, five samples; `nu(q/p)` and
+/// `e(q/p)` [Pa] give the elastic constants, the direct check agrees within 1 %.
+json response_grid(const std::function<double(double)> &nu, const std::function<double(double)> &e)
+{
+  json states = json::array();
+  for (const double p : {160e3, 1280e3})
+    for (const double q : {0.0, 0.4, 0.7})
+      {
+        json per = json::array();
+        for (int i = 0; i < 5; ++i)
+          per.push_back({{"plastic_envelope_resolved", false},
+                         {"E_Pa", e(q) * (1 + 0.001 * i)},
+                         {"nu", nu(q)},
+                         {"alpha", q > 0.5 ? 0.2 : 0.0},
+                         {"direct_check",
+                          {{"E_relative_difference", 0.01}, {"nu_relative_difference", 0.01}}},
+                         {"fit_residual_elastoplastic", 1.0},
+                         {"fit_residual_hypoplastic", 2.0},
+                         {"quasi_static_change", 0.002}});
+        states.push_back({{"p_Pa", p}, {"q_over_p", q}, {"per_sample", per}});
+      }
+  return {{"states", states}};
+}
+
+TEST(Reproduce, E3ModulusFallsAndPoissonRatioRises)
+{
+  std::map<std::string, ReproduceStage> st;
+  // E = 200 MPa at every pressure (no rise with p: not judged), falling to 0.8 E(0.4) at
+  // q/p = 0.7; ν from 0.08 to 0.12: PASS.
+  auto e = [](double q) { return q > 0.5 ? 1.6e8 : 2e8; };
+  st["response"] =
+      stage("response", response_grid([](double q) { return 0.08 + 0.04 * q / 0.7; }, e));
+  auto                rows = rve::evaluate_rows(st);
+  const ReproduceRow *e3   = &row(rows, "E3");
+  EXPECT_EQ(e3->verdict, Verdict::pass);
+  bool ratio_noted = false;
+  for (const std::string &n : e3->notes)
+    ratio_noted = ratio_noted || n.find("no band") != std::string::npos;
+  EXPECT_TRUE(ratio_noted);
+  // ν falling with q/p: the rise items miss.
+  st["response"] =
+      stage("response", response_grid([](double q) { return 0.12 - 0.04 * q / 0.7; }, e));
+  rows = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
+  int rise_missed = 0;
+  for (const rve::ReproduceItem &it : row(rows, "E3").items)
+    rise_missed +=
+        it.name.find("ν(q/p = 0.7) − ν(q = 0)") != std::string::npos && it.verdict == Verdict::miss;
+  EXPECT_EQ(rise_missed, 2);
+  // E not falling above q/p = 0.4: MISS.
+  st["response"] =
+      stage("response", response_grid([](double) { return 0.1; }, [](double) { return 2e8; }));
+  rows = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
 }
 
@@ -367,42 +422,81 @@ TEST(Reproduce, B1PeakStrainOnsetAndDrop)
   EXPECT_TRUE(named);
 }
 
-TEST(Reproduce, B2FrictionAngleAndExponent)
+TEST(Reproduce, B2FailureLineInPAndQ)
 {
   const std::vector<double> ps = {160e3, 320e3, 640e3, 1280e3};
-  // (σ1 − σ2)_peak = c p^β per seed: the exponent is the slope of log q against log p.
-  auto peak = [](double beta, double phi) {
-    return [beta, phi](std::uint64_t seed, double p0) {
-      const double q = 1e3 * seed * std::pow(p0, beta);
-      return json{{"sigma1_peak_Pa", p0 + q}, {"sigma2_peak_Pa", p0}, {"friction_angle_deg", phi}};
+  // The failure state of each run lies on q = c p^β (MPa) with p ≠ p0 (the failure state's
+  // p, not the confining pressure): the fit must recover c and β from σ1, σ2 at the peak.
+  auto peak = [](double c, double beta) {
+    return [c, beta](std::uint64_t seed, double p0) {
+      const double p = 1.7 * p0 * (1 + 0.01 * static_cast<double>(seed)) / 1e6; // [MPa]
+      const double q = c * std::pow(p, beta);
+      return json{{"sigma1_peak_Pa", (p + q) * 1e6},
+                  {"sigma2_peak_Pa", (p - q) * 1e6},
+                  {"friction_angle_deg", 33.0}};
     };
   };
-  auto                rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 33)));
+  auto                rows = biaxial_rows(biaxial_summary(ps, peak(0.625, 0.93)));
   const ReproduceRow *b2   = &row(rows, "B2");
-  ASSERT_EQ(b2->items.size(), 2u);
-  EXPECT_NEAR(b2->items[0].value.mean, 33, 1e-12);
-  EXPECT_NEAR(b2->items[1].value.mean, 0.95, 1e-9);
+  ASSERT_EQ(b2->items.size(), 4u);
+  EXPECT_NEAR(b2->items[0].value.mean, 0.93, 1e-9);
+  EXPECT_NEAR(b2->items[1].value.mean, 0.625, 1e-9);
+  // sin φ_t = c β p^(β−1): 41.6° at 160 kPa, 35.4° at 1280 kPa for the thesis's line.
+  const double deg = 180 / M_PI;
+  EXPECT_NEAR(
+      b2->items[2].value.mean, std::asin(0.625 * 0.93 * std::pow(0.16, 0.93 - 1)) * deg, 1e-9);
+  EXPECT_NEAR(
+      b2->items[3].value.mean, std::asin(0.625 * 0.93 * std::pow(1.28, 0.93 - 1)) * deg, 1e-9);
   EXPECT_EQ(b2->verdict, Verdict::pass);
-  ASSERT_FALSE(b2->notes.empty());
-  EXPECT_NE(b2->notes[0].find("12 ± 0"), std::string::npos) << b2->notes[0]; // ψ, not judged
-  // Super-linear failure stress (β = 1.1): MISS; friction angle 45° > 42°: MISS.
-  rows = biaxial_rows(biaxial_summary(ps, peak(1.1, 33)));
-  EXPECT_EQ(row(rows, "B2").items[1].verdict, Verdict::miss);
-  EXPECT_EQ(row(rows, "B2").verdict, Verdict::miss);
-  rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 45)));
+  ASSERT_EQ(b2->notes.size(), 3u);
+  EXPECT_NE(b2->notes[1].find("33 ± 0"), std::string::npos) << b2->notes[1]; // secant φ
+  EXPECT_NE(b2->notes[2].find("12 ± 0"), std::string::npos) << b2->notes[2]; // ψ, not judged
+  // Super-linear (β = 1.1): the exponent misses, and so does the row.
+  rows = biaxial_rows(biaxial_summary(ps, peak(0.6, 1.1)));
   EXPECT_EQ(row(rows, "B2").items[0].verdict, Verdict::miss);
-  EXPECT_EQ(row(rows, "B2").items[1].verdict, Verdict::pass);
-  // Edges: β at 0.85 and 1.0 ± eps, φ at 25 and 42 ± eps.
+  EXPECT_EQ(row(rows, "B2").verdict, Verdict::miss);
+  // Edges: β at 0.85 and 1.0, c at 0.50 and 0.75, the tangent angle at 160 kPa at 43°.
   for (const double d : {-eps, eps})
     {
-      rows = biaxial_rows(biaxial_summary(ps, peak(1.0 + d, 33)));
-      EXPECT_EQ(row(rows, "B2").items[1].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
-      rows = biaxial_rows(biaxial_summary(ps, peak(0.85 + d, 33)));
-      EXPECT_EQ(row(rows, "B2").items[1].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
-      rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 42 + d)));
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.6, 1.0 + d)));
       EXPECT_EQ(row(rows, "B2").items[0].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
-      rows = biaxial_rows(biaxial_summary(ps, peak(0.95, 25 + d)));
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.6, 0.85 + d)));
       EXPECT_EQ(row(rows, "B2").items[0].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.75 + d, 0.95)));
+      EXPECT_EQ(row(rows, "B2").items[1].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, peak(0.50 + d, 0.95)));
+      EXPECT_EQ(row(rows, "B2").items[1].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+      const double c43 = std::sin((43 + d) / deg) / (0.95 * std::pow(0.16, 0.95 - 1));
+      rows             = biaxial_rows(biaxial_summary(ps, peak(c43, 0.95)));
+      EXPECT_EQ(row(rows, "B2").items[2].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      EXPECT_EQ(row(rows, "B2").items[3].verdict, Verdict::pass) << d;
+    }
+}
+
+TEST(Reproduce, B5InitialPoissonRatioAt160kPa)
+{
+  const std::vector<double> ps = {160e3, 640e3};
+  // ν0 = 0.06 + 0.01 seed at 160 kPa (mean 0.09), 0.5 at 640 kPa (not read): PASS.
+  auto                rows = biaxial_rows(biaxial_summary(ps, [](std::uint64_t seed, double p0) {
+    return json{{"initial_poisson_ratio", p0 < 200e3 ? 0.06 + 0.01 * seed : 0.5},
+                {"initial_poisson_ratio_plane_strain", 0.08}};
+  }));
+  const ReproduceRow *b5   = &row(rows, "B5");
+  ASSERT_EQ(b5->items.size(), 1u);
+  EXPECT_NEAR(b5->items[0].value.mean, 0.09, 1e-12);
+  EXPECT_EQ(b5->verdict, Verdict::pass);
+  ASSERT_FALSE(b5->notes.empty());
+  EXPECT_NE(b5->notes[0].find("0.08"), std::string::npos) << b5->notes[0];
+  for (const double d : {-eps, eps})
+    {
+      rows = biaxial_rows(biaxial_summary(ps, [d](std::uint64_t, double) {
+        return json{{"initial_poisson_ratio", 0.15 + d}};
+      }));
+      EXPECT_EQ(row(rows, "B5").verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+      rows = biaxial_rows(biaxial_summary(ps, [d](std::uint64_t, double) {
+        return json{{"initial_poisson_ratio", 0.03 + d}};
+      }));
+      EXPECT_EQ(row(rows, "B5").verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
     }
 }
 
