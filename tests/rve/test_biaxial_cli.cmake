@@ -39,6 +39,11 @@ if(WHICH STREQUAL "biaxial")
   endforeach()
   json_get(phi json friction_angle_deg)
   check("phi GREATER 10 AND phi LESS 80" "friction angle ${phi}")
+  # B2's failure line in p, q over the two pressures and B5's initial Poisson ratio.
+  json_get(beta json failure_line exponent mean)
+  check("beta GREATER 0.5 AND beta LESS 1.5" "failure line exponent ${beta}")
+  json_get(nu0 json initial_poisson_ratio nu0 mean)
+  check("nu0 GREATER 0 AND nu0 LESS 0.6" "initial Poisson ratio ${nu0}")
   # One thread gives the same numbers bit for bit.
   execute_process(COMMAND "${RVE}" biaxial --quick --pressures 160,320 --strain 0.01 --no-plot
                           --threads 1 --out "${OUT}/one"
