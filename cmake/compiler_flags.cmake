@@ -13,6 +13,8 @@ if(FEDEM_SANITIZE)
   target_compile_options(fedem_flags INTERFACE -fsanitize=address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
   target_link_options(fedem_flags INTERFACE -fsanitize=address,undefined)
+  # lets a test run a smaller variant of itself (e.g. fewer random polygon pairs)
+  target_compile_definitions(fedem_flags INTERFACE FEDEM_SANITIZED_BUILD=1)
 endif()
 
 # libFuzzer targets (fuzz/README.md): every target instrumented for coverage and ASan; the

@@ -170,8 +170,12 @@ std::vector<Vec2> exact_crossings(const ExactPolygon &a, const ExactPolygon &b)
 
 TEST(PolygonIntersectionCgal, RandomConvexPairsMatchExactIntersection)
 {
-  Random       rnd(20261214);
-  const int    n_pairs = 12000;
+  Random rnd(20261214);
+#ifdef FEDEM_SANITIZED_BUILD
+  const int n_pairs = 1200; // CGAL's exact kernel runs ~50 times slower under ASan + UBSan
+#else
+  const int n_pairs = 12000;
+#endif
   const Vec2   far(0.37, -0.21); // grain-sized polygons away from the origin [m]
   const double unit       = 0.01;
   int          n_compared = 0, n_disjoint = 0, n_tiny = 0, n_nested = 0, n_two = 0, n_more = 0;
@@ -308,8 +312,10 @@ TEST(PolygonIntersectionCgal, RandomConvexPairsMatchExactIntersection)
               worst_floor_ratio,
               worst_centroid,
               worst_chord);
-  EXPECT_GE(n_compared + n_disjoint + n_tiny, 10000);
-  EXPECT_GE(n_disjoint, 500);
-  EXPECT_GE(n_nested, 300);
-  EXPECT_GE(n_more, 50) << "pairs with four or more crossings";
+  // the minimal counts of each kind, for 12000 pairs, scale with the number of pairs
+  const int per = 12000 / n_pairs;
+  EXPECT_GE(n_compared + n_disjoint + n_tiny, 10000 / per);
+  EXPECT_GE(n_disjoint, 500 / per);
+  EXPECT_GE(n_nested, 300 / per);
+  EXPECT_GE(n_more, 50 / per) << "pairs with four or more crossings";
 }
