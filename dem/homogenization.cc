@@ -121,4 +121,17 @@ double sliding_fraction(const Assembly &a)
       a.contacts().begin(), a.contacts().end(), [](const Contact &c) { return c.sliding; });
   return static_cast<double>(n) / a.contacts().size();
 }
+
+double coulomb_limit_fraction(const Assembly &a, double tolerance)
+{
+  const ContactParameters &c = a.parameters().contact;
+  if (a.contacts().empty() || !std::isfinite(c.friction))
+    return 0;
+  const long n = std::count_if(a.contacts().begin(), a.contacts().end(), [&](const Contact &k) {
+    return k.normal_elastic > 0 &&
+           c.tangential_stiffness * std::abs(k.history.tangential_displacement) >=
+               (1 - tolerance) * c.friction * k.normal_elastic;
+  });
+  return static_cast<double>(n) / a.contacts().size();
+}
 } // namespace dem

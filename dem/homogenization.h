@@ -30,6 +30,13 @@ double coordination_number(const Assembly &a, bool exclude_rattlers = false);
 /// n_s = N_s / N: fraction of the grain–grain contacts that slid in the last step.
 double sliding_fraction(const Assembly &a);
 
+/// Fraction of the grain–grain contacts at the Coulomb limit (MODEL.md §2): the elastic
+/// tangential force kt |Δx_t| at least (1 − tolerance) μ f_nᵉ. Unlike sliding_fraction() it
+/// counts the contacts of a sample at rest that slide as soon as it is loaded further
+/// (thesis §6.3.3: "many contacts already slide after the isotropic compression"); 0 for
+/// μ = ∞.
+double coulomb_limit_fraction(const Assembly &a, double tolerance = 1e-3);
+
 /// Elastic energy stored in the contacts [J/m]: normal ½ f_nᵉ δ with the mean depth
 /// δ = A/|C| (√A when |C| = 0), tangential ½ (kt Δx_t)²/kt, vertex–wall ½ |f|²/kn_wall.
 double elastic_energy(const Assembly &a);

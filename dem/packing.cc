@@ -161,6 +161,32 @@ Assembly make_box_packing(const VoronoiTessellation  &tess,
   return a;
 }
 
+std::vector<std::vector<Vec2>> jagged_cells(const VoronoiTessellation &tess)
+{
+  std::vector<std::vector<Vec2>> out;
+  out.reserve(tess.cells.size());
+  for (const std::vector<Vec2> &cell : tess.cells)
+    {
+      const Vec2        c  = centroid(cell);
+      const Vec2        dk = Vec2(std::floor(c.x() / tess.width), std::floor(c.y() / tess.height));
+      const Vec2        shift(-dk.x() * tess.width, -dk.y() * tess.height);
+      std::vector<Vec2> v(cell);
+      for (Vec2 &x : v)
+        x += shift;
+      out.push_back(std::move(v));
+    }
+  return out;
+}
+
+Assembly make_jagged_packing(const VoronoiTessellation  &tess,
+                             const SimulationParameters &parameters)
+{
+  Assembly a(parameters);
+  for (const std::vector<Vec2> &cell : jagged_cells(tess))
+    a.add_grain(cell);
+  return a;
+}
+
 Assembly make_periodic_packing(const VoronoiTessellation  &tess,
                                const SimulationParameters &parameters)
 {

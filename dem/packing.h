@@ -51,6 +51,17 @@ Assembly make_box_packing(const VoronoiTessellation  &tessellation,
 Assembly make_periodic_packing(const VoronoiTessellation  &tessellation,
                                const SimulationParameters &parameters);
 
+/// Cells of a periodic tessellation each taken once and unwrapped to the image whose
+/// centroid lies in [0, W) × [0, H) (MODEL.md §7, thesis §6.2 and Fig. 3.1): a perfect
+/// packing of area exactly W·H whose outline is jagged (cells on the sides reach out of the
+/// box and leave notches), neither clipped nor walled [m].
+std::vector<std::vector<Vec2>> jagged_cells(const VoronoiTessellation &tessellation);
+
+/// The thesis's envelope sample before loading (MODEL.md §7): the jagged_cells as grains,
+/// no walls, no periodic cell.
+Assembly make_jagged_packing(const VoronoiTessellation  &tessellation,
+                             const SimulationParameters &parameters);
+
 /// Clips a convex counter-clockwise polygon to the rectangle [x0, x1] × [y0, y1].
 std::vector<Vec2>
 clip_to_rectangle(const std::vector<Vec2> &polygon, double x0, double y0, double x1, double y1);

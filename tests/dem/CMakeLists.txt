@@ -27,3 +27,4 @@ fedem_add_test(NAME test_box_preparation SOURCES test_box_preparation.cc LIBS de
 fedem_add_test(NAME test_condensed_tangent SOURCES test_condensed_tangent.cc LIBS dem LABELS unit TIMEOUT 120)
 fedem_add_test(NAME test_hot_path SOURCES test_hot_path.cc LIBS dem LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_relaxation SOURCES test_relaxation.cc LIBS dem LABELS unit TIMEOUT 300)
+fedem_add_test(NAME test_membrane_sample SOURCES test_membrane_sample.cc LIBS dem LABELS unit TIMEOUT 120)
