@@ -1,6 +1,7 @@
 #include "lab/envelope_experiment.h"
 
 #include "dem/homogenization.h"
+#include "dem/rve_analysis.h"
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
 #include "util/json_writer.h"
@@ -8,11 +9,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,20 +26,53 @@ namespace
 constexpr double deg = 180.0 / M_PI;
 const double     nan = std::numeric_limits<double>::quiet_NaN();
 
-/// A sample at its base state (p, q), or the reason it is not there.
-struct BaseState
+/// Thread CPU time [s] (each task of a parallel map runs on one thread).
+double thread_cpu_seconds()
 {
-  std::unique_ptr<dem::PeriodicRveState> sample;
-  std::uint64_t                          seed       = 0;
-  double                                 void_ratio = 0, coordination = 0;
-  long                                   steps = 0;
-  std::string                            message;
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// The membrane sample at its base state and the strain gauge built there.
+struct MembraneBase
+{
+  dem::MembraneSample sample;
+  dem::ContourGauge   gauge;
 };
 
-BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
+/// A sample at its base state (p, q), or the reason it is not there: exactly one of
+/// `periodic` and `membrane` is set when it is there.
+struct BaseState
 {
-  BaseState b;
-  b.seed = seed;
+  std::unique_ptr<dem::PeriodicRveState> periodic;
+  std::unique_ptr<MembraneBase>          membrane;
+  std::uint64_t                          seed       = 0;
+  double                                 void_ratio = 0, coordination = 0;
+  long                                   steps       = 0;
+  double                                 cpu_seconds = 0;
+  std::string                            message;
+
+  bool                 ready() const { return periodic || membrane; }
+  const dem::Assembly &assembly() const
+  {
+    return periodic ? periodic->assembly : membrane->sample.assembly;
+  }
+  void drop()
+  {
+    periodic.reset();
+    membrane.reset();
+  }
+};
+
+/// Relaxation of the path to (p, q) (MODEL.md §4, §7): relative to |dσ|, as the probes.
+dem::RelaxationCriteria path_criteria(const EnvelopeSettings &st)
+{
+  return dem::RelaxationCriteria{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
+}
+
+void periodic_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t seed)
+{
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = st.cells;
   vp.seed                 = seed;
@@ -51,12 +87,12 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
   b.void_ratio   = ps.void_ratio;
   b.coordination = ps.coordination;
   b.steps        = ps.steps;
-  b.sample       = std::make_unique<dem::PeriodicRveState>(dem::rve_state_of(ps));
-  b.sample->control.set_servo(dem::CellServoParameters());
-  dem::RelaxationCriteria crit{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
+  b.periodic     = std::make_unique<dem::PeriodicRveState>(dem::rve_state_of(ps));
+  b.periodic->control.set_servo(dem::CellServoParameters());
+  const dem::RelaxationCriteria crit = path_criteria(st);
   // MODEL.md §7 (1): isotropic to σ1 = σ2 = p − q (the preparation), then axial to p + q.
   dem::StressRampResult r =
-      dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
+      dem::ramp_stress(*b.periodic, dem::stress_of_pq(st.p - st.q, 0.0), 0.0, crit);
   b.steps += r.steps;
   if (r.ok && st.q != 0.0)
     {
@@ -65,24 +101,107 @@ BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
       // is a result (the sample fails before (p, q)), said as such.
       try
         {
-          r = dem::ramp_stress(*b.sample, dem::stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
+          r = dem::ramp_stress(*b.periodic, dem::stress_of_pq(st.p, st.q), st.path_ramp_time, crit);
         }
       catch (const std::exception &e)
         {
           b.message = std::string("path to (p, q): the cell deformed without bound under the "
                                   "prescribed stresses, the sample fails before this state (") +
                       e.what() + ")";
-          b.sample.reset();
-          return b;
+          b.drop();
+          return;
         }
       b.steps += r.steps;
     }
   if (!r.ok)
     {
       b.message = "path to (p, q): " + r.message;
-      b.sample.reset();
+      b.drop();
     }
+}
+
+void membrane_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t seed)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = st.cells;
+  vp.seed                 = seed;
+  dem::MembraneParameters mp; // θth = π/4 (MODEL.md §4)
+  dem::MembraneSample     s = dem::make_membrane_sample(
+      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), mp);
+  const dem::RelaxationCriteria crit = path_criteria(st);
+  // MODEL.md §7 (1): isotropic compression by the membrane to σ1ᶜ = σ2ᶜ = p − q, applied at
+  // once (see drive_membrane_to_state) …
+  dem::StressRampResult r = dem::ramp_stress(s, Vec2(st.p - st.q, 0.0), 0.0, crit);
+  b.steps += r.steps;
+  if (!r.ok)
+    {
+      b.message = "isotropic compression by the membrane: " + r.message;
+      return;
+    }
+  std::vector<int> all(s.assembly.n_grains());
+  std::iota(all.begin(), all.end(), 0);
+  b.void_ratio   = dem::void_ratio(s.assembly, all, s.membrane().enclosed_area()).void_ratio;
+  b.coordination = dem::coordination_number(s.assembly);
+  // … then σ1ᶜ to p + q with σ2ᶜ = p − q held.
+  if (st.q != 0.0)
+    {
+      r = dem::ramp_stress(s, Vec2(st.p, st.q), st.path_ramp_time, crit);
+      b.steps += r.steps;
+      if (!r.ok)
+        {
+          b.message = "path to (p, q): " + r.message;
+          return;
+        }
+    }
+  // The point set of the probes (MODEL.md §3): the one the base state relaxed under, frozen.
+  s.membrane().freeze();
+  if (s.membrane().status() != dem::MembraneStatus::ok &&
+      s.membrane().status() != dem::MembraneStatus::flipping)
+    {
+      b.message = std::string("base state: membrane ") + dem::to_string(s.membrane().status()) +
+                  ": " + s.membrane().message();
+      return;
+    }
+  dem::ContourGauge gauge = dem::whole_sample_gauge(s.assembly);
+  b.membrane = std::make_unique<MembraneBase>(MembraneBase{std::move(s), std::move(gauge)});
+}
+
+BaseState base_state(const EnvelopeSettings &st, std::uint64_t seed)
+{
+  const double cpu0 = thread_cpu_seconds();
+  BaseState    b;
+  b.seed = seed;
+  if (st.boundary == EnvelopeBoundary::membrane)
+    membrane_base_state(b, st, seed);
+  else
+    periodic_base_state(b, st, seed);
+  b.cpu_seconds = thread_cpu_seconds() - cpu0;
   return b;
+}
+
+/// Probe of base `b` (its μ = ∞ clone `frictionless` when given) on either boundary.
+dem::ProbeResult probe(const BaseState            &b,
+                       const BaseState            *frictionless,
+                       double                      theta,
+                       const dem::ProbeParameters &pp)
+{
+  const BaseState &s = frictionless ? *frictionless : b;
+  if (s.periodic)
+    return dem::probe_direction(*s.periodic, theta, pp);
+  // The gauge is the base state's (the μ = ∞ clone has the same configuration).
+  return dem::probe_direction(s.membrane->sample, b.membrane->gauge, theta, pp);
+}
+
+/// The μ = ∞ clone of a base state (MODEL.md §7).
+std::unique_ptr<BaseState> frictionless_base(const BaseState &b)
+{
+  auto f = std::make_unique<BaseState>();
+  if (b.periodic)
+    f->periodic = std::make_unique<dem::PeriodicRveState>(dem::frictionless_clone(*b.periodic));
+  else if (b.membrane)
+    f->membrane = std::make_unique<MembraneBase>(
+        MembraneBase{dem::frictionless_clone(b.membrane->sample), b.membrane->gauge});
+  return f;
 }
 
 /// Direction angle (rad) of task index within a sample.
@@ -106,13 +225,44 @@ double unwrap_near(double a, double ref, double period)
 dem::PeriodicRveState
 drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
 {
-  settings.validate();
-  BaseState b = base_state(settings, seed);
+  EnvelopeSettings st = settings;
+  st.boundary         = EnvelopeBoundary::periodic;
+  st.validate();
+  BaseState b = base_state(st, seed);
   if (steps)
     *steps = b.steps;
-  if (!b.sample)
+  if (!b.periodic)
     throw std::runtime_error(b.message);
-  return *b.sample;
+  return *b.periodic;
+}
+
+dem::MembraneSample
+drive_membrane_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+{
+  EnvelopeSettings st = settings;
+  st.boundary         = EnvelopeBoundary::membrane;
+  st.validate();
+  BaseState b = base_state(st, seed);
+  if (steps)
+    *steps = b.steps;
+  if (!b.membrane)
+    throw std::runtime_error(b.message);
+  return b.membrane->sample;
+}
+
+const char *to_string(EnvelopeBoundary boundary)
+{
+  return boundary == EnvelopeBoundary::membrane ? "membrane" : "periodic";
+}
+
+EnvelopeBoundary parse_envelope_boundary(const std::string &entry, const std::string &text)
+{
+  if (text == "membrane")
+    return EnvelopeBoundary::membrane;
+  if (text == "periodic")
+    return EnvelopeBoundary::periodic;
+  throw dem::ParameterError(entry + " = '" + text +
+                            "' is not an allowed value (allowed: membrane, periodic)");
 }
 
 double thesis_range_deg(double angle_deg)
@@ -141,6 +291,10 @@ void EnvelopeSettings::validate() const
   const double inf = std::numeric_limits<double>::infinity();
   dem::check_range("cells", cells, 3, 100);
   dem::check_range("shrink", shrink_factor, 0, 1, true, false);
+  if (boundary == EnvelopeBoundary::membrane && shrink_factor != 1.0)
+    throw dem::ParameterError("shrink = " + std::to_string(shrink_factor) +
+                              " is not allowed with boundary = membrane (allowed: 1, the "
+                              "perfect packing of the thesis's sample)");
   dem::check_range("p", p, 0, inf, true, true);
   dem::check_range("q", q, -p, p, true, true);
   dem::check_range("directions", directions, 4, 3600);
@@ -220,13 +374,13 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
   for (std::size_t u = 0; u < n_units; ++u)
     first_task[u + 1] = first_task[u] + static_cast<std::size_t>(layout[u / n_samples].per);
 
-  std::vector<std::unique_ptr<dem::PeriodicRveState>> frictionless(n_units);
+  std::vector<std::unique_ptr<BaseState>> frictionless(n_units);
   for (std::size_t u = 0; u < n_units; ++u)
-    if (bases[u]->sample && states[u / n_samples].elastic_check)
-      frictionless[u] =
-          std::make_unique<dem::PeriodicRveState>(dem::frictionless_clone(*bases[u]->sample));
+    if (bases[u]->ready() && states[u / n_samples].elastic_check)
+      frictionless[u] = frictionless_base(*bases[u]);
 
-  Progress                            probe_progress(name, first_task.back(), "probes");
+  Progress            probe_progress(name, first_task.back(), "probes");
+  std::vector<double> task_cpu(first_task.back(), 0.0); // one slot per task: no race
   const std::vector<dem::ProbeResult> results = parallel_map<dem::ProbeResult>(
       first_task.back(),
       threads,
@@ -239,22 +393,25 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
         const EnvelopeSettings &st = states[u / n_samples];
         const Layout           &l  = layout[u / n_samples];
         dem::ProbeResult        r;
-        if (!bases[u]->sample)
+        if (!bases[u]->ready())
           {
             r.message = bases[u]->message;
             return r;
           }
-        const dem::PeriodicRveState &b = *bases[u]->sample;
+        const double     cpu0 = thread_cpu_seconds();
+        const BaseState &b    = *bases[u];
         if (k < l.n_dir)
-          return dem::probe_direction(b, direction(st, k), l.pp);
-        if (k == l.n_dir)
-          return dem::probe_direction(b, nan, l.pp);
-        if (k < l.n_dir + 1 + l.n_elastic)
-          return dem::probe_direction(*frictionless[u], direction(st, k - l.n_dir - 1), l.pp);
-        if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
-          return dem::probe_direction(
-              b, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
-        return dem::probe_direction(b, nan, l.half);
+          r = probe(b, nullptr, direction(st, k), l.pp);
+        else if (k == l.n_dir)
+          r = probe(b, nullptr, nan, l.pp);
+        else if (k < l.n_dir + 1 + l.n_elastic)
+          r = probe(b, frictionless[u].get(), direction(st, k - l.n_dir - 1), l.pp);
+        else if (k < l.n_dir + 1 + l.n_elastic + l.n_qs)
+          r = probe(b, nullptr, direction(st, l.qs[k - l.n_dir - 1 - l.n_elastic]), l.half);
+        else
+          r = probe(b, nullptr, nan, l.half);
+        task_cpu[t] = thread_cpu_seconds() - cpu0;
+        return r;
       },
       &probe_progress);
   probe_progress.finish();
@@ -272,17 +429,33 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
       const BaseState        &b         = *bases[u];
       s.seed                            = b.seed;
       s.path_steps                      = b.steps;
-      if (!b.sample)
+      s.cpu_seconds                     = b.cpu_seconds;
+      for (std::size_t t = first_task[u]; t < first_task[u + 1]; ++t)
+        s.cpu_seconds += task_cpu[t];
+      if (!b.ready())
         {
           s.message = b.message;
           continue;
         }
+      const dem::Assembly &a = b.assembly();
       s.void_ratio           = b.void_ratio;
       s.initial_coordination = b.coordination;
-      s.n_grains             = b.sample->assembly.n_grains();
-      s.pq_reached = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(b.sample->assembly)));
-      s.fabric     = dem::fabric(b.sample->assembly, b.coordination);
-      s.sliding_fraction        = dem::sliding_fraction(b.sample->assembly);
+      s.n_grains             = a.n_grains();
+      if (b.periodic)
+        s.pq_reached = dem::pq_of_stress(dem::symmetric_part(dem::cell_stress(a)));
+      else
+        {
+          // The measured stress of the sample (branch-vector form), not the applied one.
+          const dem::MembraneSample &m = b.membrane->sample;
+          s.pq_reached = dem::pq_of_stress(dem::symmetric_part(dem::membrane_sample_stress(m)));
+          s.membrane_status  = dem::to_string(m.membrane().status());
+          s.membrane_points  = static_cast<int>(m.membrane().points().size());
+          s.membrane_changes = m.membrane().n_changes();
+          s.gauge_volume     = b.membrane->gauge.contour.volume;
+        }
+      s.fabric                  = dem::fabric(a, b.coordination);
+      s.sliding_fraction        = dem::sliding_fraction(a);
+      s.coulomb_limit_fraction  = dem::coulomb_limit_fraction(a);
       const dem::ProbeResult *r = &results[first_task[u]];
       s.probes.assign(r, r + n_dir);
       s.null_probe = r[n_dir];
@@ -375,6 +548,7 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
                         &k.plastic_modulus_Pa,
                         &k.d2w_min,
                         &k.sliding_fraction,
+                        &k.coulomb_limit_fraction,
                         &k.a0,
                         &k.a1,
                         &k.a2,
@@ -419,7 +593,8 @@ EnvelopeKeys envelope_keys(const SampleEnvelope &s, const EnvelopeSettings &st)
   k.d2w_min = a.d2w.min_measured;
   for (double t : a.d2w.unstable_directions)
     k.unstable_directions_deg.push_back(t * deg);
-  k.sliding_fraction = s.sliding_fraction;
+  k.sliding_fraction       = s.sliding_fraction;
+  k.coulomb_limit_fraction = s.coulomb_limit_fraction;
   k.a0 = s.fabric.a0, k.a1 = s.fabric.a1, k.a2 = s.fabric.a2;
   k.c0 = s.fabric.c0, k.c1 = s.fabric.c1, k.c2 = s.fabric.c2;
   k.fit_residual_elastoplastic = a.elastoplastic.residual;
@@ -485,6 +660,7 @@ EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se)
   RVE_MEAN_FIELD(plastic_modulus_Pa)
   RVE_MEAN_FIELD(d2w_min)
   RVE_MEAN_FIELD(sliding_fraction)
+  RVE_MEAN_FIELD(coulomb_limit_fraction)
   RVE_MEAN_FIELD(a0)
   RVE_MEAN_FIELD(a1)
   RVE_MEAN_FIELD(a2)
@@ -587,6 +763,7 @@ void write_envelope_keys(util::JsonWriter &j, const EnvelopeKeys &k)
     j.value(t);
   j.end_array();
   j.field("sliding_fraction", k.sliding_fraction);
+  j.field("coulomb_limit_fraction", k.coulomb_limit_fraction);
   j.key("fabric");
   j.begin_object();
   j.field("a0", k.a0);
@@ -657,6 +834,57 @@ void write_envelope_csv(const std::filesystem::path       &dir,
         csv.add(static_cast<long long>(s.probes[k].steps));
         csv.end_row();
       }
+}
+
+const char *strain_measure(EnvelopeBoundary boundary)
+{
+  return boundary == EnvelopeBoundary::membrane
+             ? "contour strain of the RVE of all grains (MODEL.md §6), membrane sample"
+             : "periodic cell strain (full stress control of the cell)";
+}
+
+void write_samples_csv(const std::filesystem::path       &dir,
+                       const std::vector<SampleEnvelope> &samples,
+                       const std::vector<EnvelopeKeys>   &keys,
+                       EnvelopeBoundary                   boundary)
+{
+  CsvWriter csv(
+      dir / "samples.csv",
+      {"seed",
+       "boundary",
+       "status",
+       "n_grains",
+       "p_reached_Pa",
+       "q_reached_Pa",
+       "sliding_fraction",
+       "coulomb_limit_fraction",
+       "E_Pa",
+       "nu",
+       "phi_deg",
+       "psi_deg",
+       "phi_minus_psi_deg",
+       "h_Pa",
+       "cpu_s"},
+      "one row per sample (MODEL.md §7): the base state's sliding fraction (last step) and "
+      "fraction at the friction limit beside the "
+      "flow rule;\nphi, psi in (de, dgamma) compression positive, h the plastic "
+      "modulus; cpu_s is a timing");
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    {
+      const SampleEnvelope &s = samples[i];
+      const EnvelopeKeys   &k = keys[i];
+      csv.add(static_cast<std::size_t>(s.seed)).add(to_string(boundary));
+      csv.add(s.ok ? "ok" : "failed").add(static_cast<long long>(s.n_grains));
+      csv.add(s.pq_reached[0]).add(s.pq_reached[1]).add(k.sliding_fraction);
+      csv.add(k.coulomb_limit_fraction)
+          .add(k.E_Pa)
+          .add(k.nu)
+          .add(k.yield_direction_deg)
+          .add(k.flow_direction_deg);
+      csv.add(k.yield_direction_deg - k.flow_direction_deg).add(k.plastic_modulus_Pa);
+      csv.add(s.cpu_seconds);
+      csv.end_row();
+    }
 }
 
 EnvelopeExperiment run_envelope_experiment(const EnvelopeSettings           &st,
@@ -730,7 +958,8 @@ std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t see
   j.field("sign_convention",
           "compression positive; axis 1 = axial (y); p = (s1 + s2)/2, q = (s1 - s2)/2; "
           "de = -(de11 + de22), dgamma = -(de11 - de22); d2W in 1/Pa");
-  j.field("strain_measure", "periodic cell strain (full stress control of the cell)");
+  j.field("boundary", to_string(st.boundary));
+  j.field("strain_measure", strain_measure(st.boundary));
   j.field("p_Pa", st.p);
   j.field("q_Pa", st.q);
   j.field("sigma1_Pa", st.p + st.q);
@@ -784,6 +1013,17 @@ std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t see
       j.field("q_reached_Pa", s.pq_reached[1]);
       j.field("path_steps", s.path_steps);
       j.field("probe_steps", s.probe_steps);
+      j.field("cpu_s", s.cpu_seconds);
+      if (st.boundary == EnvelopeBoundary::membrane)
+        {
+          j.key("membrane");
+          j.begin_object();
+          j.field("status", s.membrane_status);
+          j.field("points", s.membrane_points);
+          j.field("point_set_changes", s.membrane_changes);
+          j.field("gauge_volume_m2", s.gauge_volume);
+          j.end_object();
+        }
       j.key("drift");
       j.begin_object();
       j.field("de", s.null_probe.point.deps[0]);

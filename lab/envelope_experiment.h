@@ -1,8 +1,9 @@
 #pragma once
-/// The envelope experiment of MODEL.md §7 on periodic samples: drive each sample to (p, q),
-/// probe it in many directions (load, unload), with the μ = ∞ elastic cross-check and the
-/// quasi-static check, and analyse the envelopes (envelope_analysis.h). Shared by
-/// `rve envelope`, `rve response` and `rve stability`.
+/// The envelope experiment of MODEL.md §7: drive each sample to (p, q), probe it in many
+/// directions (load, unload), with the null-probe drift, the μ = ∞ elastic cross-check and
+/// the quasi-static check, and analyse the envelopes (envelope_analysis.h). Two samples and
+/// boundaries (EnvelopeBoundary), one pipeline: the thesis's membrane sample and the periodic
+/// cell. Shared by `rve envelope`, `rve response` and `rve stability`.
 
 #include "dem/stress_path.h"
 #include "envelope_analysis.h"
@@ -10,6 +11,7 @@
 #include "lab/isotropic_sample.h"
 
 #include "dem/fabric.h"
+#include "dem/membrane_sample.h"
 
 #include <cstdint>
 #include <optional>
@@ -23,13 +25,36 @@ class JsonWriter;
 
 namespace rve
 {
+/// Sample and boundary of an envelope (MODEL.md §7, "Sample and boundary of the thesis's
+/// envelopes").
+enum class EnvelopeBoundary
+{
+  /// The thesis's: a perfect packing cut from a periodic tessellation with its jagged
+  /// outline (dem::make_jagged_packing), the floppy membrane on all sides at θth = π/4, the
+  /// probe increments applied membrane pressures, strains from the contour of all grains
+  /// (dem/membrane_sample.h).
+  membrane,
+  /// Our own variant, the coupling's material point: the periodic cell under full stress
+  /// control (servo), strains of the cell (dem/stress_path.h).
+  periodic
+};
+
+/// "membrane", "periodic".
+const char *to_string(EnvelopeBoundary boundary);
+/// Inverse of to_string(); throws dem::ParameterError naming `entry`, the value and the
+/// allowed values for other text.
+EnvelopeBoundary parse_envelope_boundary(const std::string &entry, const std::string &text);
+
 /// What an envelope run does; defaults are the E1 state of TARGETS.md on 10×10 samples.
 struct EnvelopeSettings
 {
-  int    cells = 10;    ///< grains along each side of the periodic sample
-  double p     = 160e3; ///< mean pressure p, compressive [Pa]
-  double q     = 40e3;  ///< deviator q = −(σ1 − σ2)/2 [Pa]
-  /// Linear shrink of the grains in the periodic route (MODEL.md §5). 1 (default) keeps the
+  /// Sample and boundary. The default of the library is the thesis's membrane sample.
+  EnvelopeBoundary boundary = EnvelopeBoundary::membrane;
+  int              cells    = 10;    ///< grains along each side of the tessellation
+  double           p        = 160e3; ///< mean pressure p, compressive [Pa]
+  double           q        = 40e3;  ///< deviator q = −(σ1 − σ2)/2 [Pa]
+  /// Linear shrink of the grains in the periodic route (MODEL.md §5; periodic boundary only,
+  /// the membrane sample is the perfect packing). 1 (default) keeps the
   /// tessellation unshrunk and unturned: the perfect packing of TARGETS.md E1 compressed to
   /// p − q. **Choice:** with the porous route (0.6, e ≈ 0.2) a 10×10 sample deforms by about
   /// 3 % axially on the way to q/p = 0.25 and is still creeping after 1.5 s, so that base
@@ -76,9 +101,21 @@ struct SampleEnvelope
   QuasiStaticCheck quasi_static;
   dem::Fabric      fabric;               ///< at the base state
   double           sliding_fraction = 0; ///< at the base state
-  long             probe_steps      = 0; ///< all probe steps of this sample
-  bool             ok               = false;
-  std::string      message;
+  /// dem::coulomb_limit_fraction at the base state (contacts at the friction limit).
+  double coulomb_limit_fraction = 0;
+  long   probe_steps            = 0; ///< all probe steps of this sample
+  /// Membrane boundary: status of the membrane at the base state ("ok", "flipping", …; empty
+  /// for the periodic cell), its points, and how often the path changed its point set.
+  std::string membrane_status;
+  int         membrane_points  = 0;
+  long        membrane_changes = 0;
+  /// Membrane boundary: V of the contour of all grains (the strain gauge) [m²].
+  double gauge_volume = 0;
+  /// CPU time of the preparation, the path and all probes of this sample [s] (a timing:
+  /// unlike every other field it depends on the machine).
+  double      cpu_seconds = 0;
+  bool        ok          = false;
+  std::string message;
 };
 
 /// The summary keys of one envelope (`rve envelope`, and per state of `rve response`).
@@ -89,7 +126,8 @@ struct EnvelopeKeys
   std::vector<double> d2w_theta_deg, d2w_measured, d2w_model; ///< 1/Pa
   double              d2w_min = 0;                            ///< 1/Pa
   std::vector<double> unstable_directions_deg;
-  double              sliding_fraction = 0;
+  double              sliding_fraction       = 0; ///< sliding in the last step of the base state
+  double              coulomb_limit_fraction = 0; ///< at the friction limit at the base state
   double              a0 = 0, a1 = 0, a2 = 0, c0 = 0, c1 = 0, c2 = 0;
   double              fit_residual_elastoplastic = 0, fit_residual_hypoplastic = 0;
   double              dsigma_Pa = 0, quasi_static_change = 0;
@@ -127,12 +165,27 @@ EnvelopeKeys mean_keys(const std::vector<EnvelopeKeys> &keys, EnvelopeKeys *se =
 /// object of `j`.
 void write_envelope_keys(util::JsonWriter &j, const EnvelopeKeys &k);
 
-/// MODEL.md §7 step (1) for the sample of `seed`: prepared at p − q (isotropic), loaded
-/// axially to (p, q) over path_ramp_time, relaxed under full stress control to the probe
-/// criterion (relative to |dσ|). `steps` receives the DEM steps of preparation and path.
-/// Throws std::runtime_error when the path does not relax.
+/// MODEL.md §7 step (1) for the periodic sample of `seed` (the periodic boundary whatever
+/// settings.boundary says): prepared at p − q (isotropic), loaded axially to (p, q) over
+/// path_ramp_time, relaxed under full stress control to the probe criterion (relative to
+/// |dσ|). `steps` receives the DEM steps of preparation and path. Throws std::runtime_error
+/// when the path does not relax.
 dem::PeriodicRveState
 drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps = nullptr);
+
+/// MODEL.md §7 step (1) for the membrane sample of `seed`: the jagged packing of the
+/// periodic tessellation of `cells` × `cells` cells in the membrane, compressed
+/// isotropically by the membrane stress p − q and relaxed, then σ1ᶜ ramped to p + q over
+/// path_ramp_time with σ2ᶜ = p − q held and relaxed (dem::relax of membrane_sample.h,
+/// σ_ref = |dσ|). **Choice:** the isotropic stress is applied at once, as in the biaxial
+/// arrangement (dem/biaxial_sample.h): ramped from 0 over path_ramp_time, the grains of the
+/// perfect packing only touch at first and a corner grain of the 10×10 sample of seed 1
+/// left the cluster at ≈ 6 kPa (membrane status detached). at the end the membrane keeps the point
+/// set of the last relaxation, frozen, so that every probe clone keeps it. `steps` receives the DEM
+/// steps. Throws std::runtime_error when the path does not relax or the membrane fails.
+dem::MembraneSample drive_membrane_to_state(const EnvelopeSettings &settings,
+                                            std::uint64_t           seed,
+                                            long                   *steps = nullptr);
 
 /// Runs the experiment on the samples `seeds` (tessellation and preparation seed each):
 /// preparation and path in parallel over samples, then all probes in parallel. Results are
@@ -149,6 +202,17 @@ measure_envelope_grid(const std::vector<EnvelopeSettings> &states,
                       const std::vector<std::uint64_t>    &seeds,
                       int                                  threads,
                       const std::string                   &name);
+
+/// What the strains of a boundary are, for the summaries.
+const char *strain_measure(EnvelopeBoundary boundary);
+
+/// Writes DIR/samples.csv: per sample its boundary, status, the measured (p, q) of the base
+/// state, its sliding fraction and E, ν, φ, ψ, φ − ψ, h of `keys` (by sample), and its CPU
+/// time.
+void write_samples_csv(const std::filesystem::path       &dir,
+                       const std::vector<SampleEnvelope> &samples,
+                       const std::vector<EnvelopeKeys>   &keys,
+                       EnvelopeBoundary                   boundary);
 
 /// Writes DIR/envelope.csv (per sample and direction) and DIR/fits.csv (the two fitted laws
 /// of `k`, usually the mean).

@@ -140,13 +140,20 @@ void write_response_table(const ResponseExperiment &e, const std::filesystem::pa
   std::vector<std::string> header = {"p_Pa", "q_over_p"};
   for (std::size_t c = 1; c <= 6; ++c)
     header.push_back(fits_csv_columns()[c]); // E_Pa, nu, alpha, phi_deg, psi_deg, h_Pa
-  for (const char *c : {"d2W_min", "fit_residual_elastoplastic", "fit_residual_hypoplastic"})
+  for (const char *c : {"d2W_min",
+                        "fit_residual_elastoplastic",
+                        "fit_residual_hypoplastic",
+                        "sliding_fraction",
+                        "coulomb_limit_fraction"})
     header.emplace_back(c);
   CsvWriter csv(dir / "table.csv",
                 header,
                 "parameters of the elasto-plastic law (MODEL.md §7) by `rve response`; format "
-                "of fem/response_table.h;\np, q compression positive, axis 1 = axial; periodic "
-                "cell strains" +
+                "of fem/response_table.h;\np, q compression positive, axis 1 = axial; " +
+                    std::string(to_string(e.settings.base.boundary)) + " boundary, " +
+                    strain_measure(e.settings.base.boundary) +
+                    "; sliding_fraction (last step) and coulomb_limit_fraction (at the friction "
+                    "limit) of the base state" +
                     (filled.empty() ? std::string()
                                     : "\nfailed states filled from the nearest ratio:" + filled) +
                     (from_fit.empty()
@@ -160,6 +167,7 @@ void write_response_table(const ResponseExperiment &e, const std::filesystem::pa
       csv.add(states[i].p).add(states[i].ratio).add(k.E_Pa).add(k.nu).add(k.alpha);
       csv.add(k.yield_direction_deg).add(k.flow_direction_deg).add(k.plastic_modulus_Pa);
       csv.add(k.d2w_min).add(k.fit_residual_elastoplastic).add(k.fit_residual_hypoplastic);
+      csv.add(k.sliding_fraction).add(k.coulomb_limit_fraction);
       csv.end_row();
     }
 }
@@ -179,7 +187,8 @@ std::string response_summary_json(const ResponseExperiment &e, std::uint64_t see
   j.begin_object();
   j.field("program", "rve response");
   j.field("sign_convention", "compression positive; axis 1 = axial (y); q = (s1 - s2)/2");
-  j.field("strain_measure", "periodic cell strain (full stress control of the cell)");
+  j.field("boundary", to_string(base.boundary));
+  j.field("strain_measure", strain_measure(base.boundary));
   j.field("cells", base.cells);
   j.field("shrink_factor", base.shrink_factor);
   j.field("directions", base.directions);
@@ -257,6 +266,20 @@ std::string response_summary_json(const ResponseExperiment &e, std::uint64_t see
       j.field("q_over_p", crossing);
       j.end_object();
     }
+  j.end_array();
+  // The sliding fraction after the isotropic compression (the q/p = 0 states, MODEL.md §7:
+  // many contacts of the thesis's sample already slide there), per pressure.
+  j.key("sliding_fraction_q0");
+  j.begin_array();
+  for (const ResponseState &st : e.states)
+    if (st.ratio == 0.0)
+      {
+        j.begin_object();
+        j.field("p_Pa", st.p);
+        j.field("sliding_fraction", st.ok ? st.keys.sliding_fraction : std::nan(""));
+        j.field("coulomb_limit_fraction", st.ok ? st.keys.coulomb_limit_fraction : std::nan(""));
+        j.end_object();
+      }
   j.end_array();
   const int failed = e.failed_states();
   j.field("failed_states", failed);

@@ -12,10 +12,46 @@
 
 namespace rve
 {
+namespace
+{
+/// The membrane trial: the path of drive_membrane_to_state (p − q applied at once by the
+/// membrane, relaxed to the rest criterion without a time limit, then σ1ᶜ to p + q over
+/// path_time) and the rest test of the last relaxation within rest_time; the
+/// axial strain is the contour strain of all grains from the isotropic state.
+void membrane_trial(StabilityTrial &t, const StabilitySearchSettings &s, double p, double ratio)
+{
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y    = s.cells;
+  vp.seed                    = s.seed;
+  dem::MembraneSample     m  = dem::make_membrane_sample(dem::generate_voronoi_tessellation(vp),
+                                                    dem::SimulationParameters());
+  const double            dt = m.assembly.parameters().time_step;
+  dem::RelaxationCriteria crit{s.scale_over_p * p, 0.01, 0.01, 1e-3, 50, 2000000};
+  dem::StressRampResult   r = dem::ramp_stress(m, dem::Vec2(p * (1 - ratio), 0.0), 0.0, crit);
+  t.steps                   = r.steps;
+  if (!r.ok)
+    return;
+  const dem::ContourGauge gauge = dem::whole_sample_gauge(m.assembly);
+  crit.max_steps                = static_cast<long>(std::ceil(s.rest_time / dt));
+  r                             = dem::ramp_stress(m, dem::Vec2(p, ratio * p), s.path_time, crit);
+  t.steps += r.steps;
+  t.stable          = r.ok;
+  const dem::Vec2 e = dem::gauge_strain(gauge, m.assembly); // (de, dγ), compression +
+  t.axial_strain    = -0.5 * (e[0] + e[1]);                 // ε_yy, tension positive
+}
+} // namespace
+
 StabilityTrial stability_trial(const StabilitySearchSettings &s, double p, double ratio)
 {
   StabilityTrial t;
   t.ratio = ratio;
+  if (s.boundary == EnvelopeBoundary::membrane)
+    {
+      membrane_trial(t, s, p, ratio);
+      std::cerr << "[stability] membrane, p = " << p << " Pa, q/p = " << ratio << ": "
+                << (t.stable ? "at rest" : "not at rest") << " after " << t.steps << " steps\n";
+      return t;
+    }
   const dem::PreparedSample ps =
       prepare_isotropic_sample(s.cells, s.shrink, p * (1 - ratio), s.seed);
   dem::PeriodicRveState   c  = dem::rve_state_of(ps);
@@ -129,6 +165,7 @@ StabilityExperiment run_stability_experiment(const StabilityExperimentSettings &
         if (r > searches[i].stable_ratio)
           continue;
         EnvelopeSettings st;
+        st.boundary       = s.boundary;
         st.cells          = s.cells;
         st.shrink_factor  = s.shrink;
         st.p              = pressures[i];
@@ -208,6 +245,7 @@ std::string stability_summary_json(const StabilityExperiment &e, std::uint64_t s
        s.shrink,
        seed},
       [&](util::JsonWriter &j) {
+        j.field("boundary", to_string(s.boundary));
         j.field("path_time_s", s.path_time);
         j.field("rest_time_s", s.rest_time);
         j.field("rest_criterion",

@@ -1,6 +1,7 @@
 #pragma once
 /// The stability search of `rve stability` (MODEL.md §7): for each p the largest q at which a
-/// periodic sample comes to rest after the load, the fit q = qc (p/p_ref)^β of the failure
+/// sample (the membrane sample or the periodic cell, EnvelopeBoundary) comes to rest after the
+/// load, the fit q = qc (p/p_ref)^β of the failure
 /// line, and a map of the second-order work d2W over stress ratios below it.
 
 #include "lab/envelope_experiment.h"
@@ -16,16 +17,18 @@ namespace rve
 /// Settings of the stability test of one state.
 struct StabilitySearchSettings
 {
-  int           cells        = 10;
-  double        shrink       = 1.0;
-  std::uint64_t seed         = 1;
-  double        path_time    = 0.25; ///< axial stage of the path [s]
-  double        rest_time    = 1.0;  ///< longest relaxation accepted as coming to rest [s]
-  double        scale_over_p = 1e-3; ///< stress scale of the rest criterion / p
-  double        start_ratio  = 0.3;
-  double        ratio_step   = 0.1;
-  double        max_ratio    = 0.9;
-  int           bisections   = 3;
+  /// Sample and boundary of the trials and of the d2W map (lab/envelope_experiment.h).
+  EnvelopeBoundary boundary     = EnvelopeBoundary::membrane;
+  int              cells        = 10;
+  double           shrink       = 1.0;
+  std::uint64_t    seed         = 1;
+  double           path_time    = 0.25; ///< axial stage of the path [s]
+  double           rest_time    = 1.0;  ///< longest relaxation accepted as coming to rest [s]
+  double           scale_over_p = 1e-3; ///< stress scale of the rest criterion / p
+  double           start_ratio  = 0.3;
+  double           ratio_step   = 0.1;
+  double           max_ratio    = 0.9;
+  int              bisections   = 3;
 };
 
 /// Outcome of one state: did the sample come to rest at (p, q)?
@@ -39,7 +42,9 @@ struct StabilityTrial
 
 /// MODEL.md §7 path to (p, q) and the rest test: the relaxation under the final stress must
 /// meet its criteria (kinetic energy, unbalanced force, stress error relative to
-/// scale_over_p · p) within rest_time.
+/// scale_over_p · p) within rest_time. Periodic: prepared at p − q, axial stage over
+/// path_time. Membrane: p − q applied at once by the membrane (drive_membrane_to_state) and
+/// relaxed to the same criteria without the time limit, then the axial stage.
 StabilityTrial stability_trial(const StabilitySearchSettings &s, double p, double ratio);
 
 /// Scan upwards from start_ratio by ratio_step to the first unstable state, then bisect.

@@ -1,6 +1,7 @@
-/// `rve envelope`: the incremental response envelope at one stress state (MODEL.md §7) on
-/// periodic samples: strain, elastic and plastic envelopes, E, ν, α, the fitted flow rule,
-/// the two six-parameter laws, the second-order work and the μ = ∞ elastic cross-check.
+/// `rve envelope`: the incremental response envelope at one stress state (MODEL.md §7) on the
+/// thesis's membrane sample (default) or the periodic cell: strain, elastic and plastic
+/// envelopes, E, ν, α, the fitted flow rule, the two six-parameter laws, the second-order
+/// work and the μ = ∞ elastic cross-check.
 #include "apps/cli/cli.h"
 #include "apps/cli/plot.h"
 #include "apps/rve/experiment_options.h"
@@ -17,16 +18,21 @@ int run_envelope(const std::vector<std::string> &args)
 {
   ArgumentParser p(
       "rve envelope",
-      "Incremental response envelope at one stress state (MODEL.md §7) on periodic samples\n"
-      "(full stress control of the cell; strains are cell strains). Each sample (a perfect\n"
-      "packing by default, --shrink 1; MODEL.md §5) is compressed isotropically to p - q, loaded\n"
-      "axially to (p, q), relaxed, cloned, and each clone is loaded by dsigma(theta) and\n"
-      "unloaded (the null probe, dsigma = 0, measures the drift and is subtracted). Stresses\n"
-      "compressive positive [Pa], axis 1 = axial (y). Writes\n"
-      "DIR/summary.json, DIR/envelope.csv, DIR/fits.csv and PNG plots.\n"
+      "Incremental response envelope at one stress state (MODEL.md §7). --boundary membrane\n"
+      "(default, the thesis's): a perfect packing cut from a periodic tessellation (jagged\n"
+      "outline) in the floppy membrane on all sides, the increments applied membrane pressures,\n"
+      "contour strains of all grains. --boundary periodic: the periodic cell under full stress\n"
+      "control, cell strains (--shrink for its porous route). Each sample is compressed\n"
+      "isotropically to p - q, loaded axially to (p, q), relaxed, cloned, and each clone is\n"
+      "loaded by dsigma(theta) and unloaded (the null probe, dsigma = 0, measures the drift and\n"
+      "is subtracted). Stresses compressive positive [Pa], axis 1 = axial (y). Writes\n"
+      "DIR/summary.json, DIR/envelope.csv, DIR/fits.csv, DIR/samples.csv and PNG plots.\n"
       "--quick: 12 directions, 2 directions in the quasi-static check.");
   add_experiment_options(p);
-  p.add_int("cells", "grains along each side of the periodic sample", 10);
+  p.add_string("boundary",
+               "sample and boundary: membrane (the thesis's) or periodic",
+               std::string("membrane"));
+  p.add_int("cells", "cells along each side of the tessellation", 10);
   p.add_optional_double("sigma1", "axial stress sigma1, compressive [Pa] (with --sigma2)");
   p.add_optional_double("sigma2", "lateral stress sigma2, compressive [Pa] (with --sigma1)");
   p.add_optional_double("p",
@@ -35,7 +41,7 @@ int run_envelope(const std::vector<std::string> &args)
   p.add_optional_double("q", "deviator q = (sigma1 - sigma2)/2 [Pa] (with --p)");
   p.add_double("shrink",
                "grain shrink factor of the preparation (1: perfect packing, 0.6: "
-               "porous periodic route)",
+               "porous periodic route; periodic boundary only)",
                1.0);
   p.add_int("directions", "number of probe directions", 36);
   p.add_double("dsigma", "|dsigma| / p", 1e-4);
@@ -52,6 +58,7 @@ int run_envelope(const std::vector<std::string> &args)
   const ExperimentOptions o = read_experiment_options(p);
 
   EnvelopeSettings st;
+  st.boundary         = parse_envelope_boundary("--boundary", p.get_string("boundary"));
   st.cells            = static_cast<int>(p.get_int("cells"));
   const bool by_sigma = p.has("sigma1") || p.has("sigma2");
   const bool by_pq    = p.has("p") || p.has("q");
@@ -103,14 +110,17 @@ int run_envelope(const std::vector<std::string> &args)
   write_summary(o.out, envelope_summary_json(e, o.seed));
   write_envelope_csv(o.out, e.samples);
   write_fits_csv(o.out, e.mean);
+  write_samples_csv(o.out, e.samples, e.keys, st.boundary);
   if (o.plot)
     run_plot_script("rve envelope", "plot_envelope.py", o.out, o.python);
   const EnvelopeKeys &mean = e.mean;
   std::cerr << "rve envelope: E = " << mean.E_Pa / 1e6 << " MPa, nu = " << mean.nu
             << ", alpha = " << mean.alpha << ", phi = " << mean.yield_direction_deg
             << " deg, psi = " << mean.flow_direction_deg
-            << " deg, h = " << mean.plastic_modulus_Pa / 1e6 << " MPa, quasi-static change "
-            << mean.quasi_static_change << "\n";
+            << " deg, h = " << mean.plastic_modulus_Pa / 1e6
+            << " MPa, sliding fraction = " << mean.sliding_fraction << " ("
+            << to_string(st.boundary) << "), quasi-static change " << mean.quasi_static_change
+            << "\n";
   return e.status;
 }
 } // namespace

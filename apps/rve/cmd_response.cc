@@ -16,15 +16,22 @@ int run_response(const std::vector<std::string> &args)
 {
   ArgumentParser p(
       "rve response",
-      "The envelope of `rve envelope` at every state of a grid of pressures p and stress ratios\n"
-      "q/p (MODEL.md §7): E, nu, alpha, phi, psi, h vs q/p, linear fits of phi and psi vs q/p,\n"
+      "The envelope of `rve envelope` (--boundary membrane, the default, or periodic) at every\n"
+      "state of a grid of pressures p and stress ratios q/p (MODEL.md §7): E, nu, alpha, phi,\n"
+      "psi, h and the sliding fraction vs q/p, linear fits of phi and psi vs q/p,\n"
       "and DIR/table.csv, the parameter table of the FE elasto-plastic law "
       "(fem/response_table.h).\n"
       "Writes DIR/summary.json, DIR/table.csv, DIR/states/<i>/ (envelope.csv, fits.csv) and PNG\n"
       "plots. --quick: p = 160 kPa, q/p = 0, 0.25, 0.5, 12 directions.");
   add_experiment_options(p);
-  p.add_int("cells", "grains along each side of the periodic sample", 10);
-  p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing)", 1.0);
+  p.add_string("boundary",
+               "sample and boundary: membrane (the thesis's) or periodic",
+               std::string("membrane"));
+  p.add_int("cells", "cells along each side of the tessellation", 10);
+  p.add_double("shrink",
+               "grain shrink factor of the preparation (1: perfect packing; periodic boundary "
+               "only)",
+               1.0);
   p.add_string(
       "pressures", "comma-separated pressures p [Pa]", std::string("160e3,320e3,640e3,1280e3"));
   p.add_string(
@@ -39,6 +46,7 @@ int run_response(const std::vector<std::string> &args)
     return 0;
   const ExperimentOptions o = read_experiment_options(p);
   EnvelopeSettings        base;
+  base.boundary                 = parse_envelope_boundary("--boundary", p.get_string("boundary"));
   base.cells                    = static_cast<int>(p.get_int("cells"));
   base.shrink_factor            = p.get_double("shrink");
   base.directions               = static_cast<int>(p.get_int("directions"));

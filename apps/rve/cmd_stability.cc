@@ -17,14 +17,18 @@ int run_stability(const std::vector<std::string> &args)
   ArgumentParser p(
       "rve stability",
       "Failure line by the stability search (MODEL.md §7): for each pressure p the largest q at\n"
-      "which a periodic sample, driven by the path of MODEL.md §7 (isotropic to p - q, axial to\n"
+      "which a sample (--boundary membrane, the default, or periodic), driven by the path of "
+      "MODEL.md §7 (isotropic to p - q, axial to\n"
       "p + q), comes to rest (relaxation criteria met within --rest-time); scan in q/p, then\n"
       "bisection. Fit q = qc (p/p_ref)^beta. Then the second-order work at the --map-ratios below\n"
       "the failure line (envelopes of --directions probes). The quasi-static check repeats the\n"
       "search at the first pressure with half the loading rate. Writes DIR/summary.json,\n"
       "DIR/trials.csv, DIR/d2w_map.csv and PNG plots. --quick: p = 160, 640 kPa, map q/p = 0.2.");
   add_experiment_options(p);
-  p.add_int("cells", "grains along each side of the periodic sample", 10);
+  p.add_string("boundary",
+               "sample and boundary: membrane (the thesis's) or periodic",
+               std::string("membrane"));
+  p.add_int("cells", "cells along each side of the tessellation", 10);
   p.add_double("shrink", "grain shrink factor of the preparation (1: perfect packing)", 1.0);
   p.add_string(
       "pressures", "comma-separated pressures p [Pa]", std::string("160e3,320e3,640e3,1280e3"));
@@ -42,6 +46,7 @@ int run_stability(const std::vector<std::string> &args)
   const ExperimentOptions     o = read_experiment_options(p);
   StabilityExperimentSettings x;
   StabilitySearchSettings    &s  = x.search;
+  s.boundary                     = parse_envelope_boundary("--boundary", p.get_string("boundary"));
   s.cells                        = static_cast<int>(p.get_int("cells"));
   s.shrink                       = p.get_double("shrink");
   s.seed                         = o.seed;
@@ -61,6 +66,9 @@ int run_stability(const std::vector<std::string> &args)
     }
   dem::check_range("cells", s.cells, 3, 100);
   dem::check_range("shrink", s.shrink, 0, 1, true, false);
+  if (s.boundary == EnvelopeBoundary::membrane && s.shrink != 1.0)
+    throw UsageError("argument --shrink: " + std::to_string(s.shrink) +
+                     " is not allowed with --boundary membrane (allowed: 1)");
   dem::check_range("path-time", s.path_time, 0, 100);
   dem::check_range("rest-time", s.rest_time, 0, 100, true);
   dem::check_range("start-ratio", s.start_ratio, 0, 1, true, true);

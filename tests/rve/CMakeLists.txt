@@ -33,11 +33,13 @@ fedem_add_test(NAME test_plot_scripts SOURCES test_plot_scripts.cc LIBS apps_cli
 
 # Services of the experiments (parallel map, statistics, pass rule, CSV) and the stress probes.
 fedem_add_test(NAME test_experiment SOURCES test_experiment.cc LIBS lab LABELS unit TIMEOUT 60)
+# The envelope experiment on the thesis's membrane sample (lab/envelope_experiment.h).
+fedem_add_test(NAME test_membrane_envelope SOURCES test_membrane_envelope.cc LIBS lab LABELS unit TIMEOUT 120)
 
 # `rve envelope` on a tiny sample: check_summary.py asserts the values of summary.json and
 # fits.csv (E, ν, α, φ, ψ, d2W > 0, fractions, residuals near their measured values); a
 # second run with another thread count writes bit-identical data.
-set(RVE_ENVELOPE_SMOKE_ARGS "--cells 5 --directions 8 --qs-directions 2 --no-plot")
+set(RVE_ENVELOPE_SMOKE_ARGS "--boundary periodic --cells 5 --directions 8 --qs-directions 2 --no-plot")
 add_test(NAME rve_envelope_smoke
          COMMAND sh -c "rm -rf a b && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 2 --out a && python3 '${RVE_CHECK_SUMMARY}' envelope a && '$<TARGET_FILE:rve>' envelope ${RVE_ENVELOPE_SMOKE_ARGS} --threads 1 --out b && cmp a/envelope.csv b/envelope.csv && cmp a/fits.csv b/fits.csv")
 set_tests_properties(rve_envelope_smoke PROPERTIES LABELS regression TIMEOUT 120
@@ -53,11 +55,11 @@ set_tests_properties(rve_envelope_bad_arguments PROPERTIES LABELS unit TIMEOUT 3
 # values of their outputs (check_summary.py); bad arguments give exit code 2 naming the
 # argument.
 add_test(NAME rve_response_smoke
-         COMMAND sh -c "rm -rf resp && '$<TARGET_FILE:rve>' response --cells 4 --pressures 160e3 --ratios 0,0.3 --directions 6 --qs-directions 1 --path-time 0.05 --no-plot --out resp && python3 '${RVE_CHECK_SUMMARY}' response resp")
+         COMMAND sh -c "rm -rf resp && '$<TARGET_FILE:rve>' response --boundary periodic --cells 4 --pressures 160e3 --ratios 0,0.3 --directions 6 --qs-directions 1 --path-time 0.05 --no-plot --out resp && python3 '${RVE_CHECK_SUMMARY}' response resp")
 set_tests_properties(rve_response_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_stability_smoke
-         COMMAND sh -c "rm -rf stab && '$<TARGET_FILE:rve>' stability --cells 4 --pressures 160e3,320e3 --start-ratio 0.3 --ratio-step 0.3 --bisections 1 --path-time 0.02 --rest-time 0.05 --map-ratios 0.1 --directions 6 --threads 2 --no-plot --out stab && python3 '${RVE_CHECK_SUMMARY}' stability stab")
+         COMMAND sh -c "rm -rf stab && '$<TARGET_FILE:rve>' stability --boundary periodic --cells 4 --pressures 160e3,320e3 --start-ratio 0.3 --ratio-step 0.3 --bisections 1 --path-time 0.02 --rest-time 0.05 --map-ratios 0.1 --directions 6 --threads 2 --no-plot --out stab && python3 '${RVE_CHECK_SUMMARY}' stability stab")
 set_tests_properties(rve_stability_smoke PROPERTIES LABELS regression TIMEOUT 60
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME rve_superposition_smoke

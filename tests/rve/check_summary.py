@@ -257,7 +257,8 @@ def response(d):
               "more contacts slide nearer failure (MEASURED 0.021 at q = 0, 0.083 at 0.3)")
     table = read_csv(d / "table.csv", ["p_Pa", "q_over_p", "E_Pa", "nu", "alpha", "phi_deg",
                                        "psi_deg", "h_Pa", "d2W_min",
-                                       "fit_residual_elastoplastic", "fit_residual_hypoplastic"])
+                                       "fit_residual_elastoplastic", "fit_residual_hypoplastic",
+                                       "sliding_fraction", "coulomb_limit_fraction"])
     check(len(table) == 2, "table.csv: %d rows, expected 2" % len(table))
     for r, x in zip(table, states):
         check(float(r["p_Pa"]) == 160000, "table.csv p_Pa %s" % r["p_Pa"])

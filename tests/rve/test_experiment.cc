@@ -173,10 +173,11 @@ TEST(StressProbe, FrictionlessProbesAreLinearAndLeaveNoPlasticStrain)
 
 TEST(EnvelopeExperiment, ConsistentChecksAndThreadIndependence)
 {
-  // A 4×4 perfect packing at p = 160 kPa, q/p = 0.25, 8 directions: the three routes to the
-  // elastic constants agree, the half-rate probes agree, the servo reaches dσ, and two
-  // thread counts give bit-identical envelopes.
+  // A 4×4 periodic perfect packing at p = 160 kPa, q/p = 0.25, 8 directions: the three routes to
+  // the elastic constants agree, the half-rate probes agree, the servo reaches dσ, and two thread
+  // counts give bit-identical envelopes.
   EnvelopeSettings st;
+  st.boundary                         = EnvelopeBoundary::periodic;
   st.cells                            = 4;
   st.directions                       = 8;
   st.qs_directions                    = 2;
