@@ -161,17 +161,7 @@ StressRampResult ramp_stress(MembraneSample           &s,
         }
     }
   s.set_applied_pq(target);
-  // The relaxation keeps the point set of the end of the ramp (see the header).
-  Membrane  &m          = s.membrane();
-  const bool was_frozen = m.frozen();
-  if (!was_frozen)
-    {
-      m.detect(a);
-      m.freeze();
-    }
   out.relaxation = relax(s, criteria);
-  if (!was_frozen)
-    m.unfreeze();
   out.steps += out.relaxation.steps;
   out.ok = out.relaxation.converged;
   if (!out.ok)

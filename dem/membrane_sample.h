@@ -62,13 +62,8 @@ RelaxationResult relax(MembraneSample &sample, const RelaxationCriteria &criteri
 
 /// Ramps the applied stresses linearly from the current ones to `target` (p, q) [Pa] over
 /// `ramp_time` [s], updating them every `update_interval` steps, then relaxes with
-/// `criteria`. **Choice:** the membrane is re-detected as its parameters say during the ramp
-/// (the sample deforms there), then detected once more and frozen for the relaxation, and
-/// unfrozen afterwards (a membrane frozen before the call, as in a probe, stays frozen
-/// throughout). Re-detecting during the relaxation lets it flip for ever on the jagged
-/// outline: on a 4×4 sample at 200/120 kPa a contour point near the θth = π/4 threshold
-/// entered and left the set at every detection, and the boundary grain it loads was kept
-/// oscillating at 10⁻⁴ J/m, 10⁵ times the kinetic tolerance, for 400000 steps.
+/// `criteria`. The membrane is re-detected as its parameters say (unless it is frozen, as in
+/// a probe).
 StressRampResult ramp_stress(MembraneSample           &sample,
                              const Vec2               &target,
                              double                    ramp_time,

@@ -130,8 +130,11 @@ void membrane_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t
       dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), mp);
   const dem::RelaxationCriteria crit = path_criteria(st);
   // MODEL.md §7 (1): isotropic compression by the membrane to σ1ᶜ = σ2ᶜ = p − q, applied at
-  // once (see drive_membrane_to_state) …
+  // once on the point set of the unloaded packing, held until the sample is at rest (see
+  // drive_membrane_to_state) …
+  s.membrane().freeze();
   dem::StressRampResult r = dem::ramp_stress(s, Vec2(st.p - st.q, 0.0), 0.0, crit);
+  s.membrane().unfreeze();
   b.steps += r.steps;
   if (!r.ok)
     {
@@ -142,7 +145,7 @@ void membrane_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t
   std::iota(all.begin(), all.end(), 0);
   b.void_ratio   = dem::void_ratio(s.assembly, all, s.membrane().enclosed_area()).void_ratio;
   b.coordination = dem::coordination_number(s.assembly);
-  // … then σ1ᶜ to p + q with σ2ᶜ = p − q held.
+  // … then σ1ᶜ to p + q with σ2ᶜ = p − q held, the membrane re-detected every K steps.
   if (st.q != 0.0)
     {
       r = dem::ramp_stress(s, Vec2(st.p, st.q), st.path_ramp_time, crit);
@@ -292,9 +295,13 @@ void EnvelopeSettings::validate() const
   dem::check_range("cells", cells, 3, 100);
   dem::check_range("shrink", shrink_factor, 0, 1, true, false);
   if (boundary == EnvelopeBoundary::membrane && shrink_factor != 1.0)
-    throw dem::ParameterError("shrink = " + std::to_string(shrink_factor) +
-                              " is not allowed with boundary = membrane (allowed: 1, the "
-                              "perfect packing of the thesis's sample)");
+    {
+      std::ostringstream m;
+      m << "shrink = " << shrink_factor
+        << " is not allowed with boundary = membrane (allowed: 1, the perfect packing of the "
+           "thesis's sample)";
+      throw dem::ParameterError(m.str());
+    }
   dem::check_range("p", p, 0, inf, true, true);
   dem::check_range("q", q, -p, p, true, true);
   dem::check_range("directions", directions, 4, 3600);

@@ -108,3 +108,4 @@ TEST(MembraneEnvelope, BoundaryNamesAndBadValues)
   st.boundary = EnvelopeBoundary::periodic;
   EXPECT_NO_THROW(st.validate());
 }
+
