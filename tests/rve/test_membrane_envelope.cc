@@ -108,4 +108,3 @@ TEST(MembraneEnvelope, BoundaryNamesAndBadValues)
   st.boundary = EnvelopeBoundary::periodic;
   EXPECT_NO_THROW(st.validate());
 }
-
