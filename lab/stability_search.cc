@@ -15,9 +15,10 @@ namespace rve
 namespace
 {
 /// The membrane trial: the path of drive_membrane_to_state (p − q applied at once by the
-/// membrane, relaxed to the rest criterion without a time limit, then σ1ᶜ to p + q over
-/// path_time) and the rest test of the last relaxation within rest_time; the
-/// axial strain is the contour strain of all grains from the isotropic state.
+/// membrane on the point set of the unloaded packing, relaxed to the rest criterion without
+/// a time limit, then σ1ᶜ to p + q over path_time, the membrane re-detected) and the rest test of
+/// the last relaxation within rest_time; the axial strain is the contour strain of all grains from
+/// the isotropic state.
 void membrane_trial(StabilityTrial &t, const StabilitySearchSettings &s, double p, double ratio)
 {
   dem::VoronoiParameters vp;
@@ -27,8 +28,10 @@ void membrane_trial(StabilityTrial &t, const StabilitySearchSettings &s, double 
                                                     dem::SimulationParameters());
   const double            dt = m.assembly.parameters().time_step;
   dem::RelaxationCriteria crit{s.scale_over_p * p, 0.01, 0.01, 1e-3, 50, 2000000};
-  dem::StressRampResult   r = dem::ramp_stress(m, dem::Vec2(p * (1 - ratio), 0.0), 0.0, crit);
-  t.steps                   = r.steps;
+  m.membrane().freeze();
+  dem::StressRampResult r = dem::ramp_stress(m, dem::Vec2(p * (1 - ratio), 0.0), 0.0, crit);
+  m.membrane().unfreeze();
+  t.steps = r.steps;
   if (!r.ok)
     return;
   const dem::ContourGauge gauge = dem::whole_sample_gauge(m.assembly);
