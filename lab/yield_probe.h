@@ -17,8 +17,10 @@ namespace rve
 /// What to run.
 struct YieldProbeSettings
 {
-  EnvelopeSettings state;                  ///< cells, shrink, (p, q) and the path to it
-  double           unload           = 0.1; ///< unloading distance / p
+  /// cells, shrink, (p, q) and the path to it; the sample is the periodic cell whatever
+  /// state.boundary says (drive_to_state)
+  EnvelopeSettings state;
+  double           unload           = 0.1;                  ///< unloading distance / p
   double           unload_direction = 225.0 * M_PI / 180.0; ///< in the (p, q) plane [rad]
   int              directions       = 12;                   ///< reloading directions
   int              per_unload       = 5;                    ///< stress steps per unloading distance

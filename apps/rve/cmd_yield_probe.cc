@@ -40,6 +40,7 @@ int run_yield_probe(const std::vector<std::string> &args)
   const ExperimentOptions o = read_experiment_options(p);
   YieldProbeSettings      x;
   EnvelopeSettings       &st = x.state;
+  st.boundary                = EnvelopeBoundary::periodic; // the yield probe's sample
   st.cells                   = static_cast<int>(p.get_int("cells"));
   st.shrink_factor           = p.get_double("shrink");
   st.p                       = p.get_double("p");
