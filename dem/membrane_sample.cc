@@ -89,9 +89,14 @@ RelaxationResult relax(MembraneSample &s, const RelaxationCriteria &crit)
 {
   crit.validate();
   Assembly        &a = s.assembly;
+  Membrane        &m = s.membrane();
   RelaxationResult res;
+  const bool       was_frozen = m.frozen();
   while (res.steps < crit.max_steps)
     {
+      // A membrane that still flips after flip_hold_steps is held (see the header).
+      if (!m.frozen() && res.steps >= flip_hold_steps && m.status() == MembraneStatus::flipping)
+        m.freeze();
       res.step = a.run(crit.check_interval);
       res.steps += crit.check_interval;
       if (!res.step.ok())
@@ -115,9 +120,13 @@ RelaxationResult relax(MembraneSample &s, const RelaxationCriteria &crit)
           res.stress_error < crit.stress_tolerance * crit.stress_scale)
         {
           res.converged = true;
+          if (!was_frozen)
+            m.unfreeze();
           return res;
         }
     }
+  if (!was_frozen)
+    m.unfreeze();
   std::ostringstream msg;
   msg << "not relaxed after " << res.steps << " steps: kinetic energy " << res.kinetic_energy
       << " J/m (tolerance " << crit.kinetic_tolerance * res.kinetic_scale
