@@ -988,6 +988,12 @@ std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t see
           "dgamma_p) over all directions");
   j.field("samples", static_cast<int>(samples.size()));
   j.field("seed", static_cast<unsigned long long>(seed));
+  {
+    std::vector<double> cpu;
+    for (const SampleEnvelope &s : samples)
+      cpu.push_back(s.cpu_seconds);
+    j.field("cpu_s_per_sample", mean_se(cpu).mean); // a timing, not a result
+  }
   write_envelope_keys(j, mean);
   if (samples.size() > 1)
     {
