@@ -60,14 +60,13 @@ Mat2 membrane_sample_stress(const MembraneSample &sample);
 /// flipping membrane may still converge (as in dem/biaxial_sample.h). **Choice:** a membrane
 /// that is re-detected and still reports flipping after flip_hold_steps of the relaxation
 /// is held (frozen) at its current point set from there to the end of the relaxation, then
-/// released: re-detected for ever, the 10×10 sample of seed 1 at q/p = 0.5 kept a kinetic
-/// energy of 4·10⁻³ J/m (10⁷ times the tolerance) after 2·10⁶ steps; held from the end of
-/// the ramp instead, seed 4 at q/p = 0.25, which rearranges in a burst 35 000 steps after
-/// the ramp, had two grains pressed into each other beyond the overlap limit.
+/// released: re-detected for ever, a flipping membrane can keep a sample from settling;
+/// held from the start, it cannot follow a rearrangement after a ramp (the runs behind this
+/// are in lab/README.md, `rve envelope`).
 RelaxationResult relax(MembraneSample &sample, const RelaxationCriteria &criteria);
 
 /// Relaxation steps after which relax() holds a membrane that still flips: 4·10⁵ (1 s, 4 t0),
-/// beyond the rearrangements seen after an axial ramp of the 10×10 samples (≤ 1.5·10⁵ steps).
+/// beyond the rearrangements after an axial ramp of the 10×10 samples.
 constexpr long flip_hold_steps = 400000;
 
 /// Ramps the applied stresses linearly from the current ones to `target` (p, q) [Pa] over

@@ -180,14 +180,10 @@ drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps
 /// σ_ref = |dσ|). **Choice:** the isotropic stress is applied at once, as in the biaxial
 /// arrangement (dem/biaxial_sample.h), on the membrane point set of the unloaded packing,
 /// held (frozen) until the sample is at rest; the axial stage re-detects it every K steps
-/// (MODEL.md §3) through the ramp and the relaxation. Ramped from 0 over path_ramp_time,
-/// the grains of the perfect packing only touch at first and a corner grain of the 10×10
-/// sample of seed 1 left the cluster at ≈ 6 kPa (membrane status detached); applied at once
-/// but re-detected, two grains of the same sample separated for a moment in the first
-/// compression wave (step 550, detached). Holding the set through the relaxation after the
-/// axial ramp as well fails on seed 4, which rearranges in a burst 35000 steps after the
-/// ramp: under the frozen set two grains were pressed into each other beyond the overlap
-/// limit, while the re-detected membrane follows the burst and the sample comes to rest.
+/// (MODEL.md §3) through the ramp and the relaxation (dem::relax holds it if it still
+/// flips after dem::flip_hold_steps). Ramping the isotropic stress, or re-detecting during
+/// the first compression wave, detaches grains of the perfect packing, which only touch at
+/// first (lab/README.md, `rve envelope`).
 /// At the end the membrane keeps the point set of the last relaxation, frozen, so that
 /// every probe clone keeps it. `steps` receives the DEM steps. Throws std::runtime_error
 /// when the path does not relax or the membrane fails.
