@@ -294,7 +294,8 @@ CompareTangentsResult compare_tangents(const CompareTangentsSettings &st)
       prep.shrink_factor = st.shrink;
       if (prep.shrink_factor >= 1.0)
         {
-          // The perfect packing exactly as `rve envelope` prepares it (envelope_experiment.cc).
+          // The perfect packing exactly as `rve envelope --boundary periodic` prepares it
+          // (envelope_experiment.cc).
           prep.rotation_disorder = 0.0;
           prep.seed              = vp.seed;
         }
