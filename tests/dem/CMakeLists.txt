@@ -32,3 +32,4 @@ fedem_add_test(NAME test_condensed_tangent SOURCES test_condensed_tangent.cc LIB
 fedem_add_test(NAME test_hot_path SOURCES test_hot_path.cc LIBS dem LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_relaxation SOURCES test_relaxation.cc LIBS dem LABELS unit TIMEOUT 300
                SANITIZED_FILTER -CriticalTimeStep.SampleEstimateBelowMeasuredLimit)
+fedem_add_test(NAME test_membrane_sample SOURCES test_membrane_sample.cc LIBS dem LABELS unit TIMEOUT 120)
