@@ -1045,6 +1045,7 @@ std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t see
       j.field("dgamma_p", s.null_probe.point.deps_plastic[1]);
       j.end_object();
       write_envelope_keys(j, keys[i]);
+      j.field("plastic_envelope_resolved", s.ok && plastic_envelope_resolved(keys[i]));
       j.end_object();
     }
   j.end_array();

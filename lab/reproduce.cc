@@ -466,14 +466,49 @@ ReproduceRow row_b5(const std::map<std::string, ReproduceStage> &stages)
   return r;
 }
 
-ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
+/// The sample, boundary and |dσ| of an envelope stage, as a note: from its summary, or from
+/// its `--boundary` argument for a summary written before the key existed.
+std::string boundary_note(const ReproduceStage &st)
+{
+  const json &s = st.summary;
+  std::string b = str(s, "boundary");
+  for (std::size_t i = 0; b.empty() && i + 1 < st.args.size(); ++i)
+    if (st.args[i] == "--boundary")
+      b = st.args[i + 1];
+  std::string text =
+      b == "periodic" ? "our periodic cell under full stress control, cell strain (the coupling's "
+                        "material point, not the thesis's sample)"
+      : b == "membrane"
+          ? "the thesis's sample: jagged perfect packing in the floppy membrane, applied "
+            "pressures, contour strain of all grains (MODEL.md §7)"
+          : "boundary not recorded";
+  const double dsigma = num(s, "dsigma_Pa"), p = num(s, "p_Pa");
+  if (std::isfinite(dsigma) && std::isfinite(p) && p > 0)
+    text += "; |dσ| = " + fmt(dsigma / p, 2) + " p";
+  return text;
+}
+
+/// "k of n" samples of an envelope summary whose plastic envelope is resolved.
+std::string resolved_count(const json &s)
+{
+  int k = 0, n = 0;
+  for (const json &x : arr(s, "per_sample"))
+    {
+      ++n;
+      k += x.value("plastic_envelope_resolved", false);
+    }
+  return std::to_string(k) + " of " + std::to_string(n);
+}
+
+ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages,
+                    const std::string                           &stage = "envelope")
 {
   ReproduceRow r = make_row("E1",
                             "envelope at σ1 = 200 kPa, σ2 = 120 kPa, 10×10 perfect packing",
                             "φ ≈ 87.2°, ψ ≈ 76.7° (one sample); 93.7°, 68.1° by the E4 lines");
-  if (!usable(stages, "envelope", r))
+  if (!usable(stages, stage, r))
     return r;
-  const json         &s = stages.at("envelope").summary;
+  const json         &s = stages.at(stage).summary;
   std::vector<double> phi, psi, diff, qs;
   for (const json &x : arr(s, "per_sample"))
     {
@@ -492,8 +527,12 @@ ReproduceRow row_e1(const std::map<std::string, ReproduceStage> &stages)
   r.items.push_back(item("yield direction φ [°]", "84.5–96.5", mean_se(phi), {84.5, 96.5}));
   r.items.push_back(item("flow direction ψ [°]", "66.4–78.4", mean_se(psi), {66.4, 78.4}));
   r.items.push_back(item("φ − ψ [°] (non-associated)", "5–30", mean_se(diff), {5, 30}));
-  r.notes.push_back("choice: periodic cell under full stress control instead of the membrane; "
-                    "cell strain instead of the contour strain (lab/README.md)");
+  r.notes.push_back(boundary_note(stages.at(stage)));
+  r.notes.push_back("resolved plastic envelopes (h < 10 E): " + resolved_count(s) +
+                    "; sliding fraction " + fmt(num(s, "sliding_fraction"), 3) +
+                    ", contacts at the friction limit " + fmt(num(s, "coulomb_limit_fraction"), 3) +
+                    ", plastic modulus h " + fmt(num(s, "plastic_modulus_Pa") / 1e6, 4) +
+                    " MPa (means over the samples)");
   return r;
 }
 
@@ -600,11 +639,13 @@ std::string pressures_note(const ResponseGrid &g)
 /// failed samples of `r`; false when the stage is missing.
 bool start_response_row(const std::map<std::string, ReproduceStage> &stages,
                         ReproduceRow                                &r,
-                        ResponseGrid                                &g)
+                        ResponseGrid                                &g,
+                        const std::string                           &stage)
 {
-  if (!usable(stages, "response", r))
+  if (!usable(stages, stage, r))
     return false;
-  g = response_grid(stages.at("response").summary);
+  g = response_grid(stages.at(stage).summary);
+  r.notes.push_back(boundary_note(stages.at(stage)));
   r.quasi_static =
       qs_text(g.worst_qs, "largest over states and samples, probes at half the ramp rate");
   if (const std::string f = failed_samples_note(g); !f.empty())
@@ -612,14 +653,15 @@ bool start_response_row(const std::map<std::string, ReproduceStage> &stages,
   return true;
 }
 
-ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
+ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages,
+                    const std::string                           &stage = "response")
 {
   ReproduceRow r =
       make_row("E2",
                "elastic envelopes at p = 160 kPa, q/p = 0 … 0.7",
                "centred ellipses; α ≈ 0 for q/p ≤ 0.4; compression–shear coupling above");
   ResponseGrid g;
-  if (!start_response_row(stages, r, g))
+  if (!start_response_row(stages, r, g, stage))
     return r;
   const double p = closest(g.pressures, 160e3);
   for (const double q : g.ratios)
@@ -640,14 +682,15 @@ ReproduceRow row_e2(const std::map<std::string, ReproduceStage> &stages)
   return r;
 }
 
-ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
+ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages,
+                    const std::string                           &stage = "response")
 {
   ReproduceRow r = make_row("E3",
                             "E, ν, α vs q/p at p = 0.16, 0.32, 0.64, 1.28 MPa",
                             "E in 100–260 MPa, E ≈ E(0)(1 − 22.5 a) for all four pressures, "
                             "falling above q/p = 0.4; ν ≈ 0.06–0.2 rising with q/p");
   ResponseGrid g;
-  if (!start_response_row(stages, r, g))
+  if (!start_response_row(stages, r, g, stage))
     return r;
   const double        plo = closest(g.pressures, 160e3), phi = closest(g.pressures, 1280e3);
   std::vector<double> e0 = per_sample(g, plo, 0.0, "E_Pa");
@@ -738,14 +781,15 @@ ReproduceRow row_e3(const std::map<std::string, ReproduceStage> &stages)
   return r;
 }
 
-ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
+ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages,
+                    const std::string                           &stage = "response")
 {
   ReproduceRow r =
       make_row("E4",
                "flow rule vs q/p (4 pressures)",
                "φ = 78.9° + 59.1° q/p, ψ = 46° + 88.3° q/p; ψ < φ; ψ crosses 90° near q/p = 0.5");
   ResponseGrid g;
-  if (!start_response_row(stages, r, g))
+  if (!start_response_row(stages, r, g, stage))
     return r;
   // Per sample: least squares over the states whose plastic envelope is resolved (h < 10 E,
   // the rule of `rve response`), all pressures together.
@@ -787,14 +831,15 @@ ReproduceRow row_e4(const std::map<std::string, ReproduceStage> &stages)
   return r;
 }
 
-ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages)
+ReproduceRow row_e5(const std::map<std::string, ReproduceStage> &stages,
+                    const std::string                           &stage = "response")
 {
   ReproduceRow r =
       make_row("E5",
                "envelope fits (MODEL.md §7)",
                "the elasto-plastic law (two half-ellipses) fits better than the hypoplastic one");
   ResponseGrid g;
-  if (!start_response_row(stages, r, g))
+  if (!start_response_row(stages, r, g, stage))
     return r;
   std::vector<double> worst(g.samples, 0.0);
   int                 n_states = 0;
@@ -903,6 +948,17 @@ std::vector<ReproduceRow> evaluate_rows(const std::map<std::string, ReproduceSta
                                     row_e4(stages),
                                     row_e5(stages),
                                     row_c1(stages)};
+  // Our periodic cell beside the envelope rows (never in their place).
+  for (ReproduceRow r : {row_e1(stages, "envelope_periodic"),
+                         row_e2(stages, "response_periodic"),
+                         row_e3(stages, "response_periodic"),
+                         row_e4(stages, "response_periodic"),
+                         row_e5(stages, "response_periodic")})
+    {
+      r.variant = true;
+      r.id += "-periodic";
+      rows.push_back(std::move(r));
+    }
   for (ReproduceRow &r : rows)
     {
       r.verdict = combine_verdicts(r.items);
@@ -970,18 +1026,26 @@ void write_reproduce_report(const std::filesystem::path                 &dir,
         "exceeds half the band's width. A row is MISS when one of its conditions misses, "
         "otherwise INCONCLUSIVE when one is, otherwise PASS. Values are mean ± standard error "
         "over the seeds.\n\n";
-  md << "| row | experiment | verdict | seeds | quasi-static check | CPU of its stage |\n"
-        "|---|---|---|---|---|---|\n";
-  for (const ReproduceRow &r : rows)
-    {
-      const auto it = stages.find(r.stage);
-      md << "| " << r.id << " | " << r.experiment << " | **" << to_string(r.verdict) << "** | "
-         << r.seeds << " | " << r.quasi_static << " | "
-         << (it != stages.end() && it->second.exit_code >= 0
-                 ? hms(it->second.cpu_s) + " (`" + r.stage + "`)"
-                 : "not run")
-         << " |\n";
-    }
+  auto table = [&](bool variants) {
+    md << "| row | experiment | verdict | seeds | quasi-static check | CPU of its stage |\n"
+          "|---|---|---|---|---|---|\n";
+    for (const ReproduceRow &r : rows)
+      {
+        if (r.variant != variants)
+          continue;
+        const auto it = stages.find(r.stage);
+        md << "| " << r.id << " | " << r.experiment << " | **" << to_string(r.verdict) << "** | "
+           << r.seeds << " | " << r.quasi_static << " | "
+           << (it != stages.end() && it->second.exit_code >= 0
+                   ? hms(it->second.cpu_s) + " (`" + r.stage + "`)"
+                   : "not run")
+           << " |\n";
+      }
+  };
+  table(false);
+  md << "\nOurs, beside the envelope rows and never in their place: the same bands on the "
+        "periodic cell of the coupling (its material point), not the thesis's sample.\n\n";
+  table(true);
   md << "\nTotal: " << hms(total_cpu) << " of CPU, " << hms(total_wall)
      << " of wall-clock time (sum over the stages as they ran).\n";
   for (const ReproduceRow &r : rows)
@@ -1036,41 +1100,47 @@ void write_reproduce_report(const std::filesystem::path                 &dir,
   util::JsonWriter   j(json_text);
   j.begin_object();
   j.field("program", "rve reproduce");
-  j.key("rows");
-  j.begin_array();
-  for (const ReproduceRow &r : rows)
+  for (const bool variants : {false, true})
     {
-      j.begin_object();
-      j.field("id", r.id);
-      j.field("verdict", to_string(r.verdict));
-      j.field("seeds", static_cast<long long>(r.seeds));
-      j.field("stage", r.stage);
-      j.field("quasi_static", r.quasi_static);
-      const auto it = stages.find(r.stage);
-      j.field("cpu_s", it != stages.end() ? it->second.cpu_s : nan);
-      j.key("items");
+      // "rows": the TARGETS.md rows on the thesis's samples; "variant_rows": ours beside them
+      j.key(variants ? "variant_rows" : "rows");
       j.begin_array();
-      for (const ReproduceItem &i : r.items)
+      for (const ReproduceRow &r : rows)
         {
+          if (r.variant != variants)
+            continue;
           j.begin_object();
-          j.field("name", i.name);
-          j.field("mean", i.value.mean);
-          j.field("se", i.value.se);
-          j.field("n", static_cast<long long>(i.value.n));
-          j.field("band_lo", i.band.lo);
-          j.field("band_hi", i.band.hi);
-          j.field("verdict", to_string(i.verdict));
+          j.field("id", r.id);
+          j.field("verdict", to_string(r.verdict));
+          j.field("seeds", static_cast<long long>(r.seeds));
+          j.field("stage", r.stage);
+          j.field("quasi_static", r.quasi_static);
+          const auto it = stages.find(r.stage);
+          j.field("cpu_s", it != stages.end() ? it->second.cpu_s : nan);
+          j.key("items");
+          j.begin_array();
+          for (const ReproduceItem &i : r.items)
+            {
+              j.begin_object();
+              j.field("name", i.name);
+              j.field("mean", i.value.mean);
+              j.field("se", i.value.se);
+              j.field("n", static_cast<long long>(i.value.n));
+              j.field("band_lo", i.band.lo);
+              j.field("band_hi", i.band.hi);
+              j.field("verdict", to_string(i.verdict));
+              j.end_object();
+            }
+          j.end_array();
+          j.key("notes");
+          j.begin_array();
+          for (const std::string &n : r.notes)
+            j.value(n);
+          j.end_array();
           j.end_object();
         }
       j.end_array();
-      j.key("notes");
-      j.begin_array();
-      for (const std::string &n : r.notes)
-        j.value(n);
-      j.end_array();
-      j.end_object();
     }
-  j.end_array();
   j.key("stages");
   j.begin_array();
   for (const auto &[name, st] : stages)
@@ -1141,26 +1211,35 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
     a.insert(a.end(), base.begin(), base.end());
     return a;
   };
-  std::vector<ReproduceStage>    s;
+  std::vector<ReproduceStage> s;
+  // The envelope stages: the thesis's sample (membrane) judges E1–E5, our periodic cell is
+  // reported beside it. **choice:** |dσ| = 10⁻³ p on the membrane sample (the axes of the
+  // thesis's Fig. 6.2; at 10⁻⁴ p its plastic envelope is below the resolution, lab/README.md).
+  auto envelope_stages = [&](const std::vector<std::string> &e1,
+                             const std::vector<std::string> &grid) {
+    const std::vector<std::string> membrane = {"--boundary", "membrane", "--dsigma", "1e-3"},
+                                   periodic = {"--boundary", "periodic"};
+    s.push_back(stage("envelope", "envelope", with(with(membrane, e1), common), "E1"));
+    s.push_back(
+        stage("envelope_periodic", "envelope", with(with(periodic, e1), common), "E1 (ours)"));
+    s.push_back(stage("response", "response", with(with(membrane, grid), common), "E2 E3 E4 E5"));
+    s.push_back(stage(
+        "response_periodic", "response", with(with(periodic, grid), common), "E2 E3 E4 E5 (ours)"));
+  };
   const std::vector<std::string> voronoi_common = {
       "--a", "1", "--seed", seed, "--samples", samples};
   if (!o.quick)
     {
       s.push_back(stage("voronoi", "voronoi", with({"--cells", "60"}, voronoi_common), "V1"));
-      s.push_back(stage("envelope",
-                        "envelope",
-                        with({"--sigma1", "200e3", "--sigma2", "120e3", "--path-check"}, common),
-                        "E1"));
-      s.push_back(stage("response",
-                        "response",
-                        with({"--pressures",
-                              "160e3,1280e3",
-                              "--ratios",
-                              "0,0.1,0.2,0.3,0.4,0.5,0.6,0.7",
-                              "--directions",
-                              "18"},
-                             common),
-                        "E2 E3 E4 E5"));
+      const std::vector<std::string> e1 = {
+          "--sigma1", "200e3", "--sigma2", "120e3", "--path-check"};
+      const std::vector<std::string> grid = {"--pressures",
+                                             "160e3,1280e3",
+                                             "--ratios",
+                                             "0,0.1,0.2,0.3,0.4,0.5,0.6,0.7",
+                                             "--directions",
+                                             "18"};
+      envelope_stages(e1, grid);
       // One sample more than the others: a membrane that fails before the peak leaves a run
       // out (B1), and the pass rule needs five seeds.
       std::vector<std::string> b = {"--pressures",
@@ -1202,26 +1281,19 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
   else
     {
       s.push_back(stage("voronoi", "voronoi", with({"--cells", "20"}, voronoi_common), "V1"));
-      s.push_back(stage(
-          "envelope",
-          "envelope",
-          with({"--cells", "6", "--directions", "8", "--qs-directions", "1", "--no-elastic-check"},
-               common),
-          "E1"));
-      s.push_back(stage("response",
-                        "response",
-                        with({"--cells",
-                              "6",
-                              "--pressures",
-                              "160e3,1280e3",
-                              "--ratios",
-                              "0,0.4,0.7",
-                              "--directions",
-                              "8",
-                              "--qs-directions",
-                              "1"},
-                             common),
-                        "E2 E3 E4 E5"));
+      const std::vector<std::string> e1 = {
+          "--cells", "6", "--directions", "8", "--qs-directions", "1", "--no-elastic-check"};
+      const std::vector<std::string> grid = {"--cells",
+                                             "6",
+                                             "--pressures",
+                                             "160e3,1280e3",
+                                             "--ratios",
+                                             "0,0.4,0.7",
+                                             "--directions",
+                                             "8",
+                                             "--qs-directions",
+                                             "1"};
+      envelope_stages(e1, grid);
       s.push_back(stage("biaxial",
                         "biaxial",
                         with({"--quick", "--pressures", "160,640"}, common),

@@ -59,6 +59,9 @@ struct ReproduceRow
   std::string                quasi_static; ///< the quasi-static check of its stage, as text
   Verdict                    verdict = Verdict::inconclusive;
   std::size_t                seeds   = 0; ///< smallest number of seeds of its items
+  /// Our own variant of a thesis row (the periodic cell of the coupling), judged by the same
+  /// bands but reported in its own table, never in place of the thesis's sample.
+  bool variant = false;
 };
 
 /// What `rve reproduce` runs: the common options and the sizes of the cyclic and biaxial

@@ -405,6 +405,10 @@ def strain_path(d):
 # rve reproduce: summary.json of the report (lab/reproduce.h write_reproduce_report).
 ROWS = ["V1", "B1", "B2", "B3", "B4", "B5", "E1", "E2", "E3", "E4", "E5", "C1"]
 VERDICTS = {"PASS", "MISS", "INCONCLUSIVE"}
+# our periodic cell beside the envelope rows, in "variant_rows" (never in "rows")
+VARIANT_STAGE_OF = {"E1-periodic": "envelope_periodic", "E2-periodic": "response_periodic",
+                    "E3-periodic": "response_periodic", "E4-periodic": "response_periodic",
+                    "E5-periodic": "response_periodic"}
 STAGE_OF = {"V1": "voronoi", "B1": "biaxial", "B2": "biaxial", "B3": "biaxial",
             "B4": "critical", "B5": "biaxial", "E1": "envelope", "E2": "response", "E3": "response",
             "E4": "response", "E5": "response", "C1": "cyclic"}
@@ -444,6 +448,15 @@ def reproduce_rows(d, run_stages, not_quasi_static=()):
     for name, x in stages.items():
         if name not in run_stages:
             check(x.get("exit_code") == -1, "stage %s: ran (exit %r), not asked for" % (name, x.get("exit_code")))
+    variants = get(s, "variant_rows") or []
+    check([r.get("id") for r in variants] == list(VARIANT_STAGE_OF),
+          "variant_rows %r, expected %r" % ([r.get("id") for r in variants], list(VARIANT_STAGE_OF)))
+    for r in variants:
+        rid = r.get("id")
+        check(r.get("stage") == VARIANT_STAGE_OF.get(rid), "%s: stage %r" % (rid, r.get("stage")))
+        check(r.get("verdict") in VERDICTS, "%s: verdict %r" % (rid, r.get("verdict")))
+        if r.get("stage") not in run_stages:
+            check(not r.get("items"), "%s: items although its stage was not run" % rid)
     out = {}
     for r in rows:
         rid = r.get("id")
@@ -492,7 +505,7 @@ def item_band(rows, rid, index, lo, hi, why):
 
 def reproduce_reduced(d):
     # --quick --samples 5 --stages voronoi,envelope: V1 on 5 tessellations of 20×20 cells,
-    # E1 on five 6×6 perfect packings.
+    # E1 on five 6×6 perfect packings in the membrane (the thesis's sample).
     rows = reproduce_rows(d, {"voronoi", "envelope"})
     v1, e1 = rows.get("V1", {}), rows.get("E1", {})
     equal(v1, "seeds", 5)
@@ -510,11 +523,13 @@ def reproduce_reduced(d):
         # 25.9 (518 of 2000 cells): judged, not inconclusive, is what is robust to assert
         check(v1.get("verdict") in ("PASS", "MISS"), "V1: %s with 5 seeds" % v1.get("verdict"))
     check(len(e1.get("items") or []) == 3, "E1: 3 items expected")
-    item_band(rows, "E1", 0, 93.5, 99.5, "MEASURED φ 96.49 ± 3")
-    item_band(rows, "E1", 1, 84.1, 90.1, "MEASURED ψ 87.11 ± 3 (periodic perfect packing, README)")
-    item_band(rows, "E1", 2, 6.4, 12.4, "MEASURED φ − ψ 9.39 ± 3")
-    # ψ ≈ 87° lies 9° above the band 66.4–78.4 with se ≈ 1.1: a MISS by any margin
-    check(e1.get("verdict") == "MISS", "E1: %s (MEASURED MISS: ψ ≈ 87° > 78.4°)" % e1.get("verdict"))
+    # E1 on the thesis's sample: five 6×6 jagged packings in the membrane, |dσ| = 10⁻³ p
+    item_band(rows, "E1", 0, 97.2, 103.2, "MEASURED φ 100.24 ± 3 (membrane sample)")
+    item_band(rows, "E1", 1, 86.4, 92.4, "MEASURED ψ 89.35 ± 3 (membrane sample, lab/README.md)")
+    item_band(rows, "E1", 2, 7.9, 13.9, "MEASURED φ − ψ 10.89 ± 3")
+    # ψ ≈ 89° lies 11° above the band 66.4–78.4 with se ≈ 1.0: a MISS by any margin
+    check(e1.get("verdict") == "MISS", "E1: %s (MEASURED MISS: ψ ≈ 89° > 78.4°)" % e1.get("verdict"))
+    check(any("thesis's sample" in n for n in e1.get("notes") or []), "E1: judged on the membrane sample")
     check("accepted below 5 %: yes" in (e1.get("quasi_static") or ""), "E1: quasi-static check")
 
 
@@ -522,7 +537,8 @@ def reproduce_quick(d):
     # --quick --samples 2: every stage on small samples; two seeds (one for critical and
     # cyclic), so every verdict is INCONCLUSIVE by the pass rule. C1's reduced cyclic run
     # (t0 of --quick) is not quasi-static (MEASURED 20 %).
-    rows = reproduce_rows(d, {"voronoi", "envelope", "response", "biaxial", "critical", "cyclic"},
+    rows = reproduce_rows(d, {"voronoi", "envelope", "envelope_periodic", "response",
+                              "response_periodic", "biaxial", "critical", "cyclic"},
                           not_quasi_static={"C1"})
     for rid, r in rows.items():
         check(r.get("verdict") == "INCONCLUSIVE", "%s: %s with fewer than 5 seeds" % (rid, r.get("verdict")))

@@ -88,10 +88,33 @@ TEST(Reproduce, E1PassRuleOverSeeds)
   EXPECT_EQ(row(rows, "E1").items[0].verdict, Verdict::inconclusive);
 }
 
+TEST(Reproduce, PeriodicCellIsAVariantBesideTheThesisRows)
+{
+  // The periodic stage judges only its own variant row; the thesis's E1 stays unjudged
+  // without its (membrane) stage, and the variant never takes the thesis row's id.
+  std::map<std::string, ReproduceStage> st;
+  st["envelope_periodic"] =
+      stage("envelope_periodic", envelope_summary({94, 95, 94.5, 95, 94}, {85, 86, 85.5, 86, 85}));
+  st["envelope_periodic"].args = {"--boundary", "periodic"};
+  const auto rows              = rve::evaluate_rows(st);
+  EXPECT_TRUE(row(rows, "E1").items.empty());
+  EXPECT_FALSE(row(rows, "E1").variant);
+  const ReproduceRow &v = row(rows, "E1-periodic");
+  EXPECT_TRUE(v.variant);
+  EXPECT_EQ(v.stage, "envelope_periodic");
+  EXPECT_EQ(v.verdict, Verdict::miss);
+  ASSERT_FALSE(v.notes.empty());
+  EXPECT_NE(v.notes[0].find("periodic cell"), std::string::npos) << v.notes[0];
+  int variants = 0;
+  for (const ReproduceRow &r : rows)
+    variants += r.variant;
+  EXPECT_EQ(variants, 5); // E1–E5
+}
+
 TEST(Reproduce, MissingStagesAreInconclusiveWithANote)
 {
   const auto rows = rve::evaluate_rows({});
-  ASSERT_EQ(rows.size(), 12u);
+  ASSERT_EQ(rows.size(), 17u); // 12 TARGETS.md rows and the 5 periodic variants
   for (const ReproduceRow &r : rows)
     {
       EXPECT_EQ(r.verdict, Verdict::inconclusive) << r.id;
