@@ -992,7 +992,7 @@ std::string envelope_summary_json(const EnvelopeExperiment &e, std::uint64_t see
     std::vector<double> cpu;
     for (const SampleEnvelope &s : samples)
       cpu.push_back(s.cpu_seconds);
-    j.field("cpu_s_per_sample", mean_se(cpu).mean); // a timing, not a result
+    j.field("cpu_per_sample_s", mean_se(cpu).mean); // a timing, not a result
   }
   write_envelope_keys(j, mean);
   if (samples.size() > 1)

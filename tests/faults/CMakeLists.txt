@@ -73,10 +73,12 @@ add_test(NAME faults_kill_rve_cyclic_20
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_cyclic_20 20 23
                  ${KILL_CYCLIC_WATCH} -- ${KILL_CYCLIC})
 set_tests_properties(faults_kill_rve_cyclic_20 PROPERTIES LABELS slow TIMEOUT 1800)
-# the reproduction with its two cheapest stages (voronoi, envelope: 8 s of CPU); a stage
-# finished before the kill is reused, the killed one run again
+# the reproduction with its three cheapest stages (voronoi, the membrane and the periodic
+# envelope: 7 s of CPU); a stage finished before the kill is reused, the killed one run
+# again. The kill during the write of envelope/stage.json needs a stage after it: the report
+# written after the last stage takes less than the 3 ms of that kind of kill.
 set(KILL_REPRODUCE $<TARGET_FILE:rve> reproduce --quick --samples 1 --no-plot --threads 1
-    --stages voronoi,envelope)
+    --stages voronoi,envelope,envelope_periodic)
 set(KILL_REPRODUCE_WATCH envelope/stage.json.tmp 1 voronoi/stage.json)
 add_test(NAME faults_kill_rve_reproduce
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_reproduce 2 7

@@ -5,8 +5,8 @@ for number.
 Usage: compare_outputs.py REFERENCE CANDIDATE
 
 Every file of either directory must exist in the other. JSON files are compared member by
-member, except the timing keys (names containing "time" or "per_hour", ending in "_s" or
-"_per_s"),
+member and CSV column, except the timing keys (names containing "time" or "per_hour",
+ending in "_s" or "_per_s"),
 `peak_rss_MiB` (a measure of the process), `first_step` (the steps before a restart),
 `provenance` (the .prm text differs by the `Restart file` entry) and the work statistics
 that count since the start of the process (fem/material.h, MaterialStatistics: a restarted
@@ -79,9 +79,19 @@ def compare_json(a, b, where, diffs):
             diffs.append(f"{where}: {a!r} vs {b!r}")
 
 
+def timing_free(rows):
+    """The rows with the timing columns (by the names of the header, the first row that is
+    not a # comment) left out."""
+    header = next((i for i, r in enumerate(rows) if r and not r[0].startswith("#")), None)
+    if header is None:
+        return rows
+    keep = [j for j, n in enumerate(rows[header]) if not skipped(n)]
+    return rows[:header] + [[r[j] for j in keep if j < len(r)] for r in rows[header:]]
+
+
 def compare_csv(pa, pb, name, diffs):
     with open(pa, newline="") as fa, open(pb, newline="") as fb:
-        ra, rb = list(csv.reader(fa)), list(csv.reader(fb))
+        ra, rb = timing_free(list(csv.reader(fa))), timing_free(list(csv.reader(fb)))
     if len(ra) != len(rb):
         diffs.append(f"{name}: {len(ra)} vs {len(rb)} rows")
     for i, (x, y) in enumerate(zip(ra, rb)):
