@@ -225,15 +225,26 @@ double unwrap_near(double a, double ref, double period)
 }
 } // namespace
 
-dem::PeriodicRveState
-drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+namespace
 {
-  EnvelopeSettings st = settings;
-  st.boundary         = EnvelopeBoundary::periodic;
+/// The base state of `settings` on `boundary` for the sample of `seed`; `steps` receives
+/// its DEM steps.
+BaseState
+driven_base_state(EnvelopeSettings st, EnvelopeBoundary boundary, std::uint64_t seed, long *steps)
+{
+  st.boundary = boundary;
   st.validate();
   BaseState b = base_state(st, seed);
   if (steps)
     *steps = b.steps;
+  return b;
+}
+} // namespace
+
+dem::PeriodicRveState
+drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
+{
+  BaseState b = driven_base_state(settings, EnvelopeBoundary::periodic, seed, steps);
   if (!b.periodic)
     throw std::runtime_error(b.message);
   return *b.periodic;
@@ -242,12 +253,7 @@ drive_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps
 dem::MembraneSample
 drive_membrane_to_state(const EnvelopeSettings &settings, std::uint64_t seed, long *steps)
 {
-  EnvelopeSettings st = settings;
-  st.boundary         = EnvelopeBoundary::membrane;
-  st.validate();
-  BaseState b = base_state(st, seed);
-  if (steps)
-    *steps = b.steps;
+  BaseState b = driven_base_state(settings, EnvelopeBoundary::membrane, seed, steps);
   if (!b.membrane)
     throw std::runtime_error(b.message);
   return b.membrane->sample;
