@@ -198,7 +198,8 @@ fem::MaterialResponse DemRveMaterial::evaluate_committed(const fem::TangentKind 
         statistics_.noise_level = std::max(
             statistics_.noise_level, (relaxed.stress - committed_.stress).cwiseAbs().maxCoeff());
     }
-  if (committed_tangent(kind, response) && kind == fem::TangentKind::consistent)
+  if (kind != fem::TangentKind::none && committed_tangent(kind, response) &&
+      kind == fem::TangentKind::consistent)
     trial_tangent_ = response.tangent;
   return response;
 }
@@ -230,6 +231,8 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
       return response;
     }
 
+  if (kind == fem::TangentKind::none)
+    return response;
   if (kind == fem::TangentKind::elastic)
     {
       committed_tangent(kind, response);

@@ -174,7 +174,9 @@ elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, 
   SimulationParameters sp           = frictionless.assembly.parameters();
   sp.contact.friction               = std::numeric_limits<double>::infinity();
   frictionless.assembly.set_parameters(sp);
-  return probe_rve_tangent(p, frictionless, tangent);
+  return p.tangent_method == TangentMethod::condensed
+             ? condensed_rve_tangent(p, frictionless, tangent)
+             : probe_rve_tangent(p, frictionless, tangent);
 }
 RveUpdateResult
 condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent)

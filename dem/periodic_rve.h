@@ -132,8 +132,10 @@ condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base
 RveUpdateResult
 rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
 
-/// The same probes on a clone of `base` with friction μ = +∞ (no sliding): the elastic
-/// stiffness of MODEL.md §7's cross-check.
+/// The stiffness of a clone of `base` with friction μ = +∞ (no sliding): the elastic
+/// stiffness of MODEL.md §7's cross-check. With p.tangent_method = condensed it is the
+/// condensation of the all-sticking contact network (no DEM step; the probes when the
+/// condensation fails), otherwise the probes.
 RveUpdateResult
 elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
 } // namespace dem

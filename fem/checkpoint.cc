@@ -203,6 +203,11 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
     << "n_quadrature_points " << Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm)
     << '\n'
     << "n_stages " << programme.stages.size() << '\n'
+    << "tangent "
+    << (settings.secant_tangent                    ? "secant"
+        : settings.tangent == TangentKind::elastic ? "elastic"
+                                                   : "consistent")
+    << '\n'
     << "layout 3\n"; // 2: step records carry their wall time and material work; 3: and the
                      // localisation indicators of the step
   return h.str();
@@ -348,6 +353,11 @@ void QuasiStaticSolver::Impl::load_checkpoint(LoadStepper &stepper, RunSummary &
           previous_inelastic[i]   = r.previous_inelastic;
           q.indicators            = r.indicators;
           q.material->load_committed_state(r.material_state);
+          // a checkpoint follows an accepted step: with a secant tangent every point has its
+          // stiffness, the one of its last evaluation (update_secant_tangent)
+          q.secant = q.step_start_secant = r.tangent;
+          q.has_secant = q.step_start_has_secant = settings.secant_tangent;
+          q.has_secant_pair                      = false;
         }
     }
   catch (const RestartRefused &)

@@ -36,7 +36,8 @@ enum class MaterialStatus
 enum class TangentKind
 {
   consistent, ///< exact derivative of the law's integration scheme for this increment
-  elastic     ///< elastic stiffness at the committed state
+  elastic,    ///< elastic stiffness at the committed state
+  none        ///< stress only: the solver does not use this response's tangent (a law may skip it)
 };
 
 /// Result of Material::evaluate for one quadrature point.

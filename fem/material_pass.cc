@@ -61,6 +61,7 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
         qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
     }
   const TangentKind        tangent = settings.tangent;
+  const bool               secant  = settings.secant_tangent;
   const std::size_t        n       = qps.size();
   std::vector<double>      seconds(n, 0.);
   std::atomic<std::size_t> done{0};
@@ -68,9 +69,13 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
   // Each point's result is stored at its index, so the outcome does not depend on the thread
   // count or the schedule; worker 0 (this thread) reports progress.
   util::parallel_for(n_material_threads, n, [&](const std::size_t i, const unsigned int worker) {
-    const auto t     = std::chrono::steady_clock::now();
-    qps[i]->response = qps[i]->material->evaluate(qps[i]->strain_increment, tangent);
-    seconds[i]       = seconds_since(t);
+    const auto            t  = std::chrono::steady_clock::now();
+    QuadraturePointState &qp = *qps[i];
+    qp.response              = qp.material->evaluate(qp.strain_increment,
+                                        secant && qp.has_secant ? TangentKind::none : tangent);
+    if (secant)
+      update_secant_tangent(qp, qp.strain_increment, qp.response, settings.secant_minimum_change);
+    seconds[i] = seconds_since(t);
     ++done;
     if (worker == 0 && seconds_since(last_report) >= 2.)
       {
@@ -119,6 +124,31 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
   material_time += seconds_since(t0);
   ++record.n_material_passes;
   return static_cast<MaterialStatus>(worst);
+}
+
+void update_secant_tangent(QuadraturePointState &qp,
+                           const Voigt          &strain_increment,
+                           MaterialResponse     &r,
+                           const double          minimum_change)
+{
+  if (r.status != MaterialStatus::ok)
+    return;
+  if (!qp.has_secant)
+    {
+      qp.secant     = r.tangent;
+      qp.has_secant = true;
+    }
+  if (qp.has_secant_pair)
+    {
+      const Voigt  de = strain_increment - qp.secant_strain;
+      const double dd = de * de;
+      if (dd > 0. && dd >= minimum_change * minimum_change * (strain_increment * strain_increment))
+        qp.secant += outer_product(r.stress - qp.secant_stress - qp.secant * de, de) / dd;
+    }
+  qp.secant_strain   = strain_increment;
+  qp.secant_stress   = r.stress;
+  qp.has_secant_pair = true;
+  r.tangent          = qp.secant;
 }
 
 MaterialStatistics QuasiStaticSolver::Impl::material_totals() const

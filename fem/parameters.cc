@@ -106,8 +106,19 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
                     "c_N of dsigma = L deps - c_N E sigma/|sigma| |deps| [-].");
   prm.declare_entry("Tangent",
                     "consistent",
-                    Selection("consistent|elastic"),
-                    "Stiffness used by Newton: consistent (quadratic convergence) or elastic.");
+                    Selection("consistent|elastic|secant"),
+                    "Stiffness used by Newton: consistent (quadratic convergence), elastic (at "
+                    "the committed state), or secant: the elastic one at each point's first "
+                    "evaluation, then updated after every evaluation by Broyden's secant "
+                    "condition on the point's last two evaluations and carried from step to step "
+                    "(the law computes the stress only; fem/README.md, \"Secant tangent\").");
+  prm.declare_entry("Secant minimum change",
+                    "0",
+                    Double(0., 1.),
+                    "Tangent = secant: a point's stiffness is updated only when its strain "
+                    "increment differs from its last evaluation's by at least this fraction of "
+                    "its norm; above 0 for a law with noise (a DEM RVE: the relaxation's "
+                    "stress tolerance), 0 for an exact law [-].");
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");
@@ -306,8 +317,10 @@ void RunParameters::parse(ParameterHandler      &prm,
   elastoplastic.substep_tolerance = prm.get_double("Substep tolerance");
   elastoplastic.minimum_pressure  = prm.get_double("Minimum pressure");
   hypoplastic_nonlinearity        = prm.get_double("Hypoplastic nonlinearity");
-  settings.tangent =
-      prm.get("Tangent") == "elastic" ? TangentKind::elastic : TangentKind::consistent;
+  const std::string tangent       = prm.get("Tangent");
+  settings.tangent = tangent == "consistent" ? TangentKind::consistent : TangentKind::elastic;
+  settings.secant_tangent        = tangent == "secant";
+  settings.secant_minimum_change = prm.get_double("Secant minimum change");
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");

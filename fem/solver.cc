@@ -140,7 +140,7 @@ void QuasiStaticSolver::Impl::setup()
   solution_ghosted.reinit(owned, relevant, comm);
   du_ghosted.reinit(owned, relevant, comm);
 
-  symmetric = prototype->has_symmetric_tangent();
+  symmetric = prototype->has_symmetric_tangent() && !settings.secant_tangent;
 
   FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
   for (const auto &cell : dof_handler.active_cell_iterators())
@@ -559,6 +559,9 @@ void QuasiStaticSolver::Impl::commit_step()
       qp->last_stress_increment = qp->response.stress - old_stress;
       qp->indicators            = localization_indicators(
           qp->response.tangent, qp->last_stress_increment, qp->last_strain_increment);
+      qp->step_start_secant     = qp->secant;
+      qp->step_start_has_secant = qp->has_secant;
+      qp->has_secant_pair       = false;
     }
   solution += du;
   solution_ghosted = solution;
@@ -570,6 +573,9 @@ void QuasiStaticSolver::Impl::rollback_step()
     {
       qp->material->rollback();
       qp->response.stress = qp->material->committed_stress();
+      qp->secant          = qp->step_start_secant;
+      qp->has_secant      = qp->step_start_has_secant;
+      qp->has_secant_pair = false;
     }
   du = 0.;
 }

@@ -28,8 +28,17 @@ enum class LinearSolverType
 /// Numerical controls of QuasiStaticSolver.
 struct SolverSettings
 {
-  unsigned int     degree                    = 2; ///< FE_Q degree (1 or 2)
-  TangentKind      tangent                   = TangentKind::consistent;
+  unsigned int degree  = 2; ///< FE_Q degree (1 or 2)
+  TangentKind  tangent = TangentKind::consistent;
+  /// Tangent = secant (fem/README.md, "Secant tangent"): each point's stiffness starts from
+  /// the law's `tangent` at its first evaluation, is then updated after every evaluation by
+  /// Broyden's rank-one secant condition C (Δε − Δε') = σ − σ' on the point's last two
+  /// evaluations of the step, and is carried into the next step; the law is asked for the
+  /// stress only (TangentKind::none) once a point has its stiffness.
+  bool secant_tangent = false;
+  /// An update is made only when |Δε − Δε'| ≥ this fraction of |Δε| (Voigt norms): smaller
+  /// differences of two evaluations are dominated by the law's noise (an RVE's relaxation).
+  double           secant_minimum_change     = 0.;
   LinearSolverType linear_solver             = LinearSolverType::automatic;
   double           linear_tolerance          = 1e-12; ///< relative to |rhs| [-]
   unsigned int     linear_max_iterations     = 5000;
@@ -123,7 +132,24 @@ struct QuadraturePointState
   MaterialResponse          response;         ///< of the last evaluation
   Voigt last_stress_increment, last_strain_increment; ///< of the last accepted step
   LocalizationIndicators indicators;                  ///< after the last accepted step
+  /// Secant tangent (SolverSettings::secant_tangent): the stiffness assembled at this point,
+  /// the one at the start of the step (restored by a step cut), and the last evaluation of
+  /// the step (Δε', σ') that the next update pairs with.
+  VoigtMatrix secant, step_start_secant;
+  bool        has_secant = false, step_start_has_secant = false;
+  Voigt       secant_strain, secant_stress;
+  bool        has_secant_pair = false;
 };
+
+/// The Broyden update of a point's secant tangent after an evaluation of the total step
+/// increment `strain_increment` with the response `r` (SolverSettings::secant_tangent):
+/// the first evaluation adopts r.tangent; later ones correct the stiffness along
+/// Δε − Δε' so that C (Δε − Δε') = σ − σ' exactly, when |Δε − Δε'| ≥ minimum_change |Δε|.
+/// Sets r.tangent to the result. Nothing is changed for a failed response.
+void update_secant_tangent(QuadraturePointState &qp,
+                           const Voigt          &strain_increment,
+                           MaterialResponse     &r,
+                           double                minimum_change);
 
 /**
  * Small-strain quasi-static incremental plane-strain solver: FESystem of two

@@ -2,7 +2,8 @@
 // for 1 and 2 material threads, checkpoint/restart bit-identical to the uninterrupted run,
 // damaged and mismatched checkpoints refused, an RVE failure cutting the step and ending
 // the run with a message naming the point, per-point output files and the summary keys;
-// per-point seeds: different RVEs per point, bit-identical for 1 and 2 threads.
+// per-point seeds: different RVEs per point, bit-identical for 1 and 2 threads; the secant
+// tangent: fewer DEM steps, thread and restart bit-identity.
 #include "coupling/dem_rve_material.h"
 #include "coupling/parameters.h"
 
@@ -227,6 +228,73 @@ TEST(CouplingSolver, RestartIsBitIdenticalAndDamageIsRefused)
                 std::string::npos)
           << what;
       EXPECT_NE(what.find(saved), std::string::npos) << "names the file: " << what;
+    }
+}
+
+// Tangent = secant with DEM RVEs: the law is asked for the stress only once a point has its
+// stiffness (no tangent probes after the first evaluation), and the carried secant is part of
+// the checkpoint: 1 and 2 threads and a restart after step 1 are bit-identical; a restart with
+// another tangent setting is refused by name.
+TEST(CouplingSolver, SecantTangentIsThreadAndRestartIdentical)
+{
+  const std::string   dir = scratch("secant");
+  fem::SolverSettings s   = settings();
+  s.tangent               = fem::TangentKind::elastic;
+  s.secant_tangent        = true;
+  const Outcome one       = run(s);
+  ASSERT_TRUE(one.summary.ok) << one.summary.status << '\n' << one.log;
+
+  fem::SolverSettings e = settings();
+  e.tangent             = fem::TangentKind::elastic;
+  const Outcome elastic = run(e);
+  ASSERT_TRUE(elastic.summary.ok) << elastic.summary.status;
+  unsigned long long secant_work = 0, elastic_work = 0;
+  for (const auto &r : one.summary.steps)
+    secant_work += r.material_work_units;
+  for (const auto &r : elastic.summary.steps)
+    elastic_work += r.material_work_units;
+  std::printf("DEM steps: secant %llu, elastic %llu; Newton iterations: secant %u+%u, elastic "
+              "%u+%u\n",
+              secant_work,
+              elastic_work,
+              one.summary.steps[0].newton_iterations,
+              one.summary.steps[1].newton_iterations,
+              elastic.summary.steps[0].newton_iterations,
+              elastic.summary.steps[1].newton_iterations);
+  EXPECT_LT(secant_work, elastic_work)
+      << "no elastic tangent probes after each point's first evaluation";
+  EXPECT_NEAR(one.summary.steps.back().reaction_force,
+              elastic.summary.steps.back().reaction_force,
+              1e-3 * std::abs(elastic.summary.steps.back().reaction_force))
+      << "both converge to the same solution within the Newton tolerance";
+
+  s.threads = 2;
+  expect_identical(one, run(s), "secant tangent, 1 vs 2 material threads");
+
+  s.threads             = 1;
+  s.output_directory    = dir;
+  s.checkpoint_interval = 1;
+  s.stop_after_steps    = 1;
+  const Outcome first   = run(s);
+  ASSERT_EQ(first.summary.status, "stopped after step 1");
+  fem::SolverSettings r = settings();
+  r.tangent             = fem::TangentKind::elastic;
+  r.secant_tangent      = true;
+  r.restart_file        = dir + "/checkpoint.h5";
+  expect_identical(one, run(r), "secant tangent, restart after step 1 vs uninterrupted");
+
+  r.secant_tangent = false;
+  try
+    {
+      run(r);
+      ADD_FAILURE() << "a secant checkpoint accepted by an elastic-tangent run";
+    }
+  catch (const std::runtime_error &x)
+    {
+      EXPECT_NE(std::string(x.what()).find(
+                    "it was written for 'tangent secant', this run has 'tangent elastic'"),
+                std::string::npos)
+          << x.what();
     }
 }
 

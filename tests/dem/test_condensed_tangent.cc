@@ -322,6 +322,15 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
   const PeriodicRveState clone = elastic_state;
   EXPECT_EQ(condensed_tangent(clone).tangent, c.tangent);
 
+  // elastic_rve_tangent with the condensed method: this condensation, without a DEM step
+  RveUpdateParameters pc = p;
+  pc.tangent_method      = TangentMethod::condensed;
+  Matrix3               condensed_elastic;
+  const RveUpdateResult rc = elastic_rve_tangent(pc, s, condensed_elastic);
+  EXPECT_EQ(rc.status, RveStatus::ok);
+  EXPECT_EQ(rc.steps, 0);
+  EXPECT_EQ(condensed_elastic, c.tangent);
+
   Matrix3 probe_elastic;
   t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(elastic_rve_tangent(p, s, probe_elastic).status, RveStatus::ok);

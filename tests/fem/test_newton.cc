@@ -1,7 +1,8 @@
 // Newton convergence with the elasto-plastic law on a rough-platen biaxial
 // test: asymptotically quadratic with the consistent tangent once the pattern
 // of plastically loading quadrature points stops changing; the elastic tangent
-// converges linearly and needs more iterations (the measured slowdown is printed).
+// converges linearly and needs more iterations (the measured slowdown is printed); the
+// secant tangent (Broyden updates of the elastic one) needs far fewer than the elastic.
 #include "elastoplastic.h"
 #include "linear_elastic.h"
 #include "load_programme.h"
@@ -29,7 +30,7 @@ std::shared_ptr<const Material> material()
   return std::make_shared<Elastoplastic>(table, s);
 }
 
-RunSummary run(const TangentKind tangent, std::string &log_text)
+RunSummary run(const TangentKind tangent, std::string &log_text, const bool secant = false)
 {
   BiaxialSetup b;
   b.cells_x      = 4;
@@ -39,6 +40,7 @@ RunSummary run(const TangentKind tangent, std::string &log_text)
   SolverSettings s;
   s.degree                = 2;
   s.tangent               = tangent;
+  s.secant_tangent        = secant;
   s.linear_solver         = LinearSolverType::direct;
   s.newton_max_iterations = 200;
   s.newton_tolerance      = 1e-10;
@@ -101,6 +103,63 @@ TEST(NewtonElastoplastic, ConsistentTangentConvergesQuadratically)
               consistent.steps.back().reaction_force,
               1e-7 * std::abs(consistent.steps.back().reaction_force))
       << "both tangents converge to the same solution";
+
+  // Tangent = secant: the elastic stiffness at each point's first evaluation, then Broyden
+  // updates (update_secant_tangent) carried from step to step
+  const RunSummary secant = run(TangentKind::elastic, log, true);
+  ASSERT_TRUE(secant.ok) << secant.status << '\n' << log;
+  ASSERT_EQ(secant.steps.size(), 3u) << "no step cuts expected\n" << log;
+  const unsigned int ns = total_iterations(secant);
+  std::cout << "Newton iterations over 3 steps: secant " << ns << '\n';
+  RecordProperty("iterations_secant", std::to_string(ns));
+  EXPECT_LT(3 * ns, ne) << "the secant updates cut the elastic tangent's iterations threefold";
+  EXPECT_NEAR(secant.steps.back().reaction_force,
+              consistent.steps.back().reaction_force,
+              1e-7 * std::abs(consistent.steps.back().reaction_force))
+      << "the secant tangent converges to the same solution";
+}
+
+// The Broyden update of one point (update_secant_tangent): the first evaluation adopts the
+// law's tangent; each later one makes C (Δε − Δε') = σ − σ' exact and leaves directions
+// orthogonal to Δε − Δε' alone; a difference below the minimum change and a failed response
+// change nothing; commit-time bookkeeping is the solver's (tested through the runs below).
+TEST(SecantTangent, BroydenUpdateMeetsTheSecantCondition)
+{
+  QuadraturePointState qp;
+  MaterialResponse     r;
+  for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int j = 0; j < 3; ++j)
+      r.tangent[i][j] = (i == j ? 100. : 10.) + i;
+  const VoigtMatrix initial = r.tangent;
+  r.stress                  = Voigt{{1., 2., 3.}};
+  update_secant_tangent(qp, Voigt(), r, 0.05);
+  ASSERT_TRUE(qp.has_secant);
+  EXPECT_EQ(r.tangent, initial) << "the first evaluation adopts the law's tangent";
+
+  const Voigt d1{{1e-3, -2e-3, 0.5e-3}};
+  r.tangent = VoigtMatrix(); // a stress-only response
+  r.stress  = Voigt{{1.05, 1.9, 3.02}};
+  update_secant_tangent(qp, d1, r, 0.05);
+  const Voigt mapped = r.tangent * d1, expected = r.stress - Voigt{{1., 2., 3.}};
+  for (unsigned int i = 0; i < 3; ++i)
+    EXPECT_NEAR(mapped[i], expected[i], 1e-12) << "secant condition, component " << i;
+  Voigt orthogonal{{2e-3, 1e-3, 0.}};
+  ASSERT_NEAR(orthogonal * d1, 0., 1e-20);
+  const Voigt a = r.tangent * orthogonal, b = initial * orthogonal;
+  for (unsigned int i = 0; i < 3; ++i)
+    EXPECT_NEAR(a[i], b[i], 1e-12) << "orthogonal directions unchanged, component " << i;
+
+  const VoigtMatrix before = qp.secant;
+  const Voigt       d2     = d1 + 0.01 * d1; // 1 % of |Δε| apart: below 0.05
+  r.stress                 = Voigt{{7., 7., 7.}};
+  update_secant_tangent(qp, d2, r, 0.05);
+  EXPECT_EQ(qp.secant, before) << "a difference below the minimum change is not used";
+
+  r.status = MaterialStatus::not_converged;
+  r.stress = Voigt{{-7., 7., 7.}};
+  update_secant_tangent(qp, 2. * d1, r, 0.05);
+  EXPECT_EQ(qp.secant, before) << "a failed response changes nothing";
+  EXPECT_EQ(qp.secant_strain, d2);
 }
 
 namespace
