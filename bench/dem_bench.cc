@@ -22,6 +22,7 @@
 #include "dem/time_step_limit.h"
 #include "dem/voronoi_packing.h"
 #include "util/json_writer.h"
+#include "util/resources.h"
 
 #include "bench_common.h"
 
@@ -41,16 +42,8 @@ namespace
 {
 using dem::Assembly;
 using dem::Vec2;
+using util::thread_cpu_seconds;
 using namespace bench;
-
-/// CPU time of the calling thread [s]: on a shared machine it is far less inflated by the
-/// load than the wall clock, so the single-thread figures use it.
-double thread_cpu_seconds()
-{
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 /// Perfect packing of an n×n box tessellation (a = ℓ, seed 1; whole cells, no slivers).
 Assembly box_packing(int n, const dem::SimulationParameters &sp)

@@ -108,6 +108,25 @@ std::unique_ptr<fem::Material> DemRveMaterial::clone_for_point(const std::uint64
   return m;
 }
 
+std::unique_ptr<DemRveMaterial> DemRveMaterial::with_parameters(const DemRveParameters &parameters,
+                                                                const double time_step) const
+{
+  parameters.validate();
+  auto m         = std::make_unique<DemRveMaterial>(*this);
+  m->parameters_ = parameters;
+  if (time_step > 0)
+    {
+      dem::SimulationParameters sp = m->committed_.assembly.parameters();
+      sp.time_step                 = time_step;
+      m->committed_.assembly.set_parameters(sp);
+    }
+  m->trial_.reset();
+  m->elastic_tangent_.reset();
+  m->consistent_tangent_.reset();
+  m->trial_tangent_.reset();
+  return m;
+}
+
 fem::Voigt DemRveMaterial::committed_stress() const
 {
   return to_fem(committed_.stress);

@@ -164,6 +164,11 @@ public:
   void set_seed(std::uint64_t seed, const std::string &policy);
 
   const DemRveParameters &parameters() const { return parameters_; }
+  /// A copy of this material, committed state included, whose updates and tangents use
+  /// `parameters` (validated), e.g. a reference protocol to measure an update's error;
+  /// time_step > 0 also sets the RVE's dt [s] (a protocol with dt_fraction = 0 keeps it).
+  std::unique_ptr<DemRveMaterial> with_parameters(const DemRveParameters &parameters,
+                                                  double                  time_step = 0) const;
   /// Committed total strain since the prepared state, Voigt [-].
   fem::Voigt committed_strain() const;
   /// Largest |σ_prescribed − σ_RVE| component at set_initial_stress() [Pa] (0 before).

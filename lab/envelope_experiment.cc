@@ -5,6 +5,7 @@
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
 #include "util/json_writer.h"
+#include "util/resources.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,16 +24,9 @@ namespace rve
 {
 namespace
 {
+using util::thread_cpu_seconds;
 constexpr double deg = 180.0 / M_PI;
 const double     nan = std::numeric_limits<double>::quiet_NaN();
-
-/// Thread CPU time [s] (each task of a parallel map runs on one thread).
-double thread_cpu_seconds()
-{
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 /// The membrane sample at its base state and the strain gauge built there.
 struct MembraneBase

@@ -6,6 +6,7 @@
 #include "dem/sample_preparation.h"
 #include "dem/voronoi_packing.h"
 #include "util/json_writer.h"
+#include "util/resources.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,15 +20,9 @@ namespace rve
 {
 namespace
 {
+using util::thread_cpu_seconds;
 /// The peer's increment, Voigt (ε_xx lateral, ε_yy axial, γ_xy).
 const dem::Voigt3 increment(0.5e-3, -1e-3, 0.0);
-
-double thread_cpu_seconds()
-{
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 const char *status_name(dem::RveStatus s)
 {

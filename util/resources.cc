@@ -2,6 +2,8 @@
 
 #include <sys/resource.h>
 
+#include <ctime>
+
 namespace util
 {
 double peak_rss_mib()
@@ -10,5 +12,12 @@ double peak_rss_mib()
   if (getrusage(RUSAGE_SELF, &usage) != 0)
     return 0.;
   return static_cast<double>(usage.ru_maxrss) / 1024.; // Linux: ru_maxrss in KiB
+}
+
+double thread_cpu_seconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 } // namespace util

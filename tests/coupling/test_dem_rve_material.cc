@@ -3,6 +3,7 @@
 // failure status and parameter validation.
 #include "coupling/dem_rve_material.h"
 
+#include "dem/relaxation.h"
 #include "dem/sample_preparation.h"
 #include "fem/load_programme.h"
 #include "fem/solver.h"
@@ -339,6 +340,39 @@ TEST(DemRveMaterial, CopiesAreBitIdentical)
       b->commit();
     }
   EXPECT_EQ(a.committed_stress(), b->committed_stress());
+}
+
+// with_parameters: a copy with the committed state, whose updates use the new parameters
+// (the same parameters give the same bits; another protocol another route, e.g. more steps
+// for the accurate preset, and a stress-only evaluation computes no tangent).
+TEST(DemRveMaterial, WithParametersKeepsTheStateAndChangesTheRoute)
+{
+  DemRveMaterial a(sample());
+  const Voigt    d1 = voigt(-1e-4, 5e-5, 2e-5), d2 = voigt(-5e-5, -5e-5, -1e-5);
+  ASSERT_EQ(a.evaluate(d1, TangentKind::none).status, MaterialStatus::ok);
+  a.commit();
+  const auto same = a.with_parameters(a.parameters());
+  EXPECT_EQ(same->committed_stress(), a.committed_stress());
+  const fem::MaterialResponse ra = a.evaluate(d2, TangentKind::none);
+  const fem::MaterialResponse rs = same->evaluate(d2, TangentKind::none);
+  ASSERT_EQ(ra.status, MaterialStatus::ok) << ra.message;
+  EXPECT_EQ(ra.stress, rs.stress);
+  EXPECT_EQ(a.last_total_steps(), a.last_relaxation_steps()) << "stress only: no probe";
+
+  DemRveParameters accurate = a.parameters();
+  accurate.protocol         = dem::protocol_preset("accurate");
+  const auto other          = a.with_parameters(accurate);
+  EXPECT_EQ(other->committed_stress(), a.committed_stress());
+  const fem::MaterialResponse ro = other->evaluate(d2, TangentKind::none);
+  ASSERT_EQ(ro.status, MaterialStatus::ok) << ro.message;
+  EXPECT_GT(other->last_relaxation_steps(), 2 * a.last_relaxation_steps())
+      << "the accurate preset ramps ten times slower (above the shortest ramp)";
+  EXPECT_NE(ro.stress, ra.stress);
+  EXPECT_LT((ro.stress - ra.stress).norm(), 0.1 * (ra.stress - a.committed_stress()).norm())
+      << "both routes reach nearly the same state";
+
+  accurate.protocol.inertial_number = -1;
+  EXPECT_THROW(a.with_parameters(accurate), dem::ParameterError);
 }
 
 // A checkpoint of an RVE restores bit-identically and writes no file in the temporary directory.
