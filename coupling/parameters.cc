@@ -16,6 +16,7 @@
 namespace coupling
 {
 using dealii::ParameterHandler;
+using dealii::Patterns::Anything;
 using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
@@ -75,6 +76,40 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "increment) for the "
                     "update and the tangent probes; the entries Strain rate to Maximum steps "
                     "are then unused.");
+  // overrides of the preset's knobs (dem::UpdateProtocol); empty or 'preset' keeps it
+  prm.declare_entry("Protocol integrator",
+                    "preset",
+                    Selection("preset|verlet|gear|gear-3/20"),
+                    "Update protocol (fast, accurate): the integrator of the update.");
+  prm.declare_entry("Protocol dt fraction",
+                    "",
+                    Anything(),
+                    "Update protocol: dt as a fraction of the sample's critical dt, in [0, 1) "
+                    "(0 keeps the sample's dt); empty: the preset's.");
+  prm.declare_entry("Protocol inertial number",
+                    "",
+                    Anything(),
+                    "Update protocol: inertial number of the ramp I = rate d sqrt(rho/p), in "
+                    "(0, 1]; empty: the preset's (fast 3e-4, accurate 3e-5).");
+  prm.declare_entry("Protocol relaxation",
+                    "preset",
+                    Selection("preset|viscous|local|fire"),
+                    "Update protocol: the relaxation after the ramp (dem/relaxation.h).");
+  prm.declare_entry("Protocol stress tolerance",
+                    "",
+                    Anything(),
+                    "Update protocol: stop when the stress changes by at most this fraction of "
+                    "the update's |dsigma| between checks, in (0, 1); empty: the preset's.");
+  prm.declare_entry("Protocol force tolerance",
+                    "",
+                    Anything(),
+                    "Update protocol: and the unbalanced-force ratio of the non-rattlers is at "
+                    "most this, in (0, 1); empty: the preset's.");
+  prm.declare_entry("Protocol maximum steps",
+                    "",
+                    Anything(),
+                    "Update protocol: DEM steps of one update (ramp and relaxation), at least "
+                    "1; empty: the preset's.");
   prm.declare_entry("Strain rate",
                     str(d.strain_rate),
                     Double(1e-9, 1e9),
@@ -149,6 +184,55 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.material.use_protocol          = protocol != "legacy";
   if (s.material.use_protocol)
     s.material.protocol = dem::protocol_preset(protocol);
+  try
+    {
+      dem::UpdateProtocol &pr       = s.material.protocol;
+      bool                 override = false;
+      const auto           number   = [&](const char *entry, double &value) {
+        const std::string text = prm.get(entry);
+        if (text.find_first_not_of(" \t") == std::string::npos)
+          return;
+        std::size_t end = 0;
+        try
+          {
+            value = std::stod(text, &end);
+          }
+        catch (const std::exception &)
+          {
+            end = 0;
+          }
+        if (end == 0 || text.find_first_not_of(" \t", end) != std::string::npos)
+          throw dem::ParameterError(std::string("DEM RVE/") + entry + " = '" + text +
+                                    "' is not a number");
+        override = true;
+      };
+      number("Protocol dt fraction", pr.dt_fraction);
+      number("Protocol inertial number", pr.inertial_number);
+      number("Protocol stress tolerance", pr.stress_tolerance);
+      number("Protocol force tolerance", pr.force_tolerance);
+      double max_steps = static_cast<double>(pr.max_steps);
+      number("Protocol maximum steps", max_steps);
+      pr.max_steps = static_cast<long>(max_steps);
+      if (prm.get("Protocol integrator") != "preset")
+        {
+          pr.integrator = prm.get("Protocol integrator");
+          override      = true;
+        }
+      if (prm.get("Protocol relaxation") != "preset")
+        {
+          pr.scheme = dem::parse_relaxation_scheme("DEM RVE/Protocol relaxation",
+                                                   prm.get("Protocol relaxation"));
+          override  = true;
+        }
+      if (override && !s.material.use_protocol)
+        throw dem::ParameterError("DEM RVE/Protocol ... entries apply to Update protocol = fast "
+                                  "or accurate, not to legacy");
+      pr.validate();
+    }
+  catch (const dem::ParameterError &e)
+    {
+      throw std::runtime_error(std::string("subsection 'DEM RVE': ") + e.what());
+    }
   s.material.strain_rate                     = prm.get_double("Strain rate");
   s.material.minimum_ramp_time               = prm.get_double("Minimum ramp time");
   s.relative_stress_scale                    = prm.get_double("Relaxation stress scale");

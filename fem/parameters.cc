@@ -117,8 +117,8 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
                     Double(0., 1.),
                     "Tangent = secant: a point's stiffness is updated only when its strain "
                     "increment differs from its last evaluation's by at least this fraction of "
-                    "its norm; above 0 for a law with noise (a DEM RVE: the relaxation's "
-                    "stress tolerance), 0 for an exact law [-].");
+                    "its norm; above 0 for a law whose stress has noise (e.g. an iterative "
+                    "relaxation), 0 for an exact law [-].");
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");

@@ -171,6 +171,43 @@ TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
     }
 }
 
+// The Protocol entries override the knobs of the update preset one by one; empty and
+// 'preset' keep the preset's; a bad value names its entry; legacy takes none.
+TEST(CouplingParameters, ProtocolEntriesOverrideThePreset)
+{
+  const auto fast = setup("", 160e3).material.protocol;
+  EXPECT_EQ(fast.inertial_number, dem::protocol_preset("fast").inertial_number);
+  const auto o = setup("set Protocol inertial number = 1.5e-4\nset Protocol relaxation = viscous\n"
+                       "set Protocol stress tolerance = 2e-3\nset Protocol maximum steps = 5000\n"
+                       "set Protocol integrator = gear\nset Protocol dt fraction = 0.5\n"
+                       "set Protocol force tolerance = 3e-3\n",
+                       160e3)
+                     .material.protocol;
+  EXPECT_EQ(o.inertial_number, 1.5e-4);
+  EXPECT_EQ(o.scheme, dem::RelaxationScheme::viscous);
+  EXPECT_EQ(o.stress_tolerance, 2e-3);
+  EXPECT_EQ(o.force_tolerance, 3e-3);
+  EXPECT_EQ(o.max_steps, 5000);
+  EXPECT_EQ(o.integrator, "gear");
+  EXPECT_EQ(o.dt_fraction, 0.5);
+  const auto a =
+      setup("set Update protocol = accurate\nset Protocol stress tolerance = 5e-3\n", 160e3)
+          .material.protocol;
+  EXPECT_EQ(a.inertial_number, dem::protocol_preset("accurate").inertial_number);
+  EXPECT_EQ(a.stress_tolerance, 5e-3);
+
+  std::string m = rejection(prm("set Protocol inertial number = fast\n"));
+  expect_contains(m, "Protocol inertial number");
+  expect_contains(m, "fast");
+  m = rejection(prm("set Protocol inertial number = 3e-4 per step\n"));
+  expect_contains(m, "Protocol inertial number");
+  m = rejection(prm("set Protocol dt fraction = 1.5\n"));
+  expect_contains(m, "dt_fraction");
+  expect_contains(m, "1.5");
+  m = rejection(prm("set Update protocol = legacy\nset Protocol relaxation = fire\n"));
+  expect_contains(m, "legacy");
+}
+
 TEST(CouplingParameters, TemplatePoolSeedPolicy)
 {
   const auto pool =
