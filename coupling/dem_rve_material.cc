@@ -350,7 +350,8 @@ std::vector<std::string> DemRveMaterial::output_names() const
           "sliding_fraction",
           "fabric_a0",
           "fabric_a1",
-          "fabric_a2"};
+          "fabric_a2",
+          "shear_strain"};
 }
 
 std::vector<double> DemRveMaterial::output_values() const
@@ -366,7 +367,10 @@ std::vector<double> DemRveMaterial::output_values() const
           sliding_fraction(),
           f.a0,
           f.a1,
-          f.a2};
+          f.a2,
+          // the deviatoric invariant of the committed total strain: the engineering shear
+          // strain of the in-plane Mohr circle, sqrt((e_xx - e_yy)^2 + gamma_xy^2)
+          std::hypot(committed_.strain[0] - committed_.strain[1], committed_.strain[2])};
 }
 
 std::vector<std::string> DemRveMaterial::write_snapshot(const std::string &prefix) const

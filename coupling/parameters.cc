@@ -1,8 +1,11 @@
 #include "parameters.h"
 
+#include <algorithm>
 #include <mutex>
 #include <optional>
 #include <vector>
+
+#include "template_cache.h"
 
 #include "dem/voronoi_packing.h"
 
@@ -12,6 +15,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace coupling
 {
@@ -64,6 +68,14 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "preparations.");
   prm.declare_entry(
       "Template pool size", "16", Integer(1, 4096), "Templates of 'Seed policy' = template pool.");
+  prm.declare_entry("Template cache",
+                    "",
+                    dealii::Patterns::Anything(),
+                    "HDF5 file of the prepared templates (the shared one and the pool) with the "
+                    "parameters that produced them (coupling/template_cache.h): read when its "
+                    "parameters equal this run's, otherwise the templates are prepared and the "
+                    "file is written (a log line says which). Results do not depend on it. A "
+                    "relative path is relative to the working directory; empty: no cache.");
   prm.declare_entry("Update protocol",
                     "fast",
                     Selection("legacy|fast|accurate"),
@@ -145,6 +157,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.preparation.seed               = static_cast<std::uint64_t>(prm.get_integer("Seed"));
   const std::string policy         = prm.get("Seed policy");
   s.preparation.template_pool_size = static_cast<int>(prm.get_integer("Template pool size"));
+  s.template_cache                 = prm.get("Template cache");
   const std::string protocol       = prm.get("Update protocol");
   s.material.use_protocol          = protocol != "legacy";
   if (s.material.use_protocol)
@@ -251,6 +264,14 @@ DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p)
   throw std::invalid_argument("point_sampler: the shared template has no point sampler");
 }
 
+dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparationParameters &p)
+{
+  dem::PeriodicPreparationParameters prep;
+  prep.pressure                = p.pressure;
+  prep.relaxation.stress_scale = 1e-2 * p.pressure;
+  return prep;
+}
+
 dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
 {
   p.validate();
@@ -258,11 +279,9 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
   vp.cells_x = vp.cells_y = p.cells;
   vp.cell_size            = p.grain_size;
   vp.seed                 = p.seed;
-  dem::PeriodicPreparationParameters prep;
-  prep.pressure                = p.pressure;
-  prep.relaxation.stress_scale = 1e-2 * p.pressure;
-  return dem::prepare_periodic_sample(
-      dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
+  return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+                                      dem::SimulationParameters(),
+                                      rve_preparation_parameters(p));
 }
 
 namespace
@@ -282,19 +301,30 @@ public:
       throw std::runtime_error("entry 'Problem/Type' = '" + run.problem +
                                "' cannot use 'Material/Type' = 'dem rve': one shared RVE "
                                "template has one initial stress; allowed: biaxial");
-    const DemRveSetup s   = parse_dem_rve_parameters(prm, run.biaxial.initial_pressure);
-    std::ostream     *log = &log_;
-    return [s, log]() -> std::shared_ptr<const fem::Material> {
-      const auto                t0       = std::chrono::steady_clock::now();
-      const dem::PreparedSample sample   = prepare_rve_template(s.preparation);
-      auto                      material = std::make_shared<DemRveMaterial>(sample, s.material);
+    const DemRveSetup  s       = parse_dem_rve_parameters(prm, run.biaxial.initial_pressure);
+    std::ostream      *log     = &log_;
+    const unsigned int threads = run.settings.threads > 0
+                                     ? run.settings.threads
+                                     : std::max(1u, std::thread::hardware_concurrency());
+    return [s, log, threads]() -> std::shared_ptr<const fem::Material> {
+      const auto t0 = std::chrono::steady_clock::now();
+      // with a cache every template is prepared (or read) here; without one the pool's
+      // templates are prepared on first use by the material threads (same samples)
+      std::optional<RveTemplates> templates;
+      if (!s.template_cache.empty())
+        templates = load_or_prepare_templates(s.preparation, s.template_cache, threads, *log);
+      const dem::PreparedSample sample =
+          templates ? templates->prototype : prepare_rve_template(s.preparation);
+      auto material = std::make_shared<DemRveMaterial>(sample, s.material);
       material->set_seed(s.preparation.seed,
                          s.preparation.seed_policy == SeedPolicy::per_point ? "per point"
                          : s.preparation.seed_policy == SeedPolicy::template_pool
                              ? "template pool of " +
                                    std::to_string(s.preparation.template_pool_size)
                              : "shared template");
-      if (s.preparation.seed_policy != SeedPolicy::shared_template)
+      if (templates && s.preparation.seed_policy == SeedPolicy::template_pool)
+        material->set_point_sampler(pool_sampler(std::move(templates->pool)));
+      else if (s.preparation.seed_policy != SeedPolicy::shared_template)
         material->set_point_sampler(point_sampler(s.preparation));
       const fem::Voigt sigma = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <ostream>
+#include <string>
 
 namespace coupling
 {
@@ -46,6 +47,8 @@ struct DemRveSetup
   DemRveParameters         material;
   /// relaxation.stress_scale of `material` as a fraction of the preparation pressure [-].
   double relative_stress_scale = 1e-4;
+  /// HDF5 file of the prepared templates (coupling/template_cache.h); empty: no cache.
+  std::string template_cache;
 };
 
 /// Declares subsection "DEM RVE" (defaults of MODEL.md and coupling/README.md, Patterns
@@ -70,6 +73,10 @@ int pool_index(std::uint64_t point_key, int pool_size);
 /// prepares template k (seed point_seed(seed, k)) at its first use, once, and returns copies.
 /// Safe to call from several threads. Throws std::invalid_argument for shared_template.
 DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p);
+
+/// The preparation protocol of prepare_rve_template() for `p` (the periodic route at
+/// p.pressure, relaxation tolerance unit 1 % of it, the other entries at their defaults).
+dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparationParameters &p);
 
 /// The RVE template: Voronoi tessellation (cells × cells, ℓ, seed) prepared by
 /// dem::prepare_periodic_sample at the preparation pressure (default rotation seed).

@@ -1,5 +1,6 @@
 # fem: the deal.II plane-strain quasi-static solver (knows nothing about grains).
 add_library(fem
+  band_analysis.cc
   checkpoint.cc
   elastoplastic.cc
   fitted_envelope_law.cc

@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -253,6 +254,88 @@ void append_point_output(const std::string              &path,
       write_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, time);
       for (std::size_t k = 0; k < names.size(); ++k)
         write(group.get(), names[k], values.data() + k * n, n, 1);
+    }
+  catch (const std::exception &e)
+    {
+      throw std::runtime_error("per-point output '" + path + "': " + e.what());
+    }
+}
+
+namespace
+{
+std::vector<double> read_doubles(hid_t where, const std::string &name, const hsize_t columns)
+{
+  Handle    set(H5Dopen2(where, name.c_str(), H5P_DEFAULT), H5Dclose, "no dataset " + name);
+  Handle    space(H5Dget_space(set.get()), H5Sclose, "no dataspace of " + name);
+  hsize_t   dims[2] = {0, 0};
+  const int rank    = H5Sget_simple_extent_ndims(space.get());
+  if (rank != (columns > 1 ? 2 : 1) || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
+      (columns > 1 && dims[1] != columns))
+    throw std::runtime_error("dataset " + name + " has an unexpected shape");
+  std::vector<double> v(dims[0] * columns);
+  check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot read dataset " + name);
+  return v;
+}
+} // namespace
+
+std::vector<std::string> point_output_groups(const std::string &path)
+{
+  QuietErrors quiet;
+  try
+    {
+      Handle fapl = file_access();
+      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open it");
+      H5G_info_t info;
+      check(H5Gget_info(file.get(), &info), "cannot list it");
+      std::vector<std::string> groups;
+      for (hsize_t i = 0; i < info.nlinks; ++i)
+        {
+          const ssize_t n = H5Lget_name_by_idx(
+              file.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+          if (n < 0)
+            throw std::runtime_error("cannot read a link name");
+          std::string name(static_cast<std::size_t>(n) + 1, '\0');
+          H5Lget_name_by_idx(file.get(),
+                             ".",
+                             H5_INDEX_NAME,
+                             H5_ITER_INC,
+                             i,
+                             name.data(),
+                             name.size(),
+                             H5P_DEFAULT);
+          name.resize(static_cast<std::size_t>(n));
+          if (name != "coordinates")
+            groups.push_back(name);
+        }
+      std::sort(groups.begin(), groups.end());
+      return groups;
+    }
+  catch (const std::exception &e)
+    {
+      throw std::runtime_error("per-point output '" + path + "': " + e.what());
+    }
+}
+
+PointOutputStep
+read_point_output(const std::string &path, const std::string &group, const std::string &name)
+{
+  QuietErrors quiet;
+  try
+    {
+      Handle fapl = file_access();
+      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open it");
+      PointOutputStep out;
+      out.group       = group;
+      out.coordinates = read_doubles(file.get(), "coordinates", 2);
+      Handle g(H5Gopen2(file.get(), group.c_str(), H5P_DEFAULT), H5Gclose, "no group " + group);
+      out.time   = read_attribute<double>(g.get(), "time", H5T_NATIVE_DOUBLE);
+      out.values = read_doubles(g.get(), name, 1);
+      if (2 * out.values.size() != out.coordinates.size())
+        throw std::runtime_error("group " + group + ": " + std::to_string(out.values.size()) +
+                                 " values of " + name + " for " +
+                                 std::to_string(out.coordinates.size() / 2) + " points");
+      return out;
     }
   catch (const std::exception &e)
     {

@@ -47,4 +47,22 @@ void append_point_output(const std::string              &path,
                          const std::vector<double>      &coordinates,
                          const std::vector<std::string> &names,
                          const std::vector<double>      &values);
+
+/// One output step of a file written by append_point_output().
+struct PointOutputStep
+{
+  std::string         group;       ///< its group name ("output_NNNN")
+  double              time = 0.;   ///< its attribute time
+  std::vector<double> coordinates; ///< x0, y0, x1, y1, ... [m]
+  std::vector<double> values;      ///< the dataset `name`, one value per point
+};
+
+/// The names of the groups of a file written by append_point_output(), sorted (output steps
+/// in order). Throws std::runtime_error naming the file.
+std::vector<std::string> point_output_groups(const std::string &path);
+
+/// The coordinates and the dataset `name` of group `group` of a file written by
+/// append_point_output(). Throws std::runtime_error naming the file, group or dataset.
+PointOutputStep
+read_point_output(const std::string &path, const std::string &group, const std::string &name);
 } // namespace fem

@@ -1,18 +1,71 @@
+#include "run_summary.h"
+#include "hdf5_io.h"
 #include "solver.h"
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 namespace fem
 {
+BiaxialSummary biaxial_summary(const std::string         &directory,
+                               const double               height,
+                               const std::string         &field,
+                               const BandAnalysisOptions &options)
+{
+  BiaxialSummary b;
+  b.height     = height;
+  b.band_field = field;
+  try
+    {
+      // the records of this run: points.pvd lists them (a restart rewrites it), while
+      // points.h5 may hold groups of an earlier, longer run in the same directory
+      const std::string pvd     = util::read_file(directory + "/points.pvd");
+      std::size_t       records = 0;
+      for (std::size_t k = 0; (k = pvd.find("<DataSet", k)) != std::string::npos; ++k)
+        ++records;
+      if (records == 0)
+        throw std::runtime_error("points.pvd lists no output");
+      std::ostringstream group;
+      group << "output_" << std::setw(4) << std::setfill('0') << records - 1;
+      b.band_group               = group.str();
+      const PointOutputStep step = read_point_output(directory + "/points.h5", b.band_group, field);
+      std::vector<double>   x, y;
+      for (std::size_t i = 0; i + 1 < step.coordinates.size(); i += 2)
+        {
+          x.push_back(step.coordinates[i]);
+          y.push_back(step.coordinates[i + 1]);
+        }
+      b.band = measure_band(x, y, step.values, options);
+    }
+  catch (const std::exception &e)
+    {
+      b.band.reset();
+      b.band_reason = std::string("no per-point field measured: ") + e.what();
+    }
+  return b;
+}
+
 void write_summary_json(const std::string      &filename,
                         const RunSummary       &s,
                         const std::string      &material_name,
                         const unsigned int      degree,
                         const unsigned int      n_ranks,
                         const util::Provenance &provenance)
+{
+  write_summary_json(filename, s, material_name, degree, n_ranks, provenance, nullptr);
+}
+
+void write_summary_json(const std::string      &filename,
+                        const RunSummary       &s,
+                        const std::string      &material_name,
+                        const unsigned int      degree,
+                        const unsigned int      n_ranks,
+                        const util::Provenance &provenance,
+                        const BiaxialSummary   *biaxial)
 {
   std::ostringstream out;
   util::JsonWriter   j(out);
@@ -99,6 +152,49 @@ void write_summary_json(const std::string      &filename,
       for (const double x : values)
         j.value(x);
       j.end_array();
+    }
+  if (biaxial)
+    {
+      // biaxial test: the peak of the platen reaction in the last (axial) stage and the shear
+      // band of the per-point field (fem/band_analysis.h); null when not measurable
+      const StepRecord *peak = nullptr;
+      for (const StepRecord &r : s.steps)
+        if (r.stage == s.steps.back().stage &&
+            (!peak || std::abs(r.reaction_force) > std::abs(peak->reaction_force)))
+          peak = &r;
+      const auto number_or_null = [&j](const char *key, const bool known, const double x) {
+        j.key(key);
+        if (known && std::isfinite(x))
+          j.value(x);
+        else
+          j.null();
+      };
+      const bool strain = peak && biaxial->height > 0.;
+      number_or_null(
+          "peak_reaction_force_N_per_m", peak != nullptr, peak ? peak->reaction_force : 0.);
+      j.key("peak_step");
+      peak ? j.value(static_cast<long>(1 + (peak - s.steps.data()))) : j.null();
+      number_or_null("peak_axial_strain",
+                     strain,
+                     strain ? -peak->boundary_displacement / biaxial->height : 0.);
+      number_or_null("post_peak_drop",
+                     peak != nullptr && peak->reaction_force != 0.,
+                     peak && peak->reaction_force != 0.
+                         ? 1. - std::abs(s.steps.back().reaction_force / peak->reaction_force)
+                         : 0.);
+      const std::optional<BandMeasurement> &b = biaxial->band;
+      j.key("band_detected");
+      b ? j.value(b->detected) : j.null();
+      const bool found = b && b->detected;
+      number_or_null("band_angle_deg", found, found ? b->angle_deg : 0.);
+      number_or_null("band_width_m", found, found ? b->width : 0.);
+      number_or_null("band_center_x_m", found, found ? b->center_x : 0.);
+      number_or_null("band_center_y_m", found, found ? b->center_y : 0.);
+      number_or_null("band_field_median", b.has_value(), b ? b->background : 0.);
+      number_or_null("band_field_max", b.has_value(), b ? b->maximum : 0.);
+      j.field("band_field", biaxial->band_field);
+      j.field("band_output", biaxial->band_group);
+      j.field("band_reason", b ? b->reason : biaxial->band_reason);
     }
   j.field("peak_rss_MiB", s.peak_rss_mib);
   j.field("wall_time_s", s.wall_time);

@@ -12,7 +12,8 @@ Reads DIR/load_displacement.csv and DIR/pq_path.csv (written by `fedem run`) and
                              points) its RVE at the last output TTTT, from
                              rve_pointN_TTTT_{grains,contacts}.csv: grains coloured by the
                              accumulated slip xi, force chains |f| > mean |f| as lines of
-                             width ~ |f| (red: sliding).
+                             width ~ |f| (red: sliding);
+and, when DIR/points.h5 exists (and h5py is installed), the band plots of plot_band.py.
 """
 
 import csv
@@ -149,6 +150,16 @@ def main():
     plot_load_displacement(directory)
     plot_pq(directory)
     snapshots = plot_rve_snapshots(directory)
+    if os.path.exists(os.path.join(directory, "points.h5")):
+        # the shear-band plots (scripts/plot_band.py) need h5py
+        try:
+            import h5py  # noqa: F401
+        except ImportError:
+            print("plot_fedem.py: h5py not found; no band plots", file=sys.stderr)
+        else:
+            import plot_band
+            sys.argv = [sys.argv[0], directory]
+            plot_band.main()
     print("plot_fedem.py: wrote load_displacement.png, pq_path.png"
           + "".join(", " + p for p in snapshots) + " in " + directory)
     return 0

@@ -2,6 +2,7 @@
 #include "coupling/parameters.h"
 #include "fem/parameters.h"
 #include "fem/restart_refused.h"
+#include "fem/run_summary.h"
 #include "fem/solver.h"
 #include "util/atomic_file.h"
 
@@ -13,6 +14,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -133,12 +135,19 @@ int run_command(const std::vector<std::string> &args)
             parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
       // last: a summary.json says that every other output of the run is complete
       const std::string json = parameters.settings.output_directory + "/summary.json";
+      // biaxial: the peak and the shear band of the accumulated shear strain (if the material
+      // writes it per point)
+      std::optional<fem::BiaxialSummary> biaxial;
+      if (parameters.problem == "biaxial")
+        biaxial = fem::biaxial_summary(
+            parameters.settings.output_directory, parameters.biaxial.height, "shear_strain");
       fem::write_summary_json(json,
                               summary,
                               material->name(),
                               parameters.settings.degree,
                               dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
-                              {util::read_file(args[0]), {}});
+                              {util::read_file(args[0]), {}},
+                              biaxial ? &*biaxial : nullptr);
       std::cout << "fedem: " << summary.status << "; " << summary.steps.size() << " steps, "
                 << summary.wall_time << " s; wrote " << json << '\n';
     }

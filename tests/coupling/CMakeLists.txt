@@ -98,3 +98,22 @@ if(TARGET fedem)
     set_tests_properties(coupling_fedem_rejects_${file} PROPERTIES LABELS unit TIMEOUT 30)
   endforeach()
 endif()
+
+# The shear-band example's machinery (examples/coupling/biaxial_band.prm): the template cache
+# gives bit-identical results cold and warm and refuses another seed's file; a reduced run
+# (2 x 4 elements, 32 RVEs of 5 x 5 grains, 4 steps) reports the peak and band keys of
+# summary.json consistently with load_displacement.csv.
+if(TARGET fedem)
+  foreach(kind cache band)
+    if(kind STREQUAL "cache")
+      set(prm ${CMAKE_CURRENT_SOURCE_DIR}/data/template_cache.prm)
+    else()
+      set(prm ${CMAKE_CURRENT_SOURCE_DIR}/data/band_reduced.prm)
+    endif()
+    add_test(NAME coupling_band_${kind}
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_band_run.py ${kind}
+                     $<TARGET_FILE:fedem> ${prm} ${CMAKE_BINARY_DIR}/tests/coupling_band_${kind})
+    set_tests_properties(coupling_band_${kind} PROPERTIES LABELS unit TIMEOUT 300
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  endforeach()
+endif()

@@ -5,6 +5,9 @@ fedem_add_test(NAME fem_test_materials
                SOURCES test_materials.cc test_localization.cc test_fitted_envelope_law.cc
                LIBS fem LABELS unit TIMEOUT 60)
 
+fedem_add_test(NAME fem_test_band_analysis SOURCES test_band_analysis.cc
+               LIBS fem LABELS unit TIMEOUT 30)
+
 fedem_add_test(NAME fem_test_load_stepper SOURCES test_load_stepper.cc
                LIBS fem LABELS unit TIMEOUT 30)
 

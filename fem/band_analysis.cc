@@ -1,0 +1,110 @@
+#include "band_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace fem
+{
+namespace
+{
+double median(std::vector<double> v)
+{
+  const std::size_t n = v.size();
+  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
+  const double upper = v[n / 2];
+  if (n % 2 == 1)
+    return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + n / 2));
+}
+
+BandMeasurement not_detected(BandMeasurement m, const std::string &reason)
+{
+  m.detected = false;
+  m.reason   = reason;
+  return m;
+}
+} // namespace
+
+BandMeasurement measure_band(const std::vector<double> &x,
+                             const std::vector<double> &y,
+                             const std::vector<double> &values,
+                             const BandAnalysisOptions &options)
+{
+  if (x.size() != y.size() || x.size() != values.size())
+    throw std::invalid_argument("measure_band: " + std::to_string(x.size()) + " x, " +
+                                std::to_string(y.size()) + " y and " +
+                                std::to_string(values.size()) + " values differ in number");
+  BandMeasurement m;
+  if (values.size() < std::max(options.minimum_points, 1u))
+    return not_detected(m, "too few points (" + std::to_string(values.size()) + ")");
+  for (const double v : values)
+    if (!std::isfinite(v))
+      return not_detected(m, "non-finite value in the field");
+  m.background = median(values);
+  m.maximum    = *std::max_element(values.begin(), values.end());
+  std::ostringstream why;
+  if (!(m.background > 0.))
+    {
+      why << "median of the field " << m.background << " is not positive";
+      return not_detected(m, why.str());
+    }
+  if (m.maximum < options.minimum_contrast * m.background)
+    {
+      why << "max / median = " << m.maximum / m.background << " < " << options.minimum_contrast;
+      return not_detected(m, why.str());
+    }
+  const double threshold = m.background + options.threshold_fraction * (m.maximum - m.background);
+  std::vector<double> bx, by;
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (values[i] > threshold)
+      {
+        bx.push_back(x[i]);
+        by.push_back(y[i]);
+      }
+  m.n_points = static_cast<unsigned int>(bx.size());
+  if (m.n_points < options.minimum_points)
+    return not_detected(m, std::to_string(m.n_points) + " points above the threshold");
+  const double n = static_cast<double>(bx.size());
+  for (std::size_t i = 0; i < bx.size(); ++i)
+    {
+      m.center_x += bx[i] / n;
+      m.center_y += by[i] / n;
+    }
+  double cxx = 0., cyy = 0., cxy = 0.;
+  for (std::size_t i = 0; i < bx.size(); ++i)
+    {
+      const double dx = bx[i] - m.center_x, dy = by[i] - m.center_y;
+      cxx += dx * dx / n;
+      cyy += dy * dy / n;
+      cxy += dx * dy / n;
+    }
+  // principal axes of the 2 × 2 covariance: the larger eigenvalue is along the band
+  const double mean  = 0.5 * (cxx + cyy);
+  const double r     = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+  const double along = mean + r, across = std::max(mean - r, 0.);
+  const double theta = 0.5 * std::atan2(2. * cxy, cxx - cyy); // axis of the larger eigenvalue
+  m.elongation       = across > 0. ? std::sqrt(along / across) : HUGE_VAL;
+  // distances from the axis, measured directly (not from the eigenvalue, which rounds)
+  const double nx = -std::sin(theta), ny = std::cos(theta);
+  double       s2 = 0.;
+  for (std::size_t i = 0; i < bx.size(); ++i)
+    {
+      const double d = (bx[i] - m.center_x) * nx + (by[i] - m.center_y) * ny;
+      s2 += d * d / n;
+    }
+  m.width     = std::sqrt(12. * s2);
+  double deg  = theta * 180. / M_PI;
+  deg         = std::fmod(deg + 360., 180.);
+  m.angle_deg = deg >= 180. ? deg - 180. : deg;
+  if (m.elongation < options.minimum_elongation)
+    {
+      why << "band points not elongated: along / across = " << m.elongation << " < "
+          << options.minimum_elongation;
+      return not_detected(m, why.str());
+    }
+  m.detected = true;
+  return m;
+}
+} // namespace fem

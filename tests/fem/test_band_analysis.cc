@@ -1,0 +1,156 @@
+// Unit tests of the shear-band measurement (fem/band_analysis.h) on synthetic fields with a
+// known angle, width and position, and on fields without a band.
+#include "band_analysis.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+using namespace fem;
+
+namespace
+{
+struct Field
+{
+  std::vector<double> x, y, v;
+};
+
+/// The field f(x, y) on an nx × ny grid of cell centres over [0, W] × [0, H].
+Field sample(const unsigned int                           nx,
+             const unsigned int                           ny,
+             const double                                 W,
+             const double                                 H,
+             const std::function<double(double, double)> &f)
+{
+  Field s;
+  for (unsigned int j = 0; j < ny; ++j)
+    for (unsigned int i = 0; i < nx; ++i)
+      {
+        const double x = (i + 0.5) * W / nx, y = (j + 0.5) * H / ny;
+        s.x.push_back(x);
+        s.y.push_back(y);
+        s.v.push_back(f(x, y));
+      }
+  return s;
+}
+
+/// Signed distance of (x, y) from the line through (x0, y0) at `angle_deg` from +x.
+double
+distance(const double x, const double y, const double x0, const double y0, const double angle_deg)
+{
+  const double a = angle_deg * M_PI / 180.;
+  return -(x - x0) * std::sin(a) + (y - y0) * std::cos(a);
+}
+
+/// Difference of two axis angles in [0°, 180°), folded to [0°, 90°].
+double angle_error(const double a, const double b)
+{
+  const double d = std::fmod(std::abs(a - b), 180.);
+  return std::min(d, 180. - d);
+}
+} // namespace
+
+TEST(BandAnalysis, TopHatBandAngleWidthAndPosition)
+{
+  // a 5 cm x 10 cm specimen, background 0.01, band of width 8 mm at 60° through its centre
+  const double W = 0.05, H = 0.1, w = 0.008;
+  for (const double angle : {60., 120., 30., 150.})
+    {
+      const Field           f = sample(250, 500, W, H, [&](double x, double y) {
+        return std::abs(distance(x, y, 0.02, 0.055, angle)) < w / 2 ? 0.05 : 0.01;
+      });
+      const BandMeasurement m = measure_band(f.x, f.y, f.v);
+      ASSERT_TRUE(m.detected) << m.reason;
+      EXPECT_LT(angle_error(m.angle_deg, angle), 0.2) << "angle " << m.angle_deg << " vs " << angle;
+      EXPECT_GE(m.angle_deg, 0.);
+      EXPECT_LT(m.angle_deg, 180.);
+      EXPECT_NEAR(m.width, w, 0.02 * w) << "top-hat: sqrt(12) std = the width";
+      EXPECT_NEAR(distance(m.center_x, m.center_y, 0.02, 0.055, angle), 0., 0.05 * w)
+          << "the centroid lies on the band's axis";
+      EXPECT_NEAR(m.background, 0.01, 1e-15);
+      EXPECT_NEAR(m.maximum, 0.05, 1e-15);
+    }
+}
+
+TEST(BandAnalysis, GaussianProfileGivesTheFullWidthAtHalfMaximum)
+{
+  const double          W = 0.05, H = 0.1, sigma = 0.004, angle = 55.;
+  const Field           f = sample(250, 500, W, H, [&](double x, double y) {
+    const double d = distance(x, y, 0.025, 0.05, angle);
+    return 0.02 + 0.1 * std::exp(-d * d / (2 * sigma * sigma));
+  });
+  const BandMeasurement m = measure_band(f.x, f.y, f.v);
+  ASSERT_TRUE(m.detected) << m.reason;
+  // the background is the median, slightly above 0.02 (the tails of the profile): the
+  // threshold sits a little above half the peak excess, so allow 3 %
+  const double fwhm = 2. * std::sqrt(2. * std::log(2.)) * sigma;
+  EXPECT_NEAR(m.width, fwhm, 0.03 * fwhm) << "width " << m.width << " vs FWHM " << fwhm;
+  EXPECT_LT(angle_error(m.angle_deg, angle), 0.2) << m.angle_deg;
+}
+
+TEST(BandAnalysis, CoarseQuadratureGridResolvesTheAngleToItsSpacing)
+{
+  // the 8 x 16 Gauss points of 4 x 8 Q1 cells (2 x 2 points each) of the example
+  Field        f;
+  const double W = 0.05, H = 0.1, g = 0.5 - 0.5 / std::sqrt(3.);
+  for (unsigned int cy = 0; cy < 8; ++cy)
+    for (unsigned int cx = 0; cx < 4; ++cx)
+      for (const double ey : {g, 1. - g})
+        for (const double ex : {g, 1. - g})
+          {
+            const double x = (cx + ex) * W / 4, y = (cy + ey) * H / 8;
+            f.x.push_back(x);
+            f.y.push_back(y);
+            const double d = distance(x, y, 0.025, 0.05, 60.);
+            f.v.push_back(0.01 + 0.08 * std::exp(-d * d / (2 * 0.005 * 0.005)));
+          }
+  const BandMeasurement m = measure_band(f.x, f.y, f.v);
+  ASSERT_TRUE(m.detected) << m.reason;
+  EXPECT_LT(angle_error(m.angle_deg, 60.), 5.) << m.angle_deg;
+  const double fwhm = 2. * std::sqrt(2. * std::log(2.)) * 0.005;
+  EXPECT_NEAR(m.width, fwhm, 0.35 * fwhm) << "within about one point spacing (6 mm)";
+}
+
+TEST(BandAnalysis, UniformFieldWithNoiseHasNoBand)
+{
+  const Field           f = sample(8, 16, 0.05, 0.1, [](double x, double y) {
+    return 0.02 * (1. + 0.1 * std::sin(1e3 * x + 7e2 * y)); // ±10 % "noise"
+  });
+  const BandMeasurement m = measure_band(f.x, f.y, f.v);
+  EXPECT_FALSE(m.detected);
+  EXPECT_NE(m.reason.find("max / median"), std::string::npos) << m.reason;
+}
+
+TEST(BandAnalysis, ZeroFieldAndCrossingBandsAreNotDetected)
+{
+  const Field           zero = sample(8, 16, 0.05, 0.1, [](double, double) { return 0.; });
+  const BandMeasurement z    = measure_band(zero.x, zero.y, zero.v);
+  EXPECT_FALSE(z.detected);
+  EXPECT_NE(z.reason.find("not positive"), std::string::npos) << z.reason;
+
+  // two conjugate bands (an X) through the centre: no single band axis
+  const Field           cross = sample(100, 200, 0.05, 0.1, [](double x, double y) {
+    const bool in = std::abs(distance(x, y, 0.025, 0.05, 60.)) < 0.003 ||
+                    std::abs(distance(x, y, 0.025, 0.05, 120.)) < 0.003;
+    return in ? 0.05 : 0.01;
+  });
+  const BandMeasurement c     = measure_band(cross.x, cross.y, cross.v);
+  EXPECT_FALSE(c.detected) << "angle " << c.angle_deg;
+  EXPECT_NE(c.reason.find("elongated"), std::string::npos) << c.reason;
+
+  // a blob (one hot point region, round): not a band either
+  const Field blob = sample(50, 100, 0.05, 0.1, [](double x, double y) {
+    return std::hypot(x - 0.025, y - 0.05) < 0.008 ? 0.05 : 0.01;
+  });
+  EXPECT_FALSE(measure_band(blob.x, blob.y, blob.v).detected);
+}
+
+TEST(BandAnalysis, RejectsVectorsOfDifferentLengths)
+{
+  EXPECT_THROW(measure_band({0., 1.}, {0., 1.}, {1.}), std::invalid_argument);
+  const BandMeasurement nan = measure_band({0., 1., 2.}, {0., 1., 2.}, {1., NAN, 2.});
+  EXPECT_FALSE(nan.detected);
+  EXPECT_NE(nan.reason.find("non-finite"), std::string::npos);
+}
