@@ -234,6 +234,33 @@ struct TemplatePool
 };
 } // namespace
 
+dem::PreparedSample
+prepare_pool_template(const RvePreparationParameters &p, const int k, std::string *note)
+{
+  std::string failures;
+  for (int j = 0; j < pool_template_attempts; ++j)
+    {
+      RvePreparationParameters q = p;
+      q.seed = point_seed(p.seed, static_cast<std::uint64_t>(k + j * p.template_pool_size));
+      q.preparation_max_steps = pool_preparation_max_steps;
+      try
+        {
+          dem::PreparedSample s = prepare_rve_template(q);
+          if (note)
+            *note += failures;
+          return s;
+        }
+      catch (const std::runtime_error &e)
+        {
+          failures += "template " + std::to_string(k) + ": seed " + std::to_string(q.seed) +
+                      " not prepared (" + e.what() + ")\n";
+        }
+    }
+  throw std::runtime_error("DEM RVE template pool: template " + std::to_string(k) + " of " +
+                           std::to_string(p.template_pool_size) + " could not be prepared in " +
+                           std::to_string(pool_template_attempts) + " attempts:\n" + failures);
+}
+
 DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p)
 {
   p.validate();
@@ -251,9 +278,7 @@ DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p)
         return [pool](const std::uint64_t key) {
           const int k = pool_index(key, pool->parameters.template_pool_size);
           std::call_once(pool->prepared[k], [&pool, k] {
-            RvePreparationParameters q = pool->parameters;
-            q.seed                     = point_seed(pool->parameters.seed, k);
-            pool->samples[k]           = prepare_rve_template(q);
+            pool->samples[k] = prepare_pool_template(pool->parameters, k);
           });
           return *pool->samples[k];
         };
@@ -269,6 +294,8 @@ dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparati
   dem::PeriodicPreparationParameters prep;
   prep.pressure                = p.pressure;
   prep.relaxation.stress_scale = 1e-2 * p.pressure;
+  if (p.preparation_max_steps > 0)
+    prep.relaxation.max_steps = p.preparation_max_steps;
   return prep;
 }
 

@@ -35,6 +35,10 @@ struct RvePreparationParameters
   SeedPolicy    seed_policy = SeedPolicy::shared_template;
   double        pressure = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
   int           template_pool_size = 16; ///< templates of SeedPolicy::template_pool
+  /// DEM steps of each relaxation stage of the preparation before it fails; 0: the default
+  /// of dem::PeriodicPreparationParameters (prepare_pool_template() sets
+  /// pool_preparation_max_steps)
+  long preparation_max_steps = 0;
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -68,9 +72,28 @@ std::uint64_t point_seed(std::uint64_t base_seed, std::uint64_t point_key);
 /// (SeedPolicy::template_pool): a splitmix64 mix of the key, modulo the size.
 int pool_index(std::uint64_t point_key, int pool_size);
 
+/// Attempts of prepare_pool_template() before it gives up.
+constexpr int pool_template_attempts = 4;
+/// DEM steps of one relaxation stage of a pool template's preparation before the attempt
+/// counts as failed (the prepared 10 × 10 samples relax in ≈ 90 000 steps; the default
+/// budget of 10⁶ made one failed attempt cost more than the other 16 templates together).
+constexpr long pool_preparation_max_steps = 300000;
+
+/**
+ * Template k of a pool (SeedPolicy::template_pool): the sample of the first tessellation seed
+ * point_seed(p.seed, k + j N), j = 0, 1, ..., pool_template_attempts − 1 (N = pool size),
+ * whose preparation converges (**choice**: a 10 × 10 tessellation now and then never
+ * relaxes in the preparation; its template is replaced by the next seed of its own
+ * sequence rather than ending the run). `note`, if given, receives one line per failed
+ * attempt (seed and reason). Throws std::runtime_error naming template k and every seed
+ * tried when all attempts fail.
+ */
+dem::PreparedSample
+prepare_pool_template(const RvePreparationParameters &p, int k, std::string *note = nullptr);
+
 /// The point sampler of a per-point or pool seed policy (DemRveMaterial::set_point_sampler):
 /// per_point prepares the sample of seed point_seed(seed, key) at every call; template_pool
-/// prepares template k (seed point_seed(seed, k)) at its first use, once, and returns copies.
+/// prepares template k (prepare_pool_template()) at its first use, once, and returns copies.
 /// Safe to call from several threads. Throws std::invalid_argument for shared_template.
 DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p);
 

@@ -118,6 +118,7 @@ std::string template_cache_header(const RvePreparationParameters &p)
     << "pool_size " << (p.seed_policy == SeedPolicy::template_pool ? p.template_pool_size : 0)
     << '\n'
     << "pressure " << p.pressure << '\n'
+    << "pool_attempts " << pool_template_attempts << ' ' << pool_preparation_max_steps << '\n'
     << "preparation periodic route\n"
     << "shrink_factor " << prep.shrink_factor << '\n'
     << "rotation_disorder " << prep.rotation_disorder << '\n'
@@ -174,12 +175,14 @@ RveTemplates load_or_prepare_templates(const RvePreparationParameters &p,
     }
   const auto                                      t0 = std::chrono::steady_clock::now();
   std::vector<std::optional<dem::PreparedSample>> samples(1 + n_pool);
+  std::vector<std::string>                        notes(samples.size());
   util::parallel_for(threads, samples.size(), [&](const std::size_t i, unsigned int) {
-    RvePreparationParameters q = p;
-    if (i > 0)
-      q.seed = point_seed(p.seed, i - 1);
-    samples[i] = prepare_rve_template(q);
+    samples[i] = i == 0 ? prepare_rve_template(p)
+                        : prepare_pool_template(p, static_cast<int>(i - 1), &notes[i]);
   });
+  for (const std::string &n : notes)
+    if (!n.empty())
+      log << "DEM RVE template pool: " << n;
   RveTemplates t{std::move(*samples[0]), {}, false};
   for (std::size_t k = 0; k < n_pool; ++k)
     t.pool.push_back(std::move(*samples[1 + k]));

@@ -66,26 +66,60 @@ BandMeasurement measure_band(const std::vector<double> &x,
   m.n_points = static_cast<unsigned int>(bx.size());
   if (m.n_points < options.minimum_points)
     return not_detected(m, std::to_string(m.n_points) + " points above the threshold");
+  // axis = principal axis of the band points; the specimen's edges clip the band's ends
+  // obliquely, which tilts that axis, so it is refitted to the points of the central part
+  // of the band (along-axis coordinate within trim_fraction of the band's half-length of
+  // the median), twice
+  const auto fit = [&m](const std::vector<std::size_t> &use,
+                        const std::vector<double>      &px,
+                        const std::vector<double>      &py) {
+    const double n  = static_cast<double>(use.size());
+    double       mx = 0., my = 0.;
+    for (const std::size_t i : use)
+      {
+        mx += px[i] / n;
+        my += py[i] / n;
+      }
+    double cxx = 0., cyy = 0., cxy = 0.;
+    for (const std::size_t i : use)
+      {
+        const double dx = px[i] - mx, dy = py[i] - my;
+        cxx += dx * dx / n;
+        cyy += dy * dy / n;
+        cxy += dx * dy / n;
+      }
+    // principal axes of the 2 × 2 covariance: the larger eigenvalue is along the band
+    const double mean  = 0.5 * (cxx + cyy);
+    const double r     = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+    const double along = mean + r, across = std::max(mean - r, 0.);
+    m.center_x   = mx;
+    m.center_y   = my;
+    m.elongation = across > 0. ? std::sqrt(along / across) : HUGE_VAL;
+    return 0.5 * std::atan2(2. * cxy, cxx - cyy);
+  };
+  std::vector<std::size_t> all(bx.size());
+  for (std::size_t i = 0; i < all.size(); ++i)
+    all[i] = i;
+  double       theta      = fit(all, bx, by);
+  const double elongation = m.elongation;
+  for (int pass = 0; pass < 2; ++pass)
+    {
+      std::vector<double> t(bx.size());
+      for (std::size_t i = 0; i < bx.size(); ++i)
+        t[i] = (bx[i] - m.center_x) * std::cos(theta) + (by[i] - m.center_y) * std::sin(theta);
+      const double t_mid = median(t);
+      const double half =
+          0.5 * (*std::max_element(t.begin(), t.end()) - *std::min_element(t.begin(), t.end()));
+      std::vector<std::size_t> central;
+      for (std::size_t i = 0; i < bx.size(); ++i)
+        if (std::abs(t[i] - t_mid) <= options.trim_fraction * half)
+          central.push_back(i);
+      if (central.size() < options.minimum_points)
+        break;
+      theta = fit(central, bx, by);
+    }
+  m.elongation   = elongation; // of all band points (the detection criterion)
   const double n = static_cast<double>(bx.size());
-  for (std::size_t i = 0; i < bx.size(); ++i)
-    {
-      m.center_x += bx[i] / n;
-      m.center_y += by[i] / n;
-    }
-  double cxx = 0., cyy = 0., cxy = 0.;
-  for (std::size_t i = 0; i < bx.size(); ++i)
-    {
-      const double dx = bx[i] - m.center_x, dy = by[i] - m.center_y;
-      cxx += dx * dx / n;
-      cyy += dy * dy / n;
-      cxy += dx * dy / n;
-    }
-  // principal axes of the 2 × 2 covariance: the larger eigenvalue is along the band
-  const double mean  = 0.5 * (cxx + cyy);
-  const double r     = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
-  const double along = mean + r, across = std::max(mean - r, 0.);
-  const double theta = 0.5 * std::atan2(2. * cxy, cxx - cyy); // axis of the larger eigenvalue
-  m.elongation       = across > 0. ? std::sqrt(along / across) : HUGE_VAL;
   // distances from the axis, measured directly (not from the eigenvalue, which rounds)
   const double nx = -std::sin(theta), ny = std::cos(theta);
   double       s2 = 0.;

@@ -20,6 +20,9 @@ struct BandAnalysisOptions
   double minimum_elongation = 2.;
   /// ... and at least this many points lie in the band.
   unsigned int minimum_points = 3;
+  /// The axis is refitted to the band points whose along-axis coordinate lies within this
+  /// fraction of the band's half-length of their median (the clipped ends left out) [-].
+  double trim_fraction = 0.6;
 };
 
 /// The band of a field (measure_band()).
@@ -44,9 +47,11 @@ struct BandMeasurement
 /**
  * Measures the band of the scalar field `values` at the points (x[i], y[i]) [m].
  * Background b = median, band points: value > b + threshold_fraction (max − b); the band's
- * axis is the principal axis of the band points' positions (unweighted covariance), its
- * position their centroid, its width sqrt(12) × the standard deviation of their distances
- * from the axis. Not detected (with the reason) when the field has fewer than
+ * axis is the principal axis of the band points' positions (unweighted covariance), refitted
+ * twice to the central part of the band (trim_fraction: the specimen's edges clip the band's
+ * ends obliquely, which tilts the axis of all points), its position the centroid of that
+ * part, its width sqrt(12) × the standard deviation of all band points' distances from the
+ * axis. Not detected (with the reason) when the field has fewer than
  * minimum_points points, a non-positive or non-finite median or maximum, max / median below
  * minimum_contrast, fewer than minimum_points band points, or band points less elongated
  * than minimum_elongation (e.g. two crossing bands, or a blob). One band only: crossing

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the main job with its embedded defaults: the
-# FE x DEM biaxial compression of examples/coupling/biaxial_dem.prm (a DEM RVE at every
-# quadrature point). Results in results/fedem/: VTU/PVD fields, summary.json,
-# load_displacement.csv, pq_path.csv and the PNG plots of scripts/plot_fedem.py.
+# FE x DEM plane-strain biaxial compression of examples/coupling/biaxial_band.prm (rough
+# platens, 128 quadrature points with a 100-grain DEM RVE each, 5 % axial strain through the
+# peak, a shear band). Results in results/fedem/: VTU/PVD fields, per-point fields
+# (points.pvd, points.h5), summary.json (peak, band angle and width), load_displacement.csv,
+# pq_path.csv, the prepared RVE templates (templates.h5, reused by the next run) and the PNG
+# plots of scripts/plot_fedem.py and scripts/plot_band.py.
 # `bash scripts/main.sh demo` runs the DEM demo instead (results/demo/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,9 +17,12 @@ if [ "${1:-}" = "demo" ]; then
   build/bin/dem_demo --out results/demo "$@"
   exit 0
 fi
-build/bin/fedem run examples/coupling/biaxial_dem.prm --output-directory results/fedem
+# a run that ends early (status failed: Newton after the peak) still gets its plots
+status=0
+build/bin/fedem run examples/coupling/biaxial_band.prm --output-directory results/fedem || status=$?
 if /usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1; then
   /usr/bin/python3 scripts/plot_fedem.py results/fedem
 else
   echo "main.sh: /usr/bin/python3 with matplotlib not found; no PNG plots (the data are complete)"
 fi
+exit $status
