@@ -101,7 +101,7 @@ endif()
 
 # The shear-band example's machinery (examples/coupling/biaxial_band.prm): the template cache
 # gives bit-identical results cold and warm and refuses another seed's file; a reduced run
-# (2 x 4 elements, 32 RVEs of 5 x 5 grains, 4 steps) reports the peak and band keys of
+# (2 x 4 elements, 32 RVEs of 5 x 5 grains, 2 steps) reports the peak and band keys of
 # summary.json consistently with load_displacement.csv.
 if(TARGET fedem)
   foreach(kind cache band)
