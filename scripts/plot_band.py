@@ -109,9 +109,10 @@ def plot_load_displacement(directory, summary):
     ax.plot(u, force, "o-", markersize=3, label="this run")
     k = summary.get("peak_step")
     if k:
+        what = "peak" if k < len(rows) else "largest force, the last step (no peak)"
         ax.plot([u[k - 1]], [force[k - 1]], "r*", markersize=14,
-                label="peak: %.2f kN/m at step %d (axial strain %.2f %%)"
-                % (force[k - 1], k, 100 * summary["peak_axial_strain"]))
+                label="%s: %.2f kN/m at step %d (axial strain %.2f %%)"
+                % (what, force[k - 1], k, 100 * summary["peak_axial_strain"]))
     ax.set_xlabel("platen displacement (shortening) [mm]")
     ax.set_ylabel("platen force on the specimen, compression [kN/m]")
     ax.set_title("load-displacement")
