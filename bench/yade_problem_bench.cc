@@ -13,7 +13,8 @@
 // rve_update_error_max, with machine, load and date.
 //
 //   build/bin/yade_problem_bench examples/coupling/yade_biaxial.prm [--cells-x N --cells-y M]
-//       [--sample K] [--threads T] [--work DIR] [--out FILE]
+//       [--sample K] [--threads T] [--work DIR] [--out FILE] [--sample-only]
+// --sample-only measures the errors on the checkpoints an earlier run left in DIR (no step times).
 #include "coupling/dem_rve_material.h"
 #include "coupling/parameters.h"
 
@@ -49,13 +50,14 @@ struct Options
   unsigned int threads = 0; ///< of the sample's reference updates (0: hardware)
   std::string  work    = "yade_problem_bench";
   std::string  out;
+  bool         sample_only = false; ///< reuse the checkpoints of an earlier run in `work`
 };
 
 int usage(const std::string &why)
 {
   std::cerr << "yade_problem_bench: " << why
             << "\nusage: yade_problem_bench PARAMS.prm [--cells-x N] [--cells-y M] [--sample K] "
-               "[--threads T] [--work DIR] [--out FILE]\n";
+               "[--threads T] [--work DIR] [--out FILE] [--sample-only]\n";
   return 2;
 }
 
@@ -100,6 +102,8 @@ int main(int argc, char **argv)
             o.work = next();
           else if (a == "--out")
             o.out = next();
+          else if (a == "--sample-only")
+            o.sample_only = true;
           else if (!a.empty() && a[0] != '-' && o.prm.empty())
             o.prm = a;
           else
@@ -136,30 +140,34 @@ int main(int argc, char **argv)
   if (n_steps < 2)
     return usage("the problem has " + std::to_string(n_steps) + " load steps; at least 2 needed");
 
-  std::filesystem::remove_all(o.work);
-  std::filesystem::create_directories(o.work);
   const std::string load_start = load_average(), date = utc_now();
-  p.settings.output_directory    = o.work + "/run";
-  p.settings.checkpoint_interval = 1;
-  p.settings.point_output        = false;
-  p.settings.verbose             = false;
-  p.settings.stop_after_steps    = n_steps - 1;
-  const fem::RunSummary first    = run(p);
-  if (first.steps.size() != n_steps - 1)
+  p.settings.output_directory = o.work + "/run";
+  const std::string before    = o.work + "/checkpoint_before_last.h5";
+  fem::RunSummary   all;
+  if (!o.sample_only)
     {
-      std::cerr << "yade_problem_bench: the run ended with '" << first.status << "' after "
-                << first.steps.size() << " steps\n";
-      return 1;
-    }
-  const std::string before = o.work + "/checkpoint_before_last.h5";
-  std::filesystem::copy_file(p.settings.output_directory + "/checkpoint.h5", before);
-  p.settings.stop_after_steps = 0;
-  p.settings.restart_file     = before;
-  const fem::RunSummary all   = run(p);
-  if (!all.ok || all.steps.size() != n_steps)
-    {
-      std::cerr << "yade_problem_bench: the resumed run ended with '" << all.status << "'\n";
-      return 1;
+      std::filesystem::remove_all(o.work);
+      std::filesystem::create_directories(o.work);
+      p.settings.checkpoint_interval = 1;
+      p.settings.point_output        = false;
+      p.settings.verbose             = false;
+      p.settings.stop_after_steps    = n_steps - 1;
+      const fem::RunSummary first    = run(p);
+      if (first.steps.size() != n_steps - 1)
+        {
+          std::cerr << "yade_problem_bench: the run ended with '" << first.status << "' after "
+                    << first.steps.size() << " steps\n";
+          return 1;
+        }
+      std::filesystem::copy_file(p.settings.output_directory + "/checkpoint.h5", before);
+      p.settings.stop_after_steps = 0;
+      p.settings.restart_file     = before;
+      all                         = run(p);
+      if (!all.ok || all.steps.size() != n_steps)
+        {
+          std::cerr << "yade_problem_bench: the resumed run ended with '" << all.status << "'\n";
+          return 1;
+        }
     }
 
   // The sample: evenly spaced global point indices.
@@ -187,20 +195,28 @@ int main(int argc, char **argv)
     std::string status;
   };
   std::vector<Sampled> sampled(k_sample);
-  const unsigned int   threads =
+  // the states are restored serially (HDF5 is not thread-safe), the updates run in parallel
+  std::vector<std::unique_ptr<fem::Material>>            runs(k_sample);
+  std::vector<std::unique_ptr<coupling::DemRveMaterial>> references(k_sample);
+  for (std::size_t i = 0; i < k_sample; ++i)
+    {
+      sampled[i].point = i * n_points / k_sample;
+      runs[i]          = prototype->clone();
+      runs[i]->load_committed_state(a.points[sampled[i].point].material_state);
+      references[i] = dynamic_cast<const coupling::DemRveMaterial &>(*runs[i]).with_parameters(
+          reference, reference_dt);
+    }
+  const unsigned int threads =
       o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   util::parallel_for(threads, k_sample, [&](const std::size_t i, unsigned int) {
-    Sampled &s                     = sampled[i];
-    s.point                        = i * n_points / k_sample;
+    Sampled                    &s  = sampled[i];
     const fem::CheckpointPoint &pa = a.points[s.point], &pb = b.points[s.point];
-    const fem::Voigt            de = pb.strain - pa.strain;
-    auto                        m  = prototype->clone();
-    m->load_committed_state(pa.material_state);
-    auto ref =
-        dynamic_cast<const coupling::DemRveMaterial &>(*m).with_parameters(reference, reference_dt);
-    const auto                  t0 = thread_cpu_seconds();
-    const fem::MaterialResponse r  = m->evaluate(de, fem::TangentKind::none);
-    s.run_cpu_s                    = thread_cpu_seconds() - t0;
+    const fem::Voigt            de  = pb.strain - pa.strain;
+    auto                       &m   = runs[i];
+    auto                       &ref = references[i];
+    const auto                  t0  = thread_cpu_seconds();
+    const fem::MaterialResponse r   = m->evaluate(de, fem::TangentKind::none);
+    s.run_cpu_s                     = thread_cpu_seconds() - t0;
     s.run_steps = dynamic_cast<const coupling::DemRveMaterial &>(*m).last_relaxation_steps();
     const auto                  t1 = thread_cpu_seconds();
     const fem::MaterialResponse q  = ref->evaluate(de, fem::TangentKind::none);
@@ -251,7 +267,11 @@ int main(int argc, char **argv)
   for (const double t : step_time)
     j.value(t);
   j.end_array();
-  j.field("mean_seconds_per_load_step", mean_step);
+  j.key("mean_seconds_per_load_step");
+  if (step_time.empty())
+    j.null(); // --sample-only: no run timed
+  else
+    j.value(mean_step);
   j.key("newton_iterations");
   j.begin_array();
   for (const unsigned int n : iterations)
