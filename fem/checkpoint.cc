@@ -208,8 +208,8 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
         : settings.tangent == TangentKind::elastic ? "elastic"
                                                    : "consistent")
     << '\n'
-    << "layout 3\n"; // 2: step records carry their wall time and material work; 3: and the
-                     // localisation indicators of the step
+    << "layout 4\n"; // 2: step records carry their wall time and material work; 3: and the
+                     // localisation indicators of the step; 4: the header names the tangent
   return h.str();
 }
 

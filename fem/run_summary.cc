@@ -43,8 +43,13 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
     }
   catch (const std::exception &e)
     {
+      // the reason names files relative to the output directory, so that the summary does
+      // not depend on where the run was written
+      std::string what = e.what();
+      for (std::size_t k; !directory.empty() && (k = what.find(directory)) != std::string::npos;)
+        what.replace(k, directory.size(), "<output directory>");
       b.band.reset();
-      b.band_reason = std::string("no per-point field measured: ") + e.what();
+      b.band_reason = "no per-point field measured: " + what;
     }
   return b;
 }
