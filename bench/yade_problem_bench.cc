@@ -66,10 +66,10 @@ double stress_norm(const fem::Voigt &s)
   return dem::voigt_stress_norm(Eigen::Vector3d(s[0], s[1], s[2]));
 }
 
-/// One run of the problem (a fresh prototype: the template is prepared again).
-fem::RunSummary run(const fem::RunParameters &p)
+/// One run of the problem from the prototype `material` (prepared once for all runs).
+fem::RunSummary run(const fem::RunParameters                   &p,
+                    const std::shared_ptr<const fem::Material> &material)
 {
-  const std::shared_ptr<const fem::Material> material = fem::make_material(p);
   const fem::LoadProgramme programme = coupling::make_programme_at_material_stress(p, *material);
   fem::QuasiStaticSolver   solver(MPI_COMM_WORLD, p.settings, programme, material, std::cout);
   return solver.run();
@@ -141,8 +141,10 @@ int main(int argc, char **argv)
     return usage("the problem has " + std::to_string(n_steps) + " load steps; at least 2 needed");
 
   const std::string load_start = load_average(), date = utc_now();
-  p.settings.output_directory = o.work + "/run";
-  const std::string before    = o.work + "/checkpoint_before_last.h5";
+  // the template is prepared once: both runs and the sample clone this prototype
+  const std::shared_ptr<const fem::Material> prototype = fem::make_material(p);
+  p.settings.output_directory                          = o.work + "/run";
+  const std::string before                             = o.work + "/checkpoint_before_last.h5";
   fem::RunSummary   all;
   if (!o.sample_only)
     {
@@ -152,7 +154,7 @@ int main(int argc, char **argv)
       p.settings.point_output        = false;
       p.settings.verbose             = false;
       p.settings.stop_after_steps    = n_steps - 1;
-      const fem::RunSummary first    = run(p);
+      const fem::RunSummary first    = run(p, prototype);
       if (first.steps.size() != n_steps - 1)
         {
           std::cerr << "yade_problem_bench: the run ended with '" << first.status << "' after "
@@ -162,7 +164,7 @@ int main(int argc, char **argv)
       std::filesystem::copy_file(p.settings.output_directory + "/checkpoint.h5", before);
       p.settings.stop_after_steps = 0;
       p.settings.restart_file     = before;
-      all                         = run(p);
+      all                         = run(p, prototype);
       if (!all.ok || all.steps.size() != n_steps)
         {
           std::cerr << "yade_problem_bench: the resumed run ended with '" << all.status << "'\n";
@@ -174,10 +176,9 @@ int main(int argc, char **argv)
   const fem::CheckpointContents a = fem::read_checkpoint(before);
   const fem::CheckpointContents b =
       fem::read_checkpoint(p.settings.output_directory + "/checkpoint.h5");
-  const std::size_t                          n_points  = a.points.size();
-  const std::size_t                          k_sample  = std::min<std::size_t>(o.sample, n_points);
-  const std::shared_ptr<const fem::Material> prototype = fem::make_material(p);
-  const auto *dem_prototype = dynamic_cast<const coupling::DemRveMaterial *>(prototype.get());
+  const std::size_t n_points      = a.points.size();
+  const std::size_t k_sample      = std::min<std::size_t>(o.sample, n_points);
+  const auto       *dem_prototype = dynamic_cast<const coupling::DemRveMaterial *>(prototype.get());
   if (!dem_prototype)
     return usage("the material is not a DEM RVE");
   coupling::DemRveParameters reference = dem_prototype->parameters();
