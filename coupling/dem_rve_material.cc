@@ -94,17 +94,42 @@ std::unique_ptr<fem::Material> DemRveMaterial::clone() const
   return std::make_unique<DemRveMaterial>(*this);
 }
 
-std::unique_ptr<fem::Material> DemRveMaterial::clone_for_point(const std::uint64_t point_key) const
+void WeakZone::validate(const double contact_friction) const
 {
+  dem::check_range("weak zone x0", x0, -1e10, x1, false, true);
+  dem::check_range("weak zone y0", y0, -1e10, y1, false, true);
+  dem::check_range("weak zone friction", friction, 0, contact_friction);
+}
+
+void DemRveMaterial::set_weak_zone(const std::optional<WeakZone> &zone)
+{
+  if (zone)
+    zone->validate(friction());
+  weak_zone_ = zone;
+}
+
+std::unique_ptr<fem::Material>
+DemRveMaterial::clone_for_point(const std::uint64_t     point_key,
+                                const dealii::Point<2> &position) const
+{
+  std::unique_ptr<DemRveMaterial> m;
   if (!point_sampler_)
+    m = std::make_unique<DemRveMaterial>(*this);
+  else
     {
-      auto m        = std::make_unique<DemRveMaterial>(*this);
-      m->point_key_ = point_key;
-      return m;
+      m                 = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
+      m->point_sampler_ = point_sampler_;
+      m->weak_zone_     = weak_zone_;
     }
-  auto m            = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
-  m->point_sampler_ = point_sampler_;
-  m->point_key_     = point_key;
+  m->point_key_ = point_key;
+  if (weak_zone_ && weak_zone_->contains(position[0], position[1]))
+    {
+      // the same sample with a lower μ: contacts above the new cone slide in the first
+      // update's steps
+      dem::SimulationParameters sp = m->committed_.assembly.parameters();
+      sp.contact.friction          = weak_zone_->friction;
+      m->committed_.assembly.set_parameters(sp);
+    }
   return m;
 }
 
@@ -424,6 +449,13 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
   e.texts.emplace_back("tangent_method", dem::to_string(parameters_.tangent_method));
   if (seed_)
     e.texts.emplace_back("rve_seed_policy", seed_policy_);
+  if (weak_zone_)
+    {
+      std::ostringstream z;
+      z << "x " << weak_zone_->x0 << " to " << weak_zone_->x1 << " m, y " << weak_zone_->y0
+        << " to " << weak_zone_->y1 << " m, friction " << weak_zone_->friction;
+      e.texts.emplace_back("rve_weak_zone", z.str());
+    }
   const double per_s = t.time > 0. ? static_cast<double>(t.evaluations) / t.time : 0.;
   e.numbers          = {{"n_rves", t.n_points},
                         {"grains_per_rve", committed_.assembly.n_grains()},

@@ -45,6 +45,21 @@ struct DemRveParameters : dem::RveUpdateParameters
   void validate() const;
 };
 
+/// An imperfection of the boundary-value problem: the RVEs of the quadrature points inside
+/// the box [x0, x1] × [y0, y1] [m] have the interparticle friction `friction` in place of the
+/// contact law's μ (MODEL.md §2); their samples are those the seed policy gives, prepared at
+/// μ_prep. A weaker zone from which a shear band can start.
+struct WeakZone
+{
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0; ///< the box [m], x0 < x1, y0 < y1
+  double friction = 0.1;                 ///< μ of its RVEs [-], in [0, μ]
+
+  /// Whether (x, y) lies in the box, its edges included.
+  bool contains(double x, double y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
+  /// Throws dem::ParameterError naming the value and the allowed range.
+  void validate(double contact_friction) const;
+};
+
 /**
  * DEM RVE material (MODEL.md §9), an adapter of the RVE update of dem/periodic_rve.h to
  * fem::Material. Each object owns a copy of a prepared periodic sample
@@ -107,10 +122,19 @@ public:
   /// parameters from sampler(key) instead of copying this one's sample.
   void set_point_sampler(PointSampler sampler) { point_sampler_ = std::move(sampler); }
 
+  /// A weak zone (validated), or none: clone_for_point() then gives the points inside it
+  /// the zone's friction.
+  void                           set_weak_zone(const std::optional<WeakZone> &zone);
+  const std::optional<WeakZone> &weak_zone() const { return weak_zone_; }
+
   /// clone() without a point sampler; otherwise a fresh material on sampler(point_key)
-  /// (same parameters and sampler).
-  std::unique_ptr<fem::Material> clone_for_point(std::uint64_t point_key) const override;
-  std::string                    name() const override { return "dem_rve"; }
+  /// (same parameters, sampler and weak zone). Inside the weak zone the RVE's contact
+  /// friction is the zone's.
+  std::unique_ptr<fem::Material> clone_for_point(std::uint64_t           point_key,
+                                                 const dealii::Point<2> &position) const override;
+  /// Contact friction μ of the committed RVE [-] (the weak zone's inside it).
+  double      friction() const { return committed_.assembly.parameters().contact.friction; }
+  std::string name() const override { return "dem_rve"; }
 
   /// The initial stress is the RVE's own prepared stress. The prescribed one is stored and
   /// compared: if any component differs from the RVE's by more than
@@ -209,7 +233,8 @@ private:
   double                          initial_coordination_    = 0; ///< N0 of the fabric
   fem::MaterialStatistics         statistics_;
   PointSampler                    point_sampler_; ///< empty: shared template
-  std::optional<std::uint64_t>    seed_;          ///< tessellation seed (set_seed)
+  std::optional<WeakZone>         weak_zone_;
+  std::optional<std::uint64_t>    seed_; ///< tessellation seed (set_seed)
   std::string                     seed_policy_;
 };
 } // namespace coupling

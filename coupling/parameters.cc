@@ -31,6 +31,8 @@ void RvePreparationParameters::validate() const
   dem::check_range("grain_size", grain_size, 0, 1e3, true, false);
   dem::check_range("pressure", pressure, 0, 1e10, true, false);
   dem::check_range("template_pool_size", template_pool_size, 1, 4096);
+  dem::check_range(
+      "preparation_friction", preparation_friction, 0, dem::ContactParameters().friction);
 }
 
 void declare_dem_rve_parameters(ParameterHandler &prm)
@@ -69,6 +71,24 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "preparations.");
   prm.declare_entry(
       "Template pool size", "16", Integer(1, 4096), "Templates of 'Seed policy' = template pool.");
+  prm.declare_entry("Weak zone",
+                    "",
+                    dealii::Patterns::Anything(),
+                    "An imperfection: 'x0, y0, x1, y1', the box [x0, x1] x [y0, y1] [m] whose "
+                    "quadrature points' RVEs have the interparticle friction 'Weak zone "
+                    "friction' in place of mu (the same samples otherwise): a weaker zone from "
+                    "which a shear band can start. Empty: none.");
+  prm.declare_entry("Weak zone friction",
+                    "0.1",
+                    Double(0, dem::ContactParameters().friction),
+                    "Interparticle friction of the RVEs in 'Weak zone' [-], at most mu.");
+  prm.declare_entry("Preparation friction",
+                    str(RvePreparationParameters().preparation_friction),
+                    Double(0, dem::ContactParameters().friction),
+                    "Friction coefficient mu_prep of the isotropic compression of the "
+                    "preparation (MODEL.md §5), at most the contact friction mu: lower gives a "
+                    "denser sample (0: the densest this route makes, with a peak and softening "
+                    "in shear; mu: the loosest).");
   prm.declare_entry("Template cache",
                     "",
                     dealii::Patterns::Anything(),
@@ -187,14 +207,58 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
 {
   DemRveSetup s;
   prm.enter_subsection("DEM RVE");
-  s.preparation.cells              = prm.get_integer("Cells");
-  s.preparation.grain_size         = prm.get_double("Grain size");
-  s.preparation.seed               = static_cast<std::uint64_t>(prm.get_integer("Seed"));
-  const std::string policy         = prm.get("Seed policy");
-  s.preparation.template_pool_size = static_cast<int>(prm.get_integer("Template pool size"));
-  s.template_cache                 = prm.get("Template cache");
-  const std::string protocol       = prm.get("Update protocol");
-  s.material.use_protocol          = protocol != "legacy";
+  s.preparation.cells                = prm.get_integer("Cells");
+  s.preparation.grain_size           = prm.get_double("Grain size");
+  s.preparation.seed                 = static_cast<std::uint64_t>(prm.get_integer("Seed"));
+  const std::string policy           = prm.get("Seed policy");
+  s.preparation.template_pool_size   = static_cast<int>(prm.get_integer("Template pool size"));
+  s.preparation.preparation_friction = prm.get_double("Preparation friction");
+  s.template_cache                   = prm.get("Template cache");
+  const std::string zone             = prm.get("Weak zone");
+  if (zone.find_first_not_of(" \t") != std::string::npos)
+    {
+      std::vector<double> v;
+      std::istringstream  in(zone);
+      std::string         item;
+      while (std::getline(in, item, ','))
+        {
+          std::size_t end = 0;
+          double      x   = 0;
+          try
+            {
+              x = std::stod(item, &end);
+            }
+          catch (const std::exception &)
+            {
+              end = 0;
+            }
+          if (end == 0 || item.find_first_not_of(" \t", end) != std::string::npos)
+            {
+              v.clear();
+              break;
+            }
+          v.push_back(x);
+        }
+      if (v.size() != 4)
+        throw std::runtime_error("subsection 'DEM RVE': entry 'Weak zone' = '" + zone +
+                                 "' is not 'x0, y0, x1, y1' (four numbers in m, x0 < x1, "
+                                 "y0 < y1)");
+      WeakZone w;
+      w.x0 = v[0], w.y0 = v[1], w.x1 = v[2], w.y1 = v[3];
+      w.friction = prm.get_double("Weak zone friction");
+      try
+        {
+          w.validate(dem::ContactParameters().friction);
+        }
+      catch (const dem::ParameterError &e)
+        {
+          throw std::runtime_error("subsection 'DEM RVE': entry 'Weak zone' = '" + zone +
+                                   "': " + e.what());
+        }
+      s.weak_zone = w;
+    }
+  const std::string protocol = prm.get("Update protocol");
+  s.material.use_protocol    = protocol != "legacy";
   if (s.material.use_protocol)
     s.material.protocol = dem::protocol_preset(protocol);
   try
@@ -377,6 +441,7 @@ dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparati
 {
   dem::PeriodicPreparationParameters prep;
   prep.pressure                = p.pressure;
+  prep.preparation_friction    = p.preparation_friction;
   prep.relaxation.stress_scale = 1e-2 * p.pressure;
   if (p.preparation_max_steps > 0)
     prep.relaxation.max_steps = p.preparation_max_steps;
@@ -437,6 +502,7 @@ public:
         material->set_point_sampler(pool_sampler(std::move(templates->pool)));
       else if (s.preparation.seed_policy != SeedPolicy::shared_template)
         material->set_point_sampler(point_sampler(s.preparation));
+      material->set_weak_zone(s.weak_zone);
       const fem::Voigt sigma = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()
            << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination

@@ -6,8 +6,10 @@
 #include "dem_rve_material.h"
 
 #include "dem/sample_preparation.h"
+
 #include "fem/load_programme.h"
 #include "fem/parameters.h"
+#include <optional>
 
 #include <cstdint>
 #include <memory>
@@ -35,6 +37,8 @@ struct RvePreparationParameters
   SeedPolicy    seed_policy = SeedPolicy::shared_template;
   double        pressure = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
   int           template_pool_size = 16; ///< templates of SeedPolicy::template_pool
+  /// μ_prep of the compression (MODEL.md §5), in [0, μ]: lower gives a denser sample
+  double preparation_friction = 0.25;
   /// DEM steps of each relaxation stage of the preparation before it fails; 0: the default
   /// of dem::PeriodicPreparationParameters (prepare_pool_template() sets
   /// pool_preparation_max_steps)
@@ -53,6 +57,8 @@ struct DemRveSetup
   double relative_stress_scale = 1e-4;
   /// HDF5 file of the prepared templates (coupling/template_cache.h); empty: no cache.
   std::string template_cache;
+  /// The imperfection of entries 'Weak zone' and 'Weak zone friction'; none when empty.
+  std::optional<WeakZone> weak_zone;
 };
 
 /// Declares subsection "DEM RVE" (defaults of MODEL.md and coupling/README.md, Patterns

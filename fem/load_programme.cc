@@ -43,7 +43,12 @@ LoadProgramme make_biaxial(const BiaxialSetup &s)
 
   auto platen = [&s](const dealii::types::boundary_id id, const bool constrain_y, LoadFunction u) {
     std::vector<DirichletCondition> c;
-    if (s.rough_platens)
+    if (s.rough_platens && s.sledge && id == 3)
+      {
+        if (constrain_y)
+          c.push_back({id, std::nullopt, false, true, u});
+      }
+    else if (s.rough_platens)
       c.push_back({id, std::nullopt, true, constrain_y, u});
     else if (constrain_y)
       c.push_back({id, std::nullopt, false, true, u});
@@ -91,6 +96,9 @@ LoadProgramme make_biaxial(const BiaxialSetup &s)
   if (!s.rough_platens)
     for (auto &st : lp.stages)
       st.dirichlet.push_back({2, Point<2>(0., 0.), true, false, zero()});
+  if (s.rough_platens && s.sledge)
+    for (auto &st : lp.stages)
+      st.ties.push_back({3, 0, Point<2>(0., s.height)});
   return lp;
 }
 

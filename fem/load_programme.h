@@ -38,12 +38,23 @@ struct TractionCondition
   LoadFunction               traction;
 };
 
+/// Equal displacement along one component on a boundary: every dof of `component` on the
+/// faces of `boundary_id` follows the dof of the vertex at `master`, which is free. A rigid
+/// platen that translates freely in that direction (a platen on a sledge) ties its u_x.
+struct TieCondition
+{
+  dealii::types::boundary_id boundary_id = 0;
+  unsigned int               component   = 0; ///< 0 = x, 1 = y
+  dealii::Point<2>           master;          ///< vertex whose dof the others follow [m]
+};
+
 /// One stage of a staged loading programme (e.g. confinement, then axial).
 struct Stage
 {
   std::string                     name;        ///< for logs and CSV
   unsigned int                    n_steps = 1; ///< nominal number of load steps
   std::vector<DirichletCondition> dirichlet;   ///< the constrained boundaries of the stage
+  std::vector<TieCondition>       ties;        ///< boundaries moving as one in a component
   std::vector<TractionCondition>  tractions;   ///< total tractions at λ
   LoadFunction                    body_force;  ///< total body force at λ [N/m³]; empty = none
 };
@@ -71,7 +82,13 @@ struct BiaxialSetup
   double       width = 0.05, height = 0.1; ///< [m]
   unsigned int cells_x = 4, cells_y = 8;   ///< coarse cells
   unsigned int global_refinements = 0;
-  bool         rough_platens      = true;  ///< rough: u_x = 0 on platens; smooth: one point fixed
+  bool         rough_platens      = true; ///< rough: u_x = 0 on platens; smooth: one point fixed
+  /// With rough platens: the top platen rests on a sledge, so it translates sideways as one
+  /// rigid body (its u_x equal on the whole platen and free, no horizontal force on it): a
+  /// single shear band can then cross the specimen and shift its upper part, as in the
+  /// biaxial apparatus of Vardoulakis, Goldscheider & Gudehus (1978), whose sledge is under
+  /// the lower platen.
+  bool         sledge             = false;
   double       initial_pressure   = 160e3; ///< isotropic initial stress −p0 I [Pa]
   double       confining_pressure = 160e3; ///< confinement of stage 1 [Pa]
   unsigned int confinement_steps  = 0;     ///< 0: no confinement stage
@@ -82,7 +99,8 @@ struct BiaxialSetup
 
 /// Stage 1 (if confinement_steps > 0): all four sides under pressure ramping
 /// from the initial to the confining value, bottom u_y = 0. Stage 2: top
-/// platen displaced by −axial_strain·H, lateral pressure held.
+/// platen displaced by −axial_strain·H, lateral pressure held; with `sledge`, the top
+/// platen's u_x is tied to that of its left corner in both stages.
 /// Boundary ids: 0 left, 1 right, 2 bottom, 3 top (reaction boundary).
 LoadProgramme make_biaxial(const BiaxialSetup &setup);
 

@@ -2,6 +2,7 @@
 
 #include "util/hash.h"
 
+#include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
 
 #include <cstdint>
@@ -161,14 +162,17 @@ public:
   /// A fresh object with the same parameters and the same committed state.
   virtual std::unique_ptr<Material> clone() const = 0;
 
-  /// The material of one quadrature point, created from this prototype. `point_key` is
-  /// deterministic and independent of the MPI partition and the thread count (the solver
-  /// derives it from the cell's CellId and the quadrature index, fem::point_key()). Materials
-  /// with per-point variability (e.g. an RVE with its own seed) override it; the default
-  /// is clone(). Called concurrently on one prototype: must be thread safe.
-  virtual std::unique_ptr<Material> clone_for_point(std::uint64_t point_key) const
+  /// The material of one quadrature point at `position` [m], created from this prototype.
+  /// `point_key` is deterministic and independent of the MPI partition and the thread count
+  /// (the solver derives it from the cell's CellId and the quadrature index,
+  /// fem::point_key()). Materials with per-point variability (e.g. an RVE with its own seed,
+  /// or a weaker zone) override it; the default is clone(). Called concurrently on one
+  /// prototype: must be thread safe.
+  virtual std::unique_ptr<Material> clone_for_point(std::uint64_t           point_key,
+                                                    const dealii::Point<2> &position) const
   {
     (void)point_key;
+    (void)position;
     return clone();
   }
 

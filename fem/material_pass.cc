@@ -25,14 +25,15 @@ unsigned int material_threads(const unsigned int setting)
 }
 
 /// Creates the material of every local quadrature point with
-/// prototype->clone_for_point(point_key(CellId, q)) on the material threads (each point by
+/// prototype->clone_for_point(point_key(CellId, q), x_q) on the material threads (each point by
 /// one thread, stored at its index: independent of the thread count), then sets the
 /// programme's initial stress serially in point order.
 void QuasiStaticSolver::Impl::create_point_materials()
 {
   const std::size_t n = qps.size();
   util::parallel_for(n_material_threads, n, [&](const std::size_t i, unsigned int) {
-    qps[i]->material = prototype->clone_for_point(point_key(qp_cells[i], qp_in_cell[i]));
+    qps[i]->material =
+        prototype->clone_for_point(point_key(qp_cells[i], qp_in_cell[i]), qp_points[i]);
   });
   for (std::size_t i = 0; i < n; ++i)
     {

@@ -124,8 +124,12 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
   prm.enter_subsection("Loading");
   prm.declare_entry("Platens",
                     "rough",
-                    Selection("rough|smooth"),
-                    "Biaxial platens: rough (u_x = 0) or smooth (one corner fixed in x).");
+                    Selection("rough|smooth|sledge"),
+                    "Biaxial platens: rough (u_x = 0), smooth (one corner fixed in x), or "
+                    "sledge: both rough, the top one on a sledge (its u_x equal over the "
+                    "platen and free: it translates sideways as a rigid body, with no "
+                    "horizontal force), so that a single shear band can cross the specimen "
+                    "(the apparatus of Vardoulakis, Goldscheider & Gudehus 1978).");
   prm.declare_entry("Initial pressure",
                     "160e3",
                     Double(0., 1e10),
@@ -324,7 +328,8 @@ void RunParameters::parse(ParameterHandler      &prm,
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");
-  biaxial.rough_platens      = prm.get("Platens") == "rough";
+  biaxial.rough_platens      = prm.get("Platens") != "smooth";
+  biaxial.sledge             = prm.get("Platens") == "sledge";
   biaxial.initial_pressure   = prm.get_double("Initial pressure");
   biaxial.confining_pressure = prm.get_double("Confining pressure");
   biaxial.confinement_steps  = prm.get_integer("Confinement steps");

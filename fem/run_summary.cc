@@ -4,16 +4,29 @@
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
 namespace fem
 {
+const StepRecord *peak_record(const RunSummary &summary)
+{
+  const StepRecord *peak = nullptr;
+  for (const StepRecord &r : summary.steps)
+    if (r.stage == summary.steps.back().stage &&
+        (!peak || std::abs(r.reaction_force) > std::abs(peak->reaction_force)))
+      peak = &r;
+  return peak;
+}
+
 BiaxialSummary biaxial_summary(const std::string         &directory,
                                const double               height,
                                const std::string         &field,
+                               const RunSummary          &summary,
                                const BandAnalysisOptions &options)
 {
   BiaxialSummary b;
@@ -23,17 +36,41 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
     {
       // the records of this run: points.pvd lists them (a restart rewrites it), while
       // points.h5 may hold groups of an earlier, longer run in the same directory
-      const std::string pvd     = util::read_file(directory + "/points.pvd");
-      std::size_t       records = 0;
+      const std::string   pvd = util::read_file(directory + "/points.pvd");
+      std::vector<double> times;
       for (std::size_t k = 0; (k = pvd.find("<DataSet", k)) != std::string::npos; ++k)
-        ++records;
-      if (records == 0)
+        {
+          const std::size_t t = pvd.find("timestep=\"", k);
+          times.push_back(t == std::string::npos ? std::nan("") : std::atof(pvd.c_str() + t + 10));
+        }
+      if (times.empty())
         throw std::runtime_error("points.pvd lists no output");
-      std::ostringstream group;
-      group << "output_" << std::setw(4) << std::setfill('0') << records - 1;
-      b.band_group               = group.str();
-      const PointOutputStep step = read_point_output(directory + "/points.h5", b.band_group, field);
-      std::vector<double>   x, y;
+      const auto group_name = [](const std::size_t index) {
+        std::ostringstream group;
+        group << "output_" << std::setw(4) << std::setfill('0') << index;
+        return group.str();
+      };
+      b.band_group         = group_name(times.size() - 1);
+      PointOutputStep step = read_point_output(directory + "/points.h5", b.band_group, field);
+      // the peak's output, when it is not the last: the pvd writes the time with 12 digits
+      if (const StepRecord *peak = peak_record(summary))
+        {
+          const double t_peak = peak->stage + peak->lambda;
+          for (std::size_t i = 0; i + 1 < times.size(); ++i)
+            if (std::abs(times[i] - t_peak) <= 1e-9 * std::max(1., std::abs(t_peak)))
+              {
+                b.band_reference_group = group_name(i);
+                const PointOutputStep ref =
+                    read_point_output(directory + "/points.h5", b.band_reference_group, field);
+                if (ref.values.size() != step.values.size())
+                  throw std::runtime_error(b.band_reference_group + " has " +
+                                           std::to_string(ref.values.size()) + " points, " +
+                                           b.band_group + " " + std::to_string(step.values.size()));
+                for (std::size_t k = 0; k < step.values.size(); ++k)
+                  step.values[k] -= ref.values[k];
+              }
+        }
+      std::vector<double> x, y;
       for (std::size_t i = 0; i + 1 < step.coordinates.size(); i += 2)
         {
           x.push_back(step.coordinates[i]);
@@ -49,6 +86,7 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
       for (std::size_t k; !directory.empty() && (k = what.find(directory)) != std::string::npos;)
         what.replace(k, directory.size(), "<output directory>");
       b.band.reset();
+      b.band_reference_group.clear();
       b.band_reason = "no per-point field measured: " + what;
     }
   return b;
@@ -162,12 +200,8 @@ void write_summary_json(const std::string      &filename,
     {
       // biaxial test: the peak of the platen reaction in the last (axial) stage and the shear
       // band of the per-point field (fem/band_analysis.h); null when not measurable
-      const StepRecord *peak = nullptr;
-      for (const StepRecord &r : s.steps)
-        if (r.stage == s.steps.back().stage &&
-            (!peak || std::abs(r.reaction_force) > std::abs(peak->reaction_force)))
-          peak = &r;
-      const auto number_or_null = [&j](const char *key, const bool known, const double x) {
+      const StepRecord *peak           = peak_record(s);
+      const auto        number_or_null = [&j](const char *key, const bool known, const double x) {
         j.key(key);
         if (known && std::isfinite(x))
           j.value(x);
@@ -199,6 +233,8 @@ void write_summary_json(const std::string      &filename,
       number_or_null("band_field_max", b.has_value(), b ? b->maximum : 0.);
       j.field("band_field", biaxial->band_field);
       j.field("band_output", biaxial->band_group);
+      j.key("band_reference_output");
+      biaxial->band_reference_group.empty() ? j.null() : j.value(biaxial->band_reference_group);
       j.field("band_reason", b ? b->reason : biaxial->band_reason);
     }
   j.field("peak_rss_MiB", s.peak_rss_mib);

@@ -17,20 +17,32 @@ struct BiaxialSummary
   /// The band in `band_field` at the output step `band_group`; empty when not measured (the
   /// keys are then null and `band_reason` says why).
   std::optional<BandMeasurement> band;
-  std::string                    band_field;  ///< the per-point field analysed
-  std::string                    band_group;  ///< its output step (points.h5 group)
-  std::string                    band_reason; ///< why no band was measured
+  std::string                    band_field; ///< the per-point field analysed
+  std::string                    band_group; ///< its output step (points.h5 group)
+  /// The output step whose field is subtracted (the peak's): the band is measured in what
+  /// accumulated after the peak. Empty: in the field itself (no output after the peak).
+  std::string band_reference_group;
+  std::string band_reason; ///< why no band was measured
 };
 
+/// The record of largest |reaction| in the last stage of `summary` (the peak of a
+/// displacement-controlled test), nullptr when the run has no step.
+const StepRecord *peak_record(const RunSummary &summary);
+
 /**
- * The BiaxialSummary of a run whose output directory is `directory`: height H, and the band
- * of the per-point field `field` at the run's last point output (the last record of
- * points.pvd, the group of that index in points.h5). Without per-point output or without
- * that field, `band` is empty and `band_reason` says why. Never throws for missing files.
+ * The BiaxialSummary of the run `summary` whose output directory is `directory`: height H,
+ * and the band of the per-point field `field` at the run's last point output (the last record
+ * of points.pvd, the group of that index in points.h5). When an earlier output is that of the
+ * peak (peak_record(), matched by its time stage + λ), the band is measured in the field's
+ * change since the peak (the band is where the deformation goes after the peak; before it,
+ * the whole specimen hardens), otherwise in the field itself. Without per-point output or
+ * without that field, `band` is empty and `band_reason` says why. Never throws for missing
+ * files.
  */
 BiaxialSummary biaxial_summary(const std::string         &directory,
                                double                     height,
                                const std::string         &field,
+                               const RunSummary          &summary,
                                const BandAnalysisOptions &options = BandAnalysisOptions());
 
 /**
@@ -39,7 +51,8 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
  * the last stage, as in load_displacement.csv), `peak_step` (1-based accepted step),
  * `peak_axial_strain`, `post_peak_drop` (1 − |R_last| / |R_peak|), `band_detected`,
  * `band_angle_deg`, `band_width_m`, `band_center_x_m`, `band_center_y_m`, `band_field`,
- * `band_output`, `band_reason`: null when not measurable, never NaN.
+ * `band_output`, `band_reference_output` (the output subtracted, null: none), `band_reason`:
+ * null when not measurable, never NaN.
  */
 void write_summary_json(const std::string      &filename,
                         const RunSummary       &summary,

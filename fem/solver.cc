@@ -131,7 +131,13 @@ void QuasiStaticSolver::Impl::setup()
   DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
 
   TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-  DoFTools::make_sparsity_pattern(dof_handler, sp);
+  // the couplings that tie conditions add (a tied dof's row goes to its master's)
+  AffineConstraints<double> ties;
+  ties.reinit(relevant);
+  for (const Stage &stage : programme.stages)
+    add_ties(stage, ties);
+  ties.close();
+  DoFTools::make_sparsity_pattern(dof_handler, sp, ties, true);
   sp.compress();
   matrix.reinit(sp);
 
@@ -288,8 +294,47 @@ AffineConstraints<double> QuasiStaticSolver::Impl::make_constraints(const Stage 
           c,
           ComponentMask(std::vector<bool>{d.constrain_x, d.constrain_y}));
     }
+  add_ties(stage, c);
   c.close();
   return c;
+}
+
+void QuasiStaticSolver::Impl::add_ties(const Stage &stage, AffineConstraints<double> &c) const
+{
+  for (const TieCondition &t : stage.ties)
+    {
+      // the master's dof, known to the ranks whose cells touch the vertex: the smallest index
+      // over the ranks (all of them agree)
+      const double            tol    = 1e-10 * std::max(1., t.master.norm());
+      types::global_dof_index master = numbers::invalid_dof_index;
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (!cell->is_artificial())
+          for (const auto v : cell->vertex_indices())
+            if (cell->vertex(v).distance(t.master) < tol)
+              master = std::min(master, cell->vertex_dof_index(v, t.component));
+      master = Utilities::MPI::min(master, comm);
+      if (master == numbers::invalid_dof_index)
+        throw std::invalid_argument("tie condition: no vertex at (" + std::to_string(t.master[0]) +
+                                    ", " + std::to_string(t.master[1]) + ") m");
+      std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (!cell->is_artificial())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == t.boundary_id)
+              {
+                cell->face(f)->get_dof_indices(face_dofs);
+                for (unsigned int i = 0; i < face_dofs.size(); ++i)
+                  {
+                    const auto dof = face_dofs[i];
+                    if (fe.face_system_to_component_index(i).first == t.component &&
+                        dof != master && !c.is_constrained(dof) && relevant.is_element(dof))
+                      {
+                        c.add_line(dof);
+                        c.add_entry(dof, master, 1.);
+                      }
+                  }
+              }
+    }
 }
 
 void QuasiStaticSolver::Impl::assemble(const bool                       with_matrix,

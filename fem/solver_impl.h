@@ -108,6 +108,8 @@ public:
   void create_point_materials();
   AffineConstraints<double>
   make_constraints(const Stage &stage, double l0, double l1, bool homogeneous) const;
+  /// Adds the tie conditions of `stage` (TieCondition) to `c`; collective over the ranks.
+  void add_ties(const Stage &stage, dealii::AffineConstraints<double> &c) const;
   MaterialStatus
                evaluate_materials(StepRecord &record, std::string &message, unsigned int &changes);
   void         assemble(bool                             with_matrix,

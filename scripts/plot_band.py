@@ -6,7 +6,9 @@ DEM RVE material, fem/point_output.cc) and writes
   DIR/band_load_displacement.png  platen force [kN/m] (compression positive) versus platen
                                   displacement [mm], the peak of summary.json marked;
   DIR/band_fields_last.png        maps (tricontour of the quadrature points, points
-                                  dotted) of shear_strain, p, q, void_ratio and
+                                  dotted) of the shear strain accumulated since the peak
+                                  (the field the band is measured in, when the run went
+                                  past its peak), shear_strain, p, q, void_ratio and
                                   sliding_fraction at the last output, with the measured
                                   band axis (band_angle_deg through band_center_*) and its
                                   width drawn when a band was detected;
@@ -38,7 +40,8 @@ import matplotlib.tri as mtri  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_fedem  # noqa: E402
 
-FIELDS = [("shear_strain", "shear strain [-]", 1.0),
+FIELDS = [("shear_strain_since_peak", "shear strain since the peak [-]", 1.0),
+          ("shear_strain", "shear strain [-]", 1.0),
           ("p", "p [kPa]", 1e-3),
           ("q", "q [kPa]", 1e-3),
           ("void_ratio", "void ratio e [-]", 1.0),
@@ -166,6 +169,9 @@ def main():
         groups = sorted(g for g in h5.keys() if g.startswith("output_"))
         last = summary.get("band_output") or groups[-1]
         xy, values = read_group(h5, last)
+        reference = summary.get("band_reference_output")
+        if reference and reference in h5 and "shear_strain" in values:
+            values["shear_strain_since_peak"] = values["shear_strain"] - h5[reference]["shear_strain"][()]
         strain = -float(summary["boundary_displacement_m"]) / summary_height(summary)
         wrote.append(plot_fields(directory, summary, xy, values,
                                  "last output (%s, axial strain %.2f %%)" % (last, 100 * strain),

@@ -135,12 +135,14 @@ int run_command(const std::vector<std::string> &args)
             parameters.settings.output_directory + "/pq_path.csv", parameters, programme, summary);
       // last: a summary.json says that every other output of the run is complete
       const std::string json = parameters.settings.output_directory + "/summary.json";
-      // biaxial: the peak and the shear band of the accumulated shear strain (if the material
-      // writes it per point)
+      // biaxial: the peak and the shear band of the shear strain accumulated since the peak
+      // (if the material writes it per point)
       std::optional<fem::BiaxialSummary> biaxial;
       if (parameters.problem == "biaxial")
-        biaxial = fem::biaxial_summary(
-            parameters.settings.output_directory, parameters.biaxial.height, "shear_strain");
+        biaxial = fem::biaxial_summary(parameters.settings.output_directory,
+                                       parameters.biaxial.height,
+                                       "shear_strain",
+                                       summary);
       fem::write_summary_json(json,
                               summary,
                               material->name(),

@@ -87,6 +87,9 @@ TEST(CouplingParameters, DefaultsAreTheMaterialDefaults)
   EXPECT_EQ(s.preparation.grain_size, 0.01);
   EXPECT_EQ(s.preparation.pressure, 160e3);
   EXPECT_EQ(s.preparation.seed_policy, coupling::SeedPolicy::shared_template);
+  EXPECT_EQ(s.preparation.preparation_friction,
+            dem::PeriodicPreparationParameters().preparation_friction);
+  EXPECT_EQ(coupling::rve_preparation_parameters(s.preparation).preparation_friction, 0.25);
   EXPECT_EQ(s.material.strain_rate, d.strain_rate);
   EXPECT_EQ(s.material.minimum_ramp_time, d.minimum_ramp_time);
   EXPECT_DOUBLE_EQ(s.material.relaxation.stress_scale, 16.0) << "1e-4 of 160 kPa";
@@ -110,7 +113,10 @@ TEST(CouplingParameters, EveryEntryIsRead)
                                         "set Check interval = 20\nset Maximum steps = 1000\n"
                                         "set Tangent method = elastic\nset Probe scheme = central\n"
                                         "set Probe size = 1e-4\n"
-                                        "set Initial stress tolerance = 0.05\n",
+                                        "set Initial stress tolerance = 0.05\n"
+                                        "set Preparation friction = 0.1\n"
+                                        "set Weak zone = 0, 0.01, 0.02, 0.03\n"
+                                        "set Weak zone friction = 0.05\n",
                                         50e3);
   EXPECT_EQ(s.preparation.cells, 7);
   EXPECT_EQ(s.preparation.grain_size, 0.02);
@@ -127,6 +133,16 @@ TEST(CouplingParameters, EveryEntryIsRead)
   EXPECT_EQ(s.material.probe_scheme, dem::ProbeScheme::central);
   EXPECT_EQ(s.material.probe_size, 1e-4);
   EXPECT_EQ(s.material.initial_stress_tolerance, 0.05);
+  EXPECT_EQ(s.preparation.preparation_friction, 0.1);
+  EXPECT_EQ(coupling::rve_preparation_parameters(s.preparation).preparation_friction, 0.1)
+      << "the preparation friction reaches the DEM preparation";
+  ASSERT_TRUE(s.weak_zone.has_value());
+  EXPECT_EQ(s.weak_zone->x0, 0.);
+  EXPECT_EQ(s.weak_zone->y0, 0.01);
+  EXPECT_EQ(s.weak_zone->x1, 0.02);
+  EXPECT_EQ(s.weak_zone->y1, 0.03);
+  EXPECT_EQ(s.weak_zone->friction, 0.05);
+  EXPECT_FALSE(setup("", 1e5).weak_zone.has_value()) << "no weak zone by default";
   EXPECT_EQ(setup("set Tangent method = condensed\n", 1e5).material.tangent_method,
             dem::TangentMethod::condensed);
 }
@@ -160,7 +176,15 @@ TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
       {"set Maximum steps = 0", "Maximum steps", "0", "1...2000000000"},
       {"set Tangent method = exact", "Tangent method", "exact", "probe|condensed|elastic"},
       {"set Probe scheme = backward", "Probe scheme", "backward", "forward|central"},
+      {"set Preparation friction = 0.3", "Preparation friction", "0.3", "0...0.25"},
   };
+  for (const char *zone : {"1, 2, 3", "0, 0, 0.01, x", "0.02, 0, 0.01, 0.03"})
+    {
+      const std::string m = rejection(prm(std::string("set Weak zone = ") + zone + "\n"));
+      ASSERT_FALSE(m.empty()) << zone << " was accepted";
+      expect_contains(m, "Weak zone");
+      expect_contains(m, zone);
+    }
   for (const Case &c : cases)
     {
       const std::string m = rejection(prm(c.line + "\n"));

@@ -419,10 +419,10 @@ TEST(CouplingSolver, PerPointSeedsDifferAndAreThreadIndependent)
   });
 
   const std::string cell = "0_0:";
-  const auto        a    = std::unique_ptr<DemRveMaterial>(
-      static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 0)).release()));
-  const auto b = std::unique_ptr<DemRveMaterial>(
-      static_cast<DemRveMaterial *>(base->clone_for_point(fem::point_key(cell, 1)).release()));
+  const auto        a    = std::unique_ptr<DemRveMaterial>(static_cast<DemRveMaterial *>(
+      base->clone_for_point(fem::point_key(cell, 0), dealii::Point<2>()).release()));
+  const auto        b    = std::unique_ptr<DemRveMaterial>(static_cast<DemRveMaterial *>(
+      base->clone_for_point(fem::point_key(cell, 1), dealii::Point<2>()).release()));
   std::printf("2 point preparations: %.2f s; e = %.6f / %.6f, sigma_xx = %.1f / %.1f Pa\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
               a->void_ratio(),
@@ -433,8 +433,9 @@ TEST(CouplingSolver, PerPointSeedsDifferAndAreThreadIndependent)
   EXPECT_NE(a->committed_stress()[0], b->committed_stress()[0]);
   // without a sampler clone_for_point is clone()
   const DemRveMaterial shared(sample());
-  EXPECT_EQ(static_cast<DemRveMaterial &>(*shared.clone_for_point(7)).void_ratio(),
-            shared.void_ratio());
+  EXPECT_EQ(
+      static_cast<DemRveMaterial &>(*shared.clone_for_point(7, dealii::Point<2>())).void_ratio(),
+      shared.void_ratio());
 
   fem::SolverSettings s = settings();
   s.stop_after_steps    = 1;

@@ -375,6 +375,42 @@ TEST(DemRveMaterial, WithParametersKeepsTheStateAndChangesTheRoute)
   EXPECT_THROW(a.with_parameters(accurate), dem::ParameterError);
 }
 
+// The weak zone (an imperfection of the BVP): a point inside the box gets the zone's contact
+// friction, a point outside keeps μ, and the zone's RVE is the weaker one: along the same
+// deviatoric strain it carries a smaller deviator q (MODEL.md §2: the Coulomb cone is
+// narrower). Its committed state at zero strain is the template's.
+TEST(DemRveMaterial, WeakZoneLowersTheFrictionOfThePointsInside)
+{
+  DemRveMaterial     base(sample());
+  coupling::WeakZone zone;
+  zone.x0 = 0.01, zone.y0 = 0.02, zone.x1 = 0.02, zone.y1 = 0.04, zone.friction = 0.05;
+  base.set_weak_zone(zone);
+  const auto at = [&base](const double x, const double y) {
+    return std::unique_ptr<DemRveMaterial>(
+        static_cast<DemRveMaterial *>(base.clone_for_point(1, dealii::Point<2>(x, y)).release()));
+  };
+  const auto inside = at(0.015, 0.03), edge = at(0.02, 0.04), outside = at(0.025, 0.03);
+  EXPECT_EQ(inside->friction(), 0.05);
+  EXPECT_EQ(edge->friction(), 0.05) << "the box's edges belong to it";
+  EXPECT_EQ(outside->friction(), dem::ContactParameters().friction);
+  EXPECT_EQ(inside->committed_stress(), base.committed_stress());
+  const Voigt shear = voigt(3e-3, -3e-3, 0.);
+  ASSERT_EQ(inside->evaluate(shear, TangentKind::none).status, MaterialStatus::ok);
+  ASSERT_EQ(outside->evaluate(shear, TangentKind::none).status, MaterialStatus::ok);
+  inside->commit();
+  outside->commit();
+  std::printf("q after a 0.3 %% shear: weak zone (mu 0.05) %.0f Pa, outside (mu 0.25) %.0f Pa\n",
+              inside->deviator(),
+              outside->deviator());
+  EXPECT_LT(inside->deviator(), 0.8 * outside->deviator());
+
+  zone.friction = 0.3;
+  EXPECT_THROW(base.set_weak_zone(zone), dem::ParameterError);
+  zone.friction = 0.1;
+  zone.x1       = zone.x0;
+  EXPECT_THROW(base.set_weak_zone(zone), dem::ParameterError);
+}
+
 // A checkpoint of an RVE restores bit-identically and writes no file in the temporary directory.
 TEST(DemRveMaterial, CheckpointRestoresBitIdentically)
 {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 using namespace fem;
@@ -78,3 +79,89 @@ TEST_P(PatchTest, LinearFieldIsExactOnDistortedMesh)
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, PatchTest, ::testing::Values(1u, 2u));
+
+namespace
+{
+/// A 1 m × 1 m elastic block under a horizontal body force b_x (λ-ramped), bottom fixed, top
+/// u_y = 0 and, with `top_x`: u_x = top_x prescribed uniformly, otherwise with `sledge` its
+/// u_x tied to the top-left corner's (TieCondition), otherwise u_x = 0. The reaction reported
+/// is the x-force on the top.
+LoadProgramme sheared_block(const bool sledge, const std::optional<double> top_x)
+{
+  LoadProgramme lp;
+  lp.name             = "sheared block";
+  lp.make_coarse_grid = [](dealii::Triangulation<2, 2> &tria) {
+    dealii::GridGenerator::subdivided_hyper_rectangle(
+        tria, {4, 5}, Point<2>(0., 0.), Point<2>(1., 1.), true);
+  };
+  lp.reaction_boundary  = 3;
+  lp.reaction_component = 0;
+  Stage st;
+  st.name = "shear";
+  st.dirichlet.push_back(
+      {2, std::nullopt, true, true, [](const Point<2> &, double) { return Tensor<1, 2>(); }});
+  const double ux = top_x.value_or(0.);
+  st.dirichlet.push_back(
+      {3, std::nullopt, !sledge || top_x.has_value(), true, [ux](const Point<2> &, double l) {
+         Tensor<1, 2> u;
+         u[0] = l * ux;
+         return u;
+       }});
+  if (sledge && !top_x)
+    st.ties.push_back({3, 0, Point<2>(0., 1.)});
+  st.body_force = [](const Point<2> &, double l) {
+    Tensor<1, 2> b;
+    b[0] = l * 1e5;
+    return b;
+  };
+  lp.stages.push_back(st);
+  return lp;
+}
+
+RunSummary run_block(const LoadProgramme &lp, const unsigned int degree, std::vector<double> *u)
+{
+  SolverSettings s;
+  s.degree        = degree;
+  s.verbose       = false;
+  s.linear_solver = LinearSolverType::direct;
+  std::ostringstream log;
+  QuasiStaticSolver solver(MPI_COMM_WORLD, s, lp, std::make_shared<LinearElastic>(100e6, 0.3), log);
+  const RunSummary  summary = solver.run();
+  if (u)
+    *u = solver.owned_solution();
+  return summary;
+}
+} // namespace
+
+// A platen on a sledge (TieCondition): the tied boundary translates as one rigid body with no
+// net force along the tie. Its displacement field must equal that of the same problem with
+// the sledge's displacement prescribed uniformly, whose reaction along x is then zero; a
+// fixed top instead carries part of the body force.
+TEST_P(PatchTest, SledgeTranslatesRigidlyWithoutForce)
+{
+  const unsigned int  degree = GetParam();
+  const double        total  = 1e5 * 1. * 1.; // b_x W H [N/m]
+  std::vector<double> tied, prescribed;
+  const RunSummary    sledge = run_block(sheared_block(true, std::nullopt), degree, &tied);
+  ASSERT_TRUE(sledge.ok) << sledge.status;
+  const double shift = sledge.steps.back().boundary_displacement;
+  EXPECT_GT(shift, 1e-4) << "the sledge did not move";
+  EXPECT_LT(std::abs(sledge.steps.back().reaction_force), 1e-9 * total)
+      << "net x-force on the sledge";
+  const RunSummary uniform = run_block(sheared_block(true, shift), degree, &prescribed);
+  ASSERT_TRUE(uniform.ok) << uniform.status;
+  ASSERT_EQ(tied.size(), prescribed.size());
+  double diff = 0., norm = 0.;
+  for (std::size_t i = 0; i < tied.size(); ++i)
+    {
+      diff = std::max(diff, std::abs(tied[i] - prescribed[i]));
+      norm = std::max(norm, std::abs(prescribed[i]));
+    }
+  EXPECT_LT(diff, 1e-10 * norm) << "the tied field is not the uniformly shifted one";
+  EXPECT_LT(std::abs(uniform.steps.back().reaction_force), 1e-8 * total)
+      << "the prescribed uniform shift needs a force: the sledge's shift is not force-free";
+  const RunSummary fixed = run_block(sheared_block(false, std::nullopt), degree, nullptr);
+  ASSERT_TRUE(fixed.ok) << fixed.status;
+  EXPECT_LT(fixed.steps.back().reaction_force, -0.1 * total)
+      << "a fixed top carries part of the body force";
+}
