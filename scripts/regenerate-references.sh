@@ -21,3 +21,4 @@ for example in biaxial_elastic biaxial_elastoplastic biaxial_hypoplastic footing
 done
 run tests/coupling/data/one_element_dem.prm tests/coupling/data/one_element_dem.summary.json
 run examples/coupling/biaxial_dem.prm tests/coupling/data/biaxial_dem.summary.json
+run tests/coupling/data/main_job_reduced.prm tests/coupling/data/main_job_reduced.summary.json

@@ -79,10 +79,25 @@ if(TARGET fedem)
   # the main job itself (examples/coupling/biaxial_dem.prm, README "Quick start"); its RVEs
   # are copies of one template and the mesh is homogeneous, so it localises nowhere: the onset
   # keys are compared as null
-  coupling_example(main_job ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_dem.prm
+  coupling_example(former_main_job ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_dem.prm
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_dem.summary.json 600
                    EXACT localization_onset_step negative_second_order_work_qps_per_step
                    CLOSE min_normalized_det_acoustic_per_step)
+  # the main job (examples/coupling/biaxial_band.prm, README "Quick start") reduced to 1 x 2
+  # elements, 8 RVEs of 100 grains from a pool of 4 templates, 2 steps: the peak and band keys
+  # exactly, the per-step localisation minimum within 1e-6
+  coupling_example(main_job ${CMAKE_CURRENT_SOURCE_DIR}/data/main_job_reduced.prm
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/main_job_reduced.summary.json 600
+                   EXACT localization_onset_step negative_second_order_work_qps_per_step
+                         peak_step band_detected band_reason rve_seed_policy
+                   CLOSE min_normalized_det_acoustic_per_step peak_reaction_force_N_per_m
+                         rve_dem_steps_per_step)
+  # ... and the reduced input follows the main job's (only the listed entries differ)
+  add_test(NAME coupling_main_job_reduced_follows_main_job
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_band_run.py reduced
+                   ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_band.prm
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/main_job_reduced.prm)
+  set_tests_properties(coupling_main_job_reduced_follows_main_job PROPERTIES LABELS unit TIMEOUT 30)
 endif()
 
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).

@@ -12,6 +12,10 @@ usage: check_band_run.py band FEDEM PRM OUT
   keys equal to the row of largest |reaction| of load_displacement.csv, peak_axial_strain
   = -u / H of that row, band_detected a boolean and the band numbers null exactly when it is
   false.
+usage: check_band_run.py reduced MAIN_PRM REDUCED_PRM
+  The reduced main job follows the main job: REDUCED_PRM sets exactly the entries of
+  MAIN_PRM (subsection and name), with the same values except those of REDUCED (the mesh,
+  the pool, the strain, the steps, the cache, the snapshots and the output directory).
 Exit 0 on success, 1 with a message on failure.
 """
 
@@ -140,7 +144,43 @@ def check_band(fedem, prm, out):
           "(%s)" % (forces[k], k + 1, strain, s["band_detected"], s["band_reason"] or "ok"))
 
 
+REDUCED = {("Geometry", "Cells x"), ("Geometry", "Cells y"), ("DEM RVE", "Template pool size"),
+           ("DEM RVE", "Template cache"), ("Loading", "Axial strain"), ("Loading", "Axial steps"),
+           ("Checkpoint and output", "Snapshot points"), ("Problem", "Output directory")}
+
+
+def entries(path):
+    """{(subsection path, entry): value} of the set lines of a .prm file, comments dropped."""
+    section, out = [], {}
+    for line in open(path):
+        line = line.split("#", 1)[0].strip()
+        if line.startswith("subsection "):
+            section.append(line[len("subsection "):].strip())
+        elif line == "end":
+            section.pop()
+        elif line.startswith("set "):
+            name, _, value = line[4:].partition("=")
+            out[("/".join(section), name.strip())] = value.strip()
+    return out
+
+
+def check_reduced(main_prm, reduced_prm):
+    a, b = entries(main_prm), entries(reduced_prm)
+    if set(a) != set(b):
+        fail("entries only in %s: %s; only in %s: %s" % (main_prm, sorted(set(a) - set(b)),
+                                                         reduced_prm, sorted(set(b) - set(a))))
+    differ = {k for k in a if a[k] != b[k]}
+    if not differ <= REDUCED:
+        fail("the reduced main job differs from the main job in %s" %
+             ", ".join("%s/%s: %r against %r" % (k[0], k[1], b[k], a[k]) for k in sorted(differ - REDUCED)))
+    print("check_band_run.py reduced: %d entries, %d reduced (%s)" %
+          (len(a), len(differ), ", ".join(sorted(k[1] for k in differ))))
+
+
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "reduced":
+        check_reduced(sys.argv[2], sys.argv[3])
+        return 0
     if len(sys.argv) != 5 or sys.argv[1] not in ("cache", "band"):
         print(__doc__, file=sys.stderr)
         return 2
