@@ -68,6 +68,7 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
                                            b.band_group + " " + std::to_string(step.values.size()));
                 for (std::size_t k = 0; k < step.values.size(); ++k)
                   step.values[k] -= ref.values[k];
+                break;
               }
         }
       std::vector<double> x, y;

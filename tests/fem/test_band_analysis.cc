@@ -1,12 +1,19 @@
 // Unit tests of the shear-band measurement (fem/band_analysis.h) on synthetic fields with a
 // known angle, width and position, and on fields without a band.
 #include "band_analysis.h"
+#include "hdf5_io.h"
+#include "run_summary.h"
+#include "util/atomic_file.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 
 using namespace fem;
 
@@ -153,4 +160,82 @@ TEST(BandAnalysis, RejectsVectorsOfDifferentLengths)
   const BandMeasurement nan = measure_band({0., 1., 2.}, {0., 1., 2.}, {1., NAN, 2.});
   EXPECT_FALSE(nan.detected);
   EXPECT_NE(nan.reason.find("non-finite"), std::string::npos);
+}
+
+// biaxial_summary() measures the band in what accumulated after the peak: synthetic outputs
+// 0..4 of a run whose platen force peaks at step 2. Before the peak the whole specimen
+// strains (a ramp in y, no band); after it a band at 60° collects most of the strain. The field at
+// the last output is dominated by the ramp (no band in it), its change since output 2 is
+// the band. Without a peak before the last output, the field itself is measured.
+TEST(BandAnalysis, BiaxialSummaryMeasuresTheBandSinceThePeak)
+{
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("fem_band_since_peak_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const double        W = 0.05, H = 0.1, angle = 60.;
+  const Field         grid = sample(20, 40, W, H, [](double, double) { return 0.; });
+  std::vector<double> xy;
+  for (std::size_t i = 0; i < grid.x.size(); ++i)
+    xy.insert(xy.end(), {grid.x[i], grid.y[i]});
+  std::ostringstream pvd;
+  pvd << "<VTKFile type=\"Collection\">\n<Collection>\n";
+  RunSummary   run;
+  const double forces[] = {-1., -2., -3., -2.8, -2.5};
+  for (unsigned int k = 0; k <= 4; ++k)
+    {
+      const double        lambda = 0.25 * k;
+      std::vector<double> v;
+      for (std::size_t i = 0; i < grid.x.size(); ++i)
+        {
+          const double ramp = 0.02 * std::min(k, 2u) * (1. + 2. * grid.y[i] / H);
+          // after the peak: 2e-3 per step everywhere, 1e-2 per step more in the band
+          const double after = k > 2 ? k - 2. : 0.;
+          const double band =
+              2e-3 * after + (std::abs(distance(grid.x[i], grid.y[i], 0.025, 0.05, angle)) < 0.005
+                                  ? 0.01 * after
+                                  : 0.);
+          v.push_back(ramp + band);
+        }
+      std::ostringstream group;
+      group << "output_000" << k;
+      append_point_output(
+          (dir / "points.h5").string(), group.str(), lambda, xy, {"shear_strain"}, v);
+      pvd << "<DataSet timestep=\"" << lambda << "\" group=\"\" part=\"0\" file=\"points_000" << k
+          << ".vtu\"/>\n";
+      if (k > 0)
+        {
+          StepRecord r;
+          r.stage          = 0;
+          r.lambda         = lambda;
+          r.reaction_force = forces[k];
+          run.steps.push_back(r);
+        }
+    }
+  pvd << "</Collection>\n</VTKFile>\n";
+  util::write_file_atomically((dir / "points.pvd").string(), pvd.str());
+
+  const BiaxialSummary b = biaxial_summary(dir.string(), H, "shear_strain", run);
+  ASSERT_TRUE(b.band.has_value()) << b.band_reason;
+  EXPECT_EQ(b.band_group, "output_0004");
+  EXPECT_EQ(b.band_reference_group, "output_0002") << "the peak is step 2";
+  ASSERT_TRUE(b.band->detected) << b.band->reason;
+  EXPECT_LT(angle_error(b.band->angle_deg, angle), 3.) << b.band->angle_deg;
+  EXPECT_FALSE(
+      measure_band(
+          grid.x,
+          grid.y,
+          read_point_output((dir / "points.h5").string(), "output_0004", "shear_strain").values)
+          .detected)
+      << "the last field itself has no detectable band: only its change since the peak has";
+
+  // the peak at the last step: no reference, the field itself
+  for (std::size_t k = 0; k < run.steps.size(); ++k)
+    run.steps[k].reaction_force = -1. - static_cast<double>(k);
+  const BiaxialSummary last = biaxial_summary(dir.string(), H, "shear_strain", run);
+  EXPECT_TRUE(last.band_reference_group.empty());
+  ASSERT_TRUE(last.band.has_value());
+  EXPECT_FALSE(last.band->detected);
+  fs::remove_all(dir);
 }

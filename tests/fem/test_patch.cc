@@ -2,6 +2,7 @@
 // on a distorted mesh (nodal values to round-off, constant stress).
 #include "linear_elastic.h"
 #include "load_programme.h"
+#include "sheared_block.h"
 #include "solver.h"
 
 #include <deal.II/grid/grid_generator.h>
@@ -82,42 +83,6 @@ INSTANTIATE_TEST_SUITE_P(Degrees, PatchTest, ::testing::Values(1u, 2u));
 
 namespace
 {
-/// A 1 m × 1 m elastic block under a horizontal body force b_x (λ-ramped), bottom fixed, top
-/// u_y = 0 and, with `top_x`: u_x = top_x prescribed uniformly, otherwise with `sledge` its
-/// u_x tied to the top-left corner's (TieCondition), otherwise u_x = 0. The reaction reported
-/// is the x-force on the top.
-LoadProgramme sheared_block(const bool sledge, const std::optional<double> top_x)
-{
-  LoadProgramme lp;
-  lp.name             = "sheared block";
-  lp.make_coarse_grid = [](dealii::Triangulation<2, 2> &tria) {
-    dealii::GridGenerator::subdivided_hyper_rectangle(
-        tria, {4, 5}, Point<2>(0., 0.), Point<2>(1., 1.), true);
-  };
-  lp.reaction_boundary  = 3;
-  lp.reaction_component = 0;
-  Stage st;
-  st.name = "shear";
-  st.dirichlet.push_back(
-      {2, std::nullopt, true, true, [](const Point<2> &, double) { return Tensor<1, 2>(); }});
-  const double ux = top_x.value_or(0.);
-  st.dirichlet.push_back(
-      {3, std::nullopt, !sledge || top_x.has_value(), true, [ux](const Point<2> &, double l) {
-         Tensor<1, 2> u;
-         u[0] = l * ux;
-         return u;
-       }});
-  if (sledge && !top_x)
-    st.ties.push_back({3, 0, Point<2>(0., 1.)});
-  st.body_force = [](const Point<2> &, double l) {
-    Tensor<1, 2> b;
-    b[0] = l * 1e5;
-    return b;
-  };
-  lp.stages.push_back(st);
-  return lp;
-}
-
 RunSummary run_block(const LoadProgramme &lp, const unsigned int degree, std::vector<double> *u)
 {
   SolverSettings s;

@@ -8,6 +8,7 @@
 #include "linear_elastic.h"
 #include "load_programme.h"
 #include "response_table.h"
+#include "sheared_block.h"
 #include "solver.h"
 
 #include <deal.II/base/mpi.h>
@@ -80,6 +81,40 @@ void compare(const std::shared_ptr<const Material> &m,
 TEST(RankAgreement, LinearElastic)
 {
   compare(std::make_shared<LinearElastic>(100e6, 0.2), true, true, "linear elastic, rough platens");
+}
+
+// The sledge's tie (TieCondition) on 2 ranks: its master dof is found on the ranks that hold
+// the top-left corner and shared with the others; the sheared block (sheared_block.h) gives
+// the same reaction-free shift and solution norm as on one rank.
+TEST(RankAgreement, SledgeTie)
+{
+  ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u)
+      << "RankAgreement needs mpirun -np 2";
+  const auto run = [](MPI_Comm comm) {
+    SolverSettings s;
+    s.degree  = 2;
+    s.verbose = false;
+    std::ostringstream log;
+    QuasiStaticSolver  solver(comm,
+                             s,
+                             sheared_block(true, std::nullopt),
+                             std::make_shared<LinearElastic>(100e6, 0.3),
+                             log);
+    const RunSummary   summary = solver.run();
+    EXPECT_TRUE(summary.ok) << summary.status;
+    return std::vector<double>{summary.steps.back().boundary_displacement,
+                               summary.steps.back().reaction_force,
+                               summary.solution_l2_norm};
+  };
+  const std::vector<double> world = run(MPI_COMM_WORLD);
+  std::vector<double>       serial(world.size(), 0.);
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    serial = run(MPI_COMM_SELF);
+  MPI_Bcast(serial.data(), serial.size(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  EXPECT_GT(serial[0], 1e-4) << "the sledge moves";
+  EXPECT_NEAR(world[0], serial[0], 1e-10 * serial[0]) << "the sledge's shift";
+  EXPECT_NEAR(world[1], 0., 1e-8 * 1e5) << "no x-force on the sledge on 2 ranks";
+  EXPECT_NEAR(world[2], serial[2], 1e-10 * serial[2]) << "|u|";
 }
 
 TEST(RankAgreement, Elastoplastic)
