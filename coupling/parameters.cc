@@ -25,6 +25,38 @@ using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
 
+const char *to_string(const SeedPolicy policy)
+{
+  switch (policy)
+    {
+    case SeedPolicy::per_point:
+      return "per point";
+    case SeedPolicy::template_pool:
+      return "template pool";
+    case SeedPolicy::shared_template:
+      break;
+    }
+  return "shared template";
+}
+
+namespace
+{
+/// Reads all of `text` as one number (surrounding blanks allowed); false when it is not one.
+bool parse_number(const std::string &text, double &value)
+{
+  std::size_t end = 0;
+  try
+    {
+      value = std::stod(text, &end);
+    }
+  catch (const std::exception &)
+    {
+      return false;
+    }
+  return text.find_first_not_of(" \t", end) == std::string::npos;
+}
+} // namespace
+
 void RvePreparationParameters::validate() const
 {
   dem::check_range("cells", cells, 3, 100);
@@ -222,17 +254,8 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       std::string         item;
       while (std::getline(in, item, ','))
         {
-          std::size_t end = 0;
-          double      x   = 0;
-          try
-            {
-              x = std::stod(item, &end);
-            }
-          catch (const std::exception &)
-            {
-              end = 0;
-            }
-          if (end == 0 || item.find_first_not_of(" \t", end) != std::string::npos)
+          double x = 0;
+          if (!parse_number(item, x))
             {
               v.clear();
               break;
@@ -269,16 +292,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
         const std::string text = prm.get(entry);
         if (text.find_first_not_of(" \t") == std::string::npos)
           return;
-        std::size_t end = 0;
-        try
-          {
-            value = std::stod(text, &end);
-          }
-        catch (const std::exception &)
-          {
-            end = 0;
-          }
-        if (end == 0 || text.find_first_not_of(" \t", end) != std::string::npos)
+        if (!parse_number(text, value))
           throw dem::ParameterError(std::string("DEM RVE/") + entry + " = '" + text +
                                     "' is not a number");
         override = true;
@@ -493,11 +507,10 @@ public:
           templates ? templates->prototype : prepare_rve_template(s.preparation);
       auto material = std::make_shared<DemRveMaterial>(sample, s.material);
       material->set_seed(s.preparation.seed,
-                         s.preparation.seed_policy == SeedPolicy::per_point ? "per point"
-                         : s.preparation.seed_policy == SeedPolicy::template_pool
-                             ? "template pool of " +
-                                   std::to_string(s.preparation.template_pool_size)
-                             : "shared template");
+                         std::string(to_string(s.preparation.seed_policy)) +
+                             (s.preparation.seed_policy == SeedPolicy::template_pool
+                                  ? " of " + std::to_string(s.preparation.template_pool_size)
+                                  : ""));
       if (templates && s.preparation.seed_policy == SeedPolicy::template_pool)
         material->set_point_sampler(pool_sampler(std::move(templates->pool)));
       else if (s.preparation.seed_policy != SeedPolicy::shared_template)

@@ -28,6 +28,9 @@ enum class SeedPolicy
   template_pool
 };
 
+/// The entry text of a seed policy ("shared template", "per point", "template pool").
+const char *to_string(SeedPolicy policy);
+
 /// Preparation of the RVE template by the periodic route of MODEL.md §5 (plain struct).
 struct RvePreparationParameters
 {

@@ -20,20 +20,6 @@ namespace
 /// Version of the cache layout; a change of the bytes of a template increments it.
 constexpr int cache_format = 1;
 
-const char *policy_name(const SeedPolicy s)
-{
-  switch (s)
-    {
-    case SeedPolicy::per_point:
-      return "per point";
-    case SeedPolicy::template_pool:
-      return "template pool";
-    case SeedPolicy::shared_template:
-      break;
-    }
-  return "shared template";
-}
-
 /// The first line where two headers differ, as "'mine' (file: 'theirs')".
 std::string first_difference(const std::string &mine, const std::string &theirs)
 {
@@ -114,7 +100,7 @@ std::string template_cache_header(const RvePreparationParameters &p)
     << "cells " << p.cells << '\n'
     << "grain_size " << p.grain_size << '\n'
     << "seed " << p.seed << '\n'
-    << "seed_policy " << policy_name(p.seed_policy) << '\n'
+    << "seed_policy " << to_string(p.seed_policy) << '\n'
     << "pool_size " << (p.seed_policy == SeedPolicy::template_pool ? p.template_pool_size : 0)
     << '\n'
     << "pressure " << p.pressure << '\n'
