@@ -5,6 +5,7 @@
 #include <deal.II/base/utilities.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <cmath>
 #include <cstring>
 #include <iomanip>
 #include <limits>
@@ -184,11 +185,16 @@ void QuasiStaticSolver::Impl::write_on_root(const std::function<void()> &write)
 void QuasiStaticSolver::Impl::step_indicators(StepRecord &record) const
 {
   // the local minimum as (value, x, y, angle, index); ties go to the smaller (x, y), so that
-  // the point does not depend on how the points are distributed over ranks
+  // the point does not depend on how the points are distributed over ranks. The value
+  // (normalised to [-1, 1]) is compared rounded to 1e-10: points that are mirror images of
+  // each other differ in the last digits only, by an amount that changes with the libraries'
+  // rounding, and must tie
   std::vector<double> mine{std::numeric_limits<double>::infinity(), 0., 0., 0., 0.};
   unsigned int        neg    = 0;
   const auto          before = [](const std::vector<double> &a, const std::vector<double> &b) {
-    return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+    const auto rounded = [](const double v) { return std::isfinite(v) ? std::round(v * 1e10) : v; };
+    const double ra = rounded(a[0]), rb = rounded(b[0]);
+    return std::tie(ra, a[1], a[2]) < std::tie(rb, b[1], b[2]);
   };
   for (std::size_t i = 0; i < qps.size(); ++i)
     {

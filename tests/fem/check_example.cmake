@@ -1,7 +1,8 @@
 # Runs an example .prm with its output redirected to OUT and compares its
 # summary.json with a committed reference: status, n_dofs and n_steps exactly,
 # the final reaction force within RTOL relative; optionally the keys of EXACT as
-# written (numbers, arrays) and the numbers or number arrays of CLOSE each within RTOL.
+# written (numbers, arrays) and the numbers, number arrays or objects of CLOSE each within RTOL
+# (an object member by member; a null or text as written).
 # Usage: cmake -DFEDEM=... -DPRM=... -DOUT=dir -DREFERENCE=file.json -DRTOL=1e-6
 #              [-DEXACT="k1;k2"] [-DCLOSE="k3;k4"] -P check_example.cmake
 file(REMOVE_RECURSE ${OUT})
@@ -44,10 +45,33 @@ foreach(key ${CLOSE})
       string(JSON w GET "${want}" ${key} ${i})
       check_close("${key}[${i}]" "${g}" "${w}")
     endforeach()
+  elseif(type STREQUAL "OBJECT")
+    # every member of the reference's object: numbers within RTOL (an integer such as a
+    # point index, at RTOL = 1e-6 and below 1e6, exactly), anything else as written
+    string(JSON n LENGTH "${want}" ${key})
+    math(EXPR last "${n} - 1")
+    foreach(i RANGE ${last})
+      string(JSON member MEMBER "${want}" ${key} ${i})
+      string(JSON w GET "${want}" ${key} ${member})
+      string(JSON g ERROR_VARIABLE missing GET "${got}" ${key} ${member})
+      if(missing)
+        message(FATAL_ERROR "${key}.${member}: missing (reference ${w})")
+      endif()
+      string(JSON mtype TYPE "${want}" ${key} ${member})
+      if(mtype STREQUAL "NUMBER")
+        check_close("${key}.${member}" "${g}" "${w}")
+      elseif(NOT g STREQUAL w)
+        message(FATAL_ERROR "${key}.${member}: got ${g}, reference ${w}")
+      endif()
+    endforeach()
   else()
     string(JSON g GET "${got}" ${key})
     string(JSON w GET "${want}" ${key})
-    check_close(${key} "${g}" "${w}")
+    if(type STREQUAL "NUMBER")
+      check_close(${key} "${g}" "${w}")
+    elseif(NOT g STREQUAL w)
+      message(FATAL_ERROR "${key}: got ${g}, reference ${w}")
+    endif()
   endif()
 endforeach()
 message(STATUS "${PRM}: reaction ${g} N/m (reference ${w})")
