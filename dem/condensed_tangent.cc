@@ -127,23 +127,26 @@ ContactNetwork linearise_contacts(const Assembly &a, const Mat2 &cell_strain)
       const double len       = c.contact_line.norm();
       if (c.n_crossings == 2 && len > 1e-9 * (a.grain(i).radius + a.grain(j).radius))
         {
-          const Vec2 shift_j = xj - a.position(j);
+          // choice: the vertices of the current state, not those of the last force
+          // evaluation (the predicted state, which a state file does not store), so that the
+          // tangent of a restored state is that of the state before it was saved, bit for bit
+          const std::vector<Vec2> wi = a.vertices(i), wj = a.vertices(j);
+          const Vec2              shift_j = xj - a.position(j);
           for (int k = 0; k < 2; ++k)
             {
               const Vec2 x        = c.chord_midpoint + (k == 0 ? -0.5 : 0.5) * c.contact_line;
               l.crossing_arm_i[k] = x - xi;
               l.crossing_arm_j[k] = x - xj;
-              l.edge_i[k] = nearest_edge(a.predicted_vertices(i), a.n_vertices(i), Vec2::Zero(), x);
-              l.edge_j[k] = nearest_edge(a.predicted_vertices(j), a.n_vertices(j), shift_j, x);
+              l.edge_i[k]         = nearest_edge(wi.data(), a.n_vertices(i), Vec2::Zero(), x);
+              l.edge_j[k]         = nearest_edge(wj.data(), a.n_vertices(j), shift_j, x);
             }
           l.frame_data = true;
           // The overlap again, for the cap R_i of i beyond the chord.
           std::array<Vec2, max_polygon_vertices> vj;
           for (int k = 0; k < a.n_vertices(j); ++k)
-            vj[k] = a.predicted_vertices(j)[k] + shift_j;
+            vj[k] = wj[k] + shift_j;
           ConvexOverlap ov;
-          if (intersect_convex(
-                  a.predicted_vertices(i), a.n_vertices(i), vj.data(), a.n_vertices(j), ov) &&
+          if (intersect_convex(wi.data(), a.n_vertices(i), vj.data(), a.n_vertices(j), ov) &&
               ov.n_crossings == 2 && ov.area > 0)
             {
               // The i-owned edges form one chain between the crossings; with the chord it

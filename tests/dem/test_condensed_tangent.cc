@@ -5,6 +5,7 @@
 #include "dem/condensed_tangent.h"
 
 #include "dem/sample_preparation.h"
+#include "dem/state_io.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -318,9 +319,15 @@ TEST(CondensedTangent, AgreesWithProbeOnPreparedSample)
     c = condensed_tangent(elastic_state);
   const double t_condensed = seconds_since(t0) / repeat;
   ASSERT_TRUE(c.ok) << c.message;
-  // Deterministic: a clone gives the same bits.
+  // Deterministic: a clone gives the same bits, and so does the state read back from its
+  // state-file bytes (which do not hold the predicted vertices of the last force evaluation:
+  // the condensation uses the current vertices; with the predicted ones the tangent of a
+  // template read from a cache differed from the prepared one's in the 14th digit)
   const PeriodicRveState clone = elastic_state;
   EXPECT_EQ(condensed_tangent(clone).tangent, c.tangent);
+  PeriodicRveState restored = elastic_state;
+  restored.assembly         = load_state_bytes(save_state_bytes(elastic_state.assembly));
+  EXPECT_EQ(condensed_tangent(restored).tangent, c.tangent) << "after a state-file round trip";
 
   // elastic_rve_tangent with the condensed method: this condensation, without a DEM step
   RveUpdateParameters pc = p;
