@@ -216,6 +216,15 @@ bool DemRveMaterial::committed_tangent(const fem::TangentKind kind, fem::Materia
   return true;
 }
 
+bool DemRveMaterial::elastic_tangent(fem::MaterialResponse &response)
+{
+  const long before = last_total_steps_;
+  const bool ok     = committed_tangent(fem::TangentKind::elastic, response);
+  statistics_.work_units += static_cast<unsigned long long>(last_total_steps_ - before);
+  last_total_steps_ = before;
+  return ok;
+}
+
 fem::MaterialResponse DemRveMaterial::evaluate_committed(const fem::TangentKind kind)
 {
   fem::MaterialResponse response;

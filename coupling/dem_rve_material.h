@@ -206,6 +206,12 @@ public:
   double deviator() const;         ///< q = −(σ_yy − σ_xx)/2 (1 = axial = y) [Pa]
   const dem::Assembly &committed_assembly() const { return committed_.assembly; }
 
+  /// The μ = ∞ tangent of the committed state in `response.tangent` (cached per committed
+  /// state; no DEM step with the condensed tangent method, probes otherwise, counted in
+  /// statistics()); false with the status, residual and message of `response` set when a
+  /// probe fails.
+  bool elastic_tangent(fem::MaterialResponse &response);
+
   /// Ramp and relaxation steps of the trial state of the last evaluate() (probes excluded).
   long last_relaxation_steps() const { return last_relaxation_steps_; }
   /// All DEM steps of the last evaluate(), probes included.

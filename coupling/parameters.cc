@@ -233,6 +233,62 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "the relaxation noise is measured on about one point in this many per step "
                     "(1 = every point) [-].");
   prm.leave_subsection();
+
+  const AdaptivityParameters a;
+  prm.enter_subsection("Adaptivity");
+  prm.declare_entry("Model",
+                    "dem",
+                    Selection("dem|adaptive"),
+                    "dem: every quadrature point runs its DEM RVE in every evaluation. "
+                    "adaptive: a point runs an elastic surrogate (its RVE's mu = infinity "
+                    "tangent) inside its measured elastic domain and its DEM elsewhere, with "
+                    "an audit (coupling/README.md, 'Adaptive model choice').");
+  prm.declare_entry("Tolerance",
+                    str(a.tolerance),
+                    Double(0., 1e3),
+                    "Error tolerance of the surrogate, as a fraction of the point's stress "
+                    "change since its last DEM state [-]: the audit's limit; half of it is "
+                    "the elastic-predictor error of a DEM step below which the point may "
+                    "leave the DEM. Must be > 0.");
+  prm.declare_entry("Stress floor",
+                    str(a.stress_floor),
+                    Double(0., 1.),
+                    "The floor of the error's scale |dsigma|, as a fraction of the point's "
+                    "pressure [-]: a point whose stress hardly changes is measured against "
+                    "this (the RVE's stress scatter). Must be > 0.");
+  prm.declare_entry("Audit fraction",
+                    str(a.audit_fraction),
+                    Double(0., 1.),
+                    "Fraction of the surrogate points also run through the DEM at the start "
+                    "of each load step [-].");
+  prm.declare_entry("Yield stress ratio",
+                    str(a.yield_stress_ratio),
+                    Double(0., 1e3),
+                    "q/p up to which a point whose DEM has not shown its yield is trusted to "
+                    "be elastic [-]; the point's DEM steps then set its own estimate.");
+  prm.declare_entry("Maximum skipped strain",
+                    str(a.maximum_skipped_strain),
+                    Double(0., 1.),
+                    "Largest strain (Voigt norm) a surrogate point may skip before it runs "
+                    "its DEM again [-]. Must be > 0.");
+  prm.declare_entry("Surrogate",
+                    to_string(a.surrogate),
+                    Selection("secant|elastic"),
+                    "The reduced model of a surrogate point. secant: its measured secant "
+                    "stiffness (the consistent tangent corrected by each DEM increment), held "
+                    "while the increment keeps the direction of its last DEM increment. "
+                    "elastic: its RVE's mu = infinity tangent, held while the stress ratio "
+                    "stays inside the point's yield estimate or falls.");
+  prm.declare_entry("Minimum direction cosine",
+                    str(a.minimum_direction_cosine),
+                    Double(-1., 1.),
+                    "Secant surrogate: the smallest cosine between a point's strain increment "
+                    "and its last DEM increment for which the surrogate holds [-].");
+  prm.declare_entry("Entry steps",
+                    std::to_string(a.entry_steps),
+                    Integer(1, 1000000),
+                    "Consecutive elastic DEM steps before a point may leave the DEM [-].");
+  prm.leave_subsection();
 }
 
 DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double preparation_pressure)
@@ -339,6 +395,32 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.material.noise_sample_interval =
       static_cast<unsigned int>(prm.get_integer("Noise sample interval"));
   s.material.initial_stress_tolerance = prm.get_double("Initial stress tolerance");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Adaptivity");
+  if (prm.get("Model") == "adaptive")
+    {
+      AdaptivityParameters a;
+      a.tolerance              = prm.get_double("Tolerance");
+      a.audit_fraction         = prm.get_double("Audit fraction");
+      a.stress_floor           = prm.get_double("Stress floor");
+      a.yield_stress_ratio     = prm.get_double("Yield stress ratio");
+      a.maximum_skipped_strain = prm.get_double("Maximum skipped strain");
+      a.entry_steps            = static_cast<unsigned int>(prm.get_integer("Entry steps"));
+      a.surrogate =
+          prm.get("Surrogate") == "elastic" ? SurrogateKind::elastic : SurrogateKind::secant;
+      a.minimum_direction_cosine = prm.get_double("Minimum direction cosine");
+      try
+        {
+          a.validate();
+        }
+      catch (const dem::ParameterError &e)
+        {
+          prm.leave_subsection();
+          throw std::runtime_error(std::string("subsection 'Adaptivity': ") + e.what());
+        }
+      s.adaptivity = a;
+    }
   prm.leave_subsection();
 
   s.preparation.seed_policy = policy == "per point"       ? SeedPolicy::per_point
@@ -516,14 +598,19 @@ public:
       else if (s.preparation.seed_policy != SeedPolicy::shared_template)
         material->set_point_sampler(point_sampler(s.preparation));
       material->set_weak_zone(s.weak_zone);
+      std::shared_ptr<const fem::Material> prototype = material;
+      if (s.adaptivity)
+        prototype = std::make_shared<AdaptiveRveMaterial>(
+            std::make_unique<DemRveMaterial>(*material), *s.adaptivity);
       const fem::Voigt sigma = material->committed_stress();
       *log << "DEM RVE template: " << sample.assembly.n_grains()
            << " grains, e = " << sample.void_ratio << ", coordination " << sample.coordination
            << ", " << sample.steps << " preparation steps, "
            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
            << " s; stress (" << sigma[0] << ", " << sigma[1] << ", " << sigma[2] << ") Pa; tangent "
-           << dem::to_string(s.material.tangent_method) << '\n';
-      return material;
+           << dem::to_string(s.material.tangent_method)
+           << (s.adaptivity ? "; adaptive model choice" : "") << '\n';
+      return prototype;
     };
   }
 

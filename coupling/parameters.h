@@ -3,6 +3,7 @@
 /// "DEM RVE" of a `fedem run` .prm file, the preparation of the RVE template and the
 /// fem::MaterialPlugin that makes `Material/Type = dem rve` available to fem.
 
+#include "adaptive_rve_material.h"
 #include "dem_rve_material.h"
 
 #include "dem/sample_preparation.h"
@@ -62,13 +63,15 @@ struct DemRveSetup
   std::string template_cache;
   /// The imperfection of entries 'Weak zone' and 'Weak zone friction'; none when empty.
   std::optional<WeakZone> weak_zone;
+  /// Subsection "Adaptivity" with Model = adaptive; none for Model = dem (the plain DEM RVE).
+  std::optional<AdaptivityParameters> adaptivity;
 };
 
-/// Declares subsection "DEM RVE" (defaults of MODEL.md and coupling/README.md, Patterns
-/// ranges, help strings).
+/// Declares subsections "DEM RVE" and "Adaptivity" (defaults of MODEL.md and coupling/README.md,
+/// Patterns ranges, help strings).
 void declare_dem_rve_parameters(dealii::ParameterHandler &prm);
 
-/// Reads subsection "DEM RVE"; the preparation pressure is `preparation_pressure`
+/// Reads subsections "DEM RVE" and "Adaptivity"; the preparation pressure is `preparation_pressure`
 /// (the problem's initial pressure). Throws std::runtime_error naming the entry, the value
 /// and the allowed range.
 DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double preparation_pressure);

@@ -65,6 +65,7 @@ void append_record(std::string &out, const StepRecord &r)
                          r.wall_time})
     append_bytes(out, x);
   append_bytes(out, r.material_work_units);
+  append_bytes(out, r.material_reduced_points);
   for (const unsigned int x : {r.linear_iterations,
                                r.n_assemblies,
                                r.n_solves,
@@ -94,6 +95,7 @@ StepRecord read_record(const std::string &in, std::size_t &k)
                     &r.wall_time})
     read_bytes(in, k, *x);
   read_bytes(in, k, r.material_work_units);
+  read_bytes(in, k, r.material_reduced_points);
   for (unsigned int *x : {&r.linear_iterations,
                           &r.n_assemblies,
                           &r.n_solves,
@@ -208,8 +210,9 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
         : settings.tangent == TangentKind::elastic ? "elastic"
                                                    : "consistent")
     << '\n'
-    << "layout 4\n"; // 2: step records carry their wall time and material work; 3: and the
-                     // localisation indicators of the step; 4: the header names the tangent
+    << "layout 5\n"; // 2: step records carry their wall time and material work; 3: and the
+                     // localisation indicators of the step; 4: the header names the tangent;
+                     // 5: step records carry the points of a reduced model
   return h.str();
 }
 

@@ -65,6 +65,12 @@ struct MaterialStatistics
   double             evaluation_time    = 0.; ///< wall time spent in evaluate() [s]
   double             slowest_evaluation = 0.; ///< longest single evaluate() [s]
   double             noise_level = 0.; ///< largest stress drift of evaluate(0) seen [Pa] (0: exact)
+  /// 1 when the committed state came from a reduced model of the law (e.g. an RVE's elastic
+  /// surrogate, coupling/adaptive_rve_material.h), else 0; summed: the points that ran it
+  unsigned long long reduced_points  = 0;
+  unsigned long long audits          = 0;  ///< reduced-model results checked against the full law
+  unsigned long long audit_failures  = 0;  ///< of those, the ones outside the law's tolerance
+  double             audit_max_error = 0.; ///< largest relative error an audit measured (max) [-]
 };
 
 /// The run totals the solver hands to Material::summary_entries(), over all points and ranks.
@@ -75,6 +81,8 @@ struct MaterialRunTotals
   double                          time        = 0.; ///< wall time of the material passes [s]
   MaterialStatistics              statistics; ///< of the points, summed (max for slowest and noise)
   std::vector<unsigned long long> step_work_units; ///< work_units of each accepted load step
+  /// reduced_points at the end of each accepted load step
+  std::vector<unsigned long long> step_reduced_points;
 };
 
 /// Entries a law adds to summary.json (Material::summary_entries): numbers, texts and lists

@@ -163,12 +163,20 @@ MaterialStatistics QuasiStaticSolver::Impl::material_totals() const
       total.evaluation_time += m.evaluation_time;
       total.slowest_evaluation = std::max(total.slowest_evaluation, m.slowest_evaluation);
       total.noise_level        = std::max(total.noise_level, m.noise_level);
+      total.reduced_points += m.reduced_points;
+      total.audits += m.audits;
+      total.audit_failures += m.audit_failures;
+      total.audit_max_error = std::max(total.audit_max_error, m.audit_max_error);
     }
   total.evaluations        = Utilities::MPI::sum(total.evaluations, comm);
   total.work_units         = Utilities::MPI::sum(total.work_units, comm);
   total.evaluation_time    = Utilities::MPI::sum(total.evaluation_time, comm);
   total.slowest_evaluation = Utilities::MPI::max(total.slowest_evaluation, comm);
   total.noise_level        = Utilities::MPI::max(total.noise_level, comm);
+  total.reduced_points     = Utilities::MPI::sum(total.reduced_points, comm);
+  total.audits             = Utilities::MPI::sum(total.audits, comm);
+  total.audit_failures     = Utilities::MPI::sum(total.audit_failures, comm);
+  total.audit_max_error    = Utilities::MPI::max(total.audit_max_error, comm);
   return total;
 }
 } // namespace fem

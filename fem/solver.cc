@@ -717,8 +717,10 @@ RunSummary QuasiStaticSolver::Impl::run()
               const unsigned int step = stepper.step();
               boundary_state(record.reaction_force, record.boundary_displacement);
               step_indicators(record);
-              const unsigned long long work_now = material_totals().work_units; // collective
+              const MaterialStatistics now      = material_totals(); // collective
+              const unsigned long long work_now = now.work_units;
               record.material_work_units        = work_now - work;
+              record.material_reduced_points    = now.reduced_points;
               work                              = work_now;
               const bool last                   = stepper.finished_programme();
               if (write && (step % std::max(1u, settings.output_interval) == 0 || last))
@@ -815,7 +817,10 @@ RunSummary QuasiStaticSolver::Impl::run()
   totals.time        = summary.material_time;
   totals.statistics  = summary.material;
   for (const StepRecord &r : summary.steps)
-    totals.step_work_units.push_back(r.material_work_units);
+    {
+      totals.step_work_units.push_back(r.material_work_units);
+      totals.step_reduced_points.push_back(r.material_reduced_points);
+    }
   summary.material_entries = prototype->summary_entries(totals);
   summary.peak_rss_mib     = Utilities::MPI::max(util::peak_rss_mib(), comm);
   summary.wall_time        = seconds_since(t_start);

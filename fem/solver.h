@@ -94,6 +94,8 @@ struct StepRecord
   double       slowest_evaluation = 0.; ///< longest single material evaluation of the attempt [s]
   double       wall_time          = 0.; ///< the step, its rejected attempts included [s]
   unsigned long long material_work_units = 0; ///< MaterialStatistics::work_units of the step
+  /// MaterialStatistics::reduced_points after the step (points that ran a reduced model)
+  unsigned long long material_reduced_points = 0;
   /// Localisation indicators of all points after the step (MODEL.md §7; fem/localization.h).
   unsigned int negative_second_order_work_qps = 0; ///< points with d²W = Δσ·Δε < 0
   double       min_normalized_det_acoustic = 0.;   ///< min over points of min_n det A / max_n det A

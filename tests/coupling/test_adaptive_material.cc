@@ -1,0 +1,372 @@
+// AdaptiveRveMaterial (coupling/README.md, "Adaptive model choice"; issue 15's tests): lazy
+// resynchronisation against stepping the skipped increments on an elastic path; a surrogate
+// point driven into sliding caught by the indicator, and by the audit when the indicator is
+// blind; never leaving the DEM is bit-identical to the plain coupling; thread and restart
+// bit-identity with the surrogate active, the model map in the checkpoint.
+#include "coupling/adaptive_rve_material.h"
+#include "coupling/dem_rve_material.h"
+
+#include "dem/homogenization.h"
+#include "dem/sample_preparation.h"
+#include "fem/load_programme.h"
+#include "fem/solver.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+using coupling::AdaptiveRveMaterial;
+using coupling::AdaptivityParameters;
+using coupling::DemRveMaterial;
+using coupling::DemRveParameters;
+using coupling::PointModel;
+using fem::TangentKind;
+using fem::Voigt;
+
+namespace
+{
+/// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once.
+const dem::PreparedSample &sample()
+{
+  static const dem::PreparedSample s = [] {
+    dem::VoronoiParameters vp;
+    vp.cells_x = 5;
+    vp.cells_y = 5;
+    vp.seed    = 3;
+    return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
+                                        dem::SimulationParameters(),
+                                        dem::PeriodicPreparationParameters());
+  }();
+  return s;
+}
+
+/// The fast protocol with the condensed tangent (C_e without DEM steps).
+DemRveParameters rve_parameters()
+{
+  DemRveParameters p;
+  p.tangent_method          = dem::TangentMethod::condensed;
+  p.relaxation.stress_scale = 16.; // 1e-4 of p0, as the coupling sets it
+  return p;
+}
+
+/// The prepared sample's stress [Pa].
+Voigt sample_stress()
+{
+  return DemRveMaterial(sample(), rve_parameters()).committed_stress();
+}
+
+std::unique_ptr<DemRveMaterial> rve()
+{
+  return std::make_unique<DemRveMaterial>(sample(), rve_parameters());
+}
+
+Voigt voigt(double a, double b, double c)
+{
+  Voigt v;
+  v[0] = a;
+  v[1] = b;
+  v[2] = c;
+  return v;
+}
+
+/// Steps `m` through `increments` (each evaluated twice, as Newton would, then committed).
+template <typename M> void walk(M &m, const std::vector<Voigt> &increments)
+{
+  for (const Voigt &d : increments)
+    {
+      ASSERT_EQ(m.evaluate(0.5 * d, TangentKind::consistent).status, fem::MaterialStatus::ok);
+      ASSERT_EQ(m.evaluate(d, TangentKind::consistent).status, fem::MaterialStatus::ok);
+      m.commit();
+    }
+}
+} // namespace
+
+// Lazy resynchronisation (issue 15): a point that skipped three increments in the (secant)
+// surrogate and ramps them with the fourth in one DEM update ends where a DEM that stepped
+// all four ends, within the RVE noise, on an elastic path (isotropic compression).
+TEST(AdaptiveRveMaterial, LazyResynchronisationMatchesSteppingTheSkippedIncrements)
+{
+  AdaptivityParameters a;
+  a.yield_stress_ratio     = 1.;
+  a.audit_fraction         = 0.;
+  a.maximum_skipped_strain = 5e-5; // three skipped increments of 1.41e-5 fit, four do not
+  AdaptiveRveMaterial     adaptive(rve(), a);
+  DemRveMaterial          plain(sample(), rve_parameters());
+  const Voigt             d = voigt(-1e-5, -1e-5, 0.);
+  std::vector<PointModel> models;
+  for (int k = 0; k < 6; ++k)
+    {
+      walk(adaptive, {d});
+      walk(plain, {d});
+      models.push_back(adaptive.model());
+      std::printf("step %d: model %d, predictor error %.3g, skipped %.3g, sigma (%.6g, %.6g, %.6g) "
+                  "plain (%.6g, %.6g, "
+                  "%.6g)\n",
+                  k + 1,
+                  static_cast<int>(adaptive.model()),
+                  adaptive.predictor_error(),
+                  adaptive.skipped_strain().norm(),
+                  adaptive.committed_stress()[0],
+                  adaptive.committed_stress()[1],
+                  adaptive.committed_stress()[2],
+                  plain.committed_stress()[0],
+                  plain.committed_stress()[1],
+                  plain.committed_stress()[2]);
+    }
+  // two DEM steps (the first measures the secant, the second confirms it), three surrogate
+  // steps, the resynchronising DEM step
+  ASSERT_EQ(models[0], PointModel::dem);
+  ASSERT_EQ(models[1], PointModel::dem) << "no secant before the first DEM step";
+  ASSERT_EQ(models[2], PointModel::surrogate) << "the secant predicted the second DEM step";
+  ASSERT_EQ(models[3], PointModel::surrogate);
+  ASSERT_EQ(models[4], PointModel::surrogate);
+  ASSERT_EQ(models[5], PointModel::dem) << "the skipped strain reached its bound";
+  const Voigt total = adaptive.rve().committed_strain();
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_NEAR(total[c], plain.committed_strain()[c], 1e-18) << "the RVE holds all the strain";
+  const Voigt  s0    = DemRveMaterial(sample(), rve_parameters()).committed_stress();
+  const double delta = (plain.committed_stress() - s0).norm();
+  const double error = (adaptive.committed_stress() - plain.committed_stress()).norm() / delta;
+  std::printf("lazy resynchronisation: |sigma - sigma_stepped| = %.3g of |dsigma| = %.4g Pa\n",
+              error,
+              delta);
+  EXPECT_LT(error, 0.02) << "within the noise of the fast protocol (1 % of each increment)";
+}
+
+namespace
+{
+/// Isotropic compression until the secant surrogate runs, then `shear` steps of deviatoric
+/// loading (axial shortening, lateral extension); returns the step (from 1) of the first
+/// committed DEM step of the shear, 0 if none. `plain` follows the same path.
+int compress_then_shear(AdaptiveRveMaterial &m, DemRveMaterial &plain, const int shear)
+{
+  const Voigt iso = voigt(-1e-5, -1e-5, 0.), dev = voigt(1e-4, -1e-4, 0.);
+  for (int k = 0; k < 3; ++k)
+    {
+      walk(m, {iso});
+      walk(plain, {iso});
+    }
+  EXPECT_EQ(m.model(), PointModel::surrogate) << "the surrogate runs before the shear";
+  int first = 0;
+  for (int k = 1; k <= shear; ++k)
+    {
+      walk(m, {dev});
+      walk(plain, {dev});
+      std::printf("shear step %d: model %d, audits %llu (failed %llu, largest error %.3g), "
+                  "|sigma - sigma_DEM| / |dsigma| = %.3g\n",
+                  k,
+                  static_cast<int>(m.model()),
+                  m.statistics().audits,
+                  m.statistics().audit_failures,
+                  m.statistics().audit_max_error,
+                  (m.committed_stress() - plain.committed_stress()).norm() /
+                      (plain.committed_stress() - sample_stress()).norm());
+      if (first == 0 && m.model() == PointModel::dem)
+        first = k;
+    }
+  return first;
+}
+} // namespace
+
+// A surrogate point driven into sliding (issue 15): after an isotropic compression the
+// secant surrogate runs; a deviatoric increment turns away from its last DEM increment, so
+// the indicator sends the point to the DEM in that very step: its RVE is ramped over the
+// skipped compression, then by the shear, so here (one increment skipped) its state is bit
+// for bit that of a DEM RVE that stepped every increment.
+TEST(AdaptiveRveMaterial, SurrogateDrivenIntoSlidingIsCaughtByTheIndicator)
+{
+  AdaptivityParameters a;
+  a.audit_fraction = 0.;
+  AdaptiveRveMaterial m(rve(), a);
+  DemRveMaterial      plain(sample(), rve_parameters());
+  EXPECT_EQ(compress_then_shear(m, plain, 1), 1) << "caught in the first shear step";
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_EQ(m.committed_stress()[c], plain.committed_stress()[c]) << "component " << c;
+  EXPECT_GT(dem::sliding_fraction(m.rve().committed_assembly()), 0.) << "the shear slides";
+}
+
+// The same with the indicator blind (any direction accepted): the audit of every surrogate
+// point at the next step's start measures the surrogate's error, finds it above the
+// tolerance, sends the point to the DEM and tightens its entry; the audit's errors are
+// reported, and the point follows the DEM afterwards within the tolerance.
+TEST(AdaptiveRveMaterial, SurrogateDrivenIntoSlidingIsCaughtByTheAudit)
+{
+  AdaptivityParameters a;
+  a.audit_fraction           = 1.;
+  a.minimum_direction_cosine = -1.;
+  a.maximum_skipped_strain   = 0.5;
+  AdaptiveRveMaterial m(rve(), a);
+  DemRveMaterial      plain(sample(), rve_parameters());
+  const int           first = compress_then_shear(m, plain, 4);
+  EXPECT_GE(first, 1) << "the audit sent the point to the DEM";
+  EXPECT_GE(m.statistics().audit_failures, 1u);
+  EXPECT_GT(m.statistics().audit_max_error, a.tolerance);
+  const double error = (m.committed_stress() - plain.committed_stress()).norm() /
+                       (plain.committed_stress() - sample_stress()).norm();
+  EXPECT_LT(error, a.tolerance) << "after the catch the point follows the DEM";
+}
+
+namespace
+{
+/// One Q1 element (4 RVEs) of a smooth-platen biaxial test, `steps` steps of 1e-4.
+fem::LoadProgramme programme(const unsigned int steps)
+{
+  fem::BiaxialSetup b;
+  b.width         = 0.05;
+  b.height        = 0.05;
+  b.cells_x       = 1;
+  b.cells_y       = 1;
+  b.rough_platens = false;
+  b.axial_strain  = 1e-4 * steps;
+  b.axial_steps   = steps;
+  return fem::make_biaxial(b);
+}
+
+fem::SolverSettings settings()
+{
+  fem::SolverSettings s;
+  s.degree                    = 1;
+  s.linear_solver             = fem::LinearSolverType::direct;
+  s.newton_tolerance          = 1e-4;
+  s.newton_absolute_tolerance = 1e-6;
+  s.threads                   = 1;
+  s.verbose                   = false;
+  s.progress                  = false;
+  return s;
+}
+
+struct Outcome
+{
+  fem::RunSummary         summary;
+  std::vector<fem::Voigt> stresses;
+  std::vector<double>     solution;
+};
+
+Outcome run(const fem::SolverSettings &s, std::shared_ptr<const fem::Material> m, unsigned steps)
+{
+  std::ostringstream     log;
+  fem::QuasiStaticSolver solver(MPI_COMM_WORLD, s, programme(steps), std::move(m), log);
+  Outcome                o;
+  o.summary  = solver.run();
+  o.stresses = solver.committed_stresses();
+  o.solution = solver.owned_solution();
+  EXPECT_TRUE(o.summary.ok) << o.summary.status << '\n' << log.str();
+  return o;
+}
+
+void expect_identical(const Outcome &a, const Outcome &b, const std::string &what)
+{
+  ASSERT_EQ(a.summary.steps.size(), b.summary.steps.size()) << what;
+  for (std::size_t i = 0; i < a.summary.steps.size(); ++i)
+    {
+      EXPECT_EQ(a.summary.steps[i].residual_norms, b.summary.steps[i].residual_norms)
+          << what << ": Newton residuals of step " << i;
+      EXPECT_EQ(a.summary.steps[i].material_reduced_points,
+                b.summary.steps[i].material_reduced_points)
+          << what << ": surrogate points of step " << i;
+    }
+  EXPECT_EQ(a.solution, b.solution) << what << ": displacement dofs";
+  ASSERT_EQ(a.stresses.size(), b.stresses.size());
+  for (std::size_t q = 0; q < a.stresses.size(); ++q)
+    for (unsigned int c = 0; c < 3; ++c)
+      EXPECT_EQ(a.stresses[q][c], b.stresses[q][c]) << what << ": point " << q << " comp " << c;
+}
+
+std::shared_ptr<const fem::Material> adaptive(const AdaptivityParameters &a)
+{
+  return std::make_shared<AdaptiveRveMaterial>(rve(), a);
+}
+} // namespace
+
+// With the model choice present but never leaving the DEM (entry after 10⁶ elastic steps), a
+// coupled run is bit-identical to the plain coupling: the wrapper adds nothing to the DEM.
+TEST(AdaptiveRveMaterial, NeverLeavingTheDemIsBitIdenticalToThePlainCoupling)
+{
+  AdaptivityParameters a;
+  a.entry_steps = 1000000;
+  const Outcome plain =
+      run(settings(), std::make_shared<DemRveMaterial>(sample(), rve_parameters()), 3);
+  const Outcome wrapped = run(settings(), adaptive(a), 3);
+  expect_identical(plain, wrapped, "plain vs adaptive that never leaves the DEM");
+  for (const auto &r : wrapped.summary.steps)
+    EXPECT_EQ(r.material_reduced_points, 0u);
+}
+
+// The surrogate active in a coupled run: fewer DEM steps than the plain run, 1 and 2 threads
+// bit-identical, and a restart after step 4 (its checkpoint holds the model map, the skipped
+// strains and the secants) bit-identical to the uninterrupted run.
+TEST(AdaptiveRveMaterial, ThreadAndRestartBitIdenticalWithTheSurrogateActive)
+{
+  AdaptivityParameters a;
+  a.audit_fraction             = 0.5;
+  a.tolerance                  = 0.2; // the secant of 1e-4 steps predicts the next within 3-30 %
+  const Outcome      one       = run(settings(), adaptive(a), 6);
+  unsigned long long surrogate = 0, dem_adaptive = 0, dem_plain = 0;
+  for (const auto &r : one.summary.steps)
+    {
+      surrogate += r.material_reduced_points;
+      dem_adaptive += r.material_work_units;
+    }
+  const Outcome plain =
+      run(settings(), std::make_shared<DemRveMaterial>(sample(), rve_parameters()), 6);
+  for (const auto &r : plain.summary.steps)
+    dem_plain += r.material_work_units;
+  double err = 0;
+  for (std::size_t i = 0; i < plain.summary.steps.size(); ++i)
+    err = std::max(
+        err,
+        std::abs(one.summary.steps[i].reaction_force - plain.summary.steps[i].reaction_force) /
+            std::abs(plain.summary.steps[i].reaction_force - plain.summary.steps[0].reaction_force +
+                     1e-300));
+  std::printf("surrogate point-steps %llu of %zu; DEM steps %llu against %llu plain; largest "
+              "reaction difference %.3g of the reaction change\n",
+              surrogate,
+              4 * one.summary.steps.size(),
+              dem_adaptive,
+              dem_plain,
+              err);
+  EXPECT_GT(surrogate, 0u) << "the surrogate ran";
+  EXPECT_LT(dem_adaptive, dem_plain);
+
+  fem::SolverSettings two = settings();
+  two.threads             = 2;
+  expect_identical(one, run(two, adaptive(a), 6), "adaptive, 1 vs 2 material threads");
+
+  const std::string dir = "adaptive_material_restart";
+  std::filesystem::remove_all(dir);
+  fem::SolverSettings s = settings();
+  s.output_directory    = dir;
+  s.checkpoint_interval = 1;
+  s.stop_after_steps    = 4;
+  const Outcome first   = run(s, adaptive(a), 6);
+  ASSERT_EQ(first.summary.status, "stopped after step 4");
+  ASSERT_GT(first.summary.steps.back().material_reduced_points, 0u)
+      << "the checkpoint holds surrogate points";
+  fem::SolverSettings r = settings();
+  r.restart_file        = dir + "/checkpoint.h5";
+  expect_identical(one, run(r, adaptive(a), 6), "adaptive, restart after step 4");
+
+  // a plain run refuses the adaptive checkpoint, naming why
+  std::ostringstream     log;
+  fem::QuasiStaticSolver solver(MPI_COMM_WORLD,
+                                r,
+                                programme(6),
+                                std::make_shared<DemRveMaterial>(sample(), rve_parameters()),
+                                log);
+  try
+    {
+      solver.run();
+      ADD_FAILURE() << "an adaptive checkpoint accepted by a plain run";
+    }
+  catch (const std::exception &e)
+    {
+      std::printf("plain run on the adaptive checkpoint: %s\n", e.what());
+      EXPECT_NE(std::string(e.what()).find("not a DEM RVE state"), std::string::npos) << e.what();
+    }
+}
