@@ -20,6 +20,9 @@ if(TARGET fedem_commands)
                  LIBS fedem_commands coupling LABELS regression TIMEOUT 120)
 endif()
 
+fedem_add_test(NAME test_adaptive_material
+               SOURCES test_adaptive_material.cc mpi_environment.cc
+               LIBS coupling LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_coupling_solver
                SOURCES test_coupling_solver.cc mpi_environment.cc
                LIBS coupling LABELS unit TIMEOUT 300
@@ -92,6 +95,13 @@ if(TARGET fedem)
                          peak_step band_detected band_reason rve_seed_policy
                    CLOSE min_normalized_det_acoustic_per_step peak_reaction_force_N_per_m
                          rve_dem_steps_per_step)
+  # the speed-accuracy chart in its quick version (2 x 2 elements), on the main job's input
+  add_test(NAME fedem_pareto_quick
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_pareto.py $<TARGET_FILE:fedem>
+                   ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_band.prm
+                   ${CMAKE_BINARY_DIR}/tests/fedem_pareto_quick)
+  set_tests_properties(fedem_pareto_quick PROPERTIES LABELS regression TIMEOUT 900
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
   # ... and the reduced input follows the main job's (only the listed entries differ)
   add_test(NAME coupling_main_job_reduced_follows_main_job
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_band_run.py reduced
