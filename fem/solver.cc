@@ -498,6 +498,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
   any_inhomogeneity = Utilities::MPI::logical_or(any_inhomogeneity, comm);
 
   double first_correction_residual = 0.;
+  bool   correction_asked = false, restart_divergence_reference = false;
   for (unsigned int it = 0;; ++it)
     {
       const AffineConstraints<double> &c  = it == 0 ? inhomogeneous : homogeneous;
@@ -516,16 +517,39 @@ Attempt QuasiStaticSolver::Impl::attempt(
           r <= settings.newton_tolerance * fref || r <= settings.newton_absolute_tolerance;
       if (small && (it > 0 || !any_inhomogeneity))
         {
-          record.newton_iterations = it;
-          return Attempt::converged;
+          // a law with a reduced model may replace its converged trial by its full law's
+          // response at the same strain (Material::correct_converged_trial): evaluate again and
+          // iterate on
+          unsigned int corrected = 0;
+          if (!correction_asked)
+            {
+              correction_asked = true;
+              for (QuadraturePointState *qp : qps)
+                corrected += qp->material->correct_converged_trial() ? 1u : 0u;
+              corrected = Utilities::MPI::sum(corrected, comm);
+            }
+          if (corrected == 0)
+            {
+              record.newton_iterations = it;
+              return Attempt::converged;
+            }
+          pcout << "    " << corrected << " points correct their converged trial\n";
+          if (evaluate_materials(record, message, changes) != MaterialStatus::ok)
+            {
+              reason = "material: " + message;
+              return Attempt::material_failure;
+            }
+          restart_divergence_reference = true;
+          continue;
         }
       if (!std::isfinite(r))
         {
           reason = "Newton: residual is not finite";
           return Attempt::diverged;
         }
-      if (it == 1)
-        first_correction_residual = r;
+      if (it == 1 || restart_divergence_reference)
+        first_correction_residual = r; // after a corrected trial: its residual
+      restart_divergence_reference = false;
       if (it >= 2 && r > settings.divergence_factor * first_correction_residual)
         {
           reason = "Newton diverged (|R| grew by more than the divergence factor)";
