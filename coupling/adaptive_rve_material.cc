@@ -56,6 +56,13 @@ const char *to_string(const SurrogateKind kind)
   return kind == SurrogateKind::elastic ? "elastic" : "secant";
 }
 
+const char *to_string(const Correction correction)
+{
+  return correction == Correction::none        ? "none"
+         : correction == Correction::surrogate ? "surrogate"
+                                               : "dem";
+}
+
 void AdaptivityParameters::validate() const
 {
   dem::check_range("Adaptivity/Tolerance", tolerance, 0, 1e3, true, true);
@@ -142,7 +149,8 @@ DemRveMaterial *AdaptiveRveMaterial::synced(fem::MaterialResponse &failure)
 
 void AdaptiveRveMaterial::open_step()
 {
-  step_open_    = true;
+  step_open_          = true;
+  correction_pending_ = corrected_ = correction_failed_ = false;
   audit_passed_ = audit_failed_ = false;
   audit_error_                  = 0;
   step_stress_                  = stress_;
@@ -244,6 +252,45 @@ fem::MaterialResponse AdaptiveRveMaterial::evaluate(const fem::Voigt      &strai
   if (!step_open_)
     open_step();
   trial_increment_ = strain_increment;
+  if (correction_pending_ && parameters_.correction == Correction::dem)
+    {
+      // the DEM for the rest of the step, each evaluation one ramp from the DEM state (as a
+      // DEM point's): its first, at the converged Δε*, audits the surrogate
+      correction_pending_ = false;
+      fem::VoigtMatrix c;
+      const bool       have      = surrogate_stiffness(*rve_, c);
+      const fem::Voigt predicted = have ? step_stress_ + c * strain_increment : trial_stress_;
+      step_model_                = PointModel::dem;
+      fem::MaterialResponse r    = evaluate_dem(strain_increment, kind);
+      if (r.status != fem::MaterialStatus::ok)
+        return r;
+      const fem::Voigt s0    = rve_->committed_stress();
+      const double     error = relative_error(
+          r.stress, predicted, r.stress - s0, pressure_of(s0), parameters_.stress_floor);
+      audit_error_ = std::max(audit_error_, error);
+      if (error > parameters_.tolerance)
+        audit_failed_ = true;
+      else
+        audit_passed_ = true;
+      return r;
+    }
+  if (correction_pending_)
+    {
+      correction_pending_           = false;
+      const fem::MaterialResponse r = correct(strain_increment);
+      if (r.status != fem::MaterialStatus::ok)
+        return r;
+    }
+  if (corrected_)
+    {
+      // the DEM ran at Δε*: the surrogate covers the correction only (held whatever the
+      // indicator says: the correction of a converged step is small)
+      fem::MaterialResponse r;
+      r.stress  = step_stress_ + corrected_stiffness_ * (strain_increment - corrected_increment_);
+      r.tangent = corrected_stiffness_;
+      trial_stress_ = r.stress;
+      return r;
+    }
   if (step_model_ == PointModel::surrogate)
     {
       fem::VoigtMatrix c;
@@ -266,6 +313,52 @@ fem::MaterialResponse AdaptiveRveMaterial::evaluate(const fem::Voigt      &strai
   return evaluate_dem(strain_increment, kind);
 }
 
+bool AdaptiveRveMaterial::correct_converged_trial()
+{
+  if (parameters_.correction == Correction::none || !step_open_ ||
+      step_model_ != PointModel::surrogate || corrected_ || correction_pending_)
+    return false;
+  correction_pending_ = true;
+  return true;
+}
+
+fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_increment)
+{
+  fem::VoigtMatrix c;
+  const bool       have      = surrogate_stiffness(*rve_, c);
+  const fem::Voigt predicted = have ? step_stress_ + c * strain_increment : trial_stress_;
+  // one ramp from the DEM state over the skipped strain and Δε* (or, after an audit this
+  // step, from its synced copy over Δε*)
+  fem::MaterialResponse r;
+  if (base_)
+    r = base_->evaluate(strain_increment, fem::TangentKind::none);
+  else
+    {
+      base_.reset(static_cast<DemRveMaterial *>(rve_->clone().release()));
+      r = base_->evaluate(skipped_ + strain_increment, fem::TangentKind::none);
+    }
+  if (r.status != fem::MaterialStatus::ok)
+    return r;
+  base_->commit();
+  const fem::Voigt s0   = rve_->committed_stress();
+  const fem::Voigt ramp = skipped_ + strain_increment;
+  const double     error =
+      relative_error(r.stress, predicted, r.stress - s0, pressure_of(s0), parameters_.stress_floor);
+  audit_error_       = std::max(audit_error_, error);
+  correction_failed_ = error > parameters_.tolerance;
+  if (parameters_.surrogate == SurrogateKind::secant)
+    {
+      corrected_stiffness_ = secant_ ? *secant_ : c;
+      broyden(corrected_stiffness_, ramp, r.stress - s0);
+    }
+  else if (!surrogate_stiffness(*base_, corrected_stiffness_))
+    corrected_stiffness_ = c;
+  step_stress_         = r.stress;
+  corrected_increment_ = strain_increment;
+  corrected_           = true;
+  return r;
+}
+
 void AdaptiveRveMaterial::adopt_synced()
 {
   if (!base_)
@@ -283,12 +376,38 @@ void AdaptiveRveMaterial::commit()
 {
   if (!step_open_)
     throw std::logic_error("AdaptiveRveMaterial::commit: no trial state (call evaluate() first)");
-  if (audit_passed_ || audit_failed_)
+  if (audit_passed_ || audit_failed_ || corrected_)
     {
       ++audits_;
       audit_max_error_ = std::max(audit_max_error_, audit_error_);
-      if (audit_failed_)
+      if (audit_failed_ || correction_failed_)
         ++audit_failures_;
+    }
+  if (corrected_)
+    {
+      // the DEM state at E_c + Δε* becomes the point's DEM state; what the correction added
+      // after it is skipped
+      const fem::Voigt s_dem = rve_->committed_stress();
+      rve_                   = std::move(base_);
+      if (parameters_.surrogate == SurrogateKind::secant)
+        secant_ = corrected_stiffness_;
+      last_dem_increment_ = skipped_ + corrected_increment_;
+      skipped_            = trial_increment_ - corrected_increment_;
+      predictor_error_    = audit_error_;
+      if (correction_failed_)
+        {
+          model_         = PointModel::dem;
+          yield_ratio_   = std::min(yield_ratio_, stress_ratio(s_dem));
+          entry_factor_  = 0.5 * entry_factor_;
+          elastic_steps_ = 0;
+        }
+      else
+        model_ = PointModel::surrogate;
+      stress_    = trial_stress_;
+      step_open_ = corrected_ = false;
+      trial_tangent_.reset();
+      ++steps_;
+      return;
     }
   if (step_model_ == PointModel::surrogate)
     {
@@ -364,7 +483,8 @@ void AdaptiveRveMaterial::rollback()
     discarded_work_ += base_->statistics().work_units - rve_->statistics().work_units;
   base_.reset();
   rve_->rollback();
-  step_open_ = false;
+  step_open_          = false;
+  correction_pending_ = corrected_ = false;
   trial_tangent_.reset();
 }
 
@@ -490,6 +610,7 @@ fem::SummaryEntries AdaptiveRveMaterial::summary_entries(const fem::MaterialRunT
   e.texts.emplace_back("surrogate", to_string(parameters_.surrogate));
   e.numbers.emplace_back("adaptivity_tolerance", parameters_.tolerance);
   e.numbers.emplace_back("audit_fraction", parameters_.audit_fraction);
+  e.texts.emplace_back("correction", to_string(parameters_.correction));
   e.numbers.emplace_back("dem_steps", static_cast<double>(t.statistics.work_units));
   e.numbers.emplace_back("audits", static_cast<double>(t.statistics.audits));
   e.numbers.emplace_back("audit_failures", static_cast<double>(t.statistics.audit_failures));

@@ -33,6 +33,19 @@ enum class SurrogateKind
 /// The entry text of a surrogate kind ("elastic", "secant").
 const char *to_string(SurrogateKind kind);
 
+/// The correction of a converged step (AdaptivityParameters::correction).
+enum class Correction
+{
+  none,      ///< the step commits the surrogate's response
+  surrogate, ///< the DEM at the converged strain, the surrogate for Newton's correction
+  /// the point runs its DEM for the rest of the step from the converged strain on (each
+  /// evaluation one ramp from its DEM state, as a DEM point's); the first audits the surrogate
+  dem
+};
+
+/// The entry text of a correction ("none", "surrogate", "dem").
+const char *to_string(Correction correction);
+
 /// Parameters of AdaptiveRveMaterial (subsection "Adaptivity" of a `fedem run` .prm; plain
 /// struct, validate() names the offending entry).
 struct AdaptivityParameters
@@ -66,6 +79,12 @@ struct AdaptivityParameters
   /// Secant surrogate: the smallest cosine between Δε and the last DEM increment of the
   /// point for which the surrogate holds [-], in [-1, 1].
   double minimum_direction_cosine = 0.9;
+  /// What a surrogate point does once Newton has converged on it (Correction): nothing, or
+  /// run its DEM once at the converged strain Δε* (its RVE ramped over the skipped strain and
+  /// Δε* in one update) and let Newton iterate on, with σ = σ_DEM + C (Δε − Δε*) (surrogate)
+  /// or with its DEM, each evaluation one ramp from its DEM state (dem). The DEM run audits the
+  /// surrogate: an error above `tolerance` sends the point to the DEM for the next step.
+  Correction correction = Correction::none;
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -135,7 +154,10 @@ public:
                                  fem::TangentKind  tangent) override;
   void                  commit() override;
   void                  rollback() override;
-  bool                  has_symmetric_tangent() const override { return false; }
+  /// With a correction (AdaptivityParameters::correction), a surrogate point not yet corrected
+  /// in this step: the next evaluate() runs its DEM at that increment (true).
+  bool correct_converged_trial() override;
+  bool has_symmetric_tangent() const override { return false; }
 
   /// The RVE's state bytes, then the model, σ_c, the skipped strain, the yield estimate, the
   /// entry tolerance, the elastic-step count and the step count: the model map is part of
@@ -186,6 +208,9 @@ private:
   bool surrogate_stiffness(DemRveMaterial &at, fem::VoigtMatrix &c) const;
   /// The DEM response to the skipped strain plus Δε from the DEM state.
   fem::MaterialResponse evaluate_dem(const fem::Voigt &strain_increment, fem::TangentKind kind);
+  /// The DEM at the converged increment Δε* (correct_converged_trial): the RVE ramped over
+  /// the skipped strain and Δε* into base_; its stress is the surrogate's new start.
+  fem::MaterialResponse correct(const fem::Voigt &strain_increment);
 
   AdaptivityParameters            parameters_;
   std::unique_ptr<DemRveMaterial> rve_;
@@ -209,11 +234,16 @@ private:
   bool                            audit_passed_ = false, audit_failed_ = false;
   double                          audit_error_ = 0;
   fem::Voigt                      trial_stress_, trial_increment_;
-  fem::Voigt                      step_stress_;        ///< σ the surrogate starts from this step
-  std::optional<fem::VoigtMatrix> trial_tangent_;      ///< of the last DEM evaluation
-  std::unique_ptr<DemRveMaterial> base_;               ///< the synced copy of this step
-  fem::MaterialResponse           base_response_;      ///< of its ramp
-  unsigned long long              discarded_work_ = 0; ///< DEM steps of dropped copies
+  fem::Voigt                      step_stress_;   ///< σ the surrogate starts from this step
+  std::optional<fem::VoigtMatrix> trial_tangent_; ///< of the last DEM evaluation
+  bool       correction_pending_ = false;         ///< the next evaluate() runs correct()
+  bool       corrected_          = false;         ///< base_ is the DEM state at E_c + Δε*
+  fem::Voigt corrected_increment_;                ///< Δε*
+  bool       correction_failed_ = false; ///< the DEM at Δε* is off the surrogate by > tolerance
+  fem::VoigtMatrix                corrected_stiffness_; ///< C of the correction
+  std::unique_ptr<DemRveMaterial> base_;                ///< the synced copy of this step
+  fem::MaterialResponse           base_response_;       ///< of its ramp
+  unsigned long long              discarded_work_ = 0;  ///< DEM steps of dropped copies
 
   // statistics (since construction or restart)
   unsigned long long audits_ = 0, audit_failures_ = 0;

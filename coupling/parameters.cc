@@ -288,6 +288,16 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     std::to_string(a.entry_steps),
                     Integer(1, 1000000),
                     "Consecutive elastic DEM steps before a point may leave the DEM [-].");
+  prm.declare_entry("Correction",
+                    to_string(a.correction),
+                    Selection("none|surrogate|dem"),
+                    "What a surrogate point does once Newton has converged on it. none: the "
+                    "step commits the surrogate. surrogate: its DEM runs once at the converged "
+                    "strain and Newton iterates on with the surrogate for the correction only. "
+                    "dem: the point runs its DEM for the rest of the step (each evaluation one "
+                    "ramp from its DEM state). The first DEM run "
+                    "audits the surrogate (an error above the tolerance sends the point to the "
+                    "DEM for the next step).");
   prm.leave_subsection();
 }
 
@@ -409,7 +419,11 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       a.entry_steps            = static_cast<unsigned int>(prm.get_integer("Entry steps"));
       a.surrogate =
           prm.get("Surrogate") == "elastic" ? SurrogateKind::elastic : SurrogateKind::secant;
-      a.minimum_direction_cosine = prm.get_double("Minimum direction cosine");
+      a.minimum_direction_cosine   = prm.get_double("Minimum direction cosine");
+      const std::string correction = prm.get("Correction");
+      a.correction                 = correction == "surrogate" ? Correction::surrogate
+                                     : correction == "dem"     ? Correction::dem
+                                                               : Correction::none;
       try
         {
           a.validate();

@@ -38,6 +38,15 @@ std::string staggered()
   return adaptivity("secant", 10., 1., 0.05);
 }
 
+/// The surrogate in Newton, then, once Newton has converged, every surrogate point's DEM once
+/// at the converged strain and Newton on with the surrogate for the correction only; an error
+/// of the surrogate above `tolerance` at that DEM run sends the point to the DEM.
+std::string corrected(const double tolerance, const std::string &correction = "surrogate")
+{
+  return adaptivity("secant", tolerance, 0., 0.05) +
+         "subsection Adaptivity\n  set Correction = " + correction + "\nend\n";
+}
+
 std::string rve_cells(const int cells)
 {
   return "subsection DEM RVE\n  set Cells = " + std::to_string(cells) + "\nend\n";
@@ -194,9 +203,11 @@ std::vector<ParetoSetting> pareto_settings(const bool quick)
 {
   std::vector<ParetoSetting> s;
   s.push_back({"reference", "full DEM at the problem's settings", "", true, false, 0});
-  for (const double t : {0.1, 0.2, 0.4, 0.8})
+  // secant_0.1 and secant_0.2 ran (2026-12-18) at dem_fraction 0.77-0.83 for 1.8-2.0 % and
+  // staggered_0.4 at 0.77 for 2.4 %: beaten by secant_0.4 and left out of the full sweep
+  for (const double t : {0.2, 0.4, 0.8})
     {
-      if (quick && (t == 0.1 || t == 0.8))
+      if (quick ? t == 0.8 : t == 0.2)
         continue;
       std::ostringstream name, description;
       name << "secant_" << t;
@@ -210,13 +221,27 @@ std::vector<ParetoSetting> pareto_settings(const bool quick)
                false,
                true,
                0});
-  if (!quick)
-    s.push_back({"staggered_0.4",
-                 "as staggered, but an audit error above 0.4 sends the point to the DEM",
-                 adaptivity("secant", 0.4, 1., 0.05),
-                 false,
-                 false,
-                 0});
+  s.push_back({"corrected",
+               "adaptive, secant surrogate in Newton, then every surrogate point's DEM once at "
+               "the converged strain and Newton on (tolerance 10)",
+               corrected(10.),
+               false,
+               false,
+               0});
+  s.push_back({"corrected_0.5",
+               "as corrected, but a surrogate error above 0.5 at the DEM run sends the point to "
+               "the DEM",
+               corrected(0.5),
+               false,
+               false,
+               0});
+  s.push_back({"corrected_dem",
+               "as corrected, but every surrogate point runs its DEM from the converged strain "
+               "to the end of the step",
+               corrected(10., "dem"),
+               false,
+               false,
+               0});
   s.push_back({"elastic_0.4",
                "adaptive, elastic surrogate (mu = infinity), tolerance 0.4, audit 1/8",
                adaptivity("elastic", 0.4),

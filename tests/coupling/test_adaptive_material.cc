@@ -212,6 +212,65 @@ TEST(AdaptiveRveMaterial, SurrogateDrivenIntoSlidingIsCaughtByTheAudit)
   EXPECT_LT(error, a.tolerance) << "after the catch the point follows the DEM";
 }
 
+// The correction of a converged step (Adaptivity/Correction = surrogate): once Newton has
+// converged on the surrogate, the next evaluation at the same increment runs the point's DEM
+// over the skipped strain and that increment in one ramp (bit for bit what a copy of its RVE
+// does), later evaluations add the surrogate's response to the correction only, the DEM
+// state committed is that of the converged strain, and the run counts as an audit.
+TEST(AdaptiveRveMaterial, CorrectedStepRunsTheDemAtTheConvergedStrain)
+{
+  AdaptivityParameters a;
+  a.audit_fraction = 0.;
+  a.correction     = coupling::Correction::surrogate;
+  AdaptiveRveMaterial m(rve(), a);
+  const Voigt         iso = voigt(-1e-5, -1e-5, 0.);
+  walk(m, {iso, iso});
+  ASSERT_EQ(m.model(), PointModel::dem) << "no secant before the first DEM step";
+  EXPECT_FALSE(m.correct_converged_trial()) << "no trial state between steps";
+  walk(m, {iso});
+  ASSERT_EQ(m.model(), PointModel::surrogate);
+  // a surrogate step without a correction: the strain is skipped
+  walk(m, {iso});
+  ASSERT_EQ(m.model(), PointModel::surrogate);
+  const Voigt skipped = m.skipped_strain();
+  ASSERT_GT(skipped.norm(), 0.);
+  const Voigt e_dem = m.rve().committed_strain();
+
+  // the step: Newton on the surrogate, then the correction at the converged Δε*
+  std::unique_ptr<fem::Material> copy = m.rve().clone();
+  const fem::MaterialResponse    want = copy->evaluate(skipped + iso, TangentKind::none);
+  ASSERT_EQ(want.status, fem::MaterialStatus::ok);
+  ASSERT_EQ(m.evaluate(0.5 * iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  const fem::MaterialResponse surrogate = m.evaluate(iso, TangentKind::consistent);
+  ASSERT_EQ(m.trial_model(), PointModel::surrogate);
+  ASSERT_TRUE(m.correct_converged_trial());
+  EXPECT_FALSE(m.correct_converged_trial()) << "one correction per step";
+  const fem::MaterialResponse corrected = m.evaluate(iso, TangentKind::consistent);
+  ASSERT_EQ(corrected.status, fem::MaterialStatus::ok);
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_EQ(corrected.stress[c], want.stress[c]) << "the DEM at Δε*, component " << c;
+  std::printf("correction: |sigma_surrogate - sigma_DEM| = %.4g Pa of |dsigma| = %.4g Pa\n",
+              (surrogate.stress - want.stress).norm(),
+              (want.stress - m.rve().committed_stress()).norm());
+  EXPECT_FALSE(m.correct_converged_trial()) << "corrected already";
+  // Newton on: the surrogate for the correction only
+  const Voigt                 extra = voigt(-1e-7, 2e-8, 0.);
+  const fem::MaterialResponse after = m.evaluate(iso + extra, TangentKind::consistent);
+  const Voigt                 step  = after.stress - want.stress - after.tangent * extra;
+  EXPECT_LT(step.norm(), 1e-9 * want.stress.norm()) << "sigma_DEM + C (de - de*)";
+  const unsigned long long audits = m.statistics().audits;
+  m.commit();
+  EXPECT_EQ(m.model(), PointModel::surrogate) << "tolerance 0.1 held";
+  EXPECT_EQ(m.statistics().audits, audits + 1) << "the correction audits the surrogate";
+  for (unsigned int c = 0; c < 3; ++c)
+    {
+      EXPECT_NEAR(m.rve().committed_strain()[c], (e_dem + skipped + iso)[c], 1e-18)
+          << "the DEM state is that of the converged strain";
+      EXPECT_NEAR(m.skipped_strain()[c], extra[c], 1e-18) << "only the correction is skipped";
+    }
+  EXPECT_EQ(m.committed_stress()[0], after.stress[0]);
+}
+
 namespace
 {
 /// One Q1 element (4 RVEs) of a smooth-platen biaxial test, `steps` steps of 1e-4.
@@ -369,4 +428,61 @@ TEST(AdaptiveRveMaterial, ThreadAndRestartBitIdenticalWithTheSurrogateActive)
       std::printf("plain run on the adaptive checkpoint: %s\n", e.what());
       EXPECT_NE(std::string(e.what()).find("not a DEM RVE state"), std::string::npos) << e.what();
     }
+}
+
+namespace
+{
+/// The largest |F − F_plain| / |F_plain − F_plain,1| over the steps of `a` against `plain`.
+double reaction_error(const Outcome &a, const Outcome &plain)
+{
+  double err = 0;
+  for (std::size_t i = 0; i < plain.summary.steps.size(); ++i)
+    err = std::max(
+        err,
+        std::abs(a.summary.steps[i].reaction_force - plain.summary.steps[i].reaction_force) /
+            std::abs(plain.summary.steps[i].reaction_force - plain.summary.steps[0].reaction_force +
+                     1e-300));
+  return err;
+}
+} // namespace
+
+// The corrected setting through the solver (Material::correct_converged_trial): Newton on
+// the surrogate, then the DEM of every surrogate point at the converged strain and Newton
+// on. Its DEM state follows the step's own strain, so its reactions are closer to the plain
+// coupling's than those of the staggered setting (the DEM once per step on the last step's
+// strain), at the same number of DEM updates per step, and so are those of the correction by
+// the DEM (Correction = dem); bit-identical for 1 and 2 threads.
+TEST(AdaptiveRveMaterial, CorrectedStepsThroughTheSolver)
+{
+  AdaptivityParameters staggered;
+  staggered.audit_fraction         = 1.;
+  staggered.tolerance              = 10.;
+  staggered.maximum_skipped_strain = 0.05;
+  AdaptivityParameters corrected   = staggered;
+  corrected.audit_fraction         = 0.;
+  corrected.correction             = coupling::Correction::surrogate;
+  const unsigned int steps         = 8;
+  const Outcome      plain =
+      run(settings(), std::make_shared<DemRveMaterial>(sample(), rve_parameters()), steps);
+  const Outcome        g             = run(settings(), adaptive(staggered), steps);
+  const Outcome        c             = run(settings(), adaptive(corrected), steps);
+  AdaptivityParameters corrected_dem = corrected;
+  corrected_dem.correction           = coupling::Correction::dem;
+  const Outcome d                    = run(settings(), adaptive(corrected_dem), steps);
+  const double  eg = reaction_error(g, plain), ec = reaction_error(c, plain),
+               ed = reaction_error(d, plain);
+  std::printf("corrected with the DEM for Newton's correction: %.3g\n", ed);
+  EXPECT_LT(ed, eg) << "the DEM for the correction";
+  std::printf("largest reaction difference against the plain coupling: staggered %.3g (%.0f "
+              "audits), corrected %.3g (%.0f audits, %.0f failed)\n",
+              eg,
+              static_cast<double>(g.summary.material.audits),
+              ec,
+              static_cast<double>(c.summary.material.audits),
+              static_cast<double>(c.summary.material.audit_failures));
+  EXPECT_GT(c.summary.material.audits, 0u) << "the corrections ran";
+  EXPECT_LT(ec, eg) << "the DEM at the converged strain is closer than at the last step's";
+  fem::SolverSettings two = settings();
+  two.threads             = 2;
+  expect_identical(c, run(two, adaptive(corrected), steps), "corrected, 1 vs 2 threads");
 }
