@@ -150,7 +150,7 @@ DemRveMaterial *AdaptiveRveMaterial::synced(fem::MaterialResponse &failure)
 void AdaptiveRveMaterial::open_step()
 {
   step_open_          = true;
-  correction_pending_ = corrected_ = correction_failed_ = false;
+  correction_pending_ = corrected_ = false;
   audit_passed_ = audit_failed_ = false;
   audit_error_                  = 0;
   step_stress_                  = stress_;
@@ -171,24 +171,17 @@ void AdaptiveRveMaterial::open_step()
     return;
   fem::MaterialResponse failure;
   const DemRveMaterial *b = synced(failure);
-  const fem::Voigt      s = rve_->committed_stress();
-  audit_error_            = b ? relative_error(b->committed_stress(),
-                                    stress_,
-                                    b->committed_stress() - s,
-                                    pressure_of(s),
-                                    parameters_.stress_floor)
-                              : std::numeric_limits<double>::infinity();
-  if (audit_error_ > parameters_.tolerance)
-    {
-      audit_failed_ = true;
-      step_model_   = PointModel::dem;
-    }
+  if (b)
+    record_audit(b->committed_stress(), stress_);
   else
     {
-      // the step starts from the DEM's stress: the FE re-equilibrates the surrogate's error
-      audit_passed_ = true;
-      step_stress_  = b->committed_stress();
+      audit_error_  = std::numeric_limits<double>::infinity();
+      audit_failed_ = true;
     }
+  if (audit_failed_)
+    step_model_ = PointModel::dem;
+  else
+    step_stress_ = b->committed_stress(); // the FE re-equilibrates the surrogate's error
 }
 
 bool AdaptiveRveMaterial::surrogate_holds(const fem::Voigt &strain_increment,
@@ -262,16 +255,8 @@ fem::MaterialResponse AdaptiveRveMaterial::evaluate(const fem::Voigt      &strai
       const fem::Voigt predicted = have ? step_stress_ + c * strain_increment : trial_stress_;
       step_model_                = PointModel::dem;
       fem::MaterialResponse r    = evaluate_dem(strain_increment, kind);
-      if (r.status != fem::MaterialStatus::ok)
-        return r;
-      const fem::Voigt s0    = rve_->committed_stress();
-      const double     error = relative_error(
-          r.stress, predicted, r.stress - s0, pressure_of(s0), parameters_.stress_floor);
-      audit_error_ = std::max(audit_error_, error);
-      if (error > parameters_.tolerance)
-        audit_failed_ = true;
-      else
-        audit_passed_ = true;
+      if (r.status == fem::MaterialStatus::ok)
+        record_audit(r.stress, predicted);
       return r;
     }
   if (correction_pending_)
@@ -340,12 +325,9 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
   if (r.status != fem::MaterialStatus::ok)
     return r;
   base_->commit();
+  record_audit(r.stress, predicted);
   const fem::Voigt s0   = rve_->committed_stress();
   const fem::Voigt ramp = skipped_ + strain_increment;
-  const double     error =
-      relative_error(r.stress, predicted, r.stress - s0, pressure_of(s0), parameters_.stress_floor);
-  audit_error_       = std::max(audit_error_, error);
-  correction_failed_ = error > parameters_.tolerance;
   if (parameters_.surrogate == SurrogateKind::secant)
     {
       corrected_stiffness_ = secant_ ? *secant_ : c;
@@ -357,6 +339,18 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
   corrected_increment_ = strain_increment;
   corrected_           = true;
   return r;
+}
+
+void AdaptiveRveMaterial::record_audit(const fem::Voigt &dem_stress, const fem::Voigt &predicted)
+{
+  const fem::Voigt s0    = rve_->committed_stress();
+  const double     error = relative_error(
+      dem_stress, predicted, dem_stress - s0, pressure_of(s0), parameters_.stress_floor);
+  audit_error_ = std::max(audit_error_, error);
+  if (error > parameters_.tolerance)
+    audit_failed_ = true;
+  else
+    audit_passed_ = true;
 }
 
 void AdaptiveRveMaterial::adopt_synced()
@@ -376,11 +370,11 @@ void AdaptiveRveMaterial::commit()
 {
   if (!step_open_)
     throw std::logic_error("AdaptiveRveMaterial::commit: no trial state (call evaluate() first)");
-  if (audit_passed_ || audit_failed_ || corrected_)
+  if (audit_passed_ || audit_failed_)
     {
       ++audits_;
       audit_max_error_ = std::max(audit_max_error_, audit_error_);
-      if (audit_failed_ || correction_failed_)
+      if (audit_failed_)
         ++audit_failures_;
     }
   if (corrected_)
@@ -394,7 +388,7 @@ void AdaptiveRveMaterial::commit()
       last_dem_increment_ = skipped_ + corrected_increment_;
       skipped_            = trial_increment_ - corrected_increment_;
       predictor_error_    = audit_error_;
-      if (correction_failed_)
+      if (audit_failed_)
         {
           model_         = PointModel::dem;
           yield_ratio_   = std::min(yield_ratio_, stress_ratio(s_dem));

@@ -206,6 +206,9 @@ private:
   /// The surrogate's stiffness C (C_e of the DEM state, or the secant S); false when there is
   /// none (no secant yet, or C_e's probes failed).
   bool surrogate_stiffness(DemRveMaterial &at, fem::VoigtMatrix &c) const;
+  /// Records an audit of the surrogate's `predicted` stress against the DEM's `dem_stress`
+  /// (both from the DEM state): its error, and a pass or a failure against the tolerance.
+  void record_audit(const fem::Voigt &dem_stress, const fem::Voigt &predicted);
   /// The DEM response to the skipped strain plus Δε from the DEM state.
   fem::MaterialResponse evaluate_dem(const fem::Voigt &strain_increment, fem::TangentKind kind);
   /// The DEM at the converged increment Δε* (correct_converged_trial): the RVE ramped over
@@ -234,16 +237,15 @@ private:
   bool                            audit_passed_ = false, audit_failed_ = false;
   double                          audit_error_ = 0;
   fem::Voigt                      trial_stress_, trial_increment_;
-  fem::Voigt                      step_stress_;   ///< σ the surrogate starts from this step
-  std::optional<fem::VoigtMatrix> trial_tangent_; ///< of the last DEM evaluation
-  bool       correction_pending_ = false;         ///< the next evaluate() runs correct()
-  bool       corrected_          = false;         ///< base_ is the DEM state at E_c + Δε*
-  fem::Voigt corrected_increment_;                ///< Δε*
-  bool       correction_failed_ = false; ///< the DEM at Δε* is off the surrogate by > tolerance
-  fem::VoigtMatrix                corrected_stiffness_; ///< C of the correction
-  std::unique_ptr<DemRveMaterial> base_;                ///< the synced copy of this step
-  fem::MaterialResponse           base_response_;       ///< of its ramp
-  unsigned long long              discarded_work_ = 0;  ///< DEM steps of dropped copies
+  fem::Voigt                      step_stress_;        ///< σ the surrogate starts from this step
+  std::optional<fem::VoigtMatrix> trial_tangent_;      ///< of the last DEM evaluation
+  bool             correction_pending_ = false;        ///< the next evaluate() runs correct()
+  bool             corrected_          = false;        ///< base_ is the DEM state at E_c + Δε*
+  fem::Voigt       corrected_increment_;               ///< Δε*
+  fem::VoigtMatrix corrected_stiffness_;               ///< C of the correction
+  std::unique_ptr<DemRveMaterial> base_;               ///< the synced copy of this step
+  fem::MaterialResponse           base_response_;      ///< of its ramp
+  unsigned long long              discarded_work_ = 0; ///< DEM steps of dropped copies
 
   // statistics (since construction or restart)
   unsigned long long audits_ = 0, audit_failures_ = 0;

@@ -343,6 +343,22 @@ std::shared_ptr<const fem::Material> adaptive(const AdaptivityParameters &a)
 }
 } // namespace
 
+namespace
+{
+/// The largest |F − F_plain| / |F_plain − F_plain,1| over the steps of `a` against `plain`.
+double reaction_error(const Outcome &a, const Outcome &plain)
+{
+  double err = 0;
+  for (std::size_t i = 0; i < plain.summary.steps.size(); ++i)
+    err = std::max(
+        err,
+        std::abs(a.summary.steps[i].reaction_force - plain.summary.steps[i].reaction_force) /
+            std::abs(plain.summary.steps[i].reaction_force - plain.summary.steps[0].reaction_force +
+                     1e-300));
+  return err;
+}
+} // namespace
+
 // With the model choice present but never leaving the DEM (entry after 10⁶ elastic steps), a
 // coupled run is bit-identical to the plain coupling: the wrapper adds nothing to the DEM.
 TEST(AdaptiveRveMaterial, NeverLeavingTheDemIsBitIdenticalToThePlainCoupling)
@@ -376,13 +392,7 @@ TEST(AdaptiveRveMaterial, ThreadAndRestartBitIdenticalWithTheSurrogateActive)
       run(settings(), std::make_shared<DemRveMaterial>(sample(), rve_parameters()), 6);
   for (const auto &r : plain.summary.steps)
     dem_plain += r.material_work_units;
-  double err = 0;
-  for (std::size_t i = 0; i < plain.summary.steps.size(); ++i)
-    err = std::max(
-        err,
-        std::abs(one.summary.steps[i].reaction_force - plain.summary.steps[i].reaction_force) /
-            std::abs(plain.summary.steps[i].reaction_force - plain.summary.steps[0].reaction_force +
-                     1e-300));
+  const double err = reaction_error(one, plain);
   std::printf("surrogate point-steps %llu of %zu; DEM steps %llu against %llu plain; largest "
               "reaction difference %.3g of the reaction change\n",
               surrogate,
@@ -429,22 +439,6 @@ TEST(AdaptiveRveMaterial, ThreadAndRestartBitIdenticalWithTheSurrogateActive)
       EXPECT_NE(std::string(e.what()).find("not a DEM RVE state"), std::string::npos) << e.what();
     }
 }
-
-namespace
-{
-/// The largest |F − F_plain| / |F_plain − F_plain,1| over the steps of `a` against `plain`.
-double reaction_error(const Outcome &a, const Outcome &plain)
-{
-  double err = 0;
-  for (std::size_t i = 0; i < plain.summary.steps.size(); ++i)
-    err = std::max(
-        err,
-        std::abs(a.summary.steps[i].reaction_force - plain.summary.steps[i].reaction_force) /
-            std::abs(plain.summary.steps[i].reaction_force - plain.summary.steps[0].reaction_force +
-                     1e-300));
-  return err;
-}
-} // namespace
 
 // The corrected setting through the solver (Material::correct_converged_trial): Newton on
 // the surrogate, then the DEM of every surrogate point at the converged strain and Newton
