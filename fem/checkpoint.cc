@@ -75,6 +75,7 @@ void append_record(std::string &out, const StepRecord &r)
     append_bytes(out, x);
   for (const double x : {r.min_normalized_det_acoustic, r.min_det_x, r.min_det_y, r.min_det_angle})
     append_bytes(out, x);
+  append_bytes(out, static_cast<unsigned char>(r.arc_length ? 1 : 0));
 }
 
 StepRecord read_record(const std::string &in, std::size_t &k)
@@ -105,6 +106,9 @@ StepRecord read_record(const std::string &in, std::size_t &k)
     read_bytes(in, k, *x);
   for (double *x : {&r.min_normalized_det_acoustic, &r.min_det_x, &r.min_det_y, &r.min_det_angle})
     read_bytes(in, k, *x);
+  unsigned char arc = 0;
+  read_bytes(in, k, arc);
+  r.arc_length = arc != 0;
   return r;
 }
 
@@ -210,9 +214,12 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
         : settings.tangent == TangentKind::elastic ? "elastic"
                                                    : "consistent")
     << '\n'
-    << "layout 5\n"; // 2: step records carry their wall time and material work; 3: and the
+    << "layout 6\n"; // 2: step records carry their wall time and material work; 3: and the
                      // localisation indicators of the step; 4: the header names the tangent;
-                     // 5: step records carry the points of a reduced model
+                     // 5: step records carry the points of a reduced model; 6: the position
+                     // carries the continuation (nominal arc length, steps of the stage), the
+                     // step records whether they were arc-length steps (the mode itself may
+                     // change at a restart: a run that failed at its peak goes on with it)
   return h.str();
 }
 

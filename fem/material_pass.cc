@@ -49,18 +49,10 @@ MaterialStatus QuasiStaticSolver::Impl::evaluate_materials(StepRecord   &record,
                                                            std::string  &message,
                                                            unsigned int &changes)
 {
-  const auto                         t0 = std::chrono::steady_clock::now();
-  FEValues<2>                        fe_values(fe, quadrature, update_gradients);
-  const FEValuesExtractors::Vector   u(0);
-  std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
-  std::size_t                        k = 0;
-  for (const auto &cell : cells)
-    {
-      fe_values.reinit(cell);
-      fe_values[u].get_function_symmetric_gradients(du_ghosted, eps);
-      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
-        qps[k]->strain_increment = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
-    }
+  const auto               t0  = std::chrono::steady_clock::now();
+  const std::vector<Voigt> eps = strain_field(du_ghosted);
+  for (std::size_t k = 0; k < qps.size(); ++k)
+    qps[k]->strain_increment = eps[k];
   const TangentKind        tangent = settings.tangent;
   const bool               secant  = settings.secant_tangent;
   const std::size_t        n       = qps.size();

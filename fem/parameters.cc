@@ -186,6 +186,18 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
                     "1e-3",
                     Double(1e-12, 1.),
                     "Stop when a cut load step falls below this fraction of the nominal step.");
+  prm.declare_entry("Continuation",
+                    "none",
+                    Selection("none|arc length|after peak"),
+                    "Past a peak (fem/README.md, \"Continuation past the peak\"): none = every "
+                    "step prescribes its load factor; arc length = arc-length steps after the "
+                    "first step of each stage (the load factor an unknown, the step's RMS strain "
+                    "increment fixed); after peak = prescribed steps with cuts until the load "
+                    "falls or a step cannot be cut further, then arc-length steps.");
+  prm.declare_entry("Continuation steps factor",
+                    "20",
+                    Integer(1, 100000),
+                    "A stage in continuation fails after this many times its nominal steps.");
   prm.declare_entry(
       "Divergence factor",
       "1e6",
@@ -350,6 +362,13 @@ void RunParameters::parse(ParameterHandler      &prm,
   settings.line_search               = prm.get_bool("Line search");
   settings.line_search_max_steps     = prm.get_integer("Line search steps");
   settings.minimum_step_fraction     = prm.get_double("Minimum step fraction");
+  {
+    const std::string c   = prm.get("Continuation");
+    settings.continuation = c == "arc length"   ? Continuation::arc_length
+                            : c == "after peak" ? Continuation::after_peak
+                                                : Continuation::none;
+  }
+  settings.continuation_steps_factor = prm.get_integer("Continuation steps factor");
   settings.divergence_factor         = prm.get_double("Divergence factor");
   prm.leave_subsection();
 

@@ -176,6 +176,12 @@ void write_summary_json(const std::string      &filename,
     j.null();
   j.key("negative_second_order_work_onset_step");
   negative ? j.value(static_cast<long>(step_number(negative))) : j.null();
+  j.field("continuation", continuation_name(s.continuation));
+  const StepRecord *arc = first_step_where([](const StepRecord &r) { return r.arc_length; });
+  j.key("continuation_start_step");
+  arc ? j.value(static_cast<long>(step_number(arc))) : j.null();
+  list("load_factor_history", [](const StepRecord &r) { return r.lambda; });
+  list("arc_length_step", [](const StepRecord &r) { return r.arc_length; });
   j.field("newton_tolerance", s.newton_tolerance);
   j.field("newton_absolute_tolerance_N_per_m", s.newton_absolute_tolerance);
   j.field("first_step", s.first_step);

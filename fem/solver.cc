@@ -44,6 +44,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -141,14 +142,22 @@ void QuasiStaticSolver::Impl::setup()
   sp.compress();
   matrix.reinit(sp);
 
-  for (auto *v : {&solution, &du, &delta, &rhs, &residual, &internal_force, &body_force})
+  for (auto *v : {&solution,
+                  &du,
+                  &delta,
+                  &rhs,
+                  &residual,
+                  &internal_force,
+                  &body_force,
+                  &load_direction,
+                  &delta_lambda})
     v->reinit(owned, comm);
   solution_ghosted.reinit(owned, relevant, comm);
   du_ghosted.reinit(owned, relevant, comm);
 
   symmetric = prototype->has_symmetric_tangent() && !settings.secant_tangent;
 
-  FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
+  FEValues<2> fe_values(fe, quadrature, update_quadrature_points | update_JxW_values);
   for (const auto &cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
       {
@@ -161,9 +170,11 @@ void QuasiStaticSolver::Impl::setup()
             qp_points.push_back(fe_values.quadrature_point(q));
             qp_cells.push_back(cell->id().to_string());
             qp_in_cell.push_back(q);
+            qp_jxw.push_back(fe_values.JxW(q));
           }
         cells.push_back(cell);
       }
+  domain_area = Utilities::MPI::sum(std::accumulate(qp_jxw.begin(), qp_jxw.end(), 0.), comm);
   create_point_materials();
   previous_inelastic.assign(qps.size(), false);
   {
@@ -340,8 +351,12 @@ void QuasiStaticSolver::Impl::add_ties(const Stage &stage, AffineConstraints<dou
 void QuasiStaticSolver::Impl::assemble(const bool                       with_matrix,
                                        const AffineConstraints<double> &constraints,
                                        const Stage                     &stage,
-                                       const double                     lambda)
+                                       const double                     lambda,
+                                       const AffineConstraints<double> *unit)
 {
+  Assert(unit == nullptr || with_matrix, ExcMessage("the load direction needs the matrix"));
+  if (unit)
+    load_direction = 0.;
   if (with_matrix)
     matrix = 0.;
   rhs            = 0.;
@@ -357,7 +372,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
       fe, face_quadrature, update_values | update_quadrature_points | update_JxW_values);
   const unsigned int n = fe.n_dofs_per_cell();
   FullMatrix<double> cell_matrix(n, n);
-  Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n);
+  Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n), cell_load(n);
   std::vector<types::global_dof_index> dofs(n);
   std::vector<Voigt>                   b(n);
   std::vector<unsigned int>            comp(n);
@@ -371,6 +386,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
       cell_matrix   = 0.;
       cell_internal = 0.;
       cell_body     = 0.;
+      cell_load = 0.; // ∂f_ext/∂λ: the loads at λ + 1 minus those at λ (loads affine in λ)
       Vector<double> cell_traction(n);
       for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         {
@@ -381,10 +397,15 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
           const Tensor<1, 2> bf = stage.body_force
                                       ? stage.body_force(fe_values.quadrature_point(q), lambda)
                                       : Tensor<1, 2>();
+          const Tensor<1, 2> dbf =
+              unit && stage.body_force
+                  ? stage.body_force(fe_values.quadrature_point(q), lambda + 1.) - bf
+                  : Tensor<1, 2>();
           for (unsigned int i = 0; i < n; ++i)
             {
               cell_internal(i) += (b[i] * r.stress) * jxw;
               cell_body(i) += fe_values.shape_value(i, q) * bf[comp[i]] * jxw;
+              cell_load(i) += fe_values.shape_value(i, q) * dbf[comp[i]] * jxw;
             }
           if (with_matrix)
             for (unsigned int j = 0; j < n; ++j)
@@ -403,8 +424,15 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
                 for (unsigned int q = 0; q < face_quadrature.size(); ++q)
                   {
                     const Tensor<1, 2> tr = t.traction(fe_face.quadrature_point(q), lambda);
+                    const Tensor<1, 2> dtr =
+                        unit ? t.traction(fe_face.quadrature_point(q), lambda + 1.) - tr
+                             : Tensor<1, 2>();
                     for (unsigned int i = 0; i < n; ++i)
-                      cell_traction(i) += fe_face.shape_value(i, q) * tr[comp[i]] * fe_face.JxW(q);
+                      {
+                        cell_traction(i) +=
+                            fe_face.shape_value(i, q) * tr[comp[i]] * fe_face.JxW(q);
+                        cell_load(i) += fe_face.shape_value(i, q) * dtr[comp[i]] * fe_face.JxW(q);
+                      }
                   }
               }
       for (unsigned int i = 0; i < n; ++i)
@@ -416,6 +444,8 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
       if (with_matrix)
         constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
       constraints.distribute_local_to_global(cell_residual, dofs, residual);
+      if (unit) // −K_fd g through the inhomogeneities of the unit increase, + ∂f_ext/∂λ
+        unit->distribute_local_to_global(cell_load, dofs, load_direction, cell_matrix);
       internal_force.add(dofs, cell_internal);
       body_force.add(dofs, cell_body);
     }
@@ -423,59 +453,89 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
     matrix.compress(VectorOperation::add);
   for (auto *v : {&rhs, &residual, &internal_force, &body_force})
     v->compress(VectorOperation::add);
+  if (unit)
+    load_direction.compress(VectorOperation::add);
 }
 
-unsigned int QuasiStaticSolver::Impl::solve(const AffineConstraints<double> &constraints)
+unsigned int QuasiStaticSolver::Impl::solve(const AffineConstraints<double> &constraints,
+                                            const AffineConstraints<double> *unit)
 {
-  delta                 = 0.;
-  const double rhs_norm = rhs.l2_norm();
-  unsigned int its      = 0;
-  if (rhs_norm > 0.)
+  // the systems to solve: (rhs, delta) and, for an arc-length step, (load_direction,
+  // delta_lambda); one preconditioner or factorisation for both
+  std::vector<std::pair<const TrilinosWrappers::MPI::Vector *, TrilinosWrappers::MPI::Vector *>>
+      systems{{&rhs, &delta}};
+  if (unit)
+    systems.emplace_back(&load_direction, &delta_lambda);
+  unsigned int its = 0;
+  for (auto &[b, x] : systems)
+    *x = 0.;
+  if (std::all_of(
+          systems.begin(), systems.end(), [](const auto &s) { return s.first->l2_norm() == 0.; }))
     {
-      LinearSolverType type = settings.linear_solver;
-      if (type == LinearSolverType::automatic)
-        type = symmetric ? LinearSolverType::cg : LinearSolverType::gmres;
-      SolverControl control(settings.linear_max_iterations, settings.linear_tolerance * rhs_norm);
-      if (type == LinearSolverType::direct)
+      constraints.distribute(delta);
+      if (unit)
+        unit->distribute(delta_lambda);
+      return 0;
+    }
+  LinearSolverType type = settings.linear_solver;
+  if (type == LinearSolverType::automatic)
+    type = symmetric ? LinearSolverType::cg : LinearSolverType::gmres;
+  if (type == LinearSolverType::direct)
+    {
+      SolverControl                  control(settings.linear_max_iterations, 0.);
+      TrilinosWrappers::SolverDirect direct(control);
+      direct.initialize(matrix);
+      for (auto &[b, x] : systems)
+        if (b->l2_norm() > 0.)
+          direct.solve(*x, *b);
+    }
+  else
+    {
+      TrilinosWrappers::PreconditionAMG::AdditionalData data;
+      data.elliptic              = true;
+      data.higher_order_elements = settings.degree > 1;
+      data.smoother_sweeps       = 2;
+      data.aggregation_threshold = 0.02;
+      Teuchos::ParameterList              list;
+      std::unique_ptr<Epetra_MultiVector> unused;
+      data.set_parameters(list, unused, matrix);
+      list.set("null space: type", "pre-computed");
+      list.set("null space: dimension", null_space->NumVectors());
+      list.set("null space: vectors", null_space->Values());
+      TrilinosWrappers::PreconditionAMG amg;
+      amg.initialize(matrix, list);
+      for (auto &[b, x] : systems)
         {
-          TrilinosWrappers::SolverDirect direct(control);
-          direct.solve(matrix, delta, rhs);
-        }
-      else
-        {
-          TrilinosWrappers::PreconditionAMG::AdditionalData data;
-          data.elliptic              = true;
-          data.higher_order_elements = settings.degree > 1;
-          data.smoother_sweeps       = 2;
-          data.aggregation_threshold = 0.02;
-          Teuchos::ParameterList              list;
-          std::unique_ptr<Epetra_MultiVector> unused;
-          data.set_parameters(list, unused, matrix);
-          list.set("null space: type", "pre-computed");
-          list.set("null space: dimension", null_space->NumVectors());
-          list.set("null space: vectors", null_space->Values());
-          TrilinosWrappers::PreconditionAMG amg;
-          amg.initialize(matrix, list);
+          const double b_norm = b->l2_norm();
+          if (b_norm == 0.)
+            continue;
+          SolverControl control(settings.linear_max_iterations, settings.linear_tolerance * b_norm);
           if (type == LinearSolverType::cg)
             {
               SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-              cg.solve(matrix, delta, rhs, amg);
+              cg.solve(matrix, *x, *b, amg);
             }
           else
             {
               SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
                   control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100, true));
-              gmres.solve(matrix, delta, rhs, amg);
+              gmres.solve(matrix, *x, *b, amg);
             }
+          its += control.last_step();
         }
-      its = control.last_step();
     }
   constraints.distribute(delta);
+  if (unit)
+    unit->distribute(delta_lambda);
   return its;
 }
 
-Attempt QuasiStaticSolver::Impl::attempt(
-    const Stage &stage, const double l0, const double l1, StepRecord &record, std::string &reason)
+Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
+                                         const double   l0,
+                                         const double   l1,
+                                         StepRecord    &record,
+                                         std::string   &reason,
+                                         ArcLengthStep *arc)
 {
   du                   = 0.;
   du_ghosted           = du;
@@ -486,9 +546,18 @@ Attempt QuasiStaticSolver::Impl::attempt(
       reason = "material: " + message;
       return Attempt::material_failure;
     }
-  const AffineConstraints<double> inhomogeneous     = make_constraints(stage, l0, l1, false);
-  const AffineConstraints<double> homogeneous       = make_constraints(stage, l0, l1, true);
-  bool                            any_inhomogeneity = false;
+  const AffineConstraints<double> inhomogeneous = make_constraints(stage, l0, l1, false);
+  const AffineConstraints<double> homogeneous   = make_constraints(stage, l0, l1, true);
+  // an arc-length step: the prescribed displacements of a unit increase of λ, and λ itself
+  const AffineConstraints<double> unit =
+      arc ? make_constraints(stage, l0, l0 + 1., false) : AffineConstraints<double>();
+  double lambda = arc ? arc->lambda : l1;
+  // the strain increments of the accepted step before this one (the direction of the path)
+  std::vector<Voigt> previous_increment;
+  if (arc)
+    for (const QuadraturePointState *qp : qps)
+      previous_increment.push_back(qp->last_strain_increment);
+  bool any_inhomogeneity = false;
   for (const auto i : owned)
     if (inhomogeneous.is_inhomogeneously_constrained(i))
       {
@@ -501,9 +570,10 @@ Attempt QuasiStaticSolver::Impl::attempt(
   bool   correction_asked = false, restart_divergence_reference = false;
   for (unsigned int it = 0;; ++it)
     {
-      const AffineConstraints<double> &c  = it == 0 ? inhomogeneous : homogeneous;
+      // an arc-length step applies its load through λ, from the first iteration on
+      const AffineConstraints<double> &c  = it == 0 && !arc ? inhomogeneous : homogeneous;
       auto                             t0 = std::chrono::steady_clock::now();
-      assemble(true, c, stage, l1);
+      assemble(true, c, stage, lambda, arc ? &unit : nullptr);
       record.assembly_time += seconds_since(t0);
       ++record.n_assemblies;
       const double r    = residual.l2_norm();
@@ -515,7 +585,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
             << "  inelastic-pattern changes = " << changes << std::defaultfloat << '\n';
       const bool small =
           r <= settings.newton_tolerance * fref || r <= settings.newton_absolute_tolerance;
-      if (small && (it > 0 || !any_inhomogeneity))
+      if (small && (it > 0 || (!any_inhomogeneity && !arc)))
         {
           // a law with a reduced model may replace its converged trial by its full law's
           // response at the same strain (Material::correct_converged_trial): evaluate again and
@@ -531,6 +601,8 @@ Attempt QuasiStaticSolver::Impl::attempt(
           if (corrected == 0)
             {
               record.newton_iterations = it;
+              if (arc)
+                arc->lambda = lambda;
               return Attempt::converged;
             }
           pcout << "    " << corrected << " points correct their converged trial\n";
@@ -564,7 +636,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
       t0 = std::chrono::steady_clock::now();
       try
         {
-          record.linear_iterations += solve(c);
+          record.linear_iterations += solve(c, arc ? &unit : nullptr);
         }
       catch (const std::exception &e)
         {
@@ -576,6 +648,8 @@ Attempt QuasiStaticSolver::Impl::attempt(
         }
       record.solve_time += seconds_since(t0);
       ++record.n_solves;
+      if (arc && !arc_length_correction(*arc, it, previous_increment, lambda, reason))
+        return Attempt::not_converged;
 
       TrilinosWrappers::MPI::Vector base  = du;
       double                        alpha = 1.;
@@ -585,7 +659,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
           du.add(alpha, delta);
           du_ghosted             = du;
           const MaterialStatus s = evaluate_materials(record, message, changes);
-          if (it == 0 || !settings.line_search)
+          if (it == 0 || !settings.line_search || arc) // (the arc constrains the step's length)
             {
               if (s != MaterialStatus::ok)
                 {
@@ -597,7 +671,7 @@ Attempt QuasiStaticSolver::Impl::attempt(
           if (s == MaterialStatus::ok)
             {
               t0 = std::chrono::steady_clock::now();
-              assemble(false, homogeneous, stage, l1);
+              assemble(false, homogeneous, stage, lambda);
               record.assembly_time += seconds_since(t0);
               const double r_trial = residual.l2_norm();
               if (r_trial <= (1. - 1e-4 * alpha) * r || ls >= settings.line_search_max_steps)
@@ -615,6 +689,115 @@ Attempt QuasiStaticSolver::Impl::attempt(
           alpha *= 0.5;
         }
     }
+}
+
+std::vector<Voigt>
+QuasiStaticSolver::Impl::strain_field(const TrilinosWrappers::MPI::Vector &ghosted) const
+{
+  FEValues<2>                        fe_values(fe, quadrature, update_gradients);
+  const FEValuesExtractors::Vector   u(0);
+  std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
+  std::vector<Voigt>                 field;
+  field.reserve(qps.size());
+  for (const auto &cell : cells)
+    {
+      fe_values.reinit(cell);
+      fe_values[u].get_function_symmetric_gradients(ghosted, eps);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+        field.push_back(Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}});
+    }
+  return field;
+}
+
+double QuasiStaticSolver::Impl::strain_inner(const std::vector<Voigt> &a,
+                                             const std::vector<Voigt> &b) const
+{
+  double sum = 0.;
+  for (std::size_t k = 0; k < qp_jxw.size(); ++k)
+    sum += (a[k][0] * b[k][0] + a[k][1] * b[k][1] + 0.5 * a[k][2] * b[k][2]) * qp_jxw[k];
+  return Utilities::MPI::sum(sum, comm) / domain_area;
+}
+
+bool QuasiStaticSolver::Impl::arc_length_correction(const ArcLengthStep      &arc,
+                                                    const unsigned int        it,
+                                                    const std::vector<Voigt> &previous_increment,
+                                                    double                   &lambda,
+                                                    std::string              &reason)
+{
+  // w: the increment with this iteration's correction at fixed λ; g: per unit of λ
+  TrilinosWrappers::MPI::Vector w(du), ghosted(owned, relevant, comm);
+  w += delta;
+  ghosted                     = w;
+  const std::vector<Voigt> ew = strain_field(ghosted);
+  ghosted                     = delta_lambda;
+  const std::vector<Voigt> eg = strain_field(ghosted);
+  const double ww = strain_inner(ew, ew), wg = strain_inner(ew, eg), gg = strain_inner(eg, eg);
+  if (!(gg > 0.))
+    {
+      reason = "arc length: the load factor does not change the strain field (no prescribed "
+               "displacement or load of the stage depends on it)";
+      return false;
+    }
+  // |w + dλ g|² = Δs²: gg dλ² + 2 wg dλ + ww − Δs² = 0
+  const double disc = wg * wg - gg * (ww - arc.arc_length * arc.arc_length);
+  if (!(disc >= 0.))
+    {
+      std::ostringstream m;
+      m << "arc length: no load factor puts the iterate on the arc (the corrected increment "
+           "is "
+        << std::sqrt(ww) << " from the arc of " << arc.arc_length << " in RMS strain)";
+      reason = m.str();
+      return false;
+    }
+  const double r1 = (-wg + std::sqrt(disc)) / gg, r2 = (-wg - std::sqrt(disc)) / gg;
+  // the root whose increment goes farthest along the reference: the previous step's
+  // increment for the predictor, the current increment for a correction (Crisfield 1981)
+  std::vector<Voigt> current;
+  if (it > 0)
+    for (const QuadraturePointState *qp : qps)
+      current.push_back(qp->strain_increment);
+  const std::vector<Voigt> &ref = it == 0 ? previous_increment : current;
+  const double              rw = strain_inner(ref, ew), rg = strain_inner(ref, eg);
+  const double              dl = rw + r1 * rg >= rw + r2 * rg ? r1 : r2;
+  delta.add(dl, delta_lambda);
+  lambda += dl;
+  pcout << "    arc length: d lambda " << std::scientific << std::setprecision(4) << dl
+        << "  lambda " << lambda << std::defaultfloat << '\n';
+  return true;
+}
+
+double QuasiStaticSolver::Impl::nominal_arc_length(const RunSummary  &summary,
+                                                   const LoadStepper &stepper) const
+{
+  std::vector<Voigt> last;
+  for (const QuadraturePointState *qp : qps)
+    last.push_back(qp->last_strain_increment);
+  const double rms = std::sqrt(strain_inner(last, last));
+  // Δλ of that step: λ after it minus λ after the one before it in the stage
+  const std::size_t n  = summary.steps.size();
+  const double      l1 = n > 0 ? summary.steps[n - 1].lambda : 0.;
+  const double      l0 =
+      n > 1 && summary.steps[n - 2].stage == stepper.stage() ? summary.steps[n - 2].lambda : 0.;
+  const double nominal = 1. / std::max(1u, programme.stages[stepper.stage()].n_steps);
+  const double dl      = std::abs(l1 - l0);
+  return dl > 0. ? rms * nominal / dl : rms;
+}
+
+bool QuasiStaticSolver::Impl::starts_continuation(const RunSummary &summary) const
+{
+  const std::size_t n = summary.steps.size();
+  switch (settings.continuation)
+    {
+    case Continuation::none:
+      return false;
+    case Continuation::arc_length:
+      return n > 0;
+    case Continuation::after_peak:
+      return n > 1 && summary.steps[n - 2].stage == summary.steps[n - 1].stage &&
+             std::abs(summary.steps[n - 1].reaction_force) <
+                 std::abs(summary.steps[n - 2].reaction_force);
+    }
+  return false;
 }
 
 void QuasiStaticSolver::Impl::commit_step()
@@ -671,6 +854,7 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
   summary.newton_tolerance    = settings.newton_tolerance;
   summary.newton_absolute_tolerance = settings.newton_absolute_tolerance;
+  summary.continuation              = settings.continuation;
   pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
         << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
         << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << n_material_threads
@@ -713,8 +897,34 @@ RunSummary QuasiStaticSolver::Impl::run()
       settings.checkpoint_interval > 0 &&
       (!settings.output_directory.empty() || !settings.checkpoint_file.empty());
 
-  summary.ok                 = true;
-  summary.status             = "ok";
+  summary.ok     = true;
+  summary.status = "ok";
+  // a run that cannot go on: the status names the step and the reason, and the last
+  // converged state stays, checkpointed when the run checkpoints (its stepper carries the cut
+  // step, so a restart goes on from there)
+  const auto fail = [&](const std::string &message) {
+    summary.ok = false;
+    std::ostringstream m;
+    m << message;
+    if (checkpoints)
+      try
+        {
+          save_checkpoint(stepper, summary); // collective: same outcome on all ranks
+          m << "; the last converged state (step " << stepper.step() << ") is in the checkpoint "
+            << checkpoint_path();
+        }
+      catch (const std::exception &e)
+        {
+          m << "; the last converged state (step " << stepper.step()
+            << ") could not be checkpointed: " << e.what();
+        }
+    else
+      m << "; the last converged state is step " << stepper.step()
+        << " (not checkpointed: Checkpoint interval = 0)";
+    summary.status = m.str();
+    pcout << summary.status << '\n';
+    progress_out << summary.status << std::endl;
+  };
   bool               stop    = false;
   unsigned long long work    = material_totals().work_units;     // collective
   auto               t_first = std::chrono::steady_clock::now(); // first attempt of the step
@@ -726,18 +936,49 @@ RunSummary QuasiStaticSolver::Impl::run()
       while (stepper.in_stage())
         {
           const auto   t_step = std::chrono::steady_clock::now();
-          const double lambda = stepper.lambda(), l1 = stepper.target();
-          StepRecord   record;
-          record.stage  = si;
-          record.lambda = l1;
-          pcout << "  step " << stepper.step() + 1 << "  stage " << si << "  lambda " << lambda
-                << " -> " << l1 << '\n';
+          const double lambda = stepper.lambda();
+          const bool   arc    = stepper.continuation();
+          if (arc && stepper.stage_steps() >= settings.continuation_steps_factor * stage.n_steps)
+            {
+              std::ostringstream m;
+              m << "failed: continuation did not finish stage " << si << " (" << stage.name
+                << ") in " << stepper.stage_steps() << " steps ("
+                << settings.continuation_steps_factor << " times its " << stage.n_steps
+                << " nominal steps) in step " << stepper.step() + 1 << ", at lambda " << lambda;
+              fail(m.str());
+              break;
+            }
+          double     l1 = arc ? lambda : stepper.target();
+          StepRecord record;
+          record.stage = si;
+          if (arc)
+            pcout << "  step " << stepper.step() + 1 << "  stage " << si << "  lambda " << lambda
+                  << ", arc length " << stepper.arc_length() << '\n';
+          else
+            pcout << "  step " << stepper.step() + 1 << "  stage " << si << "  lambda " << lambda
+                  << " -> " << l1 << '\n';
           std::string   reason;
-          const Attempt a = attempt(stage, lambda, l1, record, reason);
+          ArcLengthStep arc_step{stepper.arc_length(), lambda};
+          Attempt       a   = attempt(stage, lambda, l1, record, reason, arc ? &arc_step : nullptr);
+          record.arc_length = arc;
+          if (arc && a == Attempt::converged && arc_step.lambda > 1. + 1e-12)
+            {
+              // the arc passed the end of the stage: its rest is prescribed
+              pcout << "  the arc passed the end of the stage (lambda " << arc_step.lambda
+                    << "): the rest of it prescribed\n";
+              rollback_step();
+              record       = StepRecord();
+              record.stage = si;
+              l1           = 1.;
+              a            = attempt(stage, lambda, l1, record, reason);
+            }
+          else if (arc)
+            l1 = arc_step.lambda;
+          record.lambda = l1;
           if (a == Attempt::converged)
             {
               commit_step();
-              record.cuts             = stepper.accept();
+              record.cuts             = arc ? stepper.accept_at(l1) : stepper.accept();
               const unsigned int step = stepper.step();
               boundary_state(record.reaction_force, record.boundary_displacement);
               step_indicators(record);
@@ -756,6 +997,18 @@ RunSummary QuasiStaticSolver::Impl::run()
               t_first          = std::chrono::steady_clock::now();
               summary.steps.push_back(record);
               write_on_root([&] { write_csv_row(step, record); });
+              if (!stepper.continuation() && stepper.in_stage() && starts_continuation(summary))
+                {
+                  stepper.start_continuation(nominal_arc_length(summary, stepper));
+                  pcout << "  continuation: arc-length steps from step " << step + 1
+                        << ", nominal arc length " << stepper.nominal_arc_length() << '\n';
+                  progress_out << "step " << step << ": "
+                               << (settings.continuation == Continuation::after_peak
+                                       ? "the load fell"
+                                       : "first step of the stage")
+                               << "; arc-length steps from here on (nominal arc length "
+                               << stepper.nominal_arc_length() << " in RMS strain)" << std::endl;
+                }
               const double slowest = Utilities::MPI::max(record.slowest_evaluation, comm);
               const double fref    = internal_force.l2_norm();
               progress_out << "step " << step << " (stage " << si << ", lambda " << l1
@@ -787,33 +1040,25 @@ RunSummary QuasiStaticSolver::Impl::run()
               progress_out << "step " << stepper.step() + 1 << " rejected: " << reason
                            << "; cutting the load step to " << stepper.step_fraction()
                            << " of nominal" << std::endl;
+              if (!enough && settings.continuation == Continuation::after_peak &&
+                  !stepper.continuation() && stepper.stage_steps() > 0)
+                {
+                  // the prescribed load cannot go on: the path may turn back (a snap-back)
+                  stepper.start_continuation(nominal_arc_length(summary, stepper));
+                  progress_out << "step " << stepper.step() + 1
+                               << ": the load step cannot be cut further; arc-length steps "
+                                  "from here on (nominal arc length "
+                               << stepper.nominal_arc_length() << " in RMS strain)" << std::endl;
+                  continue;
+                }
               if (!enough)
                 {
-                  summary.ok = false;
                   std::ostringstream m;
-                  m << "failed: load step below the minimum (" << settings.minimum_step_fraction
-                    << " of nominal) in step " << stepper.step() + 1 << ", stage " << si << " ("
-                    << stage.name << ") at lambda " << lambda << "; last reason: " << reason;
-                  // the last converged state stays: checkpointed when the run checkpoints
-                  // (its stepper carries the cut step, so a restart goes on from there)
-                  if (checkpoints)
-                    try
-                      {
-                        save_checkpoint(stepper, summary); // collective: same outcome on all ranks
-                        m << "; the last converged state (step " << stepper.step()
-                          << ") is in the checkpoint " << checkpoint_path();
-                      }
-                    catch (const std::exception &e)
-                      {
-                        m << "; the last converged state (step " << stepper.step()
-                          << ") could not be checkpointed: " << e.what();
-                      }
-                  else
-                    m << "; the last converged state is step " << stepper.step()
-                      << " (not checkpointed: Checkpoint interval = 0)";
-                  summary.status = m.str();
-                  pcout << summary.status << '\n';
-                  progress_out << summary.status << std::endl;
+                  m << "failed: " << (arc ? "arc-length" : "load") << " step below the minimum ("
+                    << settings.minimum_step_fraction << " of nominal) in step "
+                    << stepper.step() + 1 << ", stage " << si << " (" << stage.name
+                    << ") at lambda " << lambda << "; last reason: " << reason;
+                  fail(m.str());
                   break;
                 }
             }
@@ -849,6 +1094,20 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.peak_rss_mib     = Utilities::MPI::max(util::peak_rss_mib(), comm);
   summary.wall_time        = seconds_since(t_start);
   return summary;
+}
+
+std::string continuation_name(const Continuation c)
+{
+  switch (c)
+    {
+    case Continuation::none:
+      return "none";
+    case Continuation::arc_length:
+      return "arc length";
+    case Continuation::after_peak:
+      return "after peak";
+    }
+  return "none";
 }
 
 QuasiStaticSolver::QuasiStaticSolver(MPI_Comm                        comm,

@@ -25,6 +25,20 @@ enum class LinearSolverType
   direct ///< Trilinos Amesos (KLU) through TrilinosWrappers::SolverDirect
 };
 
+/// How a stage's load steps are controlled (fem/README.md, "Continuation past the peak").
+enum class Continuation
+{
+  none,       ///< every step prescribes its load factor λ (displacement or load control)
+  arc_length, ///< after the first accepted step of a stage, arc-length steps
+  /// load control with step cuts until the load falls (|F| of the reaction boundary drops
+  /// from one accepted step to the next) or a step cannot be cut further; then arc-length
+  /// steps for the rest of the stage
+  after_peak
+};
+
+/// The name of a continuation mode as in the .prm ("none", "arc length", "after peak").
+std::string continuation_name(Continuation c);
+
 /// Numerical controls of QuasiStaticSolver.
 struct SolverSettings
 {
@@ -50,6 +64,10 @@ struct SolverSettings
   bool         line_search           = true;
   unsigned int line_search_max_steps = 5;    ///< halvings of the Newton step
   double       minimum_step_fraction = 1e-3; ///< smallest Δλ / nominal Δλ before giving up
+  Continuation continuation          = Continuation::none;
+  /// A stage in continuation fails after this many times its nominal steps (a snap-back
+  /// path is longer than the nominal one, but not without bound).
+  unsigned int continuation_steps_factor = 20;
   /// Material evaluation threads per rank (0: DEAL_II_NUM_THREADS if set, else the
   /// hardware concurrency). deal.II itself always runs single-threaded (fem/README.md).
   unsigned int threads = 0;
@@ -78,10 +96,11 @@ struct SolverSettings
 /// What happened in one accepted load step.
 struct StepRecord
 {
-  unsigned int        stage             = 0;
-  double              lambda            = 0.; ///< load factor of the stage at the end of the step
-  unsigned int        newton_iterations = 0;  ///< corrections solved in the accepted attempt
-  unsigned int        cuts              = 0;  ///< rejected attempts before acceptance
+  unsigned int stage             = 0;
+  double       lambda            = 0.; ///< load factor of the stage at the end of the step
+  unsigned int newton_iterations = 0;  ///< corrections solved in the accepted attempt
+  unsigned int cuts              = 0;  ///< rejected attempts before acceptance
+  bool arc_length = false; ///< an arc-length step (continuation): λ was an unknown of the step
   std::vector<double> residual_norms; ///< |R_free| per iteration of the accepted attempt [N/m]
   std::vector<unsigned int> pattern_changes; ///< qps whose inelastic flag changed, per iteration
   double       reaction_force = 0.; ///< force on the reaction boundary [N/m], tension positive
@@ -123,6 +142,7 @@ struct RunSummary
   unsigned long long      material_evaluations = 0;  ///< evaluate() calls of the solver, all points
   double                  material_time        = 0.; ///< material passes, wall time [s]
   double                  newton_tolerance = 0., newton_absolute_tolerance = 0.; ///< of the run
+  Continuation            continuation = Continuation::none;                     ///< of the run
 };
 
 /// Per-quadrature-point data held in CellDataStorage.

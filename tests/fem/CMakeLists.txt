@@ -24,6 +24,11 @@ fedem_add_test(NAME fem_test_newton
                LIBS fem LABELS regression TIMEOUT 400)
 target_compile_definitions(fem_test_newton PRIVATE FEM_EXAMPLES_DIR="${FEM_EXAMPLES_DIR}")
 
+fedem_add_test(NAME fem_test_continuation
+               SOURCES mpi_environment.cc test_continuation.cc
+               LIBS fem LABELS unit TIMEOUT 120)
+set_tests_properties(fem_test_continuation PROPERTIES ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")
+
 # Built once, run on 1 rank (unit) and under mpirun -np 2 (mpi).
 fedem_add_test(NAME fem_test_rank_agreement
                SOURCES mpi_environment.cc test_rank_agreement.cc

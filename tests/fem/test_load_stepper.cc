@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -140,6 +141,42 @@ TEST(LoadStepper, PositionRoundTripContinuesTheSameSteps)
     }
   EXPECT_TRUE(b.done());
   EXPECT_EQ(b.step(), a.step());
+}
+
+TEST(LoadStepper, ContinuationStepsEndWhereTheyReachAndTheStateRoundTrips)
+{
+  LoadStepper s({4, 2});
+  s.accept();
+  s.cut(0.01); // Δλ = 1/8
+  EXPECT_FALSE(s.continuation());
+  EXPECT_EQ(s.arc_length(), 0.);
+  s.start_continuation(2e-4);
+  EXPECT_TRUE(s.continuation());
+  EXPECT_EQ(s.step_fraction(), 1.) << "a continuation starts from the nominal step";
+  EXPECT_EQ(s.arc_length(), 2e-4);
+  EXPECT_EQ(s.accept_at(0.2), 1u) << "the cut before the continuation counts";
+  EXPECT_EQ(s.lambda(), 0.2) << "lambda may fall in a continuation";
+  EXPECT_EQ(s.stage_steps(), 2u);
+  s.cut(0.01);
+  EXPECT_EQ(s.arc_length(), 1e-4) << "a cut halves the arc length";
+  std::string bytes;
+  s.save(bytes);
+  std::size_t offset = 0;
+  LoadStepper r({4, 2});
+  r.load(bytes, offset);
+  EXPECT_EQ(offset, bytes.size());
+  EXPECT_TRUE(r.continuation());
+  EXPECT_EQ(r.arc_length(), s.arc_length());
+  EXPECT_EQ(r.nominal_arc_length(), 2e-4);
+  EXPECT_EQ(r.stage_steps(), 2u);
+  EXPECT_EQ(r.accept_at(1.5), 1u);
+  EXPECT_EQ(r.lambda(), 1.) << "never beyond the end of the stage";
+  EXPECT_FALSE(r.in_stage());
+  r.next_stage();
+  EXPECT_FALSE(r.continuation()) << "each stage starts without continuation";
+  EXPECT_EQ(r.stage_steps(), 0u);
+  EXPECT_THROW(r.start_continuation(0.), std::invalid_argument);
+  EXPECT_THROW(r.start_continuation(std::nan("")), std::invalid_argument);
 }
 
 TEST(LoadStepper, LoadRefusesShortBytesAndAStageOutsideTheProgramme)
