@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -141,4 +142,70 @@ BandMeasurement measure_band(const std::vector<double> &x,
   m.detected = true;
   return m;
 }
+namespace
+{
+/// The inclination of a band axis from the x axis folded into [0°, 90°] [deg].
+double inclination(const double angle_deg)
+{
+  const double a = std::fmod(std::fmod(angle_deg, 180.) + 180., 180.);
+  return a <= 90. ? a : 180. - a;
+}
+
+} // namespace
+
+BandArms measure_band_arms(const std::vector<double> &x,
+                           const std::vector<double> &y,
+                           const std::vector<double> &values,
+                           const double               width,
+                           const double               height,
+                           const double               core_fraction)
+{
+  BandArms              r;
+  const BandMeasurement all = measure_band(x, y, values);
+  if (all.detected)
+    {
+      r.single = true;
+      r.arms.push_back(all);
+    }
+  else
+    {
+      const double cx = 0.5 * width, cy = 0.5 * height, core = core_fraction * width;
+      std::string  reasons;
+      for (int q = 0; q < 4; ++q)
+        {
+          std::vector<double> qx, qy, qv;
+          for (std::size_t i = 0; i < x.size(); ++i)
+            {
+              const double dx = x[i] - cx, dy = y[i] - cy;
+              const bool   in = (q % 2 == 0 ? dx < 0. : dx >= 0.) && (q < 2 ? dy < 0. : dy >= 0.);
+              if (in && std::hypot(dx, dy) > core)
+                {
+                  qx.push_back(x[i]);
+                  qy.push_back(y[i]);
+                  qv.push_back(values[i]);
+                }
+            }
+          const BandMeasurement b = measure_band(qx, qy, qv);
+          if (b.detected)
+            r.arms.push_back(b);
+          else
+            reasons += std::string(reasons.empty() ? "" : "; ") + "quadrant " + std::to_string(q) +
+                       ": " + b.reason;
+        }
+      if (r.arms.empty())
+        r.reason = "no single band (" + all.reason + ") and no arm in a quadrant (" + reasons + ")";
+    }
+  if (r.arms.empty())
+    {
+      r.inclination_deg = r.width = std::numeric_limits<double>::quiet_NaN();
+      return r;
+    }
+  for (const BandMeasurement &b : r.arms)
+    {
+      r.inclination_deg += inclination(b.angle_deg) / static_cast<double>(r.arms.size());
+      r.width += b.width / static_cast<double>(r.arms.size());
+    }
+  return r;
+}
+
 } // namespace fem

@@ -62,4 +62,30 @@ BandMeasurement measure_band(const std::vector<double> &x,
                              const std::vector<double> &y,
                              const std::vector<double> &values,
                              const BandAnalysisOptions &options = BandAnalysisOptions());
+
+/// The band of a field: a single band (measure_band on all points) or, when the field holds
+/// crossing bands (a conjugate pair from a symmetric specimen), the arms measured one by one,
+/// each in one quadrant about the specimen's centre.
+struct BandArms
+{
+  bool                         single = false; ///< one band across the whole field
+  std::vector<BandMeasurement> arms;           ///< the detected band(s) or arms
+  std::string                  reason; ///< why nothing was detected (empty when something was)
+  /// Mean over `arms` of the inclination from the x axis folded into [0°, 90°] [deg], of the
+  /// width [m]; NaN without arms
+  double inclination_deg = 0., width = 0.;
+};
+
+/// Measures the band(s) of the field `values` at the points (x, y) of a W × H specimen whose
+/// lower-left corner is the origin: measure_band on all points; if that finds no single band,
+/// measure_band on the points of each quadrant about (W/2, H/2), less a disk of radius
+/// `core_fraction` × W about the centre (where the arms cross, the field's maximum there
+/// would set every arm's threshold).
+BandArms measure_band_arms(const std::vector<double> &x,
+                           const std::vector<double> &y,
+                           const std::vector<double> &values,
+                           double                     width,
+                           double                     height,
+                           double                     core_fraction = 0.15);
+
 } // namespace fem

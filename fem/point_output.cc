@@ -5,6 +5,7 @@
 #include <deal.II/base/utilities.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iomanip>
@@ -234,8 +235,14 @@ void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRe
 
 void QuasiStaticSolver::Impl::write_point_output(const double time)
 {
-  const std::vector<std::string> names = prototype->output_names();
-  if (names.empty() || !settings.point_output)
+  // the law's values, and the shear strain of every law that does not give it (the field the
+  // band of a biaxial run is measured in, fem/run_summary.h)
+  std::vector<std::string> names = prototype->output_names();
+  const bool               add_shear_strain =
+      std::find(names.begin(), names.end(), "shear_strain") == names.end();
+  if (add_shear_strain)
+    names.push_back("shear_strain");
+  if (!settings.point_output)
     return;
   // rank-major, point-major local block: x, y, then the values of each point
   std::string mine;
@@ -243,7 +250,9 @@ void QuasiStaticSolver::Impl::write_point_output(const double time)
     {
       append_bytes(mine, qp_points[i][0]);
       append_bytes(mine, qp_points[i][1]);
-      const std::vector<double> v = qps[i]->material->output_values();
+      std::vector<double> v = qps[i]->material->output_values();
+      if (add_shear_strain) // sqrt((ε_xx − ε_yy)² + γ_xy²): the in-plane Mohr circle's diameter
+        v.push_back(std::hypot(qps[i]->strain[0] - qps[i]->strain[1], qps[i]->strain[2]));
       if (v.size() != names.size())
         throw std::logic_error("material output_values() does not match output_names()");
       for (const double x : v)

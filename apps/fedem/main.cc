@@ -3,6 +3,7 @@
 #include "fem/restart_refused.h"
 #include "fem/run_summary.h"
 #include "fem/solver.h"
+#include "mesh_study.h"
 #include "pareto.h"
 #include "studies/run_problem.h"
 #include "util/atomic_file.h"
@@ -108,6 +109,12 @@ const std::map<std::string, Subcommand> &subcommands()
         "the speed-accuracy chart: the problem at a sweep of adaptivity and RVE settings "
         "against its full-DEM reference; writes pareto.csv, summary.json and pareto.png",
         fedem::pareto_command}},
+      {"mesh-study",
+       {"mesh-study PARAMS.prm --out DIR [--quick] (--help for the list)",
+        "the mesh dependence of a biaxial problem: h, h/sqrt(2), h/2, the band's inclination "
+        "and width against h, the largest shear strain; writes mesh_study.csv, .md, "
+        "summary.json and mesh_study.png",
+        fedem::mesh_study_command}},
       {"print-parameters",
        {"print-parameters",
         "print every parameter with its default, range and documentation",

@@ -98,3 +98,19 @@ add_test(NAME fem_kill_restart
                  ${CMAKE_BINARY_DIR}/tests/fem_kill_restart)
 set_tests_properties(fem_kill_restart PROPERTIES LABELS regression TIMEOUT 180
                      ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")
+
+# fedem mesh-study (studies/mesh_study.h): --quick in the default suite, checked against its
+# own run directories; the full study of examples/stability/mesh_dependence.prm (slow) against
+# the committed examples/stability/mesh_dependence/summary.json.
+set(MESH_STUDY_PRM ${PROJECT_SOURCE_DIR}/examples/stability/mesh_dependence.prm)
+add_test(NAME fedem_mesh_study_quick
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_study.py quick
+                 $<TARGET_FILE:fedem> ${MESH_STUDY_PRM} ${CMAKE_BINARY_DIR}/tests/fedem_mesh_study_quick)
+set_tests_properties(fedem_mesh_study_quick PROPERTIES LABELS regression TIMEOUT 120
+                     ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME fedem_mesh_study_full
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh_study.py full
+                 $<TARGET_FILE:fedem> ${MESH_STUDY_PRM} ${CMAKE_BINARY_DIR}/tests/fedem_mesh_study_full
+                 ${PROJECT_SOURCE_DIR}/examples/stability/mesh_dependence)
+set_tests_properties(fedem_mesh_study_full PROPERTIES LABELS "regression;slow" TIMEOUT 1800
+                     ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

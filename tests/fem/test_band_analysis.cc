@@ -120,6 +120,47 @@ TEST(BandAnalysis, CoarseQuadratureGridResolvesTheAngleToItsSpacing)
   EXPECT_NEAR(m.width, fwhm, 0.35 * fwhm) << "within about one point spacing (6 mm)";
 }
 
+TEST(BandAnalysis, ConjugatePairIsMeasuredArmByArm)
+{
+  // two crossing top-hat bands at ±55° through the centre (a symmetric specimen's X): no single
+  // band, four arms, each at 55° (folded into [0°, 90°]) and 8 mm wide
+  const double W = 0.05, H = 0.1, w = 0.008, angle = 55.;
+  const Field  f = sample(250, 500, W, H, [&](double x, double y) {
+    const bool in = std::abs(distance(x, y, 0.025, 0.05, angle)) < w / 2 ||
+                    std::abs(distance(x, y, 0.025, 0.05, 180. - angle)) < w / 2;
+    return in ? 0.05 : 0.01;
+  });
+  EXPECT_FALSE(measure_band(f.x, f.y, f.v).detected) << "crossing bands are not one band";
+  const BandArms arms = measure_band_arms(f.x, f.y, f.v, W, H);
+  EXPECT_FALSE(arms.single);
+  ASSERT_EQ(arms.arms.size(), 4u) << arms.reason;
+  for (const BandMeasurement &b : arms.arms)
+    {
+      const double incl = b.angle_deg <= 90. ? b.angle_deg : 180. - b.angle_deg;
+      EXPECT_NEAR(incl, angle, 0.5) << b.angle_deg;
+      EXPECT_NEAR(b.width, w, 0.05 * w);
+    }
+  EXPECT_NEAR(arms.inclination_deg, angle, 0.5);
+  EXPECT_NEAR(arms.width, w, 0.05 * w);
+
+  // one band: measured as one, not as arms
+  const Field    g   = sample(250, 500, W, H, [&](double x, double y) {
+    return std::abs(distance(x, y, 0.025, 0.05, angle)) < w / 2 ? 0.05 : 0.01;
+  });
+  const BandArms one = measure_band_arms(g.x, g.y, g.v, W, H);
+  EXPECT_TRUE(one.single);
+  ASSERT_EQ(one.arms.size(), 1u);
+  EXPECT_NEAR(one.inclination_deg, angle, 0.2);
+
+  // no band at all: the reason names both attempts, inclination and width are NaN
+  const Field    u    = sample(50, 100, W, H, [](double, double) { return 0.02; });
+  const BandArms none = measure_band_arms(u.x, u.y, u.v, W, H);
+  EXPECT_TRUE(none.arms.empty());
+  EXPECT_NE(none.reason.find("no arm in a quadrant"), std::string::npos) << none.reason;
+  EXPECT_TRUE(std::isnan(none.inclination_deg));
+  EXPECT_TRUE(std::isnan(none.width));
+}
+
 TEST(BandAnalysis, UniformFieldWithNoiseHasNoBand)
 {
   const Field           f = sample(8, 16, 0.05, 0.1, [](double x, double y) {

@@ -27,10 +27,10 @@ namespace
 {
 struct Column
 {
-  double W = 0.2, H = 1., h = 0.2; ///< [m]; the weak row is 0 ≤ y ≤ h
-  double E = 100e6, G = 50e6;      ///< [Pa]
-  double e_c        = 1.3e-3;      ///< strain scale of the weak row's softening [-]
-  double H_reharden = 1e6;         ///< the weak row's stiffness at large strain [Pa]
+  double       W = 0.2, H = 1., h = 0.2; ///< [m]; the weak row is 0 ≤ y ≤ h
+  double       E = 100e6, G = 50e6;      ///< [Pa]
+  double       e_c          = 1.3e-3;    ///< strain scale of the weak row's softening [-]
+  double       H_reharden   = 1e6;       ///< the weak row's stiffness at large strain [Pa]
   unsigned int steps        = 40;
   double       axial_strain = 4e-3; ///< platen shortening / H at the end [-]
 
@@ -82,9 +82,9 @@ public:
   {
     return std::make_unique<ColumnLaw>(c_, x[1] < c_.h);
   }
-  std::string name() const override { return "softening column"; }
-  void        set_initial_stress(const Voigt &, double) override {}
-  Voigt       committed_stress() const override { return stress(committed_); }
+  std::string      name() const override { return "softening column"; }
+  void             set_initial_stress(const Voigt &, double) override {}
+  Voigt            committed_stress() const override { return stress(committed_); }
   MaterialResponse evaluate(const Voigt &d, TangentKind) override
   {
     trial_ = committed_ + d;
@@ -134,10 +134,10 @@ struct ColumnRun
 };
 
 ColumnRun run(const Column      &c,
-        const Continuation continuation,
-        const std::string &dir          = "",
-        const unsigned int stop_after   = 0,
-        const std::string &restart_file = "")
+              const Continuation continuation,
+              const std::string &dir          = "",
+              const unsigned int stop_after   = 0,
+              const std::string &restart_file = "")
 {
   BiaxialSetup b;
   b.width              = c.W;
@@ -164,7 +164,8 @@ ColumnRun run(const Column      &c,
   s.verbose                   = true;
   s.progress                  = false;
   std::ostringstream log;
-  QuasiStaticSolver  solver(MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<ColumnLaw>(c, false), log);
+  QuasiStaticSolver  solver(
+      MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<ColumnLaw>(c, false), log);
   ColumnRun r;
   r.summary = solver.run();
   r.log     = log.str();
@@ -222,7 +223,7 @@ TEST(Continuation, PrescribedDisplacementJumpsOverTheSnapBack)
   // the contrast: with every step's displacement prescribed, no accepted state lies on the
   // snap-back (the path between the peak and the end of the snap-back is skipped, or the run
   // fails there)
-  Column    c;
+  Column          c;
   const ColumnRun none = run(c, Continuation::none);
   std::printf("displacement control: %s; %zu steps\n",
               none.summary.status.c_str(),
@@ -250,9 +251,9 @@ TEST(Continuation, AfterThePeakEndsWhereDisplacementControlEnds)
   Column c;
   c.h = 0.5;
   ASSERT_LT(-c.steepest_softening(), c.h * c.E / (c.H - c.h));
-  c.axial_strain     = 6e-3;
-  const ColumnRun none     = run(c, Continuation::none);
-  const ColumnRun after    = run(c, Continuation::after_peak);
+  c.axial_strain        = 6e-3;
+  const ColumnRun none  = run(c, Continuation::none);
+  const ColumnRun after = run(c, Continuation::after_peak);
   ASSERT_TRUE(none.summary.ok) << none.summary.status;
   ASSERT_TRUE(after.summary.ok) << after.summary.status;
   const auto &steps = after.summary.steps;
@@ -280,7 +281,7 @@ TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
 {
   Column            c;
   const std::string dir  = "fem_continuation_restart";
-  const ColumnRun         full = run(c, Continuation::arc_length);
+  const ColumnRun   full = run(c, Continuation::arc_length);
   ASSERT_TRUE(full.summary.ok) << full.summary.status;
   std::filesystem::remove_all(dir);
   unsigned int stop = 0; // inside the snap-back: the first step with a falling lambda, + 2
@@ -288,7 +289,7 @@ TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
     if (full.summary.steps[k].lambda < full.summary.steps[k - 1].lambda)
       stop = static_cast<unsigned int>(k + 2);
   ASSERT_GT(stop, 0u);
-  const ColumnRun          stopped = run(c, Continuation::arc_length, dir, stop);
+  const ColumnRun stopped = run(c, Continuation::arc_length, dir, stop);
   ASSERT_EQ(stopped.summary.steps.size(), stop) << stopped.summary.status;
   ASSERT_TRUE(stopped.summary.steps.back().arc_length) << "the stop falls in the continuation";
   const ColumnRun restarted = run(c, Continuation::arc_length, dir, 0, dir + "/checkpoint.h5");
@@ -328,8 +329,9 @@ TEST(Continuation, AStageThatCannotFinishEndsWithAMessage)
   s.verbose                   = false;
   s.progress                  = false;
   std::ostringstream log;
-  QuasiStaticSolver  solver(MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<ColumnLaw>(c, false), log);
-  const RunSummary   r = solver.run();
+  QuasiStaticSolver  solver(
+      MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<ColumnLaw>(c, false), log);
+  const RunSummary r = solver.run();
   std::printf("status: %s\n", r.status.c_str());
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.status.find("continuation did not finish stage 0 (axial) in 10 steps (1 times its "
