@@ -120,6 +120,7 @@ DemRveMaterial::clone_for_point(const std::uint64_t     point_key,
       m                 = std::make_unique<DemRveMaterial>(point_sampler_(point_key), parameters_);
       m->point_sampler_ = point_sampler_;
       m->weak_zone_     = weak_zone_;
+      m->condensed_record_ = condensed_record_;
     }
   m->point_key_ = point_key;
   if (weak_zone_ && weak_zone_->contains(position[0], position[1]))
@@ -201,7 +202,7 @@ bool DemRveMaterial::committed_tangent(const fem::TangentKind kind, fem::Materia
       dem::Matrix3               c;
       const dem::RveUpdateResult t = kind == fem::TangentKind::elastic
                                          ? dem::elastic_rve_tangent(parameters_, committed_, c)
-                                         : dem::rve_tangent(parameters_, committed_, c);
+                                         : consistent_tangent(committed_, c);
       last_total_steps_ += t.steps;
       if (t.status != dem::RveStatus::ok)
         {
@@ -292,7 +293,7 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
       return response;
     }
   dem::Matrix3               c;
-  const dem::RveUpdateResult t = dem::rve_tangent(parameters_, *trial_, c);
+  const dem::RveUpdateResult t = consistent_tangent(*trial_, c);
   response.tangent             = to_fem(c);
   last_total_steps_ += t.steps;
   if (t.status != dem::RveStatus::ok)
@@ -306,10 +307,32 @@ fem::MaterialResponse DemRveMaterial::evaluate_trial(const fem::Voigt &strain_in
   return response;
 }
 
+dem::RveUpdateResult DemRveMaterial::consistent_tangent(const dem::PeriodicRveState &state,
+                                                        dem::Matrix3                &tangent) const
+{
+  if (parameters_.tangent_method != dem::TangentMethod::condensed)
+    return dem::rve_tangent(parameters_, state, tangent);
+  // dem::condensed_rve_tangent(), with the condensation's counts and reason kept
+  const dem::CondensedTangentResult c = dem::condensed_tangent(state);
+  condensed_record_->record(commits_ + 1, c);
+  if (c.ok)
+    {
+      tangent = c.tangent;
+      dem::RveUpdateResult r;
+      r.residual = dem::unbalanced_force_ratio(state.assembly);
+      return r;
+    }
+  dem::RveUpdateResult r = dem::probe_rve_tangent(parameters_, state, tangent);
+  r.message              = "condensed tangent: " + c.message + "; probe tangent used" +
+              (r.message.empty() ? "" : "; " + r.message);
+  return r;
+}
+
 void DemRveMaterial::commit()
 {
   if (!trial_)
     throw std::logic_error("DemRveMaterial::commit: no trial state (call evaluate() first)");
+  ++commits_;
   const bool unchanged = committed_.assembly.step_count() == trial_->assembly.step_count();
   committed_           = std::move(*trial_);
   trial_.reset();
@@ -481,6 +504,38 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
                         {"rve_relaxation_stress_scale_Pa", parameters_.relaxation.stress_scale}};
   std::vector<double> steps(t.step_work_units.begin(), t.step_work_units.end());
   e.lists.emplace_back("rve_dem_steps_per_step", std::move(steps));
+  if (parameters_.tangent_method == dem::TangentMethod::condensed)
+    {
+      const CondensedTangentRecord::Counts              total = condensed_record_->total();
+      const std::vector<CondensedTangentRecord::Counts> per   = condensed_record_->steps();
+      e.numbers.emplace_back("condensed_tangents", static_cast<double>(total.condensations));
+      e.numbers.emplace_back("condensed_fallbacks", static_cast<double>(total.total_fallbacks()));
+      for (unsigned int k = 0; k < n_fallback_reasons; ++k)
+        e.numbers.emplace_back(std::string("condensed_fallbacks_") +
+                                   to_string(static_cast<FallbackReason>(k)),
+                               static_cast<double>(total.fallbacks[k]));
+      e.numbers.emplace_back("condensed_sliding_fraction", total.sliding_fraction());
+      // one value per accepted step (the attempts of a step that was not accepted are in
+      // the totals only)
+      std::vector<double> tangents, fallbacks, sliding;
+      for (std::size_t k = 0; k < t.step_work_units.size(); ++k)
+        {
+          const CondensedTangentRecord::Counts c =
+              k < per.size() ? per[k] : CondensedTangentRecord::Counts();
+          tangents.push_back(static_cast<double>(c.condensations));
+          fallbacks.push_back(static_cast<double>(c.total_fallbacks()));
+          sliding.push_back(c.sliding_fraction());
+        }
+      e.lists.emplace_back("condensed_tangents_per_step", std::move(tangents));
+      e.lists.emplace_back("condensed_fallbacks_per_step", std::move(fallbacks));
+      e.lists.emplace_back("condensed_sliding_fraction_per_step", std::move(sliding));
+      const auto messages = condensed_record_->first_messages();
+      for (unsigned int k = 0; k < n_fallback_reasons; ++k)
+        if (!messages[k].empty())
+          e.texts.emplace_back(std::string("condensed_fallback_") +
+                                   to_string(static_cast<FallbackReason>(k)),
+                               messages[k]);
+    }
   if (seed_)
     e.seeds.emplace_back("rve_tessellation_seed", *seed_);
   return e;

@@ -3,6 +3,8 @@
 /// (MODEL.md §9, issue 6): restart from the committed RVE, ramp the cell to the trial
 /// strain, relax, return the homogenised stress and a finite-difference (probe) tangent.
 
+#include "condensed_tangent_record.h"
+
 #include "dem/periodic_rve.h"
 #include "dem/relaxation.h"
 #include "fem/material.h"
@@ -79,6 +81,12 @@ struct WeakZone
  * TangentKind::elastic: the same probes, forward or central, at the *committed* state on a
  * copy with friction μ = +∞ (no sliding: the elastic stiffness of MODEL.md §7's
  * cross-check), computed once per committed state and cached.
+ *
+ * With TangentMethod::condensed the condensation and its fallback to the probes
+ * (dem::condensed_rve_tangent()) are taken here, so that condensed_tangent_record() counts
+ * every condensation of a consistent tangent and every fallback, by reason and step (the
+ * μ = ∞ condensation of TangentKind::elastic is not counted). The record is shared by the
+ * clones and written under its mutex; the responses do not depend on it.
  *
  * evaluate(Δε = 0) (the solver's first pass of every load step) returns the committed
  * response: the committed stress, and the tangent of the committed state (the consistent one
@@ -180,12 +188,23 @@ public:
   /// grains_per_rve, rve_updates, rve_updates_per_s, rve_dem_steps, rve_noise_Pa,
   /// slowest_rve_update_s, the template (rve_void_ratio, rve_coordination,
   /// rve_initial_stress_*_Pa, rve_relaxation_stress_scale_Pa), rve_dem_steps_per_step, and
-  /// the tessellation seed when set_seed() gave one.
+  /// the tessellation seed when set_seed() gave one. With TangentMethod::condensed also the
+  /// counts of condensed_tangent_record(): condensed_tangents, condensed_fallbacks,
+  /// condensed_fallbacks_REASON (FallbackReason), condensed_sliding_fraction, the lists
+  /// condensed_tangents_per_step, condensed_fallbacks_per_step,
+  /// condensed_sliding_fraction_per_step (per accepted step) and the text
+  /// condensed_fallback_REASON of each reason that occurred (a message of its earliest step).
   fem::SummaryEntries summary_entries(const fem::MaterialRunTotals &totals) const override;
 
   /// Records the tessellation seed and its policy ("shared template", "per point") of the
   /// template, for the provenance of summary.json.
   void set_seed(std::uint64_t seed, const std::string &policy);
+
+  /// The log of the condensed tangent's fallbacks (CondensedTangentRecord; nullptr: none),
+  /// for this material and every clone made from it afterwards.
+  void set_fallback_log(std::ostream *log) { condensed_record_->set_log(log); }
+  /// The condensations and fallbacks of this material and of its clones (shared by them).
+  const CondensedTangentRecord &condensed_tangent_record() const { return *condensed_record_; }
 
   const DemRveParameters &parameters() const { return parameters_; }
   /// A copy of this material, committed state included, whose updates and tangents use
@@ -225,6 +244,10 @@ private:
   /// The tangent of `kind` at the committed state (cached); false with `response` set on
   /// a failed probe.
   bool committed_tangent(fem::TangentKind kind, fem::MaterialResponse &response);
+  /// dem::rve_tangent() at `state`; the condensed method's condensation and its fallback to
+  /// the probes (dem::condensed_rve_tangent()) recorded in condensed_record_.
+  dem::RveUpdateResult consistent_tangent(const dem::PeriodicRveState &state,
+                                          dem::Matrix3                &tangent) const;
 
   DemRveParameters                     parameters_;
   dem::PeriodicRveState                committed_;
@@ -242,5 +265,9 @@ private:
   std::optional<WeakZone>         weak_zone_;
   std::optional<std::uint64_t>    seed_; ///< tessellation seed (set_seed)
   std::string                     seed_policy_;
+  unsigned int                    commits_ = 0; ///< commit() calls: the load step is commits_ + 1
+  /// Shared by the clones (clone(), clone_for_point(), with_parameters()).
+  std::shared_ptr<CondensedTangentRecord> condensed_record_ =
+      std::make_shared<CondensedTangentRecord>();
 };
 } // namespace coupling

@@ -612,6 +612,7 @@ public:
       else if (s.preparation.seed_policy != SeedPolicy::shared_template)
         material->set_point_sampler(point_sampler(s.preparation));
       material->set_weak_zone(s.weak_zone);
+      material->set_fallback_log(log);
       std::shared_ptr<const fem::Material> prototype = material;
       if (s.adaptivity)
         prototype = std::make_shared<AdaptiveRveMaterial>(
