@@ -1,6 +1,6 @@
 # studies: the FE-level studies (tangent comparison, ...) beside coupling/: they run fem
 # problems with coupling and fem materials and the lab's envelope laws; `fedem` drives them.
-add_library(studies STATIC compare_tangents.cc pareto.cc run_problem.cc)
+add_library(studies STATIC compare_tangents.cc pareto.cc run_problem.cc study_output.cc)
 target_include_directories(studies PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(studies coupling fem lab fedem_flags)
 deal_ii_setup_target(studies)

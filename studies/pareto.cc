@@ -1,8 +1,8 @@
 #include "pareto.h"
 
 #include "run_problem.h"
+#include "study_output.h"
 
-#include "bench/bench_common.h"
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
 
@@ -94,23 +94,10 @@ Curve curve(const ProblemRun &run)
 
 double sum_of(const fem::RunSummary &s, const std::string &key)
 {
-  for (const auto &[k, v] : s.material_entries.lists)
-    if (k == key)
-      {
-        double t = 0.;
-        for (const double x : v)
-          t += x;
-        return t;
-      }
-  return 0.;
-}
-
-double number_of(const fem::RunSummary &s, const std::string &key)
-{
-  for (const auto &[k, x] : s.material_entries.numbers)
-    if (k == key)
-      return x;
-  return nan;
+  double t = 0.;
+  for (const double x : material_list(s, key))
+    t += x;
+  return t;
 }
 
 /// The errors of `p`'s curve against the reference's (ParetoPoint's definitions).
@@ -149,12 +136,6 @@ std::size_t peak_index(const Curve &c)
   return k;
 }
 
-void write_number(util::JsonWriter &j, const char *key, const double x)
-{
-  j.key(key);
-  std::isfinite(x) ? j.value(x) : j.null();
-}
-
 void write_point(util::JsonWriter &j, const ParetoPoint &p)
 {
   j.begin_object();
@@ -181,15 +162,6 @@ void write_point(util::JsonWriter &j, const ParetoPoint &p)
   j.end_object();
 }
 
-std::string csv_number(const double x)
-{
-  if (!std::isfinite(x))
-    return "";
-  std::ostringstream s;
-  s.precision(10);
-  s << x;
-  return s.str();
-}
 } // namespace
 
 std::string quick_overrides()
@@ -274,25 +246,18 @@ run_pareto(const std::string &prm_file, const std::string &out, const bool quick
   std::size_t  ref_peak = 0;
   for (const ParetoSetting &setting : pareto_settings(quick))
     {
-      const std::string dir = out + "/runs/" + setting.name;
-      std::filesystem::remove_all(dir);
       // one cache of templates per preparation (a cache holds one)
       const std::string cache =
           out + "/templates" +
           (setting.rve_cells > 0 ? "_cells_" + std::to_string(setting.rve_cells) : "") + ".h5";
-      const std::string prm_text = base + "\n# fedem pareto: setting '" + setting.name + "'\n" +
-                                   (quick ? quick_overrides() : std::string()) + setting.overrides +
-                                   "subsection DEM RVE\n  set Template cache = " +
-                                   std::filesystem::absolute(cache).string() +
-                                   "\nend\nsubsection Problem\n  set Output directory = " +
-                                   std::filesystem::absolute(dir).string() + "\nend\n";
-      const std::string prm = out + "/runs/" + setting.name + ".prm";
-      util::write_file_atomically(prm, prm_text);
       log << "fedem pareto: setting '" << setting.name << "' (" << setting.description << ")"
           << std::endl;
-      std::ostringstream run_log;
-      const ProblemRun   run = run_problem(prm, "", run_log);
-      util::write_file_atomically(dir + "/run.log", run_log.str());
+      const ProblemRun run =
+          run_with_overrides(base,
+                             "fedem pareto: setting '" + setting.name + "'",
+                             (quick ? quick_overrides() : std::string()) + setting.overrides,
+                             out + "/runs/" + setting.name,
+                             cache);
       ParetoPoint p;
       p.setting               = setting;
       p.ok                    = run.summary.ok;
@@ -301,9 +266,9 @@ run_pareto(const std::string &prm_file, const std::string &out, const bool quick
       p.wall_seconds          = run.summary.wall_time;
       p.dem_steps             = static_cast<double>(run.summary.material.work_units);
       p.surrogate_point_steps = sum_of(run.summary, "surrogate_points");
-      p.audits                = number_of(run.summary, "audits");
-      p.audit_failures        = number_of(run.summary, "audit_failures");
-      p.audit_max_error       = number_of(run.summary, "audit_max_error");
+      p.audits                = material_number(run.summary, "audits");
+      p.audit_failures        = material_number(run.summary, "audit_failures");
+      p.audit_max_error       = material_number(run.summary, "audit_max_error");
       if (!std::isfinite(p.audits))
         p.audits = p.audit_failures = 0.;
       const Curve c = curve(run);
@@ -371,13 +336,7 @@ run_pareto(const std::string &prm_file, const std::string &out, const bool quick
     j.begin_object();
     j.field("problem", prm_file);
     j.field("quick", quick);
-    j.key("machine");
-    j.begin_object();
-    j.field("cpu", bench::cpu_model());
-    j.field("load_average", bench::load_average());
-    j.field("date_utc", bench::utc_now());
-    j.field("build", bench::build_type());
-    j.end_object();
+    write_machine(j);
     j.key("points");
     j.begin_array();
     for (const ParetoPoint &p : result.points)

@@ -8,6 +8,7 @@
 #include <sys/resource.h>
 
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 namespace studies
@@ -113,5 +114,41 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
                               run.biaxial ? &*run.biaxial : nullptr);
     }
   return run;
+}
+
+ProblemRun run_with_overrides(const std::string &base,
+                              const std::string &label,
+                              const std::string &overrides,
+                              const std::string &directory,
+                              const std::string &cache)
+{
+  std::filesystem::remove_all(directory);
+  const std::string prm_text =
+      base + "\n# " + label + "\n" + overrides +
+      "subsection DEM RVE\n  set Template cache = " + std::filesystem::absolute(cache).string() +
+      "\nend\nsubsection Problem\n  set Output directory = " +
+      std::filesystem::absolute(directory).string() + "\nend\n";
+  const std::string prm = directory + ".prm";
+  util::write_file_atomically(prm, prm_text);
+  std::ostringstream run_log;
+  ProblemRun         run = run_problem(prm, "", run_log);
+  util::write_file_atomically(directory + "/run.log", run_log.str());
+  return run;
+}
+
+double material_number(const fem::RunSummary &summary, const std::string &key)
+{
+  for (const auto &[k, x] : summary.material_entries.numbers)
+    if (k == key)
+      return x;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<double> material_list(const fem::RunSummary &summary, const std::string &key)
+{
+  for (const auto &[k, v] : summary.material_entries.lists)
+    if (k == key)
+      return v;
+  return {};
 }
 } // namespace studies

@@ -12,6 +12,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace studies
 {
@@ -42,4 +43,21 @@ struct ProblemRun
 /// read_parameters or the material factory threw, and fem::RestartRefused.
 ProblemRun
 run_problem(const std::string &prm_file, const std::string &output_directory, std::ostream &log);
+
+/// One run of a study (`fedem pareto`, `fedem through-peak`): the .prm text `base` with the
+/// line `# ` + `label`, `overrides` (later entries win), the DEM RVE's `Template cache` =
+/// `cache` and the output directory `directory` (emptied first; both made absolute)
+/// appended, written to `directory`.prm and run by run_problem() with its log in
+/// `directory`/run.log.
+ProblemRun run_with_overrides(const std::string &base,
+                              const std::string &label,
+                              const std::string &overrides,
+                              const std::string &directory,
+                              const std::string &cache);
+
+/// The number `key` of the material's summary entries (NaN when absent).
+double material_number(const fem::RunSummary &summary, const std::string &key);
+
+/// The list `key` of the material's summary entries (empty when absent).
+std::vector<double> material_list(const fem::RunSummary &summary, const std::string &key);
 } // namespace studies
