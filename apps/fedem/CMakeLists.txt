@@ -2,7 +2,7 @@
 # `fedem --help`); links coupling so that Material/Type = dem rve is available.
 # fedem_commands: the command lines of the FE-level studies (studies/), linked by the program
 # and by the tests that run a command.
-add_library(fedem_commands STATIC compare_tangents.cc pareto.cc)
+add_library(fedem_commands STATIC compare_tangents.cc pareto.cc through_peak.cc)
 target_link_libraries(fedem_commands PUBLIC studies apps_cli)
 add_executable(fedem main.cc)
 target_link_libraries(fedem fedem_commands coupling fem dem lab apps_cli)

@@ -5,6 +5,7 @@
 #include "fem/solver.h"
 #include "pareto.h"
 #include "studies/run_problem.h"
+#include "through_peak.h"
 #include "util/atomic_file.h"
 
 #include <deal.II/base/mpi.h>
@@ -108,6 +109,13 @@ const std::map<std::string, Subcommand> &subcommands()
         "the speed-accuracy chart: the problem at a sweep of adaptivity and RVE settings "
         "against its full-DEM reference; writes pareto.csv, summary.json and pareto.png",
         fedem::pareto_command}},
+      {"through-peak",
+       {"through-peak PARAMS.prm --out DIR [--quick] (--help for the list)",
+        "the DEM RVE's probe, condensed and elastic tangents on the same run through the "
+        "peak: Newton iterations and cuts per step, failures, the condensed tangent's "
+        "fallbacks; writes through_peak.csv, summary.json, through_peak.md and "
+        "through_peak.png",
+        fedem::through_peak_command}},
       {"print-parameters",
        {"print-parameters",
         "print every parameter with its default, range and documentation",

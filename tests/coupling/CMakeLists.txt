@@ -13,6 +13,9 @@ endif()
 fedem_add_test(NAME test_compare_tangents_unit
                SOURCES test_compare_tangents_unit.cc
                LIBS studies LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_through_peak_unit
+               SOURCES test_through_peak_unit.cc
+               LIBS studies LABELS unit TIMEOUT 60)
 # compare-tangents at a point of a tiny coupled run's checkpoint (the command line included).
 if(TARGET fedem_commands)
   fedem_add_test(NAME test_compare_tangents_checkpoint
@@ -101,6 +104,29 @@ if(TARGET fedem)
                    ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_band.prm
                    ${CMAKE_BINARY_DIR}/tests/fedem_pareto_quick)
   set_tests_properties(fedem_pareto_quick PROPERTIES LABELS regression TIMEOUT 900
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # the tangent methods through the peak (studies/through_peak.h): the quick version of the
+  # example (1 element, 4 RVEs of 5 x 5 grains, 5 steps per method), the checker shown to
+  # fail on its output with a row dropped, and the full example against its committed
+  # summary (slow)
+  add_test(NAME fedem_through_peak_quick
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_through_peak.py quick
+                   $<TARGET_FILE:fedem> ${CMAKE_SOURCE_DIR}/examples/stability/through_peak.prm
+                   ${CMAKE_BINARY_DIR}/tests/fedem_through_peak_quick)
+  set_tests_properties(fedem_through_peak_quick PROPERTIES LABELS regression TIMEOUT 300
+    FIXTURES_SETUP through_peak_quick
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  add_test(NAME fedem_through_peak_checker_fails_on_a_dropped_row
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_through_peak.py tampered
+                   ${CMAKE_BINARY_DIR}/tests/fedem_through_peak_quick)
+  set_tests_properties(fedem_through_peak_checker_fails_on_a_dropped_row PROPERTIES
+    LABELS unit TIMEOUT 30 FIXTURES_REQUIRED through_peak_quick)
+  add_test(NAME fedem_through_peak_example
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_through_peak.py full
+                   $<TARGET_FILE:fedem> ${CMAKE_SOURCE_DIR}/examples/stability/through_peak.prm
+                   ${CMAKE_BINARY_DIR}/tests/fedem_through_peak_example
+                   ${CMAKE_SOURCE_DIR}/examples/stability/through_peak/summary.json)
+  set_tests_properties(fedem_through_peak_example PROPERTIES LABELS slow TIMEOUT 1800
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
   # ... and the reduced input follows the main job's (only the listed entries differ)
   add_test(NAME coupling_main_job_reduced_follows_main_job
