@@ -323,6 +323,57 @@ TEST(DemRveMaterial, ElasticTangentIsCached)
   EXPECT_GT(e.tangent[1][1], 0.0);
 }
 
+// The condensed tangent's fallback, counted and logged (coupling/condensed_tangent_record.h):
+// a cell stretched by 2 % in both directions loses every contact, so its network has no
+// load-bearing grain; the probes give the tangent, the clones share the count, the log
+// names the reason once per step, and summary.json gets the keys.
+TEST(DemRveMaterial, CondensedFallbackIsCountedAndLogged)
+{
+  DemRveParameters p;
+  p.tangent_method = dem::TangentMethod::condensed;
+  DemRveMaterial     m(sample(), p);
+  std::ostringstream log;
+  m.set_fallback_log(&log);
+  const fem::MaterialResponse ok = m.evaluate(voigt(-2e-4, -2e-4, 0.), TangentKind::consistent);
+  ASSERT_EQ(ok.status, MaterialStatus::ok) << ok.message;
+  EXPECT_EQ(m.condensed_tangent_record().total().condensations, 1u);
+  EXPECT_EQ(m.condensed_tangent_record().total().total_fallbacks(), 0u);
+  const auto clone = m.clone();
+  for (int k = 0; k < 2; ++k)
+    {
+      const fem::MaterialResponse r =
+          clone->evaluate(voigt(2e-2, 2e-2, 0.), TangentKind::consistent);
+      ASSERT_EQ(r.status, MaterialStatus::ok) << r.message;
+    }
+  const coupling::CondensedTangentRecord::Counts t = m.condensed_tangent_record().total();
+  EXPECT_EQ(t.condensations, 3u) << "the clone records into the prototype's record";
+  EXPECT_EQ(t.fallbacks[static_cast<int>(coupling::FallbackReason::no_network)], 2u);
+  std::printf("%s", log.str().c_str());
+  EXPECT_EQ(log.str().find("fell back"), log.str().rfind("fell back")) << "logged once in step 1";
+  EXPECT_NE(log.str().find("step 1: the condensed tangent fell back to the probe tangent "
+                           "(no_network: no load-bearing contact network"),
+            std::string::npos)
+      << log.str();
+  fem::MaterialRunTotals totals;
+  totals.step_work_units               = {0};
+  const fem::SummaryEntries e          = m.summary_entries(totals);
+  double                    no_network = -1, tangents = -1;
+  for (const auto &[key, x] : e.numbers)
+    {
+      if (key == "condensed_fallbacks_no_network")
+        no_network = x;
+      if (key == "condensed_tangents")
+        tangents = x;
+    }
+  EXPECT_EQ(no_network, 2.);
+  EXPECT_EQ(tangents, 3.);
+  bool listed = false;
+  for (const auto &[key, v] : e.lists)
+    if (key == "condensed_fallbacks_per_step")
+      listed = v.size() == 1 && v[0] == 2.;
+  EXPECT_TRUE(listed) << "condensed_fallbacks_per_step = {2}";
+}
+
 TEST(DemRveMaterial, CopiesAreBitIdentical)
 {
   DemRveMaterial                 a(sample());
