@@ -1,5 +1,6 @@
 #include "condensed_tangent_record.h"
 
+#include <algorithm>
 #include <limits>
 
 namespace coupling
@@ -89,6 +90,18 @@ void CondensedTangentRecord::record(const unsigned int step, const dem::Condense
             << "); further '" << to_string(static_cast<FallbackReason>(k))
             << "' fallbacks of this step are counted in summary.json, not logged" << std::endl;
     }
+}
+
+void CondensedTangentRecord::note_commit(const unsigned int commits)
+{
+  const std::lock_guard<std::mutex> lock(mutex_);
+  committed_steps_ = std::max(committed_steps_, commits);
+}
+
+unsigned int CondensedTangentRecord::committed_steps() const
+{
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return committed_steps_;
 }
 
 std::vector<CondensedTangentRecord::Counts> CondensedTangentRecord::steps() const

@@ -38,10 +38,11 @@ FallbackReason fallback_reason(const dem::CondensedTangentResult &result);
  * Counts of the condensed tangents of all the points of one prototype (shared by its
  * clones; thread safe: the points record concurrently, under a mutex; the counts are
  * integers, so their sums do not depend on the order). A condensation is attributed to
- * load step k = the point's commits + 1, its attempts and Newton iterations included.
- * With a log, the first fallback of each reason in each step is logged (the reason and the
- * network of that point), later ones are only counted. Counts are those of this process's
- * points (with MPI: of one rank).
+ * load step k = the point's commits in this process + 1, its attempts and Newton iterations
+ * included. With a log, the first fallback of each reason in each step is logged (the reason
+ * and the network of that point), later ones are only counted. Counts are those of this
+ * process's points (with MPI: of one rank) since the process started (after a restart: of
+ * the steps since the restart, as fem::MaterialStatistics).
  */
 class CondensedTangentRecord
 {
@@ -67,6 +68,11 @@ public:
   /// fallback.
   void record(unsigned int step, const dem::CondensedTangentResult &result);
 
+  /// A point has committed its `commits`-th step in this process.
+  void note_commit(unsigned int commits);
+  /// The most steps a point has committed in this process (the steps of this process).
+  unsigned int committed_steps() const;
+
   /// Counts per load step, index step − 1 (steps without a condensation: zero counts).
   std::vector<Counts> steps() const;
   /// Counts of the whole run.
@@ -77,7 +83,8 @@ public:
 
 private:
   mutable std::mutex                                mutex_;
-  std::ostream                                     *log_ = nullptr;
+  std::ostream                                     *log_             = nullptr;
+  unsigned int                                      committed_steps_ = 0;
   std::vector<Counts>                               steps_;
   std::vector<std::array<bool, n_fallback_reasons>> logged_; ///< per step and reason
   std::array<std::string, n_fallback_reasons>       first_messages_;

@@ -332,7 +332,7 @@ void DemRveMaterial::commit()
 {
   if (!trial_)
     throw std::logic_error("DemRveMaterial::commit: no trial state (call evaluate() first)");
-  ++commits_;
+  condensed_record_->note_commit(++commits_);
   const bool unchanged = committed_.assembly.step_count() == trial_->assembly.step_count();
   committed_           = std::move(*trial_);
   trial_.reset();
@@ -516,9 +516,12 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
                                static_cast<double>(total.fallbacks[k]));
       e.numbers.emplace_back("condensed_sliding_fraction", total.sliding_fraction());
       // one value per accepted step (the attempts of a step that was not accepted are in
-      // the totals only)
-      std::vector<double> tangents, fallbacks, sliding;
-      for (std::size_t k = 0; k < t.step_work_units.size(); ++k)
+      // the totals only); the steps before a restart were not counted by this process: NaN
+      const std::size_t   n = t.step_work_units.size(), mine = condensed_record_->committed_steps();
+      const std::size_t   first = n > mine ? n - mine : 0;
+      const double        nan   = std::numeric_limits<double>::quiet_NaN();
+      std::vector<double> tangents(first, nan), fallbacks(first, nan), sliding(first, nan);
+      for (std::size_t k = 0; k + first < n; ++k)
         {
           const CondensedTangentRecord::Counts c =
               k < per.size() ? per[k] : CondensedTangentRecord::Counts();

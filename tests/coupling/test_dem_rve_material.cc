@@ -345,6 +345,7 @@ TEST(DemRveMaterial, CondensedFallbackIsCountedAndLogged)
           clone->evaluate(voigt(2e-2, 2e-2, 0.), TangentKind::consistent);
       ASSERT_EQ(r.status, MaterialStatus::ok) << r.message;
     }
+  clone->commit(); // its step 1: the summary's list holds the counts of one step
   const coupling::CondensedTangentRecord::Counts t = m.condensed_tangent_record().total();
   EXPECT_EQ(t.condensations, 3u) << "the clone records into the prototype's record";
   EXPECT_EQ(t.fallbacks[static_cast<int>(coupling::FallbackReason::no_network)], 2u);

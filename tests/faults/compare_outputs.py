@@ -11,7 +11,8 @@ ending in "_s" or "_per_s"),
 `provenance` (the .prm text differs by the `Restart file` entry) and the work statistics
 that count since the start of the process (fem/material.h, MaterialStatistics: a restarted
 run reports those of its own steps): `material_evaluations`, `material_noise_Pa`,
-`rve_updates`, `rve_dem_steps`, `rve_noise_Pa`. CSV files are compared
+`rve_updates`, `rve_dem_steps`, `rve_noise_Pa`, and the condensed tangent's counts
+`condensed_*` (coupling/condensed_tangent_record.h). CSV files are compared
 field by field as text (every number as printed), HDF5 files dataset by dataset and
 attribute by attribute (bit for bit, with h5py), every other file line by line, except the
 date line deal.II writes into VTU/PVD files and the durations in Markdown reports. In checkpoint.h5 the blob `position` (which
@@ -45,6 +46,7 @@ def skipped(key):
     return (
         key in SKIPPED_KEYS
         or key in PROCESS_STATISTICS
+        or key.startswith("condensed_")
         or "time" in key
         or key.endswith("_s")
         or key.endswith("_per_s")
