@@ -1,6 +1,7 @@
 #include "mesh_study.h"
 
 #include "run_problem.h"
+#include "study_output.h"
 
 #include "bench/bench_common.h"
 #include "fem/hdf5_io.h"
@@ -36,16 +37,6 @@ first_reaching(const std::vector<double> &e, const std::vector<double> &v, const
         return e[k - 1] + t * (e[k] - e[k - 1]);
       }
   return nan;
-}
-
-std::string csv_number(const double x)
-{
-  if (!std::isfinite(x))
-    return "";
-  std::ostringstream s;
-  s.precision(10);
-  s << x;
-  return s.str();
 }
 
 void write_mesh(util::JsonWriter &j, const MeshPoint &m)
@@ -137,26 +128,25 @@ MeshStudyResult run_mesh_study(const std::string &prm_file,
       m.h       = base.biaxial.width / m.cells_x;
       const std::string name =
           "mesh_" + std::to_string(m.cells_x) + "x" + std::to_string(m.cells_y);
-      const std::string dir = std::filesystem::absolute(out + "/runs/" + name).string();
-      std::filesystem::remove_all(dir);
-      std::ostringstream prm;
-      prm << text << "\n# fedem mesh-study: mesh " << m.cells_x << " x " << m.cells_y << '\n'
-          << "subsection Geometry\n  set Cells x = " << m.cells_x
-          << "\n  set Cells y = " << m.cells_y << "\nend\n"
-          << "subsection Problem\n  set Output directory = " << dir
-          << "\n  set Output interval = 1\nend\n";
+      const std::string  dir = out + "/runs/" + name;
+      std::ostringstream overrides;
+      overrides << "subsection Geometry\n  set Cells x = " << m.cells_x
+                << "\n  set Cells y = " << m.cells_y << "\nend\n"
+                << "subsection Problem\n  set Output interval = 1\nend\n";
       if (quick)
-        prm << "subsection Loading\n  set Axial strain = 0.02\n  set Axial steps = 10\nend\n";
+        overrides << "subsection Loading\n  set Axial strain = 0.02\n  set Axial steps = 10\nend\n";
       if (!base.response_table.empty()) // resolved against the problem's directory
-        prm << "subsection Material\n  set Response table = "
-            << std::filesystem::absolute(base.response_table).string() << "\nend\n";
-      const std::string prm_path = out + "/runs/" + name + ".prm";
-      util::write_file_atomically(prm_path, prm.str());
+        overrides << "subsection Material\n  set Response table = "
+                  << std::filesystem::absolute(base.response_table).string() << "\nend\n";
       log << "fedem mesh-study: mesh " << m.cells_x << " x " << m.cells_y << " (h = " << m.h
           << " m)" << std::endl;
-      std::ostringstream run_log;
-      const ProblemRun   run = run_problem(prm_path, "", run_log);
-      util::write_file_atomically(dir + "/run.log", run_log.str());
+      // one template cache for all meshes (a DEM RVE problem prepares its templates once)
+      const ProblemRun run = run_with_overrides(
+          text,
+          "fedem mesh-study: mesh " + std::to_string(m.cells_x) + " x " + std::to_string(m.cells_y),
+          overrides.str(),
+          dir,
+          out + "/templates.h5");
       m.ok           = run.summary.ok;
       m.status       = run.summary.status;
       m.n_dofs       = run.summary.n_dofs;
@@ -279,13 +269,7 @@ MeshStudyResult run_mesh_study(const std::string &prm_file,
     j.begin_object();
     j.field("problem", prm_file);
     j.field("quick", quick);
-    j.key("machine");
-    j.begin_object();
-    j.field("cpu", bench::cpu_model());
-    j.field("load_average", bench::load_average());
-    j.field("date_utc", bench::utc_now());
-    j.field("build", bench::build_type());
-    j.end_object();
+    write_machine(j);
     j.key("meshes");
     j.begin_array();
     for (const MeshPoint &m : result.meshes)

@@ -6,6 +6,7 @@
 #include "mesh_study.h"
 #include "pareto.h"
 #include "studies/run_problem.h"
+#include "through_peak.h"
 #include "util/atomic_file.h"
 
 #include <deal.II/base/mpi.h>
@@ -115,6 +116,13 @@ const std::map<std::string, Subcommand> &subcommands()
         "and width against h, the largest shear strain; writes mesh_study.csv, .md, "
         "summary.json and mesh_study.png",
         fedem::mesh_study_command}},
+      {"through-peak",
+       {"through-peak PARAMS.prm --out DIR [--quick] (--help for the list)",
+        "the DEM RVE's probe, condensed and elastic tangents on the same run through the "
+        "peak: Newton iterations and cuts per step, failures, the condensed tangent's "
+        "fallbacks; writes through_peak.csv, summary.json, through_peak.md and "
+        "through_peak.png",
+        fedem::through_peak_command}},
       {"print-parameters",
        {"print-parameters",
         "print every parameter with its default, range and documentation",
