@@ -312,19 +312,10 @@ dem::RveUpdateResult DemRveMaterial::consistent_tangent(const dem::PeriodicRveSt
 {
   if (parameters_.tangent_method != dem::TangentMethod::condensed)
     return dem::rve_tangent(parameters_, state, tangent);
-  // dem::condensed_rve_tangent(), with the condensation's counts and reason kept
-  const dem::CondensedTangentResult c = dem::condensed_tangent(state);
+  // the condensation's counts and, when it fell back to the probe tangent, its reason kept
+  dem::CondensedTangentResult c;
+  const dem::RveUpdateResult  r = dem::condensed_rve_tangent(parameters_, state, tangent, &c);
   condensed_record_->record(commits_ + 1, c);
-  if (c.ok)
-    {
-      tangent = c.tangent;
-      dem::RveUpdateResult r;
-      r.residual = dem::unbalanced_force_ratio(state.assembly);
-      return r;
-    }
-  dem::RveUpdateResult r = dem::probe_rve_tangent(parameters_, state, tangent);
-  r.message              = "condensed tangent: " + c.message + "; probe tangent used" +
-              (r.message.empty() ? "" : "; " + r.message);
   return r;
 }
 

@@ -178,10 +178,14 @@ elastic_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, 
              ? condensed_rve_tangent(p, frictionless, tangent)
              : probe_rve_tangent(p, frictionless, tangent);
 }
-RveUpdateResult
-condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent)
+RveUpdateResult condensed_rve_tangent(const RveUpdateParameters &p,
+                                      const PeriodicRveState    &base,
+                                      Matrix3                   &tangent,
+                                      CondensedTangentResult    *condensation)
 {
   const CondensedTangentResult c = condensed_tangent(base);
+  if (condensation)
+    *condensation = c;
   if (c.ok)
     {
       tangent = c.tangent;

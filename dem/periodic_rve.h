@@ -14,6 +14,8 @@
 
 namespace dem
 {
+struct CondensedTangentResult; // condensed_tangent.h
+
 /// Voigt vectors (ε_xx, ε_yy, γ_xy = 2ε_xy) and (σ_xx, σ_yy, σ_xy), MODEL.md §0.
 using Voigt3  = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
@@ -124,9 +126,13 @@ probe_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Ma
 
 /// Condensed tangent of MODEL.md §9 at `base` (no relaxation): the linearised contact
 /// network statically condensed onto the cell strain. Falls back to probe_rve_tangent()
-/// with the reason in the message when the grain stiffness is singular.
-RveUpdateResult
-condensed_rve_tangent(const RveUpdateParameters &p, const PeriodicRveState &base, Matrix3 &tangent);
+/// with the reason in the message when the grain stiffness is singular. With
+/// `condensation`, the condensation's own result (its counts, and why it failed) is copied
+/// there.
+RveUpdateResult condensed_rve_tangent(const RveUpdateParameters &p,
+                                      const PeriodicRveState    &base,
+                                      Matrix3                   &tangent,
+                                      CondensedTangentResult    *condensation = nullptr);
 
 /// The tangent of p.tangent_method at `base`.
 RveUpdateResult
