@@ -235,13 +235,15 @@ void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRe
 
 void QuasiStaticSolver::Impl::write_point_output(const double time)
 {
-  // the law's values, and the shear strain of every law that does not give it (the field the
-  // band of a biaxial run is measured in, fem/run_summary.h)
+  // the law's values, the shear strain of every law that does not give it (the field the
+  // band of a biaxial run is measured in, fem/run_summary.h), and the localisation
+  // indicators of the last accepted step (fem/localization.h)
   std::vector<std::string> names = prototype->output_names();
   const bool               add_shear_strain =
       std::find(names.begin(), names.end(), "shear_strain") == names.end();
   if (add_shear_strain)
     names.push_back("shear_strain");
+  names.insert(names.end(), {"min_det_acoustic_normalized", "second_order_work"});
   if (!settings.point_output)
     return;
   // rank-major, point-major local block: x, y, then the values of each point
@@ -253,6 +255,8 @@ void QuasiStaticSolver::Impl::write_point_output(const double time)
       std::vector<double> v = qps[i]->material->output_values();
       if (add_shear_strain) // sqrt((ε_xx − ε_yy)² + γ_xy²): the in-plane Mohr circle's diameter
         v.push_back(std::hypot(qps[i]->strain[0] - qps[i]->strain[1], qps[i]->strain[2]));
+      v.push_back(qps[i]->indicators.normalized_min_det);
+      v.push_back(qps[i]->indicators.second_order_work);
       if (v.size() != names.size())
         throw std::logic_error("material output_values() does not match output_names()");
       for (const double x : v)

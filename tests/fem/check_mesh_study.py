@@ -8,7 +8,9 @@
 
 Both check, against the run directories themselves: the meshes (h, h/sqrt 2, h/2 from the
 file's or the quick 2 x 4 cells), every run ok, one output per step plus the initial one, the
-largest shear strain of every output recomputed from points.h5, the axial strains at which it
+largest shear strain of every output recomputed from points.h5, the per-point localisation
+indicators of the last output against the run's summary.json (points with d2W < 0, the
+smallest normalised det of the acoustic tensor), the axial strains at which it
 reaches 0.05 and 0.1 recomputed by interpolation, width / h, the CSV against the JSON, no NaN.
 `full` also compares the band inclination (2 deg), width (10 %) and the largest shear strain
 (2 %) with the reference.
@@ -83,6 +85,16 @@ def check(directory, cells, steps, axial):
             xy = h5["coordinates"][()]
             groups = sorted(k for k in h5.keys() if k.startswith("output_"))
             maxima = [float(h5[g]["shear_strain"][()].max()) for g in groups]
+            last = h5[groups[-1]]
+            negative = int((last["second_order_work"][()] < 0.).sum())
+            lowest = float(last["min_det_acoustic_normalized"][()].min())
+        # the per-point localisation indicators agree with the run's own summary
+        with open(os.path.join(run, "summary.json")) as f:
+            run_summary = json.load(f)
+        if negative != run_summary["negative_second_order_work_qps"]:
+            fail("%s: %d points with d2W < 0 in points.h5, %d in its summary.json" % (
+                name, negative, run_summary["negative_second_order_work_qps"]))
+        close(lowest, run_summary["min_normalized_det_acoustic"], 1e-12, name + " min det")
         width = width or xy[:, 0].max() + xy[:, 0].min()  # Gauss points symmetric about W/2
         close(m["h_m"], width / m["cells_x"], 1e-9, name + " h")
         if len(groups) != steps + 1:
