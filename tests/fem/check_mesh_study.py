@@ -10,7 +10,7 @@ Both check, against the run directories themselves: the meshes (h, h/sqrt 2, h/2
 file's or the quick 2 x 4 cells), every run ok, one output per step plus the initial one, the
 largest shear strain of every output recomputed from points.h5, the per-point localisation
 indicators of the last output against the run's summary.json (points with d2W < 0, the
-smallest normalised det of the acoustic tensor), the axial strains at which it
+smallest normalised det of the acoustic tensor, within the 1e-10 of its ties), the axial strains at which it
 reaches 0.05 and 0.1 recomputed by interpolation, width / h, the CSV against the JSON, no NaN.
 `full` also compares the band inclination (2 deg), width (10 %) and the largest shear strain
 (2 %) with the reference.
@@ -60,6 +60,7 @@ def close(a, b, rel, what):
 
 
 def check(directory, cells, steps, axial):
+    """steps: the accepted steps expected of each mesh (cut steps add to the nominal)."""
     with open(os.path.join(directory, "summary.json")) as f:
         text = f.read()
     if "NaN" in text:
@@ -71,6 +72,7 @@ def check(directory, cells, steps, axial):
     if len(meshes) != 3:
         fail("%d meshes, expected 3" % len(meshes))
     width = None
+    seen = []
     for m, f in zip(meshes, factors):
         name = "mesh_%dx%d" % (m["cells_x"], m["cells_y"])
         expected = (round(cells[0] * f), round(cells[1] * f))
@@ -78,8 +80,10 @@ def check(directory, cells, steps, axial):
             fail("%s: expected %d x %d cells" % (name, *expected))
         if not m["ok"]:
             fail("%s: %s" % (name, m["status"]))
-        if m["steps"] != steps:
-            fail("%s: %d steps, expected %d" % (name, m["steps"], steps))
+        expected_steps = steps[len(seen)]
+        seen.append(name)
+        if m["steps"] != expected_steps:
+            fail("%s: %d steps, expected %d" % (name, m["steps"], expected_steps))
         run = os.path.join(directory, "runs", name)
         with h5py.File(os.path.join(run, "points.h5"), "r") as h5:
             xy = h5["coordinates"][()]
@@ -94,11 +98,15 @@ def check(directory, cells, steps, axial):
         if negative != run_summary["negative_second_order_work_qps"]:
             fail("%s: %d points with d2W < 0 in points.h5, %d in its summary.json" % (
                 name, negative, run_summary["negative_second_order_work_qps"]))
-        close(lowest, run_summary["min_normalized_det_acoustic"], 1e-12, name + " min det")
+        # (summary.json's minimum breaks ties between mirror-image points at 1e-10, so it
+        # may be a point whose value is above the exact minimum by less than that)
+        if abs(lowest - run_summary["min_normalized_det_acoustic"]) > 1e-10:
+            fail("%s: smallest normalised det %r in points.h5, %r in its summary.json" % (
+                name, lowest, run_summary["min_normalized_det_acoustic"]))
         width = width or xy[:, 0].max() + xy[:, 0].min()  # Gauss points symmetric about W/2
         close(m["h_m"], width / m["cells_x"], 1e-9, name + " h")
-        if len(groups) != steps + 1:
-            fail("%s: %d outputs, expected %d" % (name, len(groups), steps + 1))
+        if len(groups) != m["steps"] + 1:
+            fail("%s: %d outputs, expected %d" % (name, len(groups), m["steps"] + 1))
         e = m["output_axial_strain"]
         if abs(e[0]) > 1e-15 or abs(e[-1] - axial) > 1e-12 * axial or e != sorted(e):
             fail("%s: output axial strains %r do not run from 0 to %g" % (name, e, axial))
@@ -140,12 +148,12 @@ def main():
     if r.returncode != 0:
         fail("fedem mesh-study exited with %d" % r.returncode)
     if mode == "quick":
-        check(directory, (2, 4), 10, 0.02)
+        check(directory, (2, 4), [10, 10, 10], 0.02)
     else:
         with open(os.path.join(sys.argv[5], "summary.json")) as f:
             ref = json.load(f)
         r0 = ref["meshes"][0]
-        s = check(directory, (r0["cells_x"], r0["cells_y"]), r0["steps"],
+        s = check(directory, (r0["cells_x"], r0["cells_y"]), [q["steps"] for q in ref["meshes"]],
                   r0["output_axial_strain"][-1])
         for m, q in zip(s["meshes"], ref["meshes"]):
             name = "mesh %d x %d" % (m["cells_x"], m["cells_y"])
