@@ -137,7 +137,8 @@ ColumnRun run(const Column      &c,
               const Continuation continuation,
               const std::string &dir          = "",
               const unsigned int stop_after   = 0,
-              const std::string &restart_file = "")
+              const std::string &restart_file = "",
+              const unsigned int steps_factor = 20)
 {
   BiaxialSetup b;
   b.width              = c.W;
@@ -156,6 +157,7 @@ ColumnRun run(const Column      &c,
   s.newton_absolute_tolerance = 1e-9;
   s.minimum_step_fraction     = 1e-2;
   s.continuation              = continuation;
+  s.continuation_steps_factor = steps_factor;
   s.output_directory          = dir;
   s.point_output              = false;
   s.checkpoint_interval       = dir.empty() ? 0 : 1;
@@ -308,30 +310,8 @@ TEST(Continuation, AStageThatCannotFinishEndsWithAMessage)
 {
   // a cap of one nominal stage's steps cannot hold the longer snap-back path
   Column c;
-  // (run() has no setting for the factor: the cap is reached through the stage's steps)
-  c.steps = 10;
-  BiaxialSetup b;
-  b.width              = c.W;
-  b.height             = c.H;
-  b.cells_x            = 1;
-  b.cells_y            = 5;
-  b.rough_platens      = false;
-  b.initial_pressure   = 0.;
-  b.confining_pressure = 0.;
-  b.axial_strain       = c.axial_strain;
-  b.axial_steps        = c.steps;
-  SolverSettings s;
-  s.degree                    = 1;
-  s.linear_solver             = LinearSolverType::direct;
-  s.newton_tolerance          = 1e-11;
-  s.continuation              = Continuation::arc_length;
-  s.continuation_steps_factor = 1;
-  s.verbose                   = false;
-  s.progress                  = false;
-  std::ostringstream log;
-  QuasiStaticSolver  solver(
-      MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<ColumnLaw>(c, false), log);
-  const RunSummary r = solver.run();
+  c.steps            = 10;
+  const RunSummary r = run(c, Continuation::arc_length, "", 0, "", 1).summary;
   std::printf("status: %s\n", r.status.c_str());
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.status.find("continuation did not finish stage 0 (axial) in 10 steps (1 times its "
