@@ -21,6 +21,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <unistd.h>
+
 using namespace fem;
 
 namespace
@@ -282,8 +284,10 @@ TEST(Continuation, AfterThePeakEndsWhereDisplacementControlEnds)
 TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
 {
   Column            c;
-  const std::string dir  = "fem_continuation_restart";
-  const ColumnRun   full = run(c, Continuation::arc_length);
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("fem_continuation_restart_" + std::to_string(::getpid())))
+                              .string();
+  const ColumnRun full = run(c, Continuation::arc_length);
   ASSERT_TRUE(full.summary.ok) << full.summary.status;
   std::filesystem::remove_all(dir);
   unsigned int stop = 0; // inside the snap-back: the first step with a falling lambda, + 2
@@ -304,6 +308,7 @@ TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
           << k;
       EXPECT_EQ(restarted.summary.steps[k].arc_length, full.summary.steps[k].arc_length) << k;
     }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Continuation, AStageThatCannotFinishEndsWithAMessage)
