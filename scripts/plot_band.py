@@ -39,6 +39,7 @@ import matplotlib.tri as mtri  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_fedem  # noqa: E402
+from plot_common import read_csv  # noqa: E402
 
 FIELDS = [("shear_strain_since_peak", "shear strain since the peak [-]", 1.0),
           ("shear_strain", "shear strain [-]", 1.0),
@@ -105,7 +106,7 @@ def plot_fields(directory, summary, xy, values, title, name):
 
 
 def plot_load_displacement(directory, summary):
-    rows = plot_fedem.read_csv(os.path.join(directory, "load_displacement.csv"))
+    rows = read_csv(os.path.join(directory, "load_displacement.csv"))
     u = [-1e3 * float(r["boundary_displacement_m"]) for r in rows]
     force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4.2))

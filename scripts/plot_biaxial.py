@@ -13,7 +13,6 @@ DIR/grain_stress.csv and writes
 Signs: compression positive, axis 1 = y (axial), axis 2 = x (lateral).
 """
 
-import csv
 import json
 import math
 import os
@@ -25,12 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(rows))
+from plot_common import read_csv  # noqa: E402
 
 
 def num(x):

@@ -4,7 +4,6 @@ axial strain eps1 of the dense and the loose sample, one column per seed, with t
 window and, for the first seed, the half-rate runs of the quasi-static check. Usage:
 plot_critical_state.py DIR (reads DIR/summary.json and DIR/curves.csv; writes
 DIR/critical_state.png)."""
-import csv
 import json
 import os
 import sys
@@ -13,13 +12,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read_csv  # noqa: E402
 
 
 def main(directory):
     with open(os.path.join(directory, "summary.json")) as f:
         s = json.load(f)
-    with open(os.path.join(directory, "curves.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_csv(os.path.join(directory, "curves.csv"))
     seeds = [str(x["seed"]) for x in s["samples"]]
     rate = s["strain_rate_per_s"]
     lo, hi = s["residual_window"]

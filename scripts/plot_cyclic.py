@@ -10,7 +10,6 @@ Reads DIR/cycles.csv, DIR/loops.csv, DIR/summary.json (and DIR/control.csv) and 
 Signs: compression positive, gamma = eps1 - eps2, axis 1 = y (axial), axis 2 = x (lateral).
 """
 
-import csv
 import json
 import os
 import sys
@@ -19,12 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(rows))
+from plot_common import read_csv  # noqa: E402
 
 
 def main():

@@ -10,7 +10,6 @@ Signs as in the files: compression positive, axis 1 = y (axial), axis 2 = x.
 """
 
 import argparse
-import csv
 import os
 import sys
 
@@ -19,12 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(rows))
+from plot_common import read_csv  # noqa: E402
 
 
 def plot_stress_strain(directory):

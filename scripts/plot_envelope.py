@@ -3,7 +3,6 @@
 (de, dgamma) plane with the two fitted laws of fits.csv, and the second-order work d2W
 (measured and model) as a polar plot. Usage: plot_envelope.py DIR (reads DIR/envelope.csv,
 DIR/fits.csv, DIR/summary.json; writes DIR/envelope.png and DIR/d2w.png)."""
-import csv
 import json
 import math
 import os
@@ -13,12 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_csv(path):
-    with open(path) as f:
-        rows = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(rows))
+from plot_common import read_csv  # noqa: E402
 
 
 def num(x):

@@ -16,7 +16,6 @@ Reads DIR/load_displacement.csv and DIR/pq_path.csv (written by `fedem run`) and
 and, when DIR/points.h5 exists (and h5py is installed), the band plots of plot_band.py.
 """
 
-import csv
 import glob
 import os
 import re
@@ -27,12 +26,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(rows))
+from plot_common import read_csv  # noqa: E402
 
 
 def plot_load_displacement(directory):

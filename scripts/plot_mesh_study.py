@@ -7,7 +7,6 @@ measured band axes. Bottom: the band width against the element size (a local con
 band follows h), the platen force against the axial strain, and the largest shear strain
 against the axial strain (the small-strain limit: 0.05 and 0.1 marked).
 """
-import csv
 import json
 import math
 import os
@@ -18,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
+from plot_common import read_csv  # noqa: E402
 
 
 def last_field(directory):
@@ -31,8 +31,7 @@ def last_field(directory):
 
 def curve(directory, height):
     path = os.path.join(directory, "load_displacement.csv")
-    with open(path) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_csv(path)
     e = [-100. * float(r["boundary_displacement_m"]) / height for r in rows]
     force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
     return e, force

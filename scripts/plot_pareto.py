@@ -7,7 +7,6 @@ reference and the default marked). Middle: the DEM fraction (DEM steps against t
 reference) against the same error. Right: the platen force against the axial displacement of
 every setting, the reference in black.
 """
-import csv
 import json
 import os
 import sys
@@ -16,14 +15,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read_csv  # noqa: E402
 
 
 def curve(directory, name):
     path = os.path.join(directory, "runs", name, "load_displacement.csv")
     if not os.path.exists(path):
         return [], []
-    with open(path) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_csv(path)
     u = [-1e3 * float(r["boundary_displacement_m"]) for r in rows]
     force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
     return u, force

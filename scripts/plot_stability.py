@@ -3,7 +3,6 @@
 line in the (p, q) plane, and the d2W map (polar, one curve per state). Usage:
 plot_stability.py DIR (reads DIR/summary.json, DIR/trials.csv, DIR/d2w_map.csv; writes
 DIR/failure_line.png and DIR/d2w_map.png)."""
-import csv
 import json
 import math
 import os
@@ -13,11 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_csv(path):
-    with open(path) as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+from plot_common import read_csv  # noqa: E402
 
 
 def main(directory):

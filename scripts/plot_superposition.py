@@ -3,7 +3,6 @@
 stair paths, and Delta eps vs the step size with the fitted line. Usage:
 plot_superposition.py DIR (reads DIR/summary.json and DIR/paths.csv; writes
 DIR/superposition.png)."""
-import csv
 import json
 import os
 import sys
@@ -12,13 +11,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read_csv  # noqa: E402
 
 
 def main(directory):
     with open(os.path.join(directory, "summary.json")) as f:
         s = json.load(f)
-    with open(os.path.join(directory, "paths.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_csv(os.path.join(directory, "paths.csv"))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     ax = axes[0]
     keys = []
