@@ -7,6 +7,8 @@
 #include "dem/state_io.h"
 #include "util/hash.h"
 
+#include <deal.II/base/mpi.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -466,6 +468,47 @@ void DemRveMaterial::set_seed(const std::uint64_t seed, const std::string &polic
   seed_policy_ = policy;
 }
 
+namespace
+{
+/// Counts summed field by field over the ranks of `comm`, element by element (collective;
+/// the ranks' vectors may differ in length: the shorter ones count as zeros).
+std::vector<CondensedTangentRecord::Counts>
+sum_over_ranks(const std::vector<CondensedTangentRecord::Counts> &mine, const MPI_Comm comm)
+{
+  constexpr std::size_t           width = 3 + n_fallback_reasons;
+  const std::size_t               n     = dealii::Utilities::MPI::max(mine.size(), comm);
+  std::vector<unsigned long long> flat(n * width, 0);
+  for (std::size_t k = 0; k < mine.size(); ++k)
+    {
+      unsigned long long *x = &flat[k * width];
+      x[0]                  = mine[k].condensations;
+      x[1]                  = mine[k].contacts;
+      x[2]                  = mine[k].sliding;
+      for (unsigned int r = 0; r < n_fallback_reasons; ++r)
+        x[3 + r] = mine[k].fallbacks[r];
+    }
+  std::vector<unsigned long long> sum(flat.size(), 0);
+  if (!flat.empty())
+    MPI_Allreduce(flat.data(),
+                  sum.data(),
+                  static_cast<int>(flat.size()),
+                  MPI_UNSIGNED_LONG_LONG,
+                  MPI_SUM,
+                  comm);
+  std::vector<CondensedTangentRecord::Counts> out(n);
+  for (std::size_t k = 0; k < n; ++k)
+    {
+      const unsigned long long *x = &sum[k * width];
+      out[k].condensations        = x[0];
+      out[k].contacts             = x[1];
+      out[k].sliding              = x[2];
+      for (unsigned int r = 0; r < n_fallback_reasons; ++r)
+        out[k].fallbacks[r] = x[3 + r];
+    }
+  return out;
+}
+} // namespace
+
 fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals &t) const
 {
   fem::SummaryEntries e;
@@ -497,8 +540,11 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
   e.lists.emplace_back("rve_dem_steps_per_step", std::move(steps));
   if (parameters_.tangent_method == dem::TangentMethod::condensed)
     {
-      const CondensedTangentRecord::Counts              total = condensed_record_->total();
-      const std::vector<CondensedTangentRecord::Counts> per   = condensed_record_->steps();
+      // the counts of this process's points, summed over the ranks of the run
+      const CondensedTangentRecord::Counts total =
+          sum_over_ranks({condensed_record_->total()}, t.communicator).front();
+      const std::vector<CondensedTangentRecord::Counts> per =
+          sum_over_ranks(condensed_record_->steps(), t.communicator);
       e.numbers.emplace_back("condensed_tangents", static_cast<double>(total.condensations));
       e.numbers.emplace_back("condensed_fallbacks", static_cast<double>(total.total_fallbacks()));
       for (unsigned int k = 0; k < n_fallback_reasons; ++k)
@@ -508,7 +554,9 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
       e.numbers.emplace_back("condensed_sliding_fraction", total.sliding_fraction());
       // one value per accepted step (the attempts of a step that was not accepted are in
       // the totals only); the steps before a restart were not counted by this process: NaN
-      const std::size_t   n = t.step_work_units.size(), mine = condensed_record_->committed_steps();
+      const std::size_t n    = t.step_work_units.size();
+      const std::size_t mine = dealii::Utilities::MPI::max(
+          static_cast<unsigned long long>(condensed_record_->committed_steps()), t.communicator);
       const std::size_t   first = n > mine ? n - mine : 0;
       const double        nan   = std::numeric_limits<double>::quiet_NaN();
       std::vector<double> tangents(first, nan), fallbacks(first, nan), sliding(first, nan);
@@ -523,12 +571,20 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
       e.lists.emplace_back("condensed_tangents_per_step", std::move(tangents));
       e.lists.emplace_back("condensed_fallbacks_per_step", std::move(fallbacks));
       e.lists.emplace_back("condensed_sliding_fraction_per_step", std::move(sliding));
-      const auto messages = condensed_record_->first_messages();
+      // each reason's first message on the lowest rank that has one
+      const auto                     mine_messages = condensed_record_->first_messages();
+      const std::vector<std::string> local(mine_messages.begin(), mine_messages.end());
+      const std::vector<std::vector<std::string>> all =
+          dealii::Utilities::MPI::all_gather(t.communicator, local);
       for (unsigned int k = 0; k < n_fallback_reasons; ++k)
-        if (!messages[k].empty())
-          e.texts.emplace_back(std::string("condensed_fallback_") +
-                                   to_string(static_cast<FallbackReason>(k)),
-                               messages[k]);
+        for (const std::vector<std::string> &rank : all)
+          if (!rank[k].empty())
+            {
+              e.texts.emplace_back(std::string("condensed_fallback_") +
+                                       to_string(static_cast<FallbackReason>(k)),
+                                   rank[k]);
+              break;
+            }
     }
   if (seed_)
     e.seeds.emplace_back("rve_tessellation_seed", *seed_);

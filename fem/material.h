@@ -2,6 +2,7 @@
 
 #include "util/hash.h"
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
 
@@ -83,6 +84,9 @@ struct MaterialRunTotals
   std::vector<unsigned long long> step_work_units; ///< work_units of each accepted load step
   /// reduced_points at the end of each accepted load step
   std::vector<unsigned long long> step_reduced_points;
+  /// The run's communicator: a law that keeps counts of its own sums them over it (every
+  /// rank calls summary_entries(), so a reduction there is collective).
+  MPI_Comm communicator = MPI_COMM_SELF;
 };
 
 /// Entries a law adds to summary.json (Material::summary_entries): numbers, texts and lists

@@ -1081,10 +1081,11 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.material_evaluations = Utilities::MPI::sum(material_evaluations, comm);
   summary.material_time        = Utilities::MPI::max(material_time, comm);
   MaterialRunTotals totals;
-  totals.n_points    = summary.n_quadrature_points;
-  totals.evaluations = summary.material_evaluations;
-  totals.time        = summary.material_time;
-  totals.statistics  = summary.material;
+  totals.n_points     = summary.n_quadrature_points;
+  totals.evaluations  = summary.material_evaluations;
+  totals.time         = summary.material_time;
+  totals.statistics   = summary.material;
+  totals.communicator = comm;
   for (const StepRecord &r : summary.steps)
     {
       totals.step_work_units.push_back(r.material_work_units);

@@ -28,7 +28,22 @@ namespace
 {
 /// Reaction forces per step of the 2-element problem; `per_point`: each quadrature point
 /// prepares its own 4×4 sample (SeedPolicy::per_point), else all copy one 5×5 template.
-std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
+/// The reactions and the material's summary numbers of a run.
+struct RanksRun
+{
+  std::vector<double>                         reactions;
+  std::vector<std::pair<std::string, double>> numbers;
+  double                                      number(const std::string &key) const
+  {
+    for (const auto &[k, x] : numbers)
+      if (k == key)
+        return x;
+    return std::nan("");
+  }
+};
+
+/// `condensed`: the shared template with DEM RVE/Tangent method = condensed.
+RanksRun run_on(MPI_Comm comm, const bool per_point = false, const bool condensed = false)
 {
   static const dem::PreparedSample sample = [] {
     dem::VoronoiParameters vp;
@@ -57,9 +72,10 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
   s.progress                  = false;
   // per-point output and corner snapshots gathered from / written by the owning ranks
   const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-  s.output_directory =
-      std::string(per_point ? "coupling_ranks_per_point_np" : "coupling_ranks_np") +
-      std::to_string(n_ranks);
+  s.output_directory         = std::string(per_point   ? "coupling_ranks_per_point_np"
+                                   : condensed ? "coupling_ranks_condensed_np"
+                                               : "coupling_ranks_np") +
+                       std::to_string(n_ranks);
   s.snapshot_corners = !per_point;
   std::shared_ptr<coupling::DemRveMaterial> material;
   if (per_point)
@@ -70,6 +86,12 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
       prep.seed_policy = coupling::SeedPolicy::per_point;
       material = std::make_shared<coupling::DemRveMaterial>(coupling::prepare_rve_template(prep));
       material->set_point_sampler(coupling::point_sampler(prep));
+    }
+  else if (condensed)
+    {
+      coupling::DemRveParameters p;
+      p.tangent_method = dem::TangentMethod::condensed;
+      material         = std::make_shared<coupling::DemRveMaterial>(sample, p);
     }
   else
     material = std::make_shared<coupling::DemRveMaterial>(sample);
@@ -84,10 +106,16 @@ std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
            {"/points_0001.vtu", "/points.h5", "/rve_point0_0001.svg", "/rve_point7_0001.svg"})
         EXPECT_TRUE(std::filesystem::exists(s.output_directory + f)) << s.output_directory << f;
     }
-  std::vector<double> v;
+  RanksRun out;
   for (const auto &step : r.steps)
-    v.push_back(step.reaction_force);
-  return v;
+    out.reactions.push_back(step.reaction_force);
+  out.numbers = r.material_entries.numbers;
+  return out;
+}
+
+std::vector<double> reactions(MPI_Comm comm, const bool per_point = false)
+{
+  return run_on(comm, per_point).reactions;
 }
 
 /// The final reactions of 1 and 2 ranks within 5e-4 relative (the step counts may differ
@@ -148,4 +176,33 @@ TEST(CouplingRanks, OneAndTwoRanksAgreeWithinTheRveNoise)
 TEST(CouplingRanks, PerPointSeedsOneAndTwoRanksAgreeWithinTheRveNoise)
 {
   expect_rank_agreement(true);
+}
+
+// The condensed tangent's counts are the run's, not rank 0's: 2 ranks report the
+// condensations and fallbacks that one rank does for the same points (each point condenses
+// once per Newton iteration, and both runs take the same iterations, as measured above).
+TEST(CouplingRanks, CondensedTangentCountsAreSummedOverTheRanks)
+{
+  ASSERT_GE(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u);
+  const RanksRun     world     = run_on(MPI_COMM_WORLD, false, true);
+  const unsigned int rank      = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+  double             serial[3] = {0., 0., 0.};
+  if (rank == 0)
+    {
+      const RanksRun one = run_on(MPI_COMM_SELF, false, true);
+      serial[0]          = one.number("condensed_tangents");
+      serial[1]          = one.number("condensed_fallbacks");
+      serial[2]          = one.number("condensed_sliding_fraction");
+    }
+  MPI_Bcast(serial, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (rank == 0)
+    std::printf("condensed tangents %g (2 ranks) vs %g (1 rank), fallbacks %g vs %g\n",
+                world.number("condensed_tangents"),
+                serial[0],
+                world.number("condensed_fallbacks"),
+                serial[1]);
+  EXPECT_GE(serial[0], 8.) << "every point condensed at least once";
+  EXPECT_EQ(world.number("condensed_tangents"), serial[0]);
+  EXPECT_EQ(world.number("condensed_fallbacks"), serial[1]);
+  EXPECT_EQ(world.number("condensed_sliding_fraction"), serial[2]);
 }
