@@ -71,10 +71,20 @@ void append_record(std::string &out, const StepRecord &r)
                                r.n_solves,
                                r.n_material_passes,
                                r.negative_second_order_work_qps,
-                               r.min_det_point})
+                               r.min_det_point,
+                               r.min_d2w_point})
     append_bytes(out, x);
-  for (const double x : {r.min_normalized_det_acoustic, r.min_det_x, r.min_det_y, r.min_det_angle})
+  for (const double x : {r.min_normalized_det_acoustic,
+                         r.min_det_x,
+                         r.min_det_y,
+                         r.min_det_angle,
+                         r.min_d2w_normalized,
+                         r.min_d2w_x,
+                         r.min_d2w_y})
     append_bytes(out, x);
+  for (const Voigt *v : {&r.min_det_stress, &r.min_d2w_stress, &r.min_d2w_stress_increment})
+    for (unsigned int c = 0; c < 3; ++c)
+      append_bytes(out, (*v)[c]);
   append_bytes(out, static_cast<unsigned char>(r.arc_length ? 1 : 0));
 }
 
@@ -102,10 +112,20 @@ StepRecord read_record(const std::string &in, std::size_t &k)
                           &r.n_solves,
                           &r.n_material_passes,
                           &r.negative_second_order_work_qps,
-                          &r.min_det_point})
+                          &r.min_det_point,
+                          &r.min_d2w_point})
     read_bytes(in, k, *x);
-  for (double *x : {&r.min_normalized_det_acoustic, &r.min_det_x, &r.min_det_y, &r.min_det_angle})
+  for (double *x : {&r.min_normalized_det_acoustic,
+                    &r.min_det_x,
+                    &r.min_det_y,
+                    &r.min_det_angle,
+                    &r.min_d2w_normalized,
+                    &r.min_d2w_x,
+                    &r.min_d2w_y})
     read_bytes(in, k, *x);
+  for (Voigt *v : {&r.min_det_stress, &r.min_d2w_stress, &r.min_d2w_stress_increment})
+    for (unsigned int c = 0; c < 3; ++c)
+      read_bytes(in, k, (*v)[c]);
   unsigned char arc = 0;
   read_bytes(in, k, arc);
   r.arc_length = arc != 0;
@@ -214,12 +234,14 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
         : settings.tangent == TangentKind::elastic ? "elastic"
                                                    : "consistent")
     << '\n'
-    << "layout 6\n"; // 2: step records carry their wall time and material work; 3: and the
+    << "layout 7\n"; // 2: step records carry their wall time and material work; 3: and the
                      // localisation indicators of the step; 4: the header names the tangent;
                      // 5: step records carry the points of a reduced model; 6: the position
                      // carries the continuation (nominal arc length, steps of the stage), the
                      // step records whether they were arc-length steps (the mode itself may
-                     // change at a restart: a run that failed at its peak goes on with it)
+                     // change at a restart: a run that failed at its peak goes on with it);
+                     // 7: step records carry the stress of the localisation indicators'
+                     // points and the point of the most negative second-order work
   return h.str();
 }
 

@@ -185,41 +185,80 @@ void QuasiStaticSolver::Impl::write_on_root(const std::function<void()> &write)
 
 void QuasiStaticSolver::Impl::step_indicators(StepRecord &record) const
 {
-  // the local minimum as (value, x, y, angle, index); ties go to the smaller (x, y), so that
-  // the point does not depend on how the points are distributed over ranks. The value
-  // (normalised to [-1, 1]) is compared rounded to 1e-10: points that are mirror images of
-  // each other differ in the last digits only, by an amount that changes with the libraries'
-  // rounding, and must tie
-  std::vector<double> mine{std::numeric_limits<double>::infinity(), 0., 0., 0., 0.};
-  unsigned int        neg    = 0;
-  const auto          before = [](const std::vector<double> &a, const std::vector<double> &b) {
+  // Two minima over the points, each as (value, x, y, index, then what the record keeps):
+  // the normalised determinant of the acoustic tensor and the normalised second-order work.
+  // Ties go to the smaller (x, y), so that the point does not depend on how the points are
+  // distributed over ranks. The values (normalised to [-1, 1]) are compared rounded to 1e-10:
+  // points that are mirror images of each other differ in the last digits only, by an amount
+  // that changes with the libraries' rounding, and must tie
+  const double        inf = std::numeric_limits<double>::infinity();
+  std::vector<double> det_mine(8, 0.), d2w_mine(10, 0.);
+  det_mine[0] = d2w_mine[0] = inf;
+  unsigned int neg          = 0;
+  const auto   before       = [](const std::vector<double> &a, const std::vector<double> &b) {
     const auto rounded = [](const double v) { return std::isfinite(v) ? std::round(v * 1e10) : v; };
     const double ra = rounded(a[0]), rb = rounded(b[0]);
     return std::tie(ra, a[1], a[2]) < std::tie(rb, b[1], b[2]);
   };
   for (std::size_t i = 0; i < qps.size(); ++i)
     {
-      const LocalizationIndicators &ind = qps[i]->indicators;
+      const QuadraturePointState   &qp     = *qps[i];
+      const LocalizationIndicators &ind    = qp.indicators;
+      const Voigt                   stress = qp.material->committed_stress();
       if (ind.second_order_work < 0.)
         ++neg;
-      const std::vector<double> here{ind.normalized_min_det,
-                                     qp_points[i][0],
-                                     qp_points[i][1],
-                                     ind.critical_angle,
-                                     static_cast<double>(qp_offset + i)};
-      if (before(here, mine))
-        mine = here;
+      const double        index = static_cast<double>(qp_offset + i);
+      std::vector<double> det{ind.normalized_min_det,
+                              qp_points[i][0],
+                              qp_points[i][1],
+                              index,
+                              ind.critical_angle,
+                              stress[0],
+                              stress[1],
+                              stress[2]};
+      if (before(det, det_mine))
+        det_mine = det;
+      // d²W / (|Δσ| |Δε|) of the Voigt vectors (γ engineering, as second_order_work): the cosine
+      // of the angle between the increments; a point without an increment is no candidate
+      const Voigt        &ds    = qp.last_stress_increment;
+      const double        norms = ds.norm() * qp.last_strain_increment.norm();
+      std::vector<double> d2w{norms > 0. ? ind.second_order_work / norms : inf,
+                              qp_points[i][0],
+                              qp_points[i][1],
+                              index,
+                              stress[0],
+                              stress[1],
+                              stress[2],
+                              ds[0],
+                              ds[1],
+                              ds[2]};
+      if (before(d2w, d2w_mine))
+        d2w_mine = d2w;
     }
-  std::vector<double> best = mine;
-  for (const std::vector<double> &other : Utilities::MPI::all_gather(comm, mine))
-    if (before(other, best))
-      best = other;
+  const auto global_min = [&](const std::vector<double> &mine) {
+    std::vector<double> best = mine;
+    for (const std::vector<double> &other : Utilities::MPI::all_gather(comm, mine))
+      if (before(other, best))
+        best = other;
+    return best;
+  };
+  const std::vector<double> det = global_min(det_mine), d2w = global_min(d2w_mine);
   record.negative_second_order_work_qps = Utilities::MPI::sum(neg, comm);
-  record.min_normalized_det_acoustic    = best[0];
-  record.min_det_x                      = best[1];
-  record.min_det_y                      = best[2];
-  record.min_det_angle                  = best[3];
-  record.min_det_point                  = static_cast<unsigned int>(best[4]);
+  record.min_normalized_det_acoustic    = det[0];
+  record.min_det_x                      = det[1];
+  record.min_det_y                      = det[2];
+  record.min_det_point                  = static_cast<unsigned int>(det[3]);
+  record.min_det_angle                  = det[4];
+  record.min_d2w_normalized             = d2w[0];
+  record.min_d2w_x                      = d2w[1];
+  record.min_d2w_y                      = d2w[2];
+  record.min_d2w_point                  = static_cast<unsigned int>(d2w[3]);
+  for (unsigned int c = 0; c < 3; ++c)
+    {
+      record.min_det_stress[c]           = det[5 + c];
+      record.min_d2w_stress[c]           = d2w[4 + c];
+      record.min_d2w_stress_increment[c] = d2w[7 + c];
+    }
 }
 
 void QuasiStaticSolver::Impl::write_csv_row(const std::size_t step, const StepRecord &r)

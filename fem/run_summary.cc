@@ -13,6 +13,19 @@
 
 namespace fem
 {
+namespace
+{
+/// A point's committed stress as p = −(σxx + σyy)/2 and q = −(σyy − σxx)/2 (compression
+/// positive, axis 1 = y, the axial axis of the biaxial test: the convention of pq_path.csv and
+/// of MODEL.md §7's (p, q)), its shear σxy and the stress itself.
+void write_point_stress(util::JsonWriter &j, const Voigt &stress)
+{
+  j.field("p_Pa", -(stress[0] + stress[1]) / 2.);
+  j.field("q_Pa", -(stress[1] - stress[0]) / 2.);
+  j.field("sigma_xy_Pa", stress[2]);
+}
+} // namespace
+
 const StepRecord *peak_record(const RunSummary &summary)
 {
   const StepRecord *peak = nullptr;
@@ -170,12 +183,31 @@ void write_summary_json(const std::string      &filename,
       j.field("y_m", onset->min_det_y);
       j.field("normal_angle_deg", onset->min_det_angle * 180. / M_PI);
       j.field("normalized_det_acoustic", onset->min_normalized_det_acoustic);
+      write_point_stress(j, onset->min_det_stress);
       j.end_object();
     }
   else
     j.null();
   j.key("negative_second_order_work_onset_step");
   negative ? j.value(static_cast<long>(step_number(negative))) : j.null();
+  // the point of the most negative d²W / (|Δσ| |Δε|) in that step, its stress and the direction
+  // θ of its stress increment in the (dp, dq) plane of MODEL.md §7, (dp, dq) = |dσ|(cos θ, sin θ)
+  j.key("negative_second_order_work_onset_point");
+  if (negative)
+    {
+      j.begin_object();
+      j.field("index", negative->min_d2w_point);
+      j.field("x_m", negative->min_d2w_x);
+      j.field("y_m", negative->min_d2w_y);
+      j.field("normalized_second_order_work", negative->min_d2w_normalized);
+      write_point_stress(j, negative->min_d2w_stress);
+      const Voigt &ds    = negative->min_d2w_stress_increment;
+      double       theta = std::atan2(-(ds[1] - ds[0]) / 2., -(ds[0] + ds[1]) / 2.) * 180. / M_PI;
+      j.field("stress_increment_theta_deg", theta < 0. ? theta + 360. : theta);
+      j.end_object();
+    }
+  else
+    j.null();
   j.field("continuation", continuation_name(s.continuation));
   const StepRecord *arc = first_step_where([](const StepRecord &r) { return r.arc_length; });
   j.key("continuation_start_step");

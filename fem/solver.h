@@ -122,6 +122,13 @@ struct StepRecord
   /// position [m] (it does not) and the angle of its critical normal from x [rad].
   unsigned int min_det_point = 0;
   double       min_det_x = 0., min_det_y = 0., min_det_angle = 0.;
+  Voigt        min_det_stress{}; ///< that point's committed stress (σxx, σyy, σxy) [Pa]
+  /// The point of the most negative normalised second-order work d²W / (|Δσ| |Δε|) of the
+  /// step (in [-1, 1]; its smallest value over all points, chosen as min_det_point is): index,
+  /// position, the normalised value, its committed stress and its last stress increment.
+  unsigned int min_d2w_point = 0;
+  double       min_d2w_x = 0., min_d2w_y = 0., min_d2w_normalized = 0.;
+  Voigt        min_d2w_stress{}, min_d2w_stress_increment{};
 };
 
 /// Result of QuasiStaticSolver::run().

@@ -65,23 +65,32 @@ dem::RelaxationCriteria path_criteria(const EnvelopeSettings &st)
   return dem::RelaxationCriteria{st.dsigma(), 0.01, 0.01, 1e-3, 50, 2000000};
 }
 
-void periodic_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t seed)
+/// The lab's periodic route: the tessellation `seed` prepared at `pressure` with the linear
+/// shrink of `st`, the grains turned with the same seed (unturned for the perfect packing).
+dem::PreparedSample
+lab_periodic_sample(const EnvelopeSettings &st, const double pressure, const std::uint64_t seed)
 {
   dem::VoronoiParameters vp;
   vp.cells_x = vp.cells_y = st.cells;
   vp.seed                 = seed;
   dem::PeriodicPreparationParameters prep;
-  prep.pressure      = st.p - st.q;
+  prep.pressure      = pressure;
   prep.seed          = seed;
   prep.shrink_factor = st.shrink_factor;
   if (st.shrink_factor >= 1.0)
     prep.rotation_disorder = 0.0;
-  dem::PreparedSample ps = dem::prepare_periodic_sample(
+  return dem::prepare_periodic_sample(
       dem::generate_voronoi_tessellation(vp), dem::SimulationParameters(), prep);
-  b.void_ratio   = ps.void_ratio;
-  b.coordination = ps.coordination;
-  b.steps        = ps.steps;
-  b.periodic     = std::make_unique<dem::PeriodicRveState>(dem::rve_state_of(ps));
+}
+
+void periodic_base_state(BaseState &b, const EnvelopeSettings &st, std::uint64_t seed)
+{
+  dem::PreparedSample ps = st.periodic_sample ? st.periodic_sample(st.p - st.q)
+                                              : lab_periodic_sample(st, st.p - st.q, seed);
+  b.void_ratio           = ps.void_ratio;
+  b.coordination         = ps.coordination;
+  b.steps                = ps.steps;
+  b.periodic             = std::make_unique<dem::PeriodicRveState>(dem::rve_state_of(ps));
   b.periodic->control.set_servo(dem::CellServoParameters());
   const dem::RelaxationCriteria crit = path_criteria(st);
   // MODEL.md §7 (1): isotropic to σ1 = σ2 = p − q (the preparation), then axial to p + q.

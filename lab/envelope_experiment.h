@@ -14,6 +14,7 @@
 #include "dem/membrane_sample.h"
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,11 @@ const char *to_string(EnvelopeBoundary boundary);
 /// allowed values for other text.
 EnvelopeBoundary parse_envelope_boundary(const std::string &entry, const std::string &text);
 
+/// A periodic sample prepared isotropically at a pressure [Pa, compressive], made by its
+/// caller's own route (e.g. the FE coupling's RVE template), in place of the lab's periodic
+/// route of a tessellation seed. Called from several threads at once.
+using PeriodicSampleFactory = std::function<dem::PreparedSample(double pressure)>;
+
 /// What an envelope run does; defaults are the E1 state of TARGETS.md on 10×10 samples.
 struct EnvelopeSettings
 {
@@ -60,8 +66,12 @@ struct EnvelopeSettings
   /// 3 % axially on the way to q/p = 0.25 and is still creeping after 1.5 s, so that base
   /// state cannot be relaxed to the probe tolerance.
   double shrink_factor = 1.0;
-  int    directions    = 36;   ///< uniform probe directions θ_k = 2πk/n
-  double dsigma_over_p = 1e-4; ///< |dσ|/p (MODEL.md §7 default 10⁻⁴ p0 with p0 = p)
+  /// Periodic boundary only: when set, the sample prepared at p − q is this factory's, and
+  /// cells, shrink_factor and the seeds are not used for it (one sample: every seed gets the
+  /// same one).
+  PeriodicSampleFactory periodic_sample;
+  int                   directions = 36; ///< uniform probe directions θ_k = 2πk/n
+  double dsigma_over_p = 1e-4;           ///< |dσ|/p (MODEL.md §7 default 10⁻⁴ p0 with p0 = p)
   /// Time of each load and unload ramp of a probe [s] (chosen by the quasi-static check).
   double probe_ramp_time = 2.5e-3;
   /// Time of each stage of the path to (p, q) (isotropic, then axial) [s]: t0 of MODEL.md §4.

@@ -804,9 +804,9 @@ void write_limits_report(const std::filesystem::path &dir,
                          const LimitsResult          &r)
 {
   std::filesystem::create_directories(dir);
-  std::ofstream md(dir / "stability.md");
+  std::ofstream md(dir / "limits.md");
   if (!md)
-    throw std::runtime_error("rve limits: cannot write '" + (dir / "stability.md").string() + "'");
+    throw std::runtime_error("rve limits: cannot write '" + (dir / "limits.md").string() + "'");
   md << "# Numerical limits of the DEM\n\n"
      << "Written by `rve limits" << (s.quick ? " --quick" : "") << "` (lab/limits.h), "
      << (s.quick ? "the quick run (small samples, fewer points)" : "the full run") << ", seed "
@@ -900,6 +900,6 @@ void write_limits_report(const std::filesystem::path &dir,
      << status_counts(r, "relaxation") << ".\n\n";
   case_table(md, r, "relaxation", 1.0, "budget [steps]");
   if (!md)
-    throw std::runtime_error("rve limits: cannot write '" + (dir / "stability.md").string() + "'");
+    throw std::runtime_error("rve limits: cannot write '" + (dir / "limits.md").string() + "'");
 }
 } // namespace rve

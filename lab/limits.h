@@ -143,7 +143,8 @@ void write_limits(const std::filesystem::path &dir,
                   const LimitsSettings        &settings,
                   const LimitsResult          &result);
 
-/// DIR/stability.md: the report of the run in words and tables.
+/// DIR/limits.md: the report of the run in words and tables (the DEM part of the stability
+/// report, scripts/stability_report.py).
 void write_limits_report(const std::filesystem::path &dir,
                          const LimitsSettings        &settings,
                          const LimitsResult          &result);

@@ -55,8 +55,15 @@ StabilityTrial stability_trial(const StabilitySearchSettings &s, double p, doubl
                 << (t.stable ? "at rest" : "not at rest") << " after " << t.steps << " steps\n";
       return t;
     }
-  const dem::PreparedSample ps =
-      prepare_isotropic_sample(s.cells, s.shrink, p * (1 - ratio), s.seed);
+  dem::PreparedSample ps =
+      s.periodic_sample ? s.periodic_sample(p * (1 - ratio))
+                        : prepare_isotropic_sample(s.cells, s.shrink, p * (1 - ratio), s.seed);
+  if (s.periodic_sample)
+    {
+      // as prepare_isotropic_sample() leaves its own sample
+      ps.control.set_servo(dem::CellServoParameters());
+      ps.control.reset_reference(ps.assembly);
+    }
   dem::PeriodicRveState   c  = dem::rve_state_of(ps);
   const double            dt = c.assembly.parameters().time_step;
   dem::RelaxationCriteria crit{
@@ -103,6 +110,51 @@ StabilitySearch stability_search(const StabilitySearchSettings &s, double p)
   out.stable_ratio   = lo;
   out.unstable_ratio = hi;
   return out;
+}
+
+std::vector<StabilityMapState> stability_map(const StabilitySearchSettings                &s,
+                                             const std::vector<std::pair<double, double>> &states,
+                                             const int                         directions,
+                                             const std::vector<std::uint64_t> &seeds,
+                                             const int                         threads)
+{
+  std::vector<EnvelopeSettings> grid;
+  for (const auto &[p, r] : states)
+    {
+      EnvelopeSettings st;
+      st.boundary        = s.boundary;
+      st.cells           = s.cells;
+      st.shrink_factor   = s.shrink;
+      st.periodic_sample = s.periodic_sample;
+      st.p               = p;
+      st.q               = r * p;
+      st.directions      = directions;
+      st.qs_directions   = 0;
+      st.elastic_check   = false;
+      st.path_ramp_time  = s.path_time;
+      grid.push_back(st);
+    }
+  const std::vector<std::vector<SampleEnvelope>> measured =
+      measure_envelope_grid(grid, seeds, threads, "stability d2W map");
+  std::vector<StabilityMapState> map;
+  for (std::size_t g = 0; g < grid.size(); ++g)
+    {
+      const EnvelopeSettings   &st = grid[g];
+      std::vector<EnvelopeKeys> keys;
+      std::string               message;
+      for (const SampleEnvelope &x : measured[g])
+        if (x.ok)
+          keys.push_back(envelope_keys(x, st));
+        else if (message.empty())
+          message = x.message;
+      map.push_back(
+          StabilityMapState{st.p,
+                            st.q / st.p,
+                            keys.empty() ? envelope_keys(measured[g].front(), st) : mean_keys(keys),
+                            !keys.empty(),
+                            message});
+    }
+  return map;
 }
 
 StabilityExperiment run_stability_experiment(const StabilityExperimentSettings &settings)
@@ -159,45 +211,13 @@ StabilityExperiment run_stability_experiment(const StabilityExperimentSettings &
   e.qs = with_qs ? quasi_static_check(e.searches[0].stable_ratio, e.searches.back().stable_ratio)
                  : QuasiStaticCheck{std::numeric_limits<double>::quiet_NaN()};
 
-  const std::vector<StabilitySearch> &searches = e.searches;
   // d2W map at the stable states of the grid.
-  std::vector<EnvelopeSettings> grid;
+  std::vector<std::pair<double, double>> states;
   for (std::size_t i = 0; i < pressures.size(); ++i)
     for (double r : map_ratios)
-      {
-        if (r > searches[i].stable_ratio)
-          continue;
-        EnvelopeSettings st;
-        st.boundary       = s.boundary;
-        st.cells          = s.cells;
-        st.shrink_factor  = s.shrink;
-        st.p              = pressures[i];
-        st.q              = r * pressures[i];
-        st.directions     = directions;
-        st.qs_directions  = 0;
-        st.elastic_check  = false;
-        st.path_ramp_time = s.path_time;
-        grid.push_back(st);
-      }
-  const std::vector<std::vector<SampleEnvelope>> measured =
-      measure_envelope_grid(grid, settings.seeds, settings.threads, "stability d2W map");
-  for (std::size_t g = 0; g < grid.size(); ++g)
-    {
-      const EnvelopeSettings   &st = grid[g];
-      std::vector<EnvelopeKeys> keys;
-      std::string               message;
-      for (const SampleEnvelope &x : measured[g])
-        if (x.ok)
-          keys.push_back(envelope_keys(x, st));
-        else if (message.empty())
-          message = x.message;
-      e.map.push_back(
-          StabilityMapState{st.p,
-                            st.q / st.p,
-                            keys.empty() ? envelope_keys(measured[g].front(), st) : mean_keys(keys),
-                            !keys.empty(),
-                            message});
-    }
+      if (r <= e.searches[i].stable_ratio)
+        states.emplace_back(pressures[i], r);
+  e.map = stability_map(s, states, directions, settings.seeds, settings.threads);
   return e;
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rve
@@ -18,17 +19,20 @@ namespace rve
 struct StabilitySearchSettings
 {
   /// Sample and boundary of the trials and of the d2W map (lab/envelope_experiment.h).
-  EnvelopeBoundary boundary     = EnvelopeBoundary::membrane;
-  int              cells        = 10;
-  double           shrink       = 1.0;
-  std::uint64_t    seed         = 1;
-  double           path_time    = 0.25; ///< axial stage of the path [s]
-  double           rest_time    = 1.0;  ///< longest relaxation accepted as coming to rest [s]
-  double           scale_over_p = 1e-3; ///< stress scale of the rest criterion / p
-  double           start_ratio  = 0.3;
-  double           ratio_step   = 0.1;
-  double           max_ratio    = 0.9;
-  int              bisections   = 3;
+  EnvelopeBoundary boundary = EnvelopeBoundary::membrane;
+  int              cells    = 10;
+  double           shrink   = 1.0;
+  std::uint64_t    seed     = 1;
+  /// Periodic boundary only: the sample of the trials and of the d2W map prepared by this
+  /// factory instead of the lab's periodic route of cells, shrink and seed (envelope_experiment.h).
+  PeriodicSampleFactory periodic_sample;
+  double                path_time    = 0.25; ///< axial stage of the path [s]
+  double                rest_time    = 1.0;  ///< longest relaxation accepted as coming to rest [s]
+  double                scale_over_p = 1e-3; ///< stress scale of the rest criterion / p
+  double                start_ratio  = 0.3;
+  double                ratio_step   = 0.1;
+  double                max_ratio    = 0.9;
+  int                   bisections   = 3;
 };
 
 /// Outcome of one state: did the sample come to rest at (p, q)?
@@ -90,6 +94,15 @@ struct StabilityExperiment
   QuasiStaticCheck               qs;
   std::vector<StabilityMapState> map;
 };
+
+/// The d2W map at `states` (p [Pa], q/p): an envelope of `directions` probes of each state on
+/// the samples of `seeds` (the sample and path of `s`), their keys averaged over the samples
+/// that reached the state (progress on stderr).
+std::vector<StabilityMapState> stability_map(const StabilitySearchSettings                &s,
+                                             const std::vector<std::pair<double, double>> &states,
+                                             int                               directions,
+                                             const std::vector<std::uint64_t> &seeds,
+                                             int                               threads);
 
 /// Runs the searches, the fit and the d2W map (progress on stderr).
 StabilityExperiment run_stability_experiment(const StabilityExperimentSettings &settings);

@@ -2,10 +2,9 @@
 
 #include "coupling/parameters.h"
 #include "util/atomic_file.h"
+#include "util/resources.h"
 
 #include <deal.II/base/mpi.h>
-
-#include <sys/resource.h>
 
 #include <filesystem>
 #include <limits>
@@ -15,15 +14,6 @@ namespace studies
 {
 namespace
 {
-/// CPU time of this process so far, user and system, all threads [s].
-double process_cpu_seconds()
-{
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
 /// p–q path of a biaxial run (MODEL.md §0: 1 = axial = y, compression positive): the mean
 /// axial stress is the platen reaction over the width, the lateral stress the applied side
 /// traction of the stage at λ (equilibrium of the specimen, exact for any material).
@@ -88,10 +78,10 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
       parameters.material_factory && parameters.problem == "biaxial"
           ? coupling::make_programme_at_material_stress(parameters, *material)
           : fem::make_programme(parameters);
-  const double           cpu0 = process_cpu_seconds();
+  const double           cpu0 = util::process_cpu_seconds();
   fem::QuasiStaticSolver solver(MPI_COMM_WORLD, parameters.settings, programme, material, log);
   run.summary     = solver.run();
-  run.cpu_seconds = process_cpu_seconds() - cpu0;
+  run.cpu_seconds = util::process_cpu_seconds() - cpu0;
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
     {
       const std::string &dir = parameters.settings.output_directory;

@@ -3,9 +3,12 @@
 #include "study_output.h"
 
 #include "coupling/condensed_tangent_record.h"
+#include "coupling/parameters.h"
 #include "fem/run_summary.h"
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
+
+#include <deal.II/base/parameter_handler.h>
 
 #include <algorithm>
 #include <cmath>
@@ -65,6 +68,113 @@ std::string fixed(const double x, const int precision)
   s.precision(precision);
   s << std::fixed << x;
   return s.str();
+}
+
+/// The RVE template's preparation that the .prm text of a run describes.
+coupling::RvePreparationParameters template_preparation(const std::string &prm_text,
+                                                        const double       initial_pressure)
+{
+  dealii::ParameterHandler prm;
+  coupling::declare_dem_rve_parameters(prm);
+  prm.parse_input_from_string(prm_text, "", true);
+  return coupling::parse_dem_rve_parameters(prm, initial_pressure).preparation;
+}
+
+double median(std::vector<double> x)
+{
+  if (x.empty())
+    return nan;
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+void write_state(util::JsonWriter &j, const char *key, const std::optional<PointState> &s)
+{
+  j.key(key);
+  if (!s)
+    {
+      j.null();
+      return;
+    }
+  j.begin_object();
+  j.field("step", s->step);
+  j.field("point", s->index);
+  j.field("x_m", s->x);
+  j.field("y_m", s->y);
+  write_number(j, "p_Pa", s->p);
+  write_number(j, "q_Pa", s->q);
+  write_number(j, "q_over_p", s->q_over_p());
+  write_number(j, "stress_increment_theta_deg", s->theta_deg);
+  j.end_object();
+}
+
+/// "step K: q/p = R at p = P kPa" of a state, or "—".
+std::string state_text(const std::optional<PointState> &s)
+{
+  if (!s)
+    return "—";
+  return std::to_string(s->step) + ": " + fixed(s->q_over_p(), 3) + " at " + fixed(1e-3 * s->p, 0);
+}
+
+/// The standalone map's state nearest below `ratio` (none if the map is empty or every state
+/// lies above it).
+const rve::StabilityMapState *map_state_below(const StandaloneResult &st, const double ratio)
+{
+  const rve::StabilityMapState *best = nullptr;
+  for (const rve::StabilityMapState &m : st.map)
+    if (m.ok && m.ratio <= ratio + 1e-9 && (!best || m.ratio > best->ratio))
+      best = &m;
+  return best;
+}
+
+void write_standalone(util::JsonWriter &j, const StandaloneResult &st)
+{
+  j.key("standalone");
+  j.begin_object();
+  j.field("ran", st.ran);
+  j.field("status", st.status);
+  j.field("boundary", "periodic cell, the sample prepared by the coupling's template route");
+  write_number(j, "pressure_Pa", st.settings.pressure);
+  j.field("cells", st.settings.search.cells);
+  j.field("seed", static_cast<long long>(st.settings.search.seed));
+  j.field("path_time_s", st.settings.search.path_time);
+  j.field("rest_time_s", st.settings.search.rest_time);
+  j.field("bisections", st.settings.search.bisections);
+  j.field("directions", st.settings.directions);
+  write_number(j, "stable_q_over_p", st.ran ? st.search.stable_ratio : nan);
+  write_number(j, "unstable_q_over_p", st.ran ? st.search.unstable_ratio : nan);
+  j.key("trials");
+  j.begin_array();
+  for (const rve::StabilityTrial &t : st.search.trials)
+    {
+      j.begin_object();
+      j.field("q_over_p", t.ratio);
+      j.field("stable", t.stable);
+      j.field("steps", static_cast<long long>(t.steps));
+      write_number(j, "axial_strain", t.axial_strain);
+      j.end_object();
+    }
+  j.end_array();
+  j.key("map");
+  j.begin_array();
+  for (const rve::StabilityMapState &m : st.map)
+    {
+      j.begin_object();
+      j.field("q_over_p", m.ratio);
+      j.field("status", m.ok ? std::string("ok") : m.message);
+      write_number(j, "d2W_min", m.ok ? m.keys.d2w_min : nan);
+      j.key("unstable_directions_deg");
+      j.begin_array();
+      if (m.ok)
+        for (const double t : m.keys.unstable_directions_deg)
+          j.value(t);
+      j.end_array();
+      j.end_object();
+    }
+  j.end_array();
+  write_number(j, "cpu_s", st.cpu_seconds);
+  j.end_object();
 }
 } // namespace
 
@@ -164,6 +274,7 @@ through_peak_run(const std::string &method, const ProblemRun &run, const std::st
     }
   else
     r.condensed_tangents = r.fallbacks = nan;
+  r.onset = run_onset(s);
   return r;
 }
 
@@ -177,6 +288,7 @@ ThroughPeakResult run_through_peak(const std::string &prm_file,
   ThroughPeakResult result;
   result.problem = prm_file;
   result.quick   = quick;
+  std::optional<coupling::RvePreparationParameters> preparation;
   for (const std::string &method : through_peak_methods())
     {
       log << "fedem through-peak: tangent method '" << method << "'" << std::endl;
@@ -198,6 +310,9 @@ ThroughPeakResult run_through_peak(const std::string &prm_file,
         throw ProblemInputError("fedem through-peak compares the tangent methods of the DEM "
                                 "RVE: entry 'Material/Type' of " +
                                 prm_file + " must be 'dem rve'");
+      if (!preparation)
+        preparation = template_preparation(util::read_file(dir + ".prm"),
+                                           run.parameters.biaxial.initial_pressure);
       ThroughPeakRun r = through_peak_run(method, run, util::read_file(dir + "/run.log"));
       log << "  " << r.status << "; " << r.steps.size() << " steps, peak at step " << r.peak_step
           << ", " << r.newton_iterations << " Newton iterations, " << r.cuts << " cuts, CPU "
@@ -208,7 +323,27 @@ ThroughPeakResult run_through_peak(const std::string &prm_file,
       log << std::endl;
       result.runs.push_back(std::move(r));
     }
+  // the standalone RVE at the pressure of the onsets (of the peaks without any)
+  std::vector<double> onset_p, peak_p, ratios;
+  for (const ThroughPeakRun &r : result.runs)
+    {
+      if (const PointState *o = r.onset.first())
+        {
+          onset_p.push_back(o->p);
+          ratios.push_back(o->q_over_p());
+        }
+      if (r.onset.peak)
+        peak_p.push_back(r.onset.peak->p);
+    }
+  StandaloneSettings st = standalone_settings(median(onset_p.empty() ? peak_p : onset_p), quick);
+  st.onset_ratios       = ratios;
+  log << "fedem through-peak: the standalone RVE at p = " << st.pressure << " Pa" << std::endl;
+  result.standalone = standalone_onset(*preparation, st);
+  log << "  " << result.standalone.status << "; largest stable q/p "
+      << result.standalone.search.stable_ratio << ", CPU " << result.standalone.cpu_seconds << " s"
+      << std::endl;
   util::write_file_atomically(out + "/through_peak.csv", through_peak_csv(result));
+  util::write_file_atomically(out + "/standalone_d2w.csv", standalone_d2w_csv(result));
   util::write_file_atomically(out + "/summary.json", through_peak_json(result));
   util::write_file_atomically(out + "/through_peak.md", through_peak_markdown(result));
   return result;
@@ -232,6 +367,26 @@ std::string through_peak_csv(const ThroughPeakResult &result)
           << csv_number(t.force) << ',' << t.newton_iterations << ',' << t.cuts << ','
           << csv_number(t.condensed_tangents) << ',' << csv_number(t.condensed_fallbacks) << ','
           << csv_number(t.sliding_fraction) << ',' << (r.ok ? 1 : 0) << '\n';
+  return csv.str();
+}
+
+std::string standalone_d2w_csv(const ThroughPeakResult &result)
+{
+  const StandaloneResult &st = result.standalone;
+  std::ostringstream      csv;
+  csv << "# fedem through-peak of " << result.problem << (result.quick ? " (--quick)" : "")
+      << ": the d2W map of the standalone RVE (the run's template on the periodic cell) at p = "
+      << csv_number(st.settings.pressure)
+      << " Pa; theta: direction of the stress probe in the (dp, dq) plane, d2W = "
+         "dsigma.deps/|dsigma|^2 [1/Pa] measured and of the fitted elasto-plastic model "
+         "(MODEL.md 7)\n"
+      << "p_Pa,q_over_p,theta_deg,d2W_measured,d2W_model\n";
+  for (const rve::StabilityMapState &m : st.map)
+    if (m.ok)
+      for (std::size_t k = 0; k < m.keys.d2w_measured.size(); ++k)
+        csv << csv_number(m.p) << ',' << csv_number(m.ratio) << ','
+            << csv_number(m.keys.d2w_theta_deg[k]) << ',' << csv_number(m.keys.d2w_measured[k])
+            << ',' << csv_number(m.keys.d2w_model[k]) << '\n';
   return csv.str();
 }
 
@@ -303,9 +458,29 @@ std::string through_peak_json(const ThroughPeakResult &result)
             write_number(j, "max_sliding_fraction", r.max_sliding_fraction);
             j.end_object();
           }
+        write_state(j, "loss_of_ellipticity", r.onset.loss_of_ellipticity);
+        write_state(j, "negative_second_order_work", r.onset.negative_second_order);
+        write_state(j, "peak_state", r.onset.peak);
+        // the first indicator against the standalone RVE: its q/p over the largest stable q/p
+        // of the search, and whether its stress increment points into the d2W < 0 cone of the
+        // map state nearest below it
+        const PointState       *o  = r.onset.first();
+        const StandaloneResult &st = result.standalone;
+        write_number(j,
+                     "onset_q_over_p_over_standalone_failure",
+                     o && st.ran ? o->q_over_p() / st.search.stable_ratio : nan);
+        const rve::StabilityMapState *m =
+            o && st.ran ? map_state_below(st, o->q_over_p()) : nullptr;
+        write_number(j, "standalone_map_q_over_p", m ? m->ratio : nan);
+        j.key("onset_direction_in_standalone_cone");
+        if (m && std::isfinite(o->theta_deg))
+          j.value(inside_unstable_cone(*m, o->theta_deg, st.settings.directions));
+        else
+          j.null();
         j.end_object();
       }
     j.end_array();
+    write_standalone(j, result.standalone);
     j.end_object();
   }
   json << '\n';
@@ -369,6 +544,75 @@ std::string through_peak_markdown(const ThroughPeakResult &result)
         }
       md << "\n";
     }
+  const StandaloneResult &st = result.standalone;
+  md << "\n## Onset of localisation against the standalone RVE\n\n"
+     << "The point where each indicator first fires (step: q/p at p [kPa]; p = −(σxx + σyy)/2, "
+        "q = −(σyy − σxx)/2, MODEL.md §7), against the standalone RVE: the run's template on "
+        "the periodic cell (`rve stability`'s search and d2W map, each trial's sample prepared "
+        "by the coupling's route at p − q) at the pressure of the onsets. θ: direction of the "
+        "point's stress increment in the (dp, dq) plane.\n\n"
+     << "| method | peak state | loss of ellipticity | negative d²W (θ) | onset q/p over the "
+        "standalone failure q/p | d2W < 0 cone of the map state below the onset |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const ThroughPeakRun &r : result.runs)
+    {
+      const auto &neg = r.onset.negative_second_order;
+      md << "| " << r.method << " | " << state_text(r.onset.peak) << " | "
+         << state_text(r.onset.loss_of_ellipticity) << " | " << state_text(neg)
+         << (neg ? " (" + fixed(neg->theta_deg, 0) + "°)" : std::string()) << " | ";
+      const PointState *o = r.onset.first();
+      md << (o && st.ran ? fixed(o->q_over_p() / st.search.stable_ratio, 3) : std::string("—"))
+         << " | ";
+      const rve::StabilityMapState *m = o && st.ran ? map_state_below(st, o->q_over_p()) : nullptr;
+      if (!m)
+        md << "—";
+      else
+        {
+          md << "q/p = " << fixed(m->ratio, 3) << ": "
+             << (m->keys.unstable_directions_deg.empty() ? std::string("no unstable direction")
+                                                         : std::string("unstable at"));
+          for (const double t : m->keys.unstable_directions_deg)
+            md << ' ' << fixed(t, 0) << "°";
+          if (std::isfinite(o->theta_deg))
+            md << "; θ "
+               << (inside_unstable_cone(*m, o->theta_deg, st.settings.directions) ? "inside"
+                                                                                  : "outside");
+        }
+      md << " |\n";
+    }
+  md << "\n**Standalone RVE**: " << st.status;
+  if (st.ran)
+    {
+      md << "; at p = " << fixed(1e-3 * st.settings.pressure, 1) << " kPa ("
+         << st.settings.search.cells << " × " << st.settings.search.cells << " grains, seed "
+         << st.settings.search.seed << "), largest stable q/p " << fixed(st.search.stable_ratio, 4)
+         << ", first unstable " << fixed(st.search.unstable_ratio, 4) << " (rest time "
+         << st.settings.search.rest_time << " s); trials:";
+      for (const rve::StabilityTrial &t : st.search.trials)
+        md << ' ' << fixed(t.ratio, 4) << (t.stable ? " at rest," : " not at rest,");
+      md << " CPU " << fixed(st.cpu_seconds, 0) << " s.\n\n"
+         << "| map state q/p | d2W_min [1/Pa] | unstable directions (of " << st.settings.directions
+         << ") |\n|---|---|---|\n";
+      for (const rve::StabilityMapState &m : st.map)
+        {
+          md << "| " << fixed(m.ratio, 4) << " | ";
+          if (!m.ok)
+            md << "— | " << m.message << " |\n";
+          else
+            {
+              std::ostringstream d;
+              d.precision(3);
+              d << m.keys.d2w_min;
+              md << d.str() << " | ";
+              if (m.keys.unstable_directions_deg.empty())
+                md << "none";
+              for (const double t : m.keys.unstable_directions_deg)
+                md << fixed(t, 0) << "° ";
+              md << " |\n";
+            }
+        }
+    }
+  md << "\n";
   return md.str();
 }
 } // namespace studies

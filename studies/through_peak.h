@@ -7,6 +7,7 @@
 /// and why, the cost, and for the condensed tangent its fallbacks to the probe tangent by
 /// reason and its sliding contacts (coupling/condensed_tangent_record.h).
 
+#include "onset_comparison.h"
 #include "run_problem.h"
 
 #include <optional>
@@ -71,6 +72,8 @@ struct ThroughPeakRun
   /// Sliding fraction of the condensed networks in the peak step and its largest over the
   /// steps [-] (NaN: not measured).
   double sliding_fraction_at_peak = 0., max_sliding_fraction = 0.;
+  /// Where the run's localisation indicators first fire, and its peak state.
+  RunOnset onset;
 
   /// Mean Newton iterations per step up to the peak and after it (NaN: no such step).
   double mean_iterations_before_peak() const;
@@ -83,6 +86,9 @@ struct ThroughPeakResult
   std::string                 problem; ///< the .prm file
   bool                        quick = false;
   std::vector<ThroughPeakRun> runs; ///< in the order of through_peak_methods()
+  /// The standalone RVE at the pressure of the methods' onsets (the median over the methods
+  /// of the first indicator's point pressure; of the peak state's without any onset).
+  StandaloneResult standalone;
 };
 
 /// The measured outcome of `run` (the problem solved with `method`); `log` is its log, from
@@ -92,8 +98,10 @@ through_peak_run(const std::string &method, const ProblemRun &run, const std::st
 
 /// Runs the problem of `prm_file` once per method of through_peak_methods() (with
 /// through_peak_quick_overrides() when `quick`), each into `out`/runs/METHOD (its .prm and
-/// run.log beside it, the templates cached in `out`/templates.h5), and writes
-/// `out`/through_peak.csv, `out`/summary.json and `out`/through_peak.md. Throws
+/// run.log beside it, the templates cached in `out`/templates.h5), then the standalone RVE of
+/// the template at the onsets' pressure (standalone_onset()), and writes
+/// `out`/through_peak.csv, `out`/standalone_d2w.csv (θ and d2W of each state of the
+/// standalone map), `out`/summary.json and `out`/through_peak.md. Throws
 /// ProblemInputError (studies/run_problem.h) when the problem cannot be read.
 ThroughPeakResult run_through_peak(const std::string &prm_file,
                                    const std::string &out,
@@ -104,8 +112,12 @@ ThroughPeakResult run_through_peak(const std::string &prm_file,
 /// platen_force_N_per_m, newton_iterations, cuts, the condensed tangent's columns, empty for
 /// the other methods, and the method's ok).
 std::string through_peak_csv(const ThroughPeakResult &result);
-/// summary.json: problem, quick, machine, methods (one object per run; null, never NaN).
+/// standalone_d2w.csv: one row per direction of each state of the standalone d2W map.
+std::string standalone_d2w_csv(const ThroughPeakResult &result);
+/// summary.json: problem, quick, machine, methods (one object per run; null, never NaN),
+/// standalone.
 std::string through_peak_json(const ThroughPeakResult &result);
-/// through_peak.md: the table of the methods and their statuses.
+/// through_peak.md: the table of the methods and their statuses, the onsets against the
+/// standalone RVE.
 std::string through_peak_markdown(const ThroughPeakResult &result);
 } // namespace studies

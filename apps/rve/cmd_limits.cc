@@ -19,7 +19,7 @@ int run_limits_command(const std::vector<std::string> &args)
       "Gershgorin estimate, the loading rate through the quasi-static limit (5 % at half the\n"
       "rate), the membrane's theta_th at both extremes (detaching, flipping), the relaxation\n"
       "against its budget and the period-two chatter. Every case ends with a status and a\n"
-      "diagnosis. Writes DIR/limits.csv, DIR/critical_dt.csv, DIR/summary.json, DIR/stability.md\n"
+      "diagnosis. Writes DIR/limits.csv, DIR/critical_dt.csv, DIR/summary.json, DIR/limits.md\n"
       "and a PNG per sweep. --quick: small samples and fewer points (a few minutes).");
   p.add_string("out", "output directory (created if missing)", std::nullopt);
   p.add_uint64("seed", "Voronoi seed of the samples", 1);

@@ -128,6 +128,12 @@ if(TARGET fedem)
                    ${CMAKE_SOURCE_DIR}/examples/stability/through_peak/summary.json)
   set_tests_properties(fedem_through_peak_example PROPERTIES LABELS slow TIMEOUT 1800
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # the committed stability report is the assembly of its committed parts
+  add_test(NAME stability_report_up_to_date
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_stability_report.py
+                   ${CMAKE_SOURCE_DIR}/scripts/stability_report.py
+                   ${CMAKE_SOURCE_DIR}/examples/stability)
+  set_tests_properties(stability_report_up_to_date PROPERTIES LABELS unit TIMEOUT 30)
   # ... and the reduced input follows the main job's (only the listed entries differ)
   add_test(NAME coupling_main_job_reduced_follows_main_job
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_band_run.py reduced

@@ -18,7 +18,13 @@ usage: check_through_peak.py quick FEDEM PRM OUT
     force and axial strain; failed_step is null exactly when ok, else steps_accepted + 1;
     the condensed record is present exactly for the condensed method, its fallbacks are the
     sum of its reasons and at least the sum of its per-step column, and every accepted step
-    condensed at least one network; through_peak.md has a row per method.
+    condensed at least one network; through_peak.md has a row per method; each method's
+    onsets (loss_of_ellipticity, negative_second_order_work) and peak_state agree with its
+    run's summary.json (step, point, p, q, theta); the standalone RVE sits at the median of
+    the methods' first-onset pressures (of the peaks without any onset), its
+    stable/unstable q/p are those of its trials, its map states lie at or below the failure
+    q/p with d2W_min < 0 exactly when they have unstable directions, standalone_d2w.csv has
+    one row per direction of each measured state, and the comparison keys are consistent.
   tampered: `check` on a copy of OUT with the last CSV row of the condensed method dropped
     must fail (the checker can fail); exit 0 when it does.
 Exit 0 on success, 1 with a message on failure.
@@ -135,7 +141,107 @@ def check(out):
         if run.get("condensed_fallbacks") != c["fallbacks"]:
             fail("condensed: runs/condensed/summary.json condensed_fallbacks %s, study %s" %
                  (run.get("condensed_fallbacks"), c["fallbacks"]))
+    check_onsets(out, s)
     return s
+
+
+def close(a, b, rel=1e-9):
+    return abs(a - b) <= rel * max(abs(a), abs(b), 1.0)
+
+
+def check_state(name, key, state, step, point):
+    """A method's state record against its run's own summary.json (step, point, p, q)."""
+    if (state is None) != (step is None):
+        fail("method %s: %s %s, the run's onset step %s" % (name, key, state, step))
+    if state is None:
+        return
+    if state["step"] != step:
+        fail("method %s: %s at step %s, the run's at %s" % (name, key, state["step"], step))
+    if state["point"] != point["index"] or not close(state["p_Pa"], point["p_Pa"]) or \
+            not close(state["q_Pa"], point["q_Pa"]):
+        fail("method %s: %s %s, the run's point %s" % (name, key, state, point))
+    if not close(state["q_over_p"], state["q_Pa"] / state["p_Pa"]):
+        fail("method %s: %s q_over_p %s != q/p" % (name, key, state["q_over_p"]))
+
+
+def check_onsets(out, s):
+    """The onsets of each method against its run's summary.json, the standalone RVE against its
+    own trials, the comparison keys against both, and standalone_d2w.csv against the map."""
+    onset_p, peak_p = [], []
+    st = s.get("standalone")
+    if st is None:
+        fail("summary.json has no key standalone")
+    for m in s["methods"]:
+        name = m["method"]
+        for key in ("loss_of_ellipticity", "negative_second_order_work", "peak_state",
+                    "onset_q_over_p_over_standalone_failure", "standalone_map_q_over_p",
+                    "onset_direction_in_standalone_cone"):
+            if key not in m:
+                fail("method %s has no key %s" % (name, key))
+        with open(os.path.join(out, "runs", name, "summary.json")) as f:
+            run = json.load(f)
+        check_state(name, "loss_of_ellipticity", m["loss_of_ellipticity"],
+                    run["localization_onset_step"], run["localization_onset_point"])
+        neg = m["negative_second_order_work"]
+        check_state(name, "negative_second_order_work", neg,
+                    run["negative_second_order_work_onset_step"],
+                    run["negative_second_order_work_onset_point"])
+        if neg is not None and not close(neg["stress_increment_theta_deg"],
+                                         run["negative_second_order_work_onset_point"][
+                                             "stress_increment_theta_deg"]):
+            fail("method %s: theta %s, the run's %s" % (name, neg["stress_increment_theta_deg"],
+                 run["negative_second_order_work_onset_point"]["stress_increment_theta_deg"]))
+        peak = m["peak_state"]
+        if peak is None or peak["step"] != m["peak_step"]:
+            fail("method %s: peak_state %s, peak_step %s" % (name, peak, m["peak_step"]))
+        peak_p.append(peak["p_Pa"])
+        first = [x for x in (m["loss_of_ellipticity"], neg) if x is not None]
+        first = min(first, key=lambda x: x["step"]) if first else None
+        if first is not None:
+            onset_p.append(first["p_Pa"])
+        ratio = m["onset_q_over_p_over_standalone_failure"]
+        if (ratio is None) != (first is None or not st["ran"]):
+            fail("method %s: onset over failure %s with onset %s, standalone ran %s" %
+                 (name, ratio, first, st["ran"]))
+        if ratio is not None and not close(ratio, first["q_over_p"] / st["stable_q_over_p"]):
+            fail("method %s: onset over failure %s != %s / %s" %
+                 (name, ratio, first["q_over_p"], st["stable_q_over_p"]))
+        below = m["standalone_map_q_over_p"]
+        if below is not None and below > first["q_over_p"] + 1e-9:
+            fail("method %s: map state %s above the onset's q/p %s" %
+                 (name, below, first["q_over_p"]))
+    pressures = sorted(onset_p or peak_p)
+    n = len(pressures)
+    median = pressures[n // 2] if n % 2 else 0.5 * (pressures[n // 2 - 1] + pressures[n // 2])
+    if not close(st["pressure_Pa"], median):
+        fail("standalone at p = %s Pa, the median onset (or peak) pressure %s" %
+             (st["pressure_Pa"], median))
+    if not st["ran"]:
+        return
+    trials = st["trials"]
+    stable = [t["q_over_p"] for t in trials if t["stable"]]
+    unstable = [t["q_over_p"] for t in trials if not t["stable"]]
+    if not trials or st["stable_q_over_p"] != (max(stable) if stable else 0.0):
+        fail("standalone: stable_q_over_p %s, the trials at rest %s" %
+             (st["stable_q_over_p"], stable))
+    if unstable and (st["unstable_q_over_p"] != min(unstable) or
+                     min(unstable) <= st["stable_q_over_p"]):
+        fail("standalone: unstable_q_over_p %s, the trials not at rest %s" %
+             (st["unstable_q_over_p"], unstable))
+    rows = 0
+    for state in st["map"]:
+        if state["q_over_p"] > st["stable_q_over_p"] + 1e-9:
+            fail("standalone: map state %s above the failure q/p" % state["q_over_p"])
+        if state["status"] == "ok":
+            rows += st["directions"]
+            if state["d2W_min"] is None or \
+                    (state["d2W_min"] < 0) != bool(state["unstable_directions_deg"]):
+                fail("standalone: map state %s: d2W_min %s, unstable %s" %
+                     (state["q_over_p"], state["d2W_min"], state["unstable_directions_deg"]))
+    with open(os.path.join(out, "standalone_d2w.csv")) as f:
+        csv_rows = [line for line in f if line.strip() and not line.startswith("#")][1:]
+    if len(csv_rows) != rows:
+        fail("standalone_d2w.csv has %d rows, the map %d" % (len(csv_rows), rows))
 
 
 def run_fedem(fedem, prm, out, quick):

@@ -208,3 +208,73 @@ TEST(ThroughPeak, NoRecordAndNoStep)
   result.runs = {r};
   EXPECT_EQ(studies::through_peak_json(result).find("nan"), std::string::npos);
 }
+
+// The onsets of a hand-made summary: the first step of each indicator with its point's p and q
+// (p = −(σxx + σyy)/2, q = −(σyy − σxx)/2) and the direction of the stress increment.
+TEST(OnsetComparison, OnsetsOfARun)
+{
+  fem::RunSummary s;
+  s.steps.resize(4);
+  for (std::size_t k = 0; k < 4; ++k)
+    {
+      fem::StepRecord &r               = s.steps[k];
+      r.reaction_force                 = -1e3 * static_cast<double>(k + 1);
+      r.min_normalized_det_acoustic    = k >= 2 ? -0.1 : 0.5;
+      r.min_det_point                  = static_cast<unsigned int>(10 + k);
+      r.min_det_stress                 = fem::Voigt{{-100e3, -300e3, 0.}}; // p = 200e3, q = 100e3
+      r.negative_second_order_work_qps = k >= 1 ? 2 : 0;
+      r.min_d2w_point                  = static_cast<unsigned int>(20 + k);
+      r.min_d2w_stress                 = fem::Voigt{{-160e3, -480e3, 0.}};
+      // dp = −(dσxx + dσyy)/2 = 0, dq = −(dσyy − dσxx)/2 = −1e3: θ = 270°
+      r.min_d2w_stress_increment = fem::Voigt{{-1e3, 1e3, 0.}};
+    }
+  s.steps[3].reaction_force = -2e3; // the peak is step 3
+  const studies::RunOnset o = studies::run_onset(s);
+  ASSERT_TRUE(o.loss_of_ellipticity && o.negative_second_order && o.peak);
+  EXPECT_EQ(o.loss_of_ellipticity->step, 3u);
+  EXPECT_EQ(o.loss_of_ellipticity->index, 12u);
+  EXPECT_DOUBLE_EQ(o.loss_of_ellipticity->p, 200e3);
+  EXPECT_DOUBLE_EQ(o.loss_of_ellipticity->q, 100e3);
+  EXPECT_TRUE(std::isnan(o.loss_of_ellipticity->theta_deg));
+  EXPECT_EQ(o.negative_second_order->step, 2u);
+  EXPECT_EQ(o.negative_second_order->index, 21u);
+  EXPECT_DOUBLE_EQ(o.negative_second_order->q_over_p(), 0.5);
+  EXPECT_NEAR(o.negative_second_order->theta_deg, 270., 1e-12);
+  EXPECT_EQ(o.first(), &*o.negative_second_order) << "the earlier indicator";
+  EXPECT_EQ(o.peak->step, 3u);
+  s.steps.clear();
+  const studies::RunOnset none = studies::run_onset(s);
+  EXPECT_FALSE(none.loss_of_ellipticity || none.negative_second_order || none.peak);
+  EXPECT_EQ(none.first(), nullptr);
+}
+
+// A direction is inside the cone when it is within half a probe spacing of an unstable one,
+// across 0°/360° too.
+TEST(OnsetComparison, InsideTheUnstableCone)
+{
+  rve::StabilityMapState m;
+  m.keys.unstable_directions_deg = {0., 210.};
+  EXPECT_TRUE(studies::inside_unstable_cone(m, 225., 12)); // spacing 30°: 210 ± 15
+  EXPECT_FALSE(studies::inside_unstable_cone(m, 226., 12));
+  EXPECT_TRUE(studies::inside_unstable_cone(m, 350., 12));
+  EXPECT_FALSE(studies::inside_unstable_cone(m, 100., 12));
+  m.keys.unstable_directions_deg.clear();
+  EXPECT_FALSE(studies::inside_unstable_cone(m, 0., 12));
+}
+
+// A run whose RVEs are not one shared template has no standalone RVE of its own: the study
+// says so instead of running another sample.
+TEST(OnsetComparison, NoStandaloneWithoutASharedTemplate)
+{
+  coupling::RvePreparationParameters p;
+  p.seed_policy = coupling::SeedPolicy::template_pool;
+  const studies::StandaloneResult r =
+      studies::standalone_onset(p, studies::standalone_settings(200e3, true));
+  EXPECT_FALSE(r.ran);
+  EXPECT_NE(r.status.find("'template pool', not 'shared template'"), std::string::npos) << r.status;
+  studies::ThroughPeakResult result;
+  result.standalone      = r;
+  const std::string json = studies::through_peak_json(result);
+  EXPECT_EQ(json.find("nan"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"ran\": false"), std::string::npos) << json;
+}

@@ -272,13 +272,70 @@ TEST(Continuation, AfterThePeakEndsWhereDisplacementControlEnds)
     {
       // (the last step is prescribed when the arc would have passed the end of the stage)
       if (k + 1 < steps.size())
-        EXPECT_EQ(steps[k].arc_length, k > fall) << "step " << k + 1;
+        {
+          EXPECT_EQ(steps[k].arc_length, k > fall) << "step " << k + 1;
+        }
       double e_w;
       EXPECT_LT(path_error(c, steps[k], e_w), 1e-8) << "step " << k + 1;
     }
   EXPECT_EQ(steps.back().lambda, 1.);
   const double f_none = none.summary.steps.back().reaction_force;
   EXPECT_NEAR(steps.back().reaction_force, f_none, 1e-9 * std::abs(f_none));
+}
+
+TEST(LocalizationIndicators, TheOnsetPointsOfTheSofteningColumnLieInItsWeakRow)
+{
+  // no snap-back, displacement control: the column is in uniaxial stress, σyy = F/W and
+  // σxx = σxy = 0 everywhere (its law has no Poisson coupling), so a point's p = q = |F|/(2W).
+  // When the load falls the weak row's strain still grows while the strong rows unload:
+  // d²W < 0 exactly in the weak row, with Δε = (0, Δε_yy, 0) parallel to Δσ = (0, Δσ_yy, 0),
+  // so d²W / (|Δσ| |Δε|) = −1, and the stress falls along (dp, dq) ∝ (−1, −1): θ = 225°. The
+  // weak row's tangent diag(E, f'(e), G) loses ellipticity (det A(n) = 0 at n = y) where f'
+  // turns negative, in the same row
+  Column c;
+  c.h                  = 0.5;
+  c.axial_strain       = 6e-3;
+  const ColumnRun none = run(c, Continuation::none);
+  ASSERT_TRUE(none.summary.ok) << none.summary.status;
+  const auto &steps = none.summary.steps;
+  std::size_t fall = 0, negative = 0, elliptic_lost = 0;
+  for (std::size_t k = 1; k < steps.size() && fall == 0; ++k)
+    if (std::abs(steps[k].reaction_force) < std::abs(steps[k - 1].reaction_force))
+      fall = k;
+  for (std::size_t k = 0; k < steps.size() && negative == 0; ++k)
+    if (steps[k].negative_second_order_work_qps > 0)
+      negative = k;
+  for (std::size_t k = 0; k < steps.size() && elliptic_lost == 0; ++k)
+    if (steps[k].min_normalized_det_acoustic <= 0.)
+      elliptic_lost = k;
+  ASSERT_GT(fall, 0u);
+  EXPECT_EQ(negative, fall) << "d2W < 0 first in the first step whose load falls";
+  for (std::size_t k = 0; k < steps.size(); ++k)
+    {
+      const StepRecord &r = steps[k];
+      const double      s = std::abs(r.reaction_force) / c.W;
+      // the point of smallest det A: its stress is the column's
+      EXPECT_NEAR(-(r.min_det_stress[0] + r.min_det_stress[1]) / 2., s / 2., 1e-9 * s) << k;
+      EXPECT_NEAR(-(r.min_det_stress[1] - r.min_det_stress[0]) / 2., s / 2., 1e-9 * s) << k;
+      if (k < elliptic_lost || elliptic_lost == 0)
+        continue;
+      EXPECT_LT(r.min_det_y, c.h) << "step " << k + 1 << ": the weak row";
+    }
+  ASSERT_GT(elliptic_lost, 0u) << "the weak row's tangent loses ellipticity";
+  for (std::size_t k = negative; k < steps.size(); ++k)
+    {
+      const StepRecord &r = steps[k];
+      if (r.negative_second_order_work_qps == 0)
+        continue;
+      const double s = std::abs(r.reaction_force) / c.W;
+      EXPECT_LT(r.min_d2w_y, c.h) << "step " << k + 1;
+      EXPECT_NEAR(r.min_d2w_normalized, -1., 1e-12) << "step " << k + 1;
+      EXPECT_NEAR(-(r.min_d2w_stress[0] + r.min_d2w_stress[1]) / 2., s / 2., 1e-9 * s);
+      EXPECT_NEAR(-(r.min_d2w_stress[1] - r.min_d2w_stress[0]) / 2., s / 2., 1e-9 * s);
+      const Voigt &ds = r.min_d2w_stress_increment;
+      EXPECT_NEAR(std::atan2(-(ds[1] - ds[0]) / 2., -(ds[0] + ds[1]) / 2.), -0.75 * M_PI, 1e-9)
+          << "step " << k + 1;
+    }
 }
 
 TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
@@ -307,6 +364,20 @@ TEST(Continuation, RestartInTheMiddleOfTheContinuationIsBitIdentical)
       EXPECT_EQ(restarted.summary.steps[k].reaction_force, full.summary.steps[k].reaction_force)
           << k;
       EXPECT_EQ(restarted.summary.steps[k].arc_length, full.summary.steps[k].arc_length) << k;
+      // the records of the steps before the restart come from the checkpoint
+      EXPECT_EQ(restarted.summary.steps[k].min_d2w_normalized,
+                full.summary.steps[k].min_d2w_normalized)
+          << k;
+      EXPECT_EQ(restarted.summary.steps[k].min_d2w_point, full.summary.steps[k].min_d2w_point) << k;
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          EXPECT_EQ(restarted.summary.steps[k].min_det_stress[i],
+                    full.summary.steps[k].min_det_stress[i])
+              << k;
+          EXPECT_EQ(restarted.summary.steps[k].min_d2w_stress_increment[i],
+                    full.summary.steps[k].min_d2w_stress_increment[i])
+              << k;
+        }
     }
   std::filesystem::remove_all(dir);
 }

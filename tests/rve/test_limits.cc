@@ -217,7 +217,7 @@ TEST(Limits, QuickRunEndsWithTheExpectedStatuses)
   for (const auto &c : j["cases"])
     for (const char *key : {"parameter", "value", "status", "diagnosis"})
       EXPECT_TRUE(c.contains(key)) << key;
-  EXPECT_NE(read(dir / "stability.md").find("Time step through its critical value"),
+  EXPECT_NE(read(dir / "limits.md").find("Time step through its critical value"),
             std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -12,7 +12,7 @@ include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/cli_checks.cmake)
 execute_process(COMMAND "${RVE}" limits --quick --threads 2 --out "${OUT}/run"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 check("rc EQUAL 0" "rve limits exit code ${rc}: ${err}")
-foreach(f summary.json limits.csv critical_dt.csv stability.md)
+foreach(f summary.json limits.csv critical_dt.csv limits.md)
   check("EXISTS ${OUT}/run/${f}" "${f} written")
   file(READ "${OUT}/run/${f}" text)
   string(TOLOWER "${text}" lower)
