@@ -10,6 +10,20 @@
 namespace dem
 {
 
+const char *to_string(BiaxialOutline outline)
+{
+  return outline == BiaxialOutline::jagged ? "jagged" : "box";
+}
+
+BiaxialOutline parse_biaxial_outline(const std::string &entry, const std::string &text)
+{
+  if (text == "jagged")
+    return BiaxialOutline::jagged;
+  if (text == "box")
+    return BiaxialOutline::box;
+  throw ParameterError(entry + " = '" + text + "' is not an allowed value (allowed: jagged, box)");
+}
+
 void BiaxialOptions::validate() const
 {
   const double inf = std::numeric_limits<double>::infinity();
@@ -60,40 +74,83 @@ double BiaxialSample::axial_stress() const
   return assembly.wall_load(biaxial_top) / width();
 }
 
-BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tess,
-                                  const SimulationParameters &parameters,
-                                  const BiaxialOptions       &options)
+namespace
 {
-  options.validate();
-  BiaxialSample s{Assembly(parameters), -1, options.confining_pressure};
-  Assembly     &a = s.assembly;
-  add_clipped_cells(a, tess);
-  double mass = 0;
+/// Adds the bottom wall (fixed, its plane at y = y_bottom), the top wall (force-controlled
+/// at p0 × width, its plane at y = y_top) and the side membrane to the grains of s.
+void add_walls_and_membrane(BiaxialSample        &s,
+                            double                y_bottom,
+                            double                y_top,
+                            double                width,
+                            bool                  free_notches,
+                            const BiaxialOptions &options)
+{
+  Assembly &a    = s.assembly;
+  double    mass = 0;
   for (int i = 0; i < a.n_grains(); ++i)
     mass += a.grain(i).mass;
   const double row_mass = mass / std::sqrt(static_cast<double>(std::max(1, a.n_grains())));
 
   Wall bottom;
   bottom.normal     = Vec2(0, -1);
-  bottom.position   = 0;
+  bottom.position   = -y_bottom;
   bottom.control    = WallControl::velocity;
   bottom.mass       = options.wall_mass_factor * row_mass;
   bottom.damping    = options.wall_damping;
   Wall top          = bottom;
   top.normal        = Vec2(0, 1);
-  top.position      = tess.height;
+  top.position      = y_top;
   top.control       = WallControl::force;
   top.target_stress = options.confining_pressure;
-  top.target_force  = options.confining_pressure * tess.width;
+  top.target_force  = options.confining_pressure * width;
   a.add_wall(bottom);
   a.add_wall(top);
 
-  MembraneParameters mp = options.membrane;
-  mp.axial_stress       = options.confining_pressure;
-  mp.lateral_stress     = options.confining_pressure;
-  mp.unloaded_walls     = {biaxial_bottom, biaxial_top};
-  s.membrane_field      = a.add_force_field(std::make_unique<Membrane>(mp));
+  MembraneParameters mp           = options.membrane;
+  mp.axial_stress                 = options.confining_pressure;
+  mp.lateral_stress               = options.confining_pressure;
+  mp.unloaded_walls               = {biaxial_bottom, biaxial_top};
+  mp.unload_between_wall_contacts = free_notches;
+  s.membrane_field                = a.add_force_field(std::make_unique<Membrane>(mp));
+}
+} // namespace
+
+BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tess,
+                                  const SimulationParameters &parameters,
+                                  const BiaxialOptions       &options)
+{
+  options.validate();
+  BiaxialSample s{Assembly(parameters), -1, options.confining_pressure};
+  add_clipped_cells(s.assembly, tess);
+  add_walls_and_membrane(s, 0, tess.height, tess.width, false, options);
   return s;
+}
+
+BiaxialSample make_jagged_biaxial_sample(const VoronoiTessellation  &tess,
+                                         const SimulationParameters &parameters,
+                                         const BiaxialOptions       &options)
+{
+  options.validate();
+  BiaxialSample s{make_jagged_packing(tess, parameters), -1, options.confining_pressure};
+  double        lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int i = 0; i < s.assembly.n_grains(); ++i)
+    for (const Vec2 &v : s.assembly.vertices(i))
+      {
+        lo = std::min(lo, v.y());
+        hi = std::max(hi, v.y());
+      }
+  add_walls_and_membrane(s, lo, hi, s.width(), true, options);
+  return s;
+}
+
+BiaxialSample make_biaxial_sample(BiaxialOutline              outline,
+                                  const VoronoiParameters    &cells,
+                                  const SimulationParameters &parameters,
+                                  const BiaxialOptions       &options)
+{
+  return outline == BiaxialOutline::jagged
+             ? make_jagged_biaxial_sample(generate_voronoi_tessellation(cells), parameters, options)
+             : make_biaxial_sample(box_voronoi_tessellation(cells), parameters, options);
 }
 
 CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOptions &options)
@@ -107,6 +164,9 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
   const int    n      = std::max(1, a.n_grains());
   const double p0     = s.confining_pressure;
   const double energy = n * p0 * p0 * (mean_area / n) / a.parameters().contact.normal_stiffness;
+  // Free notches (jagged outline): a grain left floating in a notch under a wall keeps its
+  // speed (nothing damps it), so only the grains in contact count.
+  const bool contacting_only = s.membrane().parameters().unload_between_wall_contacts;
   for (long k = 1; k <= options.max_steps; ++k)
     {
       a.wall(biaxial_top).target_force = p0 * s.width();
@@ -126,7 +186,7 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
       if (k % options.check_interval != 0)
         continue;
       r.axial_stress   = s.axial_stress();
-      r.kinetic_energy = a.fluctuation_kinetic_energy();
+      r.kinetic_energy = a.fluctuation_kinetic_energy(contacting_only);
       if (std::abs(r.axial_stress - p0) <= options.stress_tolerance * p0 &&
           r.kinetic_energy <= options.kinetic_tolerance * energy)
         {
@@ -136,7 +196,7 @@ CompressionResult compress_isotropically(BiaxialSample &s, const CompressionOpti
         }
     }
   r.axial_stress   = s.axial_stress();
-  r.kinetic_energy = a.fluctuation_kinetic_energy();
+  r.kinetic_energy = a.fluctuation_kinetic_energy(contacting_only);
   if (r.message.empty() && r.membrane_status == MembraneStatus::flipping)
     r.message = s.membrane().message();
   if (r.message.empty())

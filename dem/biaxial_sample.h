@@ -1,7 +1,10 @@
 #pragma once
-/// The biaxial arrangement of the thesis (MODEL.md §3, T4.2): a perfect Voronoi packing
-/// clipped to [0, W] × [0, H], frictionless rigid walls at the bottom (fixed) and the top,
-/// and a floppy membrane on the two sides at the lateral stress σ2 = p0.
+/// The biaxial arrangement of the thesis (MODEL.md §3, T4.2): a perfect Voronoi packing,
+/// frictionless rigid walls at the bottom (fixed) and the top, and a floppy membrane on the
+/// two sides at the lateral stress σ2 = p0. Two outlines (BiaxialOutline): the perfect
+/// packing cut from a periodic tessellation with its jagged outline, as the thesis's samples
+/// (make_jagged_biaxial_sample), or the box tiled by whole cells with flat sides
+/// (make_biaxial_sample).
 ///
 /// Choices: the side membrane is a pressure membrane, σ1ᶜ = σ2ᶜ = p0 (its load is normal
 /// to each segment, like the cell pressure on a rubber membrane); its segments along the
@@ -19,6 +22,24 @@
 
 namespace dem
 {
+/// Outline of the biaxial sample.
+enum class BiaxialOutline
+{
+  /// The jagged_cells of a periodic tessellation (packing.h, MODEL.md §7 and thesis §3.3:
+  /// the membrane's fjords and θth are those of a jagged outline); the walls rest on the
+  /// outermost vertices at the top and bottom.
+  jagged,
+  /// box_voronoi_tessellation: whole cells tiling [0, W] × [0, H], flat sides; the walls
+  /// lie on the top and bottom sides.
+  box
+};
+
+/// "jagged", "box".
+const char *to_string(BiaxialOutline outline);
+/// Inverse of to_string(); throws ParameterError naming `entry`, the value and the allowed
+/// values for other text.
+BiaxialOutline parse_biaxial_outline(const std::string &entry, const std::string &text);
+
 /// Wall indices of the biaxial arrangement.
 enum BiaxialWall
 {
@@ -57,9 +78,34 @@ struct BiaxialSample
   double axial_stress() const;
 };
 
-/// Builds the biaxial sample: clipped perfect packing, bottom wall fixed, top wall
-/// force-controlled at p0 × W, side membrane at p0.
+/// Builds the biaxial sample of the box outline from a box tessellation
+/// (box_voronoi_tessellation): its cells clipped to [0, W] × [0, H], bottom wall fixed at
+/// y = 0, top wall at y = H force-controlled at p0 × W, side membrane at p0.
 BiaxialSample make_biaxial_sample(const VoronoiTessellation  &tessellation,
+                                  const SimulationParameters &parameters,
+                                  const BiaxialOptions       &options);
+
+/// Builds the biaxial sample of the jagged outline from a periodic tessellation
+/// (generate_voronoi_tessellation): the jagged_cells as grains (area W·H), the bottom wall
+/// fixed at the lowest vertex, the top wall at the highest vertex force-controlled at
+/// p0 × width(), the side membrane at p0 ending at the outermost wall contacts
+/// (MembraneParameters::unload_between_wall_contacts).
+///
+/// **Choice:** the walls rest on the top and bottom grains where they reach out most (as
+/// the thesis's platens rest on the top and bottom grains), so they touch a few vertices at
+/// first and more as the isotropic compression seats the grains against them; placing them
+/// at y = 0 and y = H instead would cut into the cells that reach out of the box (overlaps
+/// up to ≈ ℓ/2, far beyond p0 ℓ/kn). The notches between the wall contacts are left free:
+/// the membrane is on the sides only, and loading a notch with p0 would add an axial load
+/// that σ1 = wall load / width() does not see.
+BiaxialSample make_jagged_biaxial_sample(const VoronoiTessellation  &tessellation,
+                                         const SimulationParameters &parameters,
+                                         const BiaxialOptions       &options);
+
+/// The sample of `outline` for the seed lattice `cells`: make_jagged_biaxial_sample of its
+/// periodic tessellation, or make_biaxial_sample of its box tessellation.
+BiaxialSample make_biaxial_sample(BiaxialOutline              outline,
+                                  const VoronoiParameters    &cells,
                                   const SimulationParameters &parameters,
                                   const BiaxialOptions       &options);
 
@@ -73,6 +119,9 @@ struct CompressionOptions
   /// (elastic energy scale of N grains). **Choice:** the rigid translation along the
   /// frictionless walls is a zero mode, driven by the tiny differences of the wall
   /// penetrations at the membrane's end points and resisted only by γb; it is excluded.
+  /// With free notches (jagged outline, MembraneParameters::unload_between_wall_contacts)
+  /// the energy of the grains in contact only: a grain left floating in a notch under a
+  /// wall keeps its speed, nothing damps it.
   double kinetic_tolerance = 1e-6;
 
   void validate() const;

@@ -498,14 +498,23 @@ void Membrane::detect(const Assembly &a)
       points_.push_back(m);
     }
   build_segments(a);
+  // The points the membrane holds (on a loaded segment); with unload_between_wall_contacts
+  // those only on free stretches between wall contacts are not held: their leaving the
+  // sample (a grain in a notch under a wall, left behind by the compression) is not a
+  // detachment, and their coming and going is not flipping.
+  std::vector<char> held(points_.size(), param_.unload_between_wall_contacts ? 0 : 1);
+  for (const MembraneSegment &seg : segments_)
+    if (seg.loaded)
+      held[seg.first] = held[seg.second] = 1;
   double mean_radius = 0;
   for (int i = 0; i < a.n_grains(); ++i)
     mean_radius += a.grain(i).radius;
   const double same = 0.01 * mean_radius / a.n_grains();
-  for (const MembranePoint &m : points_)
+  for (std::size_t k = 0; k < points_.size(); ++k)
     {
-      const ContourPoint &c = contour_[m.contour_index];
-      if (c.crossing || m.wall >= 0)
+      const MembranePoint &m = points_[k];
+      const ContourPoint  &c = contour_[m.contour_index];
+      if (c.crossing || m.wall >= 0 || !held[k])
         continue;
       // Vertices of touching grains that meet at one point (a perfect packing's boundary)
       // take turns on the contour with sub-micron motions: they count as one point.
@@ -522,8 +531,9 @@ void Membrane::detect(const Assembly &a)
               at.str());
 
   previous_grains_.clear();
-  for (const MembranePoint &m : points_)
-    previous_grains_.push_back(m.grain);
+  for (std::size_t k = 0; k < points_.size(); ++k)
+    if (held[k])
+      previous_grains_.push_back(points_[k].grain);
   std::sort(previous_grains_.begin(), previous_grains_.end());
   previous_grains_.erase(std::unique(previous_grains_.begin(), previous_grains_.end()),
                          previous_grains_.end());
@@ -581,6 +591,40 @@ void Membrane::build_segments(const Assembly &a)
         if (on_wall(p.position, w))
           p.wall = w;
     }
+  // With unload_between_wall_contacts: segments between two points on the same unloaded
+  // wall, except on the stretch that reaches farthest from the wall plane (the sides and
+  // the other walls), are not loaded.
+  std::vector<char> between_contacts(m, 0);
+  if (param_.unload_between_wall_contacts)
+    for (int w : param_.unloaded_walls)
+      {
+        std::vector<int> on;
+        for (int k = 0; k < m; ++k)
+          if (points_[k].wall == w)
+            on.push_back(k);
+        if (on.size() < 2)
+          continue;
+        const Vec2   n       = a.wall(w).normal;
+        const double plane   = a.wall_position(w);
+        std::size_t  outer   = 0; // the stretch from on[outer] to the next wall point stays loaded
+        double       deepest = -1;
+        for (std::size_t j = 0; j < on.size(); ++j)
+          {
+            const int end   = on[(j + 1) % on.size()];
+            double    depth = 0;
+            for (int k = (on[j] + 1) % m; k != end; k = (k + 1) % m)
+              depth = std::max(depth, plane - points_[k].position.dot(n));
+            if (depth > deepest)
+              {
+                deepest = depth;
+                outer   = j;
+              }
+          }
+        for (std::size_t j = 0; j < on.size(); ++j)
+          if (j != outer)
+            for (int k = on[j]; k != on[(j + 1) % on.size()]; k = (k + 1) % m)
+              between_contacts[k] = 1;
+      }
   for (int s = 0; s < m; ++s)
     {
       MembraneSegment &seg = segments_[s];
@@ -589,7 +633,7 @@ void Membrane::build_segments(const Assembly &a)
       const int ci = points_[seg.first].contour_index, cj = points_[seg.second].contour_index;
       seg.edge_grain = (ci + 1) % nc == cj ? contour_[ci].edge_grain : -1;
       const int wa = points_[seg.first].wall, wb = points_[seg.second].wall;
-      if (wa >= 0 && wa == wb)
+      if ((wa >= 0 && wa == wb) || between_contacts[s])
         seg.loaded = false;
       else
         {
@@ -737,6 +781,8 @@ ForceFieldState Membrane::state() const
                      param_.flip_fraction};
   n["parameters"] = {param_.detection_interval, param_.flip_window};
   n["unloaded_walls"].assign(param_.unloaded_walls.begin(), param_.unloaded_walls.end());
+  if (param_.unload_between_wall_contacts) // absent when false, as in earlier states
+    n["unload_between_wall_contacts"] = {1};
   // Every array present even when empty, so that restore() finds it.
   for (const char *key :
        {"contour_position", "point_body", "point_position", "force_point", "force_force"})
@@ -811,6 +857,10 @@ void Membrane::restore(const ForceFieldState &s)
   p.flip_window        = static_cast<int>(np[1]);
   const auto &walls    = state_integers(s, "unloaded_walls");
   p.unloaded_walls.assign(walls.begin(), walls.end());
+  // Absent when false (and from states written before the option existed).
+  const auto between = s.integers.find("unload_between_wall_contacts");
+  p.unload_between_wall_contacts =
+      between != s.integers.end() && !between->second.empty() && between->second.front() != 0;
   p.validate();
   param_ = p;
 

@@ -41,8 +41,10 @@
 /// (used during envelope probes, MODEL.md §3).
 ///
 /// Partial loading (biaxial test, MODEL.md §3/T4.2): segments whose two end points lie
-/// within wall_tolerance of one of the unloaded_walls are not loaded; the membrane then ends
-/// at the outermost grain vertices in contact with those walls. **Choice:** the normal
+/// within wall_tolerance of one of the unloaded_walls are not loaded (and, with
+/// unload_between_wall_contacts, every segment between the outermost two points on such a
+/// wall); the membrane then ends at the outermost grain vertices in contact with those
+/// walls. **Choice:** the normal
 /// vector of a loaded segment ending at such a wall contact is computed with that end
 /// projected onto the wall plane, so that the sides span exactly the wall separation and the
 /// lateral loads of the two sides balance (otherwise the different penetrations of the two
@@ -96,6 +98,18 @@ struct MembraneParameters
   /// Walls along which the membrane carries no load (e.g. the top and bottom walls of the
   /// biaxial test); empty: the membrane is loaded all around.
   std::vector<int> unloaded_walls;
+  /// Along each unloaded wall, also leave the membrane unloaded between the outermost two
+  /// points on that wall (where it dips into a notch between two wall contacts), so that
+  /// it ends at the outermost wall contacts (MODEL.md §3: "the membrane's end points attach
+  /// to the wall contacts"). The stretch kept loaded is the one, between two consecutive
+  /// wall points along the membrane, that reaches farthest from the wall plane (the sides).
+  /// The points on those free stretches only are not held by the membrane: their grains
+  /// leaving the sample is not a detachment (a grain in a notch under a wall, left behind by
+  /// the compression, floats until the wall or the sample meets it again) and their coming
+  /// and going is not flipping. Needed where a
+  /// jagged outline touches a wall at a few vertices (biaxial_sample.h); a flat outline
+  /// along the wall is the same with or without it.
+  bool unload_between_wall_contacts = false;
   /// A membrane point lies on a wall (is a wall contact) when it penetrates the wall or is
   /// at most this fraction of the mean equal-area grain radius outside its plane, in [0, 1].
   /// **Choice:** 10⁻⁶, so that only the vertices touching a wall end the side membrane

@@ -1,10 +1,12 @@
 // Floppy membrane of MODEL.md §3 (thesis §3.3): contour and convex hull, monotonicity of the
 // insertion rule in θth, equilibrium under membrane pressure (boundary-form and
 // branch-vector stresses against the applied stress), freezing, parameter checks, the
-// failure statuses, and the biaxial arrangement.
+// failure statuses, and the biaxial arrangement (box and jagged outlines).
 #include "dem/biaxial_sample.h"
 #include "dem/homogenization.h"
 #include "dem/membrane.h"
+#include "dem/packing.h"
+#include "dem/polygon.h"
 #include "dem/voronoi_packing.h"
 #include "dem_test_shapes.h"
 
@@ -566,6 +568,140 @@ TEST(BiaxialSample, IsotropicCompressionThenAxialLoading)
             << " steps, lateral " << -sxx / p0 << " p0; axial loading to 2.5 %: peak " << peak / p0
             << " p0, lateral within " << worst_lateral << ", " << s.membrane().n_changes()
             << " changes of the point set, "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s\n";
+}
+
+// A notch between two contacts with an unloaded wall: three squares, the middle one lowered
+// by ℓ/5, between a top wall on the outer two and a bottom wall under the middle one. The
+// membrane follows the notch (θth = π/4); with unload_between_wall_contacts it ends at the
+// outermost contacts with the top wall and the notch carries no load, without it the
+// notch's floor carries σ1ᶜ times its length downwards.
+TEST(Membrane, NotchBetweenWallContactsIsFreeWhenAsked)
+{
+  auto loads = [](bool free_notches) {
+    Assembly  a = three_squares(-0.2);
+    dem::Wall bottom, top;
+    bottom.normal   = Vec2(0, -1);
+    bottom.position = 0.7 * ell; // y = −0.7 ℓ (the squares are centred at y = 0, −ℓ/5, 0)
+    top.normal      = Vec2(0, 1);
+    top.position    = 0.5 * ell;
+    a.add_wall(bottom);
+    a.add_wall(top);
+    MembraneParameters mp;
+    mp.axial_stress                 = 2 * p0;
+    mp.lateral_stress               = p0;
+    mp.unloaded_walls               = {0, 1};
+    mp.unload_between_wall_contacts = free_notches;
+    a.add_force_field(std::make_unique<Membrane>(mp));
+    const dem::StepResult r = a.run(1);
+    EXPECT_TRUE(r.ok()) << r.message;
+    for (const auto &b : dynamic_cast<const Membrane &>(a.force_field(0)).boundary_forces())
+      std::cout << free_notches << " " << b.grain << " " << b.point.transpose() / ell << " "
+                << b.force.transpose() << "\n";
+    return dynamic_cast<const Membrane &>(a.force_field(0)).boundary_forces();
+  };
+  const std::vector<dem::BoundaryForce> with = loads(true), without = loads(false);
+  auto                                  in_notch = [](const dem::BoundaryForce &b) {
+    return b.point.y() > 0.2 * ell && b.point.x() > 0.51 * ell && b.point.x() < 1.47 * ell;
+  };
+  auto vertical = [](const std::vector<dem::BoundaryForce> &f) {
+    double s = 0;
+    for (const auto &b : f)
+      s += b.force.y();
+    return s;
+  };
+  EXPECT_EQ(std::count_if(with.begin(), with.end(), in_notch), 0)
+      << "no load between the outermost contacts with the top wall";
+  EXPECT_GT(std::count_if(without.begin(), without.end(), in_notch), 0)
+      << "the membrane must follow the notch for this test to mean anything";
+  // The notch floor runs from x = 1.48 ℓ to 0.5 ℓ (the squares overlap by ℓ/100).
+  EXPECT_NEAR(vertical(with) - vertical(without), 2 * p0 * 0.98 * ell, 1e-9 * p0 * ell);
+}
+
+// The jagged biaxial sample (the thesis's outline): the grains are the jagged cells of the
+// periodic tessellation, the walls rest on the outermost vertices, the box sample of the
+// same cells and seed is another grain set; isotropic compression seats the top and bottom
+// grains on the walls with the side membrane at p0.
+TEST(BiaxialSample, JaggedOutlineIsThePeriodicPackingBetweenWallsOnItsExtremes)
+{
+  const auto             t0 = std::chrono::steady_clock::now();
+  dem::VoronoiParameters vp;
+  vp.cells_x = vp.cells_y                    = 6;
+  vp.cell_size                               = ell;
+  vp.seed                                    = 5;
+  const dem::VoronoiTessellation       t     = dem::generate_voronoi_tessellation(vp);
+  const std::vector<std::vector<Vec2>> cells = dem::jagged_cells(t);
+  dem::BiaxialSample                   s     = dem::make_biaxial_sample(
+      dem::BiaxialOutline::jagged, vp, dem::SimulationParameters(), dem::BiaxialOptions());
+  const dem::Assembly &a = s.assembly;
+  ASSERT_EQ(a.n_grains(), static_cast<int>(cells.size()));
+  double area = 0, y_lo = 1e300, y_hi = -1e300;
+  for (int i = 0; i < a.n_grains(); ++i)
+    {
+      area += a.grain(i).area;
+      EXPECT_LT((a.position(i) - dem::centroid(cells[i])).norm(), 1e-12 * ell) << "grain " << i;
+      EXPECT_NEAR(a.grain(i).area, dem::signed_area(cells[i]), 1e-12 * ell * ell);
+      for (const Vec2 &v : a.vertices(i))
+        y_lo = std::min(y_lo, v.y()), y_hi = std::max(y_hi, v.y());
+    }
+  EXPECT_NEAR(area, t.width * t.height, 1e-12 * t.width * t.height) << "perfect packing, W H";
+  ASSERT_EQ(a.n_walls(), 2);
+  EXPECT_NEAR(a.wall_position(dem::biaxial_bottom), -y_lo, 1e-15) << "on the lowest vertex";
+  EXPECT_NEAR(a.wall_position(dem::biaxial_top), y_hi, 1e-15) << "on the highest vertex";
+  EXPECT_GT(s.height(), t.height + 0.1 * ell) << "the outline reaches out of the box";
+  EXPECT_TRUE(s.membrane().parameters().unload_between_wall_contacts);
+
+  // The box outline of the same cells and seed: whole cells with flat sides in [0, H].
+  const dem::BiaxialSample b = dem::make_biaxial_sample(
+      dem::BiaxialOutline::box, vp, dem::SimulationParameters(), dem::BiaxialOptions());
+  EXPECT_NEAR(b.height(), t.height, 1e-15);
+  EXPECT_FALSE(b.membrane().parameters().unload_between_wall_contacts);
+  double moved = 0;
+  for (int i = 0; i < std::min(a.n_grains(), b.assembly.n_grains()); ++i)
+    moved = std::max(moved, (a.position(i) - b.assembly.position(i)).norm());
+  EXPECT_GT(moved, 0.05 * ell) << "the two outlines must be different grain sets";
+
+  EXPECT_EQ(dem::to_string(dem::BiaxialOutline::jagged), std::string("jagged"));
+  EXPECT_EQ(dem::parse_biaxial_outline("--outline", "box"), dem::BiaxialOutline::box);
+  try
+    {
+      dem::parse_biaxial_outline("--outline", "round");
+      ADD_FAILURE() << "an unknown outline must be rejected";
+    }
+  catch (const dem::ParameterError &e)
+    {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("--outline"), std::string::npos) << m;
+      EXPECT_NE(m.find("round"), std::string::npos) << m;
+      EXPECT_NE(m.find("jagged, box"), std::string::npos) << m;
+    }
+
+  dem::CompressionOptions co;
+  co.max_steps = 200000;
+  const auto r = dem::compress_isotropically(s, co);
+  ASSERT_TRUE(r.converged) << r.message << " after " << r.steps << " steps";
+  EXPECT_NEAR(s.axial_stress(), p0, 2e-3 * p0);
+  // The side membrane: its lateral loads balance (the walls are frictionless), and
+  // (1/V) Σ x f_x is near p0 (not equal: the free notches along the walls leave out their
+  // share of ∮ x dy, a few per cent on a 6×6 sample).
+  double sxx = 0, fx = 0;
+  int    top_contacts = 0, bottom_contacts = 0;
+  for (const auto &f : s.membrane().boundary_forces())
+    {
+      sxx += f.point.x() * f.force.x();
+      fx += f.force.x();
+    }
+  sxx /= s.membrane().enclosed_area();
+  EXPECT_LT(std::abs(fx), 1e-3 * p0 * s.height()) << "net lateral load of the membrane";
+  EXPECT_NEAR(-sxx, p0, 0.1 * p0);
+  for (const auto &c : s.assembly.wall_contacts())
+    (c.wall == dem::biaxial_top ? top_contacts : bottom_contacts) += 1;
+  EXPECT_GE(top_contacts, 2) << "the top wall rests on the top grains";
+  EXPECT_GE(bottom_contacts, 2) << "the bottom wall carries the bottom grains";
+  std::cout << "jagged biaxial 6x6: height " << s.height() / ell << " l (box " << t.height / ell
+            << " l), compression " << r.steps << " steps, wall contacts " << top_contacts
+            << " top, " << bottom_contacts << " bottom, lateral " << -sxx / p0 << " p0, "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
             << " s\n";
 }
