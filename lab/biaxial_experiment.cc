@@ -292,6 +292,7 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
   j.field("sign_convention",
           "compression positive; axis 1 = y (axial, walls), axis 2 = x (lateral, membrane)");
   j.field("cells", base.cells);
+  j.field("outline", dem::to_string(base.outline));
   j.field("n_grains", runs.front().n_grains);
   j.field("samples", samples);
   j.field("seed", static_cast<unsigned long long>(seed));

@@ -276,9 +276,9 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
   opt.confining_pressure       = prm.confining_pressure;
   opt.membrane.threshold_angle = prm.threshold_angle;
   const dem::SimulationParameters sim;
-  dem::BiaxialSample s = dem::make_biaxial_sample(dem::box_voronoi_tessellation(vp), sim, opt);
-  dem::Assembly     &a = s.assembly;
-  run.n_grains         = a.n_grains();
+  dem::BiaxialSample              s = dem::make_biaxial_sample(prm.outline, vp, sim, opt);
+  dem::Assembly                  &a = s.assembly;
+  run.n_grains                      = a.n_grains();
 
   dem::CompressionOptions co;
   co.max_steps                   = prm.max_compression_steps;

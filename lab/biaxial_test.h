@@ -2,7 +2,9 @@
 /// The biaxial test of the thesis (MODEL.md §3 "Biaxial test", T4.2; TARGETS.md B1–B3):
 /// a perfect Voronoi packing between frictionless walls (top/bottom) with a floppy membrane
 /// on the sides, compressed isotropically to p0, then sheared by moving the top wall at a
-/// constant speed while the membrane holds σ2 = p0.
+/// constant speed while the membrane holds σ2 = p0. The packing tiles the box with flat
+/// sides (the default) or is cut from a periodic tessellation with its jagged outline (the
+/// thesis's; dem::BiaxialOutline, dem/biaxial_sample.h).
 ///
 /// Measured quantities (compression positive, fixed axes 1 = y axial, 2 = x lateral):
 /// - ε1 = (h0 − h)/h0 from the wall separation h (h0 at the start of the axial loading);
@@ -50,6 +52,10 @@ struct BiaxialTestParameters
   long          record_interval       = 200;      ///< steps between two records of the curves
   double        threshold_angle       = M_PI / 4; ///< θth of the membrane [rad]
   long          max_compression_steps = 400000;   ///< budget of the isotropic compression
+  /// Outline of the sample (dem::BiaxialOutline). **Choice:** box by default although the
+  /// thesis's is jagged: on 20×20 samples the jagged one's isotropic compression does not
+  /// settle in half the runs (lab/README.md, `rve biaxial`).
+  dem::BiaxialOutline outline = dem::BiaxialOutline::box;
 
   /// Throws dem::ParameterError naming the first parameter outside its range.
   void validate() const;
@@ -142,7 +148,7 @@ struct BiaxialRun
   dem::Assembly          final_state;
 };
 
-/// Runs one biaxial test: make_biaxial_sample on box_voronoi_tessellation, isotropic
+/// Runs one biaxial test: dem::make_biaxial_sample of the outline, isotropic
 /// compression (dem::compress_isotropically), axial loading to max_strain, analysis.
 /// Failures (integration, membrane, compression) give ok = false with the message and the
 /// curve recorded so far; never throws for numerical trouble.

@@ -32,7 +32,7 @@ int run_biaxial(const std::vector<std::string> &args)
 {
   ArgumentParser p(
       "rve biaxial",
-      "Biaxial tests (MODEL.md §3, TARGETS.md B1-B3): perfect Voronoi packing (a = l), "
+      "Biaxial tests (MODEL.md §3, TARGETS.md B1-B3): perfect Voronoi packing (a = l, --outline), "
       "frictionless walls\ntop and bottom at a constant axial strain rate, membrane sides at "
       "sigma2 = p0, for each pressure\nand sample. Writes DIR/summary.json, curves.csv, "
       "peaks.csv, the snapshot of the highest pressure\n(snapshot_*.svg, grains.csv, "
@@ -46,6 +46,12 @@ int run_biaxial(const std::vector<std::string> &args)
   p.add_double("strain", "final axial strain eps1", 0.08);
   p.add_int("record", "steps between two records of the curves", 200);
   p.add_double("theta", "membrane bending threshold theta_th [rad]", M_PI / 4);
+  p.add_string("outline",
+               "outline of the sample: box (default: whole cells tiling the box, flat sides) or "
+               "jagged\n(the thesis's: cut from a periodic tessellation, walls on the outermost "
+               "top and bottom vertices;\nits isotropic compression does not settle in about "
+               "half the 20x20 runs, lab/README.md)",
+               "box");
   if (!p.parse(args))
     return 0;
   const ExperimentOptions   o = read_experiment_options(p);
@@ -58,6 +64,7 @@ int run_biaxial(const std::vector<std::string> &args)
   base.max_strain                = p.get_double("strain");
   base.record_interval           = p.get_int("record");
   base.threshold_angle           = p.get_double("theta");
+  base.outline                   = dem::parse_biaxial_outline("--outline", p.get_string("outline"));
   if (o.quick)
     {
       base.cells      = 8;

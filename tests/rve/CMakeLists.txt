@@ -19,6 +19,8 @@ set_tests_properties(rve_strain_path_bad_path PROPERTIES LABELS unit TIMEOUT 30
 
 # Biaxial and cyclic tests of `rve` (lab/biaxial_test.h, cyclic_test.h).
 fedem_add_test(NAME test_biaxial_analysis SOURCES test_biaxial_analysis.cc LIBS lab LABELS unit TIMEOUT 60)
+# The outline of the biaxial sample (jagged, the default, or box): short runs of 6×6 samples.
+fedem_add_test(NAME test_biaxial_outline SOURCES test_biaxial_outline.cc LIBS lab LABELS unit TIMEOUT 120)
 fedem_add_test(NAME test_cyclic_loading SOURCES test_cyclic_loading.cc LIBS lab LABELS regression TIMEOUT 300)
 foreach(which biaxial cyclic)
   add_test(NAME rve_${which}_smoke

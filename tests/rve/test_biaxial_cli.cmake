@@ -37,6 +37,9 @@ if(WHICH STREQUAL "biaxial")
     string(JSON type ERROR_VARIABLE error TYPE "${json}" ${k})
     check("type STREQUAL NUMBER" "key ${k}: ${type} ${error}")
   endforeach()
+  # The outline of the sample: box by default (--outline; lab/README.md, rve biaxial).
+  json_get(outline json outline)
+  check("outline STREQUAL \"box\"" "outline ${outline}")
   json_get(phi json friction_angle_deg)
   check("phi GREATER 10 AND phi LESS 80" "friction angle ${phi}")
   # B2's failure line in p, q over the two pressures and B5's initial Poisson ratio.
@@ -58,6 +61,7 @@ if(WHICH STREQUAL "biaxial")
   bad(--pressures --pressures -5)
   bad(--samples --samples 0)
   bad(cells --cells 2)
+  bad(--outline --outline round)
 else()
   execute_process(COMMAND "${RVE}" cyclic --quick --cells 10 --rve-radius 3 --prep-cycles 2
                           --control-cycles 2 --records 8 --samples 2 --no-plot --threads 2
