@@ -718,6 +718,25 @@ double QuasiStaticSolver::Impl::strain_inner(const std::vector<Voigt> &a,
   return Utilities::MPI::sum(sum, comm) / domain_area;
 }
 
+bool arc_turns_back_onto_unloading(const double       lambda_before,
+                                   const double       lambda_after,
+                                   const unsigned int negative_second_order_work_points)
+{
+  return lambda_after < lambda_before && negative_second_order_work_points == 0;
+}
+
+unsigned int QuasiStaticSolver::Impl::trial_negative_second_order_work() const
+{
+  unsigned int n = 0;
+  for (const QuadraturePointState *qp : qps)
+    {
+      const Voigt ds = qp->response.stress - qp->material->committed_stress();
+      if (ds * qp->strain_increment < 0.) // Voigt, γ engineering: as second_order_work
+        ++n;
+    }
+  return Utilities::MPI::sum(n, comm);
+}
+
 bool QuasiStaticSolver::Impl::arc_length_correction(const ArcLengthStep      &arc,
                                                     const unsigned int        it,
                                                     const std::vector<Voigt> &previous_increment,
@@ -970,6 +989,24 @@ RunSummary QuasiStaticSolver::Impl::run()
               record       = StepRecord();
               record.stage = si;
               l1           = 1.;
+              a            = attempt(stage, lambda, l1, record, reason);
+            }
+          else if (arc && a == Attempt::converged &&
+                   arc_turns_back_onto_unloading(
+                       lambda, arc_step.lambda, trial_negative_second_order_work()))
+            {
+              pcout << "  the arc turned back (lambda " << lambda << " -> " << arc_step.lambda
+                    << ") with every point unloading: a prescribed step instead\n";
+              progress_out << "step " << stepper.step() + 1
+                           << ": the arc-length step turned back onto the unloading branch "
+                              "(lambda "
+                           << lambda << " -> " << arc_step.lambda
+                           << ", no point with d2W < 0); prescribed step to lambda "
+                           << stepper.target() << " instead" << std::endl;
+              rollback_step();
+              record       = StepRecord();
+              record.stage = si;
+              l1           = stepper.target();
               a            = attempt(stage, lambda, l1, record, reason);
             }
           else if (arc)

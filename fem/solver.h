@@ -131,6 +131,18 @@ struct StepRecord
   Voigt        min_d2w_stress{}, min_d2w_stress_increment{};
 };
 
+/**
+ * Whether a converged arc-length step from λ0 to λ1 has turned back onto the unloading
+ * branch (fem/README.md, "Continuation past the peak"): λ falls while no point has negative
+ * second-order work d²W = Δσ·Δε. On a snap-back the load falls too, but the points that
+ * localise go on straining on their softening branch (d²W < 0); with every point unloading
+ * the iterate has left the equilibrium path the continuation was following (seen on a DEM
+ * plateau, examples/stability/band_dem.prm), and the solver takes a prescribed step instead.
+ */
+bool arc_turns_back_onto_unloading(double       lambda_before,
+                                   double       lambda_after,
+                                   unsigned int negative_second_order_work_points);
+
 /// Result of QuasiStaticSolver::run().
 struct RunSummary
 {

@@ -179,11 +179,14 @@ public:
   /// that a failed write ends the run everywhere (no rank left waiting in a collective).
   void write_on_root(const std::function<void()> &write);
   /// The localisation indicators of all points after an accepted step (collective).
-  void        step_indicators(StepRecord &record) const;
-  std::string checkpoint_header() const;
-  std::string checkpoint_path() const;
-  void        save_checkpoint(const LoadStepper &stepper, const RunSummary &summary);
-  void        load_checkpoint(LoadStepper &stepper, RunSummary &summary);
+  void step_indicators(StepRecord &record) const;
+  /// Points of all ranks whose converged trial increment has d²W = Δσ·Δε < 0 (before the
+  /// step is committed; collective).
+  unsigned int trial_negative_second_order_work() const;
+  std::string  checkpoint_header() const;
+  std::string  checkpoint_path() const;
+  void         save_checkpoint(const LoadStepper &stepper, const RunSummary &summary);
+  void         load_checkpoint(LoadStepper &stepper, RunSummary &summary);
   /// Statistics of every point summed (time, counts) or maximised (slowest, noise) over the
   /// points and ranks, in point order.
   MaterialStatistics material_totals() const;

@@ -222,6 +222,29 @@ TEST(Continuation, ArcLengthTracesTheSnapBackOfASofteningColumn)
   EXPECT_GE(turning_back, 2u) << "the platen moves back along the snap-back";
 }
 
+// The guard against an arc that turns back onto the unloading branch: λ falling with no point
+// at d²W < 0. On the column's snap-back λ falls too, but its weak row goes on straining on the
+// softening branch (d²W < 0 there), so the guard must leave every step of it to the arc.
+TEST(Continuation, TheArcTurnsBackOntoUnloadingOnlyWhenEveryPointUnloads)
+{
+  EXPECT_TRUE(arc_turns_back_onto_unloading(0.9, 0.8, 0));
+  EXPECT_FALSE(arc_turns_back_onto_unloading(0.9, 0.8, 3)) << "a snap-back: some points soften";
+  EXPECT_FALSE(arc_turns_back_onto_unloading(0.8, 0.9, 0)) << "lambda grows";
+  Column          c;
+  const ColumnRun arc = run(c, Continuation::arc_length);
+  ASSERT_TRUE(arc.summary.ok) << arc.summary.status;
+  EXPECT_EQ(arc.log.find("the arc turned back"), std::string::npos) << arc.log;
+  unsigned int falling = 0;
+  for (std::size_t k = 1; k < arc.summary.steps.size(); ++k)
+    if (arc.summary.steps[k].lambda < arc.summary.steps[k - 1].lambda)
+      {
+        ++falling;
+        EXPECT_TRUE(arc.summary.steps[k].arc_length) << "step " << k + 1;
+        EXPECT_GT(arc.summary.steps[k].negative_second_order_work_qps, 0u) << "step " << k + 1;
+      }
+  EXPECT_GT(falling, 0u) << "the snap-back is traced";
+}
+
 TEST(Continuation, PrescribedDisplacementJumpsOverTheSnapBack)
 {
   // the contrast: with every step's displacement prescribed, no accepted state lies on the
