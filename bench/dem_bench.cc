@@ -73,12 +73,16 @@ struct StepTiming
   double mean_contacts = 0;
 };
 
-StepTiming
-time_steps(const Assembly &base, const std::string &integrator, long steps, int threads = 1)
+StepTiming time_steps(const Assembly    &base,
+                      const std::string &integrator,
+                      long               steps,
+                      int                threads = 1,
+                      const std::string &clip    = "sutherland-hodgman")
 {
   Assembly                  a  = base;
   dem::SimulationParameters sp = a.parameters();
   sp.integrator                = integrator;
+  sp.clip                      = clip;
   a.set_parameters(sp);
   a.set_threads(threads);
   double       contacts = 0;
@@ -198,7 +202,9 @@ std::vector<PolygonPair> random_pairs(int count)
 
 struct NarrowPhaseTiming
 {
-  double ns_intersect = 0, ns_full = 0, ns_naive = 0;
+  double ns_intersect = 0, ns_full = 0, ns_naive = 0, ns_walk = 0;
+  /// largest |walk − full| of area, centroid and contact line, relative as below
+  double max_walk_full_difference = 0;
   /// largest |fast − full| of area, centroid and contact line over the pairs, relative
   /// to the area, √area and |contact line| (0: bit-identical)
   double max_fast_full_difference     = 0;
@@ -217,7 +223,14 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
       dem::ConvexOverlap full;
       dem::intersect_convex_full(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), full);
       dem::intersect_convex(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
-      const double sa = std::sqrt(full.area), lc = full.contact_line.norm();
+      const double       sa = std::sqrt(full.area), lc = full.contact_line.norm();
+      dem::ConvexOverlap walk;
+      dem::intersect_convex_walk(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), walk);
+      t.max_walk_full_difference =
+          std::max({t.max_walk_full_difference,
+                    std::abs(walk.area - full.area) / full.area,
+                    (walk.centroid - full.centroid).norm() / sa,
+                    lc > 0 ? (walk.contact_line - full.contact_line).norm() / lc : 0.0});
       t.max_fast_full_difference =
           std::max({t.max_fast_full_difference,
                     std::abs(ov.area - full.area) / full.area,
@@ -230,7 +243,7 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
     }
   const long          sweeps = std::max<long>(1, calls / static_cast<long>(pairs.size()));
   const double        n      = double(sweeps) * pairs.size();
-  std::vector<double> ti, tf, tn;
+  std::vector<double> ti, tf, tn, tw;
   volatile double     sink = 0;
   for (int r = 0; r < reps; ++r)
     {
@@ -260,11 +273,21 @@ NarrowPhaseTiming time_narrow_phase(const std::vector<PolygonPair> &pairs, long 
             s += naive_overlap(p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), c);
           }
       tn.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
+      t0 = thread_cpu_seconds();
+      for (long k = 0; k < sweeps; ++k)
+        for (const PolygonPair &p : pairs)
+          {
+            dem::intersect_convex_walk(
+                p.a.data(), int(p.a.size()), p.b.data(), int(p.b.size()), ov);
+            s += ov.area;
+          }
+      tw.push_back(1e9 * (thread_cpu_seconds() - t0) / n);
       sink = sink + s;
     }
   t.ns_intersect = median(ti);
   t.ns_full      = median(tf);
   t.ns_naive     = median(tn);
+  t.ns_walk      = median(tw);
   return t;
 }
 
@@ -371,6 +394,21 @@ int run(int argc, char **argv)
   const double gear_time = median(gear_s), verlet_time = median(verlet_s);
   const double contacts = median(gear_c);
 
+  // The walk clip (SimulationParameters::clip = walk) in the same steps, interleaved with
+  // the default clip: Gear and Verlet.
+  std::vector<double> gear_walk_s, verlet_walk_s, gear_sh_s, verlet_sh_s;
+  for (int r = 0; r < reps; ++r)
+    for (const char *integrator : {"gear", "verlet"})
+      for (int k = 0; k < 2; ++k)
+        {
+          const bool       walk = (k == 0) == (r % 2 == 0);
+          const StepTiming t =
+              time_steps(a30, integrator, steps, 1, walk ? "walk" : "sutherland-hodgman");
+          const bool gear = std::string(integrator) == "gear";
+          (walk ? (gear ? gear_walk_s : verlet_walk_s) : (gear ? gear_sh_s : verlet_sh_s))
+              .push_back(t.seconds);
+        }
+
   // Threads of the contact loop: wall time of Gear steps with 1 and 2 threads, interleaved.
   const int           max_threads = 2;
   std::vector<double> wall_1, wall_n;
@@ -438,6 +476,13 @@ int run(int argc, char **argv)
       j.end_object();
     }
   j.field("ratio_verlet_over_gear_time", verlet_time / gear_time);
+  j.key("walk_clip");
+  j.begin_object();
+  j.field("gear_ns_per_contact_step", 1e9 * median(gear_walk_s) / (steps * contacts));
+  j.field("verlet_ns_per_contact_step", 1e9 * median(verlet_walk_s) / (steps * contacts));
+  j.field("ratio_gear_walk_over_sutherland_hodgman", median(gear_walk_s) / median(gear_sh_s));
+  j.field("ratio_verlet_walk_over_sutherland_hodgman", median(verlet_walk_s) / median(verlet_sh_s));
+  j.end_object();
   j.key("threads");
   j.begin_object();
   j.field("threads", max_threads);
@@ -460,6 +505,10 @@ int run(int argc, char **argv)
       j.field("ns_per_pair_naive_sutherland_hodgman", t.ns_naive);
       j.field("ratio_intersect_over_naive", t.ns_intersect / t.ns_naive);
       j.field("ratio_intersect_over_full", t.ns_intersect / t.ns_full);
+      j.field("ns_per_pair_intersect_convex_walk", t.ns_walk);
+      j.field("ratio_walk_over_intersect", t.ns_walk / t.ns_intersect);
+      j.field("ratio_walk_over_naive", t.ns_walk / t.ns_naive);
+      j.field("max_relative_walk_full_difference", t.max_walk_full_difference);
       j.field("max_relative_fast_full_difference", t.max_fast_full_difference);
       j.field("max_relative_area_difference", t.max_relative_area_difference);
       j.field("max_centroid_difference_over_sqrt_area", t.max_centroid_difference);

@@ -192,6 +192,7 @@ int main(int argc, char **argv)
   {
     std::size_t point = 0;
     double      error = 0, replay_difference = 0, increment_Pa = 0, run_cpu_s = 0, ref_cpu_s = 0;
+    double      replay_error = 0; ///< the replay's own error (the .prm's protocol)
     long        run_steps = 0, ref_steps = 0;
     std::string status;
   };
@@ -228,12 +229,14 @@ int main(int argc, char **argv)
     s.replay_difference = stress_norm(r.stress - pb.stress);
     s.increment_Pa      = stress_norm(q.stress - pa.stress);
     s.error             = stress_norm(pb.stress - q.stress) / s.increment_Pa;
+    s.replay_error      = stress_norm(r.stress - q.stress) / s.increment_Pa;
   });
 
-  double mean = 0, worst = 0, replay = 0;
+  double mean = 0, worst = 0, replay = 0, replay_mean = 0;
   for (const Sampled &s : sampled)
     {
       mean += s.error / k_sample;
+      replay_mean += s.replay_error / k_sample;
       worst  = std::max(worst, s.error);
       replay = std::max(replay, s.replay_difference);
     }
@@ -281,6 +284,9 @@ int main(int argc, char **argv)
   j.field("rve_update_error", mean);
   j.field("rve_update_error_max", worst);
   j.field("replay_max_difference_Pa", replay);
+  // the error of this .prm's protocol on the run's own increments (= rve_update_error when
+  // the replay is exact; with --sample-only on another run's checkpoints, a protocol study)
+  j.field("replay_update_error", replay_mean);
   j.field("reference_protocol", "reference");
   j.field("reference_time_step_s", reference_dt);
   j.key("sample");
@@ -290,6 +296,7 @@ int main(int argc, char **argv)
       j.begin_object();
       j.field("point", static_cast<unsigned long long>(s.point));
       j.field("error_of_increment", s.error);
+      j.field("replay_error_of_increment", s.replay_error);
       j.field("increment_Pa", s.increment_Pa);
       j.field("steps", s.run_steps);
       j.field("cpu_s", s.run_cpu_s);

@@ -145,6 +145,12 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "preset",
                     Selection("preset|verlet|gear|gear-3/20"),
                     "Update protocol (fast, accurate): the integrator of the update.");
+  prm.declare_entry("Protocol clip",
+                    "preset",
+                    Selection("preset|walk|sutherland-hodgman"),
+                    "Update protocol (fast, accurate): the overlap computation of the update "
+                    "(dem/polygon_intersection.h); the presets use walk, the same overlaps as "
+                    "the thesis experiments' sutherland-hodgman within 1e-12 in less time.");
   prm.declare_entry("Protocol dt fraction",
                     "",
                     Anything(),
@@ -374,6 +380,11 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
         {
           pr.integrator = prm.get("Protocol integrator");
           override      = true;
+        }
+      if (prm.get("Protocol clip") != "preset")
+        {
+          pr.clip  = prm.get("Protocol clip");
+          override = true;
         }
       if (prm.get("Protocol relaxation") != "preset")
         {

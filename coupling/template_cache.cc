@@ -119,7 +119,7 @@ std::string template_cache_header(const RvePreparationParameters &p)
     << sim.contact.friction << ' ' << sim.contact.normal_damping << ' '
     << sim.contact.tangential_damping << '\n'
     << "simulation " << sim.wall_stiffness << ' ' << sim.wall_damping << ' ' << sim.density << ' '
-    << sim.time_step << ' ' << sim.integrator << ' ' << sim.skin_fraction << ' '
+    << sim.time_step << ' ' << sim.integrator << ' ' << sim.clip << ' ' << sim.skin_fraction << ' '
     << sim.max_overlap_fraction << '\n';
   return h.str();
 }

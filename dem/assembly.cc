@@ -23,11 +23,14 @@ void SimulationParameters::validate() const
   check_range("skin_fraction", skin_fraction, 0, 10, true, false);
   check_range("max_overlap_fraction", max_overlap_fraction, 0, 1, true, false);
   make_integrator(integrator);
+  if (clip != "sutherland-hodgman" && clip != "walk")
+    throw ParameterError("clip = '" + clip + "' is not one of: sutherland-hodgman, walk");
 }
 
 Assembly::Assembly(const SimulationParameters &param) : param_(param)
 {
   param_.validate();
+  walk_clip_  = param_.clip == "walk";
   integrator_ = make_integrator(param_.integrator);
   vertex_offset_.push_back(0);
 }
@@ -42,6 +45,7 @@ Assembly &Assembly::operator=(const Assembly &other)
   if (this == &other)
     return *this;
   param_                  = other.param_;
+  walk_clip_              = other.walk_clip_;
   integrator_             = make_integrator(param_.integrator);
   grains_                 = other.grains_;
   walls_                  = other.walls_;
@@ -87,6 +91,7 @@ void Assembly::set_parameters(const SimulationParameters &param)
   param.validate();
   const bool new_integrator = param.integrator != param_.integrator;
   param_                    = param;
+  walk_clip_                = param_.clip == "walk";
   if (new_integrator)
     integrator_ = make_integrator(param_.integrator);
 }
@@ -608,7 +613,8 @@ bool Assembly::evaluate_pair(const CandidatePair  &cand,
   if (separating != no_separating_edge && separated_by(vi, ni, vj, nj, separating))
     return false;
   ConvexOverlap ov;
-  if (!intersect_convex(vi, ni, vj, nj, ov))
+  if (!(walk_clip_ ? intersect_convex_walk(vi, ni, vj, nj, ov)
+                   : intersect_convex(vi, ni, vj, nj, ov)))
     {
       separating = static_cast<std::int8_t>(separating_edge(vi, ni, vj, nj));
       return false;

@@ -25,6 +25,11 @@ struct SimulationParameters
   double            density        = 1e3;    ///< ρ [kg/m³]
   double            time_step      = 2.5e-6; ///< dt [s]
   std::string       integrator     = "gear"; ///< gear (c0 = 3/16), gear-3/20, verlet
+  /// Overlap of two grains (MODEL.md §2): "sutherland-hodgman" (intersect_convex, the
+  /// thesis experiments' clip) or "walk" (intersect_convex_walk: the same overlap within
+  /// 1e-12, ≈ 0.7 of the time; the coupling's update protocol). The last bits differ, so a
+  /// run's trajectory depends on the choice.
+  std::string clip = "sutherland-hodgman";
   /// Verlet-list skin as a fraction of the mean equal-area radius.
   double skin_fraction = 0.2;
   /// Blow-up guard: a step fails when an overlap area exceeds this fraction of the smaller
@@ -255,6 +260,7 @@ private:
   int add_raw_grain(const Grain &grain);
 
   SimulationParameters        param_;
+  bool                        walk_clip_ = false; ///< param_.clip == "walk"
   std::unique_ptr<Integrator> integrator_;
   std::vector<Grain>          grains_;
   std::vector<Wall>           walls_;

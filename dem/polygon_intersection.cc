@@ -126,6 +126,75 @@ int separating_edge(const Vec2 *a, int na, const Vec2 *b, int nb)
   return no_separating_edge;
 }
 
+namespace
+{
+/// The shared end of the clips: drops coincident consecutive vertices of the working
+/// polygon `p`, then fills the area, centroid, crossings and contact line of `out`.
+[[gnu::always_inline]] inline bool finish_overlap(const LabelledPolygon &p, ConvexOverlap &out)
+{
+  if (p.n < 3)
+    return false;
+
+  double size2 = 0;
+  for (int i = 1; i < p.n; ++i)
+    size2 = std::max(size2, (p.v[i] - p.v[0]).squaredNorm());
+  const double tol2 = 1e-28 * size2;
+  int          m    = 0;
+  for (int i = 0; i < p.n; ++i)
+    {
+      const int next = i + 1 == p.n ? 0 : i + 1;
+      if ((p.v[next] - p.v[i]).squaredNorm() <= tol2)
+        continue;
+      out.vertices[m] = p.v[i];
+      out.owner[m]    = p.owner[i];
+      ++m;
+    }
+  if (m < 3)
+    return false;
+
+  const Vec2 o  = out.vertices[0];
+  double     a2 = 0, sx = 0, sy = 0;
+  for (int i = 1; i + 1 < m; ++i)
+    {
+      const Vec2   u = out.vertices[i] - o, w = out.vertices[i + 1] - o;
+      const double c = cross(u, w);
+      a2 += c;
+      sx += (u.x() + w.x()) * c;
+      sy += (u.y() + w.y()) * c;
+    }
+  if (!(a2 > 0))
+    return false;
+  out.n_vertices = m;
+  out.area       = 0.5 * a2;
+  out.centroid   = o + Vec2(sx, sy) / (3.0 * a2);
+
+  int first = -1;
+  for (int i = 0, prev = m - 1; i < m; prev = i++)
+    if (out.owner[prev] == 1 && out.owner[i] == 0)
+      {
+        first = i;
+        break;
+      }
+  if (first < 0)
+    return true;
+  for (int s = 0, i = first; s < m; ++s)
+    {
+      const int prev = i == 0 ? m - 1 : i - 1;
+      if (out.owner[prev] != out.owner[i])
+        {
+          const Vec2 &c                    = out.vertices[i];
+          out.crossings[out.n_crossings++] = c;
+          if (out.owner[i] == 0)
+            out.contact_line -= c;
+          else
+            out.contact_line += c;
+        }
+      i = i + 1 == m ? 0 : i + 1;
+    }
+  return true;
+}
+} // namespace
+
 bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
   out.n_vertices   = 0;
@@ -145,72 +214,7 @@ bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexO
   for (int k = 0; k < nb && buf[cur].n > 0; ++k)
     if (clip_half_plane(buf[cur], b[k], b[(k + 1) % nb], buf[1 - cur]))
       cur = 1 - cur;
-  LabelledPolygon &p = buf[cur];
-  if (p.n < 3)
-    return false;
-
-  // Drop coincident consecutive vertices: the zero-length edge disappears and the
-  // owners of the remaining edges are unchanged.
-  double size2 = 0;
-  for (int i = 1; i < p.n; ++i)
-    size2 = std::max(size2, (p.v[i] - p.v[0]).squaredNorm());
-  const double tol2 = 1e-28 * size2;
-  int          m    = 0;
-  for (int i = 0; i < p.n; ++i)
-    {
-      const int next = (i + 1) % p.n;
-      if ((p.v[next] - p.v[i]).squaredNorm() <= tol2)
-        continue;
-      out.vertices[m] = p.v[i];
-      out.owner[m]    = p.owner[i];
-      ++m;
-    }
-  if (m < 3)
-    return false;
-
-  // Area and centroid relative to the first vertex (small numbers for small overlaps).
-  const Vec2 o  = out.vertices[0];
-  double     a2 = 0, cx = 0, cy = 0;
-  for (int i = 1; i + 1 < m; ++i)
-    {
-      const Vec2   u = out.vertices[i] - o, w = out.vertices[i + 1] - o;
-      const double c = cross(u, w);
-      a2 += c;
-      cx += (u.x() + w.x()) * c;
-      cy += (u.y() + w.y()) * c;
-    }
-  if (!(a2 > 0))
-    return false;
-  out.n_vertices = m;
-  out.area       = 0.5 * a2;
-  out.centroid   = o + Vec2(cx, cy) / (3.0 * a2);
-
-  // Crossings: vertices where the edge owner changes. Start the list at a switch from B
-  // to A (the start of a chain of A's boundary) so that pairs (C1, C2), (C3, C4) … bracket
-  // the chains of A.
-  int first = -1;
-  for (int i = 0; i < m; ++i)
-    if (out.owner[(i + m - 1) % m] == 1 && out.owner[i] == 0)
-      {
-        first = i;
-        break;
-      }
-  if (first < 0)
-    return true;
-  for (int s = 0; s < m; ++s)
-    {
-      const int i = (first + s) % m;
-      if (out.owner[(i + m - 1) % m] != out.owner[i])
-        {
-          const Vec2 &c                    = out.vertices[i];
-          out.crossings[out.n_crossings++] = c;
-          if (out.owner[i] == 0)
-            out.contact_line -= c;
-          else
-            out.contact_line += c;
-        }
-    }
-  return true;
+  return finish_overlap(buf[cur], out);
 }
 
 bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
@@ -274,66 +278,154 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
           scale = std::abs(cx) + std::abs(cy) + ex + ey;
         }
     }
-  LabelledPolygon &p = buf[cur];
-  if (p.n < 3)
-    return false;
-
-  double size2 = 0;
-  for (int i = 1; i < p.n; ++i)
-    size2 = std::max(size2, (p.v[i] - p.v[0]).squaredNorm());
-  const double tol2 = 1e-28 * size2;
-  int          m    = 0;
-  for (int i = 0; i < p.n; ++i)
-    {
-      const int next = i + 1 == p.n ? 0 : i + 1;
-      if ((p.v[next] - p.v[i]).squaredNorm() <= tol2)
-        continue;
-      out.vertices[m] = p.v[i];
-      out.owner[m]    = p.owner[i];
-      ++m;
-    }
-  if (m < 3)
-    return false;
-
-  const Vec2 o  = out.vertices[0];
-  double     a2 = 0, sx = 0, sy = 0;
-  for (int i = 1; i + 1 < m; ++i)
-    {
-      const Vec2   u = out.vertices[i] - o, w = out.vertices[i + 1] - o;
-      const double c = cross(u, w);
-      a2 += c;
-      sx += (u.x() + w.x()) * c;
-      sy += (u.y() + w.y()) * c;
-    }
-  if (!(a2 > 0))
-    return false;
-  out.n_vertices = m;
-  out.area       = 0.5 * a2;
-  out.centroid   = o + Vec2(sx, sy) / (3.0 * a2);
-
-  int first = -1;
-  for (int i = 0, prev = m - 1; i < m; prev = i++)
-    if (out.owner[prev] == 1 && out.owner[i] == 0)
-      {
-        first = i;
-        break;
-      }
-  if (first < 0)
-    return true;
-  for (int s = 0, i = first; s < m; ++s)
-    {
-      const int prev = i == 0 ? m - 1 : i - 1;
-      if (out.owner[prev] != out.owner[i])
-        {
-          const Vec2 &c                    = out.vertices[i];
-          out.crossings[out.n_crossings++] = c;
-          if (out.owner[i] == 0)
-            out.contact_line -= c;
-          else
-            out.contact_line += c;
-        }
-      i = i + 1 == m ? 0 : i + 1;
-    }
-  return true;
+  return finish_overlap(buf[cur], out);
 }
+
+bool intersect_convex_walk(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
+{
+  out.n_vertices   = 0;
+  out.area         = 0;
+  out.centroid     = Vec2::Zero();
+  out.n_crossings  = 0;
+  out.contact_line = Vec2::Zero();
+
+  // d[k][i]: vertex i of A against the line of edge k of B, the cross product of
+  // intersect_convex (inside: d ≥ 0); outside[i]: bit k set when d[k][i] < 0.
+  double        d[max_polygon_vertices][max_polygon_vertices];
+  std::uint32_t outside[max_polygon_vertices];
+  std::uint32_t all_outside = ~std::uint32_t(0);
+  double        lx = a[0].x(), hx = lx, ly = a[0].y(), hy = ly;
+  for (int i = 0; i < na; ++i)
+    {
+      outside[i] = 0;
+      lx         = std::min(lx, a[i].x());
+      hx         = std::max(hx, a[i].x());
+      ly         = std::min(ly, a[i].y());
+      hy         = std::max(hy, a[i].y());
+    }
+  const double cx = 0.5 * (lx + hx), cy = 0.5 * (ly + hy);
+  const double ex = 0.5 * (hx - lx), ey = 0.5 * (hy - ly);
+  const double scale = std::abs(cx) + std::abs(cy) + ex + ey;
+  for (int k = 0; k < nb; ++k)
+    {
+      const Vec2 &e0   = b[k];
+      const Vec2  edge = (k + 1 == nb ? b[0] : b[k + 1]) - e0;
+      // A line of B whose half-plane holds A's box (intersect_convex's test and margin)
+      // holds every vertex of A: no bit to set, and its d is never read.
+      const double tx = edge.x(), ty = edge.y();
+      const double lower =
+          tx * (cy - e0.y()) - ty * (cx - e0.x()) - (std::abs(tx) * ey + std::abs(ty) * ex);
+      if (lower >
+          1e-12 * (std::abs(tx) + std::abs(ty)) * (scale + std::abs(e0.x()) + std::abs(e0.y())))
+        continue;
+      for (int i = 0; i < na; ++i)
+        {
+          const double dk = cross(edge, a[i] - e0);
+          d[k][i]         = dk;
+          outside[i] |= std::uint32_t(dk < 0) << k;
+        }
+    }
+  for (int i = 0; i < na; ++i)
+    all_outside &= outside[i];
+  if (all_outside != 0)
+    return false; // A lies outside one line of B
+
+  LabelledPolygon p;
+  int             exit_edge = -1, orphan_entry = -1; // edges of B
+  bool            overflow = false; // more points than the polygon holds: degenerate signs
+  auto            emit     = [&](const Vec2 &v, std::uint8_t owner) {
+    if (p.n == max_overlap_vertices)
+      {
+        overflow = true;
+        return;
+      }
+    p.v[p.n]       = v;
+    p.owner[p.n++] = owner;
+  };
+  auto b_chain = [&](int from, int to) {
+    // B's vertices after the exit on edge `from` up to the entry on edge `to`; a chain
+    // round the whole of B is impossible for convex polygons, so from == to adds none.
+    for (int k = from; k != to;)
+      {
+        k = k + 1 == nb ? 0 : k + 1;
+        emit(b[k], 1);
+      }
+  };
+  for (int i = 0; i < na; ++i)
+    {
+      const int j = i + 1 == na ? 0 : i + 1;
+      if ((outside[i] & outside[j]) != 0)
+        continue; // the edge lies outside one line of B
+      double t_in = 0, t_out = 1;
+      int    k_in = -1, k_out = -1;
+      // Cyrus–Beck on the signs: the last line the edge enters and the first it leaves;
+      // t = ds / (ds − dp) is the clip's own factor.
+      for (std::uint32_t bits = outside[i] | outside[j]; bits != 0; bits &= bits - 1)
+        {
+          const int    k  = __builtin_ctz(bits);
+          const double ds = d[k][i], dp = d[k][j];
+          const double t = ds / (ds - dp);
+          if (ds < 0)
+            {
+              if (k_in < 0 || t > t_in)
+                {
+                  t_in = t;
+                  k_in = k;
+                }
+            }
+          else if (k_out < 0 || t < t_out)
+            {
+              t_out = t;
+              k_out = k;
+            }
+        }
+      if (k_in >= 0 && k_out >= 0 && !(t_in < t_out))
+        continue; // the edge passes outside a corner of B
+      const Vec2 &s = a[i], &q = a[j];
+      if (k_in >= 0)
+        {
+          if (exit_edge >= 0)
+            b_chain(exit_edge, k_in);
+          else if (orphan_entry < 0)
+            orphan_entry = k_in;
+          else
+            return intersect_convex_full(a, na, b, nb, out); // contradicting signs
+          exit_edge = -1;
+          emit(s + (q - s) * t_in, 0);
+        }
+      else if (exit_edge >= 0)
+        return intersect_convex_full(a, na, b, nb, out);
+      if (k_out >= 0)
+        {
+          emit(s + (q - s) * t_out, 1);
+          exit_edge = k_out;
+        }
+      else
+        emit(q, 0);
+    }
+  if (overflow || (exit_edge >= 0) != (orphan_entry >= 0))
+    return intersect_convex_full(a, na, b, nb, out);
+  if (exit_edge >= 0)
+    {
+      b_chain(exit_edge, orphan_entry);
+      if (overflow)
+        return intersect_convex_full(a, na, b, nb, out);
+    }
+  else if (p.n == 0)
+    {
+      // No edge of A reaches into B: B inside A, or the interiors apart. The mean of B's
+      // vertices decides (a touching vertex of B would not).
+      Vec2 m = Vec2::Zero();
+      for (int k = 0; k < nb; ++k)
+        m += b[k];
+      m /= nb;
+      for (int i = 0; i < na; ++i)
+        if (cross(a[i + 1 == na ? 0 : i + 1] - a[i], m - a[i]) < 0)
+          return false;
+      for (int k = 0; k < nb; ++k)
+        emit(b[k], 1);
+    }
+  return finish_overlap(p, out);
+}
+
 } // namespace dem

@@ -42,6 +42,18 @@ struct ConvexOverlap
 /// intersect_convex_full.
 bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
 
+/// The same overlap by one walk round A (O(na·nb) sign tests, then O(na + nb)): every vertex
+/// of A is tested once against every line of B; each edge of A is clipped to B by its
+/// entering and leaving lines (Cyrus–Beck on those signs); the overlap is A's edges and
+/// vertices inside B joined by the chains of B's vertices between an exit and the next
+/// entry. A crossing on an edge of A that no other line of B cuts first is the clip's point
+/// bit for bit; the others (an edge of A cut twice, B's corners, which the clip forms as
+/// crossings of crossings) differ from intersect_convex in the last bits only (area,
+/// centroid and contact line within 1e-12 relative; tests/dem/test_polygon_walk.cc). Signs
+/// that contradict each other (rounding at a shared edge) fall back to
+/// intersect_convex_full.
+bool intersect_convex_walk(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);
+
 /// The same clip with every half-plane of B tested on every working vertex: the reference
 /// of intersect_convex in tests and benchmarks.
 bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out);

@@ -67,6 +67,9 @@ void UpdateProtocol::validate() const
       integrator != "verlet")
     throw ParameterError("protocol.integrator = '" + integrator +
                          "' is not one of: gear, gear-3/20, verlet (or empty)");
+  if (!clip.empty() && clip != "walk" && clip != "sutherland-hodgman")
+    throw ParameterError("protocol.clip = '" + clip +
+                         "' is not one of: walk, sutherland-hodgman (or empty)");
   check_range("protocol.dt_fraction", dt_fraction, 0, 1, false, true);
   check_range("protocol.inertial_number", inertial_number, 0, 1, true, false);
   check_range("protocol.minimum_ramp_steps", static_cast<double>(minimum_ramp_steps), 1, 1e9);
@@ -309,6 +312,8 @@ ProtocolResult run_protocol(const UpdateProtocol  &pr,
         std::fill(m.d[j].begin(), m.d[j].end(), 0.0);
     }
   sp.integrator = integrator;
+  if (!pr.clip.empty())
+    sp.clip = pr.clip;
   if (pr.dt_fraction > 0)
     {
       const double critical = critical_time_step(a, integrator);

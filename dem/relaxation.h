@@ -56,6 +56,10 @@ struct UpdateProtocol
 {
   /// "gear", "gear-3/20" or "verlet"; empty keeps the sample's integrator.
   std::string integrator = "verlet";
+  /// Overlap computation of the update ("walk" or "sutherland-hodgman", SimulationParameters::
+  /// clip); empty keeps the sample's. The walk gives the same overlaps within 1e-12 in ≈ 0.7
+  /// of the clip's time (bench/README.md, "The walk clip").
+  std::string clip = "walk";
   /// dt as a fraction of critical_time_step() of the sample at the start of the update;
   /// 0 keeps the sample's dt.
   double dt_fraction = 0.8;

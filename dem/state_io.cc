@@ -260,6 +260,7 @@ void write_state(hid_t file, const Assembly &a)
   w.scalar("/parameters/skin_fraction", p.skin_fraction);
   w.scalar("/parameters/max_overlap_fraction", p.max_overlap_fraction);
   w.string("/parameters/integrator", p.integrator);
+  w.string("/parameters/clip", p.clip);
 
   const hsize_t             n = static_cast<hsize_t>(a.n_grains());
   std::vector<std::int64_t> offset{0};
@@ -601,6 +602,14 @@ public:
     return data[0];
   }
 
+  bool exists(const char *name)
+  {
+    const htri_t e = H5Lexists(file_, name, H5P_DEFAULT);
+    if (e < 0)
+      throw StateError(std::string("cannot look up '") + name + "'" + hdf5_detail());
+    return e > 0;
+  }
+
   std::string string(const char *name)
   {
     Handle set = open(name);
@@ -724,19 +733,21 @@ Assembly read_state(hid_t file)
   Reader r(file);
 
   AssemblyState         st;
-  SimulationParameters &p            = st.parameters;
-  p.contact.normal_stiffness         = r.scalar<double>("/parameters/normal_stiffness");
-  p.contact.tangential_stiffness     = r.scalar<double>("/parameters/tangential_stiffness");
-  p.contact.friction                 = r.scalar<double>("/parameters/friction");
-  p.contact.normal_damping           = r.scalar<double>("/parameters/normal_damping");
-  p.contact.tangential_damping       = r.scalar<double>("/parameters/tangential_damping");
-  p.wall_stiffness                   = r.scalar<double>("/parameters/wall_stiffness");
-  p.wall_damping                     = r.scalar<double>("/parameters/wall_damping");
-  p.density                          = r.scalar<double>("/parameters/density");
-  p.time_step                        = r.scalar<double>("/parameters/time_step");
-  p.skin_fraction                    = r.scalar<double>("/parameters/skin_fraction");
-  p.max_overlap_fraction             = r.scalar<double>("/parameters/max_overlap_fraction");
-  p.integrator                       = r.string("/parameters/integrator");
+  SimulationParameters &p        = st.parameters;
+  p.contact.normal_stiffness     = r.scalar<double>("/parameters/normal_stiffness");
+  p.contact.tangential_stiffness = r.scalar<double>("/parameters/tangential_stiffness");
+  p.contact.friction             = r.scalar<double>("/parameters/friction");
+  p.contact.normal_damping       = r.scalar<double>("/parameters/normal_damping");
+  p.contact.tangential_damping   = r.scalar<double>("/parameters/tangential_damping");
+  p.wall_stiffness               = r.scalar<double>("/parameters/wall_stiffness");
+  p.wall_damping                 = r.scalar<double>("/parameters/wall_damping");
+  p.density                      = r.scalar<double>("/parameters/density");
+  p.time_step                    = r.scalar<double>("/parameters/time_step");
+  p.skin_fraction                = r.scalar<double>("/parameters/skin_fraction");
+  p.max_overlap_fraction         = r.scalar<double>("/parameters/max_overlap_fraction");
+  p.integrator                   = r.string("/parameters/integrator");
+  if (r.exists("/parameters/clip")) // absent in files written before the walk clip
+    p.clip = r.string("/parameters/clip");
   const std::uint8_t        periodic = r.scalar<std::uint8_t>("/cell/periodic");
   const std::vector<double> matrix   = r.array<double>("/cell/matrix", {2, 2});
   Mat2                      cell;

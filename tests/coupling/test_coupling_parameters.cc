@@ -201,12 +201,13 @@ TEST(CouplingParameters, ProtocolEntriesOverrideThePreset)
 {
   const auto fast = setup("", 160e3).material.protocol;
   EXPECT_EQ(fast.inertial_number, dem::protocol_preset("fast").inertial_number);
-  const auto o = setup("set Protocol inertial number = 1.5e-4\nset Protocol relaxation = viscous\n"
-                       "set Protocol stress tolerance = 2e-3\nset Protocol maximum steps = 5000\n"
-                       "set Protocol integrator = gear\nset Protocol dt fraction = 0.5\n"
-                       "set Protocol force tolerance = 3e-3\n",
-                       160e3)
-                     .material.protocol;
+  const auto o =
+      setup("set Protocol inertial number = 1.5e-4\nset Protocol relaxation = viscous\n"
+            "set Protocol stress tolerance = 2e-3\nset Protocol maximum steps = 5000\n"
+            "set Protocol integrator = gear\nset Protocol dt fraction = 0.5\n"
+            "set Protocol force tolerance = 3e-3\nset Protocol clip = sutherland-hodgman\n",
+            160e3)
+          .material.protocol;
   EXPECT_EQ(o.inertial_number, 1.5e-4);
   EXPECT_EQ(o.scheme, dem::RelaxationScheme::viscous);
   EXPECT_EQ(o.stress_tolerance, 2e-3);
@@ -214,6 +215,8 @@ TEST(CouplingParameters, ProtocolEntriesOverrideThePreset)
   EXPECT_EQ(o.max_steps, 5000);
   EXPECT_EQ(o.integrator, "gear");
   EXPECT_EQ(o.dt_fraction, 0.5);
+  EXPECT_EQ(o.clip, "sutherland-hodgman");
+  EXPECT_EQ(fast.clip, "walk");
   const auto a =
       setup("set Update protocol = accurate\nset Protocol stress tolerance = 5e-3\n", 160e3)
           .material.protocol;

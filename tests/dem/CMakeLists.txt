@@ -29,6 +29,7 @@ endif()
 fedem_add_test(NAME test_box_preparation SOURCES test_box_preparation.cc LIBS dem LABELS regression TIMEOUT 300)
 fedem_add_test(NAME test_condensed_tangent SOURCES test_condensed_tangent.cc LIBS dem LABELS unit TIMEOUT 120
                SANITIZED_FILTER -CondensedTangent.AgreesWithProbeOnPreparedSample)
+fedem_add_test(NAME test_polygon_walk SOURCES test_polygon_walk.cc LIBS dem LABELS unit TIMEOUT 120)
 fedem_add_test(NAME test_hot_path SOURCES test_hot_path.cc LIBS dem LABELS unit TIMEOUT 300)
 fedem_add_test(NAME test_relaxation SOURCES test_relaxation.cc LIBS dem LABELS unit TIMEOUT 300
                SANITIZED_FILTER -CriticalTimeStep.SampleEstimateBelowMeasuredLimit)

@@ -150,6 +150,7 @@ void expect_bit_identical(const Assembly &a, const Assembly &b)
   EXPECT_TRUE(same_bits(a.time(), b.time())) << "time";
   EXPECT_EQ(a.step_count(), b.step_count());
   EXPECT_EQ(a.parameters().integrator, b.parameters().integrator);
+  EXPECT_EQ(a.parameters().clip, b.parameters().clip);
   ASSERT_EQ(a.n_grains(), b.n_grains());
   for (int i = 0; i < a.n_grains(); ++i)
     {
@@ -342,6 +343,16 @@ TEST(StateIo, RestartIsBitIdenticalVerletPeriodic)
   check_restart(periodic_assembly("verlet"), "verlet_periodic");
 }
 
+// The walk clip is part of the state: a restart continues with it, bit for bit.
+TEST(StateIo, RestartIsBitIdenticalWalkClipPeriodic)
+{
+  Assembly                  a = periodic_assembly("verlet");
+  dem::SimulationParameters p = a.parameters();
+  p.clip                      = "walk";
+  a.set_parameters(p);
+  check_restart(a, "walk_periodic");
+}
+
 TEST(StateIo, PeriodicRestartCrossesTheCellBoundary)
 {
   // The periodic scenario must wrap a grain after the save, or the restart tests above
@@ -427,6 +438,7 @@ TEST(StateIo, EmptyAssemblyRoundTrips)
   EXPECT_EQ(b.parameters().integrator, "gear-3/20");
   EXPECT_EQ(b.parameters().contact.friction, std::numeric_limits<double>::infinity());
   EXPECT_EQ(b.parameters().time_step, 1e-6);
+  EXPECT_EQ(b.parameters().clip, "sutherland-hodgman");
   expect_bit_identical(a, b);
 }
 
