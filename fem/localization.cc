@@ -67,7 +67,29 @@ localization_indicators(const VoigtMatrix &c, const Voigt &ds, const Voigt &de)
   r.min_det_acoustic   = best;
   r.normalized_min_det = largest > 0. ? best / largest : best;
   r.critical_angle     = std::fmod(best_angle + M_PI, M_PI);
-  r.second_order_work  = ds * de;
+  r.second_order_work  = second_order_work(ds, de);
   return r;
+}
+
+double second_order_work(const Voigt &stress_increment, const Voigt &strain_increment)
+{
+  return stress_increment * strain_increment;
+}
+
+double biaxial_p(const Voigt &stress)
+{
+  return -(stress[0] + stress[1]) / 2.;
+}
+
+double biaxial_q(const Voigt &stress)
+{
+  return -(stress[1] - stress[0]) / 2.;
+}
+
+double stress_increment_direction_deg(const Voigt &stress_increment)
+{
+  const double theta =
+      std::atan2(biaxial_q(stress_increment), biaxial_p(stress_increment)) * 180. / M_PI;
+  return theta < 0. ? theta + 360. : theta;
 }
 } // namespace fem

@@ -25,4 +25,18 @@ std::array<double, 4> acoustic_tensor(const VoigtMatrix &tangent, double angle);
 LocalizationIndicators localization_indicators(const VoigtMatrix &tangent,
                                                const Voigt       &stress_increment,
                                                const Voigt       &strain_increment);
+
+/// Second-order work Δσ·Δε of a step, Voigt with the engineering γ_xy (MODEL.md §7, T6.37)
+/// [Pa].
+double second_order_work(const Voigt &stress_increment, const Voigt &strain_increment);
+
+/// The (p, q) of MODEL.md §7 for a plane biaxial stress, compression positive, axis 1 = y
+/// (the axial axis): p = −(σxx + σyy)/2, q = −(σyy − σxx)/2 [Pa]. The convention of
+/// pq_path.csv and of the onset points in summary.json.
+double biaxial_p(const Voigt &stress);
+double biaxial_q(const Voigt &stress);
+
+/// Direction θ of a stress increment in the (dp, dq) plane, atan2(dq, dp) in [0°, 360°)
+/// (MODEL.md §7: θ = 0 isotropic compression, 90° a deviator increase at constant p).
+double stress_increment_direction_deg(const Voigt &stress_increment);
 } // namespace fem

@@ -1,5 +1,6 @@
 #include "run_summary.h"
 #include "hdf5_io.h"
+#include "localization.h"
 #include "solver.h"
 #include "util/atomic_file.h"
 #include "util/json_writer.h"
@@ -20,8 +21,8 @@ namespace
 /// of MODEL.md §7's (p, q)), its shear σxy and the stress itself.
 void write_point_stress(util::JsonWriter &j, const Voigt &stress)
 {
-  j.field("p_Pa", -(stress[0] + stress[1]) / 2.);
-  j.field("q_Pa", -(stress[1] - stress[0]) / 2.);
+  j.field("p_Pa", biaxial_p(stress));
+  j.field("q_Pa", biaxial_q(stress));
   j.field("sigma_xy_Pa", stress[2]);
 }
 } // namespace
@@ -201,9 +202,8 @@ void write_summary_json(const std::string      &filename,
       j.field("y_m", negative->min_d2w_y);
       j.field("normalized_second_order_work", negative->min_d2w_normalized);
       write_point_stress(j, negative->min_d2w_stress);
-      const Voigt &ds    = negative->min_d2w_stress_increment;
-      double       theta = std::atan2(-(ds[1] - ds[0]) / 2., -(ds[0] + ds[1]) / 2.) * 180. / M_PI;
-      j.field("stress_increment_theta_deg", theta < 0. ? theta + 360. : theta);
+      j.field("stress_increment_theta_deg",
+              stress_increment_direction_deg(negative->min_d2w_stress_increment));
       j.end_object();
     }
   else

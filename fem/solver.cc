@@ -731,7 +731,7 @@ unsigned int QuasiStaticSolver::Impl::trial_negative_second_order_work() const
   for (const QuadraturePointState *qp : qps)
     {
       const Voigt ds = qp->response.stress - qp->material->committed_stress();
-      if (ds * qp->strain_increment < 0.) // Voigt, γ engineering: as second_order_work
+      if (second_order_work(ds, qp->strain_increment) < 0.)
         ++n;
     }
   return Utilities::MPI::sum(n, comm);

@@ -1,5 +1,6 @@
 #include "onset_comparison.h"
 
+#include "fem/localization.h"
 #include "fem/run_summary.h"
 #include "util/resources.h"
 
@@ -24,8 +25,8 @@ PointState state_of(const std::size_t  k,
   s.index     = index;
   s.x         = x;
   s.y         = y;
-  s.p         = -(stress[0] + stress[1]) / 2.;
-  s.q         = -(stress[1] - stress[0]) / 2.;
+  s.p         = fem::biaxial_p(stress);
+  s.q         = fem::biaxial_q(stress);
   s.theta_deg = nan;
   return s;
 }
@@ -51,9 +52,7 @@ RunOnset run_onset(const fem::RunSummary &summary)
       if (!o.negative_second_order && r.negative_second_order_work_qps > 0)
         {
           PointState s = state_of(k, r.min_d2w_point, r.min_d2w_x, r.min_d2w_y, r.min_d2w_stress);
-          const fem::Voigt &ds    = r.min_d2w_stress_increment;
-          const double      theta = std::atan2(-(ds[1] - ds[0]) / 2., -(ds[0] + ds[1]) / 2.);
-          s.theta_deg             = theta * 180. / M_PI + (theta < 0. ? 360. : 0.);
+          s.theta_deg  = fem::stress_increment_direction_deg(r.min_d2w_stress_increment);
           o.negative_second_order = s;
         }
     }

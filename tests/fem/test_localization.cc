@@ -45,3 +45,21 @@ TEST(Localization, MinimumMatchesBruteForceForANonSymmetricTangent)
   EXPECT_LT(ind.normalized_min_det, 0.) << "normalised indicator has the same sign";
   EXPECT_EQ(ind.second_order_work, -1.) << "d2W = dsigma . deps (Voigt, engineering gamma)";
 }
+
+// The stress measures of the onset points (MODEL.md §7): p and q of a biaxial stress
+// (compression positive, axis 1 = y), the direction of an increment in the (dp, dq) plane
+// and the second-order work with the engineering shear strain.
+TEST(Localization, BiaxialStressMeasuresOfAnalyticStates)
+{
+  const fem::Voigt stress({-100e3, -300e3, 7.});
+  EXPECT_DOUBLE_EQ(fem::biaxial_p(stress), 200e3);
+  EXPECT_DOUBLE_EQ(fem::biaxial_q(stress), 100e3);
+  EXPECT_DOUBLE_EQ(fem::stress_increment_direction_deg(fem::Voigt({-1., -1., 0.})), 0.);
+  EXPECT_DOUBLE_EQ(fem::stress_increment_direction_deg(fem::Voigt({1., -1., 0.})), 90.);
+  EXPECT_DOUBLE_EQ(fem::stress_increment_direction_deg(fem::Voigt({1., 1., 0.})), 180.);
+  EXPECT_DOUBLE_EQ(fem::stress_increment_direction_deg(fem::Voigt({-1., 1., 0.})), 270.);
+  EXPECT_DOUBLE_EQ(fem::stress_increment_direction_deg(fem::Voigt({0., 2., 0.})), 225.);
+  // σ·ε with γ_xy = 2 ε_xy: a pure shear increment Δσ_xy = 3, Δγ_xy = 2 works 6.
+  EXPECT_DOUBLE_EQ(fem::second_order_work(fem::Voigt({0., 0., 3.}), fem::Voigt({0., 0., 2.})), 6.);
+  EXPECT_DOUBLE_EQ(fem::second_order_work(fem::Voigt({-2., 1., 0.}), fem::Voigt({1., 3., 5.})), 1.);
+}
