@@ -2,7 +2,9 @@
 // Simple shapes for the dem tests.
 #include "dem/types.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace dem_test
@@ -39,4 +41,20 @@ inline std::vector<Vec2> rotated(const std::vector<Vec2> &p, double angle)
     out.push_back(r * v);
   return out;
 }
+/// Convex n-gon (3 ≤ n ≤ 12) with vertices on a circle of radius r around c.
+inline std::vector<Vec2> random_polygon(std::mt19937_64 &rng, const Vec2 &c, double r)
+{
+  std::uniform_real_distribution<double> u(0, 1);
+  const int                              n = 3 + static_cast<int>(u(rng) * 10);
+  std::vector<double>                    ang(n);
+  for (double &x : ang)
+    x = 2 * M_PI * u(rng);
+  std::sort(ang.begin(), ang.end());
+  std::vector<Vec2> p;
+  for (int i = 0; i < n; ++i)
+    if (i == 0 || ang[i] - ang[i - 1] > 1e-3)
+      p.push_back(c + r * Vec2(std::cos(ang[i]), std::sin(ang[i])));
+  return p;
+}
+
 } // namespace dem_test

@@ -7,6 +7,7 @@
 #include "dem/polygon.h"
 #include "dem/polygon_intersection.h"
 #include "dem/voronoi_packing.h"
+#include "dem_test_shapes.h"
 
 #include <gtest/gtest.h>
 
@@ -125,22 +126,6 @@ void expect_same_overlap(const Vec2 *a, int na, const Vec2 *b, int nb, long &n_h
   EXPECT_FALSE(dem::separated_by(a, na, b, nb, dem::separating_edge_b + nb));
 }
 
-/// Convex n-gon (3 ≤ n ≤ 12) with vertices on a circle of radius r around c.
-std::vector<Vec2> random_polygon(std::mt19937_64 &rng, const Vec2 &c, double r)
-{
-  std::uniform_real_distribution<double> u(0, 1);
-  const int                              n = 3 + static_cast<int>(u(rng) * 10);
-  std::vector<double>                    ang(n);
-  for (double &x : ang)
-    x = 2 * M_PI * u(rng);
-  std::sort(ang.begin(), ang.end());
-  std::vector<Vec2> p;
-  for (int i = 0; i < n; ++i)
-    if (i == 0 || ang[i] - ang[i - 1] > 1e-3)
-      p.push_back(c + r * Vec2(std::cos(ang[i]), std::sin(ang[i])));
-  return p;
-}
-
 TEST(HotPath, FastClipEqualsFullClipOnRandomPairs)
 {
   std::mt19937_64                        rng(2024);
@@ -151,8 +136,8 @@ TEST(HotPath, FastClipEqualsFullClipOnRandomPairs)
       // Far from the origin as well as near it, and at grain and unit scales.
       const double scale  = k % 3 == 0 ? 0.01 : 1.0;
       const Vec2   origin = k % 2 == 0 ? Vec2(0, 0) : Vec2(37.5, -12.25);
-      auto         a      = random_polygon(rng, origin, scale * (0.8 + 0.4 * std::abs(u(rng))));
-      auto         b      = random_polygon(
+      auto a = dem_test::random_polygon(rng, origin, scale * (0.8 + 0.4 * std::abs(u(rng))));
+      auto b = dem_test::random_polygon(
           rng, origin + scale * 1.6 * Vec2(u(rng), u(rng)), scale * (0.5 + std::abs(u(rng))));
       if (a.size() < 3 || b.size() < 3 || !dem::is_convex_ccw(a.data(), int(a.size())) ||
           !dem::is_convex_ccw(b.data(), int(b.size())))
