@@ -76,10 +76,9 @@ fem::RunSummary run(const fem::RunParameters                   &p,
 }
 } // namespace
 
-int main(int argc, char **argv)
+int run_bench(int argc, char **argv)
 {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  Options                                  o;
+  Options o;
   try
     {
       for (int k = 1; k < argc; ++k)
@@ -184,6 +183,10 @@ int main(int argc, char **argv)
   coupling::DemRveParameters reference = dem_prototype->parameters();
   reference.use_protocol               = true;
   reference.protocol                   = dem::protocol_preset("reference");
+  // the reference's own rate convergence: the same reference with a ramp twice as slow
+  coupling::DemRveParameters slower = reference;
+  slower.protocol.inertial_number *= 0.5;
+  slower.protocol.max_steps *= 2;
   // the reference of `rve update-pareto`: Gear at 0.05 ts, half the thesis's dt of the
   // template (MODEL.md: dt = ts/10); the run's RVEs carry the fast protocol's Verlet dt
   const double reference_dt = 0.5 * dem_prototype->committed_assembly().parameters().time_step;
@@ -193,13 +196,15 @@ int main(int argc, char **argv)
     std::size_t point = 0;
     double      error = 0, replay_difference = 0, increment_Pa = 0, run_cpu_s = 0, ref_cpu_s = 0;
     double      replay_error = 0; ///< the replay's own error (the .prm's protocol)
-    long        run_steps = 0, ref_steps = 0;
+    /// |σ_ref(I/2) − σ_ref| / |σ_ref − σ0|: how far the reference is from its rate limit
+    double      reference_half_rate_difference = 0;
+    long        run_steps = 0, ref_steps = 0, slower_steps = 0;
     std::string status;
   };
   std::vector<Sampled> sampled(k_sample);
   // the states are restored serially (HDF5 is not thread-safe), the updates run in parallel
   std::vector<std::unique_ptr<fem::Material>>            runs(k_sample);
-  std::vector<std::unique_ptr<coupling::DemRveMaterial>> references(k_sample);
+  std::vector<std::unique_ptr<coupling::DemRveMaterial>> references(k_sample), slowers(k_sample);
   for (std::size_t i = 0; i < k_sample; ++i)
     {
       sampled[i].point = i * n_points / k_sample;
@@ -207,6 +212,8 @@ int main(int argc, char **argv)
       runs[i]->load_committed_state(a.points[sampled[i].point].material_state);
       references[i] = dynamic_cast<const coupling::DemRveMaterial &>(*runs[i]).with_parameters(
           reference, reference_dt);
+      slowers[i] = dynamic_cast<const coupling::DemRveMaterial &>(*runs[i]).with_parameters(
+          slower, reference_dt);
     }
   const unsigned int threads =
       o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
@@ -226,15 +233,21 @@ int main(int argc, char **argv)
     s.ref_steps                    = ref->last_relaxation_steps();
     s.status = q.status == fem::MaterialStatus::ok ? (q.message.empty() ? "ok" : "stagnated")
                                                    : "not converged: " + q.message;
-    s.replay_difference = stress_norm(r.stress - pb.stress);
-    s.increment_Pa      = stress_norm(q.stress - pa.stress);
-    s.error             = stress_norm(pb.stress - q.stress) / s.increment_Pa;
-    s.replay_error      = stress_norm(r.stress - q.stress) / s.increment_Pa;
+    s.replay_difference              = stress_norm(r.stress - pb.stress);
+    s.increment_Pa                   = stress_norm(q.stress - pa.stress);
+    s.error                          = stress_norm(pb.stress - q.stress) / s.increment_Pa;
+    s.replay_error                   = stress_norm(r.stress - q.stress) / s.increment_Pa;
+    const fem::MaterialResponse h    = slowers[i]->evaluate(de, fem::TangentKind::none);
+    s.slower_steps                   = slowers[i]->last_relaxation_steps();
+    s.reference_half_rate_difference = h.status == fem::MaterialStatus::ok
+                                           ? stress_norm(h.stress - q.stress) / s.increment_Pa
+                                           : std::nan("");
   });
 
-  double mean = 0, worst = 0, replay = 0, replay_mean = 0;
+  double mean = 0, worst = 0, replay = 0, replay_mean = 0, half_rate = 0;
   for (const Sampled &s : sampled)
     {
+      half_rate += s.reference_half_rate_difference / k_sample;
       mean += s.error / k_sample;
       replay_mean += s.replay_error / k_sample;
       worst  = std::max(worst, s.error);
@@ -289,6 +302,9 @@ int main(int argc, char **argv)
   j.field("replay_update_error", replay_mean);
   j.field("reference_protocol", "reference");
   j.field("reference_time_step_s", reference_dt);
+  // the reference itself at half its ramp rate, against the reference (mean over the
+  // sample): an error below it is not resolved by this reference
+  j.field("reference_half_rate_difference", half_rate);
   j.key("sample");
   j.begin_array();
   for (const Sampled &s : sampled)
@@ -303,6 +319,8 @@ int main(int argc, char **argv)
       j.field("reference_steps", s.ref_steps);
       j.field("reference_cpu_s", s.ref_cpu_s);
       j.field("reference_status", s.status);
+      j.field("reference_half_rate_difference", s.reference_half_rate_difference);
+      j.field("reference_half_rate_steps", s.slower_steps);
       j.end_object();
     }
   j.end_array();
@@ -312,4 +330,19 @@ int main(int argc, char **argv)
   if (!o.out.empty())
     std::ofstream(o.out) << json.str();
   return replay == 0 ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  try
+    {
+      return run_bench(argc, argv);
+    }
+  catch (const std::exception &e)
+    {
+      // e.g. the template that cannot be prepared (its relaxation's diagnosis)
+      std::cerr << "yade_problem_bench: " << e.what() << '\n';
+      return 1;
+    }
 }

@@ -57,7 +57,8 @@ std::string run_key(const CyclicTestParameters &q, std::uint64_t seed, std::size
     << bits(q.p0) << "; amplitude " << bits(q.amplitude) << "; t0 " << bits(q.t0) << "; friction "
     << bits(q.friction) << "; rve_radius " << bits(q.rve_radius) << "; prep_cycle_time "
     << bits(q.prep_cycle_time) << "; ramp_time " << bits(q.ramp_time) << "; settle_time "
-    << bits(q.settle_time);
+    << bits(q.settle_time) << "; integrator " << q.integrator << "; time_step " << bits(q.time_step)
+    << "; clip " << q.clip;
   return k.str();
 }
 
@@ -451,6 +452,9 @@ std::string cyclic_summary_json(const CyclicExperiment &e, std::uint64_t seed, i
   j.field("amplitude", base.amplitude);
   j.field("t0_s", base.t0);
   j.field("friction", base.friction);
+  j.field("integrator", base.integrator);
+  j.field("time_step_s", base.time_step);
+  j.field("clip", base.clip);
   j.field("preparation", e.samples[0].protocol);
   j.field("preparation_time_s", e.samples[0].wall_time);
   j.field("initial_volume_fraction", e.samples[0].volume_fraction);

@@ -29,6 +29,12 @@ void CyclicTestParameters::validate() const
   dem::check_range("prep_cycles", prep_cycles, 0, 1e6);
   dem::check_range("ramp_time", ramp_time, 0, 100);
   dem::check_range("settle_time", settle_time, 0, 100);
+  dem::check_range("time_step", time_step, 0, 1e-4, true, false);
+  if (integrator != "gear" && integrator != "gear-3/20" && integrator != "verlet")
+    throw dem::ParameterError("integrator = '" + integrator +
+                              "' is not one of: gear, gear-3/20, verlet");
+  if (clip != "sutherland-hodgman" && clip != "walk")
+    throw dem::ParameterError("clip = '" + clip + "' is not one of: sutherland-hodgman, walk");
 }
 
 double cyclic_lateral_stress(double p0, double delta_sigma, double t0, double t)
@@ -149,6 +155,9 @@ CyclicRun run_cycles(const CyclicSample                             &sample,
   dem::Assembly             a   = sample.assembly;
   dem::SimulationParameters sim = a.parameters();
   sim.contact.friction          = prm.friction;
+  sim.integrator                = prm.integrator;
+  sim.time_step                 = prm.time_step;
+  sim.clip                      = prm.clip;
   a.set_parameters(sim);
   const double dt = sim.time_step;
 

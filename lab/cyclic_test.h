@@ -48,6 +48,13 @@ struct CyclicTestParameters
   int    prep_cycles     = 20;   ///< number of preparation cycles
   double ramp_time       = 0.05; ///< ramp of the wall stresses from pc to p0 [s]
   double settle_time     = 0.05; ///< hold at p0 before the cycles [s]
+  // Integration of the cycles (MODEL.md §4). The preparation always runs the thesis's Gear
+  // (c0 = 3/16) at dt = 2.5 µs = ts/10 with the Sutherland–Hodgman clip; the cycles may
+  // take another integrator, dt and clip (**choice**, cyclic_bench's comparison with the
+  // thesis's integration on the same sample decides where that is allowed).
+  std::string integrator = "gear";               ///< gear, gear-3/20 or verlet
+  double      time_step  = 2.5e-6;               ///< dt of the cycles [s], (0, 1e-4]
+  std::string clip       = "sutherland-hodgman"; ///< or "walk" (dem/polygon_intersection.h)
 
   /// Throws dem::ParameterError naming the first parameter outside its range.
   void validate() const;

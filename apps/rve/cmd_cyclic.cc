@@ -38,6 +38,11 @@ int run_cyclic(const std::vector<std::string> &args)
   p.add_int("prep-cycles", "wall-load cycles of the box preparation", 20);
   p.add_double("prep-cycle-time", "period of the preparation cycles [s]", 0.01);
   p.add_double("settle", "hold at p0 before the cycles [s]", 0.05);
+  p.add_string("integrator",
+               "integrator of the cycles: gear, gear-3/20 or verlet (the preparation runs gear)",
+               "gear");
+  p.add_double("time-step", "dt of the cycles [s] (the thesis: 2.5e-6 = ts/10)", 2.5e-6);
+  p.add_string("clip", "overlap of the cycles: sutherland-hodgman or walk", "sutherland-hodgman");
   p.add_int(
       "control-cycles", "cycles of the mu = infinity control run of every sample (0: none)", 6);
   p.add_flag("mu-infinite", "run the main cycles with mu = infinity as well");
@@ -57,6 +62,9 @@ int run_cyclic(const std::vector<std::string> &args)
   base.prep_cycles              = static_cast<int>(p.get_int("prep-cycles"));
   base.prep_cycle_time          = p.get_double("prep-cycle-time");
   base.settle_time              = p.get_double("settle");
+  base.integrator               = p.get_string("integrator");
+  base.time_step                = p.get_double("time-step");
+  base.clip                     = p.get_string("clip");
   if (p.get_flag("mu-infinite"))
     base.friction = std::numeric_limits<double>::infinity();
   const long long control_cycles = p.get_int("control-cycles");

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 using namespace rve;
 
@@ -30,6 +32,29 @@ TEST(CyclicLoad, BadParametersAreRejected)
   p          = CyclicTestParameters();
   p.friction = -0.1;
   EXPECT_THROW(p.validate(), dem::ParameterError);
+  // the cycles' integration: each bad value is named
+  for (auto set : std::vector<void (*)(CyclicTestParameters &)>{
+           [](CyclicTestParameters &q) { q.integrator = "leapfrog"; },
+           [](CyclicTestParameters &q) { q.time_step = 0; },
+           [](CyclicTestParameters &q) { q.time_step = 2e-4; },
+           [](CyclicTestParameters &q) { q.clip = "naive"; }})
+    {
+      p = CyclicTestParameters();
+      set(p);
+      try
+        {
+          p.validate();
+          ADD_FAILURE() << "accepted";
+        }
+      catch (const dem::ParameterError &e)
+        {
+          const std::string m = e.what();
+          EXPECT_TRUE(m.find("integrator") != std::string::npos ||
+                      m.find("time_step") != std::string::npos ||
+                      m.find("clip") != std::string::npos)
+              << m;
+        }
+    }
 }
 
 TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
@@ -88,6 +113,56 @@ TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
   // Same sample, same parameters: bit-identical.
   const CyclicRun again = run_cycles(s, p);
   EXPECT_EQ(again.cycles.back().gamma, r.cycles.back().gamma);
+}
+
+// The cycles may run another integrator than the thesis's (CyclicTestParameters::integrator,
+// time_step, clip). On a small frame at t0 = 0.05 s, velocity Verlet with the walk clip
+// converges in dt to Gear at ts/20: at ts/5 within 1 % of γ (measured 0.6 %), at ts/10 about
+// half as far (a first-order error of the damping forces' velocity predictor). On the
+// 24 × 24 sample of cyclic_bench at the thesis's rate the same Verlet at ts/5 is within 2e-4
+// of Gear at ts/20 (bench/README.md).
+TEST(CyclicLoad, VerletCyclesConvergeInTheTimeStepToGear)
+{
+  CyclicTestParameters p;
+  p.cells              = 10;
+  p.rve_radius         = 3;
+  p.t0                 = 0.05;
+  p.cycles             = 2;
+  p.prep_cycles        = 3;
+  p.records_per_cycle  = 10;
+  const CyclicSample s = prepare_cyclic_sample(p);
+  ASSERT_TRUE(s.ok) << s.message;
+  auto gammas = [&](const std::string &integrator, double dt, const std::string &clip) {
+    CyclicTestParameters q = p;
+    q.integrator           = integrator;
+    q.time_step            = dt;
+    q.clip                 = clip;
+    const CyclicRun r      = run_cycles(s, q);
+    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_EQ(r.steps, 2 * std::lround(2 * p.t0 / dt));
+    std::vector<double> g;
+    for (const CycleRecord &c : r.cycles)
+      g.push_back(c.gamma);
+    g.resize(2, 0.0);
+    return g;
+  };
+  const std::vector<double> fine   = gammas("gear", 1.25e-6, "sutherland-hodgman");
+  const std::vector<double> coarse = gammas("verlet", 5e-6, "walk");
+  const std::vector<double> half   = gammas("verlet", 2.5e-6, "walk");
+  std::printf("gamma_1, gamma_2: Gear ts/20 %.6e %.6e, Verlet ts/5 %.6e %.6e, Verlet ts/10 "
+              "%.6e %.6e\n",
+              fine[0],
+              fine[1],
+              coarse[0],
+              coarse[1],
+              half[0],
+              half[1]);
+  const double scale = std::abs(fine[1]);
+  for (std::size_t k = 0; k < 2; ++k)
+    {
+      EXPECT_NEAR(coarse[k], fine[k], 1e-2 * scale) << "cycle " << k + 1;
+      EXPECT_LT(std::abs(half[k] - fine[k]), std::abs(coarse[k] - fine[k])) << "cycle " << k + 1;
+    }
 }
 
 TEST(CyclicLoad, AnRveThatDoesNotFitIsAStatus)
