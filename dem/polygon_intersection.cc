@@ -128,6 +128,16 @@ int separating_edge(const Vec2 *a, int na, const Vec2 *b, int nb)
 
 namespace
 {
+/// The shared start of the clips: the empty overlap.
+[[gnu::always_inline]] inline void clear_overlap(ConvexOverlap &out)
+{
+  out.n_vertices   = 0;
+  out.area         = 0;
+  out.centroid     = Vec2::Zero();
+  out.n_crossings  = 0;
+  out.contact_line = Vec2::Zero();
+}
+
 /// The shared end of the clips: drops coincident consecutive vertices of the working
 /// polygon `p`, then fills the area, centroid, crossings and contact line of `out`.
 [[gnu::always_inline]] inline bool finish_overlap(const LabelledPolygon &p, ConvexOverlap &out)
@@ -197,11 +207,7 @@ namespace
 
 bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
-  out.n_vertices   = 0;
-  out.area         = 0;
-  out.centroid     = Vec2::Zero();
-  out.n_crossings  = 0;
-  out.contact_line = Vec2::Zero();
+  clear_overlap(out);
 
   LabelledPolygon buf[2];
   buf[0].n = na;
@@ -219,11 +225,7 @@ bool intersect_convex_full(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexO
 
 bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
-  out.n_vertices   = 0;
-  out.area         = 0;
-  out.centroid     = Vec2::Zero();
-  out.n_crossings  = 0;
-  out.contact_line = Vec2::Zero();
+  clear_overlap(out);
 
   LabelledPolygon buf[2];
   buf[0].n  = na;
@@ -283,11 +285,7 @@ bool intersect_convex(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverla
 
 bool intersect_convex_walk(const Vec2 *a, int na, const Vec2 *b, int nb, ConvexOverlap &out)
 {
-  out.n_vertices   = 0;
-  out.area         = 0;
-  out.centroid     = Vec2::Zero();
-  out.n_crossings  = 0;
-  out.contact_line = Vec2::Zero();
+  clear_overlap(out);
 
   // d[k][i]: vertex i of A against the line of edge k of B, the cross product of
   // intersect_convex (inside: d ≥ 0); outside[i]: bit k set when d[k][i] < 0.

@@ -6,6 +6,7 @@
 #include "coupling/adaptive_rve_material.h"
 #include "coupling/dem_rve_material.h"
 
+#include "coupling_test_sample.h"
 #include "dem/homogenization.h"
 #include "dem/sample_preparation.h"
 #include "fem/load_programme.h"
@@ -31,19 +32,10 @@ using fem::Voigt;
 
 namespace
 {
-/// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once.
+/// The shared 5×5 sample (coupling_test_sample.h).
 const dem::PreparedSample &sample()
 {
-  static const dem::PreparedSample s = [] {
-    dem::VoronoiParameters vp;
-    vp.cells_x = 5;
-    vp.cells_y = 5;
-    vp.seed    = 3;
-    return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                        dem::SimulationParameters(),
-                                        dem::PeriodicPreparationParameters());
-  }();
-  return s;
+  return coupling_test::five_by_five_sample();
 }
 
 /// The fast protocol with the condensed tangent (C_e without DEM steps).

@@ -7,6 +7,7 @@
 #include "coupling/dem_rve_material.h"
 #include "coupling/parameters.h"
 
+#include "coupling_test_sample.h"
 #include "dem/sample_preparation.h"
 #include "fem/load_programme.h"
 #include "fem/solver.h"
@@ -28,19 +29,10 @@ using coupling::DemRveParameters;
 
 namespace
 {
-/// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once.
+/// The shared 5×5 sample (coupling_test_sample.h).
 const dem::PreparedSample &sample()
 {
-  static const dem::PreparedSample s = [] {
-    dem::VoronoiParameters vp;
-    vp.cells_x = 5;
-    vp.cells_y = 5;
-    vp.seed    = 3;
-    return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                        dem::SimulationParameters(),
-                                        dem::PeriodicPreparationParameters());
-  }();
-  return s;
+  return coupling_test::five_by_five_sample();
 }
 
 /// One Q1 element (4 RVEs) of a smooth-platen biaxial test, 2 steps of 2e-4 axial strain.

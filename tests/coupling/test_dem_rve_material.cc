@@ -3,6 +3,7 @@
 // failure status and parameter validation.
 #include "coupling/dem_rve_material.h"
 
+#include "coupling_test_sample.h"
 #include "dem/relaxation.h"
 #include "dem/sample_preparation.h"
 #include "fem/load_programme.h"
@@ -32,27 +33,10 @@ using fem::VoigtMatrix;
 
 namespace
 {
-/// MPI (and p4est through deal.II) for the FE test, initialised once for the binary.
-/// One 5×5 sample (ℓ = 1 cm, p0 = 160 kPa), prepared once for all tests.
+/// The shared 5×5 sample (coupling_test_sample.h).
 const dem::PreparedSample &sample()
 {
-  static const dem::PreparedSample s = [] {
-    dem::VoronoiParameters vp;
-    vp.cells_x             = 5;
-    vp.cells_y             = 5;
-    vp.seed                = 3;
-    const auto          t0 = std::chrono::steady_clock::now();
-    dem::PreparedSample p  = dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                                         dem::SimulationParameters(),
-                                                         dem::PeriodicPreparationParameters());
-    std::printf("prepared 5x5 sample: e = %.4f, coordination %.3f, %ld steps, %.2f s\n",
-                p.void_ratio,
-                p.coordination,
-                p.steps,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return p;
-  }();
-  return s;
+  return coupling_test::five_by_five_sample();
 }
 
 Voigt voigt(double a, double b, double c)
