@@ -454,6 +454,7 @@ RelaxationResult relax(Assembly &a, PeriodicCellControl &control, const Relaxati
   const std::string chatter = period_two_oscillation(a, control);
   if (!chatter.empty())
     msg << "; " << chatter;
+  res.chatter = !chatter.empty();
   res.message = msg.str();
   return res;
 }

@@ -89,13 +89,16 @@ struct RelaxationCriteria
 
 struct RelaxationResult
 {
-  bool        converged        = false;
-  long        steps            = 0;
-  double      kinetic_energy   = 0; ///< [J/m]
-  double      kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
-  double      unbalanced_ratio = 0;
-  double      stress_error     = 0; ///< [Pa]
-  StepResult  step;                 ///< failure of the integration, if any
+  bool       converged        = false;
+  long       steps            = 0;
+  double     kinetic_energy   = 0; ///< [J/m]
+  double     kinetic_scale    = 0; ///< V σ_ref²/kn [J/m]
+  double     unbalanced_ratio = 0;
+  double     stress_error     = 0; ///< [Pa]
+  StepResult step;                 ///< failure of the integration, if any
+  /// Not relaxed, and period_two_oscillation() found a grain chattering (its diagnosis is in
+  /// the message): an artefact of Gear's time integration, not a property of the packing.
+  bool        chatter = false;
   std::string message;
 };
 

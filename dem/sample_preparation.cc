@@ -5,6 +5,7 @@
 #include "polygon.h"
 #include "rve_analysis.h"
 
+#include <algorithm>
 #include <random>
 #include <sstream>
 
@@ -82,6 +83,46 @@ VoronoiTessellation shrunk_and_turned(const VoronoiTessellation &tess,
 }
 } // namespace
 
+namespace
+{
+/// One relaxation stage of the periodic preparation (MODEL.md §5). When it ends in the
+/// period-two chatter of a grain under Gear (RelaxationResult::chatter, README "Traps": a
+/// light grain locked into an oscillation of two steps at a sliding contact, an artefact of
+/// the integrator, not of the packing), the stage continues once from where it stopped with
+/// velocity Verlet at the same dt (which does not chatter there, tests/dem/
+/// test_relaxation_chatter.cc), and the integrator is then restored; the protocol text says
+/// so. Any other failure, or one under Verlet, is returned as it is.
+RelaxationResult relax_stage(Assembly                 &a,
+                             PeriodicCellControl      &control,
+                             const RelaxationCriteria &criteria,
+                             const char               *stage,
+                             std::ostringstream       &protocol)
+{
+  const RelaxationResult first = relax(a, control, criteria);
+  if (first.converged || !first.chatter || a.parameters().integrator == "verlet")
+    return first;
+  SimulationParameters p          = a.parameters();
+  const std::string    integrator = p.integrator;
+  p.integrator                    = "verlet";
+  a.set_parameters(p);
+  RelaxationResult again = relax(a, control, criteria);
+  // back to Gear: its higher derivatives (d[3] … d[5]) were not advanced by Verlet, so they
+  // restart from zero, as when the update protocol changes the integrator (relaxation.cc)
+  for (MotionState *m : {&a.grain_motion(), &a.wall_motion()})
+    for (int j = 3; j < max_derivatives; ++j)
+      std::fill(m->d[j].begin(), m->d[j].end(), 0.0);
+  p.integrator = integrator;
+  a.set_parameters(p);
+  again.steps += first.steps;
+  if (again.converged)
+    protocol << " (" << stage << ": " << integrator << " chattered after " << first.steps
+             << " steps, relaxed on with verlet at the same dt)";
+  else
+    again.message = first.message + "; continued with verlet: " + again.message;
+  return again;
+}
+} // namespace
+
 void PeriodicPreparationParameters::validate(double friction) const
 {
   check_range("shrink_factor", shrink_factor, 0, 1, true, false);
@@ -115,14 +156,14 @@ PreparedSample prepare_periodic_sample(const VoronoiTessellation           &tess
            << "), isotropic servo compression to " << prep.pressure
            << " Pa with mu_prep = " << prep.preparation_friction << ", relaxed";
 
-  RelaxationResult r     = relax(a, control, prep.relaxation);
+  RelaxationResult r     = relax_stage(a, control, prep.relaxation, "compression", protocol);
   long             steps = r.steps;
   if (!r.converged)
     throw std::runtime_error("sample preparation (compression with mu_prep): " + r.message);
   if (prep.preparation_friction != parameters.contact.friction)
     {
       a.set_parameters(parameters);
-      r = relax(a, control, prep.relaxation);
+      r = relax_stage(a, control, prep.relaxation, "mu restored", protocol);
       steps += r.steps;
       if (!r.converged)
         throw std::runtime_error("sample preparation (relaxation with mu restored): " + r.message);

@@ -11,9 +11,12 @@
 // preparation of tessellation 4 with turn seed 4, which chatters under both Gear variants
 // (below), prepares with Verlet.
 //
-// RelaxationChatterPreparation (slow, 15 min at load 8): the 10×10 preparation of
-// tessellation 4 stalls in the chatter under Gear 3/16 with turn seeds 2 and 4 and under
-// Gear 3/20 with turn seed 4 (each runs its budget of 10⁶ steps).
+// The periodic preparation (dem/sample_preparation.h) does not stop there: a stage that ends
+// in the chatter under Gear continues with Verlet at the same dt (relax_stage). Default
+// suite: the 5×5 preparation of seed 1 at dt = 0.12 ts chatters under Gear and is relaxed
+// by Verlet. RelaxationChatterPreparation (slow): the 10×10 preparation of tessellation 4,
+// which stalls in the chatter under Gear 3/16 with turn seeds 2 and 4 and under Gear 3/20
+// with turn seed 4 (each runs its budget of 10⁶ steps), is prepared the same way.
 #include "dem/sample_preparation.h"
 
 #include <gtest/gtest.h>
@@ -128,25 +131,48 @@ TEST(RelaxationChatter, TessellationFourTurnsFourPreparesWithVerlet)
               s.protocol.c_str());
 }
 
-TEST(RelaxationChatterPreparation, TessellationFourStallsInTheChatterUnderGear)
+TEST(RelaxationChatter, APreparationThatChattersUnderGearIsRelaxedByVerlet)
+{
+  VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = 5;
+  vp.seed                 = 1;
+  PeriodicPreparationParameters prep;
+  prep.relaxation.max_steps = 200000;
+  SimulationParameters sp;
+  sp.time_step            = 0.12 * characteristic_time(sp);
+  const PreparedSample ps = prepare_periodic_sample(generate_voronoi_tessellation(vp), sp, prep);
+  std::printf("5x5, seed 1, Gear at 0.12 ts: %ld steps: %s\n", ps.steps, ps.protocol.c_str());
+  EXPECT_TRUE(ps.converged);
+  EXPECT_NE(ps.protocol.find("compression: gear chattered after 200000 steps, relaxed on with "
+                             "verlet at the same dt"),
+            std::string::npos)
+      << ps.protocol;
+  EXPECT_GT(ps.steps, 200000);
+  EXPECT_LT(ps.steps, 200000 + 100000) << "Verlet relaxed it in 29 100 steps when measured";
+  EXPECT_EQ(ps.assembly.parameters().integrator, "gear") << "the integrator is restored";
+  EXPECT_GT(ps.void_ratio, 0.1);
+  EXPECT_LT(ps.void_ratio, 0.25);
+  // at the end it is relaxed by the preparation's own criterion
+  EXPECT_LT(unbalanced_force_ratio(ps.assembly), prep.relaxation.unbalanced_tolerance);
+}
+
+TEST(RelaxationChatterPreparation, TessellationFourChattersUnderGearAndIsRelaxedByVerlet)
 {
   const std::pair<std::uint64_t, const char *> cases[] = {
       {2, "gear"}, {4, "gear"}, {4, "gear-3/20"}};
   for (const auto &[turns, integrator] : cases)
     {
-      try
-        {
-          const PreparedSample s = prepare(10, 4, turns, integrator);
-          ADD_FAILURE() << "tessellation 4, turns " << turns << ": prepared under " << integrator
-                        << " (expected the chatter): " << s.protocol;
-        }
-      catch (const std::runtime_error &e)
-        {
-          std::printf("tessellation 4, turns %llu (%s): %s\n",
-                      static_cast<unsigned long long>(turns),
-                      integrator,
-                      e.what());
-          expect_chatter(e.what());
-        }
+      const PreparedSample s = prepare(10, 4, turns, integrator);
+      std::printf("tessellation 4, turns %llu (%s): %ld steps, e = %g; %s\n",
+                  static_cast<unsigned long long>(turns),
+                  integrator,
+                  s.steps,
+                  s.void_ratio,
+                  s.protocol.c_str());
+      EXPECT_TRUE(s.converged);
+      EXPECT_NE(s.protocol.find(std::string(integrator) + " chattered after 1000000 steps"),
+                std::string::npos)
+          << s.protocol;
+      EXPECT_NEAR(s.void_ratio, 0.187, 0.02) << "Verlet from the start: e = 0.187";
     }
 }
