@@ -30,6 +30,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace
@@ -203,29 +204,19 @@ int main(int argc, char **argv)
           base.cpu_s / thesis.cycles / (cand.cpu_s / candidate.cycles));
   // the candidate against the thesis's integration on the same sample, and its own rate check
   auto compare = [&](const std::string &key, const Timed &x, const Timed &ref) {
-    rve::write_quasi_static(
-        j,
-        key + "_amplitude",
-        rve::quasi_static_check(rve::loop_amplitude(x.run, 1), rve::loop_amplitude(ref.run, 1)));
-    rve::write_quasi_static(
-        j, key + "_ratchet", rve::quasi_static_check(ratchet(x.run), ratchet(ref.run)));
+    const rve::QuasiStaticCheck amplitude =
+        rve::quasi_static_check(rve::loop_amplitude(x.run, 1), rve::loop_amplitude(ref.run, 1));
+    const rve::QuasiStaticCheck ratchets =
+        rve::quasi_static_check(ratchet(x.run), ratchet(ref.run));
+    rve::write_quasi_static(j, key + "_amplitude", amplitude);
+    rve::write_quasi_static(j, key + "_ratchet", ratchets);
+    return std::pair{amplitude, ratchets};
   };
   compare("candidate_vs_thesis", cand, base);
-  compare("candidate_vs_thesis_half_dt", cand, fine);
+  const auto [amplitude, ratchets] = compare("candidate_vs_thesis_half_dt", cand, fine);
   compare("thesis_vs_thesis_half_dt", base, fine);
-  const rve::QuasiStaticCheck amplitude =
-      rve::quasi_static_check(rve::loop_amplitude(cand.run, 1), rve::loop_amplitude(fine.run, 1));
-  const rve::QuasiStaticCheck ratchets =
-      rve::quasi_static_check(ratchet(cand.run), ratchet(fine.run));
   if (rate_check)
-    {
-      rve::write_quasi_static(j,
-                              "quasi_static_amplitude",
-                              rve::quasi_static_check(rve::loop_amplitude(cand.run, 1),
-                                                      rve::loop_amplitude(half.run, 1)));
-      rve::write_quasi_static(
-          j, "quasi_static_ratchet", rve::quasi_static_check(ratchet(cand.run), ratchet(half.run)));
-    }
+    compare("quasi_static", cand, half);
   j.end_object();
   std::cout << json.str() << "\n";
   std::cerr << "cyclic_bench: thesis " << 3600.0 * thesis.cycles / base.cpu_s

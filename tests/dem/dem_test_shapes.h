@@ -1,5 +1,6 @@
 #pragma once
 // Simple shapes for the dem tests.
+#include "dem/polygon.h"
 #include "dem/types.h"
 
 #include <algorithm>
@@ -55,6 +56,26 @@ inline std::vector<Vec2> random_polygon(std::mt19937_64 &rng, const Vec2 &c, dou
     if (i == 0 || ang[i] - ang[i - 1] > 1e-3)
       p.push_back(c + r * Vec2(std::cos(ang[i]), std::sin(ang[i])));
   return p;
+}
+
+/// Pair k of the random clip corpora: near the origin or far from it (k odd) and at grain or
+/// unit scale (k % 3), A about the origin and B within 1.6 scales of it, both drawn with
+/// random_polygon from `rng` and `u` (uniform on [−1, 1]). False when either is not a convex
+/// counter-clockwise polygon of at least three vertices (the pair is then skipped).
+inline bool random_pair(std::mt19937_64                        &rng,
+                        std::uniform_real_distribution<double> &u,
+                        int                                     k,
+                        std::vector<Vec2>                      &a,
+                        std::vector<Vec2>                      &b,
+                        double                                 &scale)
+{
+  scale             = k % 3 == 0 ? 0.01 : 1.0;
+  const Vec2 origin = k % 2 == 0 ? Vec2(0, 0) : Vec2(37.5, -12.25);
+  a                 = random_polygon(rng, origin, scale * (0.8 + 0.4 * std::abs(u(rng))));
+  b                 = random_polygon(
+      rng, origin + scale * 1.6 * Vec2(u(rng), u(rng)), scale * (0.5 + std::abs(u(rng))));
+  return a.size() >= 3 && b.size() >= 3 && dem::is_convex_ccw(a.data(), int(a.size())) &&
+         dem::is_convex_ccw(b.data(), int(b.size()));
 }
 
 } // namespace dem_test

@@ -158,13 +158,10 @@ TEST(PolygonWalk, AgreesWithTheFullClipOnRandomPairs)
   Agreement                              g, shared;
   for (int k = 0; k < 40000; ++k)
     {
-      const double scale  = k % 3 == 0 ? 0.01 : 1.0;
-      const Vec2   origin = k % 2 == 0 ? Vec2(0, 0) : Vec2(37.5, -12.25);
-      auto a = dem_test::random_polygon(rng, origin, scale * (0.8 + 0.4 * std::abs(u(rng))));
-      auto b = dem_test::random_polygon(
-          rng, origin + scale * 1.6 * Vec2(u(rng), u(rng)), scale * (0.5 + std::abs(u(rng))));
-      if (a.size() < 3 || b.size() < 3 || !dem::is_convex_ccw(a.data(), int(a.size())) ||
-          !dem::is_convex_ccw(b.data(), int(b.size())))
+      // Far from the origin as well as near it, and at grain and unit scales.
+      std::vector<Vec2> a, b;
+      double            scale;
+      if (!dem_test::random_pair(rng, u, k, a, b, scale))
         continue;
       compare(a.data(), int(a.size()), b.data(), int(b.size()), g);
       if (k % 5 == 0)

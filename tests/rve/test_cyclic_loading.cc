@@ -57,16 +57,27 @@ TEST(CyclicLoad, BadParametersAreRejected)
     }
 }
 
-TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
+namespace
+{
+/// The small frame of these tests: 10 × 10 cells, an RVE of radius 3 grain sizes, three
+/// preparation cycles, ten records per cycle.
+CyclicTestParameters small_frame(double t0, int cycles)
 {
   CyclicTestParameters p;
-  p.cells              = 10;
-  p.rve_radius         = 3;
-  p.t0                 = 0.01;
-  p.cycles             = 3;
-  p.prep_cycles        = 3;
-  p.records_per_cycle  = 10;
-  const CyclicSample s = prepare_cyclic_sample(p);
+  p.cells             = 10;
+  p.rve_radius        = 3;
+  p.t0                = t0;
+  p.cycles            = cycles;
+  p.prep_cycles       = 3;
+  p.records_per_cycle = 10;
+  return p;
+}
+} // namespace
+
+TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
+{
+  const CyclicTestParameters p = small_frame(0.01, 3);
+  const CyclicSample         s = prepare_cyclic_sample(p);
   ASSERT_TRUE(s.ok) << s.message;
   EXPECT_GT(s.volume_fraction, 0.7);
   EXPECT_LT(s.volume_fraction, 1.0);
@@ -123,14 +134,8 @@ TEST(CyclicLoad, SmallFrameRatchetsAndTheInfiniteFrictionControlDoesMuchLess)
 // of Gear at ts/20 (bench/README.md).
 TEST(CyclicLoad, VerletCyclesConvergeInTheTimeStepToGear)
 {
-  CyclicTestParameters p;
-  p.cells              = 10;
-  p.rve_radius         = 3;
-  p.t0                 = 0.05;
-  p.cycles             = 2;
-  p.prep_cycles        = 3;
-  p.records_per_cycle  = 10;
-  const CyclicSample s = prepare_cyclic_sample(p);
+  const CyclicTestParameters p = small_frame(0.05, 2);
+  const CyclicSample         s = prepare_cyclic_sample(p);
   ASSERT_TRUE(s.ok) << s.message;
   auto gammas = [&](const std::string &integrator, double dt, const std::string &clip) {
     CyclicTestParameters q = p;
