@@ -63,8 +63,8 @@ void RvePreparationParameters::validate() const
   dem::check_range("grain_size", grain_size, 0, 1e3, true, false);
   dem::check_range("pressure", pressure, 0, 1e10, true, false);
   dem::check_range("template_pool_size", template_pool_size, 1, 4096);
-  dem::check_range(
-      "preparation_friction", preparation_friction, 0, dem::ContactParameters().friction);
+  dem::check_range("friction", friction, 0, 10, false, true);
+  dem::check_range("preparation_friction", preparation_friction, 0, friction);
 }
 
 void declare_dem_rve_parameters(ParameterHandler &prm)
@@ -112,13 +112,20 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "which a shear band can start. Empty: none.");
   prm.declare_entry("Weak zone friction",
                     "0.1",
-                    Double(0, dem::ContactParameters().friction),
-                    "Interparticle friction of the RVEs in 'Weak zone' [-], at most mu.");
+                    Double(0, 10),
+                    "Interparticle friction of the RVEs in 'Weak zone' [-], at most 'Friction' "
+                    "mu.");
+  prm.declare_entry("Friction",
+                    str(RvePreparationParameters().friction),
+                    Double(1e-6, 10),
+                    "Interparticle friction coefficient mu of the RVEs' contacts (MODEL.md §2; "
+                    "the thesis's Table 3.1: 0.25). Higher gives a stronger peak and more "
+                    "softening of a dense sample.");
   prm.declare_entry("Preparation friction",
                     str(RvePreparationParameters().preparation_friction),
-                    Double(0, dem::ContactParameters().friction),
+                    Double(0, 10),
                     "Friction coefficient mu_prep of the isotropic compression of the "
-                    "preparation (MODEL.md §5), at most the contact friction mu: lower gives a "
+                    "preparation (MODEL.md §5), at most 'Friction' mu: lower gives a "
                     "denser sample (0: the densest this route makes, with a peak and softening "
                     "in shear; mu: the loosest).");
   prm.declare_entry("Template cache",
@@ -316,9 +323,18 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   s.preparation.seed                 = static_cast<std::uint64_t>(prm.get_integer("Seed"));
   const std::string policy           = prm.get("Seed policy");
   s.preparation.template_pool_size   = static_cast<int>(prm.get_integer("Template pool size"));
+  s.preparation.friction             = prm.get_double("Friction");
   s.preparation.preparation_friction = prm.get_double("Preparation friction");
-  s.template_cache                   = prm.get("Template cache");
-  const std::string zone             = prm.get("Weak zone");
+  if (s.preparation.preparation_friction > s.preparation.friction)
+    {
+      std::ostringstream m;
+      m << "subsection 'DEM RVE': entry 'Preparation friction' = "
+        << s.preparation.preparation_friction << " is outside 0..." << s.preparation.friction
+        << " (at most entry 'Friction')";
+      throw std::runtime_error(m.str());
+    }
+  s.template_cache       = prm.get("Template cache");
+  const std::string zone = prm.get("Weak zone");
   if (zone.find_first_not_of(" \t") != std::string::npos)
     {
       std::vector<double> v;
@@ -343,7 +359,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       w.friction = prm.get_double("Weak zone friction");
       try
         {
-          w.validate(dem::ContactParameters().friction);
+          w.validate(s.preparation.friction);
         }
       catch (const dem::ParameterError &e)
         {
@@ -569,6 +585,13 @@ dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparati
   return prep;
 }
 
+dem::SimulationParameters rve_simulation_parameters(const RvePreparationParameters &p)
+{
+  dem::SimulationParameters sim;
+  sim.contact.friction = p.friction;
+  return sim;
+}
+
 dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
 {
   p.validate();
@@ -577,7 +600,7 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
   vp.cell_size            = p.grain_size;
   vp.seed                 = p.seed;
   return dem::prepare_periodic_sample(dem::generate_voronoi_tessellation(vp),
-                                      dem::SimulationParameters(),
+                                      rve_simulation_parameters(p),
                                       rve_preparation_parameters(p));
 }
 

@@ -41,6 +41,8 @@ struct RvePreparationParameters
   SeedPolicy    seed_policy = SeedPolicy::shared_template;
   double        pressure = 160e3; ///< preparation pressure p0 [Pa] (the problem's initial stress)
   int           template_pool_size = 16; ///< templates of SeedPolicy::template_pool
+  /// interparticle friction μ of the RVE's contacts (MODEL.md §2; Table 3.1: 0.25)
+  double friction = 0.25;
   /// μ_prep of the compression (MODEL.md §5), in [0, μ]: lower gives a denser sample
   double preparation_friction = 0.25;
   /// DEM steps of each relaxation stage of the preparation before it fails; 0: the default
@@ -112,6 +114,9 @@ DemRveMaterial::PointSampler point_sampler(const RvePreparationParameters &p);
 /// The preparation protocol of prepare_rve_template() for `p` (the periodic route at
 /// p.pressure, relaxation tolerance unit 1 % of it, the other entries at their defaults).
 dem::PeriodicPreparationParameters rve_preparation_parameters(const RvePreparationParameters &p);
+
+/// The DEM parameters of the RVE (MODEL.md §2 defaults, Table 3.1) with the friction of `p`.
+dem::SimulationParameters rve_simulation_parameters(const RvePreparationParameters &p);
 
 /// The RVE template: Voronoi tessellation (cells × cells, ℓ, seed) prepared by
 /// dem::prepare_periodic_sample at the preparation pressure (default rotation seed).

@@ -91,7 +91,7 @@ dem::PreparedSample read_prepared_sample(const std::string &in)
 std::string template_cache_header(const RvePreparationParameters &p)
 {
   const dem::PeriodicPreparationParameters prep = rve_preparation_parameters(p);
-  const dem::SimulationParameters          sim;
+  const dem::SimulationParameters          sim  = rve_simulation_parameters(p);
   std::ostringstream                       h;
   h << std::setprecision(17);
   h << "kind dem-rve-templates\n"

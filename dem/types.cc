@@ -1,6 +1,8 @@
 #include "types.h"
 
+#include <cstdlib>
 #include <sstream>
+#include <string>
 
 namespace dem
 {
@@ -11,10 +13,21 @@ void check_range(
                   (hi_open ? value < hi : value <= hi);
   if (ok)
     return;
+  // the shortest text that reads back as the same double (0.3, not 0.29999999999999999)
+  const auto text = [](const double x) {
+    for (const int digits : {15, 17})
+      {
+        std::ostringstream s;
+        s.precision(digits);
+        s << x;
+        if (digits == 17 || std::strtod(s.str().c_str(), nullptr) == x)
+          return s.str();
+      }
+    return std::string();
+  };
   std::ostringstream msg;
-  msg.precision(17);
-  msg << "parameter '" << name << "' = " << value << " is outside the allowed range "
-      << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+  msg << "parameter '" << name << "' = " << text(value) << " is outside the allowed range "
+      << (lo_open ? "(" : "[") << text(lo) << ", " << text(hi) << (hi_open ? ")" : "]");
   throw ParameterError(msg.str());
 }
 } // namespace dem

@@ -85,7 +85,8 @@ void append_record(std::string &out, const StepRecord &r)
   for (const Voigt *v : {&r.min_det_stress, &r.min_d2w_stress, &r.min_d2w_stress_increment})
     for (unsigned int c = 0; c < 3; ++c)
       append_bytes(out, (*v)[c]);
-  append_bytes(out, static_cast<unsigned char>(r.arc_length ? 1 : 0));
+  // bit 0: an arc-length step, bit 1: accepted at the noise floor
+  append_bytes(out, static_cast<unsigned char>((r.arc_length ? 1 : 0) | (r.noise_floor ? 2 : 0)));
 }
 
 StepRecord read_record(const std::string &in, std::size_t &k)
@@ -128,7 +129,8 @@ StepRecord read_record(const std::string &in, std::size_t &k)
       read_bytes(in, k, (*v)[c]);
   unsigned char arc = 0;
   read_bytes(in, k, arc);
-  r.arc_length = arc != 0;
+  r.arc_length  = (arc & 1) != 0;
+  r.noise_floor = (arc & 2) != 0;
   return r;
 }
 

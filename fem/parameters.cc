@@ -199,6 +199,19 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
                     Integer(1, 100000),
                     "A stage in continuation fails after this many times its nominal steps.");
   prm.declare_entry(
+      "Noise floor tolerance",
+      "0",
+      Double(0., 0.1),
+      "Accept an iterate with |R_free| <= this fraction of |f_int| once Newton "
+      "makes no progress (the smallest |R| of the last 'Stagnation iterations' "
+      "iterations at least 0.9 times the smallest before them): the floor that "
+      "a law with a non-smooth response (e.g. a discrete-element RVE) puts under |R|. Such steps "
+      "are listed in summary.json (noise_floor_steps). 0: off.");
+  prm.declare_entry("Stagnation iterations",
+                    "5",
+                    Integer(2, 1000),
+                    "Window of the no-progress test of 'Noise floor tolerance'.");
+  prm.declare_entry(
       "Divergence factor",
       "1e6",
       Double(1., 1e20),
@@ -370,6 +383,17 @@ void RunParameters::parse(ParameterHandler      &prm,
   }
   settings.continuation_steps_factor = prm.get_integer("Continuation steps factor");
   settings.divergence_factor         = prm.get_double("Divergence factor");
+  settings.noise_floor_tolerance     = prm.get_double("Noise floor tolerance");
+  settings.stagnation_iterations     = prm.get_integer("Stagnation iterations");
+  if (settings.noise_floor_tolerance > 0. &&
+      settings.noise_floor_tolerance < settings.newton_tolerance)
+    {
+      std::ostringstream m;
+      m << "subsection 'Newton': entry 'Noise floor tolerance' = " << settings.noise_floor_tolerance
+        << " is outside " << settings.newton_tolerance
+        << "...0.1 (0 or at least entry 'Relative tolerance')";
+      throw std::runtime_error(m.str());
+    }
   prm.leave_subsection();
 
   prm.enter_subsection("Linear solver");

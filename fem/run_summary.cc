@@ -145,6 +145,13 @@ void write_summary_json(const std::string      &filename,
   };
   list("newton_iterations", [](const StepRecord &r) { return r.newton_iterations; });
   list("step_cuts", [](const StepRecord &r) { return r.cuts; });
+  // the steps (1-based) accepted at the noise floor (SolverSettings::noise_floor_tolerance)
+  j.key("noise_floor_steps");
+  j.begin_array();
+  for (std::size_t k = 0; k < s.steps.size(); ++k)
+    if (s.steps[k].noise_floor)
+      j.value(k + 1);
+  j.end_array();
   list("linear_iterations", [](const StepRecord &r) { return r.linear_iterations; });
   list("reaction_force_history_N_per_m", [](const StepRecord &r) { return r.reaction_force; });
   list("boundary_displacement_history_m",

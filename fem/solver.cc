@@ -585,7 +585,18 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
             << "  inelastic-pattern changes = " << changes << std::defaultfloat << '\n';
       const bool small =
           r <= settings.newton_tolerance * fref || r <= settings.newton_absolute_tolerance;
-      if (small && (it > 0 || (!any_inhomogeneity && !arc)))
+      // the noise floor (SolverSettings::noise_floor_tolerance): no progress over the window
+      bool floor = false;
+      if (!small && settings.noise_floor_tolerance > 0. &&
+          r <= settings.noise_floor_tolerance * fref &&
+          record.residual_norms.size() > settings.stagnation_iterations + 1)
+        {
+          const auto   end    = record.residual_norms.end();
+          const auto   window = end - settings.stagnation_iterations;
+          const double before = *std::min_element(record.residual_norms.begin() + 1, window);
+          floor               = *std::min_element(window, end) >= 0.9 * before;
+        }
+      if ((small && (it > 0 || (!any_inhomogeneity && !arc))) || floor)
         {
           // a law with a reduced model may replace its converged trial by its full law's
           // response at the same strain (Material::correct_converged_trial): evaluate again and
@@ -601,6 +612,7 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
           if (corrected == 0)
             {
               record.newton_iterations = it;
+              record.noise_floor       = floor;
               if (arc)
                 arc->lambda = lambda;
               return Attempt::converged;
@@ -1053,7 +1065,13 @@ RunSummary QuasiStaticSolver::Impl::run()
                            << record.cuts << " cuts, |R|/|f_int| = " << std::scientific
                            << std::setprecision(2)
                            << (fref > 0. ? record.residual_norms.back() / fref : 0.)
-                           << std::defaultfloat << "; material: "
+                           << std::defaultfloat
+                           << (record.noise_floor
+                                   ? " (at the noise floor: no progress in " +
+                                         std::to_string(settings.stagnation_iterations) +
+                                         " iterations)"
+                                   : "")
+                           << "; material: "
                            << record.n_material_passes * summary.n_quadrature_points
                            << " evaluations of " << summary.n_quadrature_points
                            << " points, slowest " << std::setprecision(3) << slowest << " s; step "

@@ -59,7 +59,15 @@ struct SolverSettings
   double           newton_tolerance          = 1e-10; ///< |R_free| / |f_int| [-]
   double           newton_absolute_tolerance = 1e-9;  ///< |R_free| [N/m]
   unsigned int     newton_max_iterations     = 25;
-  double           divergence_factor =
+  /// Acceptance at the material's noise floor (0: off). A law whose σ(Δε) is not smooth at
+  /// the scale of the Newton corrections (a DEM RVE: contacts that start or stop sliding
+  /// between two evaluations) puts a floor under |R| that no iteration removes. When the
+  /// smallest |R| of the last `stagnation_iterations` iterations is no less than 0.9 times the
+  /// smallest before them (no progress), an iterate with |R| <= this fraction of |f_int| is
+  /// accepted, and the step is marked (StepRecord::noise_floor, summary noise_floor_steps).
+  double       noise_floor_tolerance = 0.; ///< |R_free| / |f_int| [-], above newton_tolerance
+  unsigned int stagnation_iterations = 5;  ///< the window of that test [iterations]
+  double       divergence_factor =
       1e6; ///< |R| growth over the first correction that counts as divergence
   bool         line_search           = true;
   unsigned int line_search_max_steps = 5;    ///< halvings of the Newton step
@@ -101,6 +109,8 @@ struct StepRecord
   unsigned int newton_iterations = 0;  ///< corrections solved in the accepted attempt
   unsigned int cuts              = 0;  ///< rejected attempts before acceptance
   bool arc_length = false; ///< an arc-length step (continuation): λ was an unknown of the step
+  /// accepted at the noise floor (SolverSettings::noise_floor_tolerance), not at the tolerance
+  bool                noise_floor = false;
   std::vector<double> residual_norms; ///< |R_free| per iteration of the accepted attempt [N/m]
   std::vector<unsigned int> pattern_changes; ///< qps whose inelastic flag changed, per iteration
   double       reaction_force = 0.; ///< force on the reaction boundary [N/m], tension positive

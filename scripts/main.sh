@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the main job with its embedded defaults: the
 # FE x DEM plane-strain biaxial compression of examples/coupling/biaxial_band.prm (rough
-# platens, 128 quadrature points with a 100-grain DEM RVE each, 4 % axial strain; the peak
+# platens, 128 quadrature points with a 100-grain DEM RVE each, mu = 0.5, 7 % axial strain
+# through the peak into softening; the peak
 # and the band are measured when they occur: coupling/README.md, "Shear band example").
 # Results in results/fedem/: VTU/PVD fields, per-point fields (points.pvd, points.h5),
 # summary.json (peak, band angle and width), load_displacement.csv, pq_path.csv, the prepared
@@ -22,7 +23,8 @@ fi
 status=0
 build/bin/fedem run examples/coupling/biaxial_band.prm --output-directory results/fedem || status=$?
 if /usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1; then
-  /usr/bin/python3 scripts/plot_fedem.py results/fedem
+  /usr/bin/python3 scripts/plot_fedem.py results/fedem \
+    --reference examples/coupling/biaxial_band/load_displacement.csv
 else
   echo "main.sh: /usr/bin/python3 with matplotlib not found; no PNG plots (the data are complete)"
 fi

@@ -1,10 +1,13 @@
 #!/usr/bin/python3
-"""Shear-band plots of a `fedem run` biaxial result: usage plot_band.py DIR.
+"""Shear-band plots of a `fedem run` biaxial result: usage plot_band.py DIR [--reference CSV].
 
 Reads DIR/summary.json, DIR/load_displacement.csv and DIR/points.h5 (per-point fields of the
 DEM RVE material, fem/point_output.cc) and writes
   DIR/band_load_displacement.png  platen force [kN/m] (compression positive) versus platen
-                                  displacement [mm], the peak of summary.json marked;
+                                  displacement [mm], the peak of summary.json marked,
+                                  and with --reference the load_displacement.csv of a
+                                  reference run beside it (scripts/main.sh: the committed
+                                  run of examples/coupling/biaxial_band/);
   DIR/band_fields_last.png        maps (tricontour of the quadrature points, points
                                   dotted) of the shear strain accumulated since the peak
                                   (the field the band is measured in, when the run went
@@ -105,11 +108,16 @@ def plot_fields(directory, summary, xy, values, title, name):
     return name
 
 
-def plot_load_displacement(directory, summary):
-    rows = read_csv(os.path.join(directory, "load_displacement.csv"))
-    u = [-1e3 * float(r["boundary_displacement_m"]) for r in rows]
-    force = [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows]
+def plot_load_displacement(directory, summary, reference=None):
+    def curve(path):
+        rows = read_csv(path)
+        return ([-1e3 * float(r["boundary_displacement_m"]) for r in rows],
+                [-1e-3 * float(r["reaction_force_N_per_m"]) for r in rows], rows)
+    u, force, rows = curve(os.path.join(directory, "load_displacement.csv"))
     fig, ax = plt.subplots(figsize=(6, 4.2))
+    if reference:
+        ru, rforce, _ = curve(reference)
+        ax.plot(ru, rforce, "-", color="0.6", linewidth=3, label="reference run (%s)" % reference)
     ax.plot(u, force, "o-", markersize=3, label="this run")
     k = summary.get("peak_step")
     if k:
@@ -157,15 +165,24 @@ def plot_rves(directory, summary, xy, values):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    reference = None
+    if len(args) == 3 and args[1] == "--reference":
+        reference = args[2]
+        args = args[:1]
+    if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
     import h5py  # only here: plot_fedem.py imports this module without h5py
 
-    directory = sys.argv[1]
+    directory = args[0]
     with open(os.path.join(directory, "summary.json")) as f:
         summary = json.load(f)
-    wrote = [plot_load_displacement(directory, summary)]
+    if reference and not os.path.exists(reference):
+        print("plot_band.py: --reference %s not found; plotted without it" % reference,
+              file=sys.stderr)
+        reference = None
+    wrote = [plot_load_displacement(directory, summary, reference)]
     with h5py.File(os.path.join(directory, "points.h5"), "r") as h5:
         groups = sorted(g for g in h5.keys() if g.startswith("output_"))
         last = summary.get("band_output") or groups[-1]

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of a `fedem run` biaxial result: usage plot_fedem.py DIR.
+"""Plots of a `fedem run` biaxial result: usage plot_fedem.py DIR [--reference CSV] (passed on to plot_band.py).
 
 Reads DIR/load_displacement.csv and DIR/pq_path.csv (written by `fedem run`) and writes
   DIR/load_displacement.png  platen force on the specimen [kN/m] (compression positive)
@@ -137,10 +137,15 @@ def plot_rve_snapshots(directory):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    reference = []
+    if len(args) == 3 and args[1] == "--reference":
+        reference = args[1:]
+        args = args[:1]
+    if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
-    directory = sys.argv[1]
+    directory = args[0]
     plot_load_displacement(directory)
     plot_pq(directory)
     snapshots = plot_rve_snapshots(directory)
@@ -152,7 +157,7 @@ def main():
             print("plot_fedem.py: h5py not found; no band plots", file=sys.stderr)
         else:
             import plot_band
-            sys.argv = [sys.argv[0], directory]
+            sys.argv = [sys.argv[0], directory] + reference
             plot_band.main()
     print("plot_fedem.py: wrote load_displacement.png, pq_path.png"
           + "".join(", " + p for p in snapshots) + " in " + directory)

@@ -2,6 +2,7 @@
 // rejection of bad values at parse time naming entry, value and range, the refused
 // combinations, and the biaxial programme started at the material's own stress.
 #include "coupling/parameters.h"
+#include "coupling/template_cache.h"
 
 #include "fem/linear_elastic.h"
 
@@ -114,6 +115,7 @@ TEST(CouplingParameters, EveryEntryIsRead)
                                         "set Tangent method = elastic\nset Probe scheme = central\n"
                                         "set Probe size = 1e-4\n"
                                         "set Initial stress tolerance = 0.05\n"
+                                        "set Friction = 0.4\n"
                                         "set Preparation friction = 0.1\n"
                                         "set Weak zone = 0, 0.01, 0.02, 0.03\n"
                                         "set Weak zone friction = 0.05\n",
@@ -136,6 +138,12 @@ TEST(CouplingParameters, EveryEntryIsRead)
   EXPECT_EQ(s.preparation.preparation_friction, 0.1);
   EXPECT_EQ(coupling::rve_preparation_parameters(s.preparation).preparation_friction, 0.1)
       << "the preparation friction reaches the DEM preparation";
+  EXPECT_EQ(s.preparation.friction, 0.4);
+  EXPECT_EQ(coupling::rve_simulation_parameters(s.preparation).contact.friction, 0.4)
+      << "the friction reaches the RVE's contact law";
+  EXPECT_EQ(coupling::rve_simulation_parameters(setup("", 1e5).preparation).contact.friction,
+            dem::ContactParameters().friction)
+      << "the default is Table 3.1's mu";
   ASSERT_TRUE(s.weak_zone.has_value());
   EXPECT_EQ(s.weak_zone->x0, 0.);
   EXPECT_EQ(s.weak_zone->y0, 0.01);
@@ -145,6 +153,18 @@ TEST(CouplingParameters, EveryEntryIsRead)
   EXPECT_FALSE(setup("", 1e5).weak_zone.has_value()) << "no weak zone by default";
   EXPECT_EQ(setup("set Tangent method = condensed\n", 1e5).material.tangent_method,
             dem::TangentMethod::condensed);
+}
+
+// A template prepared with another μ is another template: the cache's key carries it.
+TEST(CouplingParameters, TheTemplateCacheKeyCarriesTheFriction)
+{
+  coupling::RvePreparationParameters p;
+  const std::string                  thesis = coupling::template_cache_header(p);
+  p.friction                                = 0.5;
+  const std::string rough                   = coupling::template_cache_header(p);
+  EXPECT_NE(thesis, rough);
+  expect_contains(rough, "contact ");
+  expect_contains(rough, " 0.5 ");
 }
 
 TEST(CouplingParameters, FedemSelectsThePluginWithoutPreparing)
@@ -177,6 +197,15 @@ TEST(CouplingParameters, BadValuesAreRejectedNamingEntryValueAndRange)
       {"set Tangent method = exact", "Tangent method", "exact", "probe|condensed|elastic"},
       {"set Probe scheme = backward", "Probe scheme", "backward", "forward|central"},
       {"set Preparation friction = 0.3", "Preparation friction", "0.3", "0...0.25"},
+      {"set Friction = 0", "Friction", "0", "1e-06...10"},
+      {"set Friction = 0.5\nset Preparation friction = 0.6",
+       "Preparation friction",
+       "0.6",
+       "0...0.5"},
+      {"set Weak zone = 0, 0, 0.01, 0.01\nset Weak zone friction = 0.3",
+       "Weak zone",
+       "0.3",
+       "0.25"},
   };
   for (const char *zone : {"1, 2, 3", "0, 0, 0.01, x", "0.02, 0, 0.01, 0.03"})
     {

@@ -249,3 +249,97 @@ TEST(LoadStepping, FailureNamesTheStepAndKeepsTheLastConvergedStateCheckpointed)
   EXPECT_EQ(again.steps.back().reaction_force, failed.steps.back().reaction_force);
   EXPECT_FALSE(again.ok) << again.status;
 }
+
+namespace
+{
+/// Linear elasticity plus a deterministic stress "noise" of amplitude `amplitude` that jumps
+/// at the scale of 1e-7 in strain: σ(Δε) is not smooth at the scale of Newton's corrections,
+/// as a DEM RVE's (contacts start and stop sliding), so |R| has a floor of about the noise.
+class NoisyElastic final : public Material
+{
+public:
+  explicit NoisyElastic(const double amplitude) : inner_(50e6, 0.25), amplitude_(amplitude) {}
+  std::unique_ptr<Material> clone() const override { return std::make_unique<NoisyElastic>(*this); }
+  std::string               name() const override { return "noisy elastic"; }
+  void                      set_initial_stress(const Voigt &s, const double zz) override
+  {
+    inner_.set_initial_stress(s, zz);
+  }
+  Voigt            committed_stress() const override { return inner_.committed_stress(); }
+  MaterialResponse evaluate(const Voigt &d, const TangentKind k) override
+  {
+    MaterialResponse r     = inner_.evaluate(d, k);
+    const double     phase = 1e7 * (d[0] + 2. * d[1] + 3. * d[2]);
+    for (unsigned int c = 0; c < 3; ++c)
+      {
+        const double x = phase * (c + 1.);
+        r.stress[c] += amplitude_ * (2. * (x - std::floor(x)) - 1.);
+      }
+    return r;
+  }
+  void commit() override { inner_.commit(); }
+  void rollback() override { inner_.rollback(); }
+  bool has_symmetric_tangent() const override { return true; }
+  void save_committed_state(std::string &out) const override { inner_.save_committed_state(out); }
+  void load_committed_state(const std::string &in) override { inner_.load_committed_state(in); }
+
+private:
+  LinearElastic inner_;
+  double        amplitude_;
+};
+
+RunSummary noisy_run(const double amplitude, const double floor_tolerance)
+{
+  BiaxialSetup b;
+  b.cells_x      = 2;
+  b.cells_y      = 4;
+  b.axial_strain = 2e-3;
+  b.axial_steps  = 2;
+  SolverSettings s;
+  s.degree                = 1;
+  s.linear_solver         = LinearSolverType::direct;
+  s.newton_tolerance      = 1e-7;
+  s.newton_max_iterations = 20;
+  s.minimum_step_fraction = 0.2;
+  s.noise_floor_tolerance = floor_tolerance;
+  s.verbose               = false;
+  s.progress              = false;
+  std::ostringstream log;
+  QuasiStaticSolver  solver(
+      MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<NoisyElastic>(amplitude), log);
+  return solver.run();
+}
+} // namespace
+
+// A law with a non-smooth response puts a floor under |R|: Newton without the noise-floor
+// acceptance fails at a tolerance below the floor; with it, a step whose iterations stop
+// making progress below 'Noise floor tolerance' is accepted and marked, and a smooth law
+// never is.
+TEST(NoiseFloor, AStagnatingNewtonIsAcceptedBelowTheFloorToleranceAndMarked)
+{
+  // the noise: 20 Pa against stresses of about 100 kPa (|R|/|f_int| floor of order 1e-4)
+  const RunSummary strict = noisy_run(20., 0.);
+  EXPECT_FALSE(strict.ok) << "the floor is above 1e-7: " << strict.status;
+
+  const RunSummary floor = noisy_run(20., 1e-2);
+  ASSERT_TRUE(floor.ok) << floor.status;
+  ASSERT_EQ(floor.steps.size(), 2u);
+  for (const StepRecord &r : floor.steps)
+    {
+      EXPECT_TRUE(r.noise_floor);
+      EXPECT_GT(r.newton_iterations, SolverSettings().stagnation_iterations)
+          << "accepted only after a window without progress";
+      EXPECT_LT(r.newton_iterations, 20u);
+      std::printf("step accepted at the noise floor after %u iterations, |R| = %.3g N/m\n",
+                  r.newton_iterations,
+                  r.residual_norms.back());
+    }
+
+  const RunSummary tight = noisy_run(20., 1e-6);
+  EXPECT_FALSE(tight.ok) << "a floor tolerance below the floor accepts nothing: " << tight.status;
+
+  const RunSummary smooth = noisy_run(0., 1e-2);
+  ASSERT_TRUE(smooth.ok) << smooth.status;
+  for (const StepRecord &r : smooth.steps)
+    EXPECT_FALSE(r.noise_floor) << "a smooth law converges at the tolerance";
+}
