@@ -164,17 +164,17 @@ TEST(SecantTangent, BroydenUpdateMeetsTheSecantCondition)
 
 namespace
 {
-/// Linear elasticity that fails (MaterialStatus::failed) when |σ_yy| would exceed a limit: a
-/// law that cannot go past a given load, so the run must end there.
-class StressLimited final : public Material
+/// Linear elasticity (E = 50 MPa, ν = 0.25) whose responses `Change` alters: the test laws
+/// below. Change has name() and operator()(Δε, response).
+template <class Change> class ChangedElastic final : public Material
 {
 public:
-  explicit StressLimited(const double limit) : inner_(50e6, 0.25), limit_(limit) {}
+  explicit ChangedElastic(const Change change) : inner_(50e6, 0.25), change_(change) {}
   std::unique_ptr<Material> clone() const override
   {
-    return std::make_unique<StressLimited>(*this);
+    return std::make_unique<ChangedElastic>(*this);
   }
-  std::string name() const override { return "stress-limited elastic"; }
+  std::string name() const override { return change_.name(); }
   void        set_initial_stress(const Voigt &s, const double zz) override
   {
     inner_.set_initial_stress(s, zz);
@@ -183,8 +183,7 @@ public:
   MaterialResponse evaluate(const Voigt &d, const TangentKind k) override
   {
     MaterialResponse r = inner_.evaluate(d, k);
-    if (std::abs(r.stress[1]) > limit_)
-      r.status = MaterialStatus::failed;
+    change_(d, r);
     return r;
   }
   void commit() override { inner_.commit(); }
@@ -195,8 +194,22 @@ public:
 
 private:
   LinearElastic inner_;
-  double        limit_;
+  Change        change_;
 };
+
+/// Fails (MaterialStatus::failed) when |σ_yy| would exceed a limit: a law that cannot go
+/// past a given load, so the run must end there.
+struct StressLimit
+{
+  double      limit;
+  std::string name() const { return "stress-limited elastic"; }
+  void        operator()(const Voigt &, MaterialResponse &r) const
+  {
+    if (std::abs(r.stress[1]) > limit)
+      r.status = MaterialStatus::failed;
+  }
+};
+using StressLimited = ChangedElastic<StressLimit>;
 } // namespace
 
 // A run that cannot go on ends with a message naming the step, the stage, λ and the reason,
@@ -225,8 +238,11 @@ TEST(LoadStepping, FailureNamesTheStepAndKeepsTheLastConvergedStateCheckpointed)
     s.verbose               = false;
     s.progress              = false;
     std::ostringstream log;
-    QuasiStaticSolver  solver(
-        MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<StressLimited>(3.5e6), log);
+    QuasiStaticSolver  solver(MPI_COMM_WORLD,
+                             s,
+                             make_biaxial(b),
+                             std::make_shared<StressLimited>(StressLimit{3.5e6}),
+                             log);
     return solver.run();
   };
   const RunSummary failed = run("");
@@ -252,40 +268,22 @@ TEST(LoadStepping, FailureNamesTheStepAndKeepsTheLastConvergedStateCheckpointed)
 
 namespace
 {
-/// Linear elasticity plus a deterministic stress "noise" of amplitude `amplitude` that jumps
-/// at the scale of 1e-7 in strain: σ(Δε) is not smooth at the scale of Newton's corrections,
-/// as a DEM RVE's (contacts start and stop sliding), so |R| has a floor of about the noise.
-class NoisyElastic final : public Material
+/// A deterministic stress "noise" of amplitude `amplitude` that jumps at the scale of 1e-7 in
+/// strain: σ(Δε) is not smooth at the scale of Newton's corrections, as a DEM RVE's (contacts
+/// start and stop sliding), so |R| has a floor of about the noise.
+struct JumpNoise
 {
-public:
-  explicit NoisyElastic(const double amplitude) : inner_(50e6, 0.25), amplitude_(amplitude) {}
-  std::unique_ptr<Material> clone() const override { return std::make_unique<NoisyElastic>(*this); }
-  std::string               name() const override { return "noisy elastic"; }
-  void                      set_initial_stress(const Voigt &s, const double zz) override
+  double      amplitude;
+  std::string name() const { return "noisy elastic"; }
+  void        operator()(const Voigt &d, MaterialResponse &r) const
   {
-    inner_.set_initial_stress(s, zz);
-  }
-  Voigt            committed_stress() const override { return inner_.committed_stress(); }
-  MaterialResponse evaluate(const Voigt &d, const TangentKind k) override
-  {
-    MaterialResponse r     = inner_.evaluate(d, k);
-    const double     phase = 1e7 * (d[0] + 2. * d[1] + 3. * d[2]);
+    const double phase = 1e7 * (d[0] + 2. * d[1] + 3. * d[2]);
     for (unsigned int c = 0; c < 3; ++c)
       {
         const double x = phase * (c + 1.);
-        r.stress[c] += amplitude_ * (2. * (x - std::floor(x)) - 1.);
+        r.stress[c] += amplitude * (2. * (x - std::floor(x)) - 1.);
       }
-    return r;
   }
-  void commit() override { inner_.commit(); }
-  void rollback() override { inner_.rollback(); }
-  bool has_symmetric_tangent() const override { return true; }
-  void save_committed_state(std::string &out) const override { inner_.save_committed_state(out); }
-  void load_committed_state(const std::string &in) override { inner_.load_committed_state(in); }
-
-private:
-  LinearElastic inner_;
-  double        amplitude_;
 };
 
 RunSummary noisy_run(const double amplitude, const double floor_tolerance)
@@ -305,8 +303,11 @@ RunSummary noisy_run(const double amplitude, const double floor_tolerance)
   s.verbose               = false;
   s.progress              = false;
   std::ostringstream log;
-  QuasiStaticSolver  solver(
-      MPI_COMM_WORLD, s, make_biaxial(b), std::make_shared<NoisyElastic>(amplitude), log);
+  QuasiStaticSolver  solver(MPI_COMM_WORLD,
+                           s,
+                           make_biaxial(b),
+                           std::make_shared<ChangedElastic<JumpNoise>>(JumpNoise{amplitude}),
+                           log);
   return solver.run();
 }
 } // namespace
