@@ -228,6 +228,7 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
     << "n_cells " << tria.n_global_active_cells() << '\n'
     << "n_dofs " << dof_handler.n_dofs() << '\n'
     << "degree " << settings.degree << '\n'
+    << (settings.mean_dilatation ? "volumetric_strain mean dilatation\n" : "")
     << "n_quadrature_points " << Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm)
     << '\n'
     << "n_stages " << programme.stages.size() << '\n'

@@ -71,6 +71,14 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
 
   prm.enter_subsection("Finite element");
   prm.declare_entry("Degree", "2", Integer(1, 2), "Polynomial degree of FE_Q (1 or 2).");
+  prm.declare_entry("Volumetric strain",
+                    "full",
+                    Selection("full|mean dilatation"),
+                    "full: each quadrature point's strain is the displacement's symmetric "
+                    "gradient; mean dilatation (B-bar): the points of a cell share the cell's "
+                    "mean volumetric strain, which removes the volumetric locking and the "
+                    "pressure mode of Q1 under incompressible or dilatant flow "
+                    "(fem/README.md, \"Volumetric strain\").");
   prm.leave_subsection();
 
   prm.enter_subsection("Material");
@@ -335,7 +343,8 @@ void RunParameters::parse(ParameterHandler      &prm,
   prm.leave_subsection();
 
   prm.enter_subsection("Finite element");
-  settings.degree = prm.get_integer("Degree");
+  settings.degree          = prm.get_integer("Degree");
+  settings.mean_dilatation = prm.get("Volumetric strain") == "mean dilatation";
   prm.leave_subsection();
 
   prm.enter_subsection("Material");

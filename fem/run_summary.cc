@@ -131,6 +131,7 @@ void write_summary_json(const std::string      &filename,
   j.field("status", s.status);
   j.field("material", material_name);
   j.field("degree", degree);
+  j.field("volumetric_strain", s.mean_dilatation ? "mean dilatation" : "full");
   j.field("n_ranks", n_ranks);
   j.field("n_dofs", s.n_dofs);
   j.field("n_cells", s.n_cells);

@@ -95,6 +95,50 @@ Voigt shape_strain(const unsigned int c, const Tensor<1, 2> &g)
   return c == 0 ? Voigt{{g[0], 0., g[1]}} : Voigt{{0., g[1], g[0]}};
 }
 
+/// The cell mean Σ θ_q JxW_q / Σ JxW_q of the values `theta` at the points of the cell of
+/// `fe_values` (a volumetric strain θ = ε_xx + ε_yy) [-].
+double cell_mean_dilatation(const std::vector<double> &theta, const FEValues<2> &fe_values)
+{
+  double sum = 0., area = 0.;
+  for (unsigned int q = 0; q < theta.size(); ++q)
+    {
+      sum += theta[q] * fe_values.JxW(q);
+      area += fe_values.JxW(q);
+    }
+  return sum / area;
+}
+
+/// The strain rows B_i(q) of the shape functions of the cell of `fe_values` (b[q][i], Voigt):
+/// the symmetric gradient, or with `mean_dilatation` B̄_i(q) = B_i(q) + ½ (b̄_i − b_i(q)) [1 1 0],
+/// b_i(q) = ∂N_i/∂x_c the divergence of shape function i (component c) at q and b̄_i its cell
+/// mean (fem/README.md, "Volumetric strain"; Hughes 1980, in the in-plane split).
+void strain_rows(const FEValues<2>               &fe_values,
+                 const std::vector<unsigned int> &comp,
+                 const bool                       mean_dilatation,
+                 std::vector<std::vector<Voigt>> &b)
+{
+  const unsigned int nq = fe_values.n_quadrature_points, n = comp.size();
+  b.resize(nq, std::vector<Voigt>(n));
+  for (unsigned int q = 0; q < nq; ++q)
+    for (unsigned int i = 0; i < n; ++i)
+      b[q][i] = shape_strain(comp[i], fe_values.shape_grad(i, q));
+  if (!mean_dilatation)
+    return;
+  std::vector<double> div(nq);
+  for (unsigned int i = 0; i < n; ++i)
+    {
+      for (unsigned int q = 0; q < nq; ++q)
+        div[q] = b[q][i][0] + b[q][i][1];
+      const double mean = cell_mean_dilatation(div, fe_values);
+      for (unsigned int q = 0; q < nq; ++q)
+        {
+          const double c = 0.5 * (mean - div[q]);
+          b[q][i][0] += c;
+          b[q][i][1] += c;
+        }
+    }
+}
+
 } // namespace
 
 QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
@@ -374,7 +418,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
   FullMatrix<double> cell_matrix(n, n);
   Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n), cell_load(n);
   std::vector<types::global_dof_index> dofs(n);
-  std::vector<Voigt>                   b(n);
+  std::vector<std::vector<Voigt>>      rows;
   std::vector<unsigned int>            comp(n);
   for (unsigned int i = 0; i < n; ++i)
     comp[i] = fe.system_to_component_index(i).first;
@@ -383,6 +427,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
   for (const auto &cell : cells)
     {
       fe_values.reinit(cell);
+      strain_rows(fe_values, comp, settings.mean_dilatation, rows);
       cell_matrix   = 0.;
       cell_internal = 0.;
       cell_body     = 0.;
@@ -390,17 +435,16 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
       Vector<double> cell_traction(n);
       for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
         {
-          const MaterialResponse &r   = qps[k]->response;
-          const double            jxw = fe_values.JxW(q);
-          for (unsigned int i = 0; i < n; ++i)
-            b[i] = shape_strain(comp[i], fe_values.shape_grad(i, q));
-          const Tensor<1, 2> bf = stage.body_force
-                                      ? stage.body_force(fe_values.quadrature_point(q), lambda)
-                                      : Tensor<1, 2>();
-          const Tensor<1, 2> dbf =
+          const MaterialResponse   &r   = qps[k]->response;
+          const double              jxw = fe_values.JxW(q);
+          const std::vector<Voigt> &b   = rows[q];
+          const Tensor<1, 2>        bf  = stage.body_force
+                                              ? stage.body_force(fe_values.quadrature_point(q), lambda)
+                                              : Tensor<1, 2>();
+          const Tensor<1, 2>        dbf =
               unit && stage.body_force
-                  ? stage.body_force(fe_values.quadrature_point(q), lambda + 1.) - bf
-                  : Tensor<1, 2>();
+                         ? stage.body_force(fe_values.quadrature_point(q), lambda + 1.) - bf
+                         : Tensor<1, 2>();
           for (unsigned int i = 0; i < n; ++i)
             {
               cell_internal(i) += (b[i] * r.stress) * jxw;
@@ -706,9 +750,10 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
 std::vector<Voigt>
 QuasiStaticSolver::Impl::strain_field(const TrilinosWrappers::MPI::Vector &ghosted) const
 {
-  FEValues<2>                        fe_values(fe, quadrature, update_gradients);
-  const FEValuesExtractors::Vector   u(0);
+  FEValues<2>                      fe_values(fe, quadrature, update_gradients | update_JxW_values);
+  const FEValuesExtractors::Vector u(0);
   std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
+  std::vector<double>                theta(quadrature.size());
   std::vector<Voigt>                 field;
   field.reserve(qps.size());
   for (const auto &cell : cells)
@@ -716,7 +761,14 @@ QuasiStaticSolver::Impl::strain_field(const TrilinosWrappers::MPI::Vector &ghost
       fe_values.reinit(cell);
       fe_values[u].get_function_symmetric_gradients(ghosted, eps);
       for (unsigned int q = 0; q < quadrature.size(); ++q)
-        field.push_back(Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}});
+        theta[q] = eps[q][0][0] + eps[q][1][1];
+      // B̄ u: ε + ½ (θ̄ − θ) I (strain_rows)
+      const double mean = settings.mean_dilatation ? cell_mean_dilatation(theta, fe_values) : 0.;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+        {
+          const double c = settings.mean_dilatation ? 0.5 * (mean - theta[q]) : 0.;
+          field.push_back(Voigt{{eps[q][0][0] + c, eps[q][1][1] + c, 2. * eps[q][0][1]}});
+        }
     }
   return field;
 }
@@ -883,13 +935,14 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.n_dofs              = dof_handler.n_dofs();
   summary.n_cells             = tria.n_global_active_cells();
   summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
+  summary.mean_dilatation     = settings.mean_dilatation;
   summary.newton_tolerance    = settings.newton_tolerance;
   summary.newton_absolute_tolerance = settings.newton_absolute_tolerance;
   summary.continuation              = settings.continuation;
   pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
-        << " dofs, Q" << settings.degree << ", material " << prototype->name() << ", "
-        << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << n_material_threads
-        << " material thread(s)\n";
+        << " dofs, Q" << settings.degree << (settings.mean_dilatation ? " mean dilatation" : "")
+        << ", material " << prototype->name() << ", " << Utilities::MPI::n_mpi_processes(comm)
+        << " rank(s), " << n_material_threads << " material thread(s)\n";
 
   std::vector<unsigned int> steps_per_stage;
   for (const Stage &stage : programme.stages)

@@ -42,8 +42,14 @@ std::string continuation_name(Continuation c);
 /// Numerical controls of QuasiStaticSolver.
 struct SolverSettings
 {
-  unsigned int degree  = 2; ///< FE_Q degree (1 or 2)
-  TangentKind  tangent = TangentKind::consistent;
+  unsigned int degree = 2; ///< FE_Q degree (1 or 2)
+  /// Mean dilatation (B̄, fem/README.md "Volumetric strain"): the points of a cell see the
+  /// cell's mean volumetric strain θ̄ = ⟨ε_xx + ε_yy⟩ in place of their own, ε̄ = ε + ½ (θ̄ − θ) I
+  /// (the in-plane deviatoric strain unchanged, ε_zz = 0 kept). Removes the volumetric locking
+  /// and the pressure mode of fully integrated elements under an incompressible or dilatant
+  /// flow; false: the strain of the displacement gradient.
+  bool        mean_dilatation = false;
+  TangentKind tangent         = TangentKind::consistent;
   /// Tangent = secant (fem/README.md, "Secant tangent"): each point's stiffness starts from
   /// the law's `tangent` at its first evaluation, is then updated after every evaluation by
   /// Broyden's rank-one secant condition C (Δε − Δε') = σ − σ' on the point's last two
@@ -159,6 +165,7 @@ struct RunSummary
   bool                    ok = false;
   std::string             status; ///< "ok" or the reason of the failure
   unsigned int            n_dofs = 0, n_cells = 0, n_quadrature_points = 0;
+  bool                    mean_dilatation = false; ///< SolverSettings::mean_dilatation
   std::vector<StepRecord> steps;
   double                  wall_time                   = 0.; ///< [s]
   double                  solution_l2_norm            = 0.; ///< |u| of the dof vector [m]

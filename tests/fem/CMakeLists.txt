@@ -17,6 +17,7 @@ set_tests_properties(fem_test_checkpoint_file PROPERTIES ENVIRONMENT "HDF5_USE_F
 
 fedem_add_test(NAME fem_test_discretisation
                SOURCES mpi_environment.cc test_patch.cc test_convergence.cc test_parameters.cc
+                       test_volumetric_strain.cc
                LIBS fem LABELS unit TIMEOUT 120)
 
 fedem_add_test(NAME fem_test_newton

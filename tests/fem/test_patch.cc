@@ -59,10 +59,13 @@ class PatchTest : public ::testing::TestWithParam<unsigned int>
 {
 };
 
-TEST_P(PatchTest, LinearFieldIsExactOnDistortedMesh)
+namespace
+{
+void expect_patch_exact(const unsigned int degree, const bool mean_dilatation)
 {
   SolverSettings s;
-  s.degree             = GetParam();
+  s.degree             = degree;
+  s.mean_dilatation    = mean_dilatation;
   s.verbose            = false;
   s.linear_solver      = LinearSolverType::direct;
   const double       E = 100e6, nu = 0.3;
@@ -77,6 +80,18 @@ TEST_P(PatchTest, LinearFieldIsExactOnDistortedMesh)
   const Voigt sigma = plane_strain_stiffness(E, nu) * eps;
   EXPECT_LT(solver.max_stress_error(sigma), 1e-9 * sigma.norm())
       << "constant stress of Q" << s.degree;
+}
+} // namespace
+
+TEST_P(PatchTest, LinearFieldIsExactOnDistortedMesh)
+{
+  expect_patch_exact(GetParam(), false);
+}
+
+// A uniform strain has θ̄ = θ at every point: the mean-dilatation element passes the patch test.
+TEST_P(PatchTest, LinearFieldIsExactWithMeanDilatation)
+{
+  expect_patch_exact(GetParam(), true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, PatchTest, ::testing::Values(1u, 2u));

@@ -8,6 +8,7 @@
 #include "linear_elastic.h"
 #include "load_programme.h"
 #include "response_table.h"
+#include "restart_refused.h"
 #include "sheared_block.h"
 #include "solver.h"
 
@@ -181,7 +182,7 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
       ResponseTable::read(FEM_EXAMPLES_DIR "/elastoplastic_table.csv"));
   const std::string dir =
       "fem_checkpoint_np" + std::to_string(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
-  auto run = [&](const unsigned int stop, const std::string &restart) {
+  auto run = [&](const unsigned int stop, const std::string &restart, const bool bbar = false) {
     BiaxialSetup b;
     b.cells_x       = 4;
     b.cells_y       = 8;
@@ -190,6 +191,7 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
     b.axial_steps   = 4;
     SolverSettings s;
     s.degree              = 2;
+    s.mean_dilatation     = bbar;
     s.verbose             = false;
     s.progress            = false;
     s.output_directory    = dir;
@@ -205,6 +207,17 @@ TEST(Checkpoint, RestartBitIdenticalOnTheSameRanks)
   const auto full    = run(0, "");
   const auto stopped = run(3, "");
   ASSERT_EQ(stopped.first.status, "stopped after step 3");
+  // a checkpoint of the full volumetric strain refuses a mean-dilatation restart, by name
+  try
+    {
+      run(0, dir + "/checkpoint.h5", true);
+      ADD_FAILURE() << "a mean-dilatation run restarted from a full-strain checkpoint";
+    }
+  catch (const fem::RestartRefused &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("volumetric_strain mean dilatation"), std::string::npos)
+          << e.what();
+    }
   const auto resumed = run(0, dir + "/checkpoint.h5");
   ASSERT_TRUE(full.first.ok && resumed.first.ok)
       << full.first.status << " / " << resumed.first.status;
