@@ -229,6 +229,9 @@ std::string QuasiStaticSolver::Impl::checkpoint_header() const
     << "n_dofs " << dof_handler.n_dofs() << '\n'
     << "degree " << settings.degree << '\n'
     << (settings.mean_dilatation ? "volumetric_strain mean dilatation\n" : "")
+    << (settings.one_point_per_cell ? "one material point per cell, hourglass shear modulus " +
+                                          std::to_string(settings.hourglass_shear_modulus) + "\n"
+                                    : std::string())
     << "n_quadrature_points " << Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm)
     << '\n'
     << "n_stages " << programme.stages.size() << '\n'

@@ -79,6 +79,19 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
                     "mean volumetric strain, which removes the volumetric locking and the "
                     "pressure mode of Q1 under incompressible or dilatant flow "
                     "(fem/README.md, \"Volumetric strain\").");
+  prm.declare_entry("Material points",
+                    "gauss",
+                    Selection("gauss|one per cell"),
+                    "gauss: the law is evaluated at the (degree + 1)^2 Gauss points of a cell; "
+                    "one per cell (Q1 only): once per cell, at the cell's mean strain, with an "
+                    "elastic hourglass stabilisation of shear modulus 'Hourglass shear "
+                    "modulus' (fem/README.md, \"One material point per cell\"): a quarter of "
+                    "the material points of the same mesh.");
+  prm.declare_entry("Hourglass shear modulus",
+                    "0",
+                    Double(0, 1e13),
+                    "G_hg [Pa] of the deviatoric stabilisation of 'Material points' = one per "
+                    "cell; > 0 there (a few per cent of the material's shear modulus).");
   prm.leave_subsection();
 
   prm.enter_subsection("Material");
@@ -343,8 +356,22 @@ void RunParameters::parse(ParameterHandler      &prm,
   prm.leave_subsection();
 
   prm.enter_subsection("Finite element");
-  settings.degree          = prm.get_integer("Degree");
-  settings.mean_dilatation = prm.get("Volumetric strain") == "mean dilatation";
+  settings.degree                  = prm.get_integer("Degree");
+  settings.mean_dilatation         = prm.get("Volumetric strain") == "mean dilatation";
+  settings.one_point_per_cell      = prm.get("Material points") == "one per cell";
+  settings.hourglass_shear_modulus = prm.get_double("Hourglass shear modulus");
+  if (settings.one_point_per_cell && settings.degree != 1)
+    throw std::runtime_error("subsection 'Finite element': entry 'Material points' = one per "
+                             "cell needs entry 'Degree' = 1, not " +
+                             std::to_string(settings.degree));
+  if (settings.one_point_per_cell && !(settings.hourglass_shear_modulus > 0.))
+    {
+      std::ostringstream m;
+      m << "subsection 'Finite element': entry 'Hourglass shear modulus' = "
+        << settings.hourglass_shear_modulus
+        << " is outside (0, 1e13] Pa, which 'Material points' = one per cell needs";
+      throw std::runtime_error(m.str());
+    }
   prm.leave_subsection();
 
   prm.enter_subsection("Material");

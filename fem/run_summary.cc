@@ -132,6 +132,7 @@ void write_summary_json(const std::string      &filename,
   j.field("material", material_name);
   j.field("degree", degree);
   j.field("volumetric_strain", s.mean_dilatation ? "mean dilatation" : "full");
+  j.field("material_points_per_cell", s.one_point_per_cell ? "one" : "gauss");
   j.field("n_ranks", n_ranks);
   j.field("n_dofs", s.n_dofs);
   j.field("n_cells", s.n_cells);

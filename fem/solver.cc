@@ -139,6 +139,34 @@ void strain_rows(const FEValues<2>               &fe_values,
     }
 }
 
+/// The cell means B̄_i = (1/A) Σ_q B_i(q) JxW_q of the strain rows `b` (b[q][i]) of the cell
+/// of `fe_values`: the rows of the cell's mean strain.
+std::vector<Voigt> mean_rows(const std::vector<std::vector<Voigt>> &b, const FEValues<2> &fe_values)
+{
+  std::vector<Voigt> mean(b[0].size(), Voigt());
+  double             area = 0.;
+  for (unsigned int q = 0; q < b.size(); ++q)
+    {
+      area += fe_values.JxW(q);
+      for (unsigned int i = 0; i < mean.size(); ++i)
+        mean[i] += fe_values.JxW(q) * b[q][i];
+    }
+  for (Voigt &m : mean)
+    m /= area;
+  return mean;
+}
+
+/// The hourglass stabilisation's stiffness: in-plane deviatoric, shear modulus g (Voigt,
+/// engineering shear): σ = g (ε_xx − ε_yy, ε_yy − ε_xx, γ); zero on a volumetric strain.
+VoigtMatrix hourglass_stiffness(const double g)
+{
+  VoigtMatrix c;
+  c[0][0] = c[1][1] = g;
+  c[0][1] = c[1][0] = -g;
+  c[2][2]           = g;
+  return c;
+}
+
 } // namespace
 
 QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
@@ -151,9 +179,17 @@ QuasiStaticSolver::Impl::Impl(MPI_Comm                        comm_,
       progress_out(log, Utilities::MPI::this_mpi_process(comm_) == 0 && settings_.progress),
       rank(Utilities::MPI::this_mpi_process(comm_)),
       n_material_threads(material_threads(settings_.threads)), tria(comm_),
-      fe(FE_Q<2>(settings_.degree), 2), quadrature(settings_.degree + 1),
-      face_quadrature(settings_.degree + 1)
+      fe(FE_Q<2>(settings_.degree), 2),
+      quadrature(settings_.one_point_per_cell ? 1 : settings_.degree + 1),
+      integration(settings_.degree + 1), face_quadrature(settings_.degree + 1)
 {
+  if (settings.one_point_per_cell && settings.degree != 1)
+    throw std::invalid_argument("one material point per cell needs degree 1 (Q1), not " +
+                                std::to_string(settings.degree));
+  if (settings.one_point_per_cell && !(settings.hourglass_shear_modulus > 0.))
+    throw std::invalid_argument(
+        "one material point per cell needs a hourglass shear modulus > 0 Pa, not " +
+        std::to_string(settings.hourglass_shear_modulus));
   // choice: deal.II runs single-threaded. With more than one thread its FEValues skip the
   // cell-similarity shortcut (shape gradients of a translated cell copied from the previous
   // cell), which changes the last bits of the assembly with the thread count. The material
@@ -409,7 +445,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
   body_force     = 0.;
 
   FEValues<2>     fe_values(fe,
-                        quadrature,
+                        integration,
                         update_values | update_gradients | update_quadrature_points |
                             update_JxW_values);
   FEFaceValues<2> fe_face(
@@ -419,32 +455,62 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
   Vector<double>     cell_rhs(n), cell_internal(n), cell_body(n), cell_residual(n), cell_load(n);
   std::vector<types::global_dof_index> dofs(n);
   std::vector<std::vector<Voigt>>      rows;
+  std::vector<Voigt>                   mean, d(n);
   std::vector<unsigned int>            comp(n);
   for (unsigned int i = 0; i < n; ++i)
     comp[i] = fe.system_to_component_index(i).first;
+  const bool        one_point = settings.one_point_per_cell;
+  const VoigtMatrix c_hg      = hourglass_stiffness(settings.hourglass_shear_modulus);
+  Vector<double>    u_cell(n), du_cell(n);
 
   std::size_t k = 0;
   for (const auto &cell : cells)
     {
       fe_values.reinit(cell);
       strain_rows(fe_values, comp, settings.mean_dilatation, rows);
+      if (one_point) // the stabilisation acts on the total displacement of the cell
+        {
+          mean = mean_rows(rows, fe_values);
+          cell->get_dof_values(solution_ghosted, u_cell);
+          cell->get_dof_values(du_ghosted, du_cell);
+          u_cell += du_cell;
+        }
       cell_matrix   = 0.;
       cell_internal = 0.;
       cell_body     = 0.;
       cell_load = 0.; // ∂f_ext/∂λ: the loads at λ + 1 minus those at λ (loads affine in λ)
       Vector<double> cell_traction(n);
-      for (unsigned int q = 0; q < quadrature.size(); ++q, ++k)
+      for (unsigned int q = 0; q < integration.size(); ++q)
         {
-          const MaterialResponse   &r   = qps[k]->response;
+          const MaterialResponse   &r   = qps[one_point ? k : k + q]->response;
           const double              jxw = fe_values.JxW(q);
-          const std::vector<Voigt> &b   = rows[q];
-          const Tensor<1, 2>        bf  = stage.body_force
-                                              ? stage.body_force(fe_values.quadrature_point(q), lambda)
-                                              : Tensor<1, 2>();
-          const Tensor<1, 2>        dbf =
+          const std::vector<Voigt> &b   = one_point ? mean : rows[q];
+          if (one_point) // ∫ (B − B̄)ᵀ C_hg (B − B̄) dA, zero on a linear field
+            {
+              Voigt eps_hg;
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  d[i] = rows[q][i] - mean[i];
+                  eps_hg += u_cell(i) * d[i];
+                }
+              const Voigt sigma_hg = c_hg * eps_hg;
+              for (unsigned int i = 0; i < n; ++i)
+                cell_internal(i) += (d[i] * sigma_hg) * jxw;
+              if (with_matrix)
+                for (unsigned int j = 0; j < n; ++j)
+                  {
+                    const Voigt cd = c_hg * d[j];
+                    for (unsigned int i = 0; i < n; ++i)
+                      cell_matrix(i, j) += (d[i] * cd) * jxw;
+                  }
+            }
+          const Tensor<1, 2> bf = stage.body_force
+                                      ? stage.body_force(fe_values.quadrature_point(q), lambda)
+                                      : Tensor<1, 2>();
+          const Tensor<1, 2> dbf =
               unit && stage.body_force
-                         ? stage.body_force(fe_values.quadrature_point(q), lambda + 1.) - bf
-                         : Tensor<1, 2>();
+                  ? stage.body_force(fe_values.quadrature_point(q), lambda + 1.) - bf
+                  : Tensor<1, 2>();
           for (unsigned int i = 0; i < n; ++i)
             {
               cell_internal(i) += (b[i] * r.stress) * jxw;
@@ -459,6 +525,7 @@ void QuasiStaticSolver::Impl::assemble(const bool                       with_mat
                   cell_matrix(i, j) += (b[i] * cb) * jxw;
               }
         }
+      k += quadrature.size();
       for (const auto f : cell->face_indices())
         if (cell->face(f)->at_boundary())
           for (const TractionCondition &t : stage.tractions)
@@ -750,21 +817,33 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
 std::vector<Voigt>
 QuasiStaticSolver::Impl::strain_field(const TrilinosWrappers::MPI::Vector &ghosted) const
 {
-  FEValues<2>                      fe_values(fe, quadrature, update_gradients | update_JxW_values);
+  FEValues<2>                      fe_values(fe, integration, update_gradients | update_JxW_values);
   const FEValuesExtractors::Vector u(0);
-  std::vector<SymmetricTensor<2, 2>> eps(quadrature.size());
-  std::vector<double>                theta(quadrature.size());
+  std::vector<SymmetricTensor<2, 2>> eps(integration.size());
+  std::vector<double>                theta(integration.size());
   std::vector<Voigt>                 field;
   field.reserve(qps.size());
   for (const auto &cell : cells)
     {
       fe_values.reinit(cell);
       fe_values[u].get_function_symmetric_gradients(ghosted, eps);
-      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      for (unsigned int q = 0; q < integration.size(); ++q)
         theta[q] = eps[q][0][0] + eps[q][1][1];
+      if (settings.one_point_per_cell) // B̄ u of mean_rows: the cell's mean strain
+        {
+          Voigt  sum;
+          double area = 0.;
+          for (unsigned int q = 0; q < integration.size(); ++q)
+            {
+              sum += fe_values.JxW(q) * Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
+              area += fe_values.JxW(q);
+            }
+          field.push_back(sum / area);
+          continue;
+        }
       // B̄ u: ε + ½ (θ̄ − θ) I (strain_rows)
       const double mean = settings.mean_dilatation ? cell_mean_dilatation(theta, fe_values) : 0.;
-      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      for (unsigned int q = 0; q < integration.size(); ++q)
         {
           const double c = settings.mean_dilatation ? 0.5 * (mean - theta[q]) : 0.;
           field.push_back(Voigt{{eps[q][0][0] + c, eps[q][1][1] + c, 2. * eps[q][0][1]}});
@@ -936,13 +1015,15 @@ RunSummary QuasiStaticSolver::Impl::run()
   summary.n_cells             = tria.n_global_active_cells();
   summary.n_quadrature_points = Utilities::MPI::sum(static_cast<unsigned int>(qps.size()), comm);
   summary.mean_dilatation     = settings.mean_dilatation;
+  summary.one_point_per_cell  = settings.one_point_per_cell;
   summary.newton_tolerance    = settings.newton_tolerance;
   summary.newton_absolute_tolerance = settings.newton_absolute_tolerance;
   summary.continuation              = settings.continuation;
   pcout << "fem: " << programme.name << ", " << summary.n_cells << " cells, " << summary.n_dofs
         << " dofs, Q" << settings.degree << (settings.mean_dilatation ? " mean dilatation" : "")
-        << ", material " << prototype->name() << ", " << Utilities::MPI::n_mpi_processes(comm)
-        << " rank(s), " << n_material_threads << " material thread(s)\n";
+        << (settings.one_point_per_cell ? ", one material point per cell" : "") << ", material "
+        << prototype->name() << ", " << Utilities::MPI::n_mpi_processes(comm) << " rank(s), "
+        << n_material_threads << " material thread(s)\n";
 
   std::vector<unsigned int> steps_per_stage;
   for (const Stage &stage : programme.stages)

@@ -48,8 +48,15 @@ struct SolverSettings
   /// (the in-plane deviatoric strain unchanged, ε_zz = 0 kept). Removes the volumetric locking
   /// and the pressure mode of fully integrated elements under an incompressible or dilatant
   /// flow; false: the strain of the displacement gradient.
-  bool        mean_dilatation = false;
-  TangentKind tangent         = TangentKind::consistent;
+  bool mean_dilatation = false;
+  /// One material point per cell (fem/README.md "One material point per cell"): the law is
+  /// evaluated once per cell, at the cell's mean strain ε̄ = (1/A) ∫ ε dA, and its stress acts
+  /// through the mean strain rows B̄ = (1/A) ∫ B dA; the hourglass modes that this leaves
+  /// without stiffness are held by an elastic, deviatoric stabilisation of shear modulus
+  /// `hourglass_shear_modulus` on ε − ε̄ (zero on linear fields). Degree 1 only.
+  bool        one_point_per_cell      = false;
+  double      hourglass_shear_modulus = 0.; ///< G_hg of that stabilisation [Pa], > 0 when used
+  TangentKind tangent                 = TangentKind::consistent;
   /// Tangent = secant (fem/README.md, "Secant tangent"): each point's stiffness starts from
   /// the law's `tangent` at its first evaluation, is then updated after every evaluation by
   /// Broyden's rank-one secant condition C (Δε − Δε') = σ − σ' on the point's last two
@@ -165,7 +172,8 @@ struct RunSummary
   bool                    ok = false;
   std::string             status; ///< "ok" or the reason of the failure
   unsigned int            n_dofs = 0, n_cells = 0, n_quadrature_points = 0;
-  bool                    mean_dilatation = false; ///< SolverSettings::mean_dilatation
+  bool                    mean_dilatation    = false; ///< SolverSettings::mean_dilatation
+  bool                    one_point_per_cell = false; ///< SolverSettings::one_point_per_cell
   std::vector<StepRecord> steps;
   double                  wall_time                   = 0.; ///< [s]
   double                  solution_l2_norm            = 0.; ///< |u| of the dof vector [m]

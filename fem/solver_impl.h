@@ -82,7 +82,8 @@ public:
 
   parallel::distributed::Triangulation<2> tria;
   FESystem<2>                             fe;
-  QGauss<2>                               quadrature;
+  QGauss<2>                               quadrature;  ///< the material points of a cell
+  QGauss<2>                               integration; ///< the rule of the cell integrals
   QGauss<1>                               face_quadrature;
   DoFHandler<2>                           dof_handler;
   IndexSet                                owned, relevant;

@@ -55,7 +55,9 @@ foreach(case
     "bad_youngs_modulus|Young's modulus"
     "bad_degree|Degree"
     "bad_footing_width|Footing width"
-    "bad_table|no_such_table.csv")
+    "bad_table|no_such_table.csv"
+    "bad_hourglass_modulus|Hourglass shear modulus"
+    "bad_one_point_degree|Degree")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 file)
   list(GET parts 1 expect)

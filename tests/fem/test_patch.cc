@@ -61,13 +61,17 @@ class PatchTest : public ::testing::TestWithParam<unsigned int>
 
 namespace
 {
-void expect_patch_exact(const unsigned int degree, const bool mean_dilatation)
+void expect_patch_exact(const unsigned int degree,
+                        const bool         mean_dilatation,
+                        const bool         one_point = false)
 {
   SolverSettings s;
-  s.degree             = degree;
-  s.mean_dilatation    = mean_dilatation;
-  s.verbose            = false;
-  s.linear_solver      = LinearSolverType::direct;
+  s.degree                  = degree;
+  s.mean_dilatation         = mean_dilatation;
+  s.one_point_per_cell      = one_point;
+  s.hourglass_shear_modulus = one_point ? 1e6 : 0.;
+  s.verbose                 = false;
+  s.linear_solver           = LinearSolverType::direct;
   const double       E = 100e6, nu = 0.3;
   std::ostringstream log;
   QuasiStaticSolver  solver(
@@ -92,6 +96,13 @@ TEST_P(PatchTest, LinearFieldIsExactOnDistortedMesh)
 TEST_P(PatchTest, LinearFieldIsExactWithMeanDilatation)
 {
   expect_patch_exact(GetParam(), true);
+}
+
+// One material point per cell: the cell's mean strain of a linear field is its strain, and
+// the hourglass stabilisation is zero on it (Q1 only).
+TEST(PatchTestOnePoint, LinearFieldIsExactWithOnePointPerCell)
+{
+  expect_patch_exact(1, false, true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, PatchTest, ::testing::Values(1u, 2u));

@@ -1,6 +1,7 @@
-// Volumetric strain (fem/README.md, "Volumetric strain"): the mean-dilatation (B-bar)
-// element against Lamé's thick cylinder under internal pressure, whose in-plane mean stress
-// is uniform, and the patch test it must still pass.
+// Volumetric strain (fem/README.md, "Volumetric strain", "One material point per cell"): the
+// mean-dilatation (B-bar) element and the one-point element with hourglass stabilisation
+// against Lamé's thick cylinder under internal pressure, whose in-plane mean stress is
+// uniform (the patch tests of both are in test_patch.cc).
 #include "linear_elastic.h"
 #include "load_programme.h"
 #include "solver.h"
@@ -73,14 +74,19 @@ struct CylinderResult
   double mean_stress_spread = 0.; ///< max over the points |(σxx + σyy)/2 − exact| / exact [-]
 };
 
-CylinderResult run_cylinder(const double nu, const unsigned int degree, const bool mean_dilatation)
+CylinderResult run_cylinder(const double       nu,
+                            const unsigned int degree,
+                            const bool         mean_dilatation,
+                            const double       hourglass_shear_modulus = 0.)
 {
   SolverSettings s;
-  s.degree          = degree;
-  s.mean_dilatation = mean_dilatation;
-  s.verbose         = false;
-  s.progress        = false;
-  s.linear_solver   = LinearSolverType::direct;
+  s.degree                  = degree;
+  s.mean_dilatation         = mean_dilatation;
+  s.one_point_per_cell      = hourglass_shear_modulus > 0.;
+  s.hourglass_shear_modulus = hourglass_shear_modulus;
+  s.verbose                 = false;
+  s.progress                = false;
+  s.linear_solver           = LinearSolverType::direct;
   std::ostringstream log;
   QuasiStaticSolver  solver(MPI_COMM_WORLD,
                            s,
@@ -146,4 +152,42 @@ TEST(VolumetricStrain, MeanDilatationQ2DoesNotLock)
             << '\n';
   EXPECT_LT(bbar.displacement_error, 0.01);
   EXPECT_LT(bbar.mean_stress_spread, 0.1);
+}
+
+// One material point per cell (the cell's mean strain) with the hourglass stabilisation: no
+// locking at ν = 0.4999, and the answer hardly depends on the stabilisation's modulus over
+// two decades (it acts on the hourglass modes only).
+TEST(VolumetricStrain, OnePointPerCellDoesNotLockAndBarelyFeelsTheHourglassModulus)
+{
+  const double g = youngs_modulus / (2. * (1. + 0.4999));
+  for (const double f : {1e-3, 1e-2, 1e-1})
+    {
+      const CylinderResult one = run_cylinder(0.4999, 1, false, f * g);
+      std::cout << "[ figures  ] nu 0.4999 Q1 one point, G_hg = " << f << " G: displacement error "
+                << one.displacement_error << ", mean-stress spread " << one.mean_stress_spread
+                << '\n';
+      EXPECT_LT(one.displacement_error, 0.01) << "G_hg = " << f << " G";
+      EXPECT_LT(one.mean_stress_spread, 0.1) << "G_hg = " << f << " G";
+    }
+}
+
+// The one-point element is Q1 only and needs a positive hourglass modulus: refused by name.
+TEST(VolumetricStrain, OnePointPerCellRefusesQ2AndAMissingHourglassModulus)
+{
+  auto construct = [](const unsigned int degree, const double g) {
+    SolverSettings s;
+    s.degree                  = degree;
+    s.one_point_per_cell      = true;
+    s.hourglass_shear_modulus = g;
+    s.verbose                 = false;
+    std::ostringstream log;
+    QuasiStaticSolver  solver(MPI_COMM_WORLD,
+                             s,
+                             quarter_cylinder(2, 2),
+                             std::make_shared<LinearElastic>(youngs_modulus, 0.3),
+                             log);
+  };
+  EXPECT_THROW(construct(2, 1e6), std::invalid_argument);
+  EXPECT_THROW(construct(1, 0.), std::invalid_argument);
+  EXPECT_NO_THROW(construct(1, 1e6));
 }
