@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the main job with its embedded defaults: the
 # FE x DEM plane-strain biaxial compression of examples/coupling/biaxial_band.prm (rough
-# platens, 128 quadrature points with a 100-grain DEM RVE each, mu = 0.5, 7 % axial strain
+# platens, 8 x 16 Q1 elements with one 100-grain DEM RVE each, mu = 0.5, 5 % axial strain
 # through the peak into softening; the peak
 # and the band are measured when they occur: coupling/README.md, "Shear band example").
 # Results in results/fedem/: VTU/PVD fields, per-point fields (points.pvd, points.h5),
