@@ -95,14 +95,15 @@ Voigt shape_strain(const unsigned int c, const Tensor<1, 2> &g)
   return c == 0 ? Voigt{{g[0], 0., g[1]}} : Voigt{{0., g[1], g[0]}};
 }
 
-/// The cell mean Σ θ_q JxW_q / Σ JxW_q of the values `theta` at the points of the cell of
-/// `fe_values` (a volumetric strain θ = ε_xx + ε_yy) [-].
-double cell_mean_dilatation(const std::vector<double> &theta, const FEValues<2> &fe_values)
+/// The cell mean Σ_q v_q JxW_q / Σ_q JxW_q of the values `v` (a scalar or a Voigt vector) at
+/// the points of the cell of `fe_values`.
+template <typename T> T cell_mean(const std::vector<T> &v, const FEValues<2> &fe_values)
 {
-  double sum = 0., area = 0.;
-  for (unsigned int q = 0; q < theta.size(); ++q)
+  T      sum{};
+  double area = 0.;
+  for (unsigned int q = 0; q < v.size(); ++q)
     {
-      sum += theta[q] * fe_values.JxW(q);
+      sum += v[q] * fe_values.JxW(q);
       area += fe_values.JxW(q);
     }
   return sum / area;
@@ -129,7 +130,7 @@ void strain_rows(const FEValues<2>               &fe_values,
     {
       for (unsigned int q = 0; q < nq; ++q)
         div[q] = b[q][i][0] + b[q][i][1];
-      const double mean = cell_mean_dilatation(div, fe_values);
+      const double mean = cell_mean(div, fe_values);
       for (unsigned int q = 0; q < nq; ++q)
         {
           const double c = 0.5 * (mean - div[q]);
@@ -143,16 +144,13 @@ void strain_rows(const FEValues<2>               &fe_values,
 /// of `fe_values`: the rows of the cell's mean strain.
 std::vector<Voigt> mean_rows(const std::vector<std::vector<Voigt>> &b, const FEValues<2> &fe_values)
 {
-  std::vector<Voigt> mean(b[0].size(), Voigt());
-  double             area = 0.;
-  for (unsigned int q = 0; q < b.size(); ++q)
+  std::vector<Voigt> mean(b[0].size()), row(b.size());
+  for (unsigned int i = 0; i < mean.size(); ++i)
     {
-      area += fe_values.JxW(q);
-      for (unsigned int i = 0; i < mean.size(); ++i)
-        mean[i] += fe_values.JxW(q) * b[q][i];
+      for (unsigned int q = 0; q < b.size(); ++q)
+        row[q] = b[q][i];
+      mean[i] = cell_mean(row, fe_values);
     }
-  for (Voigt &m : mean)
-    m /= area;
   return mean;
 }
 
@@ -821,32 +819,28 @@ QuasiStaticSolver::Impl::strain_field(const TrilinosWrappers::MPI::Vector &ghost
   const FEValuesExtractors::Vector u(0);
   std::vector<SymmetricTensor<2, 2>> eps(integration.size());
   std::vector<double>                theta(integration.size());
-  std::vector<Voigt>                 field;
+  std::vector<Voigt>                 strain(integration.size()), field;
   field.reserve(qps.size());
   for (const auto &cell : cells)
     {
       fe_values.reinit(cell);
       fe_values[u].get_function_symmetric_gradients(ghosted, eps);
       for (unsigned int q = 0; q < integration.size(); ++q)
-        theta[q] = eps[q][0][0] + eps[q][1][1];
+        {
+          strain[q] = Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
+          theta[q]  = eps[q][0][0] + eps[q][1][1];
+        }
       if (settings.one_point_per_cell) // B̄ u of mean_rows: the cell's mean strain
         {
-          Voigt  sum;
-          double area = 0.;
-          for (unsigned int q = 0; q < integration.size(); ++q)
-            {
-              sum += fe_values.JxW(q) * Voigt{{eps[q][0][0], eps[q][1][1], 2. * eps[q][0][1]}};
-              area += fe_values.JxW(q);
-            }
-          field.push_back(sum / area);
+          field.push_back(cell_mean(strain, fe_values));
           continue;
         }
       // B̄ u: ε + ½ (θ̄ − θ) I (strain_rows)
-      const double mean = settings.mean_dilatation ? cell_mean_dilatation(theta, fe_values) : 0.;
+      const double mean = settings.mean_dilatation ? cell_mean(theta, fe_values) : 0.;
       for (unsigned int q = 0; q < integration.size(); ++q)
         {
           const double c = settings.mean_dilatation ? 0.5 * (mean - theta[q]) : 0.;
-          field.push_back(Voigt{{eps[q][0][0] + c, eps[q][1][1] + c, 2. * eps[q][0][1]}});
+          field.push_back(strain[q] + c * Voigt{{1., 1., 0.}});
         }
     }
   return field;

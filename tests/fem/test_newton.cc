@@ -210,6 +210,27 @@ struct StressLimit
   }
 };
 using StressLimited = ChangedElastic<StressLimit>;
+
+/// A quiet run of the biaxial test on 2 × 4 Q1 cells (direct solver) to `axial_strain` in
+/// `axial_steps`, with the test's other settings `s`.
+RunSummary small_biaxial_run(const double                    axial_strain,
+                             const unsigned int              axial_steps,
+                             SolverSettings                  s,
+                             std::shared_ptr<const Material> material)
+{
+  BiaxialSetup b;
+  b.cells_x       = 2;
+  b.cells_y       = 4;
+  b.axial_strain  = axial_strain;
+  b.axial_steps   = axial_steps;
+  s.degree        = 1;
+  s.linear_solver = LinearSolverType::direct;
+  s.verbose       = false;
+  s.progress      = false;
+  std::ostringstream log;
+  QuasiStaticSolver  solver(MPI_COMM_WORLD, s, make_biaxial(b), std::move(material), log);
+  return solver.run();
+}
 } // namespace
 
 // A run that cannot go on ends with a message naming the step, the stage, λ and the reason,
@@ -222,28 +243,13 @@ TEST(LoadStepping, FailureNamesTheStepAndKeepsTheLastConvergedStateCheckpointed)
   // axial steps of 2.5e-2 (about 1.25 MPa each at E = 50 MPa) until the law's 3.5 MPa; the
   // run checkpoints every 100 steps, so only the failure writes a checkpoint
   auto run = [&](const std::string &restart) {
-    BiaxialSetup b;
-    b.cells_x      = 2;
-    b.cells_y      = 4;
-    b.axial_strain = 0.1;
-    b.axial_steps  = 4;
     SolverSettings s;
-    s.degree                = 1;
-    s.linear_solver         = LinearSolverType::direct;
     s.minimum_step_fraction = 0.25;
     s.output_directory      = dir;
     s.point_output          = false;
     s.checkpoint_interval   = 100;
     s.restart_file          = restart;
-    s.verbose               = false;
-    s.progress              = false;
-    std::ostringstream log;
-    QuasiStaticSolver  solver(MPI_COMM_WORLD,
-                             s,
-                             make_biaxial(b),
-                             std::make_shared<StressLimited>(StressLimit{3.5e6}),
-                             log);
-    return solver.run();
+    return small_biaxial_run(0.1, 4, s, std::make_shared<StressLimited>(StressLimit{3.5e6}));
   };
   const RunSummary failed = run("");
   std::printf("status: %s\n", failed.status.c_str());
@@ -288,27 +294,13 @@ struct JumpNoise
 
 RunSummary noisy_run(const double amplitude, const double floor_tolerance)
 {
-  BiaxialSetup b;
-  b.cells_x      = 2;
-  b.cells_y      = 4;
-  b.axial_strain = 2e-3;
-  b.axial_steps  = 2;
   SolverSettings s;
-  s.degree                = 1;
-  s.linear_solver         = LinearSolverType::direct;
   s.newton_tolerance      = 1e-7;
   s.newton_max_iterations = 20;
   s.minimum_step_fraction = 0.2;
   s.noise_floor_tolerance = floor_tolerance;
-  s.verbose               = false;
-  s.progress              = false;
-  std::ostringstream log;
-  QuasiStaticSolver  solver(MPI_COMM_WORLD,
-                           s,
-                           make_biaxial(b),
-                           std::make_shared<ChangedElastic<JumpNoise>>(JumpNoise{amplitude}),
-                           log);
-  return solver.run();
+  return small_biaxial_run(
+      2e-3, 2, s, std::make_shared<ChangedElastic<JumpNoise>>(JumpNoise{amplitude}));
 }
 } // namespace
 
