@@ -160,8 +160,9 @@ BandArms measure_band_arms(const std::vector<double> &x,
                            const double               height,
                            const double               core_fraction)
 {
-  BandArms              r;
-  const BandMeasurement all = measure_band(x, y, values);
+  BandArms r;
+  r.whole                    = measure_band(x, y, values);
+  const BandMeasurement &all = r.whole;
   if (all.detected)
     {
       r.single = true;

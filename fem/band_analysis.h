@@ -68,8 +68,11 @@ BandMeasurement measure_band(const std::vector<double> &x,
 /// each in one quadrant about the specimen's centre.
 struct BandArms
 {
-  bool                         single = false; ///< one band across the whole field
-  std::vector<BandMeasurement> arms;           ///< the detected band(s) or arms
+  bool single = false; ///< one band across the whole field
+  /// measure_band on all points: the single band when `single`, else why there is none; its
+  /// background and maximum are those of the whole field
+  BandMeasurement              whole;
+  std::vector<BandMeasurement> arms;   ///< the detected band(s) or arms
   std::string                  reason; ///< why nothing was detected (empty when something was)
   /// Mean over `arms` of the inclination from the x axis folded into [0°, 90°] [deg], of the
   /// width [m]; NaN without arms

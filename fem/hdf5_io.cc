@@ -219,6 +219,24 @@ BlobFile read_blob_file(const std::string &path)
     }
 }
 
+namespace
+{
+std::vector<double> read_doubles(hid_t where, const std::string &name, const hsize_t columns)
+{
+  Handle    set(H5Dopen2(where, name.c_str(), H5P_DEFAULT), H5Dclose, "no dataset " + name);
+  Handle    space(H5Dget_space(set.get()), H5Sclose, "no dataspace of " + name);
+  hsize_t   dims[2] = {0, 0};
+  const int rank    = H5Sget_simple_extent_ndims(space.get());
+  if (rank != (columns > 1 ? 2 : 1) || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
+      (columns > 1 && dims[1] != columns))
+    throw std::runtime_error("dataset " + name + " has an unexpected shape");
+  std::vector<double> v(dims[0] * columns);
+  check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot read dataset " + name);
+  return v;
+}
+} // namespace
+
 void append_point_output(const std::string              &path,
                          const std::string              &group_name,
                          const double                    time,
@@ -229,9 +247,17 @@ void append_point_output(const std::string              &path,
   QuietErrors quiet;
   try
     {
-      Handle     fapl  = file_access();
-      const bool fresh = !std::filesystem::exists(path);
-      Handle     file(fresh ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get())
+      Handle fapl  = file_access();
+      bool   fresh = !std::filesystem::exists(path);
+      if (!fresh)
+        {
+          // a file of another mesh (a run with other cells in the same output directory) is
+          // replaced: its groups would be read with this run's points' coordinates
+          Handle old(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open it");
+          fresh = H5Lexists(old.get(), "coordinates", H5P_DEFAULT) <= 0 ||
+                  read_doubles(old.get(), "coordinates", 2) != coordinates;
+        }
+      Handle file(fresh ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get())
                         : H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()),
                   H5Fclose,
                   "cannot open or create it");
@@ -260,24 +286,6 @@ void append_point_output(const std::string              &path,
       throw std::runtime_error("per-point output '" + path + "': " + e.what());
     }
 }
-
-namespace
-{
-std::vector<double> read_doubles(hid_t where, const std::string &name, const hsize_t columns)
-{
-  Handle    set(H5Dopen2(where, name.c_str(), H5P_DEFAULT), H5Dclose, "no dataset " + name);
-  Handle    space(H5Dget_space(set.get()), H5Sclose, "no dataspace of " + name);
-  hsize_t   dims[2] = {0, 0};
-  const int rank    = H5Sget_simple_extent_ndims(space.get());
-  if (rank != (columns > 1 ? 2 : 1) || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
-      (columns > 1 && dims[1] != columns))
-    throw std::runtime_error("dataset " + name + " has an unexpected shape");
-  std::vector<double> v(dims[0] * columns);
-  check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-        "cannot read dataset " + name);
-  return v;
-}
-} // namespace
 
 std::vector<std::string> point_output_groups(const std::string &path)
 {

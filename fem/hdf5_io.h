@@ -39,7 +39,8 @@ BlobFile read_blob_file(const std::string &path);
 
 /// Appends group `group` to the HDF5 file `path` (created if missing, with the dataset
 /// /coordinates, n × 2 [m], on creation): one double dataset of length n per name, and the
-/// attribute time; an existing group of that name is replaced (restarts). Throws
+/// attribute time; an existing group of that name is replaced (restarts). A file whose
+/// /coordinates are not `coordinates` (another mesh's) is replaced by a new one. Throws
 /// std::runtime_error naming the file.
 void append_point_output(const std::string              &path,
                          const std::string              &group,

@@ -225,7 +225,8 @@ void RunParameters::declare(ParameterHandler &prm, const MaterialPlugins &plugin
       Double(0., 0.1),
       "Accept an iterate with |R_free| <= this fraction of |f_int| once Newton "
       "makes no progress (the smallest |R| of the last 'Stagnation iterations' "
-      "iterations at least 0.9 times the smallest before them): the floor that "
+      "iterations at least 0.9 times the smallest before them, or their mean at least 0.9 "
+      "times the mean of the window before): the floor that "
       "a law with a non-smooth response (e.g. a discrete-element RVE) puts under |R|. Such steps "
       "are listed in summary.json (noise_floor_steps). 0: off.");
   prm.declare_entry("Stagnation iterations",

@@ -27,6 +27,23 @@ void write_point_stress(util::JsonWriter &j, const Voigt &stress)
 }
 } // namespace
 
+void write_band_measurements(util::JsonWriter &j, const std::vector<BandMeasurement> &bands)
+{
+  j.begin_array();
+  for (const BandMeasurement &b : bands)
+    {
+      j.begin_object();
+      j.field("angle_deg", b.angle_deg);
+      j.field("width_m", b.width);
+      j.field("center_x_m", b.center_x);
+      j.field("center_y_m", b.center_y);
+      j.field("elongation", b.elongation);
+      j.field("points", b.n_points);
+      j.end_object();
+    }
+  j.end_array();
+}
+
 const StepRecord *peak_record(const RunSummary &summary)
 {
   const StepRecord *peak = nullptr;
@@ -37,13 +54,14 @@ const StepRecord *peak_record(const RunSummary &summary)
   return peak;
 }
 
-BiaxialSummary biaxial_summary(const std::string         &directory,
-                               const double               height,
-                               const std::string         &field,
-                               const RunSummary          &summary,
-                               const BandAnalysisOptions &options)
+BiaxialSummary biaxial_summary(const std::string &directory,
+                               const double       width,
+                               const double       height,
+                               const std::string &field,
+                               const RunSummary  &summary)
 {
   BiaxialSummary b;
+  b.width      = width;
   b.height     = height;
   b.band_field = field;
   try
@@ -91,7 +109,7 @@ BiaxialSummary biaxial_summary(const std::string         &directory,
           x.push_back(step.coordinates[i]);
           y.push_back(step.coordinates[i + 1]);
         }
-      b.band = measure_band(x, y, step.values, options);
+      b.band = measure_band_arms(x, y, step.values, width, height);
     }
   catch (const std::exception &e)
     {
@@ -269,21 +287,37 @@ void write_summary_json(const std::string      &filename,
                      peak && peak->reaction_force != 0.
                          ? 1. - std::abs(s.steps.back().reaction_force / peak->reaction_force)
                          : 0.);
-      const std::optional<BandMeasurement> &b = biaxial->band;
+      // one band, or the arms of a crossing pair (measure_band_arms), as `fedem mesh-study`
+      const std::optional<BandArms> &b     = biaxial->band;
+      const bool                     found = b && !b->arms.empty(), single = found && b->single;
       j.key("band_detected");
-      b ? j.value(b->detected) : j.null();
-      const bool found = b && b->detected;
-      number_or_null("band_angle_deg", found, found ? b->angle_deg : 0.);
+      b ? j.value(found) : j.null();
+      j.key("band_kind");
+      b ? j.value(!found ? "none" : single ? "single" : "conjugate arms") : j.null();
+      j.key("band_arms");
+      b ? j.value(static_cast<unsigned int>(b->arms.size())) : j.null();
+      number_or_null("band_inclination_deg", found, found ? b->inclination_deg : 0.);
       number_or_null("band_width_m", found, found ? b->width : 0.);
-      number_or_null("band_center_x_m", found, found ? b->center_x : 0.);
-      number_or_null("band_center_y_m", found, found ? b->center_y : 0.);
-      number_or_null("band_field_median", b.has_value(), b ? b->background : 0.);
-      number_or_null("band_field_max", b.has_value(), b ? b->maximum : 0.);
+      number_or_null("band_angle_deg", single, single ? b->whole.angle_deg : 0.);
+      number_or_null("band_center_x_m", single, single ? b->whole.center_x : 0.);
+      number_or_null("band_center_y_m", single, single ? b->whole.center_y : 0.);
+      j.key("band_arm_measurements");
+      if (b)
+        write_band_measurements(j, b->arms);
+      else
+        j.null();
+      number_or_null("band_field_median", b.has_value(), b ? b->whole.background : 0.);
+      number_or_null("band_field_max", b.has_value(), b ? b->whole.maximum : 0.);
       j.field("band_field", biaxial->band_field);
       j.field("band_output", biaxial->band_group);
       j.key("band_reference_output");
       biaxial->band_reference_group.empty() ? j.null() : j.value(biaxial->band_reference_group);
-      j.field("band_reason", b ? b->reason : biaxial->band_reason);
+      // why there is no single band (and, without arms either, why no arm)
+      j.field("band_reason",
+              !b       ? biaxial->band_reason
+              : single ? std::string()
+              : found  ? "no single band (" + b->whole.reason + "): the arms of a crossing pair"
+                       : b->reason);
     }
   j.field("peak_rss_MiB", s.peak_rss_mib);
   j.field("wall_time_s", s.wall_time);

@@ -697,14 +697,8 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
       // the noise floor (SolverSettings::noise_floor_tolerance): no progress over the window
       bool floor = false;
       if (!small && settings.noise_floor_tolerance > 0. &&
-          r <= settings.noise_floor_tolerance * fref &&
-          record.residual_norms.size() > settings.stagnation_iterations + 1)
-        {
-          const auto   end    = record.residual_norms.end();
-          const auto   window = end - settings.stagnation_iterations;
-          const double before = *std::min_element(record.residual_norms.begin() + 1, window);
-          floor               = *std::min_element(window, end) >= 0.9 * before;
-        }
+          r <= settings.noise_floor_tolerance * fref)
+        floor = newton_stagnated(record.residual_norms, settings.stagnation_iterations);
       if ((small && (it > 0 || (!any_inhomogeneity && !arc))) || floor)
         {
           // a law with a reduced model may replace its converged trial by its full law's
@@ -853,6 +847,20 @@ double QuasiStaticSolver::Impl::strain_inner(const std::vector<Voigt> &a,
   for (std::size_t k = 0; k < qp_jxw.size(); ++k)
     sum += (a[k][0] * b[k][0] + a[k][1] * b[k][1] + 0.5 * a[k][2] * b[k][2]) * qp_jxw[k];
   return Utilities::MPI::sum(sum, comm) / domain_area;
+}
+
+bool newton_stagnated(const std::vector<double> &residual_norms, const unsigned int window)
+{
+  const std::size_t n = residual_norms.size(), w = window;
+  if (w == 0 || n < w + 2)
+    return false;
+  const auto end = residual_norms.end(), last = end - w;
+  if (*std::min_element(last, end) >= 0.9 * *std::min_element(residual_norms.begin() + 1, last))
+    return true;
+  // ... or no progress on average: noise now and then gives a new smallest |R| more than 10 %
+  // below the last, which the smallest alone would count as progress
+  return n >= 2 * w + 1 &&
+         std::accumulate(last, end, 0.) >= 0.9 * std::accumulate(last - w, last, 0.);
 }
 
 bool arc_turns_back_onto_unloading(const double       lambda_before,

@@ -76,8 +76,9 @@ struct SolverSettings
   /// the scale of the Newton corrections (a DEM RVE: contacts that start or stop sliding
   /// between two evaluations) puts a floor under |R| that no iteration removes. When the
   /// smallest |R| of the last `stagnation_iterations` iterations is no less than 0.9 times the
-  /// smallest before them (no progress), an iterate with |R| <= this fraction of |f_int| is
-  /// accepted, and the step is marked (StepRecord::noise_floor, summary noise_floor_steps).
+  /// smallest before them, or their mean no less than 0.9 times the mean of the window before
+  /// (no progress), an iterate with |R| <= this fraction of |f_int| is accepted, and the step
+  /// is marked (StepRecord::noise_floor, summary noise_floor_steps).
   double       noise_floor_tolerance = 0.; ///< |R_free| / |f_int| [-], above newton_tolerance
   unsigned int stagnation_iterations = 5;  ///< the window of that test [iterations]
   double       divergence_factor =
@@ -165,6 +166,16 @@ struct StepRecord
 bool arc_turns_back_onto_unloading(double       lambda_before,
                                    double       lambda_after,
                                    unsigned int negative_second_order_work_points);
+
+/**
+ * The no-progress test of the noise-floor acceptance (SolverSettings::noise_floor_tolerance)
+ * on the |R| of a step's iterations so far (iteration 0, the residual before the correction of
+ * the load, left out): true when the smallest of the last `window` is at least 0.9 times the
+ * smallest before them, or their mean at least 0.9 times the mean of the `window` before them
+ * (with noise the smallest |R| alone keeps falling now and then). False with fewer than
+ * window + 2 norms (or 2 window + 1 for the mean).
+ */
+bool newton_stagnated(const std::vector<double> &residual_norms, unsigned int window);
 
 /// Result of QuasiStaticSolver::run().
 struct RunSummary

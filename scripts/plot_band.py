@@ -13,12 +13,13 @@ DEM RVE material, fem/point_output.cc) and writes
                                   (the field the band is measured in, when the run went
                                   past its peak), shear_strain, p, q, void_ratio and
                                   sliding_fraction at the last output, with the measured
-                                  band axis (band_angle_deg through band_center_*) and its
-                                  width drawn when a band was detected;
+                                  band axes (band_arm_measurements: a single band
+                                  across the specimen, each arm of a crossing pair in
+                                  its quadrant) and their widths drawn;
   DIR/band_fields_peak.png        the same at the peak step (output group of peak_step);
   DIR/band_rve_inside.png,
   DIR/band_rve_outside.png        the last RVE snapshot of the snapshot point nearest the
-                                  band axis ("inside") and of the one farthest from it
+                                  band axes ("inside") and of the one farthest from them
                                   ("outside"), among the points of Checkpoint and
                                   output/Snapshot points (plot_fedem.plot_rve_snapshot);
                                   without a band: the points of largest and smallest
@@ -58,16 +59,51 @@ def read_group(h5, group):
     return xy, {name: g[name][()] for name, _, _ in FIELDS if name in g}
 
 
-def band_line(summary, xy):
-    """End points of the band axis clipped to the bounding box, or None."""
-    if not summary.get("band_detected"):
+def clip(cx, cy, a, box):
+    """The segment of the line through (cx, cy) at angle a [rad] inside box (x0, x1, y0, y1)."""
+    x0, x1, y0, y1 = box
+    c, s = math.cos(a), math.sin(a)
+    lo, hi = -math.inf, math.inf
+    for p, d, a0, a1 in ((cx, c, x0, x1), (cy, s, y0, y1)):
+        if abs(d) < 1e-12:
+            continue
+        t0, t1 = sorted(((a0 - p) / d, (a1 - p) / d))
+        lo, hi = max(lo, t0), min(hi, t1)
+    if not lo < hi:
         return None
-    a = math.radians(summary["band_angle_deg"])
-    cx, cy = summary["band_center_x_m"], summary["band_center_y_m"]
+    return [(cx + lo * c, cy + lo * s), (cx + hi * c, cy + hi * s)]
+
+
+def band_lines(summary, xy):
+    """[(segment, angle [rad], width [m])] of the measured band axes: a single band's across
+    the specimen, each arm of a crossing pair's within its quadrant about the centre (the
+    quadrant it was measured in, fem::measure_band_arms); [] without a band."""
+    if not summary.get("band_detected"):
+        return []
     x0, x1 = xy[:, 0].min(), xy[:, 0].max()
     y0, y1 = xy[:, 1].min(), xy[:, 1].max()
-    d = math.hypot(x1 - x0, y1 - y0)
-    return [(cx - d * math.cos(a), cy - d * math.sin(a)), (cx + d * math.cos(a), cy + d * math.sin(a))]
+    mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    out = []
+    for b in summary.get("band_arm_measurements") or []:
+        cx, cy, a = b["center_x_m"], b["center_y_m"], math.radians(b["angle_deg"])
+        box = (x0, x1, y0, y1)
+        if summary.get("band_kind") != "single":
+            box = (x0, mx, y0, y1) if cx < mx else (mx, x1, y0, y1)
+            box = (box[0], box[1], y0, my) if cy < my else (box[0], box[1], my, y1)
+        segment = clip(cx, cy, a, box)
+        if segment is not None:
+            out.append((segment, a, b["width_m"]))
+    return out
+
+
+def distance_to_bands(lines, x, y):
+    """The smallest distance of (x, y) from the band axes' segments."""
+    best = math.inf
+    for ((xa, ya), (xb, yb)), _, _ in lines:
+        dx, dy = xb - xa, yb - ya
+        t = max(0., min(1., ((x - xa) * dx + (y - ya) * dy) / (dx * dx + dy * dy)))
+        best = min(best, math.hypot(x - xa - t * dx, y - ya - t * dy))
+    return best
 
 
 def plot_fields(directory, summary, xy, values, title, name):
@@ -76,17 +112,14 @@ def plot_fields(directory, summary, xy, values, title, name):
     if len(present) == 1:
         axes = [axes]
     tri = mtri.Triangulation(xy[:, 0], xy[:, 1])
-    line = band_line(summary, xy)
+    lines = band_lines(summary, xy)
     for ax, (key, label, scale) in zip(axes, present):
         v = values[key] * scale
         c = ax.tricontourf(tri, v, levels=14, cmap="viridis")
         ax.plot(xy[:, 0], xy[:, 1], ".", color="white", markersize=2)
         fig.colorbar(c, ax=ax, shrink=0.8, label=label)
-        if line is not None:
-            (xa, ya), (xb, yb) = line
+        for ((xa, ya), (xb, yb)), a, w in lines:
             ax.plot([xa, xb], [ya, yb], "r-", linewidth=1.5)
-            w = summary["band_width_m"]
-            a = math.radians(summary["band_angle_deg"])
             nx, ny = -math.sin(a) * w / 2, math.cos(a) * w / 2
             for s in (-1, 1):
                 ax.plot([xa + s * nx, xb + s * nx], [ya + s * ny, yb + s * ny], "r--", linewidth=0.8)
@@ -96,9 +129,15 @@ def plot_fields(directory, summary, xy, values, title, name):
         ax.set_xlabel("x [m]")
         ax.set_title(key, fontsize=9)
     axes[0].set_ylabel("y [m] (axial)")
-    if line is not None:
+    if summary.get("band_kind") == "single":
         band = "band %.1f deg from x, width %.1f mm (red: axis, dashed: width)" % (
             summary["band_angle_deg"], 1e3 * summary["band_width_m"])
+    elif summary.get("band_detected"):
+        band = ("crossing bands: %d arms at %s deg from x, mean inclination %.1f deg, mean width "
+                "%.1f mm (red: axes, dashed: widths)" % (
+                    summary["band_arms"],
+                    ", ".join("%.0f" % b["angle_deg"] for b in summary["band_arm_measurements"]),
+                    summary["band_inclination_deg"], 1e3 * summary["band_width_m"]))
     else:
         band = "no band detected: " + str(summary.get("band_reason", ""))
     fig.suptitle(title + "\n" + band, fontsize=10)
@@ -145,11 +184,9 @@ def plot_rves(directory, summary, xy, values):
     points = [k for k in sorted(last) if k < len(xy)]
     if len(points) < 2:
         return []
-    if summary.get("band_detected"):
-        a = math.radians(summary["band_angle_deg"])
-        cx, cy = summary["band_center_x_m"], summary["band_center_y_m"]
-        dist = {k: abs(-(xy[k, 0] - cx) * math.sin(a) + (xy[k, 1] - cy) * math.cos(a))
-                for k in points}
+    lines = band_lines(summary, xy)
+    if lines:
+        dist = {k: distance_to_bands(lines, xy[k, 0], xy[k, 1]) for k in points}
         inside, outside = min(points, key=dist.get), max(points, key=dist.get)
     elif "shear_strain" in values:
         s = values["shear_strain"]

@@ -66,19 +66,7 @@ void write_mesh(util::JsonWriter &j, const MeshPoint &m)
   j.field("band_width_over_h", found ? m.band.width / m.h : nan);
   j.field("band_reason", m.band.reason);
   j.key("band_arm_measurements");
-  j.begin_array();
-  for (const fem::BandMeasurement &b : m.band.arms)
-    {
-      j.begin_object();
-      j.field("angle_deg", b.angle_deg);
-      j.field("width_m", b.width);
-      j.field("center_x_m", b.center_x);
-      j.field("center_y_m", b.center_y);
-      j.field("elongation", b.elongation);
-      j.field("points", b.n_points);
-      j.end_object();
-    }
-  j.end_array();
+  fem::write_band_measurements(j, m.band.arms);
   j.field("band_output_axial_strain", m.band_output_axial_strain);
   j.field("max_shear_strain", m.max_shear_strain.empty() ? nan : m.max_shear_strain.back());
   j.field("axial_strain_at_max_shear_strain_0.05", m.axial_strain_at_shear_005);

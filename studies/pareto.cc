@@ -273,8 +273,8 @@ run_pareto(const std::string &prm_file, const std::string &out, const bool quick
         p.audits = p.audit_failures = 0.;
       const Curve c = curve(run);
       p.peak_force  = c.f[peak_index(c)];
-      if (run.biaxial && run.biaxial->band && run.biaxial->band->detected)
-        p.band_angle_deg = run.biaxial->band->angle_deg;
+      if (run.biaxial && run.biaxial->band && !run.biaxial->band->arms.empty())
+        p.band_angle_deg = run.biaxial->band->inclination_deg;
       if (setting.reference)
         {
           ref_curve = c;
@@ -288,10 +288,7 @@ run_pareto(const std::string &prm_file, const std::string &out, const bool quick
       p.peak_error           = std::abs(p.peak_force - ref_force) / std::abs(ref_force);
       const std::optional<double> ref_angle = ref ? ref->band_angle_deg : p.band_angle_deg;
       if (p.band_angle_deg && ref_angle)
-        {
-          const double d         = std::fmod(std::abs(*p.band_angle_deg - *ref_angle), 180.);
-          p.band_angle_error_deg = std::min(d, 180. - d);
-        }
+        p.band_angle_error_deg = std::abs(*p.band_angle_deg - *ref_angle);
       log << "  " << p.status << "; CPU " << p.cpu_seconds << " s, DEM fraction " << p.dem_fraction
           << ", load-displacement error " << p.load_displacement_error << ", peak error "
           << p.peak_error << std::endl;

@@ -44,10 +44,12 @@ struct ParetoPoint
   /// sqrt(Σ (ΔF − ΔF_ref)²) / sqrt(Σ ΔF_ref²) of the platen force increment ΔF = F − F0 at the
   /// reference's displacements (linear interpolation), over the whole curve, up to the
   /// reference's peak, and after it (NaN: no point there) [-]
-  double                load_displacement_error = 0., pre_peak_error = 0., post_peak_error = 0.;
-  double                peak_error = 0.;            ///< |F_peak − F_peak,ref| / |F_peak,ref| [-]
-  double                peak_force = 0.;            ///< [N/m]
-  std::optional<double> band_angle_deg;             ///< when a band was detected
+  double load_displacement_error = 0., pre_peak_error = 0., post_peak_error = 0.;
+  double peak_error = 0.; ///< |F_peak − F_peak,ref| / |F_peak,ref| [-]
+  double peak_force = 0.; ///< [N/m]
+  /// the band's inclination from the x axis folded into 0–90° (a crossing pair: the mean of
+  /// its arms; fem::measure_band_arms), when a band was detected [deg]
+  std::optional<double> band_angle_deg;
   std::optional<double> band_angle_error_deg;       ///< when both runs detected one
   double                surrogate_point_steps = 0.; ///< Σ over steps of the surrogate points
   double                audits = 0., audit_failures = 0., audit_max_error = 0.;

@@ -91,8 +91,8 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
       // biaxial: the peak and the shear band of the shear strain accumulated since the peak
       // (if the material writes it per point)
       if (parameters.problem == "biaxial")
-        run.biaxial =
-            fem::biaxial_summary(dir, parameters.biaxial.height, "shear_strain", run.summary);
+        run.biaxial = fem::biaxial_summary(
+            dir, parameters.biaxial.width, parameters.biaxial.height, "shear_strain", run.summary);
       // last: a summary.json says that every other output of the run is complete
       run.summary_file = dir + "/summary.json";
       fem::write_summary_json(run.summary_file,

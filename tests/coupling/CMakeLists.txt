@@ -95,7 +95,8 @@ if(TARGET fedem)
   coupling_example(main_job ${CMAKE_CURRENT_SOURCE_DIR}/data/main_job_reduced.prm
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/main_job_reduced.summary.json 600
                    EXACT localization_onset_step negative_second_order_work_qps_per_step
-                         peak_step band_detected band_reason rve_seed_policy noise_floor_steps
+                         peak_step band_detected band_kind band_arms band_reason rve_seed_policy
+                         noise_floor_steps
                    CLOSE min_normalized_det_acoustic_per_step peak_reaction_force_N_per_m
                          rve_dem_steps_per_step)
   # the speed-accuracy chart in its quick version (2 x 2 elements), on the main job's input

@@ -10,8 +10,11 @@ usage: check_band_run.py cache FEDEM PRM OUT
 usage: check_band_run.py band FEDEM PRM OUT
   A reduced biaxial_band run: status ok, the peak and band keys present and never NaN, the peak
   keys equal to the row of largest |reaction| of load_displacement.csv, peak_axial_strain
-  = -u / H of that row, band_detected a boolean and the band numbers null exactly when it is
-  false.
+  = -u / H of that row, band_detected a boolean, band_kind none / single / conjugate arms
+  with band_arms and band_arm_measurements agreeing with it, band_inclination_deg and
+  band_width_m null exactly when nothing was detected (the inclination in [0, 90] and the
+  mean of the arms' folded angles), band_angle_deg and band_center_* null exactly when the
+  band is not single.
 usage: check_band_run.py reduced MAIN_PRM REDUCED_PRM
   The reduced main job follows the main job: REDUCED_PRM sets exactly the entries of
   MAIN_PRM (subsection and name), with the same values except those of REDUCED (the mesh,
@@ -110,8 +113,9 @@ def check_band(fedem, prm, out):
     if s["status"] != "ok":
         fail("status " + s["status"])
     keys = ["peak_reaction_force_N_per_m", "peak_step", "peak_axial_strain", "post_peak_drop",
-            "band_detected", "band_angle_deg", "band_width_m", "band_center_x_m",
-            "band_center_y_m", "band_field", "band_output", "band_reason"]
+            "band_detected", "band_kind", "band_arms", "band_inclination_deg", "band_width_m",
+            "band_angle_deg", "band_center_x_m", "band_center_y_m", "band_arm_measurements",
+            "band_field", "band_output", "band_reason"]
     for k in keys:
         if k not in s:
             fail("summary.json has no key " + k)
@@ -133,15 +137,32 @@ def check_band(fedem, prm, out):
         fail("peak_axial_strain %r, csv %r" % (s["peak_axial_strain"], strain))
     if not isinstance(s["band_detected"], bool):
         fail("band_detected %r is not a boolean" % s["band_detected"])
-    for k2 in ("band_angle_deg", "band_width_m", "band_center_x_m", "band_center_y_m"):
+    kind, arms = s["band_kind"], s["band_arm_measurements"]
+    expected = "none" if not s["band_detected"] else "single" if len(arms) == 1 and kind == "single" \
+        else "conjugate arms"
+    if kind != expected or s["band_arms"] != len(arms) or (kind == "none") != (len(arms) == 0):
+        fail("band_kind %r, band_arms %r, %d measurements, band_detected %r"
+             % (kind, s["band_arms"], len(arms), s["band_detected"]))
+    for k2 in ("band_inclination_deg", "band_width_m"):
         if (s[k2] is None) == s["band_detected"]:
             fail("%s = %r with band_detected %r" % (k2, s[k2], s["band_detected"]))
-    if s["band_detected"] and not 0 <= s["band_angle_deg"] < 180:
+    for k2 in ("band_angle_deg", "band_center_x_m", "band_center_y_m"):
+        if (s[k2] is None) == (kind == "single"):
+            fail("%s = %r with band_kind %r" % (k2, s[k2], kind))
+    if kind == "single" and not 0 <= s["band_angle_deg"] < 180:
         fail("band_angle_deg %r outside [0, 180)" % s["band_angle_deg"])
+    if arms:
+        folded = [min(a["angle_deg"] % 180, 180 - a["angle_deg"] % 180) for a in arms]
+        mean = sum(folded) / len(folded)
+        if not 0 <= s["band_inclination_deg"] <= 90 or abs(s["band_inclination_deg"] - mean) > 1e-9:
+            fail("band_inclination_deg %r, the arms' folded mean %r" % (s["band_inclination_deg"], mean))
+        width = sum(a["width_m"] for a in arms) / len(arms)
+        if abs(s["band_width_m"] - width) > 1e-12:
+            fail("band_width_m %r, the arms' mean %r" % (s["band_width_m"], width))
     if s["band_field"] != "shear_strain" or not s["band_output"].startswith("output_"):
         fail("band_field %r, band_output %r" % (s["band_field"], s["band_output"]))
-    print("check_band_run.py band: peak %r N/m at step %d (axial strain %.4f), band_detected %r "
-          "(%s)" % (forces[k], k + 1, strain, s["band_detected"], s["band_reason"] or "ok"))
+    print("check_band_run.py band: peak %r N/m at step %d (axial strain %.4f), band %s, %d "
+          "arm(s) (%s)" % (forces[k], k + 1, strain, kind, len(arms), s["band_reason"] or "ok"))
 
 
 REDUCED = {("Geometry", "Cells x"), ("Geometry", "Cells y"), ("DEM RVE", "Template pool size"),

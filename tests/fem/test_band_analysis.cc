@@ -257,12 +257,14 @@ TEST(BandAnalysis, BiaxialSummaryMeasuresTheBandSinceThePeak)
   pvd << "</Collection>\n</VTKFile>\n";
   util::write_file_atomically((dir / "points.pvd").string(), pvd.str());
 
-  const BiaxialSummary b = biaxial_summary(dir.string(), H, "shear_strain", run);
+  const BiaxialSummary b = biaxial_summary(dir.string(), W, H, "shear_strain", run);
   ASSERT_TRUE(b.band.has_value()) << b.band_reason;
   EXPECT_EQ(b.band_group, "output_0004");
   EXPECT_EQ(b.band_reference_group, "output_0002") << "the peak is step 2";
-  ASSERT_TRUE(b.band->detected) << b.band->reason;
-  EXPECT_LT(angle_error(b.band->angle_deg, angle), 3.) << b.band->angle_deg;
+  ASSERT_TRUE(b.band->single) << b.band->whole.reason << "; " << b.band->reason;
+  ASSERT_EQ(b.band->arms.size(), 1u);
+  EXPECT_LT(angle_error(b.band->whole.angle_deg, angle), 3.) << b.band->whole.angle_deg;
+  EXPECT_NEAR(b.band->inclination_deg, angle, 3.);
   EXPECT_FALSE(
       measure_band(
           grid.x,
@@ -274,9 +276,41 @@ TEST(BandAnalysis, BiaxialSummaryMeasuresTheBandSinceThePeak)
   // the peak at the last step: no reference, the field itself
   for (std::size_t k = 0; k < run.steps.size(); ++k)
     run.steps[k].reaction_force = -1. - static_cast<double>(k);
-  const BiaxialSummary last = biaxial_summary(dir.string(), H, "shear_strain", run);
+  const BiaxialSummary last = biaxial_summary(dir.string(), W, H, "shear_strain", run);
   EXPECT_TRUE(last.band_reference_group.empty());
   ASSERT_TRUE(last.band.has_value());
-  EXPECT_FALSE(last.band->detected);
+  EXPECT_FALSE(last.band->single) << "the ramp of the whole field is no single band";
+  EXPECT_FALSE(last.band->whole.detected);
+  fs::remove_all(dir);
+}
+
+// points.h5 of an earlier run on another mesh in the same output directory is replaced, not
+// appended to: its /coordinates would otherwise be read with this run's values (seen when the
+// 8 x 16 one-point main job, 128 points, ran where a 4 x 8 run with 2 x 2 points had written);
+// the same mesh appends (a restart rewrites its groups)
+TEST(PointOutput, AFileOfAnotherMeshIsReplacedTheSameMeshAppended)
+{
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("fem_point_output_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string         path = (dir / "points.h5").string();
+  const std::vector<double> a{0., 0., 1., 0., 0., 1.}, b{0.5, 0.5, 1.5, 0.5, 0.5, 1.5};
+  append_point_output(path, "output_0000", 0., a, {"shear_strain"}, {1., 2., 3.});
+  append_point_output(path, "output_0001", 1., a, {"shear_strain"}, {4., 5., 6.});
+  EXPECT_EQ(point_output_groups(path).size(), 2u) << "the same mesh appends";
+
+  append_point_output(path, "output_0000", 0., b, {"shear_strain"}, {7., 8., 9.});
+  const PointOutputStep s = read_point_output(path, "output_0000", "shear_strain");
+  EXPECT_EQ(s.coordinates, b) << "the new mesh's coordinates";
+  EXPECT_EQ(s.values, (std::vector<double>{7., 8., 9.}));
+  EXPECT_EQ(point_output_groups(path), std::vector<std::string>{"output_0000"})
+      << "the other mesh's groups are gone";
+
+  const std::vector<double> c{0., 0., 2., 2.};
+  append_point_output(path, "output_0000", 0., c, {"shear_strain"}, {1., 2.});
+  EXPECT_EQ(read_point_output(path, "output_0000", "shear_strain").coordinates, c)
+      << "another number of points";
   fs::remove_all(dir);
 }

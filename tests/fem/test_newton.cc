@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -335,4 +336,38 @@ TEST(NoiseFloor, AStagnatingNewtonIsAcceptedBelowTheFloorToleranceAndMarked)
   ASSERT_TRUE(smooth.ok) << smooth.status;
   for (const StepRecord &r : smooth.steps)
     EXPECT_FALSE(r.noise_floor) << "a smooth law converges at the tolerance";
+}
+
+// The no-progress test of the noise floor on sequences of |R|: linear convergence at 0.7 per
+// iteration is progress; a flat noise band is not, also when the noise now and then gives a
+// new smallest |R| (the mean of the window then tells); too short a history is never stagnant.
+TEST(NoiseFloor, TheNoProgressTestSeesTheMeanWhenTheNoiseGivesNewLows)
+{
+  std::vector<double> linear{1.};
+  for (int k = 0; k < 16; ++k)
+    linear.push_back(0.05 * std::pow(0.7, k));
+  EXPECT_FALSE(newton_stagnated(linear, 5)) << "linear convergence makes progress";
+  EXPECT_FALSE(newton_stagnated(linear, 3));
+
+  // a noise band about 2.2e-2 with a low every four iterations, each more than 10 % below the
+  // one before
+  // clang-format off
+  const std::vector<double> noise{1., 0.05, 0.022, 0.019, 0.023, 0.024, 0.021, 0.0168, 0.023,
+                                  0.022, 0.024, 0.0150, 0.023, 0.024, 0.022, 0.0134, 0.023,
+                                  0.024, 0.022};
+  // clang-format on
+  EXPECT_FALSE(newton_stagnated({1., 0.02, 0.02, 0.02, 0.02, 0.02}, 5))
+      << "six norms: none after iteration 0 before the window of five";
+  bool min_rule = false;
+  for (std::size_t n = 7; n <= noise.size(); ++n)
+    {
+      const std::vector<double> h(noise.begin(), noise.begin() + n);
+      const auto                last = h.end() - 5;
+      min_rule                       = min_rule ||
+                 *std::min_element(last, h.end()) >= 0.9 * *std::min_element(h.begin() + 1, last);
+    }
+  EXPECT_FALSE(min_rule) << "the smallest |R| alone never stagnates on this sequence";
+  EXPECT_TRUE(newton_stagnated(noise, 5)) << "the mean of the last five is that of the five before";
+  EXPECT_TRUE(newton_stagnated({1., 0.02, 0.03, 0.025, 0.021, 0.022}, 3))
+      << "the smallest of the window no better than before";
 }
