@@ -163,36 +163,50 @@ BandArms measure_band_arms(const std::vector<double> &x,
   BandArms r;
   r.whole                    = measure_band(x, y, values);
   const BandMeasurement &all = r.whole;
-  if (all.detected)
+  // the arms, quadrant by quadrant about the centre
+  const double                 cx = 0.5 * width, cy = 0.5 * height, core = core_fraction * width;
+  std::vector<BandMeasurement> arms;
+  std::string                  reasons;
+  for (int q = 0; q < 4; ++q)
+    {
+      std::vector<double> qx, qy, qv;
+      for (std::size_t i = 0; i < x.size(); ++i)
+        {
+          const double dx = x[i] - cx, dy = y[i] - cy;
+          const bool   in = (q % 2 == 0 ? dx < 0. : dx >= 0.) && (q < 2 ? dy < 0. : dy >= 0.);
+          if (in && std::hypot(dx, dy) > core)
+            {
+              qx.push_back(x[i]);
+              qy.push_back(y[i]);
+              qv.push_back(values[i]);
+            }
+        }
+      const BandMeasurement b = measure_band(qx, qy, qv);
+      if (b.detected)
+        arms.push_back(b);
+      else
+        reasons += std::string(reasons.empty() ? "" : "; ") + "quadrant " + std::to_string(q) +
+                   ": " + b.reason;
+    }
+  // a crossing pair whose one arm is the stronger can pass for one band (its points elongated
+  // along that arm, or along the specimen): an arm rising to the right and one falling to the
+  // right, each at least 10° from the axes, say it is a pair
+  const auto rising = [](const BandMeasurement &b) {
+    return b.angle_deg > 10. && b.angle_deg < 80.;
+  };
+  const auto falling = [](const BandMeasurement &b) {
+    return b.angle_deg > 100. && b.angle_deg < 170.;
+  };
+  const bool crossed = std::any_of(arms.begin(), arms.end(), rising) &&
+                       std::any_of(arms.begin(), arms.end(), falling);
+  if (all.detected && !crossed)
     {
       r.single = true;
       r.arms.push_back(all);
     }
   else
     {
-      const double cx = 0.5 * width, cy = 0.5 * height, core = core_fraction * width;
-      std::string  reasons;
-      for (int q = 0; q < 4; ++q)
-        {
-          std::vector<double> qx, qy, qv;
-          for (std::size_t i = 0; i < x.size(); ++i)
-            {
-              const double dx = x[i] - cx, dy = y[i] - cy;
-              const bool   in = (q % 2 == 0 ? dx < 0. : dx >= 0.) && (q < 2 ? dy < 0. : dy >= 0.);
-              if (in && std::hypot(dx, dy) > core)
-                {
-                  qx.push_back(x[i]);
-                  qy.push_back(y[i]);
-                  qv.push_back(values[i]);
-                }
-            }
-          const BandMeasurement b = measure_band(qx, qy, qv);
-          if (b.detected)
-            r.arms.push_back(b);
-          else
-            reasons += std::string(reasons.empty() ? "" : "; ") + "quadrant " + std::to_string(q) +
-                       ": " + b.reason;
-        }
+      r.arms = arms;
       if (r.arms.empty())
         r.reason = "no single band (" + all.reason + ") and no arm in a quadrant (" + reasons + ")";
     }

@@ -80,10 +80,13 @@ struct BandArms
 };
 
 /// Measures the band(s) of the field `values` at the points (x, y) of a W × H specimen whose
-/// lower-left corner is the origin: measure_band on all points; if that finds no single band,
-/// measure_band on the points of each quadrant about (W/2, H/2), less a disk of radius
-/// `core_fraction` × W about the centre (where the arms cross, the field's maximum there
-/// would set every arm's threshold).
+/// lower-left corner is the origin: measure_band on all points, and measure_band on the points
+/// of each quadrant about (W/2, H/2), less a disk of radius `core_fraction` × W about the
+/// centre (where the arms cross, the field's maximum there would set every arm's threshold).
+/// One band when measure_band on all points finds one and the quadrants' arms do not hold
+/// both an arm rising to the right and one falling to the right (each 10°–80° from the x
+/// axis): a crossing pair whose one arm is the stronger can pass for one band. Otherwise the
+/// quadrants' arms.
 BandArms measure_band_arms(const std::vector<double> &x,
                            const std::vector<double> &y,
                            const std::vector<double> &values,

@@ -143,6 +143,21 @@ TEST(BandAnalysis, ConjugatePairIsMeasuredArmByArm)
   EXPECT_NEAR(arms.inclination_deg, angle, 0.5);
   EXPECT_NEAR(arms.width, w, 0.05 * w);
 
+  // a pair whose one arm is the stronger (0.05 against 0.025 on a background of 0.01): over the
+  // whole field only the stronger passes the threshold and is one band, but the quadrants hold
+  // arms on both diagonals, so it is measured as a pair
+  const Field h = sample(250, 500, W, H, [&](double x, double y) {
+    if (std::abs(distance(x, y, 0.025, 0.05, angle)) < w / 2)
+      return 0.05;
+    return std::abs(distance(x, y, 0.025, 0.05, 180. - angle)) < w / 2 ? 0.025 : 0.01;
+  });
+  ASSERT_TRUE(measure_band(h.x, h.y, h.v).detected)
+      << "the case: the pair passes the single-band test";
+  const BandArms pair = measure_band_arms(h.x, h.y, h.v, W, H);
+  EXPECT_FALSE(pair.single) << "one band at " << pair.whole.angle_deg << " deg";
+  EXPECT_GE(pair.arms.size(), 3u) << pair.reason;
+  EXPECT_NEAR(pair.inclination_deg, angle, 2.);
+
   // one band: measured as one, not as arms
   const Field    g   = sample(250, 500, W, H, [&](double x, double y) {
     return std::abs(distance(x, y, 0.025, 0.05, angle)) < w / 2 ? 0.05 : 0.01;
