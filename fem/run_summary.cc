@@ -313,11 +313,13 @@ void write_summary_json(const std::string      &filename,
       j.key("band_reference_output");
       biaxial->band_reference_group.empty() ? j.null() : j.value(biaxial->band_reference_group);
       // why there is no single band (and, without arms either, why no arm)
-      j.field("band_reason",
-              !b       ? biaxial->band_reason
-              : single ? std::string()
-              : found  ? "no single band (" + b->whole.reason + "): the arms of a crossing pair"
-                       : b->reason);
+      const std::string pair =
+          !b || !found || single ? std::string()
+          : b->whole.detected
+              ? "the whole field passes for one band, but the quadrants hold arms on both "
+                "diagonals: the arms of a crossing pair"
+              : "no single band (" + b->whole.reason + "): the arms of a crossing pair";
+      j.field("band_reason", !b ? biaxial->band_reason : found ? pair : b->reason);
     }
   j.field("peak_rss_MiB", s.peak_rss_mib);
   j.field("wall_time_s", s.wall_time);
