@@ -71,6 +71,11 @@ void AdaptivityParameters::validate() const
   dem::check_range("Adaptivity/Yield stress ratio", yield_stress_ratio, 0, 1e3);
   dem::check_range("Adaptivity/Maximum skipped strain", maximum_skipped_strain, 0, 1, true, true);
   dem::check_range("Adaptivity/Minimum direction cosine", minimum_direction_cosine, -1, 1);
+  dem::check_range("Adaptivity/Correction threshold", correction_threshold, 0, 1e3);
+  if (maximum_corrections < 1)
+    throw dem::ParameterError(
+        "Adaptivity/Maximum corrections = " + std::to_string(maximum_corrections) +
+        " is out of range: allowed at least 1");
   if (entry_steps < 1)
     throw dem::ParameterError("Adaptivity/Entry steps = " + std::to_string(entry_steps) +
                               " is out of range: allowed at least 1");
@@ -151,6 +156,7 @@ void AdaptiveRveMaterial::open_step()
 {
   step_open_          = true;
   correction_pending_ = corrected_ = false;
+  corrections_                     = 0;
   audit_passed_ = audit_failed_ = false;
   audit_error_                  = 0;
   step_stress_                  = stress_;
@@ -301,8 +307,19 @@ fem::MaterialResponse AdaptiveRveMaterial::evaluate(const fem::Voigt      &strai
 bool AdaptiveRveMaterial::correct_converged_trial()
 {
   if (parameters_.correction == Correction::none || !step_open_ ||
-      step_model_ != PointModel::surrogate || corrected_ || correction_pending_)
+      step_model_ != PointModel::surrogate || correction_pending_)
     return false;
+  if (corrected_)
+    {
+      // a further DEM run only while Newton moved the point since the last one by more than
+      // the threshold (the step's residual is otherwise that of the DEM stresses)
+      const fem::Voigt move = trial_increment_ - corrected_increment_;
+      if (parameters_.correction != Correction::surrogate ||
+          corrections_ >= parameters_.maximum_corrections || is_zero(move) ||
+          move.norm() <=
+              parameters_.correction_threshold * (skipped_ + corrected_increment_).norm())
+        return false;
+    }
   correction_pending_ = true;
   return true;
 }
@@ -310,17 +327,28 @@ bool AdaptiveRveMaterial::correct_converged_trial()
 fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_increment)
 {
   fem::VoigtMatrix c;
-  const bool       have      = surrogate_stiffness(*rve_, c);
-  const fem::Voigt predicted = have ? step_stress_ + c * strain_increment : trial_stress_;
+  const bool       have = surrogate_stiffness(*rve_, c);
+  // the surrogate's stress at Δε* (after a first run: the corrected surrogate's, the trial)
+  const fem::Voigt predicted =
+      have && !corrected_ ? step_stress_ + c * strain_increment : trial_stress_;
   // one ramp from the DEM state over the skipped strain and Δε* (or, after an audit this
   // step, from its synced copy over Δε*)
   fem::MaterialResponse r;
+  if (corrected_)
+    {
+      // a further run: one ramp from the DEM state to the new Δε (the copy of the last run,
+      // committed at Δε*, is dropped; its DEM work still counts)
+      discarded_work_ += base_->statistics().work_units - rve_->statistics().work_units;
+      base_.reset();
+    }
+  const fem::TangentKind kind =
+      parameters_.correction_tangent ? fem::TangentKind::consistent : fem::TangentKind::none;
   if (base_)
-    r = base_->evaluate(strain_increment, fem::TangentKind::none);
+    r = base_->evaluate(strain_increment, kind);
   else
     {
       base_.reset(static_cast<DemRveMaterial *>(rve_->clone().release()));
-      r = base_->evaluate(skipped_ + strain_increment, fem::TangentKind::none);
+      r = base_->evaluate(skipped_ + strain_increment, kind);
     }
   if (r.status != fem::MaterialStatus::ok)
     return r;
@@ -330,11 +358,17 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
   const fem::Voigt ramp = skipped_ + strain_increment;
   if (parameters_.surrogate == SurrogateKind::secant)
     {
-      corrected_stiffness_ = secant_ ? *secant_ : c;
-      broyden(corrected_stiffness_, ramp, r.stress - s0);
+      // a further run corrects the secant of the last (quasi-Newton: S' ΔE* = Δσ_DEM)
+      if (!corrected_)
+        corrected_secant_ = secant_ ? *secant_ : c;
+      broyden(corrected_secant_, ramp, r.stress - s0);
+      corrected_stiffness_ = corrected_secant_;
     }
   else if (!surrogate_stiffness(*base_, corrected_stiffness_))
     corrected_stiffness_ = c;
+  if (parameters_.correction_tangent)
+    corrected_stiffness_ = r.tangent;
+  ++corrections_;
   step_stress_         = r.stress;
   corrected_increment_ = strain_increment;
   corrected_           = true;
@@ -384,7 +418,7 @@ void AdaptiveRveMaterial::commit()
       const fem::Voigt s_dem = rve_->committed_stress();
       rve_                   = std::move(base_);
       if (parameters_.surrogate == SurrogateKind::secant)
-        secant_ = corrected_stiffness_;
+        secant_ = corrected_secant_;
       last_dem_increment_ = skipped_ + corrected_increment_;
       skipped_            = trial_increment_ - corrected_increment_;
       predictor_error_    = audit_error_;

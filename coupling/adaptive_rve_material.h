@@ -85,6 +85,22 @@ struct AdaptivityParameters
   /// or with its DEM, each evaluation one ramp from its DEM state (dem). The DEM run audits the
   /// surrogate: an error above `tolerance` sends the point to the DEM for the next step.
   Correction correction = Correction::none;
+  /// Correction::surrogate: the most DEM runs of a surrogate point per load step [-], at
+  /// least 1. After the first, Newton converges on σ_DEM + S' (Δε − Δε*) (S' the secant of
+  /// the DEM ramp, S' ΔE* = Δσ_DEM: a quasi-Newton step per point) and the point runs its DEM
+  /// again, in one ramp from its DEM state to the new Δε, while that moved Δε by more than
+  /// `correction_threshold` of the ramp; the step is accepted when no point moved so far
+  /// (its residual then is that of the DEM stresses) or every point has run this many.
+  unsigned int maximum_corrections = 1;
+  /// The move |Δε − Δε*| / |E_c − E_s + Δε*| after which a corrected point runs its DEM again
+  /// [-], in [0, 1e3]; 0: any move.
+  double correction_threshold = 0.;
+  /// Correction::surrogate: the stiffness C' of σ_DEM + C' (Δε − Δε*) after a DEM run: the
+  /// secant corrected by the run (Broyden, C' ΔE* = Δσ_DEM; false), or the consistent tangent
+  /// of the run (true: Newton's tangent of the plain coupling, so that repeated runs iterate
+  /// as its Newton does; measured on the main job, the secant's quasi-Newton diverges at the
+  /// peak, coupling/README.md).
+  bool correction_tangent = false;
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -242,7 +258,9 @@ private:
   bool             correction_pending_ = false;        ///< the next evaluate() runs correct()
   bool             corrected_          = false;        ///< base_ is the DEM state at E_c + Δε*
   fem::Voigt       corrected_increment_;               ///< Δε*
+  unsigned int     corrections_ = 0;                   ///< DEM runs of the open step's correction
   fem::VoigtMatrix corrected_stiffness_;               ///< C of the correction
+  fem::VoigtMatrix corrected_secant_;                  ///< the secant corrected by its runs
   std::unique_ptr<DemRveMaterial> base_;               ///< the synced copy of this step
   fem::MaterialResponse           base_response_;      ///< of its ramp
   unsigned long long              discarded_work_ = 0; ///< DEM steps of dropped copies

@@ -311,6 +311,26 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "ramp from its DEM state). The first DEM run "
                     "audits the surrogate (an error above the tolerance sends the point to the "
                     "DEM for the next step).");
+  prm.declare_entry("Maximum corrections",
+                    std::to_string(a.maximum_corrections),
+                    Integer(1, 1000),
+                    "Correction = surrogate: the most DEM runs of a surrogate point per load "
+                    "step [-]. After each, Newton converges on the DEM stress plus the "
+                    "point's secant corrected by that run (a quasi-Newton step), and the "
+                    "point runs its DEM again, from its DEM state to the new strain, while "
+                    "Newton moved it by more than the correction threshold.");
+  prm.declare_entry("Correction threshold",
+                    str(a.correction_threshold),
+                    Double(0., 1e3),
+                    "Correction = surrogate: the move of a corrected point's strain "
+                    "increment since its last DEM run, as a fraction of that run's strain, "
+                    "above which it runs its DEM again [-]; 0: any move.");
+  prm.declare_entry("Correction stiffness",
+                    a.correction_tangent ? "tangent" : "secant",
+                    Selection("secant|tangent"),
+                    "Correction = surrogate: the stiffness of the surrogate after a DEM run. "
+                    "secant: the point's secant corrected by the run (Broyden). tangent: the "
+                    "run's consistent tangent (the plain coupling's Newton tangent).");
   prm.leave_subsection();
 }
 
@@ -451,6 +471,9 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       a.correction                 = correction == "surrogate" ? Correction::surrogate
                                      : correction == "dem"     ? Correction::dem
                                                                : Correction::none;
+      a.maximum_corrections  = static_cast<unsigned int>(prm.get_integer("Maximum corrections"));
+      a.correction_threshold = prm.get_double("Correction threshold");
+      a.correction_tangent   = prm.get("Correction stiffness") == "tangent";
       try
         {
           a.validate();

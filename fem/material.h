@@ -142,7 +142,7 @@ inline void read_voigt(const std::string &in, std::size_t &offset, Voigt &v)
  *    of the step Δε (Voigt, MODEL.md §0). The law restarts from the committed
  *    state each time (an RVE deforms its cell gradually to Δε and relaxes) and
  *    keeps the result as its trial state;
- *  - when Newton has converged the solver asks correct_converged_trial() once;
+ *  - whenever Newton has converged the solver asks correct_converged_trial();
  *    if any point answers true it evaluates every point again and iterates on;
  *  - when the step is accepted the solver calls commit() (the trial state of
  *    the last evaluate() becomes the committed state); when the step is
@@ -213,7 +213,8 @@ public:
   /// may return true to have the solver evaluate it once more at the same increment, where it
   /// replaces its reduced response by that of its full law, and iterate on to convergence
   /// again (coupling/adaptive_rve_material.h: the DEM at the converged strain, the reduced
-  /// model for the correction). Asked once per attempt of a step; the default is false.
+  /// model for the correction). Asked at every convergence of a step's attempt, until every
+  /// point answers false (its full law's response stands); the default is false.
   virtual bool correct_converged_trial() { return false; }
 
   /// Whether every tangent this law returns is symmetric (CG may be used).

@@ -675,8 +675,8 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
       }
   any_inhomogeneity = Utilities::MPI::logical_or(any_inhomogeneity, comm);
 
-  double first_correction_residual = 0.;
-  bool   correction_asked = false, restart_divergence_reference = false;
+  double first_correction_residual    = 0.;
+  bool   restart_divergence_reference = false;
   for (unsigned int it = 0;; ++it)
     {
       // an arc-length step applies its load through λ, from the first iteration on
@@ -704,14 +704,12 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
           // a law with a reduced model may replace its converged trial by its full law's
           // response at the same strain (Material::correct_converged_trial): evaluate again and
           // iterate on
+          // iterate on (asked at every convergence: a law answers false once its full
+          // response stands)
           unsigned int corrected = 0;
-          if (!correction_asked)
-            {
-              correction_asked = true;
-              for (QuadraturePointState *qp : qps)
-                corrected += qp->material->correct_converged_trial() ? 1u : 0u;
-              corrected = Utilities::MPI::sum(corrected, comm);
-            }
+          for (QuadraturePointState *qp : qps)
+            corrected += qp->material->correct_converged_trial() ? 1u : 0u;
+          corrected = Utilities::MPI::sum(corrected, comm);
           if (corrected == 0)
             {
               record.newton_iterations = it;

@@ -47,6 +47,21 @@ std::string corrected(const double tolerance, const std::string &correction = "s
          "subsection Adaptivity\n  set Correction = " + correction + "\nend\n";
 }
 
+/// As corrected, but the DEM runs are repeated (at most `maximum` per step) while Newton moves
+/// a point by more than `threshold` of its ramp, each run's consistent tangent the stiffness of
+/// the correction after it (the plain coupling's Newton on the points that move; the secant's
+/// quasi-Newton diverged at the main job's peak); the direction indicator off (the DEM runs
+/// check the surrogate).
+std::string repeated(const double threshold, const unsigned int maximum = 4)
+{
+  std::ostringstream s;
+  s << corrected(10.) << "subsection Adaptivity\n  set Minimum direction cosine = -1\n"
+    << "  set Correction stiffness = tangent\n"
+    << "  set Maximum corrections = " << maximum << "\n  set Correction threshold = " << threshold
+    << "\nend\n";
+  return s.str();
+}
+
 std::string rve_cells(const int cells)
 {
   return "subsection DEM RVE\n  set Cells = " + std::to_string(cells) + "\nend\n";
@@ -214,6 +229,18 @@ std::vector<ParetoSetting> pareto_settings(const bool quick)
                false,
                false,
                0});
+  for (const double t : {0.1, 0.3})
+    {
+      if (quick && t != 0.1)
+        continue;
+      std::ostringstream name, description;
+      name << "repeated_" << t;
+      description << "as corrected, the DEM runs repeated (at most 4 per step, each run's "
+                     "tangent for the correction after it) while Newton moves a point by more "
+                     "than "
+                  << t << " of its ramp";
+      s.push_back({name.str(), description.str(), repeated(t), false, false, 0});
+    }
   s.push_back({"elastic_0.4",
                "adaptive, elastic surrogate (mu = infinity), tolerance 0.4, audit 1/8",
                adaptivity("elastic", 0.4),

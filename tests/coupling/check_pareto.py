@@ -6,8 +6,8 @@ usage: check_pareto.py FEDEM PRM OUT
   points, front, reference, default and machine; the reference is the first point, full DEM,
   with dem_fraction 1 and every error 0; every point ran (ok), with finite CPU time, DEM
   steps and errors in [0, 10); the default is the staggered setting; each adaptive
-  point ran some surrogate points and reports its audits, the corrected setting at least one
-  (its corrections); the front is not empty, holds only
+  point ran some surrogate points and reports its audits, the corrected and repeated_0.1
+  settings at least one (their corrections); the front is not empty, holds only
   points that no other point beats in both CPU and load-displacement error, and every point
   off it is beaten; pareto.csv has one row per point with the same numbers.
 Exit 0 on success, 1 with a message on failure.
@@ -59,14 +59,14 @@ def main(fedem, prm, out):
                 fail("setting %s: %s = %s" % (p["name"], key, x))
         if p["load_displacement_error"] >= 10 or p["dem_steps"] <= 0:
             fail("setting %s: implausible %s" % (p["name"], p))
-        if p["name"].startswith(("secant", "elastic", "staggered", "corrected")) or \
+        if p["name"].startswith(("secant", "elastic", "staggered", "corrected", "repeated")) or \
                 "staggered" in p["name"]:
             if p["audits"] is None:
                 fail("setting %s reports no audits" % p["name"])
         if p["name"] in ("staggered", "corrected") and p["surrogate_point_steps"] <= 0:
             fail("the %s setting ran no surrogate point" % p["name"])
-        if p["name"] == "corrected" and not p["audits"] > 0:
-            fail("the corrected setting audited no surrogate point")
+        if p["name"] in ("corrected", "repeated_0.1") and not p["audits"] > 0:
+            fail("the %s setting audited no surrogate point" % p["name"])
     names = [p["name"] for p in points]
     if not s["front"] or any(n not in names for n in s["front"]):
         fail("front %s" % s["front"])

@@ -263,6 +263,83 @@ TEST(AdaptiveRveMaterial, CorrectedStepRunsTheDemAtTheConvergedStrain)
   EXPECT_EQ(m.committed_stress()[0], after.stress[0]);
 }
 
+// Repeated corrections (Adaptivity/Maximum corrections): after the first DEM run at Δε*, a
+// point that Newton moves by more than the threshold runs its DEM again in one ramp from its
+// DEM state to the new Δε (bit for bit as a copy of its RVE does), its secant corrected by that
+// run; a point that did not move, or moved less than the threshold, or ran its most runs,
+// answers false.
+TEST(AdaptiveRveMaterial, RepeatedCorrectionRunsTheDemFromItsDemStateAgain)
+{
+  AdaptivityParameters a;
+  a.audit_fraction       = 0.;
+  a.tolerance            = 10.;
+  a.correction           = coupling::Correction::surrogate;
+  a.maximum_corrections  = 2;
+  a.correction_threshold = 0.1;
+  AdaptiveRveMaterial m(rve(), a);
+  const Voigt         iso = voigt(-1e-5, -1e-5, 0.);
+  walk(m, {iso, iso, iso, iso});
+  ASSERT_EQ(m.model(), PointModel::surrogate);
+  const Voigt skipped = m.skipped_strain();
+  ASSERT_GT(skipped.norm(), 0.);
+
+  // Newton on the surrogate, then the first DEM run at Δε*
+  ASSERT_EQ(m.evaluate(iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  ASSERT_TRUE(m.correct_converged_trial());
+  ASSERT_EQ(m.evaluate(iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  EXPECT_FALSE(m.correct_converged_trial()) << "not moved since the DEM run";
+  // a move below the threshold (5 % of the ramp) keeps the corrected surrogate
+  const Voigt small = 0.05 * (skipped + iso);
+  ASSERT_EQ(m.evaluate(iso + small, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  EXPECT_FALSE(m.correct_converged_trial()) << "moved below the threshold";
+  // a move above it (a shear of 30 % of the ramp's norm): the DEM again, from the DEM state
+  const Voigt moved = iso + voigt(0., 0., 0.3 * (skipped + iso).norm());
+  ASSERT_EQ(m.evaluate(moved, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  ASSERT_TRUE(m.correct_converged_trial()) << "moved by 30 % of the ramp";
+  std::unique_ptr<fem::Material> copy = m.rve().clone();
+  const fem::MaterialResponse    want = copy->evaluate(skipped + moved, TangentKind::none);
+  ASSERT_EQ(want.status, fem::MaterialStatus::ok);
+  const fem::MaterialResponse again = m.evaluate(moved, TangentKind::consistent);
+  ASSERT_EQ(again.status, fem::MaterialStatus::ok);
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_EQ(again.stress[c], want.stress[c]) << "one ramp from the DEM state, component " << c;
+  // the corrected secant holds both runs' secant along the last ramp
+  const Voigt ramp = skipped + moved;
+  const Voigt ds   = want.stress - m.rve().committed_stress();
+  EXPECT_LT((again.tangent * ramp - ds).norm(), 1e-9 * ds.norm()) << "S' dE = dsigma_DEM";
+  // the most runs reached: a further move answers false
+  ASSERT_EQ(m.evaluate(2. * moved, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  EXPECT_FALSE(m.correct_converged_trial()) << "Maximum corrections = 2 reached";
+  // the step commits the DEM state of the last run
+  ASSERT_EQ(m.evaluate(moved, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  m.commit();
+  for (unsigned int c = 0; c < 3; ++c)
+    {
+      EXPECT_EQ(m.rve().committed_stress()[c], want.stress[c]) << "component " << c;
+      EXPECT_EQ(m.committed_stress()[c], want.stress[c]) << "component " << c;
+    }
+  EXPECT_EQ(m.skipped_strain().norm(), 0.) << "nothing skipped after the last run";
+
+  // Correction stiffness = tangent: after a run the correction's stiffness is the run's
+  // consistent tangent (the plain coupling's Newton tangent), the next step's secant still the
+  // one corrected by the run
+  a.correction_tangent = true;
+  AdaptiveRveMaterial t(rve(), a);
+  walk(t, {iso, iso, iso, iso});
+  ASSERT_EQ(t.model(), PointModel::surrogate);
+  ASSERT_EQ(t.evaluate(iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  ASSERT_TRUE(t.correct_converged_trial());
+  std::unique_ptr<fem::Material> twin = t.rve().clone();
+  const fem::MaterialResponse    tw =
+      twin->evaluate(t.skipped_strain() + iso, TangentKind::consistent);
+  ASSERT_EQ(tw.status, fem::MaterialStatus::ok);
+  const fem::MaterialResponse run = t.evaluate(iso, TangentKind::consistent);
+  ASSERT_EQ(run.status, fem::MaterialStatus::ok);
+  for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int j = 0; j < 3; ++j)
+      EXPECT_EQ(run.tangent[i][j], tw.tangent[i][j]) << "the run's tangent, entry " << i << j;
+}
+
 namespace
 {
 /// One Q1 element (4 RVEs) of a smooth-platen biaxial test, `steps` steps of 1e-4.
@@ -468,6 +545,28 @@ TEST(AdaptiveRveMaterial, CorrectedStepsThroughTheSolver)
               static_cast<double>(c.summary.material.audit_failures));
   EXPECT_GT(c.summary.material.audits, 0u) << "the corrections ran";
   EXPECT_LT(ec, eg) << "the DEM at the converged strain is closer than at the last step's";
+  // repeated DEM runs until Newton no longer moves a point (a quasi-Newton per point): the
+  // step's residual is that of the DEM stresses. At the tolerance above the residual after the
+  // first run already passes (1e-4 steps), so these run at 1e-5
+  fem::SolverSettings tight = settings();
+  tight.newton_tolerance    = 1e-5;
+  const Outcome tight_plain =
+      run(tight, std::make_shared<DemRveMaterial>(sample(), rve_parameters()), steps);
+  const Outcome        tight_single = run(tight, adaptive(corrected), steps);
+  AdaptivityParameters repeated     = corrected;
+  repeated.maximum_corrections      = 6;
+  const Outcome r                   = run(tight, adaptive(repeated), steps);
+  const double  er = reaction_error(r, tight_plain), es = reaction_error(tight_single, tight_plain);
+  std::printf("at 1e-5: repeated corrections (at most 6) %.3g, corrected %.3g; DEM steps %.0f, "
+              "%.0f and %.0f (plain)\n",
+              er,
+              es,
+              static_cast<double>(r.summary.material.work_units),
+              static_cast<double>(tight_single.summary.material.work_units),
+              static_cast<double>(tight_plain.summary.material.work_units));
+  EXPECT_GT(r.summary.material.work_units, tight_single.summary.material.work_units)
+      << "a point ran its DEM more than once in a step";
+  EXPECT_LT(er, es) << "the repeated DEM runs are closer than the single one";
   fem::SolverSettings two = settings();
   two.threads             = 2;
   expect_identical(c, run(two, adaptive(corrected), steps), "corrected, 1 vs 2 threads");
