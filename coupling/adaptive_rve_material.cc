@@ -53,7 +53,9 @@ void broyden(fem::VoigtMatrix &s, const fem::Voigt &de, const fem::Voigt &ds)
 
 const char *to_string(const SurrogateKind kind)
 {
-  return kind == SurrogateKind::elastic ? "elastic" : "secant";
+  return kind == SurrogateKind::elastic   ? "elastic"
+         : kind == SurrogateKind::tangent ? "tangent"
+                                          : "secant";
 }
 
 const char *to_string(const Correction correction)
@@ -108,6 +110,7 @@ std::unique_ptr<fem::Material> AdaptiveRveMaterial::clone() const
   m->last_dem_increment_ = last_dem_increment_;
   m->steps_              = steps_;
   m->point_key_          = point_key_;
+  m->retry_in_dem_       = retry_in_dem_;
   return m;
 }
 
@@ -160,6 +163,12 @@ void AdaptiveRveMaterial::open_step()
   audit_passed_ = audit_failed_ = false;
   audit_error_                  = 0;
   step_stress_                  = stress_;
+  if (retry_in_dem_)
+    {
+      // the retry of a rejected attempt: the plain coupling's step
+      step_model_ = PointModel::dem;
+      return;
+    }
   if (model_ == PointModel::dem)
     {
       step_model_ =
@@ -206,6 +215,8 @@ bool AdaptiveRveMaterial::surrogate_holds(const fem::Voigt &strain_increment,
                      : strain_increment * last_dem_increment_ >=
                            parameters_.minimum_direction_cosine * n;
     }
+  if (parameters_.surrogate == SurrogateKind::tangent)
+    return true; // the tangent holds in every direction, to first order
   const double eta = stress_ratio(stress);
   // unloading (the ratio does not rise) stays inside the loading surface
   return eta <= stress_ratio(step_stress_) || eta <= yield_ratio_;
@@ -213,7 +224,7 @@ bool AdaptiveRveMaterial::surrogate_holds(const fem::Voigt &strain_increment,
 
 bool AdaptiveRveMaterial::surrogate_stiffness(DemRveMaterial &at, fem::VoigtMatrix &c) const
 {
-  if (parameters_.surrogate == SurrogateKind::secant)
+  if (parameters_.surrogate != SurrogateKind::elastic)
     {
       if (!secant_)
         return false;
@@ -341,8 +352,9 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
       discarded_work_ += base_->statistics().work_units - rve_->statistics().work_units;
       base_.reset();
     }
-  const fem::TangentKind kind =
-      parameters_.correction_tangent ? fem::TangentKind::consistent : fem::TangentKind::none;
+  const bool tangent =
+      parameters_.correction_tangent || parameters_.surrogate == SurrogateKind::tangent;
+  const fem::TangentKind kind = tangent ? fem::TangentKind::consistent : fem::TangentKind::none;
   if (base_)
     r = base_->evaluate(strain_increment, kind);
   else
@@ -364,9 +376,9 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
       broyden(corrected_secant_, ramp, r.stress - s0);
       corrected_stiffness_ = corrected_secant_;
     }
-  else if (!surrogate_stiffness(*base_, corrected_stiffness_))
+  else if (!tangent && !surrogate_stiffness(*base_, corrected_stiffness_))
     corrected_stiffness_ = c;
-  if (parameters_.correction_tangent)
+  if (tangent)
     corrected_stiffness_ = r.tangent;
   ++corrections_;
   step_stress_         = r.stress;
@@ -404,6 +416,7 @@ void AdaptiveRveMaterial::commit()
 {
   if (!step_open_)
     throw std::logic_error("AdaptiveRveMaterial::commit: no trial state (call evaluate() first)");
+  retry_in_dem_ = false;
   if (audit_passed_ || audit_failed_)
     {
       ++audits_;
@@ -419,6 +432,8 @@ void AdaptiveRveMaterial::commit()
       rve_                   = std::move(base_);
       if (parameters_.surrogate == SurrogateKind::secant)
         secant_ = corrected_secant_;
+      else if (parameters_.surrogate == SurrogateKind::tangent)
+        secant_ = corrected_stiffness_; // the tangent of the last run
       last_dem_increment_ = skipped_ + corrected_increment_;
       skipped_            = trial_increment_ - corrected_increment_;
       predictor_error_    = audit_error_;
@@ -476,6 +491,15 @@ void AdaptiveRveMaterial::commit()
           broyden(s, de, ds);
           secant_ = s;
         }
+      if (parameters_.surrogate == SurrogateKind::tangent)
+        {
+          // the consistent tangent of this step's last DEM evaluation, else C_e
+          fem::MaterialResponse e;
+          if (trial_tangent_)
+            secant_ = *trial_tangent_;
+          else if (rve_->elastic_tangent(e))
+            secant_ = e.tangent;
+        }
       if (!is_zero(de))
         last_dem_increment_ = de;
       const double eta = stress_ratio(trial_stress_);
@@ -513,6 +537,7 @@ void AdaptiveRveMaterial::rollback()
   rve_->rollback();
   step_open_          = false;
   correction_pending_ = corrected_ = false;
+  retry_in_dem_                    = parameters_.retry_in_dem;
   trial_tangent_.reset();
 }
 

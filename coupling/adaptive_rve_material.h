@@ -27,7 +27,12 @@ enum class SurrogateKind
   /// corrected (Broyden) by each DEM increment and each audit so that S ΔE = Δσ_DEM for the
   /// last one (issue 15's option 1, tangent reuse, as a law); an increment that turns away
   /// from the last DEM increment ends it
-  secant
+  secant,
+  /// σ = σ_c + C_t Δε with the consistent tangent C_t of the point's last DEM run (issue 15's
+  /// option 1, tangent reuse); with Correction::surrogate each run's tangent is also the
+  /// stiffness of the correction after it, so that repeated runs iterate as the plain
+  /// coupling's Newton does, on the points that move
+  tangent
 };
 
 /// The entry text of a surrogate kind ("elastic", "secant").
@@ -86,21 +91,28 @@ struct AdaptivityParameters
   /// surrogate: an error above `tolerance` sends the point to the DEM for the next step.
   Correction correction = Correction::none;
   /// Correction::surrogate: the most DEM runs of a surrogate point per load step [-], at
-  /// least 1. After the first, Newton converges on σ_DEM + S' (Δε − Δε*) (S' the secant of
-  /// the DEM ramp, S' ΔE* = Δσ_DEM: a quasi-Newton step per point) and the point runs its DEM
-  /// again, in one ramp from its DEM state to the new Δε, while that moved Δε by more than
-  /// `correction_threshold` of the ramp; the step is accepted when no point moved so far
-  /// (its residual then is that of the DEM stresses) or every point has run this many.
+  /// least 1. After the first, Newton converges on σ_DEM + S' (Δε − Δε*) (S' the secant
+  /// corrected by the DEM ramp, S' ΔE* = Δσ_DEM, a quasi-Newton step per point; or the run's
+  /// tangent, SurrogateKind::tangent) and the point runs its DEM again, in one ramp from its
+  /// DEM state to the new Δε, while that moved Δε by more than `correction_threshold` of the
+  /// ramp; the step is accepted when no point moved so far (its residual then is that of the
+  /// DEM stresses) or every point that moved has run this many (its correction then stands:
+  /// measured on the main job, sending such a point to the DEM for the rest of the step cost
+  /// more, coupling/README.md).
   unsigned int maximum_corrections = 1;
   /// The move |Δε − Δε*| / |E_c − E_s + Δε*| after which a corrected point runs its DEM again
   /// [-], in [0, 1e3]; 0: any move.
   double correction_threshold = 0.;
   /// Correction::surrogate: the stiffness C' of σ_DEM + C' (Δε − Δε*) after a DEM run: the
-  /// secant corrected by the run (Broyden, C' ΔE* = Δσ_DEM; false), or the consistent tangent
-  /// of the run (true: Newton's tangent of the plain coupling, so that repeated runs iterate
-  /// as its Newton does; measured on the main job, the secant's quasi-Newton diverges at the
-  /// peak, coupling/README.md).
+  /// secant corrected by the run (Broyden, C' ΔE* = Δσ_DEM; false), or the run's consistent
+  /// tangent (true: the plain coupling's Newton tangent, so that repeated runs iterate as its
+  /// Newton does, on the points that move; measured on the main job the secant's per-point
+  /// quasi-Newton diverges before the peak, coupling/README.md). Always true with
+  /// SurrogateKind::tangent.
   bool correction_tangent = false;
+  /// A rejected attempt of a step (a step cut) is retried with every point in the DEM (the
+  /// plain coupling for that step; true), or with the model choice as before (false).
+  bool retry_in_dem = false;
 
   /// Throws dem::ParameterError naming the entry, its value and the allowed range.
   void validate() const;
@@ -242,7 +254,7 @@ private:
   double       entry_factor_    = 1; ///< entry tolerance factor, halved by each failed audit
   unsigned int elastic_steps_   = 0;
   double       predictor_error_ = std::numeric_limits<double>::quiet_NaN();
-  std::optional<fem::VoigtMatrix> secant_;             ///< S of SurrogateKind::secant
+  std::optional<fem::VoigtMatrix> secant_; ///< S of SurrogateKind::secant, C_t of tangent
   fem::Voigt                      last_dem_increment_; ///< ΔE of the last DEM state change
   std::uint64_t                   steps_     = 0;      ///< committed steps (the audit's hash)
   std::uint64_t                   point_key_ = 0;
@@ -258,7 +270,8 @@ private:
   bool             correction_pending_ = false;        ///< the next evaluate() runs correct()
   bool             corrected_          = false;        ///< base_ is the DEM state at E_c + Δε*
   fem::Voigt       corrected_increment_;               ///< Δε*
-  unsigned int     corrections_ = 0;                   ///< DEM runs of the open step's correction
+  unsigned int     corrections_  = 0;                  ///< DEM runs of the open step's correction
+  bool             retry_in_dem_ = false;              ///< rolled back: the retry runs the DEM
   fem::VoigtMatrix corrected_stiffness_;               ///< C of the correction
   fem::VoigtMatrix corrected_secant_;                  ///< the secant corrected by its runs
   std::unique_ptr<DemRveMaterial> base_;               ///< the synced copy of this step

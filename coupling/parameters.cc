@@ -21,6 +21,7 @@ namespace coupling
 {
 using dealii::ParameterHandler;
 using dealii::Patterns::Anything;
+using dealii::Patterns::Bool;
 using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
@@ -286,12 +287,14 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "its DEM again [-]. Must be > 0.");
   prm.declare_entry("Surrogate",
                     to_string(a.surrogate),
-                    Selection("secant|elastic"),
+                    Selection("secant|elastic|tangent"),
                     "The reduced model of a surrogate point. secant: its measured secant "
                     "stiffness (the consistent tangent corrected by each DEM increment), held "
                     "while the increment keeps the direction of its last DEM increment. "
                     "elastic: its RVE's mu = infinity tangent, held while the stress ratio "
-                    "stays inside the point's yield estimate or falls.");
+                    "stays inside the point's yield estimate or falls. tangent: the consistent "
+                    "tangent of its last DEM run (tangent reuse), with Correction = surrogate "
+                    "also the stiffness of the correction after each DEM run.");
   prm.declare_entry("Minimum direction cosine",
                     str(a.minimum_direction_cosine),
                     Double(-1., 1.),
@@ -328,9 +331,15 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
   prm.declare_entry("Correction stiffness",
                     a.correction_tangent ? "tangent" : "secant",
                     Selection("secant|tangent"),
-                    "Correction = surrogate: the stiffness of the surrogate after a DEM run. "
-                    "secant: the point's secant corrected by the run (Broyden). tangent: the "
-                    "run's consistent tangent (the plain coupling's Newton tangent).");
+                    "Correction = surrogate: the stiffness of a point's surrogate after each "
+                    "DEM run. secant: its secant corrected by the run (Broyden). tangent: the "
+                    "run's consistent tangent (the plain coupling's Newton tangent); always "
+                    "with Surrogate = tangent.");
+  prm.declare_entry("Retry in DEM",
+                    a.retry_in_dem ? "true" : "false",
+                    Bool(),
+                    "Whether a rejected attempt of a load step (a step cut) is retried with "
+                    "every point in the DEM (the plain coupling for that step).");
   prm.leave_subsection();
 }
 
@@ -458,14 +467,16 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
   if (prm.get("Model") == "adaptive")
     {
       AdaptivityParameters a;
-      a.tolerance              = prm.get_double("Tolerance");
-      a.audit_fraction         = prm.get_double("Audit fraction");
-      a.stress_floor           = prm.get_double("Stress floor");
-      a.yield_stress_ratio     = prm.get_double("Yield stress ratio");
-      a.maximum_skipped_strain = prm.get_double("Maximum skipped strain");
-      a.entry_steps            = static_cast<unsigned int>(prm.get_integer("Entry steps"));
-      a.surrogate =
-          prm.get("Surrogate") == "elastic" ? SurrogateKind::elastic : SurrogateKind::secant;
+      a.tolerance                  = prm.get_double("Tolerance");
+      a.audit_fraction             = prm.get_double("Audit fraction");
+      a.stress_floor               = prm.get_double("Stress floor");
+      a.yield_stress_ratio         = prm.get_double("Yield stress ratio");
+      a.maximum_skipped_strain     = prm.get_double("Maximum skipped strain");
+      a.entry_steps                = static_cast<unsigned int>(prm.get_integer("Entry steps"));
+      const std::string surrogate  = prm.get("Surrogate");
+      a.surrogate                  = surrogate == "elastic"   ? SurrogateKind::elastic
+                                     : surrogate == "tangent" ? SurrogateKind::tangent
+                                                              : SurrogateKind::secant;
       a.minimum_direction_cosine   = prm.get_double("Minimum direction cosine");
       const std::string correction = prm.get("Correction");
       a.correction                 = correction == "surrogate" ? Correction::surrogate
@@ -473,6 +484,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
                                                                : Correction::none;
       a.maximum_corrections  = static_cast<unsigned int>(prm.get_integer("Maximum corrections"));
       a.correction_threshold = prm.get_double("Correction threshold");
+      a.retry_in_dem         = prm.get_bool("Retry in DEM");
       a.correction_tangent   = prm.get("Correction stiffness") == "tangent";
       try
         {

@@ -47,16 +47,17 @@ std::string corrected(const double tolerance, const std::string &correction = "s
          "subsection Adaptivity\n  set Correction = " + correction + "\nend\n";
 }
 
-/// As corrected, but the DEM runs are repeated (at most `maximum` per step) while Newton moves
-/// a point by more than `threshold` of its ramp, each run's consistent tangent the stiffness of
-/// the correction after it (the plain coupling's Newton on the points that move; the secant's
-/// quasi-Newton diverged at the main job's peak); the direction indicator off (the DEM runs
-/// check the surrogate).
+/// The secant surrogate in Newton (the direction indicator off), then every surrogate point's
+/// DEM at the converged strain, repeated (at most `maximum` per step) while Newton moves a point
+/// by more than `threshold` of its ramp, each run's
+/// tangent the stiffness of the correction after it (the plain coupling's Newton on the points
+/// that move; the secant's quasi-Newton diverged at the main job's peak); a rejected attempt
+/// retried with every point in the DEM.
 std::string repeated(const double threshold, const unsigned int maximum = 4)
 {
   std::ostringstream s;
   s << corrected(10.) << "subsection Adaptivity\n  set Minimum direction cosine = -1\n"
-    << "  set Correction stiffness = tangent\n"
+    << "  set Correction stiffness = tangent\n  set Retry in DEM = true\n"
     << "  set Maximum corrections = " << maximum << "\n  set Correction threshold = " << threshold
     << "\nend\n";
   return s.str();
@@ -235,12 +236,20 @@ std::vector<ParetoSetting> pareto_settings(const bool quick)
         continue;
       std::ostringstream name, description;
       name << "repeated_" << t;
-      description << "as corrected, the DEM runs repeated (at most 4 per step, each run's "
-                     "tangent for the correction after it) while Newton moves a point by more "
-                     "than "
-                  << t << " of its ramp";
+      description << "adaptive, secant surrogate in Newton, then the DEM at the converged "
+                     "strain, repeated (at most 4 per step, each run's tangent for the "
+                     "correction after it) while Newton moves a point by more than "
+                  << t << " of its ramp; a cut step retried in DEM";
       s.push_back({name.str(), description.str(), repeated(t), false, false, 0});
     }
+  if (!quick)
+    s.push_back({"tangent_0.1",
+                 "as repeated_0.1, but the surrogate in Newton is each point's last DEM tangent "
+                 "(tangent reuse)",
+                 repeated(0.1) + "subsection Adaptivity\n  set Surrogate = tangent\nend\n",
+                 false,
+                 false,
+                 0});
   s.push_back({"elastic_0.4",
                "adaptive, elastic surrogate (mu = infinity), tolerance 0.4, audit 1/8",
                adaptivity("elastic", 0.4),

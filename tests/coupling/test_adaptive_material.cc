@@ -320,10 +320,9 @@ TEST(AdaptiveRveMaterial, RepeatedCorrectionRunsTheDemFromItsDemStateAgain)
     }
   EXPECT_EQ(m.skipped_strain().norm(), 0.) << "nothing skipped after the last run";
 
-  // Correction stiffness = tangent: after a run the correction's stiffness is the run's
-  // consistent tangent (the plain coupling's Newton tangent), the next step's secant still the
-  // one corrected by the run
-  a.correction_tangent = true;
+  // Surrogate = tangent: after a run the correction's stiffness is the run's consistent
+  // tangent (the plain coupling's Newton tangent), and the next step's surrogate too
+  a.surrogate = coupling::SurrogateKind::tangent;
   AdaptiveRveMaterial t(rve(), a);
   walk(t, {iso, iso, iso, iso});
   ASSERT_EQ(t.model(), PointModel::surrogate);
@@ -338,6 +337,54 @@ TEST(AdaptiveRveMaterial, RepeatedCorrectionRunsTheDemFromItsDemStateAgain)
   for (unsigned int i = 0; i < 3; ++i)
     for (unsigned int j = 0; j < 3; ++j)
       EXPECT_EQ(run.tangent[i][j], tw.tangent[i][j]) << "the run's tangent, entry " << i << j;
+  t.commit();
+  const fem::MaterialResponse next = t.evaluate(iso, TangentKind::consistent);
+  ASSERT_EQ(t.trial_model(), PointModel::surrogate);
+  for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int j = 0; j < 3; ++j)
+      EXPECT_EQ(next.tangent[i][j], tw.tangent[i][j]) << "the next step's surrogate, " << i << j;
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_EQ(next.stress[c], (tw.stress + tw.tangent * iso)[c]) << "sigma_c + C_t de, " << c;
+}
+
+// Retry in DEM: a rejected attempt (rollback) of a surrogate point is retried in the DEM, bit
+// for bit as a plain point ramps its skipped strain and the step; the step after it chooses
+// its model again.
+TEST(AdaptiveRveMaterial, RejectedAttemptIsRetriedInTheDem)
+{
+  AdaptivityParameters a;
+  a.audit_fraction = 0.;
+  a.tolerance      = 10.;
+  a.retry_in_dem   = true;
+  AdaptiveRveMaterial m(rve(), a);
+  const Voigt         iso = voigt(-1e-5, -1e-5, 0.);
+  walk(m, {iso, iso, iso});
+  ASSERT_EQ(m.model(), PointModel::surrogate);
+  const Voigt skipped = m.skipped_strain();
+  ASSERT_GT(skipped.norm(), 0.);
+  ASSERT_EQ(m.evaluate(iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  ASSERT_EQ(m.trial_model(), PointModel::surrogate);
+  m.rollback();
+  std::unique_ptr<fem::Material> plain = m.rve().clone();
+  ASSERT_EQ(plain->evaluate(skipped, TangentKind::none).status, fem::MaterialStatus::ok);
+  plain->commit();
+  const fem::MaterialResponse want = plain->evaluate(0.5 * iso, TangentKind::consistent);
+  const fem::MaterialResponse got  = m.evaluate(0.5 * iso, TangentKind::consistent);
+  ASSERT_EQ(got.status, fem::MaterialStatus::ok);
+  EXPECT_EQ(m.trial_model(), PointModel::dem) << "the retry runs the DEM";
+  for (unsigned int c = 0; c < 3; ++c)
+    EXPECT_EQ(got.stress[c], want.stress[c]) << "component " << c;
+  m.commit();
+  walk(m, {iso});
+  EXPECT_EQ(m.model(), PointModel::surrogate) << "the next step chooses again";
+  // without the option the retry keeps the surrogate
+  a.retry_in_dem = false;
+  AdaptiveRveMaterial n(rve(), a);
+  walk(n, {iso, iso, iso});
+  ASSERT_EQ(n.evaluate(iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  n.rollback();
+  ASSERT_EQ(n.evaluate(0.5 * iso, TangentKind::consistent).status, fem::MaterialStatus::ok);
+  EXPECT_EQ(n.trial_model(), PointModel::surrogate);
 }
 
 namespace
