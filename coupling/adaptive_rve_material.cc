@@ -370,16 +370,18 @@ fem::MaterialResponse AdaptiveRveMaterial::correct(const fem::Voigt &strain_incr
   const fem::Voigt ramp = skipped_ + strain_increment;
   if (parameters_.surrogate == SurrogateKind::secant)
     {
-      // a further run corrects the secant of the last (quasi-Newton: S' ΔE* = Δσ_DEM)
+      // the secant corrected by each run (the next step's surrogate; a further run corrects
+      // that of the last: S' ΔE* = Δσ_DEM)
       if (!corrected_)
         corrected_secant_ = secant_ ? *secant_ : c;
       broyden(corrected_secant_, ramp, r.stress - s0);
-      corrected_stiffness_ = corrected_secant_;
     }
-  else if (!tangent && !surrogate_stiffness(*base_, corrected_stiffness_))
-    corrected_stiffness_ = c;
   if (tangent)
     corrected_stiffness_ = r.tangent;
+  else if (parameters_.surrogate == SurrogateKind::secant)
+    corrected_stiffness_ = corrected_secant_;
+  else if (!surrogate_stiffness(*base_, corrected_stiffness_))
+    corrected_stiffness_ = c;
   ++corrections_;
   step_stress_         = r.stress;
   corrected_increment_ = strain_increment;

@@ -35,7 +35,7 @@ enum class SurrogateKind
   tangent
 };
 
-/// The entry text of a surrogate kind ("elastic", "secant").
+/// The entry text of a surrogate kind ("elastic", "secant", "tangent").
 const char *to_string(SurrogateKind kind);
 
 /// The correction of a converged step (AdaptivityParameters::correction).

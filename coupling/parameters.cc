@@ -319,7 +319,7 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     Integer(1, 1000),
                     "Correction = surrogate: the most DEM runs of a surrogate point per load "
                     "step [-]. After each, Newton converges on the DEM stress plus the "
-                    "point's secant corrected by that run (a quasi-Newton step), and the "
+                    "point's Correction stiffness times the strain since the run, and the "
                     "point runs its DEM again, from its DEM state to the new strain, while "
                     "Newton moved it by more than the correction threshold.");
   prm.declare_entry("Correction threshold",

@@ -703,7 +703,6 @@ Attempt QuasiStaticSolver::Impl::attempt(const Stage   &stage,
         {
           // a law with a reduced model may replace its converged trial by its full law's
           // response at the same strain (Material::correct_converged_trial): evaluate again and
-          // iterate on
           // iterate on (asked at every convergence: a law answers false once its full
           // response stands)
           unsigned int corrected = 0;

@@ -49,10 +49,9 @@ std::string corrected(const double tolerance, const std::string &correction = "s
 
 /// The secant surrogate in Newton (the direction indicator off), then every surrogate point's
 /// DEM at the converged strain, repeated (at most `maximum` per step) while Newton moves a point
-/// by more than `threshold` of its ramp, each run's
-/// tangent the stiffness of the correction after it (the plain coupling's Newton on the points
-/// that move; the secant's quasi-Newton diverged at the main job's peak); a rejected attempt
-/// retried with every point in the DEM.
+/// by more than `threshold` of its ramp, each run's tangent the stiffness of the correction
+/// after it (the plain coupling's Newton on the points that move; the secant's quasi-Newton
+/// diverged at the main job's peak); a rejected attempt retried with every point in the DEM.
 std::string repeated(const double threshold, const unsigned int maximum = 4)
 {
   std::ostringstream s;
