@@ -188,6 +188,14 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     Anything(),
                     "Update protocol: DEM steps of one update (ramp and relaxation), at least "
                     "1; empty: the preset's.");
+  prm.declare_entry("Protocol maximum sub-ramps",
+                    "",
+                    Anything(),
+                    "Update protocol: a ramp that alone would take the maximum steps or more "
+                    "(a large increment, e.g. an adaptive point's skipped strain, or a low "
+                    "pressure) runs as equal sub-ramps of at most half of them, each relaxed, "
+                    "at most this many (more: not converged at once), in [1, 1e6]; 1: none; "
+                    "empty: the preset's (8).");
   prm.declare_entry("Strain rate",
                     str(d.strain_rate),
                     Double(1e-9, 1e9),
@@ -420,7 +428,14 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       number("Protocol force tolerance", pr.force_tolerance);
       double max_steps = static_cast<double>(pr.max_steps);
       number("Protocol maximum steps", max_steps);
-      pr.max_steps = static_cast<long>(max_steps);
+      pr.max_steps     = static_cast<long>(max_steps);
+      double sub_ramps = static_cast<double>(pr.max_sub_ramps);
+      number("Protocol maximum sub-ramps", sub_ramps);
+      if (sub_ramps != std::floor(sub_ramps))
+        throw dem::ParameterError(
+            "DEM RVE/Protocol maximum sub-ramps = " + prm.get("Protocol maximum sub-ramps") +
+            " is not a whole number, allowed [1, 1e6]");
+      pr.max_sub_ramps = static_cast<long>(sub_ramps);
       if (prm.get("Protocol integrator") != "preset")
         {
           pr.integrator = prm.get("Protocol integrator");

@@ -81,6 +81,7 @@ void UpdateProtocol::validate() const
   check_range("protocol.stagnation_checks", static_cast<double>(stagnation_checks), 1, 1e9);
   check_range("protocol.check_interval", static_cast<double>(check_interval), 1, 1e9);
   check_range("protocol.max_steps", static_cast<double>(max_steps), 1, 1e15);
+  check_range("protocol.max_sub_ramps", static_cast<double>(max_sub_ramps), 1, 1e6);
 }
 
 UpdateProtocol protocol_preset(const std::string &name)
@@ -336,7 +337,58 @@ ProtocolResult run_protocol(const UpdateProtocol  &pr,
   double       largest    = 0;
   for (int c = 0; c < 3; ++c)
     largest = std::max(largest, std::abs(target[c] - current[c]));
-  const double ramp = std::max(pr.minimum_ramp_steps * dt, largest / rate);
+  const double ramp       = std::max(pr.minimum_ramp_steps * dt, largest / rate);
+  const double ramp_steps = std::ceil(ramp / dt);
+  if (ramp_steps >= static_cast<double>(pr.max_steps))
+    {
+      // the ramp alone would use the whole budget: sub-ramps of at most half of it each
+      const double n = std::ceil(ramp_steps / (0.5 * static_cast<double>(pr.max_steps)));
+      if (n > static_cast<double>(pr.max_sub_ramps))
+        {
+          std::ostringstream msg;
+          msg << "the ramp of " << ramp << " s (" << ramp_steps << " steps of " << dt
+              << " s) would need " << n
+              << " sub-ramps of at most protocol.max_steps / 2 = " << pr.max_steps / 2
+              << " steps, more than protocol.max_sub_ramps = " << pr.max_sub_ramps;
+          res.status  = ProtocolStatus::not_converged;
+          res.message = msg.str();
+          return res;
+        }
+      UpdateProtocol piece = pr;
+      piece.max_sub_ramps  = 1;
+      const Eigen::Vector3d from(current[0], current[1], current[2]);
+      bool                  stagnated = false;
+      const long            pieces    = static_cast<long>(n);
+      for (long k = 1; k <= pieces; ++k)
+        {
+          const Eigen::Vector3d to =
+              k == pieces ? target : Eigen::Vector3d(from + (double(k) / n) * (target - from));
+          const ProtocolResult r = run_protocol(piece, a, control, to, voigt_of(cell_stress(a)));
+          res.steps += r.steps;
+          res.ramp_steps += r.ramp_steps;
+          res.stress_change = r.stress_change;
+          res.force_ratio   = r.force_ratio;
+          res.time_step     = r.time_step;
+          if (r.status == ProtocolStatus::failed || r.status == ProtocolStatus::not_converged)
+            {
+              res.status  = r.status;
+              res.message = "sub-ramp " + std::to_string(k) + " of " + std::to_string(pieces) +
+                            ": " + r.message;
+              return res;
+            }
+          if (r.status == ProtocolStatus::stagnated)
+            {
+              stagnated   = true;
+              res.message = "sub-ramp " + std::to_string(k) + " of " + std::to_string(pieces) +
+                            ": " + r.message;
+            }
+        }
+      res.stress_increment = voigt_stress_norm(voigt_of(cell_stress(a)) - start_stress);
+      res.status           = stagnated ? ProtocolStatus::stagnated : ProtocolStatus::converged;
+      if (!stagnated)
+        res.message.clear();
+      return res;
+    }
   for (int c = 0; c < 3; ++c)
     control.set_strain_target(static_cast<CellComponent>(c), target[c], ramp);
   if (pr.scheme == RelaxationScheme::local && pr.local_damping > 0)

@@ -81,7 +81,12 @@ struct UpdateProtocol
   /// Stagnated: the stress window met at this many consecutive checks, the force ratio not.
   long stagnation_checks = 4;
   long check_interval    = 25;    ///< steps between checks
-  long max_steps         = 20000; ///< ramp and relaxation steps of one update
+  long max_steps         = 20000; ///< ramp and relaxation steps of one (sub-)ramp's update
+  /// A ramp that alone would take max_steps or more (a large increment, a low pressure) is
+  /// run as n = ⌈ramp steps / (max_steps / 2)⌉ equal sub-ramps along the same straight
+  /// strain path, each relaxed by the criterion above before the next, within its own
+  /// max_steps; n > max_sub_ramps is not_converged at once (no step run). 1: no sub-ramps.
+  long max_sub_ramps = 8;
 
   void validate() const;
 };
@@ -174,9 +179,11 @@ private:
 };
 
 /// Ramps the cell of `state` to the strain `target_cell` (cell components E_xx, E_yy, E_xy)
-/// and relaxes it by the protocol. `start_stress` is the Voigt stress of the update's start
-/// (Δσ of the criterion). The assembly keeps the protocol's integrator and dt; its
-/// higher derivatives (k ≥ 3) are cleared when the integrator changes.
+/// and relaxes it by the protocol (in sub-ramps when the ramp would not fit its budget:
+/// UpdateProtocol::max_sub_ramps; steps and ramp_steps are then the sums over them). `start_stress`
+/// is the Voigt stress of the update's start (Δσ of the criterion). The assembly keeps the
+/// protocol's integrator and dt; its higher derivatives (k ≥ 3) are cleared when the integrator
+/// changes.
 ProtocolResult run_protocol(const UpdateProtocol  &protocol,
                             Assembly              &a,
                             PeriodicCellControl   &control,

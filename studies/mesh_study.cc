@@ -127,7 +127,7 @@ MeshStudyResult run_mesh_study(const std::string &prm_file,
         overrides << "subsection Material\n  set Response table = "
                   << std::filesystem::absolute(base.response_table).string() << "\nend\n";
       log << "fedem mesh-study: mesh " << m.cells_x << " x " << m.cells_y << " (h = " << m.h
-          << " m)" << std::endl;
+          << " m; its progress: " << dir << "/run.log)" << std::endl;
       // one template cache for all meshes (a DEM RVE problem prepares its templates once)
       const ProblemRun run = run_with_overrides(
           text,

@@ -7,6 +7,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -120,10 +121,13 @@ ProblemRun run_with_overrides(const std::string &base,
       std::filesystem::absolute(directory).string() + "\nend\n";
   const std::string prm = directory + ".prm";
   util::write_file_atomically(prm, prm_text);
-  std::ostringstream run_log;
-  ProblemRun         run = run_problem(prm, "", run_log);
-  util::write_file_atomically(directory + "/run.log", run_log.str());
-  return run;
+  // the log is written as the run goes (a long study's progress: tail DIRECTORY/run.log)
+  std::filesystem::create_directories(directory);
+  std::ofstream run_log(directory + "/run.log");
+  if (!run_log)
+    throw std::runtime_error("cannot write '" + directory + "/run.log'");
+  run_log << std::unitbuf;
+  return run_problem(prm, "", run_log);
 }
 
 double material_number(const fem::RunSummary &summary, const std::string &key)

@@ -47,8 +47,8 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
 /// One run of a study (`fedem pareto`, `fedem through-peak`): the .prm text `base` with the
 /// line `# ` + `label`, `overrides` (later entries win), the DEM RVE's `Template cache` =
 /// `cache` and the output directory `directory` (emptied first; both made absolute)
-/// appended, written to `directory`.prm and run by run_problem() with its log in
-/// `directory`/run.log.
+/// appended, written to `directory`.prm and run by run_problem() with its log written to
+/// `directory`/run.log as the run goes.
 ProblemRun run_with_overrides(const std::string &base,
                               const std::string &label,
                               const std::string &overrides,

@@ -129,6 +129,27 @@ if(TARGET fedem)
                    ${CMAKE_SOURCE_DIR}/examples/stability/through_peak/summary.json)
   set_tests_properties(fedem_through_peak_example PROPERTIES LABELS slow TIMEOUT 1800
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # the band's mesh dependence with DEM RVEs and the adaptive layer (studies/mesh_study.h on
+  # examples/stability/mesh_dependence_adaptive.prm, whose includes are relative to the
+  # repository's root): --quick (2 x 4, 3 x 6, 4 x 8 cells, 10 steps to 2 %) checked against
+  # its own run directories; the full study (slow, about an hour on 2 cores) against the
+  # committed examples/stability/mesh_dependence_adaptive/summary.json
+  set(MESH_STUDY_ADAPTIVE_PRM ${CMAKE_SOURCE_DIR}/examples/stability/mesh_dependence_adaptive.prm)
+  add_test(NAME fedem_mesh_study_adaptive_quick
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fem/check_mesh_study.py quick
+                   $<TARGET_FILE:fedem> ${MESH_STUDY_ADAPTIVE_PRM}
+                   ${CMAKE_BINARY_DIR}/tests/fedem_mesh_study_adaptive_quick
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(fedem_mesh_study_adaptive_quick PROPERTIES LABELS regression TIMEOUT 600
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  add_test(NAME fedem_mesh_study_adaptive
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fem/check_mesh_study.py full
+                   $<TARGET_FILE:fedem> ${MESH_STUDY_ADAPTIVE_PRM}
+                   ${CMAKE_BINARY_DIR}/tests/fedem_mesh_study_adaptive
+                   ${CMAKE_SOURCE_DIR}/examples/stability/mesh_dependence_adaptive
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(fedem_mesh_study_adaptive PROPERTIES LABELS "regression;slow" TIMEOUT 10800
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
   # the committed stability report is the assembly of its committed parts
   add_test(NAME stability_report_up_to_date
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_stability_report.py
@@ -145,7 +166,9 @@ endif()
 
 # `fedem run` refuses bad DEM RVE entries (non-zero exit, message naming the entry).
 if(TARGET fedem)
-  foreach(case "bad_probe_size|Probe size" "bad_seed_policy|Seed policy")
+  foreach(case "bad_probe_size|Probe size" "bad_seed_policy|Seed policy"
+               "bad_sub_ramps|protocol.max_sub_ramps"
+               "fractional_sub_ramps|Protocol maximum sub-ramps = 2.5")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 file)
     list(GET parts 1 expect)

@@ -220,6 +220,66 @@ TEST(Protocol, RampLengthAndStatus)
   EXPECT_DOUBLE_EQ(e(0, 0), 0.5e-3);
 }
 
+// A ramp that alone would take the whole budget runs as ⌈N / (max_steps / 2)⌉ sub-ramps of
+// the same straight path (N its steps), each relaxed; with max_sub_ramps = 1 it is refused at
+// once, no step run and the state untouched. Its end state is that of the one ramp of a
+// larger budget within the protocol's own tolerance.
+TEST(Protocol, LongRampRunsInSubRamps)
+{
+  const PeriodicRveState s0    = initial_rve_state(small_sample());
+  const UpdateProtocol   pr    = protocol_preset("fast");
+  const double           p     = -0.5 * (s0.stress[0] + s0.stress[1]);
+  PeriodicRveState       probe = s0;
+  const double           dt    = pr.dt_fraction * critical_time_step(probe.assembly, "verlet");
+  const double           rate =
+      inertial_strain_rate(pr.inertial_number, mean_grain_diameter(probe.assembly), 1e3, p);
+  const Eigen::Vector3d target(0.5e-3, -1e-3, 0);
+  const double          n_ramp = std::ceil(1e-3 / rate / dt);
+  ASSERT_GT(n_ramp, 100.);
+
+  // the reference: one ramp within the default budget
+  PeriodicRveState     one = s0;
+  const ProtocolResult r1  = run_protocol(pr, one.assembly, one.control, target, one.stress);
+  ASSERT_TRUE(r1.status == ProtocolStatus::converged || r1.status == ProtocolStatus::stagnated)
+      << r1.message;
+  ASSERT_LT(r1.steps, pr.max_steps);
+
+  UpdateProtocol small         = pr;
+  small.max_steps              = static_cast<long>(0.7 * n_ramp); // 3 sub-ramps of <= 0.35 N
+  small.max_sub_ramps          = 1;
+  PeriodicRveState     refused = s0;
+  const ProtocolResult r0 =
+      run_protocol(small, refused.assembly, refused.control, target, s0.stress);
+  EXPECT_EQ(r0.status, ProtocolStatus::not_converged);
+  EXPECT_EQ(r0.steps, 0);
+  EXPECT_NE(r0.message.find("protocol.max_sub_ramps = 1"), std::string::npos) << r0.message;
+  EXPECT_EQ(refused.control.strain()(1, 1), 0.);
+
+  small.max_sub_ramps        = 3;
+  PeriodicRveState     split = s0;
+  const ProtocolResult r3 = run_protocol(small, split.assembly, split.control, target, s0.stress);
+  ASSERT_TRUE(r3.status == ProtocolStatus::converged || r3.status == ProtocolStatus::stagnated)
+      << r3.message;
+  const Mat2 e = split.control.strain();
+  EXPECT_DOUBLE_EQ(e(1, 1), -1e-3);
+  EXPECT_DOUBLE_EQ(e(0, 0), 0.5e-3);
+  // three ramps of a third each, at their own start pressures: the steps of the one ramp
+  EXPECT_NEAR(static_cast<double>(r3.ramp_steps), n_ramp, 0.05 * n_ramp);
+  EXPECT_LE(r3.steps, 3 * small.max_steps);
+  const Eigen::Vector3d sigma1 = voigt_cell_stress(one.assembly);
+  const Eigen::Vector3d sigma3 = voigt_cell_stress(split.assembly);
+  const double          change = voigt_stress_norm(sigma1 - s0.stress);
+  EXPECT_LT(voigt_stress_norm(sigma3 - sigma1), 0.05 * change)
+      << "one ramp " << sigma1.transpose() << ", three " << sigma3.transpose() << ", |dsigma| "
+      << change;
+
+  // one more than allowed: refused
+  small.max_sub_ramps  = 2;
+  PeriodicRveState two = s0;
+  EXPECT_EQ(run_protocol(small, two.assembly, two.control, target, s0.stress).status,
+            ProtocolStatus::not_converged);
+}
+
 TEST(Protocol, ValidateNamesEntry)
 {
   UpdateProtocol p;

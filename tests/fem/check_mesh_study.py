@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Checks `fedem mesh-study` (studies/mesh_study.h).
 
-    check_mesh_study.py quick FEDEM PRM DIR   run --quick into DIR and check its outputs
+    check_mesh_study.py quick FEDEM PRM DIR   run --quick into DIR and check its outputs (10
+                                              steps, more where a DEM run cut steps)
     check_mesh_study.py full FEDEM PRM DIR REFERENCE
                                               run the full study into DIR and compare it
                                               with the committed REFERENCE/summary.json
@@ -59,8 +60,10 @@ def close(a, b, rel, what):
         fail("%s: %r against %r (relative tolerance %g)" % (what, a, b, rel))
 
 
-def check(directory, cells, steps, axial):
-    """steps: the accepted steps expected of each mesh (cut steps add to the nominal)."""
+def check(directory, cells, steps, axial, at_least=False):
+    """steps: the accepted steps expected of each mesh (cut steps add to the nominal); with
+    at_least, a run that cut steps (a DEM run may) has more than the nominal, one that cut none
+    exactly the nominal."""
     with open(os.path.join(directory, "summary.json")) as f:
         text = f.read()
     if "NaN" in text:
@@ -82,9 +85,15 @@ def check(directory, cells, steps, axial):
             fail("%s: %s" % (name, m["status"]))
         expected_steps = steps[len(seen)]
         seen.append(name)
-        if m["steps"] != expected_steps:
-            fail("%s: %d steps, expected %d" % (name, m["steps"], expected_steps))
         run = os.path.join(directory, "runs", name)
+        with open(os.path.join(run, "summary.json")) as f:
+            run_summary = json.load(f)
+        if run_summary["n_steps"] != m["steps"]:
+            fail("%s: %d steps, its summary.json %d" % (name, m["steps"], run_summary["n_steps"]))
+        cut = at_least and sum(run_summary["step_cuts"]) > 0
+        if m["steps"] <= expected_steps if cut else m["steps"] != expected_steps:
+            fail("%s: %d steps, expected %s%d" % (name, m["steps"], "more than " * cut,
+                                                  expected_steps))
         with h5py.File(os.path.join(run, "points.h5"), "r") as h5:
             xy = h5["coordinates"][()]
             groups = sorted(k for k in h5.keys() if k.startswith("output_"))
@@ -93,8 +102,6 @@ def check(directory, cells, steps, axial):
             negative = int((last["second_order_work"][()] < 0.).sum())
             lowest = float(last["min_det_acoustic_normalized"][()].min())
         # the per-point localisation indicators agree with the run's own summary
-        with open(os.path.join(run, "summary.json")) as f:
-            run_summary = json.load(f)
         if negative != run_summary["negative_second_order_work_qps"]:
             fail("%s: %d points with d2W < 0 in points.h5, %d in its summary.json" % (
                 name, negative, run_summary["negative_second_order_work_qps"]))
@@ -148,7 +155,7 @@ def main():
     if r.returncode != 0:
         fail("fedem mesh-study exited with %d" % r.returncode)
     if mode == "quick":
-        check(directory, (2, 4), [10, 10, 10], 0.02)
+        check(directory, (2, 4), [10, 10, 10], 0.02, at_least=True)
     else:
         with open(os.path.join(sys.argv[5], "summary.json")) as f:
             ref = json.load(f)
