@@ -195,7 +195,7 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     "(a large increment, e.g. an adaptive point's skipped strain, or a low "
                     "pressure) runs as equal sub-ramps of at most half of them, each relaxed, "
                     "at most this many (more: not converged at once), in [1, 1e6]; 1: none; "
-                    "empty: the preset's (8).");
+                    "empty: the preset's (1).");
   prm.declare_entry("Strain rate",
                     str(d.strain_rate),
                     Double(1e-9, 1e9),

@@ -339,7 +339,7 @@ ProtocolResult run_protocol(const UpdateProtocol  &pr,
     largest = std::max(largest, std::abs(target[c] - current[c]));
   const double ramp       = std::max(pr.minimum_ramp_steps * dt, largest / rate);
   const double ramp_steps = std::ceil(ramp / dt);
-  if (ramp_steps >= static_cast<double>(pr.max_steps))
+  if (pr.max_sub_ramps > 1 && ramp_steps >= static_cast<double>(pr.max_steps))
     {
       // the ramp alone would use the whole budget: sub-ramps of at most half of it each
       const double n = std::ceil(ramp_steps / (0.5 * static_cast<double>(pr.max_steps)));

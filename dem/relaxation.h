@@ -85,8 +85,10 @@ struct UpdateProtocol
   /// A ramp that alone would take max_steps or more (a large increment, a low pressure) is
   /// run as n = ⌈ramp steps / (max_steps / 2)⌉ equal sub-ramps along the same straight
   /// strain path, each relaxed by the criterion above before the next, within its own
-  /// max_steps; n > max_sub_ramps is not_converged at once (no step run). 1: no sub-ramps.
-  long max_sub_ramps = 8;
+  /// max_steps; n > max_sub_ramps is not_converged at once (no step run). 1 (the presets'):
+  /// no sub-ramps, the ramp runs into the budget (coupling/README.md, "Protocol": what they
+  /// cost and where they are needed).
+  long max_sub_ramps = 1;
 
   void validate() const;
 };
@@ -180,10 +182,10 @@ private:
 
 /// Ramps the cell of `state` to the strain `target_cell` (cell components E_xx, E_yy, E_xy)
 /// and relaxes it by the protocol (in sub-ramps when the ramp would not fit its budget:
-/// UpdateProtocol::max_sub_ramps; steps and ramp_steps are then the sums over them). `start_stress`
-/// is the Voigt stress of the update's start (Δσ of the criterion). The assembly keeps the
-/// protocol's integrator and dt; its higher derivatives (k ≥ 3) are cleared when the integrator
-/// changes.
+/// UpdateProtocol::max_sub_ramps; steps and ramp_steps are then the sums over them).
+/// `start_stress` is the Voigt stress of the update's start (Δσ of the criterion). The
+/// assembly keeps the protocol's integrator and dt; its higher derivatives (k ≥ 3) are
+/// cleared when the integrator changes.
 ProtocolResult run_protocol(const UpdateProtocol  &protocol,
                             Assembly              &a,
                             PeriodicCellControl   &control,

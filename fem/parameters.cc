@@ -8,6 +8,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -524,6 +525,43 @@ RunParameters read_parameters_from_string(const std::string     &text,
       "(string)",
       base_directory,
       plugins);
+}
+
+namespace
+{
+std::string expanded_text(const std::string &filename, const int depth)
+{
+  if (depth > 16)
+    throw std::runtime_error("parameter file '" + filename +
+                             "': includes nested more than 16 deep (a cycle?)");
+  std::ifstream in(filename);
+  if (!in)
+    throw std::runtime_error("parameter file '" + filename + "' cannot be read");
+  std::ostringstream out;
+  std::string        line;
+  while (std::getline(in, line))
+    {
+      // as ParameterHandler::scan_line: the comment cut, the line trimmed, then `include`
+      std::string code = line.substr(0, line.find('#'));
+      code.erase(0, code.find_first_not_of(" \t"));
+      code.erase(code.find_last_not_of(" \t\r") + 1);
+      if (code.rfind("include", 0) == 0 || code.rfind("INCLUDE", 0) == 0)
+        {
+          std::string file = code.substr(7);
+          file.erase(0, file.find_first_not_of(" \t"));
+          out << "# " << line << " (expanded)\n"
+              << expanded_text(file, depth + 1) << "# end of " << file << '\n';
+        }
+      else
+        out << line << '\n';
+    }
+  return out.str();
+}
+} // namespace
+
+std::string parameter_file_text(const std::string &filename)
+{
+  return expanded_text(filename, 0);
 }
 
 std::string default_parameters(const MaterialPlugins &plugins)

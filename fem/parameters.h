@@ -82,6 +82,13 @@ RunParameters read_parameters_from_string(const std::string     &text,
                                           const std::string     &base_directory,
                                           const MaterialPlugins &plugins = {});
 
+/// The text of a .prm file with each `include FILE` line replaced by FILE's text (itself
+/// expanded; FILE relative to the working directory, as deal.II's ParameterHandler opens it),
+/// between comment lines naming it: the full parameter set of a run for its provenance.
+/// Throws std::runtime_error naming a file that cannot be read, or an include nested more
+/// than 16 deep (a cycle).
+std::string parameter_file_text(const std::string &filename);
+
 /// The documented default parameter file (with the plugins' entries).
 std::string default_parameters(const MaterialPlugins &plugins = {});
 

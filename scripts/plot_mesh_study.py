@@ -2,6 +2,12 @@
 """Plot of `fedem mesh-study`: DIR/summary.json and DIR/runs/mesh_*/points.h5 ->
 DIR/mesh_study.png.
 
+    plot_mesh_study.py DIR [REFERENCE]
+
+REFERENCE: a directory with runs/mesh_NXxNY/load_displacement.csv of another model of the
+same meshes (e.g. full DEM against the adaptive layer), drawn dashed beside each mesh's
+curve where it exists.
+
 Top row: the shear strain of the last output of each mesh (h, h/sqrt(2), h/2), with the
 measured band axes. Bottom: the band width against the element size (a local continuum's
 band follows h), the platen force against the axial strain, and the largest shear strain
@@ -37,7 +43,7 @@ def curve(directory, height):
     return e, force
 
 
-def main(directory):
+def main(directory, reference=None):
     with open(os.path.join(directory, "summary.json")) as f:
         s = json.load(f)
     meshes = s["meshes"]
@@ -89,9 +95,17 @@ def main(directory):
         name = "mesh_%dx%d" % (m["cells_x"], m["cells_y"])
         try:
             e, force = curve(os.path.join(directory, "runs", name), height or 0.1)
-            ax.plot(e, force, label="%d x %d" % (m["cells_x"], m["cells_y"]))
+            line, = ax.plot(e, force, label="%d x %d" % (m["cells_x"], m["cells_y"]))
         except OSError:
-            pass
+            continue
+        if reference:
+            try:
+                e, force = curve(os.path.join(reference, "runs", name), height or 0.1)
+                ax.plot(e, force, "--", color=line.get_color(), lw=1,
+                        label="%d x %d, %s" % (m["cells_x"], m["cells_y"],
+                                               os.path.basename(os.path.normpath(reference))))
+            except OSError:
+                pass
     ax.set_xlabel("axial strain [%]")
     ax.set_ylabel("platen force [kN/m]")
     ax.legend(fontsize=8)
@@ -112,6 +126,6 @@ def main(directory):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: plot_mesh_study.py DIR")
-    main(sys.argv[1])
+    if len(sys.argv) not in (2, 3):
+        sys.exit("usage: plot_mesh_study.py DIR [REFERENCE]")
+    main(*sys.argv[1:])

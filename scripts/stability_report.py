@@ -28,6 +28,10 @@ PARTS = [
     ("mesh_dependence/mesh_study.md", "The band's mesh dependence (local continuum)",
      "build/bin/fedem mesh-study examples/stability/mesh_dependence.prm "
      "--out {dir}/mesh_dependence"),
+    ("mesh_dependence_adaptive/mesh_study.md", "The band's mesh dependence with DEM RVEs "
+     "(the main job with the adaptive layer)",
+     "build/bin/fedem mesh-study examples/stability/mesh_dependence_adaptive.prm "
+     "--out {dir}/mesh_dependence_adaptive"),
 ]
 
 

@@ -101,7 +101,7 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
                               material->name(),
                               parameters.settings.degree,
                               dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
-                              {util::read_file(prm_file), {}},
+                              {fem::parameter_file_text(prm_file), {}},
                               run.biaxial ? &*run.biaxial : nullptr);
     }
   return run;

@@ -150,6 +150,12 @@ if(TARGET fedem)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fedem_mesh_study_adaptive PROPERTIES LABELS "regression;slow" TIMEOUT 10800
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  # the load-displacement comparison of the studies' READMEs (scripts/compare_curves.py)
+  add_test(NAME compare_curves_analytic
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_compare_curves.py
+                   ${CMAKE_SOURCE_DIR}/scripts/compare_curves.py
+                   ${CMAKE_BINARY_DIR}/tests/compare_curves_analytic)
+  set_tests_properties(compare_curves_analytic PROPERTIES LABELS unit TIMEOUT 30)
   # the committed stability report is the assembly of its committed parts
   add_test(NAME stability_report_up_to_date
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_stability_report.py

@@ -221,9 +221,10 @@ TEST(Protocol, RampLengthAndStatus)
 }
 
 // A ramp that alone would take the whole budget runs as ⌈N / (max_steps / 2)⌉ sub-ramps of
-// the same straight path (N its steps), each relaxed; with max_sub_ramps = 1 it is refused at
-// once, no step run and the state untouched. Its end state is that of the one ramp of a
-// larger budget within the protocol's own tolerance.
+// the same straight path (N its steps), each relaxed; without sub-ramps (1) it runs into the
+// budget, with fewer allowed than needed it is refused at once, no step run and the state
+// untouched. Its end state is that of the one ramp of a larger budget within the protocol's
+// own tolerance.
 TEST(Protocol, LongRampRunsInSubRamps)
 {
   const PeriodicRveState s0    = initial_rve_state(small_sample());
@@ -244,15 +245,26 @@ TEST(Protocol, LongRampRunsInSubRamps)
       << r1.message;
   ASSERT_LT(r1.steps, pr.max_steps);
 
-  UpdateProtocol small         = pr;
-  small.max_steps              = static_cast<long>(0.7 * n_ramp); // 3 sub-ramps of <= 0.35 N
-  small.max_sub_ramps          = 1;
+  // without sub-ramps the ramp runs into the budget
+  UpdateProtocol small       = pr;
+  small.max_steps            = static_cast<long>(0.7 * n_ramp); // 3 sub-ramps of <= 0.35 N
+  small.max_sub_ramps        = 1;
+  PeriodicRveState     alone = s0;
+  const ProtocolResult r1s = run_protocol(small, alone.assembly, alone.control, target, s0.stress);
+  EXPECT_EQ(r1s.status, ProtocolStatus::not_converged);
+  EXPECT_EQ(r1s.steps, small.max_steps);
+  EXPECT_NE(r1s.message.find("did not finish within protocol.max_steps"), std::string::npos)
+      << r1s.message;
+
+  // two allowed, three needed: refused at once, no step run, the state untouched
+  small.max_sub_ramps          = 2;
   PeriodicRveState     refused = s0;
   const ProtocolResult r0 =
       run_protocol(small, refused.assembly, refused.control, target, s0.stress);
   EXPECT_EQ(r0.status, ProtocolStatus::not_converged);
   EXPECT_EQ(r0.steps, 0);
-  EXPECT_NE(r0.message.find("protocol.max_sub_ramps = 1"), std::string::npos) << r0.message;
+  EXPECT_NE(r0.message.find("3 sub-ramps"), std::string::npos) << r0.message;
+  EXPECT_NE(r0.message.find("protocol.max_sub_ramps = 2"), std::string::npos) << r0.message;
   EXPECT_EQ(refused.control.strain()(1, 1), 0.);
 
   small.max_sub_ramps        = 3;
@@ -272,12 +284,6 @@ TEST(Protocol, LongRampRunsInSubRamps)
   EXPECT_LT(voigt_stress_norm(sigma3 - sigma1), 0.05 * change)
       << "one ramp " << sigma1.transpose() << ", three " << sigma3.transpose() << ", |dsigma| "
       << change;
-
-  // one more than allowed: refused
-  small.max_sub_ramps  = 2;
-  PeriodicRveState two = s0;
-  EXPECT_EQ(run_protocol(small, two.assembly, two.control, target, s0.stress).status,
-            ProtocolStatus::not_converged);
 }
 
 TEST(Protocol, ValidateNamesEntry)

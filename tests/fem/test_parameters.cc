@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 using namespace fem;
@@ -81,4 +83,38 @@ TEST(Parameters, CheckpointAndOutputSection)
                   {"Snapshot points", "edges"});
   expect_rejected("subsection Checkpoint and output\n  set Checkpoint interval = -1\nend\n",
                   {"Checkpoint interval", "-1"});
+}
+
+// parameter_file_text expands `include FILE` as deal.II reads it: the expanded text parses to
+// the same parameters as the file, nested includes are expanded, a cycle is refused.
+TEST(Parameters, IncludesExpandedForTheProvenance)
+{
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "fem_test_parameter_includes";
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const char *name, const std::string &text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string inner  = write("inner.prm", "subsection Geometry\n  set Cells x = 7\nend\n");
+  const std::string middle = write("middle.prm",
+                                   "  include " + inner + "  # the mesh\nsubsection Geometry\n" +
+                                       "  set Cells y = 9\nend\n");
+  const std::string outer  = write(
+      "outer.prm", "include " + middle + "\nsubsection Problem\n" + "  set Type = biaxial\nend\n");
+  const std::string   text = parameter_file_text(outer);
+  const RunParameters a    = read_parameters(outer);
+  const RunParameters b    = read_parameters_from_string(text, dir.string());
+  EXPECT_EQ(a.biaxial.cells_x, 7u);
+  EXPECT_EQ(a.biaxial.cells_y, 9u);
+  EXPECT_EQ(b.biaxial.cells_x, 7u);
+  EXPECT_EQ(b.biaxial.cells_y, 9u);
+  EXPECT_EQ(text.find("\ninclude"), std::string::npos) << text;
+  EXPECT_NE(text.find("set Cells x = 7"), std::string::npos) << text;
+  EXPECT_NE(text.find("# end of " + inner), std::string::npos) << text;
+
+  const std::string loop = write("loop.prm", "include " + (dir / "loop.prm").string() + "\n");
+  EXPECT_THROW(parameter_file_text(loop), std::runtime_error);
+  EXPECT_THROW(parameter_file_text((dir / "missing.prm").string()), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
