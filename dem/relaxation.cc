@@ -369,24 +369,20 @@ ProtocolResult run_protocol(const UpdateProtocol  &pr,
           res.stress_change = r.stress_change;
           res.force_ratio   = r.force_ratio;
           res.time_step     = r.time_step;
-          if (r.status == ProtocolStatus::failed || r.status == ProtocolStatus::not_converged)
+          if (r.status == ProtocolStatus::converged)
+            continue;
+          // the last stagnated sub-ramp's message stands, a failed one ends the update
+          res.message =
+              "sub-ramp " + std::to_string(k) + " of " + std::to_string(pieces) + ": " + r.message;
+          if (r.status != ProtocolStatus::stagnated)
             {
-              res.status  = r.status;
-              res.message = "sub-ramp " + std::to_string(k) + " of " + std::to_string(pieces) +
-                            ": " + r.message;
+              res.status = r.status;
               return res;
             }
-          if (r.status == ProtocolStatus::stagnated)
-            {
-              stagnated   = true;
-              res.message = "sub-ramp " + std::to_string(k) + " of " + std::to_string(pieces) +
-                            ": " + r.message;
-            }
+          stagnated = true;
         }
       res.stress_increment = voigt_stress_norm(voigt_of(cell_stress(a)) - start_stress);
       res.status           = stagnated ? ProtocolStatus::stagnated : ProtocolStatus::converged;
-      if (!stagnated)
-        res.message.clear();
       return res;
     }
   for (int c = 0; c < 3; ++c)

@@ -121,12 +121,19 @@ ProblemRun run_with_overrides(const std::string &base,
       std::filesystem::absolute(directory).string() + "\nend\n";
   const std::string prm = directory + ".prm";
   util::write_file_atomically(prm, prm_text);
-  // the log is written as the run goes (a long study's progress: tail DIRECTORY/run.log)
-  std::filesystem::create_directories(directory);
-  std::ofstream run_log(directory + "/run.log");
-  if (!run_log)
-    throw std::runtime_error("cannot write '" + directory + "/run.log'");
-  run_log << std::unitbuf;
+  // the log is written as the run goes (a long study's progress: tail DIRECTORY/run.log), by
+  // the first rank only (the solver logs there; another rank opening the file would truncate it)
+  std::ofstream run_log;
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    {
+      std::filesystem::create_directories(directory);
+      run_log.open(directory + "/run.log");
+      if (!run_log)
+        throw std::runtime_error("cannot write '" + directory + "/run.log'");
+      run_log << std::unitbuf;
+    }
+  else
+    run_log.setstate(std::ios::badbit); // discards what it is given
   return run_problem(prm, "", run_log);
 }
 
