@@ -123,11 +123,11 @@ RelaxationResult relax_stage(Assembly                 &a,
 }
 } // namespace
 
-void PeriodicPreparationParameters::validate(double friction) const
+void PeriodicPreparationParameters::validate() const
 {
   check_range("shrink_factor", shrink_factor, 0, 1, true, false);
   check_range("pressure", pressure, 0, std::numeric_limits<double>::infinity(), true, true);
-  check_range("preparation_friction", preparation_friction, 0, friction);
+  check_range("preparation_friction", preparation_friction, 0, max_preparation_friction);
   check_range("rotation_disorder", rotation_disorder, 0, M_PI);
   relaxation.validate();
   servo.validate();
@@ -138,7 +138,7 @@ PreparedSample prepare_periodic_sample(const VoronoiTessellation           &tess
                                        const PeriodicPreparationParameters &prep)
 {
   parameters.validate();
-  prep.validate(parameters.contact.friction);
+  prep.validate();
 
   const VoronoiTessellation shrunk =
       shrunk_and_turned(tess, prep.shrink_factor, prep.rotation_disorder, prep.seed, true);

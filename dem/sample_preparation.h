@@ -1,7 +1,9 @@
 #pragma once
 /// Sample preparation by the periodic route (MODEL.md §5, our choice for RVEs): shrink
 /// each Voronoi grain about its centroid, servo-compress the periodic cell isotropically to
-/// p0 with a preparation friction μ_prep ≤ μ, relax, restore μ, relax again.
+/// p0 with a preparation friction μ_prep, relax, restore μ, relax again. μ_prep ≤ μ is
+/// MODEL.md §5's route (lower gives denser); μ_prep > μ gives a looser sample (a stated
+/// choice beyond MODEL.md, used for the loose sample of TARGETS.md B4, lab/critical_state.h).
 
 #include "packing.h"
 #include "periodic_cell.h"
@@ -17,16 +19,22 @@ struct PeriodicPreparationParameters
   double shrink_factor = 0.6; ///< linear scale of each grain about its centroid, (0, 1]
   /// Each grain is also turned about its centroid by an angle uniform in ±rotation_disorder
   /// [rad], so that the compressed grains cannot re-tile the perfect packing.
-  double        rotation_disorder    = M_PI;
-  std::uint64_t seed                 = 1;     ///< seed of the rotations (std::mt19937_64)
-  double        pressure             = 160e3; ///< p0, compressive [Pa]
-  double        preparation_friction = 0.25;  ///< μ_prep during the compression, ≤ μ
+  double        rotation_disorder = M_PI;
+  std::uint64_t seed              = 1;     ///< seed of the rotations (std::mt19937_64)
+  double        pressure          = 160e3; ///< p0, compressive [Pa]
+  /// μ_prep during the compression, in [0, 10]; ≤ μ is MODEL.md §5's route, above μ a
+  /// looser sample (header note).
+  double preparation_friction = 0.25;
   /// Relaxation at p0; stress_scale is the tolerance unit (default 1 % of p0 = 1.6 kPa).
   RelaxationCriteria  relaxation{1600.0, 0.01, 0.01, 2e-3, 100, 1000000};
   CellServoParameters servo{160e6, 5e-4, 2.0, 4.0};
 
-  void validate(double friction) const;
+  /// Throws ParameterError naming the entry and its range.
+  void validate() const;
 };
+
+/// The largest accepted preparation friction (an upper bound of the range check only).
+constexpr double max_preparation_friction = 10.0;
 
 /// A prepared periodic sample with its cell control (isotropic stress control at p0) and
 /// the record of how it was made.

@@ -69,6 +69,7 @@ void CriticalStateSettings::validate() const
   dem::check_range("rate", strain_rate, 0, 10, true);
   dem::check_range("record", static_cast<double>(record_interval), 1, 1e8);
   dem::check_range("loose-shrink", loose_shrink, 0, 1, true, false);
+  dem::check_range("loose-friction", loose_friction, 0, dem::max_preparation_friction);
   dem::check_range("window_start", window_start, 0, 1, false, true);
 }
 
@@ -141,8 +142,13 @@ CriticalStateRun run_task(const CriticalStateTask &t, const CriticalStateSetting
     {
       try
         {
-          const dem::PreparedSample ps =
-              prepare_isotropic_sample(st.cells, shrink, st.p0, t.seed, turn_seed);
+          const dem::PreparedSample ps = prepare_isotropic_sample(
+              st.cells,
+              shrink,
+              st.p0,
+              t.seed,
+              turn_seed,
+              t.dense ? std::numeric_limits<double>::quiet_NaN() : st.loose_friction);
           CriticalStateRun r =
               shear_to_critical_state(dem::rve_state_of(ps), ps.void_ratio, st, t.rate);
           if (!first_failure.empty())
@@ -344,6 +350,7 @@ std::string critical_state_summary_json(const CriticalStateExperiment &e)
   j.value(st.window_hi());
   j.end_array();
   j.field("loose_shrink", st.loose_shrink);
+  j.field("loose_preparation_friction", st.loose_friction);
   j.field("record_interval_steps", st.record_interval);
   j.key("samples");
   j.begin_array();

@@ -51,8 +51,12 @@ struct CriticalStateSettings
   /// noise of a 100-grain cell (lab/README.md gives the measured change).
   double strain_rate     = 0.1;
   long   record_interval = 1000; ///< DEM steps between records of the curves
-  /// Linear grain shrink of the loose sample's periodic route (MODEL.md §5, μ_prep = μ).
+  /// Linear grain shrink of the loose sample's periodic route (MODEL.md §5).
   double loose_shrink = 0.6;
+  /// μ_prep of the loose sample's compression, restored to μ afterwards. **Choice** beyond
+  /// MODEL.md §5's μ_prep ≤ μ (lower gives denser): a higher friction during the
+  /// compression holds the grains in a looser network (lab/README.md gives the measured e0).
+  double loose_friction = 0.25;
   /// **Choice:** the residual values are means over the last third of the strain,
   /// ε1 in [window_start · max_strain, max_strain] ([0.2, 0.3] by default).
   double window_start = 2.0 / 3.0;

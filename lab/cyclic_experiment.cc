@@ -1,6 +1,8 @@
 #include "lab/cyclic_experiment.h"
 
+#include "dem/state_io.h"
 #include "util/atomic_file.h"
+#include "util/hash.h"
 #include "util/json_writer.h"
 
 #include <nlohmann/json.hpp>
@@ -45,21 +47,6 @@ double from_bits(const nlohmann::json &j)
   double              x;
   std::memcpy(&x, &u, sizeof x);
   return x;
-}
-
-/// What decides the result of job `job` on the sample of `seed`: every parameter of the test
-/// (exactly), the seed and the job. A parameter added to CyclicTestParameters belongs here.
-std::string run_key(const CyclicTestParameters &q, std::uint64_t seed, std::size_t job)
-{
-  std::ostringstream k;
-  k << "job " << job << "; seed " << seed << "; cells " << q.cells << "; cycles " << q.cycles
-    << "; records " << q.records_per_cycle << "; prep_cycles " << q.prep_cycles << "; p0 "
-    << bits(q.p0) << "; amplitude " << bits(q.amplitude) << "; t0 " << bits(q.t0) << "; friction "
-    << bits(q.friction) << "; rve_radius " << bits(q.rve_radius) << "; prep_cycle_time "
-    << bits(q.prep_cycle_time) << "; ramp_time " << bits(q.ramp_time) << "; settle_time "
-    << bits(q.settle_time) << "; integrator " << q.integrator << "; time_step " << bits(q.time_step)
-    << "; clip " << q.clip;
-  return k.str();
 }
 
 /// μ = ∞ control statistics of one run (see ControlStatistics).
@@ -160,6 +147,19 @@ void analyse(CyclicExperiment &e)
 }
 } // namespace
 
+std::string cyclic_run_key(const CyclicTestParameters &q, std::uint64_t seed, std::size_t job)
+{
+  std::ostringstream k;
+  k << "job " << job << "; seed " << seed << "; cells " << q.cells << "; cycles " << q.cycles
+    << "; records " << q.records_per_cycle << "; prep_cycles " << q.prep_cycles << "; p0 "
+    << bits(q.p0) << "; amplitude " << bits(q.amplitude) << "; t0 " << bits(q.t0) << "; friction "
+    << bits(q.friction) << "; rve_radius " << bits(q.rve_radius) << "; prep_cycle_time "
+    << bits(q.prep_cycle_time) << "; ramp_time " << bits(q.ramp_time) << "; settle_time "
+    << bits(q.settle_time) << "; integrator " << q.integrator << "; time_step " << bits(q.time_step)
+    << "; clip " << q.clip;
+  return k.str();
+}
+
 std::string cyclic_run_checkpoint(const std::string &key, const CyclicRun &run)
 {
   nlohmann::json cycles = nlohmann::json::array(), loops = nlohmann::json::array();
@@ -245,6 +245,76 @@ CyclicRun read_cyclic_run_checkpoint(const std::string &text, const std::string 
     }
 }
 
+void save_cyclic_run_state(const std::filesystem::path &json,
+                           const std::filesystem::path &h5,
+                           const std::string           &key,
+                           const CyclicRunState        &s)
+{
+  const std::string bytes = dem::save_state_bytes(s.assembly);
+  util::write_file_atomically(h5.string(), bytes);
+  nlohmann::json grains = nlohmann::json::array();
+  for (int g : s.grains)
+    grains.push_back(g);
+  char hash[17];
+  std::snprintf(
+      hash, sizeof hash, "%016llx", static_cast<unsigned long long>(util::fnv1a64(bytes)));
+  const nlohmann::json j = {{"format", "fedem rve cyclic state"},
+                            {"version", 1},
+                            {"key", key},
+                            {"run", nlohmann::json::parse(cyclic_run_checkpoint(key, s.run))},
+                            {"step", s.step},
+                            {"eps1_total", bits(s.eps1_total)},
+                            {"eps2_total", bits(s.eps2_total)},
+                            {"centre", {bits(s.centre.x()), bits(s.centre.y())}},
+                            {"grains", grains},
+                            {"assembly_file", h5.filename().string()},
+                            {"assembly_bytes", bytes.size()},
+                            {"assembly_fnv1a64", hash}};
+  util::write_file_atomically(json.string(), j.dump() + '\n');
+}
+
+CyclicRunState read_cyclic_run_state(const std::filesystem::path &json,
+                                     const std::filesystem::path &h5,
+                                     const std::string           &key,
+                                     const dem::Assembly         &expected)
+{
+  if (!std::filesystem::exists(json))
+    throw std::runtime_error("no state '" + json.string() + "'");
+  try
+    {
+      const nlohmann::json j = nlohmann::json::parse(util::read_file(json.string()));
+      if (j.at("format").get<std::string>() != "fedem rve cyclic state" ||
+          j.at("version").get<int>() != 1)
+        throw std::runtime_error("not a state of version 1 of a cyclic run");
+      if (j.at("key").get<std::string>() != key)
+        throw std::runtime_error("a state of a run of other parameters");
+      const std::string bytes = util::read_file(h5.string());
+      char              hash[17];
+      std::snprintf(
+          hash, sizeof hash, "%016llx", static_cast<unsigned long long>(util::fnv1a64(bytes)));
+      if (bytes.size() != j.at("assembly_bytes").get<std::size_t>() ||
+          hash != j.at("assembly_fnv1a64").get<std::string>())
+        throw std::runtime_error("the assembly file '" + h5.string() +
+                                 "' is not the one of this state (size or hash differ)");
+      CyclicRunState s;
+      s.run        = read_cyclic_run_checkpoint(j.at("run").dump(), key);
+      s.assembly   = dem::load_state_bytes(bytes, expected);
+      s.step       = j.at("step").get<long>();
+      s.eps1_total = from_bits(j.at("eps1_total"));
+      s.eps2_total = from_bits(j.at("eps2_total"));
+      s.centre     = dem::Vec2(from_bits(j.at("centre").at(0)), from_bits(j.at("centre").at(1)));
+      for (const nlohmann::json &g : j.at("grains"))
+        s.grains.push_back(g.get<int>());
+      if (static_cast<int>(s.grains.size()) != s.run.rve_grains)
+        throw std::runtime_error("the RVE's grains do not match its count");
+      return s;
+    }
+  catch (const nlohmann::json::exception &e)
+    {
+      throw std::runtime_error(e.what());
+    }
+}
+
 const CyclicRun &CyclicExperiment::rate_run() const
 {
   return runs[n_samples() + (with_control() ? n_samples() : 0)];
@@ -266,6 +336,7 @@ CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings)
 {
   settings.base.validate();
   dem::check_range("control_cycles", settings.control_cycles, 0, 1000000);
+  dem::check_range("state_interval", settings.state_interval, 0, 1000000);
   CyclicExperiment                  e;
   const CyclicTestParameters       &base  = settings.base;
   const std::vector<std::uint64_t> &seeds = settings.seeds;
@@ -331,7 +402,7 @@ CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings)
           line = cycle_line;
         if (dir.empty())
           return run_cycles(e.samples[sample], q, line);
-        const std::string           key  = run_key(q, seeds[sample], i);
+        const std::string           key  = cyclic_run_key(q, seeds[sample], i);
         const std::filesystem::path path = dir / ("run_" + std::to_string(i) + ".json");
         if (std::filesystem::exists(path))
           try
@@ -345,8 +416,36 @@ CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings)
               std::cerr << "[rve cyclic] checkpoint '" << path.string()
                         << "' not used (run again): " << error.what() << '\n';
             }
-        CyclicRun r = run_cycles(e.samples[sample], q, line);
+        // Mid-run states: the run continues from its last one, if any.
+        const std::string           stem       = "state_" + std::to_string(i);
+        const std::filesystem::path state_json = dir / (stem + ".json");
+        const std::filesystem::path state_h5   = dir / (stem + ".h5");
+        CyclicCheckpoints           cp;
+        cp.every = settings.state_interval;
+        cp.save  = [&](const CyclicRunState &st) {
+          save_cyclic_run_state(state_json, state_h5, key, st);
+        };
+        CyclicRunState resume;
+        if (settings.state_interval > 0 && std::filesystem::exists(state_json))
+          try
+            {
+              resume = read_cyclic_run_state(state_json, state_h5, key, e.samples[sample].assembly);
+              if (resume.cycles_done() < q.cycles)
+                {
+                  cp.resume = &resume;
+                  std::cerr << "[rve cyclic] run " << i << " continues from its state after cycle "
+                            << resume.cycles_done() << " (" << state_json.string() << ")\n";
+                }
+            }
+          catch (const std::exception &error)
+            {
+              std::cerr << "[rve cyclic] state '" << state_json.string()
+                        << "' not used (the run starts from its sample): " << error.what() << '\n';
+            }
+        CyclicRun r = run_cycles(e.samples[sample], q, line, cp);
         util::write_file_atomically(path.string(), cyclic_run_checkpoint(key, r));
+        std::filesystem::remove(state_json);
+        std::filesystem::remove(state_h5);
         return r;
       },
       &progress);

@@ -27,6 +27,10 @@ struct CyclicExperimentSettings
   /// sample) is saved as a checkpoint, and read back instead of being run again when its
   /// parameters and sample match (empty: no checkpoints). See run_cyclic_experiment.
   std::filesystem::path checkpoint_directory;
+  /// With a checkpoint directory, a run also saves its state every this many cycles
+  /// (state_<job>.json and .h5) and a run started again continues from its last state
+  /// (0: only finished runs are saved).
+  int state_interval = 10;
 };
 
 /// |γ_N − γ_{N−1}| of a μ = ∞ control run for N ≥ 2 (mean, max), and over its second half
@@ -66,9 +70,35 @@ struct CyclicExperiment
 /// complete or absent) with the parameters and seed that decide it, every number bit for
 /// bit. A killed experiment started again with the same settings prepares its samples again
 /// (deterministic) and reads the runs that finished instead of running them; a checkpoint
-/// that is damaged or of other parameters is ignored and its run redone. The results are
-/// those of an uninterrupted run, the runs' wall times and cycles per hour aside.
+/// that is damaged or of other parameters is ignored and its run redone. A run that was
+/// killed between two finished runs continues from its last mid-run state
+/// (settings.state_interval; a state that cannot be read is ignored, said, and the run
+/// started from the sample). The results are those of an uninterrupted run, the runs' wall
+/// times and cycles per hour aside.
 CyclicExperiment run_cyclic_experiment(const CyclicExperimentSettings &settings);
+
+/// What decides the result of job `job` of run_cyclic_experiment on the sample of `seed`
+/// (the key of its checkpoints): every parameter of the test (exactly), the seed and the
+/// job. A parameter added to CyclicTestParameters belongs here.
+std::string cyclic_run_key(const CyclicTestParameters &q, std::uint64_t seed, std::size_t job);
+
+/// Writes the mid-run state `s` of a run as two files: `h5` the assembly (dem::save_state,
+/// atomically), then `json` (atomically, last) the rest with `key`, every number bit for bit,
+/// and the size and FNV-1a hash of the assembly's file, so that a pair cut by a kill between
+/// the two writes is refused.
+void save_cyclic_run_state(const std::filesystem::path &json,
+                           const std::filesystem::path &h5,
+                           const std::string           &key,
+                           const CyclicRunState        &s);
+
+/// Reads a state written by save_cyclic_run_state with the same `key`; its assembly must be
+/// of the system of `expected` (dem::load_state_bytes). Throws std::runtime_error saying why
+/// when the files are not such a state (missing, damaged, other key, version or system, or
+/// the assembly file not the one the json names).
+CyclicRunState read_cyclic_run_state(const std::filesystem::path &json,
+                                     const std::filesystem::path &h5,
+                                     const std::string           &key,
+                                     const dem::Assembly         &expected);
 
 /// The checkpoint of a run (run_cyclic_experiment): `key` names what decides it.
 std::string cyclic_run_checkpoint(const std::string &key, const CyclicRun &run);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace rve
 {
@@ -143,54 +144,73 @@ CyclicSample prepare_cyclic_sample(const CyclicTestParameters &prm)
 
 CyclicRun run_cycles(const CyclicSample                             &sample,
                      const CyclicTestParameters                     &prm,
-                     const std::function<void(const CycleRecord &)> &on_cycle)
+                     const std::function<void(const CycleRecord &)> &on_cycle,
+                     const CyclicCheckpoints                        &checkpoints)
 {
   prm.validate();
+  dem::check_range("checkpoint interval", checkpoints.every, 0, 1e9);
+  const CyclicRunState *resume = checkpoints.resume;
+  if (resume && resume->cycles_done() >= prm.cycles)
+    throw std::invalid_argument("run_cycles: the state to resume has " +
+                                std::to_string(resume->cycles_done()) + " cycles of " +
+                                std::to_string(prm.cycles));
   CyclicRun run;
   if (!sample.ok)
     {
       run.message = "no prepared sample: " + sample.message;
       return run;
     }
-  dem::Assembly             a   = sample.assembly;
-  dem::SimulationParameters sim = a.parameters();
-  sim.contact.friction          = prm.friction;
-  sim.integrator                = prm.integrator;
-  sim.time_step                 = prm.time_step;
-  sim.clip                      = prm.clip;
-  a.set_parameters(sim);
-  const double dt = sim.time_step;
-
-  double area = 0;
-  for (int i = 0; i < a.n_grains(); ++i)
-    area += a.grain(i).area;
-  run.grain_size         = std::sqrt(area / a.n_grains());
-  run.rve_diameter       = 2 * prm.rve_radius * run.grain_size;
-  const dem::Vec2 centre = frame_centre(a);
-  const double    half_extent =
-      0.5 * std::min(a.wall_position(dem::box_left) + a.wall_position(dem::box_right),
-                     a.wall_position(dem::box_bottom) + a.wall_position(dem::box_top));
-  if (0.5 * run.rve_diameter > half_extent - run.grain_size)
+  CyclicRunState state;
+  if (resume)
+    state = *resume;
+  else
     {
-      std::ostringstream m;
-      m << "the RVE of radius " << prm.rve_radius << " grain sizes (" << 0.5 * run.rve_diameter
-        << " m) does not fit in the frame of half extent " << half_extent
-        << " m with one grain of margin: use more cells";
-      run.message = m.str();
-      return run;
+      state.assembly                = sample.assembly;
+      dem::Assembly            &a   = state.assembly;
+      dem::SimulationParameters sim = a.parameters();
+      sim.contact.friction          = prm.friction;
+      sim.integrator                = prm.integrator;
+      sim.time_step                 = prm.time_step;
+      sim.clip                      = prm.clip;
+      a.set_parameters(sim);
+      double area = 0;
+      for (int i = 0; i < a.n_grains(); ++i)
+        area += a.grain(i).area;
+      state.run.grain_size   = std::sqrt(area / a.n_grains());
+      state.run.rve_diameter = 2 * prm.rve_radius * state.run.grain_size;
+      state.centre           = frame_centre(a);
+      const double half_extent =
+          0.5 * std::min(a.wall_position(dem::box_left) + a.wall_position(dem::box_right),
+                         a.wall_position(dem::box_bottom) + a.wall_position(dem::box_top));
+      if (0.5 * state.run.rve_diameter > half_extent - state.run.grain_size)
+        {
+          std::ostringstream m;
+          m << "the RVE of radius " << prm.rve_radius << " grain sizes ("
+            << 0.5 * state.run.rve_diameter << " m) does not fit in the frame of half extent "
+            << half_extent << " m with one grain of margin: use more cells";
+          run.message = m.str();
+          return run;
+        }
+      state.grains         = dem::grains_within(a, state.centre, state.run.rve_diameter);
+      state.run.rve_grains = static_cast<int>(state.grains.size());
     }
-  const std::vector<int> grains = dem::grains_within(a, centre, run.rve_diameter);
-  run.rve_grains                = static_cast<int>(grains.size());
+  run                            = state.run;
+  dem::Assembly          &a      = state.assembly;
+  const std::vector<int> &grains = state.grains;
+  const dem::Vec2         centre = state.centre;
+  const double            dt     = a.parameters().time_step;
+  const double            wall0  = run.wall_time;
 
   const long   steps_per_cycle = std::max(2L, std::lround(2 * prm.t0 / dt));
   const long   record_every    = std::max(1L, steps_per_cycle / prm.records_per_cycle);
   const double delta_sigma     = prm.amplitude * prm.p0;
   const auto   start           = std::chrono::steady_clock::now();
-  double       eps1_total = 0, eps2_total = 0;
-  long         step = 0;
+  double       eps1_total = state.eps1_total, eps2_total = state.eps2_total;
+  long         step    = state.step;
+  const auto   elapsed = [&] { return wall0 + seconds_since(start); };
   try
     {
-      for (int n = 1; n <= prm.cycles; ++n)
+      for (int n = state.cycles_done() + 1; n <= prm.cycles; ++n)
         {
           const dem::RveContour           contour   = dem::rve_contour(a, grains, centre);
           const dem::GrainConfiguration   reference = dem::grain_configuration(a);
@@ -209,7 +229,7 @@ CyclicRun run_cycles(const CyclicSample                             &sample,
                 {
                   run.message   = "cycle " + std::to_string(n) + ": " + r.message;
                   run.steps     = step;
-                  run.wall_time = seconds_since(start);
+                  run.wall_time = elapsed();
                   return run;
                 }
               if (k % record_every == 0 || k == steps_per_cycle)
@@ -249,17 +269,28 @@ CyclicRun run_cycles(const CyclicSample                             &sample,
           run.cycles.push_back(c);
           if (on_cycle)
             on_cycle(c);
+          if (checkpoints.every > 0 && checkpoints.save && n % checkpoints.every == 0 &&
+              n < prm.cycles)
+            {
+              run.steps        = step;
+              run.wall_time    = elapsed();
+              state.run        = run;
+              state.step       = step;
+              state.eps1_total = eps1_total;
+              state.eps2_total = eps2_total;
+              checkpoints.save(state);
+            }
         }
     }
   catch (const std::exception &e)
     {
       run.message   = std::string("RVE contour: ") + e.what();
       run.steps     = step;
-      run.wall_time = seconds_since(start);
+      run.wall_time = elapsed();
       return run;
     }
   run.steps           = step;
-  run.wall_time       = seconds_since(start);
+  run.wall_time       = elapsed();
   run.cycles_per_hour = run.wall_time > 0 ? 3600.0 * prm.cycles / run.wall_time : 0;
   run.ok              = true;
   run.message         = "ok";

@@ -119,13 +119,44 @@ struct CyclicRun
   std::vector<LoopPoint>   loops;
 };
 
+/// The state of a run at the end of a cycle: everything run_cycles needs to continue
+/// exactly as the uninterrupted run would (the cycles after it bit for bit).
+struct CyclicRunState
+{
+  CyclicRun        run;            ///< the cycles and loop points so far (ok false, steps so far)
+  dem::Assembly    assembly;       ///< at the end of cycle run.cycles.size()
+  long             step       = 0; ///< steps of the cycles so far (the load's clock)
+  double           eps1_total = 0; ///< accumulated contour strains
+  double           eps2_total = 0;
+  dem::Vec2        centre     = dem::Vec2::Zero(); ///< of the RVE, fixed at the start
+  std::vector<int> grains;                         ///< of the RVE, fixed at the start
+
+  int cycles_done() const { return static_cast<int>(run.cycles.size()); }
+};
+
+/// Mid-run states of run_cycles (for runs longer than a session).
+struct CyclicCheckpoints
+{
+  int every = 0; ///< cycles between calls of `save` (0: none)
+  /// Called with the state after every `every`-th cycle (not after the last one).
+  std::function<void(const CyclicRunState &)> save;
+  /// When set, the run continues from this state instead of starting from the sample. It
+  /// must be a state of a run of the same sample and parameters (the caller's key decides
+  /// that); the assembly's parameters are those of the run already.
+  const CyclicRunState *resume = nullptr;
+};
+
 /// Runs parameters.cycles cycles on a copy of the prepared sample with μ = parameters.friction.
 /// Never throws for numerical trouble (ok = false with the message and the cycles so far).
 /// `on_cycle`, when set, is called after every cycle with its record (e.g. for a progress
-/// line; it must not depend on the results for determinism).
+/// line; it must not depend on the results for determinism). With `checkpoints`, states are
+/// handed out every `every` cycles, and a run resumed from one continues bit for bit as the
+/// run that saved it (its wall time is the sum over the sessions). Throws
+/// std::invalid_argument for a resume state with as many cycles as asked or more.
 CyclicRun run_cycles(const CyclicSample                             &sample,
                      const CyclicTestParameters                     &parameters,
-                     const std::function<void(const CycleRecord &)> &on_cycle = {});
+                     const std::function<void(const CycleRecord &)> &on_cycle    = {},
+                     const CyclicCheckpoints                        &checkpoints = {});
 
 /// σ2(t) = p0 + Δσ [1 − cos(π t/t0)]/2 (MODEL.md §8) [Pa].
 double cyclic_lateral_stress(double p0, double delta_sigma, double t0, double t);

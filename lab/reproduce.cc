@@ -416,6 +416,21 @@ ReproduceRow row_b4(const std::map<std::string, ReproduceStage> &stages)
     }
   r.items.push_back(item("|e_dense − e_loose| / mean, residual", "≤ 0.10", mean_se(de), {0, 0.10}));
   r.items.push_back(item("|q_dense − q_loose| / mean, residual", "≤ 0.15", mean_se(dq), {0, 0.15}));
+  // The samples TARGETS.md B4 asks for: two extreme void ratios of at least 400 grains.
+  std::vector<double> e0_dense, e0_loose;
+  for (const json &x : arr(s, "samples"))
+    {
+      e0_dense.push_back(x.contains("dense") ? num(x["dense"], "initial_void_ratio") : nan);
+      e0_loose.push_back(x.contains("loose") ? num(x["loose"], "initial_void_ratio") : nan);
+    }
+  r.items.push_back(item("e0 of the dense sample", "≤ 0.16", mean_se(e0_dense), {0, 0.16}));
+  r.items.push_back(item("e0 of the loose sample", "≥ 0.24", mean_se(e0_loose), {0.24, inf}));
+  const double cells = num(s, "cells");
+  r.items.push_back(item("grains per sample",
+                         "≥ 400",
+                         {cells * cells, 0.0, e0_loose.size()},
+                         {400, inf},
+                         "the same tessellation for both samples of a seed"));
   r.notes.push_back("choice: periodic cell, axial strain ramped with σ2 = p0 held (see "
                     "lab/README.md, rve critical-state)");
   // Diagnostic, not judged: the signed differences separate a systematic dense–loose gap
@@ -1257,7 +1272,9 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
       if (!o.plot)
         b.push_back("--no-plot");
       s.push_back(stage("biaxial", "biaxial", b, "B1 B2 B3 B5"));
-      s.push_back(stage("critical", "critical-state", with({"--strain", "0.5"}, common), "B4"));
+      // TARGETS.md B4 asks for at least 400 grains per sample: 20 × 20.
+      s.push_back(stage(
+          "critical", "critical-state", with({"--cells", "20", "--strain", "0.5"}, common), "B4"));
       // One thread per sample when more than one is allowed: the samples' runs are equally
       // long, so on 2 cores five threads finish in 2.5 run lengths instead of 3 (the results
       // do not depend on the thread count).

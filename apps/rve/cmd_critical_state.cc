@@ -32,6 +32,10 @@ int run_critical_state(const std::vector<std::string> &args)
   p.add_double("rate", "axial strain rate [1/s]", 0.1);
   p.add_int("record", "DEM steps between records of the curves", 1000);
   p.add_double("loose-shrink", "grain shrink factor of the loose sample's preparation", 0.6);
+  p.add_double("loose-friction",
+               "mu_prep of the loose sample's compression (restored to mu after it; above mu\n"
+               "gives a looser sample, a choice beyond MODEL.md's mu_prep <= mu)",
+               0.25);
   if (!p.parse(args))
     return 0;
   ExperimentOptions     o = read_experiment_options(p);
@@ -42,6 +46,7 @@ int run_critical_state(const std::vector<std::string> &args)
   st.strain_rate     = p.get_double("rate");
   st.record_interval = static_cast<long>(p.get_int("record"));
   st.loose_shrink    = p.get_double("loose-shrink");
+  st.loose_friction  = p.get_double("loose-friction");
   st.validate();
   if (o.quick)
     {

@@ -25,8 +25,10 @@ int run_cyclic(const std::vector<std::string> &args)
       "DIR/summary.json, "
       "cycles.csv, loops.csv, control.csv and PNG plots. Compression\npositive, gamma = eps1 - "
       "eps2, axis 1 = y. --quick: 3 cycles of t0 = 0.02 s, 5 preparation cycles.\nEvery finished "
-      "run is kept in DIR/checkpoints/ until the end: a killed run started again\nwith the same "
-      "arguments reads them instead of running them again.");
+      "run is kept in DIR/checkpoints/ until the end, and every run's state every\n"
+      "--state-interval cycles: a killed run started again with the same arguments reads the\n"
+      "finished runs instead of running them again and continues the others from their last\n"
+      "state, bit for bit.");
   add_experiment_options(p);
   p.add_int("cells", "Voronoi cells along each side (>= 24 for the RVE of radius 10)", 24);
   p.add_int("cycles", "load cycles (one cycle = 2 t0)", 10);
@@ -45,6 +47,9 @@ int run_cyclic(const std::vector<std::string> &args)
   p.add_string("clip", "overlap of the cycles: sutherland-hodgman or walk", "sutherland-hodgman");
   p.add_int(
       "control-cycles", "cycles of the mu = infinity control run of every sample (0: none)", 6);
+  p.add_int("state-interval",
+            "cycles between the saved states of a run (DIR/checkpoints/state_*; 0: none)",
+            10);
   p.add_flag("mu-infinite", "run the main cycles with mu = infinity as well");
   p.add_flag("no-rate-check", "skip the quasi-static check (three cycles at 2 t0)");
   if (!p.parse(args))
@@ -71,7 +76,12 @@ int run_cyclic(const std::vector<std::string> &args)
   if (control_cycles < 0 || control_cycles > 1000000)
     throw UsageError("argument --control-cycles: " + std::to_string(control_cycles) +
                      " is outside the allowed range [0, 1000000]");
-  s.control_cycles = static_cast<int>(control_cycles);
+  s.control_cycles               = static_cast<int>(control_cycles);
+  const long long state_interval = p.get_int("state-interval");
+  if (state_interval < 0 || state_interval > 1000000)
+    throw UsageError("argument --state-interval: " + std::to_string(state_interval) +
+                     " is outside the allowed range [0, 1000000]");
+  s.state_interval = static_cast<int>(state_interval);
   s.rate_check     = !p.get_flag("no-rate-check");
   if (o.quick)
     {

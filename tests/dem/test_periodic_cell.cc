@@ -74,6 +74,27 @@ TEST(PeriodicCell, PreparedSampleIsInEquilibriumAtP0)
       "prepared: e = %.4f, coordination %.3f, %ld steps\n", s.void_ratio, s.coordination, s.steps);
 }
 
+// A preparation friction above μ (B4's loose route, sample_preparation.h): the compression
+// runs at μ_prep, and the sample ends relaxed at p0 with μ restored.
+TEST(PeriodicCell, PreparationFrictionAboveMuIsRestoredAfterTheCompression)
+{
+  VoronoiParameters vp;
+  vp.cells_x = vp.cells_y = 5;
+  vp.seed                 = 1;
+  PeriodicPreparationParameters prep;
+  prep.preparation_friction = 1.0;
+  const SimulationParameters parameters;
+  const PreparedSample       s =
+      prepare_periodic_sample(generate_voronoi_tessellation(vp), parameters, prep);
+  ASSERT_TRUE(s.converged);
+  EXPECT_EQ(s.assembly.parameters().contact.friction, parameters.contact.friction);
+  EXPECT_NE(s.protocol.find("mu_prep = 1,"), std::string::npos) << s.protocol;
+  EXPECT_NE(s.protocol.find("mu restored to 0.25"), std::string::npos) << s.protocol;
+  const Mat2 sigma = cell_stress(s.assembly);
+  EXPECT_NEAR(sigma(0, 0), -p0, 0.01 * p0);
+  EXPECT_NEAR(sigma(1, 1), -p0, 0.01 * p0);
+}
+
 TEST(PeriodicCell, CellStrainEqualsTheImposedOneExactly)
 {
   Assembly            a = sample().assembly;
@@ -390,13 +411,17 @@ TEST(PeriodicCell, BadParametersAreRejected)
   crit.stress_tolerance = 0;
   EXPECT_THROW(crit.validate(), ParameterError);
   PeriodicPreparationParameters prep;
-  prep.preparation_friction = 0.5;
-  EXPECT_THROW(prep.validate(0.25), ParameterError);
+  prep.preparation_friction = -0.1;
+  EXPECT_THROW(prep.validate(), ParameterError);
+  prep.preparation_friction = max_preparation_friction * 1.01;
+  EXPECT_THROW(prep.validate(), ParameterError);
+  prep.preparation_friction = 1.0; // above mu: the loose route of B4, accepted
+  EXPECT_NO_THROW(prep.validate());
   prep               = PeriodicPreparationParameters();
   prep.shrink_factor = 1.5;
   try
     {
-      prep.validate(0.25);
+      prep.validate();
       FAIL() << "shrink_factor = 1.5 accepted";
     }
   catch (const ParameterError &e)

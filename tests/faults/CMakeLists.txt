@@ -61,9 +61,10 @@ set_tests_properties(faults_output_write_failure PROPERTIES LABELS unit TIMEOUT 
 # `rve cyclic` (per-run checkpoints) and `rve reproduce` (stages) killed at seeded random
 # moments and continued (kill_rve.sh): a short version in the default suite, 20 kills each
 # (slow). The smallest runs: a 6 x 6-cell frame, one sample of 3 quick cycles with a 1-cycle
-# control and the rate check (3 runs, 4 s of CPU); the quick reproduction.
+# control and the rate check (3 runs, 4 s of CPU), a mid-run state after every cycle; the
+# quick reproduction.
 set(KILL_CYCLIC $<TARGET_FILE:rve> cyclic --quick --cells 6 --rve-radius 1.5 --samples 1
-    --control-cycles 1 --no-plot --threads 1)
+    --control-cycles 1 --state-interval 1 --no-plot --threads 1)
 set(KILL_CYCLIC_WATCH checkpoints/run_%K.json.tmp 3 checkpoints/run_0.json)
 add_test(NAME faults_kill_rve_cyclic
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rve.sh ${FAULTS_WORK}/kill_cyclic 2 5

@@ -1,7 +1,7 @@
 #!/bin/bash
 # Kill at any moment, for the `rve` commands that continue a killed run: `rve reproduce` (a
 # stage finished earlier is reused, a killed one is run again) and `rve cyclic` (each finished
-# run of a sample is a checkpoint in DIR/checkpoints/). The command is run uninterrupted
+# run of a sample is a checkpoint in DIR/checkpoints/, a running one saves its state there). The command is run uninterrupted
 # once, then N times killed (SIGKILL) at a seeded random moment (the loop of kill_lib.sh):
 # (1) 0-3 ms after the appearance of the temporary file of a checkpoint being written (WATCH,
 # with %K replaced by a random K in 1..K_MAX), (2) uniform within the first half of the run's
@@ -25,7 +25,7 @@ KILL_COMMAND=("${command[@]}" --out)
 
 resumed=0
 kill_continue() {
-  local dir=$1 status=0 took took_runs
+  local dir=$1 status=0 took took_runs took_states
   if ! "${command[@]}" --out "$dir" > "$dir.restart.log" 2>&1; then
     echo "trial $trial: the restart failed: $(tail -2 "$dir.restart.log")"
     status=1
@@ -34,8 +34,9 @@ kill_continue() {
   took=$(grep -c -e 'finished earlier' "$dir.restart.log")
   took_runs=$(sed -n 's/.*\] \([0-9]*\) of [0-9]* runs read from checkpoints.*/\1/p' \
     "$dir.restart.log" | awk '{s += $1} END {print s + 0}')
-  [ $((took + took_runs)) -gt 0 ] && resumed=$((resumed + 1))
-  kill_note="reused $took stages, $took_runs checkpointed runs"
+  took_states=$(grep -c -e 'continues from its state' "$dir.restart.log")
+  [ $((took + took_runs + took_states)) -gt 0 ] && resumed=$((resumed + 1))
+  kill_note="reused $took stages, $took_runs checkpointed runs, $took_states mid-run states"
   return $status
 }
 kill_summary() { echo "; restarts that reused finished work: $resumed of $1"; }

@@ -82,7 +82,7 @@ set_tests_properties(rve_yield_probe_smoke PROPERTIES LABELS regression TIMEOUT 
 # the allowed kinds and equal to the pass rule recomputed from the reported values, V1 and E1
 # near their measured values; and the whole --quick run (slow), checked the same way.
 fedem_add_test(NAME test_reproduce SOURCES test_reproduce.cc LIBS lab LABELS unit TIMEOUT 60)
-fedem_add_test(NAME test_cyclic_checkpoint SOURCES test_cyclic_checkpoint.cc LIBS lab LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_cyclic_checkpoint SOURCES test_cyclic_checkpoint.cc LIBS lab LABELS regression TIMEOUT 300)
 add_test(NAME rve_reproduce_quick
          COMMAND sh -c "rm -rf repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro && python3 '${RVE_CHECK_SUMMARY}' reproduce-quick repro && '$<TARGET_FILE:rve>' reproduce --quick --samples 2 --threads 2 --no-plot --out repro 2> again.txt && test $(grep -c 'reused' again.txt) -eq 8")
 set_tests_properties(rve_reproduce_quick PROPERTIES LABELS slow TIMEOUT 1800

@@ -576,18 +576,30 @@ TEST(Reproduce, B3BandBetweenRoscoeAndCoulombWidenedByItsError)
     }
 }
 
-json critical_summary(const std::vector<double> &de, const std::vector<double> &dq)
+/// A critical-state summary: per seed the dense–loose differences de, dq, the initial void
+/// ratios e0_dense and e0_loose, on a cells × cells tessellation.
+json critical_summary(const std::vector<double> &de,
+                      const std::vector<double> &dq,
+                      double                     e0_loose = 0.25,
+                      int                        cells    = 20,
+                      double                     e0_dense = 1e-6)
 {
   json s = {{"samples", json::array()},
+            {"cells", cells},
             {"quasi_static_change", 0.02},
             {"quasi_static_noise", 0.01},
             {"quasi_static_quantity", "q"}};
   for (std::size_t i = 0; i < de.size(); ++i)
-    s["samples"].push_back(
-        {{"void_ratio_difference", de[i]},
-         {"q_difference", dq[i]},
-         {"dense", {{"residual_void_ratio", 0.2 + de[i] / 2}, {"residual_q_Pa", 1e5}}},
-         {"loose", {{"residual_void_ratio", 0.2 - de[i] / 2}, {"residual_q_Pa", 1e5}}}});
+    s["samples"].push_back({{"void_ratio_difference", de[i]},
+                            {"q_difference", dq[i]},
+                            {"dense",
+                             {{"initial_void_ratio", e0_dense},
+                              {"residual_void_ratio", 0.2 + de[i] / 2},
+                              {"residual_q_Pa", 1e5}}},
+                            {"loose",
+                             {{"initial_void_ratio", e0_loose},
+                              {"residual_void_ratio", 0.2 - de[i] / 2},
+                              {"residual_q_Pa", 1e5}}}});
   return s;
 }
 
@@ -598,9 +610,13 @@ TEST(Reproduce, B4DenseAndLooseMeetAtLargeStrain)
       "critical", critical_summary({0.04, 0.05, 0.06, 0.05, 0.05}, {0.1, 0.12, 0.08, 0.1, 0.1}));
   auto                rows = rve::evaluate_rows(st);
   const ReproduceRow *b4   = &row(rows, "B4");
-  ASSERT_EQ(b4->items.size(), 2u);
+  ASSERT_EQ(b4->items.size(), 5u);
   EXPECT_NEAR(b4->items[0].value.mean, 0.05, 1e-12);
   EXPECT_NEAR(b4->items[1].value.mean, 0.10, 1e-12);
+  EXPECT_NEAR(b4->items[2].value.mean, 1e-6, 1e-18);
+  EXPECT_NEAR(b4->items[3].value.mean, 0.25, 1e-12);
+  EXPECT_EQ(b4->items[4].value.mean, 400);
+  EXPECT_EQ(b4->items[4].value.n, 5u);
   EXPECT_EQ(b4->verdict, Verdict::pass);
   EXPECT_NE(b4->quasi_static.find("1 %"), std::string::npos) << b4->quasi_static; // the noise
   // The void ratios 12 % apart: MISS.
@@ -620,6 +636,24 @@ TEST(Reproduce, B4DenseAndLooseMeetAtLargeStrain)
       EXPECT_EQ(row(rows, "B4").items[0].verdict, v) << d;
       EXPECT_EQ(row(rows, "B4").items[1].verdict, v) << d;
     }
+  // The samples TARGETS.md asks for: a loose one below e0 = 0.24, a dense one above 0.16,
+  // or fewer than 400 grains each miss the row even when the residual states meet.
+  const std::vector<double> de(5, 0.05), dq(5, 0.1);
+  for (const double d : {-eps, eps})
+    {
+      st["critical"] = stage("critical", critical_summary(de, dq, 0.24 + d));
+      rows           = rve::evaluate_rows(st);
+      EXPECT_EQ(row(rows, "B4").items[3].verdict, d > 0 ? Verdict::pass : Verdict::miss) << d;
+      st["critical"] = stage("critical", critical_summary(de, dq, 0.25, 20, 0.16 + d));
+      rows           = rve::evaluate_rows(st);
+      EXPECT_EQ(row(rows, "B4").items[2].verdict, d < 0 ? Verdict::pass : Verdict::miss) << d;
+    }
+  st["critical"] = stage("critical", critical_summary(de, dq, 0.19));
+  EXPECT_EQ(row(rve::evaluate_rows(st), "B4").verdict, Verdict::miss);
+  st["critical"] = stage("critical", critical_summary(de, dq, 0.25, 19));
+  rows           = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "B4").items[4].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "B4").verdict, Verdict::miss);
 }
 
 /// A response summary at 160 and 1280 kPa, five samples per state, α from `alpha(p, q/p)`.
