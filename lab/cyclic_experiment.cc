@@ -555,8 +555,11 @@ std::string cyclic_summary_json(const CyclicExperiment &e, std::uint64_t seed, i
   j.field("time_step_s", base.time_step);
   j.field("clip", base.clip);
   j.field("preparation", e.samples[0].protocol);
+  j.field("preparation_cycles", base.prep_cycles);
+  j.field("preparation_cycle_time_s", base.prep_cycle_time);
   j.field("preparation_time_s", e.samples[0].wall_time);
   j.field("initial_volume_fraction", e.samples[0].volume_fraction);
+  j.field("state_interval_cycles", e.settings.state_interval);
   j.field("rve_grains", runs[0].rve_grains);
   j.field("rve_diameter_m", runs[0].rve_diameter);
   j.field("grain_size_m", runs[0].grain_size);

@@ -63,15 +63,21 @@ std::string fmt(double x, int digits = 3)
   return o.str();
 }
 
-ReproduceItem
-item(std::string name, std::string band_text, const MeanSe &m, Band band, std::string note = "")
+/// A judged condition; `min_samples` seeds at least (the pass rule's 5 unless the row's
+/// TARGETS.md entry says otherwise).
+ReproduceItem item(std::string   name,
+                   std::string   band_text,
+                   const MeanSe &m,
+                   Band          band,
+                   std::string   note        = "",
+                   std::size_t   min_samples = 5)
 {
   ReproduceItem i;
   i.name      = std::move(name);
   i.band_text = std::move(band_text);
   i.value     = m;
   i.band      = band;
-  i.verdict   = judge(m, band);
+  i.verdict   = judge(m, band, min_samples);
   i.note      = std::move(note);
   return i;
 }
@@ -93,7 +99,9 @@ bool usable(const std::map<std::string, ReproduceStage> &stages,
   const auto it = stages.find(name);
   if (it == stages.end() || it->second.exit_code < 0)
     {
-      row.notes.push_back("stage `" + name + "` was not run");
+      row.notes.push_back(it != stages.end() && !it->second.progress.empty()
+                              ? "stage `" + name + "` has not finished: " + it->second.progress
+                              : "stage `" + name + "` was not run");
       return false;
     }
   if (!it->second.summary.is_object())
@@ -911,19 +919,49 @@ ReproduceRow row_c1(const std::map<std::string, ReproduceStage> &stages)
       bursts += arr(p, "bursts").size();
       cycles_run = std::max(cycles_run, static_cast<std::size_t>(num(p, "cycles_run")));
     }
+  // TARGETS.md C1: 3 samples suffice for this row (each is hours of CPU).
+  const std::size_t c1_samples = 3;
   r.items.push_back(item("longest ratcheting regime [cycles] (R² ≥ 0.95, lab/ratcheting.h)",
                          "≥ 200",
                          mean_se(longest),
                          {200, inf},
-                         "of " + std::to_string(cycles_run) + " cycles"));
-  r.items.push_back(item("Φ after the last cycle", "0.83–0.87", mean_se(phi_last), {0.83, 0.87}));
-  r.items.push_back(item("Φ_last − Φ_first (rising)", "> 0", mean_se(phi_rise), {0, inf}));
-  const json &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
-  r.items.push_back(item("μ = ∞ control: mean |γ_N − γ_{N−1}| over the second half of its cycles",
-                         "< 1e-12",
-                         mean_se(control),
-                         {0, 1e-12},
-                         fmt(num(ctrl, "cycles"), 3) + " control cycles per sample"));
+                         "of " + std::to_string(cycles_run) + " cycles",
+                         c1_samples));
+  r.items.push_back(
+      item("Φ after the last cycle", "0.83–0.87", mean_se(phi_last), {0.83, 0.87}, "", c1_samples));
+  r.items.push_back(
+      item("Φ_last − Φ_first (rising)", "> 0", mean_se(phi_rise), {0, inf}, "", c1_samples));
+  // The length and rate TARGETS.md asks for: ≥ 1 000 cycles at t0/ts = 10⁴, at least 600
+  // where the budget forces it (the band here), ts = √(ρℓ²/kn) = 25 µs (MODEL.md §4).
+  std::vector<double> cycles_per_sample;
+  for (const json &p : arr(s, "per_sample"))
+    cycles_per_sample.push_back(p.value("ok", false) ? num(p, "cycles_run") : nan);
+  r.items.push_back(item("cycles per sample",
+                         "≥ 600 (TARGETS.md: 1 000, at least 600 where the budget forces it)",
+                         mean_se(cycles_per_sample),
+                         {600, inf},
+                         "",
+                         c1_samples));
+  constexpr double ts = 2.5e-5; // [s]
+  const double     t0 = num(s, "t0_s");
+  r.items.push_back(item("t0/ts",
+                         "≥ 10⁴",
+                         {t0 / ts, 0.0, arr(s, "per_sample").size()},
+                         {1e4 * (1 - 1e-12), inf},
+                         "",
+                         c1_samples));
+  // The μ = ∞ run is a diagnostic (TARGETS.md: the thesis has no band for it).
+  const json  &ctrl = s.contains("mu_infinite_control") ? s["mu_infinite_control"] : json();
+  const MeanSe cm   = mean_se(control);
+  r.notes.push_back("μ = ∞ control (diagnostic, not judged): mean |γ_N − γ_{N−1}| over the "
+                    "second half of its " +
+                    fmt(num(ctrl, "cycles"), 3) + " cycles " + fmt(cm.mean, 4) + " ± " +
+                    fmt(cm.se, 2) + " over " + std::to_string(cm.n) + " samples");
+  r.notes.push_back("integration of the cycles: " + str(s, "integrator") +
+                    " at dt = " + fmt(num(s, "time_step_s"), 3) + " s, " + str(s, "clip") +
+                    " clip; preparation: " + fmt(num(s, "preparation_cycles"), 4) +
+                    " wall-load cycles, Φ = " + fmt(num(s, "initial_volume_fraction"), 4) +
+                    " at the start of the cycles (first sample)");
   r.notes.push_back("regime: R² ≥ 0.95 of the line of γ_N (TARGETS.md), halves' slopes within "
                     "a factor 1.5, no burst increment; the largest R² of the longest regimes: " +
                     fmt(max_r2, 4));
@@ -1216,6 +1254,7 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
   const double             cyclic_t0             = o.cyclic_t0;
   const int                cyclic_samples        = o.cyclic_samples;
   const int                cyclic_control_cycles = o.cyclic_control_cycles;
+  const int                cyclic_prep_cycles    = o.cyclic_prep_cycles;
   const int                biaxial_samples       = o.biaxial_samples;
   const std::string        seed = std::to_string(o.seed), samples = std::to_string(o.samples);
   const std::string        threads = std::to_string(o.threads);
@@ -1278,7 +1317,10 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
       // One thread per sample when more than one is allowed: the samples' runs are equally
       // long, so on 2 cores five threads finish in 2.5 run lengths instead of 3 (the results
       // do not depend on the thread count).
-      const int cyclic_threads   = o.threads > 1 ? std::max(o.threads, cyclic_samples) : 1;
+      const int cyclic_threads = o.threads > 1 ? std::max(o.threads, cyclic_samples) : 1;
+      // C1 at the thesis's rate (t0/ts = 10⁴) is hours per sample: **choice** (lab/README.md)
+      // velocity Verlet at ts/5 with the walk clip for the cycles (cyclic_bench: closer to
+      // Gear at ts/20 than the thesis's Gear at ts/10 is), after a long preparation.
       std::vector<std::string> c = {"--cycles",
                                     std::to_string(cyclic_cycles),
                                     "--t0",
@@ -1289,6 +1331,14 @@ std::vector<ReproduceStage> make_reproduce_stages(const ReproducePlan &o)
                                     std::to_string(cyclic_samples),
                                     "--control-cycles",
                                     std::to_string(cyclic_control_cycles),
+                                    "--prep-cycles",
+                                    std::to_string(cyclic_prep_cycles),
+                                    "--integrator",
+                                    "verlet",
+                                    "--time-step",
+                                    "5e-6",
+                                    "--clip",
+                                    "walk",
                                     "--threads",
                                     std::to_string(cyclic_threads)};
       if (!o.plot)
@@ -1359,12 +1409,60 @@ std::vector<std::string> result_args(const std::vector<std::string> &args)
 
 } // namespace
 
+/// What DIR/checkpoints holds of a stage in progress (ReproduceStage::progress): the runs
+/// finished (run_*.json) and the cycles done by the running ones (state_*.json of rve
+/// cyclic); empty without checkpoints.
+std::string stage_progress(const std::filesystem::path &dir)
+{
+  const std::filesystem::path cp = dir / "checkpoints";
+  if (!std::filesystem::is_directory(cp))
+    return "";
+  std::size_t                        finished = 0;
+  std::vector<int>                   running;
+  std::vector<std::filesystem::path> files;
+  for (const auto &f : std::filesystem::directory_iterator(cp))
+    files.push_back(f.path());
+  std::sort(files.begin(), files.end());
+  for (const std::filesystem::path &f : files)
+    {
+      const std::string n = f.filename().string();
+      if (f.extension() != ".json")
+        continue;
+      if (n.rfind("run_", 0) == 0)
+        ++finished;
+      else if (n.rfind("state_", 0) == 0)
+        {
+          const nlohmann::json j = read_json(f);
+          running.push_back(j.is_object() && j.contains("run") && j["run"].contains("cycles")
+                                ? static_cast<int>(j["run"]["cycles"].size())
+                                : -1);
+        }
+    }
+  if (finished == 0 && running.empty())
+    return "";
+  std::ostringstream o;
+  o << finished << " of its runs finished, " << running.size() << " running";
+  if (!running.empty())
+    {
+      o << " (cycles done:";
+      for (std::size_t k = 0; k < running.size(); ++k)
+        o << (k ? ", " : " ")
+          << (running[k] < 0 ? std::string("unreadable") : std::to_string(running[k]));
+      o << ")";
+    }
+  o << "; `rve reproduce` with the same arguments continues it";
+  return o.str();
+}
+
 bool load_finished_stage(const std::filesystem::path &dir, ReproduceStage &st)
 {
   const nlohmann::json meta = read_json(dir / "stage.json");
   if (!meta.is_object() || meta.value("command", "") != st.command ||
       result_args(meta.value("args", std::vector<std::string>{})) != result_args(st.args))
-    return false;
+    {
+      st.progress = stage_progress(dir);
+      return false;
+    }
   st.args      = meta.value("args", st.args); // as run
   st.cpu_s     = meta.value("cpu_s", 0.0);
   st.wall_s    = meta.value("wall_s", 0.0);

@@ -34,6 +34,10 @@ struct ReproduceStage
   double                   wall_s    = 0;  ///< wall-clock time of the stage
   int                      exit_code = -1; ///< -1: not run
   nlohmann::json           summary;        ///< its summary.json (null when missing)
+  /// Of a stage that has not finished but left checkpoints of a run in progress (a stage
+  /// longer than a session, `rve cyclic`): what they hold, e.g. "1 of its runs finished, 2
+  /// running (cycles done: 120, 110)"; empty otherwise.
+  std::string progress;
 };
 
 /// One judged condition of a row.
@@ -68,16 +72,18 @@ struct ReproduceRow
 /// stages.
 struct ReproducePlan
 {
-  std::uint64_t seed                  = 1;
-  int           samples               = 5;
-  int           threads               = 1;
-  bool          plot                  = true;
-  bool          quick                 = false; ///< the reduced run: small samples, few directions
-  int           cyclic_cycles         = 300;
-  double        cyclic_t0             = 0.025; ///< [s]
-  int           cyclic_samples        = 5;
-  int           cyclic_control_cycles = 20;
-  int           biaxial_samples       = 6;
+  std::uint64_t seed    = 1;
+  int           samples = 5;
+  int           threads = 1;
+  bool          plot    = true;
+  bool          quick   = false; ///< the reduced run: small samples, few directions
+  /// C1 (TARGETS.md): at least 600 cycles at t0/ts = 10⁴ (t0 = 0.25 s) on 3 samples.
+  int    cyclic_cycles         = 600;
+  double cyclic_t0             = 0.25; ///< [s]
+  int    cyclic_samples        = 3;
+  int    cyclic_control_cycles = 20;
+  int    cyclic_prep_cycles    = 600; ///< wall-load cycles of the preparation (lab/README.md)
+  int    biaxial_samples       = 6;
 };
 
 /// The stages of a full run (the sizes are the choices documented in lab/README.md) or of

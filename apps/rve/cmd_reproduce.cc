@@ -52,11 +52,18 @@ int run_reproduce(const std::vector<std::string> &args)
                std::string(""));
   p.add_flag("force", "rerun stages that already finished with the same arguments");
   p.add_flag("report-only", "run nothing; write the report from the finished stages");
-  p.add_int("cyclic-cycles", "load cycles of the cyclic stage (C1)", 300);
-  p.add_double(
-      "cyclic-t0", "half period t0 of the cyclic stage [s] (by its quasi-static check)", 0.025);
-  p.add_int("cyclic-samples", "samples of the cyclic stage", 5);
-  p.add_int("cyclic-control-cycles", "mu = infinity control cycles of every cyclic sample", 20);
+  const ReproducePlan defaults;
+  p.add_int("cyclic-cycles", "load cycles of the cyclic stage (C1)", defaults.cyclic_cycles);
+  p.add_double("cyclic-t0",
+               "half period t0 of the cyclic stage [s] (the thesis's t0/ts = 1e4)",
+               defaults.cyclic_t0);
+  p.add_int("cyclic-samples", "samples of the cyclic stage", defaults.cyclic_samples);
+  p.add_int("cyclic-control-cycles",
+            "mu = infinity control cycles of every cyclic sample",
+            defaults.cyclic_control_cycles);
+  p.add_int("cyclic-prep-cycles",
+            "wall-load cycles of the cyclic stage's preparation",
+            defaults.cyclic_prep_cycles);
   p.add_int("biaxial-samples", "samples of the biaxial stage (B1-B3)", 6);
   if (!p.parse(args))
     return 0;
@@ -76,6 +83,10 @@ int run_reproduce(const std::vector<std::string> &args)
   if (biaxial_samples < 1 || biaxial_samples > 1000)
     throw UsageError("argument --biaxial-samples: " + std::to_string(biaxial_samples) +
                      " is outside the allowed range [1, 1000]");
+  const long long prep_cycles = p.get_int("cyclic-prep-cycles");
+  if (prep_cycles < 0 || prep_cycles > 1000000)
+    throw UsageError("argument --cyclic-prep-cycles: " + std::to_string(prep_cycles) +
+                     " is outside the allowed range [0, 1000000]");
   const long long control_cycles = p.get_int("cyclic-control-cycles");
   if (control_cycles < 0 || control_cycles > 100000)
     throw UsageError("argument --cyclic-control-cycles: " + std::to_string(control_cycles) +
@@ -90,6 +101,7 @@ int run_reproduce(const std::vector<std::string> &args)
   plan.cyclic_t0                   = t0;
   plan.cyclic_samples              = static_cast<int>(cyclic_samples);
   plan.cyclic_control_cycles       = static_cast<int>(control_cycles);
+  plan.cyclic_prep_cycles          = static_cast<int>(prep_cycles);
   plan.biaxial_samples             = static_cast<int>(biaxial_samples);
   std::vector<ReproduceStage> list = make_reproduce_stages(plan);
   std::set<std::string>       selected;

@@ -253,18 +253,28 @@ TEST(Reproduce, E3ModulusFallsAndPoissonRatioRises)
   EXPECT_EQ(row(rows, "E3").verdict, Verdict::miss);
 }
 
+/// A cyclic summary: per sample the longest regime (0: none), the rise of Φ and the μ = ∞
+/// control's accumulation; `cycles` per sample at t0.
 json cyclic_summary(const std::vector<double> &regime_cycles,
                     const std::vector<double> &phi_rise,
-                    double                     control)
+                    double                     control,
+                    int                        cycles = 600,
+                    double                     t0     = 0.25)
 {
   json s = {{"per_sample", json::array()},
             {"quasi_static_change", 0.003},
+            {"t0_s", t0},
+            {"integrator", "verlet"},
+            {"time_step_s", 5e-6},
+            {"clip", "walk"},
+            {"preparation_cycles", 600},
+            {"initial_volume_fraction", 0.84},
             {"mu_infinite_control", {{"cycles", 20}}}};
   for (std::size_t i = 0; i < regime_cycles.size(); ++i)
     {
       json p              = {{"seed", i + 1},
                              {"ok", true},
-                             {"cycles_run", 300},
+                             {"cycles_run", cycles},
                              {"volume_fraction_first", 0.84},
                              {"volume_fraction_last", 0.84 + phi_rise[i]},
                              {"bursts", json::array({json::object(), json::object()})},
@@ -282,28 +292,46 @@ json cyclic_summary(const std::vector<double> &regime_cycles,
 TEST(Reproduce, C1JudgedPerSample)
 {
   std::map<std::string, ReproduceStage> st;
-  st["cyclic"] = stage(
-      "cyclic", cyclic_summary({250, 240, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 1e-14));
+  // Three samples suffice for C1 (TARGETS.md).
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 230}, {1e-3, 2e-3, 3e-3}, 1e-14));
   auto                rows = rve::evaluate_rows(st);
   const ReproduceRow &c1   = row(rows, "C1");
   EXPECT_EQ(c1.verdict, Verdict::pass);
-  EXPECT_EQ(c1.seeds, 5u);
+  EXPECT_EQ(c1.seeds, 3u);
+  ASSERT_EQ(c1.items.size(), 5u);
   EXPECT_NEAR(c1.items[0].value.mean, 240.0, 1e-12);
-  EXPECT_NEAR(c1.items[1].value.mean, 0.8414, 1e-12);
-  // A sample without a regime counts as 0 cycles; a drifting control misses.
-  st["cyclic"] = stage(
-      "cyclic", cyclic_summary({250, 0, 220, 260, 230}, {1e-3, 2e-3, 1e-3, 1e-3, 2e-3}, 2e-6));
-  rows = rve::evaluate_rows(st);
+  EXPECT_NEAR(c1.items[1].value.mean, 0.842, 1e-12);
+  EXPECT_EQ(c1.items[3].value.mean, 600);
+  EXPECT_NEAR(c1.items[4].value.mean, 1e4, 1e-8);
+  // Two samples are not enough.
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240}, {1e-3, 2e-3}, 0));
+  EXPECT_EQ(row(rve::evaluate_rows(st), "C1").verdict, Verdict::inconclusive);
+  // A sample without a regime counts as 0 cycles. The μ = ∞ control is a diagnostic: a
+  // drifting one is reported, not judged.
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 0, 220}, {1e-3, 2e-3, 1e-3}, 2e-6));
+  rows         = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "C1").verdict, Verdict::miss);
-  EXPECT_NEAR(row(rows, "C1").items[0].value.mean, 192.0, 1e-12);
+  EXPECT_NEAR(row(rows, "C1").items[0].value.mean, 470.0 / 3, 1e-12);
   EXPECT_EQ(row(rows, "C1").items[0].verdict, Verdict::miss);
-  EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::miss);
+  bool control_noted = false;
+  for (const std::string &n : row(rows, "C1").notes)
+    control_noted |= n.find("μ = ∞ control (diagnostic, not judged)") != std::string::npos &&
+                     n.find("2e-06") != std::string::npos;
+  EXPECT_TRUE(control_noted);
   // Compaction that reverses: Φ not rising.
-  st["cyclic"] = stage(
-      "cyclic", cyclic_summary({250, 240, 220, 260, 230}, {-1e-3, -2e-3, -1e-3, -1e-3, -2e-3}, 0));
-  rows = rve::evaluate_rows(st);
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 220}, {-1e-3, -2e-3, -1e-3}, 0));
+  rows         = rve::evaluate_rows(st);
   EXPECT_EQ(row(rows, "C1").items[2].verdict, Verdict::miss);
-  EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::pass);
+  // Too few cycles, or faster than the thesis's rate: MISS.
+  st["cyclic"] = stage("cyclic", cyclic_summary({250, 240, 230}, {1e-3, 2e-3, 3e-3}, 0, 300));
+  rows         = rve::evaluate_rows(st);
+  EXPECT_EQ(row(rows, "C1").items[3].verdict, Verdict::miss);
+  EXPECT_EQ(row(rows, "C1").verdict, Verdict::miss);
+  st["cyclic"] =
+      stage("cyclic", cyclic_summary({250, 240, 230}, {1e-3, 2e-3, 3e-3}, 0, 600, 0.025));
+  rows = rve::evaluate_rows(st);
+  EXPECT_NEAR(row(rows, "C1").items[4].value.mean, 1e3, 1e-9);
+  EXPECT_EQ(row(rows, "C1").items[4].verdict, Verdict::miss);
 }
 
 TEST(Reproduce, ReportEscapesBarsInTableCells)
@@ -754,5 +782,35 @@ TEST(Reproduce, AStageBeingRunIsNeverMarkedFinished)
   EXPECT_FALSE(marker_seen) << "stage.json of the earlier run is still there while it runs";
   EXPECT_TRUE(rve::load_finished_stage(dir, again)) << "the rerun stage is finished again";
   EXPECT_FALSE(std::filesystem::exists(dir / "stage.json.tmp")) << "no temporary file left";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Reproduce, AStageInProgressSaysWhatItsCheckpointsHold)
+{
+  // A stage longer than a session (C1): killed, it has no stage.json but its checkpoints;
+  // the report says how far it got instead of "not run".
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "reproduce_stage_progress_test";
+  std::filesystem::remove_all(dir);
+  ReproduceStage st;
+  st.name    = "cyclic";
+  st.command = "cyclic";
+  st.args    = {"--cycles", "600"};
+  EXPECT_FALSE(rve::load_finished_stage(dir, st));
+  EXPECT_EQ(st.progress, "") << "no checkpoints: nothing in progress";
+  std::filesystem::create_directories(dir / "checkpoints");
+  std::ofstream(dir / "checkpoints" / "run_2.json") << "{}\n";
+  std::ofstream(dir / "checkpoints" / "state_0.json") << R"({"run": {"cycles": [[1], [2], [3]]}})";
+  std::ofstream(dir / "checkpoints" / "state_0.h5") << "not read here";
+  std::ofstream(dir / "checkpoints" / "state_1.json") << R"({"run": {"cycles": [[1]]}})";
+  EXPECT_FALSE(rve::load_finished_stage(dir, st));
+  EXPECT_EQ(st.progress.rfind("1 of its runs finished, 2 running (cycles done: 3, 1)", 0), 0u)
+      << st.progress;
+  std::map<std::string, ReproduceStage> stages{{"cyclic", st}};
+  const auto                            rows = rve::evaluate_rows(stages);
+  const auto                           &c1   = row(rows, "C1");
+  ASSERT_FALSE(c1.notes.empty());
+  EXPECT_EQ(c1.notes[0].rfind("stage `cyclic` has not finished: 1 of its runs finished", 0), 0u)
+      << c1.notes[0];
   std::filesystem::remove_all(dir);
 }
