@@ -58,7 +58,7 @@ kill_seconds() { printf '%d.%03d' $(($1 / 1000)) $(($1 % 1000)); }
 
 # kill_trials N SEED
 kill_trials() {
-  local n=$1 trial dir how attempt pid kind k us ms file nth result left verdict ok
+  local n=$1 trial dir how attempt pid kind k us ms file nth result left verdict ok status
   local killed=0 restarted=0 identical=0 during_write=0
   RANDOM=$2
   for trial in $(seq 1 "$n"); do
@@ -96,7 +96,11 @@ kill_trials() {
           ;;
       esac
       wait $pid 2> /dev/null
-      [ "$result" = killed ] && break
+      status=$?
+      # SIGKILL gives 128 + 9: a signal sent to a program that had already ended on its own
+      # (a zombie not yet reaped by this wait) "succeeds" but killed nothing
+      [ "$result" = killed ] && [ $status -eq 137 ] && break
+      [ "$result" = killed ] && result="ended on its own (exit status $status) before the signal"
       echo "trial $trial: the run finished before the kill ($how), again"
     done
     [ "$result" = killed ] || fail "trial $trial: could not kill the run before it finished"
