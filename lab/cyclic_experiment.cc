@@ -28,14 +28,20 @@ double nan()
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// `u` as 16 hex digits.
+std::string hex16(std::uint64_t u)
+{
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(u));
+  return text;
+}
+
 /// The bit pattern of `x` as 16 hex digits (exact for every double, NaN and ±∞ included).
 std::string bits(double x)
 {
   std::uint64_t u;
   std::memcpy(&u, &x, sizeof u);
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(u));
-  return text;
+  return hex16(u);
 }
 
 double from_bits(const nlohmann::json &j)
@@ -255,21 +261,19 @@ void save_cyclic_run_state(const std::filesystem::path &json,
   nlohmann::json grains = nlohmann::json::array();
   for (int g : s.grains)
     grains.push_back(g);
-  char hash[17];
-  std::snprintf(
-      hash, sizeof hash, "%016llx", static_cast<unsigned long long>(util::fnv1a64(bytes)));
-  const nlohmann::json j = {{"format", "fedem rve cyclic state"},
-                            {"version", 1},
-                            {"key", key},
-                            {"run", nlohmann::json::parse(cyclic_run_checkpoint(key, s.run))},
-                            {"step", s.step},
-                            {"eps1_total", bits(s.eps1_total)},
-                            {"eps2_total", bits(s.eps2_total)},
-                            {"centre", {bits(s.centre.x()), bits(s.centre.y())}},
-                            {"grains", grains},
-                            {"assembly_file", h5.filename().string()},
-                            {"assembly_bytes", bytes.size()},
-                            {"assembly_fnv1a64", hash}};
+  const std::string    hash = hex16(util::fnv1a64(bytes));
+  const nlohmann::json j    = {{"format", "fedem rve cyclic state"},
+                               {"version", 1},
+                               {"key", key},
+                               {"run", nlohmann::json::parse(cyclic_run_checkpoint(key, s.run))},
+                               {"step", s.step},
+                               {"eps1_total", bits(s.eps1_total)},
+                               {"eps2_total", bits(s.eps2_total)},
+                               {"centre", {bits(s.centre.x()), bits(s.centre.y())}},
+                               {"grains", grains},
+                               {"assembly_file", h5.filename().string()},
+                               {"assembly_bytes", bytes.size()},
+                               {"assembly_fnv1a64", hash}};
   util::write_file_atomically(json.string(), j.dump() + '\n');
 }
 
@@ -289,9 +293,7 @@ CyclicRunState read_cyclic_run_state(const std::filesystem::path &json,
       if (j.at("key").get<std::string>() != key)
         throw std::runtime_error("a state of a run of other parameters");
       const std::string bytes = util::read_file(h5.string());
-      char              hash[17];
-      std::snprintf(
-          hash, sizeof hash, "%016llx", static_cast<unsigned long long>(util::fnv1a64(bytes)));
+      const std::string hash  = hex16(util::fnv1a64(bytes));
       if (bytes.size() != j.at("assembly_bytes").get<std::size_t>() ||
           hash != j.at("assembly_fnv1a64").get<std::string>())
         throw std::runtime_error("the assembly file '" + h5.string() +
