@@ -83,13 +83,15 @@ void write_biaxial_tables(const BiaxialExperiment &e, const std::filesystem::pat
                       "seed",
                       "eps1",
                       "eps_v",
+                      "eps_v_membrane",
                       "sigma1_Pa",
                       "sigma2_Pa",
                       "q_Pa",
                       "sliding_fraction",
                       "coordination"},
-                     "biaxial curves; compression positive; eps_v from the membrane area, eps1 "
-                     "from the walls; q = sigma1 - sigma2");
+                     "biaxial curves; compression positive; eps_v from the contour strain of the "
+                     "whole sample, eps_v_membrane from the membrane area, eps1 from the walls; "
+                     "q = sigma1 - sigma2");
     CsvWriter peaks(dir / "peaks.csv",
                     {"p0_Pa",
                      "seed",
@@ -115,7 +117,12 @@ void write_biaxial_tables(const BiaxialExperiment &e, const std::filesystem::pat
         for (const BiaxialRecord &c : r.curve)
           {
             curves.add(r.p0).add(static_cast<long long>(seeds[i % seeds.size()]));
-            curves.add(c.eps1).add(c.eps_v).add(c.sigma1).add(c.sigma2).add(c.sigma1 - c.sigma2);
+            curves.add(c.eps1)
+                .add(c.eps_v)
+                .add(c.eps_v_membrane)
+                .add(c.sigma1)
+                .add(c.sigma2)
+                .add(c.sigma1 - c.sigma2);
             curves.add(c.sliding_fraction).add(c.coordination);
             curves.end_row();
           }
@@ -301,7 +308,8 @@ std::string biaxial_summary_json(const BiaxialExperiment &e,
   j.field("max_strain", base.max_strain);
   j.field("membrane_threshold_rad", base.threshold_angle);
   j.field("definitions",
-          "eps1 = (h0-h)/h0 from the walls; eps_v = (V0-V)/V0 from the membrane area; sin phi "
+          "eps1 = (h0-h)/h0 from the walls; eps_v = sum over the records of -tr d eps of the "
+          "contour strain of the whole sample (MODEL.md 6); sin phi "
           "= (s1-s2)/(s1+s2) at the peak of s1-s2; sin psi = -d eps_v/d gamma, gamma = 2 eps1 - "
           "eps_v, slope over |eps1 - eps1_peak| <= eps1_peak/2; band from the slip after the "
           "peak (Radon strip of two grain diameters, then its principal axis), angle from "

@@ -1,6 +1,7 @@
 #include "biaxial_test.h"
 
 #include "dem/homogenization.h"
+#include "dem/membrane_sample.h"
 #include "dem/packing.h"
 
 #include <Eigen/Eigenvalues>
@@ -354,10 +355,25 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
   run.wall_speed = prm.strain_rate * run.h0;
   dem::start_axial_loading(s, run.wall_speed);
   const long n_steps = std::lround(prm.max_strain / (prm.strain_rate * prm.simulation.time_step));
-  auto       record  = [&]() {
+  // εv by the contour strain of the whole sample, from one record to the next (header).
+  dem::ContourGauge gauge;
+  double            eps_v = 0;
+  // Returns the reason when the contour of the grains cannot be traced (empty: recorded).
+  auto record = [&]() -> std::string {
+    try
+      {
+        if (!run.curve.empty())
+          eps_v += dem::gauge_strain(gauge, a).x();
+        gauge = dem::whole_sample_gauge(a);
+      }
+    catch (const std::exception &e)
+      {
+        return std::string("the contour of the sample (strain gauge): ") + e.what();
+      }
     BiaxialRecord r;
     r.eps1             = (run.h0 - s.height()) / run.h0;
-    r.eps_v            = (run.v0 - s.membrane().enclosed_area()) / run.v0;
+    r.eps_v            = eps_v;
+    r.eps_v_membrane   = (run.v0 - s.membrane().enclosed_area()) / run.v0;
     r.sigma1           = s.axial_stress();
     r.sigma2           = prm.confining_pressure;
     r.sliding_fraction = dem::sliding_fraction(a);
@@ -368,8 +384,24 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
     for (int i = 0; i < a.n_grains(); ++i)
       x[i] = a.position(i);
     position_history.push_back(std::move(x));
+    return std::string();
   };
-  record();
+  // **choice:** a failure after the peak ends the test there (as a membrane that tears ends
+  // a laboratory test): the run keeps its peak and its curve up to that strain, marked
+  // ended_early; before the peak it is a failure.
+  auto end_at = [&](const std::string &why) {
+    const BiaxialPeak peak = analyse_biaxial_curve(run.curve);
+    if (!peak.peak_is_last && peak.post_peak_drop > 0)
+      {
+        run.ended_early = true;
+        return finish(true,
+                      "ended at eps1 = " + std::to_string(run.curve.back().eps1) +
+                          " after the peak: " + why);
+      }
+    return finish(false, "axial loading: " + why);
+  };
+  if (const std::string why = record(); !why.empty())
+    return finish(false, "axial loading: " + why);
   for (long k = 1; k <= n_steps; ++k)
     {
       const dem::StepResult r = a.step();
@@ -378,26 +410,13 @@ BiaxialRun run_biaxial_test(const BiaxialTestParameters &prm)
         return finish(false, "axial loading: " + r.message);
       const dem::MembraneStatus ms = s.membrane().status();
       if (ms != dem::MembraneStatus::ok && ms != dem::MembraneStatus::flipping)
-        {
-          // **choice:** a membrane that fails after the peak ends the test there (as a
-          // membrane that tears ends a laboratory test): the run keeps its peak and its curve
-          // up to that strain, marked ended_early; before the peak it is a failure.
-          const std::string why =
-              "membrane " + std::string(dem::to_string(ms)) + ": " + s.membrane().message();
-          // The curve as recorded before the failing step (the detachment itself can make the
-          // wall load jump).
-          const BiaxialPeak peak = analyse_biaxial_curve(run.curve);
-          if (!peak.peak_is_last && peak.post_peak_drop > 0)
-            {
-              run.ended_early = true;
-              return finish(true,
-                            "ended at eps1 = " + std::to_string(run.curve.back().eps1) +
-                                " after the peak: " + why);
-            }
-          return finish(false, "axial loading: " + why);
-        }
+        // The curve as recorded before the failing step (the detachment itself can make
+        // the wall load jump).
+        return end_at("membrane " + std::string(dem::to_string(ms)) + ": " +
+                      s.membrane().message());
       if (k % prm.record_interval == 0 || k == n_steps)
-        record();
+        if (const std::string why = record(); !why.empty())
+          return end_at(why);
     }
   return finish(true, "ok");
 }

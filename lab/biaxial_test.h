@@ -8,10 +8,14 @@
 ///
 /// Measured quantities (compression positive, fixed axes 1 = y axial, 2 = x lateral):
 /// - ε1 = (h0 − h)/h0 from the wall separation h (h0 at the start of the axial loading);
-/// - εv = (V0 − V)/V0 from the area V enclosed by the membrane points (the membrane runs
-///   along the walls between its loaded sides, so V is the sample area); **choice:** the
-///   membrane is re-detected every K steps, so V jumps by the small changes of the point
-///   set; the curves are recorded every `record_interval` steps;
+/// - εv: the contour strain of the whole sample (MODEL.md §6, thesis Eq. (5.18)), summed
+///   over the records: between two records dεv = −tr sym F of the contour of all grains
+///   built at the first (dem::whole_sample_gauge), so εv follows the grains and never
+///   jumps. **Choice:** not the area enclosed by the membrane points (recorded beside it as
+///   `eps_v_membrane`, (V0 − V)/V0): the membrane is re-detected every K steps, and on the
+///   jagged outline a change of its point set bridges or follows a fjord, which moves V by
+///   up to 0.6 % in one record, ten times the change of the initial slope's window;
+///   the curves are recorded every `record_interval` steps;
 /// - σ1 = top-wall load / sample width (dem::BiaxialSample::axial_stress), σ2 = p0.
 ///
 /// Analysis of one curve:
@@ -71,7 +75,8 @@ struct BiaxialTestParameters
 struct BiaxialRecord
 {
   double eps1             = 0; ///< axial strain ε1 [-]
-  double eps_v            = 0; ///< volumetric strain εv, compaction positive [-]
+  double eps_v            = 0; ///< volumetric strain εv (contour strain), compaction positive [-]
+  double eps_v_membrane   = 0; ///< (V0 − V)/V0 of the area enclosed by the membrane [-]
   double sigma1           = 0; ///< axial stress [Pa]
   double sigma2           = 0; ///< lateral stress [Pa]
   double sliding_fraction = 0; ///< fraction of sliding contacts n_s

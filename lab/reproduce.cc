@@ -486,6 +486,9 @@ ReproduceRow row_b5(const std::map<std::string, ReproduceStage> &stages)
                     fmt(ps.mean, 3) + " ± " + fmt(ps.se, 2));
   r.notes.push_back("initial slope: least squares over ε1 ≤ ε1_peak/10, at least three records "
                     "(choice, lab/biaxial_test.h)");
+  r.notes.push_back("εv: the contour strain of the whole sample, summed from record to record "
+                    "(MODEL.md §6; not the area enclosed by the membrane, which jumps when its "
+                    "point set changes; choice, lab/biaxial_test.h)");
   return r;
 }
 

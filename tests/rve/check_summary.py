@@ -556,7 +556,8 @@ def reproduce_quick(d):
     item_band(rows, "B2", 2, 44.7, 48.7, "MEASURED tangent angle at 160 kPa 46.7 ± 2°")
     item_band(rows, "B3", 0, 47.7, 55.7, "MEASURED band angle 51.7 ± 4°")
     items = (rows.get("B3") or {}).get("items") or [{}]
-    band(items[0], "band_lo", 38.5, 42.5, "B3: Roscoe − error, MEASURED 40.5")
+    # Roscoe 45° + ψ/2 from εv by the contour strain (was 40.5 from the membrane's area)
+    band(items[0], "band_lo", 35.6, 39.6, "B3: Roscoe − error, MEASURED 37.6")
     band(items[0], "band_hi", 76.6, 80.6, "B3: Coulomb + error, MEASURED 78.6")
     item_band(rows, "B4", 0, 0.30, 0.45, "MEASURED |Δe| / e 0.374 (one seed, --quick strain)")
     item_band(rows, "B5", 0, 0.40, 0.47, "MEASURED ν0 0.435 (2D reading)")
