@@ -53,7 +53,29 @@ bool is_convex_ccw(const Vec2 *v, int n)
       if (cross(b - a, c - b) <= tol)
         return false;
     }
-  return signed_area(v, n) > 0;
+  // Left turns everywhere still allow a star that winds round twice (a pentagram): the
+  // edges of a simple convex polygon turn once, so their y components change sign twice.
+  int    changes = 0;
+  double last    = 0;
+  for (int i = 0; i < n; ++i)
+    {
+      const double dy = v[(i + 1) % n].y() - v[i].y();
+      if (dy == 0)
+        continue;
+      if (last != 0 && (dy > 0) != (last > 0))
+        ++changes;
+      last = dy;
+    }
+  for (int i = 0; i < n && last != 0; ++i) // the change across the wrap
+    {
+      const double dy = v[(i + 1) % n].y() - v[i].y();
+      if (dy == 0)
+        continue;
+      if ((dy > 0) != (last > 0))
+        ++changes;
+      break;
+    }
+  return changes == 2 && signed_area(v, n) > 0;
 }
 
 PolygonProperties polygon_properties(const std::vector<Vec2> &v)

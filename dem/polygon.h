@@ -24,7 +24,8 @@ inline double equal_area_radius(double area)
   return std::sqrt(area / M_PI);
 }
 
-/// True when v[0..n) is strictly convex and counter-clockwise (tolerance relative to the size).
+/// True when v[0..n) is strictly convex and counter-clockwise (tolerance relative to the
+/// size): left turns at every vertex and one turn in all (no star that winds twice).
 bool is_convex_ccw(const Vec2 *v, int n);
 
 /// Geometric properties of one polygon.

@@ -29,3 +29,21 @@ TEST(Polygon, TriangleFarFromOrigin)
   std::vector<Vec2> cw(tri.rbegin(), tri.rend());
   EXPECT_FALSE(dem::is_convex_ccw(cw.data(), 3));
 }
+
+// A pentagram turns left at every vertex and encloses a positive signed area, but winds
+// round twice: not a convex polygon. The pentagon of the same points is.
+TEST(Polygon, StarThatWindsTwiceIsNotConvex)
+{
+  std::vector<Vec2> star, pentagon;
+  for (int k = 0; k < 5; ++k)
+    {
+      star.emplace_back(std::cos(0.3 + 4 * M_PI * k / 5), std::sin(0.3 + 4 * M_PI * k / 5));
+      pentagon.emplace_back(std::cos(0.3 + 2 * M_PI * k / 5), std::sin(0.3 + 2 * M_PI * k / 5));
+    }
+  ASSERT_GT(dem::signed_area(star.data(), 5), 0);
+  EXPECT_FALSE(dem::is_convex_ccw(star.data(), 5));
+  EXPECT_TRUE(dem::is_convex_ccw(pentagon.data(), 5));
+  // A horizontal edge does not count as a turn.
+  const std::vector<Vec2> box{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_TRUE(dem::is_convex_ccw(box.data(), 4));
+}

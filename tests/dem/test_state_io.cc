@@ -49,10 +49,11 @@ std::vector<Vec2> regular_polygon(const Vec2 &c, double r, int n, double phase)
 
 /// 12 polygons (5 to 8 vertices) overlapping slightly in a box of 4 walls; the right and top
 /// walls are servo-controlled at a target stress over the span of the opposite pair.
-Assembly box_assembly(const std::string &integrator)
+Assembly box_assembly(const std::string &integrator, const std::string &clip = "sutherland-hodgman")
 {
   dem::SimulationParameters p;
   p.integrator    = integrator;
+  p.clip          = clip;
   p.skin_fraction = 0.05;
   Assembly     a(p);
   const double r = 0.0105, h = 0.0185, margin = 0.01;
@@ -95,10 +96,12 @@ Assembly box_assembly(const std::string &integrator)
 
 /// 9 polygons in a periodic cell, drifting so that grains cross the cell boundary after
 /// the save (wrapped at a neighbour-list rebuild).
-Assembly periodic_assembly(const std::string &integrator)
+Assembly periodic_assembly(const std::string &integrator,
+                           const std::string &clip = "sutherland-hodgman")
 {
   dem::SimulationParameters p;
   p.integrator    = integrator;
+  p.clip          = clip;
   p.skin_fraction = 0.05;
   Assembly     a(p);
   const double r = 0.0105, h = 0.0185;
@@ -341,6 +344,14 @@ TEST(StateIo, RestartIsBitIdenticalGearPeriodic)
 TEST(StateIo, RestartIsBitIdenticalVerletPeriodic)
 {
   check_restart(periodic_assembly("verlet"), "verlet_periodic");
+}
+
+// The walk clip keeps each pair's crossing edges from step to step (a cache the state file
+// does not hold): a restart with an empty cache gives the same bits.
+TEST(StateIo, RestartIsBitIdenticalWithTheWalkClip)
+{
+  check_restart(box_assembly("verlet", "walk"), "verlet_box_walk");
+  check_restart(periodic_assembly("gear", "walk"), "gear_periodic_walk");
 }
 
 // The walk clip is part of the state: a restart continues with it, bit for bit.
