@@ -667,11 +667,20 @@ public:
 
   fem::MaterialFactory parse(ParameterHandler &prm, const fem::RunParameters &run) const override
   {
-    if (run.problem != "biaxial")
+    if (run.problem != "biaxial" && run.problem != "footing")
       throw std::runtime_error("entry 'Problem/Type' = '" + run.problem +
-                               "' cannot use 'Material/Type' = 'dem rve': one shared RVE "
-                               "template has one initial stress; allowed: biaxial");
-    const DemRveSetup  s       = parse_dem_rve_parameters(prm, run.biaxial.initial_pressure);
+                               "' cannot use 'Material/Type' = 'dem rve'; allowed: biaxial, "
+                               "footing");
+    // The RVE templates are prepared at one pressure, so every point must start at it: a
+    // footing's layer is weightless, its geostatic stress the surcharge (MODEL.md §9).
+    if (run.problem == "footing" && run.footing.unit_weight != 0)
+      throw std::runtime_error(
+          "entry 'Loading/Unit weight' = " + std::to_string(run.footing.unit_weight) +
+          " cannot be used with 'Material/Type' = 'dem rve' on a footing: the RVE templates "
+          "have one initial stress, so the layer must be weightless (allowed: 0; the "
+          "surcharge sets the initial pressure)");
+    const DemRveSetup s = parse_dem_rve_parameters(
+        prm, run.problem == "footing" ? run.footing.surcharge : run.biaxial.initial_pressure);
     std::ostream      *log     = &log_;
     const unsigned int threads = run.settings.threads > 0
                                      ? run.settings.threads
@@ -726,13 +735,26 @@ std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream 
 fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,
                                                      const fem::Material &prototype)
 {
-  if (run.problem != "biaxial")
+  if (run.problem != "biaxial" && run.problem != "footing")
     throw std::runtime_error("make_programme_at_material_stress: problem '" + run.problem +
-                             "' is not biaxial");
+                             "' is neither biaxial nor footing");
   const fem::Voigt sigma0 = prototype.committed_stress();
-  if (!(sigma0[0] < 0))
+  if (!(sigma0[0] < 0 && sigma0[1] < 0))
     throw std::runtime_error("make_programme_at_material_stress: the material's initial "
-                             "lateral stress is not compressive");
+                             "stress is not compressive");
+  if (run.problem == "footing")
+    {
+      if (run.footing.unit_weight != 0)
+        throw std::runtime_error("make_programme_at_material_stress: a footing on RVEs of one "
+                                 "initial stress needs a weightless layer (unit weight 0)");
+      // Surcharge −σ0_yy on the surface and on the footing, K0 = σ0_xx / σ0_yy: the
+      // geostatic state of make_footing is σ0 but for its shear.
+      run.footing.surcharge                  = -sigma0[1];
+      run.footing.earth_pressure_coefficient = sigma0[0] / sigma0[1];
+      fem::LoadProgramme programme           = fem::make_footing(run.footing);
+      programme.initial_stress = [sigma0](const dealii::Point<2> &) { return sigma0; };
+      return programme;
+    }
   const bool confinement       = run.biaxial.confinement_steps > 0;
   run.biaxial.initial_pressure = -sigma0[0];
   if (!confinement)

@@ -127,11 +127,12 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p);
 std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream &log);
 
 /**
- * The biaxial programme of `run` started at the material's own initial stress σ0 (the RVE
- * stress after preparation, MODEL.md §9): initial stress field σ0, lateral pressure −σ0_xx
- * (also the confining pressure when there is no confinement stage), so the first residual is
- * only the RVE's shear noise. Other problems (footing: geostatic stress varying with depth)
- * are refused with std::runtime_error, since one shared template has one stress.
+ * The programme of `run` started at the material's own initial stress σ0 (the RVE stress
+ * after preparation, MODEL.md §9), so the first residual is only the RVE's shear noise.
+ * Biaxial: initial stress field σ0, lateral pressure −σ0_xx (also the confining pressure
+ * when there is no confinement stage). Footing: a weightless layer (unit weight 0, else
+ * std::runtime_error: the templates have one stress) at σ0, surcharge −σ0_yy, K0 =
+ * σ0_xx/σ0_yy. Other problems: std::runtime_error.
  */
 fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,
                                                      const fem::Material &prototype);

@@ -43,7 +43,7 @@ import matplotlib.tri as mtri  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_fedem  # noqa: E402
-from plot_common import read_csv  # noqa: E402
+from plot_common import directory_and_reference, read_csv  # noqa: E402
 
 FIELDS = [("shear_strain_since_peak", "shear strain since the peak [-]", 1.0),
           ("shear_strain", "shear strain [-]", 1.0),
@@ -202,17 +202,13 @@ def plot_rves(directory, summary, xy, values):
 
 
 def main():
-    args = sys.argv[1:]
-    reference = None
-    if len(args) == 3 and args[1] == "--reference":
-        reference = args[2]
-        args = args[:1]
-    if len(args) != 1:
+    parsed = directory_and_reference(sys.argv[1:])
+    if parsed is None:
         print(__doc__, file=sys.stderr)
         return 2
+    directory, reference = parsed
     import h5py  # only here: plot_fedem.py imports this module without h5py
 
-    directory = args[0]
     with open(os.path.join(directory, "summary.json")) as f:
         summary = json.load(f)
     if reference and not os.path.exists(reference):

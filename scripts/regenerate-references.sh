@@ -22,3 +22,4 @@ done
 run tests/coupling/data/one_element_dem.prm tests/coupling/data/one_element_dem.summary.json
 run examples/coupling/biaxial_dem.prm tests/coupling/data/biaxial_dem.summary.json
 run tests/coupling/data/main_job_reduced.prm tests/coupling/data/main_job_reduced.summary.json
+run tests/coupling/data/footing_reduced.prm tests/coupling/data/footing_reduced.summary.json

@@ -74,9 +74,9 @@ run_problem(const std::string &prm_file, const std::string &output_directory, st
       throw ProblemInputError(e.what());
     }
   const fem::RunParameters &parameters = run.parameters;
-  // The DEM RVE fixes its own initial stress; the biaxial programme starts from it.
+  // The DEM RVE fixes its own initial stress; the programme starts from it.
   const fem::LoadProgramme programme =
-      parameters.material_factory && parameters.problem == "biaxial"
+      parameters.material_factory
           ? coupling::make_programme_at_material_stress(parameters, *material)
           : fem::make_programme(parameters);
   const double           cpu0 = util::process_cpu_seconds();

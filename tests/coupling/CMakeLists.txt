@@ -99,6 +99,11 @@ if(TARGET fedem)
                          noise_floor_steps
                    CLOSE min_normalized_det_acoustic_per_step peak_reaction_force_N_per_m
                          rve_dem_steps_per_step)
+  # the strip footing on DEM RVEs (examples/coupling/footing_dem.prm) reduced to 8 x 2
+  # elements, 16 RVEs of 100 grains from a pool of 4 templates, 2 steps
+  coupling_example(footing ${CMAKE_CURRENT_SOURCE_DIR}/data/footing_reduced.prm
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/footing_reduced.summary.json 600
+                   EXACT rve_seed_policy noise_floor_steps)
   # the speed-accuracy chart in its quick version (2 x 2 elements), on the main job's input
   add_test(NAME fedem_pareto_quick
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_pareto.py $<TARGET_FILE:fedem>

@@ -347,11 +347,13 @@ TEST(CouplingParameters, RefusedCombinations)
   std::string m = rejection(prm("set Seed policy = random\n"));
   expect_contains(m, "Seed policy");
   expect_contains(m, "random");
+  // A footing on RVEs of one initial stress needs a weightless layer.
   m = rejection("subsection Problem\n  set Type = footing\nend\n"
                 "subsection Geometry\n  set Width = 4\n  set Height = 2\nend\n"
+                "subsection Loading\n  set Unit weight = 18e3\nend\n"
                 "subsection Material\n  set Type = dem rve\nend\n");
-  expect_contains(m, "Problem/Type");
-  expect_contains(m, "footing");
+  expect_contains(m, "Loading/Unit weight");
+  expect_contains(m, "18000");
   m = rejection("subsection Loading\n  set Initial pressure = 0\nend\n"
                 "subsection Material\n  set Type = dem rve\nend\n");
   expect_contains(m, "Loading/Initial pressure");
@@ -385,6 +387,27 @@ TEST(CouplingParameters, ProgrammeStartsAtTheMaterialStress)
                            sigma0[0]);
         }
   EXPECT_TRUE(found) << "the right side carries a traction";
-  run.problem = "footing";
+
+  // Footing: the weightless layer at σ0, the surface loaded by −σ0_yy.
+  run.problem             = "footing";
+  run.footing.unit_weight = 1e3;
+  EXPECT_THROW(coupling::make_programme_at_material_stress(run, material), std::runtime_error);
+  run.footing.unit_weight          = 0;
+  run.footing.surcharge            = 5e3; // overridden by −σ0_yy
+  const fem::LoadProgramme footing = coupling::make_programme_at_material_stress(run, material);
+  const dealii::Point<2>   y(0.3 * run.footing.width, 0.2 * run.footing.height);
+  for (unsigned int i = 0; i < 3; ++i)
+    EXPECT_EQ(footing.initial_stress(y)[i], sigma0[i]);
+  EXPECT_DOUBLE_EQ(footing.initial_stress_zz(y), sigma0[0]);
+  ASSERT_EQ(footing.stages.size(), 1u);
+  found = false;
+  for (const auto &t : footing.stages[0].tractions)
+    if (t.boundary_id == 3)
+      {
+        found = true;
+        EXPECT_DOUBLE_EQ(t.traction(dealii::Point<2>(0.01, run.footing.height), 1.)[1], sigma0[1]);
+      }
+  EXPECT_TRUE(found) << "the free surface carries the surcharge";
+  run.problem = "cylinder";
   EXPECT_THROW(coupling::make_programme_at_material_stress(run, material), std::runtime_error);
 }
