@@ -468,6 +468,15 @@ void DemRveMaterial::set_seed(const std::uint64_t seed, const std::string &polic
   seed_policy_ = policy;
 }
 
+void DemRveMaterial::set_size_choice(const std::string &text,
+                                     const double       target,
+                                     const double       scatter)
+{
+  size_choice_    = text;
+  target_scatter_ = target;
+  size_scatter_   = scatter;
+}
+
 namespace
 {
 /// Counts summed field by field over the ranks of `comm`, element by element (collective;
@@ -585,6 +594,12 @@ fem::SummaryEntries DemRveMaterial::summary_entries(const fem::MaterialRunTotals
                                    rank[k]);
               break;
             }
+    }
+  if (!size_choice_.empty())
+    {
+      e.texts.emplace_back("rve_size_choice", size_choice_);
+      e.numbers.emplace_back("rve_target_scatter", target_scatter_);
+      e.numbers.emplace_back("rve_size_scatter", size_scatter_);
     }
   if (seed_)
     e.seeds.emplace_back("rve_tessellation_seed", *seed_);

@@ -188,7 +188,8 @@ public:
   /// grains_per_rve, rve_updates, rve_updates_per_s, rve_dem_steps, rve_noise_Pa,
   /// slowest_rve_update_s, the template (rve_void_ratio, rve_coordination,
   /// rve_initial_stress_*_Pa, rve_relaxation_stress_scale_Pa), rve_dem_steps_per_step, and
-  /// the tessellation seed when set_seed() gave one. With TangentMethod::condensed also the
+  /// the tessellation seed when set_seed() gave one, the size choice when set_size_choice()
+  /// gave one. With TangentMethod::condensed also the
   /// counts of condensed_tangent_record(): condensed_tangents, condensed_fallbacks,
   /// condensed_fallbacks_REASON (FallbackReason), condensed_sliding_fraction, the lists
   /// condensed_tangents_per_step, condensed_fallbacks_per_step,
@@ -199,6 +200,10 @@ public:
   /// Records the tessellation seed and its policy ("shared template", "per point") of the
   /// template, for the provenance of summary.json.
   void set_seed(std::uint64_t seed, const std::string &policy);
+
+  /// Records how the RVE size was chosen from a size scatter table (coupling/size_scatter.h):
+  /// summary.json's text rve_size_choice and numbers rve_target_scatter, rve_size_scatter.
+  void set_size_choice(const std::string &text, double target, double scatter);
 
   /// The log of the condensed tangent's fallbacks (CondensedTangentRecord; nullptr: none),
   /// for this material and every clone made from it afterwards.
@@ -265,6 +270,8 @@ private:
   std::optional<WeakZone>         weak_zone_;
   std::optional<std::uint64_t>    seed_; ///< tessellation seed (set_seed)
   std::string                     seed_policy_;
+  std::string                     size_choice_; ///< set_size_choice(); empty: the entry Cells
+  double                          target_scatter_ = 0, size_scatter_ = 0;
   unsigned int                    commits_ = 0; ///< commit() calls: the load step is commits_ + 1
   /// Shared by the clones (clone(), clone_for_point(), with_parameters()).
   std::shared_ptr<CondensedTangentRecord> condensed_record_ =

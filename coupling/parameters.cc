@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "size_scatter.h"
 #include "template_cache.h"
 
 #include "dem/voronoi_packing.h"
@@ -82,6 +83,20 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
                     Integer(3, 100),
                     "Grains along each side of the square periodic RVE (Voronoi lattice cells, "
                     "MODEL.md §1); cells^2 grains per quadrature point.");
+  prm.declare_entry("Target scatter",
+                    "0",
+                    Double(0, 1),
+                    "The RVE size by statistical error: when > 0, the grains per RVE are not "
+                    "'Cells' but the smallest size of 'Scatter table' whose scatter of the "
+                    "stress response is at most this [-] (coupling/README.md, \"RVE size by "
+                    "statistical error\"); 0: 'Cells'.");
+  prm.declare_entry("Scatter table",
+                    "",
+                    dealii::Patterns::Anything(),
+                    "summary.json of `fedem size-scatter` measured for this problem's RVE (the "
+                    "same preparation and update protocol, else refused naming the first "
+                    "difference), read when 'Target scatter' > 0. A relative path is relative "
+                    "to the working directory.");
   prm.declare_entry(
       "Grain size", "0.01", Double(1e-9, 1e3), "Voronoi lattice spacing l [m] (MODEL.md §1).");
   prm.declare_entry("Seed",
@@ -351,7 +366,9 @@ void declare_dem_rve_parameters(ParameterHandler &prm)
   prm.leave_subsection();
 }
 
-DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double preparation_pressure)
+DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm,
+                                     const double      preparation_pressure,
+                                     const bool        choose_size)
 {
   DemRveSetup s;
   prm.enter_subsection("DEM RVE");
@@ -371,6 +388,8 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
       throw std::runtime_error(m.str());
     }
   s.template_cache       = prm.get("Template cache");
+  s.target_scatter       = prm.get_double("Target scatter");
+  s.scatter_table        = prm.get("Scatter table");
   const std::string zone = prm.get("Weak zone");
   if (zone.find_first_not_of(" \t") != std::string::npos)
     {
@@ -533,6 +552,28 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm, const double prepara
     {
       throw std::runtime_error(std::string("subsection 'DEM RVE': ") + e.what());
     }
+  const bool no_table = s.scatter_table.find_first_not_of(" \t") == std::string::npos;
+  if (s.target_scatter > 0 && !choose_size)
+    return s;
+  if (s.target_scatter > 0)
+    {
+      if (no_table)
+        throw std::runtime_error(
+            "subsection 'DEM RVE': entry 'Target scatter' = " + std::to_string(s.target_scatter) +
+            " needs entry 'Scatter table' (the summary.json of fedem "
+            "size-scatter), which is empty");
+      const SizeChoice c  = choose_rve_size(read_size_scatter(s.scatter_table),
+                                           s.target_scatter,
+                                           size_scatter_conditions(s),
+                                           s.scatter_table);
+      s.preparation.cells = c.cells;
+      s.size_choice       = c.text;
+      s.size_scatter      = c.scatter;
+    }
+  else if (!no_table)
+    throw std::runtime_error("subsection 'DEM RVE': entry 'Scatter table' = '" + s.scatter_table +
+                             "' is read only with 'Target scatter' > 0, which is 0 (allowed: "
+                             "an empty table, or a target in (0, 1])");
   return s;
 }
 
@@ -656,6 +697,29 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p)
 
 namespace
 {
+/// Subsections "DEM RVE" and "Adaptivity" for the problem of `run`: the problems the DEM RVE
+/// can start (a biaxial test, a weightless footing) and the preparation pressure of each.
+DemRveSetup
+parse_dem_rve_for_run(ParameterHandler &prm, const fem::RunParameters &run, const bool choose_size)
+{
+  if (run.problem != "biaxial" && run.problem != "footing")
+    throw std::runtime_error("entry 'Problem/Type' = '" + run.problem +
+                             "' cannot use 'Material/Type' = 'dem rve'; allowed: biaxial, "
+                             "footing");
+  // The RVE templates are prepared at one pressure, so every point must start at it: a
+  // footing's layer is weightless, its geostatic stress the surcharge (MODEL.md §9).
+  if (run.problem == "footing" && run.footing.unit_weight != 0)
+    throw std::runtime_error(
+        "entry 'Loading/Unit weight' = " + std::to_string(run.footing.unit_weight) +
+        " cannot be used with 'Material/Type' = 'dem rve' on a footing: the RVE templates "
+        "have one initial stress, so the layer must be weightless (allowed: 0; the "
+        "surcharge sets the initial pressure)");
+  return parse_dem_rve_parameters(prm,
+                                  run.problem == "footing" ? run.footing.surcharge
+                                                           : run.biaxial.initial_pressure,
+                                  choose_size);
+}
+
 class DemRvePlugin final : public fem::MaterialPlugin
 {
 public:
@@ -667,20 +731,7 @@ public:
 
   fem::MaterialFactory parse(ParameterHandler &prm, const fem::RunParameters &run) const override
   {
-    if (run.problem != "biaxial" && run.problem != "footing")
-      throw std::runtime_error("entry 'Problem/Type' = '" + run.problem +
-                               "' cannot use 'Material/Type' = 'dem rve'; allowed: biaxial, "
-                               "footing");
-    // The RVE templates are prepared at one pressure, so every point must start at it: a
-    // footing's layer is weightless, its geostatic stress the surcharge (MODEL.md §9).
-    if (run.problem == "footing" && run.footing.unit_weight != 0)
-      throw std::runtime_error(
-          "entry 'Loading/Unit weight' = " + std::to_string(run.footing.unit_weight) +
-          " cannot be used with 'Material/Type' = 'dem rve' on a footing: the RVE templates "
-          "have one initial stress, so the layer must be weightless (allowed: 0; the "
-          "surcharge sets the initial pressure)");
-    const DemRveSetup s = parse_dem_rve_parameters(
-        prm, run.problem == "footing" ? run.footing.surcharge : run.biaxial.initial_pressure);
+    const DemRveSetup  s       = parse_dem_rve_for_run(prm, run, true);
     std::ostream      *log     = &log_;
     const unsigned int threads = run.settings.threads > 0
                                      ? run.settings.threads
@@ -705,6 +756,11 @@ public:
       else if (s.preparation.seed_policy != SeedPolicy::shared_template)
         material->set_point_sampler(point_sampler(s.preparation));
       material->set_weak_zone(s.weak_zone);
+      if (!s.size_choice.empty())
+        {
+          material->set_size_choice(s.size_choice, s.target_scatter, s.size_scatter);
+          *log << "DEM RVE size: " << s.size_choice << '\n';
+        }
       material->set_fallback_log(log);
       std::shared_ptr<const fem::Material> prototype = material;
       if (s.adaptivity)
@@ -730,6 +786,39 @@ private:
 std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream &log)
 {
   return std::make_shared<DemRvePlugin>(log);
+}
+
+namespace
+{
+/// The plugin of read_dem_rve_problem(): reads the DEM RVE's subsections as DemRvePlugin does
+/// and keeps the setup; its factory makes no material.
+class SetupReader final : public fem::MaterialPlugin
+{
+public:
+  explicit SetupReader(DemRveSetup &setup) : setup_(setup) {}
+  std::string type() const override { return "dem rve"; }
+  void        declare(ParameterHandler &prm) const override { declare_dem_rve_parameters(prm); }
+  fem::MaterialFactory parse(ParameterHandler &prm, const fem::RunParameters &run) const override
+  {
+    setup_ = parse_dem_rve_for_run(prm, run, false);
+    return []() -> std::shared_ptr<const fem::Material> {
+      throw std::logic_error("read_dem_rve_problem: its factory makes no material");
+    };
+  }
+
+private:
+  DemRveSetup &setup_;
+};
+} // namespace
+
+DemRveProblem read_dem_rve_problem(const std::string &prm_file)
+{
+  DemRveProblem p;
+  p.run = fem::read_parameters(prm_file, {std::make_shared<SetupReader>(p.setup)});
+  if (p.run.material != "dem rve")
+    throw std::runtime_error("'" + prm_file + "': entry 'Material/Type' = '" + p.run.material +
+                             "' is not 'dem rve' (the DEM RVE is what is measured)");
+  return p;
 }
 
 fem::LoadProgramme make_programme_at_material_stress(fem::RunParameters   run,

@@ -67,6 +67,13 @@ struct DemRveSetup
   std::optional<WeakZone> weak_zone;
   /// Subsection "Adaptivity" with Model = adaptive; none for Model = dem (the plain DEM RVE).
   std::optional<AdaptivityParameters> adaptivity;
+  /// Entries 'Target scatter' and 'Scatter table': when the target is > 0, preparation.cells
+  /// is the size chosen from the table (coupling/size_scatter.h, choose_rve_size()), and
+  /// size_choice says so (empty otherwise).
+  double      target_scatter = 0;
+  std::string scatter_table;
+  std::string size_choice;
+  double      size_scatter = 0; ///< the table's scatter at the chosen size
 };
 
 /// Declares subsections "DEM RVE" and "Adaptivity" (defaults of MODEL.md and coupling/README.md,
@@ -74,9 +81,12 @@ struct DemRveSetup
 void declare_dem_rve_parameters(dealii::ParameterHandler &prm);
 
 /// Reads subsections "DEM RVE" and "Adaptivity"; the preparation pressure is `preparation_pressure`
-/// (the problem's initial pressure). Throws std::runtime_error naming the entry, the value
-/// and the allowed range.
-DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm, double preparation_pressure);
+/// (the problem's initial pressure). With a 'Target scatter' > 0 and `choose_size`, the
+/// size is chosen from the 'Scatter table' (without it, 'Cells' stays and the table is not
+/// read). Throws std::runtime_error naming the entry, the value and the allowed range.
+DemRveSetup parse_dem_rve_parameters(dealii::ParameterHandler &prm,
+                                     double                    preparation_pressure,
+                                     bool                      choose_size = true);
 
 /// Tessellation seed of the quadrature point with key `point_key` (fem::point_key) under
 /// SeedPolicy::per_point: a splitmix64 mix of the base seed and the key.
@@ -125,6 +135,19 @@ dem::PreparedSample prepare_rve_template(const RvePreparationParameters &p);
 /// The plugin of `Material/Type = dem rve` for fem::read_parameters; its factory prepares
 /// the template (a few seconds for 5 × 5 grains) and logs the sample to `log`.
 std::shared_ptr<const fem::MaterialPlugin> dem_rve_material_plugin(std::ostream &log);
+
+/// A .prm file of a problem on DEM RVEs, read as `fedem run` reads it.
+struct DemRveProblem
+{
+  fem::RunParameters run;
+  DemRveSetup        setup; ///< its subsections "DEM RVE" and "Adaptivity"
+};
+
+/// Reads `prm_file` (fem::read_parameters with the DEM RVE's entries; the size is not chosen
+/// from a scatter table: setup.preparation.cells is the entry 'Cells'). Throws
+/// std::runtime_error naming the entry, its value and the allowed range, also when
+/// Material/Type is not 'dem rve'.
+DemRveProblem read_dem_rve_problem(const std::string &prm_file);
 
 /**
  * The programme of `run` started at the material's own initial stress σ0 (the RVE stress

@@ -20,8 +20,14 @@ namespace
 /// Version of the cache layout; a change of the bytes of a template increments it.
 constexpr int cache_format = 1;
 
-/// The first line where two headers differ, as "'mine' (file: 'theirs')".
-std::string first_difference(const std::string &mine, const std::string &theirs)
+std::string pool_blob_name(const std::size_t k)
+{
+  return "pool_" + std::to_string(k);
+}
+} // namespace
+
+std::string
+first_differing_line(const std::string &mine, const std::string &theirs, const std::string &label)
 {
   std::istringstream a(mine), b(theirs);
   std::string        la, lb;
@@ -32,16 +38,10 @@ std::string first_difference(const std::string &mine, const std::string &theirs)
       if (!ga && !gb)
         return "none";
       if (!ga || !gb || la != lb)
-        return "'" + (ga ? la : std::string("<end>")) + "' (file: '" +
+        return "'" + (ga ? la : std::string("<end>")) + "' (" + label + ": '" +
                (gb ? lb : std::string("<end>")) + "')";
     }
 }
-
-std::string pool_blob_name(const std::size_t k)
-{
-  return "pool_" + std::to_string(k);
-}
-} // namespace
 
 std::string prepared_sample_bytes(const dem::PreparedSample &s)
 {
@@ -145,7 +145,7 @@ RveTemplates load_or_prepare_templates(const RvePreparationParameters &p,
           const fem::BlobFile f = fem::read_blob_file(cache);
           if (f.header != header)
             why = "it was written for other parameters, first difference " +
-                  first_difference(header, f.header);
+                  first_differing_line(header, f.header, "file");
           else
             {
               RveTemplates t{read_prepared_sample(f.blob("prototype")), {}, true};

@@ -37,6 +37,11 @@ dem::PreparedSample read_prepared_sample(const std::string &bytes);
 /// exactly when these lines are equal.
 std::string template_cache_header(const RvePreparationParameters &p);
 
+/// The first line where two texts of "key value" lines differ, as "'mine' (LABEL: 'theirs')"
+/// ("none" when they are equal): what a cache or table written for other parameters names.
+std::string
+first_differing_line(const std::string &mine, const std::string &theirs, const std::string &label);
+
 /**
  * The templates of `p`. With an empty `cache` they are prepared. Otherwise, when the file
  * `cache` exists and its header equals template_cache_header(p), they are read from it

@@ -2,8 +2,8 @@
 # `fedem --help`); links coupling so that Material/Type = dem rve is available.
 # fedem_commands: the command lines of the FE-level studies (studies/), linked by the program
 # and by the tests that run a command.
-add_library(fedem_commands STATIC compare_tangents.cc mesh_study.cc pareto.cc study_command.cc
-            through_peak.cc)
+add_library(fedem_commands STATIC compare_tangents.cc mesh_study.cc pareto.cc size_scatter.cc
+            study_command.cc through_peak.cc)
 target_link_libraries(fedem_commands PUBLIC studies apps_cli)
 add_executable(fedem main.cc)
 target_link_libraries(fedem fedem_commands coupling fem dem lab apps_cli)

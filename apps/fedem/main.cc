@@ -5,6 +5,7 @@
 #include "fem/solver.h"
 #include "mesh_study.h"
 #include "pareto.h"
+#include "size_scatter.h"
 #include "studies/run_problem.h"
 #include "through_peak.h"
 #include "util/atomic_file.h"
@@ -110,6 +111,12 @@ const std::map<std::string, Subcommand> &subcommands()
         "the speed-accuracy chart: the problem at a sweep of adaptivity and RVE settings "
         "against its full-DEM reference; writes pareto.csv, summary.json and pareto.png",
         fedem::pareto_command}},
+      {"size-scatter",
+       {"size-scatter PARAMS.prm --out DIR [--quick] (--help for the list)",
+        "the scatter of the DEM RVE's stress response against its size for the problem's "
+        "material: the table that DEM RVE/Target scatter chooses the grains per RVE from; "
+        "writes summary.json, size_scatter.csv and size_scatter.png",
+        fedem::size_scatter_command}},
       {"mesh-study",
        {"mesh-study PARAMS.prm --out DIR [--quick] (--help for the list)",
         "the mesh dependence of a biaxial problem: h, h/sqrt(2), h/2, the band's inclination "

@@ -57,6 +57,10 @@ set_tests_properties(test_coupling_ranks_np2 PROPERTIES LABELS mpi TIMEOUT 180)
 fedem_add_test(NAME test_coupling_parameters
                SOURCES test_coupling_parameters.cc
                LIBS coupling LABELS unit TIMEOUT 60)
+fedem_add_test(NAME test_size_scatter
+               SOURCES test_size_scatter.cc
+               LIBS coupling LABELS unit TIMEOUT 120)
+set_tests_properties(test_size_scatter PROPERTIES ENVIRONMENT "FEDEM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 fedem_add_test(NAME test_cross_check
                SOURCES test_cross_check.cc mpi_environment.cc
                LIBS coupling lab LABELS regression TIMEOUT 300)
@@ -115,6 +119,21 @@ if(TARGET fedem)
   # example (1 element, 4 RVEs of 5 x 5 grains, 5 steps per method), the checker shown to
   # fail on its output with a row dropped, and the full example against its committed
   # summary (slow)
+  # fedem size-scatter --quick on the main job's material, the scatter recomputed from the
+  # samples by the checker; the checker fails on a tampered copy
+  add_test(NAME fedem_size_scatter_quick
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_size_scatter.py quick
+                   $<TARGET_FILE:fedem> ${CMAKE_SOURCE_DIR}/examples/coupling/biaxial_band.prm
+                   ${CMAKE_SOURCE_DIR}/examples/fem/biaxial_elastic.prm
+                   ${CMAKE_BINARY_DIR}/tests/fedem_size_scatter_quick)
+  set_tests_properties(fedem_size_scatter_quick PROPERTIES LABELS regression TIMEOUT 300
+    FIXTURES_SETUP size_scatter_quick
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HDF5_USE_FILE_LOCKING=FALSE")
+  add_test(NAME fedem_size_scatter_checker_fails_on_a_changed_stress
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_size_scatter.py tampered
+                   ${CMAKE_BINARY_DIR}/tests/fedem_size_scatter_quick)
+  set_tests_properties(fedem_size_scatter_checker_fails_on_a_changed_stress PROPERTIES
+    LABELS unit TIMEOUT 30 FIXTURES_REQUIRED size_scatter_quick)
   add_test(NAME fedem_through_peak_quick
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_through_peak.py quick
                    $<TARGET_FILE:fedem> ${CMAKE_SOURCE_DIR}/examples/stability/through_peak.prm
