@@ -553,9 +553,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm,
       throw std::runtime_error(std::string("subsection 'DEM RVE': ") + e.what());
     }
   const bool no_table = s.scatter_table.find_first_not_of(" \t") == std::string::npos;
-  if (s.target_scatter > 0 && !choose_size)
-    return s;
-  if (s.target_scatter > 0)
+  if (s.target_scatter > 0 && choose_size)
     {
       if (no_table)
         throw std::runtime_error(
@@ -570,7 +568,7 @@ DemRveSetup parse_dem_rve_parameters(ParameterHandler &prm,
       s.size_choice       = c.text;
       s.size_scatter      = c.scatter;
     }
-  else if (!no_table)
+  else if (s.target_scatter == 0 && !no_table)
     throw std::runtime_error("subsection 'DEM RVE': entry 'Scatter table' = '" + s.scatter_table +
                              "' is read only with 'Target scatter' > 0, which is 0 (allowed: "
                              "an empty table, or a target in (0, 1])");
@@ -610,8 +608,10 @@ struct TemplatePool
 };
 } // namespace
 
-dem::PreparedSample
-prepare_pool_template(const RvePreparationParameters &p, const int k, std::string *note)
+dem::PreparedSample prepare_pool_template(const RvePreparationParameters &p,
+                                          const int                       k,
+                                          std::string                    *note,
+                                          std::uint64_t                  *seed)
 {
   std::string failures;
   for (int j = 0; j < pool_template_attempts; ++j)
@@ -624,6 +624,8 @@ prepare_pool_template(const RvePreparationParameters &p, const int k, std::strin
           dem::PreparedSample s = prepare_rve_template(q);
           if (note)
             *note += failures;
+          if (seed)
+            *seed = q.seed;
           return s;
         }
       catch (const std::runtime_error &e)

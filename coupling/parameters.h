@@ -110,10 +110,13 @@ constexpr long pool_preparation_max_steps = 300000;
  * relaxes in the preparation; its template is replaced by the next seed of its own
  * sequence rather than ending the run). `note`, if given, receives one line per failed
  * attempt (seed and reason). Throws std::runtime_error naming template k and every seed
- * tried when all attempts fail.
+ * tried when all attempts fail. `seed`, if given, receives the tessellation seed of the
+ * template returned.
  */
-dem::PreparedSample
-prepare_pool_template(const RvePreparationParameters &p, int k, std::string *note = nullptr);
+dem::PreparedSample prepare_pool_template(const RvePreparationParameters &p,
+                                          int                             k,
+                                          std::string                    *note = nullptr,
+                                          std::uint64_t                  *seed = nullptr);
 
 /// The point sampler of a per-point or pool seed policy (DemRveMaterial::set_point_sampler):
 /// per_point prepares the sample of seed point_seed(seed, key) at every call; template_pool

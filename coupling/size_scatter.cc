@@ -53,6 +53,24 @@ double json_number(const nlohmann::json &v)
 {
   return v.is_number() ? v.get<double>() : nan;
 }
+
+/// DEM steps of all samples of a size.
+long dem_steps(const SizeScatterRow &r)
+{
+  long n = 0;
+  for (const SizeScatterSample &s : r.samples)
+    n += s.dem_steps;
+  return n;
+}
+
+/// Updates run at a size (the failed one of a sample included).
+long updates(const SizeScatterRow &r)
+{
+  long n = 0;
+  for (const SizeScatterSample &s : r.samples)
+    n += static_cast<long>(s.stress.size()) - 1 + (s.failure.empty() ? 0 : 1);
+  return n;
+}
 } // namespace
 
 void SizeScatterSettings::validate() const
@@ -67,34 +85,39 @@ void SizeScatterSettings::validate() const
     throw dem::ParameterError("size scatter: increment is zero; allowed: a nonzero strain");
 }
 
-double level_scatter(const std::vector<dem::Voigt3> &start, const std::vector<dem::Voigt3> &end)
+namespace
 {
-  if (start.size() != end.size())
-    throw std::invalid_argument("level_scatter: " + std::to_string(start.size()) +
-                                " start stresses against " + std::to_string(end.size()) +
-                                " end stresses");
-  const std::size_t n = start.size();
-  if (n < 2)
-    return nan;
-  dem::Voigt3 mean = dem::Voigt3::Zero();
-  for (std::size_t s = 0; s < n; ++s)
-    mean += end[s] - start[s];
+/// Of the increments Δσ_s of one level: Σ_s |Δσ_s − Δσ̄|² / (n − 1) and |Δσ̄| (n ≥ 2).
+struct LevelSums
+{
+  double variance = 0, mean_norm = 0;
+};
+
+LevelSums level_sums(const std::vector<dem::Voigt3> &increments)
+{
+  const std::size_t n    = increments.size();
+  dem::Voigt3       mean = dem::Voigt3::Zero();
+  for (const dem::Voigt3 &d : increments)
+    mean += d;
   mean /= static_cast<double>(n);
   double sum = 0;
-  for (std::size_t s = 0; s < n; ++s)
+  for (const dem::Voigt3 &d : increments)
     {
-      const double d = dem::voigt_stress_norm(end[s] - start[s] - mean);
-      sum += d * d;
+      const double e = dem::voigt_stress_norm(d - mean);
+      sum += e * e;
     }
-  const double m = dem::voigt_stress_norm(mean);
-  return m > 0 ? std::sqrt(sum / static_cast<double>(n - 1)) / m : nan;
+  return {sum / static_cast<double>(n - 1), dem::voigt_stress_norm(mean)};
 }
 
-double path_scatter(const std::vector<std::vector<dem::Voigt3>> &paths)
+/// level_scatter() of every level and path_scatter() of `paths` (at least two, checked).
+struct PathScatter
 {
-  const std::size_t n = paths.size();
-  if (n < 2)
-    return nan;
+  double              path = nan;
+  std::vector<double> levels; ///< levels 1 … L
+};
+
+PathScatter scatter_along(const std::vector<std::vector<dem::Voigt3>> &paths)
+{
   const std::size_t length = paths.front().size();
   for (const std::vector<dem::Voigt3> &p : paths)
     if (p.size() != length)
@@ -102,22 +125,41 @@ double path_scatter(const std::vector<std::vector<dem::Voigt3>> &paths)
                                   std::to_string(length) + " points");
   if (length < 2)
     throw std::invalid_argument("path_scatter: a path needs at least 2 points");
-  double deviation = 0, response = 0;
+  PathScatter              out;
+  double                   deviation = 0, response = 0;
+  std::vector<dem::Voigt3> increments(paths.size());
   for (std::size_t l = 1; l < length; ++l)
     {
-      dem::Voigt3 mean = dem::Voigt3::Zero();
-      for (const std::vector<dem::Voigt3> &p : paths)
-        mean += p[l] - p[0];
-      mean /= static_cast<double>(n);
-      for (const std::vector<dem::Voigt3> &p : paths)
-        {
-          const double d = dem::voigt_stress_norm(p[l] - p[0] - mean);
-          deviation += d * d / static_cast<double>(n - 1);
-        }
-      const double m = dem::voigt_stress_norm(mean);
-      response += m * m;
+      for (std::size_t s = 0; s < paths.size(); ++s)
+        increments[s] = paths[s][l] - paths[s][0];
+      const LevelSums sums = level_sums(increments);
+      out.levels.push_back(sums.mean_norm > 0 ? std::sqrt(sums.variance) / sums.mean_norm : nan);
+      deviation += sums.variance;
+      response += sums.mean_norm * sums.mean_norm;
     }
-  return response > 0 ? std::sqrt(deviation / response) : nan;
+  out.path = response > 0 ? std::sqrt(deviation / response) : nan;
+  return out;
+}
+} // namespace
+
+double level_scatter(const std::vector<dem::Voigt3> &start, const std::vector<dem::Voigt3> &end)
+{
+  if (start.size() != end.size())
+    throw std::invalid_argument("level_scatter: " + std::to_string(start.size()) +
+                                " start stresses against " + std::to_string(end.size()) +
+                                " end stresses");
+  if (start.size() < 2)
+    return nan;
+  std::vector<dem::Voigt3> increments;
+  for (std::size_t s = 0; s < start.size(); ++s)
+    increments.push_back(end[s] - start[s]);
+  const LevelSums sums = level_sums(increments);
+  return sums.mean_norm > 0 ? std::sqrt(sums.variance) / sums.mean_norm : nan;
+}
+
+double path_scatter(const std::vector<std::vector<dem::Voigt3>> &paths)
+{
+  return paths.size() < 2 ? nan : scatter_along(paths).path;
 }
 
 std::string size_scatter_conditions(const DemRveSetup &setup)
@@ -180,20 +222,14 @@ SizeScatterTable measure_size_scatter(const DemRveSetup         &setup,
       prep.cells                    = cells;
       prep.template_pool_size       = settings.samples;
       util::parallel_for(threads, row.samples.size(), [&](const std::size_t k, unsigned int) {
-        const double              c0    = util::thread_cpu_seconds();
-        const int                 index = static_cast<int>(k);
-        std::string               note;
-        const dem::PreparedSample sample = prepare_pool_template(prep, index, &note);
+        const double              c0     = util::thread_cpu_seconds();
+        const int                 index  = static_cast<int>(k);
         SizeScatterSample        &out    = row.samples[k];
+        const dem::PreparedSample sample = prepare_pool_template(prep, index, nullptr, &out.seed);
         out.template_index               = index;
         out.void_ratio                   = sample.void_ratio;
         out.coordination                 = sample.coordination;
-        // the seed of the attempt that converged: one note line per failed attempt before it
-        const auto failed_attempts = std::count(note.begin(), note.end(), '\n');
-        out.seed                   = point_seed(
-            prep.seed,
-            static_cast<std::uint64_t>(index + failed_attempts * prep.template_pool_size));
-        dem::PeriodicRveState state = dem::initial_rve_state(sample);
+        dem::PeriodicRveState state      = dem::initial_rve_state(sample);
         out.stress.push_back(state.stress);
         for (int level = 1; level <= settings.levels; ++level)
           {
@@ -220,11 +256,9 @@ SizeScatterTable measure_size_scatter(const DemRveSetup         &setup,
       });
       std::vector<std::vector<dem::Voigt3>> complete;
       std::vector<double>                   ratios;
-      long                                  steps = 0;
       for (std::size_t k = 0; k < row.samples.size(); ++k)
         {
           row.cpu_s += cpu[k];
-          steps += row.samples[k].dem_steps;
           if (!row.samples[k].failure.empty())
             {
               ++row.failed;
@@ -233,19 +267,15 @@ SizeScatterTable measure_size_scatter(const DemRveSetup         &setup,
           complete.push_back(row.samples[k].stress);
           ratios.push_back(q_over_p(row.samples[k].stress.back()));
         }
-      row.scatter = path_scatter(complete);
+      const PathScatter along =
+          complete.size() >= 2
+              ? scatter_along(complete)
+              : PathScatter{nan,
+                            std::vector<double>(static_cast<std::size_t>(settings.levels), nan)};
+      row.scatter       = along.path;
+      row.level_scatter = along.levels;
       row.scatter_standard_error =
           complete.size() >= 2 ? row.scatter / std::sqrt(2. * (complete.size() - 1.)) : nan;
-      for (int level = 1; level <= settings.levels; ++level)
-        {
-          std::vector<dem::Voigt3> start, end;
-          for (const std::vector<dem::Voigt3> &p : complete)
-            {
-              start.push_back(p.front());
-              end.push_back(p[static_cast<std::size_t>(level)]);
-            }
-          row.level_scatter.push_back(level_scatter(start, end));
-        }
       double mean = 0, square = 0;
       for (const double r : ratios)
         mean += r / static_cast<double>(ratios.size());
@@ -256,7 +286,7 @@ SizeScatterTable measure_size_scatter(const DemRveSetup         &setup,
       progress << "[size scatter] " << cells << " x " << cells << " grains: " << complete.size()
                << " of " << row.samples.size() << " samples reached level " << settings.levels
                << ", scatter " << row.scatter << " +- " << row.scatter_standard_error << ", "
-               << steps << " DEM steps, " << row.cpu_s << " CPU s\n";
+               << dem_steps(row) << " DEM steps, " << row.cpu_s << " CPU s\n";
       table.rows.push_back(std::move(row));
     }
   table.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -286,21 +316,6 @@ double scaling_exponent(const std::vector<SizeScatterRow> &rows)
   return sxx > 0 ? -sxy / sxx : nan;
 }
 
-long dem_steps(const SizeScatterRow &r)
-{
-  long n = 0;
-  for (const SizeScatterSample &s : r.samples)
-    n += s.dem_steps;
-  return n;
-}
-
-long updates(const SizeScatterRow &r)
-{
-  long n = 0;
-  for (const SizeScatterSample &s : r.samples)
-    n += static_cast<long>(s.stress.size()) - 1 + (s.failure.empty() ? 0 : 1);
-  return n;
-}
 } // namespace
 
 void write_size_scatter(const SizeScatterTable                        &table,
